@@ -1,0 +1,59 @@
+"""Reference engines (Pinocchio, MuJoCo) behind one interface in the mtr_dyn layout.
+
+Both adapters take and return q, v, a, tau in the mtr_dyn coordinate layout
+(see :mod:`mtr_dyn.engines.conventions`); the engines themselves are imported
+lazily, so importing this package never requires them.
+"""
+
+from __future__ import annotations
+
+from mtr_dyn.engines._lazy import EngineUnavailable, require
+
+try:
+    from mtr_dyn.errors import MtrDynError as _Base
+except ImportError:  # pragma: no cover - errors module not present yet
+    _Base = Exception
+
+
+class EngineError(_Base):
+    """Base class of errors raised by the engine adapters."""
+
+
+class EngineRefused(EngineError):
+    """An engine refused to build the model; carries the engine's own message.
+
+    Attributes:
+        engine: ``"mujoco"`` or ``"pinocchio"``.
+        path: the model file that was refused.
+        engine_message: the engine's error text, verbatim.
+    """
+
+    def __init__(self, engine: str, path: str, engine_message: str) -> None:
+        self.engine = engine
+        self.path = str(path)
+        self.engine_message = engine_message
+        super().__init__(f"{engine} refused {self.path}: {engine_message}")
+
+
+def load_pinocchio(*args, **kwargs):
+    """Build a :class:`~mtr_dyn.engines.pinocchio_engine.PinocchioRobot`; see there."""
+    from mtr_dyn.engines.pinocchio_engine import load_pinocchio as _load
+
+    return _load(*args, **kwargs)
+
+
+def load_mujoco(*args, **kwargs):
+    """Build a :class:`~mtr_dyn.engines.mujoco_engine.MujocoRobot`; see there."""
+    from mtr_dyn.engines.mujoco_engine import load_mujoco as _load
+
+    return _load(*args, **kwargs)
+
+
+__all__ = [
+    "EngineError",
+    "EngineRefused",
+    "EngineUnavailable",
+    "load_mujoco",
+    "load_pinocchio",
+    "require",
+]

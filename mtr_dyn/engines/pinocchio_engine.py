@@ -1,0 +1,249 @@
+"""Pinocchio adapter: the URDF built with ``buildModelFromUrdf``, spoken in mtr_dyn layout."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from mtr_dyn.engines import EngineRefused, conventions as cv
+from mtr_dyn.engines._lazy import require
+
+#: Pinocchio joint short names that are one-dof joints of the mtr_dyn layout.
+_ONE_DOF_PREFIXES = ("JointModelR", "JointModelP")
+
+
+@dataclass(frozen=True)
+class BodyInertia:
+    """Inertia carried by one engine body.
+
+    Attributes:
+        joint_name: the joint moving this body ("universe"/"world" for the fixed root).
+        link_name: the URDF link (Pinocchio: the joint's child link; fixed links merged in).
+        mass: kg.
+        com_body: centre of mass in the body (joint/link) frame, m.
+        inertia_com_body: 3 x 3 inertia about the com, axes of the body frame, kg m².
+    """
+
+    joint_name: str
+    link_name: str
+    mass: float
+    com_body: np.ndarray
+    inertia_com_body: np.ndarray
+
+
+@dataclass(frozen=True)
+class PinocchioRobot:
+    """A Pinocchio model + data behind the mtr_dyn layout (``data`` is scratch space)."""
+
+    urdf_path: str
+    floating_base: bool
+    joint_names: tuple[str, ...]
+    model: Any
+    data: Any = field(repr=False)
+    layout: cv.PinocchioLayout = field(repr=False)
+    armature: np.ndarray = field(repr=False)
+
+    # -- coordinate helpers ----------------------------------------------------------
+    @property
+    def nq(self) -> int:
+        return (cv.FREE_FLYER_NQ if self.floating_base else 0) + len(self.joint_names)
+
+    @property
+    def nv(self) -> int:
+        return (cv.FREE_FLYER_NV if self.floating_base else 0) + len(self.joint_names)
+
+    def _root(self):
+        if not self.floating_base:
+            return None, None
+        placement = self.model.jointPlacements[1]
+        return np.array(placement.rotation), np.array(placement.translation)
+
+    def _q(self, q):
+        R_root, p_root = self._root()
+        return cv.pin_q_from_ours(q, self.layout, R_root, p_root)
+
+    def _v(self, x):
+        return cv.pin_from_ours_vector(x, self.layout)
+
+    def _vec(self, x_pin):
+        return cv.ours_from_pin_vector(np.array(x_pin), self.layout)
+
+    def _mat(self, A_pin):
+        return cv.ours_from_pin_matrix(np.array(A_pin), self.layout)
+
+    # -- dynamics --------------------------------------------------------------------
+    def mass_matrix(self, q) -> np.ndarray:
+        """Joint-space inertia M(q) (CRBA, armature on the diagonal), nv x nv."""
+        pin = require("pinocchio")
+        return self._mat(pin.crba(self.model, self.data, self._q(q)))
+
+    def bias_forces(self, q, v) -> np.ndarray:
+        """``b(q, v) = C(q, v) v + g(q)`` (``nonLinearEffects``), nv."""
+        pin = require("pinocchio")
+        return self._vec(pin.nonLinearEffects(self.model, self.data, self._q(q), self._v(v)))
+
+    def gravity(self, q) -> np.ndarray:
+        """Generalised gravity ``g(q)`` (``computeGeneralizedGravity``), nv."""
+        pin = require("pinocchio")
+        return self._vec(pin.computeGeneralizedGravity(self.model, self.data, self._q(q)))
+
+    def coriolis(self, q, v) -> np.ndarray:
+        """``C(q, v) v`` alone: ``nonLinearEffects − computeGeneralizedGravity``, nv."""
+        return self.bias_forces(q, v) - self.gravity(q)
+
+    def coriolis_matrix(self, q, v) -> np.ndarray:
+        """Pinocchio's ``computeCoriolisMatrix`` (satisfies Ṁ = C + Cᵀ; not unique), nv x nv."""
+        pin = require("pinocchio")
+        return self._mat(
+            pin.computeCoriolisMatrix(self.model, self.data, self._q(q), self._v(v))
+        )
+
+    def inverse_dynamics(self, q, v, a) -> np.ndarray:
+        """``τ = M a + b`` by RNEA (armature included), nv."""
+        pin = require("pinocchio")
+        return self._vec(pin.rnea(self.model, self.data, self._q(q), self._v(v), self._v(a)))
+
+    def forward_dynamics(self, q, v, tau) -> np.ndarray:
+        """``a = M⁻¹ (τ − b)`` by ABA (armature included), nv."""
+        pin = require("pinocchio")
+        return self._vec(pin.aba(self.model, self.data, self._q(q), self._v(v), self._v(tau)))
+
+    def jacobian(self, q, link_name: str) -> np.ndarray:
+        """6 x nv Jacobian of the link frame origin, linear rows first, world-aligned axes."""
+        pin = require("pinocchio")
+        if not self.model.existFrame(link_name, pin.FrameType.BODY):
+            names = [f.name for f in self.model.frames if f.type == pin.FrameType.BODY]
+            raise KeyError(f"no link {link_name!r} in {self.urdf_path}; links: {names}")
+        fid = self.model.getFrameId(link_name, pin.FrameType.BODY)
+        qp = self._q(q)
+        pin.computeJointJacobians(self.model, self.data, qp)
+        pin.updateFramePlacements(self.model, self.data)
+        J = pin.getFrameJacobian(self.model, self.data, fid, pin.LOCAL_WORLD_ALIGNED)
+        return cv.ours_from_pin_jacobian(np.array(J), self.layout)
+
+    def kinetic_energy(self, q, v) -> float:
+        """``½ vᵀ M v``: ``computeKineticEnergy`` (links) + ``½ Σ armature v²`` (rotors).
+
+        Pinocchio's ``computeKineticEnergy`` sums link energies only; the armature that CRBA
+        adds to M's diagonal is added here so that the result is ``½ vᵀ M v``.
+        """
+        pin = require("pinocchio")
+        v = np.asarray(v, dtype=float)
+        ke = pin.computeKineticEnergy(self.model, self.data, self._q(q), self._v(v))
+        n0 = cv.FREE_FLYER_NV if self.floating_base else 0
+        return float(ke + 0.5 * np.sum(self.armature * v[n0:] ** 2))
+
+    def potential_energy(self, q) -> float:
+        """``P = −Σ m_i gᵀ c_i`` (``computePotentialEnergy``), J."""
+        pin = require("pinocchio")
+        return float(pin.computePotentialEnergy(self.model, self.data, self._q(q)))
+
+    def body_inertias(self) -> list[BodyInertia]:
+        """Per Pinocchio joint: inertia of the links it carries (fixed links merged), in the
+        joint frame. The universe entry holds the links welded to the world."""
+        out = []
+        for jid, name in enumerate(self.model.names):
+            Y = self.model.inertias[jid]
+            link = _child_link(self.model, jid)
+            out.append(
+                BodyInertia(name, link, float(Y.mass), np.array(Y.lever), np.array(Y.inertia))
+            )
+        return out
+
+    def versions(self) -> dict[str, str]:
+        """Versions of the engine and of numpy."""
+        return {"pinocchio": require("pinocchio").__version__, "numpy": np.__version__}
+
+
+def _child_link(model, jid: int) -> str:
+    """Name of the first BODY frame attached to joint ``jid`` (its URDF child link)."""
+    pin = require("pinocchio")
+    for f in model.frames:
+        if f.parentJoint == jid and f.type == pin.FrameType.BODY:
+            return f.name
+    return ""
+
+
+def _layout(model, joint_names: Sequence[str] | None, floating: bool) -> cv.PinocchioLayout:
+    first = 2 if floating else 1
+    one_dof = []
+    for jid in range(first, model.njoints):
+        j = model.joints[jid]
+        if j.nv != 1 or not j.shortname().startswith(_ONE_DOF_PREFIXES):
+            raise EngineRefused(
+                "pinocchio", "", f"joint {model.names[jid]!r} of type {j.shortname()} "
+                "is not a 1-dof revolute/continuous/prismatic joint"
+            )
+        one_dof.append(jid)
+    names = [model.names[j] for j in one_dof]
+    if joint_names is None:
+        joint_names = names
+    if sorted(joint_names) != sorted(names):
+        raise cv.ConventionError(
+            f"joint_names {list(joint_names)} must be a permutation of Pinocchio's {names}"
+        )
+    idx = cv.index_by_name(joint_names, names)
+    joints = [model.joints[one_dof[i]] for i in idx]
+    return cv.PinocchioLayout(
+        floating=floating,
+        joint_names=tuple(joint_names),
+        idx_q=tuple(j.idx_q for j in joints),
+        idx_v=tuple(j.idx_v for j in joints),
+        continuous=tuple(j.nq == 2 for j in joints),
+        nq=model.nq,
+        nv=model.nv,
+    )
+
+
+def load_pinocchio(
+    urdf_path: str | Path,
+    *,
+    floating_base: bool,
+    srdf_path: str | Path | None = None,
+    joint_names: Sequence[str] | None = None,
+) -> PinocchioRobot:
+    """Build a Pinocchio model straight from a URDF (no loader in between).
+
+    Args:
+        urdf_path: URDF file; meshes are not needed.
+        floating_base: add a ``JointModelFreeFlyer`` root.
+        srdf_path: SRDF whose ``<rotor_params>`` give armature ``I_rotor n²``.
+        joint_names: our order of the 1-dof joints; default Pinocchio's own order.
+            Mimic joints are loaded as independent dofs.
+
+    Returns:
+        A :class:`PinocchioRobot`.
+    """
+    pin = require("pinocchio")
+    path = str(urdf_path)
+    try:
+        if floating_base:
+            model = pin.buildModelFromUrdf(path, pin.JointModelFreeFlyer(), mimic=False)
+        else:
+            model = pin.buildModelFromUrdf(path, mimic=False)
+    except (RuntimeError, ValueError) as exc:
+        raise EngineRefused("pinocchio", path, str(exc)) from exc
+    try:
+        layout = _layout(model, joint_names, floating_base)
+    except EngineRefused as exc:
+        raise EngineRefused("pinocchio", path, exc.engine_message) from exc
+    armature = np.zeros(len(layout.joint_names))
+    if srdf_path is not None:
+        armature = cv.armature_from_srdf(srdf_path, layout.joint_names)
+        arm_pin = np.zeros(model.nv)
+        arm_pin[list(layout.idx_v)] = armature
+        model.armature = arm_pin
+    armature.setflags(write=False)
+    return PinocchioRobot(
+        urdf_path=path,
+        floating_base=floating_base,
+        joint_names=layout.joint_names,
+        model=model,
+        data=model.createData(),
+        layout=layout,
+        armature=armature,
+    )
