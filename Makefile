@@ -1,0 +1,35 @@
+# Two entry points, `make report` and `make test`; each builds .venv on first use.
+SHELL := /bin/bash
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+# The stamp is keyed on pyproject.toml, so editing the dependencies reinstalls.
+STAMP := $(VENV)/.installed-$(shell sha256sum pyproject.toml | cut -c1-16)
+HYPOTHESIS_PROFILE ?= $(if $(filter true,$(CI)),ci,dev)
+export HYPOTHESIS_PROFILE
+
+.PHONY: install report test lint bench clean
+
+install: $(STAMP)
+
+$(STAMP): pyproject.toml
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --disable-pip-version-check --upgrade pip
+	$(PY) -m pip install --quiet --disable-pip-version-check -e '.[engines,report,test]'
+	rm -f $(VENV)/.installed-*
+	touch $@
+
+report: $(STAMP)
+	$(VENV)/bin/mtr-dyn report --out reports
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check .
+
+test: lint
+	$(VENV)/bin/pytest
+
+bench: $(STAMP)
+	$(PY) benchmarks/bench_dynamics.py
+
+clean:
+	rm -rf $(VENV) build *.egg-info .pytest_cache .ruff_cache .hypothesis tests/artifacts

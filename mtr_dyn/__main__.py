@@ -1,0 +1,3 @@
+from mtr_dyn.cli import main
+
+raise SystemExit(main())

@@ -1,0 +1,325 @@
+"""Registry of the standard robots: the models shipped by ``example-robot-data``.
+
+Each record says what an engine needs to rebuild the robot the way
+``example_robot_data.load(name)`` does, without running the loader (the loaders
+read meshes and collision geometry, which takes seconds per robot):
+
+* where the description files are (URDF, or SDF for Cassie) and the SRDF;
+* whether a free-flyer root joint is added;
+* which SRDF posture the loader uses as ``q0``;
+* whether rotor parameters (armature) are read from the SRDF;
+* what a loader class does to the model after loading (``notes`` and the
+  structured fields ``root_joint_rotation`` and ``keep_joints_below``).
+
+The joint counts and the root link are read from the URDF text with
+``defusedxml``; nothing here imports Pinocchio or MuJoCo.  The package
+``example_robot_data`` (extra ``engines``) is imported lazily, only to read its
+``ROBOTS`` table and the class attributes of its loaders.
+"""
+
+from __future__ import annotations
+
+import functools
+import importlib
+import importlib.metadata
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import defusedxml.ElementTree as ET
+
+from mtr_dyn.errors import ModelError, MtrDynError
+
+__all__ = [
+    "RobotDataMissingError",
+    "RobotRecord",
+    "UnknownRobotError",
+    "robot_data_version",
+    "robot_record",
+    "srdf_armature",
+    "standard_robots",
+]
+
+_INSTALL_HINT = "install the engines extra: pip install 'mtr_dyn[engines]'"
+
+# Rotation the human loader forces on its free-flyer joint placement
+# (example_robot_data.human.HumanLoader.freeflyer_ori): +90 degrees about x.
+_HUMAN_ROOT_ROTATION = ((1.0, 0.0, 0.0), (0.0, 0.0, -1.0), (0.0, 1.0, 0.0))
+
+# Loader-specific behaviour read from the loader classes of
+# example-robot-data-loaders 5.0.0 (robots_loader.py, talos.py, panda.py,
+# human.py).  Keyed by the robot name in ``example_robot_data.ROBOTS``.
+_NOTES: dict[str, tuple[str, ...]] = {
+    "ur3": (
+        "ROBOTS['ur3'] is UR5Loader, so example_robot_data.load('ur3') returns the UR5 "
+        "(ur5_robot.urdf), not the UR3; this record follows the loader",
+    ),
+    "human": (
+        "HumanLoader sets the free-flyer joint placement rotation to Rx(+90 deg) "
+        "(see root_joint_rotation); no scaling with the default height/weight",
+    ),
+    "talos_legs": (
+        "TalosLegsLoader rebuilds the model keeping only joints with id < 14 "
+        "(universe, root_joint, 12 leg joints); bodies of removed joints are dropped, "
+        "not merged, so the upper body mass is missing; rotor parameters are then "
+        "re-read from the SRDF",
+    ),
+    "panda_collision": (
+        "PandaLoaderCollision resets q0 to pinocchio.neutral and srdf_path to None after "
+        "loading; only collision geometry changes (cylinders to capsules), not dynamics",
+    ),
+    "cassie": (
+        "SDF model with closed kinematic loops: root link 'pelvis' and parent guidance; "
+        "Pinocchio's URDF parser cannot read it",
+    ),
+}
+
+# SRDF files that carry <rotor_params> the loader ignores (has_rotor_parameters False).
+_IGNORED_ROTOR_NOTE = (
+    "SRDF has <rotor_params> but the loader does not read them (has_rotor_parameters "
+    "is False), so example_robot_data's model has zero armature"
+)
+
+
+class RobotDataMissingError(MtrDynError, ImportError):
+    """``example_robot_data`` is not installed (it comes with the ``engines`` extra)."""
+
+
+class UnknownRobotError(MtrDynError, ValueError):
+    """A robot name that is not in the registry; the message lists the valid names."""
+
+
+@dataclass(frozen=True, slots=True)
+class RobotRecord:
+    """One standard robot, as ``example_robot_data.load(name)`` would build it.
+
+    Attributes:
+        name: Key in ``example_robot_data.ROBOTS``.
+        loader: Name of the loader class.
+        urdf_path: Absolute path of the URDF, or None for SDF models.
+        sdf_path: Absolute path of the SDF, or None for URDF models.
+        srdf_path: Absolute path of the SRDF the loader reads, or None.
+        package_dir: Directory to pass as Pinocchio ``package_dirs`` (for meshes).
+        free_flyer: True when the loader adds a ``JointModelFreeFlyer`` root joint.
+        ref_posture: SRDF group state used as ``q0``; None means ``neutral``.
+        has_rotor_parameters: True when the loader reads armature from the SRDF.
+        root_joint_rotation: Row-major 3x3 rotation the loader imposes on the root
+            joint placement (``R_parent_joint``), or None.
+        keep_joints_below: The loader keeps only joints with id below this, or None.
+        n_revolute: URDF joints of type ``revolute``.
+        n_continuous: URDF joints of type ``continuous``.
+        n_prismatic: URDF joints of type ``prismatic``.
+        n_fixed: URDF joints of type ``fixed``.
+        n_other: URDF joints of any other type (floating, planar).
+        mimic_joints: Movable URDF joints carrying a ``<mimic>`` element.  Pinocchio's
+            URDF parser (``mimic=False``, what the loaders use) and hence
+            example_robot_data make them independent joints.
+        root_link: Name of the URDF link that is nobody's child (e.g. ``world``).
+        notes: Loader tweaks that change the model, in words.
+    """
+
+    name: str
+    loader: str
+    urdf_path: Path | None
+    sdf_path: Path | None
+    srdf_path: Path | None
+    package_dir: Path
+    free_flyer: bool
+    ref_posture: str | None
+    has_rotor_parameters: bool
+    root_joint_rotation: tuple[tuple[float, float, float], ...] | None = None
+    keep_joints_below: int | None = None
+    n_revolute: int = 0
+    n_continuous: int = 0
+    n_prismatic: int = 0
+    n_fixed: int = 0
+    n_other: int = 0
+    mimic_joints: tuple[str, ...] = ()
+    root_link: str | None = None
+    notes: tuple[str, ...] = ()
+
+    @property
+    def has_mimic(self) -> bool:
+        """True when the URDF has at least one mimic joint."""
+        return bool(self.mimic_joints)
+
+    @property
+    def description_path(self) -> Path:
+        """The URDF or SDF file, whichever the loader reads."""
+        path = self.urdf_path or self.sdf_path
+        assert path is not None
+        return path
+
+
+def _import_robot_data() -> Any:
+    try:
+        return importlib.import_module("example_robot_data")
+    except ImportError as exc:
+        raise RobotDataMissingError(
+            f"the robot registry needs the package example_robot_data ({exc}); {_INSTALL_HINT}"
+        ) from exc
+
+
+def robot_data_version() -> str:
+    """Version of ``example-robot-data-loaders``, which defines the registry.
+
+    It pins ``example-robot-data`` (the URDF/SRDF files) to the same version.
+    """
+    for dist in ("example-robot-data-loaders", "example-robot-data"):
+        try:
+            return importlib.metadata.version(dist)
+        except importlib.metadata.PackageNotFoundError:
+            continue
+    raise RobotDataMissingError(f"example-robot-data is not installed; {_INSTALL_HINT}")
+
+
+def _model_dir(erd: Any, subpath: str) -> Path:
+    # The loaders resolve files with getModelPath, searching sys.path; reuse it.
+    try:
+        return Path(erd.getModelPath(subpath)).resolve()
+    except OSError as exc:
+        raise RobotDataMissingError(
+            f"example_robot_data is installed but its model files are missing: {exc}"
+        ) from exc
+
+
+def _scan_urdf(path: Path) -> dict[str, Any]:
+    """Counts joint types, lists mimic joints and finds the root link of a URDF."""
+    root = ET.parse(path).getroot()
+    counts = {"revolute": 0, "continuous": 0, "prismatic": 0, "fixed": 0}
+    other = 0
+    mimic: list[str] = []
+    children: set[str] = set()
+    for joint in root.iter("joint"):
+        kind = joint.get("type")
+        if kind is None:  # <joint> inside <transmission> has no type
+            continue
+        if kind in counts:
+            counts[kind] += 1
+        else:
+            other += 1
+        # Some URDFs (Talos grippers) put <mimic> on fixed joints, where it does nothing.
+        if kind != "fixed" and joint.find("mimic") is not None:
+            mimic.append(joint.get("name", ""))
+        child = joint.find("child")
+        if child is not None:
+            children.add(child.get("link", ""))
+    links = [link.get("name", "") for link in root.findall("link")]
+    roots = [name for name in links if name not in children]
+    return {
+        "n_revolute": counts["revolute"],
+        "n_continuous": counts["continuous"],
+        "n_prismatic": counts["prismatic"],
+        "n_fixed": counts["fixed"],
+        "n_other": other,
+        "mimic_joints": tuple(mimic),
+        "root_link": roots[0] if len(roots) == 1 else None,
+    }
+
+
+def _srdf_has_rotor_params(path: Path) -> bool:
+    return ET.parse(path).getroot().find("rotor_params") is not None
+
+
+def _record(erd: Any, name: str, cls: type) -> RobotRecord:
+    urdf_name = getattr(cls, "urdf_filename", "")
+    sdf_name = getattr(cls, "sdf_filename", "")
+    if urdf_name:
+        sub = f"{cls.path}/{cls.urdf_subpath}/{urdf_name}"
+    else:
+        sub = f"{cls.path}/{cls.sdf_subpath}/{sdf_name}"
+    model_dir = _model_dir(erd, sub)
+    description = model_dir / sub
+    srdf_name = getattr(cls, "srdf_filename", "")
+    srdf = model_dir / cls.path / cls.srdf_subpath / srdf_name if srdf_name else None
+
+    notes = list(_NOTES.get(name, ()))
+    has_rotor = bool(cls.has_rotor_parameters) and srdf is not None
+    if srdf is not None and not has_rotor and _srdf_has_rotor_params(srdf):
+        notes.append(_IGNORED_ROTOR_NOTE)
+    ref_posture = cls.ref_posture if srdf is not None else None
+
+    scan = _scan_urdf(description) if urdf_name else {}
+    return RobotRecord(
+        name=name,
+        loader=cls.__name__,
+        urdf_path=description if urdf_name else None,
+        sdf_path=None if urdf_name else description,
+        srdf_path=None if name == "panda_collision" else srdf,
+        package_dir=(model_dir / "../..").resolve(),
+        free_flyer=bool(cls.free_flyer),
+        ref_posture=None if name == "panda_collision" else ref_posture,
+        has_rotor_parameters=has_rotor,
+        root_joint_rotation=_HUMAN_ROOT_ROTATION if name == "human" else None,
+        keep_joints_below=14 if name == "talos_legs" else None,
+        notes=tuple(notes),
+        **scan,
+    )
+
+
+@functools.cache
+def standard_robots() -> tuple[RobotRecord, ...]:
+    """All robots of ``example_robot_data.ROBOTS``, sorted by name.
+
+    Raises:
+        RobotDataMissingError: ``example_robot_data`` is not installed.
+    """
+    erd = _import_robot_data()
+    return tuple(_record(erd, name, cls) for name, cls in sorted(erd.ROBOTS.items()))
+
+
+def robot_record(name: str) -> RobotRecord:
+    """The record of one standard robot.
+
+    Raises:
+        UnknownRobotError: ``name`` is not a standard robot (a ValueError); the message
+            lists the valid names.
+    """
+    for record in standard_robots():
+        if record.name == name:
+            return record
+    valid = ", ".join(r.name for r in standard_robots())
+    raise UnknownRobotError(f"unknown robot {name!r}; expected one of: {valid}")
+
+
+def srdf_armature(
+    srdf_path: str | Path, joint_names: list[str] | tuple[str, ...]
+) -> dict[str, float]:
+    """Armature (reflected rotor inertia) per joint from an SRDF's ``<rotor_params>``.
+
+    Each ``<rotor_params><joint name=".." mass=".." gear_ratio=".."/>`` entry gives
+    the rotor inertia (attribute ``mass``, in kg m^2 despite its name) and the gear
+    ratio ``n``; the inertia seen at the joint is ``armature = rotor_inertia * n**2``
+    (example_robot_data.utils.readParamsFromSrdf).  Joints without an entry get 0.
+
+    Args:
+        srdf_path: SRDF file.
+        joint_names: Joints to report, in the order wanted.
+
+    Returns:
+        ``{joint_name: armature}`` for every name in ``joint_names``.
+
+    Raises:
+        ModelError: an entry lacks one of the attributes ``name``, ``mass``, ``gear_ratio``.
+
+    Entries for joints not in ``joint_names`` are skipped, as Pinocchio does (e.g.
+    ``talos_arm`` reads ``talos.srdf``, which lists every joint of the full robot).
+    """
+    path = Path(srdf_path)
+    armature = dict.fromkeys(joint_names, 0.0)
+    params = ET.parse(path).getroot().find("rotor_params")
+    if params is None:
+        return armature
+    for joint in params.findall("joint"):
+        name = joint.get("name")
+        mass, ratio = joint.get("mass"), joint.get("gear_ratio")
+        if name is None or mass is None or ratio is None:
+            raise ModelError(
+                f"needs attributes name, mass, gear_ratio; got {dict(joint.attrib)}",
+                file=str(path),
+                element="<rotor_params><joint>",
+            )
+        if name not in armature:
+            continue
+        armature[name] = float(mass) * float(ratio) ** 2
+    return armature
