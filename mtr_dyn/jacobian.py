@@ -1,0 +1,81 @@
+"""The geometric Jacobian by columns (lecture REMINDER 1, "METHOD 1").
+
+Column of joint i for a point ``p`` (world frame) on a body that joint i moves:
+
+* revolute: ``[z_i × (p − o_i); z_i]``
+* prismatic: ``[z_i; 0]``
+
+and zero when joint i is not between the root and the body (tree-aware). The
+lecture writes ``z_{i-1}``, ``o_{i-1}`` because in DH frame i-1 carries joint i's
+axis; here ``z_i``, ``o_i`` are the joint's own axis and origin in the world.
+
+Floating base, with ``v_base = (Rᵀ ṗ, ω_base)`` in the base frame: a point's
+velocity is ``ṗ + ω × (p − p_base) = R v_lin − [p − p_base]× R ω_b``, so the base
+columns are ``[[R, −[p − p_base]× R], [0, R]]``.
+
+Rows: linear (m/s) first, then angular (rad/s), both in world axes (Pinocchio's
+``LOCAL_WORLD_ALIGNED`` at the point).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .kinematics import Kinematics, forward_kinematics_batch
+from .model import Robot
+from .rotations import skew
+from .state import configuration, unbatch
+
+Array = NDArray[np.float64]
+
+
+def point_jacobian_batch(robot: Robot, kin: Kinematics, body: int, point: Array) -> Array:
+    """(B, 6, nv) Jacobian of a world point (B, 3) fixed on ``body``."""
+    B = point.shape[0]
+    J = np.zeros((B, 6, robot.nv))
+    if robot.floating_base:
+        R0 = kin.R[:, 0]
+        J[:, :3, :3] = R0
+        J[:, :3, 3:6] = -skew(point - kin.p[:, 0]) @ R0
+        J[:, 3:6, 3:6] = R0
+    off = robot.base_nv
+    for j in robot.support(body):
+        z = kin.z[:, j]
+        if robot.joints[j].is_revolute:
+            J[:, :3, off + j] = np.cross(z, point - kin.o[:, j])
+            J[:, 3:, off + j] = z
+        else:
+            J[:, :3, off + j] = z
+    return J
+
+
+def geometric_jacobian(
+    robot: Robot, q: object, link: str, point: object | None = None
+) -> Array:
+    """Jacobian (6, nv) (or (B, 6, nv)) of a point fixed on ``link``, world frame.
+
+    Args:
+        robot: the model.
+        q: configuration (nq,) or (B, nq).
+        link: name of a URDF link (merged links allowed).
+        point: coordinates (m) of the point in the link's frame; default its origin.
+
+    Returns:
+        ``J`` with ``[v; ω] = J v``: linear velocity of the point and angular velocity
+        of the link, both in world axes.
+    """
+    qb, single = configuration(robot, q)
+    kin = forward_kinematics_batch(robot, qb)
+    frame = robot.frame(link)
+    local = frame.placement[:3, 3].copy()
+    if point is not None:
+        offset = np.asarray(point, dtype=float)
+        if offset.shape != (3,) or not np.all(np.isfinite(offset)):
+            from .errors import StateError
+
+            raise StateError(f"point must be 3 finite numbers (m, link frame), got {point!r}")
+        local = local + frame.placement[:3, :3] @ offset
+    Rb = kin.R[:, frame.body]
+    p_world = kin.p[:, frame.body] + Rb @ local
+    return unbatch(point_jacobian_batch(robot, kin, frame.body, p_world), single)

@@ -1,0 +1,130 @@
+"""Rotation matrices from rpy, quaternions and axis-angle, batched over leading axes.
+
+Conventions: URDF rpy is fixed-axis X-Y-Z, ``R = Rz(yaw) Ry(pitch) Rx(roll)``.
+Quaternions are ``(x, y, z, w)`` (Pinocchio's order, scalar last).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+Array = NDArray[np.float64]
+
+
+def skew(v: Array) -> Array:
+    """``[v]×`` such that ``[v]× w = v × w``; ``v`` of shape (..., 3) gives (..., 3, 3)."""
+    v = np.asarray(v, dtype=float)
+    out = np.zeros(v.shape[:-1] + (3, 3))
+    out[..., 0, 1] = -v[..., 2]
+    out[..., 0, 2] = v[..., 1]
+    out[..., 1, 0] = v[..., 2]
+    out[..., 1, 2] = -v[..., 0]
+    out[..., 2, 0] = -v[..., 1]
+    out[..., 2, 1] = v[..., 0]
+    return out
+
+
+def matrix_from_rpy(rpy: Array) -> Array:
+    """URDF ``rpy`` (rad) to ``R = Rz(y) Ry(p) Rx(r)``; shape (..., 3) -> (..., 3, 3)."""
+    rpy = np.asarray(rpy, dtype=float)
+    cr, cp, cy = np.cos(rpy[..., 0]), np.cos(rpy[..., 1]), np.cos(rpy[..., 2])
+    sr, sp, sy = np.sin(rpy[..., 0]), np.sin(rpy[..., 1]), np.sin(rpy[..., 2])
+    R = np.empty(rpy.shape[:-1] + (3, 3))
+    R[..., 0, 0] = cy * cp
+    R[..., 0, 1] = cy * sp * sr - sy * cr
+    R[..., 0, 2] = cy * sp * cr + sy * sr
+    R[..., 1, 0] = sy * cp
+    R[..., 1, 1] = sy * sp * sr + cy * cr
+    R[..., 1, 2] = sy * sp * cr - cy * sr
+    R[..., 2, 0] = -sp
+    R[..., 2, 1] = cp * sr
+    R[..., 2, 2] = cp * cr
+    return R
+
+
+def matrix_from_axis_angle(axis: Array, angle: Array) -> Array:
+    """Rodrigues: ``R = I + sin θ [a]× + (1 − cos θ) [a]×²`` for a unit axis ``a``.
+
+    ``axis`` (3,) or (..., 3), ``angle`` (...) in rad; returns (..., 3, 3).
+    """
+    axis = np.asarray(axis, dtype=float)
+    angle = np.asarray(angle, dtype=float)
+    K = skew(axis)
+    K2 = K @ K
+    s = np.sin(angle)[..., None, None]
+    c = np.cos(angle)[..., None, None]
+    return np.eye(3) + s * K + (1.0 - c) * K2
+
+
+def matrix_from_quaternion(quat_xyzw: Array) -> Array:
+    """Unit quaternion ``(x, y, z, w)`` to R; the caller normalises (see ``state.py``)."""
+    qv = np.asarray(quat_xyzw, dtype=float)
+    x, y, z, w = qv[..., 0], qv[..., 1], qv[..., 2], qv[..., 3]
+    R = np.empty(qv.shape[:-1] + (3, 3))
+    R[..., 0, 0] = 1 - 2 * (y * y + z * z)
+    R[..., 0, 1] = 2 * (x * y - z * w)
+    R[..., 0, 2] = 2 * (x * z + y * w)
+    R[..., 1, 0] = 2 * (x * y + z * w)
+    R[..., 1, 1] = 1 - 2 * (x * x + z * z)
+    R[..., 1, 2] = 2 * (y * z - x * w)
+    R[..., 2, 0] = 2 * (x * z - y * w)
+    R[..., 2, 1] = 2 * (y * z + x * w)
+    R[..., 2, 2] = 1 - 2 * (x * x + y * y)
+    return R
+
+
+def quaternion_from_matrix(R: Array) -> Array:
+    """Rotation matrix (3, 3) to a unit quaternion ``(x, y, z, w)`` with ``w >= 0``."""
+    R = np.asarray(R, dtype=float)
+    tr = np.trace(R)
+    if tr > 0:
+        s = 2.0 * np.sqrt(tr + 1.0)
+        q = np.array(
+            [(R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s, s / 4]
+        )
+    else:
+        i = int(np.argmax(np.diag(R)))
+        j, k = (i + 1) % 3, (i + 2) % 3
+        s = 2.0 * np.sqrt(1.0 + R[i, i] - R[j, j] - R[k, k])
+        q = np.empty(4)
+        q[i] = s / 4
+        q[j] = (R[j, i] + R[i, j]) / s
+        q[k] = (R[k, i] + R[i, k]) / s
+        q[3] = (R[k, j] - R[j, k]) / s
+    q /= np.linalg.norm(q)
+    return q if q[3] >= 0 else -q
+
+
+def rotation_vector_from_matrix(R: Array) -> Array:
+    """Axis-angle ``θ a`` of R (the log map), robust near 0 and π; (..., 3, 3) -> (..., 3)."""
+    R = np.asarray(R, dtype=float)
+    cos_t = np.clip((np.trace(R, axis1=-2, axis2=-1) - 1.0) / 2.0, -1.0, 1.0)
+    theta = np.arccos(cos_t)
+    w = np.stack(
+        [R[..., 2, 1] - R[..., 1, 2], R[..., 0, 2] - R[..., 2, 0], R[..., 1, 0] - R[..., 0, 1]],
+        axis=-1,
+    )
+    s = np.sin(theta)
+    # θ/(2 sin θ) → 1/2 as θ → 0 (series), so small angles keep full precision.
+    small = theta < 1e-6
+    factor = np.where(small, 0.5 + theta**2 / 12.0, theta / (2.0 * np.where(small, 1.0, s)))
+    out = factor[..., None] * w
+    # Near π the antisymmetric part vanishes: take the axis from the symmetric part.
+    near_pi = theta > np.pi - 1e-4
+    if np.any(near_pi):
+        Rn = R[near_pi] if R.ndim > 2 else R[None]
+        th = theta[near_pi] if R.ndim > 2 else np.atleast_1d(theta)
+        B = (Rn + np.eye(3)) / 2.0
+        idx = np.argmax(np.diagonal(B, axis1=-2, axis2=-1), axis=-1)
+        axes = B[np.arange(len(idx)), :, idx]
+        axes /= np.linalg.norm(axes, axis=-1, keepdims=True)
+        # Fix the sign with the (small) antisymmetric part where it is informative.
+        wn = w[near_pi] if R.ndim > 2 else w[None]
+        sign = np.where(np.einsum("...i,...i->...", axes, wn) < 0, -1.0, 1.0)
+        vals = axes * (sign * th)[..., None]
+        if R.ndim > 2:
+            out[near_pi] = vals
+        else:
+            out = vals[0]
+    return out
