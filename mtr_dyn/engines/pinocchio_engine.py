@@ -126,16 +126,13 @@ class PinocchioRobot:
         return cv.ours_from_pin_jacobian(np.array(J), self.layout)
 
     def kinetic_energy(self, q, v) -> float:
-        """``½ vᵀ M v``: ``computeKineticEnergy`` (links) + ``½ Σ armature v²`` (rotors).
+        """``½ vᵀ M v`` (``computeKineticEnergy``), J.
 
-        Pinocchio's ``computeKineticEnergy`` sums link energies only; the armature that CRBA
-        adds to M's diagonal is added here so that the result is ``½ vᵀ M v``.
+        Measured with pin 4.1.0: ``computeKineticEnergy`` includes the armature, i.e. it
+        equals ``½ vᵀ crba(q) v`` (tests/test_engine_conventions.py checks it).
         """
         pin = require("pinocchio")
-        v = np.asarray(v, dtype=float)
-        ke = pin.computeKineticEnergy(self.model, self.data, self._q(q), self._v(v))
-        n0 = cv.FREE_FLYER_NV if self.floating_base else 0
-        return float(ke + 0.5 * np.sum(self.armature * v[n0:] ** 2))
+        return float(pin.computeKineticEnergy(self.model, self.data, self._q(q), self._v(v)))
 
     def potential_energy(self, q) -> float:
         """``P = −Σ m_i gᵀ c_i`` (``computePotentialEnergy``), J."""
