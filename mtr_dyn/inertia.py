@@ -97,8 +97,7 @@ def inertia_findings(name: str, mass: float, inertia: Array) -> list[Finding]:
             Finding(
                 "inertia_not_positive_definite",
                 name,
-                f"principal moments {np.array2string(moments, precision=6)} kg m² "
-                "are not all > 0",
+                f"principal moments {np.array2string(moments, precision=6)} kg m² are not all > 0",
             )
         )
     a, b, c = np.sort(moments)

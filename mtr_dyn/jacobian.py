@@ -50,9 +50,7 @@ def point_jacobian_batch(robot: Robot, kin: Kinematics, body: int, point: Array)
     return J
 
 
-def geometric_jacobian(
-    robot: Robot, q: object, link: str, point: object | None = None
-) -> Array:
+def geometric_jacobian(robot: Robot, q: object, link: str, point: object | None = None) -> Array:
     """Jacobian (6, nv) (or (B, 6, nv)) of a point fixed on ``link``, world frame.
 
     Args:

@@ -42,9 +42,7 @@ class Kinematics:
 
 def _axis_rotation(axis: Array, angle: Array) -> Array:
     """Rodrigues for one fixed unit axis and a batch of angles: (B,) -> (B, 3, 3)."""
-    K = np.array(
-        [[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]]
-    )
+    K = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
     s = np.sin(angle)[:, None, None]
     c = np.cos(angle)[:, None, None]
     return np.eye(3) + s * K + (1.0 - c) * (K @ K)

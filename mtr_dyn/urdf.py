@@ -132,7 +132,9 @@ class _Reader:
             I_local = np.zeros((3, 3))
         else:
             w = f"{where}/inertial/inertia"
-            v = {k: self.scalar(in_el, k, 0.0, w) for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")}
+            v = {
+                k: self.scalar(in_el, k, 0.0, w) for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+            }
             I_local = np.array(
                 [
                     [v["ixx"], v["ixy"], v["ixz"]],
@@ -197,8 +199,21 @@ class _Reader:
                 self.scalar(mim, "multiplier", 1.0, f"{where}/mimic"),
                 self.scalar(mim, "offset", 0.0, f"{where}/mimic"),
             )
-        return _Joint(name, kind, links[0], links[1], origin, axis, lower, upper, velocity,
-                      effort, damping, friction, mimic)
+        return _Joint(
+            name,
+            kind,
+            links[0],
+            links[1],
+            origin,
+            axis,
+            lower,
+            upper,
+            velocity,
+            effort,
+            damping,
+            friction,
+            mimic,
+        )
 
 
 def read_urdf_text(path: str | os.PathLike[str]) -> str:
@@ -306,8 +321,10 @@ def robot_from_urdf_text(
         children[joint.parent].append(joint)
     for joint in joints.values():
         if joint.mimic is not None and joint.mimic.joint not in joints:
-            raise rd.error(f"mimic joint={joint.mimic.joint!r} names no <joint>",
-                           f"<joint name={joint.name!r}>/mimic")
+            raise rd.error(
+                f"mimic joint={joint.mimic.joint!r} names no <joint>",
+                f"<joint name={joint.name!r}>/mimic",
+            )
     roots = [name for name in links if name not in parent_of]
     if not roots:
         raise rd.error("no root link: the joints form a cycle")
@@ -342,9 +359,19 @@ def robot_from_urdf_text(
             bodies_parts.append([])
             out_joints.append(
                 Joint(
-                    joint.name, joint.kind, body, child, T, joint.axis,  # type: ignore[arg-type]
-                    joint.lower, joint.upper, joint.velocity, joint.effort,
-                    joint.damping, joint.friction, joint.mimic,
+                    joint.name,
+                    joint.kind,
+                    body,
+                    child,
+                    T,
+                    joint.axis,  # type: ignore[arg-type]
+                    joint.lower,
+                    joint.upper,
+                    joint.velocity,
+                    joint.effort,
+                    joint.damping,
+                    joint.friction,
+                    joint.mimic,
                 )
             )
             walk(joint.child, child, np.eye(4))
@@ -367,15 +394,22 @@ def robot_from_urdf_text(
             elif link.mass > 0.0 or np.any(link.inertia):
                 findings.extend(inertia_findings(link_name, link.mass, link.inertia))
             pieces.append(
-                (link.mass, T[:3, :3] @ link.com + T[:3, 3], rotate_inertia(T[:3, :3], link.inertia))
+                (
+                    link.mass,
+                    T[:3, :3] @ link.com + T[:3, 3],
+                    rotate_inertia(T[:3, :3], link.inertia),
+                )
             )
         mass, com, inertia = combine(pieces)
         moving = b > 0 or floating_base
         if moving and mass <= 0.0:
             findings.append(
-                Finding("massless_moving_body", body_names[b],
-                        f"moving body {body_names[b]!r} (links {[n for n, _ in parts]}) "
-                        "has zero total mass")
+                Finding(
+                    "massless_moving_body",
+                    body_names[b],
+                    f"moving body {body_names[b]!r} (links {[n for n, _ in parts]}) "
+                    "has zero total mass",
+                )
             )
         bodies.append(Body(body_names[b], mass, com, inertia, tuple(n for n, _ in parts)))
 

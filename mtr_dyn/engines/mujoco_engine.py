@@ -299,6 +299,32 @@ def _write_back_inertias(model, urdf_path: str) -> dict[str, dict[str, Any]]:
     return changes
 
 
+def _check_world_root(path: str) -> None:
+    """A root link named ``world`` becomes MuJoCo's world body, so the free joint goes on
+    its child while Pinocchio's free flyer moves the ``world`` link itself. Both bases
+    coincide only if the joint ``world -> child`` is fixed with an identity origin."""
+    root = _parse(path)
+    links = {link.get("name") for link in root.iter("link")}
+    children = {j.find("child").get("link") for j in root.iter("joint")
+                if j.find("child") is not None}
+    if (links - children) != {"world"}:
+        return
+    for joint in root.iter("joint"):
+        parent = joint.find("parent")
+        if parent is None or parent.get("link") != "world":
+            continue
+        origin = joint.find("origin")
+        vals = [] if origin is None else (origin.get("xyz", "0 0 0") + " "
+                                          + origin.get("rpy", "0 0 0")).split()
+        if joint.get("type") != "fixed" or any(float(x) != 0.0 for x in vals):
+            raise EngineRefused(
+                "mujoco", path, f"root link 'world' joined to {joint.find('child').get('link')!r}"
+                f" by joint {joint.get('name')!r} (type {joint.get('type')}, origin {vals}):"
+                " expected a fixed joint with identity origin, so that MuJoCo's free body"
+                " coincides with the URDF root link"
+            )
+
+
 def load_mujoco(
     urdf_path: str | Path,
     *,
@@ -331,6 +357,7 @@ def load_mujoco(
         spec.compiler.boundinertia = FIX_BOUND_INERTIA
         spec.compiler.balanceinertia = True
     if floating_base:
+        _check_world_root(path)
         body = spec.worldbody.first_body()
         if body is None:
             raise EngineRefused("mujoco", path, "no body under the world for the free joint")

@@ -1,0 +1,352 @@
+"""Euler-Lagrange dynamics, the lecture's way: D(q), Christoffel symbols, C(q, q̇), g(q).
+
+``D(q) q̈ + C(q, q̇) q̇ + g(q) = τ`` (lecture "Euler-Lagrange Equation of a Robot").
+
+* ``D(q) = Σ_i m_i J_vciᵀ J_vci + J_ωiᵀ R_i I_i R_iᵀ J_ωi`` plus the joint armature on
+  the diagonal (rotor inertia reflected through the gear, kg m² or kg).
+* ``P(q) = −Σ_i m_i gᵀ r_ci`` with ``g`` the gravity *vector* of the model (world
+  frame, default (0, 0, −9.81) m/s²). The lecture writes ``P = Σ gᵀ r_ci m_i`` with
+  ``g`` pointing *up*; both give P = m·9.81·height. ``g(q) = ∂P/∂q = −Σ m_i J_vciᵀ g``.
+* Christoffel symbols ``c_ijk = ½ (∂d_kj/∂q_i + ∂d_ki/∂q_j − ∂d_ij/∂q_k)`` and
+  ``C_kj = Σ_i c_ijk q̇_i`` (Spong, Hutchinson & Vidyasagar; ERRATA 1: the notes
+  print the first term as ∂d_kj/∂q_j, which breaks the skew symmetry of Ḋ − 2C).
+  ∂D/∂q_k is exact, from the derivatives of the Jacobian columns (no finite
+  differences anywhere):
+
+  - joint k revolute and an ancestor of (or equal to) column i's joint:
+    the whole column turns with z_k: ``∂J_i/∂q_k = z_k × J_i`` (both halves);
+  - column i's joint a strict ancestor of k: only the point moves:
+    ``∂J_vi/∂q_k = z_i × J_vk`` (revolute i), 0 (prismatic i);
+  - prismatic k before i: nothing turns, 0;
+  - ``∂(R I Rᵀ)/∂q_k = [z_k]× 𝓘 − 𝓘 [z_k]×`` for revolute k in the body's support.
+
+Floating base (Boltzmann-Hamel). The base velocity ``(Rᵀ ṗ, ω_b)`` is a
+quasi-velocity: the directions ``X_a`` it measures (left-invariant fields of
+SE(3)) do not commute, ``[X_ξ, X_η] = X_[ξ,η]`` with the se(3) bracket
+``[(v1, ω1), (v2, ω2)] = (ω1 × v2 − ω2 × v1, ω1 × ω2)``. D does not depend on the
+base pose in these coordinates (a rigid motion of the whole robot leaves the
+kinetic energy unchanged), so every ∂D along a base direction is 0. Hamel's
+equations ``d/dt ∂T/∂v − ad*_v (∂T/∂v) − X(L) = τ`` add, for the base rows, the
+term ``−ad*_{v_b} p_b`` with ``p_b = (D v)_base = (p_lin, p_ang)`` and
+``ad*_{(v, ω)} (p_lin, p_ang) = (p_lin × ω, p_lin × v + p_ang × ω)``. As a matrix
+this is ``H(p_b) v_b`` with ``H(p) = [[0, [p_lin]×], [[p_lin]×, [p_ang]×]]``, which is
+skew-symmetric, so ``C = C_Christoffel − H(p_b)`` keeps ``Ḋ − 2C`` skew and
+``C q̇`` is the true bias. (Check against Newton-Euler: ``m(v̇ + ω × v) = f`` for a
+single body.)
+
+Shapes: a single state gives unbatched results; (B, n) inputs give (B, ...).
+Units: SI (kg, m, s, rad, N, N m).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .kinematics import Kinematics, forward_kinematics_batch
+from .model import Robot
+from .rotations import skew
+from .state import configuration, matching, unbatch
+
+Array = NDArray[np.float64]
+
+# Chunk size target for the (B, n, n, n) derivative tensors: keeps peak memory
+# bounded whatever B is.
+_CHUNK_BYTES = 64 * 1024 * 1024
+
+
+@dataclass(frozen=True)
+class BodyColumns:
+    """Jacobian columns of one body's centre of mass, restricted to its support.
+
+    Attributes:
+        cols: (n_b,) indices into v of the columns that can be nonzero.
+        axes: (B, n_b, 3) world axis of each column (base columns: ``R e_a``).
+        revolute: (n_b,) True where the column rotates (revolute joints, base ω).
+        is_joint: (n_b,) True for joint columns (False for base columns).
+        Jv: (B, n_b, 3) linear columns at the com (m/s per unit rate), world frame.
+        Jw: (B, n_b, 3) angular columns (rad/s per unit rate), world frame.
+        inertia_world: (B, 3, 3) ``R I Rᵀ`` about the com.
+        mass: body mass (kg).
+    """
+
+    cols: Array
+    axes: Array
+    revolute: Array
+    is_joint: Array
+    Jv: Array
+    Jw: Array
+    inertia_world: Array
+    mass: float
+
+
+def body_columns(robot: Robot, kin: Kinematics) -> list[BodyColumns]:
+    """The com Jacobian columns of every body (lecture: ``J_vci``, ``J_ωi``)."""
+    out = []
+    B = kin.R.shape[0]
+    off = robot.base_nv
+    for b, body in enumerate(robot.bodies):
+        support = robot.support(b)
+        c = kin.com[:, b]
+        n_b = off + len(support)
+        axes = np.zeros((B, n_b, 3))
+        Jv = np.zeros((B, n_b, 3))
+        Jw = np.zeros((B, n_b, 3))
+        revolute = np.zeros(n_b, dtype=bool)
+        is_joint = np.zeros(n_b, dtype=bool)
+        cols = np.zeros(n_b, dtype=int)
+        if robot.floating_base:
+            R0 = kin.R[:, 0]
+            axes[:, 0:3] = np.swapaxes(R0, 1, 2)  # column a is R e_a
+            axes[:, 3:6] = axes[:, 0:3]
+            Jv[:, 0:3] = axes[:, 0:3]
+            Jv[:, 3:6] = np.cross(axes[:, 3:6], (c - kin.p[:, 0])[:, None, :])
+            Jw[:, 3:6] = axes[:, 3:6]
+            revolute[3:6] = True
+            cols[:6] = np.arange(6)
+        for n, j in enumerate(support, start=off):
+            z = kin.z[:, j]
+            axes[:, n] = z
+            cols[n] = off + j
+            is_joint[n] = True
+            if robot.joints[j].is_revolute:
+                revolute[n] = True
+                Jv[:, n] = np.cross(z, c - kin.o[:, j])
+                Jw[:, n] = z
+            else:
+                Jv[:, n] = z
+        R = kin.R[:, b]
+        Iw = R @ body.inertia @ np.swapaxes(R, 1, 2)
+        out.append(BodyColumns(cols, axes, revolute, is_joint, Jv, Jw, Iw, body.mass))
+    return out
+
+
+def _mass_matrix_from_columns(robot: Robot, columns: list[BodyColumns], B: int) -> Array:
+    D = np.zeros((B, robot.nv, robot.nv))
+    for bc in columns:
+        if bc.cols.size == 0:
+            continue
+        blk = bc.mass * np.einsum("bic,bjc->bij", bc.Jv, bc.Jv)
+        IJw = np.einsum("bcd,bjd->bcj", bc.inertia_world, bc.Jw)
+        blk += np.einsum("bic,bcj->bij", bc.Jw, IJw)
+        D[:, bc.cols[:, None], bc.cols[None, :]] += blk
+    idx = np.arange(robot.nv)
+    D[:, idx, idx] += robot.armature
+    return D
+
+
+def _mass_matrix_derivatives(robot: Robot, columns: list[BodyColumns], B: int) -> Array:
+    """``dD[b, k] = ∂D/∂q_k`` (B, nv, nv, nv), exact; zero along base directions."""
+    n = robot.nv
+    dD = np.zeros((B, n, n, n))
+    for bc in columns:
+        nb = bc.cols.size
+        if nb == 0 or not np.any(bc.is_joint):
+            continue
+        order = np.arange(nb)
+        # X[:, a, c] = axis_a × Jv_c, Y[:, a, c] = axis_a × Jw_c   (B, nb, nb, 3)
+        X = np.cross(bc.axes[:, :, None, :], bc.Jv[:, None, :, :])
+        Y = np.cross(bc.axes[:, :, None, :], bc.Jw[:, None, :, :])
+        kk = np.nonzero(bc.is_joint)[0]  # derivative directions: joint columns only
+        k_le_i = (order[kk][:, None] <= order[None, :]) & bc.revolute[kk][:, None]
+        i_lt_k = (order[None, :] < order[kk][:, None]) & bc.revolute[None, :]
+        # dJv[:, k, i] = z_k × Jv_i (k revolute, k ≤ i) + z_i × Jv_k (i revolute, i < k)
+        dJv = (
+            k_le_i[None, :, :, None] * X[:, kk, :, :]
+            + i_lt_k[None, :, :, None] * np.swapaxes(X, 1, 2)[:, kk, :, :]
+        )
+        dJw = k_le_i[None, :, :, None] * Y[:, kk, :, :]
+        Iw = bc.inertia_world
+        # ∂𝓘/∂q_k = [z_k]× 𝓘 − 𝓘 [z_k]× for revolute k.
+        Zk = skew(bc.axes[:, kk, :]) * bc.revolute[kk][None, :, None, None]
+        dIw = Zk @ Iw[:, None] - Iw[:, None] @ Zk
+        t = bc.mass * np.einsum("bkic,bjc->bkij", dJv, bc.Jv)
+        IJw = np.einsum("bcd,bjd->bcj", Iw, bc.Jw)  # (B, 3, nb)
+        t += np.einsum("bkic,bcj->bkij", dJw, IJw)
+        t = t + np.swapaxes(t, 2, 3)
+        t += np.einsum("bic,bkcd,bjd->bkij", bc.Jw, dIw, bc.Jw)
+        cols = bc.cols
+        dD[:, cols[kk][:, None, None], cols[None, :, None], cols[None, None, :]] += t
+    return dD
+
+
+def _chunks(B: int, per_state_bytes: int) -> Iterator[slice]:
+    step = max(1, _CHUNK_BYTES // max(per_state_bytes, 1))
+    for start in range(0, B, step):
+        yield slice(start, min(B, start + step))
+
+
+def _hamel(robot: Robot, D: Array, v: Array) -> Array:
+    """``H(p_b)`` (B, nv, nv) with ``p_b = (D v)[:6]``: the Boltzmann-Hamel correction."""
+    H = np.zeros((v.shape[0], robot.nv, robot.nv))
+    if robot.floating_base:
+        p = np.einsum("bij,bj->bi", D[:, :6, :], v)
+        Pl, Pa = skew(p[:, :3]), skew(p[:, 3:6])
+        H[:, 0:3, 3:6] = Pl
+        H[:, 3:6, 0:3] = Pl
+        H[:, 3:6, 3:6] = Pa
+    return H
+
+
+def _gravity_from_columns(robot: Robot, columns: list[BodyColumns], B: int) -> Array:
+    g = np.zeros((B, robot.nv))
+    for bc in columns:
+        if bc.cols.size:
+            g[:, bc.cols] -= bc.mass * np.einsum("bic,c->bi", bc.Jv, robot.gravity)
+    return g
+
+
+def _coriolis_from(dD: Array, v: Array) -> Array:
+    """``C_kj = ½ (Σ_i v_i ∂_i d_kj + Σ_i v_i ∂_j d_ki − Σ_i v_i ∂_k d_ij)``."""
+    Ddot = np.einsum("bikj,bi->bkj", dD, v)
+    A = np.einsum("bjki,bi->bkj", dD, v)
+    T = np.einsum("bkij,bi->bkj", dD, v)
+    return 0.5 * (Ddot + A - T)
+
+
+def _map_batched(
+    robot: Robot, q: object, fn: Callable[[Array, slice], Array], per_state: int
+) -> tuple[Array, bool, Array]:
+    qb, single = configuration(robot, q)
+    parts = [fn(qb[s], s) for s in _chunks(qb.shape[0], per_state)]
+    return np.concatenate(parts, axis=0), single, qb
+
+
+# ---------------------------------------------------------------- public API --
+def mass_matrix(robot: Robot, q: object) -> Array:
+    """Joint-space inertia ``D(q)`` (nv, nv) [kg m², kg], or (B, nv, nv).
+
+    ``D = Σ m_i J_vciᵀ J_vci + J_ωiᵀ R_i I_i R_iᵀ J_ωi + diag(armature)``.
+    """
+    n = robot.nv
+
+    def fn(qc: Array, _: slice) -> Array:
+        return _mass_matrix_from_columns(
+            robot, body_columns(robot, forward_kinematics_batch(robot, qc)), qc.shape[0]
+        )
+
+    out, single, _ = _map_batched(robot, q, fn, 8 * (n * n + 40 * n * len(robot.bodies)))
+    return unbatch(out, single)
+
+
+def mass_matrix_derivatives(robot: Robot, q: object) -> Array:
+    """``∂D/∂q_k`` stacked as (nv, nv, nv) ``[k, i, j]`` (or batched), exact.
+
+    For a floating base the base entries are derivatives along the base-frame
+    directions ``X_a``, which are zero (D is invariant under rigid motions).
+    """
+    n = robot.nv
+
+    def fn(qc: Array, _: slice) -> Array:
+        cols = body_columns(robot, forward_kinematics_batch(robot, qc))
+        return _mass_matrix_derivatives(robot, cols, qc.shape[0])
+
+    out, single, _ = _map_batched(robot, q, fn, 8 * 4 * n**3)
+    return unbatch(out, single)
+
+
+def christoffel(robot: Robot, q: object) -> Array:
+    """Christoffel symbols ``c[i, j, k] = ½ (∂d_kj/∂q_i + ∂d_ki/∂q_j − ∂d_ij/∂q_k)``.
+
+    Shape (nv, nv, nv) (or batched). ERRATA 1 fixes the notes' first term. For a
+    floating base these are the symbols along the quasi-velocity directions; the
+    Boltzmann-Hamel term is not a Christoffel symbol (see :func:`coriolis_matrix`).
+    """
+    dD = mass_matrix_derivatives(robot, q)
+    # dD[..., i, k, j] = ∂_i d_kj
+    t1 = np.swapaxes(dD, -1, -2)  # [i, j, k] <- ∂_i d_kj  (d symmetric: ∂_i d_jk)
+    t2 = np.moveaxis(dD, -3, -2)  # [i, j, k] <- ∂_j d_ik
+    t3 = np.moveaxis(dD, -3, -1)  # [i, j, k] <- ∂_k d_ij
+    return 0.5 * (t1 + t2 - t3)
+
+
+def coriolis_matrix(robot: Robot, q: object, qd: object) -> Array:
+    """``C(q, q̇)`` (nv, nv) with ``C_kj = Σ_i c_ijk q̇_i`` (minus the Hamel term ``H``).
+
+    Satisfies ``Ḋ − 2C`` skew-symmetric and gives the true Coriolis/centrifugal
+    force ``C q̇`` (N, N m) for fixed and floating bases.
+    """
+    n = robot.nv
+    qb, single = configuration(robot, q)
+    vb = matching(robot, qd, qb.shape[0], "qd")
+    parts = []
+    for s in _chunks(qb.shape[0], 8 * 5 * n**3):
+        cols = body_columns(robot, forward_kinematics_batch(robot, qb[s]))
+        B = qb[s].shape[0]
+        dD = _mass_matrix_derivatives(robot, cols, B)
+        C = _coriolis_from(dD, vb[s])
+        if robot.floating_base:
+            D = _mass_matrix_from_columns(robot, cols, B)
+            C -= _hamel(robot, D, vb[s])
+        parts.append(C)
+    return unbatch(np.concatenate(parts, axis=0), single)
+
+
+def mass_matrix_rate(robot: Robot, q: object, qd: object) -> Array:
+    """``Ḋ = Σ_k ∂D/∂q_k q̇_k`` (nv, nv), exact (base directions contribute 0)."""
+    dD = mass_matrix_derivatives(robot, q)
+    qdb = np.asarray(qd, dtype=float)
+    return np.einsum("...kij,...k->...ij", dD, qdb)
+
+
+def gravity_vector(robot: Robot, q: object) -> Array:
+    """``g(q) = ∂P/∂q = −Σ_i m_i J_vciᵀ g`` (nv,) [N, N m]; base rows in the base frame."""
+
+    def fn(qc: Array, _: slice) -> Array:
+        cols = body_columns(robot, forward_kinematics_batch(robot, qc))
+        return _gravity_from_columns(robot, cols, qc.shape[0])
+
+    out, single, _ = _map_batched(robot, q, fn, 8 * 40 * robot.nv * len(robot.bodies))
+    return unbatch(out, single)
+
+
+def coriolis_forces(robot: Robot, q: object, qd: object) -> Array:
+    """``C(q, q̇) q̇`` (nv,) [N, N m]: Coriolis and centrifugal forces only."""
+    C = coriolis_matrix(robot, q, qd)
+    return np.einsum("...ij,...j->...i", C, np.asarray(qd, dtype=float))
+
+
+def bias_forces(robot: Robot, q: object, qd: object) -> Array:
+    """``C(q, q̇) q̇ + g(q)`` (nv,) [N, N m] (Pinocchio's ``nonLinearEffects``)."""
+    return coriolis_forces(robot, q, qd) + gravity_vector(robot, q)
+
+
+def inverse_dynamics(robot: Robot, q: object, qd: object, qdd: object) -> Array:
+    """``τ = D q̈ + C q̇ + g`` (nv,) [N, N m], Euler-Lagrange form."""
+    D = mass_matrix(robot, q)
+    return np.einsum("...ij,...j->...i", D, np.asarray(qdd, dtype=float)) + bias_forces(
+        robot, q, qd
+    )
+
+
+def forward_dynamics(robot: Robot, q: object, qd: object, tau: object) -> Array:
+    """``q̈ = D⁻¹ (τ − C q̇ − g)`` by Cholesky of D (nv,) [rad/s², m/s²].
+
+    Raises:
+        numpy.linalg.LinAlgError: when D is not positive definite (e.g. a massless
+        moving body), which no acceleration can fix.
+    """
+    D = mass_matrix(robot, q)
+    rhs = np.asarray(tau, dtype=float) - bias_forces(robot, q, qd)
+    L = np.linalg.cholesky(D)
+    y = np.linalg.solve(L, rhs[..., None])
+    return np.linalg.solve(np.swapaxes(L, -1, -2), y)[..., 0]
+
+
+def kinetic_energy(robot: Robot, q: object, qd: object) -> Array:
+    """``K = ½ q̇ᵀ D(q) q̇`` (J), armature (rotor energy) included."""
+    D = mass_matrix(robot, q)
+    v = np.asarray(qd, dtype=float)
+    return 0.5 * np.einsum("...i,...ij,...j->...", v, D, v)
+
+
+def potential_energy(robot: Robot, q: object) -> Array:
+    """``P = −Σ_i m_i gᵀ r_ci`` (J), zero when every com is at the world origin."""
+    qb, single = configuration(robot, q)
+    kin = forward_kinematics_batch(robot, qb)
+    masses = np.array([b.mass for b in robot.bodies])
+    P = -np.einsum("n,bnc,c->b", masses, kin.com, robot.gravity)
+    return unbatch(P, single)
