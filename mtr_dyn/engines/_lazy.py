@@ -6,7 +6,11 @@ import importlib
 from types import ModuleType
 
 #: Import name -> distribution name, for the error message.
-_DISTRIBUTIONS = {"pinocchio": "pin", "mujoco": "mujoco", "example_robot_data": "example-robot-data"}
+_DISTRIBUTIONS = {
+    "pinocchio": "pin",
+    "mujoco": "mujoco",
+    "example_robot_data": "example-robot-data",
+}
 
 
 try:

@@ -10,7 +10,8 @@ from typing import Any
 
 import numpy as np
 
-from mtr_dyn.engines import EngineRefused, conventions as cv
+from mtr_dyn.engines import EngineRefused
+from mtr_dyn.engines import conventions as cv
 from mtr_dyn.engines._lazy import require
 from mtr_dyn.engines.pinocchio_engine import BodyInertia
 
@@ -220,10 +221,10 @@ def urdf_inertials(urdf_path: str | Path) -> dict[str, UrdfInertial]:
                                                  origin.get("rpy", "0 0 0").split()]
         mass_el, I_el = inertial.find("mass"), inertial.find("inertia")
         mass = float(mass_el.get("value", 0.0)) if mass_el is not None else 0.0
-        g = (lambda k: float(I_el.get(k, 0.0))) if I_el is not None else (lambda k: 0.0)
-        I_in = np.array([[g("ixx"), g("ixy"), g("ixz")],
-                         [g("ixy"), g("iyy"), g("iyz")],
-                         [g("ixz"), g("iyz"), g("izz")]])
+        attrib = {} if I_el is None else I_el.attrib
+        xx, xy, xz, yy, yz, zz = (float(attrib.get(k, 0.0))
+                                  for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"))
+        I_in = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
         R = _rpy_matrix(rpy)
         out[link.get("name")] = UrdfInertial(mass, np.array(xyz), R @ I_in @ R.T)
     return out

@@ -9,7 +9,8 @@ from typing import Any
 
 import numpy as np
 
-from mtr_dyn.engines import EngineRefused, conventions as cv
+from mtr_dyn.engines import EngineRefused
+from mtr_dyn.engines import conventions as cv
 from mtr_dyn.engines._lazy import require
 
 #: Pinocchio joint short names that are one-dof joints of the mtr_dyn layout.
