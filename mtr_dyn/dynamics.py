@@ -344,9 +344,15 @@ def kinetic_energy(robot: Robot, q: object, qd: object) -> Array:
 
 
 def potential_energy(robot: Robot, q: object) -> Array:
-    """``P = −Σ_i m_i gᵀ r_ci`` (J), zero when every com is at the world origin."""
+    """``P = −Σ_i m_i gᵀ r_ci`` (J) over the bodies that move.
+
+    Zero when every moving com is at the world origin. For a fixed base the root
+    body's term is a constant and is left out, as Pinocchio does.
+    """
     qb, single = configuration(robot, q)
     kin = forward_kinematics_batch(robot, qb)
     masses = np.array([b.mass for b in robot.bodies])
+    if not robot.floating_base:
+        masses[0] = 0.0
     P = -np.einsum("n,bnc,c->b", masses, kin.com, robot.gravity)
     return unbatch(P, single)
