@@ -1,0 +1,123 @@
+"""Statics: joint torques that balance a wrench at a tool point (REMINDERs 7, 8).
+
+Wrench ``F = [f; n]`` (N, N m): force and moment about the tool point, world frame.
+Two independent routes, which must agree (ERRATA 10):
+
+* duality, ``τ = Jᵀ F`` with the geometric Jacobian of the same point
+  (:func:`joint_torques_from_wrench`);
+* the backward force/moment recursion (:func:`static_recursion`), which uses only
+  the joints' local transforms ``ⁱT_{i+1}`` (not the Jacobian, not
+  :mod:`mtr_dyn.kinematics`).
+
+Floating base: the base entries of τ are the wrench transmitted to the base, in the
+base frame and about its origin, ``[Rᵀ f; Rᵀ (n + (p − p_base) × f)]``, which is what
+``Jᵀ F`` gives with the quasi-velocity base columns of :mod:`mtr_dyn.jacobian`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .errors import StateError
+from .jacobian import geometric_jacobian
+from .model import Robot
+from .rotations import matrix_from_axis_angle, matrix_from_quaternion
+from .state import configuration, unbatch
+
+Array = NDArray[np.float64]
+
+
+def _wrench(robot: Robot, wrench: object, batch: int) -> Array:
+    try:
+        W = np.asarray(wrench, dtype=float)
+    except (TypeError, ValueError):
+        raise StateError("wrench is not numeric") from None
+    if W.shape not in ((6,), (batch, 6)) and not (W.ndim == 2 and W.shape == (1, 6)):
+        raise StateError(f"wrench has shape {W.shape}; expected (6,) or ({batch}, 6)")
+    if not np.all(np.isfinite(W)):
+        raise StateError(f"wrench of robot {robot.name!r} has non-finite entries")
+    return np.broadcast_to(W.reshape(-1, 6), (batch, 6))
+
+
+def joint_torques_from_wrench(
+    robot: Robot, q: object, link: str, wrench: object, point: object | None = None
+) -> Array:
+    """``τ = Jᵀ F`` (nv,) or (B, nv) (REMINDER 7, velocity-force duality).
+
+    Args:
+        robot: the model.
+        q: configuration (nq,) or (B, nq).
+        link: the link the wrench acts on.
+        wrench: ``[f; n]`` (6,) or (B, 6), world frame, moment about the point.
+        point: the point (m) in the link's frame; default the link origin.
+    """
+    qb, single = configuration(robot, q)
+    J = geometric_jacobian(robot, qb, link, point)
+    W = _wrench(robot, wrench, qb.shape[0])
+    return unbatch(np.einsum("bri,br->bi", J, W), single)
+
+
+def _local_transform(robot: Robot, j: int, qj: Array) -> Array:
+    """(B, 4, 4) ``T_parent_child`` of joint j: placement, then the joint motion."""
+    joint = robot.joints[j]
+    B = qj.shape[0]
+    M = np.zeros((B, 4, 4))
+    M[:, 3, 3] = 1.0
+    if joint.is_revolute:
+        M[:, :3, :3] = matrix_from_axis_angle(joint.axis, qj)
+    else:
+        M[:, :3, :3] = np.eye(3)
+        M[:, :3, 3] = joint.axis[None, :] * qj[:, None]
+    return joint.placement @ M
+
+
+def static_recursion(
+    robot: Robot, q: object, link: str, wrench: object, point: object | None = None
+) -> Array:
+    """Joint torques by the backward force/moment recursion (REMINDER 8), (nv,) or (B, nv).
+
+    In the frame of each body i on the path from the tool body to the root (the
+    body frame is the joint frame after the motion, so its origin lies on joint i's
+    axis for a revolute joint):
+
+    * tool: ``ⁿf = ⁿR_w f``, ``ⁿnₙ = ⁿR_w n + ⁿP_tool × ⁿf`` (ERRATA 10);
+    * ``τ_i = ⁱnᵢᵀ ⁱz_i`` (revolute) or ``ⁱfᵀ ⁱz_i`` (prismatic), ``ⁱz_i`` = the
+      joint axis;
+    * to the parent p: ``ᵖf = ᵖRᵢ ⁱf``, ``ᵖn_p = ᵖRᵢ ⁱnᵢ + ᵖPᵢ × ᵖf``.
+
+    Joints off the path get 0. Arguments as :func:`joint_torques_from_wrench`.
+    """
+    qb, single = configuration(robot, q)
+    B = qb.shape[0]
+    W = _wrench(robot, wrench, B)
+    frame = robot.frame(link)
+    path = robot.support(frame.body)
+    off_q, off_v = robot.base_nq, robot.base_nv
+    local = {j: _local_transform(robot, j, qb[:, off_q + j]) for j in path}
+    # World rotation of the tool body (to bring the world wrench into its frame).
+    R_wb = np.broadcast_to(np.eye(3), (B, 3, 3)).copy()
+    if robot.floating_base:
+        R_wb = matrix_from_quaternion(qb[:, 3:7])
+    for j in path:
+        R_wb = R_wb @ local[j][:, :3, :3]
+    P_tool = np.broadcast_to(frame.placement[:3, 3], (B, 3)).copy()
+    if point is not None:
+        offset = np.asarray(point, dtype=float)
+        if offset.shape != (3,) or not np.all(np.isfinite(offset)):
+            raise StateError(f"point must be 3 finite numbers (m, link frame), got {point!r}")
+        P_tool = P_tool + frame.placement[:3, :3] @ offset
+    Rt = np.swapaxes(R_wb, -1, -2)
+    f = np.einsum("bij,bj->bi", Rt, W[:, :3])
+    n = np.einsum("bij,bj->bi", Rt, W[:, 3:]) + np.cross(P_tool, f)
+    tau = np.zeros((B, robot.nv))
+    for j in reversed(path):
+        joint = robot.joints[j]
+        tau[:, off_v + j] = (n if joint.is_revolute else f) @ joint.axis
+        R, P = local[j][:, :3, :3], local[j][:, :3, 3]
+        f = np.einsum("bij,bj->bi", R, f)
+        n = np.einsum("bij,bj->bi", R, n) + np.cross(P, f)
+    if robot.floating_base:
+        tau[:, :3] = f
+        tau[:, 3:6] = n
+    return unbatch(tau, single)
