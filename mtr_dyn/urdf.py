@@ -389,7 +389,7 @@ def robot_from_urdf_text(
         pieces = []
         for link_name, T in parts:
             link = links[link_name]
-            if not link.has_inertial:
+            if not link.has_inertial and not (b == 0 and link_name == "world"):
                 findings.append(Finding("massless_link", link_name, "no <inertial>: mass 0"))
             elif link.mass > 0.0 or np.any(link.inertia):
                 findings.extend(inertia_findings(link_name, link.mass, link.inertia))

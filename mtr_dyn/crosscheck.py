@@ -1,0 +1,831 @@
+"""Three-way cross-check: mtr_dyn, Pinocchio and MuJoCo on the same robot and states.
+
+For each robot: build our model, Pinocchio's and MuJoCo's from one URDF (and SRDF
+for armature), draw seeded states, evaluate every quantity in all three, compare
+each pair with relative norm-wise errors, and turn every disagreement above
+tolerance into a named finding (which body, which quantity, what value where).
+
+Relative error of a pair (x, y) at one sample: ``‖x − y‖ / max(‖x‖, ‖y‖, floor)``
+with the Frobenius norm for matrices and the 2-norm for vectors; ``floor`` is
+``REL_FLOOR_FRACTION`` times the largest norm of that quantity over all samples, so
+that a sample where the quantity is nearly zero (gravity on a horizontal link) is
+judged against the robot's scale and not against its own round-off.
+"""
+
+from __future__ import annotations
+
+import math
+import platform
+import zlib
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import dynamics as dyn
+from .errors import MtrDynError
+from .jacobian import point_jacobian_batch
+from .kinematics import forward_kinematics_batch
+from .model import Robot
+from .urdf import load_urdf
+
+QUANTITIES: tuple[str, ...] = (
+    "mass_matrix",
+    "bias_forces",
+    "gravity",
+    "coriolis",
+    "inverse_dynamics",
+    "forward_dynamics",
+    "jacobian",
+    "kinetic_energy",
+    "potential_energy",
+)
+PAIRS: tuple[str, ...] = ("mtr_dyn~pinocchio", "mtr_dyn~mujoco", "pinocchio~mujoco")
+ENGINES: tuple[str, ...] = ("mtr_dyn", "pinocchio", "mujoco")
+
+# Agreement threshold, relative and norm-wise, for every quantity and pair. The
+# engines agree with each other to ~1e-15 (float64 round-off, growing about
+# linearly with the depth of the tree and with cond(M) for forward dynamics); 1e-10
+# leaves five orders of margin for round-off while any modelling or formula slip
+# (a wrong inertia, frame or sign) shows up at 1e-6 or far above.
+TOLERANCES: dict[str, float] = dict.fromkeys(QUANTITIES, 1e-10)
+# Fraction of the largest norm over the samples used as the denominator floor.
+REL_FLOOR_FRACTION = 1e-3
+# Forward dynamics solves with M: its round-off is about cond(M) · eps; an error
+# below COND_SAFETY · cond(M) · eps is explained by conditioning alone.
+COND_SAFETY = 10.0
+EPS = float(np.finfo(float).eps)
+# Per-body model comparison: masses/inertias read from the same text agree to
+# round-off; anything above this relative difference is a modelling difference.
+BODY_RTOL = 1e-9
+# Sampling ranges: base position (m), velocities (rad/s, m/s), accelerations.
+BASE_POSITION_RANGE = 1.0
+VELOCITY_RANGE = 1.0
+ACCELERATION_RANGE = 1.0
+
+
+@dataclass(frozen=True)
+class RobotSource:
+    """Where a robot comes from: one URDF (+ optional SRDF for armature)."""
+
+    name: str
+    urdf_path: str
+    floating_base: bool = False
+    srdf_path: str | None = None
+    use_srdf_armature: bool = True
+    source: str = "urdf"
+    notes: tuple[str, ...] = ()
+
+
+@dataclass
+class Comparison:
+    """One quantity compared for one pair over all samples."""
+
+    quantity: str
+    pair: str
+    max_abs: float
+    max_rel: float
+    tolerance: float
+    passed: bool
+    worst_sample: int
+    rel_per_sample: list[float] = field(default_factory=list)
+
+
+@dataclass
+class FindingRecord:
+    """A named observation about the robot or a disagreement, in plain words."""
+
+    kind: str
+    body: str | None
+    detail: str
+
+
+@dataclass
+class RobotResult:
+    """Everything the command line and the report show about one robot."""
+
+    name: str
+    source: str
+    nq: int
+    nv: int
+    status: str  # "agree" | "disagree" | "error"
+    error: str | None
+    comparisons: list[Comparison] = field(default_factory=list)
+    findings: list[FindingRecord] = field(default_factory=list)
+    urdf_path: str | None = None
+    srdf_path: str | None = None
+    floating_base: bool = False
+    joint_names: list[str] = field(default_factory=list)
+    dof_names: list[str] = field(default_factory=list)
+    seed: int | None = None
+    worst: dict[str, Any] = field(default_factory=dict)
+    mass_matrix_delta: dict[str, list[list[float]]] = field(default_factory=dict)
+    body_table: list[dict[str, Any]] = field(default_factory=list)
+    conventions: dict[str, Any] = field(default_factory=dict)
+    engines_loaded: list[str] = field(default_factory=list)
+    seconds: float = 0.0
+
+    def to_json(self) -> dict[str, Any]:
+        """A JSON-ready dict (see the schema in the README)."""
+        return asdict(self)
+
+
+def robot_seed(seed: int, name: str) -> int:
+    """Per-robot seed: the run's seed mixed with a stable hash of the robot name, so
+    that a robot's states do not depend on which other robots run or in what order."""
+    return int(np.random.SeedSequence([seed, zlib.crc32(name.encode())]).generate_state(1)[0])
+
+
+def sample_states(robot: Robot, n: int, seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``n`` states (q, v, a) within joint limits; unit quaternions for a floating base."""
+    rng = np.random.default_rng(seed)
+    q = np.empty((n, robot.nq))
+    if robot.floating_base:
+        q[:, 0:3] = rng.uniform(-BASE_POSITION_RANGE, BASE_POSITION_RANGE, (n, 3))
+        quat = rng.normal(size=(n, 4))
+        q[:, 3:7] = quat / np.linalg.norm(quat, axis=1, keepdims=True)
+    for j, joint in enumerate(robot.joints):
+        lo = joint.lower if math.isfinite(joint.lower) else -math.pi
+        hi = joint.upper if math.isfinite(joint.upper) else math.pi
+        q[:, robot.base_nq + j] = rng.uniform(lo, hi, n)
+    v = rng.uniform(-VELOCITY_RANGE, VELOCITY_RANGE, (n, robot.nv))
+    a = rng.uniform(-ACCELERATION_RANGE, ACCELERATION_RANGE, (n, robot.nv))
+    return q, v, a
+
+
+def jacobian_links(robot: Robot) -> list[str]:
+    """Links whose Jacobians are compared: the frame of every moving body."""
+    start = 0 if robot.floating_base else 1
+    return [robot.bodies[b].name for b in range(start, len(robot.bodies))]
+
+
+# ------------------------------------------------------------------ evaluation --
+def evaluate_ours(
+    robot: Robot, q: np.ndarray, v: np.ndarray, a: np.ndarray, tau: np.ndarray
+) -> dict[str, np.ndarray]:
+    """Every quantity from our formulas, batched over the samples."""
+    out: dict[str, np.ndarray] = {}
+    out["mass_matrix"] = dyn.mass_matrix(robot, q)
+    out["gravity"] = dyn.gravity_vector(robot, q)
+    out["coriolis"] = dyn.coriolis_forces(robot, q, v)
+    out["bias_forces"] = out["coriolis"] + out["gravity"]
+    out["inverse_dynamics"] = np.einsum("bij,bj->bi", out["mass_matrix"], a) + out["bias_forces"]
+    out["forward_dynamics"] = dyn.forward_dynamics(robot, q, v, tau)
+    out["kinetic_energy"] = 0.5 * np.einsum("bi,bij,bj->b", v, out["mass_matrix"], v)
+    out["potential_energy"] = dyn.potential_energy(robot, q)
+    kin = forward_kinematics_batch(robot, q)
+    blocks = []
+    for link in jacobian_links(robot):
+        frame = robot.frame(link)
+        Rb = kin.R[:, frame.body]
+        p = kin.p[:, frame.body] + Rb @ frame.placement[:3, 3]
+        blocks.append(point_jacobian_batch(robot, kin, frame.body, p))
+    out["jacobian"] = np.concatenate(blocks, axis=1) if blocks else np.zeros((len(q), 0, robot.nv))
+    return out
+
+
+def evaluate_engine(
+    engine: Any,
+    links: Sequence[str],
+    q: np.ndarray,
+    v: np.ndarray,
+    a: np.ndarray,
+    tau: np.ndarray,
+) -> dict[str, np.ndarray]:
+    """Every quantity from an engine adapter, one state at a time."""
+    n = len(q)
+    calls: dict[str, Callable[[int], Any]] = {
+        "mass_matrix": lambda i: engine.mass_matrix(q[i]),
+        "bias_forces": lambda i: engine.bias_forces(q[i], v[i]),
+        "gravity": lambda i: engine.gravity(q[i]),
+        "coriolis": lambda i: engine.coriolis(q[i], v[i]),
+        "inverse_dynamics": lambda i: engine.inverse_dynamics(q[i], v[i], a[i]),
+        "forward_dynamics": lambda i: engine.forward_dynamics(q[i], v[i], tau[i]),
+        "kinetic_energy": lambda i: engine.kinetic_energy(q[i], v[i]),
+        "potential_energy": lambda i: engine.potential_energy(q[i]),
+        "jacobian": lambda i: (
+            np.concatenate([engine.jacobian(q[i], link) for link in links], axis=0)
+            if links
+            else np.zeros((0, len(v[i])))
+        ),
+    }
+    return {
+        k: np.array([np.asarray(f(i), dtype=float) for i in range(n)]) for k, f in calls.items()
+    }
+
+
+def compare(quantity: str, pair: str, x: np.ndarray, y: np.ndarray) -> Comparison:
+    """Relative, norm-wise comparison over samples (see the module docstring)."""
+    n = x.shape[0]
+    xs, ys = x.reshape(n, -1), y.reshape(n, -1)
+    diff = np.linalg.norm(xs - ys, axis=1)
+    scale = np.maximum(np.linalg.norm(xs, axis=1), np.linalg.norm(ys, axis=1))
+    floor = max(REL_FLOOR_FRACTION * float(np.max(scale, initial=0.0)), 1e-300)
+    rel = diff / np.maximum(scale, floor)
+    worst = int(np.argmax(rel)) if n else 0
+    tol = TOLERANCES[quantity]
+    max_rel = float(np.max(rel, initial=0.0))
+    return Comparison(
+        quantity,
+        pair,
+        float(np.max(diff, initial=0.0)),
+        max_rel,
+        tol,
+        bool(max_rel <= tol),
+        worst,
+        [float(r) for r in rel],
+    )
+
+
+# ------------------------------------------------------------ model comparison --
+def _combine_into_body(robot: Robot, b: int, per_link: dict[str, tuple[float, Any, Any]]):
+    """Mass, com and inertia of our body ``b`` from per-link (mass, com, I) in link frames."""
+    from .inertia import combine, rotate_inertia
+
+    parts = []
+    for f in robot.frames:
+        if f.body != b or f.name not in per_link:
+            continue
+        m, c, I_ = per_link[f.name]
+        R, p = f.placement[:3, :3], f.placement[:3, 3]
+        parts.append((m, R @ np.asarray(c) + p, rotate_inertia(R, np.asarray(I_))))
+    if not parts:
+        return 0.0, np.zeros(3), np.zeros((3, 3))
+    return combine(parts)
+
+
+def body_table(robot: Robot, pin_robot: Any, mj_robot: Any, urdf_path: str) -> list[dict[str, Any]]:
+    """Per body: mass, com and inertia about the com in the body frame, from the raw
+    URDF, our model, Pinocchio's model and MuJoCo's compiled model."""
+    rows = []
+    raw: dict[str, tuple[float, Any, Any]] = {}
+    try:
+        from .engines.mujoco_engine import urdf_inertials
+
+        raw = {
+            k: (u.mass, u.com_link, u.inertia_com_link)
+            for k, u in urdf_inertials(urdf_path).items()
+        }
+    except Exception:  # noqa: BLE001 - the URDF column is optional
+        raw = {}
+    pin_by_link: dict[str, Any] = {}
+    if pin_robot is not None:
+        for bi in pin_robot.body_inertias():
+            pin_by_link[bi.link_name] = bi
+    mj_links: dict[str, tuple[float, Any, Any]] = {}
+    if mj_robot is not None:
+        for bi in mj_robot.body_inertias():
+            mj_links[bi.link_name] = (bi.mass, bi.com_body, bi.inertia_com_body)
+    for b, body in enumerate(robot.bodies):
+        if b == 0 and not robot.floating_base:
+            continue
+        row: dict[str, Any] = {"body": body.name, "links": list(body.links)}
+        entries = {"mtr_dyn": (body.mass, body.com, body.inertia)}
+        if raw:
+            entries["urdf"] = _combine_into_body(robot, b, raw)
+        if body.name in pin_by_link:
+            bi = pin_by_link[body.name]
+            entries["pinocchio"] = (bi.mass, bi.com_body, bi.inertia_com_body)
+        if mj_links:
+            entries["mujoco"] = _combine_into_body(robot, b, mj_links)
+        for k, (m, c, I_) in entries.items():
+            row[k] = {
+                "mass": float(m),
+                "com": [float(x) for x in np.asarray(c)],
+                "inertia": [[float(x) for x in r] for r in np.asarray(I_)],
+            }
+        row["differs"] = _differs(entries)
+        rows.append(row)
+    return rows
+
+
+def _differs(entries: dict[str, tuple[float, Any, Any]]) -> list[str]:
+    """Which sources differ from ours, beyond ``BODY_RTOL``."""
+    m0, c0, I0 = entries["mtr_dyn"]
+    out = []
+    for k, (m, c, I_) in entries.items():
+        if k == "mtr_dyn":
+            continue
+        scale_m = max(abs(m0), abs(m), 1e-300)
+        scale_I = max(float(np.max(np.abs(I0))), float(np.max(np.abs(I_))), 1e-300)
+        scale_c = max(float(np.max(np.abs(c0))), float(np.max(np.abs(c))), 1e-3)
+        if (
+            abs(m - m0) > BODY_RTOL * scale_m
+            or np.max(np.abs(np.asarray(I_) - I0)) > BODY_RTOL * scale_I
+            or (max(m, m0) > 0 and np.max(np.abs(np.asarray(c) - c0)) > BODY_RTOL * scale_c)
+        ):
+            out.append(k)
+    return out
+
+
+# ------------------------------------------------------------------ the check --
+def load_source_model(src: RobotSource) -> Robot:
+    """Our model of a source (armature from the SRDF when the source says so)."""
+    armature = None
+    if src.srdf_path and src.use_srdf_armature:
+        from .robots import srdf_armature
+
+        probe = load_urdf(src.urdf_path, src.floating_base)
+        armature = {k: v for k, v in srdf_armature(src.srdf_path, probe.joint_names).items() if v}
+    robot = load_urdf(src.urdf_path, src.floating_base, armature=armature)
+    return robot.replace(name=src.name)
+
+
+def check_robot(
+    src: RobotSource, samples: int = 10, seed: int = 0, fix_inertias: bool = False
+) -> RobotResult:
+    """Cross-check one robot; never raises for a bad robot (it becomes an error row)."""
+    import time
+
+    t0 = time.perf_counter()
+    res = RobotResult(
+        src.name,
+        src.source,
+        0,
+        0,
+        "error",
+        None,
+        urdf_path=src.urdf_path,
+        srdf_path=src.srdf_path,
+        floating_base=src.floating_base,
+    )
+    for note in src.notes:
+        res.findings.append(FindingRecord("loader_note", None, note))
+    try:
+        robot = load_source_model(src)
+    except MtrDynError as exc:
+        res.error = f"mtr_dyn could not load the model: {exc}"
+        res.seconds = time.perf_counter() - t0
+        return res
+    except OSError as exc:
+        res.error = f"cannot read {src.urdf_path}: {exc}"
+        res.seconds = time.perf_counter() - t0
+        return res
+    res.nq, res.nv = robot.nq, robot.nv
+    res.joint_names = list(robot.joint_names)
+    res.dof_names = list(robot.dof_names)
+    for f in robot.findings:
+        res.findings.append(FindingRecord(f.kind, f.body, f.detail))
+    rseed = robot_seed(seed, src.name)
+    res.seed = rseed
+    q, v, a = sample_states(robot, samples, rseed)
+    # One joint-force vector per sample, shared by the three forward dynamics.
+    tau = dyn.inverse_dynamics(robot, q, v, a)
+    links = jacobian_links(robot)
+    values: dict[str, dict[str, np.ndarray]] = {}
+    try:
+        values["mtr_dyn"] = evaluate_ours(robot, q, v, a, tau)
+    except (np.linalg.LinAlgError, MtrDynError) as exc:
+        res.findings.append(FindingRecord("mtr_dyn_failed", None, f"{type(exc).__name__}: {exc}"))
+    pin_robot = mj_robot = None
+    engine_errors: list[str] = []
+    from .engines import EngineError, load_mujoco, load_pinocchio
+
+    try:
+        pin_robot = load_pinocchio(
+            src.urdf_path,
+            floating_base=src.floating_base,
+            srdf_path=src.srdf_path if src.use_srdf_armature else None,
+            joint_names=robot.joint_names,
+        )
+        values["pinocchio"] = evaluate_engine(pin_robot, links, q, v, a, tau)
+        res.engines_loaded.append("pinocchio")
+    except (EngineError, RuntimeError, ValueError, KeyError) as exc:
+        engine_errors.append(f"pinocchio: {exc}")
+        res.findings.append(FindingRecord("engine_refused", None, f"pinocchio: {exc}"))
+    srdf = src.srdf_path if src.use_srdf_armature else None
+    try:
+        mj_robot = load_mujoco(
+            src.urdf_path,
+            floating_base=src.floating_base,
+            srdf_path=srdf,
+            joint_names=robot.joint_names,
+        )
+    except EngineError as exc:
+        msg = getattr(exc, "engine_message", str(exc))
+        res.findings.append(
+            FindingRecord(
+                "mujoco_refused", _body_in_message(robot, msg), f"MuJoCo refused the URDF: {msg}"
+            )
+        )
+        if fix_inertias:
+            try:
+                mj_robot = load_mujoco(
+                    src.urdf_path,
+                    floating_base=src.floating_base,
+                    srdf_path=srdf,
+                    joint_names=robot.joint_names,
+                    fix_inertias=True,
+                )
+                res.findings.append(
+                    FindingRecord(
+                        "mujoco_raw_inertias",
+                        None,
+                        "compiled with bounds, then the raw URDF inertias were written back "
+                        "into the compiled model so the engines compare the same inertias",
+                    )
+                )
+                for link, change in mj_robot.importer_changes.items():
+                    res.findings.append(
+                        FindingRecord("mujoco_importer_changed", link, _describe_change(change))
+                    )
+            except (EngineError, ValueError) as exc2:
+                engine_errors.append(f"mujoco (bounded): {exc2}")
+        else:
+            engine_errors.append(f"mujoco: {msg}")
+    except (ValueError, KeyError, RuntimeError) as exc:
+        engine_errors.append(f"mujoco: {exc}")
+        res.findings.append(FindingRecord("engine_refused", None, f"mujoco: {exc}"))
+    if mj_robot is not None:
+        try:
+            values["mujoco"] = evaluate_engine(mj_robot, links, q, v, a, tau)
+            res.engines_loaded.append("mujoco")
+        except (EngineError, ValueError, KeyError, RuntimeError) as exc:
+            engine_errors.append(f"mujoco: {exc}")
+    if "mtr_dyn" in values:
+        res.engines_loaded.insert(0, "mtr_dyn")
+
+    for pair in PAIRS:
+        x_name, y_name = pair.split("~")
+        if x_name not in values or y_name not in values:
+            continue
+        for quantity in QUANTITIES:
+            res.comparisons.append(
+                compare(quantity, pair, values[x_name][quantity], values[y_name][quantity])
+            )
+    res.conventions = conventions_applied(robot, pin_robot, mj_robot)
+    try:
+        res.body_table = body_table(robot, pin_robot, mj_robot, src.urdf_path)
+    except Exception as exc:  # noqa: BLE001 - the table is diagnostic only
+        res.findings.append(FindingRecord("body_table_failed", None, str(exc)))
+    _diagnose(res, robot, values, q, v, a)
+    if pin_robot is not None and "mtr_dyn" in values:
+        _coriolis_matrix_finding(res, robot, pin_robot, q, v)
+    _record_worst(res, values, q, v, a)
+    failed = [c for c in res.comparisons if not c.passed]
+    if engine_errors or "mtr_dyn" not in values:
+        res.status = "error"
+        res.error = "; ".join(engine_errors) or "mtr_dyn failed"
+    else:
+        res.status = "disagree" if failed else "agree"
+    res.seconds = time.perf_counter() - t0
+    return res
+
+
+def _body_in_message(robot: Robot, msg: str) -> str | None:
+    for name in robot.link_names:
+        if f"'{name}'" in msg or f" {name} " in msg or f"'{name}" in msg:
+            return name
+    return None
+
+
+def _describe_change(change: dict[str, Any]) -> str:
+    parts = []
+    for key, d in change.items():
+        u, c = np.asarray(d["urdf"]), np.asarray(d["compiled"])
+        parts.append(
+            f"{key}: URDF {np.array2string(u, precision=4)} -> MuJoCo "
+            f"{np.array2string(c, precision=4)}"
+        )
+    return "; ".join(parts)
+
+
+def conventions_applied(robot: Robot, pin_robot: Any, mj_robot: Any) -> dict[str, Any]:
+    """The convention maps this robot needed, in words and indices."""
+    out: dict[str, Any] = {
+        "free_flyer": (
+            "Pinocchio q [p, qx, qy, qz, qw], v [Rᵀṗ, ω_base] (as mtr_dyn); MuJoCo qpos "
+            "[p, qw, qx, qy, qz], qvel [ṗ_world, ω_base]: v = S v_mj, S = blkdiag(Rᵀ, I, P), "
+            "M_mj = Sᵀ M S, bias needs the velocity-product term v_lin × ω"
+            if robot.floating_base
+            else "none (fixed base)"
+        ),
+        "continuous_joints": [j.name for j in robot.joints if j.kind == "continuous"],
+        "armature": {robot.dof_names[i]: float(x) for i, x in enumerate(robot.armature) if x},
+        "mimic_joints_independent": [j.name for j in robot.joints if j.mimic is not None],
+    }
+    if pin_robot is not None:
+        idx = [int(i) for i in pin_robot.layout.v_index]
+        out["pinocchio_v_index"] = idx
+        out["pinocchio_order_differs"] = idx != sorted(idx)
+    if mj_robot is not None:
+        idx = [int(i) for i in mj_robot.layout.v_index]
+        out["mujoco_v_index"] = idx
+        out["mujoco_order_differs"] = idx != sorted(idx)
+    return out
+
+
+def _diagnose(
+    res: RobotResult,
+    robot: Robot,
+    values: dict[str, dict[str, np.ndarray]],
+    q: np.ndarray,
+    v: np.ndarray,
+    a: np.ndarray,
+) -> None:
+    """Name the cause of every failed comparison."""
+    failed = [c for c in res.comparisons if not c.passed]
+    if not failed:
+        return
+    differing = [row for row in res.body_table if row.get("differs")]
+    for row in differing:
+        for src in row["differs"]:
+            o, t = row["mtr_dyn"], row[src]
+            res.findings.append(
+                FindingRecord(
+                    "body_model_differs",
+                    row["body"],
+                    f"body {row['body']!r}: mtr_dyn mass {o['mass']:.6g} kg, com {_fmt(o['com'])}, "
+                    f"inertia diag {_fmt(np.diag(o['inertia']))}; {src} mass {t['mass']:.6g} kg, "
+                    f"com {_fmt(t['com'])}, inertia diag {_fmt(np.diag(t['inertia']))}",
+                )
+            )
+    conds = None
+    if "mtr_dyn" in values:
+        conds = np.linalg.cond(values["mtr_dyn"]["mass_matrix"])
+    for c in failed:
+        if c.quantity == "forward_dynamics" and conds is not None:
+            bound = COND_SAFETY * float(conds[c.worst_sample]) * EPS
+            others_ok = all(
+                x.passed
+                for x in res.comparisons
+                if x.pair == c.pair and x.quantity in ("mass_matrix", "bias_forces")
+            )
+            if others_ok and c.max_rel <= bound:
+                res.findings.append(
+                    FindingRecord(
+                        "ill_conditioned_mass_matrix",
+                        None,
+                        f"{c.pair}: forward dynamics differs by {c.max_rel:.2e} relative "
+                        "while M and the bias agree; cond(M) = "
+                        f"{conds[c.worst_sample]:.2e} at the worst sample, so round-off "
+                        f"alone allows {bound:.1e}",
+                    )
+                )
+                continue
+        where = (
+            "; bodies whose models differ: " + ", ".join(r["body"] for r in differing)
+            if differing
+            else "; the body models agree"
+        )
+        res.findings.append(
+            FindingRecord(
+                "quantity_disagrees",
+                None,
+                f"{c.quantity} {c.pair}: max relative error {c.max_rel:.3e} (tolerance "
+                f"{c.tolerance:.0e}) at sample {c.worst_sample}{where}",
+            )
+        )
+
+
+def _fmt(x: Any) -> str:
+    return np.array2string(np.asarray(x, dtype=float), precision=5, separator=", ")
+
+
+def _coriolis_matrix_finding(
+    res: RobotResult, robot: Robot, pin_robot: Any, q: np.ndarray, v: np.ndarray
+) -> None:
+    """Compare our Christoffel(+Hamel) C with Pinocchio's computeCoriolisMatrix."""
+    n = min(len(q), 3)
+    C_ours = dyn.coriolis_matrix(robot, q[:n], v[:n])
+    Ddot = dyn.mass_matrix_rate(robot, q[:n], v[:n])
+    rel_c = skew_res = skew_pin = 0.0
+    for i in range(n):
+        Cp = pin_robot.coriolis_matrix(q[i], v[i])
+        scale = max(np.linalg.norm(Cp), np.linalg.norm(C_ours[i]), 1e-300)
+        rel_c = max(rel_c, float(np.linalg.norm(Cp - C_ours[i]) / scale))
+        dscale = max(np.linalg.norm(Ddot[i]), 1e-300)
+        skew_res = max(skew_res, float(np.linalg.norm(Ddot[i] - C_ours[i] - C_ours[i].T) / dscale))
+        skew_pin = max(skew_pin, float(np.linalg.norm(Ddot[i] - Cp - Cp.T) / dscale))
+    same = rel_c <= TOLERANCES["coriolis"]
+    res.findings.append(
+        FindingRecord(
+            "coriolis_matrix",
+            None,
+            ("equal to" if same else "differs from")
+            + f" Pinocchio's computeCoriolisMatrix (max relative difference {rel_c:.2e} over {n} "
+            f"samples); Ḋ = C + Cᵀ holds to {skew_res:.1e} for ours and {skew_pin:.1e} for "
+            "Pinocchio's; C q̇ is unique and compared above"
+            + (
+                ""
+                if same
+                else " (the matrix is not unique: with base-frame quasi-velocities ours "
+                "carries the Boltzmann-Hamel term −H(p_b))"
+                if robot.floating_base
+                else ""
+            ),
+        )
+    )
+
+
+def _record_worst(
+    res: RobotResult,
+    values: dict[str, dict[str, np.ndarray]],
+    q: np.ndarray,
+    v: np.ndarray,
+    a: np.ndarray,
+) -> None:
+    for c in res.comparisons:
+        key = c.quantity
+        best = res.worst.get(key)
+        if best is None or c.max_rel > best["max_rel"]:
+            i = c.worst_sample
+            res.worst[key] = {
+                "pair": c.pair,
+                "max_rel": c.max_rel,
+                "sample": i,
+                "q": q[i].tolist(),
+                "v": v[i].tolist(),
+                "a": a[i].tolist(),
+            }
+    for pair in PAIRS:
+        x_name, y_name = pair.split("~")
+        if x_name in values and y_name in values:
+            comp = next(
+                (c for c in res.comparisons if c.pair == pair and c.quantity == "mass_matrix"), None
+            )
+            if comp is None:
+                continue
+            i = comp.worst_sample
+            d = np.abs(values[x_name]["mass_matrix"][i] - values[y_name]["mass_matrix"][i])
+            res.mass_matrix_delta[pair] = d.tolist()
+
+
+# ------------------------------------------------------------------ many robots --
+def versions() -> dict[str, str]:
+    """Versions of everything that can change a result."""
+    import importlib.metadata as md
+
+    from . import __version__
+
+    out = {"mtr_dyn": __version__, "python": platform.python_version(), "numpy": np.__version__}
+    for dist, key in (
+        ("pin", "pinocchio"),
+        ("mujoco", "mujoco"),
+        ("example-robot-data", "example-robot-data"),
+        ("example-robot-data-loaders", "example-robot-data-loaders"),
+    ):
+        try:
+            out[key] = md.version(dist)
+        except md.PackageNotFoundError:
+            out[key] = "not installed"
+    return out
+
+
+def standard_sources(names: Sequence[str] | None = None) -> list[RobotSource]:
+    """Sources for robots of example-robot-data (all that have a URDF by default)."""
+    from .robots import robot_record, standard_robots
+
+    records = [robot_record(n) for n in names] if names else list(standard_robots())
+    out = []
+    for r in records:
+        if r.urdf_path is None:
+            out.append(
+                RobotSource(
+                    r.name,
+                    str(r.sdf_path),
+                    r.free_flyer,
+                    None,
+                    False,
+                    "example-robot-data",
+                    ("SDF only: no URDF to read",),
+                )
+            )
+            continue
+        out.append(
+            RobotSource(
+                r.name,
+                str(r.urdf_path),
+                r.free_flyer,
+                str(r.srdf_path) if r.srdf_path else None,
+                r.has_rotor_parameters,
+                "example-robot-data",
+                tuple(r.notes),
+            )
+        )
+    return out
+
+
+def textbook_sources(directory: str | Path) -> list[RobotSource]:
+    """The textbook DH arms written out as URDF files in ``directory``."""
+    from .atomic import write_text_atomic
+    from .dh import to_urdf
+    from .textbook import textbook_arms
+
+    d = Path(directory)
+    d.mkdir(parents=True, exist_ok=True)
+    out = []
+    for name, robot in textbook_arms().items():
+        path = d / f"{name}.urdf"
+        write_text_atomic(path, to_urdf(robot))
+        out.append(RobotSource(f"textbook/{name}", str(path), False, None, False, "textbook DH"))
+    return out
+
+
+def _worker(args: tuple[RobotSource, int, int, bool]) -> dict[str, Any]:
+    src, samples, seed, fix = args
+    try:
+        return check_robot(src, samples, seed, fix).to_json()
+    except Exception as exc:  # noqa: BLE001 - one robot's crash must not lose the run
+        return RobotResult(
+            src.name, src.source, 0, 0, "error", f"internal error: {type(exc).__name__}: {exc}"
+        ).to_json()
+
+
+def run_checks(
+    sources: Sequence[RobotSource],
+    samples: int,
+    seed: int,
+    *,
+    jobs: int = 1,
+    fix_inertias: bool = False,
+    progress: Callable[[str], None] | None = None,
+) -> list[dict[str, Any]]:
+    """Check many robots, in ``jobs`` worker processes; results in the sources' order.
+
+    A worker that dies (segfault, out of memory) turns its robot into an error row.
+    """
+    tasks = [(s, samples, seed, fix_inertias) for s in sources]
+    results: list[dict[str, Any] | None] = [None] * len(tasks)
+    if jobs <= 1 or len(tasks) <= 1:
+        for i, t in enumerate(tasks):
+            results[i] = _worker(t)
+            if progress:
+                progress(t[0].name)
+        return [r for r in results if r is not None]
+    import concurrent.futures as cf
+    import multiprocessing as mp
+
+    ctx = mp.get_context("spawn")
+    lost: list[int] = []
+    with cf.ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
+        futs = {pool.submit(_worker, t): i for i, t in enumerate(tasks)}
+        for fut in cf.as_completed(futs):
+            i = futs[fut]
+            try:
+                results[i] = fut.result()
+                if progress:
+                    progress(tasks[i][0].name)
+            except Exception:  # noqa: BLE001 - BrokenProcessPool: a worker died
+                lost.append(i)
+    # A dead worker breaks the whole pool: rerun each lost robot alone, so that only
+    # the one that kills its process becomes an error row.
+    for i in sorted(lost):
+        results[i] = _worker_isolated(tasks[i], ctx)
+        if progress:
+            progress(tasks[i][0].name)
+    return [r for r in results if r is not None]
+
+
+def _worker_isolated(task: tuple[RobotSource, int, int, bool], ctx: Any) -> dict[str, Any]:
+    import concurrent.futures as cf
+
+    with cf.ProcessPoolExecutor(max_workers=1, mp_context=ctx) as pool:
+        try:
+            return pool.submit(_worker, task).result()
+        except Exception as exc:  # noqa: BLE001 - the worker process died
+            return RobotResult(
+                task[0].name,
+                task[0].source,
+                0,
+                0,
+                "error",
+                f"worker process died: {type(exc).__name__}: {exc}",
+            ).to_json()
+
+
+def results_document(
+    robots: list[dict[str, Any]], seed: int, samples: int, command: str = ""
+) -> dict[str, Any]:
+    """The JSON document: versions, seed, samples, tolerances, robots."""
+    import datetime
+
+    return {
+        "versions": versions(),
+        "seed": seed,
+        "samples": samples,
+        "tolerances": TOLERANCES,
+        "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+        "command": command,
+        "robots": robots,
+    }
+
+
+__all__ = [
+    "PAIRS",
+    "QUANTITIES",
+    "TOLERANCES",
+    "Comparison",
+    "FindingRecord",
+    "RobotResult",
+    "RobotSource",
+    "check_robot",
+    "results_document",
+    "run_checks",
+    "sample_states",
+    "standard_sources",
+    "textbook_sources",
+    "versions",
+]
