@@ -210,3 +210,64 @@ def states(draw: st.DrawFn, robot: Robot) -> RobotState:
     v = np.array([draw(bounded(-VELOCITY, VELOCITY)) for _ in range(robot.nv)])
     a = np.array([draw(bounded(-ACCELERATION, ACCELERATION)) for _ in range(robot.nv)])
     return RobotState(q, v, a)
+
+
+@st.composite
+def random_dh_chain(draw: st.DrawFn, min_joints: int = 1, max_joints: int = 6) -> tuple:
+    """A tuple of random standard-DH rows (:class:`mtr_dyn.dh.DHRow`), 1..6 joints.
+
+    θ offset and α within ±π, d and a within ±0.5 m, revolute or prismatic, with a
+    valid random inertia in DH frame i. Build the robot with ``from_dh(rows)``.
+    """
+    from mtr_dyn.dh import DHRow
+    from mtr_dyn.rotations import matrix_from_rpy
+
+    n = draw(st.integers(min_joints, max_joints))
+    rows = []
+    for _ in range(n):
+        mass, com, rpy, moments = draw(inertials())
+        R = matrix_from_rpy(rpy)
+        rows.append(
+            DHRow(
+                theta=draw(bounded(-math.pi, math.pi)),
+                d=draw(bounded(-ORIGIN_XYZ, ORIGIN_XYZ)),
+                a=draw(bounded(-ORIGIN_XYZ, ORIGIN_XYZ)),
+                alpha=draw(bounded(-math.pi, math.pi)),
+                kind=draw(st.sampled_from(("revolute", "revolute", "prismatic"))),
+                mass=mass,
+                com=tuple(com),
+                inertia=R @ np.diag(moments) @ R.T,
+            )
+        )
+    return tuple(rows)
+
+
+# --- largest error seen per property test, for the closing note ----------------------
+PROPERTY_ERRORS: dict[str, float] = {}
+ARTIFACT = __import__("pathlib").Path(__file__).parent / "artifacts" / "property_errors.json"
+
+
+def record_error(name: str, value: float) -> None:
+    """Keep the largest ``value`` seen under ``name``; written to ARTIFACT at exit."""
+    value = float(value)
+    if value > PROPERTY_ERRORS.get(name, -1.0):
+        PROPERTY_ERRORS[name] = value
+
+
+def _dump_errors() -> None:
+    if not PROPERTY_ERRORS:
+        return
+    import json
+
+    ARTIFACT.parent.mkdir(parents=True, exist_ok=True)
+    old: dict[str, float] = {}
+    if ARTIFACT.exists():
+        try:
+            old = json.loads(ARTIFACT.read_text())
+        except ValueError:
+            old = {}
+    old.update(PROPERTY_ERRORS)
+    ARTIFACT.write_text(json.dumps(old, indent=1, sort_keys=True) + "\n")
+
+
+__import__("atexit").register(_dump_errors)
