@@ -172,7 +172,11 @@ def evaluate_ours(
     out["coriolis"] = dyn.coriolis_forces(robot, q, v)
     out["bias_forces"] = out["coriolis"] + out["gravity"]
     out["inverse_dynamics"] = np.einsum("bij,bj->bi", out["mass_matrix"], a) + out["bias_forces"]
-    out["forward_dynamics"] = dyn.forward_dynamics(robot, q, v, tau)
+    try:
+        out["forward_dynamics"] = dyn.forward_dynamics(robot, q, v, tau)
+    except np.linalg.LinAlgError:
+        # D is singular (a massless moving body): no acceleration is defined.
+        out["forward_dynamics"] = np.full_like(tau, np.nan)
     out["kinetic_energy"] = 0.5 * np.einsum("bi,bij,bj->b", v, out["mass_matrix"], v)
     out["potential_energy"] = dyn.potential_energy(robot, q)
     kin = forward_kinematics_batch(robot, q)
@@ -216,24 +220,30 @@ def evaluate_engine(
     }
 
 
-def compare(quantity: str, pair: str, x: np.ndarray, y: np.ndarray) -> Comparison:
-    """Relative, norm-wise comparison over samples (see the module docstring)."""
+def compare(
+    quantity: str, pair: str, x: np.ndarray, y: np.ndarray, tol: np.ndarray | None = None
+) -> Comparison:
+    """Relative, norm-wise comparison over samples (see the module docstring).
+
+    ``tol`` optionally gives a per-sample tolerance (forward dynamics: widened by the
+    conditioning of M); the default is ``TOLERANCES[quantity]`` for every sample.
+    """
     n = x.shape[0]
     xs, ys = x.reshape(n, -1), y.reshape(n, -1)
     diff = np.linalg.norm(xs - ys, axis=1)
     scale = np.maximum(np.linalg.norm(xs, axis=1), np.linalg.norm(ys, axis=1))
     floor = max(REL_FLOOR_FRACTION * float(np.max(scale, initial=0.0)), 1e-300)
     rel = diff / np.maximum(scale, floor)
-    worst = int(np.argmax(rel)) if n else 0
-    tol = TOLERANCES[quantity]
+    tols = np.full(n, TOLERANCES[quantity]) if tol is None else np.asarray(tol)
+    worst = int(np.argmax(rel / tols)) if n else 0
     max_rel = float(np.max(rel, initial=0.0))
     return Comparison(
         quantity,
         pair,
         float(np.max(diff, initial=0.0)),
         max_rel,
-        tol,
-        bool(max_rel <= tol),
+        float(np.max(tols, initial=TOLERANCES[quantity])),
+        bool(np.all(rel <= tols)),
         worst,
         [float(r) for r in rel],
     )
@@ -447,13 +457,45 @@ def check_robot(
     if "mtr_dyn" in values:
         res.engines_loaded.insert(0, "mtr_dyn")
 
+    fd_tol = None
+    if "mtr_dyn" in values:
+        conds = np.linalg.cond(values["mtr_dyn"]["mass_matrix"])
+        # Solving with M loses up to cond(M)·eps: widen the forward-dynamics tolerance
+        # to that bound (times a safety factor) where M is ill-conditioned.
+        fd_tol = np.maximum(TOLERANCES["forward_dynamics"], COND_SAFETY * conds * EPS)
+        widened = np.isfinite(fd_tol) & (fd_tol > TOLERANCES["forward_dynamics"])
+        if np.any(widened):
+            res.findings.append(
+                FindingRecord(
+                    "ill_conditioned_mass_matrix",
+                    None,
+                    f"cond(M) reaches {float(np.max(conds[widened])):.2e}: forward dynamics "
+                    f"is compared within {COND_SAFETY:g}·cond(M)·eps (up to "
+                    f"{float(np.max(fd_tol[widened])):.1e}) instead of "
+                    f"{TOLERANCES['forward_dynamics']:.0e}, the round-off bound of solving "
+                    "with M",
+                )
+            )
     for pair in PAIRS:
         x_name, y_name = pair.split("~")
         if x_name not in values or y_name not in values:
             continue
         for quantity in QUANTITIES:
+            x, y = values[x_name][quantity], values[y_name][quantity]
+            if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
+                bad = [n for n, arr in ((x_name, x), (y_name, y)) if not np.all(np.isfinite(arr))]
+                massless = [f.body for f in robot.findings if f.kind == "massless_moving_body"]
+                why = f"; M is singular: moving bodies without mass {massless}" if massless else ""
+                res.findings.append(
+                    FindingRecord(
+                        "not_compared",
+                        None,
+                        f"{quantity} {pair}: {', '.join(bad)} gave non-finite values{why}",
+                    )
+                )
+                continue
             res.comparisons.append(
-                compare(quantity, pair, values[x_name][quantity], values[y_name][quantity])
+                compare(quantity, pair, x, y, fd_tol if quantity == "forward_dynamics" else None)
             )
     res.conventions = conventions_applied(robot, pin_robot, mj_robot)
     try:
@@ -542,29 +584,7 @@ def _diagnose(
                     f"com {_fmt(t['com'])}, inertia diag {_fmt(np.diag(t['inertia']))}",
                 )
             )
-    conds = None
-    if "mtr_dyn" in values:
-        conds = np.linalg.cond(values["mtr_dyn"]["mass_matrix"])
     for c in failed:
-        if c.quantity == "forward_dynamics" and conds is not None:
-            bound = COND_SAFETY * float(conds[c.worst_sample]) * EPS
-            others_ok = all(
-                x.passed
-                for x in res.comparisons
-                if x.pair == c.pair and x.quantity in ("mass_matrix", "bias_forces")
-            )
-            if others_ok and c.max_rel <= bound:
-                res.findings.append(
-                    FindingRecord(
-                        "ill_conditioned_mass_matrix",
-                        None,
-                        f"{c.pair}: forward dynamics differs by {c.max_rel:.2e} relative "
-                        "while M and the bias agree; cond(M) = "
-                        f"{conds[c.worst_sample]:.2e} at the worst sample, so round-off "
-                        f"alone allows {bound:.1e}",
-                    )
-                )
-                continue
         where = (
             "; bodies whose models differ: " + ", ".join(r["body"] for r in differing)
             if differing

@@ -106,8 +106,17 @@ class MujocoRobot:
         return cv.ours_force_from_mj(np.array(self.data.qfrc_bias), S)
 
     def coriolis(self, q, v) -> np.ndarray:
-        """``C(q, v) v`` alone: ``b(q, v) − g(q)`` (the model's gravity is not mutated)."""
-        return self.bias_forces(q, v) - self.gravity(q)
+        """``C(q, v) v`` alone: the bias with gravity switched off.
+
+        Subtracting ``g`` from ``b`` instead would cancel digits wherever gravity
+        dominates (relative error ~ eps ‖g‖ / ‖C v‖). Gravity is restored afterwards.
+        """
+        saved = np.array(self.model.opt.gravity)
+        self.model.opt.gravity[:] = 0.0
+        try:
+            return self.bias_forces(q, v)
+        finally:
+            self.model.opt.gravity[:] = saved
 
     def inverse_dynamics(self, q, v, a) -> np.ndarray:
         """``τ = M a + b`` via ``mj_inverse`` with ``qacc = Sᵀ (a − a0)``, ``τ = S τ_mj``."""

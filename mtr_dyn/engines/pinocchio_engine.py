@@ -93,8 +93,18 @@ class PinocchioRobot:
         return self._vec(pin.computeGeneralizedGravity(self.model, self.data, self._q(q)))
 
     def coriolis(self, q, v) -> np.ndarray:
-        """``C(q, v) v`` alone: ``nonLinearEffects − computeGeneralizedGravity``, nv."""
-        return self.bias_forces(q, v) - self.gravity(q)
+        """``C(q, v) v`` alone: ``nonLinearEffects`` with the model's gravity set to zero.
+
+        Subtracting ``computeGeneralizedGravity`` instead would cancel digits wherever
+        gravity dominates (relative error ~ eps ‖g‖ / ‖C v‖). Gravity is restored.
+        """
+        pin = require("pinocchio")
+        saved = self.model.gravity.copy()
+        self.model.gravity = pin.Motion.Zero()
+        try:
+            return self.bias_forces(q, v)
+        finally:
+            self.model.gravity = saved
 
     def coriolis_matrix(self, q, v) -> np.ndarray:
         """Pinocchio's ``computeCoriolisMatrix`` (satisfies Ṁ = C + Cᵀ; not unique), nv x nv."""
