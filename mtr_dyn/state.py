@@ -33,12 +33,14 @@ def as_batch(robot: Robot, x: object, size: int, what: str) -> tuple[Array, bool
         raise StateError(f"{what} of robot {robot.name!r} is not numeric") from None
     if arr.ndim not in (1, 2) or arr.shape[-1] != size:
         raise StateError(
-            f"{what} of robot {robot.name!r} has shape {arr.shape}; expected ({size},) or (B, {size})"
+            f"{what} of robot {robot.name!r} has shape {arr.shape}; "
+            f"expected ({size},) or (B, {size})"
         )
     if not np.all(np.isfinite(arr)):
-        bad = np.argwhere(~np.isfinite(arr.reshape(-1, size)))[0]
+        flat = arr.reshape(-1, size)
+        bad = np.argwhere(~np.isfinite(flat))[0]
         raise StateError(
-            f"{what} of robot {robot.name!r} has a non-finite entry {arr.reshape(-1, size)[tuple(bad)]!r} "
+            f"{what} of robot {robot.name!r} has a non-finite entry {flat[tuple(bad)]!r} "
             f"at index {tuple(int(i) for i in bad)}"
         )
     single = arr.ndim == 1
