@@ -1,0 +1,151 @@
+"""Pseudo-inverses (Moore-Penrose conditions, SVD vs definition) and manipulability."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import assume, given
+from hypothesis import strategies as st
+from strategies import bounded, record_error, robots, states
+
+from mtr_dyn.errors import StateError
+from mtr_dyn.jacobian import geometric_jacobian
+from mtr_dyn.pseudoinverse import damped_pinv, pinv, pinv_definition
+from mtr_dyn.singularity import (
+    condition_number,
+    manipulability,
+    singular_directions,
+    wrist_singular,
+)
+
+# Products of O(1) matrices with condition number <= COND_MAX: round-off in the
+# Moore-Penrose identities grows like eps · cond², so 1e3 gives ~1e-10 at worst.
+COND_MAX = 1e3
+MP_ATOL = 1e-8
+EXACT_ATOL = 1e-10
+
+
+@st.composite
+def matrices(draw, full_rank=False):
+    """(m, n) with m, n in 1..7, rank r <= min(m, n) (a product X Y), entries in ±1."""
+    m, n = draw(st.integers(1, 7)), draw(st.integers(1, 7))
+    r = min(m, n) if full_rank else draw(st.integers(0, min(m, n)))
+    X = np.array(draw(st.lists(bounded(-1, 1), min_size=m * r, max_size=m * r))).reshape(m, r)
+    Y = np.array(draw(st.lists(bounded(-1, 1), min_size=r * n, max_size=r * n))).reshape(r, n)
+    A = X @ Y if r else np.zeros((m, n))
+    s = np.linalg.svd(A, compute_uv=False)
+    nz = s[s > 1e-9 * max(s[0], 1e-300)]
+    # O(1) scale (σ_max >= 0.1) and bounded conditioning on the nonzero part.
+    assume(nz.size == r and (r == 0 or (nz[0] >= 0.1 and nz[0] / nz[-1] < COND_MAX)))
+    return A
+
+
+@given(matrices())
+def test_moore_penrose_conditions(A):
+    P = pinv(A)
+    errs = [
+        np.max(np.abs(A @ P @ A - A)),
+        np.max(np.abs(P @ A @ P - P)),
+        np.max(np.abs((A @ P).T - A @ P)),
+        np.max(np.abs((P @ A).T - P @ A)),
+    ]
+    err = float(max(errs))
+    record_error("moore_penrose_conditions", err)
+    assert err < MP_ATOL
+
+
+@given(matrices(full_rank=True))
+def test_svd_and_definition_agree_at_full_rank(A):
+    err = float(np.max(np.abs(pinv(A) - pinv_definition(A))))
+    record_error("pinv_svd_vs_definition", err)
+    assert err < MP_ATOL
+
+
+@given(matrices(full_rank=True), bounded(1e-3, 1.0))
+def test_damped_pinv(A, lam):
+    n = A.shape[1]
+    left = np.linalg.solve(A.T @ A + lam**2 * np.eye(n), A.T)  # same matrix, other side
+    np.testing.assert_allclose(damped_pinv(A, lam), left, rtol=0, atol=MP_ATOL)
+    err = float(np.max(np.abs(damped_pinv(A, 0.0) - pinv(A)))) if A.shape[0] <= n else 0.0
+    assert err < MP_ATOL
+
+
+def test_definition_rejects_rank_deficiency_and_shapes():
+    with pytest.raises(StateError, match="rank deficient"):
+        pinv_definition(np.array([[1.0, 2.0], [2.0, 4.0]]))
+    with pytest.raises(StateError, match="rank deficient"):
+        pinv_definition(np.stack([np.eye(3), np.diag([1.0, 1.0, 0.0])]))
+    with pytest.raises(StateError):
+        pinv(np.array([1.0, 2.0]))
+    with pytest.raises(StateError):
+        pinv(np.array([[1.0, math.nan]]))
+    with pytest.raises(StateError):
+        damped_pinv(np.eye(2), -1.0)
+
+
+def test_batched_pinv_equals_loop():
+    rng = np.random.default_rng(7)
+    A = rng.normal(size=(2, 3, 4, 6))
+    P = pinv(A)
+    for i in range(2):
+        for j in range(3):
+            np.testing.assert_allclose(P[i, j], np.linalg.pinv(A[i, j]), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(damped_pinv(A, np.full((2, 3), 0.1))[1, 2],
+                               damped_pinv(A[1, 2], 0.1), rtol=0, atol=1e-14)
+
+
+@given(matrices())
+def test_manipulability_is_product_of_singular_values(A):
+    m, n = A.shape
+    s = np.linalg.svd(A, compute_uv=False)
+    mu = manipulability(A)
+    if m <= n:
+        ref = math.sqrt(max(np.linalg.det(A @ A.T), 0.0))
+        err = abs(mu - np.prod(s)) + abs(mu - ref)
+        record_error("manipulability_prod_sigma_vs_sqrt_det", err)
+        assert err < EXACT_ATOL
+    else:
+        assert mu == 0.0
+        ref = math.sqrt(max(np.linalg.det(A.T @ A), 0.0))
+        assert abs(manipulability(A, "nonzero") - ref) < EXACT_ATOL
+    if m == n:
+        assert abs(manipulability(A, "det") - abs(np.linalg.det(A))) < EXACT_ATOL
+
+
+@given(st.data())
+def test_manipulability_of_random_robot_jacobians(data):
+    robot, _ = data.draw(robots(max_bodies=9))
+    q = data.draw(states(robot)).q
+    J = geometric_jacobian(robot, q, robot.link_names[-1])
+    s = np.linalg.svd(J, compute_uv=False)
+    if robot.nv >= 6:
+        ref = math.sqrt(max(np.linalg.det(J @ J.T), 0.0))
+        err = abs(manipulability(J) - ref) / max(1.0, ref)
+        record_error("manipulability_robot_J_rel", err)
+        assert err < EXACT_ATOL
+    else:
+        assert manipulability(J) == 0.0
+        assert abs(manipulability(J, "nonzero") - np.prod(s)) <= 1e-12 * max(1.0, np.prod(s))
+    cn = condition_number(J)
+    assert cn >= 1.0 or not np.isfinite(cn)
+
+
+def test_singular_directions_and_condition_number():
+    J = np.array([[1.0, 0.0, 0.0], [0.0, 1e-14, 0.0]])  # 2x3: one lost direction, 2 null
+    d = singular_directions(J)
+    np.testing.assert_allclose(np.abs(d.task_directions()[:, 0]), [0, 1], atol=1e-15)
+    assert d.null_motions().shape == (3, 2)
+    np.testing.assert_allclose(J @ d.null_motions(), 0, atol=1e-13)
+    assert condition_number(np.diag([2.0, 0.5])) == pytest.approx(4.0)
+    assert condition_number(np.diag([1.0, 0.0])) == math.inf
+    batch = singular_directions(np.stack([np.eye(2), np.diag([1.0, 0.0])]))
+    assert batch.lost_task.tolist() == [[False, False], [False, True]]
+    tall = singular_directions(np.ones((3, 1)))
+    assert tall.lost_task.tolist() == [False, True, True]
+
+
+def test_wrist_singular():
+    assert wrist_singular(np.array([0.0, math.pi, -math.pi, 0.3])).tolist() == [
+        True, True, True, False]
