@@ -1,12 +1,24 @@
-"""Command line interface: ``mtr-dyn <command>`` (also ``python -m mtr_dyn``)."""
+"""Command line interface: ``mtr-dyn <command>`` (also ``python -m mtr_dyn``).
+
+Exit codes: 0 every selected robot agrees (or the command succeeded), 1 some robot
+disagrees or could not be checked, 2 bad input (a broken file, a bad option).
+"""
 
 from __future__ import annotations
 
 import argparse
+import json
+import os
+import shlex
 import sys
+import time
 from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
 
 from mtr_dyn.errors import MtrDynError
+
+EXIT_OK, EXIT_DISAGREE, EXIT_BAD_INPUT = 0, 1, 2
 
 
 def _cmd_robots(args: argparse.Namespace) -> int:
@@ -17,39 +29,248 @@ def _cmd_robots(args: argparse.Namespace) -> int:
     if args.names:
         for record in records:
             print(record.name)
-        return 0
+        return EXIT_OK
     print(f"# example-robot-data {robot_data_version()}: {len(records)} robots")
     for r in records:
         flags = [
             "free-flyer" if r.free_flyer else "fixed-base",
             *(["armature"] if r.has_rotor_parameters else []),
             *(["mimic"] if r.has_mimic else []),
-            *(["sdf"] if r.sdf_path else []),
+            *(["sdf-only: not in the standard set"] if r.sdf_path else []),
         ]
         dof = f"rev={r.n_revolute} cont={r.n_continuous} pris={r.n_prismatic}"
         print(f"{r.name:28s} {dof:24s} {','.join(flags)}")
-    return 0
+    return EXIT_OK
+
+
+def _sources(args: argparse.Namespace) -> list[Any]:
+    """Robot sources from --robot / --urdf / --textbook, default: the standard set."""
+    from mtr_dyn.crosscheck import RobotSource, standard_sources, textbook_sources
+    from mtr_dyn.urdf import load_urdf
+
+    out: list[Any] = []
+    if args.urdf:
+        for path in args.urdf:
+            # Validate up front: a broken file given by name is bad input (exit 2).
+            load_urdf(path, args.floating_base)
+            out.append(
+                RobotSource(
+                    Path(path).stem,
+                    str(Path(path).resolve()),
+                    args.floating_base,
+                    args.srdf,
+                    bool(args.srdf),
+                    "urdf",
+                )
+            )
+    if args.robot:
+        out += standard_sources(args.robot)
+    if getattr(args, "textbook", False):
+        out += textbook_sources(Path(args.work_dir) / "textbook")
+    if not out:
+        out = [s for s in standard_sources() if s.urdf_path.endswith(".urdf")]
+        if getattr(args, "with_textbook", True):
+            out += textbook_sources(Path(args.work_dir) / "textbook")
+    return out
+
+
+def _progress(total: int) -> tuple[Callable[[str], None], Callable[[], None]]:
+    """A tqdm bar on stderr when it is a terminal; silent otherwise."""
+    if not sys.stderr.isatty():
+        return (lambda _name: None), (lambda: None)
+    try:
+        from tqdm import tqdm
+    except ImportError:
+        return (lambda _name: None), (lambda: None)
+    bar = tqdm(total=total, file=sys.stderr, unit="robot", leave=False)
+
+    def step(name: str) -> None:
+        bar.set_postfix_str(name)
+        bar.update(1)
+
+    return step, bar.close
+
+
+def run_selected(args: argparse.Namespace) -> tuple[dict[str, Any], float]:
+    """Run the cross-check for the selected robots; returns the JSON document."""
+    from mtr_dyn.crosscheck import results_document, run_checks
+
+    sources = _sources(args)
+    t0 = time.perf_counter()
+    step, close = _progress(len(sources))
+    try:
+        robots = run_checks(
+            sources,
+            args.samples,
+            args.seed,
+            jobs=args.jobs,
+            fix_inertias=args.fix_inertias,
+            progress=step,
+        )
+    finally:
+        close()
+    command = "mtr-dyn " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+    doc = results_document(robots, args.seed, args.samples, command)
+    return doc, time.perf_counter() - t0
+
+
+def _summary_line(r: dict[str, Any]) -> str:
+    worst: dict[str, float] = {}
+    for c in r["comparisons"]:
+        worst[c["pair"]] = max(worst.get(c["pair"], 0.0), c["max_rel"])
+    pairs = "  ".join(f"{p}={v:.1e}" for p, v in worst.items())
+    tail = f"  {r['error']}" if r.get("error") else ""
+    failed = sorted({c["quantity"] for c in r["comparisons"] if not c["passed"]})
+    if failed:
+        tail += "  failed: " + ",".join(failed)
+    return f"{r['name']:28s} {r['status']:9s} {pairs}{tail}"
+
+
+def _exit_code(doc: dict[str, Any]) -> int:
+    return EXIT_OK if all(r["status"] == "agree" for r in doc["robots"]) else EXIT_DISAGREE
+
+
+def _write_json(path: str | os.PathLike[str], doc: dict[str, Any]) -> None:
+    from mtr_dyn.atomic import write_text_atomic
+
+    write_text_atomic(path, json.dumps(doc, indent=1, allow_nan=False, default=str))
+
+
+def _cmd_check(args: argparse.Namespace) -> int:
+    doc, seconds = run_selected(args)
+    for r in doc["robots"]:
+        print(_summary_line(r))
+    counts = {
+        s: sum(r["status"] == s for r in doc["robots"]) for s in ("agree", "disagree", "error")
+    }
+    print(
+        f"# {len(doc['robots'])} robots in {seconds:.1f} s: {counts['agree']} agree, "
+        f"{counts['disagree']} disagree, {counts['error']} error"
+    )
+    if args.json:
+        _write_json(args.json, doc)
+    return _exit_code(doc)
+
+
+def _cmd_report(args: argparse.Namespace) -> int:
+    from mtr_dyn.report import write_report
+
+    doc, seconds = run_selected(args)
+    out = Path(args.out)
+    index = write_report(doc, out)
+    counts = {
+        s: sum(r["status"] == s for r in doc["robots"]) for s in ("agree", "disagree", "error")
+    }
+    print(
+        f"wrote {index} ({index.stat().st_size / 1024:.0f} KiB) for {len(doc['robots'])} "
+        f"robots in {seconds:.1f} s: {counts['agree']} agree, {counts['disagree']} disagree, "
+        f"{counts['error']} error"
+    )
+    return _exit_code(doc) if args.strict else EXIT_OK
+
+
+def _cmd_references(args: argparse.Namespace) -> int:
+    from mtr_dyn import references
+
+    if args.action == "update":
+        return references.update(Path(args.dir), args.robot or None)
+    return references.verify(Path(args.dir), args.robot or None)
+
+
+def _add_selection(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--robot",
+        action="append",
+        metavar="NAME",
+        help="a robot of example-robot-data (repeatable; default: every standard robot)",
+    )
+    p.add_argument("--urdf", action="append", metavar="PATH", help="a URDF file (repeatable)")
+    p.add_argument("--srdf", metavar="PATH", help="SRDF with rotor parameters for --urdf")
+    p.add_argument("--floating-base", action="store_true", help="give --urdf a free-flyer root")
+    p.add_argument(
+        "--textbook",
+        action="store_true",
+        help="also check the textbook DH arms (written out as URDF)",
+    )
+    p.add_argument("--samples", type=_positive_int, default=10, help="states per robot (10)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (0)")
+    p.add_argument(
+        "--jobs",
+        type=_positive_int,
+        default=os.cpu_count() or 1,
+        help="worker processes (default: the number of cores)",
+    )
+    p.add_argument(
+        "--fix-inertias",
+        action="store_true",
+        help="where MuJoCo refuses a URDF, compile it with bounds and write the raw "
+        "URDF inertias back, so that the engines compare the same inertias",
+    )
+    p.add_argument("--work-dir", default="reports/.work", help=argparse.SUPPRESS)
+
+
+def _positive_int(text: str) -> int:
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a positive integer")
+    return value
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser; each subcommand sets ``func(args) -> int``."""
-    parser = argparse.ArgumentParser(prog="mtr-dyn", description=__doc__)
+    parser = argparse.ArgumentParser(
+        prog="mtr-dyn", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     robots = sub.add_parser("robots", help="list the standard robots of example-robot-data")
     robots.add_argument("--names", action="store_true", help="print only the names")
     robots.set_defaults(func=_cmd_robots)
+
+    check = sub.add_parser("check", help="cross-check mtr_dyn, Pinocchio and MuJoCo")
+    _add_selection(check)
+    check.add_argument("--json", metavar="PATH", help="write the results as JSON")
+    check.set_defaults(func=_cmd_check)
+
+    report = sub.add_parser("report", help="write the HTML discrepancy report")
+    _add_selection(report)
+    report.add_argument("--out", default="reports", help="output folder (reports/)")
+    report.add_argument(
+        "--strict",
+        action="store_true",
+        help="exit 1 when any robot disagrees (default: 0 once written)",
+    )
+    report.set_defaults(func=_cmd_report)
+
+    refs = sub.add_parser("references", help="frozen engine values for regression")
+    refs.add_argument("action", choices=("verify", "update"))
+    refs.add_argument(
+        "--dir",
+        default=str(Path(__file__).resolve().parent.parent / "references"),
+        help="references folder",
+    )
+    refs.add_argument("--robot", action="append", metavar="NAME", help="only these robots")
+    refs.set_defaults(func=_cmd_references)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Runs one subcommand; returns the process exit status."""
-    args = build_parser().parse_args(argv)
+    try:
+        args = build_parser().parse_args(argv)
+    except SystemExit as exc:  # argparse: bad options are bad input
+        return int(exc.code) if isinstance(exc.code, int) else EXIT_BAD_INPUT
     func: Callable[[argparse.Namespace], int] = args.func
     try:
         return func(args)
     except MtrDynError as exc:
         print(f"mtr-dyn: error: {exc}", file=sys.stderr)
-        return 1
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print(
+            "mtr-dyn: interrupted; files already written are complete, none half-written",
+            file=sys.stderr,
+        )
+        return 130
 
 
 if __name__ == "__main__":
