@@ -102,14 +102,14 @@ def test_manipulability_is_product_of_singular_values(A):
     s = np.linalg.svd(A, compute_uv=False)
     mu = manipulability(A)
     if m <= n:
-        ref = math.sqrt(max(np.linalg.det(A @ A.T), 0.0))
-        err = abs(mu - np.prod(s)) + abs(mu - ref)
+        # Compare μ² with det(J Jᵀ): at rank deficiency det is ~eps, whose square
+        # root (~1e-8) would measure the reference's round-off, not μ's.
+        err = abs(mu - np.prod(s)) + abs(mu**2 - np.linalg.det(A @ A.T))
         record_error("manipulability_prod_sigma_vs_sqrt_det", err)
         assert err < EXACT_ATOL
     else:
         assert mu == 0.0
-        ref = math.sqrt(max(np.linalg.det(A.T @ A), 0.0))
-        assert abs(manipulability(A, "nonzero") - ref) < EXACT_ATOL
+        assert abs(manipulability(A, "nonzero") ** 2 - np.linalg.det(A.T @ A)) < EXACT_ATOL
     if m == n:
         assert abs(manipulability(A, "det") - abs(np.linalg.det(A))) < EXACT_ATOL
 
@@ -121,8 +121,8 @@ def test_manipulability_of_random_robot_jacobians(data):
     J = geometric_jacobian(robot, q, robot.link_names[-1])
     s = np.linalg.svd(J, compute_uv=False)
     if robot.nv >= 6:
-        ref = math.sqrt(max(np.linalg.det(J @ J.T), 0.0))
-        err = abs(manipulability(J) - ref) / max(1.0, ref)
+        det = np.linalg.det(J @ J.T)
+        err = abs(manipulability(J) ** 2 - det) / max(1.0, abs(det))
         record_error("manipulability_robot_J_rel", err)
         assert err < EXACT_ATOL
     else:
