@@ -1,21 +1,61 @@
 """mtr_dyn: the robot-dynamics lecture's formulas from first principles, cross-checked.
 
 Core formulas need only numpy; Pinocchio and MuJoCo are imported by
-``mtr_dyn.engines`` when used.
+``mtr_dyn.engines`` and ``mtr_dyn.crosscheck`` only when used.
+
+Coordinates (see :mod:`mtr_dyn.model`): ``q = [p, quat (x, y, z, w)]`` for a
+floating base, then one coordinate per joint of ``robot.joint_names`` (continuous
+joints are angles); ``v = [Rᵀ ṗ, ω]`` in the base frame, then joint rates.
 """
 
+from .dh import DHRow, from_dh, to_urdf
+from .dynamics import (
+    bias_forces,
+    christoffel,
+    coriolis_forces,
+    coriolis_matrix,
+    forward_dynamics,
+    gravity_vector,
+    inverse_dynamics,
+    kinetic_energy,
+    mass_matrix,
+    mass_matrix_derivatives,
+    mass_matrix_rate,
+    potential_energy,
+)
 from .errors import ModelError, MtrDynError, StateError
+from .inertia import (
+    box_inertia,
+    cylinder_inertia,
+    inertia_findings,
+    parallel_axis,
+    rotate_inertia,
+    sphere_inertia,
+)
 from .jacobian import geometric_jacobian
 from .kinematics import com_positions, forward_kinematics, link_pose
 from .model import Body, Finding, Frame, Joint, Mimic, Robot
+from .newton_euler import newton_euler
+from .pseudoinverse import damped_pinv, pinv, pinv_definition
+from .rmrc import IKResult, solve_ik
+from .singularity import (
+    condition_number,
+    elbow_determinant,
+    manipulability,
+    singular_directions,
+    wrist_singular,
+)
+from .statics import joint_torques_from_wrench, static_recursion
 from .urdf import load_urdf, robot_from_urdf_text
 
 __version__ = "0.1.0"
 
 __all__ = [
     "Body",
+    "DHRow",
     "Finding",
     "Frame",
+    "IKResult",
     "Joint",
     "Mimic",
     "ModelError",
@@ -23,10 +63,42 @@ __all__ = [
     "Robot",
     "StateError",
     "__version__",
+    "bias_forces",
+    "box_inertia",
+    "christoffel",
     "com_positions",
+    "condition_number",
+    "coriolis_forces",
+    "coriolis_matrix",
+    "cylinder_inertia",
+    "damped_pinv",
+    "elbow_determinant",
+    "forward_dynamics",
     "forward_kinematics",
+    "from_dh",
     "geometric_jacobian",
+    "gravity_vector",
+    "inertia_findings",
+    "inverse_dynamics",
+    "joint_torques_from_wrench",
+    "kinetic_energy",
     "link_pose",
     "load_urdf",
+    "manipulability",
+    "mass_matrix",
+    "mass_matrix_derivatives",
+    "mass_matrix_rate",
+    "newton_euler",
+    "parallel_axis",
+    "pinv",
+    "pinv_definition",
+    "potential_energy",
     "robot_from_urdf_text",
+    "rotate_inertia",
+    "singular_directions",
+    "solve_ik",
+    "sphere_inertia",
+    "static_recursion",
+    "to_urdf",
+    "wrist_singular",
 ]
