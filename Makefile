@@ -20,7 +20,7 @@ $(STAMP): pyproject.toml
 	touch $@
 
 report: $(STAMP)
-	$(VENV)/bin/mtr-dyn report --out reports
+	$(VENV)/bin/mtr-dyn report --out reports --fix-inertias
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .
