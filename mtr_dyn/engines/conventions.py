@@ -345,7 +345,8 @@ def ours_from_pin_matrix(A_pin: np.ndarray, lay: PinocchioLayout) -> np.ndarray:
 
 def ours_from_pin_jacobian(J_pin: np.ndarray, lay: PinocchioLayout) -> np.ndarray:
     """A 6 x nv Pinocchio Jacobian with columns in our order."""
-    return np.asarray(J_pin)[:, lay.v_index]
+    # eigenpy hands a 6 x 1 matrix back as a vector: restore the column axis.
+    return np.asarray(J_pin).reshape(6, -1)[:, lay.v_index]
 
 
 # --------------------------------------------------------------------------------------
