@@ -170,7 +170,11 @@ def distribution_svg(
     fig, ax = _figure(7.0, 0.28 * len(quantities) + 1.0)
     markers = {"mtr_dyn~pinocchio": "o", "mtr_dyn~mujoco": "s", "pinocchio~mujoco": "^"}
     offsets = {"mtr_dyn~pinocchio": -0.22, "mtr_dyn~mujoco": 0.0, "pinocchio~mujoco": 0.22}
-    colours = {"mtr_dyn~pinocchio": "#1f77b4", "mtr_dyn~mujoco": "#d62728", "pinocchio~mujoco": "#2ca02c"}
+    colours = {
+        "mtr_dyn~pinocchio": "#1f77b4",
+        "mtr_dyn~mujoco": "#d62728",
+        "pinocchio~mujoco": "#2ca02c",
+    }
     seen = set()
     for c in comparisons:
         if c["quantity"] not in quantities:
