@@ -1,0 +1,125 @@
+"""Sensitivity: each textbook mistake of mtr_dyn.faults is caught by the cross-check.
+
+The unmodified code agrees with both engines on every robot the faults use; each
+fault, injected alone, makes at least one of its own quantities fail against an
+engine. The table (fault, robot, quantity, pair, orders above tolerance) is written
+to tests/artifacts/fault_injection.json for the closing note and the report.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from mtr_dyn import crosscheck as cc
+from mtr_dyn import faults
+
+pytestmark = pytest.mark.engines
+
+SAMPLES = 4
+SEED = 0
+ARTIFACT = Path(__file__).resolve().parent / "artifacts" / "fault_injection.json"
+ROBOTS = sorted({r for f in faults.FAULTS for r in f.robots})
+# lecture_mass_gravity without a mistake against the library: both sum the same
+# per-body terms (a few flops each) over at most ~30 bodies; 1e-13 relative
+# (Frobenius / 2-norm) is ~450 eps, far below any mistake (≥ 1e-6 here).
+SAME_FORMULA_RTOL = 1e-13
+# A mistake must show at least this many orders above the 1e-10 tolerance: an error
+# of 1e-6 relative, i.e. a formula slip and not round-off (see crosscheck.TOLERANCES).
+MIN_ORDERS = 4.0
+
+
+@pytest.fixture(scope="module")
+def table() -> list[dict]:
+    rows = faults.run_fault_injection(samples=SAMPLES, seed=SEED)
+    ARTIFACT.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=ARTIFACT.parent, suffix=".json.tmp")
+    with os.fdopen(fd, "w") as fh:
+        json.dump({"samples": SAMPLES, "seed": SEED, "faults": rows}, fh, indent=1)
+        fh.write("\n")
+    os.replace(tmp, ARTIFACT)
+    return rows
+
+
+def test_catalogue_covers_the_issue():
+    names = {f.name for f in faults.FAULTS}
+    assert names == {
+        "christoffel_index_slip", "pinv_transposed_svd", "inertia_not_rotated",
+        "inertia_about_origin", "inertial_rpy_ignored", "gravity_sign", "z_i_for_z_im1",
+        "quaternion_wxyz", "base_velocity_world", "armature_ignored",
+        "continuous_from_cos", "joints_by_position",
+    }
+    for f in faults.FAULTS:
+        assert f.robots and f.quantities and f.description
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_unmodified_code_passes(robot):
+    (row,) = faults.run_baseline([robot], SAMPLES, SEED)
+    assert row["status"] == "agree", row
+    assert not row["caught"], row["failed"]
+
+
+@pytest.mark.parametrize("robot", ["panda", "solo12", "talos_arm", "tiago_pro"])
+def test_lecture_reimplementation_is_the_library(robot):
+    """Without a mistake, the faults' own D, g, J equal the library's to round-off, so a
+    formula fault differs from the library by the mistake alone."""
+    src = cc.standard_sources([robot])[0]
+    model = cc.load_source_model(src)
+    q, v, a = cc.sample_states(model, 3, 1)
+    out = cc.evaluate_ours(model, q, v, a, np.zeros_like(v))
+    D, g, J = faults.lecture_mass_gravity(model, q)
+    for mine, theirs in ((D, out["mass_matrix"]), (g, out["gravity"]), (J, out["jacobian"])):
+        err = np.linalg.norm(mine - theirs) / np.linalg.norm(theirs)
+        assert err <= SAME_FORMULA_RTOL
+
+
+@pytest.mark.parametrize("fault", [f.name for f in faults.FAULTS])
+def test_fault_is_caught_by_its_quantity(table, fault):
+    rows = [r for r in table if r["fault"] == fault]
+    assert rows
+    for row in rows:
+        assert row.get("error") is None, row
+        assert row["caught"], row
+        assert row["caught_by_expected"], (row["failed"], row["expected_quantities"])
+        assert row["caught_by_quantity"] in row["expected_quantities"] + [
+            q for q, _ in row["failed"]
+        ]
+        assert row["orders_above_tolerance"] >= MIN_ORDERS, row
+
+
+def test_patches_are_undone(table):
+    """After the whole table has run, the library is the unmodified one again."""
+    from mtr_dyn import pseudoinverse
+    from mtr_dyn.engines import conventions
+
+    assert cc.evaluate_ours.__module__ == "mtr_dyn.crosscheck"
+    assert cc.load_source_model.__module__ == "mtr_dyn.crosscheck"
+    assert pseudoinverse.pinv.__module__ == "mtr_dyn.pseudoinverse"
+    assert conventions.index_by_name.__module__ == "mtr_dyn.engines.conventions"
+    assert conventions.cos_sin_from_angle.__module__ == "mtr_dyn.engines.conventions"
+    (row,) = faults.run_baseline(["panda"], SAMPLES, SEED)
+    assert not row["caught"]
+
+
+def test_pinv_fault_on_a_non_square_jacobian_is_a_failed_comparison():
+    """On a 7-dof arm the notes' Uᵀ Σ⁺ V does not even fit: an infinite error, caught."""
+    fault = next(f for f in faults.FAULTS if f.name == "pinv_transposed_svd")
+    src = cc.standard_sources(["panda"])[0]
+    with fault.patch():
+        comp = faults.pinv_comparison(src, SAMPLES, SEED)
+    assert not comp.passed and comp.max_rel == float("inf")
+    assert faults.pinv_comparison(src, SAMPLES, SEED).passed
+
+
+def test_unselected_robots_give_a_note():
+    rows = faults.run_fault_injection(robots=["ur5"], samples=2, seed=SEED)
+    by_fault = {r["fault"]: r for r in rows}
+    assert by_fault["pinv_transposed_svd"]["caught"]
+    assert by_fault["gravity_sign"]["robot"] is None
+    assert "panda" in by_fault["gravity_sign"]["note"]
