@@ -46,6 +46,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from . import fastpath
 from .kinematics import Kinematics, forward_kinematics_batch
 from .model import Robot
 from .rotations import skew
@@ -215,21 +216,23 @@ def _map_batched(
     return np.concatenate(parts, axis=0), single, qb
 
 
+def _fast_map(qb: Array, fn: Callable[[slice], Array]) -> Array:
+    """``fn`` over chunks of ``fastpath.CHUNK`` states, concatenated (bounded memory)."""
+    B, step = qb.shape[0], fastpath.CHUNK
+    if B <= step:
+        return fn(slice(0, B))
+    return np.concatenate([fn(slice(i, min(B, i + step))) for i in range(0, B, step)], axis=0)
+
+
 # ---------------------------------------------------------------- public API --
 def mass_matrix(robot: Robot, q: object) -> Array:
     """Joint-space inertia ``D(q)`` (nv, nv) [kg m², kg], or (B, nv, nv).
 
-    ``D = Σ m_i J_vciᵀ J_vci + J_ωiᵀ R_i I_i R_iᵀ J_ωi + diag(armature)``.
+    ``D = Σ m_i J_vciᵀ J_vci + J_ωiᵀ R_i I_i R_iᵀ J_ωi + diag(armature)``, summed as
+    stacked link Jacobians ``Uᵀ (M U)`` per branch (:mod:`mtr_dyn.fastpath`).
     """
-    n = robot.nv
-
-    def fn(qc: Array, _: slice) -> Array:
-        return _mass_matrix_from_columns(
-            robot, body_columns(robot, forward_kinematics_batch(robot, qc)), qc.shape[0]
-        )
-
-    out, single, _ = _map_batched(robot, q, fn, 8 * (n * n + 40 * n * len(robot.bodies)))
-    return unbatch(out, single)
+    qb, single = configuration(robot, q)
+    return unbatch(_fast_map(qb, lambda s: fastpath.mass_matrix_chunk(robot, qb[s])), single)
 
 
 def mass_matrix_derivatives(robot: Robot, q: object) -> Array:
@@ -294,31 +297,42 @@ def mass_matrix_rate(robot: Robot, q: object, qd: object) -> Array:
 
 def gravity_vector(robot: Robot, q: object) -> Array:
     """``g(q) = ∂P/∂q = −Σ_i m_i J_vciᵀ g`` (nv,) [N, N m]; base rows in the base frame."""
-
-    def fn(qc: Array, _: slice) -> Array:
-        cols = body_columns(robot, forward_kinematics_batch(robot, qc))
-        return _gravity_from_columns(robot, cols, qc.shape[0])
-
-    out, single, _ = _map_batched(robot, q, fn, 8 * 40 * robot.nv * len(robot.bodies))
-    return unbatch(out, single)
+    qb, single = configuration(robot, q)
+    return unbatch(_fast_map(qb, lambda s: fastpath.gravity_chunk(robot, qb[s])), single)
 
 
 def coriolis_forces(robot: Robot, q: object, qd: object) -> Array:
-    """``C(q, q̇) q̇`` (nv,) [N, N m]: Coriolis and centrifugal forces only."""
-    C = coriolis_matrix(robot, q, qd)
-    return np.einsum("...ij,...j->...i", C, np.asarray(qd, dtype=float))
+    """``C(q, q̇) q̇`` (nv,) [N, N m]: Coriolis and centrifugal forces only.
+
+    Evaluated without the (nv, nv, nv) tensor as ``Ḋ q̇ − ½ ∂(q̇ᵀ D q̇)/∂q``, the
+    Christoffel contraction, by link Jacobians and their rates (see
+    :mod:`mtr_dyn.fastpath`); equal to ``coriolis_matrix(q, qd) @ qd``.
+    """
+    qb, single = configuration(robot, q)
+    vb = matching(robot, qd, qb.shape[0], "qd")
+    return unbatch(
+        _fast_map(qb, lambda s: fastpath.bias_chunk(robot, qb[s], vb[s], gravity=False)),
+        single,
+    )
 
 
 def bias_forces(robot: Robot, q: object, qd: object) -> Array:
     """``C(q, q̇) q̇ + g(q)`` (nv,) [N, N m] (Pinocchio's ``nonLinearEffects``)."""
-    return coriolis_forces(robot, q, qd) + gravity_vector(robot, q)
+    qb, single = configuration(robot, q)
+    vb = matching(robot, qd, qb.shape[0], "qd")
+    return unbatch(_fast_map(qb, lambda s: fastpath.bias_chunk(robot, qb[s], vb[s])), single)
 
 
 def inverse_dynamics(robot: Robot, q: object, qd: object, qdd: object) -> Array:
-    """``τ = D q̈ + C q̇ + g`` (nv,) [N, N m], Euler-Lagrange form."""
-    D = mass_matrix(robot, q)
-    return np.einsum("...ij,...j->...i", D, np.asarray(qdd, dtype=float)) + bias_forces(
-        robot, q, qd
+    """``τ = D q̈ + C q̇ + g`` (nv,) [N, N m], Euler-Lagrange form.
+
+    ``D q̈`` is ``Σ J_bᵀ M_b (J_b q̈)`` (the same link Jacobians as D, without forming D).
+    """
+    qb, single = configuration(robot, q)
+    vb = matching(robot, qd, qb.shape[0], "qd")
+    ab = matching(robot, qdd, qb.shape[0], "qdd")
+    return unbatch(
+        _fast_map(qb, lambda s: fastpath.bias_chunk(robot, qb[s], vb[s], ab[s])), single
     )
 
 

@@ -9,6 +9,7 @@ lecture's ``z_{i-1}`` (in DH, joint i turns about the z axis of frame i-1).
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -40,45 +41,89 @@ class Kinematics:
     com: Array
 
 
-def _axis_rotation(axis: Array, angle: Array) -> Array:
-    """Rodrigues for one fixed unit axis and a batch of angles: (B,) -> (B, 3, 3)."""
-    K = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
-    s = np.sin(angle)[:, None, None]
-    c = np.cos(angle)[:, None, None]
-    return np.eye(3) + s * K + (1.0 - c) * (K @ K)
+@dataclass(frozen=True)
+class _Constants:
+    """Per-robot constants of :func:`forward_kinematics_batch` (built once per model).
+
+    The transform of joint j's child in its parent body frame is
+    ``A_j(q) = C0 + sin(q) C1 + (1 − cos q) C2 + q C3`` with, for a revolute joint,
+    ``C0 = P``, ``C1 = P K̂``, ``C2 = P K̂²`` (Rodrigues, ``K̂`` the 4 x 4 lift of
+    ``[axis]×``), ``C3 = 0``; for a prismatic joint ``C0 = P``, ``C1 = C2 = 0`` and
+    ``C3 = P [[0, axis], [0, 0]]`` (P: the placement of the joint frame).
+    """
+
+    C: Array  # (4, nj, 4, 4): C0, C1, C2, C3
+    parents: tuple[int, ...]
+    axes: Array  # (nj, 3) joint axes in the joint (= child) frame
+    prismatic: Array  # (nj,) 1.0 for prismatic joints
+    coms: Array  # (nb, 3) body-frame centres of mass
+
+
+_CONSTANTS: dict[int, tuple[weakref.ref[Robot], _Constants]] = {}
+
+
+def _constants(robot: Robot) -> _Constants:
+    hit = _CONSTANTS.get(id(robot))
+    if hit is not None and hit[0]() is robot:
+        return hit[1]
+    nj = robot.n_joints
+    C = np.zeros((4, nj, 4, 4))
+    for j, joint in enumerate(robot.joints):
+        P = joint.placement
+        a = joint.axis
+        C[0, j] = P
+        if joint.is_revolute:
+            K = np.zeros((4, 4))
+            K[:3, :3] = [[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]]
+            C[1, j] = P @ K
+            C[2, j] = P @ K @ K
+        else:
+            E = np.zeros((4, 4))
+            E[:3, 3] = a
+            C[3, j] = P @ E
+    const = _Constants(
+        C=C,
+        parents=tuple(j.parent for j in robot.joints),
+        axes=np.array([j.axis for j in robot.joints]).reshape(nj, 3),
+        prismatic=np.array([0.0 if j.is_revolute else 1.0 for j in robot.joints]),
+        coms=np.stack([b.com for b in robot.bodies]),
+    )
+    _CONSTANTS[id(robot)] = (weakref.ref(robot), const)
+    return const
 
 
 def forward_kinematics_batch(robot: Robot, q: Array) -> Kinematics:
-    """Kinematics of a validated (B, nq) batch (see :func:`mtr_dyn.state.configuration`)."""
+    """Kinematics of a validated (B, nq) batch (see :func:`mtr_dyn.state.configuration`).
+
+    Homogeneous transforms ``T_child = T_parent A_j(q_j)``, one batched 4 x 4 product
+    per joint; then ``z_j = R_child axis_j`` (a rotation about the axis leaves it
+    fixed, so this is ``R_jf axis_j``) and ``o_j = p_child − z_j q_j`` for a prismatic
+    joint, ``o_j = p_child`` for a revolute one.
+    """
+    k = _constants(robot)
     B = q.shape[0]
     nb, nj = len(robot.bodies), robot.n_joints
-    R = np.empty((B, nb, 3, 3))
-    p = np.empty((B, nb, 3))
-    z = np.empty((B, nj, 3))
-    o = np.empty((B, nj, 3))
+    T = np.empty((B, nb, 4, 4))
     if robot.floating_base:
-        p[:, 0] = q[:, 0:3]
-        R[:, 0] = matrix_from_quaternion(q[:, 3:7])
+        T[:, 0, :3, :3] = matrix_from_quaternion(q[:, 3:7])
+        T[:, 0, :3, 3] = q[:, 0:3]
+        T[:, 0, 3, :3] = 0.0
+        T[:, 0, 3, 3] = 1.0
     else:
-        p[:, 0] = 0.0
-        R[:, 0] = np.eye(3)
-    off = robot.base_nq
-    for j, joint in enumerate(robot.joints):
-        par, ch = joint.parent, joint.child
-        Rp = R[:, par]
-        R_jf = Rp @ joint.placement[:3, :3]
-        o[:, j] = p[:, par] + Rp @ joint.placement[:3, 3]
-        z[:, j] = R_jf @ joint.axis
-        qj = q[:, off + j]
-        if joint.is_revolute:
-            R[:, ch] = R_jf @ _axis_rotation(joint.axis, qj)
-            p[:, ch] = o[:, j]
-        else:
-            R[:, ch] = R_jf
-            p[:, ch] = o[:, j] + z[:, j] * qj[:, None]
-    coms = np.stack([b.com for b in robot.bodies])  # (nb, 3) body frame
-    com = p + np.einsum("bnij,nj->bni", R, coms)
-    return Kinematics(R, p, z, o, com)
+        T[:, 0] = np.eye(4)
+    if nj:
+        qj = q[:, robot.base_nq :]
+        A = k.C[0] + np.sin(qj)[:, :, None, None] * k.C[1]
+        A += (1.0 - np.cos(qj))[:, :, None, None] * k.C[2]
+        A += qj[:, :, None, None] * k.C[3]
+        for j, par in enumerate(k.parents):
+            np.matmul(T[:, par], A[:, j], out=T[:, j + 1])
+    R = T[:, :, :3, :3]
+    p = T[:, :, :3, 3]
+    z = (R[:, 1:] @ k.axes[:, :, None])[..., 0]
+    o = p[:, 1:] - z * (qj * k.prismatic)[:, :, None] if nj else np.empty((B, 0, 3))
+    com = p + (R @ k.coms[:, :, None])[..., 0]
+    return Kinematics(np.ascontiguousarray(R), np.ascontiguousarray(p), z, o, com)
 
 
 def forward_kinematics(robot: Robot, q: object) -> Kinematics:

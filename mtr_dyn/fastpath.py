@@ -1,0 +1,364 @@
+"""Batched kernels for D(q), g(q), C(q, q̇) q̇ + g and τ: the lecture's formulas, laid out for speed.
+
+Same mathematics as :mod:`mtr_dyn.dynamics` (its docstring has the formulas); only
+the arithmetic is arranged differently:
+
+* **Columns.** Every entry ``k`` of v has a world axis ``z_k`` and origin ``o_k``
+  (base entries: ``R e_a`` through the base origin, prismatic for the linear ones,
+  revolute for the angular ones), so a link Jacobian column at the com ``c_b`` is
+  ``[z_k × (c_b − o_k); z_k]`` (revolute) or ``[z_k; 0]`` (prismatic), and zero
+  when k is not in the support of body b.
+* **Groups.** Bodies are split into groups (one per branch of the tree, merged
+  when that is cheaper); a group keeps the union of its bodies' supports as its
+  columns, so its stacked Jacobian ``U`` (6 rows per body, world frame) is dense
+  but for the zeros of the support pattern. With ``V = M U`` (``M = diag(m I₃,
+  R I Rᵀ)`` per body) ``Σ_b J_bᵀ M_b J_b = Uᵀ V``: one batched matrix product per
+  group, i.e. the lecture's ``D = Σ m J_vᵀ J_v + J_ωᵀ R I Rᵀ J_ω`` summed by BLAS.
+* **Bias without the (n, n, n) tensor.** Contracting the Christoffel symbols
+  with q̇ twice gives the identity ``Σ_ij c_ijk q̇_i q̇_j = (Ḋ q̇ − ½ ∂(q̇ᵀ D q̇)/∂q)_k``.
+  With ``D = Σ_b J_bᵀ M_b J_b``, the rules ``∂(J_v q̇)/∂q_k = J̇_v,k`` (a velocity
+  is the time derivative of a position) and ``∂ω/∂q_k = J̇_ω,k + z_k × ω`` (from
+  ``∂z_i/∂q_k = z_k × z_i`` for k ≤ i), and ``∂(R I Rᵀ)/∂q_k = [z_k]× 𝓘 − 𝓘 [z_k]×``,
+  the ``z_k · (ω × 𝓘 ω)`` terms cancel and what is left is
+
+      ``C q̇ = Σ_b J_vbᵀ m_b J̇_vb q̇ + J_ωbᵀ (𝓘_b J̇_ωb q̇ + ω_b × 𝓘_b ω_b)``,
+
+  with the column derivatives of the module docstring of :mod:`mtr_dyn.dynamics`
+  written as time derivatives: ``J̇_ω,k = ż_k = ω_β × z_k`` (β: the body carrying
+  axis k), ``J̇_v,k = ż_k × (c_b − o_k) + z_k × (ċ_b − ȯ_k)`` (revolute) or ``ż_k``
+  (prismatic). For a floating base the base columns move with the base, and
+  the same expression is the Christoffel term minus the Boltzmann-Hamel term
+  (both sides are the true bias; checked against the tensor path and
+  Newton-Euler in the tests and in ``benchmarks/bench_dynamics.py --check``).
+  ``g(q) = −Σ m_b J_vbᵀ g`` is the same sum with the com accelerations replaced by
+  ``−g``, so ``C q̇ + g`` comes from one pass, and ``τ = D q̈ + C q̇ + g`` adds
+  ``J q̈`` to ``J̇ q̇`` (``D q̈ = Σ J_bᵀ M_b J_b q̈`` without forming D).
+
+Layout: batch first, chunks of :data:`CHUNK` states (they fit in cache), no
+Python loop over states; Python loops run over joints (forward kinematics) and
+over groups only.
+"""
+
+from __future__ import annotations
+
+import weakref
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .kinematics import Kinematics, forward_kinematics_batch
+from .model import Robot
+
+Array = NDArray[np.float64]
+
+#: States per chunk: large enough to amortise numpy's per-call cost, small enough
+#: for the per-group work arrays (tens of kB per state on a 38-dof tree) to stay
+#: in cache. Peak memory is a few hundred MB at most, whatever the batch size.
+CHUNK = 512
+
+# Cost model used to group bodies (flop-equivalents per state): a group pays its
+# product and element work plus a fixed cost for its numpy calls and scatter.
+_GROUP_OVERHEAD = 1500.0
+
+
+@dataclass(frozen=True)
+class _Group:
+    bodies: Array  # (nG,) body indices
+    cols: Array  # (nC,) v indices, increasing
+    support: Array  # (nG, 1, nC) 1.0 where the column is in the body's support
+    lin: Array  # (1, 1, nC) 1.0 for revolute columns (z × (c − o)), else 0
+    pri: Array  # (1, 1, nC) 1.0 for prismatic columns (z)
+    flat: Array | None  # flat indices into (nv, nv) for the scatter, None if full
+
+
+@dataclass(frozen=True)
+class _Plan:
+    nv: int
+    nb: int
+    groups: tuple[_Group, ...]
+    col_body: Array  # (nv,) body that carries axis k (base columns: body 0)
+    masses: Array  # (nb,)
+    inertia: Array  # (nb, 3, 3) body frame, about the com
+    armature: Array  # (nv,)
+
+
+_PLANS: dict[int, tuple[weakref.ref[Robot], _Plan]] = {}
+
+
+def _support_v(robot: Robot, b: int) -> list[int]:
+    base = list(range(6)) if robot.floating_base else []
+    return base + [robot.base_nv + j for j in robot.support(b)]
+
+
+def _group_cost(n_bodies: int, n_cols: int) -> float:
+    return 6.0 * n_bodies * n_cols * (n_cols + 12.0) + _GROUP_OVERHEAD
+
+
+def _make_groups(robot: Robot) -> list[tuple[list[int], list[int]]]:
+    """Bodies with a nonempty support, one group per branch, greedily merged."""
+    nb = len(robot.bodies)
+    has_child = [False] * nb
+    for joint in robot.joints:
+        has_child[joint.parent] = True
+    moving = [b for b in range(nb) if _support_v(robot, b)]
+    assigned: set[int] = set()
+    groups: list[tuple[set[int], set[int]]] = []
+    for leaf in (b for b in moving if not has_child[b]):
+        path = [b for b in moving if b not in assigned and _is_ancestor(robot, b, leaf)]
+        if path:
+            assigned.update(path)
+            groups.append((set(path), set(_support_v(robot, leaf))))
+    rest = [b for b in moving if b not in assigned]  # only for malformed trees
+    if rest:
+        cols = set().union(*(_support_v(robot, b) for b in rest))
+        groups.append((set(rest), cols))
+    merged = True
+    while merged and len(groups) > 1:
+        merged = False
+        best = None
+        for i in range(len(groups)):
+            for j in range(i + 1, len(groups)):
+                (bi, ci), (bj, cj) = groups[i], groups[j]
+                gain = (
+                    _group_cost(len(bi), len(ci))
+                    + _group_cost(len(bj), len(cj))
+                    - _group_cost(len(bi) + len(bj), len(ci | cj))
+                )
+                if gain > 0 and (best is None or gain > best[0]):
+                    best = (gain, i, j)
+        if best is not None:
+            _, i, j = best
+            groups[i] = (groups[i][0] | groups[j][0], groups[i][1] | groups[j][1])
+            del groups[j]
+            merged = True
+    return [(sorted(b), sorted(c)) for b, c in groups]
+
+
+def _is_ancestor(robot: Robot, a: int, b: int) -> bool:
+    """True when body a is on the path root -> b (b included)."""
+    while b != a and b != 0:
+        b = robot.joints[b - 1].parent
+    return b == a
+
+
+def _flat(cols: Array, nv: int) -> Array:
+    return (cols[:, None] * nv + cols[None, :]).ravel()
+
+
+def plan(robot: Robot) -> _Plan:
+    """The per-robot constants of the kernels (cached while the model lives)."""
+    hit = _PLANS.get(id(robot))
+    if hit is not None and hit[0]() is robot:
+        return hit[1]
+    nv = robot.nv
+    off = robot.base_nv
+    revolute = np.array(
+        ([False] * 3 + [True] * 3 if robot.floating_base else [])
+        + [j.is_revolute for j in robot.joints]
+    )
+    col_body = np.array([0] * off + [j.parent for j in robot.joints], dtype=int)
+    groups = []
+    for bodies, cols in _make_groups(robot):
+        support = np.zeros((len(bodies), 1, len(cols)))
+        for gi, b in enumerate(bodies):
+            sup = set(_support_v(robot, b))
+            support[gi, 0] = [c in sup for c in cols]
+        c = np.array(cols, dtype=int)
+        full = len(cols) == nv
+        flat = None if full else _flat(c, nv)
+        groups.append(
+            _Group(
+                bodies=np.array(bodies, dtype=int),
+                cols=c,
+                support=support,
+                lin=revolute[c].astype(float)[None, None, :],
+                pri=(~revolute[c]).astype(float)[None, None, :],
+                flat=flat,
+            )
+        )
+    if len(groups) > 1 and any(g.flat is None for g in groups):  # a full group among others
+        groups = [
+            _Group(g.bodies, g.cols, g.support, g.lin, g.pri, _flat(g.cols, nv))
+            for g in groups
+        ]
+    p = _Plan(
+        nv=nv,
+        nb=len(robot.bodies),
+        groups=tuple(groups),
+        col_body=col_body,
+        masses=np.array([b.mass for b in robot.bodies]),
+        inertia=np.stack([b.inertia for b in robot.bodies]),
+        armature=np.asarray(robot.armature, dtype=float),
+    )
+    _PLANS[id(robot)] = (weakref.ref(robot), p)
+    return p
+
+
+@dataclass(frozen=True)
+class _Frame:
+    """World-frame quantities of one chunk shared by all kernels."""
+
+    kin: Kinematics
+    zT: Array  # (B, 3, nv) column axes, components first
+    oT: Array  # (B, 3, nv) column origins
+    Iw: Array  # (B, nb, 3, 3) R I Rᵀ about the com
+
+
+def _frame(robot: Robot, pl: _Plan, q: Array) -> _Frame:
+    kin = forward_kinematics_batch(robot, q)
+    B = q.shape[0]
+    zT = np.empty((B, 3, pl.nv))
+    oT = np.empty((B, 3, pl.nv))
+    off = robot.base_nv
+    if robot.floating_base:
+        R0 = kin.R[:, 0]
+        zT[:, :, 0:3] = R0  # column a of R0 is R e_a
+        zT[:, :, 3:6] = R0
+        oT[:, :, 0:6] = kin.p[:, 0, :, None]
+    zT[:, :, off:] = np.swapaxes(kin.z, 1, 2)
+    oT[:, :, off:] = np.swapaxes(kin.o, 1, 2)
+    Iw = kin.R @ pl.inertia @ np.swapaxes(kin.R, 2, 3)
+    return _Frame(kin, zT, oT, Iw)
+
+
+def _cross3(a: Array, b: Array, out: Array) -> Array:
+    """``a × b`` along axis -2 (components), written into ``out``; explicit components."""
+    a0, a1, a2 = a[..., 0, :], a[..., 1, :], a[..., 2, :]
+    b0, b1, b2 = b[..., 0, :], b[..., 1, :], b[..., 2, :]
+    np.subtract(a1 * b2, a2 * b1, out=out[..., 0, :])
+    np.subtract(a2 * b0, a0 * b2, out=out[..., 1, :])
+    np.subtract(a0 * b1, a1 * b0, out=out[..., 2, :])
+    return out
+
+
+def _jacobians(fr: _Frame, g: _Group) -> tuple[Array, Array, Array]:
+    """Stacked com Jacobians of a group: ``U`` (B, nG, 6, nC), ``d = c_b − o_k``, ``z``.
+
+    ``U[:, b, 0:3, k] = J_v`` and ``U[:, b, 3:6, k] = J_ω`` (world frame), zero
+    outside the support.
+    """
+    B = fr.zT.shape[0]
+    nG, nC = g.bodies.size, g.cols.size
+    z = fr.zT[:, None, :, g.cols]  # (B, 1, 3, nC)
+    d = fr.kin.com[:, g.bodies, :, None] - fr.oT[:, None, :, g.cols]  # (B, nG, 3, nC)
+    U = np.empty((B, nG, 6, nC))
+    Jv = _cross3(z, d, U[:, :, 0:3])
+    Jv *= g.lin
+    Jv += z * g.pri
+    Jv *= g.support
+    np.multiply(z, g.support * g.lin, out=U[:, :, 3:6])
+    return U, d, z
+
+
+def _scatter(out: Array, g: _Group, block: Array) -> None:
+    B = out.shape[0]
+    if g.flat is None:
+        out += block.reshape(out.shape)
+    else:
+        flat = out.reshape(B, -1)
+        flat[:, g.flat] += block.reshape(B, -1)
+
+
+def mass_matrix_chunk(robot: Robot, q: Array) -> Array:
+    """``D(q)`` (B, nv, nv) for a validated chunk (armature on the diagonal)."""
+    pl = plan(robot)
+    fr = _frame(robot, pl, q)
+    B, n = q.shape[0], pl.nv
+    D = np.zeros((B, n, n))
+    for g in pl.groups:
+        U, _, _ = _jacobians(fr, g)
+        V = np.empty_like(U)
+        np.multiply(U[:, :, 0:3], pl.masses[g.bodies][:, None, None], out=V[:, :, 0:3])
+        np.matmul(fr.Iw[:, g.bodies], U[:, :, 3:6], out=V[:, :, 3:6])
+        K = 6 * g.bodies.size
+        Ur = U.reshape(B, K, -1)
+        G = np.matmul(np.swapaxes(Ur, 1, 2), V.reshape(B, K, -1))
+        if g.flat is None:
+            D += G
+        else:
+            _scatter(D, g, G)
+    idx = np.arange(n)
+    D[:, idx, idx] += pl.armature
+    return D
+
+
+def gravity_chunk(robot: Robot, q: Array) -> Array:
+    """``g(q) = −Σ m_b J_vbᵀ g`` (B, nv) for a validated chunk."""
+    pl = plan(robot)
+    fr = _frame(robot, pl, q)
+    B = q.shape[0]
+    out = np.zeros((B, pl.nv))
+    for g in pl.groups:
+        U, _, _ = _jacobians(fr, g)
+        w = -pl.masses[g.bodies][:, None] * robot.gravity  # (nG, 3)
+        tau = np.einsum("bgck,gc->bk", U[:, :, 0:3], w)
+        _scatter_vec(out, g, tau)
+    return out
+
+
+def _scatter_vec(out: Array, g: _Group, x: Array) -> None:
+    if g.flat is None:
+        out += x
+    else:
+        out[:, g.cols] += x
+
+
+def bias_chunk(
+    robot: Robot, q: Array, v: Array, a: Array | None = None, *, gravity: bool = True
+) -> Array:
+    """``C q̇ (+ g) (+ D q̈)`` (B, nv) for a validated chunk (see the module docstring).
+
+    With ``a`` given the result is ``D a + C q̇ + g``: ``J a`` joins ``J̇ q̇`` and the
+    armature adds ``armature · a``.
+    """
+    pl = plan(robot)
+    fr = _frame(robot, pl, q)
+    B, nb = q.shape[0], pl.nb
+    kin = fr.kin
+    # Body velocities from the columns: ω_b = Σ J_ω,k v_k, ċ_b = Σ J_v,k v_k.
+    w = np.zeros((B, nb, 3))
+    cd = np.zeros((B, nb, 3))
+    Us = []
+    for g in pl.groups:
+        U, d, z = _jacobians(fr, g)
+        vel = (U @ v[:, None, g.cols, None])[..., 0]  # (B, nG, 6)
+        cd[:, g.bodies] = vel[:, :, 0:3]
+        w[:, g.bodies] = vel[:, :, 3:6]
+        Us.append((U, d, z))
+    # Column rates: ż_k = ω_β × z_k, ȯ_k = ċ_β + ω_β × (o_k − c_β).
+    wb = np.swapaxes(w[:, pl.col_body], 1, 2)  # (B, 3, nv)
+    zdT = _cross3(wb, fr.zT, np.empty_like(fr.zT))
+    rel = fr.oT - np.swapaxes(kin.com[:, pl.col_body], 1, 2)
+    odT = _cross3(wb, rel, np.empty_like(rel))
+    odT += np.swapaxes(cd[:, pl.col_body], 1, 2)
+    out = np.zeros((B, pl.nv))
+    gvec = robot.gravity if gravity else np.zeros(3)
+    for g, (U, d, z) in zip(pl.groups, Us, strict=True):
+        zd = zdT[:, None, :, g.cols]  # (B, 1, 3, nC)
+        od = odT[:, None, :, g.cols]
+        rel_v = cd[:, g.bodies, :, None] - od  # ċ_b − ȯ_k
+        t1 = _cross3(zd, d, np.empty_like(d))
+        t2 = _cross3(z, rel_v, np.empty_like(d))
+        Jd = np.empty_like(U)
+        np.add(t1, t2, out=Jd[:, :, 0:3])
+        Jd[:, :, 0:3] *= g.lin
+        Jd[:, :, 0:3] += zd * g.pri
+        np.multiply(zd, g.lin, out=Jd[:, :, 3:6])
+        Jd *= g.support
+        acc = (Jd @ v[:, None, g.cols, None])[..., 0]  # (B, nG, 6): J̇ q̇
+        if a is not None:
+            acc += (U @ a[:, None, g.cols, None])[..., 0]
+        m = pl.masses[g.bodies]
+        Iw = fr.Iw[:, g.bodies]
+        wg = w[:, g.bodies]
+        F = np.empty((B, g.bodies.size, 6))
+        F[:, :, 0:3] = m[:, None] * (acc[:, :, 0:3] - gvec)
+        Iww = (Iw @ wg[..., None])[..., 0]
+        F[:, :, 3:6] = (Iw @ acc[:, :, 3:6, None])[..., 0] + np.cross(wg, Iww)
+        K = 6 * g.bodies.size
+        tau = (np.swapaxes(U.reshape(B, K, -1), 1, 2) @ F.reshape(B, K, 1))[..., 0]
+        _scatter_vec(out, g, tau)
+    if a is not None:
+        out += pl.armature * a
+    return out
