@@ -99,7 +99,7 @@ def _svg(fig: Any, salt: str) -> Markup:
     text = buf.getvalue()
     text = text[text.index("<svg") :]  # drop the XML declaration and DOCTYPE
     # Ids are unique per salt; matplotlib escapes every text it writes (&lt; &amp; ...).
-    text = re.sub(r"<!--.*?-->", "", text, flags=re.S)
+    text = re.sub(r"<!--.*?-->|<metadata>.*?</metadata>", "", text, flags=re.S)
     return Markup(text)  # generated SVG, not input text
 
 

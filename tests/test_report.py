@@ -1,0 +1,175 @@
+"""The HTML report, rendered from a real run of a few robots: one that agrees (panda),
+one that disagrees by construction (MuJoCo's copy of one body gets a heavier mass),
+one MuJoCo refuses (an inertia that violates the triangle inequality); the last two
+carry hostile names (``<script>``, quotes, ``javascript:``) in robot, link and joint
+names, which must reach the page as text."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from xml.sax.saxutils import quoteattr
+
+import pytest
+from markupsafe import escape
+
+ROBOT_NAME = "<script>document.title='PWNED'</script>"
+LINK_NAME = 'arm"<script>alert(1)</script>'
+JOINT_NAME = "javascript:alert('j')<b>"
+#: Factor applied to one body's mass in MuJoCo only: a disagreement by construction.
+MASS_FACTOR = 1.5
+SAMPLES = 4
+
+
+def _urdf(link_name: str, joint_name: str, bad_inertia: bool = False) -> str:
+    """A two-link arm; ``bad_inertia`` makes link 2's tensor violate Ixx + Iyy >= Izz."""
+    izz = "0.05" if bad_inertia else "0.002"
+    return f"""<?xml version="1.0"?>
+<robot name="hostile">
+  <link name="base"/>
+  <link name={quoteattr(link_name)}>
+    <inertial><origin xyz="0.1 0 0" rpy="0 0 0"/><mass value="1.2"/>
+      <inertia ixx="0.002" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.011"/></inertial>
+  </link>
+  <link name="tip">
+    <inertial><origin xyz="0.05 0.01 0" rpy="0 0 0"/><mass value="0.7"/>
+      <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.003" iyz="0" izz="{izz}"/></inertial>
+  </link>
+  <joint name={quoteattr(joint_name)} type="revolute">
+    <parent link="base"/><child link={quoteattr(link_name)}/>
+    <origin xyz="0 0 0.1" rpy="0 0 0"/><axis xyz="0 1 0"/>
+    <limit lower="-2" upper="2" effort="10" velocity="3"/>
+  </joint>
+  <joint name="elbow&quot;'" type="revolute">
+    <parent link={quoteattr(link_name)}/><child link="tip"/>
+    <origin xyz="0.2 0 0" rpy="0.3 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-2" upper="2" effort="10" velocity="3"/>
+  </joint>
+</robot>
+"""
+
+
+def small_report_doc(tmp: Path, monkeypatch: pytest.MonkeyPatch) -> dict:
+    """A cross-check document of three robots (see the module docstring)."""
+    import mtr_dyn.engines as engines
+    from mtr_dyn.crosscheck import RobotSource, check_robot, results_document, standard_sources
+
+    good = tmp / "hostile.urdf"
+    good.write_text(_urdf(LINK_NAME, JOINT_NAME))
+    bad = tmp / "refused.urdf"
+    bad.write_text(_urdf(LINK_NAME, JOINT_NAME, bad_inertia=True))
+    real_load = engines.load_mujoco
+
+    def heavier_link(*args, **kwargs):
+        robot = real_load(*args, **kwargs)
+        body = robot.model.body(LINK_NAME).id
+        robot.model.body_mass[body] *= MASS_FACTOR
+        return robot
+
+    results = [check_robot(standard_sources(["panda"])[0], SAMPLES, 0).to_json()]
+    with monkeypatch.context() as m:
+        m.setattr(engines, "load_mujoco", heavier_link)
+        results.append(check_robot(RobotSource(ROBOT_NAME, str(good)), SAMPLES, 0).to_json())
+    results.append(check_robot(RobotSource(ROBOT_NAME + "-2", str(bad)), SAMPLES, 0).to_json())
+    return results_document(results, 0, SAMPLES, "pytest small report")
+
+
+@pytest.fixture(scope="module")
+def small_doc(tmp_path_factory):
+    with pytest.MonkeyPatch.context() as mp:
+        return small_report_doc(tmp_path_factory.mktemp("urdf"), mp)
+
+
+@pytest.fixture(scope="module")
+def written(small_doc, tmp_path_factory):
+    from mtr_dyn.report import write_report
+
+    out = tmp_path_factory.mktemp("report")
+    (out / "keep.txt").write_text("not ours")
+    index = write_report(small_doc, out)
+    return out, index, index.read_text(encoding="utf-8")
+
+
+@pytest.mark.engines
+def test_the_run_has_one_of_each_status(small_doc):
+    statuses = [r["status"] for r in small_doc["robots"]]
+    assert statuses == ["agree", "disagree", "error"], [
+        (r["name"], r["status"], r["error"]) for r in small_doc["robots"]
+    ]
+    hostile = small_doc["robots"][1]
+    failed = {c["quantity"] for c in hostile["comparisons"] if not c["passed"]}
+    assert "mass_matrix" in failed
+    assert any(b["body"] == LINK_NAME and "mujoco" in b["differs"] for b in hostile["body_table"])
+
+
+@pytest.mark.engines
+def test_files_written_and_nothing_else_touched(written, small_doc):
+    out, index, _ = written
+    assert index == out / "index.html"
+    assert sorted(p.name for p in out.iterdir()) == ["index.html", "keep.txt", "results.json"]
+    assert (out / "keep.txt").read_text() == "not ours"
+    assert json.loads((out / "results.json").read_text())["robots"][1]["name"] == ROBOT_NAME
+    assert not list(out.glob(".*.tmp")), "a temporary file was left behind"
+
+
+@pytest.mark.engines
+def test_hostile_names_are_escaped(written):
+    _, _, page = written
+    assert "<script>alert" not in page
+    assert "<script>document.title" not in page
+    assert "javascript:alert('j')<b>" not in page
+    # Jinja escapes text; matplotlib escapes SVG text (dof names on the heat map axes).
+    assert escape(ROBOT_NAME) in page
+    assert escape(LINK_NAME) in page
+    assert escape(JOINT_NAME) in page
+    assert 'href="javascript:' not in page
+    # Exactly one script: the page's own print helper.
+    assert page.count("<script") == 1
+
+
+@pytest.mark.engines
+def test_page_is_self_contained(written):
+    _, _, page = written
+    for needle in ("http://", "https://", "<link ", "@import", "src=\""):
+        hits = [line for line in page.splitlines() if needle in line]
+        # the SVG namespace declarations are not fetched
+        hits = [h for h in hits if "www.w3.org" not in h]
+        assert not hits, f"{needle!r} in {hits[:2]}"
+
+
+@pytest.mark.engines
+def test_page_shows_the_disagreement(written):
+    _, _, page = written
+    assert 'id="summary-table"' in page
+    assert "body_model_differs" not in page or "a body&#39;s model differs" in page
+    assert "a body&#39;s model differs between engines" in page
+    assert "MuJoCo refused the URDF" in page
+    assert "inertia violates the triangle inequality" in page
+    assert "pin.buildModelFromUrdf" in page and "pin.crba" in page
+    assert page.count("<svg") >= 1 + 2 * 2  # legend + heat map and distribution per robot
+    assert "@media print" in page
+    for i in range(3):
+        assert f'id="robot-{i}"' in page
+
+
+@pytest.mark.engines
+def test_fault_injection_hook(small_doc, tmp_path):
+    from mtr_dyn.report import render
+
+    doc = dict(small_doc)
+    doc["fault_injection"] = [
+        {"fault": "<i>sign of gravity</i>", "caught_by_quantity": "gravity",
+         "caught_by_pair": "mtr_dyn~pinocchio", "orders_above_tolerance": 9.5}
+    ]
+    page = render(doc)
+    assert "What this suite can catch" in page and "&lt;i&gt;sign of gravity" in page
+
+
+def test_render_without_engines_on_a_stored_shape():
+    """The page renders from a document alone (no engine needed): an error row."""
+    from mtr_dyn.crosscheck import RobotResult, results_document
+    from mtr_dyn.report import render
+
+    r = RobotResult(ROBOT_NAME, "urdf", 0, 0, "error", "mtr_dyn could not load the model")
+    page = render(results_document([r.to_json()], 0, 1, "x"))
+    assert escape(ROBOT_NAME) in page and "<script>document" not in page
