@@ -311,7 +311,8 @@ def _summary_rows(doc: dict[str, Any], quantities: list[str], pairs: list[str]):
                 tol = c.get("tolerance", tols.get(qn, 1e-10))
                 e = log10_error(c["max_rel"])
                 cells.append({
-                    "text": f"{e:.0f}" if c["max_rel"] > 0 else "0",
+                    # exactly equal: "=" (a "0" would read as 10⁰)
+                    "text": f"{round(e):d}" if c["max_rel"] > 0 else "=",
                     "style": cell_style(c["max_rel"], tol),
                     "title": f"{qn} {p}: {c['max_rel']:.2e} (tolerance {tol:.0e})",
                     "failed": not c["passed"],
