@@ -1,0 +1,394 @@
+"""Throughput of the batched lecture formulas against Pinocchio and MuJoCo loops.
+
+Per state, median over repeats, all in one process:
+
+* ours (mtr_dyn, batched numpy): ``mass_matrix`` D(q), ``gravity_vector`` g(q),
+  ``bias_forces`` C q̇ + g (Christoffel contraction, evaluated by link Jacobians),
+  ``inverse_dynamics`` D q̈ + C q̇ + g, ``newton_euler`` (the recursive twin) and the
+  link Jacobians (``geometric_jacobian`` of every body's link);
+* Pinocchio, a Python loop over the batch: ``crba``, ``nonLinearEffects``, ``rnea``,
+  ``computeJointJacobians`` (inputs converted to Pinocchio's layout beforehand,
+  results stored into a preallocated array);
+* MuJoCo, a Python loop: mass matrix by the minimal pipeline
+  ``mj_kinematics + mj_comPos + mj_crb`` then ``mj_fullM``; bias by
+  ``mj_kinematics + mj_comPos + mj_comVel + mj_rne(flg_acc=0)``.
+
+Plus a scaling run over random serial chains (n = 2 … 64 revolute joints): D(q) per
+state at B = 1000 against Pinocchio's crba loop, with the log-log slope.
+
+Usage::
+
+    .venv/bin/python benchmarks/bench_dynamics.py            # full run (minutes)
+    .venv/bin/python benchmarks/bench_dynamics.py --quick    # panda, B = 1, 100
+    .venv/bin/python benchmarks/bench_dynamics.py --check    # also compare values
+
+Writes ``benchmarks/results.json`` (git-ignored).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import statistics
+import sys
+import time
+from collections.abc import Callable
+from importlib import metadata
+from pathlib import Path
+
+import numpy as np
+
+import mtr_dyn
+from mtr_dyn import dynamics as dyn
+from mtr_dyn.engines import conventions as cv
+from mtr_dyn.engines import load_mujoco, load_pinocchio
+from mtr_dyn.jacobian import geometric_jacobian
+from mtr_dyn.newton_euler import newton_euler
+from mtr_dyn.robots import robot_record, srdf_armature
+
+HERE = Path(__file__).resolve().parent
+ROBOTS = ("ur5", "panda", "talos_arm", "talos")
+CHAIN_SIZES = (2, 4, 8, 16, 32, 64)
+CHAIN_BATCH = 1000
+
+
+# ------------------------------------------------------------------ machine ---
+def machine() -> dict[str, object]:
+    """CPU, cores, numpy/BLAS and package versions."""
+    cpu = platform.processor() or "?"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    blas = "?"
+    try:
+        cfg = np.show_config(mode="dicts")
+        b = cfg["Build Dependencies"]["blas"]
+        blas = f"{b.get('name')} {b.get('version')}"
+    except Exception:  # noqa: BLE001 - old numpy: no dict mode
+        pass
+    try:
+        import threadpoolctl
+
+        blas += " | " + "; ".join(
+            f"{p['internal_api']} {p['version']} threads={p['num_threads']}"
+            for p in threadpoolctl.threadpool_info()
+        )
+    except ImportError:
+        pass
+    versions = {}
+    for pkg in ("numpy", "pin", "mujoco", "example-robot-data-loaders"):
+        try:
+            versions[pkg] = metadata.version(pkg)
+        except metadata.PackageNotFoundError:
+            versions[pkg] = "absent"
+    versions["mtr_dyn"] = mtr_dyn.__version__
+    env = {k: v for k, v in os.environ.items() if k.startswith(("OPENBLAS", "OMP_", "MKL_"))}
+    return {
+        "cpu": cpu,
+        "nproc": os.cpu_count(),
+        "python": sys.version.split()[0],
+        "blas": blas,
+        "env": env,
+        "versions": versions,
+        "load_average": os.getloadavg(),
+    }
+
+
+# ------------------------------------------------------------------- timing ---
+def per_state(fn: Callable[[], object], B: int, repeats: int) -> float:
+    """Median wall time of ``fn`` over ``repeats`` samples, per state (µs)."""
+    inner = max(1, 2000 // max(B, 1)) if B < 1000 else 1
+    fn()  # warm-up (plans, caches)
+    samples = []
+    for _ in range(max(repeats, 5 if B < 1000 else repeats)):
+        t0 = time.perf_counter()
+        for _ in range(inner):
+            fn()
+        samples.append((time.perf_counter() - t0) / inner)
+    return statistics.median(samples) / B * 1e6
+
+
+def random_states(robot, B: int, rng: np.random.Generator):
+    """q within ±π on each joint (or the joint limits), unit base quaternion, v, a ~ N(0, 1)."""
+    q = np.empty((B, robot.nq))
+    off = robot.base_nq
+    for j, joint in enumerate(robot.joints):
+        lo = max(joint.lower, -np.pi)
+        hi = min(joint.upper, np.pi)
+        q[:, off + j] = rng.uniform(lo, hi, B)
+    if robot.floating_base:
+        q[:, 0:3] = rng.normal(size=(B, 3))
+        quat = rng.normal(size=(B, 4))
+        q[:, 3:7] = quat / np.linalg.norm(quat, axis=1, keepdims=True)
+    return q, rng.normal(size=(B, robot.nv)), rng.normal(size=(B, robot.nv))
+
+
+# ------------------------------------------------------------------- robots ---
+def load_all(name: str):
+    rec = robot_record(name)
+    srdf = rec.srdf_path if rec.has_rotor_parameters else None
+    probe = mtr_dyn.load_urdf(rec.urdf_path, rec.free_flyer)
+    arm = srdf_armature(srdf, probe.joint_names) if srdf else None
+    ours = mtr_dyn.load_urdf(rec.urdf_path, rec.free_flyer, armature=arm)
+    pin_r = load_pinocchio(
+        rec.urdf_path, floating_base=rec.free_flyer, srdf_path=srdf, joint_names=ours.joint_names
+    )
+    mj_r = load_mujoco(
+        rec.urdf_path, floating_base=rec.free_flyer, srdf_path=srdf, joint_names=ours.joint_names
+    )
+    return ours, pin_r, mj_r
+
+
+def bench_robot(name: str, batches: list[int], repeats: int, rng, check: bool) -> list[dict]:
+    ours, pr, mr = load_all(name)
+    rows = []
+    for B in batches:
+        rows += _bench_batch(name, ours, pr, mr, B, repeats, rng, check)
+    return rows
+
+
+def _bench_batch(name, ours, pr, mr, B, repeats, rng, check) -> list[dict]:
+    import mujoco
+    import pinocchio as pin
+
+    rows = []
+    links = [b.name for b in ours.bodies]
+    q, v, a = random_states(ours, B, rng)
+    q1, v1, a1 = (q[0], v[0], a[0]) if B == 1 else (q, v, a)
+    # Pinocchio inputs, converted before timing.
+    pm, pd = pr.model, pr.data
+    qp = [pr._q(x) for x in q]
+    vp = [pr._v(x) for x in v]
+    ap = [pr._v(x) for x in a]
+    M = np.empty((B, pm.nv, pm.nv))
+    tau = np.empty((B, pm.nv))
+    J = np.empty((B, 6, pm.nv))
+
+    def pin_crba():
+        for i in range(B):
+            M[i] = pin.crba(pm, pd, qp[i])
+
+    def pin_nle():
+        for i in range(B):
+            tau[i] = pin.nonLinearEffects(pm, pd, qp[i], vp[i])
+
+    def pin_rnea():
+        for i in range(B):
+            tau[i] = pin.rnea(pm, pd, qp[i], vp[i], ap[i])
+
+    def pin_jac():
+        for i in range(B):
+            J[i] = pin.computeJointJacobians(pm, pd, qp[i])
+
+    # MuJoCo inputs.
+    mm, md = mr.model, mr.data
+    qpos = [cv.mj_qpos_from_ours(x, mr.layout) for x in q]
+    qvel = [
+        cv.mj_qvel_from_ours(y, cv.mj_velocity_map(x, mr.layout))
+        for x, y in zip(q, v, strict=True)
+    ]
+    Mj = np.empty((B, mm.nv, mm.nv))
+    bj = np.empty((B, mm.nv))
+
+    def mj_mass():
+        for i in range(B):
+            md.qpos[:] = qpos[i]
+            mujoco.mj_kinematics(mm, md)
+            mujoco.mj_comPos(mm, md)
+            mujoco.mj_crb(mm, md)
+            mujoco.mj_fullM(mm, md, Mj[i])
+
+    def mj_bias():
+        for i in range(B):
+            md.qpos[:] = qpos[i]
+            md.qvel[:] = qvel[i]
+            mujoco.mj_kinematics(mm, md)
+            mujoco.mj_comPos(mm, md)
+            mujoco.mj_comVel(mm, md)
+            mujoco.mj_rne(mm, md, 0, bj[i])
+
+    def jac_all():
+        for link in links:
+            geometric_jacobian(ours, q1, link)
+
+    lines = [
+        ("D(q)", lambda: dyn.mass_matrix(ours, q1), pin_crba, mj_mass),
+        ("g(q)", lambda: dyn.gravity_vector(ours, q1), None, None),
+        ("C qd + g", lambda: dyn.bias_forces(ours, q1, v1), pin_nle, mj_bias),
+        ("inverse dyn", lambda: dyn.inverse_dynamics(ours, q1, v1, a1), pin_rnea, None),
+        ("newton_euler", lambda: newton_euler(ours, q1, v1, a1), pin_rnea, None),
+        ("link Jacobians", jac_all, pin_jac, None),
+    ]
+    for label, f_ours, f_pin, f_mj in lines:
+        t_ours = per_state(f_ours, B, repeats)
+        t_pin = per_state(f_pin, B, repeats) if f_pin else None
+        t_mj = per_state(f_mj, B, repeats) if f_mj else None
+        row = {
+            "robot": name, "nv": ours.nv, "quantity": label, "B": B, "ours_us": t_ours,
+            "pin_us": t_pin, "ratio": t_ours / t_pin if t_pin else None, "mujoco_us": t_mj,
+        }
+        rows.append(row)
+        print(fmt_row(row), flush=True)
+    if check:
+        check_values(ours, pr, q[:20], v[:20], a[:20])
+    return rows
+
+
+def check_values(ours, pr, q, v, a) -> None:
+    """Ours against Pinocchio and against the tensor (Christoffel) path."""
+    D = dyn.mass_matrix(ours, q)
+    b = dyn.bias_forces(ours, q, v)
+    b_tensor = np.einsum("bij,bj->bi", dyn.coriolis_matrix(ours, q, v), v)
+    b_tensor += dyn.gravity_vector(ours, q)
+    tau = dyn.inverse_dynamics(ours, q, v, a)
+    errs = {
+        "D-pin": max(np.abs(D[i] - pr.mass_matrix(q[i])).max() for i in range(len(q))),
+        "b-pin": max(np.abs(b[i] - pr.bias_forces(q[i], v[i])).max() for i in range(len(q))),
+        "b-tensor": float(np.abs(b - b_tensor).max()),
+        "tau-newton_euler": float(np.abs(tau - newton_euler(ours, q, v, a)).max()),
+    }
+    print("    check (max abs err):", ", ".join(f"{k} {e:.1e}" for k, e in errs.items()))
+
+
+def fmt_row(r: dict) -> str:
+    def f(x):
+        return "-" if x is None else f"{x:9.2f}"
+
+    ratio = "-" if r["ratio"] is None else f"{r['ratio']:6.2f}"
+    return (
+        f"{r['robot']:<10} {r['quantity']:<15} {r['B']:>6} {f(r['ours_us'])} {f(r['pin_us'])}"
+        f" {ratio:>6} {f(r['mujoco_us'])}"
+    )
+
+
+HEADER = (
+    f"{'robot':<10} {'quantity':<15} {'B':>6} {'ours µs':>9} {'pin µs':>9} {'ratio':>6}"
+    f" {'mj µs':>9}"
+)
+
+
+# ------------------------------------------------------------------ scaling ---
+def chain_urdf(n: int, rng: np.random.Generator) -> str:
+    """A serial chain of n revolute joints with random axes, offsets and inertias."""
+
+    def inertial():
+        m = rng.uniform(0.5, 3.0)
+        d = rng.uniform(0.01, 0.1, 3)
+        d = np.minimum(d, 0.9 * (d.sum() - d))  # triangle inequality of principal moments
+        Qm, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+        inertia = Qm @ np.diag(d) @ Qm.T
+        c = rng.uniform(-0.1, 0.1, 3)
+        return (
+            f'<inertial><origin xyz="{c[0]} {c[1]} {c[2]}"/><mass value="{m}"/>'
+            f'<inertia ixx="{inertia[0, 0]}" ixy="{inertia[0, 1]}" ixz="{inertia[0, 2]}" '
+            f'iyy="{inertia[1, 1]}" iyz="{inertia[1, 2]}" izz="{inertia[2, 2]}"/></inertial>'
+        )
+
+    parts = ['<robot name="chain">', f'<link name="l0">{inertial()}</link>']
+    for i in range(1, n + 1):
+        ax = rng.normal(size=3)
+        ax /= np.linalg.norm(ax)
+        xyz = rng.uniform(-0.3, 0.3, 3)
+        rpy = rng.uniform(-np.pi, np.pi, 3)
+        parts.append(f'<link name="l{i}">{inertial()}</link>')
+        parts.append(
+            f'<joint name="j{i}" type="continuous"><parent link="l{i - 1}"/>'
+            f'<child link="l{i}"/><origin xyz="{xyz[0]} {xyz[1]} {xyz[2]}" '
+            f'rpy="{rpy[0]} {rpy[1]} {rpy[2]}"/><axis xyz="{ax[0]} {ax[1]} {ax[2]}"/></joint>'
+        )
+    parts.append("</robot>")
+    return "\n".join(parts)
+
+
+def _bench_chain(n: int, B: int, repeats: int, rng) -> tuple[float, float]:
+    import pinocchio as pin
+
+    text = chain_urdf(n, rng)
+    ours = mtr_dyn.robot_from_urdf_text(text)
+    pm = pin.buildModelFromXML(text)
+    pd = pm.createData()
+    q = rng.uniform(-np.pi, np.pi, (B, n))
+    # Continuous joints are (cos, sin) in Pinocchio; matched by name.
+    order = [ours.joint_names.index(pm.names[j]) for j in range(1, pm.njoints)]
+    qp = [np.column_stack([np.cos(x[order]), np.sin(x[order])]).ravel() for x in q]
+    M = np.empty((B, n, n))
+
+    def pin_crba():
+        for i in range(B):
+            M[i] = pin.crba(pm, pd, qp[i])
+
+    return per_state(lambda: dyn.mass_matrix(ours, q), B, repeats), per_state(pin_crba, B, repeats)
+
+
+def bench_scaling(repeats: int, rng, sizes=CHAIN_SIZES, B: int = CHAIN_BATCH) -> dict:
+    out = {"n": [], "ours_us": [], "pin_us": []}
+    for n in sizes:
+        t_ours, t_pin = _bench_chain(n, B, repeats, rng)
+        out["n"].append(n)
+        out["ours_us"].append(t_ours)
+        out["pin_us"].append(t_pin)
+        print(f"chain n={n:>3}  ours D {t_ours:8.2f} µs   pin crba {t_pin:8.2f} µs", flush=True)
+    logn = np.log(out["n"])
+    for key in ("ours", "pin"):
+        slope = np.polyfit(logn, np.log(out[f"{key}_us"]), 1)[0]
+        out[f"{key}_exponent"] = float(slope)
+    # Large-n slope (n >= 16): the asymptotic regime, past the per-call costs.
+    big = np.array(out["n"]) >= 16
+    if big.sum() >= 2:
+        for key in ("ours", "pin"):
+            y = np.log(np.array(out[f"{key}_us"])[big])
+            out[f"{key}_exponent_n16"] = float(np.polyfit(logn[big], y, 1)[0])
+    print(
+        "fitted exponent (all n): ours {ours_exponent:.2f}, pin {pin_exponent:.2f}".format(**out)
+    )
+    if "ours_exponent_n16" in out:
+        print(
+            "fitted exponent (n >= 16): ours {ours_exponent_n16:.2f}, "
+            "pin {pin_exponent_n16:.2f}".format(**out)
+        )
+    return out
+
+
+# --------------------------------------------------------------------- main ---
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--robots", default=",".join(ROBOTS))
+    ap.add_argument("--batch-sizes", default="1,100,10000")
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--quick", action="store_true", help="panda, B = 1 and 100, 3 repeats")
+    ap.add_argument("--no-scaling", action="store_true")
+    ap.add_argument("--check", action="store_true", help="compare values too")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--output", default=str(HERE / "results.json"))
+    args = ap.parse_args(argv)
+    robots = args.robots.split(",")
+    batches = [int(b) for b in args.batch_sizes.split(",")]
+    repeats = args.repeats
+    if args.quick:
+        robots, batches, repeats = ["panda"], [1, 100], 3
+    rng = np.random.default_rng(args.seed)
+    info = machine()
+    print(json.dumps(info, indent=1))
+    print(HEADER)
+    rows = []
+    for name in robots:
+        rows += bench_robot(name, batches, repeats, rng, args.check)
+    scaling = None
+    if not args.no_scaling:
+        sizes = CHAIN_SIZES[:3] if args.quick else CHAIN_SIZES
+        scaling = bench_scaling(repeats, rng, sizes)
+    Path(args.output).write_text(
+        json.dumps({"machine": info, "rows": rows, "scaling": scaling}, indent=1)
+    )
+    print(f"wrote {args.output}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
