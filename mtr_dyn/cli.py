@@ -21,8 +21,35 @@ from mtr_dyn.errors import MtrDynError
 EXIT_OK, EXIT_DISAGREE, EXIT_BAD_INPUT = 0, 1, 2
 
 
+def _engine_view(src: Any) -> dict[str, str]:
+    """What mtr_dyn, Pinocchio and MuJoCo make of one robot: ``nq/nv`` or why not."""
+    from mtr_dyn.crosscheck import load_source_model
+    from mtr_dyn.engines import EngineError, load_mujoco, load_pinocchio
+
+    out: dict[str, str] = {}
+    names = None
+    try:
+        robot = load_source_model(src)
+        names = robot.joint_names
+        out["mtr_dyn"] = f"{robot.nq}/{robot.nv}"
+    except MtrDynError as exc:
+        out["mtr_dyn"] = f"refused: {exc.args[0].split(': ', 1)[-1][:70]}"
+    srdf = src.srdf_path if src.use_srdf_armature else None
+    for engine, load in (("pinocchio", load_pinocchio), ("mujoco", load_mujoco)):
+        try:
+            m = load(
+                src.urdf_path, floating_base=src.floating_base, srdf_path=srdf, joint_names=names
+            )
+            out[engine] = f"{m.model.nq}/{m.model.nv}"
+        except (EngineError, RuntimeError, ValueError, KeyError) as exc:
+            msg = getattr(exc, "engine_message", str(exc)).splitlines()[0]
+            out[engine] = f"refused: {msg[:70]}"
+    return out
+
+
 def _cmd_robots(args: argparse.Namespace) -> int:
-    """Prints the registry of standard robots, one line each."""
+    """Prints the standard robots, one line each, with what each engine makes of them."""
+    from mtr_dyn.crosscheck import standard_sources
     from mtr_dyn.robots import robot_data_version, standard_robots
 
     records = standard_robots()
@@ -30,16 +57,26 @@ def _cmd_robots(args: argparse.Namespace) -> int:
         for record in records:
             print(record.name)
         return EXIT_OK
-    print(f"# example-robot-data {robot_data_version()}: {len(records)} robots")
+    print(
+        f"# example-robot-data {robot_data_version()}: {len(records)} robots; "
+        "engine columns: nq/nv of the model each builds from the URDF, or why it refused"
+    )
+    sources = {s.name: s for s in standard_sources()}
     for r in records:
         flags = [
             "free-flyer" if r.free_flyer else "fixed-base",
             *(["armature"] if r.has_rotor_parameters else []),
             *(["mimic"] if r.has_mimic else []),
-            *(["sdf-only: not in the standard set"] if r.sdf_path else []),
         ]
         dof = f"rev={r.n_revolute} cont={r.n_continuous} pris={r.n_prismatic}"
-        print(f"{r.name:28s} {dof:24s} {','.join(flags)}")
+        line = f"{r.name:28s} {dof:24s} {','.join(flags):28s}"
+        if r.urdf_path is None:
+            print(f"{line} not in the standard set: SDF only, no URDF")
+            continue
+        if not args.no_engines:
+            view = _engine_view(sources[r.name])
+            line += "  " + "  ".join(f"{k}={v}" for k, v in view.items())
+        print(line)
     return EXIT_OK
 
 
@@ -68,6 +105,7 @@ def _sources(args: argparse.Namespace) -> list[Any]:
     if getattr(args, "textbook", False):
         out += textbook_sources(Path(args.work_dir) / "textbook")
     if not out:
+        # The standard set: every robot with a URDF (cassie ships only an SDF).
         out = [s for s in standard_sources() if s.urdf_path.endswith(".urdf")]
         if getattr(args, "with_textbook", True):
             out += textbook_sources(Path(args.work_dir) / "textbook")
@@ -224,6 +262,11 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     robots = sub.add_parser("robots", help="list the standard robots of example-robot-data")
     robots.add_argument("--names", action="store_true", help="print only the names")
+    robots.add_argument(
+        "--no-engines",
+        action="store_true",
+        help="do not load the robots into mtr_dyn, Pinocchio and MuJoCo",
+    )
     robots.set_defaults(func=_cmd_robots)
 
     check = sub.add_parser("check", help="cross-check mtr_dyn, Pinocchio and MuJoCo")
