@@ -67,6 +67,7 @@ class _Joint:
     damping: float
     friction: float
     mimic: Mimic | None
+    has_limit: bool = True
 
 
 class _Reader:
@@ -181,8 +182,8 @@ class _Reader:
                 upper = self.scalar(lim, "upper", 0.0, w)
                 if lower > upper:
                     raise self.error(f"lower={lower!r} > upper={upper!r}", w)
-        elif kind in ("revolute", "prismatic"):
-            lower, upper = -math.pi, math.pi
+        # URDF requires <limit> for revolute and prismatic joints; without one the
+        # range is unknown (kept infinite) and the load records a finding.
         damping = friction = 0.0
         dyn = el.find("dynamics")
         if dyn is not None:
@@ -213,6 +214,7 @@ class _Reader:
             damping,
             friction,
             mimic,
+            lim is not None or kind not in ("revolute", "prismatic"),
         )
 
 
@@ -383,7 +385,15 @@ def robot_from_urdf_text(
     if unreached:
         raise rd.error(f"links {unreached!r} are not reachable from the root (a cycle)")
 
-    findings: list[Finding] = []
+    findings: list[Finding] = [
+        Finding(
+            "missing_limit",
+            j.child,
+            f"{j.kind} joint {j.name!r} has no <limit>: its range is unknown",
+        )
+        for j in joints.values()
+        if not j.has_limit
+    ]
     bodies: list[Body] = []
     for b, parts in enumerate(bodies_parts):
         pieces = []
