@@ -59,7 +59,7 @@ CHUNK = 512
 
 # Cost model used to group bodies (flop-equivalents per state): a group pays its
 # product and element work plus a fixed cost for its numpy calls and scatter.
-_GROUP_OVERHEAD = 1500.0
+_GROUP_OVERHEAD = 4000.0
 
 
 @dataclass(frozen=True)
@@ -70,6 +70,9 @@ class _Group:
     lin: Array  # (1, 1, nC) 1.0 for revolute columns (z × (c − o)), else 0
     pri: Array  # (1, 1, nC) 1.0 for prismatic columns (z)
     flat: Array | None  # flat indices into (nv, nv) for the scatter, None if full
+    lin_s: Array  # (nG, 1, nC) support * lin
+    pri_s: Array  # (nG, 1, nC) support * pri
+
 
 
 @dataclass(frozen=True)
@@ -175,11 +178,13 @@ def plan(robot: Robot) -> _Plan:
                 lin=revolute[c].astype(float)[None, None, :],
                 pri=(~revolute[c]).astype(float)[None, None, :],
                 flat=flat,
+                lin_s=support * revolute[c].astype(float)[None, None, :],
+                pri_s=support * (~revolute[c]).astype(float)[None, None, :],
             )
         )
     if len(groups) > 1 and any(g.flat is None for g in groups):  # a full group among others
         groups = [
-            _Group(g.bodies, g.cols, g.support, g.lin, g.pri, _flat(g.cols, nv))
+            _Group(g.bodies, g.cols, g.support, g.lin, g.pri, _flat(g.cols, nv), g.lin_s, g.pri_s)
             for g in groups
         ]
     p = _Plan(
@@ -244,10 +249,9 @@ def _jacobians(fr: _Frame, g: _Group) -> tuple[Array, Array, Array]:
     d = fr.kin.com[:, g.bodies, :, None] - fr.oT[:, None, :, g.cols]  # (B, nG, 3, nC)
     U = np.empty((B, nG, 6, nC))
     Jv = _cross3(z, d, U[:, :, 0:3])
-    Jv *= g.lin
-    Jv += z * g.pri
-    Jv *= g.support
-    np.multiply(z, g.support * g.lin, out=U[:, :, 3:6])
+    Jv *= g.lin_s
+    Jv += z * g.pri_s
+    np.multiply(z, g.lin_s, out=U[:, :, 3:6])
     return U, d, z
 
 
@@ -342,10 +346,9 @@ def bias_chunk(
         t2 = _cross3(z, rel_v, np.empty_like(d))
         Jd = np.empty_like(U)
         np.add(t1, t2, out=Jd[:, :, 0:3])
-        Jd[:, :, 0:3] *= g.lin
-        Jd[:, :, 0:3] += zd * g.pri
-        np.multiply(zd, g.lin, out=Jd[:, :, 3:6])
-        Jd *= g.support
+        Jd[:, :, 0:3] *= g.lin_s
+        Jd[:, :, 0:3] += zd * g.pri_s
+        np.multiply(zd, g.lin_s, out=Jd[:, :, 3:6])
         acc = (Jd @ v[:, None, g.cols, None])[..., 0]  # (B, nG, 6): J̇ q̇
         if a is not None:
             acc += (U @ a[:, None, g.cols, None])[..., 0]
