@@ -271,10 +271,11 @@ def mass_matrix_chunk(robot: Robot, q: Array) -> Array:
     B, n = q.shape[0], pl.nv
     D = np.zeros((B, n, n))
     for g in pl.groups:
-        U, _, _ = _jacobians(fr, g)
+        U, _, z = _jacobians(fr, g)
         V = np.empty_like(U)
         np.multiply(U[:, :, 0:3], pl.masses[g.bodies][:, None, None], out=V[:, :, 0:3])
-        np.matmul(fr.Iw[:, g.bodies], U[:, :, 3:6], out=V[:, :, 3:6])
+        # 𝓘 J_ω = (𝓘 z) masked: contiguous operands keep matmul on its fast path.
+        np.multiply(fr.Iw[:, g.bodies] @ z, g.lin_s, out=V[:, :, 3:6])
         K = 6 * g.bodies.size
         Ur = U.reshape(B, K, -1)
         G = np.matmul(np.swapaxes(Ur, 1, 2), V.reshape(B, K, -1))
