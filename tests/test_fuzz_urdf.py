@@ -12,6 +12,7 @@ tests/artifacts/fuzz_count.json for the closing note.
 
 from __future__ import annotations
 
+import copy
 import json
 import os
 import signal
@@ -86,7 +87,7 @@ def tree_mutation(draw: st.DrawFn, root: ET.Element) -> None:
         parents[el].remove(el)
     elif kind == "duplicate" and el in parents:
         parent = parents[el]
-        parent.insert(list(parent).index(el), ET.fromstring(ET.tostring(el)))
+        parent.insert(list(parent).index(el), copy.deepcopy(el))
     elif kind == "swap":
         other = draw(st.sampled_from(elements))
         if el.attrib and other.attrib:
