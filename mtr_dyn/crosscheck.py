@@ -221,18 +221,26 @@ def evaluate_engine(
 
 
 def compare(
-    quantity: str, pair: str, x: np.ndarray, y: np.ndarray, tol: np.ndarray | None = None
+    quantity: str,
+    pair: str,
+    x: np.ndarray,
+    y: np.ndarray,
+    tol: np.ndarray | None = None,
+    scale_floor: float = 0.0,
 ) -> Comparison:
     """Relative, norm-wise comparison over samples (see the module docstring).
 
     ``tol`` optionally gives a per-sample tolerance (forward dynamics: widened by the
     conditioning of M); the default is ``TOLERANCES[quantity]`` for every sample.
+    ``scale_floor`` is the robot's own scale for the quantity (see
+    :func:`quantity_floors`): a quantity that is zero by symmetry at every sample is
+    then judged against the robot's scale, not against its own round-off.
     """
     n = x.shape[0]
     xs, ys = x.reshape(n, -1), y.reshape(n, -1)
     diff = np.linalg.norm(xs - ys, axis=1)
     scale = np.maximum(np.linalg.norm(xs, axis=1), np.linalg.norm(ys, axis=1))
-    floor = max(REL_FLOOR_FRACTION * float(np.max(scale, initial=0.0)), 1e-300)
+    floor = max(REL_FLOOR_FRACTION * float(np.max(scale, initial=0.0)), scale_floor, 1e-300)
     rel = diff / np.maximum(scale, floor)
     tols = np.full(n, TOLERANCES[quantity]) if tol is None else np.asarray(tol)
     worst = int(np.argmax(rel / tols)) if n else 0
@@ -247,6 +255,34 @@ def compare(
         worst,
         [float(r) for r in rel],
     )
+
+
+def quantity_floors(robot: Robot, q: np.ndarray, M: np.ndarray) -> dict[str, float]:
+    """The robot's natural scale of each quantity, times ``REL_FLOOR_FRACTION``.
+
+    From our own values: ``‖M‖`` (largest over samples), the reach ``L`` (largest
+    com distance from the root origin), total mass ``m`` and ``|g|``. Generalised
+    forces: ``max(‖M‖·(1 rad/s²), m |g| L)``; Coriolis: ``‖M‖·(1 rad/s)²``;
+    accelerations: 1 rad/s²; Jacobians: ``max(L, 1)``; energies: ``‖M‖·(1 rad/s)²``
+    and ``m |g| L``.
+    """
+    M_norm = float(np.max(np.linalg.norm(M.reshape(len(M), -1), axis=1), initial=0.0))
+    kin = forward_kinematics_batch(robot, q[:1])
+    reach = float(np.max(np.linalg.norm(kin.com[0] - kin.p[0, 0], axis=1), initial=0.0))
+    mg_l = robot.mass * float(np.linalg.norm(robot.gravity)) * reach
+    force = max(M_norm, mg_l)
+    scales = {
+        "mass_matrix": M_norm,
+        "bias_forces": force,
+        "gravity": force,
+        "coriolis": M_norm,
+        "inverse_dynamics": force,
+        "forward_dynamics": 1.0,
+        "jacobian": max(reach, 1.0),
+        "kinetic_energy": M_norm,
+        "potential_energy": mg_l,
+    }
+    return {k: REL_FLOOR_FRACTION * v for k, v in scales.items()}
 
 
 # ------------------------------------------------------------ model comparison --
@@ -449,6 +485,16 @@ def check_robot(
         engine_errors.append(f"mujoco: {exc}")
         res.findings.append(FindingRecord("engine_refused", None, f"mujoco: {exc}"))
     if mj_robot is not None:
+        for link, ipos in mj_robot.sameframe_offsets().items():
+            res.findings.append(
+                FindingRecord(
+                    "mujoco_sameframe",
+                    link,
+                    f"MuJoCo's compiler marked body {link!r} 'sameframe': its kinematics put "
+                    f"the com at the body origin, dropping the offset {_fmt(ipos)} m that the "
+                    "URDF gives (and body_ipos stores)",
+                )
+            )
         try:
             values["mujoco"] = evaluate_engine(mj_robot, links, q, v, a, tau)
             res.engines_loaded.append("mujoco")
@@ -458,7 +504,9 @@ def check_robot(
         res.engines_loaded.insert(0, "mtr_dyn")
 
     fd_tol = None
+    floors: dict[str, float] = {}
     if "mtr_dyn" in values:
+        floors = quantity_floors(robot, q, values["mtr_dyn"]["mass_matrix"])
         conds = np.linalg.cond(values["mtr_dyn"]["mass_matrix"])
         # Solving with M loses up to cond(M)·eps: widen the forward-dynamics tolerance
         # to that bound (times a safety factor) where M is ill-conditioned.
@@ -494,9 +542,8 @@ def check_robot(
                     )
                 )
                 continue
-            res.comparisons.append(
-                compare(quantity, pair, x, y, fd_tol if quantity == "forward_dynamics" else None)
-            )
+            fd = fd_tol if quantity == "forward_dynamics" else None
+            res.comparisons.append(compare(quantity, pair, x, y, fd, floors.get(quantity, 0.0)))
     res.conventions = conventions_applied(robot, pin_robot, mj_robot)
     try:
         res.body_table = body_table(robot, pin_robot, mj_robot, src.urdf_path)
@@ -584,18 +631,36 @@ def _diagnose(
                     f"com {_fmt(t['com'])}, inertia diag {_fmt(np.diag(t['inertia']))}",
                 )
             )
+    sameframe = [f.body for f in res.findings if f.kind == "mujoco_sameframe"]
+    passed = {(c.quantity, c.pair) for c in res.comparisons if c.passed}
     for c in failed:
-        where = (
-            "; bodies whose models differ: " + ", ".join(r["body"] for r in differing)
-            if differing
-            else "; the body models agree"
-        )
+        names = c.pair.split("~")
+        # Body rows compare every source with mtr_dyn: a row explains this pair when one
+        # of the pair's sources differs from mtr_dyn (and mtr_dyn itself is the other,
+        # or the two engines differ from it differently).
+        bodies = sorted({r["body"] for r in differing if set(r["differs"]) & set(names)})
+        causes = []
+        if bodies:
+            causes.append("bodies whose models differ: " + ", ".join(bodies))
+        if "mujoco" in names and sameframe:
+            causes.append(
+                "MuJoCo drops the com offset of 'sameframe' bodies: "
+                + ", ".join(str(b) for b in sameframe)
+            )
+        if not causes:
+            if "mtr_dyn" in names and (c.quantity, "pinocchio~mujoco") in passed:
+                causes.append(
+                    "the body models agree and the engines agree with each other, "
+                    "so the difference is in mtr_dyn's formula"
+                )
+            else:
+                causes.append("the body models agree; no model difference explains it")
         res.findings.append(
             FindingRecord(
                 "quantity_disagrees",
                 None,
                 f"{c.quantity} {c.pair}: max relative error {c.max_rel:.3e} (tolerance "
-                f"{c.tolerance:.0e}) at sample {c.worst_sample}{where}",
+                f"{c.tolerance:.0e}) at sample {c.worst_sample}; " + "; ".join(causes),
             )
         )
 

@@ -129,8 +129,16 @@ def test_random_robot_agrees(rr: RandomRobot) -> None:
     got = sorted((c.quantity, c.pair) for c in res.comparisons)
     assert got == sorted((q, p) for q in QUANTITIES for p in PAIRS)
     failed = [(c.quantity, c.pair, c.max_rel, c.tolerance) for c in res.comparisons if not c.passed]
-    assert not failed, (failed, [f.detail for f in res.findings])
-    assert res.status == "agree"
+    sameframe = [f.body for f in res.findings if f.kind == "mujoco_sameframe"]
+    if sameframe:
+        # MuJoCo's own behaviour (found 3 above): only its pairs may fail, and the
+        # finding that names the body must be there; ours and Pinocchio still agree.
+        assert all("mujoco" in pair for _, pair, _, _ in failed), failed
+        named = [f for f in res.findings if f.kind == "quantity_disagrees"]
+        assert all("sameframe" in f.detail for f in named), [f.detail for f in named]
+    else:
+        assert not failed, (failed, [f.detail for f in res.findings])
+        assert res.status == "agree"
     worst: dict[str, tuple[float, float]] = {}
     for c in res.comparisons:
         if c.max_rel > worst.get(c.pair, (-1.0, 0.0))[0]:

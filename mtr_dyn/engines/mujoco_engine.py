@@ -174,8 +174,27 @@ class MujocoRobot:
             I_body = R @ np.diag(m.body_inertia[b]) @ R.T
             jnt = m.body_jntadr[b]
             jname = m.joint(jnt).name if m.body_jntnum[b] > 0 else ""
-            out.append(BodyInertia(jname, m.body(b).name, float(m.body_mass[b]),
-                                   np.array(m.body_ipos[b]), I_body))
+            out.append(
+                BodyInertia(
+                    jname, m.body(b).name, float(m.body_mass[b]), np.array(m.body_ipos[b]), I_body
+                )
+            )
+        return out
+
+    def sameframe_offsets(self) -> dict[str, np.ndarray]:
+        """Bodies whose com offset MuJoCo's kinematics ignores, with the offset (m).
+
+        The compiler marks a body ``body_sameframe`` when its inertial frame matches the
+        body frame within a tolerance; ``mj_kinematics`` then puts the com at the body
+        origin even though ``body_ipos`` keeps the small offset (seen below ~1e-6 m).
+        """
+        mujoco = require("mujoco")
+        m = self.model
+        same_body = int(mujoco.mjtSameFrame.mjSAMEFRAME_BODY)  # position and rotation
+        out = {}
+        for b in range(1, m.nbody):
+            if int(m.body_sameframe[b]) == same_body and np.any(m.body_ipos[b] != 0.0):
+                out[m.body(b).name] = np.array(m.body_ipos[b])
         return out
 
     def versions(self) -> dict[str, str]:
@@ -224,15 +243,18 @@ def urdf_inertials(urdf_path: str | Path) -> dict[str, UrdfInertial]:
             out[link.get("name")] = UrdfInertial(0.0, np.zeros(3), np.zeros((3, 3)))
             continue
         origin = inertial.find("origin")
-        xyz = [0.0] * 3 if origin is None else [float(x) for x in
-                                                 origin.get("xyz", "0 0 0").split()]
-        rpy = [0.0] * 3 if origin is None else [float(x) for x in
-                                                 origin.get("rpy", "0 0 0").split()]
+        xyz = (
+            [0.0] * 3 if origin is None else [float(x) for x in origin.get("xyz", "0 0 0").split()]
+        )
+        rpy = (
+            [0.0] * 3 if origin is None else [float(x) for x in origin.get("rpy", "0 0 0").split()]
+        )
         mass_el, I_el = inertial.find("mass"), inertial.find("inertia")
         mass = float(mass_el.get("value", 0.0)) if mass_el is not None else 0.0
         attrib = {} if I_el is None else I_el.attrib
-        xx, xy, xz, yy, yz, zz = (float(attrib.get(k, 0.0))
-                                  for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"))
+        xx, xy, xz, yy, yz, zz = (
+            float(attrib.get(k, 0.0)) for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+        )
         I_in = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
         R = _rpy_matrix(rpy)
         out[link.get("name")] = UrdfInertial(mass, np.array(xyz), R @ I_in @ R.T)
@@ -276,9 +298,14 @@ def _layout(model, joint_names: Sequence[str] | None, floating: bool) -> cv.Mujo
         )
     idx = cv.index_by_name(joint_names, names)
     return cv.MujocoLayout(
-        floating=floating, joint_names=tuple(joint_names), free_qposadr=free_q,
-        free_dofadr=free_d, qposadr=tuple(qadr[i] for i in idx),
-        dofadr=tuple(dadr[i] for i in idx), nq=model.nq, nv=model.nv,
+        floating=floating,
+        joint_names=tuple(joint_names),
+        free_qposadr=free_q,
+        free_dofadr=free_d,
+        qposadr=tuple(qadr[i] for i in idx),
+        dofadr=tuple(dadr[i] for i in idx),
+        nq=model.nq,
+        nv=model.nv,
     )
 
 
@@ -291,8 +318,11 @@ def _write_back_inertias(model, urdf_path: str) -> dict[str, dict[str, Any]]:
             continue
         R = cv.matrix_from_quat_xyzw(cv.quat_xyzw_from_wxyz(model.body_iquat[bid]))
         I_comp = R @ np.diag(model.body_inertia[bid]) @ R.T
-        comp = {"mass": float(model.body_mass[bid]), "com": np.array(model.body_ipos[bid]),
-                "inertia": I_comp}
+        comp = {
+            "mass": float(model.body_mass[bid]),
+            "com": np.array(model.body_ipos[bid]),
+            "inertia": I_comp,
+        }
         rawd = {"mass": raw.mass, "com": raw.com_link, "inertia": raw.inertia_com_link}
         diff = {}
         for key in comp:
@@ -315,8 +345,9 @@ def _check_world_root(path: str) -> None:
     coincide only if the joint ``world -> child`` is fixed with an identity origin."""
     root = _parse(path)
     links = {link.get("name") for link in root.iter("link")}
-    children = {j.find("child").get("link") for j in root.iter("joint")
-                if j.find("child") is not None}
+    children = {
+        j.find("child").get("link") for j in root.iter("joint") if j.find("child") is not None
+    }
     if (links - children) != {"world"}:
         return
     for joint in root.iter("joint"):
@@ -324,14 +355,19 @@ def _check_world_root(path: str) -> None:
         if parent is None or parent.get("link") != "world":
             continue
         origin = joint.find("origin")
-        vals = [] if origin is None else (origin.get("xyz", "0 0 0") + " "
-                                          + origin.get("rpy", "0 0 0")).split()
+        vals = (
+            []
+            if origin is None
+            else (origin.get("xyz", "0 0 0") + " " + origin.get("rpy", "0 0 0")).split()
+        )
         if joint.get("type") != "fixed" or any(float(x) != 0.0 for x in vals):
             raise EngineRefused(
-                "mujoco", path, f"root link 'world' joined to {joint.find('child').get('link')!r}"
+                "mujoco",
+                path,
+                f"root link 'world' joined to {joint.find('child').get('link')!r}"
                 f" by joint {joint.get('name')!r} (type {joint.get('type')}, origin {vals}):"
                 " expected a fixed joint with identity origin, so that MuJoCo's free body"
-                " coincides with the URDF root link"
+                " coincides with the URDF root link",
             )
 
 
@@ -374,8 +410,9 @@ def load_mujoco(
         body.add_freejoint(name=FREE_JOINT_NAME)
     if srdf_path is not None:
         hinge_names = [j.name for j in spec.joints if j.type != mujoco.mjtJoint.mjJNT_FREE]
-        for name, arm in zip(hinge_names, cv.armature_from_srdf(srdf_path, hinge_names),
-                             strict=True):
+        for name, arm in zip(
+            hinge_names, cv.armature_from_srdf(srdf_path, hinge_names), strict=True
+        ):
             spec.joint(name).armature = float(arm)
     try:
         model = spec.compile()
@@ -385,8 +422,10 @@ def load_mujoco(
     if fix_inertias:
         changes = _write_back_inertias(model, path)
     model.opt.disableflags |= (
-        mujoco.mjtDisableBit.mjDSBL_CONSTRAINT | mujoco.mjtDisableBit.mjDSBL_DAMPER
-        | mujoco.mjtDisableBit.mjDSBL_SPRING | mujoco.mjtDisableBit.mjDSBL_ACTUATION
+        mujoco.mjtDisableBit.mjDSBL_CONSTRAINT
+        | mujoco.mjtDisableBit.mjDSBL_DAMPER
+        | mujoco.mjtDisableBit.mjDSBL_SPRING
+        | mujoco.mjtDisableBit.mjDSBL_ACTUATION
     )
     model.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
     data = mujoco.MjData(model)
