@@ -210,7 +210,7 @@ def evaluate_engine(
         "kinetic_energy": lambda i: engine.kinetic_energy(q[i], v[i]),
         "potential_energy": lambda i: engine.potential_energy(q[i]),
         "jacobian": lambda i: (
-            np.concatenate([engine.jacobian(q[i], link) for link in links], axis=0)
+            np.concatenate(engine.jacobians(q[i], links), axis=0)
             if links
             else np.zeros((0, len(v[i])))
         ),

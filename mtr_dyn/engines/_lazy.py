@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib
+import sys
 from types import ModuleType
 
 #: Import name -> distribution name, for the error message.
@@ -35,6 +36,11 @@ def require(module_name: str) -> ModuleType:
     Raises:
         EngineUnavailable: if the module cannot be imported.
     """
+    # sys.modules first: adapters call this in per-state loops, and import_module's
+    # bookkeeping would cost more than the engine call itself.
+    module = sys.modules.get(module_name)
+    if module is not None:
+        return module
     try:
         return importlib.import_module(module_name)
     except ImportError as exc:

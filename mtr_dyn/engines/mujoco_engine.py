@@ -143,13 +143,19 @@ class MujocoRobot:
 
     def jacobian(self, q, link_name: str) -> np.ndarray:
         """6 x nv Jacobian of the link origin, linear rows first, world axes: ``J_mj Sᵀ``."""
+        return self.jacobians(q, [link_name])[0]
+
+    def jacobians(self, q, link_names) -> list[np.ndarray]:
+        """:meth:`jacobian` of several links from one ``mj_forward``."""
         mujoco = require("mujoco")
-        bid = self.body_id(link_name)
+        bids = [self.body_id(name) for name in link_names]
         S, _ = self._forward(q)
-        jacp = np.zeros((3, self.model.nv))
-        jacr = np.zeros((3, self.model.nv))
-        mujoco.mj_jacBody(self.model, self.data, jacp, jacr, bid)
-        return cv.ours_jacobian_from_mj(np.vstack([jacp, jacr]), S)
+        out = []
+        for bid in bids:
+            jac = np.zeros((6, self.model.nv))
+            mujoco.mj_jacBody(self.model, self.data, jac[:3], jac[3:], bid)
+            out.append(cv.ours_jacobian_from_mj(jac, S))
+        return out
 
     def kinetic_energy(self, q, v) -> float:
         """``½ vᵀ M v`` (MuJoCo's ``energy[1]``, armature included), J."""

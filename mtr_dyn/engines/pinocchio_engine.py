@@ -125,16 +125,28 @@ class PinocchioRobot:
 
     def jacobian(self, q, link_name: str) -> np.ndarray:
         """6 x nv Jacobian of the link frame origin, linear rows first, world-aligned axes."""
+        return self.jacobians(q, [link_name])[0]
+
+    def _frame_id(self, link_name: str) -> int:
         pin = require("pinocchio")
         if not self.model.existFrame(link_name, pin.FrameType.BODY):
             names = [f.name for f in self.model.frames if f.type == pin.FrameType.BODY]
             raise KeyError(f"no link {link_name!r} in {self.urdf_path}; links: {names}")
-        fid = self.model.getFrameId(link_name, pin.FrameType.BODY)
-        qp = self._q(q)
-        pin.computeJointJacobians(self.model, self.data, qp)
+        return int(self.model.getFrameId(link_name, pin.FrameType.BODY))
+
+    def jacobians(self, q, link_names) -> list[np.ndarray]:
+        """:meth:`jacobian` of several links from one ``computeJointJacobians`` pass."""
+        pin = require("pinocchio")
+        fids = [self._frame_id(name) for name in link_names]
+        pin.computeJointJacobians(self.model, self.data, self._q(q))
         pin.updateFramePlacements(self.model, self.data)
-        J = pin.getFrameJacobian(self.model, self.data, fid, pin.LOCAL_WORLD_ALIGNED)
-        return cv.ours_from_pin_jacobian(np.array(J), self.layout)
+        return [
+            cv.ours_from_pin_jacobian(
+                np.array(pin.getFrameJacobian(self.model, self.data, f, pin.LOCAL_WORLD_ALIGNED)),
+                self.layout,
+            )
+            for f in fids
+        ]
 
     def kinetic_energy(self, q, v) -> float:
         """``½ vᵀ M v`` (``computeKineticEnergy``), J.
