@@ -290,9 +290,10 @@ def coriolis_matrix(robot: Robot, q: object, qd: object) -> Array:
 
 def mass_matrix_rate(robot: Robot, q: object, qd: object) -> Array:
     """``Ḋ = Σ_k ∂D/∂q_k q̇_k`` (nv, nv), exact (base directions contribute 0)."""
-    dD = mass_matrix_derivatives(robot, q)
-    qdb = np.asarray(qd, dtype=float)
-    return np.einsum("...kij,...k->...ij", dD, qdb)
+    qb, single = configuration(robot, q)
+    vb = matching(robot, qd, qb.shape[0], "qd")
+    dD = mass_matrix_derivatives(robot, qb)
+    return unbatch(np.einsum("bkij,bk->bij", dD, vb), single)
 
 
 def gravity_vector(robot: Robot, q: object) -> Array:
@@ -343,18 +344,22 @@ def forward_dynamics(robot: Robot, q: object, qd: object, tau: object) -> Array:
         numpy.linalg.LinAlgError: when D is not positive definite (e.g. a massless
         moving body), which no acceleration can fix.
     """
-    D = mass_matrix(robot, q)
-    rhs = np.asarray(tau, dtype=float) - bias_forces(robot, q, qd)
+    qb, single = configuration(robot, q)
+    vb = matching(robot, qd, qb.shape[0], "qd")
+    tb = matching(robot, tau, qb.shape[0], "tau")
+    D = mass_matrix(robot, qb)
+    rhs = tb - bias_forces(robot, qb, vb)
     L = np.linalg.cholesky(D)
     y = np.linalg.solve(L, rhs[..., None])
-    return np.linalg.solve(np.swapaxes(L, -1, -2), y)[..., 0]
+    return unbatch(np.linalg.solve(np.swapaxes(L, -1, -2), y)[..., 0], single)
 
 
 def kinetic_energy(robot: Robot, q: object, qd: object) -> Array:
     """``K = ½ q̇ᵀ D(q) q̇`` (J), armature (rotor energy) included."""
-    D = mass_matrix(robot, q)
-    v = np.asarray(qd, dtype=float)
-    return 0.5 * np.einsum("...i,...ij,...j->...", v, D, v)
+    qb, single = configuration(robot, q)
+    vb = matching(robot, qd, qb.shape[0], "qd")
+    D = mass_matrix(robot, qb)
+    return unbatch(0.5 * np.einsum("bi,bij,bj->b", vb, D, vb), single)
 
 
 def potential_energy(robot: Robot, q: object) -> Array:

@@ -246,8 +246,6 @@ def test_bad_velocity_is_a_state_error(floating, fn, kind):
         PUBLIC[fn](floating, q, v)
 
 
-@pytest.mark.xfail(strict=True, reason="library bug: forward_dynamics does not validate tau "
-                   "(wrong shape: numpy ValueError; NaN/inf: NaN accelerations)")
 @pytest.mark.parametrize("kind", ["short", "nan"])
 def test_bad_tau_is_a_state_error(floating, kind):
     q, v = _state(floating)
