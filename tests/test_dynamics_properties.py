@@ -41,7 +41,7 @@ from _tolerances import (
     rel_err,
     sum_rtol,
 )
-from hypothesis import assume, given
+from hypothesis import assume, example, given
 from hypothesis import strategies as st
 from strategies import S_MAX, robots, states
 
@@ -316,21 +316,39 @@ def test_hamel_term_is_needed_for_a_free_body() -> None:
     assert rel_err(christoffel_only_bias(robot, q, v), euler) > 0.5
 
 
+FREE_BALL = FREE_BOX.replace('ixx="0.1"', 'ixx="0.0625"').replace('iyy="0.2"', 'iyy="0.0625"')
+FREE_BALL = FREE_BALL.replace('izz="0.25"', 'izz="0.0625"').replace('value="2.0"', 'value="1.0"')
+
+
+def _free_ball_spinning() -> tuple:
+    # Found by hypothesis: a ball spinning about its com has momentum but ω × p = 0,
+    # so the Hamel term vanishes there (the test must not expect it to matter).
+    robot = robot_from_urdf_text(FREE_BALL, floating_base=True)
+    return robot, np.array([0.0, 0, 0, 0, 1, 0, 0]), np.array([0.0, 0, 0, 0, 0, 1]), np.zeros(6)
+
+
+@example(case=_free_ball_spinning())
 @given(cases(floating_base=True))
 def test_hamel_term_is_needed_on_random_floating_robots(case: tuple) -> None:
-    """Without it the bias misses Newton-Euler by ``ad*_v (D v)_base`` (base rows),
-    which is O(1) relative whenever the base turns while it has momentum."""
+    """Christoffel symbols alone miss Newton-Euler by the gyroscopic term of the base.
+
+    The base rows of τ are the rate of the whole robot's momentum ``h = (D v)_base``
+    (expressed in the turning, moving base frame) plus the terms that frame's motion
+    adds, ``(ω × h_lin, v_lin × h_lin + ω × h_ang)`` (Euler's equations for the
+    momentum of the system). The Christoffel symbols of D carry none of them: D does
+    not depend on the base pose.
+    """
     robot, q, v, _ = case
     sc = Scale(robot, q, v, np.zeros(robot.nv))
-    ne = newton_euler(robot, q, v, np.zeros(robot.nv))
-    ours = dyn.bias_forces(robot, q, v)
-    missing = ne - christoffel_only_bias(robot, q, v)
     tol = algorithm_rtol(len(robot.bodies))
-    assert rel_err(ours, ne, sc.force) <= tol
-    # The Christoffel-only error: only the base rows, and of the size of ω_b × momentum.
-    p = (dyn.mass_matrix(robot, q) @ v)[:6]
-    w = v[3:6]
-    size = float(np.linalg.norm(w) * np.linalg.norm(p))
-    assert np.linalg.norm(missing[6:]) <= tol * sc.force
-    assume(size > 1e-3 * sc.inertia * sc.W**2)
-    assert np.linalg.norm(missing[:6]) > 1e3 * tol * sc.force
+    ne = newton_euler(robot, q, v, np.zeros(robot.nv))
+    assert rel_err(dyn.bias_forces(robot, q, v), ne, sc.force) <= tol
+    h = (dyn.mass_matrix(robot, q) @ v)[:6]
+    vl, w = v[:3], v[3:6]
+    frame_terms = np.concatenate([np.cross(w, h[:3]), np.cross(vl, h[:3]) + np.cross(w, h[3:])])
+    missing = ne - christoffel_only_bias(robot, q, v)
+    expected = np.concatenate([frame_terms, np.zeros(robot.n_joints)])
+    assert rel_err(missing, expected, sc.force) <= tol
+    # Wherever those terms are not negligible, the Christoffel-only bias is wrong.
+    assume(np.linalg.norm(frame_terms) > 1e-3 * sc.force)
+    assert rel_err(christoffel_only_bias(robot, q, v), ne) > 1e-4
