@@ -37,12 +37,26 @@ the arithmetic is arranged differently:
 Layout: batch first, chunks of :data:`CHUNK` states (they fit in cache), no
 Python loop over states; Python loops run over joints (forward kinematics) and
 over groups only.
+
+Compiled kernels (optional). When numba imports (extra ``fast``:
+``pip install -e '.[fast]'``), the chunk functions hand the whole chunk to the
+kernels of :mod:`mtr_dyn._numba_kernels`: the same formulas (columns per body over
+its support, ``D = Σ_b J_bᵀ M_b J_b``, ``C q̇`` from the exact column rates, g and
+``D q̈`` in the same pass) as a compiled loop over states, one thread. Results agree
+with the numpy path to round-off (summation order differs; tests/test_fast_paths.py).
+The numpy path is used when numba is missing, when the environment variable
+``MTR_DYN_NO_NUMBA=1`` is set (read at each call), or when a chunk function is
+called with ``numba=False``; ``numba=True`` insists on the kernels (ImportError
+without numba). The first call in a fresh installation compiles the kernels
+(a few seconds; then cached on disk by numba's ``cache=True``).
 """
 
 from __future__ import annotations
 
+import os
 import weakref
 from dataclasses import dataclass
+from types import ModuleType
 
 import numpy as np
 from numpy.typing import NDArray
@@ -264,8 +278,158 @@ def _scatter(out: Array, g: _Group, block: Array) -> None:
         flat[:, g.flat] += block.reshape(B, -1)
 
 
-def mass_matrix_chunk(robot: Robot, q: Array) -> Array:
-    """``D(q)`` (B, nv, nv) for a validated chunk (armature on the diagonal)."""
+# ------------------------------------------------------- compiled kernels --
+#: Set to ``1`` to force the numpy path even when numba is installed.
+NO_NUMBA_ENV = "MTR_DYN_NO_NUMBA"
+
+_KERNELS: list[ModuleType | None] = []  # [module] or [None] once the import was tried
+
+
+def _kernels() -> ModuleType | None:
+    """:mod:`mtr_dyn._numba_kernels`, imported on first use; None without numba."""
+    if not _KERNELS:
+        try:
+            from . import _numba_kernels
+        except ImportError:
+            _KERNELS.append(None)
+        else:
+            _KERNELS.append(_numba_kernels)
+    return _KERNELS[0]
+
+
+def numba_available() -> bool:
+    """True when the compiled kernels can be used (numba imports)."""
+    return _kernels() is not None
+
+
+def _use_numba(numba: bool | None) -> bool:
+    if numba is None:
+        return os.environ.get(NO_NUMBA_ENV, "") not in ("1", "true", "yes") and numba_available()
+    if numba and not numba_available():
+        raise ImportError("numba=True but numba is not installed (extra 'fast')")
+    return numba
+
+
+@dataclass(frozen=True)
+class _Packed:
+    """The frozen model as flat C-contiguous arrays for the kernels (int64, float64).
+
+    Joint j: ``jC[j] = (P_R, P_R K, P_R K²)`` with ``K = [axis_j]×`` and P the
+    placement, ``jp[j] = P_p``, ``jPa[j] = P_R axis_j``. ``sup[b, :nsup[b]]``: the v
+    indices of body b's support, increasing, padded with 0.
+    """
+
+    floating: bool
+    jpar: Array
+    jrev: Array
+    jC: Array
+    jp: Array
+    jPa: Array
+    jaxis: Array
+    mass: Array
+    com: Array
+    inertia: Array
+    sup: Array
+    nsup: Array
+    col_rev: Array
+    col_body: Array
+    armature: Array
+    gravity: Array
+
+
+_PACKS: dict[int, tuple[weakref.ref[Robot], _Packed]] = {}
+
+
+def packed(robot: Robot) -> _Packed:
+    """The kernels' arrays of ``robot``, built once and dropped when the model is collected.
+
+    ``Robot`` holds numpy arrays, so it is not hashable (no WeakKeyDictionary): the
+    cache is keyed by ``id`` with a weak reference to check identity, and a
+    finalizer removes the entry when the model dies.
+    """
+    key = id(robot)
+    hit = _PACKS.get(key)
+    if hit is not None and hit[0]() is robot:
+        return hit[1]
+    nj, nb = robot.n_joints, len(robot.bodies)
+    jC = np.zeros((nj, 3, 3, 3))
+    jp = np.zeros((nj, 3))
+    jPa = np.zeros((nj, 3))
+    for j, joint in enumerate(robot.joints):
+        PR, a = joint.placement[:3, :3], joint.axis
+        K = np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+        jC[j] = (PR, PR @ K, PR @ K @ K)
+        jp[j] = joint.placement[:3, 3]
+        jPa[j] = PR @ a
+    sups = [_support_v(robot, b) for b in range(nb)]
+    smax = max([len(x) for x in sups] + [1])
+    sup = np.zeros((nb, smax), dtype=np.int64)
+    for b, x in enumerate(sups):
+        sup[b, : len(x)] = x
+    pl = plan(robot)
+    rev = ([0] * 3 + [1] * 3 if robot.floating_base else []) + [
+        int(j.is_revolute) for j in robot.joints
+    ]
+    pk = _Packed(
+        floating=bool(robot.floating_base),
+        jpar=np.array([j.parent for j in robot.joints], dtype=np.int64),
+        jrev=np.array([int(j.is_revolute) for j in robot.joints], dtype=np.int64),
+        jC=jC,
+        jp=jp,
+        jPa=jPa,
+        jaxis=np.array([j.axis for j in robot.joints], dtype=float).reshape(nj, 3),
+        mass=np.ascontiguousarray(pl.masses, dtype=float),
+        com=np.stack([b.com for b in robot.bodies]).astype(float),
+        inertia=np.ascontiguousarray(pl.inertia, dtype=float),
+        sup=sup,
+        nsup=np.array([len(x) for x in sups], dtype=np.int64),
+        col_rev=np.array(rev, dtype=np.int64).reshape(robot.nv),
+        col_body=np.ascontiguousarray(pl.col_body, dtype=np.int64),
+        armature=np.array(robot.armature, dtype=float),
+        gravity=np.array(robot.gravity, dtype=float),
+    )
+    _PACKS[key] = (weakref.ref(robot), pk)
+    weakref.finalize(robot, _PACKS.pop, key, None)
+    return pk
+
+
+def _c(x: Array) -> Array:
+    return np.ascontiguousarray(x, dtype=np.float64)
+
+
+def _nb_mass_matrix(robot: Robot, q: Array) -> Array:
+    k, pk = _kernels(), packed(robot)
+    out = np.empty((q.shape[0], robot.nv, robot.nv))
+    k.mass_matrix_batch(  # type: ignore[union-attr]
+        _c(q), pk.floating, pk.jpar, pk.jrev, pk.jC, pk.jp, pk.jPa, pk.jaxis, pk.mass, pk.com,
+        pk.inertia, pk.sup, pk.nsup, pk.col_rev, pk.armature, out,
+    )
+    return out
+
+
+def _nb_bias(robot: Robot, q: Array, v: Array | None, a: Array | None, gravity: bool) -> Array:
+    """``C q̇ (+ g) (+ D a)`` by the kernel; ``v`` or ``a`` None drops those terms."""
+    k, pk = _kernels(), packed(robot)
+    B = q.shape[0]
+    out = np.empty((B, robot.nv))
+    zero = np.zeros((1, robot.nv))  # never indexed past row 0 when its flag is off
+    k.bias_batch(  # type: ignore[union-attr]
+        _c(q), zero if v is None else _c(v), zero if a is None else _c(a), v is not None,
+        a is not None, pk.gravity if gravity else np.zeros(3), pk.floating, pk.jpar, pk.jrev,
+        pk.jC, pk.jp, pk.jPa, pk.jaxis, pk.mass, pk.com, pk.inertia, pk.sup, pk.nsup,
+        pk.col_rev, pk.col_body, pk.armature, out,
+    )
+    return out
+
+
+def mass_matrix_chunk(robot: Robot, q: Array, *, numba: bool | None = None) -> Array:
+    """``D(q)`` (B, nv, nv) for a validated chunk (armature on the diagonal).
+
+    ``numba``: None picks the kernels when available (see the module docstring),
+    False forces numpy, True forces the kernels.
+    """
+    if _use_numba(numba):
+        return _nb_mass_matrix(robot, q)
     pl = plan(robot)
     fr = _frame(robot, pl, q)
     B, n = q.shape[0], pl.nv
@@ -288,8 +452,10 @@ def mass_matrix_chunk(robot: Robot, q: Array) -> Array:
     return D
 
 
-def gravity_chunk(robot: Robot, q: Array) -> Array:
-    """``g(q) = −Σ m_b J_vbᵀ g`` (B, nv) for a validated chunk."""
+def gravity_chunk(robot: Robot, q: Array, *, numba: bool | None = None) -> Array:
+    """``g(q) = −Σ m_b J_vbᵀ g`` (B, nv) for a validated chunk (``numba``: as above)."""
+    if _use_numba(numba):
+        return _nb_bias(robot, q, None, None, True)
     pl = plan(robot)
     fr = _frame(robot, pl, q)
     B = q.shape[0]
@@ -310,13 +476,21 @@ def _scatter_vec(out: Array, g: _Group, x: Array) -> None:
 
 
 def bias_chunk(
-    robot: Robot, q: Array, v: Array, a: Array | None = None, *, gravity: bool = True
+    robot: Robot,
+    q: Array,
+    v: Array,
+    a: Array | None = None,
+    *,
+    gravity: bool = True,
+    numba: bool | None = None,
 ) -> Array:
     """``C q̇ (+ g) (+ D q̈)`` (B, nv) for a validated chunk (see the module docstring).
 
     With ``a`` given the result is ``D a + C q̇ + g``: ``J a`` joins ``J̇ q̇`` and the
-    armature adds ``armature · a``.
+    armature adds ``armature · a``. ``numba``: as for :func:`mass_matrix_chunk`.
     """
+    if _use_numba(numba):
+        return _nb_bias(robot, q, v, a, gravity)
     pl = plan(robot)
     fr = _frame(robot, pl, q)
     B, nb = q.shape[0], pl.nb

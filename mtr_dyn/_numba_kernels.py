@@ -1,0 +1,317 @@
+"""Compiled per-state loops of the fast path (numba): the lecture's formulas, state by state.
+
+Imported lazily by :mod:`mtr_dyn.fastpath` and only when numba is installed (extra
+``fast``); nothing else imports this module. The mathematics is that of
+:mod:`mtr_dyn.fastpath` (see its docstring), written as scalar loops over one state
+at a time, so no numpy call is paid per joint or per group:
+
+* forward kinematics ``T_child = T_parent A_j(q_j)`` with
+  ``A_j = P (I + sin q K̂ + (1 − cos q) K̂²)`` (revolute) or ``P`` shifted by
+  ``q axis`` (prismatic), ``P`` the joint placement; then the column axes ``z_k`` and
+  origins ``o_k`` of every entry of v (base columns: ``R e_a`` through the base
+  origin);
+* per body b, over its support columns only (a padded list per body): the com
+  Jacobian columns ``J_v,k = z_k × (c_b − o_k)`` and ``J_ω,k = z_k`` (revolute) or
+  ``J_v,k = z_k``, ``J_ω,k = 0`` (prismatic); ``F_k = (m_b J_v,k, 𝓘_b J_ω,k)`` with
+  ``𝓘_b = R_b I_b R_bᵀ``; ``D_ij += J_i · F_j`` on the lower triangle (the lecture's
+  ``D = Σ_b m J_vᵀ J_v + J_ωᵀ R I Rᵀ J_ω``), mirrored at the end, armature added;
+* the bias ``Σ_b J_bᵀ F_b`` with ``F_b = (m_b (J̇_vb q̇ + J_vb q̈ − g),
+  𝓘_b (J̇_ωb q̇ + J_ωb q̈) + ω_b × 𝓘_b ω_b)`` and the exact column rates
+  ``ż_k = ω_β × z_k``, ``ȯ_k = ċ_β + ω_β × (o_k − c_β)`` (β: the body carrying axis
+  k). This is the Christoffel contraction ``Ḋ q̇ − ½ ∂(q̇ᵀ D q̇)/∂q`` (plus g, plus
+  ``D q̈``); for a floating base the base columns move with the base, which makes
+  the same sum the Christoffel term minus the Boltzmann-Hamel term, as in the numpy
+  path.
+
+Two kernels (``mass_matrix_batch``, ``bias_batch``; gravity is ``bias_batch`` with
+the velocity terms switched off) and three helpers, all ``cache=True`` so that the
+machine code is compiled once per installation. Single-threaded: one state after
+another, like a Python loop over Pinocchio calls.
+
+Array arguments must be C-contiguous float64 / int64 (the caller makes them so);
+every other layout would compile a second specialisation.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True, nogil=True)
+def _forward(q, floating, jpar, jrev, jC, jp, jPa, jaxis, com_local, R, p, com, z, o):
+    """World-frame ``R_b``, ``p_b``, ``c_b`` of every body and ``z_k``, ``o_k`` of every column.
+
+    ``jC[j] = (P_R, P_R K, P_R K²)`` with ``K = [axis_j]×``, ``jp[j] = P_p`` and
+    ``jPa[j] = P_R axis_j``: the child pose in the parent frame is
+    ``(P_R + sin q P_R K + (1 − cos q) P_R K², P_p)`` (revolute) or
+    ``(P_R, P_p + q P_R axis)`` (prismatic).
+    """
+    nj = jpar.shape[0]
+    nb = com_local.shape[0]
+    off = 6 if floating else 0
+    qoff = 7 if floating else 0
+    if floating:
+        x, y, zq, w = q[3], q[4], q[5], q[6]
+        R[0, 0, 0] = 1.0 - 2.0 * (y * y + zq * zq)
+        R[0, 0, 1] = 2.0 * (x * y - zq * w)
+        R[0, 0, 2] = 2.0 * (x * zq + y * w)
+        R[0, 1, 0] = 2.0 * (x * y + zq * w)
+        R[0, 1, 1] = 1.0 - 2.0 * (x * x + zq * zq)
+        R[0, 1, 2] = 2.0 * (y * zq - x * w)
+        R[0, 2, 0] = 2.0 * (x * zq - y * w)
+        R[0, 2, 1] = 2.0 * (y * zq + x * w)
+        R[0, 2, 2] = 1.0 - 2.0 * (x * x + y * y)
+        for a in range(3):  # base columns: R e_a, linear (0..2) then angular (3..5)
+            p[0, a] = q[a]
+            for c in range(3):
+                z[a, c] = R[0, c, a]
+                z[a + 3, c] = R[0, c, a]
+                o[a, c] = q[c]
+                o[a + 3, c] = q[c]
+    else:
+        for r in range(3):
+            p[0, r] = 0.0
+            for c in range(3):
+                R[0, r, c] = 1.0 if r == c else 0.0
+    A = np.empty((3, 3))
+    t = np.empty(3)
+    for j in range(nj):
+        par = jpar[j]
+        qj = q[qoff + j]
+        rev = jrev[j] != 0
+        if rev:
+            s = np.sin(qj)
+            vc = 1.0 - np.cos(qj)
+            for r in range(3):
+                for c in range(3):
+                    A[r, c] = jC[j, 0, r, c] + s * jC[j, 1, r, c] + vc * jC[j, 2, r, c]
+                t[r] = jp[j, r]
+        else:
+            for r in range(3):
+                for c in range(3):
+                    A[r, c] = jC[j, 0, r, c]
+                t[r] = jp[j, r] + qj * jPa[j, r]
+        b = j + 1
+        Rp = R[par]
+        for r in range(3):
+            acc = p[par, r]
+            for c in range(3):
+                acc += Rp[r, c] * t[c]
+                R[b, r, c] = Rp[r, 0] * A[0, c] + Rp[r, 1] * A[1, c] + Rp[r, 2] * A[2, c]
+            p[b, r] = acc
+        k = off + j
+        for r in range(3):
+            zz = R[b, r, 0] * jaxis[j, 0] + R[b, r, 1] * jaxis[j, 1] + R[b, r, 2] * jaxis[j, 2]
+            z[k, r] = zz
+            o[k, r] = p[b, r] if rev else p[b, r] - zz * qj
+    for b in range(nb):
+        for r in range(3):
+            com[b, r] = (
+                p[b, r]
+                + R[b, r, 0] * com_local[b, 0]
+                + R[b, r, 1] * com_local[b, 1]
+                + R[b, r, 2] * com_local[b, 2]
+            )
+
+
+@njit(cache=True, nogil=True)
+def _world_inertia(Rb, Ib, out):
+    """``out = R I Rᵀ`` (3 x 3)."""
+    tmp = np.empty((3, 3))
+    for r in range(3):
+        for c in range(3):
+            tmp[r, c] = Rb[r, 0] * Ib[0, c] + Rb[r, 1] * Ib[1, c] + Rb[r, 2] * Ib[2, c]
+    for r in range(3):
+        for c in range(3):
+            out[r, c] = tmp[r, 0] * Rb[c, 0] + tmp[r, 1] * Rb[c, 1] + tmp[r, 2] * Rb[c, 2]
+
+
+@njit(cache=True, nogil=True)
+def _columns(b, sup, nsup, col_rev, z, o, com, J):
+    """Com Jacobian columns of body b into ``J[i] = (J_v, J_ω)`` for its support entries."""
+    for i in range(nsup[b]):
+        k = sup[b, i]
+        z0, z1, z2 = z[k, 0], z[k, 1], z[k, 2]
+        if col_rev[k]:
+            d0 = com[b, 0] - o[k, 0]
+            d1 = com[b, 1] - o[k, 1]
+            d2 = com[b, 2] - o[k, 2]
+            J[i, 0] = z1 * d2 - z2 * d1
+            J[i, 1] = z2 * d0 - z0 * d2
+            J[i, 2] = z0 * d1 - z1 * d0
+            J[i, 3] = z0
+            J[i, 4] = z1
+            J[i, 5] = z2
+        else:
+            J[i, 0] = z0
+            J[i, 1] = z1
+            J[i, 2] = z2
+            J[i, 3] = 0.0
+            J[i, 4] = 0.0
+            J[i, 5] = 0.0
+
+
+@njit(cache=True, nogil=True, fastmath=True)
+def mass_matrix_batch(
+    q, floating, jpar, jrev, jC, jp, jPa, jaxis, mass, com_local, inertia, sup, nsup, col_rev,
+    armature, out,
+):
+    """``out[s] = D(q_s)`` (B, nv, nv): ``Σ_b Σ_{i,j ∈ support(b)} J_i · (M_b J_j)`` + armature."""
+    B = q.shape[0]
+    nb = com_local.shape[0]
+    nv = armature.shape[0]
+    smax = sup.shape[1]
+    R = np.empty((nb, 3, 3))
+    p = np.empty((nb, 3))
+    com = np.empty((nb, 3))
+    z = np.empty((nv, 3))
+    o = np.empty((nv, 3))
+    Iw = np.empty((3, 3))
+    J = np.empty((smax, 6))
+    F = np.empty((smax, 6))
+    for s in range(B):
+        _forward(q[s], floating, jpar, jrev, jC, jp, jPa, jaxis, com_local, R, p, com, z, o)
+        D = out[s]
+        for r in range(nv):
+            for c in range(nv):
+                D[r, c] = 0.0
+        for b in range(nb):
+            ns = nsup[b]
+            if ns == 0:
+                continue
+            m = mass[b]
+            _world_inertia(R[b], inertia[b], Iw)
+            _columns(b, sup, nsup, col_rev, z, o, com, J)
+            for i in range(ns):
+                F[i, 0] = m * J[i, 0]
+                F[i, 1] = m * J[i, 1]
+                F[i, 2] = m * J[i, 2]
+                for r in range(3):
+                    F[i, 3 + r] = Iw[r, 0] * J[i, 3] + Iw[r, 1] * J[i, 4] + Iw[r, 2] * J[i, 5]
+            for i in range(ns):
+                ki = sup[b, i]
+                for jj in range(i + 1):
+                    acc = 0.0
+                    for c in range(6):
+                        acc += J[i, c] * F[jj, c]
+                    D[ki, sup[b, jj]] += acc
+        for r in range(nv):  # supports are increasing: the lower triangle was filled
+            D[r, r] += armature[r]
+            for c in range(r):
+                D[c, r] = D[r, c]
+
+
+@njit(cache=True, nogil=True)
+def bias_batch(
+    q, v, a, use_v, use_a, gravity, floating, jpar, jrev, jC, jp, jPa, jaxis, mass, com_local,
+    inertia, sup, nsup, col_rev, col_body, armature, out,
+):
+    """``out[s] = C q̇ + g (+ D q̈)`` (B, nv) by ``Σ_b J_bᵀ F_b`` (module docstring).
+
+    ``use_v = False`` drops every velocity term (then ``out`` is g, or ``D q̈ + g``);
+    ``use_a = False`` drops ``D q̈``; ``gravity`` is the gravity vector (zeros for
+    ``C q̇`` alone).
+    """
+    B = q.shape[0]
+    nb = com_local.shape[0]
+    nv = armature.shape[0]
+    smax = sup.shape[1]
+    R = np.empty((nb, 3, 3))
+    p = np.empty((nb, 3))
+    com = np.empty((nb, 3))
+    z = np.empty((nv, 3))
+    o = np.empty((nv, 3))
+    zd = np.zeros((nv, 3))
+    od = np.zeros((nv, 3))
+    w = np.zeros((nb, 3))
+    cd = np.zeros((nb, 3))
+    Jall = np.empty((nb, smax, 6))
+    Iw = np.empty((3, 3))
+    acc = np.empty(6)
+    F = np.empty(6)
+    Iww = np.empty(3)
+    for s in range(B):
+        qs = q[s]
+        vs = v[s] if use_v else v[0]
+        as_ = a[s] if use_a else a[0]
+        tau = out[s]
+        _forward(qs, floating, jpar, jrev, jC, jp, jPa, jaxis, com_local, R, p, com, z, o)
+        for b in range(nb):
+            _columns(b, sup, nsup, col_rev, z, o, com, Jall[b])
+        if use_v:
+            # Body velocities ω_b = Σ J_ω,k v_k, ċ_b = Σ J_v,k v_k.
+            for b in range(nb):
+                for c in range(3):
+                    cd[b, c] = 0.0
+                    w[b, c] = 0.0
+                for i in range(nsup[b]):
+                    vk = vs[sup[b, i]]
+                    for c in range(3):
+                        cd[b, c] += Jall[b, i, c] * vk
+                        w[b, c] += Jall[b, i, 3 + c] * vk
+            # Column rates ż_k = ω_β × z_k, ȯ_k = ċ_β + ω_β × (o_k − c_β).
+            for k in range(nv):
+                be = col_body[k]
+                w0, w1, w2 = w[be, 0], w[be, 1], w[be, 2]
+                zd[k, 0] = w1 * z[k, 2] - w2 * z[k, 1]
+                zd[k, 1] = w2 * z[k, 0] - w0 * z[k, 2]
+                zd[k, 2] = w0 * z[k, 1] - w1 * z[k, 0]
+                r0 = o[k, 0] - com[be, 0]
+                r1 = o[k, 1] - com[be, 1]
+                r2 = o[k, 2] - com[be, 2]
+                od[k, 0] = cd[be, 0] + w1 * r2 - w2 * r1
+                od[k, 1] = cd[be, 1] + w2 * r0 - w0 * r2
+                od[k, 2] = cd[be, 2] + w0 * r1 - w1 * r0
+        for k in range(nv):
+            tau[k] = armature[k] * as_[k] if use_a else 0.0
+        for b in range(nb):
+            ns = nsup[b]
+            if ns == 0:
+                continue
+            J = Jall[b]
+            for c in range(6):
+                acc[c] = 0.0
+            if use_v:  # J̇ q̇ from the column rates
+                for i in range(ns):
+                    k = sup[b, i]
+                    vk = vs[k]
+                    if col_rev[k]:
+                        d0 = com[b, 0] - o[k, 0]
+                        d1 = com[b, 1] - o[k, 1]
+                        d2 = com[b, 2] - o[k, 2]
+                        e0 = cd[b, 0] - od[k, 0]
+                        e1 = cd[b, 1] - od[k, 1]
+                        e2 = cd[b, 2] - od[k, 2]
+                        acc[0] += (zd[k, 1] * d2 - zd[k, 2] * d1 + z[k, 1] * e2 - z[k, 2] * e1) * vk
+                        acc[1] += (zd[k, 2] * d0 - zd[k, 0] * d2 + z[k, 2] * e0 - z[k, 0] * e2) * vk
+                        acc[2] += (zd[k, 0] * d1 - zd[k, 1] * d0 + z[k, 0] * e1 - z[k, 1] * e0) * vk
+                        acc[3] += zd[k, 0] * vk
+                        acc[4] += zd[k, 1] * vk
+                        acc[5] += zd[k, 2] * vk
+                    else:
+                        acc[0] += zd[k, 0] * vk
+                        acc[1] += zd[k, 1] * vk
+                        acc[2] += zd[k, 2] * vk
+            if use_a:  # J q̈
+                for i in range(ns):
+                    ak = as_[sup[b, i]]
+                    for c in range(6):
+                        acc[c] += J[i, c] * ak
+            m = mass[b]
+            _world_inertia(R[b], inertia[b], Iw)
+            for c in range(3):
+                F[c] = m * (acc[c] - gravity[c])
+            for r in range(3):
+                F[3 + r] = Iw[r, 0] * acc[3] + Iw[r, 1] * acc[4] + Iw[r, 2] * acc[5]
+            if use_v:
+                for r in range(3):
+                    Iww[r] = Iw[r, 0] * w[b, 0] + Iw[r, 1] * w[b, 1] + Iw[r, 2] * w[b, 2]
+                F[3] += w[b, 1] * Iww[2] - w[b, 2] * Iww[1]
+                F[4] += w[b, 2] * Iww[0] - w[b, 0] * Iww[2]
+                F[5] += w[b, 0] * Iww[1] - w[b, 1] * Iww[0]
+            for i in range(ns):
+                t = 0.0
+                for c in range(6):
+                    t += J[i, c] * F[c]
+                tau[sup[b, i]] += t

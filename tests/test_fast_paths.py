@@ -1,0 +1,193 @@
+"""The compiled (numba) and numpy fast paths give the same D, g, C q̇, C q̇ + g and τ.
+
+Both paths evaluate the same per-body terms of the lecture's sums (com Jacobian
+columns over each body's support, ``D = Σ J_bᵀ M_b J_b``, the bias from the exact
+column rates); only the order of the additions differs. So they agree to the
+round-off of a sum of per-body terms, :func:`tests._tolerances.sum_rtol`, relative
+to the scale of the summed terms (not to the result, which may cancel).
+
+The numba half is skipped, with the reason, when numba is not installed; the
+dispatch tests (environment variable, ``numba=`` argument) run either way.
+"""
+
+from __future__ import annotations
+
+import gc
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from mtr_dyn import dynamics as dyn
+from mtr_dyn import fastpath
+from mtr_dyn.kinematics import forward_kinematics_batch
+from mtr_dyn.model import Robot
+from mtr_dyn.state import configuration
+from tests._tolerances import rel_err, sum_rtol
+from tests.strategies import robots, states
+
+needs_numba = pytest.mark.skipif(
+    not fastpath.numba_available(),
+    reason="numba is not installed (extra 'fast': pip install -e '.[fast]')",
+)
+
+# States per drawn batch: more than one, so the kernels' per-state loop (and the
+# reuse of its work arrays from one state to the next) is exercised.
+BATCH = 3
+
+
+def _scales(robot: Robot, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> tuple[float, float]:
+    """Scales of the summed terms: ``(D floor, bias floor)``.
+
+    ``M L² + Σ tr I`` for D, with L the largest com distance from a column origin
+    (plus 1 m); the bias adds ``× (‖v‖² + ‖a‖)`` and ``M |g| L``.
+    """
+    kin = forward_kinematics_batch(robot, q)
+    origins = np.concatenate([kin.p[:, :1], kin.o], axis=1)  # base origin and joint origins
+    L = 1.0 + float(np.abs(kin.com[:, :, None] - origins[:, None]).max())
+    M = robot.mass
+    inertia = M * L**2 + sum(float(np.trace(b.inertia)) for b in robot.bodies)
+    rates = float(np.linalg.norm(v, axis=-1).max() ** 2 + np.linalg.norm(a, axis=-1).max())
+    return inertia, inertia * rates + M * float(np.linalg.norm(robot.gravity)) * L
+
+
+def _batch(robot: Robot, draws: list) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    return tuple(np.stack([getattr(s, f) for s in draws]) for f in ("q", "v", "a"))
+
+
+def _compare(robot: Robot, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> dict[str, float]:
+    """Relative errors numba vs numpy of every chunk function on the batch."""
+    fD, fb = _scales(robot, q, v, a)
+    errs = {}
+    pairs = {
+        "D": (lambda nb: fastpath.mass_matrix_chunk(robot, q, numba=nb), fD),
+        "g": (lambda nb: fastpath.gravity_chunk(robot, q, numba=nb), fb),
+        "C qd": (lambda nb: fastpath.bias_chunk(robot, q, v, gravity=False, numba=nb), fb),
+        "C qd + g": (lambda nb: fastpath.bias_chunk(robot, q, v, numba=nb), fb),
+        "tau": (lambda nb: fastpath.bias_chunk(robot, q, v, a, numba=nb), fb),
+    }
+    for name, (fn, floor) in pairs.items():
+        fast, ref = fn(True), fn(False)
+        assert fast.shape == ref.shape, name
+        errs[name] = max(rel_err(fast[i], ref[i], floor) for i in range(q.shape[0]))
+    return errs
+
+
+@needs_numba
+@pytest.mark.parametrize("floating", [False, True], ids=["fixed", "floating"])
+@settings(max_examples=25)
+@given(data=st.data())
+def test_random_trees_agree(floating: bool, data: st.DataObject) -> None:
+    robot, _ = data.draw(robots(max_bodies=8, floating_base=floating), label="robot")
+    draws = [data.draw(states(robot), label=f"state{i}") for i in range(BATCH)]
+    q, v, a = _batch(robot, draws)
+    q, _ = configuration(robot, q)  # the chunk functions take validated states
+    tol = sum_rtol(len(robot.bodies))
+    for name, err in _compare(robot, q, v, a).items():
+        assert err <= tol, f"{name}: numba vs numpy rel err {err:.3g} > {tol:.3g}"
+
+
+@needs_numba
+@pytest.mark.engines
+@pytest.mark.parametrize("name", ["panda", "talos"])
+def test_standard_robots_agree(name: str) -> None:
+    import mtr_dyn
+    from mtr_dyn.robots import robot_record, srdf_armature
+
+    rec = robot_record(name)
+    probe = mtr_dyn.load_urdf(rec.urdf_path, rec.free_flyer)
+    arm = srdf_armature(rec.srdf_path, probe.joint_names) if rec.has_rotor_parameters else None
+    robot = mtr_dyn.load_urdf(rec.urdf_path, rec.free_flyer, armature=arm)
+    rng = np.random.default_rng(6)
+    B = 16
+    q = np.zeros((B, robot.nq))
+    q[:, robot.base_nq :] = rng.uniform(-np.pi, np.pi, (B, robot.n_joints))
+    if robot.floating_base:
+        q[:, 0:3] = rng.normal(size=(B, 3))
+        quat = rng.normal(size=(B, 4))
+        q[:, 3:7] = quat / np.linalg.norm(quat, axis=1, keepdims=True)
+    v, a = rng.normal(size=(B, robot.nv)), rng.normal(size=(B, robot.nv))
+    tol = sum_rtol(len(robot.bodies))
+    for quantity, err in _compare(robot, q, v, a).items():
+        assert err <= tol, f"{name} {quantity}: numba vs numpy rel err {err:.3g} > {tol:.3g}"
+
+
+@needs_numba
+def test_public_functions_follow_the_environment_switch(monkeypatch: pytest.MonkeyPatch) -> None:
+    """``MTR_DYN_NO_NUMBA=1`` sends the public functions down the numpy path."""
+    robot, q, v, a = _two_link()
+    calls: list[str] = []
+    real = fastpath._nb_mass_matrix
+    monkeypatch.setattr(
+        fastpath, "_nb_mass_matrix", lambda *args: calls.append("numba") or real(*args)
+    )
+    D_fast = dyn.mass_matrix(robot, q)
+    assert calls == ["numba"]
+    monkeypatch.setenv(fastpath.NO_NUMBA_ENV, "1")
+    D_numpy = dyn.mass_matrix(robot, q)
+    assert calls == ["numba"]  # not called again
+    assert rel_err(D_fast, D_numpy, 1.0) <= sum_rtol(len(robot.bodies))
+    for fn in (dyn.bias_forces, dyn.coriolis_forces):
+        monkeypatch.delenv(fastpath.NO_NUMBA_ENV)
+        fast = fn(robot, q, v)
+        monkeypatch.setenv(fastpath.NO_NUMBA_ENV, "1")
+        assert rel_err(fast, fn(robot, q, v), 10.0) <= sum_rtol(len(robot.bodies))
+
+
+def test_numpy_path_forced_by_argument(monkeypatch: pytest.MonkeyPatch) -> None:
+    """``numba=False`` never touches the kernels (runs with or without numba)."""
+    robot, q, v, a = _two_link()
+
+    def boom(*args: object) -> None:
+        raise AssertionError("kernels called although numba=False")
+
+    monkeypatch.setattr(fastpath, "_nb_mass_matrix", boom)
+    monkeypatch.setattr(fastpath, "_nb_bias", boom)
+    qb = q[None]
+    fastpath.mass_matrix_chunk(robot, qb, numba=False)
+    fastpath.gravity_chunk(robot, qb, numba=False)
+    fastpath.bias_chunk(robot, qb, v[None], a[None], numba=False)
+
+
+def test_numba_true_without_numba_says_what_to_install(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(fastpath, "_KERNELS", [None])  # as if the import had failed
+    robot, q, _, _ = _two_link()
+    assert not fastpath.numba_available()
+    with pytest.raises(ImportError, match="fast"):
+        fastpath.mass_matrix_chunk(robot, q[None], numba=True)
+    D = dyn.mass_matrix(robot, q)  # falls back to numpy silently
+    assert D.shape == (robot.nv, robot.nv)
+
+
+def test_packed_model_dropped_with_the_robot() -> None:
+    robot, _, _, _ = _two_link()
+    key = id(robot)
+    fastpath.packed(robot)
+    assert key in fastpath._PACKS
+    assert fastpath.packed(robot) is fastpath._PACKS[key][1]  # cached
+    del robot
+    gc.collect()
+    assert key not in fastpath._PACKS
+
+
+def _two_link() -> tuple[Robot, np.ndarray, np.ndarray, np.ndarray]:
+    """A fixed planar two-link arm (one revolute, one prismatic joint) and a state."""
+    from mtr_dyn.urdf import robot_from_urdf_text
+
+    inertial = (
+        '<inertial><origin xyz="0.1 0.02 0"/><mass value="{m}"/>'
+        '<inertia ixx="0.01" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.03"/></inertial>'
+    )
+    text = f"""<robot name="two">
+      <link name="l0">{inertial.format(m=1.0)}</link>
+      <link name="l1">{inertial.format(m=2.0)}</link>
+      <link name="l2">{inertial.format(m=0.5)}</link>
+      <joint name="j1" type="continuous"><parent link="l0"/><child link="l1"/>
+        <origin xyz="0 0 0.1" rpy="0.3 0 0"/><axis xyz="0 0 1"/></joint>
+      <joint name="j2" type="prismatic"><parent link="l1"/><child link="l2"/>
+        <origin xyz="0.4 0 0" rpy="0 0.2 0"/><axis xyz="1 0 0"/>
+        <limit lower="-0.5" upper="0.5" effort="10" velocity="1"/></joint>
+    </robot>"""
+    robot = robot_from_urdf_text(text)
+    return robot, np.array([0.7, 0.2]), np.array([1.5, -0.4]), np.array([0.3, 2.0])
