@@ -194,6 +194,12 @@ def _cmd_report(args: argparse.Namespace) -> int:
     from mtr_dyn.report import write_report
 
     doc, seconds = run_selected(args)
+    if not args.no_faults:
+        from mtr_dyn.faults import run_fault_injection
+
+        t0 = time.perf_counter()
+        doc["fault_injection"] = run_fault_injection(samples=4, seed=args.seed)
+        seconds += time.perf_counter() - t0
     out = Path(args.out)
     index = write_report(doc, out)
     counts = {
@@ -277,6 +283,11 @@ def build_parser() -> argparse.ArgumentParser:
     report = sub.add_parser("report", help="write the HTML discrepancy report")
     _add_selection(report)
     report.add_argument("--out", default="reports", help="output folder (reports/)")
+    report.add_argument(
+        "--no-faults",
+        action="store_true",
+        help="leave out the fault-injection section (what this suite can catch)",
+    )
     report.add_argument(
         "--strict",
         action="store_true",
