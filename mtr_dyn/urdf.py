@@ -424,7 +424,11 @@ def robot_from_urdf_text(
         bodies.append(Body(body_names[b], mass, com, inertia, tuple(n for n, _ in parts)))
 
     if not out_joints and not floating_base:
-        raise rd.error("the robot has no movable joint (every joint is fixed)")
+        fixed = [j.name for j in joints.values()]
+        raise rd.error(
+            f"the robot has no movable joint: joints {fixed!r} are all fixed "
+            "(expected at least one revolute, continuous or prismatic joint)"
+        )
 
     n = len(out_joints) + (6 if floating_base else 0)
     arm = np.zeros(n)

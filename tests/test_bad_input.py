@@ -54,7 +54,7 @@ CASES: dict[str, list[str]] = {
     "duplicate_joint": ["<joint name='j1'>", "duplicate joint name"],
     "unsupported_joint": ["<joint name='j1'>", "type='planar'", "not supported"],
     "mimic_missing": ["<joint name='j1'>/mimic", "'j_absent'", "names no <joint>"],
-    "no_movable_joint": ["no movable joint", "every joint is fixed"],
+    "no_movable_joint": ["no movable joint", "are all fixed"],
 }
 
 
