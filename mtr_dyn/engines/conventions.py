@@ -362,28 +362,13 @@ def armature_from_rotor(rotor_inertia: float, gear_ratio: float) -> float:
 
 
 def armature_from_srdf(srdf_path: str | Path, joint_names: Sequence[str]) -> np.ndarray:
-    """Armature per joint from an SRDF ``<rotor_params><joint name mass gear_ratio/>``.
+    """Armature per joint (in ``joint_names`` order) from an SRDF's ``<rotor_params>``.
 
-    ``mass`` is the rotor inertia (Pinocchio's ``loadRotorParameters`` reads it so).
-    Joints without rotor parameters get 0. Uses ``mtr_dyn.robots.srdf_armature`` when it
-    exists so there is one parser in the project.
+    ``mass`` is the rotor inertia (Pinocchio's ``loadRotorParameters`` reads it so);
+    joints without rotor parameters get 0. The one SRDF parser of the project is
+    :func:`mtr_dyn.robots.srdf_armature`; this gives its result as an array.
     """
-    try:
-        from mtr_dyn.robots import srdf_armature  # type: ignore[attr-defined]
-    except ImportError:
-        srdf_armature = None
-    if srdf_armature is not None:
-        arm = srdf_armature(srdf_path, list(joint_names))
-        if isinstance(arm, dict):
-            return np.array([arm.get(n, 0.0) for n in joint_names], dtype=float)
-        return np.asarray(arm, dtype=float)
-    from defusedxml import ElementTree
+    from mtr_dyn.robots import srdf_armature
 
-    root = ElementTree.parse(str(srdf_path)).getroot()
-    found: dict[str, float] = {}
-    for rp in root.iter("rotor_params"):
-        for j in rp.iter("joint"):
-            found[j.get("name")] = armature_from_rotor(
-                float(j.get("mass", 0.0)), float(j.get("gear_ratio", 1.0))
-            )
-    return np.array([found.get(n, 0.0) for n in joint_names], dtype=float)
+    arm = srdf_armature(srdf_path, list(joint_names))
+    return np.array([arm[n] for n in joint_names], dtype=float)
