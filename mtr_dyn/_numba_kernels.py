@@ -25,8 +25,9 @@ at a time, so no numpy call is paid per joint or per group:
 
 Two kernels (``mass_matrix_batch``, ``bias_batch``; gravity is ``bias_batch`` with
 the velocity terms switched off) and three helpers, all ``cache=True`` so that the
-machine code is compiled once per installation. Single-threaded: one state after
-another, like a Python loop over Pinocchio calls.
+machine code is compiled once per installation (and again when this file
+changes). Single-threaded: one state after another, like a Python loop over
+Pinocchio calls.
 
 Array arguments must be C-contiguous float64 / int64 (the caller makes them so);
 every other layout would compile a second specialisation.
@@ -37,15 +38,21 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+# Floating-point licence of the kernels: reassociation and fused multiply-add only,
+# so LLVM may vectorise the dot products (round-off of the order of that of the
+# summation order, which the tests bound); no finite-math or approximate-function
+# flags (inputs are validated finite, but sin/cos stay libm's).
+_FAST = {"reassoc", "contract", "nsz"}
 
-@njit(cache=True, nogil=True)
-def _forward(q, floating, jpar, jrev, jC, jp, jPa, jaxis, com_local, R, p, com, z, o):
+
+@njit(cache=True, nogil=True, fastmath=_FAST)
+def _forward(q, floating, jpar, jrev, jC, jp, jPa, jaxis, com_local, A, R, p, com, z, o):
     """World-frame ``R_b``, ``p_b``, ``c_b`` of every body and ``z_k``, ``o_k`` of every column.
 
     ``jC[j] = (P_R, P_R K, P_R K²)`` with ``K = [axis_j]×``, ``jp[j] = P_p`` and
     ``jPa[j] = P_R axis_j``: the child pose in the parent frame is
     ``(P_R + sin q P_R K + (1 − cos q) P_R K², P_p)`` (revolute) or
-    ``(P_R, P_p + q P_R axis)`` (prismatic).
+    ``(P_R, P_p + q P_R axis)`` (prismatic). ``A`` (3, 4): work buffer for that pose.
     """
     nj = jpar.shape[0]
     nb = com_local.shape[0]
@@ -74,32 +81,28 @@ def _forward(q, floating, jpar, jrev, jC, jp, jPa, jaxis, com_local, R, p, com, 
             p[0, r] = 0.0
             for c in range(3):
                 R[0, r, c] = 1.0 if r == c else 0.0
-    A = np.empty((3, 3))
-    t = np.empty(3)
     for j in range(nj):
         par = jpar[j]
         qj = q[qoff + j]
         rev = jrev[j] != 0
-        if rev:
-            s = np.sin(qj)
-            vc = 1.0 - np.cos(qj)
+        b = j + 1
+        if rev:  # A = C0 + sin q C1 + (1 − cos q) C2, t = P_p
+            sq = np.sin(qj)
+            vq = 1.0 - np.cos(qj)
             for r in range(3):
                 for c in range(3):
-                    A[r, c] = jC[j, 0, r, c] + s * jC[j, 1, r, c] + vc * jC[j, 2, r, c]
-                t[r] = jp[j, r]
-        else:
+                    A[r, c] = jC[j, 0, r, c] + sq * jC[j, 1, r, c] + vq * jC[j, 2, r, c]
+                A[r, 3] = jp[j, r]
+        else:  # A = C0, t = P_p + q P_R axis
             for r in range(3):
                 for c in range(3):
                     A[r, c] = jC[j, 0, r, c]
-                t[r] = jp[j, r] + qj * jPa[j, r]
-        b = j + 1
-        Rp = R[par]
+                A[r, 3] = jp[j, r] + qj * jPa[j, r]
         for r in range(3):
-            acc = p[par, r]
+            x0, x1, x2 = R[par, r, 0], R[par, r, 1], R[par, r, 2]
             for c in range(3):
-                acc += Rp[r, c] * t[c]
-                R[b, r, c] = Rp[r, 0] * A[0, c] + Rp[r, 1] * A[1, c] + Rp[r, 2] * A[2, c]
-            p[b, r] = acc
+                R[b, r, c] = x0 * A[0, c] + x1 * A[1, c] + x2 * A[2, c]
+            p[b, r] = p[par, r] + x0 * A[0, 3] + x1 * A[1, 3] + x2 * A[2, 3]
         k = off + j
         for r in range(3):
             zz = R[b, r, 0] * jaxis[j, 0] + R[b, r, 1] * jaxis[j, 1] + R[b, r, 2] * jaxis[j, 2]
@@ -115,19 +118,19 @@ def _forward(q, floating, jpar, jrev, jC, jp, jPa, jaxis, com_local, R, p, com, 
             )
 
 
-@njit(cache=True, nogil=True)
-def _world_inertia(Rb, Ib, out):
-    """``out = R I Rᵀ`` (3 x 3)."""
-    tmp = np.empty((3, 3))
+@njit(cache=True, nogil=True, fastmath=_FAST)
+def _world_inertia(R, b, inertia, out):
+    """``out = R_b I_b R_bᵀ`` (3 x 3), no temporaries (called once per body and state)."""
     for r in range(3):
+        x0, x1, x2 = R[b, r, 0], R[b, r, 1], R[b, r, 2]
+        t0 = x0 * inertia[b, 0, 0] + x1 * inertia[b, 1, 0] + x2 * inertia[b, 2, 0]
+        t1 = x0 * inertia[b, 0, 1] + x1 * inertia[b, 1, 1] + x2 * inertia[b, 2, 1]
+        t2 = x0 * inertia[b, 0, 2] + x1 * inertia[b, 1, 2] + x2 * inertia[b, 2, 2]
         for c in range(3):
-            tmp[r, c] = Rb[r, 0] * Ib[0, c] + Rb[r, 1] * Ib[1, c] + Rb[r, 2] * Ib[2, c]
-    for r in range(3):
-        for c in range(3):
-            out[r, c] = tmp[r, 0] * Rb[c, 0] + tmp[r, 1] * Rb[c, 1] + tmp[r, 2] * Rb[c, 2]
+            out[r, c] = t0 * R[b, c, 0] + t1 * R[b, c, 1] + t2 * R[b, c, 2]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, fastmath=_FAST)
 def _columns(b, sup, nsup, col_rev, z, o, com, J):
     """Com Jacobian columns of body b into ``J[i] = (J_v, J_ω)`` for its support entries."""
     for i in range(nsup[b]):
@@ -152,12 +155,18 @@ def _columns(b, sup, nsup, col_rev, z, o, com, J):
             J[i, 5] = 0.0
 
 
-@njit(cache=True, nogil=True, fastmath=True)
+@njit(cache=True, nogil=True, fastmath=_FAST)
 def mass_matrix_batch(
     q, floating, jpar, jrev, jC, jp, jPa, jaxis, mass, com_local, inertia, sup, nsup, col_rev,
     armature, out,
 ):
-    """``out[s] = D(q_s)`` (B, nv, nv): ``Σ_b Σ_{i,j ∈ support(b)} J_i · (M_b J_j)`` + armature."""
+    """``out[s] += D(q_s)`` (B, nv, nv): ``Σ_b Σ_{i,j ∈ support(b)} J_i · (M_b J_j)`` + armature.
+
+    ``out`` must come in zeroed (``np.zeros``: fresh pages are zero for free). Per body
+    ``FT = (m J_v, 𝓘 J_ω)ᵀ`` is held transposed, so the row ``J_i · F_{0..i}`` is one
+    contiguous (vectorisable) loop; only the lower triangle is summed (supports are
+    increasing) and it is mirrored at the end.
+    """
     B = q.shape[0]
     nb = com_local.shape[0]
     nv = armature.shape[0]
@@ -168,41 +177,43 @@ def mass_matrix_batch(
     z = np.empty((nv, 3))
     o = np.empty((nv, 3))
     Iw = np.empty((3, 3))
+    A = np.empty((3, 4))
     J = np.empty((smax, 6))
-    F = np.empty((smax, 6))
+    FT = np.empty((6, smax))
+    row = np.empty(smax)
     for s in range(B):
-        _forward(q[s], floating, jpar, jrev, jC, jp, jPa, jaxis, com_local, R, p, com, z, o)
+        _forward(q[s], floating, jpar, jrev, jC, jp, jPa, jaxis, com_local, A, R, p, com, z, o)
         D = out[s]
-        for r in range(nv):
-            for c in range(nv):
-                D[r, c] = 0.0
         for b in range(nb):
             ns = nsup[b]
             if ns == 0:
                 continue
             m = mass[b]
-            _world_inertia(R[b], inertia[b], Iw)
+            _world_inertia(R, b, inertia, Iw)
             _columns(b, sup, nsup, col_rev, z, o, com, J)
             for i in range(ns):
-                F[i, 0] = m * J[i, 0]
-                F[i, 1] = m * J[i, 1]
-                F[i, 2] = m * J[i, 2]
+                FT[0, i] = m * J[i, 0]
+                FT[1, i] = m * J[i, 1]
+                FT[2, i] = m * J[i, 2]
                 for r in range(3):
-                    F[i, 3 + r] = Iw[r, 0] * J[i, 3] + Iw[r, 1] * J[i, 4] + Iw[r, 2] * J[i, 5]
+                    FT[3 + r, i] = Iw[r, 0] * J[i, 3] + Iw[r, 1] * J[i, 4] + Iw[r, 2] * J[i, 5]
             for i in range(ns):
-                ki = sup[b, i]
+                x0, x1, x2, x3, x4, x5 = J[i, 0], J[i, 1], J[i, 2], J[i, 3], J[i, 4], J[i, 5]
                 for jj in range(i + 1):
-                    acc = 0.0
-                    for c in range(6):
-                        acc += J[i, c] * F[jj, c]
-                    D[ki, sup[b, jj]] += acc
-        for r in range(nv):  # supports are increasing: the lower triangle was filled
+                    row[jj] = (
+                        x0 * FT[0, jj] + x1 * FT[1, jj] + x2 * FT[2, jj]
+                        + x3 * FT[3, jj] + x4 * FT[4, jj] + x5 * FT[5, jj]
+                    )
+                Dr = D[sup[b, i]]
+                for jj in range(i + 1):
+                    Dr[sup[b, jj]] += row[jj]
+        for r in range(nv):
             D[r, r] += armature[r]
             for c in range(r):
                 D[c, r] = D[r, c]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, fastmath=_FAST)
 def bias_batch(
     q, v, a, use_v, use_a, gravity, floating, jpar, jrev, jC, jp, jPa, jaxis, mass, com_local,
     inertia, sup, nsup, col_rev, col_body, armature, out,
@@ -228,6 +239,7 @@ def bias_batch(
     cd = np.zeros((nb, 3))
     Jall = np.empty((nb, smax, 6))
     Iw = np.empty((3, 3))
+    A = np.empty((3, 4))
     acc = np.empty(6)
     F = np.empty(6)
     Iww = np.empty(3)
@@ -236,7 +248,7 @@ def bias_batch(
         vs = v[s] if use_v else v[0]
         as_ = a[s] if use_a else a[0]
         tau = out[s]
-        _forward(qs, floating, jpar, jrev, jC, jp, jPa, jaxis, com_local, R, p, com, z, o)
+        _forward(qs, floating, jpar, jrev, jC, jp, jPa, jaxis, com_local, A, R, p, com, z, o)
         for b in range(nb):
             _columns(b, sup, nsup, col_rev, z, o, com, Jall[b])
         if use_v:
@@ -299,7 +311,7 @@ def bias_batch(
                     for c in range(6):
                         acc[c] += J[i, c] * ak
             m = mass[b]
-            _world_inertia(R[b], inertia[b], Iw)
+            _world_inertia(R, b, inertia, Iw)
             for c in range(3):
                 F[c] = m * (acc[c] - gravity[c])
             for r in range(3):

@@ -34,7 +34,7 @@ the arithmetic is arranged differently:
   ``−g``, so ``C q̇ + g`` comes from one pass, and ``τ = D q̈ + C q̇ + g`` adds
   ``J q̈`` to ``J̇ q̇`` (``D q̈ = Σ J_bᵀ M_b J_b q̈`` without forming D).
 
-Layout: batch first, chunks of :data:`CHUNK` states (they fit in cache), no
+Layout: batch first, chunks of :data:`NUMPY_CHUNK` states (they fit in cache), no
 Python loop over states; Python loops run over joints (forward kinematics) and
 over groups only.
 
@@ -66,10 +66,33 @@ from .model import Robot
 
 Array = NDArray[np.float64]
 
-#: States per chunk: large enough to amortise numpy's per-call cost, small enough
-#: for the per-group work arrays (tens of kB per state on a 38-dof tree) to stay
-#: in cache. Peak memory is a few hundred MB at most, whatever the batch size.
-CHUNK = 512
+#: States per chunk of the numpy path: large enough to amortise numpy's per-call
+#: cost, small enough for the per-group work arrays (tens of kB per state on a
+#: 38-dof tree) to stay in cache. Peak memory is a few hundred MB at most, whatever
+#: the batch size.
+NUMPY_CHUNK = 512
+
+#: States per chunk of the compiled kernels: their work arrays are per state (a few
+#: kB), so chunks only cost an output allocation and a concatenation copy each
+#: (≈ 6 µs per state for talos' 38 x 38 D at 512 states per chunk); this caps one
+#: chunk's output at 65,536 states.
+KERNEL_CHUNK = 1 << 16
+
+
+def chunk_size() -> int:
+    """States per call of a chunk function for callers that split a batch.
+
+    :data:`NUMPY_CHUNK` on the numpy path, :data:`KERNEL_CHUNK` when the kernels
+    are used (same rule as the chunk functions with ``numba=None``). The module
+    attribute ``CHUNK`` reads this function (``fastpath.CHUNK``).
+    """
+    return KERNEL_CHUNK if _use_numba(None) else NUMPY_CHUNK
+
+
+def __getattr__(name: str) -> int:
+    if name == "CHUNK":  # computed: the kernels need no cache-sized chunks
+        return chunk_size()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 # Cost model used to group bodies (flop-equivalents per state): a group pays its
 # product and element work plus a fixed cost for its numpy calls and scatter.
@@ -399,7 +422,7 @@ def _c(x: Array) -> Array:
 
 def _nb_mass_matrix(robot: Robot, q: Array) -> Array:
     k, pk = _kernels(), packed(robot)
-    out = np.empty((q.shape[0], robot.nv, robot.nv))
+    out = np.zeros((q.shape[0], robot.nv, robot.nv))  # the kernel adds into it
     k.mass_matrix_batch(  # type: ignore[union-attr]
         _c(q), pk.floating, pk.jpar, pk.jrev, pk.jC, pk.jp, pk.jPa, pk.jaxis, pk.mass, pk.com,
         pk.inertia, pk.sup, pk.nsup, pk.col_rev, pk.armature, out,

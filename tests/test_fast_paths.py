@@ -191,3 +191,14 @@ def _two_link() -> tuple[Robot, np.ndarray, np.ndarray, np.ndarray]:
     </robot>"""
     robot = robot_from_urdf_text(text)
     return robot, np.array([0.7, 0.2]), np.array([1.5, -0.4]), np.array([0.3, 2.0])
+
+
+def test_chunk_size_follows_the_path(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Cache-sized chunks for numpy; one big chunk for the kernels (no concatenation)."""
+    monkeypatch.setenv(fastpath.NO_NUMBA_ENV, "1")
+    assert fastpath.CHUNK == fastpath.NUMPY_CHUNK
+    monkeypatch.delenv(fastpath.NO_NUMBA_ENV)
+    expected = fastpath.KERNEL_CHUNK if fastpath.numba_available() else fastpath.NUMPY_CHUNK
+    assert fastpath.CHUNK == expected == fastpath.chunk_size()
+    with pytest.raises(AttributeError, match="no attribute"):
+        fastpath.NOT_A_NAME  # noqa: B018
