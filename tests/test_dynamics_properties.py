@@ -8,7 +8,8 @@ decades within one robot), states within the joint limits. One law per test:
 * Ḋ − 2C skew-symmetric; Ḋ equals a central difference of D along q̇ (once);
 * g = ∂P/∂q by central differences (along the quasi-velocity directions for a
   floating base);
-* Euler-Lagrange τ equals recursive Newton-Euler τ;
+* Euler-Lagrange τ (``D q̈ + C q̇ + g`` from the matrices, and ``inverse_dynamics``)
+  equals recursive Newton-Euler τ;
 * forward dynamics inverts inverse dynamics;
 * ½ q̇ᵀ D q̇ = ½ Σ (m v_cᵀ v_c + ωᵀ 𝓘 ω) from the bodies' point Jacobians;
 * energy conservation under an RK4 integration (τ = 0, no gravity);
@@ -176,11 +177,24 @@ def test_gravity_vector_is_the_gradient_of_the_potential(case: tuple) -> None:
 
 @given(cases())
 def test_euler_lagrange_equals_newton_euler(case: tuple) -> None:
+    """The lecture's ``D q̈ + C q̇ + g`` from the public D, C (Christoffel + Hamel) and g."""
+    robot, q, v, a = case
+    tau_el = dyn.mass_matrix(robot, q) @ a + dyn.coriolis_matrix(robot, q, v) @ v
+    tau_el = tau_el + dyn.gravity_vector(robot, q)
+    err = rel_err(tau_el, newton_euler(robot, q, v, a), Scale(robot, q, v, a).force)
+    tol = algorithm_rtol(len(robot.bodies))
+    record("Euler-Lagrange vs Newton-Euler", err, tol)
+    assert err <= tol
+
+
+@given(cases())
+def test_inverse_dynamics_equals_newton_euler(case: tuple) -> None:
+    """``inverse_dynamics`` (evaluated without the n³ tensor) against Newton-Euler."""
     robot, q, v, a = case
     tau_ne = newton_euler(robot, q, v, a)
     err = rel_err(dyn.inverse_dynamics(robot, q, v, a), tau_ne, Scale(robot, q, v, a).force)
     tol = algorithm_rtol(len(robot.bodies))
-    record("Euler-Lagrange vs Newton-Euler", err, tol)
+    record("inverse_dynamics vs Newton-Euler", err, tol)
     assert err <= tol
 
 
