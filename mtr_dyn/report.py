@@ -261,7 +261,6 @@ def snippet(r: dict[str, Any], quantity: str, w: dict[str, Any]) -> str:
         f"        q_pin[j.idx_q] = q[{n0} + k]",
         f"    v_pin[j.idx_v], a_pin[j.idx_v] = v[{m0} + k], a[{m0} + k]",
         "M = pin.crba(model, data, q_pin)",
-        "M = np.triu(M) + np.triu(M, 1).T  # crba fills the upper triangle",
         "b = pin.nonLinearEffects(model, data, q_pin, v_pin)  # C(q, v) v + g(q)",
         "g = pin.computeGeneralizedGravity(model, data, q_pin)",
         "tau = pin.rnea(model, data, q_pin, v_pin, a_pin)",
