@@ -217,14 +217,31 @@ def _parse(urdf_path: str) -> StdET.Element:
     return SafeET.parse(urdf_path, forbid_dtd=False, forbid_entities=True).getroot()
 
 
-def mujoco_urdf_text(urdf_path: str | Path) -> str:
+def mujoco_urdf_text(urdf_path: str | Path, placeholder_inertias: bool = False) -> str:
     """The URDF text MuJoCo is given: no ``<visual>``/``<collision>``/``<mujoco>``
-    elements, then :data:`COMPILER_XML` as the first child of ``<robot>``."""
+    elements, then :data:`COMPILER_XML` as the first child of ``<robot>``.
+
+    With ``placeholder_inertias``, every inertia tensor that is not positive definite
+    is replaced by an isotropic ``FIX_BOUND_INERTIA``: no compiler bound can repair a
+    negative principal moment, so the model would not compile at all. Used only by
+    ``load_mujoco(fix_inertias=True)``, which writes the raw tensors back afterwards.
+    """
     root = _parse(str(urdf_path))
     for parent in list(root.iter()):
         for child in list(parent):
             if child.tag in ("visual", "collision", "mujoco"):
                 parent.remove(child)
+    if placeholder_inertias:
+        for el in root.iter("inertia"):
+            keys = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+            try:
+                xx, xy, xz, yy, yz, zz = (float(el.get(k, 0.0)) for k in keys)
+            except ValueError:
+                continue  # left for the compiler to refuse with its own message
+            tensor = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+            if np.linalg.eigvalsh(tensor).min() <= 0.0:
+                for k in keys:
+                    el.set(k, repr(FIX_BOUND_INERTIA) if k in ("ixx", "iyy", "izz") else "0")
     root.insert(0, StdET.fromstring(COMPILER_XML))
     return StdET.tostring(root, encoding="unicode")
 
@@ -402,7 +419,7 @@ def load_mujoco(
     """
     mujoco = require("mujoco")
     path = str(urdf_path)
-    spec = mujoco.MjSpec.from_string(mujoco_urdf_text(path))
+    spec = mujoco.MjSpec.from_string(mujoco_urdf_text(path, placeholder_inertias=fix_inertias))
     spec.compiler.alignfree = False  # keep the free joint at the URDF root link frame
     if fix_inertias:
         spec.compiler.boundmass = FIX_BOUND_MASS
