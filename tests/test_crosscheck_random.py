@@ -139,6 +139,8 @@ def test_random_robot_agrees(rr: RandomRobot) -> None:
     else:
         assert not failed, (failed, [f.detail for f in res.findings])
         assert res.status == "agree"
+    if sameframe:
+        return  # MuJoCo's documented slip above: not a measure of agreement
     worst: dict[str, tuple[float, float]] = {}
     for c in res.comparisons:
         if c.max_rel > worst.get(c.pair, (-1.0, 0.0))[0]:
