@@ -2,7 +2,7 @@
 
 Per state, median over repeats, all in one process:
 
-* ours (mtr_dyn, batched numpy): ``mass_matrix`` D(q), ``gravity_vector`` g(q),
+* ours (mtr_dyn): ``mass_matrix`` D(q), ``gravity_vector`` g(q),
   ``bias_forces`` C q̇ + g (Christoffel contraction, evaluated by link Jacobians),
   ``inverse_dynamics`` D q̈ + C q̇ + g, ``newton_euler`` (the recursive twin) and the
   link Jacobians (``geometric_jacobian`` of every body's link);
@@ -16,11 +16,17 @@ Per state, median over repeats, all in one process:
 Plus a scaling run over random serial chains (n = 2 … 64 revolute joints): D(q) per
 state at B = 1000 against Pinocchio's crba loop, with the log-log slope.
 
+Ours runs the compiled kernels (:mod:`mtr_dyn._numba_kernels`) when numba is
+installed; ``--no-numba`` sets ``MTR_DYN_NO_NUMBA=1`` so the same run times the
+pure-numpy path. ``--compile-time`` measures the kernels' first-call cost in fresh
+processes with an empty and then a filled numba cache.
+
 Usage::
 
     .venv/bin/python benchmarks/bench_dynamics.py            # full run (minutes)
     .venv/bin/python benchmarks/bench_dynamics.py --quick    # panda, B = 1, 100
     .venv/bin/python benchmarks/bench_dynamics.py --check    # also compare values
+    .venv/bin/python benchmarks/bench_dynamics.py --no-numba # the numpy path
 
 Writes ``benchmarks/results.json`` (git-ignored).
 """
@@ -32,7 +38,9 @@ import json
 import os
 import platform
 import statistics
+import subprocess
 import sys
+import tempfile
 import time
 from collections.abc import Callable
 from importlib import metadata
@@ -42,6 +50,7 @@ import numpy as np
 
 import mtr_dyn
 from mtr_dyn import dynamics as dyn
+from mtr_dyn import fastpath
 from mtr_dyn.engines import conventions as cv
 from mtr_dyn.engines import load_mujoco, load_pinocchio
 from mtr_dyn.jacobian import geometric_jacobian
@@ -82,7 +91,7 @@ def machine() -> dict[str, object]:
     except ImportError:
         pass
     versions = {}
-    for pkg in ("numpy", "pin", "mujoco", "example-robot-data-loaders"):
+    for pkg in ("numpy", "numba", "pin", "mujoco", "example-robot-data-loaders"):
         try:
             versions[pkg] = metadata.version(pkg)
         except metadata.PackageNotFoundError:
@@ -96,6 +105,7 @@ def machine() -> dict[str, object]:
         "blas": blas,
         "env": env,
         "versions": versions,
+        "ours_path": "numba kernels" if fastpath.chunk_size() == fastpath.KERNEL_CHUNK else "numpy",
         "load_average": os.getloadavg(),
     }
 
@@ -355,6 +365,47 @@ def bench_scaling(repeats: int, rng, sizes=CHAIN_SIZES, B: int = CHAIN_BATCH) ->
     return out
 
 
+# ------------------------------------------------------------- compile time ---
+_FIRST_CALLS = """
+import time
+t0 = time.perf_counter()
+import numpy as np
+import mtr_dyn
+from mtr_dyn import dynamics as dyn, fastpath
+from mtr_dyn.robots import robot_record
+rec = robot_record("panda")
+r = mtr_dyn.load_urdf(rec.urdf_path, rec.free_flyer)
+q = np.zeros((2, r.nq)); v = np.ones((2, r.nv))
+t1 = time.perf_counter(); fastpath.numba_available(); t2 = time.perf_counter()
+dyn.mass_matrix(r, q); t3 = time.perf_counter()
+dyn.bias_forces(r, q, v); t4 = time.perf_counter()
+print(t2 - t1, t3 - t2, t4 - t3)
+"""
+
+
+def compile_time() -> dict[str, float] | None:
+    """First-call seconds (import of numba, D, bias) with a cold and a warm numba cache."""
+    if not fastpath.numba_available():
+        return None
+    out: dict[str, float] = {}
+    with tempfile.TemporaryDirectory() as cache:
+        env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+        env.pop("MTR_DYN_NO_NUMBA", None)
+        for label in ("cold", "warm"):
+            res = subprocess.run(
+                [sys.executable, "-c", _FIRST_CALLS], env=env, capture_output=True, text=True,
+                check=True,
+            )
+            imp, d, b = (float(x) for x in res.stdout.split())
+            out.update({f"{label}_import_s": imp, f"{label}_D_s": d, f"{label}_bias_s": b})
+            print(
+                f"first calls, {label} numba cache: import numba {imp:.2f} s, "
+                f"D {d:.2f} s, C qd + g {b:.2f} s",
+                flush=True,
+            )
+    return out
+
+
 # --------------------------------------------------------------------- main ---
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -365,8 +416,16 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--no-scaling", action="store_true")
     ap.add_argument("--check", action="store_true", help="compare values too")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument(
+        "--no-numba", action="store_true", help="time the numpy path (MTR_DYN_NO_NUMBA=1)"
+    )
+    ap.add_argument(
+        "--compile-time", action="store_true", help="first-call cost, cold and warm numba cache"
+    )
     ap.add_argument("--output", default=str(HERE / "results.json"))
     args = ap.parse_args(argv)
+    if args.no_numba:
+        os.environ[fastpath.NO_NUMBA_ENV] = "1"
     robots = args.robots.split(",")
     batches = [int(b) for b in args.batch_sizes.split(",")]
     repeats = args.repeats
@@ -375,6 +434,7 @@ def main(argv: list[str] | None = None) -> int:
     rng = np.random.default_rng(args.seed)
     info = machine()
     print(json.dumps(info, indent=1))
+    compile_s = compile_time() if args.compile_time else None
     print(HEADER)
     rows = []
     for name in robots:
@@ -384,7 +444,9 @@ def main(argv: list[str] | None = None) -> int:
         sizes = CHAIN_SIZES[:3] if args.quick else CHAIN_SIZES
         scaling = bench_scaling(repeats, rng, sizes)
     Path(args.output).write_text(
-        json.dumps({"machine": info, "rows": rows, "scaling": scaling}, indent=1)
+        json.dumps(
+            {"machine": info, "compile": compile_s, "rows": rows, "scaling": scaling}, indent=1
+        )
     )
     print(f"wrote {args.output}")
     return 0

@@ -116,6 +116,7 @@ def test_standard_robots_agree(name: str) -> None:
 @needs_numba
 def test_public_functions_follow_the_environment_switch(monkeypatch: pytest.MonkeyPatch) -> None:
     """``MTR_DYN_NO_NUMBA=1`` sends the public functions down the numpy path."""
+    monkeypatch.delenv(fastpath.NO_NUMBA_ENV, raising=False)  # whatever the shell set
     robot, q, v, a = _two_link()
     calls: list[str] = []
     real = fastpath._nb_mass_matrix
