@@ -19,7 +19,9 @@ state at B = 1000 against Pinocchio's crba loop, with the log-log slope.
 Ours runs the compiled kernels (:mod:`mtr_dyn._numba_kernels`) when numba is
 installed; ``--no-numba`` sets ``MTR_DYN_NO_NUMBA=1`` so the same run times the
 pure-numpy path. ``--compile-time`` measures the kernels' first-call cost in fresh
-processes with an empty and then a filled numba cache.
+processes with an empty and then a filled numba cache. ``--threads N`` adds a
+parallel variant of D and C q̇ + g (the batch split over N threads; the kernels
+release the GIL), reported on separate lines against the serial Pinocchio loop.
 
 Usage::
 
@@ -43,6 +45,7 @@ import sys
 import tempfile
 import time
 from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from importlib import metadata
 from pathlib import Path
 
@@ -155,15 +158,27 @@ def load_all(name: str):
     return ours, pin_r, mj_r
 
 
-def bench_robot(name: str, batches: list[int], repeats: int, rng, check: bool) -> list[dict]:
+def bench_robot(
+    name: str, batches: list[int], repeats: int, rng, check: bool, threads: int = 0
+) -> list[dict]:
     ours, pr, mr = load_all(name)
     rows = []
     for B in batches:
-        rows += _bench_batch(name, ours, pr, mr, B, repeats, rng, check)
+        rows += _bench_batch(name, ours, pr, mr, B, repeats, rng, check, threads)
     return rows
 
 
-def _bench_batch(name, ours, pr, mr, B, repeats, rng, check) -> list[dict]:
+def _split(pool: ThreadPoolExecutor, n: int, fn: Callable, *arrays: np.ndarray) -> np.ndarray:
+    """``fn`` on n contiguous slices of the batch in threads (the kernels release the GIL)."""
+    B = arrays[0].shape[0]
+    cuts = np.linspace(0, B, n + 1).astype(int)
+    parts = [
+        pool.submit(fn, *(x[cuts[i] : cuts[i + 1]] for x in arrays)) for i in range(n)
+    ]
+    return np.concatenate([f.result() for f in parts], axis=0)
+
+
+def _bench_batch(name, ours, pr, mr, B, repeats, rng, check, threads=0) -> list[dict]:
     import mujoco
     import pinocchio as pin
 
@@ -235,6 +250,23 @@ def _bench_batch(name, ours, pr, mr, B, repeats, rng, check) -> list[dict]:
         ("newton_euler", lambda: newton_euler(ours, q1, v1, a1), pin_rnea, None),
         ("link Jacobians", jac_all, pin_jac, None),
     ]
+    pool = None
+    if threads > 1 and B >= 1000:  # a parallel variant, reported on its own lines
+        pool = ThreadPoolExecutor(threads)
+        lines += [
+            (
+                f"D(q) {threads} thr",
+                lambda: _split(pool, threads, lambda x: dyn.mass_matrix(ours, x), q),
+                pin_crba,
+                None,
+            ),
+            (
+                f"C qd + g {threads} thr",
+                lambda: _split(pool, threads, lambda x, y: dyn.bias_forces(ours, x, y), q, v),
+                pin_nle,
+                None,
+            ),
+        ]
     for label, f_ours, f_pin, f_mj in lines:
         t_ours = per_state(f_ours, B, repeats)
         t_pin = per_state(f_pin, B, repeats) if f_pin else None
@@ -245,6 +277,8 @@ def _bench_batch(name, ours, pr, mr, B, repeats, rng, check) -> list[dict]:
         }
         rows.append(row)
         print(fmt_row(row), flush=True)
+    if pool is not None:
+        pool.shutdown()
     if check:
         check_values(ours, pr, q[:20], v[:20], a[:20])
     return rows
@@ -422,6 +456,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--compile-time", action="store_true", help="first-call cost, cold and warm numba cache"
     )
+    ap.add_argument(
+        "--threads",
+        type=int,
+        default=0,
+        help="also time D and C qd + g split over N threads (B >= 1000; Pinocchio stays serial)",
+    )
     ap.add_argument("--output", default=str(HERE / "results.json"))
     args = ap.parse_args(argv)
     if args.no_numba:
@@ -438,7 +478,7 @@ def main(argv: list[str] | None = None) -> int:
     print(HEADER)
     rows = []
     for name in robots:
-        rows += bench_robot(name, batches, repeats, rng, args.check)
+        rows += bench_robot(name, batches, repeats, rng, args.check, args.threads)
     scaling = None
     if not args.no_scaling:
         sizes = CHAIN_SIZES[:3] if args.quick else CHAIN_SIZES
