@@ -45,10 +45,11 @@ its support, ``D = Σ_b J_bᵀ M_b J_b``, ``C q̇`` from the exact column rates,
 ``D q̈`` in the same pass) as a compiled loop over states, one thread. Results agree
 with the numpy path to round-off (summation order differs; tests/test_fast_paths.py).
 The numpy path is used when numba is missing, when the environment variable
-``MTR_DYN_NO_NUMBA=1`` is set (read at each call), or when a chunk function is
-called with ``numba=False``; ``numba=True`` insists on the kernels (ImportError
-without numba). The first call in a fresh installation compiles the kernels
-(a few seconds; then cached on disk by numba's ``cache=True``).
+``MTR_DYN_NO_NUMBA`` is ``1`` (or ``true``, ``yes``; read at each call), or when
+a chunk function is called with ``numba=False``; ``numba=True`` insists on the
+kernels (ImportError without numba). The first call in a fresh installation
+compiles the kernels (≈ 3 s; then cached on disk by numba's ``cache=True``). On
+the kernel path :data:`CHUNK` is :data:`KERNEL_CHUNK` (see :func:`chunk_size`).
 """
 
 from __future__ import annotations
@@ -326,6 +327,7 @@ def numba_available() -> bool:
 
 
 def _use_numba(numba: bool | None) -> bool:
+    """The dispatch rule: an explicit argument wins, else the environment, else numba's presence."""
     if numba is None:
         return os.environ.get(NO_NUMBA_ENV, "") not in ("1", "true", "yes") and numba_available()
     if numba and not numba_available():
