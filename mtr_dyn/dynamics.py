@@ -217,11 +217,17 @@ def _map_batched(
 
 
 def _fast_map(qb: Array, fn: Callable[[slice], Array]) -> Array:
-    """``fn`` over chunks of ``fastpath.CHUNK`` states, concatenated (bounded memory)."""
-    B, step = qb.shape[0], fastpath.CHUNK
+    """``fn`` over chunks of :func:`fastpath.chunk_size` states, written into one
+    preallocated output (peak memory: the output plus one chunk's work arrays)."""
+    B, step = qb.shape[0], fastpath.chunk_size()
+    first = fn(slice(0, min(B, step)))
     if B <= step:
-        return fn(slice(0, B))
-    return np.concatenate([fn(slice(i, min(B, i + step))) for i in range(0, B, step)], axis=0)
+        return first
+    out = np.empty((B,) + first.shape[1:], dtype=first.dtype)
+    out[:step] = first
+    for i in range(step, B, step):
+        out[i : min(B, i + step)] = fn(slice(i, min(B, i + step)))
+    return out
 
 
 # ---------------------------------------------------------------- public API --
@@ -232,7 +238,12 @@ def mass_matrix(robot: Robot, q: object) -> Array:
     stacked link Jacobians ``Uᵀ (M U)`` per branch (:mod:`mtr_dyn.fastpath`).
     """
     qb, single = configuration(robot, q)
-    return unbatch(_fast_map(qb, lambda s: fastpath.mass_matrix_chunk(robot, qb[s])), single)
+    B, step = qb.shape[0], fastpath.chunk_size()
+    # Chunks write straight into one output: peak memory is D plus one chunk's work.
+    out = np.zeros((B, robot.nv, robot.nv))
+    for i in range(0, B, step):
+        fastpath.mass_matrix_chunk(robot, qb[i : i + step], out=out[i : i + step])
+    return unbatch(out, single)
 
 
 def mass_matrix_derivatives(robot: Robot, q: object) -> Array:
@@ -332,9 +343,7 @@ def inverse_dynamics(robot: Robot, q: object, qd: object, qdd: object) -> Array:
     qb, single = configuration(robot, q)
     vb = matching(robot, qd, qb.shape[0], "qd")
     ab = matching(robot, qdd, qb.shape[0], "qdd")
-    return unbatch(
-        _fast_map(qb, lambda s: fastpath.bias_chunk(robot, qb[s], vb[s], ab[s])), single
-    )
+    return unbatch(_fast_map(qb, lambda s: fastpath.bias_chunk(robot, qb[s], vb[s], ab[s])), single)
 
 
 def forward_dynamics(robot: Robot, q: object, qd: object, tau: object) -> Array:

@@ -49,7 +49,7 @@ The numpy path is used when numba is missing, when the environment variable
 a chunk function is called with ``numba=False``; ``numba=True`` insists on the
 kernels (ImportError without numba). The first call in a fresh installation
 compiles the kernels (≈ 3 s; then cached on disk by numba's ``cache=True``). On
-the kernel path :data:`CHUNK` is :data:`KERNEL_CHUNK` (see :func:`chunk_size`).
+the kernel path the chunk is :data:`KERNEL_CHUNK` (see :func:`chunk_size`).
 """
 
 from __future__ import annotations
@@ -74,26 +74,21 @@ Array = NDArray[np.float64]
 NUMPY_CHUNK = 512
 
 #: States per chunk of the compiled kernels: their work arrays are per state (a few
-#: kB), so chunks only cost an output allocation and a concatenation copy each
-#: (≈ 6 µs per state for talos' 38 x 38 D at 512 states per chunk); this caps one
-#: chunk's output at 65,536 states.
-KERNEL_CHUNK = 1 << 16
+#: kB), so a chunk only costs its output and one copy into the caller's array. 16,384
+#: keeps a 10,000-state batch in one chunk (no copy) and bounds the extra memory of
+#: a talos-sized D (11.5 kB per state) to 190 MB above the output itself.
+KERNEL_CHUNK = 1 << 14
 
 
 def chunk_size() -> int:
     """States per call of a chunk function for callers that split a batch.
 
     :data:`NUMPY_CHUNK` on the numpy path, :data:`KERNEL_CHUNK` when the kernels
-    are used (same rule as the chunk functions with ``numba=None``). The module
-    attribute ``CHUNK`` reads this function (``fastpath.CHUNK``).
+    are used (same rule as the chunk functions with ``numba=None``);
+    ``dynamics._fast_map`` asks this function for its chunk size.
     """
     return KERNEL_CHUNK if _use_numba(None) else NUMPY_CHUNK
 
-
-def __getattr__(name: str) -> int:
-    if name == "CHUNK":  # computed: the kernels need no cache-sized chunks
-        return chunk_size()
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 # Cost model used to group bodies (flop-equivalents per state): a group pays its
 # product and element work plus a fixed cost for its numpy calls and scatter.
@@ -110,7 +105,6 @@ class _Group:
     flat: Array | None  # flat indices into (nv, nv) for the scatter, None if full
     lin_s: Array  # (nG, 1, nC) support * lin
     pri_s: Array  # (nG, 1, nC) support * pri
-
 
 
 @dataclass(frozen=True)
@@ -422,12 +416,27 @@ def _c(x: Array) -> Array:
     return np.ascontiguousarray(x, dtype=np.float64)
 
 
-def _nb_mass_matrix(robot: Robot, q: Array) -> Array:
+def _nb_mass_matrix(robot: Robot, q: Array, out: Array | None = None) -> Array:
     k, pk = _kernels(), packed(robot)
-    out = np.zeros((q.shape[0], robot.nv, robot.nv))  # the kernel adds into it
+    if out is None:
+        out = np.zeros((q.shape[0], robot.nv, robot.nv))  # the kernel adds into it
     k.mass_matrix_batch(  # type: ignore[union-attr]
-        _c(q), pk.floating, pk.jpar, pk.jrev, pk.jC, pk.jp, pk.jPa, pk.jaxis, pk.mass, pk.com,
-        pk.inertia, pk.sup, pk.nsup, pk.col_rev, pk.armature, out,
+        _c(q),
+        pk.floating,
+        pk.jpar,
+        pk.jrev,
+        pk.jC,
+        pk.jp,
+        pk.jPa,
+        pk.jaxis,
+        pk.mass,
+        pk.com,
+        pk.inertia,
+        pk.sup,
+        pk.nsup,
+        pk.col_rev,
+        pk.armature,
+        out,
     )
     return out
 
@@ -439,22 +448,46 @@ def _nb_bias(robot: Robot, q: Array, v: Array | None, a: Array | None, gravity: 
     out = np.empty((B, robot.nv))
     zero = np.zeros((1, robot.nv))  # never indexed past row 0 when its flag is off
     k.bias_batch(  # type: ignore[union-attr]
-        _c(q), zero if v is None else _c(v), zero if a is None else _c(a), v is not None,
-        a is not None, pk.gravity if gravity else np.zeros(3), pk.floating, pk.jpar, pk.jrev,
-        pk.jC, pk.jp, pk.jPa, pk.jaxis, pk.mass, pk.com, pk.inertia, pk.sup, pk.nsup,
-        pk.col_rev, pk.col_body, pk.armature, out,
+        _c(q),
+        zero if v is None else _c(v),
+        zero if a is None else _c(a),
+        v is not None,
+        a is not None,
+        pk.gravity if gravity else np.zeros(3),
+        pk.floating,
+        pk.jpar,
+        pk.jrev,
+        pk.jC,
+        pk.jp,
+        pk.jPa,
+        pk.jaxis,
+        pk.mass,
+        pk.com,
+        pk.inertia,
+        pk.sup,
+        pk.nsup,
+        pk.col_rev,
+        pk.col_body,
+        pk.armature,
+        out,
     )
     return out
 
 
-def mass_matrix_chunk(robot: Robot, q: Array, *, numba: bool | None = None) -> Array:
+def mass_matrix_chunk(
+    robot: Robot, q: Array, *, numba: bool | None = None, out: Array | None = None
+) -> Array:
     """``D(q)`` (B, nv, nv) for a validated chunk (armature on the diagonal).
 
     ``numba``: None picks the kernels when available (see the module docstring),
-    False forces numpy, True forces the kernels.
+    False forces numpy, True forces the kernels. ``out``: a zeroed, C-contiguous
+    (B, nv, nv) array to write into (saves a copy per chunk of a large batch).
     """
     if _use_numba(numba):
-        return _nb_mass_matrix(robot, q)
+        return _nb_mass_matrix(robot, q, out)
+    if out is not None:
+        out[...] = mass_matrix_chunk(robot, q, numba=False)
+        return out
     pl = plan(robot)
     fr = _frame(robot, pl, q)
     B, n = q.shape[0], pl.nv

@@ -195,11 +195,9 @@ def _two_link() -> tuple[Robot, np.ndarray, np.ndarray, np.ndarray]:
 
 
 def test_chunk_size_follows_the_path(monkeypatch: pytest.MonkeyPatch) -> None:
-    """Cache-sized chunks for numpy; one big chunk for the kernels (no concatenation)."""
+    """Cache-sized chunks for numpy; large chunks for the kernels (B = 10,000 in one)."""
     monkeypatch.setenv(fastpath.NO_NUMBA_ENV, "1")
-    assert fastpath.CHUNK == fastpath.NUMPY_CHUNK
+    assert fastpath.chunk_size() == fastpath.NUMPY_CHUNK
     monkeypatch.delenv(fastpath.NO_NUMBA_ENV)
     expected = fastpath.KERNEL_CHUNK if fastpath.numba_available() else fastpath.NUMPY_CHUNK
-    assert fastpath.CHUNK == expected == fastpath.chunk_size()
-    with pytest.raises(AttributeError, match="no attribute"):
-        fastpath.NOT_A_NAME  # noqa: B018
+    assert expected == fastpath.chunk_size()
