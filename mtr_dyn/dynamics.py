@@ -49,7 +49,7 @@ from numpy.typing import NDArray
 from . import fastpath
 from .kinematics import Kinematics, forward_kinematics_batch
 from .model import Robot
-from .rotations import skew
+from .rotations import cross, skew
 from .state import configuration, matching, unbatch
 
 Array = NDArray[np.float64]
@@ -104,7 +104,7 @@ def body_columns(robot: Robot, kin: Kinematics) -> list[BodyColumns]:
             axes[:, 0:3] = np.swapaxes(R0, 1, 2)  # column a is R e_a
             axes[:, 3:6] = axes[:, 0:3]
             Jv[:, 0:3] = axes[:, 0:3]
-            Jv[:, 3:6] = np.cross(axes[:, 3:6], (c - kin.p[:, 0])[:, None, :])
+            Jv[:, 3:6] = cross(axes[:, 3:6], (c - kin.p[:, 0])[:, None, :])
             Jw[:, 3:6] = axes[:, 3:6]
             revolute[3:6] = True
             cols[:6] = np.arange(6)
@@ -115,7 +115,7 @@ def body_columns(robot: Robot, kin: Kinematics) -> list[BodyColumns]:
             is_joint[n] = True
             if robot.joints[j].is_revolute:
                 revolute[n] = True
-                Jv[:, n] = np.cross(z, c - kin.o[:, j])
+                Jv[:, n] = cross(z, c - kin.o[:, j])
                 Jw[:, n] = z
             else:
                 Jv[:, n] = z
@@ -149,8 +149,8 @@ def _mass_matrix_derivatives(robot: Robot, columns: list[BodyColumns], B: int) -
             continue
         order = np.arange(nb)
         # X[:, a, c] = axis_a × Jv_c, Y[:, a, c] = axis_a × Jw_c   (B, nb, nb, 3)
-        X = np.cross(bc.axes[:, :, None, :], bc.Jv[:, None, :, :])
-        Y = np.cross(bc.axes[:, :, None, :], bc.Jw[:, None, :, :])
+        X = cross(bc.axes[:, :, None, :], bc.Jv[:, None, :, :])
+        Y = cross(bc.axes[:, :, None, :], bc.Jw[:, None, :, :])
         kk = np.nonzero(bc.is_joint)[0]  # derivative directions: joint columns only
         k_le_i = (order[kk][:, None] <= order[None, :]) & bc.revolute[kk][:, None]
         i_lt_k = (order[None, :] < order[kk][:, None]) & bc.revolute[None, :]

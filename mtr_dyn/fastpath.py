@@ -64,6 +64,7 @@ from numpy.typing import NDArray
 
 from .kinematics import Kinematics, forward_kinematics_batch
 from .model import Robot
+from .rotations import cross
 
 Array = NDArray[np.float64]
 
@@ -591,7 +592,7 @@ def bias_chunk(
         F = np.empty((B, g.bodies.size, 6))
         F[:, :, 0:3] = m[:, None] * (acc[:, :, 0:3] - gvec)
         Iww = (Iw @ wg[..., None])[..., 0]
-        F[:, :, 3:6] = (Iw @ acc[:, :, 3:6, None])[..., 0] + np.cross(wg, Iww)
+        F[:, :, 3:6] = (Iw @ acc[:, :, 3:6, None])[..., 0] + cross(wg, Iww)
         K = 6 * g.bodies.size
         tau = (np.swapaxes(U.reshape(B, K, -1), 1, 2) @ F.reshape(B, K, 1))[..., 0]
         _scatter_vec(out, g, tau)

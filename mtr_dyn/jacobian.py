@@ -24,7 +24,7 @@ from numpy.typing import NDArray
 
 from .kinematics import Kinematics, forward_kinematics_batch
 from .model import Robot
-from .rotations import skew
+from .rotations import cross, skew
 from .state import configuration, unbatch
 
 Array = NDArray[np.float64]
@@ -43,7 +43,7 @@ def point_jacobian_batch(robot: Robot, kin: Kinematics, body: int, point: Array)
     for j in robot.support(body):
         z = kin.z[:, j]
         if robot.joints[j].is_revolute:
-            J[:, :3, off + j] = np.cross(z, point - kin.o[:, j])
+            J[:, :3, off + j] = cross(z, point - kin.o[:, j])
             J[:, 3:, off + j] = z
         else:
             J[:, :3, off + j] = z

@@ -30,6 +30,7 @@ from numpy.typing import NDArray
 
 from .kinematics import forward_kinematics_batch
 from .model import Robot
+from .rotations import cross
 from .state import configuration, matching, unbatch
 
 Array = NDArray[np.float64]
@@ -54,7 +55,7 @@ def newton_euler(
         R0 = kin.R[:, 0]
         w[:, 0] = np.einsum("bij,bj->bi", R0, v[:, 3:6])
         wd[:, 0] = np.einsum("bij,bj->bi", R0, a[:, 3:6])
-        acc[:, 0] = np.einsum("bij,bj->bi", R0, a[:, 0:3] + np.cross(v[:, 3:6], v[:, 0:3]))
+        acc[:, 0] = np.einsum("bij,bj->bi", R0, a[:, 0:3] + cross(v[:, 3:6], v[:, 0:3]))
     for j, joint in enumerate(robot.joints):
         p, c = joint.parent, joint.child
         z = kin.z[:, j]
@@ -62,14 +63,14 @@ def newton_euler(
         qd_j = v[:, off + j, None]
         qdd_j = a[:, off + j, None]
         wp = w[:, p]
-        acc[:, c] = acc[:, p] + np.cross(wd[:, p], r) + np.cross(wp, np.cross(wp, r))
+        acc[:, c] = acc[:, p] + cross(wd[:, p], r) + cross(wp, cross(wp, r))
         if joint.is_revolute:
             w[:, c] = wp + z * qd_j
-            wd[:, c] = wd[:, p] + z * qdd_j + np.cross(wp, z) * qd_j
+            wd[:, c] = wd[:, p] + z * qdd_j + cross(wp, z) * qd_j
         else:
             w[:, c] = wp
             wd[:, c] = wd[:, p]
-            acc[:, c] += 2.0 * np.cross(wp, z) * qd_j + z * qdd_j
+            acc[:, c] += 2.0 * cross(wp, z) * qd_j + z * qdd_j
     f = np.zeros((B, nb, 3))  # force on the subtree of each body
     n = np.zeros((B, nb, 3))  # moment about the body origin p_c
     for c in range(nb - 1, -1, -1):
@@ -77,18 +78,18 @@ def newton_euler(
         R = kin.R[:, c]
         Iw = R @ body.inertia @ np.swapaxes(R, 1, 2)
         rho = kin.com[:, c] - kin.p[:, c]
-        a_com = acc[:, c] + np.cross(wd[:, c], rho) + np.cross(w[:, c], np.cross(w[:, c], rho))
+        a_com = acc[:, c] + cross(wd[:, c], rho) + cross(w[:, c], cross(w[:, c], rho))
         F = body.mass * (a_com - g)
         Iw_w = np.einsum("bij,bj->bi", Iw, w[:, c])
-        N = np.einsum("bij,bj->bi", Iw, wd[:, c]) + np.cross(w[:, c], Iw_w)
+        N = np.einsum("bij,bj->bi", Iw, wd[:, c]) + cross(w[:, c], Iw_w)
         f[:, c] += F
-        n[:, c] += N + np.cross(rho, F)
+        n[:, c] += N + cross(rho, F)
         if c > 0:
             joint = robot.joints[c - 1]
             p = joint.parent
             # Shift the subtree wrench from p_c to p_p: n_p += n_c + (p_c − p_p) × f_c.
             f[:, p] += f[:, c]
-            n[:, p] += n[:, c] + np.cross(kin.p[:, c] - kin.p[:, p], f[:, c])
+            n[:, p] += n[:, c] + cross(kin.p[:, c] - kin.p[:, p], f[:, c])
     tau = np.zeros((B, robot.nv))
     for j, joint in enumerate(robot.joints):
         c = joint.child

@@ -128,3 +128,20 @@ def rotation_vector_from_matrix(R: Array) -> Array:
         else:
             out = vals[0]
     return out
+
+
+def cross(a: Array, b: Array) -> Array:
+    """``a × b`` over the last axis (3), broadcasting the leading axes.
+
+    Written out component by component: ``np.cross`` costs ~15 µs of set-up per
+    call, which dominates the per-body loops of this package at small batches.
+    """
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = a1 * b2 - a2 * b1
+    out[..., 1] = a2 * b0 - a0 * b2
+    out[..., 2] = a0 * b1 - a1 * b0
+    return out

@@ -22,7 +22,7 @@ from numpy.typing import NDArray
 from .errors import StateError
 from .jacobian import geometric_jacobian
 from .model import Robot
-from .rotations import matrix_from_axis_angle, matrix_from_quaternion
+from .rotations import cross, matrix_from_axis_angle, matrix_from_quaternion
 from .state import configuration, unbatch
 
 Array = NDArray[np.float64]
@@ -109,14 +109,14 @@ def static_recursion(
         P_tool = P_tool + frame.placement[:3, :3] @ offset
     Rt = np.swapaxes(R_wb, -1, -2)
     f = np.einsum("bij,bj->bi", Rt, W[:, :3])
-    n = np.einsum("bij,bj->bi", Rt, W[:, 3:]) + np.cross(P_tool, f)
+    n = np.einsum("bij,bj->bi", Rt, W[:, 3:]) + cross(P_tool, f)
     tau = np.zeros((B, robot.nv))
     for j in reversed(path):
         joint = robot.joints[j]
         tau[:, off_v + j] = (n if joint.is_revolute else f) @ joint.axis
         R, P = local[j][:, :3, :3], local[j][:, :3, 3]
         f = np.einsum("bij,bj->bi", R, f)
-        n = np.einsum("bij,bj->bi", R, n) + np.cross(P, f)
+        n = np.einsum("bij,bj->bi", R, n) + cross(P, f)
     if robot.floating_base:
         tau[:, :3] = f
         tau[:, 3:6] = n

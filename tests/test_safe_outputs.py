@@ -97,8 +97,9 @@ def test_sigint_to_a_running_check(tmp_path):
     """A real Ctrl-C: SIGINT to ``mtr-dyn check --json`` while it works."""
     target = tmp_path / "out.json"
     target.write_bytes(PREVIOUS)
-    cmd = [sys.executable, "-m", "mtr_dyn", "check", "--robot", "talos_arm", "--robot",
-           "panda", "--samples", "400", "--jobs", "1", "--json", str(target)]
+    # Enough work (about a minute) that the signal always lands mid-run.
+    cmd = [sys.executable, "-m", "mtr_dyn", "check", "--robot", "talos", "--robot",
+           "panda", "--samples", "50000", "--jobs", "1", "--json", str(target)]
     proc = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     time.sleep(2.0)  # imports done, the check is running
     proc.send_signal(signal.SIGINT)
