@@ -5,7 +5,7 @@ Per state, median over repeats, all in one process:
 * ours (mtr_dyn): ``mass_matrix`` D(q), ``gravity_vector`` g(q),
   ``bias_forces`` C q̇ + g (Christoffel contraction, evaluated by link Jacobians),
   ``inverse_dynamics`` D q̈ + C q̇ + g, ``newton_euler`` (the recursive twin) and the
-  link Jacobians (``geometric_jacobian`` of every body's link);
+  link Jacobians (``link_jacobians`` of every body's link, one kinematics pass);
 * Pinocchio, a Python loop over the batch: ``crba``, ``nonLinearEffects``, ``rnea``,
   ``computeJointJacobians`` (inputs converted to Pinocchio's layout beforehand,
   results stored into a preallocated array);
@@ -56,7 +56,7 @@ from mtr_dyn import dynamics as dyn
 from mtr_dyn import fastpath
 from mtr_dyn.engines import conventions as cv
 from mtr_dyn.engines import load_mujoco, load_pinocchio
-from mtr_dyn.jacobian import geometric_jacobian
+from mtr_dyn.jacobian import link_jacobians
 from mtr_dyn.newton_euler import newton_euler
 from mtr_dyn.robots import robot_record, srdf_armature
 
@@ -239,8 +239,7 @@ def _bench_batch(name, ours, pr, mr, B, repeats, rng, check, threads=0) -> list[
             mujoco.mj_rne(mm, md, 0, bj[i])
 
     def jac_all():
-        for link in links:
-            geometric_jacobian(ours, q1, link)
+        link_jacobians(ours, q1, links)
 
     lines = [
         ("D(q)", lambda: dyn.mass_matrix(ours, q1), pin_crba, mj_mass),

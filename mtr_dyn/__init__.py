@@ -32,7 +32,7 @@ from .inertia import (
     rotate_inertia,
     sphere_inertia,
 )
-from .jacobian import geometric_jacobian
+from .jacobian import geometric_jacobian, link_jacobians
 from .kinematics import com_positions, forward_kinematics, link_pose
 from .model import Body, Finding, Frame, Joint, Mimic, Robot
 from .newton_euler import newton_euler
@@ -82,6 +82,7 @@ __all__ = [
     "inverse_dynamics",
     "joint_torques_from_wrench",
     "kinetic_energy",
+    "link_jacobians",
     "link_pose",
     "load_urdf",
     "manipulability",

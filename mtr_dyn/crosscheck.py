@@ -26,7 +26,7 @@ import numpy as np
 
 from . import dynamics as dyn
 from .errors import MtrDynError
-from .jacobian import point_jacobian_batch
+from .jacobian import link_jacobians
 from .kinematics import forward_kinematics_batch
 from .model import Robot
 from .urdf import load_urdf
@@ -179,14 +179,9 @@ def evaluate_ours(
         out["forward_dynamics"] = np.full_like(tau, np.nan)
     out["kinetic_energy"] = 0.5 * np.einsum("bi,bij,bj->b", v, out["mass_matrix"], v)
     out["potential_energy"] = dyn.potential_energy(robot, q)
-    kin = forward_kinematics_batch(robot, q)
-    blocks = []
-    for link in jacobian_links(robot):
-        frame = robot.frame(link)
-        Rb = kin.R[:, frame.body]
-        p = kin.p[:, frame.body] + Rb @ frame.placement[:3, 3]
-        blocks.append(point_jacobian_batch(robot, kin, frame.body, p))
-    out["jacobian"] = np.concatenate(blocks, axis=1) if blocks else np.zeros((len(q), 0, robot.nv))
+    # Stacked (6 · n_links, nv) per sample, as the engines' Jacobians are stacked.
+    J = link_jacobians(robot, q, jacobian_links(robot))
+    out["jacobian"] = J.reshape(len(q), -1, robot.nv)
     return out
 
 

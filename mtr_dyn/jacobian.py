@@ -77,3 +77,29 @@ def geometric_jacobian(robot: Robot, q: object, link: str, point: object | None 
     Rb = kin.R[:, frame.body]
     p_world = kin.p[:, frame.body] + Rb @ local
     return unbatch(point_jacobian_batch(robot, kin, frame.body, p_world), single)
+
+
+def link_jacobians(
+    robot: Robot, q: object, links: list[str] | tuple[str, ...] | None = None
+) -> Array:
+    """Jacobians of several link origins from one forward-kinematics pass.
+
+    Args:
+        robot: the model.
+        q: configuration (nq,) or (B, nq).
+        links: link names; default the frame of every body (``robot.bodies[i].name``).
+
+    Returns:
+        (len(links), 6, nv), or (B, len(links), 6, nv): each as
+        :func:`geometric_jacobian` at the link origin (world frame, linear rows first).
+    """
+    qb, single = configuration(robot, q)
+    kin = forward_kinematics_batch(robot, qb)
+    names = [b.name for b in robot.bodies] if links is None else list(links)
+    out = np.empty((qb.shape[0], len(names), 6, robot.nv))
+    for k, link in enumerate(names):
+        frame = robot.frame(link)
+        Rb = kin.R[:, frame.body]
+        p_world = kin.p[:, frame.body] + Rb @ frame.placement[:3, 3]
+        out[:, k] = point_jacobian_batch(robot, kin, frame.body, p_world)
+    return unbatch(out, single)

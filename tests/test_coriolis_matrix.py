@@ -8,12 +8,12 @@ correction itself: ``H(p_b)`` is skew-symmetric, lives on the base block only, a
 from __future__ import annotations
 
 import numpy as np
+from _tolerances import CLOSED_FORM_RTOL
 from hypothesis import given
 from hypothesis import strategies as st
+from strategies import robots, states
 
 from mtr_dyn import dynamics as dyn
-from tests._tolerances import CLOSED_FORM_RTOL
-from tests.strategies import robots, states
 
 
 @given(st.data())

@@ -16,16 +16,16 @@ import gc
 
 import numpy as np
 import pytest
+from _tolerances import rel_err, sum_rtol
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from strategies import robots, states
 
 from mtr_dyn import dynamics as dyn
 from mtr_dyn import fastpath
 from mtr_dyn.kinematics import forward_kinematics_batch
 from mtr_dyn.model import Robot
 from mtr_dyn.state import configuration
-from tests._tolerances import rel_err, sum_rtol
-from tests.strategies import robots, states
 
 needs_numba = pytest.mark.skipif(
     not fastpath.numba_available(),
