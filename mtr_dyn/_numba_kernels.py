@@ -38,11 +38,13 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-# Floating-point licence of the kernels: reassociation and fused multiply-add only,
-# so LLVM may vectorise the dot products (round-off of the order of that of the
-# summation order, which the tests bound); no finite-math or approximate-function
-# flags (inputs are validated finite, but sin/cos stay libm's).
-_FAST = {"reassoc", "contract", "nsz"}
+# Floating-point licence of the kernels: none (strict IEEE). With "reassoc" LLVM
+# vectorised the dot products, and the result then depended on which specialisation
+# ran (a freshly compiled one or one loaded from the cache gave sums that differed
+# in the last bits): `--jobs 2` no longer reproduced `--jobs 1` exactly. Strict
+# arithmetic costs about 7 % (talos D 8.6 -> 9.3 µs per state) and makes every run
+# of the same state give the same bits.
+_FAST: set[str] = set()
 
 
 @njit(cache=True, nogil=True, fastmath=_FAST)
