@@ -157,7 +157,8 @@ def _summary_line(r: dict[str, Any]) -> str:
     for c in r["comparisons"]:
         worst[c["pair"]] = max(worst.get(c["pair"], 0.0), c["max_rel"])
     pairs = "  ".join(f"{p}={v:.1e}" for p, v in worst.items())
-    tail = f"  {r['error']}" if r.get("error") else ""
+    # One line per robot: engine messages may span lines.
+    tail = "  " + " ".join(str(r["error"]).split()) if r.get("error") else ""
     failed = sorted({c["quantity"] for c in r["comparisons"] if not c["passed"]})
     if failed:
         tail += "  failed: " + ",".join(failed)

@@ -422,7 +422,7 @@ def check_robot(
         res.findings.append(FindingRecord("mtr_dyn_failed", None, f"{type(exc).__name__}: {exc}"))
     pin_robot = mj_robot = None
     engine_errors: list[str] = []
-    from .engines import EngineError, load_mujoco, load_pinocchio
+    from .engines import EngineError, load_pinocchio
 
     try:
         pin_robot = load_pinocchio(
@@ -436,49 +436,7 @@ def check_robot(
     except (EngineError, RuntimeError, ValueError, KeyError) as exc:
         engine_errors.append(f"pinocchio: {exc}")
         res.findings.append(FindingRecord("engine_refused", None, f"pinocchio: {exc}"))
-    srdf = src.srdf_path if src.use_srdf_armature else None
-    try:
-        mj_robot = load_mujoco(
-            src.urdf_path,
-            floating_base=src.floating_base,
-            srdf_path=srdf,
-            joint_names=robot.joint_names,
-        )
-    except EngineError as exc:
-        msg = getattr(exc, "engine_message", str(exc))
-        res.findings.append(
-            FindingRecord(
-                "mujoco_refused", _body_in_message(robot, msg), f"MuJoCo refused the URDF: {msg}"
-            )
-        )
-        if fix_inertias:
-            try:
-                mj_robot = load_mujoco(
-                    src.urdf_path,
-                    floating_base=src.floating_base,
-                    srdf_path=srdf,
-                    joint_names=robot.joint_names,
-                    fix_inertias=True,
-                )
-                res.findings.append(
-                    FindingRecord(
-                        "mujoco_raw_inertias",
-                        None,
-                        "compiled with bounds, then the raw URDF inertias were written back "
-                        "into the compiled model so the engines compare the same inertias",
-                    )
-                )
-                for link, change in mj_robot.importer_changes.items():
-                    res.findings.append(
-                        FindingRecord("mujoco_importer_changed", link, _describe_change(change))
-                    )
-            except (EngineError, ValueError) as exc2:
-                engine_errors.append(f"mujoco (bounded): {exc2}")
-        else:
-            engine_errors.append(f"mujoco: {msg}")
-    except (ValueError, KeyError, RuntimeError) as exc:
-        engine_errors.append(f"mujoco: {exc}")
-        res.findings.append(FindingRecord("engine_refused", None, f"mujoco: {exc}"))
+    mj_robot = _load_mujoco(src, robot, res, fix_inertias, engine_errors)
     if mj_robot is not None:
         for link, ipos in mj_robot.sameframe_offsets().items():
             res.findings.append(
@@ -502,23 +460,7 @@ def check_robot(
     floors: dict[str, float] = {}
     if "mtr_dyn" in values:
         floors = quantity_floors(robot, q, values["mtr_dyn"]["mass_matrix"])
-        conds = np.linalg.cond(values["mtr_dyn"]["mass_matrix"])
-        # Solving with M loses up to cond(M)·eps: widen the forward-dynamics tolerance
-        # to that bound (times a safety factor) where M is ill-conditioned.
-        fd_tol = np.maximum(TOLERANCES["forward_dynamics"], COND_SAFETY * conds * EPS)
-        widened = np.isfinite(fd_tol) & (fd_tol > TOLERANCES["forward_dynamics"])
-        if np.any(widened):
-            res.findings.append(
-                FindingRecord(
-                    "ill_conditioned_mass_matrix",
-                    None,
-                    f"cond(M) reaches {float(np.max(conds[widened])):.2e}: forward dynamics "
-                    f"is compared within {COND_SAFETY:g}·cond(M)·eps (up to "
-                    f"{float(np.max(fd_tol[widened])):.1e}) instead of "
-                    f"{TOLERANCES['forward_dynamics']:.0e}, the round-off bound of solving "
-                    "with M",
-                )
-            )
+        fd_tol = _forward_dynamics_tolerance(res, values["mtr_dyn"]["mass_matrix"])
     for pair in PAIRS:
         x_name, y_name = pair.split("~")
         if x_name not in values or y_name not in values:
@@ -558,11 +500,84 @@ def check_robot(
     return res
 
 
+def _load_mujoco(
+    src: RobotSource, robot: Robot, res: RobotResult, fix_inertias: bool, errors: list[str]
+) -> Any:
+    """MuJoCo's model of ``src``, or None; a refusal becomes a finding with MuJoCo's
+    message, and with ``fix_inertias`` the model is compiled again with bounds and
+    the raw URDF inertias written back (what the importer changed: more findings)."""
+    from .engines import EngineError, load_mujoco
+
+    srdf = src.srdf_path if src.use_srdf_armature else None
+    kwargs = {
+        "floating_base": src.floating_base,
+        "srdf_path": srdf,
+        "joint_names": robot.joint_names,
+    }
+    try:
+        return load_mujoco(src.urdf_path, **kwargs)
+    except EngineError as exc:
+        msg = getattr(exc, "engine_message", str(exc))
+        res.findings.append(
+            FindingRecord(
+                "mujoco_refused", _body_in_message(robot, msg), f"MuJoCo refused the URDF: {msg}"
+            )
+        )
+        if not fix_inertias:
+            errors.append(f"mujoco: {msg}")
+            return None
+    except (ValueError, KeyError, RuntimeError) as exc:
+        errors.append(f"mujoco: {exc}")
+        res.findings.append(FindingRecord("engine_refused", None, f"mujoco: {exc}"))
+        return None
+    try:
+        mj_robot = load_mujoco(src.urdf_path, fix_inertias=True, **kwargs)
+    except (EngineError, ValueError) as exc:
+        errors.append(f"mujoco (bounded): {exc}")
+        return None
+    res.findings.append(
+        FindingRecord(
+            "mujoco_raw_inertias",
+            None,
+            "compiled with mass/inertia bounds (and a placeholder for tensors that are not "
+            "positive definite), then the raw URDF inertias were written back into the "
+            "compiled model, so the engines compare the same inertias",
+        )
+    )
+    for link, change in mj_robot.importer_changes.items():
+        res.findings.append(
+            FindingRecord("mujoco_importer_changed", link, _describe_change(change))
+        )
+    return mj_robot
+
+
+def _forward_dynamics_tolerance(res: RobotResult, M: np.ndarray) -> np.ndarray:
+    """Per-sample tolerance of forward dynamics: solving with M loses up to
+    cond(M)·eps in any implementation, so the tolerance is widened to
+    ``COND_SAFETY · cond(M) · eps`` where that exceeds the plain one (a finding)."""
+    conds = np.linalg.cond(M)
+    fd_tol = np.maximum(TOLERANCES["forward_dynamics"], COND_SAFETY * conds * EPS)
+    widened = np.isfinite(fd_tol) & (fd_tol > TOLERANCES["forward_dynamics"])
+    if np.any(widened):
+        res.findings.append(
+            FindingRecord(
+                "ill_conditioned_mass_matrix",
+                None,
+                f"cond(M) reaches {float(np.max(conds[widened])):.2e}: forward dynamics is "
+                f"compared within {COND_SAFETY:g}·cond(M)·eps (up to "
+                f"{float(np.max(fd_tol[widened])):.1e}) instead of "
+                f"{TOLERANCES['forward_dynamics']:.0e}, the round-off bound of solving with M",
+            )
+        )
+    return fd_tol
+
+
 def _body_in_message(robot: Robot, msg: str) -> str | None:
-    for name in robot.link_names:
-        if f"'{name}'" in msg or f" {name} " in msg or f"'{name}" in msg:
-            return name
-    return None
+    """The link MuJoCo's compiler error names (``Element name 'X', id N``), if ours."""
+    import re
+
+    m = re.search(r"Element name '([^']*)'", msg)
+    return m.group(1) if m and m.group(1) in robot.link_names else None
 
 
 def _describe_change(change: dict[str, Any]) -> str:
