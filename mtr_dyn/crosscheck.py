@@ -518,9 +518,12 @@ def _load_mujoco(
         return load_mujoco(src.urdf_path, **kwargs)
     except EngineError as exc:
         msg = getattr(exc, "engine_message", str(exc))
+        body = _body_in_message(robot, msg)
         res.findings.append(
             FindingRecord(
-                "mujoco_refused", _body_in_message(robot, msg), f"MuJoCo refused the URDF: {msg}"
+                "mujoco_refused",
+                body,
+                f"MuJoCo refused the URDF: {' '.join(msg.split())}{_urdf_values(src, body)}",
             )
         )
         if not fix_inertias:
@@ -549,6 +552,25 @@ def _load_mujoco(
             FindingRecord("mujoco_importer_changed", link, _describe_change(change))
         )
     return mj_robot
+
+
+def _urdf_values(src: RobotSource, link: str | None) -> str:
+    """``; URDF <inertial> of 'link': mass .., com .., principal moments ..`` or ''."""
+    if link is None:
+        return ""
+    from .engines.mujoco_engine import urdf_inertials
+
+    try:
+        raw = urdf_inertials(src.urdf_path).get(link)
+    except (OSError, ValueError):
+        return ""
+    if raw is None:
+        return ""
+    moments = np.linalg.eigvalsh((raw.inertia_com_link + raw.inertia_com_link.T) / 2)
+    return (
+        f"; URDF <inertial> of {link!r}: mass {raw.mass:.6g} kg, com {_fmt(raw.com_link)} m, "
+        f"principal moments {_fmt(moments)} kg m²"
+    )
 
 
 def _forward_dynamics_tolerance(res: RobotResult, M: np.ndarray) -> np.ndarray:
