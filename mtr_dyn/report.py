@@ -154,9 +154,10 @@ def heatmap_svg(delta: list[list[float]], dof_names: list[str], title: str, salt
     ticks = list(range(0, n, step))
     names = list(dof_names) if len(dof_names) == n else [str(i) for i in range(n)]
     fs = 8 if n <= 20 else 6
-    ax.set_xticks(ticks, [names[i] for i in ticks], rotation=90, fontsize=fs)
-    ax.set_yticks(ticks, [names[i] for i in ticks], fontsize=fs)
-    ax.set_title(title, fontsize=9)
+    # Names come from input files: no mathtext ("$...$" would be parsed, or fail).
+    ax.set_xticks(ticks, [names[i] for i in ticks], rotation=90, fontsize=fs, parse_math=False)
+    ax.set_yticks(ticks, [names[i] for i in ticks], fontsize=fs, parse_math=False)
+    ax.set_title(title, fontsize=9, parse_math=False)
     cb = fig.colorbar(im, ax=ax, fraction=0.046, pad=0.03)
     cb.set_label("|ΔM| (kg m², kg m, kg)", fontsize=8)
     cb.ax.tick_params(labelsize=7)

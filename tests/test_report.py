@@ -173,3 +173,14 @@ def test_render_without_engines_on_a_stored_shape():
     r = RobotResult(ROBOT_NAME, "urdf", 0, 0, "error", "mtr_dyn could not load the model")
     page = render(results_document([r.to_json()], 0, 1, "x"))
     assert escape(ROBOT_NAME) in page and "<script>document" not in page
+
+
+def test_heatmap_takes_hostile_joint_names_as_plain_text() -> None:
+    """Joint names with '$' must not reach matplotlib's mathtext parser (it would fail on
+    '$\\frac{a}{$' or render a formula); '<script>' comes out escaped in the SVG."""
+    from mtr_dyn.report import heatmap_svg
+
+    names = ["$\\frac{a}{$", "<script>alert(1)</script>$$"]
+    svg = str(heatmap_svg([[1e-15, 2e-15], [2e-15, 0.0]], names, "worst $x", "t"))
+    assert "<script>" not in svg and "&lt;script&gt;" in svg
+    assert "\\frac{a}{" in svg
