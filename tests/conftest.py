@@ -21,7 +21,7 @@ from hypothesis import settings
 ON_CI = os.environ.get("CI", "").lower() == "true"
 
 settings.register_profile("dev", max_examples=30, deadline=None)
-settings.register_profile("ci", max_examples=60, deadline=None, derandomize=True, print_blob=True)
+settings.register_profile("ci", max_examples=150, deadline=None, derandomize=True, print_blob=True)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci" if ON_CI else "dev"))
 
 #: Modules a test marked ``engines`` needs (import name).

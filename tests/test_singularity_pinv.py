@@ -65,11 +65,18 @@ def test_svd_and_definition_agree_at_full_rank(A):
 
 @given(matrices(full_rank=True), bounded(1e-3, 1.0))
 def test_damped_pinv(A, lam):
-    n = A.shape[1]
-    left = np.linalg.solve(A.T @ A + lam**2 * np.eye(n), A.T)  # same matrix, other side
-    np.testing.assert_allclose(damped_pinv(A, lam), left, rtol=0, atol=MP_ATOL)
-    err = float(np.max(np.abs(damped_pinv(A, 0.0) - pinv(A)))) if A.shape[0] <= n else 0.0
-    assert err < MP_ATOL
+    n, m = A.shape[1], A.shape[0]
+    G_left = A.T @ A + lam**2 * np.eye(n)
+    left = np.linalg.solve(G_left, A.T)  # same matrix, other side
+    # Two solves of systems with condition numbers up to (σ_max² + λ²)/λ²: each is
+    # accurate to ~cond·eps relative (norm-wise), so the bound scales with both.
+    cond = np.linalg.cond(G_left) + np.linalg.cond(A @ A.T + lam**2 * np.eye(m))
+    err = np.linalg.norm(damped_pinv(A, lam) - left) / np.linalg.norm(left)
+    assert err <= 64 * np.finfo(float).eps * cond
+    if m <= n:  # λ = 0 is the right inverse Jᵀ (J Jᵀ)⁻¹: its solve has cond(J)²
+        P = pinv(A)
+        err = np.linalg.norm(damped_pinv(A, 0.0) - P) / np.linalg.norm(P)
+        assert err <= 64 * np.finfo(float).eps * np.linalg.cond(A) ** 2
 
 
 def test_definition_rejects_rank_deficiency_and_shapes():
