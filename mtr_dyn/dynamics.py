@@ -192,14 +192,6 @@ def _hamel(robot: Robot, D: Array, v: Array) -> Array:
     return H
 
 
-def _gravity_from_columns(robot: Robot, columns: list[BodyColumns], B: int) -> Array:
-    g = np.zeros((B, robot.nv))
-    for bc in columns:
-        if bc.cols.size:
-            g[:, bc.cols] -= bc.mass * np.einsum("bic,c->bi", bc.Jv, robot.gravity)
-    return g
-
-
 def _coriolis_from(dD: Array, v: Array) -> Array:
     """``C_kj = ½ (Σ_i v_i ∂_i d_kj + Σ_i v_i ∂_j d_ki − Σ_i v_i ∂_k d_ij)``."""
     Ddot = np.einsum("bikj,bi->bkj", dD, v)
