@@ -356,6 +356,25 @@ class _Packed:
     armature: Array
     gravity: Array
 
+    @property
+    def tree(self) -> tuple:
+        """The arguments both kernels take, in their order (``floating`` … ``col_rev``)."""
+        return (
+            self.floating,
+            self.jpar,
+            self.jrev,
+            self.jC,
+            self.jp,
+            self.jPa,
+            self.jaxis,
+            self.mass,
+            self.com,
+            self.inertia,
+            self.sup,
+            self.nsup,
+            self.col_rev,
+        )
+
 
 _PACKS: dict[int, tuple[weakref.ref[Robot], _Packed]] = {}
 
@@ -421,24 +440,7 @@ def _nb_mass_matrix(robot: Robot, q: Array, out: Array | None = None) -> Array:
     k, pk = _kernels(), packed(robot)
     if out is None:
         out = np.zeros((q.shape[0], robot.nv, robot.nv))  # the kernel adds into it
-    k.mass_matrix_batch(  # type: ignore[union-attr]
-        _c(q),
-        pk.floating,
-        pk.jpar,
-        pk.jrev,
-        pk.jC,
-        pk.jp,
-        pk.jPa,
-        pk.jaxis,
-        pk.mass,
-        pk.com,
-        pk.inertia,
-        pk.sup,
-        pk.nsup,
-        pk.col_rev,
-        pk.armature,
-        out,
-    )
+    k.mass_matrix_batch(_c(q), *pk.tree, pk.armature, out)  # type: ignore[union-attr]
     return out
 
 
@@ -455,19 +457,7 @@ def _nb_bias(robot: Robot, q: Array, v: Array | None, a: Array | None, gravity: 
         v is not None,
         a is not None,
         pk.gravity if gravity else np.zeros(3),
-        pk.floating,
-        pk.jpar,
-        pk.jrev,
-        pk.jC,
-        pk.jp,
-        pk.jPa,
-        pk.jaxis,
-        pk.mass,
-        pk.com,
-        pk.inertia,
-        pk.sup,
-        pk.nsup,
-        pk.col_rev,
+        *pk.tree,
         pk.col_body,
         pk.armature,
         out,
