@@ -66,7 +66,7 @@ REL_FLOOR_FRACTION = 1e-3
 _ERD_DIST = "example-robot-data"
 
 
-class ReferenceError(MtrDynError):
+class ReferenceFileError(MtrDynError):
     """A reference file is missing, unreadable or does not match its robot."""
 
 
@@ -112,12 +112,12 @@ def resolve_data_file(rel: str) -> Path:
     try:
         dist = importlib.metadata.distribution(_ERD_DIST)
     except importlib.metadata.PackageNotFoundError as exc:
-        raise ReferenceError(
+        raise ReferenceFileError(
             f"{rel}: the package {_ERD_DIST} is not installed; install the engines extra"
         ) from exc
     path = Path(dist.locate_file(rel))
     if not path.is_file():
-        raise ReferenceError(f"{rel}: not found in the installed {_ERD_DIST} ({path})")
+        raise ReferenceFileError(f"{rel}: not found in the installed {_ERD_DIST} ({path})")
     return path
 
 
@@ -140,14 +140,14 @@ def reference_path(directory: str | Path, robot: str) -> Path:
 
 
 def load_reference(path: str | Path) -> dict[str, Any]:
-    """Read one reference file; raises :class:`ReferenceError` naming the file."""
+    """Read one reference file; raises :class:`ReferenceFileError` naming the file."""
     p = Path(path)
     try:
         doc = json.loads(p.read_text(encoding="utf-8"))
     except (OSError, json.JSONDecodeError) as exc:
-        raise ReferenceError(f"{p}: cannot read the reference file: {exc}") from exc
+        raise ReferenceFileError(f"{p}: cannot read the reference file: {exc}") from exc
     if doc.get("format") != FORMAT:
-        raise ReferenceError(f"{p}: format {doc.get('format')!r}, expected {FORMAT}")
+        raise ReferenceFileError(f"{p}: format {doc.get('format')!r}, expected {FORMAT}")
     return doc
 
 
@@ -396,7 +396,7 @@ __all__ = [
     "ENGINE_RTOL",
     "OURS_RTOL",
     "Moved",
-    "ReferenceError",
+    "ReferenceFileError",
     "build_reference",
     "check_ours_against",
     "compare_values",
