@@ -20,11 +20,21 @@ from mtr_dyn.singularity import (
     wrist_singular,
 )
 
-# Products of O(1) matrices with condition number <= COND_MAX: round-off in the
-# Moore-Penrose identities grows like eps · cond², so 1e3 gives ~1e-10 at worst.
+# O(1) matrices with condition number <= COND_MAX (on their nonzero part). Errors are
+# norm-wise relative: the SVD pseudo-inverse is backward stable, so each Moore-Penrose
+# identity holds to ~eps · cond (relative to ‖A‖ or ‖P‖ = 1/σ_min); the definition
+# forms solve with JᵀJ or JJᵀ, whose condition number is cond², so they agree with the
+# SVD form to ~eps · cond². RTOL_FACTOR covers the dimension (≤ 7) and the products.
 COND_MAX = 1e3
-MP_ATOL = 1e-8
+RTOL_FACTOR = 64 * 7
+EPS = float(np.finfo(float).eps)
 EXACT_ATOL = 1e-10
+
+
+def _cond(A: np.ndarray) -> float:
+    s = np.linalg.svd(A, compute_uv=False)
+    nz = s[s > 1e-9 * max(s[0], 1e-300)] if s.size else s
+    return float(nz[0] / nz[-1]) if nz.size else 1.0
 
 
 @st.composite
@@ -45,22 +55,24 @@ def matrices(draw, full_rank=False):
 @given(matrices())
 def test_moore_penrose_conditions(A):
     P = pinv(A)
+    nA, nP = max(np.linalg.norm(A), 1e-300), max(np.linalg.norm(P), 1e-300)
     errs = [
-        np.max(np.abs(A @ P @ A - A)),
-        np.max(np.abs(P @ A @ P - P)),
-        np.max(np.abs((A @ P).T - A @ P)),
-        np.max(np.abs((P @ A).T - P @ A)),
+        np.linalg.norm(A @ P @ A - A) / nA,
+        np.linalg.norm(P @ A @ P - P) / nP,
+        np.linalg.norm((A @ P).T - A @ P),  # A P and P A are projections: norm ~ 1
+        np.linalg.norm((P @ A).T - P @ A),
     ]
     err = float(max(errs))
     record_error("moore_penrose_conditions", err)
-    assert err < MP_ATOL
+    assert err <= RTOL_FACTOR * EPS * _cond(A)
 
 
 @given(matrices(full_rank=True))
 def test_svd_and_definition_agree_at_full_rank(A):
-    err = float(np.max(np.abs(pinv(A) - pinv_definition(A))))
+    P = pinv(A)
+    err = float(np.linalg.norm(P - pinv_definition(A)) / np.linalg.norm(P))
     record_error("pinv_svd_vs_definition", err)
-    assert err < MP_ATOL
+    assert err <= RTOL_FACTOR * EPS * _cond(A) ** 2
 
 
 @given(matrices(full_rank=True), bounded(1e-3, 1.0))
