@@ -20,7 +20,7 @@ $(STAMP): pyproject.toml
 	touch $@
 
 report: $(STAMP)
-	$(VENV)/bin/mtr-dyn report --out reports --fix-inertias
+	$(VENV)/bin/mtr-dyn report --out reports
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .

@@ -1,7 +1,14 @@
-"""Command line interface: ``mtr-dyn <command>`` (also ``python -m mtr_dyn``).
+"""Command line interface: mtr-dyn COMMAND (also python -m mtr_dyn).
 
-Exit codes: 0 every selected robot agrees (or the command succeeded), 1 some robot
-disagrees or could not be checked, 2 bad input (a broken file, a bad option).
+Commands:
+  robots       list the standard robots of example-robot-data
+  check        cross-check mtr_dyn, Pinocchio and MuJoCo on robots and states
+  report       write the HTML discrepancy report (index.html and results.json)
+  references   verify or update the frozen engine values
+
+Exit codes: 0 every selected robot agrees (or the command succeeded); 1 a robot
+disagrees, could not be checked, or had nothing to compare (vacuous); 2 bad input
+(a broken file, a bad option, an output path that cannot be written); 130 Ctrl-C.
 """
 
 from __future__ import annotations
@@ -11,6 +18,7 @@ import json
 import os
 import shlex
 import sys
+import tempfile
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -19,12 +27,24 @@ from typing import Any
 from mtr_dyn.errors import MtrDynError
 
 EXIT_OK, EXIT_DISAGREE, EXIT_BAD_INPUT = 0, 1, 2
+EXIT_INTERRUPTED = 130
+EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE, what a shell reports
+#: Largest --samples: the per-robot memory guard of the check (MAX_CHECK_BYTES) bounds
+#: big robots further; past this even a 2-dof arm spends minutes in Python loops.
+MAX_SAMPLES = 100_000
+#: Default --jobs. Measured on 2 cores (77 robots, 10 samples): --jobs 1 took 5.0 s and
+#: --jobs 2 took 6.8 s, since each spawned worker imports Pinocchio and MuJoCo (~1.5 s)
+#: before it checks anything and most robots take 20 to 100 ms. More samples favour
+#: more jobs: pass --jobs N then.
+DEFAULT_JOBS = 1
+STATUSES = ("agree", "disagree", "vacuous", "error")
 
 
 def _engine_view(src: Any) -> dict[str, str]:
     """What mtr_dyn, Pinocchio and MuJoCo make of one robot: ``nq/nv`` or why not."""
     from mtr_dyn.crosscheck import load_source_model
     from mtr_dyn.engines import EngineError, load_mujoco, load_pinocchio
+    from mtr_dyn.engines.messages import captured_engine_messages
 
     out: dict[str, str] = {}
     names = None
@@ -37,9 +57,13 @@ def _engine_view(src: Any) -> dict[str, str]:
     srdf = src.srdf_path if src.use_srdf_armature else None
     for engine, load in (("pinocchio", load_pinocchio), ("mujoco", load_mujoco)):
         try:
-            m = load(
-                src.urdf_path, floating_base=src.floating_base, srdf_path=srdf, joint_names=names
-            )
+            with captured_engine_messages():
+                m = load(
+                    src.urdf_path,
+                    floating_base=src.floating_base,
+                    srdf_path=srdf,
+                    joint_names=names,
+                )
             out[engine] = f"{m.model.nq}/{m.model.nv}"
         except (EngineError, RuntimeError, ValueError, KeyError) as exc:
             msg = getattr(exc, "engine_message", str(exc)).splitlines()[0]
@@ -51,15 +75,20 @@ def _cmd_robots(args: argparse.Namespace) -> int:
     """Prints the standard robots, one line each, with what each engine makes of them."""
     from mtr_dyn.crosscheck import standard_sources
     from mtr_dyn.robots import robot_data_version, standard_robots
+    from mtr_dyn.textbook import textbook_arms
 
     records = standard_robots()
     if args.names:
         for record in records:
             print(record.name)
         return EXIT_OK
+    with_urdf = sum(r.urdf_path is not None for r in records)
+    n_textbook = len(textbook_arms())
     print(
-        f"# example-robot-data {robot_data_version()}: {len(records)} robots; "
-        "engine columns: nq/nv of the model each builds from the URDF, or why it refused"
+        f"# example-robot-data {robot_data_version()}: {len(records)} robots, {with_urdf} with "
+        f"a URDF; `mtr-dyn check` checks those {with_urdf} and the {n_textbook} textbook arms "
+        f"({with_urdf + n_textbook} robots). Engine columns: nq/nv of the model each builds "
+        "from the URDF, or why it refused"
     )
     sources = {s.name: s for s in standard_sources()}
     for r in records:
@@ -71,145 +100,208 @@ def _cmd_robots(args: argparse.Namespace) -> int:
         dof = f"rev={r.n_revolute} cont={r.n_continuous} pris={r.n_prismatic}"
         line = f"{r.name:28s} {dof:24s} {','.join(flags):28s}"
         if r.urdf_path is None:
-            print(f"{line} not in the standard set: SDF only, no URDF")
+            print(f"{line} SDF only (no URDF): not checked")
             continue
         if not args.no_engines:
             view = _engine_view(sources[r.name])
-            line += "  " + "  ".join(f"{k}={v}" for k, v in view.items())
-        print(line)
+            line += " " + "  ".join(f"{k}={v}" for k, v in view.items())
+        print(line.rstrip())
     return EXIT_OK
 
 
-def _sources(args: argparse.Namespace) -> list[Any]:
+def _sources(args: argparse.Namespace, work_dir: Path) -> list[Any]:
     """Robot sources from --robot / --urdf / --textbook, default: the standard set."""
     from mtr_dyn.crosscheck import RobotSource, standard_sources, textbook_sources
     from mtr_dyn.urdf import load_urdf
 
     out: list[Any] = []
-    if args.urdf:
-        for path in args.urdf:
-            # Validate up front: a broken file given by name is bad input (exit 2).
-            load_urdf(path, args.floating_base)
-            out.append(
-                RobotSource(
-                    Path(path).stem,
-                    str(Path(path).resolve()),
-                    args.floating_base,
-                    args.srdf,
-                    bool(args.srdf),
-                    "urdf",
-                )
+    for path in _unique(args.urdf or []):
+        # Validate up front: a broken file given by name is bad input (exit 2).
+        robot = load_urdf(path, args.floating_base)
+        if args.srdf:
+            from mtr_dyn.robots import srdf_armature
+
+            srdf_armature(args.srdf, robot.joint_names)  # a broken SRDF names itself
+        out.append(
+            RobotSource(
+                Path(path).stem,
+                str(Path(path).resolve()),
+                args.floating_base,
+                str(Path(args.srdf).resolve()) if args.srdf else None,
+                bool(args.srdf),
+                "urdf",
             )
+        )
     if args.robot:
-        out += standard_sources(args.robot)
+        out += standard_sources(_unique(args.robot))
     if getattr(args, "textbook", False):
-        out += textbook_sources(Path(args.work_dir) / "textbook")
+        out += textbook_sources(work_dir / "textbook")
     if not out:
         # The standard set: every robot with a URDF (cassie ships only an SDF).
         out = [s for s in standard_sources() if s.urdf_path.endswith(".urdf")]
-        if getattr(args, "with_textbook", True):
-            out += textbook_sources(Path(args.work_dir) / "textbook")
+        out += textbook_sources(work_dir / "textbook")
     return out
 
 
-def _progress(total: int) -> tuple[Callable[[str], None], Callable[[], None]]:
-    """A tqdm bar on stderr when it is a terminal; silent otherwise."""
-    if not sys.stderr.isatty():
-        return (lambda _name: None), (lambda: None)
-    try:
-        from tqdm import tqdm
-    except ImportError:
-        return (lambda _name: None), (lambda: None)
-    bar = tqdm(total=total, file=sys.stderr, unit="robot", leave=False)
-
-    def step(name: str) -> None:
-        bar.set_postfix_str(name)
-        bar.update(1)
-
-    return step, bar.close
+def _unique(items: Sequence[str]) -> list[str]:
+    """``items`` without repeats, first occurrence kept (--robot panda --robot panda)."""
+    return list(dict.fromkeys(items))
 
 
-def run_selected(args: argparse.Namespace) -> tuple[dict[str, Any], float]:
-    """Run the cross-check for the selected robots; returns the JSON document."""
+def _reporter(total: int, stream: Any) -> tuple[Callable[[dict[str, Any]], None], Callable]:
+    """Prints one summary line per robot as it finishes; a tqdm bar on a terminal."""
+    bar = None
+    if sys.stderr.isatty():
+        try:
+            from tqdm import tqdm
+
+            bar = tqdm(total=total, file=sys.stderr, unit="robot", leave=False)
+        except ImportError:
+            bar = None
+
+    def step(row: dict[str, Any]) -> None:
+        line = summary_line(row)
+        if bar is not None and stream is sys.stderr:
+            bar.write(line, file=sys.stderr)
+        else:
+            print(line, file=stream, flush=True)
+        if bar is not None:
+            bar.set_postfix_str(row["name"][:30])
+            bar.update(1)
+
+    return step, (bar.close if bar is not None else (lambda: None))
+
+
+def run_selected(
+    args: argparse.Namespace, stream: Any = None
+) -> tuple[dict[str, Any], float]:
+    """Run the cross-check for the selected robots; returns the JSON document.
+
+    One line per robot goes to ``stream`` as it finishes (None: silent).
+    """
     from mtr_dyn.crosscheck import results_document, run_checks
 
-    sources = _sources(args)
-    t0 = time.perf_counter()
-    step, close = _progress(len(sources))
-    try:
-        robots = run_checks(
-            sources,
-            args.samples,
-            args.seed,
-            jobs=args.jobs,
-            fix_inertias=args.fix_inertias,
-            progress=step,
-        )
-    finally:
-        close()
+    with tempfile.TemporaryDirectory(prefix="mtr_dyn-") as tmp:
+        # Generated files (the textbook arms as URDF) live only for the run, unless
+        # --work-dir names a folder to keep them in.
+        work = Path(args.work_dir) if args.work_dir else Path(tmp)
+        sources = _sources(args, work)
+        t0 = time.perf_counter()
+        step, close = _reporter(len(sources), stream) if stream else (None, lambda: None)
+        try:
+            robots = run_checks(
+                sources,
+                args.samples,
+                args.seed,
+                jobs=args.jobs,
+                fix_inertias=args.fix_inertias,
+                progress=step,
+            )
+        finally:
+            close()
     command = "mtr-dyn " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     doc = results_document(robots, args.seed, args.samples, command)
     return doc, time.perf_counter() - t0
 
 
-def _summary_line(r: dict[str, Any]) -> str:
+def summary_line(r: dict[str, Any]) -> str:
+    """One line per robot: status, worst relative error per pair, what was not compared.
+
+    A pair shows ``(k/9)`` when only k of the 9 quantities were compared, and ``–``
+    when none was: a worst error over nothing is not 0.
+    """
+    from mtr_dyn.crosscheck import PAIRS, QUANTITIES
+
     worst: dict[str, float] = {}
+    count: dict[str, int] = {}
     for c in r["comparisons"]:
         worst[c["pair"]] = max(worst.get(c["pair"], 0.0), c["max_rel"])
-    pairs = "  ".join(f"{p}={v:.1e}" for p, v in worst.items())
+        count[c["pair"]] = count.get(c["pair"], 0) + 1
+    parts = []
+    if r["status"] != "error" or r["comparisons"]:
+        for p in PAIRS:
+            n = count.get(p, 0)
+            if not n:
+                parts.append(f"{p}=–")
+                continue
+            frac = "" if n == len(QUANTITIES) else f"({n}/{len(QUANTITIES)})"
+            parts.append(f"{p}={worst[p]:.1e}{frac}")
     # One line per robot: engine messages may span lines.
     tail = "  " + " ".join(str(r["error"]).split()) if r.get("error") else ""
     failed = sorted({c["quantity"] for c in r["comparisons"] if not c["passed"]})
     if failed:
         tail += "  failed: " + ",".join(failed)
-    return f"{r['name']:28s} {r['status']:9s} {pairs}{tail}"
+    # Pairs with an engine missing already show "–"; list what two engines had but
+    # could not be compared (non-finite, zero by construction).
+    skipped = sorted(
+        {n["quantity"] for n in r.get("not_compared", []) if "gave no values" not in n["reason"]}
+    )
+    if skipped and r["status"] != "vacuous" and r["comparisons"]:
+        tail += "  not compared: " + ",".join(skipped)
+    return f"{r['name']:28s} {r['status']:9s} {'  '.join(parts)}{tail}".rstrip()
+
+
+def _counts(doc: dict[str, Any]) -> str:
+    counts = {s: sum(r["status"] == s for r in doc["robots"]) for s in STATUSES}
+    return ", ".join(f"{n} {s}" for s, n in counts.items() if n or s != "vacuous")
 
 
 def _exit_code(doc: dict[str, Any]) -> int:
     return EXIT_OK if all(r["status"] == "agree" for r in doc["robots"]) else EXIT_DISAGREE
 
 
-def _write_json(path: str | os.PathLike[str], doc: dict[str, Any]) -> None:
-    from mtr_dyn.atomic import write_text_atomic
+def _json_text(doc: dict[str, Any]) -> str:
+    return json.dumps(doc, indent=1, allow_nan=False, default=str)
 
-    write_text_atomic(path, json.dumps(doc, indent=1, allow_nan=False, default=str))
+
+class _Written:
+    """What this run has written, for a Ctrl-C message that says only what is true."""
+
+    def __init__(self) -> None:
+        self.paths: list[str] = []
+
+    def message(self) -> str:
+        if not self.paths:
+            return "mtr-dyn: interrupted; nothing was written (files of earlier runs are unchanged)"
+        return "mtr-dyn: interrupted; complete files written: " + ", ".join(self.paths)
 
 
 def _cmd_check(args: argparse.Namespace) -> int:
-    doc, seconds = run_selected(args)
-    for r in doc["robots"]:
-        print(_summary_line(r))
-    counts = {
-        s: sum(r["status"] == s for r in doc["robots"]) for s in ("agree", "disagree", "error")
-    }
-    print(
-        f"# {len(doc['robots'])} robots in {seconds:.1f} s: {counts['agree']} agree, "
-        f"{counts['disagree']} disagree, {counts['error']} error"
-    )
-    if args.json:
-        _write_json(args.json, doc)
+    from mtr_dyn.atomic import write_text_atomic
+    from mtr_dyn.output_paths import check_output_file
+
+    to_stdout = args.json == "-"
+    if args.json is not None and not to_stdout:
+        check_output_file(args.json, "--json")
+    # With the JSON on stdout, the per-robot lines go to stderr.
+    stream = sys.stderr if to_stdout else sys.stdout
+    doc, seconds = run_selected(args, stream)
+    print(f"# {len(doc['robots'])} robots in {seconds:.1f} s: {_counts(doc)}", file=stream)
+    if to_stdout:
+        sys.stdout.write(_json_text(doc) + "\n")
+    elif args.json is not None:
+        write_text_atomic(args.json, _json_text(doc))
+        args.written.paths.append(args.json)
     return _exit_code(doc)
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
+    from mtr_dyn.output_paths import check_output_folder
     from mtr_dyn.report import write_report
 
-    doc, seconds = run_selected(args)
+    out = check_output_folder(args.out, "--out")
+    doc, seconds = run_selected(args, sys.stdout if args.verbose else None)
     if not args.no_faults:
         from mtr_dyn.faults import run_fault_injection
 
         t0 = time.perf_counter()
         doc["fault_injection"] = run_fault_injection(samples=4, seed=args.seed)
         seconds += time.perf_counter() - t0
-    out = Path(args.out)
     index = write_report(doc, out)
-    counts = {
-        s: sum(r["status"] == s for r in doc["robots"]) for s in ("agree", "disagree", "error")
-    }
+    args.written.paths.append(str(index))
     print(
         f"wrote {index} ({index.stat().st_size / 1024:.0f} KiB) for {len(doc['robots'])} "
-        f"robots in {seconds:.1f} s: {counts['agree']} agree, {counts['disagree']} disagree, "
-        f"{counts['error']} error"
+        f"robots in {seconds:.1f} s: {_counts(doc)}"
     )
     return _exit_code(doc) if args.strict else EXIT_OK
 
@@ -222,6 +314,7 @@ def _cmd_references(args: argparse.Namespace) -> int:
     return references.verify(Path(args.dir), args.robot or None)
 
 
+
 def _add_selection(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--robot",
@@ -230,42 +323,79 @@ def _add_selection(p: argparse.ArgumentParser) -> None:
         help="a robot of example-robot-data (repeatable; default: every standard robot)",
     )
     p.add_argument("--urdf", action="append", metavar="PATH", help="a URDF file (repeatable)")
-    p.add_argument("--srdf", metavar="PATH", help="SRDF with rotor parameters for --urdf")
-    p.add_argument("--floating-base", action="store_true", help="give --urdf a free-flyer root")
+    p.add_argument("--srdf", metavar="PATH", help="SRDF with rotor parameters, for --urdf")
+    p.add_argument(
+        "--floating-base", action="store_true", help="give --urdf a free-flyer root joint"
+    )
     p.add_argument(
         "--textbook",
         action="store_true",
         help="also check the textbook DH arms (written out as URDF)",
     )
-    p.add_argument("--samples", type=_positive_int, default=10, help="states per robot (10)")
-    p.add_argument("--seed", type=int, default=0, help="random seed (0)")
+    p.add_argument(
+        "--samples",
+        type=_bounded_int(1, MAX_SAMPLES),
+        default=10,
+        help=f"states per robot (default 10, at most {MAX_SAMPLES:,})",
+    )
+    p.add_argument(
+        "--seed", type=_bounded_int(0, 2**63 - 1), default=0, help="random seed >= 0 (default 0)"
+    )
     p.add_argument(
         "--jobs",
-        type=_positive_int,
-        default=os.cpu_count() or 1,
-        help="worker processes (default: the number of cores)",
+        type=_bounded_int(1, 256),
+        default=DEFAULT_JOBS,
+        help=f"worker processes (default {DEFAULT_JOBS}: measured fastest on 2 cores, since "
+        "each worker first imports the engines; more pays off with many samples)",
     )
     p.add_argument(
         "--fix-inertias",
-        action="store_true",
-        help="where MuJoCo refuses a URDF, compile it with bounds and write the raw "
-        "URDF inertias back, so that the engines compare the same inertias",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="where MuJoCo refuses a URDF's inertias, compile it with bounds and write the "
+        "raw URDF inertias back, so that all engines compare the same inertias; the refusal "
+        "stays a finding (default: on; --no-fix-inertias makes a refusal an error)",
     )
-    p.add_argument("--work-dir", default="reports/.work", help=argparse.SUPPRESS)
+    p.add_argument(
+        "--work-dir",
+        metavar="DIR",
+        help="keep generated files (the textbook arms as URDF) in DIR "
+        "(default: a temporary folder, removed after the run)",
+    )
 
 
-def _positive_int(text: str) -> int:
-    value = int(text)
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a positive integer")
-    return value
+def _bounded_int(lo: int, hi: int) -> Callable[[str], int]:
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+        if not lo <= value <= hi:
+            raise argparse.ArgumentTypeError(f"{text!r} is not in [{lo}, {hi:,}]")
+        return value
+
+    return parse
+
+
+def _check_selection(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
+    """Options that only make sense together (argparse cannot say it)."""
+    if not getattr(args, "urdf", None):
+        alone = [o for o, on in (("--srdf", args.srdf), ("--floating-base", args.floating_base))
+                 if on]
+        if alone:
+            parser.error(f"{' and '.join(alone)} apply to --urdf files; no --urdf was given")
+    if getattr(args, "json", None) == "":
+        parser.error("--json: empty path (give a file name, or '-' for stdout)")
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser; each subcommand sets ``func(args) -> int``."""
+    from mtr_dyn import __version__
+
     parser = argparse.ArgumentParser(
         prog="mtr-dyn", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
+    parser.add_argument("--version", action="version", version=f"mtr-dyn {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     robots = sub.add_parser("robots", help="list the standard robots of example-robot-data")
     robots.add_argument("--names", action="store_true", help="print only the names")
@@ -278,12 +408,14 @@ def build_parser() -> argparse.ArgumentParser:
 
     check = sub.add_parser("check", help="cross-check mtr_dyn, Pinocchio and MuJoCo")
     _add_selection(check)
-    check.add_argument("--json", metavar="PATH", help="write the results as JSON")
+    check.add_argument(
+        "--json", metavar="PATH", help="write the results as JSON ('-': to stdout)"
+    )
     check.set_defaults(func=_cmd_check)
 
     report = sub.add_parser("report", help="write the HTML discrepancy report")
     _add_selection(report)
-    report.add_argument("--out", default="reports", help="output folder (reports/)")
+    report.add_argument("--out", default="reports", help="output folder (default: reports)")
     report.add_argument(
         "--no-faults",
         action="store_true",
@@ -292,7 +424,10 @@ def build_parser() -> argparse.ArgumentParser:
     report.add_argument(
         "--strict",
         action="store_true",
-        help="exit 1 when any robot disagrees (default: 0 once written)",
+        help="exit 1 when any robot does not agree (default: 0 once written)",
+    )
+    report.add_argument(
+        "--verbose", action="store_true", help="print one line per robot as it finishes"
     )
     report.set_defaults(func=_cmd_report)
 
@@ -310,10 +445,14 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Runs one subcommand; returns the process exit status."""
+    parser = build_parser()
     try:
-        args = build_parser().parse_args(argv)
+        args = parser.parse_args(argv)
+        if args.command in ("check", "report"):
+            _check_selection(parser, args)
     except SystemExit as exc:  # argparse: bad options are bad input
         return int(exc.code) if isinstance(exc.code, int) else EXIT_BAD_INPUT
+    args.written = _Written()
     func: Callable[[argparse.Namespace], int] = args.func
     try:
         return func(args)
@@ -321,11 +460,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"mtr-dyn: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
-        print(
-            "mtr-dyn: interrupted; files already written are complete, none half-written",
-            file=sys.stderr,
-        )
-        return 130
+        print(args.written.message(), file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except BrokenPipeError:
+        # The reader went away (mtr-dyn check | head): stop quietly, as cat does.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return EXIT_BROKEN_PIPE
 
 
 if __name__ == "__main__":

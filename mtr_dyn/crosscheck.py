@@ -60,6 +60,16 @@ EPS = float(np.finfo(float).eps)
 # Per-body model comparison: masses/inertias read from the same text agree to
 # round-off; anything above this relative difference is a modelling difference.
 BODY_RTOL = 1e-9
+# Quantities that carry dynamics (mass, inertia, gravity); a robot where none of them
+# could be compared is "vacuous": its agreement would be 0 = 0.
+DYNAMIC_QUANTITIES: tuple[str, ...] = tuple(q for q in QUANTITIES if q != "jacobian")
+# Largest distance (m) of a centre of mass from the root that is compared. Relative
+# errors are judged against the robot's scale; for a model spanning 1e300 m that scale
+# hides any error (and squares overflow), so such a model is refused, not "agreed".
+MAX_MODEL_REACH = 1e4
+# Memory the values of one robot may take (bytes): every quantity of every sample is
+# held by three implementations at once; beyond this the run would swap or die.
+MAX_CHECK_BYTES = 6 * 1024**3
 # Sampling ranges: base position (m), velocities (rad/s, m/s), accelerations.
 BASE_POSITION_RANGE = 1.0
 VELOCITY_RANGE = 1.0
@@ -110,9 +120,10 @@ class RobotResult:
     source: str
     nq: int
     nv: int
-    status: str  # "agree" | "disagree" | "error"
+    status: str  # "agree" | "disagree" | "error" | "vacuous"
     error: str | None
     comparisons: list[Comparison] = field(default_factory=list)
+    not_compared: list[dict[str, str]] = field(default_factory=list)
     findings: list[FindingRecord] = field(default_factory=list)
     urdf_path: str | None = None
     srdf_path: str | None = None
@@ -375,9 +386,27 @@ def load_source_model(src: RobotSource) -> Robot:
 
 
 def check_robot(
-    src: RobotSource, samples: int = 10, seed: int = 0, fix_inertias: bool = False
+    src: RobotSource, samples: int = 10, seed: int = 0, fix_inertias: bool = True
 ) -> RobotResult:
-    """Cross-check one robot; never raises for a bad robot (it becomes an error row)."""
+    """Cross-check one robot; never raises for a bad robot (it becomes an error row).
+
+    Engine messages (MuJoCo's warnings, native output of any engine) are captured for
+    the duration and become ``engine_log`` findings; nothing is printed.
+    """
+    from .engines.messages import captured_engine_messages
+
+    with captured_engine_messages() as messages:
+        res = _check_robot(src, samples, seed, fix_inertias, messages)
+    _engine_log_findings(res, messages)
+    return res
+
+
+STATUSES: tuple[str, ...] = ("agree", "disagree", "vacuous", "error")
+
+
+def _check_robot(
+    src: RobotSource, samples: int, seed: int, fix_inertias: bool, messages: Any
+) -> RobotResult:
     import time
 
     t0 = time.perf_counter()
@@ -409,6 +438,11 @@ def check_robot(
     res.dof_names = list(robot.dof_names)
     for f in robot.findings:
         res.findings.append(FindingRecord(f.kind, f.body, f.detail))
+    refusal = _refuse_scale(robot, samples)
+    if refusal:
+        res.error = refusal
+        res.seconds = time.perf_counter() - t0
+        return res
     rseed = robot_seed(seed, src.name)
     res.seed = rseed
     q, v, a = sample_states(robot, samples, rseed)
@@ -424,6 +458,7 @@ def check_robot(
     engine_errors: list[str] = []
     from .engines import EngineError, load_pinocchio
 
+    messages.drain()
     try:
         pin_robot = load_pinocchio(
             src.urdf_path,
@@ -434,8 +469,12 @@ def check_robot(
         values["pinocchio"] = evaluate_engine(pin_robot, links, q, v, a, tau)
         res.engines_loaded.append("pinocchio")
     except (EngineError, RuntimeError, ValueError, KeyError) as exc:
-        engine_errors.append(f"pinocchio: {exc}")
-        res.findings.append(FindingRecord("engine_refused", None, f"pinocchio: {exc}"))
+        # Pinocchio's own exception says only "not a valid URDF model"; urdfdom printed
+        # the reason ("joint [j]: limit has no effort") on the native stderr.
+        reasons = [line for line in messages.drain() if line.startswith("Error:")]
+        why = f" (urdfdom: {'; '.join(r[6:].strip() for r in reasons)})" if reasons else ""
+        engine_errors.append(f"pinocchio: {exc}{why}")
+        res.findings.append(FindingRecord("engine_refused", None, f"pinocchio: {exc}{why}"))
     mj_robot = _load_mujoco(src, robot, res, fix_inertias, engine_errors)
     if mj_robot is not None:
         for link, ipos in mj_robot.sameframe_offsets().items():
@@ -456,31 +495,7 @@ def check_robot(
     if "mtr_dyn" in values:
         res.engines_loaded.insert(0, "mtr_dyn")
 
-    fd_tol = None
-    floors: dict[str, float] = {}
-    if "mtr_dyn" in values:
-        floors = quantity_floors(robot, q, values["mtr_dyn"]["mass_matrix"])
-        fd_tol = _forward_dynamics_tolerance(res, values["mtr_dyn"]["mass_matrix"])
-    for pair in PAIRS:
-        x_name, y_name = pair.split("~")
-        if x_name not in values or y_name not in values:
-            continue
-        for quantity in QUANTITIES:
-            x, y = values[x_name][quantity], values[y_name][quantity]
-            if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
-                bad = [n for n, arr in ((x_name, x), (y_name, y)) if not np.all(np.isfinite(arr))]
-                massless = [f.body for f in robot.findings if f.kind == "massless_moving_body"]
-                why = f"; M is singular: moving bodies without mass {massless}" if massless else ""
-                res.findings.append(
-                    FindingRecord(
-                        "not_compared",
-                        None,
-                        f"{quantity} {pair}: {', '.join(bad)} gave non-finite values{why}",
-                    )
-                )
-                continue
-            fd = fd_tol if quantity == "forward_dynamics" else None
-            res.comparisons.append(compare(quantity, pair, x, y, fd, floors.get(quantity, 0.0)))
+    _compare_all(res, robot, values, q)
     res.conventions = conventions_applied(robot, pin_robot, mj_robot)
     try:
         res.body_table = body_table(robot, pin_robot, mj_robot, src.urdf_path)
@@ -490,14 +505,113 @@ def check_robot(
     if pin_robot is not None and "mtr_dyn" in values:
         _coriolis_matrix_finding(res, robot, pin_robot, q, v)
     _record_worst(res, values, q, v, a)
-    failed = [c for c in res.comparisons if not c.passed]
-    if engine_errors or "mtr_dyn" not in values:
-        res.status = "error"
-        res.error = "; ".join(engine_errors) or "mtr_dyn failed"
-    else:
-        res.status = "disagree" if failed else "agree"
+    res.status, res.error = _status(res, engine_errors, "mtr_dyn" in values)
     res.seconds = time.perf_counter() - t0
     return res
+
+
+def _compare_all(
+    res: RobotResult, robot: Robot, values: dict[str, dict[str, np.ndarray]], q: np.ndarray
+) -> None:
+    """Every quantity of every pair; what cannot be compared goes to ``not_compared``."""
+    fd_tol = None
+    floors: dict[str, float] = {}
+    if "mtr_dyn" in values:
+        floors = quantity_floors(robot, q, values["mtr_dyn"]["mass_matrix"])
+        fd_tol = _forward_dynamics_tolerance(res, values["mtr_dyn"]["mass_matrix"])
+    massless = [f.body for f in robot.findings if f.kind == "massless_moving_body"]
+    trivial = trivially_zero(robot)
+    for pair in PAIRS:
+        x_name, y_name = pair.split("~")
+        missing = [n for n in (x_name, y_name) if n not in values]
+        for quantity in QUANTITIES:
+            if missing:
+                _skip(res, quantity, pair, f"{' and '.join(missing)} gave no values")
+                continue
+            x, y = values[x_name][quantity], values[y_name][quantity]
+            if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
+                bad = [n for n, arr in ((x_name, x), (y_name, y)) if not np.all(np.isfinite(arr))]
+                why = f"; M is singular: moving bodies without mass {massless}" if massless else ""
+                _skip(res, quantity, pair, f"{', '.join(bad)} gave non-finite values{why}")
+                continue
+            if quantity in trivial and not np.any(x) and not np.any(y):
+                # 0 = 0 where the model has nothing that could make it nonzero is not
+                # agreement. (A zero the physics gives, e.g. gravity on a horizontal
+                # planar arm, is compared: a wrong axis or sign would show.)
+                _skip(res, quantity, pair, trivial[quantity])
+                continue
+            fd = fd_tol if quantity == "forward_dynamics" else None
+            res.comparisons.append(compare(quantity, pair, x, y, fd, floors.get(quantity, 0.0)))
+
+
+def trivially_zero(robot: Robot) -> dict[str, str]:
+    """Quantities that are zero by construction of the model, with the reason.
+
+    No moving mass, inertia or armature: D = 0, so C q̇, T, τ are 0 (and q̈ undefined).
+    No moving mass, or no gravity: g = 0 and P = 0.
+    """
+    start = 0 if robot.floating_base else 1
+    moving = robot.bodies[start:]
+    mass = sum(b.mass for b in moving)
+    inertia = any(np.any(b.inertia) for b in moving) or bool(np.any(robot.armature))
+    out: dict[str, str] = {}
+    if mass == 0.0 and not inertia:
+        why = "zero by construction: no moving body has mass, inertia or armature"
+        out.update(dict.fromkeys(DYNAMIC_QUANTITIES, why))
+    elif mass == 0.0 or not np.any(robot.gravity):
+        why = "zero by construction: " + ("no moving mass" if mass == 0.0 else "no gravity")
+        out.update(dict.fromkeys(("gravity", "potential_energy"), why))
+    return out
+
+
+def _skip(res: RobotResult, quantity: str, pair: str, reason: str) -> None:
+    res.not_compared.append({"quantity": quantity, "pair": pair, "reason": reason})
+
+
+def _status(res: RobotResult, engine_errors: list[str], ours: bool) -> tuple[str, str | None]:
+    """(status, error) from the comparisons: see :data:`STATUSES`."""
+    if engine_errors or not ours:
+        return "error", "; ".join(engine_errors) or "mtr_dyn failed"
+    if any(not c.passed for c in res.comparisons):
+        return "disagree", None
+    if not any(c.quantity in DYNAMIC_QUANTITIES for c in res.comparisons):
+        reasons = [n["reason"] for n in res.not_compared if n["quantity"] in DYNAMIC_QUANTITIES]
+        construction = [r for r in reasons if r.startswith("zero by construction")]
+        return "vacuous", "no dynamics compared: " + (construction or reasons or ["?"])[0]
+    return "agree", None
+
+
+def _refuse_scale(robot: Robot, samples: int) -> str | None:
+    """Why a robot is not checked at this size (reach, memory), or None."""
+    kin = forward_kinematics_batch(robot, sample_states(robot, 1, 0)[0])
+    # Largest coordinate, not the norm: the norm of 1e300 m overflows to inf.
+    reach = float(np.max(np.abs(kin.p[0] - kin.p[0, 0]), initial=0.0))
+    if not reach <= MAX_MODEL_REACH:
+        return (
+            f"the model spans {reach:.3g} m (joint origins), more than {MAX_MODEL_REACH:g} m: "
+            "relative errors against such a scale hide any difference; not compared"
+        )
+    n_links = len(jacobian_links(robot))
+    per_sample = 8 * (3 * (robot.nv**2 + 6 * n_links * robot.nv) + 20 * robot.nv)
+    need = 3 * samples * per_sample  # three implementations, and temporaries alike
+    if need > MAX_CHECK_BYTES:
+        most = max(1, MAX_CHECK_BYTES // (3 * per_sample))
+        return (
+            f"{samples} samples need about {need / 1024**3:.1f} GiB for this robot "
+            f"(nv {robot.nv}, {n_links} links), over the {MAX_CHECK_BYTES / 1024**3:g} GiB "
+            f"limit: use at most {most} samples"
+        )
+    return None
+
+
+def _engine_log_findings(res: RobotResult, messages: Any) -> None:
+    """One ``engine_log`` finding per distinct engine message, with its count."""
+    from .engines.messages import message_counts
+
+    for channel, text, count in message_counts(messages):
+        who = "MuJoCo warned" if channel == "mujoco" else "an engine printed"
+        times = "once" if count == 1 else f"{count} times"
+        res.findings.append(FindingRecord("engine_log", None, f"{who} {times}: {text}"))
 
 
 def _load_mujoco(
@@ -527,7 +641,10 @@ def _load_mujoco(
             )
         )
         if not fix_inertias:
-            errors.append(f"mujoco: {msg}")
+            errors.append(
+                f"mujoco: {msg} [with --fix-inertias (the default) mtr-dyn compiles it with "
+                "bounds and compares the raw URDF inertias]"
+            )
             return None
     except (ValueError, KeyError, RuntimeError) as exc:
         errors.append(f"mujoco: {exc}")
@@ -851,49 +968,114 @@ def _worker(args: tuple[RobotSource, int, int, bool]) -> dict[str, Any]:
         ).to_json()
 
 
+#: How often (s) the pool's waiting loop looks at the interrupt flag.
+POLL_SECONDS = 0.1
+
+
 def run_checks(
     sources: Sequence[RobotSource],
     samples: int,
     seed: int,
     *,
     jobs: int = 1,
-    fix_inertias: bool = False,
-    progress: Callable[[str], None] | None = None,
+    fix_inertias: bool = True,
+    progress: Callable[[dict[str, Any]], None] | None = None,
 ) -> list[dict[str, Any]]:
     """Check many robots, in ``jobs`` worker processes; results in the sources' order.
 
-    A worker that dies (segfault, out of memory) turns its robot into an error row.
+    ``progress`` is called with each robot's result as soon as it is finished (in the
+    order they finish). A worker that dies (segfault, out of memory) turns its robot
+    into an error row. Ctrl-C (SIGINT) stops the workers and raises
+    :class:`KeyboardInterrupt` here, once, from this function's own code.
     """
     tasks = [(s, samples, seed, fix_inertias) for s in sources]
     results: list[dict[str, Any] | None] = [None] * len(tasks)
+
+    def done(i: int, row: dict[str, Any]) -> None:
+        results[i] = row
+        if progress:
+            progress(row)
+
     if jobs <= 1 or len(tasks) <= 1:
         for i, t in enumerate(tasks):
-            results[i] = _worker(t)
-            if progress:
-                progress(t[0].name)
+            done(i, _worker(t))
         return [r for r in results if r is not None]
-    import concurrent.futures as cf
     import multiprocessing as mp
 
     ctx = mp.get_context("spawn")
-    lost: list[int] = []
-    with cf.ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
-        futs = {pool.submit(_worker, t): i for i, t in enumerate(tasks)}
-        for fut in cf.as_completed(futs):
-            i = futs[fut]
-            try:
-                results[i] = fut.result()
-                if progress:
-                    progress(tasks[i][0].name)
-            except Exception:  # noqa: BLE001 - BrokenProcessPool: a worker died
-                lost.append(i)
+    lost = _run_pool(tasks, jobs, ctx, done)
     # A dead worker breaks the whole pool: rerun each lost robot alone, so that only
     # the one that kills its process becomes an error row.
     for i in sorted(lost):
-        results[i] = _worker_isolated(tasks[i], ctx)
-        if progress:
-            progress(tasks[i][0].name)
+        done(i, _worker_isolated(tasks[i], ctx))
     return [r for r in results if r is not None]
+
+
+def _run_pool(
+    tasks: list[tuple[RobotSource, int, int, bool]],
+    jobs: int,
+    ctx: Any,
+    done: Callable[[int, dict[str, Any]], None],
+) -> list[int]:
+    """Run ``tasks`` on ``jobs`` spawned workers; returns the indices whose worker died.
+
+    SIGINT reaches the whole process group. The workers ignore it (the disposition is
+    inherited through spawn's exec), and the parent only sets a flag, so that no
+    KeyboardInterrupt lands inside the executor's locks (that left it hung or raised
+    "release unlocked lock"); the loop then stops the workers and raises.
+    """
+    import concurrent.futures as cf
+    import signal
+    import threading
+
+    interrupted = threading.Event()
+    in_main = threading.current_thread() is threading.main_thread()
+    previous = signal.getsignal(signal.SIGINT) if in_main else None
+    lost: list[int] = []
+    pool = cf.ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=_ignore_sigint)
+    try:
+        if in_main:
+            signal.signal(signal.SIGINT, signal.SIG_IGN)  # the spawned workers inherit this
+        futs = {pool.submit(_worker, t): i for i, t in enumerate(tasks)}
+        if in_main:
+            signal.signal(signal.SIGINT, lambda *_: interrupted.set())
+        pending = set(futs)
+        while pending:
+            finished, pending = cf.wait(pending, POLL_SECONDS, cf.FIRST_COMPLETED)
+            if interrupted.is_set():
+                raise KeyboardInterrupt
+            for fut in finished:
+                try:
+                    row = fut.result()
+                except Exception:  # noqa: BLE001 - BrokenProcessPool: a worker died
+                    lost.append(futs[fut])
+                    continue
+                done(futs[fut], row)
+    except BaseException:
+        _stop_pool(pool)
+        raise
+    finally:
+        if in_main:
+            signal.signal(signal.SIGINT, previous)
+    pool.shutdown(wait=True)
+    return lost
+
+
+def _ignore_sigint() -> None:
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _stop_pool(pool: Any) -> None:
+    """Cancel what has not started, end the running workers, and wait for them."""
+    processes = list(getattr(pool, "_processes", {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for proc in processes:
+        proc.terminate()
+    for proc in processes:
+        proc.join(timeout=10)
+    pool.shutdown(wait=True)
 
 
 def _worker_isolated(task: tuple[RobotSource, int, int, bool], ctx: Any) -> dict[str, Any]:

@@ -22,6 +22,8 @@ from __future__ import annotations
 import functools
 import importlib
 import importlib.metadata
+import math
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -34,6 +36,7 @@ __all__ = [
     "RobotDataMissingError",
     "RobotRecord",
     "UnknownRobotError",
+    "load",
     "robot_data_version",
     "robot_record",
     "srdf_armature",
@@ -275,11 +278,26 @@ def robot_record(name: str) -> RobotRecord:
         UnknownRobotError: ``name`` is not a standard robot (a ValueError); the message
             lists the valid names.
     """
-    for record in standard_robots():
+    records = standard_robots()
+    for record in records:
         if record.name == name:
             return record
-    valid = ", ".join(r.name for r in standard_robots())
-    raise UnknownRobotError(f"unknown robot {name!r}; expected one of: {valid}")
+    names = [r.name for r in records]
+    raise UnknownRobotError(
+        f"unknown robot {name!r}{_suggestion(name, names)}; expected one of: {', '.join(names)}"
+    )
+
+
+def _suggestion(name: str, names: list[str]) -> str:
+    """``"; did you mean 'panda'?"`` for a near miss (case and close spellings), or ''."""
+    import difflib
+
+    lowered = {n.lower(): n for n in names}
+    close = [lowered[name.lower()]] if name.lower() in lowered else []
+    close += [n for n in difflib.get_close_matches(name, names, n=3, cutoff=0.6) if n not in close]
+    if not close:
+        return ""
+    return "; did you mean " + " or ".join(repr(n) for n in close[:3]) + "?"
 
 
 def srdf_armature(
@@ -307,7 +325,7 @@ def srdf_armature(
     """
     path = Path(srdf_path)
     armature = dict.fromkeys(joint_names, 0.0)
-    params = ET.parse(path).getroot().find("rotor_params")
+    params = _read_srdf(path).find("rotor_params")
     if params is None:
         return armature
     for joint in params.findall("joint"):
@@ -321,5 +339,69 @@ def srdf_armature(
             )
         if name not in armature:
             continue
-        armature[name] = float(mass) * float(ratio) ** 2
+        where = f"<rotor_params><joint name={name!r}>"
+        rotor = _srdf_number(path, where, "mass", mass)
+        gear = _srdf_number(path, where, "gear_ratio", ratio)
+        armature[name] = rotor * gear**2
     return armature
+
+
+# An SRDF number: finite and not negative (a rotor inertia, a gear ratio's square).
+_SRDF_NUMBER = re.compile(r"[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?")
+
+
+def _srdf_number(path: Path, where: str, attr: str, text: str) -> float:
+    """A number of an SRDF attribute, in XML Schema's decimal/double form, finite, >= 0."""
+    value = float(text) if _SRDF_NUMBER.fullmatch(text.strip()) else math.nan
+    if not (math.isfinite(value) and value >= 0.0):
+        raise ModelError(
+            f"{attr}={text!r} is not a finite number >= 0", file=str(path), element=where
+        )
+    return value
+
+
+def _read_srdf(path: Path) -> Any:
+    """The SRDF's root element; a missing file, bad XML or entities name the SRDF."""
+    from defusedxml import DefusedXmlException
+
+    try:
+        return ET.parse(path).getroot()
+    except OSError as exc:
+        raise ModelError(f"cannot read the SRDF: {exc.strerror}", file=str(path)) from None
+    except DefusedXmlException as exc:
+        raise ModelError(
+            f"refused unsafe XML in the SRDF ({type(exc).__name__})", file=str(path)
+        ) from None
+    except ET.ParseError as exc:
+        raise ModelError(f"the SRDF is not well-formed XML: {exc}", file=str(path)) from None
+
+
+def load(name: str, *, floating_base: bool | None = None) -> Any:
+    """A standard robot of example-robot-data as our :class:`~mtr_dyn.model.Robot`.
+
+    Built the way ``example_robot_data.load(name)`` builds its Pinocchio model from the
+    same files: the URDF, a free-flyer root when the loader adds one (``floating_base``
+    overrides it), and the SRDF armature (``rotor inertia · gear ratio²``) when the
+    loader reads rotor parameters. Loader steps that reduce or rotate the model are not
+    applied; they are listed in ``robot_record(name).notes``.
+
+    Raises:
+        UnknownRobotError: not a standard robot (the message suggests close names).
+        ModelError: the robot has no URDF (cassie ships only an SDF).
+    """
+    from mtr_dyn.urdf import load_urdf
+
+    record = robot_record(name)
+    if record.urdf_path is None:
+        raise ModelError(
+            f"robot {name!r} ships only an SDF ({record.sdf_path}); mtr_dyn reads URDF",
+            file=str(record.sdf_path),
+        )
+    fb = record.free_flyer if floating_base is None else floating_base
+    armature = None
+    if record.srdf_path is not None and record.has_rotor_parameters:
+        probe = load_urdf(record.urdf_path, fb)
+        armature = {
+            k: v for k, v in srdf_armature(record.srdf_path, probe.joint_names).items() if v
+        }
+    return load_urdf(record.urdf_path, fb, armature=armature).replace(name=name)

@@ -125,15 +125,34 @@ def test_panda_agrees_and_json_has_the_schema(tmp_path: Path) -> None:
     json.dumps(doc, allow_nan=False)
 
 
-def test_urdf_mujoco_refuses_exits_1(tmp_path: Path) -> None:
+def test_urdf_mujoco_refuses_exits_1_without_fix_inertias(tmp_path: Path) -> None:
     path = _write(tmp_path, "massless_tip.urdf", MASSLESS_TIP_URDF)
-    code, doc = _run(tmp_path, "--urdf", str(path), "--samples", "2", "--jobs", "1")
+    code, doc = _run(
+        tmp_path, "--urdf", str(path), "--samples", "2", "--jobs", "1", "--no-fix-inertias"
+    )
     assert code == 1
     _assert_schema(doc)
     (r,) = doc["robots"]
     assert r["status"] == "error" and "mjMINVAL" in r["error"]
+    # The row names the option that would let the engines be compared.
+    assert "--fix-inertias" in r["error"]
     refused = [f for f in r["findings"] if f["kind"] == "mujoco_refused"]
     assert len(refused) == 1 and refused[0]["body"] == "tip"
+
+
+def test_fix_inertias_is_the_default_and_recorded(tmp_path: Path) -> None:
+    """Bare `check` and `make report` judge alike: the refusal stays a finding, the
+    engines are compared on the raw inertias, and what cannot be compared (forward
+    dynamics with a massless tip: D is singular) is listed, not counted as agreement."""
+    path = _write(tmp_path, "massless_tip.urdf", MASSLESS_TIP_URDF)
+    code, doc = _run(tmp_path, "--urdf", str(path), "--samples", "2", "--jobs", "1")
+    (r,) = doc["robots"]
+    kinds = {f["kind"] for f in r["findings"]}
+    assert {"mujoco_refused", "mujoco_raw_inertias"} <= kinds
+    assert r["status"] == "agree" and code == 0
+    skipped = {(n["quantity"], n["pair"]) for n in r["not_compared"]}
+    assert {("forward_dynamics", p) for p in PAIRS} <= skipped
+    assert not any(c["quantity"] == "forward_dynamics" for c in r["comparisons"])
 
 
 def test_urdf_that_disagrees_exits_1(tmp_path: Path) -> None:
@@ -169,7 +188,7 @@ def test_broken_urdf_exits_2_with_one_message(
 def test_one_bad_robot_does_not_stop_the_others(tmp_path: Path) -> None:
     bad = _write(tmp_path, "massless_tip.urdf", MASSLESS_TIP_URDF)
     args = ["--robot", "ur5", "--urdf", str(bad), "--robot", "panda"]
-    code, doc = _run(tmp_path, *args, "--samples", "2", "--jobs", "1")
+    code, doc = _run(tmp_path, *args, "--samples", "2", "--jobs", "1", "--no-fix-inertias")
     assert code == 1
     _assert_schema(doc)
     status = {r["name"]: r["status"] for r in doc["robots"]}

@@ -70,7 +70,9 @@ def small_report_doc(tmp: Path, monkeypatch: pytest.MonkeyPatch) -> dict:
     with monkeypatch.context() as m:
         m.setattr(engines, "load_mujoco", heavier_link)
         results.append(check_robot(RobotSource(ROBOT_NAME, str(good)), SAMPLES, 0).to_json())
-    results.append(check_robot(RobotSource(ROBOT_NAME + "-2", str(bad)), SAMPLES, 0).to_json())
+    # Without the inertia fix, MuJoCo's refusal makes this one an error row.
+    refused = check_robot(RobotSource(ROBOT_NAME + "-2", str(bad)), SAMPLES, 0, fix_inertias=False)
+    results.append(refused.to_json())
     return results_document(results, 0, SAMPLES, "pytest small report")
 
 

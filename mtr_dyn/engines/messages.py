@@ -1,0 +1,157 @@
+"""Engine messages captured per robot: MuJoCo's warnings and any engine's raw output.
+
+The engines talk on their own channels. MuJoCo prints every warning to stdout and
+appends it to ``MUJOCO_LOG.TXT`` in the current folder unless a user warning callback
+is set; Pinocchio's URDF parser (urdfdom) prints its reasons for refusing a file
+("joint [j]: limit has no effort") through C stdio, below Python's ``sys.stderr``.
+Printed raw they bury the progress bar and say nothing about which robot they are
+about. :func:`captured_engine_messages` takes all of it, for one robot at a time:
+
+* MuJoCo warnings through ``mujoco.set_mju_user_warning`` (which also stops the log
+  file), the previous callback restored afterwards;
+* file descriptors 1 and 2 redirected to a temporary file, C stdio flushed before
+  they are restored, so native output from any engine is captured too.
+
+The result is turned into findings by :func:`message_counts`: identical messages are
+counted, not repeated.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import os
+import re
+import sys
+import tempfile
+from collections import Counter
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+
+#: Longest text kept of one distinct message (a runaway engine must not fill the JSON).
+MAX_MESSAGE_CHARS = 500
+#: Distinct messages kept per robot; the rest are counted as "other".
+MAX_DISTINCT_MESSAGES = 20
+# MuJoCo appends the simulation time to runtime warnings; it is not part of the message.
+_TIME_SUFFIX = re.compile(r"\s*Time = [-+0-9.eE]+\.?\s*$")
+# urdfdom (through console_bridge) adds the C++ source line under each error.
+_SOURCE_LINE = re.compile(r"^\s*at line \d+ in \S+$")
+
+
+@dataclass
+class EngineMessages:
+    """What the engines said while the context was open."""
+
+    mujoco: list[str] = field(default_factory=list)
+    output: list[str] = field(default_factory=list)
+    _path: str | None = None
+    _read: int = 0
+
+    def drain(self) -> list[str]:
+        """Native output captured since the last call (lines, source-line notes dropped)."""
+        _flush_c_stdio()
+        sys.stdout.flush()
+        sys.stderr.flush()
+        if self._path is None:
+            return []
+        with open(self._path, "rb") as fh:
+            fh.seek(self._read)
+            data = fh.read()
+        self._read += len(data)
+        lines = [
+            line.strip()
+            for line in data.decode("utf-8", errors="replace").splitlines()
+            if line.strip() and not _SOURCE_LINE.match(line)
+        ]
+        self.output.extend(lines)
+        return lines
+
+
+def _flush_c_stdio() -> None:
+    """fflush(NULL): native code's buffered stdout must land in the capture file."""
+    try:
+        ctypes.CDLL(None).fflush(None)
+    except (OSError, AttributeError):  # pragma: no cover - no libc symbol table
+        pass
+
+
+@contextlib.contextmanager
+def _redirected_fds(path: str) -> Iterator[None]:
+    sys.stdout.flush()
+    sys.stderr.flush()
+    _flush_c_stdio()
+    saved = [os.dup(1), os.dup(2)]
+    fd = os.open(path, os.O_WRONLY | os.O_APPEND)
+    try:
+        os.dup2(fd, 1)
+        os.dup2(fd, 2)
+        yield
+    finally:
+        _flush_c_stdio()
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os.dup2(saved[0], 1)
+        os.dup2(saved[1], 2)
+        for f in (*saved, fd):
+            os.close(f)
+
+
+@contextlib.contextmanager
+def _mujoco_warnings(sink: list[str]) -> Iterator[None]:
+    try:
+        import mujoco
+    except ImportError:
+        yield
+        return
+    previous = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(lambda text: sink.append(str(text)))
+    try:
+        yield
+    finally:
+        mujoco.set_mju_user_warning(previous)
+
+
+@contextlib.contextmanager
+def captured_engine_messages(*, native: bool = True) -> Iterator[EngineMessages]:
+    """Capture engine messages for the duration of the block (see the module doc).
+
+    ``native=False`` leaves the file descriptors alone (MuJoCo's callback only), for
+    callers that must keep writing to the terminal inside the block.
+    """
+    messages = EngineMessages()
+    with contextlib.ExitStack() as stack:
+        stack.enter_context(_mujoco_warnings(messages.mujoco))
+        if native:
+            fd, path = tempfile.mkstemp(prefix="mtr_dyn-engine-", suffix=".log")
+            os.close(fd)
+            stack.callback(os.unlink, path)
+            messages._path = path
+            stack.enter_context(_redirected_fds(path))
+        try:
+            yield messages
+        finally:
+            if native:
+                messages.drain()
+
+
+def message_counts(messages: EngineMessages) -> list[tuple[str, str, int]]:
+    """``(channel, message, count)`` for each distinct message, most frequent first.
+
+    Channels: ``"mujoco"`` (its warning callback) and ``"output"`` (native stdout and
+    stderr of any engine). MuJoCo's trailing ``Time = ...`` is dropped, so the same
+    warning at different times counts as one message.
+    """
+    counts: Counter[tuple[str, str]] = Counter()
+    for text in messages.mujoco:
+        counts["mujoco", _TIME_SUFFIX.sub("", text)[:MAX_MESSAGE_CHARS]] += 1
+    for text in messages.output:
+        counts["output", text[:MAX_MESSAGE_CHARS]] += 1
+    ranked = sorted(counts.items(), key=lambda kv: (-kv[1], kv[0]))
+    out = [(ch, msg, n) for (ch, msg), n in ranked[:MAX_DISTINCT_MESSAGES]]
+    rest = sum(n for _, n in ranked[MAX_DISTINCT_MESSAGES:])
+    if rest:
+        out.append(("output", f"{rest} more messages of other kinds", rest))
+    return out
+
+
+__all__ = ["EngineMessages", "captured_engine_messages", "message_counts"]
