@@ -215,11 +215,15 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
 
 def _cmd_references(args: argparse.Namespace) -> int:
+    """verify or update the reference files of --dir (default: find_references_dir)."""
     from mtr_dyn import references
 
+    if args.dir is not None and not args.dir.strip():
+        raise references.ReferenceFileError("--dir is empty; expected a folder")
+    directory = Path(args.dir) if args.dir is not None else references.find_references_dir()
     if args.action == "update":
-        return references.update(Path(args.dir), args.robot or None)
-    return references.verify(Path(args.dir), args.robot or None)
+        return references.update(directory, args.robot or None)
+    return references.verify(directory, args.robot or None)
 
 
 def _add_selection(p: argparse.ArgumentParser) -> None:
@@ -296,14 +300,49 @@ def build_parser() -> argparse.ArgumentParser:
     )
     report.set_defaults(func=_cmd_report)
 
-    refs = sub.add_parser("references", help="frozen engine values for regression")
-    refs.add_argument("action", choices=("verify", "update"))
+    refs_help = """\
+Frozen engine values for regression: one file <robot>.json per robot, holding a
+few seeded states and what Pinocchio and MuJoCo gave there (mass matrix, bias
+forces, gravity and the link Jacobians), with the versions and the sha256 of the
+URDF and SRDF they were made from.
+
+actions:
+  verify  check each file's structure and that it matches its robot, recompute
+          the values at the stored states with the installed engines, and compare
+          them with the stored ones (relative tolerance 1e-12); report a changed
+          URDF or SRDF and changed versions. Every file is checked, even after one
+          fails.
+  update  recompute the files of the --robot robots (default: the CI subset) and
+          replace each atomically; nothing is written until all are computed.
+
+exit codes:
+  0  verify: every file verified, nothing moved; update: the files are written
+  1  a value moved, a URDF or SRDF changed, or a reference file is damaged or does
+     not match its robot
+  2  bad input: an unknown --robot, a folder without reference files, no folder
+     found, or a file that is not a reference file at all (not JSON, not an
+     object, no "format": 1)
+
+folder (--dir): by default ./references when the current folder has one holding
+reference files, else the references/ folder of the source checkout mtr_dyn runs
+from. An installed package has none (nothing in site-packages is ever a default):
+pass --dir DIR, the references/ folder of the mtr_dyn checkout.
+"""
+    refs = sub.add_parser(
+        "references",
+        help="frozen engine values for regression (verify, update)",
+        description=refs_help,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    refs.add_argument("action", choices=("verify", "update"), help="see above")
     refs.add_argument(
         "--dir",
-        default=str(Path(__file__).resolve().parent.parent / "references"),
-        help="references folder",
+        metavar="DIR",
+        help="the references folder (default: see above)",
     )
-    refs.add_argument("--robot", action="append", metavar="NAME", help="only these robots")
+    refs.add_argument(
+        "--robot", action="append", metavar="NAME", help="only these robots (repeatable)"
+    )
     refs.set_defaults(func=_cmd_references)
     return parser
 

@@ -8,9 +8,29 @@ the command that wrote the file.
 
 * :func:`update` recomputes and rewrites the files, each atomically (temporary file
   and rename): an interrupted update leaves every old file intact.
-* :func:`verify` recomputes with the installed engines and reports what moved.
+* :func:`verify` checks each file's structure (:mod:`mtr_dyn.reference_schema`),
+  recomputes with the installed engines and reports what moved.
 * :func:`check_ours_against` compares *our* formulas with the stored engine values;
   it needs neither Pinocchio nor MuJoCo (only the URDF files of example-robot-data).
+
+Exit codes of :func:`verify` (and of ``mtr-dyn references verify``):
+
+* 0: every file verified and nothing moved;
+* 1: a value moved, a URDF or SRDF changed, or a reference file is damaged (a key
+  missing, of the wrong type or shape, a non-finite number) or does not match its
+  robot (named after another robot, a layout the URDF no longer gives);
+* 2: a file that is not a reference file at all (not JSON, not a JSON object, no
+  ``"format": 1``); and, raised as :class:`ReferenceFileError` (the CLI turns it into
+  exit 2 with one line): an unknown ``--robot``, a folder without reference files,
+  no folder found.
+
+Every file is verified even when one fails; the exit code is the worst of them.
+
+The folder, when ``--dir`` is not given (:func:`reference_dirs.find_references_dir`):
+``./references`` when the current folder has one holding reference files, else the
+``references/`` folder of the source checkout mtr_dyn runs from. A package installed
+into site-packages has no such folder, and none inside site-packages is ever chosen:
+pass ``--dir``.
 """
 
 from __future__ import annotations
@@ -30,6 +50,22 @@ import numpy as np
 
 from .atomic import write_text_atomic
 from .errors import MtrDynError
+from .reference_dirs import (
+    check_update_names,
+    check_writable_folder,
+    find_references_dir,
+    reference_files,
+    reference_path,
+)
+from .reference_schema import (
+    FORMAT,
+    REF_ENGINES,
+    REF_QUANTITIES,
+    NotAReferenceError,
+    ReferenceFileError,
+    check_layout_matches,
+    validate_reference,
+)
 
 #: Robots whose references are kept in git: small arms to full humanoids, fixed and
 #: floating bases, continuous joints, SRDF armature.
@@ -46,13 +82,9 @@ CI_ROBOTS: tuple[str, ...] = (
     "talos",
     "tiago_pro",
 )
-#: Quantities frozen per state (the cheap-to-store core; the rest derive from them).
-REF_QUANTITIES: tuple[str, ...] = ("mass_matrix", "bias_forces", "gravity", "jacobian")
-REF_ENGINES: tuple[str, ...] = ("pinocchio", "mujoco")
 #: States per robot and the seed they are drawn from (per robot: crosscheck.robot_seed).
 N_STATES = 4
 SEED = 20240501
-FORMAT = 1
 #: Same engine, same version, same inputs: the result is deterministic up to the order
 #: of floating-point sums (SIMD width, BLAS kernel chosen for the CPU), which moves
 #: values by a few ulp times the depth of the tree: ~1e-15 relative. 1e-12 leaves that
@@ -64,10 +96,6 @@ OURS_RTOL = 1e-10
 #: quantity over the stored states (see crosscheck's module docstring).
 REL_FLOOR_FRACTION = 1e-3
 _ERD_DIST = "example-robot-data"
-
-
-class ReferenceFileError(MtrDynError):
-    """A reference file is missing, unreadable or does not match its robot."""
 
 
 @dataclass(frozen=True)
@@ -135,27 +163,35 @@ def _dumps(obj: Any, indent: int = 0) -> str:
     return json.dumps(obj, allow_nan=False, separators=(",", ":"))
 
 
-def reference_path(directory: str | Path, robot: str) -> Path:
-    return Path(directory) / f"{robot.replace('/', '_')}.json"
-
-
 def load_reference(path: str | Path) -> dict[str, Any]:
-    """Read one reference file; raises :class:`ReferenceFileError` naming the file."""
+    """Read and validate one reference file (:func:`reference_schema.validate_reference`).
+
+    Raises:
+        NotAReferenceError: not UTF-8, not JSON, or not a reference file at all.
+        ReferenceFileError: unreadable, or damaged (names the key path).
+    """
     p = Path(path)
     try:
-        doc = json.loads(p.read_text(encoding="utf-8"))
-    except (OSError, json.JSONDecodeError) as exc:
-        raise ReferenceFileError(f"{p}: cannot read the reference file: {exc}") from exc
-    if doc.get("format") != FORMAT:
-        raise ReferenceFileError(f"{p}: format {doc.get('format')!r}, expected {FORMAT}")
-    return doc
-
-
-def reference_files(directory: str | Path, robots: Sequence[str] | None = None) -> list[Path]:
-    d = Path(directory)
-    if robots:
-        return [reference_path(d, r) for r in robots]
-    return sorted(d.glob("*.json"))
+        text = p.read_bytes().decode("utf-8")
+    except OSError as exc:
+        raise ReferenceFileError(f"cannot read the file: {exc.strerror or exc}", file=p) from exc
+    except UnicodeDecodeError as exc:
+        raise NotAReferenceError(
+            f"not UTF-8 text (byte {exc.start}): not a reference file", file=p
+        ) from None
+    try:
+        doc = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise NotAReferenceError(
+            f"not JSON ({exc.msg} at line {exc.lineno}, column {exc.colno}): "
+            "not a reference file",
+            file=p,
+        ) from None
+    except RecursionError:
+        raise NotAReferenceError(
+            "not JSON (nested too deeply): not a reference file", file=p
+        ) from None
+    return validate_reference(doc, p)
 
 
 # ------------------------------------------------------------------ computation --
@@ -262,14 +298,20 @@ def _command() -> str:
 def update(directory: str | Path, robots: Sequence[str] | None = None) -> int:
     """Rewrite ``directory/<robot>.json`` for ``robots`` (default :data:`CI_ROBOTS`).
 
-    Every document is computed before the first file is replaced, and each file is
+    The names and the folder are checked first (ReferenceFileError / UnknownRobotError);
+    every document is computed before the first file is replaced, and each file is
     replaced atomically: an interrupted or failing update leaves the old files intact.
+    Only the last folder of ``directory`` is created.
     """
-    names = list(robots or CI_ROBOTS)
+    d = Path(directory)
+    names = list(dict.fromkeys(robots or CI_ROBOTS))
+    check_update_names(names)
+    check_writable_folder(d)
     command = _command()
     docs = {name: build_reference(name, command) for name in names}
+    d.mkdir(exist_ok=True)
     for name, doc in docs.items():
-        path = reference_path(directory, name)
+        path = reference_path(d, name)
         write_text_atomic(path, _dumps(doc) + "\n")
         print(f"wrote {path} ({path.stat().st_size / 1024:.0f} KiB)")
     return 0
@@ -299,17 +341,41 @@ def _stored_source(doc: dict[str, Any]) -> tuple[Any, list[str]]:
     return src, problems
 
 
-def _load_stored_robot(doc: dict[str, Any]) -> tuple[Any, Any, list[str]]:
-    from .crosscheck import load_source_model
+def _load_stored_robot(doc: dict[str, Any], path: Path) -> tuple[Any, Any, list[str]]:
+    """Source, our model and problems of a validated reference file; the layout must
+    match the robot the stored URDF gives (ReferenceFileError otherwise)."""
+    from .crosscheck import jacobian_links, load_source_model
 
     src, problems = _stored_source(doc)
     robot = load_source_model(src)
-    if list(robot.joint_names) != doc["layout"]["joint_names"]:
-        problems.append(
-            f"{doc['robot']}: our joint order {list(robot.joint_names)} differs from the "
-            f"stored layout {doc['layout']['joint_names']}"
-        )
+    problems += check_layout_matches(path, doc["layout"], robot, jacobian_links(robot))
     return src, robot, problems
+
+
+def _check_standard_layout(doc: dict[str, Any], path: Path) -> None:
+    """The stored base and armature flags are those of the robot in example-robot-data."""
+    from .crosscheck import standard_sources
+    from .robots import UnknownRobotError
+
+    try:
+        (src,) = standard_sources([doc["robot"]])
+    except UnknownRobotError:
+        raise ReferenceFileError(
+            f"is {doc['robot']!r}, not a robot of example-robot-data", file=path, key="robot"
+        ) from None
+    lay = doc["layout"]
+    want = {
+        "floating_base": src.floating_base,
+        "use_srdf_armature": bool(src.srdf_path and src.use_srdf_armature),
+    }
+    for key, value in want.items():
+        if lay[key] != value:
+            raise ReferenceFileError(
+                f"is {json.dumps(lay[key])}, but {doc['robot']} of example-robot-data has "
+                f"{key} = {json.dumps(value)}",
+                file=path,
+                key=f"layout.{key}",
+            )
 
 
 def compare_values(
@@ -328,46 +394,65 @@ def compare_values(
     return rows, [r for r in rows if not r.max_rel <= rtol]
 
 
-def verify(directory: str | Path, robots: Sequence[str] | None = None) -> int:
-    """Recompute with the engines and compare with the stored values.
+def _verify_file(path: Path, now: dict[str, str]) -> tuple[int, str | None]:
+    """Verify one file, printing its lines; (exit code, robot to rewrite if it moved)."""
+    try:
+        doc = load_reference(path)
+        _check_standard_layout(doc, path)
+        src, robot, problems = _load_stored_robot(doc, path)
+        q, v = np.asarray(doc["states"]["q"]), np.asarray(doc["states"]["v"])
+        computed = _engine_values(src, robot, q, v)
+    except ReferenceFileError as exc:
+        print(f"FAIL {exc}" if exc.file else f"FAIL {path}: {exc}")
+        return (2 if isinstance(exc, NotAReferenceError) else 1), None
+    except (MtrDynError, KeyError, ValueError, RuntimeError) as exc:
+        print(f"FAIL {path}: {type(exc).__name__}: {exc}")
+        return 1, None
+    _, moved = compare_values(doc["robot"], doc["values"], computed, ENGINE_RTOL)
+    old = doc["provenance"]["versions"]
+    changed = [f"{k} {old.get(k)} -> {now[k]}" for k in now if old.get(k) != now[k]]
+    status = "FAIL" if moved or problems else "ok"
+    note = f" (versions changed: {', '.join(changed)})" if changed else ""
+    print(f"{status:4s} {doc['robot']}{note}")
+    for p in problems:
+        print(f"     {p}")
+    for m in moved:
+        print(f"     {m}")
+    return (1, doc["robot"]) if moved or problems else (0, None)
 
-    Prints one line per robot and one per moved quantity; returns 0 when nothing
-    moved, 1 when a value moved, a file hash changed or a file is missing/unreadable.
+
+def verify(directory: str | Path, robots: Sequence[str] | None = None) -> int:
+    """Check each file's structure, recompute with the engines and compare.
+
+    Prints one line per file and one per moved quantity, goes on after a failing file,
+    and returns the worst exit code (module docstring): 0 nothing moved, 1 a value or
+    file moved or a file is damaged, 2 a file is not a reference file at all.
+
+    Raises:
+        ReferenceFileError: no such folder, no reference files, a robot without a file.
     """
     from .crosscheck import versions
 
-    files = reference_files(directory, robots)
-    if not files:
-        print(f"no reference files in {directory}; run `mtr-dyn references update`")
-        return 1
+    d = Path(directory)
+    files = reference_files(d, robots)
     now = versions()
-    failures = 0
-    for path in files:
-        try:
-            doc = load_reference(path)
-            src, robot, problems = _load_stored_robot(doc)
-            q, v = np.asarray(doc["states"]["q"]), np.asarray(doc["states"]["v"])
-            computed = _engine_values(src, robot, q, v)
-        except (MtrDynError, KeyError, ValueError, RuntimeError) as exc:
-            print(f"FAIL {path.stem}: {type(exc).__name__}: {exc}")
-            failures += 1
-            continue
-        _, moved = compare_values(doc["robot"], doc["values"], computed, ENGINE_RTOL)
-        old = doc["provenance"]["versions"]
-        changed = [f"{k} {old.get(k)} -> {now[k]}" for k in now if old.get(k) != now[k]]
-        status = "FAIL" if moved or problems else "ok"
-        note = f" (versions changed: {', '.join(changed)})" if changed else ""
-        print(f"{status:4s} {doc['robot']}{note}")
-        for p in problems:
-            print(f"     {p}")
-        for m in moved:
-            print(f"     {m}")
-        failures += bool(moved or problems)
-    print(
-        f"# {len(files)} reference files, {failures} with changes"
-        + ("" if not failures else "; if the change is intended: mtr-dyn references update")
-    )
-    return 1 if failures else 0
+    results = [_verify_file(path, now) for path in files]
+    codes = [code for code, _ in results]
+    moved = [name for _, name in results if name]
+    advice = ""
+    if moved:
+        again = " ".join(f"--robot {shlex.quote(n)}" for n in moved)
+        advice = (
+            "; if the change is intended: mtr-dyn references update "
+            f"--dir {shlex.quote(str(d))} {again}"
+        )
+    if codes.count(1) > len(moved):
+        advice += "; a damaged file: restore it from git, or rewrite it with references update"
+    if 2 in codes:
+        advice += "; a file that is not a reference file: move it out of the folder"
+    bad = sum(code > 0 for code in codes)
+    print(f"# {len(files)} reference files in {d}, {bad} with problems{advice}")
+    return max(codes, default=0)
 
 
 def check_ours_against(
@@ -381,7 +466,7 @@ def check_ours_against(
     out = []
     for path in reference_files(directory, robots):
         doc = load_reference(path)
-        _, robot, problems = _load_stored_robot(doc)
+        _, robot, problems = _load_stored_robot(doc, path)
         q, v = np.asarray(doc["states"]["q"]), np.asarray(doc["states"]["v"])
         ours = _our_values(robot, q, v)
         rows, _ = compare_values(
@@ -396,10 +481,12 @@ __all__ = [
     "ENGINE_RTOL",
     "OURS_RTOL",
     "Moved",
+    "NotAReferenceError",
     "ReferenceFileError",
     "build_reference",
     "check_ours_against",
     "compare_values",
+    "find_references_dir",
     "load_reference",
     "update",
     "verify",

@@ -103,7 +103,7 @@ def test_moved_value_is_named():
 @pytest.mark.engines
 def test_verify_committed_references(capsys):
     assert refs.verify(REF_DIR) == 0
-    assert "0 with changes" in capsys.readouterr().out
+    assert "0 with problems" in capsys.readouterr().out
 
 
 @pytest.mark.engines
