@@ -125,10 +125,15 @@ class _Checker:
         )
         if not ok:
             raise self.fail(key, f"has shape {arr.shape}, expected {expected}")
-        arr = arr.astype(float)
+        try:
+            arr = arr.astype(float)
+        except OverflowError:  # a JSON integer beyond float's range
+            raise self.fail(key, "holds an integer beyond float range") from None
         if not np.all(np.isfinite(arr)):
             index = tuple(int(i) for i in np.argwhere(~np.isfinite(arr))[0])
-            raise self.fail(key, f"entry {index} is {arr[index]!r}, expected a finite number")
+            raise self.fail(
+                key, f"entry {list(index)} is {float(arr[index])}, expected a finite number"
+            )
         return arr
 
 
