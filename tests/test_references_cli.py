@@ -15,6 +15,8 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from mtr_dyn import reference_dirs
 from mtr_dyn import references as refs
@@ -338,3 +340,46 @@ def test_help_explains_the_actions(capsys):
     for code in ("0 ", "1 ", "2 "):
         assert f"\n  {code}" in text, code
     assert "``" not in text and "`" not in text
+
+
+# ------------------------------------------------------------ any damage at all --
+def _container_paths(node: Any, prefix: str = "") -> list[str]:
+    """Dotted paths of every key, and of the first item of every list (arrays are
+    stood for by their first row, so that the draw is not all array entries)."""
+    out = []
+    items = node.items() if isinstance(node, dict) else enumerate(node[:1])
+    for k, child in items:
+        path = f"{prefix}.{k}" if prefix else str(k)
+        out.append(path)
+        if isinstance(child, (dict, list)):
+            out += _container_paths(child, path)
+    return out
+
+
+_SMALL_DOC = _doc(SMALL)
+_JSON = st.recursive(
+    st.none() | st.booleans() | st.integers() | st.floats() | st.text(max_size=5),
+    lambda inner: st.lists(inner, max_size=3) | st.dictionaries(st.text(max_size=3), inner,
+                                                                max_size=3),
+    max_leaves=6,
+)
+
+
+@pytest.mark.engines
+@settings(max_examples=40, suppress_health_check=[HealthCheck.too_slow])
+@given(key=st.sampled_from(_container_paths(_SMALL_DOC)), value=_JSON | st.just(...))
+def test_any_damage_is_a_fail_line_or_harmless(key, value):
+    """One node of a real file replaced by any JSON value (or deleted): verify prints
+    lines and returns 0, 1 or 2; it never raises."""
+    import contextlib
+    import io
+    import tempfile
+
+    doc = _set(_SMALL_DOC, key, value)
+    with tempfile.TemporaryDirectory() as d:
+        Path(d, f"{SMALL}.json").write_text(json.dumps(doc), encoding="utf-8")
+        buf = io.StringIO()
+        with contextlib.redirect_stdout(buf):
+            code = refs.verify(d)
+    assert code in (0, 1, 2)
+    assert ("FAIL" in buf.getvalue()) == (code != 0), buf.getvalue()
