@@ -105,8 +105,14 @@ def test_the_run_has_one_of_each_status(small_doc):
 @pytest.mark.engines
 def test_files_written_and_nothing_else_touched(written, small_doc):
     out, index, _ = written
+    from mtr_dyn.atomic import CURRENT, RUN_PREFIX
+
     assert index == out / "index.html"
-    assert sorted(p.name for p in out.iterdir()) == ["index.html", "keep.txt", "results.json"]
+    names = sorted(p.name for p in out.iterdir())
+    runs = [n for n in names if n.startswith(RUN_PREFIX)]
+    assert len(runs) == 1  # the hidden run folder that both public names show
+    assert sorted(set(names) - set(runs)) == [CURRENT, "index.html", "keep.txt", "results.json"]
+    assert sorted(p.name for p in (out / runs[0]).iterdir()) == ["index.html", "results.json"]
     assert (out / "keep.txt").read_text() == "not ours"
     assert json.loads((out / "results.json").read_text())["robots"][1]["name"] == ROBOT_NAME
     assert not list(out.glob(".*.tmp")), "a temporary file was left behind"

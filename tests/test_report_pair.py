@@ -135,7 +135,7 @@ def test_write_report_interrupted_at_each_call_keeps_one_run(tmp_path, monkeypat
     for k in range(1, 40):
         calls = {"n": 0}
 
-        def interrupt(*args, _k=k, **kwargs):
+        def interrupt(*args, _k=k, calls=calls, **kwargs):
             calls["n"] += 1
             if calls["n"] == _k:
                 raise KeyboardInterrupt

@@ -4,8 +4,9 @@
   (mtr_dyn.atomic): interrupting a write after the temporary file is complete, or
   a whole ``mtr-dyn check --json`` process with SIGINT, leaves the previous file
   byte for byte and no temporary file behind.
-* ``mtr-dyn report --out DIR`` writes index.html and results.json and touches
-  nothing else in DIR.
+* ``mtr-dyn report --out DIR`` writes index.html and results.json (links through the
+  hidden ``.mtr_dyn-current`` to one ``.mtr_dyn-run-*`` folder, see
+  ``mtr_dyn.atomic.write_files_together``) and touches nothing else in DIR.
 * Paths in URDF text (``<mesh filename>``, ``package://``, ``file://``) are never
   opened, stat-ed or followed: by our reader (open/stat recorded in-process) and by
   the whole cross-check including both engines (system calls traced with strace).
@@ -131,7 +132,13 @@ def test_report_out_touches_only_its_own_files(tmp_path, monkeypatch, capsys):
     after = {p for p in out.rglob("*") if p.is_file()}
     for p, data in before.items():
         assert p.read_bytes() == data
-    assert {p.name for p in after - set(before)} <= {"index.html", "results.json"}
+    # New entries: the two public names and the report's hidden run folder and link.
+    new = {p.relative_to(out).parts[0] for p in after - set(before)}
+    new |= {p.name for p in out.iterdir()} - {p.relative_to(out).parts[0] for p in before}
+    from mtr_dyn.atomic import CURRENT, RUN_PREFIX
+
+    runs = {n for n in new if n.startswith(RUN_PREFIX)}
+    assert len(runs) == 1 and new - runs == {"index.html", "results.json", CURRENT}, new
 
 
 # ---------------------------------------------------------- no paths followed --

@@ -65,7 +65,7 @@ def snippet(r: dict[str, Any], quantity: str, w: dict[str, Any]) -> str:
         "# (cos θ, sin θ): map ours by name.",
     ]
     if fb:
-        lines.append("# Free flyer: ours = Pinocchio's (x, y, z, qx, qy, qz, qw), v = [Rᵀ ṗ, ω_base].")
+        lines.append("# Free flyer: ours = Pinocchio's (x, y, z, qx, qy, qz, qw), v = [Rᵀṗ, ω].")
     lines.append("q_pin, v_pin, a_pin = pin.neutral(model), np.zeros(model.nv), np.zeros(model.nv)")
     if fb:
         lines.append("q_pin[:7], v_pin[:6], a_pin[:6] = q[:7], v[:6], a[:6]")
@@ -119,7 +119,7 @@ def snippet(r: dict[str, Any], quantity: str, w: dict[str, Any]) -> str:
     lines += [
         "mujoco.mj_forward(m, d)",
         "M_mj = np.zeros((m.nv, m.nv))",
-        "mujoco.mj_fullM(m, M_mj, d.qM)",
+        "mujoco.mj_fullM(m, d, M_mj)",
         "M_mj = M_mj[np.ix_(idx_mj, idx_mj)]  # our dof order",
         "print('M (Pinocchio):', M.tolist())",
         "print('M (MuJoCo):', M_mj.tolist())",
