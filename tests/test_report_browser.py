@@ -60,7 +60,7 @@ def page(tmp_path_factory):
     with pytest.MonkeyPatch.context() as mp:
         doc = small_report_doc(tmp, mp)
     index = write_report(doc, tmp / "report")
-    url = index.resolve().as_uri()
+    url = index.absolute().as_uri()  # the public name: a link through .mtr_dyn-current
     dom = _run(browser, tmp / "profile-dom", "--dump-dom", url).stdout
     ARTIFACTS.mkdir(exist_ok=True)
     shot = tmp / "report.png"
