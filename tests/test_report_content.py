@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import html
 import json
+import os
 import re
 import subprocess
 import sys
@@ -199,3 +200,11 @@ def test_vacuous_robots_and_not_compared_cells():
         assert "nc" in cls.split() and style == "" and text == "nc"
     assert "Not compared:" in page and "engine messages" in page
     assert page.index('id="robot-1"') < page.index('id="robot-0"')  # vacuous before agree
+
+
+def test_lone_surrogates_become_backslash_escapes():
+    from mtr_dyn.report.public import escape_surrogates
+
+    text = escape_surrogates(os.fsdecode(b"ro\xffbot") + "-\ud800")
+    assert text == "ro\\xffbot-\\ud800"
+    text.encode("utf-8")  # encodes now

@@ -68,9 +68,12 @@ def _fmt_vec(x: list[float], prec: int = 5) -> str:
 
 
 def _worst_key(r: dict[str, Any]) -> float:
-    """Worst error relative to its tolerance over every comparison of a robot."""
+    """Worst error relative to its tolerance over the comparisons of a robot that were
+    made (not those listed as not compared)."""
+    skipped = _not_compared(r)
     return max(
-        (c["max_rel"] / max(c["tolerance"], 1e-300) for c in r.get("comparisons", [])),
+        (c["max_rel"] / max(c["tolerance"], 1e-300) for c in r.get("comparisons", [])
+         if (c["quantity"], c["pair"]) not in skipped),
         default=0.0,
     )
 
