@@ -259,11 +259,18 @@ class _Written:
 
     def __init__(self) -> None:
         self.paths: list[str] = []
+        self.writing: str | None = None  # an output being replaced (atomically)
 
     def message(self) -> str:
+        head = "mtr-dyn: interrupted; "
+        if self.writing:
+            return head + (
+                f"{self.writing} is either the previous one or the complete new one "
+                "(each output is replaced atomically)"
+            )
         if not self.paths:
-            return "mtr-dyn: interrupted; nothing was written (files of earlier runs are unchanged)"
-        return "mtr-dyn: interrupted; complete files written: " + ", ".join(self.paths)
+            return head + "nothing was written (files of earlier runs are unchanged)"
+        return head + "complete files written: " + ", ".join(self.paths)
 
 
 def _cmd_check(args: argparse.Namespace) -> int:
@@ -280,7 +287,9 @@ def _cmd_check(args: argparse.Namespace) -> int:
     if to_stdout:
         sys.stdout.write(_json_text(doc) + "\n")
     elif args.json is not None:
+        args.written.writing = f"--json {args.json}"
         write_text_atomic(args.json, _json_text(doc))
+        args.written.writing = None
         args.written.paths.append(args.json)
     return _exit_code(doc)
 
@@ -297,7 +306,9 @@ def _cmd_report(args: argparse.Namespace) -> int:
         t0 = time.perf_counter()
         doc["fault_injection"] = run_fault_injection(samples=4, seed=args.seed)
         seconds += time.perf_counter() - t0
+    args.written.writing = f"the report in {out} (index.html and results.json, one run)"
     index = write_report(doc, out)
+    args.written.writing = None
     args.written.paths.append(str(index))
     print(
         f"wrote {index} ({index.stat().st_size / 1024:.0f} KiB) for {len(doc['robots'])} "
