@@ -129,11 +129,15 @@ def from_dh(
         ModelError: for an empty table, an unknown kind, non-finite numbers, a negative
             mass or reversed limits (naming the row and value).
     """
-    if not rows:
-        raise ModelError("a DH table needs at least one row", file=name)
-    T0 = np.eye(4) if base is None else np.asarray(base, dtype=float)
+    rows = _rows(rows, name)
+    try:
+        T0 = np.eye(4) if base is None else np.asarray(base, dtype=float)
+    except (TypeError, ValueError):
+        raise ModelError(f"base={base!r} is not numeric", file=name, element="base",
+                         value=base) from None
     if T0.shape != (4, 4) or not np.all(np.isfinite(T0)):
-        raise ModelError(f"base must be a finite 4x4 transform, got shape {T0.shape}", file=name)
+        raise ModelError(f"base must be a finite 4x4 transform, got shape {T0.shape}",
+                         file=name, element="base", value=base)
     bodies = [Body("body0", 0.0, np.zeros(3), np.zeros((3, 3)), ("body0", "link0"))]
     frames = [Frame("body0", 0, np.eye(4)), Frame("link0", 0, T0)]
     joints: list[Joint] = []
@@ -142,22 +146,29 @@ def from_dh(
         where = f"DH row {i}"
         if row.kind not in ("revolute", "prismatic"):
             raise ModelError(f"kind={row.kind!r}; expected 'revolute' or 'prismatic'",
-                             file=name, element=where)
-        nums = np.array([row.theta, row.d, row.a, row.alpha, row.mass], dtype=float)
-        com = np.asarray(row.com, dtype=float)
-        inertia = np.asarray(row.inertia, dtype=float)
+                             file=name, element=where, value=row.kind)
+        nums = _numbers(row, name, where)
+        com = nums["com"]
+        inertia = nums["inertia"]
         if com.shape != (3,) or inertia.shape != (3, 3):
             raise ModelError(f"com shape {com.shape} / inertia shape {inertia.shape}; "
-                             "expected (3,) and (3, 3)", file=name, element=where)
-        if not (np.all(np.isfinite(nums)) and np.all(np.isfinite(com))
-                and np.all(np.isfinite(inertia))):
-            raise ModelError(f"non-finite number in {row!r}", file=name, element=where)
+                             "expected (3,) and (3, 3)", file=name, element=where,
+                             value=(row.com, row.inertia))
+        if not all(np.all(np.isfinite(v)) for v in nums.values()):
+            raise ModelError(f"non-finite number in {row!r}", file=name, element=where,
+                             value=row)
         if row.mass < 0.0:
-            raise ModelError(f"mass={row.mass!r} is negative", file=name, element=where)
+            raise ModelError(f"mass={row.mass!r} is negative", file=name, element=where,
+                             value=row.mass)
         default = DEFAULT_REVOLUTE_LIMITS if row.kind == "revolute" else DEFAULT_PRISMATIC_LIMITS
-        lower, upper = row.limits if row.limits is not None else default
+        limits = nums["limits"] if row.limits is not None else np.array(default)
+        if limits.shape != (2,):
+            raise ModelError(f"limits={row.limits!r}: expected (lower, upper)", file=name,
+                             element=where, value=row.limits)
+        lower, upper = limits
         if not lower <= upper:
-            raise ModelError(f"limits {row.limits!r}: lower > upper", file=name, element=where)
+            raise ModelError(f"limits {row.limits!r}: lower > upper", file=name, element=where,
+                             value=row.limits)
         F = dh_transform(row.theta, row.d, row.a, row.alpha)
         RF = F[:3, :3]
         joints.append(
@@ -175,10 +186,51 @@ def from_dh(
         bodies=tuple(bodies),
         joints=tuple(joints),
         frames=tuple(frames),
-        gravity=np.asarray(gravity, dtype=float),
-        armature=None if armature is None else np.asarray(armature, dtype=float),
+        gravity=gravity,  # type: ignore[arg-type]  # checked by Robot (ModelError)
+        armature=armature,  # type: ignore[arg-type]
         source=f"DH table ({len(rows)} rows)",
     )
+
+
+_ROW_HELP = (
+    "expected a DHRow(theta, d, a, alpha, kind='revolute'|'prismatic', mass, com, inertia, "
+    "limits), e.g. DHRow(a=0.5, alpha=0.0, mass=1.0)"
+)
+
+
+def _rows(rows: object, name: str) -> list[DHRow]:
+    """The table as a list of DHRow, or a ModelError naming the first bad row."""
+    try:
+        table = list(rows)  # type: ignore[call-overload]
+    except TypeError:
+        raise ModelError(f"rows={rows!r} is not a sequence of DH rows; {_ROW_HELP}",
+                         file=name, element="rows", value=rows) from None
+    if not table:
+        raise ModelError("a DH table needs at least one row", file=name, element="rows",
+                         value=rows)
+    for i, row in enumerate(table, start=1):
+        if not isinstance(row, DHRow):
+            raise ModelError(f"{row!r} ({type(row).__name__}) is not a row; {_ROW_HELP}",
+                             file=name, element=f"DH row {i}", value=row)
+    return table
+
+
+def _numbers(row: DHRow, name: str, where: str) -> dict[str, Array]:
+    """The numeric fields of a row as float arrays (a ModelError naming a bad one)."""
+    out = {}
+    for key in ("theta", "d", "a", "alpha", "mass", "com", "inertia", "limits"):
+        value = getattr(row, key)
+        if key == "limits" and value is None:
+            continue
+        try:
+            out[key] = np.asarray(value, dtype=float)
+        except (TypeError, ValueError):
+            raise ModelError(f"{key}={value!r} is not numeric", file=name, element=where,
+                             value=value) from None
+        if key in ("theta", "d", "a", "alpha", "mass") and out[key].shape != ():
+            raise ModelError(f"{key}={value!r}: expected one number", file=name,
+                             element=where, value=value)
+    return out
 
 
 def rpy_from_matrix(R: Array) -> Array:

@@ -86,13 +86,23 @@ def inertia_findings(name: str, mass: float, inertia: Array) -> list[Finding]:
     out: list[Finding] = []
     if not mass > 0.0:
         out.append(Finding("nonpositive_mass", name, f"mass {mass!r} kg is not > 0"))
-    scale = max(float(np.max(np.abs(inertia))), 1e-300)
-    asym = float(np.max(np.abs(inertia - inertia.T)))
-    if asym > INERTIA_CHECK_RTOL * scale:
-        out.append(Finding("asymmetric_inertia", name, f"|I - Iᵀ|max = {asym:.3g} kg m²"))
-    moments = np.linalg.eigvalsh((inertia + inertia.T) / 2.0)
-    tol = INERTIA_CHECK_RTOL * max(float(np.max(np.abs(moments))), 1e-300)
-    if np.any(moments <= tol) and mass > 0.0:
+    inertia = np.asarray(inertia, dtype=float)
+    if not np.all(np.isfinite(inertia)):
+        out.append(Finding("non_finite_inertia", name, "the inertia tensor is not finite"))
+        return out
+    # Every check is relative: work on I / max|I| (eigvalsh fails to converge on
+    # entries near 1e308), and give the moments back in kg m².
+    scale = float(np.max(np.abs(inertia)))
+    if scale == 0.0:
+        scale = 1.0
+    unit = inertia / scale
+    asym = float(np.max(np.abs(unit - unit.T)))
+    if asym > INERTIA_CHECK_RTOL:
+        out.append(Finding("asymmetric_inertia", name, f"|I - Iᵀ|max = {asym * scale:.3g} kg m²"))
+    unit_moments = np.linalg.eigvalsh((unit + unit.T) / 2.0)
+    moments = unit_moments * scale
+    tol = INERTIA_CHECK_RTOL * max(float(np.max(np.abs(unit_moments))), 1e-300)
+    if np.any(unit_moments <= tol) and mass > 0.0:
         out.append(
             Finding(
                 "inertia_not_positive_definite",
@@ -100,13 +110,14 @@ def inertia_findings(name: str, mass: float, inertia: Array) -> list[Finding]:
                 f"principal moments {np.array2string(moments, precision=6)} kg m² are not all > 0",
             )
         )
-    a, b, c = np.sort(moments)
+    a, b, c = np.sort(unit_moments)
     if a + b < c - tol:
+        sa, sb, sc = np.sort(moments)
         out.append(
             Finding(
                 "inertia_triangle_inequality",
                 name,
-                f"principal moments {a:.6g} + {b:.6g} < {c:.6g} kg m² "
+                f"principal moments {sa:.6g} + {sb:.6g} < {sc:.6g} kg m² "
                 "(no rigid body has such a tensor)",
             )
         )

@@ -24,6 +24,8 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
+from .errors import ModelError
+
 Array = NDArray[np.float64]
 JointKind = Literal["revolute", "continuous", "prismatic"]
 MOVABLE_KINDS: tuple[str, ...] = ("revolute", "continuous", "prismatic")
@@ -31,10 +33,21 @@ MOVABLE_KINDS: tuple[str, ...] = ("revolute", "continuous", "prismatic")
 DEFAULT_GRAVITY = (0.0, 0.0, -9.81)
 
 
-def _frozen_array(a: object, shape: tuple[int, ...] | None = None) -> Array:
-    out = np.array(a, dtype=float)
+def _frozen_array(
+    a: object, shape: tuple[int, ...] | None = None, what: str = "array", file: str | None = None
+) -> Array:
+    """A read-only float copy of ``a``; a ModelError naming ``what`` if it is not numeric
+    or not of ``shape``."""
+    try:
+        out = np.array(a, dtype=float)
+    except (TypeError, ValueError):
+        raise ModelError(
+            f"{what}={a!r} is not numeric", file=file, element=what, value=a
+        ) from None
     if shape is not None and out.shape != shape:
-        raise ValueError(f"expected shape {shape}, got {out.shape}")
+        raise ModelError(
+            f"{what} has shape {out.shape}, expected {shape}", file=file, element=what, value=a
+        )
     out.setflags(write=False)
     return out
 
@@ -80,8 +93,11 @@ class Body:
     links: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "com", _frozen_array(self.com, (3,)))
-        object.__setattr__(self, "inertia", _frozen_array(self.inertia, (3, 3)))
+        what = f"body {self.name!r}"
+        object.__setattr__(self, "com", _frozen_array(self.com, (3,), f"{what} com"))
+        object.__setattr__(
+            self, "inertia", _frozen_array(self.inertia, (3, 3), f"{what} inertia")
+        )
 
 
 @dataclass(frozen=True, slots=True)
@@ -108,8 +124,11 @@ class Joint:
     mimic: Mimic | None = None
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "placement", _frozen_array(self.placement, (4, 4)))
-        object.__setattr__(self, "axis", _frozen_array(self.axis, (3,)))
+        what = f"joint {self.name!r}"
+        object.__setattr__(
+            self, "placement", _frozen_array(self.placement, (4, 4), f"{what} placement")
+        )
+        object.__setattr__(self, "axis", _frozen_array(self.axis, (3,), f"{what} axis"))
 
     @property
     def is_revolute(self) -> bool:
@@ -126,7 +145,11 @@ class Frame:
     placement: Array
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "placement", _frozen_array(self.placement, (4, 4)))
+        object.__setattr__(
+            self,
+            "placement",
+            _frozen_array(self.placement, (4, 4), f"frame {self.name!r} placement"),
+        )
 
 
 @dataclass(frozen=True)
@@ -144,20 +167,42 @@ class Robot:
     source: str = ""
 
     def __post_init__(self) -> None:
+        file = self.source or self.name
         nb = len(self.bodies)
         if len(self.joints) != nb - 1:
-            raise ValueError(f"{nb} bodies need {nb - 1} joints, got {len(self.joints)}")
+            raise ModelError(
+                f"{nb} bodies need {nb - 1} joints, got {len(self.joints)}", file=file
+            )
         for j, joint in enumerate(self.joints):
             if joint.child != j + 1 or not 0 <= joint.parent <= j:
-                raise ValueError(f"joint {joint.name!r} breaks the topological layout")
-        object.__setattr__(self, "gravity", _frozen_array(self.gravity, (3,)))
+                raise ModelError(
+                    f"joint {joint.name!r} (parent {joint.parent}, child {joint.child}) breaks "
+                    f"the topological layout: joint {j} must move body {j + 1} from a body "
+                    f"< {j + 1}",
+                    file=file,
+                    element=f"joint {joint.name!r}",
+                )
+        gravity = _frozen_array(self.gravity, (3,), "gravity", file)
+        if not np.all(np.isfinite(gravity)):
+            raise ModelError(
+                f"gravity={self.gravity!r} is not finite (expected 3 finite numbers, m/s²)",
+                file=file,
+                element="gravity",
+                value=self.gravity,
+            )
+        object.__setattr__(self, "gravity", gravity)
         arm = np.zeros(self.nv) if self.armature is None else self.armature
-        object.__setattr__(self, "armature", _frozen_array(arm, (self.nv,)))
-        # Supports: the joints on the path root -> body, in increasing order.
-        supports: list[tuple[int, ...]] = [()]
-        for joint in self.joints:
-            supports.append(supports[joint.parent] + (joint.child - 1,))
-        object.__setattr__(self, "_supports", tuple(supports))
+        armature = _frozen_array(arm, (self.nv,), "armature", file)
+        if not np.all(np.isfinite(armature)):
+            raise ModelError(
+                f"armature={arm!r} is not finite", file=file, element="armature", value=arm
+            )
+        object.__setattr__(self, "armature", armature)
+        # The parent body of each body (-1 for the root): supports are built from it on
+        # demand, since storing every support costs O(n²) on a long chain.
+        parents = np.array([-1] + [joint.parent for joint in self.joints], dtype=np.intp)
+        parents.setflags(write=False)
+        object.__setattr__(self, "_parents", parents)
         if not self.frames:
             frames = tuple(Frame(b.name, i, np.eye(4)) for i, b in enumerate(self.bodies))
             object.__setattr__(self, "frames", frames)
@@ -206,8 +251,26 @@ class Robot:
         return tuple(f.name for f in self.frames)
 
     def support(self, body: int) -> tuple[int, ...]:
-        """Indices of the joints between the root and ``body`` (increasing)."""
-        return self._supports[body]  # type: ignore[attr-defined,no-any-return]
+        """Indices of the joints between the root and ``body`` (increasing).
+
+        Walks the parent array up from ``body``: O(depth), nothing stored per body.
+        """
+        parents: Array = self._parents  # type: ignore[attr-defined]
+        if not -len(parents) <= body < len(parents):
+            raise IndexError(f"robot {self.name!r} has no body {body} ({len(parents)} bodies)")
+        b = int(body) % len(parents)
+        path: list[int] = []
+        while b > 0:
+            path.append(b - 1)  # joint b - 1 moves body b
+            b = int(parents[b])
+        path.reverse()
+        return tuple(path)
+
+    def __repr__(self) -> str:
+        return (
+            f"Robot(name={self.name!r}, nq={self.nq}, nv={self.nv}, bodies={len(self.bodies)}, "
+            f"floating_base={self.floating_base}, source={self.source!r})"
+        )
 
     def frame(self, name: str) -> Frame:
         """The frame called ``name``; a :class:`KeyError` lists the valid names."""
