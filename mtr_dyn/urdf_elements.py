@@ -33,6 +33,10 @@ Array = NDArray[np.float64]
 MIN_AXIS_NORM = 1e-12
 
 SUPPORTED_JOINTS = ("revolute", "continuous", "prismatic", "fixed")
+# Largest mass (kg) or inertia entry (kg m²) accepted: about sqrt(float max), so that
+# squares and products in the dynamics (m d², norms of M) stay finite. Real bodies are
+# below 1e9 kg.
+MAX_INERTIAL = 1e150
 
 XML_SPACE = " \t\r\n"
 _XML_SPACE_RUN = re.compile("[ \t\r\n]+")
@@ -133,6 +137,15 @@ class ElementReader:
                              el.get(attr))
         return value
 
+    def _bounded(self, el: ET.Element, attr: str, value: float, where: str) -> None:
+        if abs(value) > MAX_INERTIAL:
+            raise self.error(
+                f"{attr}={el.get(attr)!r} is too large (|value| > {MAX_INERTIAL:g}: the "
+                "dynamics would overflow)",
+                where,
+                el.get(attr),
+            )
+
     def origin(self, parent: ET.Element, where: str) -> Array:
         el = parent.find("origin")
         if el is None:
@@ -187,6 +200,7 @@ class ElementReader:
         mass = self.scalar(mass_el, "value", None, w)
         if mass < 0.0:
             raise self.error(f"mass value={mass!r} is negative", w, mass_el.get("value"))
+        self._bounded(mass_el, "value", mass, w)
         in_el = inertial.find("inertia")
         if in_el is None:
             I_local = np.zeros((3, 3))
@@ -195,6 +209,8 @@ class ElementReader:
             v = {
                 k: self.scalar(in_el, k, 0.0, w) for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
             }
+            for k, x in v.items():
+                self._bounded(in_el, k, x, w)
             I_local = np.array(
                 [
                     [v["ixx"], v["ixy"], v["ixz"]],

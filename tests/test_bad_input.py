@@ -55,6 +55,14 @@ CASES: dict[str, list[str]] = {
     "unsupported_joint": ["<joint name='j1'>", "type='planar'", "not supported"],
     "mimic_missing": ["<joint name='j1'>/mimic", "'j_absent'", "names no <joint>"],
     "no_movable_joint": ["no movable joint", "are all fixed"],
+    # issue 10: numbers as XML Schema defines them, xacro left-overs, mimic cycles,
+    # negative damping, undeclared non-UTF-8 bytes, inertias that overflow.
+    "underscore_number": ["<link name='arm'>/inertial/mass", "value='1_000'", "not numeric"],
+    "xacro_left": ["<xacro:property>", "run xacro first"],
+    "mimic_cycle": ["'j1' -> 'j2' -> 'j1'", "cycle"],
+    "negative_damping": ["<joint name='j1'>/dynamics", "damping='-0.2'", "negative"],
+    "latin1_undeclared": ["not UTF-8", "byte 190", "no encoding is declared"],
+    "huge_inertia": ["<link name='arm'>/inertial/inertia", "ixx='1e308'", "too large"],
 }
 
 

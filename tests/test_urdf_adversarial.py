@@ -407,21 +407,29 @@ def test_from_dh_accepts_a_numpy_table_of_rows():
     assert from_dh(rows).nq == 1
 
 
-@pytest.mark.parametrize("big", ["1e308", "1.7e308"])
-def test_huge_inertias_are_never_a_numpy_error(big):
-    tensor = np.diag([float(big), float(big), 1.0])
-    inertia_findings("l", 1.0, tensor)  # no LinAlgError
-    inertial = (f'<inertial><mass value="1"/><inertia ixx="{big}" iyy="{big}" izz="{big}" '
+@pytest.mark.parametrize("big", [1e308, 1.7e308])
+def test_inertia_findings_survive_huge_tensors(big):
+    tensor = np.diag([big, big, 1.0])
+    kinds = {f.kind for f in inertia_findings("l", 1.0, tensor)}  # no LinAlgError
+    # The check is relative (INERTIA_CHECK_RTOL): a moment of 1 next to 1e308 is zero.
+    assert kinds == {"inertia_not_positive_definite"}
+    assert inertia_findings("l", 1.0, np.diag([big, big, big])) == []
+
+
+def test_huge_inertias_are_refused_naming_the_link():
+    inertial = ('<inertial><mass value="1"/><inertia ixx="1e308" iyy="1e308" izz="1e308" '
                 'ixy="0" ixz="0" iyz="0"/></inertial>')
-    text = doc(link("base") + link("arm", inertial) + link("tip", inertial)
-               + joint("j1", "base", "arm")
-               + joint("f", "arm", "tip", "fixed", "", '<origin xyz="1 0 0"/>'))
-    try:
-        robot = robot_from_urdf_text(text, file=FILE)
-    except ModelError as exc:
-        assert "'arm'" in str(exc)
-    else:
-        assert np.all(np.isfinite(robot.bodies[1].inertia))
+    err = refused(doc(link("base") + link("arm", inertial) + joint("j1", "base", "arm")),
+                  "<link name='arm'>/inertial/inertia", "ixx='1e308'", "too large")
+    assert err.value == "1e308"
+
+
+def test_merging_that_overflows_is_refused_naming_the_body():
+    """Masses and offsets below the bound whose parallel-axis term m d² overflows."""
+    heavy = '<inertial><mass value="1e150"/></inertial>'
+    text = doc(link("base") + link("arm", heavy) + link("tip", heavy) + joint("j1", "base", "arm")
+               + joint("f", "arm", "tip", "fixed", "", '<origin xyz="1e200 0 0"/>'))
+    refused(text, "'arm'", "overflows")
 
 
 def test_inertia_findings_scale_invariant():
