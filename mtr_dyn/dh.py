@@ -24,6 +24,7 @@ and the next joint's placement is ``F_i``. Each DH frame i is kept as a named
 from __future__ import annotations
 
 import math
+from collections import Counter
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Literal
@@ -289,7 +290,8 @@ def to_urdf(robot: Robot) -> str:
     """
     names = [b.name for b in robot.bodies]
     if len(set(names)) != len(names):
-        raise ModelError("two bodies share a name", file=robot.name)
+        dup = sorted(n for n, k in Counter(names).items() if k > 1)
+        raise ModelError(f"two bodies share a name: {dup!r}", file=robot.name, value=dup)
     lines = ['<?xml version="1.0"?>', f"<robot name={_xml_name(robot.name)}>"]
     for body in robot.bodies:
         lines.append(f"  <link name={_xml_name(body.name)}>")
@@ -313,10 +315,13 @@ def to_urdf(robot: Robot) -> str:
                 raise ModelError(
                     f"frame {frame.name!r} has its body's name but is not the body frame",
                     file=robot.name,
+                    value=frame.name,
                 )
             continue
         if frame.name in seen:
-            raise ModelError(f"two frames or bodies named {frame.name!r}", file=robot.name)
+            raise ModelError(
+                f"two frames or bodies named {frame.name!r}", file=robot.name, value=frame.name
+            )
         seen.add(frame.name)
         lines.append(f"  <link name={_xml_name(frame.name)}/>")
         extra += [

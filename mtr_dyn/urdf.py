@@ -88,7 +88,9 @@ def read_urdf_bytes(path: str | os.PathLike[str]) -> bytes:
     try:
         size = p.stat().st_size
     except OSError as exc:
-        raise ModelError(f"cannot read file: {exc.strerror}", file=str(p)) from None
+        raise ModelError(
+            f"cannot read file: {exc.strerror}", file=str(p), value=str(p)
+        ) from None
     if size > MAX_URDF_BYTES:
         raise ModelError(
             f"file is {size} bytes, over the limit of {MAX_URDF_BYTES}", file=str(p), value=size
@@ -96,7 +98,9 @@ def read_urdf_bytes(path: str | os.PathLike[str]) -> bytes:
     try:
         return p.read_bytes()
     except OSError as exc:
-        raise ModelError(f"cannot read file: {exc.strerror}", file=str(p)) from None
+        raise ModelError(
+            f"cannot read file: {exc.strerror}", file=str(p), value=str(p)
+        ) from None
 
 
 def decode_xml(data: bytes, file: str) -> str:
@@ -155,7 +159,9 @@ def parse_xml(text: str | bytes, file: str) -> ET.Element:
 
     if isinstance(text, (bytes, bytearray)):
         if len(text) > MAX_URDF_BYTES:
-            raise ModelError(f"text is over the limit of {MAX_URDF_BYTES} bytes", file=file)
+            raise ModelError(
+                f"text is over the limit of {MAX_URDF_BYTES} bytes", file=file, value=len(text)
+            )
         text = decode_xml(bytes(text), file)
     if not isinstance(text, str):
         raise ModelError(
@@ -165,7 +171,9 @@ def parse_xml(text: str | bytes, file: str) -> ET.Element:
             value=text,
         )
     if len(text.encode("utf-8", errors="replace")) > MAX_URDF_BYTES:
-        raise ModelError(f"text is over the limit of {MAX_URDF_BYTES} bytes", file=file)
+        raise ModelError(
+            f"text is over the limit of {MAX_URDF_BYTES} bytes", file=file, value=len(text)
+        )
     try:
         return DET.fromstring(text, forbid_dtd=False, forbid_entities=True, forbid_external=True)
     except DefusedXmlException as exc:
@@ -451,6 +459,7 @@ def _build(
         raise rd.error(
             "root link is 'world' (fixed to the world) but a floating base was asked for",
             "<link name='world'>",
+            "world",
         )
     body_names, parts, out_joints, frames = _walk(root_name, children)
     reached = {f.name for f in frames}
@@ -476,7 +485,8 @@ def _build(
         fixed = [j.name for j in joints.values()]
         raise rd.error(
             f"the robot has no movable joint: joints {fixed!r} are all fixed "
-            "(expected at least one revolute, continuous or prismatic joint)"
+            "(expected at least one revolute, continuous or prismatic joint)",
+            value=fixed,
         )
     return Robot(
         name=robot_name,

@@ -92,6 +92,32 @@ def test_error_cases_name_file_element_value(case):
         assert needle in message, (needle, message)
 
 
+#: error case -> the value the ModelError carries (the text as written in the file)
+VALUES = {
+    "non_numeric": "1 two 3",
+    "nan": "nan",
+    "inf": "inf 0 0",
+    "negative_mass": "-2",
+    "zero_axis": "0 0 0",
+    "unknown_link": "ghost",
+    "duplicate_link": "arm",
+    "duplicate_joint": "j1",
+    "planar": "planar",
+    "mimic_missing": "nope",
+    "not_robot_root": "model",
+}
+
+
+@pytest.mark.parametrize("case", sorted(VALUES))
+def test_error_carries_file_element_and_value(case):
+    text, _ = ERROR_CASES[case]
+    with pytest.raises(ModelError) as info:
+        robot_from_urdf_text(text, file=FILE)
+    err = info.value
+    assert err.file == FILE and err.value == VALUES[case]
+    assert err.reason in str(err) and (err.element is None or err.element in str(err))
+
+
 def test_external_entity_is_not_read():
     with pytest.raises(ModelError) as info:
         robot_from_urdf_text(EXTERNAL, file=FILE)
