@@ -3,6 +3,12 @@
 Safety: the text is parsed by defusedxml with entities and external references
 forbidden (no billion laughs, no file reads), files over ``MAX_URDF_BYTES`` are
 refused, and no path in the text (meshes) is ever opened.
+
+Input: a file's bytes are decoded by their byte-order mark, else the encoding their
+XML declaration names, else as UTF-8 (XML 1.0 §4.3.3). Numbers are XML Schema
+``xs:double`` (see :mod:`mtr_dyn.urdf_elements`). xacro left in the text (its
+elements, ``${...}`` or ``$(...)``) is refused with the advice to run xacro first.
+The tree is walked iteratively: a chain may have any number of links.
 """
 
 from __future__ import annotations
