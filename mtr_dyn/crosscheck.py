@@ -70,6 +70,10 @@ MAX_MODEL_REACH = 1e4
 # Memory the values of one robot may take (bytes): every quantity of every sample is
 # held by three implementations at once; beyond this the run would swap or die.
 MAX_CHECK_BYTES = 6 * 1024**3
+# Largest nv whose full Coriolis matrix (Christoffel symbols, nv³ numbers per state) is
+# compared with Pinocchio's: the largest standard robot has nv 60-some and takes < 1 s;
+# a 150-link chain took 27 s there, and 1,200 links ran out of 24 GiB.
+CORIOLIS_MATRIX_MAX_NV = 80
 # Sampling ranges: base position (m), velocities (rad/s, m/s), accelerations.
 BASE_POSITION_RANGE = 1.0
 VELOCITY_RANGE = 1.0
@@ -503,7 +507,18 @@ def _check_robot(
         res.findings.append(FindingRecord("body_table_failed", None, str(exc)))
     _diagnose(res, robot, values, q, v, a)
     if pin_robot is not None and "mtr_dyn" in values:
-        _coriolis_matrix_finding(res, robot, pin_robot, q, v)
+        if robot.nv <= CORIOLIS_MATRIX_MAX_NV:
+            _coriolis_matrix_finding(res, robot, pin_robot, q, v)
+        else:
+            res.findings.append(
+                FindingRecord(
+                    "coriolis_matrix",
+                    None,
+                    f"not compared with computeCoriolisMatrix: nv = {robot.nv} is over "
+                    f"{CORIOLIS_MATRIX_MAX_NV} (the Christoffel symbols cost nv³ memory and "
+                    "about nv⁴ time); C q̇ is compared above",
+                )
+            )
     _record_worst(res, values, q, v, a)
     res.status, res.error = _status(res, engine_errors, "mtr_dyn" in values)
     res.seconds = time.perf_counter() - t0
