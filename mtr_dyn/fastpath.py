@@ -54,6 +54,7 @@ the kernel path the chunk is :data:`KERNEL_CHUNK` (see :func:`chunk_size`).
 
 from __future__ import annotations
 
+import heapq
 import os
 import weakref
 from dataclasses import dataclass
@@ -100,12 +101,9 @@ _GROUP_OVERHEAD = 4000.0
 class _Group:
     bodies: Array  # (nG,) body indices
     cols: Array  # (nC,) v indices, increasing
-    support: Array  # (nG, 1, nC) 1.0 where the column is in the body's support
-    lin: Array  # (1, 1, nC) 1.0 for revolute columns (z × (c − o)), else 0
-    pri: Array  # (1, 1, nC) 1.0 for prismatic columns (z)
     flat: Array | None  # flat indices into (nv, nv) for the scatter, None if full
-    lin_s: Array  # (nG, 1, nC) support * lin
-    pri_s: Array  # (nG, 1, nC) support * pri
+    lin_s: Array  # (nG, 1, nC) 1.0 where the column is in the body's support and revolute
+    pri_s: Array  # (nG, 1, nC) 1.0 where the column is in the body's support and prismatic
 
 
 @dataclass(frozen=True)
@@ -131,51 +129,139 @@ def _group_cost(n_bodies: int, n_cols: int) -> float:
     return 6.0 * n_bodies * n_cols * (n_cols + 12.0) + _GROUP_OVERHEAD
 
 
-def _make_groups(robot: Robot) -> list[tuple[list[int], list[int]]]:
-    """Bodies with a nonempty support, one group per branch, greedily merged."""
-    nb = len(robot.bodies)
-    has_child = [False] * nb
+def _runs(robot: Robot) -> tuple[list[list[int]], list[int], list[int]]:
+    """The tree in depth-first order cut after every leaf: one run per branch.
+
+    Returns ``(runs, ncols, shared)``: run r is the bodies from the first one not on an
+    earlier branch down to leaf ``L_r``; its columns are the support of ``L_r``
+    (``ncols[r]`` of them, base columns included). ``shared[r]`` is the number of
+    columns runs r and r + 1 have in common: the support of ``lca(L_r, L_{r+1})``,
+    which in depth-first order is the parent of run r + 1's first body. So the
+    columns of consecutive runs r..s number ``Σ ncols − Σ shared`` (the union of the
+    root paths of depth-first-ordered leaves), and merging two neighbours is O(1).
+    """
+    nb, base = len(robot.bodies), robot.base_nv
+    children: list[list[int]] = [[] for _ in range(nb)]
     for joint in robot.joints:
-        has_child[joint.parent] = True
-    moving = [b for b in range(nb) if _support_v(robot, b)]
-    assigned: set[int] = set()
-    groups: list[tuple[set[int], set[int]]] = []
-    for leaf in (b for b in moving if not has_child[b]):
-        path = [b for b in moving if b not in assigned and _is_ancestor(robot, b, leaf)]
-        if path:
-            assigned.update(path)
-            groups.append((set(path), set(_support_v(robot, leaf))))
-    rest = [b for b in moving if b not in assigned]  # only for malformed trees
-    if rest:
-        cols = set().union(*(_support_v(robot, b) for b in rest))
-        groups.append((set(rest), cols))
-    merged = True
-    while merged and len(groups) > 1:
-        merged = False
-        best = None
-        for i in range(len(groups)):
-            for j in range(i + 1, len(groups)):
-                (bi, ci), (bj, cj) = groups[i], groups[j]
-                gain = (
-                    _group_cost(len(bi), len(ci))
-                    + _group_cost(len(bj), len(cj))
-                    - _group_cost(len(bi) + len(bj), len(ci | cj))
-                )
-                if gain > 0 and (best is None or gain > best[0]):
-                    best = (gain, i, j)
-        if best is not None:
-            _, i, j = best
-            groups[i] = (groups[i][0] | groups[j][0], groups[i][1] | groups[j][1])
-            del groups[j]
-            merged = True
-    return [(sorted(b), sorted(c)) for b, c in groups]
+        children[joint.parent].append(joint.child)
+    depth = [base] * nb  # columns in the support: base columns plus joints on the path
+    runs: list[list[int]] = []
+    ncols: list[int] = []
+    shared: list[int] = []
+    current: list[int] = []
+    stack = [0]
+    while stack:
+        b = stack.pop()
+        if b:
+            depth[b] = depth[robot.joints[b - 1].parent] + 1
+        if not current and runs:  # b starts a run: its parent is lca(previous leaf, next leaf)
+            shared.append(depth[robot.joints[b - 1].parent] if b else 0)
+        if depth[b]:  # a body with an empty support (the fixed root) belongs to no group
+            current.append(b)
+        if children[b]:
+            stack.extend(reversed(children[b]))  # visit children in index order
+        elif current:
+            runs.append(current)
+            ncols.append(depth[b])
+            current = []
+    return runs, ncols, shared
 
 
-def _is_ancestor(robot: Robot, a: int, b: int) -> bool:
-    """True when body a is on the path root -> b (b included)."""
-    while b != a and b != 0:
-        b = robot.joints[b - 1].parent
-    return b == a
+def _merge_runs(
+    sizes: list[int], ncols: list[int], shared: list[int]
+) -> tuple[list[tuple[int, int]], int]:
+    """Greedy merge of neighbouring runs while the cost model gains; ``(ranges, evaluated)``.
+
+    Repeatedly merges the neighbouring pair with the largest gain
+    ``cost(a) + cost(b) − cost(a ∪ b)`` (a heap of the pairs; stale entries are skipped),
+    until no pair gains. Neighbours in depth-first order share the most columns, and
+    each merge only changes the gains of its two new neighbour pairs, so the work is
+    O(G log G) for G runs. Returns the merged ranges ``[first, last]`` of run indices
+    and the number of gains evaluated (the work count tested in tests/test_fast_paths.py).
+    """
+    G = len(sizes)
+    nb, nc = list(sizes), list(ncols)  # per range, stored at its first run index
+    last = list(range(G))  # last run of the range starting at r
+    prev = [r - 1 for r in range(G)]
+    nxt = [r + 1 if r + 1 < G else -1 for r in range(G)]
+    alive = [True] * G
+    stamp = [0] * G  # bumped when the range starting at r changes
+    heap: list[tuple[float, int, int, int, int]] = []
+    evaluated = 0
+
+    def push(a: int) -> None:
+        nonlocal evaluated
+        b = nxt[a]
+        if a < 0 or b < 0:
+            return
+        evaluated += 1
+        merged = _group_cost(nb[a] + nb[b], nc[a] + nc[b] - shared[last[a]])
+        gain = _group_cost(nb[a], nc[a]) + _group_cost(nb[b], nc[b]) - merged
+        if gain > 0:
+            heapq.heappush(heap, (-gain, a, b, stamp[a], stamp[b]))
+
+    for r in range(G - 1):
+        push(r)
+    while heap:
+        _, a, b, sa, sb = heapq.heappop(heap)
+        if not (alive[a] and alive[b]) or stamp[a] != sa or stamp[b] != sb:
+            continue  # a stale pair: one side has merged since
+        nc[a] += nc[b] - shared[last[a]]
+        nb[a] += nb[b]
+        last[a] = last[b]
+        alive[b] = False
+        nxt[a] = nxt[b]
+        if nxt[a] >= 0:
+            prev[nxt[a]] = a
+        stamp[a] += 1
+        push(a)
+        if prev[a] >= 0:
+            push(prev[a])
+    return [(r, last[r]) for r in range(G) if alive[r]], evaluated
+
+
+def _make_groups(robot: Robot) -> list[tuple[list[int], list[int]]]:
+    """Bodies with a nonempty support, one group per branch, neighbours merged greedily.
+
+    A group's columns are the union of its bodies' supports (increasing v indices);
+    its bodies are in depth-first order, so a body's parent comes before it.
+    """
+    runs, ncols, shared = _runs(robot)
+    ranges, _ = _merge_runs([len(r) for r in runs], ncols, shared)
+    groups = []
+    mark = [-1] * len(robot.bodies)  # group that already holds a body's column(s)
+    for gi, (r0, r1) in enumerate(ranges):
+        bodies = [b for r in range(r0, r1 + 1) for b in runs[r]]
+        joints: list[int] = []
+        for r in range(r0, r1 + 1):  # the union of the leaves' root paths
+            b = runs[r][-1]
+            while b and mark[b] != gi:
+                mark[b] = gi
+                joints.append(b - 1)
+                b = robot.joints[b - 1].parent
+        base = list(range(6)) if robot.floating_base else []
+        groups.append((bodies, base + [robot.base_nv + j for j in sorted(joints)]))
+    return groups
+
+
+def _support_rows(robot: Robot, bodies: list[int], cols: list[int]) -> Array:
+    """(nG, nC) 1.0 where column ``cols[i]`` is in the support of body ``bodies[g]``.
+
+    A body's row is its parent's row plus its own joint's column when the parent is in
+    the group (row copies, no per-column Python work); otherwise it is built from the
+    support.
+    """
+    pos = {c: i for i, c in enumerate(cols)}
+    row_of = {b: g for g, b in enumerate(bodies)}
+    rows = np.zeros((len(bodies), len(cols)))
+    for g, b in enumerate(bodies):
+        parent = robot.joints[b - 1].parent if b else -1
+        if parent in row_of:
+            rows[g] = rows[row_of[parent]]
+            rows[g, pos[robot.base_nv + b - 1]] = 1.0
+        else:
+            rows[g, [pos[c] for c in _support_v(robot, b)]] = 1.0
+    return rows
 
 
 def _flat(cols: Array, nv: int) -> Array:
@@ -196,30 +282,20 @@ def plan(robot: Robot) -> _Plan:
     col_body = np.array([0] * off + [j.parent for j in robot.joints], dtype=int)
     groups = []
     for bodies, cols in _make_groups(robot):
-        support = np.zeros((len(bodies), 1, len(cols)))
-        for gi, b in enumerate(bodies):
-            sup = set(_support_v(robot, b))
-            support[gi, 0] = [c in sup for c in cols]
+        support = _support_rows(robot, bodies, cols)[:, None, :]
         c = np.array(cols, dtype=int)
-        full = len(cols) == nv
-        flat = None if full else _flat(c, nv)
+        rev = revolute[c].astype(float)[None, None, :]
         groups.append(
             _Group(
                 bodies=np.array(bodies, dtype=int),
                 cols=c,
-                support=support,
-                lin=revolute[c].astype(float)[None, None, :],
-                pri=(~revolute[c]).astype(float)[None, None, :],
-                flat=flat,
-                lin_s=support * revolute[c].astype(float)[None, None, :],
-                pri_s=support * (~revolute[c]).astype(float)[None, None, :],
+                flat=None if len(cols) == nv else _flat(c, nv),
+                lin_s=support * rev,
+                pri_s=support * (1.0 - rev),
             )
         )
     if len(groups) > 1 and any(g.flat is None for g in groups):  # a full group among others
-        groups = [
-            _Group(g.bodies, g.cols, g.support, g.lin, g.pri, _flat(g.cols, nv), g.lin_s, g.pri_s)
-            for g in groups
-        ]
+        groups = [_Group(g.bodies, g.cols, _flat(g.cols, nv), g.lin_s, g.pri_s) for g in groups]
     p = _Plan(
         nv=nv,
         nb=len(robot.bodies),
@@ -400,12 +476,7 @@ def packed(robot: Robot) -> _Packed:
         jC[j] = (PR, PR @ K, PR @ K @ K)
         jp[j] = joint.placement[:3, 3]
         jPa[j] = PR @ a
-    sups = [_support_v(robot, b) for b in range(nb)]
-    smax = max([len(x) for x in sups] + [1])
-    sup = np.zeros((nb, smax), dtype=np.int64)
-    for b, x in enumerate(sups):
-        sup[b, : len(x)] = x
-    pl = plan(robot)
+    sup, nsup = _padded_supports(robot)
     rev = ([0] * 3 + [1] * 3 if robot.floating_base else []) + [
         int(j.is_revolute) for j in robot.joints
     ]
@@ -417,19 +488,39 @@ def packed(robot: Robot) -> _Packed:
         jp=jp,
         jPa=jPa,
         jaxis=np.array([j.axis for j in robot.joints], dtype=float).reshape(nj, 3),
-        mass=np.ascontiguousarray(pl.masses, dtype=float),
+        mass=np.array([b.mass for b in robot.bodies], dtype=float),
         com=np.stack([b.com for b in robot.bodies]).astype(float),
-        inertia=np.ascontiguousarray(pl.inertia, dtype=float),
+        inertia=np.stack([b.inertia for b in robot.bodies]).astype(float),
         sup=sup,
-        nsup=np.array([len(x) for x in sups], dtype=np.int64),
+        nsup=nsup,
         col_rev=np.array(rev, dtype=np.int64).reshape(robot.nv),
-        col_body=np.ascontiguousarray(pl.col_body, dtype=np.int64),
+        col_body=np.array([0] * robot.base_nv + [j.parent for j in robot.joints], dtype=np.int64),
         armature=np.array(robot.armature, dtype=float),
         gravity=np.array(robot.gravity, dtype=float),
     )
     _PACKS[key] = (weakref.ref(robot), pk)
     weakref.finalize(robot, _PACKS.pop, key, None)
     return pk
+
+
+def _padded_supports(robot: Robot) -> tuple[Array, Array]:
+    """``sup`` (nb, max support) int64, body b's support v indices first (increasing), and ``nsup``.
+
+    Row b is its parent's row plus its own joint's column (row copies: O(nb · depth)
+    in C, no Python loop over columns). The array is inherently nb × depth: 32 MB
+    for a 2,000-link chain, 800 MB for a 10,000-link chain.
+    """
+    nb, base = len(robot.bodies), robot.base_nv
+    nsup = np.full(nb, base, dtype=np.int64)
+    for joint in robot.joints:
+        nsup[joint.child] = nsup[joint.parent] + 1
+    sup = np.zeros((nb, max(int(nsup.max()), 1)), dtype=np.int64)
+    sup[0, :base] = np.arange(base)
+    for joint in robot.joints:
+        b, n = joint.child, nsup[joint.parent]
+        sup[b, :n] = sup[joint.parent, :n]
+        sup[b, n] = base + b - 1
+    return sup, nsup
 
 
 def _c(x: Array) -> Array:
