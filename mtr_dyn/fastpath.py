@@ -466,7 +466,7 @@ def packed(robot: Robot) -> _Packed:
     hit = _PACKS.get(key)
     if hit is not None and hit[0]() is robot:
         return hit[1]
-    nj, nb = robot.n_joints, len(robot.bodies)
+    nj = robot.n_joints
     jC = np.zeros((nj, 3, 3, 3))
     jp = np.zeros((nj, 3))
     jPa = np.zeros((nj, 3))
