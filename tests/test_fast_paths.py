@@ -201,3 +201,146 @@ def test_chunk_size_follows_the_path(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.delenv(fastpath.NO_NUMBA_ENV)
     expected = fastpath.KERNEL_CHUNK if fastpath.numba_available() else fastpath.NUMPY_CHUNK
     assert expected == fastpath.chunk_size()
+
+
+# ----------------------------------------------------- the numpy path's plan --
+# The numpy path batches bodies into groups (fastpath.plan); the kernels and the
+# per-body sum of dynamics._mass_matrix_from_columns use no groups, so either is an
+# independent reference for the grouped D.
+
+#: Links of the large binary tree (about 11 levels deep): its plan took 151 s when
+#: the grouping compared every pair of groups at every merge (O(n³)).
+LARGE_TREE = 2000
+
+
+def _tree(parents: list[int], rng: np.random.Generator, floating: bool = False) -> Robot:
+    """A random tree: body c + 1 hangs from ``parents[c]`` (revolute or prismatic joints)."""
+    from mtr_dyn.model import Body, Joint
+    from mtr_dyn.rotations import matrix_from_rpy
+
+    def body(i: int) -> Body:
+        s = rng.uniform(1e-3, 0.05, 3)  # second moments: a valid inertia by construction
+        m = float(rng.uniform(0.1, 10.0))
+        inertia = m * np.diag([s[1] + s[2], s[0] + s[2], s[0] + s[1]])
+        return Body(f"b{i}", m, rng.uniform(-0.3, 0.3, 3), inertia)
+
+    bodies, joints = [body(0)], []
+    for c, par in enumerate(parents, start=1):
+        P = np.eye(4)
+        P[:3, :3] = matrix_from_rpy(rng.uniform(-np.pi, np.pi, 3))
+        P[:3, 3] = rng.uniform(-0.5, 0.5, 3)
+        axis = rng.normal(size=3)
+        kind = "prismatic" if rng.random() < 0.2 else "revolute"
+        joints.append(Joint(f"j{c}", kind, par, c, P, axis / np.linalg.norm(axis)))
+        bodies.append(body(c))
+    return Robot("tree", tuple(bodies), tuple(joints), floating_base=floating)
+
+
+def _binary_tree(n: int, rng: np.random.Generator) -> Robot:
+    return _tree([(c - 1) // 2 for c in range(1, n + 1)], rng)
+
+
+def _random_q(robot: Robot, rng: np.random.Generator, B: int = 1) -> np.ndarray:
+    q = np.zeros((B, robot.nq))
+    q[:, robot.base_nq :] = rng.uniform(-np.pi, np.pi, (B, robot.n_joints))
+    if robot.floating_base:
+        quat = rng.normal(size=(B, 4))
+        q[:, 3:7] = quat / np.linalg.norm(quat, axis=1, keepdims=True)
+    return configuration(robot, q)[0]
+
+
+def _per_body_D(robot: Robot, q: np.ndarray) -> np.ndarray:
+    kin = forward_kinematics_batch(robot, q)
+    return dyn._mass_matrix_from_columns(robot, dyn.body_columns(robot, kin), q.shape[0])
+
+
+def _check_plan(robot: Robot) -> None:
+    """Every body with a support is in exactly one group, whose columns hold its support."""
+    pl = fastpath.plan(robot)
+    seen: list[int] = []
+    for g in pl.groups:
+        cols = [int(c) for c in g.cols]
+        assert cols == sorted(set(cols))
+        union: set[int] = set()
+        for gi, b in enumerate(g.bodies):
+            sup = set(fastpath._support_v(robot, int(b)))
+            union |= sup
+            mask = g.lin_s[gi, 0] + g.pri_s[gi, 0]
+            assert {c for c, x in zip(cols, mask, strict=True) if x == 1.0} == sup
+            assert set(np.unique(mask)) <= {0.0, 1.0}
+        assert union == set(cols)  # no column that no body of the group needs
+        seen += [int(b) for b in g.bodies]
+    moving = [b for b in range(len(robot.bodies)) if fastpath._support_v(robot, b)]
+    assert sorted(seen) == moving
+
+
+@pytest.mark.parametrize("floating", [False, True], ids=["fixed", "floating"])
+@settings(max_examples=40)
+@given(data=st.data())
+def test_grouped_D_equals_the_per_body_sum(floating: bool, data: st.DataObject) -> None:
+    """The numpy path's groups give the D of the plain sum over bodies (random trees)."""
+    robot, _ = data.draw(robots(max_bodies=16, floating_base=floating), label="robot")
+    _check_plan(robot)
+    draws = [data.draw(states(robot), label=f"state{i}") for i in range(BATCH)]
+    q, v, a = _batch(robot, draws)
+    q, _ = configuration(robot, q)
+    floor, _ = _scales(robot, q, v, a)
+    D = fastpath.mass_matrix_chunk(robot, q, numba=False)
+    ref = _per_body_D(robot, q)
+    tol = sum_rtol(len(robot.bodies))
+    for i in range(BATCH):
+        assert rel_err(D[i], ref[i], floor) <= tol
+
+
+@pytest.mark.timeout(60)
+def test_large_binary_tree_plan_and_D() -> None:
+    """A 2,000-link binary tree: the plan is valid and both paths give the per-body D.
+
+    A hang guard only (no timed assertion): the old all-pairs grouping took 151 s here.
+    """
+    rng = np.random.default_rng(10)
+    robot = _binary_tree(LARGE_TREE, rng)
+    q = _random_q(robot, rng)
+    ref = _per_body_D(robot, q)
+    floor, _ = _scales(robot, q, np.zeros((1, robot.nv)), np.zeros((1, robot.nv)))
+    tol = sum_rtol(len(robot.bodies))
+    assert rel_err(fastpath.mass_matrix_chunk(robot, q, numba=False)[0], ref[0], floor) <= tol
+    if fastpath.numba_available():
+        assert rel_err(fastpath.mass_matrix_chunk(robot, q, numba=True)[0], ref[0], floor) <= tol
+    _check_plan(robot)
+
+
+def test_grouping_work_grows_like_n_log_n() -> None:
+    """Gains evaluated by the merge: O(G) for G branches, so ~4x from 500 to 2,000 links.
+
+    The old grouping evaluated every pair of groups before each merge (O(G³)): 64x.
+    """
+    counts = {}
+    for n in (500, LARGE_TREE):
+        runs, ncols, shared = fastpath._runs(_binary_tree(n, np.random.default_rng(n)))
+        G = len(runs)
+        _, counts[n] = fastpath._merge_runs([len(r) for r in runs], ncols, shared)
+        # One evaluation per neighbour pair at the start, two after each of < G merges.
+        assert counts[n] <= 3 * G
+    growth = (LARGE_TREE * np.log(LARGE_TREE)) / (500 * np.log(500))
+    assert counts[LARGE_TREE] / counts[500] <= growth
+
+
+@pytest.mark.timeout(60)
+def test_long_chain_plan_stays_the_size_of_its_supports() -> None:
+    """A 2,000-link chain: one group; plan and packed supports are n² numbers, no more.
+
+    A chain's supports are inherently 1 + 2 + … + n columns (the n x n support
+    pattern); the plan stores it twice (revolute and prismatic masks, float64) and
+    the kernels' padded list once (int64).
+    """
+    n = LARGE_TREE
+    robot = _tree(list(range(n)), np.random.default_rng(3))
+    pl = fastpath.plan(robot)
+    assert len(pl.groups) == 1 and pl.groups[0].cols.size == n
+    g = pl.groups[0]
+    assert g.lin_s.nbytes + g.pri_s.nbytes <= 2 * 8 * n * n
+    pk = fastpath.packed(robot)
+    assert pk.sup.shape == (n + 1, n)
+    assert [int(x) for x in pk.sup[n]] == list(range(n))  # the leaf's support: every joint
+    assert int(pk.nsup.sum()) == n * (n + 1) // 2
