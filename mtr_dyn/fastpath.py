@@ -96,12 +96,23 @@ def chunk_size() -> int:
 # product and element work plus a fixed cost for its numpy calls and scatter.
 _GROUP_OVERHEAD = 4000.0
 
+#: Largest support pattern of one group (bodies × columns). The numpy path holds a
+#: group's stacked Jacobians densely, so this bounds its work arrays to ~1.5 MB per
+#: state per array. Standard robots stay far below (talos: 8 × 16); a long chain
+#: (one branch of n bodies and n columns) is cut into pieces instead of an n × n group.
+_GROUP_ENTRIES_MAX = 1 << 15
+
+#: Bytes of numpy-path work arrays per pass: a chunk whose groups would need more is
+#: evaluated in slices of states (only large models, see :attr:`_Plan.max_states`).
+_WORK_BYTES_MAX = 256 << 20
+
 
 @dataclass(frozen=True)
 class _Group:
     bodies: Array  # (nG,) body indices
     cols: Array  # (nC,) v indices, increasing
-    flat: Array | None  # flat indices into (nv, nv) for the scatter, None if full
+    full: bool  # the group's columns are all of v: its block is added without a scatter
+    flat: Array | None  # flat indices into (nv, nv) for the scatter (None: full, or too large)
     lin_s: Array  # (nG, 1, nC) 1.0 where the column is in the body's support and revolute
     pri_s: Array  # (nG, 1, nC) 1.0 where the column is in the body's support and prismatic
 
@@ -115,6 +126,7 @@ class _Plan:
     masses: Array  # (nb,)
     inertia: Array  # (nb, 3, 3) body frame, about the com
     armature: Array  # (nv,)
+    max_states: int  # states per numpy pass that keep the work arrays within _WORK_BYTES_MAX
 
 
 _PLANS: dict[int, tuple[weakref.ref[Robot], _Plan]] = {}
@@ -161,10 +173,29 @@ def _runs(robot: Robot) -> tuple[list[list[int]], list[int], list[int]]:
         if children[b]:
             stack.extend(reversed(children[b]))  # visit children in index order
         elif current:
-            runs.append(current)
-            ncols.append(depth[b])
+            _cut(current, depth, runs, ncols, shared)
             current = []
     return runs, ncols, shared
+
+
+def _cut(
+    path: list[int], depth: list[int], runs: list[list[int]], ncols: list[int], shared: list[int]
+) -> None:
+    """Append a branch as runs of at most :data:`_GROUP_ENTRIES_MAX` bodies × columns.
+
+    A piece ending at body b has the columns of b's support (``depth[b]``); the next
+    piece starts at a child of b, so the two share exactly those columns.
+    """
+    piece: list[int] = []
+    for b in path:
+        if piece and (len(piece) + 1) * depth[b] > _GROUP_ENTRIES_MAX:
+            runs.append(piece)
+            ncols.append(depth[piece[-1]])
+            shared.append(depth[piece[-1]])
+            piece = []
+        piece.append(b)
+    runs.append(piece)
+    ncols.append(depth[piece[-1]])
 
 
 def _merge_runs(
@@ -195,7 +226,10 @@ def _merge_runs(
         if a < 0 or b < 0:
             return
         evaluated += 1
-        merged = _group_cost(nb[a] + nb[b], nc[a] + nc[b] - shared[last[a]])
+        cols = nc[a] + nc[b] - shared[last[a]]
+        if (nb[a] + nb[b]) * cols > _GROUP_ENTRIES_MAX:
+            return
+        merged = _group_cost(nb[a] + nb[b], cols)
         gain = _group_cost(nb[a], nc[a]) + _group_cost(nb[b], nc[b]) - merged
         if gain > 0:
             heapq.heappush(heap, (-gain, a, b, stamp[a], stamp[b]))
@@ -264,7 +298,14 @@ def _support_rows(robot: Robot, bodies: list[int], cols: list[int]) -> Array:
     return rows
 
 
-def _flat(cols: Array, nv: int) -> Array:
+#: Largest scatter index kept per group (nC² int64 entries, 512 kB); a larger group
+#: (only on long branches) scatters by (row, column) indexing instead.
+_FLAT_MAX = 1 << 16
+
+
+def _flat(cols: Array, nv: int) -> Array | None:
+    if cols.size == nv or cols.size**2 > _FLAT_MAX:
+        return None
     return (cols[:, None] * nv + cols[None, :]).ravel()
 
 
@@ -289,13 +330,15 @@ def plan(robot: Robot) -> _Plan:
             _Group(
                 bodies=np.array(bodies, dtype=int),
                 cols=c,
-                flat=None if len(cols) == nv else _flat(c, nv),
+                full=len(cols) == nv,
+                flat=_flat(c, nv),
                 lin_s=support * rev,
                 pri_s=support * (1.0 - rev),
             )
         )
-    if len(groups) > 1 and any(g.flat is None for g in groups):  # a full group among others
-        groups = [_Group(g.bodies, g.cols, _flat(g.cols, nv), g.lin_s, g.pri_s) for g in groups]
+    # Per state: ~8 arrays of a group's (nG, 6, nC) size (U, V, d, Jd, ...) plus the
+    # (nv, nv) result and the (nb, 3, 3) world inertias.
+    work = max([g.lin_s.size for g in groups] + [0]) * 6 * 8 * 8 + (nv * nv + 9 * nv) * 8
     p = _Plan(
         nv=nv,
         nb=len(robot.bodies),
@@ -304,6 +347,7 @@ def plan(robot: Robot) -> _Plan:
         masses=np.array([b.mass for b in robot.bodies]),
         inertia=np.stack([b.inertia for b in robot.bodies]),
         armature=np.asarray(robot.armature, dtype=float),
+        max_states=max(1, _WORK_BYTES_MAX // work),
     )
     _PLANS[id(robot)] = (weakref.ref(robot), p)
     return p
@@ -365,12 +409,14 @@ def _jacobians(fr: _Frame, g: _Group) -> tuple[Array, Array, Array]:
 
 
 def _scatter(out: Array, g: _Group, block: Array) -> None:
-    B = out.shape[0]
-    if g.flat is None:
+    B, nC = out.shape[0], g.cols.size
+    if g.full:
         out += block.reshape(out.shape)
-    else:
+    elif g.flat is not None:
         flat = out.reshape(B, -1)
         flat[:, g.flat] += block.reshape(B, -1)
+    else:
+        out[:, g.cols[:, None], g.cols[None, :]] += block.reshape(B, nC, nC)
 
 
 # ------------------------------------------------------- compiled kernels --
@@ -567,10 +613,17 @@ def mass_matrix_chunk(
     """
     if _use_numba(numba):
         return _nb_mass_matrix(robot, q, out)
-    if out is not None:
-        out[...] = mass_matrix_chunk(robot, q, numba=False)
-        return out
     pl = plan(robot)
+    if out is not None or q.shape[0] > pl.max_states:
+        if out is None:
+            out = np.empty((q.shape[0], pl.nv, pl.nv))
+        for i in range(0, q.shape[0], pl.max_states):
+            out[i : i + pl.max_states] = _numpy_mass_matrix(robot, pl, q[i : i + pl.max_states])
+        return out
+    return _numpy_mass_matrix(robot, pl, q)
+
+
+def _numpy_mass_matrix(robot: Robot, pl: _Plan, q: Array) -> Array:
     fr = _frame(robot, pl, q)
     B, n = q.shape[0], pl.nv
     D = np.zeros((B, n, n))
@@ -583,7 +636,7 @@ def mass_matrix_chunk(
         K = 6 * g.bodies.size
         Ur = U.reshape(B, K, -1)
         G = np.matmul(np.swapaxes(Ur, 1, 2), V.reshape(B, K, -1))
-        if g.flat is None:
+        if g.full:
             D += G
         else:
             _scatter(D, g, G)
@@ -597,6 +650,8 @@ def gravity_chunk(robot: Robot, q: Array, *, numba: bool | None = None) -> Array
     if _use_numba(numba):
         return _nb_bias(robot, q, None, None, True)
     pl = plan(robot)
+    if q.shape[0] > pl.max_states:
+        return np.concatenate([gravity_chunk(robot, q[s], numba=False) for s in _passes(pl, q)])
     fr = _frame(robot, pl, q)
     B = q.shape[0]
     out = np.zeros((B, pl.nv))
@@ -608,8 +663,13 @@ def gravity_chunk(robot: Robot, q: Array, *, numba: bool | None = None) -> Array
     return out
 
 
+def _passes(pl: _Plan, q: Array) -> list[slice]:
+    """Slices of at most ``pl.max_states`` states covering the chunk."""
+    return [slice(i, i + pl.max_states) for i in range(0, q.shape[0], pl.max_states)]
+
+
 def _scatter_vec(out: Array, g: _Group, x: Array) -> None:
-    if g.flat is None:
+    if g.full:
         out += x
     else:
         out[:, g.cols] += x
@@ -632,6 +692,12 @@ def bias_chunk(
     if _use_numba(numba):
         return _nb_bias(robot, q, v, a, gravity)
     pl = plan(robot)
+    if q.shape[0] > pl.max_states:
+        parts = [
+            bias_chunk(robot, q[s], v[s], None if a is None else a[s], gravity=gravity, numba=False)
+            for s in _passes(pl, q)
+        ]
+        return np.concatenate(parts)
     fr = _frame(robot, pl, q)
     B, nb = q.shape[0], pl.nb
     kin = fr.kin

@@ -328,19 +328,59 @@ def test_grouping_work_grows_like_n_log_n() -> None:
 
 @pytest.mark.timeout(60)
 def test_long_chain_plan_stays_the_size_of_its_supports() -> None:
-    """A 2,000-link chain: one group; plan and packed supports are n² numbers, no more.
+    """A 2,000-link chain: the plan is cut into bounded groups and stays O(support pattern).
 
-    A chain's supports are inherently 1 + 2 + … + n columns (the n x n support
-    pattern); the plan stores it twice (revolute and prismatic masks, float64) and
-    the kernels' padded list once (int64).
+    A chain's supports are inherently 1 + 2 + … + n columns. One n × n group would make
+    the numpy path hold 6 n² numbers per state per work array (192 MB here); the plan
+    instead cuts the branch into groups of at most ``_GROUP_ENTRIES_MAX`` bodies ×
+    columns, whose masks total at most twice the support pattern, and the numpy path
+    evaluates a chunk in passes of ``max_states`` states.
     """
     n = LARGE_TREE
-    robot = _tree(list(range(n)), np.random.default_rng(3))
+    rng = np.random.default_rng(3)
+    robot = _tree(list(range(n)), rng)
     pl = fastpath.plan(robot)
-    assert len(pl.groups) == 1 and pl.groups[0].cols.size == n
-    g = pl.groups[0]
-    assert g.lin_s.nbytes + g.pri_s.nbytes <= 2 * 8 * n * n
+    _check_plan(robot)
+    entries = [g.lin_s.size for g in pl.groups]
+    assert max(entries) <= fastpath._GROUP_ENTRIES_MAX
+    assert sum(entries) <= 2 * (n * (n + 1) // 2)
+    assert 1 <= pl.max_states < fastpath.NUMPY_CHUNK  # so a chunk is split into passes
     pk = fastpath.packed(robot)
     assert pk.sup.shape == (n + 1, n)
     assert [int(x) for x in pk.sup[n]] == list(range(n))  # the leaf's support: every joint
     assert int(pk.nsup.sum()) == n * (n + 1) // 2
+
+
+@settings(max_examples=10)
+@given(data=st.data())
+def test_numpy_passes_and_index_scatter_change_nothing(data: st.DataObject) -> None:
+    """Large models' plans (passes of few states, scatter without a flat index) give the same.
+
+    Forced on small random trees by shrinking the budgets: the same URDF loaded twice
+    gives two models, one planned with the defaults and one with one state per pass
+    and no flat scatter index.
+    """
+    from mtr_dyn.urdf import robot_from_urdf_text
+
+    robot, urdf = data.draw(robots(max_bodies=10), label="robot")
+    draws = [data.draw(states(robot), label=f"state{i}") for i in range(BATCH)]
+    q, v, a = _batch(robot, draws)
+    q, _ = configuration(robot, q)
+    small = robot_from_urdf_text(urdf, robot.floating_base)
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(fastpath, "_WORK_BYTES_MAX", 1)
+        mp.setattr(fastpath, "_FLAT_MAX", 0)
+        assert fastpath.plan(small).max_states == 1
+        assert all(g.flat is None for g in fastpath.plan(small).groups)
+    fD, fb = _scales(robot, q, v, a)
+    tol = sum_rtol(len(robot.bodies))
+    pairs = [
+        (lambda r: fastpath.mass_matrix_chunk(r, q, numba=False), fD),
+        (lambda r: fastpath.gravity_chunk(r, q, numba=False), fb),
+        (lambda r: fastpath.bias_chunk(r, q, v, numba=False), fb),
+        (lambda r: fastpath.bias_chunk(r, q, v, a, gravity=False, numba=False), fb),
+    ]
+    for fn, floor in pairs:
+        ref, got = fn(robot), fn(small)
+        assert got.shape == ref.shape
+        assert max(rel_err(got[i], ref[i], floor) for i in range(BATCH)) <= tol
