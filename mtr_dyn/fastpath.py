@@ -254,47 +254,46 @@ def _merge_runs(
     return [(r, last[r]) for r in range(G) if alive[r]], evaluated
 
 
-def _make_groups(robot: Robot) -> list[tuple[list[int], list[int]]]:
+def _make_groups(robot: Robot) -> list[tuple[list[int], Array]]:
     """Bodies with a nonempty support, one group per branch, neighbours merged greedily.
 
-    A group's columns are the union of its bodies' supports (increasing v indices);
-    its bodies are in depth-first order, so a body's parent comes before it.
+    A group's columns are the union of its bodies' supports (increasing v indices),
+    i.e. of its leaves' supports; its bodies are in depth-first order, so a body's
+    parent in the group comes before it.
     """
     runs, ncols, shared = _runs(robot)
     ranges, _ = _merge_runs([len(r) for r in runs], ncols, shared)
     groups = []
-    mark = [-1] * len(robot.bodies)  # group that already holds a body's column(s)
-    for gi, (r0, r1) in enumerate(ranges):
+    for r0, r1 in ranges:
         bodies = [b for r in range(r0, r1 + 1) for b in runs[r]]
-        joints: list[int] = []
-        for r in range(r0, r1 + 1):  # the union of the leaves' root paths
-            b = runs[r][-1]
-            while b and mark[b] != gi:
-                mark[b] = gi
-                joints.append(b - 1)
-                b = robot.joints[b - 1].parent
-        base = list(range(6)) if robot.floating_base else []
-        groups.append((bodies, base + [robot.base_nv + j for j in sorted(joints)]))
+        paths = [_support_array(robot, runs[r][-1]) for r in range(r0, r1 + 1)]
+        cols = paths[0] if len(paths) == 1 else np.unique(np.concatenate(paths))
+        groups.append((bodies, cols))
     return groups
 
 
-def _support_rows(robot: Robot, bodies: list[int], cols: list[int]) -> Array:
+def _support_array(robot: Robot, b: int) -> Array:
+    """v indices of body b's support, increasing (base columns first)."""
+    sup = np.asarray(robot.support(b), dtype=int) + robot.base_nv
+    return np.concatenate([np.arange(robot.base_nv), sup])
+
+
+def _support_rows(robot: Robot, bodies: list[int], cols: Array) -> Array:
     """(nG, nC) 1.0 where column ``cols[i]`` is in the support of body ``bodies[g]``.
 
     A body's row is its parent's row plus its own joint's column when the parent is in
     the group (row copies, no per-column Python work); otherwise it is built from the
     support.
     """
-    pos = {c: i for i, c in enumerate(cols)}
     row_of = {b: g for g, b in enumerate(bodies)}
-    rows = np.zeros((len(bodies), len(cols)))
+    rows = np.zeros((len(bodies), cols.size))
     for g, b in enumerate(bodies):
         parent = robot.joints[b - 1].parent if b else -1
         if parent in row_of:
             rows[g] = rows[row_of[parent]]
-            rows[g, pos[robot.base_nv + b - 1]] = 1.0
+            rows[g, np.searchsorted(cols, robot.base_nv + b - 1)] = 1.0
         else:
-            rows[g, [pos[c] for c in _support_v(robot, b)]] = 1.0
+            rows[g, np.searchsorted(cols, _support_array(robot, b))] = 1.0
     return rows
 
 
@@ -324,7 +323,7 @@ def plan(robot: Robot) -> _Plan:
     groups = []
     for bodies, cols in _make_groups(robot):
         support = _support_rows(robot, bodies, cols)[:, None, :]
-        c = np.array(cols, dtype=int)
+        c = cols
         rev = revolute[c].astype(float)[None, None, :]
         groups.append(
             _Group(
