@@ -8,12 +8,20 @@ the arithmetic is arranged differently:
   revolute for the angular ones), so a link Jacobian column at the com ``c_b`` is
   ``[z_k × (c_b − o_k); z_k]`` (revolute) or ``[z_k; 0]`` (prismatic), and zero
   when k is not in the support of body b.
-* **Groups.** Bodies are split into groups (one per branch of the tree, merged
-  when that is cheaper); a group keeps the union of its bodies' supports as its
-  columns, so its stacked Jacobian ``U`` (6 rows per body, world frame) is dense
-  but for the zeros of the support pattern. With ``V = M U`` (``M = diag(m I₃,
-  R I Rᵀ)`` per body) ``Σ_b J_bᵀ M_b J_b = Uᵀ V``: one batched matrix product per
-  group, i.e. the lecture's ``D = Σ m J_vᵀ J_v + J_ωᵀ R I Rᵀ J_ω`` summed by BLAS.
+* **Groups** (numpy path only; the kernels loop over bodies). Bodies are split
+  into groups; a group keeps the union of its bodies' supports as its columns, so
+  its stacked Jacobian ``U`` (6 rows per body, world frame) is dense but for the
+  zeros of the support pattern. With ``V = M U`` (``M = diag(m I₃, R I Rᵀ)`` per
+  body) ``Σ_b J_bᵀ M_b J_b = Uᵀ V``: one batched matrix product per group, i.e. the
+  lecture's ``D = Σ m J_vᵀ J_v + J_ωᵀ R I Rᵀ J_ω`` summed by BLAS. Fewer, larger
+  groups pay fewer numpy calls but multiply more zeros, so the plan starts from one
+  group per branch (the depth-first order cut after each leaf) and merges
+  neighbouring groups while a cost model gains. Neighbours in depth-first order
+  share the most columns, and the columns of a merged range are counted in O(1)
+  (``Σ`` leaf depths ``− Σ`` depths of consecutive leaves' common ancestors), so
+  the plan costs O(n log n) (a heap of neighbour pairs) plus the size of the support
+  pattern itself. A long branch is cut so that no group exceeds
+  ``_grouping._GROUP_ENTRIES_MAX`` bodies × columns (:mod:`mtr_dyn._grouping`).
 * **Bias without the (n, n, n) tensor.** Contracting the Christoffel symbols
   with q̇ twice gives the identity ``Σ_ij c_ijk q̇_i q̇_j = (Ḋ q̇ − ½ ∂(q̇ᵀ D q̇)/∂q)_k``.
   With ``D = Σ_b J_bᵀ M_b J_b``, the rules ``∂(J_v q̇)/∂q_k = J̇_v,k`` (a velocity
@@ -36,7 +44,8 @@ the arithmetic is arranged differently:
 
 Layout: batch first, chunks of :data:`NUMPY_CHUNK` states (they fit in cache), no
 Python loop over states; Python loops run over joints (forward kinematics) and
-over groups only.
+over groups only. The plan (groups, masks, scatter indices) is built once per
+model and cached; the kernels need only :func:`packed` (padded support lists).
 
 Compiled kernels (optional). When numba imports (extra ``fast``:
 ``pip install -e '.[fast]'``), the chunk functions hand the whole chunk to the
@@ -54,7 +63,6 @@ the kernel path the chunk is :data:`KERNEL_CHUNK` (see :func:`chunk_size`).
 
 from __future__ import annotations
 
-import heapq
 import os
 import weakref
 from dataclasses import dataclass
@@ -63,6 +71,7 @@ from types import ModuleType
 import numpy as np
 from numpy.typing import NDArray
 
+from ._grouping import _make_groups, _support_rows
 from .kinematics import Kinematics, forward_kinematics_batch
 from .model import Robot
 from .rotations import cross
@@ -72,7 +81,8 @@ Array = NDArray[np.float64]
 #: States per chunk of the numpy path: large enough to amortise numpy's per-call
 #: cost, small enough for the per-group work arrays (tens of kB per state on a
 #: 38-dof tree) to stay in cache. Peak memory is a few hundred MB at most, whatever
-#: the batch size.
+#: the batch size: a model whose groups need more per state is evaluated in passes
+#: of fewer states (:data:`_WORK_BYTES_MAX`), down to one state.
 NUMPY_CHUNK = 512
 
 #: States per chunk of the compiled kernels: their work arrays are per state (a few
@@ -91,16 +101,6 @@ def chunk_size() -> int:
     """
     return KERNEL_CHUNK if _use_numba(None) else NUMPY_CHUNK
 
-
-# Cost model used to group bodies (flop-equivalents per state): a group pays its
-# product and element work plus a fixed cost for its numpy calls and scatter.
-_GROUP_OVERHEAD = 4000.0
-
-#: Largest support pattern of one group (bodies × columns). The numpy path holds a
-#: group's stacked Jacobians densely, so this bounds its work arrays to ~1.5 MB per
-#: state per array. Standard robots stay far below (talos: 8 × 16); a long chain
-#: (one branch of n bodies and n columns) is cut into pieces instead of an n × n group.
-_GROUP_ENTRIES_MAX = 1 << 15
 
 #: Bytes of numpy-path work arrays per pass: a chunk whose groups would need more is
 #: evaluated in slices of states (only large models, see :attr:`_Plan.max_states`).
@@ -130,171 +130,6 @@ class _Plan:
 
 
 _PLANS: dict[int, tuple[weakref.ref[Robot], _Plan]] = {}
-
-
-def _support_v(robot: Robot, b: int) -> list[int]:
-    base = list(range(6)) if robot.floating_base else []
-    return base + [robot.base_nv + j for j in robot.support(b)]
-
-
-def _group_cost(n_bodies: int, n_cols: int) -> float:
-    return 6.0 * n_bodies * n_cols * (n_cols + 12.0) + _GROUP_OVERHEAD
-
-
-def _runs(robot: Robot) -> tuple[list[list[int]], list[int], list[int]]:
-    """The tree in depth-first order cut after every leaf: one run per branch.
-
-    Returns ``(runs, ncols, shared)``: run r is the bodies from the first one not on an
-    earlier branch down to leaf ``L_r``; its columns are the support of ``L_r``
-    (``ncols[r]`` of them, base columns included). ``shared[r]`` is the number of
-    columns runs r and r + 1 have in common: the support of ``lca(L_r, L_{r+1})``,
-    which in depth-first order is the parent of run r + 1's first body. So the
-    columns of consecutive runs r..s number ``Σ ncols − Σ shared`` (the union of the
-    root paths of depth-first-ordered leaves), and merging two neighbours is O(1).
-    """
-    nb, base = len(robot.bodies), robot.base_nv
-    children: list[list[int]] = [[] for _ in range(nb)]
-    for joint in robot.joints:
-        children[joint.parent].append(joint.child)
-    depth = [base] * nb  # columns in the support: base columns plus joints on the path
-    runs: list[list[int]] = []
-    ncols: list[int] = []
-    shared: list[int] = []
-    current: list[int] = []
-    stack = [0]
-    while stack:
-        b = stack.pop()
-        if b:
-            depth[b] = depth[robot.joints[b - 1].parent] + 1
-        if not current and runs:  # b starts a run: its parent is lca(previous leaf, next leaf)
-            shared.append(depth[robot.joints[b - 1].parent] if b else 0)
-        if depth[b]:  # a body with an empty support (the fixed root) belongs to no group
-            current.append(b)
-        if children[b]:
-            stack.extend(reversed(children[b]))  # visit children in index order
-        elif current:
-            _cut(current, depth, runs, ncols, shared)
-            current = []
-    return runs, ncols, shared
-
-
-def _cut(
-    path: list[int], depth: list[int], runs: list[list[int]], ncols: list[int], shared: list[int]
-) -> None:
-    """Append a branch as runs of at most :data:`_GROUP_ENTRIES_MAX` bodies × columns.
-
-    A piece ending at body b has the columns of b's support (``depth[b]``); the next
-    piece starts at a child of b, so the two share exactly those columns.
-    """
-    piece: list[int] = []
-    for b in path:
-        if piece and (len(piece) + 1) * depth[b] > _GROUP_ENTRIES_MAX:
-            runs.append(piece)
-            ncols.append(depth[piece[-1]])
-            shared.append(depth[piece[-1]])
-            piece = []
-        piece.append(b)
-    runs.append(piece)
-    ncols.append(depth[piece[-1]])
-
-
-def _merge_runs(
-    sizes: list[int], ncols: list[int], shared: list[int]
-) -> tuple[list[tuple[int, int]], int]:
-    """Greedy merge of neighbouring runs while the cost model gains; ``(ranges, evaluated)``.
-
-    Repeatedly merges the neighbouring pair with the largest gain
-    ``cost(a) + cost(b) − cost(a ∪ b)`` (a heap of the pairs; stale entries are skipped),
-    until no pair gains. Neighbours in depth-first order share the most columns, and
-    each merge only changes the gains of its two new neighbour pairs, so the work is
-    O(G log G) for G runs. Returns the merged ranges ``[first, last]`` of run indices
-    and the number of gains evaluated (the work count tested in tests/test_fast_paths.py).
-    """
-    G = len(sizes)
-    nb, nc = list(sizes), list(ncols)  # per range, stored at its first run index
-    last = list(range(G))  # last run of the range starting at r
-    prev = [r - 1 for r in range(G)]
-    nxt = [r + 1 if r + 1 < G else -1 for r in range(G)]
-    alive = [True] * G
-    stamp = [0] * G  # bumped when the range starting at r changes
-    heap: list[tuple[float, int, int, int, int]] = []
-    evaluated = 0
-
-    def push(a: int) -> None:
-        nonlocal evaluated
-        b = nxt[a]
-        if a < 0 or b < 0:
-            return
-        evaluated += 1
-        cols = nc[a] + nc[b] - shared[last[a]]
-        if (nb[a] + nb[b]) * cols > _GROUP_ENTRIES_MAX:
-            return
-        merged = _group_cost(nb[a] + nb[b], cols)
-        gain = _group_cost(nb[a], nc[a]) + _group_cost(nb[b], nc[b]) - merged
-        if gain > 0:
-            heapq.heappush(heap, (-gain, a, b, stamp[a], stamp[b]))
-
-    for r in range(G - 1):
-        push(r)
-    while heap:
-        _, a, b, sa, sb = heapq.heappop(heap)
-        if not (alive[a] and alive[b]) or stamp[a] != sa or stamp[b] != sb:
-            continue  # a stale pair: one side has merged since
-        nc[a] += nc[b] - shared[last[a]]
-        nb[a] += nb[b]
-        last[a] = last[b]
-        alive[b] = False
-        nxt[a] = nxt[b]
-        if nxt[a] >= 0:
-            prev[nxt[a]] = a
-        stamp[a] += 1
-        push(a)
-        if prev[a] >= 0:
-            push(prev[a])
-    return [(r, last[r]) for r in range(G) if alive[r]], evaluated
-
-
-def _make_groups(robot: Robot) -> list[tuple[list[int], Array]]:
-    """Bodies with a nonempty support, one group per branch, neighbours merged greedily.
-
-    A group's columns are the union of its bodies' supports (increasing v indices),
-    i.e. of its leaves' supports; its bodies are in depth-first order, so a body's
-    parent in the group comes before it.
-    """
-    runs, ncols, shared = _runs(robot)
-    ranges, _ = _merge_runs([len(r) for r in runs], ncols, shared)
-    groups = []
-    for r0, r1 in ranges:
-        bodies = [b for r in range(r0, r1 + 1) for b in runs[r]]
-        paths = [_support_array(robot, runs[r][-1]) for r in range(r0, r1 + 1)]
-        cols = paths[0] if len(paths) == 1 else np.unique(np.concatenate(paths))
-        groups.append((bodies, cols))
-    return groups
-
-
-def _support_array(robot: Robot, b: int) -> Array:
-    """v indices of body b's support, increasing (base columns first)."""
-    sup = np.asarray(robot.support(b), dtype=int) + robot.base_nv
-    return np.concatenate([np.arange(robot.base_nv), sup])
-
-
-def _support_rows(robot: Robot, bodies: list[int], cols: Array) -> Array:
-    """(nG, nC) 1.0 where column ``cols[i]`` is in the support of body ``bodies[g]``.
-
-    A body's row is its parent's row plus its own joint's column when the parent is in
-    the group (row copies, no per-column Python work); otherwise it is built from the
-    support.
-    """
-    row_of = {b: g for g, b in enumerate(bodies)}
-    rows = np.zeros((len(bodies), cols.size))
-    for g, b in enumerate(bodies):
-        parent = robot.joints[b - 1].parent if b else -1
-        if parent in row_of:
-            rows[g] = rows[row_of[parent]]
-            rows[g, np.searchsorted(cols, robot.base_nv + b - 1)] = 1.0
-        else:
-            rows[g, np.searchsorted(cols, _support_array(robot, b))] = 1.0
-    return rows
 
 
 #: Largest scatter index kept per group (nC² int64 entries, 512 kB); a larger group

@@ -21,8 +21,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from strategies import robots, states
 
+from mtr_dyn import _grouping, fastpath
 from mtr_dyn import dynamics as dyn
-from mtr_dyn import fastpath
 from mtr_dyn.kinematics import forward_kinematics_batch
 from mtr_dyn.model import Robot
 from mtr_dyn.state import configuration
@@ -263,14 +263,14 @@ def _check_plan(robot: Robot) -> None:
         assert cols == sorted(set(cols))
         union: set[int] = set()
         for gi, b in enumerate(g.bodies):
-            sup = set(fastpath._support_v(robot, int(b)))
+            sup = set(_grouping._support_array(robot, int(b)).tolist())
             union |= sup
             mask = g.lin_s[gi, 0] + g.pri_s[gi, 0]
             assert {c for c, x in zip(cols, mask, strict=True) if x == 1.0} == sup
             assert set(np.unique(mask)) <= {0.0, 1.0}
         assert union == set(cols)  # no column that no body of the group needs
         seen += [int(b) for b in g.bodies]
-    moving = [b for b in range(len(robot.bodies)) if fastpath._support_v(robot, b)]
+    moving = [b for b in range(len(robot.bodies)) if _grouping._support_array(robot, b).size]
     assert sorted(seen) == moving
 
 
@@ -317,9 +317,9 @@ def test_grouping_work_grows_like_n_log_n() -> None:
     """
     counts = {}
     for n in (500, LARGE_TREE):
-        runs, ncols, shared = fastpath._runs(_binary_tree(n, np.random.default_rng(n)))
+        runs, ncols, shared = _grouping._runs(_binary_tree(n, np.random.default_rng(n)))
         G = len(runs)
-        _, counts[n] = fastpath._merge_runs([len(r) for r in runs], ncols, shared)
+        _, counts[n] = _grouping._merge_runs([len(r) for r in runs], ncols, shared)
         # One evaluation per neighbour pair at the start, two after each of < G merges.
         assert counts[n] <= 3 * G
     growth = (LARGE_TREE * np.log(LARGE_TREE)) / (500 * np.log(500))
@@ -342,7 +342,7 @@ def test_long_chain_plan_stays_the_size_of_its_supports() -> None:
     pl = fastpath.plan(robot)
     _check_plan(robot)
     entries = [g.lin_s.size for g in pl.groups]
-    assert max(entries) <= fastpath._GROUP_ENTRIES_MAX
+    assert max(entries) <= _grouping._GROUP_ENTRIES_MAX
     assert sum(entries) <= 2 * (n * (n + 1) // 2)
     assert 1 <= pl.max_states < fastpath.NUMPY_CHUNK  # so a chunk is split into passes
     pk = fastpath.packed(robot)
