@@ -57,6 +57,7 @@ from mtr_dyn import fastpath
 from mtr_dyn.engines import conventions as cv
 from mtr_dyn.engines import load_mujoco, load_pinocchio
 from mtr_dyn.jacobian import link_jacobians
+from mtr_dyn.model import Body, Joint, Robot
 from mtr_dyn.newton_euler import newton_euler
 from mtr_dyn.robots import robot_record, srdf_armature
 
@@ -439,6 +440,58 @@ def compile_time() -> dict[str, float] | None:
     return out
 
 
+# ---------------------------------------------------------- plan building ---
+PLAN_SIZES = (250, 500, 1000, 2000)
+
+
+def _tree_model(parents: list[int]) -> Robot:
+    """Unit bodies, body c + 1 on ``parents[c]`` by a revolute joint (plan timing only)."""
+    P = np.eye(4)
+    P[:3, 3] = (0.1, 0.02, 0.0)
+    inertia = 0.01 * np.eye(3)
+    bodies = [Body(f"b{i}", 1.0, (0.05, 0.0, 0.0), inertia) for i in range(len(parents) + 1)]
+    joints = [
+        Joint(f"j{c}", "revolute", par, c, P, (0.0, 0.0, 1.0))
+        for c, par in enumerate(parents, start=1)
+    ]
+    return Robot("tree", tuple(bodies), tuple(joints))
+
+
+def bench_plan(sizes=PLAN_SIZES) -> list[dict]:
+    """Seconds to build the numpy path's plan and the kernels' arrays, then the first D.
+
+    Binary trees of n links (about log2 n deep) and one chain of the largest n; every
+    model is new, so nothing is cached. The first D is one state on the dispatched
+    path (kernels already compiled by an earlier call on another model).
+    """
+    dyn.mass_matrix(_tree_model([0]), np.zeros(1))  # compile / load the kernels first
+    out = []
+    shapes = [("binary", n, [(c - 1) // 2 for c in range(1, n + 1)]) for n in sizes]
+    shapes.append(("chain", sizes[-1], list(range(sizes[-1]))))
+    for kind, n, parents in shapes:
+        robot = _tree_model(parents)
+        t = time.perf_counter()
+        pl = fastpath.plan(robot)
+        t_plan = time.perf_counter() - t
+        t = time.perf_counter()
+        fastpath.packed(robot)
+        t_packed = time.perf_counter() - t
+        first = _tree_model(parents)  # a fresh model: its first call builds everything
+        q = np.random.default_rng(n).uniform(-np.pi, np.pi, first.nq)
+        t = time.perf_counter()
+        dyn.mass_matrix(first, q)
+        t_first = time.perf_counter() - t
+        row = {"tree": kind, "links": n, "groups": len(pl.groups), "plan_s": t_plan}
+        row.update({"packed_s": t_packed, "first_D_s": t_first})
+        out.append(row)
+        print(
+            f"{kind:6s} {n:5d} links: plan {t_plan:.3f} s ({len(pl.groups)} groups), "
+            f"packed {t_packed:.3f} s, first mass_matrix {t_first:.3f} s",
+            flush=True,
+        )
+    return out
+
+
 # --------------------------------------------------------------------- main ---
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -461,6 +514,9 @@ def main(argv: list[str] | None = None) -> int:
         default=0,
         help="also time D and C qd + g split over N threads (B >= 1000; Pinocchio stays serial)",
     )
+    ap.add_argument(
+        "--plan", action="store_true", help="only time plan building on large trees, then exit"
+    )
     ap.add_argument("--output", default=str(HERE / "results.json"))
     args = ap.parse_args(argv)
     if args.no_numba:
@@ -470,6 +526,9 @@ def main(argv: list[str] | None = None) -> int:
     repeats = args.repeats
     if args.quick:
         robots, batches, repeats = ["panda"], [1, 100], 3
+    if args.plan:
+        bench_plan()
+        return 0
     rng = np.random.default_rng(args.seed)
     info = machine()
     print(json.dumps(info, indent=1))
