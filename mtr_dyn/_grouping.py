@@ -132,12 +132,16 @@ def _merge_runs(
         merged = _group_cost(nb[a] + nb[b], cols)
         gain = _group_cost(nb[a], nc[a]) + _group_cost(nb[b], nc[b]) - merged
         if gain > 0:
-            heapq.heappush(heap, (-gain, a, b, stamp[a], stamp[b]))
+            # Equal gains: the later pair first. The first run holds the root and
+            # trunk; merging its small siblings among themselves first leaves one to
+            # pair with it (solo8, quadruped: the plan of the all-pairs greedy).
+            heapq.heappush(heap, (-gain, -a, b, stamp[a], stamp[b]))
 
     for r in range(G - 1):
         push(r)
     while heap:
         _, a, b, sa, sb = heapq.heappop(heap)
+        a = -a
         if not (alive[a] and alive[b]) or stamp[a] != sa or stamp[b] != sb:
             continue  # a stale pair: one side has merged since
         nc[a] += nc[b] - shared[last[a]]
