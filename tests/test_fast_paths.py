@@ -208,7 +208,7 @@ def test_chunk_size_follows_the_path(monkeypatch: pytest.MonkeyPatch) -> None:
 # per-body sum of dynamics._mass_matrix_from_columns use no groups, so either is an
 # independent reference for the grouped D.
 
-#: Links of the large binary tree (about 11 levels deep): its plan took 151 s when
+#: Links of the large binary tree (about 11 levels deep): its plan took 141 s when
 #: the grouping compared every pair of groups at every merge (O(n³)).
 LARGE_TREE = 2000
 
@@ -296,7 +296,7 @@ def test_grouped_D_equals_the_per_body_sum(floating: bool, data: st.DataObject) 
 def test_large_binary_tree_plan_and_D() -> None:
     """A 2,000-link binary tree: the plan is valid and both paths give the per-body D.
 
-    A hang guard only (no timed assertion): the old all-pairs grouping took 151 s here.
+    A hang guard only (no timed assertion): the old all-pairs grouping took 141 s here.
     """
     rng = np.random.default_rng(10)
     robot = _binary_tree(LARGE_TREE, rng)
