@@ -8,12 +8,20 @@ the arithmetic is arranged differently:
   revolute for the angular ones), so a link Jacobian column at the com ``c_b`` is
   ``[z_k × (c_b − o_k); z_k]`` (revolute) or ``[z_k; 0]`` (prismatic), and zero
   when k is not in the support of body b.
-* **Groups.** Bodies are split into groups (one per branch of the tree, merged
-  when that is cheaper); a group keeps the union of its bodies' supports as its
-  columns, so its stacked Jacobian ``U`` (6 rows per body, world frame) is dense
-  but for the zeros of the support pattern. With ``V = M U`` (``M = diag(m I₃,
-  R I Rᵀ)`` per body) ``Σ_b J_bᵀ M_b J_b = Uᵀ V``: one batched matrix product per
-  group, i.e. the lecture's ``D = Σ m J_vᵀ J_v + J_ωᵀ R I Rᵀ J_ω`` summed by BLAS.
+* **Groups** (numpy path only; the kernels loop over bodies). Bodies are split
+  into groups; a group keeps the union of its bodies' supports as its columns, so
+  its stacked Jacobian ``U`` (6 rows per body, world frame) is dense but for the
+  zeros of the support pattern. With ``V = M U`` (``M = diag(m I₃, R I Rᵀ)`` per
+  body) ``Σ_b J_bᵀ M_b J_b = Uᵀ V``: one batched matrix product per group, i.e. the
+  lecture's ``D = Σ m J_vᵀ J_v + J_ωᵀ R I Rᵀ J_ω`` summed by BLAS. Fewer, larger
+  groups pay fewer numpy calls but multiply more zeros, so the plan starts from one
+  group per branch (the depth-first order cut after each leaf) and merges
+  neighbouring groups while a cost model gains. Neighbours in depth-first order
+  share the most columns, and the columns of a merged range are counted in O(1)
+  (``Σ`` leaf depths ``− Σ`` depths of consecutive leaves' common ancestors), so
+  the plan costs O(n log n) (a heap of neighbour pairs) plus the size of the support
+  pattern itself. A long branch is cut so that no group exceeds
+  ``_grouping._GROUP_ENTRIES_MAX`` bodies × columns (:mod:`mtr_dyn._grouping`).
 * **Bias without the (n, n, n) tensor.** Contracting the Christoffel symbols
   with q̇ twice gives the identity ``Σ_ij c_ijk q̇_i q̇_j = (Ḋ q̇ − ½ ∂(q̇ᵀ D q̇)/∂q)_k``.
   With ``D = Σ_b J_bᵀ M_b J_b``, the rules ``∂(J_v q̇)/∂q_k = J̇_v,k`` (a velocity
@@ -36,7 +44,8 @@ the arithmetic is arranged differently:
 
 Layout: batch first, chunks of :data:`NUMPY_CHUNK` states (they fit in cache), no
 Python loop over states; Python loops run over joints (forward kinematics) and
-over groups only.
+over groups only. The plan (groups, masks, scatter indices) is built once per
+model and cached; the kernels need only :func:`packed` (padded support lists).
 
 Compiled kernels (optional). When numba imports (extra ``fast``:
 ``pip install -e '.[fast]'``), the chunk functions hand the whole chunk to the
@@ -62,6 +71,7 @@ from types import ModuleType
 import numpy as np
 from numpy.typing import NDArray
 
+from ._grouping import _make_groups, _support_rows
 from .kinematics import Kinematics, forward_kinematics_batch
 from .model import Robot
 from .rotations import cross
@@ -71,7 +81,8 @@ Array = NDArray[np.float64]
 #: States per chunk of the numpy path: large enough to amortise numpy's per-call
 #: cost, small enough for the per-group work arrays (tens of kB per state on a
 #: 38-dof tree) to stay in cache. Peak memory is a few hundred MB at most, whatever
-#: the batch size.
+#: the batch size: a model whose groups need more per state is evaluated in passes
+#: of fewer states (:data:`_WORK_BYTES_MAX`), down to one state.
 NUMPY_CHUNK = 512
 
 #: States per chunk of the compiled kernels: their work arrays are per state (a few
@@ -91,21 +102,19 @@ def chunk_size() -> int:
     return KERNEL_CHUNK if _use_numba(None) else NUMPY_CHUNK
 
 
-# Cost model used to group bodies (flop-equivalents per state): a group pays its
-# product and element work plus a fixed cost for its numpy calls and scatter.
-_GROUP_OVERHEAD = 4000.0
+#: Bytes of numpy-path work arrays per pass: a chunk whose groups would need more is
+#: evaluated in slices of states (only large models, see :attr:`_Plan.max_states`).
+_WORK_BYTES_MAX = 256 << 20
 
 
 @dataclass(frozen=True)
 class _Group:
     bodies: Array  # (nG,) body indices
     cols: Array  # (nC,) v indices, increasing
-    support: Array  # (nG, 1, nC) 1.0 where the column is in the body's support
-    lin: Array  # (1, 1, nC) 1.0 for revolute columns (z × (c − o)), else 0
-    pri: Array  # (1, 1, nC) 1.0 for prismatic columns (z)
-    flat: Array | None  # flat indices into (nv, nv) for the scatter, None if full
-    lin_s: Array  # (nG, 1, nC) support * lin
-    pri_s: Array  # (nG, 1, nC) support * pri
+    full: bool  # the group's columns are all of v: its block is added without a scatter
+    flat: Array | None  # flat indices into (nv, nv) for the scatter (None: full, or too large)
+    lin_s: Array  # (nG, 1, nC) 1.0 where the column is in the body's support and revolute
+    pri_s: Array  # (nG, 1, nC) 1.0 where the column is in the body's support and prismatic
 
 
 @dataclass(frozen=True)
@@ -117,68 +126,20 @@ class _Plan:
     masses: Array  # (nb,)
     inertia: Array  # (nb, 3, 3) body frame, about the com
     armature: Array  # (nv,)
+    max_states: int  # states per numpy pass that keep the work arrays within _WORK_BYTES_MAX
 
 
 _PLANS: dict[int, tuple[weakref.ref[Robot], _Plan]] = {}
 
 
-def _support_v(robot: Robot, b: int) -> list[int]:
-    base = list(range(6)) if robot.floating_base else []
-    return base + [robot.base_nv + j for j in robot.support(b)]
+#: Largest scatter index kept per group (nC² int64 entries, 512 kB); a larger group
+#: (only on long branches) scatters by (row, column) indexing instead.
+_FLAT_MAX = 1 << 16
 
 
-def _group_cost(n_bodies: int, n_cols: int) -> float:
-    return 6.0 * n_bodies * n_cols * (n_cols + 12.0) + _GROUP_OVERHEAD
-
-
-def _make_groups(robot: Robot) -> list[tuple[list[int], list[int]]]:
-    """Bodies with a nonempty support, one group per branch, greedily merged."""
-    nb = len(robot.bodies)
-    has_child = [False] * nb
-    for joint in robot.joints:
-        has_child[joint.parent] = True
-    moving = [b for b in range(nb) if _support_v(robot, b)]
-    assigned: set[int] = set()
-    groups: list[tuple[set[int], set[int]]] = []
-    for leaf in (b for b in moving if not has_child[b]):
-        path = [b for b in moving if b not in assigned and _is_ancestor(robot, b, leaf)]
-        if path:
-            assigned.update(path)
-            groups.append((set(path), set(_support_v(robot, leaf))))
-    rest = [b for b in moving if b not in assigned]  # only for malformed trees
-    if rest:
-        cols = set().union(*(_support_v(robot, b) for b in rest))
-        groups.append((set(rest), cols))
-    merged = True
-    while merged and len(groups) > 1:
-        merged = False
-        best = None
-        for i in range(len(groups)):
-            for j in range(i + 1, len(groups)):
-                (bi, ci), (bj, cj) = groups[i], groups[j]
-                gain = (
-                    _group_cost(len(bi), len(ci))
-                    + _group_cost(len(bj), len(cj))
-                    - _group_cost(len(bi) + len(bj), len(ci | cj))
-                )
-                if gain > 0 and (best is None or gain > best[0]):
-                    best = (gain, i, j)
-        if best is not None:
-            _, i, j = best
-            groups[i] = (groups[i][0] | groups[j][0], groups[i][1] | groups[j][1])
-            del groups[j]
-            merged = True
-    return [(sorted(b), sorted(c)) for b, c in groups]
-
-
-def _is_ancestor(robot: Robot, a: int, b: int) -> bool:
-    """True when body a is on the path root -> b (b included)."""
-    while b != a and b != 0:
-        b = robot.joints[b - 1].parent
-    return b == a
-
-
-def _flat(cols: Array, nv: int) -> Array:
+def _flat(cols: Array, nv: int) -> Array | None:
+    if cols.size == nv or cols.size**2 > _FLAT_MAX:
+        return None
     return (cols[:, None] * nv + cols[None, :]).ravel()
 
 
@@ -196,30 +157,22 @@ def plan(robot: Robot) -> _Plan:
     col_body = np.array([0] * off + [j.parent for j in robot.joints], dtype=int)
     groups = []
     for bodies, cols in _make_groups(robot):
-        support = np.zeros((len(bodies), 1, len(cols)))
-        for gi, b in enumerate(bodies):
-            sup = set(_support_v(robot, b))
-            support[gi, 0] = [c in sup for c in cols]
-        c = np.array(cols, dtype=int)
-        full = len(cols) == nv
-        flat = None if full else _flat(c, nv)
+        support = _support_rows(robot, bodies, cols)[:, None, :]
+        c = cols
+        rev = revolute[c].astype(float)[None, None, :]
         groups.append(
             _Group(
                 bodies=np.array(bodies, dtype=int),
                 cols=c,
-                support=support,
-                lin=revolute[c].astype(float)[None, None, :],
-                pri=(~revolute[c]).astype(float)[None, None, :],
-                flat=flat,
-                lin_s=support * revolute[c].astype(float)[None, None, :],
-                pri_s=support * (~revolute[c]).astype(float)[None, None, :],
+                full=len(cols) == nv,
+                flat=_flat(c, nv),
+                lin_s=support * rev,
+                pri_s=support * (1.0 - rev),
             )
         )
-    if len(groups) > 1 and any(g.flat is None for g in groups):  # a full group among others
-        groups = [
-            _Group(g.bodies, g.cols, g.support, g.lin, g.pri, _flat(g.cols, nv), g.lin_s, g.pri_s)
-            for g in groups
-        ]
+    # Per state: ~8 arrays of a group's (nG, 6, nC) size (U, V, d, Jd, ...) plus the
+    # (nv, nv) result and the (nb, 3, 3) world inertias.
+    work = max([g.lin_s.size for g in groups] + [0]) * 6 * 8 * 8 + (nv * nv + 9 * nv) * 8
     p = _Plan(
         nv=nv,
         nb=len(robot.bodies),
@@ -228,6 +181,7 @@ def plan(robot: Robot) -> _Plan:
         masses=np.array([b.mass for b in robot.bodies]),
         inertia=np.stack([b.inertia for b in robot.bodies]),
         armature=np.asarray(robot.armature, dtype=float),
+        max_states=max(1, _WORK_BYTES_MAX // work),
     )
     _PLANS[id(robot)] = (weakref.ref(robot), p)
     return p
@@ -289,12 +243,14 @@ def _jacobians(fr: _Frame, g: _Group) -> tuple[Array, Array, Array]:
 
 
 def _scatter(out: Array, g: _Group, block: Array) -> None:
-    B = out.shape[0]
-    if g.flat is None:
+    B, nC = out.shape[0], g.cols.size
+    if g.full:
         out += block.reshape(out.shape)
-    else:
+    elif g.flat is not None:
         flat = out.reshape(B, -1)
         flat[:, g.flat] += block.reshape(B, -1)
+    else:
+        out[:, g.cols[:, None], g.cols[None, :]] += block.reshape(B, nC, nC)
 
 
 # ------------------------------------------------------- compiled kernels --
@@ -390,7 +346,7 @@ def packed(robot: Robot) -> _Packed:
     hit = _PACKS.get(key)
     if hit is not None and hit[0]() is robot:
         return hit[1]
-    nj, nb = robot.n_joints, len(robot.bodies)
+    nj = robot.n_joints
     jC = np.zeros((nj, 3, 3, 3))
     jp = np.zeros((nj, 3))
     jPa = np.zeros((nj, 3))
@@ -400,12 +356,7 @@ def packed(robot: Robot) -> _Packed:
         jC[j] = (PR, PR @ K, PR @ K @ K)
         jp[j] = joint.placement[:3, 3]
         jPa[j] = PR @ a
-    sups = [_support_v(robot, b) for b in range(nb)]
-    smax = max([len(x) for x in sups] + [1])
-    sup = np.zeros((nb, smax), dtype=np.int64)
-    for b, x in enumerate(sups):
-        sup[b, : len(x)] = x
-    pl = plan(robot)
+    sup, nsup = _padded_supports(robot)
     rev = ([0] * 3 + [1] * 3 if robot.floating_base else []) + [
         int(j.is_revolute) for j in robot.joints
     ]
@@ -417,19 +368,39 @@ def packed(robot: Robot) -> _Packed:
         jp=jp,
         jPa=jPa,
         jaxis=np.array([j.axis for j in robot.joints], dtype=float).reshape(nj, 3),
-        mass=np.ascontiguousarray(pl.masses, dtype=float),
+        mass=np.array([b.mass for b in robot.bodies], dtype=float),
         com=np.stack([b.com for b in robot.bodies]).astype(float),
-        inertia=np.ascontiguousarray(pl.inertia, dtype=float),
+        inertia=np.stack([b.inertia for b in robot.bodies]).astype(float),
         sup=sup,
-        nsup=np.array([len(x) for x in sups], dtype=np.int64),
+        nsup=nsup,
         col_rev=np.array(rev, dtype=np.int64).reshape(robot.nv),
-        col_body=np.ascontiguousarray(pl.col_body, dtype=np.int64),
+        col_body=np.array([0] * robot.base_nv + [j.parent for j in robot.joints], dtype=np.int64),
         armature=np.array(robot.armature, dtype=float),
         gravity=np.array(robot.gravity, dtype=float),
     )
     _PACKS[key] = (weakref.ref(robot), pk)
     weakref.finalize(robot, _PACKS.pop, key, None)
     return pk
+
+
+def _padded_supports(robot: Robot) -> tuple[Array, Array]:
+    """``sup`` (nb, max support) int64, body b's support v indices first (increasing), and ``nsup``.
+
+    Row b is its parent's row plus its own joint's column (row copies: O(nb · depth)
+    in C, no Python loop over columns). The array is inherently nb × depth: 32 MB
+    for a 2,000-link chain, 800 MB for a 10,000-link chain.
+    """
+    nb, base = len(robot.bodies), robot.base_nv
+    nsup = np.full(nb, base, dtype=np.int64)
+    for joint in robot.joints:
+        nsup[joint.child] = nsup[joint.parent] + 1
+    sup = np.zeros((nb, max(int(nsup.max()), 1)), dtype=np.int64)
+    sup[0, :base] = np.arange(base)
+    for joint in robot.joints:
+        b, n = joint.child, nsup[joint.parent]
+        sup[b, :n] = sup[joint.parent, :n]
+        sup[b, n] = base + b - 1
+    return sup, nsup
 
 
 def _c(x: Array) -> Array:
@@ -476,10 +447,17 @@ def mass_matrix_chunk(
     """
     if _use_numba(numba):
         return _nb_mass_matrix(robot, q, out)
-    if out is not None:
-        out[...] = mass_matrix_chunk(robot, q, numba=False)
-        return out
     pl = plan(robot)
+    if out is not None or q.shape[0] > pl.max_states:
+        if out is None:
+            out = np.empty((q.shape[0], pl.nv, pl.nv))
+        for i in range(0, q.shape[0], pl.max_states):
+            out[i : i + pl.max_states] = _numpy_mass_matrix(robot, pl, q[i : i + pl.max_states])
+        return out
+    return _numpy_mass_matrix(robot, pl, q)
+
+
+def _numpy_mass_matrix(robot: Robot, pl: _Plan, q: Array) -> Array:
     fr = _frame(robot, pl, q)
     B, n = q.shape[0], pl.nv
     D = np.zeros((B, n, n))
@@ -492,7 +470,7 @@ def mass_matrix_chunk(
         K = 6 * g.bodies.size
         Ur = U.reshape(B, K, -1)
         G = np.matmul(np.swapaxes(Ur, 1, 2), V.reshape(B, K, -1))
-        if g.flat is None:
+        if g.full:
             D += G
         else:
             _scatter(D, g, G)
@@ -506,6 +484,8 @@ def gravity_chunk(robot: Robot, q: Array, *, numba: bool | None = None) -> Array
     if _use_numba(numba):
         return _nb_bias(robot, q, None, None, True)
     pl = plan(robot)
+    if q.shape[0] > pl.max_states:
+        return np.concatenate([gravity_chunk(robot, q[s], numba=False) for s in _passes(pl, q)])
     fr = _frame(robot, pl, q)
     B = q.shape[0]
     out = np.zeros((B, pl.nv))
@@ -517,8 +497,13 @@ def gravity_chunk(robot: Robot, q: Array, *, numba: bool | None = None) -> Array
     return out
 
 
+def _passes(pl: _Plan, q: Array) -> list[slice]:
+    """Slices of at most ``pl.max_states`` states covering the chunk."""
+    return [slice(i, i + pl.max_states) for i in range(0, q.shape[0], pl.max_states)]
+
+
 def _scatter_vec(out: Array, g: _Group, x: Array) -> None:
-    if g.flat is None:
+    if g.full:
         out += x
     else:
         out[:, g.cols] += x
@@ -541,6 +526,12 @@ def bias_chunk(
     if _use_numba(numba):
         return _nb_bias(robot, q, v, a, gravity)
     pl = plan(robot)
+    if q.shape[0] > pl.max_states:
+        parts = [
+            bias_chunk(robot, q[s], v[s], None if a is None else a[s], gravity=gravity, numba=False)
+            for s in _passes(pl, q)
+        ]
+        return np.concatenate(parts)
     fr = _frame(robot, pl, q)
     B, nb = q.shape[0], pl.nb
     kin = fr.kin
