@@ -38,6 +38,7 @@ from .model import Body, Finding, Frame, Joint, Mimic, Robot
 from .newton_euler import newton_euler
 from .pseudoinverse import damped_pinv, pinv, pinv_definition
 from .rmrc import IKResult, solve_ik
+from .robots import load
 from .singularity import (
     condition_number,
     elbow_determinant,
@@ -84,6 +85,7 @@ __all__ = [
     "kinetic_energy",
     "link_jacobians",
     "link_pose",
+    "load",
     "load_urdf",
     "manipulability",
     "mass_matrix",

@@ -76,3 +76,32 @@ def test_srdf_armature_is_zero_without_rotor_params() -> None:
     record = robots.robot_record("panda")
     assert record.srdf_path is not None and not record.has_rotor_parameters
     assert set(robots.srdf_armature(record.srdf_path, ["panda_joint1"]).values()) == {0.0}
+
+
+@pytest.mark.engines
+def test_load_by_name_builds_what_the_check_builds() -> None:
+    """mtr_dyn.load(name): the URDF, the loader's free flyer and its SRDF armature."""
+    import numpy as np
+
+    import mtr_dyn
+    from mtr_dyn.crosscheck import load_source_model, standard_sources
+
+    for name in ("talos_arm", "solo12"):
+        robot = mtr_dyn.load(name)
+        same = load_source_model(standard_sources([name])[0])
+        assert robot.name == name and robot.nq == same.nq
+        assert robot.floating_base == same.floating_base
+        np.testing.assert_array_equal(robot.armature, same.armature)
+    assert np.any(mtr_dyn.load("talos_arm").armature > 0)  # the loader reads rotor_params
+    assert mtr_dyn.load("solo12").floating_base
+
+
+@pytest.mark.engines
+def test_load_unknown_or_sdf_only_names_the_problem() -> None:
+    import mtr_dyn
+    from mtr_dyn.robots import UnknownRobotError
+
+    with pytest.raises(UnknownRobotError, match="did you mean 'panda'"):
+        mtr_dyn.load("Panda")
+    with pytest.raises(mtr_dyn.ModelError, match="only an SDF"):
+        mtr_dyn.load("cassie")
