@@ -610,7 +610,13 @@ def _refuse_scale(robot: Robot, samples: int) -> str | None:
     per_sample = 8 * (3 * (robot.nv**2 + 6 * n_links * robot.nv) + 20 * robot.nv)
     need = 3 * samples * per_sample  # three implementations, and temporaries alike
     if need > MAX_CHECK_BYTES:
-        most = max(1, MAX_CHECK_BYTES // (3 * per_sample))
+        most = MAX_CHECK_BYTES // (3 * per_sample)
+        if most < 1:
+            return (
+                f"too large to check: one sample needs about {3 * per_sample / 1024**3:.1f} "
+                f"GiB (nv {robot.nv}, {n_links} links), over the "
+                f"{MAX_CHECK_BYTES / 1024**3:g} GiB limit"
+            )
         return (
             f"{samples} samples need about {need / 1024**3:.1f} GiB for this robot "
             f"(nv {robot.nv}, {n_links} links), over the {MAX_CHECK_BYTES / 1024**3:g} GiB "

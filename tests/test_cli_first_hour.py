@@ -317,3 +317,21 @@ def test_interrupt_stops_the_pool_every_time(tmp_path) -> None:
         assert proc.returncode == 130, text
         assert "interrupted; nothing was written" in text and "Traceback" not in text
         assert not (tmp_path / "never.json").exists()
+
+
+@pytest.mark.timeout(120)
+def test_a_10000_link_chain_is_an_error_row_not_a_crash(tmp_path, capsys) -> None:
+    """It loads (the tree walk is iterative); the check refuses its size in words."""
+    n = 10_000
+    inertial = f'<inertial><mass value="1"/>{_INERTIA}</inertial>'
+    links = ['<link name="l0"/>'] + [f'<link name="l{i}">{inertial}</link>' for i in range(1, n)]
+    joints = [
+        f'<joint name="j{i}" type="revolute"><parent link="l{i - 1}"/><child link="l{i}"/>'
+        f'<origin xyz="0.001 0 0"/><axis xyz="0 0 1"/>{_LIMIT}</joint>'
+        for i in range(1, n)
+    ]
+    path = _write(tmp_path, "chain.urdf", "<robot name='c'>" + "".join(links + joints) + "</robot>")
+    code, doc = _check(tmp_path, "--urdf", str(path), "--samples", "2")
+    (r,) = doc["robots"]
+    assert code == 1 and r["status"] == "error" and "too large to check" in r["error"]
+    assert "Traceback" not in capsys.readouterr().err
