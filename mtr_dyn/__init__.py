@@ -8,6 +8,7 @@ floating base, then one coordinate per joint of ``robot.joint_names`` (continuou
 joints are angles); ``v = [Rᵀ ṗ, ω]`` in the base frame, then joint rates.
 """
 
+from .configuration import neutral, random_configuration
 from .dh import DHRow, from_dh, to_urdf
 from .dynamics import (
     bias_forces,
@@ -23,7 +24,13 @@ from .dynamics import (
     mass_matrix_rate,
     potential_energy,
 )
-from .errors import ModelError, MtrDynError, StateError
+from .errors import (
+    ModelError,
+    MtrDynError,
+    SingularMassMatrixError,
+    StateError,
+    UnknownNameError,
+)
 from .inertia import (
     box_inertia,
     cylinder_inertia,
@@ -61,7 +68,9 @@ __all__ = [
     "ModelError",
     "MtrDynError",
     "Robot",
+    "SingularMassMatrixError",
     "StateError",
+    "UnknownNameError",
     "__version__",
     "bias_forces",
     "box_inertia",
@@ -89,11 +98,13 @@ __all__ = [
     "mass_matrix",
     "mass_matrix_derivatives",
     "mass_matrix_rate",
+    "neutral",
     "newton_euler",
     "parallel_axis",
     "pinv",
     "pinv_definition",
     "potential_energy",
+    "random_configuration",
     "robot_from_urdf_text",
     "rotate_inertia",
     "singular_directions",

@@ -47,10 +47,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import fastpath
+from .errors import SingularMassMatrixError
 from .kinematics import Kinematics, forward_kinematics_batch
 from .model import Robot
 from .rotations import cross, skew
-from .state import configuration, matching, unbatch
+from .state import configuration, finite_result, matching, unbatch
 
 Array = NDArray[np.float64]
 
@@ -175,7 +176,11 @@ def _mass_matrix_derivatives(robot: Robot, columns: list[BodyColumns], B: int) -
 
 
 def _chunks(B: int, per_state_bytes: int) -> Iterator[slice]:
+    """Slices of at most ~_CHUNK_BYTES of work each; one empty slice when B = 0, so
+    that every caller gets an empty result of the right shape from its own code."""
     step = max(1, _CHUNK_BYTES // max(per_state_bytes, 1))
+    if B == 0:
+        yield slice(0, 0)
     for start in range(0, B, step):
         yield slice(start, min(B, start + step))
 
@@ -200,14 +205,6 @@ def _coriolis_from(dD: Array, v: Array) -> Array:
     return 0.5 * (Ddot + A - T)
 
 
-def _map_batched(
-    robot: Robot, q: object, fn: Callable[[Array, slice], Array], per_state: int
-) -> tuple[Array, bool, Array]:
-    qb, single = configuration(robot, q)
-    parts = [fn(qb[s], s) for s in _chunks(qb.shape[0], per_state)]
-    return np.concatenate(parts, axis=0), single, qb
-
-
 def _fast_map(qb: Array, fn: Callable[[slice], Array]) -> Array:
     """``fn`` over chunks of :func:`fastpath.chunk_size` states, written into one
     preallocated output (peak memory: the output plus one chunk's work arrays)."""
@@ -222,6 +219,34 @@ def _fast_map(qb: Array, fn: Callable[[slice], Array]) -> Array:
     return out
 
 
+def _mass_matrix_batch(robot: Robot, qb: Array) -> Array:
+    B, step = qb.shape[0], fastpath.chunk_size()
+    # Chunks write straight into one output: peak memory is D plus one chunk's work.
+    out = np.zeros((B, robot.nv, robot.nv))
+    for i in range(0, B, step):
+        fastpath.mass_matrix_chunk(robot, qb[i : i + step], out=out[i : i + step])
+    return out
+
+
+def _derivatives_batch(robot: Robot, qb: Array) -> Array:
+    parts = []
+    for s in _chunks(qb.shape[0], 8 * 4 * robot.nv**3):
+        cols = body_columns(robot, forward_kinematics_batch(robot, qb[s]))
+        parts.append(_mass_matrix_derivatives(robot, cols, qb[s].shape[0]))
+    return np.concatenate(parts, axis=0)
+
+
+def _bias_batch(
+    robot: Robot, qb: Array, vb: Array, ab: Array | None = None, *, gravity: bool = True
+) -> Array:
+    def chunk(s: slice) -> Array:
+        return fastpath.bias_chunk(
+            robot, qb[s], vb[s], None if ab is None else ab[s], gravity=gravity
+        )
+
+    return _fast_map(qb, chunk)
+
+
 # ---------------------------------------------------------------- public API --
 def mass_matrix(robot: Robot, q: object) -> Array:
     """Joint-space inertia ``D(q)`` (nv, nv) [kg m², kg], or (B, nv, nv).
@@ -230,12 +255,7 @@ def mass_matrix(robot: Robot, q: object) -> Array:
     stacked link Jacobians ``Uᵀ (M U)`` per branch (:mod:`mtr_dyn.fastpath`).
     """
     qb, single = configuration(robot, q)
-    B, step = qb.shape[0], fastpath.chunk_size()
-    # Chunks write straight into one output: peak memory is D plus one chunk's work.
-    out = np.zeros((B, robot.nv, robot.nv))
-    for i in range(0, B, step):
-        fastpath.mass_matrix_chunk(robot, qb[i : i + step], out=out[i : i + step])
-    return unbatch(out, single)
+    return unbatch(finite_result(_mass_matrix_batch(robot, qb), "mass_matrix", robot, q=qb), single)
 
 
 def mass_matrix_derivatives(robot: Robot, q: object) -> Array:
@@ -244,14 +264,9 @@ def mass_matrix_derivatives(robot: Robot, q: object) -> Array:
     For a floating base the base entries are derivatives along the base-frame
     directions ``X_a``, which are zero (D is invariant under rigid motions).
     """
-    n = robot.nv
-
-    def fn(qc: Array, _: slice) -> Array:
-        cols = body_columns(robot, forward_kinematics_batch(robot, qc))
-        return _mass_matrix_derivatives(robot, cols, qc.shape[0])
-
-    out, single, _ = _map_batched(robot, q, fn, 8 * 4 * n**3)
-    return unbatch(out, single)
+    qb, single = configuration(robot, q)
+    dD = _derivatives_batch(robot, qb)
+    return unbatch(finite_result(dD, "mass_matrix_derivatives", robot, q=qb), single)
 
 
 def christoffel(robot: Robot, q: object) -> Array:
@@ -261,12 +276,13 @@ def christoffel(robot: Robot, q: object) -> Array:
     floating base these are the symbols along the quasi-velocity directions; the
     Boltzmann-Hamel term is not a Christoffel symbol (see :func:`coriolis_matrix`).
     """
-    dD = mass_matrix_derivatives(robot, q)
+    qb, single = configuration(robot, q)
+    dD = _derivatives_batch(robot, qb)
     # dD[..., i, k, j] = ∂_i d_kj
     t1 = np.swapaxes(dD, -1, -2)  # [i, j, k] <- ∂_i d_kj  (d symmetric: ∂_i d_jk)
     t2 = np.moveaxis(dD, -3, -2)  # [i, j, k] <- ∂_j d_ik
     t3 = np.moveaxis(dD, -3, -1)  # [i, j, k] <- ∂_k d_ij
-    return 0.5 * (t1 + t2 - t3)
+    return unbatch(finite_result(0.5 * (t1 + t2 - t3), "christoffel", robot, q=qb), single)
 
 
 def coriolis_matrix(robot: Robot, q: object, qd: object) -> Array:
@@ -288,21 +304,23 @@ def coriolis_matrix(robot: Robot, q: object, qd: object) -> Array:
             D = _mass_matrix_from_columns(robot, cols, B)
             C -= _hamel(robot, D, vb[s])
         parts.append(C)
-    return unbatch(np.concatenate(parts, axis=0), single)
+    C = np.concatenate(parts, axis=0)
+    return unbatch(finite_result(C, "coriolis_matrix", robot, q=qb, qd=vb), single)
 
 
 def mass_matrix_rate(robot: Robot, q: object, qd: object) -> Array:
     """``Ḋ = Σ_k ∂D/∂q_k q̇_k`` (nv, nv), exact (base directions contribute 0)."""
     qb, single = configuration(robot, q)
     vb = matching(robot, qd, qb.shape[0], "qd")
-    dD = mass_matrix_derivatives(robot, qb)
-    return unbatch(np.einsum("bkij,bk->bij", dD, vb), single)
+    Ddot = np.einsum("bkij,bk->bij", _derivatives_batch(robot, qb), vb)
+    return unbatch(finite_result(Ddot, "mass_matrix_rate", robot, q=qb, qd=vb), single)
 
 
 def gravity_vector(robot: Robot, q: object) -> Array:
     """``g(q) = ∂P/∂q = −Σ_i m_i J_vciᵀ g`` (nv,) [N, N m]; base rows in the base frame."""
     qb, single = configuration(robot, q)
-    return unbatch(_fast_map(qb, lambda s: fastpath.gravity_chunk(robot, qb[s])), single)
+    g = _fast_map(qb, lambda s: fastpath.gravity_chunk(robot, qb[s]))
+    return unbatch(finite_result(g, "gravity_vector", robot, q=qb), single)
 
 
 def coriolis_forces(robot: Robot, q: object, qd: object) -> Array:
@@ -314,17 +332,16 @@ def coriolis_forces(robot: Robot, q: object, qd: object) -> Array:
     """
     qb, single = configuration(robot, q)
     vb = matching(robot, qd, qb.shape[0], "qd")
-    return unbatch(
-        _fast_map(qb, lambda s: fastpath.bias_chunk(robot, qb[s], vb[s], gravity=False)),
-        single,
-    )
+    c = _bias_batch(robot, qb, vb, gravity=False)
+    return unbatch(finite_result(c, "coriolis_forces", robot, q=qb, qd=vb), single)
 
 
 def bias_forces(robot: Robot, q: object, qd: object) -> Array:
     """``C(q, q̇) q̇ + g(q)`` (nv,) [N, N m] (Pinocchio's ``nonLinearEffects``)."""
     qb, single = configuration(robot, q)
     vb = matching(robot, qd, qb.shape[0], "qd")
-    return unbatch(_fast_map(qb, lambda s: fastpath.bias_chunk(robot, qb[s], vb[s])), single)
+    b = _bias_batch(robot, qb, vb)
+    return unbatch(finite_result(b, "bias_forces", robot, q=qb, qd=vb), single)
 
 
 def inverse_dynamics(robot: Robot, q: object, qd: object, qdd: object) -> Array:
@@ -335,32 +352,75 @@ def inverse_dynamics(robot: Robot, q: object, qd: object, qdd: object) -> Array:
     qb, single = configuration(robot, q)
     vb = matching(robot, qd, qb.shape[0], "qd")
     ab = matching(robot, qdd, qb.shape[0], "qdd")
-    return unbatch(_fast_map(qb, lambda s: fastpath.bias_chunk(robot, qb[s], vb[s], ab[s])), single)
+    tau = _bias_batch(robot, qb, vb, ab)
+    return unbatch(finite_result(tau, "inverse_dynamics", robot, q=qb, qd=vb, qdd=ab), single)
+
+
+def _singular_mass_matrix(robot: Robot, D: Array) -> SingularMassMatrixError:
+    """Why Cholesky failed: the dofs whose diagonal entry of D is 0 (they move no
+    mass, no inertia, no armature) and the massless bodies of the robot."""
+    bad_rows = [b for b in range(D.shape[0]) if not _positive_definite(D[b])]
+    b = bad_rows[0] if bad_rows else 0
+    row = f" (state {b} of the batch)" if D.shape[0] > 1 else ""
+    empty = [robot.dof_names[i] for i in range(robot.nv) if not D[b, i, i] > 0.0]
+    first = 0 if robot.floating_base else 1  # a fixed root does not move
+    massless = [
+        body.name
+        for body in robot.bodies[first:]
+        if body.mass == 0.0 and not np.any(body.inertia)
+    ]
+    why = (
+        f"dofs {', '.join(empty)} move no mass, inertia or armature"
+        if empty
+        else f"D is singular at this configuration (λ_min = {np.linalg.eigvalsh(D[b])[0]:.3g})"
+    )
+    bodies = f"; massless bodies: {', '.join(massless)}" if massless else ""
+    return SingularMassMatrixError(
+        f"forward_dynamics of robot {robot.name!r}: D(q) is not positive definite{row}: "
+        f"{why}{bodies}. No acceleration solves D q̈ = τ − b; give the bodies mass and "
+        "inertia, or armature to the joints"
+    )
+
+
+def _positive_definite(D: Array) -> bool:
+    try:
+        np.linalg.cholesky(D)
+    except np.linalg.LinAlgError:
+        return False
+    return True
 
 
 def forward_dynamics(robot: Robot, q: object, qd: object, tau: object) -> Array:
     """``q̈ = D⁻¹ (τ − C q̇ − g)`` by Cholesky of D (nv,) [rad/s², m/s²].
 
     Raises:
-        numpy.linalg.LinAlgError: when D is not positive definite (e.g. a massless
-        moving body), which no acceleration can fix.
+        SingularMassMatrixError: (a StateError and a numpy LinAlgError) when D is not
+            positive definite, e.g. a massless moving body; the message names the
+            dofs that move nothing and the massless bodies.
     """
     qb, single = configuration(robot, q)
     vb = matching(robot, qd, qb.shape[0], "qd")
     tb = matching(robot, tau, qb.shape[0], "tau")
-    D = mass_matrix(robot, qb)
-    rhs = tb - bias_forces(robot, qb, vb)
-    L = np.linalg.cholesky(D)
+    D = _mass_matrix_batch(robot, qb)
+    inputs = {"q": qb, "qd": vb, "tau": tb}
+    finite_result(D, "forward_dynamics", robot, **inputs)
+    rhs = tb - finite_result(_bias_batch(robot, qb, vb), "forward_dynamics", robot, **inputs)
+    try:
+        L = np.linalg.cholesky(D)
+    except np.linalg.LinAlgError:
+        raise _singular_mass_matrix(robot, D) from None
     y = np.linalg.solve(L, rhs[..., None])
-    return unbatch(np.linalg.solve(np.swapaxes(L, -1, -2), y)[..., 0], single)
+    qdd = np.linalg.solve(np.swapaxes(L, -1, -2), y)[..., 0]
+    return unbatch(finite_result(qdd, "forward_dynamics", robot, **inputs), single)
 
 
 def kinetic_energy(robot: Robot, q: object, qd: object) -> Array:
     """``K = ½ q̇ᵀ D(q) q̇`` (J), armature (rotor energy) included."""
     qb, single = configuration(robot, q)
     vb = matching(robot, qd, qb.shape[0], "qd")
-    D = mass_matrix(robot, qb)
-    return unbatch(0.5 * np.einsum("bi,bij,bj->b", vb, D, vb), single)
+    D = _mass_matrix_batch(robot, qb)
+    K = 0.5 * np.einsum("bi,bij,bj->b", vb, D, vb)
+    return unbatch(finite_result(K, "kinetic_energy", robot, q=qb, qd=vb), single)
 
 
 def potential_energy(robot: Robot, q: object) -> Array:
@@ -375,4 +435,4 @@ def potential_energy(robot: Robot, q: object) -> Array:
     if not robot.floating_base:
         masses[0] = 0.0
     P = -np.einsum("n,bnc,c->b", masses, kin.com, robot.gravity)
-    return unbatch(P, single)
+    return unbatch(finite_result(P, "potential_energy", robot, q=qb), single)

@@ -22,10 +22,11 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from .errors import StateError
 from .kinematics import Kinematics, forward_kinematics_batch
 from .model import Robot
 from .rotations import cross, skew
-from .state import configuration, unbatch
+from .state import configuration, finite_result, real_array, unbatch
 
 Array = NDArray[np.float64]
 
@@ -50,6 +51,14 @@ def point_jacobian_batch(robot: Robot, kin: Kinematics, body: int, point: Array)
     return J
 
 
+def link_point(point: object) -> Array:
+    """A point (m) in a link's frame: 3 finite real numbers; StateError otherwise."""
+    offset = real_array(point, "point")
+    if offset.shape != (3,):
+        raise StateError(f"point must be 3 numbers (m, link frame), got shape {offset.shape}")
+    return offset
+
+
 def geometric_jacobian(robot: Robot, q: object, link: str, point: object | None = None) -> Array:
     """Jacobian (6, nv) (or (B, 6, nv)) of a point fixed on ``link``, world frame.
 
@@ -64,19 +73,17 @@ def geometric_jacobian(robot: Robot, q: object, link: str, point: object | None 
         of the link, both in world axes.
     """
     qb, single = configuration(robot, q)
-    kin = forward_kinematics_batch(robot, qb)
     frame = robot.frame(link)
     local = frame.placement[:3, 3].copy()
     if point is not None:
-        offset = np.asarray(point, dtype=float)
-        if offset.shape != (3,) or not np.all(np.isfinite(offset)):
-            from .errors import StateError
-
-            raise StateError(f"point must be 3 finite numbers (m, link frame), got {point!r}")
+        offset = link_point(point)
         local = local + frame.placement[:3, :3] @ offset
+    kin = forward_kinematics_batch(robot, qb)
     Rb = kin.R[:, frame.body]
     p_world = kin.p[:, frame.body] + Rb @ local
-    return unbatch(point_jacobian_batch(robot, kin, frame.body, p_world), single)
+    J = point_jacobian_batch(robot, kin, frame.body, p_world)
+    inputs = {"q": qb} if point is None else {"q": qb, "point": offset}
+    return unbatch(finite_result(J, "geometric_jacobian", robot, **inputs), single)
 
 
 def link_jacobians(
@@ -94,12 +101,14 @@ def link_jacobians(
         :func:`geometric_jacobian` at the link origin (world frame, linear rows first).
     """
     qb, single = configuration(robot, q)
-    kin = forward_kinematics_batch(robot, qb)
+    if isinstance(links, str):  # list("hand") would look up "h", "a", "n", "d"
+        raise StateError(f"links must be a list of link names, got the string {links!r}")
     names = [b.name for b in robot.bodies] if links is None else list(links)
+    frames = [robot.frame(link) for link in names]  # unknown names fail before any work
+    kin = forward_kinematics_batch(robot, qb)
     out = np.empty((qb.shape[0], len(names), 6, robot.nv))
-    for k, link in enumerate(names):
-        frame = robot.frame(link)
+    for k, frame in enumerate(frames):
         Rb = kin.R[:, frame.body]
         p_world = kin.p[:, frame.body] + Rb @ frame.placement[:3, 3]
         out[:, k] = point_jacobian_batch(robot, kin, frame.body, p_world)
-    return unbatch(out, single)
+    return unbatch(finite_result(out, "link_jacobians", robot, q=qb), single)

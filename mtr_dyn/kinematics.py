@@ -17,7 +17,7 @@ from numpy.typing import NDArray
 
 from .model import Robot
 from .rotations import matrix_from_quaternion
-from .state import configuration, unbatch
+from .state import configuration, finite_result, unbatch
 
 Array = NDArray[np.float64]
 
@@ -129,7 +129,11 @@ def forward_kinematics_batch(robot: Robot, q: Array) -> Kinematics:
 def forward_kinematics(robot: Robot, q: object) -> Kinematics:
     """Forward kinematics of q (nq,) or (B, nq); arrays always carry the batch axis."""
     qb, _ = configuration(robot, q)
-    return forward_kinematics_batch(robot, qb)
+    kin = forward_kinematics_batch(robot, qb)
+    # R and z are products of rotations: they turn nan only through an inf in p.
+    for part in (kin.p, kin.com, kin.o):
+        finite_result(part, "forward_kinematics", robot, q=qb)
+    return kin
 
 
 def frame_pose_batch(robot: Robot, kin: Kinematics, link: str) -> Array:
@@ -147,10 +151,12 @@ def frame_pose_batch(robot: Robot, kin: Kinematics, link: str) -> Array:
 def link_pose(robot: Robot, q: object, link: str) -> Array:
     """``T_world_link`` (4, 4), or (B, 4, 4) for a batch; translation in m."""
     qb, single = configuration(robot, q)
-    return unbatch(frame_pose_batch(robot, forward_kinematics_batch(robot, qb), link), single)
+    T = frame_pose_batch(robot, forward_kinematics_batch(robot, qb), link)
+    return unbatch(finite_result(T, "link_pose", robot, q=qb), single)
 
 
 def com_positions(robot: Robot, q: object) -> Array:
     """World-frame centre of mass of every body (nb, 3), or (B, nb, 3)."""
     qb, single = configuration(robot, q)
-    return unbatch(forward_kinematics_batch(robot, qb).com, single)
+    com = forward_kinematics_batch(robot, qb).com
+    return unbatch(finite_result(com, "com_positions", robot, q=qb), single)

@@ -210,20 +210,31 @@ class Robot:
         return self._supports[body]  # type: ignore[attr-defined,no-any-return]
 
     def frame(self, name: str) -> Frame:
-        """The frame called ``name``; a :class:`KeyError` lists the valid names."""
-        try:
-            return self.frames[self._frame_index[name]]  # type: ignore[attr-defined]
-        except KeyError:
-            raise KeyError(
-                f"robot {self.name!r} has no link {name!r}; links: {', '.join(self.link_names)}"
-            ) from None
+        """The frame called ``name``.
+
+        Raises:
+            UnknownNameError: (also a KeyError) naming the robot, the name, the
+                closest link names and the valid ones.
+        """
+        index = self._frame_index.get(name) if isinstance(name, str) else None  # type: ignore[attr-defined]
+        if index is None:
+            from .errors import UnknownNameError  # errors.py stays free of model imports
+
+            raise UnknownNameError.lookup(self.name, "link", name, self.link_names)
+        return self.frames[index]  # type: ignore[no-any-return]
 
     def joint_index(self, name: str) -> int:
-        """Index of joint ``name`` among ``joints`` (add ``base_nv`` for its v index)."""
+        """Index of joint ``name`` among ``joints`` (add ``base_nv`` for its v index).
+
+        Raises:
+            UnknownNameError: (also a KeyError) as :meth:`frame`, for joints.
+        """
         for j, joint in enumerate(self.joints):
             if joint.name == name:
                 return j
-        raise KeyError(f"robot {self.name!r} has no joint {name!r}; joints: {self.joint_names}")
+        from .errors import UnknownNameError
+
+        raise UnknownNameError.lookup(self.name, "joint", name, self.joint_names)
 
     @property
     def mass(self) -> float:

@@ -33,18 +33,25 @@ from .kinematics import forward_kinematics_batch, frame_pose_batch
 from .model import Robot
 from .pseudoinverse import DEFAULT_RTOL
 from .rotations import (
+    ROTATION_TOL,
+    as_rotation,
     matrix_from_axis_angle,
     matrix_from_quaternion,
     quaternion_from_matrix,
+    rotation_error,
     rotation_vector_from_matrix,
 )
-from .state import configuration
+from .state import configuration, real_array, real_scalar
 
 Array = NDArray[np.float64]
 
 # Adaptive damping switches on below this smallest singular value (m or rad per
 # unit rate): a fraction of the arm scale of the lecture's robots (~1 m).
 SINGULAR_THRESHOLD = 0.05
+
+# A target rotation orthonormal to this (a few ulps: any float64 product of
+# rotations) is used as given; a larger deviation (float32, text) is projected.
+_ROUND_OFF = 16 * float(np.finfo(float).eps)
 
 
 @dataclass(frozen=True)
@@ -64,6 +71,32 @@ def pose_error(T: Array, T_target: Array) -> Array:
     return np.concatenate(
         [T_target[:3, 3] - T[:3, 3], rotation_vector_from_matrix(T_target[:3, :3] @ T[:3, :3].T)]
     )
+
+
+def as_pose(T: object, name: str = "T_target") -> Array:
+    """A homogeneous transform (4, 4): a proper rotation block (within ``ROTATION_TOL``,
+    then projected exactly onto SO(3), as the base quaternion is renormalised) and
+    the last row (0, 0, 0, 1) within ``ROTATION_TOL``; StateError otherwise."""
+    T_d = real_array(T, name)
+    if T_d.shape != (4, 4):
+        raise StateError(f"{name} must be a 4x4 transform, got shape {T_d.shape}")
+    if np.max(np.abs(T_d[3] - (0.0, 0.0, 0.0, 1.0))) > ROTATION_TOL:
+        raise StateError(f"{name} has last row {T_d[3].tolist()}; expected [0, 0, 0, 1]")
+    R = as_rotation(T_d[:3, :3], f"the rotation block of {name}")
+    out = np.eye(4)
+    out[:3, 3] = T_d[:3, 3]
+    out[:3, :3] = R
+    if rotation_error(R)[0] > _ROUND_OFF:  # nearest rotation (polar factor; det +1 checked)
+        U, _, Vt = np.linalg.svd(R)
+        out[:3, :3] = U @ Vt
+    return out
+
+
+def _parameter(value: object, name: str, *, positive: bool) -> float:
+    x = real_scalar(value, name)
+    if x < 0 or (positive and x == 0):
+        raise StateError(f"{name} = {x!r}; expected a number {'>' if positive else '>='} 0")
+    return x
 
 
 def _integrate(robot: Robot, q: Array, dv: Array) -> Array:
@@ -109,15 +142,24 @@ def solve_ik(
 
     Joint limits are not enforced. An arm with fewer than 6 dofs converges (in the
     least-squares sense) only to poses it can reach, e.g. poses from its own FK.
+
+    Raises:
+        StateError: a bad q0 or parameter, or a ``T_target`` that is not a pose
+            (see :func:`as_pose`: a reflection, 0 or 2 I as rotation block, a last
+            row other than (0, 0, 0, 1)).
+        UnknownNameError: ``link`` is not a link of the robot.
     """
     qb, single = configuration(robot, q0)
     if not single:
         raise StateError("solve_ik takes one start configuration (nq,), not a batch")
-    T_d = np.asarray(T_target, dtype=float)
-    if T_d.shape != (4, 4) or not np.all(np.isfinite(T_d)):
-        raise StateError(f"T_target must be a finite 4x4 transform, got shape {T_d.shape}")
-    if not (max_steps >= 0 and step_limit > 0 and damping >= 0 and singular_threshold > 0):
-        raise StateError("need max_steps >= 0, step_limit > 0, damping >= 0, threshold > 0")
+    T_d = as_pose(T_target)
+    if isinstance(max_steps, bool) or not isinstance(max_steps, int | np.integer) or max_steps < 0:
+        raise StateError(f"max_steps = {max_steps!r}; expected an integer >= 0")
+    tol_pos = _parameter(tol_pos, "tol_pos", positive=False)
+    tol_rot = _parameter(tol_rot, "tol_rot", positive=False)
+    step_limit = _parameter(step_limit, "step_limit", positive=True)
+    damping = _parameter(damping, "damping", positive=False)
+    singular_threshold = _parameter(singular_threshold, "singular_threshold", positive=True)
     frame = robot.frame(link)
     q = qb[0]
     steps = 0

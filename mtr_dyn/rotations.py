@@ -9,7 +9,15 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from .errors import StateError
+from .state import real_array
+
 Array = NDArray[np.float64]
+
+# A proper rotation has RᵀR = I and det R = +1. Matrices computed in float64 meet
+# both to ~1e-15, float32 or 7-digit text to ~1e-7; 1e-6 (as QUATERNION_NORM_TOL)
+# accepts those and refuses anything built wrongly (a reflection, 2 I, 0).
+ROTATION_TOL = 1e-6
 
 
 def skew(v: Array) -> Array:
@@ -96,9 +104,43 @@ def quaternion_from_matrix(R: Array) -> Array:
     return q if q[3] >= 0 else -q
 
 
+def rotation_error(R: Array) -> tuple[Array, Array]:
+    """``max |RᵀR − I|`` and ``det R`` of (..., 3, 3): 0 and 1 for a rotation."""
+    RtR = np.swapaxes(R, -1, -2) @ R
+    return np.max(np.abs(RtR - np.eye(3)), axis=(-2, -1)), np.linalg.det(R)
+
+
+def as_rotation(R: object, name: str = "R") -> Array:
+    """``R`` (..., 3, 3) checked to be proper rotations within ``ROTATION_TOL``.
+
+    Raises:
+        StateError: not a finite real (..., 3, 3) array, not orthonormal
+            (``max |RᵀR − I| > ROTATION_TOL``), or a reflection (det R < 0).
+    """
+    A = real_array(R, name)
+    if A.ndim < 2 or A.shape[-2:] != (3, 3):
+        raise StateError(f"{name} has shape {A.shape}; expected (..., 3, 3)")
+    err, det = rotation_error(A)
+    bad = (err > ROTATION_TOL) | (np.abs(det - 1.0) > ROTATION_TOL)
+    if np.any(bad):
+        i = tuple(int(k) for k in np.argwhere(np.atleast_1d(bad))[0]) if A.ndim > 2 else ()
+        at = f" (at batch index {i})" if i else ""
+        e, d = float(np.atleast_1d(err)[i or 0]), float(np.atleast_1d(det)[i or 0])
+        raise StateError(
+            f"{name} is not a rotation{at}: max |RᵀR − I| = {e:.3g} and det R = {d:.6g}; "
+            f"expected an orthonormal matrix with det +1 within {ROTATION_TOL:g}"
+        )
+    return A
+
+
 def rotation_vector_from_matrix(R: Array) -> Array:
-    """Axis-angle ``θ a`` of R (the log map), robust near 0 and π; (..., 3, 3) -> (..., 3)."""
-    R = np.asarray(R, dtype=float)
+    """Axis-angle ``θ a`` of R (the log map), robust near 0 and π; (..., 3, 3) -> (..., 3).
+
+    Raises:
+        StateError: R is not a proper rotation (see :func:`as_rotation`): the log
+            map of a reflection, of 2 I or of 0 does not exist.
+    """
+    R = as_rotation(R)
     cos_t = np.clip((np.trace(R, axis1=-2, axis2=-1) - 1.0) / 2.0, -1.0, 1.0)
     theta = np.arccos(cos_t)
     w = np.stack(

@@ -15,7 +15,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .errors import StateError
-from .pseudoinverse import DEFAULT_RTOL, as_matrices
+from .pseudoinverse import DEFAULT_RTOL, as_matrices, relative_tolerance
+from .state import finite_result, real_array, real_scalar
 
 Array = NDArray[np.float64]
 
@@ -41,18 +42,21 @@ def manipulability(
     if kind == "det":
         if m != n:
             raise StateError(f"kind='det' needs a square J, got {m}x{n}; use 'yoshikawa'")
-        return np.abs(np.linalg.det(A))
+        return finite_result(np.abs(np.linalg.det(A)), "manipulability", None, J=A)
     if kind not in ("yoshikawa", "nonzero"):
         raise StateError(f"kind={kind!r}; expected 'yoshikawa', 'det' or 'nonzero'")
-    s = np.linalg.svd(A, compute_uv=False)
-    mu = np.prod(s, axis=-1)
     if kind == "yoshikawa" and m > n:
         return np.zeros(A.shape[:-2])
-    return mu
+    s = np.linalg.svd(A, compute_uv=False)
+    return finite_result(np.prod(s, axis=-1), "manipulability", None, J=A)
 
 
 def condition_number(J: object) -> Array:
-    """``σ_max / σ_min`` over the min(m, n) singular values; ``inf`` when σ_min = 0."""
+    """``σ_max / σ_min`` over the min(m, n) singular values; ``inf`` when σ_min = 0.
+
+    The one function whose result may be infinite: ``inf`` is the condition number
+    of a singular J (as ``numpy.linalg.cond`` gives it), not an overflow.
+    """
     s = np.linalg.svd(as_matrices(J), compute_uv=False)
     with np.errstate(divide="ignore"):
         return np.where(s[..., -1] > 0, s[..., 0] / np.where(s[..., -1] > 0, s[..., -1], 1), np.inf)
@@ -94,10 +98,11 @@ class SingularDirections:
 def singular_directions(J: object, rtol: float = DEFAULT_RTOL) -> SingularDirections:
     """Task directions lost and joint null motions of J (..., m, n), cut-off ``rtol σ_max``."""
     A = as_matrices(J)
+    r = relative_tolerance(rtol)
     m, n = A.shape[-2:]
     U, s, Vt = np.linalg.svd(A, full_matrices=True)
     k = min(m, n)
-    small = s <= rtol * s[..., :1]
+    small = s <= r * s[..., :1]
     lost = np.ones(A.shape[:-2] + (m,), dtype=bool)
     lost[..., :k] = small
     null = np.ones(A.shape[:-2] + (n,), dtype=bool)
@@ -113,12 +118,18 @@ def elbow_determinant(a2: object, a3: object, q: object) -> Array:
     minus sign: the zero set (``s3 = 0``: elbow; ``a2 c2 + a3 c23 = 0``: wrist centre
     on z0) is the same, the sign is not.
     """
-    qa = np.asarray(q, dtype=float)
+    qa = real_array(q, "q")
+    if qa.ndim < 1 or qa.shape[-1] < 3:
+        raise StateError(f"q has shape {qa.shape}; expected (..., n) with n >= 3")
     q2, q3 = qa[..., 1], qa[..., 2]
-    a2_, a3_ = np.asarray(a2, dtype=float), np.asarray(a3, dtype=float)
-    return -a2_ * a3_ * np.sin(q3) * (a2_ * np.cos(q2) + a3_ * np.cos(q2 + q3))
+    a2_, a3_ = real_array(a2, "a2"), real_array(a3, "a3")
+    out = -a2_ * a3_ * np.sin(q3) * (a2_ * np.cos(q2) + a3_ * np.cos(q2 + q3))
+    return finite_result(out, "elbow_determinant", None, a2=a2_, a3=a3_)
 
 
 def wrist_singular(q5: object, atol: float = WRIST_SINGULAR_TOL) -> Array:
     """True where the spherical wrist is singular: θ5 = 0 or π (``|sin θ5| <= atol``)."""
-    return np.abs(np.sin(np.asarray(q5, dtype=float))) <= atol
+    tol = real_scalar(atol, "atol")
+    if tol < 0:
+        raise StateError(f"atol must be >= 0, got {tol!r}")
+    return np.abs(np.sin(real_array(q5, "q5"))) <= tol

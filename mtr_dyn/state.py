@@ -1,16 +1,31 @@
-"""Validation of numeric inputs: shapes, finiteness, the base quaternion rule.
+"""Validation of numeric inputs and outputs: the one gate every public function uses.
+
+Input rule: every numeric argument (q, v, a, tau, a point, a wrench, a matrix, a
+tolerance) goes through :func:`real_array`: real numbers only (float or integer
+dtypes; complex, text, bool and Python objects are refused, never cast, so an
+imaginary part cannot be dropped silently), finite, float64 out. The error names
+the argument, its robot, and the first bad entry as ``q[3]`` (single state) or
+``q[1, 3]`` (row, column of a batch).
 
 Batching rule of the whole package: a state of shape (n,) gives unbatched
-results; a batch of shape (B, n) gives results with a leading B axis.
+results; a batch of shape (B, n) gives results with a leading B axis (B = 0
+included: empty results of the right shape).
 
 Quaternion rule: the floating base's quaternion ``(x, y, z, w)`` must have unit
 norm to within ``QUATERNION_NORM_TOL``; it is then renormalised exactly. A
 quaternion further from unit norm is rejected, because a silently normalised
 garbage quaternion hides a bug in the caller (Pinocchio's bias is corrupted by a
 non-unit quaternion while its mass matrix is not, see conventions).
+
+Output rule: a result is never non-finite. Finite inputs can still overflow
+float64 (a prismatic q of 1e300 m squared in D, a rate of 1e200 squared in the
+bias); :func:`finite_result` then raises StateError naming the inputs and their
+largest entries instead of returning inf or nan.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 from numpy.typing import NDArray
@@ -24,24 +39,75 @@ Array = NDArray[np.float64]
 # deviation means the caller built the quaternion wrongly.
 QUATERNION_NORM_TOL = 1e-6
 
+# dtype kinds that are real numbers: float, signed and unsigned integer.
+_REAL_KINDS = ("f", "i", "u")
+_KIND_NAMES = {"c": "complex", "b": "bool", "U": "text", "S": "bytes", "O": "Python objects"}
+
+
+def _where(name: str, robot: Robot | str | None) -> str:
+    owner = robot.name if isinstance(robot, Robot) else robot
+    return f"{name} of robot {owner!r}" if owner is not None else name
+
+
+def _index(name: str, idx: tuple[int, ...]) -> str:
+    return f"{name}[{', '.join(str(i) for i in idx)}]"
+
+
+def _all_finite(arr: Array) -> bool:
+    """True when every entry is finite. ``x·x`` is finite exactly when all entries
+    are finite and not huge, and costs one BLAS call (~0.7 µs at n = 9, half of
+    ``isfinite().all()``); only when it is not is the full test run."""
+    flat = arr.reshape(-1)
+    if math.isfinite(float(np.dot(flat, flat))):
+        return True
+    return bool(np.isfinite(arr).all())
+
+
+def real_array(x: object, name: str, robot: Robot | str | None = None) -> Array:
+    """``x`` as a finite float64 array of any shape; StateError otherwise.
+
+    Args:
+        x: the argument as given (array, list, scalar).
+        name: its name in the caller's signature (``q``, ``J``, ``point``).
+        robot: the robot (or its name) it belongs to, for the message.
+    """
+    try:
+        arr = x if isinstance(x, np.ndarray) else np.asarray(x)
+    except (TypeError, ValueError) as exc:  # ragged nested lists
+        raise StateError(f"{_where(name, robot)} is not numeric: {exc}") from None
+    kind = arr.dtype.kind
+    if kind not in _REAL_KINDS:
+        what = _KIND_NAMES.get(kind, f"dtype {arr.dtype}")
+        raise StateError(
+            f"{_where(name, robot)} is not real numeric: it holds {what} "
+            f"(dtype {arr.dtype}); expected float or integer numbers"
+        )
+    if arr.dtype != np.float64:
+        arr = arr.astype(np.float64)  # float32, longdouble (may overflow: checked below), ints
+    if not _all_finite(arr):
+        bad = tuple(int(i) for i in np.argwhere(~np.isfinite(arr))[0])
+        at = f" at {_index(name, bad)}" if bad else ""
+        raise StateError(
+            f"{_where(name, robot)} has a non-finite entry {float(arr[bad])!r}{at}"
+        )
+    return arr
+
+
+def real_scalar(x: object, name: str) -> float:
+    """A finite real number (a tolerance, a damping, a step); StateError otherwise."""
+    arr = real_array(x, name)
+    if arr.ndim != 0:
+        raise StateError(f"{name} must be one number, got shape {arr.shape}")
+    return float(arr)
+
 
 def as_batch(robot: Robot, x: object, size: int, what: str) -> tuple[Array, bool]:
     """``x`` as a (B, size) float array, and whether the input was a single state."""
-    try:
-        arr = np.asarray(x, dtype=float)
-    except (TypeError, ValueError):
-        raise StateError(f"{what} of robot {robot.name!r} is not numeric") from None
+    arr = real_array(x, what, robot)
     if arr.ndim not in (1, 2) or arr.shape[-1] != size:
         raise StateError(
             f"{what} of robot {robot.name!r} has shape {arr.shape}; "
             f"expected ({size},) or (B, {size})"
-        )
-    if not np.all(np.isfinite(arr)):
-        flat = arr.reshape(-1, size)
-        bad = np.argwhere(~np.isfinite(flat))[0]
-        raise StateError(
-            f"{what} of robot {robot.name!r} has a non-finite entry {flat[tuple(bad)]!r} "
-            f"at index {tuple(int(i) for i in bad)}"
         )
     single = arr.ndim == 1
     return arr.reshape(-1, size), single
@@ -56,9 +122,10 @@ def configuration(robot: Robot, q: object) -> tuple[Array, bool]:
         bad = np.abs(norm - 1.0) > QUATERNION_NORM_TOL
         if np.any(bad):
             i = int(np.argmax(bad))
+            row = "" if single else f" (row {i})"
             raise StateError(
-                f"q of robot {robot.name!r}: base quaternion (x, y, z, w) = {quat[i].tolist()} "
-                f"has norm {norm[i]:.9g}; expected 1 within {QUATERNION_NORM_TOL:g}"
+                f"q of robot {robot.name!r}: base quaternion (x, y, z, w) = {quat[i].tolist()}"
+                f"{row} has norm {norm[i]:.9g}; expected 1 within {QUATERNION_NORM_TOL:g}"
             )
         qb = qb.copy()
         qb[:, 3:7] = quat / norm[:, None]
@@ -78,3 +145,26 @@ def matching(robot: Robot, x: object, batch: int, what: str) -> Array:
 def unbatch(x: Array, single: bool) -> Array:
     """Drop the batch axis again for single-state calls."""
     return x[0] if single else x
+
+
+def finite_result(out: Array, function: str, robot: Robot | str | None, **inputs: Array) -> Array:
+    """``out`` unchanged if every entry is finite; else StateError naming the inputs.
+
+    The message gives, for each input, its largest magnitude and where it is, so
+    the caller sees which one overflowed float64 (or that none is large, and the
+    model's own numbers are to blame).
+    """
+    if _all_finite(out):
+        return out
+    parts = []
+    for name, arr in inputs.items():
+        a = np.abs(np.asarray(arr, dtype=float))
+        if a.size:
+            idx = tuple(int(i) for i in np.unravel_index(int(np.argmax(a)), a.shape))
+            parts.append(f"max |{name}| = {float(a[idx]):.3g} at {_index(name, idx)}")
+    given = "; ".join(parts) if parts else "no numeric input"
+    raise StateError(
+        f"{_where(function, robot)} overflowed float64 (the result would be inf or nan): "
+        f"{given}. Inputs (or model numbers) this large cannot be evaluated in double "
+        "precision; scale them down"
+    )

@@ -20,23 +20,18 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .errors import StateError
-from .jacobian import geometric_jacobian
+from .jacobian import geometric_jacobian, link_point
 from .model import Robot
 from .rotations import cross, matrix_from_axis_angle, matrix_from_quaternion
-from .state import configuration, unbatch
+from .state import configuration, finite_result, real_array, unbatch
 
 Array = NDArray[np.float64]
 
 
 def _wrench(robot: Robot, wrench: object, batch: int) -> Array:
-    try:
-        W = np.asarray(wrench, dtype=float)
-    except (TypeError, ValueError):
-        raise StateError("wrench is not numeric") from None
+    W = real_array(wrench, "wrench", robot)
     if W.shape not in ((6,), (batch, 6)) and not (W.ndim == 2 and W.shape == (1, 6)):
         raise StateError(f"wrench has shape {W.shape}; expected (6,) or ({batch}, 6)")
-    if not np.all(np.isfinite(W)):
-        raise StateError(f"wrench of robot {robot.name!r} has non-finite entries")
     return np.broadcast_to(W.reshape(-1, 6), (batch, 6))
 
 
@@ -53,9 +48,10 @@ def joint_torques_from_wrench(
         point: the point (m) in the link's frame; default the link origin.
     """
     qb, single = configuration(robot, q)
-    J = geometric_jacobian(robot, qb, link, point)
     W = _wrench(robot, wrench, qb.shape[0])
-    return unbatch(np.einsum("bri,br->bi", J, W), single)
+    J = geometric_jacobian(robot, qb, link, point)
+    tau = np.einsum("bri,br->bi", J, W)
+    return unbatch(finite_result(tau, "joint_torques_from_wrench", robot, q=qb, wrench=W), single)
 
 
 def _local_transform(robot: Robot, j: int, qj: Array) -> Array:
@@ -92,6 +88,7 @@ def static_recursion(
     B = qb.shape[0]
     W = _wrench(robot, wrench, B)
     frame = robot.frame(link)
+    offset = None if point is None else link_point(point)
     path = robot.support(frame.body)
     off_q, off_v = robot.base_nq, robot.base_nv
     local = {j: _local_transform(robot, j, qb[:, off_q + j]) for j in path}
@@ -102,10 +99,7 @@ def static_recursion(
     for j in path:
         R_wb = R_wb @ local[j][:, :3, :3]
     P_tool = np.broadcast_to(frame.placement[:3, 3], (B, 3)).copy()
-    if point is not None:
-        offset = np.asarray(point, dtype=float)
-        if offset.shape != (3,) or not np.all(np.isfinite(offset)):
-            raise StateError(f"point must be 3 finite numbers (m, link frame), got {point!r}")
+    if offset is not None:
         P_tool = P_tool + frame.placement[:3, :3] @ offset
     Rt = np.swapaxes(R_wb, -1, -2)
     f = np.einsum("bij,bj->bi", Rt, W[:, :3])
@@ -120,4 +114,4 @@ def static_recursion(
     if robot.floating_base:
         tau[:, :3] = f
         tau[:, 3:6] = n
-    return unbatch(tau, single)
+    return unbatch(finite_result(tau, "static_recursion", robot, q=qb, wrench=W), single)

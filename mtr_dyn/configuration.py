@@ -1,0 +1,124 @@
+"""Reference configurations: the neutral q and random q within the joint limits.
+
+The counterparts of Pinocchio's ``pinocchio.neutral(model)`` and
+``pinocchio.randomConfiguration(model)``, in this package's layout of q (see
+:mod:`mtr_dyn.model`): ``[p (m), quat (x, y, z, w)]`` for a floating base, then one
+coordinate per joint (continuous joints are plain angles).
+
+Where a limit is infinite (continuous joints, joints without ``<limit>``, the
+base position) Pinocchio's ``randomConfiguration`` refuses to draw; here the
+range is replaced by a documented one instead: ``±UNBOUNDED_ANGLE_RANGE`` rad for
+a rotation, ``±UNBOUNDED_LENGTH_RANGE`` m for a translation (a half-bounded joint
+gets a range of the same width from its finite limit).
+"""
+
+from __future__ import annotations
+
+import math
+import operator
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .errors import ModelError, StateError
+from .model import Robot
+
+Array = NDArray[np.float64]
+
+# Range of an unbounded rotation: one full turn, centred on 0 (rad).
+UNBOUNDED_ANGLE_RANGE = math.pi
+# Range of an unbounded translation (prismatic joint, base position), m: the reach
+# of the robots this package is for (arms and legged robots of ~1 m).
+UNBOUNDED_LENGTH_RANGE = 1.0
+
+
+def _batch_shape(robot: Robot, size: object) -> tuple[int, ...]:
+    if size is None:
+        return (robot.nq,)
+    if isinstance(size, bool):
+        raise StateError(f"size must be None or an integer >= 0, got {size!r}")
+    try:
+        n = operator.index(size)  # ints and numpy integers, not 2.5 or "3"
+    except TypeError:
+        raise StateError(f"size must be None or an integer >= 0, got {size!r}") from None
+    if n < 0:
+        raise StateError(f"size must be None or an integer >= 0, got {n}")
+    return (n, robot.nq)
+
+
+def neutral(robot: Robot, size: int | None = None) -> Array:
+    """The neutral configuration (nq,), or (size, nq) copies of it.
+
+    Zero for every joint, the base at the world origin with the identity
+    quaternion ``(x, y, z, w) = (0, 0, 0, 1)``: Pinocchio's ``neutral``. As there,
+    a joint whose limits exclude 0 is still 0 (the neutral q is a reference, not
+    a reachable pose); use :func:`random_configuration` for q within the limits.
+    """
+    q = np.zeros(_batch_shape(robot, size))
+    if robot.floating_base:
+        q[..., 6] = 1.0
+    return q
+
+
+def joint_ranges(robot: Robot) -> tuple[Array, Array]:
+    """``(lower, upper)`` (n_joints,) of the joints, infinite sides replaced (module doc).
+
+    Raises:
+        ModelError: a joint with ``lower > upper``, which no configuration satisfies.
+    """
+    lower = np.empty(robot.n_joints)
+    upper = np.empty(robot.n_joints)
+    for j, joint in enumerate(robot.joints):
+        half = UNBOUNDED_ANGLE_RANGE if joint.is_revolute else UNBOUNDED_LENGTH_RANGE
+        lo, hi = joint.lower, joint.upper
+        if lo > hi:
+            raise ModelError(
+                f"lower limit {lo!r} > upper limit {hi!r}: no configuration is within them",
+                file=robot.source or None,
+                element=f"<joint name={joint.name!r}>/limit",
+            )
+        if not math.isfinite(lo) and not math.isfinite(hi):
+            lo, hi = -half, half
+        elif not math.isfinite(lo):
+            lo = hi - 2.0 * half
+        elif not math.isfinite(hi):
+            hi = lo + 2.0 * half
+        lower[j], upper[j] = lo, hi
+    return lower, upper
+
+
+def random_configuration(
+    robot: Robot, rng: np.random.Generator, size: int | None = None
+) -> Array:
+    """A random q (nq,), or (size, nq): uniform within the joint limits.
+
+    * joints: uniform in ``[lower, upper]`` (infinite limits: see the module doc);
+    * floating base: position uniform in ``±UNBOUNDED_LENGTH_RANGE`` m per axis,
+      quaternion uniform on SO(3) (Shoemake's method: unit norm by construction).
+
+    The same generator state gives the same q (pass ``np.random.default_rng(seed)``).
+
+    Raises:
+        StateError: ``rng`` is not a ``numpy.random.Generator``, or a bad ``size``.
+        ModelError: a joint with ``lower > upper``.
+    """
+    if not isinstance(rng, np.random.Generator):
+        raise StateError(
+            f"rng must be a numpy.random.Generator (np.random.default_rng(seed)), "
+            f"got {type(rng).__name__}"
+        )
+    shape = _batch_shape(robot, size)
+    B = 1 if size is None else shape[0]
+    q = np.empty((B, robot.nq))
+    if robot.floating_base:
+        r = UNBOUNDED_LENGTH_RANGE
+        q[:, 0:3] = rng.uniform(-r, r, (B, 3))
+        u1, u2, u3 = rng.uniform(0.0, 1.0, (3, B))
+        a, b = np.sqrt(1.0 - u1), np.sqrt(u1)
+        q[:, 3] = a * np.sin(2.0 * math.pi * u2)
+        q[:, 4] = a * np.cos(2.0 * math.pi * u2)
+        q[:, 5] = b * np.sin(2.0 * math.pi * u3)
+        q[:, 6] = b * np.cos(2.0 * math.pi * u3)
+    lower, upper = joint_ranges(robot)
+    q[:, robot.base_nq :] = rng.uniform(lower, upper, (B, robot.n_joints))
+    return q.reshape(shape)
