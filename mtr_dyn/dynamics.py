@@ -51,7 +51,7 @@ from .errors import SingularMassMatrixError
 from .kinematics import Kinematics, forward_kinematics_batch
 from .model import Robot
 from .rotations import cross, skew
-from .state import configuration, finite_result, matching, unbatch
+from .state import configuration, finite_result, matching, result
 
 Array = NDArray[np.float64]
 
@@ -255,7 +255,7 @@ def mass_matrix(robot: Robot, q: object) -> Array:
     stacked link Jacobians ``Uᵀ (M U)`` per branch (:mod:`mtr_dyn.fastpath`).
     """
     qb, single = configuration(robot, q)
-    return unbatch(finite_result(_mass_matrix_batch(robot, qb), "mass_matrix", robot, q=qb), single)
+    return result(_mass_matrix_batch(robot, qb), single, "mass_matrix", robot, q=qb)
 
 
 def mass_matrix_derivatives(robot: Robot, q: object) -> Array:
@@ -266,7 +266,7 @@ def mass_matrix_derivatives(robot: Robot, q: object) -> Array:
     """
     qb, single = configuration(robot, q)
     dD = _derivatives_batch(robot, qb)
-    return unbatch(finite_result(dD, "mass_matrix_derivatives", robot, q=qb), single)
+    return result(dD, single, "mass_matrix_derivatives", robot, q=qb)
 
 
 def christoffel(robot: Robot, q: object) -> Array:
@@ -282,7 +282,7 @@ def christoffel(robot: Robot, q: object) -> Array:
     t1 = np.swapaxes(dD, -1, -2)  # [i, j, k] <- ∂_i d_kj  (d symmetric: ∂_i d_jk)
     t2 = np.moveaxis(dD, -3, -2)  # [i, j, k] <- ∂_j d_ik
     t3 = np.moveaxis(dD, -3, -1)  # [i, j, k] <- ∂_k d_ij
-    return unbatch(finite_result(0.5 * (t1 + t2 - t3), "christoffel", robot, q=qb), single)
+    return result(0.5 * (t1 + t2 - t3), single, "christoffel", robot, q=qb)
 
 
 def coriolis_matrix(robot: Robot, q: object, qd: object) -> Array:
@@ -305,7 +305,7 @@ def coriolis_matrix(robot: Robot, q: object, qd: object) -> Array:
             C -= _hamel(robot, D, vb[s])
         parts.append(C)
     C = np.concatenate(parts, axis=0)
-    return unbatch(finite_result(C, "coriolis_matrix", robot, q=qb, qd=vb), single)
+    return result(C, single, "coriolis_matrix", robot, q=qb, qd=vb)
 
 
 def mass_matrix_rate(robot: Robot, q: object, qd: object) -> Array:
@@ -313,14 +313,14 @@ def mass_matrix_rate(robot: Robot, q: object, qd: object) -> Array:
     qb, single = configuration(robot, q)
     vb = matching(robot, qd, qb.shape[0], "qd")
     Ddot = np.einsum("bkij,bk->bij", _derivatives_batch(robot, qb), vb)
-    return unbatch(finite_result(Ddot, "mass_matrix_rate", robot, q=qb, qd=vb), single)
+    return result(Ddot, single, "mass_matrix_rate", robot, q=qb, qd=vb)
 
 
 def gravity_vector(robot: Robot, q: object) -> Array:
     """``g(q) = ∂P/∂q = −Σ_i m_i J_vciᵀ g`` (nv,) [N, N m]; base rows in the base frame."""
     qb, single = configuration(robot, q)
     g = _fast_map(qb, lambda s: fastpath.gravity_chunk(robot, qb[s]))
-    return unbatch(finite_result(g, "gravity_vector", robot, q=qb), single)
+    return result(g, single, "gravity_vector", robot, q=qb)
 
 
 def coriolis_forces(robot: Robot, q: object, qd: object) -> Array:
@@ -333,7 +333,7 @@ def coriolis_forces(robot: Robot, q: object, qd: object) -> Array:
     qb, single = configuration(robot, q)
     vb = matching(robot, qd, qb.shape[0], "qd")
     c = _bias_batch(robot, qb, vb, gravity=False)
-    return unbatch(finite_result(c, "coriolis_forces", robot, q=qb, qd=vb), single)
+    return result(c, single, "coriolis_forces", robot, q=qb, qd=vb)
 
 
 def bias_forces(robot: Robot, q: object, qd: object) -> Array:
@@ -341,7 +341,7 @@ def bias_forces(robot: Robot, q: object, qd: object) -> Array:
     qb, single = configuration(robot, q)
     vb = matching(robot, qd, qb.shape[0], "qd")
     b = _bias_batch(robot, qb, vb)
-    return unbatch(finite_result(b, "bias_forces", robot, q=qb, qd=vb), single)
+    return result(b, single, "bias_forces", robot, q=qb, qd=vb)
 
 
 def inverse_dynamics(robot: Robot, q: object, qd: object, qdd: object) -> Array:
@@ -353,7 +353,7 @@ def inverse_dynamics(robot: Robot, q: object, qd: object, qdd: object) -> Array:
     vb = matching(robot, qd, qb.shape[0], "qd")
     ab = matching(robot, qdd, qb.shape[0], "qdd")
     tau = _bias_batch(robot, qb, vb, ab)
-    return unbatch(finite_result(tau, "inverse_dynamics", robot, q=qb, qd=vb, qdd=ab), single)
+    return result(tau, single, "inverse_dynamics", robot, q=qb, qd=vb, qdd=ab)
 
 
 def _singular_mass_matrix(robot: Robot, D: Array) -> SingularMassMatrixError:
@@ -403,15 +403,16 @@ def forward_dynamics(robot: Robot, q: object, qd: object, tau: object) -> Array:
     tb = matching(robot, tau, qb.shape[0], "tau")
     D = _mass_matrix_batch(robot, qb)
     inputs = {"q": qb, "qd": vb, "tau": tb}
-    finite_result(D, "forward_dynamics", robot, **inputs)
-    rhs = tb - finite_result(_bias_batch(robot, qb, vb), "forward_dynamics", robot, **inputs)
+    finite_result(D, "forward_dynamics", robot, single, **inputs)
+    b = finite_result(_bias_batch(robot, qb, vb), "forward_dynamics", robot, single, **inputs)
+    rhs = tb - b
     try:
         L = np.linalg.cholesky(D)
     except np.linalg.LinAlgError:
         raise _singular_mass_matrix(robot, D) from None
     y = np.linalg.solve(L, rhs[..., None])
     qdd = np.linalg.solve(np.swapaxes(L, -1, -2), y)[..., 0]
-    return unbatch(finite_result(qdd, "forward_dynamics", robot, **inputs), single)
+    return result(qdd, single, "forward_dynamics", robot, **inputs)
 
 
 def kinetic_energy(robot: Robot, q: object, qd: object) -> Array:
@@ -420,7 +421,7 @@ def kinetic_energy(robot: Robot, q: object, qd: object) -> Array:
     vb = matching(robot, qd, qb.shape[0], "qd")
     D = _mass_matrix_batch(robot, qb)
     K = 0.5 * np.einsum("bi,bij,bj->b", vb, D, vb)
-    return unbatch(finite_result(K, "kinetic_energy", robot, q=qb, qd=vb), single)
+    return result(K, single, "kinetic_energy", robot, q=qb, qd=vb)
 
 
 def potential_energy(robot: Robot, q: object) -> Array:
@@ -435,4 +436,4 @@ def potential_energy(robot: Robot, q: object) -> Array:
     if not robot.floating_base:
         masses[0] = 0.0
     P = -np.einsum("n,bnc,c->b", masses, kin.com, robot.gravity)
-    return unbatch(finite_result(P, "potential_energy", robot, q=qb), single)
+    return result(P, single, "potential_energy", robot, q=qb)

@@ -26,7 +26,7 @@ from .errors import StateError
 from .kinematics import Kinematics, forward_kinematics_batch
 from .model import Robot
 from .rotations import cross, skew
-from .state import configuration, finite_result, real_array, unbatch
+from .state import configuration, real_array, result
 
 Array = NDArray[np.float64]
 
@@ -83,7 +83,7 @@ def geometric_jacobian(robot: Robot, q: object, link: str, point: object | None 
     p_world = kin.p[:, frame.body] + Rb @ local
     J = point_jacobian_batch(robot, kin, frame.body, p_world)
     inputs = {"q": qb} if point is None else {"q": qb, "point": offset}
-    return unbatch(finite_result(J, "geometric_jacobian", robot, **inputs), single)
+    return result(J, single, "geometric_jacobian", robot, **inputs)
 
 
 def link_jacobians(
@@ -111,4 +111,4 @@ def link_jacobians(
         Rb = kin.R[:, frame.body]
         p_world = kin.p[:, frame.body] + Rb @ frame.placement[:3, 3]
         out[:, k] = point_jacobian_batch(robot, kin, frame.body, p_world)
-    return unbatch(finite_result(out, "link_jacobians", robot, q=qb), single)
+    return result(out, single, "link_jacobians", robot, q=qb)

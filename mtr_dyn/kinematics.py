@@ -17,7 +17,7 @@ from numpy.typing import NDArray
 
 from .model import Robot
 from .rotations import matrix_from_quaternion
-from .state import configuration, finite_result, unbatch
+from .state import configuration, finite_result, result
 
 Array = NDArray[np.float64]
 
@@ -152,11 +152,11 @@ def link_pose(robot: Robot, q: object, link: str) -> Array:
     """``T_world_link`` (4, 4), or (B, 4, 4) for a batch; translation in m."""
     qb, single = configuration(robot, q)
     T = frame_pose_batch(robot, forward_kinematics_batch(robot, qb), link)
-    return unbatch(finite_result(T, "link_pose", robot, q=qb), single)
+    return result(T, single, "link_pose", robot, q=qb)
 
 
 def com_positions(robot: Robot, q: object) -> Array:
     """World-frame centre of mass of every body (nb, 3), or (B, nb, 3)."""
     qb, single = configuration(robot, q)
     com = forward_kinematics_batch(robot, qb).com
-    return unbatch(finite_result(com, "com_positions", robot, q=qb), single)
+    return result(com, single, "com_positions", robot, q=qb)

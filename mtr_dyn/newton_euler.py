@@ -31,7 +31,7 @@ from numpy.typing import NDArray
 from .kinematics import forward_kinematics_batch
 from .model import Robot
 from .rotations import cross
-from .state import configuration, finite_result, matching, unbatch
+from .state import configuration, matching, result
 
 Array = NDArray[np.float64]
 
@@ -104,4 +104,4 @@ def newton_euler(
         tau[:, 0:3] = np.einsum("bji,bj->bi", R0, f[:, 0])
         tau[:, 3:6] = np.einsum("bji,bj->bi", R0, n[:, 0])
     tau += robot.armature * a
-    return unbatch(finite_result(tau, "newton_euler", robot, q=qb, qd=v, qdd=a), single)
+    return result(tau, single, "newton_euler", robot, q=qb, qd=v, qdd=a)

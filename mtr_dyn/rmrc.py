@@ -41,7 +41,7 @@ from .rotations import (
     rotation_error,
     rotation_vector_from_matrix,
 )
-from .state import configuration, real_array, real_scalar
+from .state import configuration, finite_result, real_array, real_scalar
 
 Array = NDArray[np.float64]
 
@@ -149,7 +149,7 @@ def solve_ik(
             row other than (0, 0, 0, 1)).
         UnknownNameError: ``link`` is not a link of the robot.
     """
-    qb, single = configuration(robot, q0)
+    qb, single = configuration(robot, q0, "q0")
     if not single:
         raise StateError("solve_ik takes one start configuration (nq,), not a batch")
     T_d = as_pose(T_target)
@@ -186,4 +186,5 @@ def solve_ik(
         q = _integrate(robot, q, dq)
         steps += 1
     converged = e_pos <= tol_pos and e_rot <= tol_rot
+    finite_result(np.concatenate([q, [e_pos, e_rot]]), "solve_ik", robot, q0=qb[0], T_target=T_d)
     return IKResult(q, converged, steps, e_pos, e_rot)

@@ -113,9 +113,12 @@ def as_batch(robot: Robot, x: object, size: int, what: str) -> tuple[Array, bool
     return arr.reshape(-1, size), single
 
 
-def configuration(robot: Robot, q: object) -> tuple[Array, bool]:
-    """Validated q as (B, nq) with the base quaternion normalised; see the module rule."""
-    qb, single = as_batch(robot, q, robot.nq, "q")
+def configuration(robot: Robot, q: object, name: str = "q") -> tuple[Array, bool]:
+    """Validated q as (B, nq) with the base quaternion normalised; see the module rule.
+
+    ``name``: the argument's name in the caller's signature, for the messages.
+    """
+    qb, single = as_batch(robot, q, robot.nq, name)
     if robot.floating_base:
         quat = qb[:, 3:7]
         norm = np.linalg.norm(quat, axis=1)
@@ -124,7 +127,7 @@ def configuration(robot: Robot, q: object) -> tuple[Array, bool]:
             i = int(np.argmax(bad))
             row = "" if single else f" (row {i})"
             raise StateError(
-                f"q of robot {robot.name!r}: base quaternion (x, y, z, w) = {quat[i].tolist()}"
+                f"{name} of robot {robot.name!r}: base quaternion (x, y, z, w) = {quat[i].tolist()}"
                 f"{row} has norm {norm[i]:.9g}; expected 1 within {QUATERNION_NORM_TOL:g}"
             )
         qb = qb.copy()
@@ -147,21 +150,51 @@ def unbatch(x: Array, single: bool) -> Array:
     return x[0] if single else x
 
 
-def finite_result(out: Array, function: str, robot: Robot | str | None, **inputs: Array) -> Array:
+def result(out: Array, single: bool, function: str, robot: Robot, **inputs: Array) -> Array:
+    """:func:`finite_result` of a batched ``out``, then :func:`unbatch`: the exit of
+    every batched public function (inputs as the (B, n) batches it computed with)."""
+    return unbatch(finite_result(out, function, robot, _single=single, **inputs), single)
+
+
+def _non_finite_model(robot: Robot) -> str:
+    """What of the model is not finite ('' if all is): a Robot built by hand (or by
+    ``replace``) is not validated the way a URDF is."""
+    if not np.all(np.isfinite(robot.gravity)):
+        return f"the model's gravity {robot.gravity.tolist()} is not finite"
+    if not np.all(np.isfinite(robot.armature)):
+        return f"the model's armature {robot.armature.tolist()} is not finite"
+    for body in robot.bodies:
+        if not (math.isfinite(body.mass) and _all_finite(body.com) and _all_finite(body.inertia)):
+            return f"body {body.name!r} has a non-finite mass, com or inertia"
+    for joint in robot.joints:
+        if not (_all_finite(joint.placement) and _all_finite(joint.axis)):
+            return f"joint {joint.name!r} has a non-finite origin or axis"
+    return ""
+
+
+def finite_result(
+    out: Array, function: str, robot: Robot | str | None, _single: bool = False, **inputs: Array
+) -> Array:
     """``out`` unchanged if every entry is finite; else StateError naming the inputs.
 
     The message gives, for each input, its largest magnitude and where it is, so
     the caller sees which one overflowed float64 (or that none is large, and the
-    model's own numbers are to blame).
+    model's own numbers are to blame). ``_single``: the inputs are (1, n) batches
+    of a single state, whose row index is not shown.
     """
     if _all_finite(out):
         return out
+    if isinstance(robot, Robot):
+        broken = _non_finite_model(robot)
+        if broken:
+            raise StateError(f"{_where(function, robot)} is not finite: {broken}")
     parts = []
     for name, arr in inputs.items():
         a = np.abs(np.asarray(arr, dtype=float))
         if a.size:
             idx = tuple(int(i) for i in np.unravel_index(int(np.argmax(a)), a.shape))
-            parts.append(f"max |{name}| = {float(a[idx]):.3g} at {_index(name, idx)}")
+            shown = idx[1:] if _single and a.ndim == 2 else idx
+            parts.append(f"max |{name}| = {float(a[idx]):.3g} at {_index(name, shown)}")
     given = "; ".join(parts) if parts else "no numeric input"
     raise StateError(
         f"{_where(function, robot)} overflowed float64 (the result would be inf or nan): "

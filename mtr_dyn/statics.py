@@ -23,7 +23,7 @@ from .errors import StateError
 from .jacobian import geometric_jacobian, link_point
 from .model import Robot
 from .rotations import cross, matrix_from_axis_angle, matrix_from_quaternion
-from .state import configuration, finite_result, real_array, unbatch
+from .state import configuration, real_array, result
 
 Array = NDArray[np.float64]
 
@@ -51,7 +51,7 @@ def joint_torques_from_wrench(
     W = _wrench(robot, wrench, qb.shape[0])
     J = geometric_jacobian(robot, qb, link, point)
     tau = np.einsum("bri,br->bi", J, W)
-    return unbatch(finite_result(tau, "joint_torques_from_wrench", robot, q=qb, wrench=W), single)
+    return result(tau, single, "joint_torques_from_wrench", robot, q=qb, wrench=W)
 
 
 def _local_transform(robot: Robot, j: int, qj: Array) -> Array:
@@ -114,4 +114,4 @@ def static_recursion(
     if robot.floating_base:
         tau[:, :3] = f
         tau[:, 3:6] = n
-    return unbatch(finite_result(tau, "static_recursion", robot, q=qb, wrench=W), single)
+    return result(tau, single, "static_recursion", robot, q=qb, wrench=W)
