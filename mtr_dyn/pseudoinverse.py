@@ -74,7 +74,7 @@ def pinv(J: object, rtol: float = DEFAULT_RTOL) -> Array:
     r = relative_tolerance(rtol)
     U, s, Vt = np.linalg.svd(A, full_matrices=False)
     cutoff = r * s[..., :1]
-    with np.errstate(over="ignore"):  # 1/σ of a subnormal σ: caught as non-finite below
+    with np.errstate(over="ignore", invalid="ignore"):  # 1/σ of a subnormal σ: caught below
         s_inv = np.where(s > cutoff, 1.0 / np.where(s > cutoff, s, 1.0), 0.0)
         out = (_t(Vt) * s_inv[..., None, :]) @ _t(U)
     return finite_result(out, "pinv", None, J=A)

@@ -53,12 +53,31 @@ def _index(name: str, idx: tuple[int, ...]) -> str:
     return f"{name}[{', '.join(str(i) for i in idx)}]"
 
 
+# Ones vectors by length for :func:`_all_finite` (read-only, shared; small sizes only).
+_ONES: dict[int, Array] = {}
+_ONES_CACHED_UP_TO = 4096
+
+
+def _ones(n: int) -> Array:
+    v = _ONES.get(n)
+    if v is None:
+        v = np.ones(n)
+        if n <= _ONES_CACHED_UP_TO:
+            v.setflags(write=False)
+            _ONES[n] = v
+    return v
+
+
 def _all_finite(arr: Array) -> bool:
-    """True when every entry is finite. ``x·x`` is finite exactly when all entries
-    are finite and not huge, and costs one BLAS call (~0.7 µs at n = 9, half of
-    ``isfinite().all()``); only when it is not is the full test run."""
+    """True when every entry is finite.
+
+    ``Σ x_i`` as one BLAS dot with a ones vector is non-finite whenever an entry is
+    (inf and nan propagate through additions), at ~0.7 µs for 81 entries, a third
+    of ``isfinite().all()``. Only if the sum is not finite (an entry is, or the
+    sum of entries near 1.8e308 overflowed) is the exact test run.
+    """
     flat = arr.reshape(-1)
-    if math.isfinite(float(np.dot(flat, flat))):
+    if math.isfinite(float(np.dot(flat, _ones(flat.size)))):
         return True
     return bool(np.isfinite(arr).all())
 

@@ -320,6 +320,8 @@ def _huge(robot: mtr_dyn.Robot, name: str, value: float) -> np.ndarray:
 HUGE = {"q": 1e300, "q0": 1e300, "qd": 1e200, "qdd": 1e300, "tau": 1e300}
 
 
+# numpy warns on the way to the overflow; the StateError is what is tested.
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")
 @FLOATING
 @pytest.mark.parametrize(("name", "arg"), [(n, a) for n, a in _arguments() if a in HUGE])
 def test_overflowing_input_is_refused_or_gives_finite_results(
@@ -337,6 +339,7 @@ def test_overflowing_input_is_refused_or_gives_finite_results(
         assert np.all(np.isfinite(out))
 
 
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")
 @pytest.mark.parametrize(
     ("call", "arg", "index"),
     [
@@ -356,6 +359,7 @@ def test_the_overflowing_input_is_named(call, arg: str, index: str) -> None:
         call(robot, q, v)
 
 
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")
 @pytest.mark.parametrize(
     "name", ["gravity_vector", "bias_forces", "inverse_dynamics", "newton_euler",
              "forward_dynamics"],
@@ -409,6 +413,7 @@ def test_a_damping_whose_square_underflows_is_refused_on_a_singular_J() -> None:
 
 # Scaling J by 2^k scales J⁺ by 2^-k exactly, so tiny and huge J give the exact
 # scaled pseudo-inverse (σ = 2^-1000 ≈ 1e-301 and 2^1000 ≈ 1e301).
+@pytest.mark.filterwarnings("error")  # nor does the validation of 2^1000 warn
 @pytest.mark.parametrize("k", [-1000, 1000])
 def test_definition_and_damped_forms_are_scale_free(k: int) -> None:
     A = np.array([[2.0, 1.0, 0.0], [0.0, 1.0, 1.0]])
@@ -421,6 +426,7 @@ def test_definition_and_damped_forms_are_scale_free(k: int) -> None:
     )
 
 
+@pytest.mark.filterwarnings("error")
 def test_pinv_definition_of_1e_300_identity() -> None:
     # 1e-300 is not a power of two: the result is 1/1e-300 to round-off.
     out = mtr_dyn.pinv_definition(1e-300 * np.eye(3))
