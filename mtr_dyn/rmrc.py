@@ -35,11 +35,11 @@ from .pseudoinverse import DEFAULT_RTOL
 from .rotations import (
     ROTATION_TOL,
     as_rotation,
+    log_map,
     matrix_from_axis_angle,
     matrix_from_quaternion,
     quaternion_from_matrix,
     rotation_error,
-    rotation_vector_from_matrix,
 )
 from .state import configuration, finite_result, real_array, real_scalar
 
@@ -67,9 +67,13 @@ class IKResult:
 
 
 def pose_error(T: Array, T_target: Array) -> Array:
-    """``δx = [p_d − p; rotvec(R_d Rᵀ)]`` (6,) in world axes (m, rad)."""
+    """``δx = [p_d − p; rotvec(R_d Rᵀ)]`` (6,) in world axes (m, rad).
+
+    Both are poses already (``T_target`` checked by :func:`as_pose`); the log map
+    is applied without re-checking its argument at every step.
+    """
     return np.concatenate(
-        [T_target[:3, 3] - T[:3, 3], rotation_vector_from_matrix(T_target[:3, :3] @ T[:3, :3].T)]
+        [T_target[:3, 3] - T[:3, 3], log_map(T_target[:3, :3] @ T[:3, :3].T)]
     )
 
 

@@ -140,7 +140,12 @@ def rotation_vector_from_matrix(R: Array) -> Array:
         StateError: R is not a proper rotation (see :func:`as_rotation`): the log
             map of a reflection, of 2 I or of 0 does not exist.
     """
-    R = as_rotation(R)
+    return log_map(as_rotation(R))
+
+
+def log_map(R: Array) -> Array:
+    """:func:`rotation_vector_from_matrix` without the check, for callers whose R is a
+    rotation by construction (products of rotations computed here)."""
     cos_t = np.clip((np.trace(R, axis1=-2, axis2=-1) - 1.0) / 2.0, -1.0, 1.0)
     theta = np.arccos(cos_t)
     w = np.stack(

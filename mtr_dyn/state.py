@@ -41,6 +41,7 @@ QUATERNION_NORM_TOL = 1e-6
 
 # dtype kinds that are real numbers: float, signed and unsigned integer.
 _REAL_KINDS = ("f", "i", "u")
+_FLOAT64 = np.dtype(np.float64)
 _KIND_NAMES = {"c": "complex", "b": "bool", "U": "text", "S": "bytes", "O": "Python objects"}
 
 
@@ -76,8 +77,8 @@ def _all_finite(arr: Array) -> bool:
     of ``isfinite().all()``. Only if the sum is not finite (an entry is, or the
     sum of entries near 1.8e308 overflowed) is the exact test run.
     """
-    flat = arr.reshape(-1)
-    if math.isfinite(float(np.dot(flat, _ones(flat.size)))):
+    flat = arr if arr.ndim == 1 else arr.reshape(-1)
+    if math.isfinite(np.dot(flat, _ones(flat.size))):
         return True
     return bool(np.isfinite(arr).all())
 
@@ -90,6 +91,10 @@ def real_array(x: object, name: str, robot: Robot | str | None = None) -> Array:
         name: its name in the caller's signature (``q``, ``J``, ``point``).
         robot: the robot (or its name) it belongs to, for the message.
     """
+    if type(x) is np.ndarray and x.dtype is _FLOAT64:  # the common case, checked first
+        if not _all_finite(x):
+            _raise_non_finite(x, name, robot)
+        return x
     try:
         arr = x if isinstance(x, np.ndarray) else np.asarray(x)
     except (TypeError, ValueError) as exc:  # ragged nested lists
@@ -104,12 +109,14 @@ def real_array(x: object, name: str, robot: Robot | str | None = None) -> Array:
     if arr.dtype != np.float64:
         arr = arr.astype(np.float64)  # float32, longdouble (may overflow: checked below), ints
     if not _all_finite(arr):
-        bad = tuple(int(i) for i in np.argwhere(~np.isfinite(arr))[0])
-        at = f" at {_index(name, bad)}" if bad else ""
-        raise StateError(
-            f"{_where(name, robot)} has a non-finite entry {float(arr[bad])!r}{at}"
-        )
+        _raise_non_finite(arr, name, robot)
     return arr
+
+
+def _raise_non_finite(arr: Array, name: str, robot: Robot | str | None) -> None:
+    bad = tuple(int(i) for i in np.argwhere(~np.isfinite(arr))[0])
+    at = f" at {_index(name, bad)}" if bad else ""
+    raise StateError(f"{_where(name, robot)} has a non-finite entry {float(arr[bad])!r}{at}")
 
 
 def real_scalar(x: object, name: str) -> float:
@@ -172,7 +179,9 @@ def unbatch(x: Array, single: bool) -> Array:
 def result(out: Array, single: bool, function: str, robot: Robot, **inputs: Array) -> Array:
     """:func:`finite_result` of a batched ``out``, then :func:`unbatch`: the exit of
     every batched public function (inputs as the (B, n) batches it computed with)."""
-    return unbatch(finite_result(out, function, robot, _single=single, **inputs), single)
+    if not _all_finite(out):
+        finite_result(out, function, robot, single, **inputs)
+    return out[0] if single else out
 
 
 def _non_finite_model(robot: Robot) -> str:
