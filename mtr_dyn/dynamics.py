@@ -205,10 +205,14 @@ def _coriolis_from(dD: Array, v: Array) -> Array:
     return 0.5 * (Ddot + A - T)
 
 
-def _fast_map(qb: Array, fn: Callable[[slice], Array]) -> Array:
+def _fast_map(qb: Array, fn: Callable[[slice], Array], width: int) -> Array:
     """``fn`` over chunks of :func:`fastpath.chunk_size` states, written into one
-    preallocated output (peak memory: the output plus one chunk's work arrays)."""
+    preallocated output (B, width) (peak memory: the output plus one chunk's work
+    arrays). B = 0 gives (0, width) without calling ``fn`` (the numpy chunks
+    reshape with -1, which an empty chunk cannot do)."""
     B, step = qb.shape[0], fastpath.chunk_size()
+    if B == 0:
+        return np.zeros((0, width))
     first = fn(slice(0, min(B, step)))
     if B <= step:
         return first
@@ -244,7 +248,7 @@ def _bias_batch(
             robot, qb[s], vb[s], None if ab is None else ab[s], gravity=gravity
         )
 
-    return _fast_map(qb, chunk)
+    return _fast_map(qb, chunk, robot.nv)
 
 
 # ---------------------------------------------------------------- public API --
@@ -319,7 +323,7 @@ def mass_matrix_rate(robot: Robot, q: object, qd: object) -> Array:
 def gravity_vector(robot: Robot, q: object) -> Array:
     """``g(q) = ∂P/∂q = −Σ_i m_i J_vciᵀ g`` (nv,) [N, N m]; base rows in the base frame."""
     qb, single = configuration(robot, q)
-    g = _fast_map(qb, lambda s: fastpath.gravity_chunk(robot, qb[s]))
+    g = _fast_map(qb, lambda s: fastpath.gravity_chunk(robot, qb[s]), robot.nv)
     return result(g, single, "gravity_vector", robot, q=qb)
 
 

@@ -32,6 +32,7 @@ from test_batching import _robot
 
 import mtr_dyn
 from mtr_dyn import dynamics as dyn
+from mtr_dyn import fastpath
 from mtr_dyn.rotations import matrix_from_quaternion, rotation_vector_from_matrix
 from mtr_dyn.state import QUATERNION_NORM_TOL
 
@@ -224,9 +225,17 @@ def _empty_batch(call: Call, args: Args) -> Args:
 BATCHED = sorted(n for n, c in CALLS.items() if c.batched)
 
 
+@pytest.mark.parametrize("path", ["numba", "numpy"])
 @FLOATING
 @pytest.mark.parametrize("name", BATCHED)
-def test_an_empty_batch_gives_an_empty_result(name: str, floating: bool) -> None:
+def test_an_empty_batch_gives_an_empty_result(
+    name: str, floating: bool, path: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # Both paths of mtr_dyn.fastpath (the environment switch is read per call).
+    if path == "numpy":
+        monkeypatch.setenv(fastpath.NO_NUMBA_ENV, "1")
+    else:
+        monkeypatch.delenv(fastpath.NO_NUMBA_ENV, raising=False)
     robot = tree(floating)
     call = CALLS[name]
     args = call.args(robot)
