@@ -710,3 +710,41 @@ def test_signatures_are_typed() -> None:
         sig = inspect.signature(fn)
         assert sig.return_annotation != inspect.Signature.empty
         assert all(p.annotation != inspect.Parameter.empty for p in sig.parameters.values())
+
+
+# ------------------------------------------- against Pinocchio's own helpers --
+ENGINE_ROBOTS = ["panda", "solo12", "talos"]  # fixed base; floating; 32 joints, other order
+
+
+def _pin_q(robot: mtr_dyn.Robot, model, q: np.ndarray) -> np.ndarray:
+    """Our q in Pinocchio's layout, joints matched by name (continuous: cos, sin)."""
+    q_pin = np.zeros(model.nq)
+    if robot.floating_base:
+        q_pin[:7] = q[:7]
+    for j, name in enumerate(robot.joint_names):
+        jid = model.getJointId(name)
+        iq, x = model.idx_qs[jid], q[robot.base_nq + j]
+        q_pin[iq : iq + model.nqs[jid]] = [math.cos(x), math.sin(x)] if model.nqs[jid] == 2 else x
+    return q_pin
+
+
+@pytest.mark.engines
+@pytest.mark.parametrize("name", ENGINE_ROBOTS)
+def test_neutral_and_random_agree_with_pinocchio(name: str) -> None:
+    import pinocchio as pin
+
+    from mtr_dyn.robots import robot_record
+
+    rec = robot_record(name)
+    robot = mtr_dyn.load_urdf(rec.urdf_path, rec.free_flyer)
+    model = (pin.buildModelFromUrdf(rec.urdf_path, pin.JointModelFreeFlyer())
+             if rec.free_flyer else pin.buildModelFromUrdf(rec.urdf_path))  # fmt: skip
+    np.testing.assert_array_equal(_pin_q(robot, model, mtr_dyn.neutral(robot)), pin.neutral(model))
+    lo, hi = model.lowerPositionLimit, model.upperPositionLimit
+    one_dof = [model.idx_qs[model.getJointId(n)] for n in robot.joint_names
+               if model.nqs[model.getJointId(n)] == 1]  # fmt: skip
+    for q in mtr_dyn.random_configuration(robot, np.random.default_rng(4), 50):
+        q_pin = _pin_q(robot, model, q)
+        assert np.all((lo[one_dof] <= q_pin[one_dof]) & (q_pin[one_dof] <= hi[one_dof]))
+        if robot.floating_base:
+            assert abs(np.linalg.norm(q_pin[3:7]) - 1.0) <= UNIT_NORM_ATOL
