@@ -56,7 +56,7 @@ def _index(name: str, idx: tuple[int, ...]) -> str:
 
 # Ones vectors by length for :func:`_all_finite` (read-only, shared; small sizes only).
 _ONES: dict[int, Array] = {}
-_ONES_CACHED_UP_TO = 4096
+_ONES_CACHED_UP_TO = 512  # all cached vectors together: at most 1 MB
 
 
 def _ones(n: int) -> Array:
