@@ -200,6 +200,18 @@ def _non_finite_model(robot: Robot) -> str:
     return ""
 
 
+def _model_extremes(robot: Robot) -> str:
+    """The model's largest length and mass, with where they are: when the inputs
+    are moderate, these are the numbers that overflowed."""
+    origin = max(robot.joints, key=lambda j: float(np.max(np.abs(j.placement[:3, 3]))))
+    heavy = max(robot.bodies, key=lambda b: max(b.mass, float(np.max(np.abs(b.inertia)))))
+    return (
+        f"model: largest joint origin {float(np.max(np.abs(origin.placement[:3, 3]))):.3g} m "
+        f"(joint {origin.name!r}), largest mass or inertia "
+        f"{max(heavy.mass, float(np.max(np.abs(heavy.inertia)))):.3g} (body {heavy.name!r})"
+    )
+
+
 def finite_result(
     out: Array, function: str, robot: Robot | str | None, _single: bool = False, **inputs: Array
 ) -> Array:
@@ -223,6 +235,8 @@ def finite_result(
             idx = tuple(int(i) for i in np.unravel_index(int(np.argmax(a)), a.shape))
             shown = idx[1:] if _single and a.ndim == 2 else idx
             parts.append(f"max |{name}| = {float(a[idx]):.3g} at {_index(name, shown)}")
+    if isinstance(robot, Robot):
+        parts.append(_model_extremes(robot))
     given = "; ".join(parts) if parts else "no numeric input"
     raise StateError(
         f"{_where(function, robot)} overflowed float64 (the result would be inf or nan): "

@@ -23,6 +23,7 @@ import math
 import re
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -33,6 +34,8 @@ from mtr_dyn import dynamics as dyn
 from mtr_dyn import fastpath
 
 Args = dict[str, np.ndarray]
+
+FAR_URDF = Path(__file__).resolve().parent / "data" / "far_joint_origin.urdf"
 
 # Link names of the test tree (tests/test_batching.py): "c" is the tip of the
 # chain base -> a -> b -> c, "d" a fixed link merged into "a".
@@ -447,3 +450,12 @@ def test_pinv_of_a_subnormal_J_is_refused_not_inf() -> None:
 def test_a_bad_wrist_tolerance_is_a_state_error(atol) -> None:
     with pytest.raises(mtr_dyn.StateError, match="atol"):
         mtr_dyn.wrist_singular(0.1, atol)
+
+
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")
+def test_an_overflowing_model_number_is_named() -> None:
+    # Moderate inputs, a joint origin at 1e300 m behind a revolute joint: D overflows.
+    with open(FAR_URDF) as f:
+        robot = mtr_dyn.robot_from_urdf_text(f.read(), False, file="far.urdf")
+    with pytest.raises(mtr_dyn.StateError, match=r"largest joint origin 1e\+300 m \(joint 'j2'\)"):
+        mtr_dyn.mass_matrix(robot, [0.1, 0.2])
