@@ -184,7 +184,7 @@ CALLS: dict[str, Call] = {
 NOT_NUMERIC_STATE = {
     "Body", "DHRow", "Finding", "Frame", "IKResult", "Joint", "Mimic", "Robot",
     "box_inertia", "cylinder_inertia", "inertia_findings", "parallel_axis", "rotate_inertia",
-    "sphere_inertia", "from_dh", "to_urdf", "load_urdf", "robot_from_urdf_text",
+    "sphere_inertia", "from_dh", "to_urdf", "load", "load_urdf", "robot_from_urdf_text",
 }  # fmt: skip
 
 
@@ -367,17 +367,11 @@ def test_the_overflowing_input_is_named(call, arg: str, index: str) -> None:
         call(robot, q, v)
 
 
-@pytest.mark.filterwarnings("ignore::RuntimeWarning")
-@pytest.mark.parametrize(
-    "name", ["gravity_vector", "bias_forces", "inverse_dynamics", "newton_euler",
-             "forward_dynamics"],
-)  # fmt: skip
-def test_a_non_finite_model_gravity_is_never_returned(name: str) -> None:
-    robot = tree(False).replace(gravity=np.array([np.nan, 0.0, 0.0]))
-    call = CALLS[name]
-    expected = r"the model's gravity \[nan, 0.0, 0.0\] is not finite"
-    with pytest.raises(mtr_dyn.StateError, match=expected):
-        call.fn(robot, **call.args(robot))
+def test_a_non_finite_model_gravity_cannot_be_built() -> None:
+    """A model cannot carry a non-finite gravity (the Robot refuses it), so no result
+    can be computed from one: the guard is at construction."""
+    with pytest.raises(mtr_dyn.ModelError, match="gravity"):
+        tree(False).replace(gravity=np.array([np.nan, 0.0, 0.0]))
 
 
 # ------------------------------------------------------- tolerances and damping --
