@@ -12,6 +12,7 @@ from collections.abc import Iterable
 import numpy as np
 from numpy.typing import NDArray
 
+from .errors import StateError
 from .model import Finding
 
 Array = NDArray[np.float64]
@@ -28,22 +29,26 @@ def box_inertia(mass: float, a: float, b: float, c: float) -> Array:
     ``I_xx = ρ abc (b² + c²)/12 = m (b² + c²)/12`` and cyclically (the lecture's
     "Example (Uniform Solid)").
     """
+    mass, a, b, c = _reals(mass=mass, a=a, b=b, c=c)
     return (mass / 12.0) * np.diag([b * b + c * c, a * a + c * c, a * a + b * b])
 
 
 def cylinder_inertia(mass: float, radius: float, length: float) -> Array:
     """Solid cylinder along z: ``I_zz = m r²/2``, ``I_xx = I_yy = m (3 r² + h²)/12``."""
+    mass, radius, length = _reals(mass=mass, radius=radius, length=length)
     ixx = mass * (3 * radius**2 + length**2) / 12.0
     return np.diag([ixx, ixx, mass * radius**2 / 2.0])
 
 
 def sphere_inertia(mass: float, radius: float) -> Array:
     """Solid sphere: ``I = (2/5) m r² E``."""
+    mass, radius = _reals(mass=mass, radius=radius)
     return np.eye(3) * (0.4 * mass * radius**2)
 
 
 def rotate_inertia(R_ab: Array, I_b: Array) -> Array:
     """Tensor in frame b to frame a: ``I_a = R_ab I_b R_abᵀ``."""
+    R_ab, I_b = _matrices(R_ab=R_ab, I_b=I_b)
     return R_ab @ I_b @ R_ab.T
 
 
@@ -53,8 +58,38 @@ def parallel_axis(mass: float, I_com: Array, d: Array) -> Array:
     ``d`` is the vector from the new reference point to the centre of mass, in the
     tensor's axes.
     """
-    d = np.asarray(d, dtype=float)
+    from .state import real_array, real_scalar
+
+    mass = real_scalar(mass, "mass")
+    (I_com,) = _matrices(I_com=I_com)
+    d = real_array(d, "d")
+    if d.shape != (3,):
+        raise StateError(f"d has shape {d.shape}; expected (3,)")
+    return _shift(mass, I_com, d)
+
+
+def _shift(mass: float, I_com: Array, d: Array) -> Array:
     return I_com + mass * (np.dot(d, d) * np.eye(3) - np.outer(d, d))
+
+
+def _reals(**values: object) -> list[float]:
+    """Each argument as a finite real number (complex, text, NaN: StateError naming it)."""
+    from .state import real_scalar
+
+    return [real_scalar(v, k) for k, v in values.items()]
+
+
+def _matrices(**values: object) -> list[Array]:
+    """Each argument as a finite real (3, 3) matrix (StateError naming it otherwise)."""
+    from .state import real_array
+
+    out = []
+    for k, v in values.items():
+        arr = real_array(v, k)
+        if arr.shape != (3, 3):
+            raise StateError(f"{k} has shape {arr.shape}; expected (3, 3)")
+        out.append(arr)
+    return out
 
 
 def combine(parts: Iterable[tuple[float, Array, Array]]) -> tuple[float, Array, Array]:
@@ -72,7 +107,8 @@ def combine(parts: Iterable[tuple[float, Array, Array]]) -> tuple[float, Array, 
         com = np.zeros(3)
     inertia = np.zeros((3, 3))
     for m, c, I in parts:
-        inertia = inertia + parallel_axis(m, np.asarray(I, dtype=float), np.asarray(c) - com)
+        # The unchecked form: callers (the URDF reader) detect overflow of the sum.
+        inertia = inertia + _shift(m, np.asarray(I, dtype=float), np.asarray(c) - com)
     return mass, np.asarray(com, dtype=float), inertia
 
 

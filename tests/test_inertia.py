@@ -23,6 +23,7 @@ from _tolerances import EPS, rel_err
 from hypothesis import given
 from hypothesis import strategies as st
 
+from mtr_dyn.errors import StateError
 from mtr_dyn.inertia import (
     box_inertia,
     combine,
@@ -251,3 +252,23 @@ def test_asymmetric_tensor_is_flagged() -> None:
     inertia = box_inertia(1.0, 0.1, 0.2, 0.3)
     inertia[0, 1] += 1e-3
     assert "asymmetric_inertia" in kinds(1.0, inertia)
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda: box_inertia(1 + 2j, 1, 1, 1),
+        lambda: cylinder_inertia(1.0, 0.1j, 1.0),
+        lambda: sphere_inertia(1.0, "0.1"),
+        lambda: rotate_inertia(np.eye(3) * (1 + 0j), np.eye(3)),
+        lambda: parallel_axis(1.0, np.eye(3), [0.0, 1j, 0.0]),
+        lambda: parallel_axis(1.0, np.eye(3), [0.0, 1.0]),
+        lambda: box_inertia(float("nan"), 1, 1, 1),
+    ],
+    ids=["box-complex", "cylinder-complex", "sphere-text", "rotate-complex", "axis-complex",
+         "axis-shape", "box-nan"],
+)  # fmt: skip
+def test_primitives_refuse_what_is_not_a_finite_real(call) -> None:
+    """Complex values used to pass through (a complex tensor came back)."""
+    with pytest.raises(StateError):
+        call()
