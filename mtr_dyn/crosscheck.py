@@ -450,8 +450,13 @@ def _check_robot(
     rseed = robot_seed(seed, src.name)
     res.seed = rseed
     q, v, a = sample_states(robot, samples, rseed)
-    # One joint-force vector per sample, shared by the three forward dynamics.
-    tau = dyn.inverse_dynamics(robot, q, v, a)
+    try:
+        # One joint-force vector per sample, shared by the three forward dynamics.
+        tau = dyn.inverse_dynamics(robot, q, v, a)
+    except MtrDynError as exc:  # e.g. a result that overflows float64
+        res.error = f"mtr_dyn cannot evaluate the model: {exc}"
+        res.seconds = time.perf_counter() - t0
+        return res
     links = jacobian_links(robot)
     values: dict[str, dict[str, np.ndarray]] = {}
     try:
