@@ -32,11 +32,19 @@ EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE, what a shell reports
 #: Largest --samples: the per-robot memory guard of the check (MAX_CHECK_BYTES) bounds
 #: big robots further; past this even a 2-dof arm spends minutes in Python loops.
 MAX_SAMPLES = 100_000
-#: Default --jobs. Measured on 2 cores (77 robots, 10 samples): --jobs 1 took 5.0 s and
-#: --jobs 2 took 6.8 s, since each spawned worker imports Pinocchio and MuJoCo (~1.5 s)
-#: before it checks anything and most robots take 20 to 100 ms. More samples favour
-#: more jobs: pass --jobs N then.
-DEFAULT_JOBS = 1
+#: Default --jobs, chosen from measurements on 2 cores (77 robots, median of 3 runs):
+#: at 10 samples `check` took 5.2 s with --jobs 1 and 4.7 s with --jobs 2, and `report`
+#: 8.7 s and 9.2 s: a wash, since each spawned worker first imports Pinocchio and MuJoCo
+#: (~1.5 s) and most robots take 20-100 ms. At 100 samples `check` took 14.7 s and
+#: 11.1 s. So: one process below PARALLEL_FROM_SAMPLES samples, every core from there.
+PARALLEL_FROM_SAMPLES = 50
+
+
+def default_jobs(samples: int) -> int:
+    """Worker processes when --jobs is not given (see PARALLEL_FROM_SAMPLES)."""
+    return 1 if samples < PARALLEL_FROM_SAMPLES else max(1, os.cpu_count() or 1)
+
+
 STATUSES = ("agree", "disagree", "vacuous", "error")
 
 
@@ -193,7 +201,7 @@ def run_selected(
                 sources,
                 args.samples,
                 args.seed,
-                jobs=args.jobs,
+                jobs=args.jobs or default_jobs(args.samples),
                 fix_inertias=args.fix_inertias,
                 progress=step,
             )
@@ -359,9 +367,10 @@ def _add_selection(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--jobs",
         type=_bounded_int(1, 256),
-        default=DEFAULT_JOBS,
-        help=f"worker processes (default {DEFAULT_JOBS}: measured fastest on 2 cores, since "
-        "each worker first imports the engines; more pays off with many samples)",
+        default=None,
+        help=f"worker processes (default: 1 below {PARALLEL_FROM_SAMPLES} samples, where "
+        "starting workers that each import the engines costs what they save; else the "
+        "number of cores)",
     )
     p.add_argument(
         "--fix-inertias",

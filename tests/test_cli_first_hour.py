@@ -335,3 +335,10 @@ def test_a_10000_link_chain_is_an_error_row_not_a_crash(tmp_path, capsys) -> Non
     (r,) = doc["robots"]
     assert code == 1 and r["status"] == "error" and "too large to check" in r["error"]
     assert "Traceback" not in capsys.readouterr().err
+
+
+def test_default_jobs_follows_the_measured_rule(monkeypatch) -> None:
+    monkeypatch.setattr(os, "cpu_count", lambda: 2)
+    assert cli.default_jobs(10) == 1
+    assert cli.default_jobs(cli.PARALLEL_FROM_SAMPLES) == 2
+    assert cli.build_parser().parse_args(["check"]).jobs is None  # resolved per run
