@@ -342,3 +342,11 @@ def test_default_jobs_follows_the_measured_rule(monkeypatch) -> None:
     assert cli.default_jobs(10) == 1
     assert cli.default_jobs(cli.PARALLEL_FROM_SAMPLES) == 2
     assert cli.build_parser().parse_args(["check"]).jobs is None  # resolved per run
+
+
+def test_atomic_write_creates_no_folder(tmp_path) -> None:
+    from mtr_dyn.atomic import write_text_atomic
+
+    with pytest.raises(FileNotFoundError):
+        write_text_atomic(tmp_path / "missing" / "a.json", "{}")
+    assert not (tmp_path / "missing").exists()
