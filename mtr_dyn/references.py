@@ -203,16 +203,23 @@ def _engine_values(src: Any, robot: Any, q: np.ndarray, v: np.ndarray) -> dict[s
     srdf = src.srdf_path if src.use_srdf_armature else None
     links = jacobian_links(robot)
     zeros = np.zeros_like(v)
+    from .engines.messages import captured_engine_messages, message_counts
+
     out: dict[str, Any] = {}
-    for engine, load in (("pinocchio", load_pinocchio), ("mujoco", load_mujoco)):
-        eng = load(
-            src.urdf_path,
-            floating_base=src.floating_base,
-            srdf_path=srdf,
-            joint_names=robot.joint_names,
-        )
-        vals = _evaluate_subset(evaluate_engine, eng, links, q, v, zeros)
-        out[engine] = vals
+    # Engine messages (MuJoCo's warnings, native output) are counted, never printed raw.
+    with captured_engine_messages() as messages:
+        for engine, load in (("pinocchio", load_pinocchio), ("mujoco", load_mujoco)):
+            eng = load(
+                src.urdf_path,
+                floating_base=src.floating_base,
+                srdf_path=srdf,
+                joint_names=robot.joint_names,
+            )
+            vals = _evaluate_subset(evaluate_engine, eng, links, q, v, zeros)
+            out[engine] = vals
+    for channel, text, count in message_counts(messages):
+        who = "MuJoCo warned" if channel == "mujoco" else "an engine printed"
+        print(f"     {src.name}: {who} {count}x: {text}")
     return out
 
 

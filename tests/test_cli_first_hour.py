@@ -350,3 +350,24 @@ def test_atomic_write_creates_no_folder(tmp_path) -> None:
     with pytest.raises(FileNotFoundError):
         write_text_atomic(tmp_path / "missing" / "a.json", "{}")
     assert not (tmp_path / "missing").exists()
+
+
+def test_references_verify_counts_engine_output_instead_of_printing_it(
+    monkeypatch, capfd
+) -> None:
+    """An engine that writes on the native stderr while references are recomputed."""
+    import mtr_dyn.engines as engines
+    from mtr_dyn.cli import main as cli_main
+
+    real = engines.load_pinocchio
+
+    def noisy(*args, **kwargs):
+        os.write(2, b"native noise from an engine\n")
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(engines, "load_pinocchio", noisy)
+    refs = Path(__file__).resolve().parent.parent / "references"
+    assert cli_main(["references", "verify", "--dir", str(refs), "--robot", "ur5"]) == 0
+    out, err = capfd.readouterr()
+    assert "native noise" not in err
+    assert "an engine printed 1x: native noise from an engine" in out
