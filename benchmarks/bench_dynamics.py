@@ -56,10 +56,10 @@ from mtr_dyn import dynamics as dyn
 from mtr_dyn import fastpath
 from mtr_dyn.engines import conventions as cv
 from mtr_dyn.engines import load_mujoco, load_pinocchio
+from mtr_dyn.io.registry import robot_record, srdf_armature
 from mtr_dyn.jacobian import link_jacobians
 from mtr_dyn.model import Body, Joint, Robot
 from mtr_dyn.newton_euler import newton_euler
-from mtr_dyn.robots import robot_record, srdf_armature
 
 HERE = Path(__file__).resolve().parent
 ROBOTS = ("ur5", "panda", "talos_arm", "talos")
@@ -406,7 +406,7 @@ t0 = time.perf_counter()
 import numpy as np
 import mtr_dyn
 from mtr_dyn import dynamics as dyn, fastpath
-from mtr_dyn.robots import robot_record
+from mtr_dyn.io.registry import robot_record
 rec = robot_record("panda")
 r = mtr_dyn.load_urdf(rec.urdf_path, rec.free_flyer)
 q = np.zeros((2, r.nq)); v = np.ones((2, r.nv))

@@ -9,7 +9,6 @@ joints are angles); ``v = [Rᵀ ṗ, ω]`` in the base frame, then joint rates.
 """
 
 from .configuration import neutral, random_configuration
-from .dh import DHRow, from_dh, to_urdf
 from .dynamics import (
     bias_forces,
     christoffel,
@@ -39,13 +38,15 @@ from .inertia import (
     rotate_inertia,
     sphere_inertia,
 )
+from .io.dh import DHRow, from_dh, to_urdf
+from .io.registry import load
+from .io.urdf import load_urdf, robot_from_urdf_text
 from .jacobian import geometric_jacobian, link_jacobians
 from .kinematics import com_positions, forward_kinematics, link_pose
 from .model import Body, Finding, Frame, Joint, Mimic, Robot
 from .newton_euler import newton_euler
 from .pseudoinverse import damped_pinv, pinv, pinv_definition
 from .rmrc import IKResult, solve_ik
-from .robots import load
 from .singularity import (
     condition_number,
     elbow_determinant,
@@ -54,7 +55,6 @@ from .singularity import (
     wrist_singular,
 )
 from .statics import joint_torques_from_wrench, static_recursion
-from .urdf import load_urdf, robot_from_urdf_text
 
 __version__ = "0.1.0"
 

@@ -82,8 +82,8 @@ def _engine_view(src: Any) -> dict[str, str]:
 def _cmd_robots(args: argparse.Namespace) -> int:
     """Prints the standard robots, one line each, with what each engine makes of them."""
     from mtr_dyn.crosscheck import standard_sources
-    from mtr_dyn.robots import robot_data_version, standard_robots
-    from mtr_dyn.textbook import textbook_arms
+    from mtr_dyn.io.registry import robot_data_version, standard_robots
+    from mtr_dyn.io.textbook import textbook_arms
 
     records = standard_robots()
     if args.names:
@@ -120,14 +120,14 @@ def _cmd_robots(args: argparse.Namespace) -> int:
 def _sources(args: argparse.Namespace, work_dir: Path) -> list[Any]:
     """Robot sources from --robot / --urdf / --textbook, default: the standard set."""
     from mtr_dyn.crosscheck import RobotSource, standard_sources, textbook_sources
-    from mtr_dyn.urdf import load_urdf
+    from mtr_dyn.io.urdf import load_urdf
 
     out: list[Any] = []
     for path in _unique(args.urdf or []):
         # Validate up front: a broken file given by name is bad input (exit 2).
         robot = load_urdf(path, args.floating_base)
         if args.srdf:
-            from mtr_dyn.robots import srdf_armature
+            from mtr_dyn.io.registry import srdf_armature
 
             srdf_armature(args.srdf, robot.joint_names)  # a broken SRDF names itself
         out.append(

@@ -26,10 +26,10 @@ import numpy as np
 
 from . import dynamics as dyn
 from .errors import MtrDynError
+from .io.urdf import load_urdf
 from .jacobian import link_jacobians
 from .kinematics import forward_kinematics_batch
 from .model import Robot
-from .urdf import load_urdf
 
 QUANTITIES: tuple[str, ...] = (
     "mass_matrix",
@@ -381,7 +381,7 @@ def load_source_model(src: RobotSource) -> Robot:
     """Our model of a source (armature from the SRDF when the source says so)."""
     armature = None
     if src.srdf_path and src.use_srdf_armature:
-        from .robots import srdf_armature
+        from .io.registry import srdf_armature
 
         probe = load_urdf(src.urdf_path, src.floating_base)
         armature = {k: v for k, v in srdf_armature(src.srdf_path, probe.joint_names).items() if v}
@@ -936,7 +936,7 @@ def versions() -> dict[str, str]:
 
 def standard_sources(names: Sequence[str] | None = None) -> list[RobotSource]:
     """Sources for robots of example-robot-data (all that have a URDF by default)."""
-    from .robots import robot_record, standard_robots
+    from .io.registry import robot_record, standard_robots
 
     records = [robot_record(n) for n in names] if names else list(standard_robots())
     out = []
@@ -971,8 +971,8 @@ def standard_sources(names: Sequence[str] | None = None) -> list[RobotSource]:
 def textbook_sources(directory: str | Path) -> list[RobotSource]:
     """The textbook DH arms written out as URDF files in ``directory``."""
     from .atomic import write_text_atomic
-    from .dh import to_urdf
-    from .textbook import textbook_arms
+    from .io.dh import to_urdf
+    from .io.textbook import textbook_arms
 
     d = Path(directory)
     d.mkdir(parents=True, exist_ok=True)

@@ -242,7 +242,7 @@ def _inertia_about_origin(robot: Robot) -> Robot:
 
 def _inertial_rpy_ignored(robot: Robot) -> Robot:
     """The URDF re-read with every ``<inertial><origin rpy>`` dropped (xyz kept)."""
-    from .urdf import parse_xml, read_urdf_text, robot_from_urdf_text
+    from .io.urdf import parse_xml, read_urdf_text, robot_from_urdf_text
 
     path = robot.source
     root = parse_xml(read_urdf_text(path), path)

@@ -34,7 +34,7 @@ def _suggestion(name: str, candidates: Sequence[str]) -> str:
 
 def _standard_names() -> dict[str, bool] | None:
     """{name: has a URDF} of example-robot-data's robots, None if it is not installed."""
-    from .robots import RobotDataMissingError, standard_robots
+    from .io.registry import RobotDataMissingError, standard_robots
 
     try:
         return {r.name: r.urdf_path is not None for r in standard_robots()}
@@ -156,7 +156,7 @@ def find_references_dir(
 
 def check_update_names(names: Sequence[str]) -> None:
     """Every name is a robot of example-robot-data with a URDF (else UnknownRobotError)."""
-    from .robots import RobotDataMissingError, UnknownRobotError
+    from .io.registry import RobotDataMissingError, UnknownRobotError
 
     standard = _standard_names()
     if standard is None:

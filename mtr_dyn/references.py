@@ -362,7 +362,7 @@ def _load_stored_robot(doc: dict[str, Any], path: Path) -> tuple[Any, Any, list[
 def _check_standard_layout(doc: dict[str, Any], path: Path) -> None:
     """The stored base and armature flags are those of the robot in example-robot-data."""
     from .crosscheck import standard_sources
-    from .robots import UnknownRobotError
+    from .io.registry import UnknownRobotError
 
     try:
         (src,) = standard_sources([doc["robot"]])

@@ -19,8 +19,8 @@ from typing import NamedTuple
 import numpy as np
 from hypothesis import strategies as st
 
+from mtr_dyn.io.urdf import robot_from_urdf_text
 from mtr_dyn.model import Robot
-from mtr_dyn.urdf import robot_from_urdf_text
 
 # Bounds of the random geometry (m, rad) and of the mass distribution.
 ORIGIN_XYZ = 0.5
@@ -214,12 +214,12 @@ def states(draw: st.DrawFn, robot: Robot) -> RobotState:
 
 @st.composite
 def random_dh_chain(draw: st.DrawFn, min_joints: int = 1, max_joints: int = 6) -> tuple:
-    """A tuple of random standard-DH rows (:class:`mtr_dyn.dh.DHRow`), 1..6 joints.
+    """A tuple of random standard-DH rows (:class:`mtr_dyn.io.dh.DHRow`), 1..6 joints.
 
     θ offset and α within ±π, d and a within ±0.5 m, revolute or prismatic, with a
     valid random inertia in DH frame i. Build the robot with ``from_dh(rows)``.
     """
-    from mtr_dyn.dh import DHRow
+    from mtr_dyn.io.dh import DHRow
     from mtr_dyn.rotations import matrix_from_rpy
 
     n = draw(st.integers(min_joints, max_joints))

@@ -23,7 +23,7 @@ import numpy as np
 import pytest
 
 import mtr_dyn
-import mtr_dyn.urdf as urdf_module
+import mtr_dyn.io.urdf as urdf_module
 from mtr_dyn import cli
 from mtr_dyn import dynamics as dyn
 from mtr_dyn.state import QUATERNION_NORM_TOL

@@ -286,7 +286,7 @@ def test_robots_header_counts_what_check_checks(capsys, monkeypatch) -> None:
     assert main(["robots"]) == 0
     lines = capsys.readouterr().out.splitlines()
     header, rows = lines[0], lines[1:]
-    from mtr_dyn.textbook import textbook_arms
+    from mtr_dyn.io.textbook import textbook_arms
 
     checked = sum("SDF only" not in r for r in rows) + len(textbook_arms())
     assert f"({checked} robots)" in header

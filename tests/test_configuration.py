@@ -151,7 +151,7 @@ def _pin_q(robot: mtr_dyn.Robot, model, q: np.ndarray) -> np.ndarray:
 def test_neutral_and_random_agree_with_pinocchio(name: str) -> None:
     import pinocchio as pin
 
-    from mtr_dyn.robots import robot_record
+    from mtr_dyn.io.registry import robot_record
 
     rec = robot_record(name)
     robot = mtr_dyn.load_urdf(rec.urdf_path, rec.free_flyer)

@@ -34,7 +34,7 @@ def test_hamel_block_is_ad_star_of_the_base_momentum(data: st.DataObject) -> Non
 
 
 def test_hamel_term_is_zero_for_a_fixed_base() -> None:
-    from mtr_dyn.textbook import planar_elbow
+    from mtr_dyn.io.textbook import planar_elbow
 
     robot = planar_elbow()
     D = dyn.mass_matrix(robot, np.array([0.3, -0.2]))

@@ -78,7 +78,7 @@ def _result(name: str):
 
 def test_subset_coverage() -> None:
     """The subset has every joint type, mimic joints, both bases, armature, dof reordering."""
-    from mtr_dyn.robots import robot_record
+    from mtr_dyn.io.registry import robot_record
 
     recs = [robot_record(name) for name in SUBSET]
     assert any(r.n_revolute for r in recs)

@@ -10,13 +10,9 @@ from hypothesis import given
 from hypothesis import strategies as st
 from strategies import random_dh_chain, record_error, robots, states
 
-from mtr_dyn.dh import DHRow, from_dh, rpy_from_matrix, to_urdf
 from mtr_dyn.errors import ModelError
-from mtr_dyn.jacobian import geometric_jacobian
-from mtr_dyn.kinematics import com_positions, link_pose
-from mtr_dyn.rotations import matrix_from_rpy
-from mtr_dyn.singularity import elbow_determinant
-from mtr_dyn.textbook import (
+from mtr_dyn.io.dh import DHRow, from_dh, rpy_from_matrix, to_urdf
+from mtr_dyn.io.textbook import (
     anthropomorphic_3r,
     cartesian_pp,
     planar_elbow,
@@ -25,7 +21,11 @@ from mtr_dyn.textbook import (
     stanford_arm,
     textbook_arms,
 )
-from mtr_dyn.urdf import robot_from_urdf_text
+from mtr_dyn.io.urdf import robot_from_urdf_text
+from mtr_dyn.jacobian import geometric_jacobian
+from mtr_dyn.kinematics import com_positions, link_pose
+from mtr_dyn.rotations import matrix_from_rpy
+from mtr_dyn.singularity import elbow_determinant
 
 # Two exact routes to the same number differ by round-off of O(1) quantities only;
 # URDF text is written with repr() so it adds no loss.

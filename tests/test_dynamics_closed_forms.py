@@ -20,7 +20,7 @@ from hypothesis import assume, given
 from hypothesis import strategies as st
 
 from mtr_dyn import dynamics as dyn
-from mtr_dyn import textbook
+from mtr_dyn.io import textbook
 from mtr_dyn.newton_euler import newton_euler
 
 

@@ -47,12 +47,12 @@ from hypothesis import strategies as st
 from strategies import S_MAX, robots, states
 
 from mtr_dyn import dynamics as dyn
+from mtr_dyn.io.urdf import robot_from_urdf_text
 from mtr_dyn.jacobian import point_jacobian_batch
 from mtr_dyn.kinematics import forward_kinematics
 from mtr_dyn.model import Robot
 from mtr_dyn.newton_euler import newton_euler
 from mtr_dyn.rotations import matrix_from_axis_angle, matrix_from_quaternion, quaternion_from_matrix
-from mtr_dyn.urdf import robot_from_urdf_text
 
 MIN_MASS, MAX_MASS = 1e-3, 1e3
 

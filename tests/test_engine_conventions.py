@@ -35,7 +35,7 @@ ROBOTS = {
 
 
 def _record(name):
-    from mtr_dyn.robots import robot_record
+    from mtr_dyn.io.registry import robot_record
 
     return robot_record(name)
 

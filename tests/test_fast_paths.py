@@ -93,7 +93,7 @@ def test_random_trees_agree(floating: bool, data: st.DataObject) -> None:
 @pytest.mark.parametrize("name", ["panda", "talos"])
 def test_standard_robots_agree(name: str) -> None:
     import mtr_dyn
-    from mtr_dyn.robots import robot_record, srdf_armature
+    from mtr_dyn.io.registry import robot_record, srdf_armature
 
     rec = robot_record(name)
     probe = mtr_dyn.load_urdf(rec.urdf_path, rec.free_flyer)
@@ -174,7 +174,7 @@ def test_packed_model_dropped_with_the_robot() -> None:
 
 def _two_link() -> tuple[Robot, np.ndarray, np.ndarray, np.ndarray]:
     """A fixed planar two-link arm (one revolute, one prismatic joint) and a state."""
-    from mtr_dyn.urdf import robot_from_urdf_text
+    from mtr_dyn.io.urdf import robot_from_urdf_text
 
     inertial = (
         '<inertial><origin xyz="0.1 0.02 0"/><mass value="{m}"/>'
@@ -360,7 +360,7 @@ def test_numpy_passes_and_index_scatter_change_nothing(data: st.DataObject) -> N
     gives two models, one planned with the defaults and one with one state per pass
     and no flat scatter index.
     """
-    from mtr_dyn.urdf import robot_from_urdf_text
+    from mtr_dyn.io.urdf import robot_from_urdf_text
 
     robot, urdf = data.draw(robots(max_bodies=10), label="robot")
     draws = [data.draw(states(robot), label=f"state{i}") for i in range(BATCH)]

@@ -60,7 +60,7 @@ def _write_count():
 
 def _real_texts() -> list[tuple[str, bool]]:
     try:
-        from mtr_dyn.robots import robot_record
+        from mtr_dyn.io.registry import robot_record
 
         out = []
         for name in REAL_ROBOTS:

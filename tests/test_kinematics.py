@@ -7,7 +7,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 from strategies import random_dh_chain, record_error, robots, states
 
-from mtr_dyn.dh import dh_forward, from_dh
+from mtr_dyn.io.dh import dh_forward, from_dh
 from mtr_dyn.jacobian import geometric_jacobian
 from mtr_dyn.kinematics import link_pose
 from mtr_dyn.rotations import (

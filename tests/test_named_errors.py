@@ -140,8 +140,8 @@ def test_solve_ik_refuses_a_bad_last_row(row) -> None:
 def test_solve_ik_accepts_a_rotation_within_the_tolerance() -> None:
     # A pose the arm reaches, written to 7 digits as in a text file: within
     # ROTATION_TOL of SO(3); the solver works on its nearest rotation and converges.
+    from mtr_dyn.io.textbook import puma560
     from mtr_dyn.rotations import ROTATION_TOL
-    from mtr_dyn.textbook import puma560
 
     robot = puma560()
     q_star = np.array([0.3, -0.5, 0.4, 0.8, -0.9, 0.2])

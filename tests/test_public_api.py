@@ -18,7 +18,7 @@ def test_core_import_needs_no_engine() -> None:
     # Pinocchio or MuJoCo (engines are imported lazily where they are used).
     code = (
         "import sys, mtr_dyn\n"
-        "from mtr_dyn.textbook import planar_elbow\n"
+        "from mtr_dyn.io.textbook import planar_elbow\n"
         "r = planar_elbow()\n"
         "mtr_dyn.mass_matrix(r, [0.1, 0.2])\n"
         "bad = [m for m in ('pinocchio', 'mujoco', 'example_robot_data') if m in sys.modules]\n"

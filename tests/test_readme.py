@@ -40,7 +40,7 @@ def test_readme_has_the_blocks_this_test_runs() -> None:
 
 @pytest.fixture
 def workdir(tmp_path: Path) -> Path:
-    from mtr_dyn.robots import robot_record
+    from mtr_dyn.io.registry import robot_record
 
     shutil.copy(robot_record("ur5").urdf_path, tmp_path / "my.urdf")
     (tmp_path / "references").symlink_to(ROOT / "references")

@@ -1,12 +1,12 @@
-"""The registry of standard robots (mtr_dyn.robots) against example-robot-data."""
+"""The registry of standard robots (mtr_dyn.io.registry) against example-robot-data."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from mtr_dyn import robots
 from mtr_dyn.errors import MtrDynError
+from mtr_dyn.io import registry as robots
 
 pytestmark = pytest.mark.engines
 
@@ -99,7 +99,7 @@ def test_load_by_name_builds_what_the_check_builds() -> None:
 @pytest.mark.engines
 def test_load_unknown_or_sdf_only_names_the_problem() -> None:
     import mtr_dyn
-    from mtr_dyn.robots import UnknownRobotError
+    from mtr_dyn.io.registry import UnknownRobotError
 
     with pytest.raises(UnknownRobotError, match="did you mean 'panda'"):
         mtr_dyn.load("Panda")

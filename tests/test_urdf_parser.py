@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import mtr_dyn.urdf as urdf_module
+import mtr_dyn.io.urdf as urdf_module
 from mtr_dyn.errors import ModelError
+from mtr_dyn.io.urdf import load_urdf, robot_from_urdf_text
 from mtr_dyn.rotations import matrix_from_rpy
-from mtr_dyn.urdf import load_urdf, robot_from_urdf_text
 
 FILE = "bad_robot.urdf"
 EXACT_ATOL = 1e-12

@@ -11,10 +11,10 @@ import math
 
 import numpy as np
 
+from ..errors import ModelError
+from ..inertia import box_inertia
+from ..model import Body, Frame, Joint, Robot
 from .dh import DHRow, from_dh
-from .errors import ModelError
-from .inertia import box_inertia
-from .model import Body, Frame, Joint, Robot
 
 G = 9.81
 HALF_PI = math.pi / 2

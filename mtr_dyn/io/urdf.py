@@ -24,9 +24,9 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from .errors import ModelError
-from .inertia import combine, inertia_findings, rotate_inertia
-from .model import DEFAULT_GRAVITY, Body, Finding, Frame, Joint, Robot
+from ..errors import ModelError
+from ..inertia import combine, inertia_findings, rotate_inertia
+from ..model import DEFAULT_GRAVITY, Body, Finding, Frame, Joint, Robot
 from .urdf_elements import (
     MIN_AXIS_NORM,
     SUPPORTED_JOINTS,

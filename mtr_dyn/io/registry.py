@@ -389,7 +389,7 @@ def load(name: str, *, floating_base: bool | None = None) -> Any:
         UnknownRobotError: not a standard robot (the message suggests close names).
         ModelError: the robot has no URDF (cassie ships only an SDF).
     """
-    from mtr_dyn.urdf import load_urdf
+    from mtr_dyn.io.urdf import load_urdf
 
     record = robot_record(name)
     if record.urdf_path is None:

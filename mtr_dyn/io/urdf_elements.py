@@ -22,10 +22,10 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from .errors import ModelError
-from .inertia import rotate_inertia
-from .model import Finding, Mimic, transform
-from .rotations import matrix_from_rpy
+from ..errors import ModelError
+from ..inertia import rotate_inertia
+from ..model import Finding, Mimic, transform
+from ..rotations import matrix_from_rpy
 
 Array = NDArray[np.float64]
 

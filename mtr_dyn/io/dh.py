@@ -32,8 +32,8 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from .errors import ModelError
-from .model import DEFAULT_GRAVITY, Body, Frame, Joint, Robot
+from ..errors import ModelError
+from ..model import DEFAULT_GRAVITY, Body, Frame, Joint, Robot
 
 Array = NDArray[np.float64]
 
