@@ -1,7 +1,7 @@
 """mtr_dyn: the robot-dynamics lecture's formulas from first principles, cross-checked.
 
 Core formulas need only numpy; Pinocchio and MuJoCo are imported by
-``mtr_dyn.engines`` and ``mtr_dyn.crosscheck`` only when used.
+``mtr_dyn.engines`` and ``mtr_dyn.validation`` only when used.
 
 Coordinates (see :mod:`mtr_dyn.model`): ``q = [p, quat (x, y, z, w)]`` for a
 floating base, then one coordinate per joint of ``robot.joint_names`` (continuous

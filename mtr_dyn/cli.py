@@ -50,9 +50,9 @@ STATUSES = ("agree", "disagree", "vacuous", "error")
 
 def _engine_view(src: Any) -> dict[str, str]:
     """What mtr_dyn, Pinocchio and MuJoCo make of one robot: ``nq/nv`` or why not."""
-    from mtr_dyn.crosscheck import load_source_model
     from mtr_dyn.engines import EngineError, load_mujoco, load_pinocchio
     from mtr_dyn.engines.messages import captured_engine_messages
+    from mtr_dyn.validation import load_source_model
 
     out: dict[str, str] = {}
     names = None
@@ -81,9 +81,9 @@ def _engine_view(src: Any) -> dict[str, str]:
 
 def _cmd_robots(args: argparse.Namespace) -> int:
     """Prints the standard robots, one line each, with what each engine makes of them."""
-    from mtr_dyn.crosscheck import standard_sources
     from mtr_dyn.io.registry import robot_data_version, standard_robots
     from mtr_dyn.io.textbook import textbook_arms
+    from mtr_dyn.validation import standard_sources
 
     records = standard_robots()
     if args.names:
@@ -119,8 +119,8 @@ def _cmd_robots(args: argparse.Namespace) -> int:
 
 def _sources(args: argparse.Namespace, work_dir: Path) -> list[Any]:
     """Robot sources from --robot / --urdf / --textbook, default: the standard set."""
-    from mtr_dyn.crosscheck import RobotSource, standard_sources, textbook_sources
     from mtr_dyn.io.urdf import load_urdf
+    from mtr_dyn.validation import RobotSource, standard_sources, textbook_sources
 
     out: list[Any] = []
     for path in _unique(args.urdf or []):
@@ -187,7 +187,7 @@ def run_selected(
 
     One line per robot goes to ``stream`` as it finishes (None: silent).
     """
-    from mtr_dyn.crosscheck import results_document, run_checks
+    from mtr_dyn.validation import results_document, run_checks
 
     with tempfile.TemporaryDirectory(prefix="mtr_dyn-") as tmp:
         # Generated files (the textbook arms as URDF) live only for the run, unless
@@ -218,7 +218,7 @@ def summary_line(r: dict[str, Any]) -> str:
     A pair shows ``(k/9)`` when only k of the 9 quantities were compared, and ``–``
     when none was: a worst error over nothing is not 0.
     """
-    from mtr_dyn.crosscheck import PAIRS, QUANTITIES
+    from mtr_dyn.validation import PAIRS, QUANTITIES
 
     worst: dict[str, float] = {}
     count: dict[str, int] = {}
@@ -309,7 +309,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
     out = check_output_folder(args.out, "--out")
     doc, seconds = run_selected(args, sys.stdout if args.verbose else None)
     if not args.no_faults:
-        from mtr_dyn.faults import run_fault_injection
+        from mtr_dyn.validation.faults import run_fault_injection
 
         t0 = time.perf_counter()
         doc["fault_injection"] = run_fault_injection(samples=4, seed=args.seed)
@@ -327,7 +327,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
 def _cmd_references(args: argparse.Namespace) -> int:
     """verify or update the reference files of --dir (default: find_references_dir)."""
-    from mtr_dyn import references
+    from mtr_dyn.validation import references
 
     if args.dir is not None and not args.dir.strip():
         raise references.ReferenceFileError("--dir is empty; expected a folder")

@@ -1,6 +1,6 @@
 """Hand-made cross-check documents for the report tests (no engine needed).
 
-They follow the data contract of ``mtr_dyn.crosscheck``: statuses ``agree``,
+They follow the data contract of ``mtr_dyn.validation``: statuses ``agree``,
 ``disagree``, ``error`` and ``vacuous``; ``not_compared`` entries; per-comparison
 ``tolerance`` (forward dynamics widened by cond(M)); ``engine_log`` findings.
 """
@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from mtr_dyn.crosscheck import PAIRS, QUANTITIES
+from mtr_dyn.validation import PAIRS, QUANTITIES
 
 #: The quantities' default tolerance in these documents.
 DEFAULT_TOL = 1e-10

@@ -165,7 +165,7 @@ def test_broken_inertia_is_a_finding_not_a_crash(case, kind, tmp_path, capsys):
 
 @pytest.mark.engines
 def test_multi_robot_run_keeps_going(tmp_path):
-    from mtr_dyn.crosscheck import RobotSource, results_document, run_checks, standard_sources
+    from mtr_dyn.validation import RobotSource, results_document, run_checks, standard_sources
 
     bad = RobotSource("broken", str(BAD / "negative_mass.urdf"))
     gone = RobotSource("gone", str(tmp_path / "absent.urdf"))

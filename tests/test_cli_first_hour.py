@@ -125,9 +125,9 @@ def test_a_model_spanning_1e300_m_is_refused_not_agreed(tmp_path) -> None:
 
 
 def test_memory_guard_names_the_largest_sample_count(tmp_path, monkeypatch) -> None:
-    import mtr_dyn.crosscheck as cc
+    import mtr_dyn.validation as cc
 
-    monkeypatch.setattr(cc, "MAX_CHECK_BYTES", 10**6)
+    monkeypatch.setattr(cc.check, "MAX_CHECK_BYTES", 10**6)
     (src,) = cc.standard_sources(["panda"])
     res = cc.check_robot(src, 1000, 0)
     assert res.status == "error" and "use at most" in res.error
@@ -137,7 +137,7 @@ def test_memory_guard_names_the_largest_sample_count(tmp_path, monkeypatch) -> N
 @pytest.fixture
 def no_run(monkeypatch):
     """Fails the test if a cross-check starts: output paths are checked first."""
-    import mtr_dyn.crosscheck as cc
+    import mtr_dyn.validation as cc
 
     def boom(*_a, **_k):
         raise AssertionError("the run started before the output path was checked")
@@ -242,17 +242,17 @@ def test_repeated_robot_is_checked_once(tmp_path) -> None:
 def test_lines_are_printed_as_robots_finish(monkeypatch) -> None:
     """run_checks hands each row to the progress callback as soon as it is done, not
     after the last robot."""
-    import mtr_dyn.crosscheck as cc
+    import mtr_dyn.validation as cc
 
     seen: list[str] = []
     reported_before: list[int] = []
-    real = cc._worker
+    real = cc.run.check_worker
 
     def worker(task):
         reported_before.append(len(seen))
         return real(task)
 
-    monkeypatch.setattr(cc, "_worker", worker)
+    monkeypatch.setattr(cc.run, "check_worker", worker)
     sources = cc.standard_sources(["ur5", "panda", "kinova"])
     rows = cc.run_checks(sources, 2, 0, progress=lambda r: seen.append(r["name"]))
     assert reported_before == [0, 1, 2]

@@ -5,7 +5,7 @@ random axes and origins; inertias valid by construction, masses log-uniform over
 six orders of magnitude, 1e-3 to 1e3 kg), with or without a floating base, are
 written as URDF to a temporary file and run through ``check_robot`` as any robot
 on disk would be: all three implementations load the same text. Every quantity
-and pair must agree within ``crosscheck.TOLERANCES``.
+and pair must agree within ``validation.TOLERANCES``.
 
 The strategy draws the number of bodies first and every body from it, so a
 failing example shrinks to few bodies. Found failures are kept as ``@example``s
@@ -117,7 +117,7 @@ def _max_examples() -> int:
 @example(MUJOCO_SAMEFRAME)
 @given(random_urdf(max_bodies=MAX_BODIES, min_mass=MIN_MASS, max_mass=MAX_MASS))
 def test_random_robot_agrees(rr: RandomRobot) -> None:
-    from mtr_dyn.crosscheck import PAIRS, QUANTITIES, RobotSource, check_robot
+    from mtr_dyn.validation import PAIRS, QUANTITIES, RobotSource, check_robot
 
     # tmp_path is function-scoped and would be shared by all examples: use our own.
     with tempfile.TemporaryDirectory(prefix="mtr_dyn_random_") as tmp:

@@ -7,7 +7,7 @@ that coverage from the robots' records, so that trimming the list cannot silentl
 drop a case. The whole standard set runs in the main job (``mtr-dyn check``).
 
 Each robot is checked once per module (``_result``) and every test reads that
-result. Every pair must agree within the named tolerance ``crosscheck.TOLERANCES``
+result. Every pair must agree within the named tolerance ``validation.TOLERANCES``
 (1e-10 relative, norm-wise): forward dynamics is compared by ``check_robot``
 within a tolerance widened by cond(M) for ill-conditioned robots, but on this
 subset the errors stay below the unwidened 1e-10, and the test asserts that.
@@ -62,7 +62,7 @@ EXPECTED_FINDING_KINDS: dict[str, set[str]] = {
 
 @functools.cache
 def _source(name: str):
-    from mtr_dyn.crosscheck import standard_sources
+    from mtr_dyn.validation import standard_sources
 
     (src,) = standard_sources([name])
     return src
@@ -71,7 +71,7 @@ def _source(name: str):
 @functools.cache
 def _result(name: str):
     """The cross-check of one robot, computed once per session."""
-    from mtr_dyn.crosscheck import check_robot
+    from mtr_dyn.validation import check_robot
 
     return check_robot(_source(name), SAMPLES, SEED)
 
@@ -96,8 +96,8 @@ def test_subset_coverage() -> None:
 
 @pytest.mark.parametrize("name", list(SUBSET))
 def test_robot_agrees(name: str) -> None:
-    """Every quantity, every pair within crosscheck.TOLERANCES at every sample."""
-    from mtr_dyn.crosscheck import PAIRS, QUANTITIES, TOLERANCES
+    """Every quantity, every pair within validation.TOLERANCES at every sample."""
+    from mtr_dyn.validation import PAIRS, QUANTITIES, TOLERANCES
 
     res = _result(name)
     assert res.error is None
@@ -139,7 +139,7 @@ def test_coriolis_matrix_finding(name: str, verdict: str) -> None:
 
 def test_results_json_serialisable() -> None:
     """The results of the whole subset serialise to strict JSON (no NaN or inf)."""
-    from mtr_dyn.crosscheck import results_document
+    from mtr_dyn.validation import results_document
 
     doc = results_document([_result(n).to_json() for n in SUBSET], SEED, SAMPLES)
     text = json.dumps(doc, allow_nan=False)

@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mtr_dyn import crosscheck as cc
-from mtr_dyn import faults
+from mtr_dyn import validation as cc
+from mtr_dyn.validation import faults
 
 pytestmark = pytest.mark.engines
 
@@ -30,7 +30,7 @@ ROBOTS = sorted({r for f in faults.FAULTS for r in f.robots})
 # (Frobenius / 2-norm) is ~450 eps, far below any mistake (≥ 1e-6 here).
 SAME_FORMULA_RTOL = 1e-13
 # A mistake must show at least this many orders above the 1e-10 tolerance: an error
-# of 1e-6 relative, i.e. a formula slip and not round-off (see crosscheck.TOLERANCES).
+# of 1e-6 relative, i.e. a formula slip and not round-off (see validation.TOLERANCES).
 MIN_ORDERS = 4.0
 
 
@@ -98,8 +98,8 @@ def test_patches_are_undone(table):
     from mtr_dyn import pseudoinverse
     from mtr_dyn.engines import conventions
 
-    assert cc.evaluate_ours.__module__ == "mtr_dyn.crosscheck"
-    assert cc.load_source_model.__module__ == "mtr_dyn.crosscheck"
+    assert cc.evaluate.evaluate_ours.__module__ == "mtr_dyn.validation.evaluate"
+    assert cc.sources.load_source_model.__module__ == "mtr_dyn.validation.sources"
     assert pseudoinverse.pinv.__module__ == "mtr_dyn.pseudoinverse"
     assert conventions.index_by_name.__module__ == "mtr_dyn.engines.conventions"
     assert conventions.cos_sin_from_angle.__module__ == "mtr_dyn.engines.conventions"

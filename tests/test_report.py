@@ -52,7 +52,7 @@ def _urdf(link_name: str, joint_name: str, bad_inertia: bool = False) -> str:
 def small_report_doc(tmp: Path, monkeypatch: pytest.MonkeyPatch) -> dict:
     """A cross-check document of three robots (see the module docstring)."""
     import mtr_dyn.engines as engines
-    from mtr_dyn.crosscheck import RobotSource, check_robot, results_document, standard_sources
+    from mtr_dyn.validation import RobotSource, check_robot, results_document, standard_sources
 
     good = tmp / "hostile.urdf"
     good.write_text(_urdf(LINK_NAME, JOINT_NAME))
@@ -175,8 +175,8 @@ def test_fault_injection_hook(small_doc, tmp_path):
 
 def test_render_without_engines_on_a_stored_shape():
     """The page renders from a document alone (no engine needed): an error row."""
-    from mtr_dyn.crosscheck import RobotResult, results_document
     from mtr_dyn.report import render
+    from mtr_dyn.validation import RobotResult, results_document
 
     r = RobotResult(ROBOT_NAME, "urdf", 0, 0, "error", "mtr_dyn could not load the model")
     page = render(results_document([r.to_json()], 0, 1, "x"))

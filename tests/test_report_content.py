@@ -24,9 +24,9 @@ from _report_docs import (
     robot,
 )
 
-from mtr_dyn.crosscheck import PAIRS, QUANTITIES
 from mtr_dyn.report import PLOT_AGREEING, render, write_report
 from mtr_dyn.report.plots import MAX_LABEL_CHARS, heatmap_svg
+from mtr_dyn.validation import PAIRS, QUANTITIES
 
 ERD_TAIL = "share/example-robot-data/robots/panda_description/urdf/panda.urdf"
 #: A heat map may be this wide whatever the names (pt): 9 in edge + colour bar +
@@ -79,7 +79,7 @@ def test_no_absolute_paths_of_the_machine(tmp_path, monkeypatch):
 @pytest.mark.timeout(120)
 def test_snippet_runs_without_mtr_dyn_and_gives_ours_m(tmp_path, monkeypatch):
     import mtr_dyn
-    from mtr_dyn.crosscheck import standard_sources
+    from mtr_dyn.validation import standard_sources
 
     src = standard_sources(["ur5"])[0]
     model = mtr_dyn.load_urdf(src.urdf_path)

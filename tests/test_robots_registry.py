@@ -84,7 +84,7 @@ def test_load_by_name_builds_what_the_check_builds() -> None:
     import numpy as np
 
     import mtr_dyn
-    from mtr_dyn.crosscheck import load_source_model, standard_sources
+    from mtr_dyn.validation import load_source_model, standard_sources
 
     for name in ("talos_arm", "solo12"):
         robot = mtr_dyn.load(name)

@@ -127,7 +127,7 @@ def _summary_rows(doc: dict[str, Any], quantities: list[str], pairs: list[str]):
 
 
 def _robot_context(i: int, r: dict[str, Any], with_plots: bool) -> dict[str, Any]:
-    from ..crosscheck import QUANTITIES
+    from ..validation import QUANTITIES
 
     skipped = _not_compared(r)
     comps = [c for c in r.get("comparisons", []) if (c["quantity"], c["pair"]) not in skipped]
@@ -191,7 +191,7 @@ def render(doc: dict[str, Any], plot_agreeing: int = PLOT_AGREEING) -> str:
     """The page as a string.
 
     Args:
-        doc: a cross-check document (``crosscheck.results_document``); its strings are
+        doc: a cross-check document (``validation.results_document``); its strings are
             shown as given (``write_report`` passes the published form).
         plot_agreeing: how many agreeing robots get plots (those whose worst error is
             closest to its tolerance); every other robot gets them.
@@ -200,7 +200,7 @@ def render(doc: dict[str, Any], plot_agreeing: int = PLOT_AGREEING) -> str:
 
     import jinja2
 
-    from ..crosscheck import PAIRS, QUANTITIES
+    from ..validation import PAIRS, QUANTITIES
 
     env = jinja2.Environment(
         loader=jinja2.PackageLoader("mtr_dyn", "templates"),

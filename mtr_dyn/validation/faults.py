@@ -3,7 +3,7 @@
 A validation suite is only worth what it can catch. Each :class:`Fault` below
 reproduces one mistake people really make in these formulas (or in the maps to
 the engines) and says where it is observable; :func:`run_fault_injection` runs the
-three-way cross-check of :mod:`mtr_dyn.crosscheck` with the fault in place, one
+three-way cross-check of :mod:`mtr_dyn.validation` with the fault in place, one
 fault at a time, and reports which quantity and pair caught it and by how many
 orders of magnitude above the tolerance.
 
@@ -13,7 +13,7 @@ change (no private function of :mod:`mtr_dyn.dynamics` is touched):
 * **model faults** alter the :class:`~mtr_dyn.model.Robot` the check loads
   (``robot.replace(...)``): gravity sign, armature, inertia about the origin,
   inertial rpy ignored. Every formula of the library then sees the faulty model.
-* **formula faults** replace, in ``crosscheck.evaluate_ours``, the quantities the
+* **formula faults** replace, in ``validation.evaluate.evaluate_ours``, the quantities the
   mistake corrupts by a small re-implementation of the lecture's formula with the
   mistake in it (below: :func:`lecture_mass_gravity`, which gives the library's
   values to round-off when no mistake is asked for), and re-derive from them every
@@ -40,10 +40,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from . import crosscheck as cc
-from .jacobian import point_jacobian_batch
-from .kinematics import Kinematics, forward_kinematics_batch
-from .model import Body, Robot
+from .. import validation as cc
+from ..jacobian import point_jacobian_batch
+from ..kinematics import Kinematics, forward_kinematics_batch
+from ..model import Body, Robot
+from . import evaluate, sources
 
 Array = NDArray[np.float64]
 
@@ -72,12 +73,12 @@ def _model_fault(change: Callable[[Robot], Robot]) -> _Patch:
     """A fault that loads the right model and then alters it with ``change``."""
 
     def patch() -> contextlib.AbstractContextManager:
-        original = cc.load_source_model
+        original = sources.load_source_model
 
         def load(src: cc.RobotSource) -> Robot:
             return change(original(src))
 
-        return _patched(cc, "load_source_model", load)
+        return _patched(sources, "load_source_model", load)
 
     return patch
 
@@ -88,14 +89,16 @@ def _ours_fault(
     """A fault that edits the dict of our quantities in place after evaluate_ours."""
 
     def patch() -> contextlib.AbstractContextManager:
-        original = cc.evaluate_ours
+        original = evaluate.evaluate_ours
 
-        def evaluate(robot: Robot, q: Array, v: Array, a: Array, tau: Array) -> dict[str, Array]:
+        def evaluate_faulty(
+            robot: Robot, q: Array, v: Array, a: Array, tau: Array
+        ) -> dict[str, Array]:
             out = original(robot, q, v, a, tau)
             change(robot, q, v, a, tau, out)
             return out
 
-        return _patched(cc, "evaluate_ours", evaluate)
+        return _patched(evaluate, "evaluate_ours", evaluate_faulty)
 
     return patch
 
@@ -123,7 +126,7 @@ def lecture_mass_gravity(
 
     Returns:
         ``D`` (B, nv, nv), ``g`` (B, nv), ``J`` (B, 6 L, nv): the Jacobians of the link
-        frames of :func:`mtr_dyn.crosscheck.jacobian_links`, stacked as the cross-check
+        frames of :func:`mtr_dyn.validation.jacobian_links`, stacked as the cross-check
         stacks them.
     """
     kin = kinematics(robot, q)
@@ -189,7 +192,7 @@ def _christoffel_slip(robot: Robot, q: Array, v: Array, a: Array, tau: Array, ou
     ``(C_slip q̇)_k − (C q̇)_k = ½ Σ_ij (∂_j d_kj − ∂_i d_kj) q̇_i q̇_j``, added to the
     library's C q̇ (so the Boltzmann-Hamel part of a floating base is kept right).
     """
-    from . import dynamics
+    from .. import dynamics
 
     dD = np.asarray(dynamics.mass_matrix_derivatives(robot, q))  # [b, k, i, j] = ∂_k d_ij
     slip = np.einsum("bjkj,bi,bj->bk", dD, v, v)  # Σ_ij ∂_j d_kj q̇_i q̇_j
@@ -218,15 +221,17 @@ def _next_joint_axes(robot: Robot, q: Array) -> Kinematics:
 def _quaternion_wxyz() -> contextlib.AbstractContextManager:
     """Our q read with the quaternion as ``(w, x, y, z)``: every formula of ours then
     uses the rotation of ``(q[4], q[5], q[6], q[3])`` in our ``(x, y, z, w)`` order."""
-    original = cc.evaluate_ours
+    original = evaluate.evaluate_ours
 
-    def evaluate(robot: Robot, q: Array, v: Array, a: Array, tau: Array) -> dict[str, Array]:
+    def evaluate_faulty(
+        robot: Robot, q: Array, v: Array, a: Array, tau: Array
+    ) -> dict[str, Array]:
         q_read = q.copy()
         if robot.floating_base:
             q_read[:, 3:7] = np.roll(q[:, 3:7], -1, axis=1)
         return original(robot, q_read, v, a, tau)
 
-    return _patched(cc, "evaluate_ours", evaluate)
+    return _patched(evaluate, "evaluate_ours", evaluate_faulty)
 
 
 def _inertia_about_origin(robot: Robot) -> Robot:
@@ -242,7 +247,7 @@ def _inertia_about_origin(robot: Robot) -> Robot:
 
 def _inertial_rpy_ignored(robot: Robot) -> Robot:
     """The URDF re-read with every ``<inertial><origin rpy>`` dropped (xyz kept)."""
-    from .io.urdf import parse_xml, read_urdf_text, robot_from_urdf_text
+    from ..io.urdf import parse_xml, read_urdf_text, robot_from_urdf_text
 
     path = robot.source
     root = parse_xml(read_urdf_text(path), path)
@@ -281,7 +286,7 @@ def _svd_pinv_transposed(J: object, rtol: float = 1e-10) -> Array:
 
 def _conventions_patch(name: str, value: Any) -> Callable[[], contextlib.AbstractContextManager]:
     def patch() -> contextlib.AbstractContextManager:
-        from .engines import conventions
+        from ..engines import conventions
 
         return _patched(conventions, name, value)
 
@@ -289,7 +294,7 @@ def _conventions_patch(name: str, value: Any) -> Callable[[], contextlib.Abstrac
 
 
 def _pinv_patch() -> contextlib.AbstractContextManager:
-    from . import pseudoinverse
+    from .. import pseudoinverse
 
     return _patched(pseudoinverse, "pinv", _svd_pinv_transposed)
 
@@ -415,13 +420,13 @@ def pinv_comparison(src: cc.RobotSource, samples: int, seed: int) -> cc.Comparis
     """``J⁺`` of our tool Jacobian (``mtr_dyn.pseudoinverse.pinv``) against
     ``numpy.linalg.pinv`` of Pinocchio's, at the check's states.
 
-    Tool: the last link of :func:`mtr_dyn.crosscheck.jacobian_links`. Per-sample
+    Tool: the last link of :func:`mtr_dyn.validation.jacobian_links`. Per-sample
     tolerance ``PINV_MU · cond(J) · TOLERANCES["jacobian"]`` (see ``PINV_MU``). A J⁺
     of the wrong shape is a failed comparison with infinite error.
     """
-    from . import pseudoinverse
-    from .engines import load_pinocchio
-    from .jacobian import geometric_jacobian
+    from .. import pseudoinverse
+    from ..engines import load_pinocchio
+    from ..jacobian import geometric_jacobian
 
     robot = cc.load_source_model(src)
     q, _, _ = cc.sample_states(robot, samples, cc.robot_seed(seed, src.name))

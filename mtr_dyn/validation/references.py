@@ -8,7 +8,7 @@ the command that wrote the file.
 
 * :func:`update` recomputes and rewrites the files, each atomically (temporary file
   and rename): an interrupted update leaves every old file intact.
-* :func:`verify` checks each file's structure (:mod:`mtr_dyn.reference_schema`),
+* :func:`verify` checks each file's structure (:mod:`mtr_dyn.validation.reference_schema`),
   recomputes with the installed engines and reports what moved.
 * :func:`check_ours_against` compares *our* formulas with the stored engine values;
   it needs neither Pinocchio nor MuJoCo (only the URDF files of example-robot-data).
@@ -48,8 +48,8 @@ from typing import Any
 
 import numpy as np
 
-from .atomic import write_text_atomic
-from .errors import MtrDynError
+from ..atomic import write_text_atomic
+from ..errors import MtrDynError
 from .reference_dirs import (
     check_update_names,
     check_writable_folder,
@@ -197,13 +197,13 @@ def load_reference(path: str | Path) -> dict[str, Any]:
 # ------------------------------------------------------------------ computation --
 def _engine_values(src: Any, robot: Any, q: np.ndarray, v: np.ndarray) -> dict[str, Any]:
     """Pinocchio's and MuJoCo's values at the states, in our layout."""
-    from .crosscheck import evaluate_engine, jacobian_links
-    from .engines import load_mujoco, load_pinocchio
+    from ..engines import load_mujoco, load_pinocchio
+    from . import evaluate_engine, jacobian_links
 
     srdf = src.srdf_path if src.use_srdf_armature else None
     links = jacobian_links(robot)
     zeros = np.zeros_like(v)
-    from .engines.messages import captured_engine_messages, message_counts
+    from ..engines.messages import captured_engine_messages, message_counts
 
     out: dict[str, Any] = {}
     # Engine messages (MuJoCo's warnings, native output) are counted, never printed raw.
@@ -230,7 +230,7 @@ def _evaluate_subset(evaluate_engine, eng, links, q, v, zeros) -> dict[str, np.n
 
 
 def _our_values(robot: Any, q: np.ndarray, v: np.ndarray) -> dict[str, np.ndarray]:
-    from .crosscheck import evaluate_ours
+    from . import evaluate_ours
 
     zeros = np.zeros_like(v)
     allv = evaluate_ours(robot, q, v, zeros, zeros)
@@ -252,7 +252,7 @@ def relative_error(x: np.ndarray, y: np.ndarray) -> float:
 
 def build_reference(name: str, command: str = "") -> dict[str, Any]:
     """Compute the reference document of one standard robot (needs the engines)."""
-    from .crosscheck import (
+    from . import (
         jacobian_links,
         load_source_model,
         robot_seed,
@@ -326,7 +326,7 @@ def update(directory: str | Path, robots: Sequence[str] | None = None) -> int:
 
 def _stored_source(doc: dict[str, Any]) -> tuple[Any, list[str]]:
     """The RobotSource of a reference file from the installed data, and hash problems."""
-    from .crosscheck import RobotSource
+    from . import RobotSource
 
     prov, lay = doc["provenance"], doc["layout"]
     urdf = resolve_data_file(prov["urdf_file"])
@@ -351,7 +351,7 @@ def _stored_source(doc: dict[str, Any]) -> tuple[Any, list[str]]:
 def _load_stored_robot(doc: dict[str, Any], path: Path) -> tuple[Any, Any, list[str]]:
     """Source, our model and problems of a validated reference file; the layout must
     match the robot the stored URDF gives (ReferenceFileError otherwise)."""
-    from .crosscheck import jacobian_links, load_source_model
+    from . import jacobian_links, load_source_model
 
     src, problems = _stored_source(doc)
     robot = load_source_model(src)
@@ -361,8 +361,8 @@ def _load_stored_robot(doc: dict[str, Any], path: Path) -> tuple[Any, Any, list[
 
 def _check_standard_layout(doc: dict[str, Any], path: Path) -> None:
     """The stored base and armature flags are those of the robot in example-robot-data."""
-    from .crosscheck import standard_sources
-    from .io.registry import UnknownRobotError
+    from ..io.registry import UnknownRobotError
+    from . import standard_sources
 
     try:
         (src,) = standard_sources([doc["robot"]])
@@ -438,7 +438,7 @@ def verify(directory: str | Path, robots: Sequence[str] | None = None) -> int:
     Raises:
         ReferenceFileError: no such folder, no reference files, a robot without a file.
     """
-    from .crosscheck import versions
+    from . import versions
 
     d = Path(directory)
     files = reference_files(d, robots)

@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from .errors import MtrDynError
+from ..errors import MtrDynError
 
 FORMAT = 1
 #: Quantities frozen per state (the cheap-to-store core; the rest derive from them).

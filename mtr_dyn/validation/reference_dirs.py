@@ -34,7 +34,7 @@ def _suggestion(name: str, candidates: Sequence[str]) -> str:
 
 def _standard_names() -> dict[str, bool] | None:
     """{name: has a URDF} of example-robot-data's robots, None if it is not installed."""
-    from .io.registry import RobotDataMissingError, standard_robots
+    from ..io.registry import RobotDataMissingError, standard_robots
 
     try:
         return {r.name: r.urdf_path is not None for r in standard_robots()}
@@ -95,7 +95,7 @@ _INSTALL_DIRS = frozenset({"site-packages", "dist-packages"})
 
 def _package_dir() -> Path:
     """The folder of the mtr_dyn package (a function, so that tests can move it)."""
-    return Path(__file__).resolve().parent
+    return Path(__file__).resolve().parent.parent  # mtr_dyn/, above validation/
 
 
 def _installed(path: Path) -> bool:
@@ -156,7 +156,7 @@ def find_references_dir(
 
 def check_update_names(names: Sequence[str]) -> None:
     """Every name is a robot of example-robot-data with a URDF (else UnknownRobotError)."""
-    from .io.registry import RobotDataMissingError, UnknownRobotError
+    from ..io.registry import RobotDataMissingError, UnknownRobotError
 
     standard = _standard_names()
     if standard is None:

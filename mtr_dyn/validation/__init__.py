@@ -1,0 +1,67 @@
+"""The validation side: mtr_dyn, Pinocchio and MuJoCo on the same robots and states.
+
+For each robot: build our model and the engines' from one source, draw seeded
+states, evaluate every quantity in each implementation, compare each pair with
+relative norm-wise errors, and turn every disagreement into a named finding (which
+body, which quantity, what value where). One concept per module:
+
+* :mod:`.results`: the records and names everything else passes around;
+* :mod:`.sources`: where models come from; :mod:`.sampling`: seeded states;
+* :mod:`.evaluate`: every quantity from ours and from an engine;
+* :mod:`.compare`: pair errors, floors, tolerances, what is not compared;
+* :mod:`.bodies`: the per-body table; :mod:`.findings`: diagnosis in words;
+* :mod:`.engine_loading`: the engines for a check (MuJoCo's inertia fallback);
+* :mod:`.check`: one robot end to end; :mod:`.run`: many robots, the worker pool;
+* :mod:`.document`: the results document; :mod:`.faults`: fault injection;
+  :mod:`.references` (with :mod:`.reference_schema`, :mod:`.reference_dirs`):
+  frozen engine values.
+
+Imports point down: the core formulas, the readers (:mod:`mtr_dyn.io`) and the
+engines (:mod:`mtr_dyn.engines`) below; the report and the CLI above.
+"""
+
+from .check import check_robot
+from .compare import compare, quantity_floors
+from .document import results_document, versions
+from .evaluate import evaluate_engine, evaluate_ours, jacobian_links
+from .results import (
+    DYNAMIC_QUANTITIES,
+    ENGINES,
+    PAIRS,
+    QUANTITIES,
+    STATUSES,
+    TOLERANCES,
+    Comparison,
+    FindingRecord,
+    RobotResult,
+)
+from .run import run_checks
+from .sampling import robot_seed, sample_states
+from .sources import RobotSource, load_source_model, standard_sources, textbook_sources
+
+__all__ = [
+    "DYNAMIC_QUANTITIES",
+    "ENGINES",
+    "PAIRS",
+    "QUANTITIES",
+    "STATUSES",
+    "TOLERANCES",
+    "Comparison",
+    "FindingRecord",
+    "RobotResult",
+    "RobotSource",
+    "check_robot",
+    "compare",
+    "evaluate_engine",
+    "evaluate_ours",
+    "jacobian_links",
+    "load_source_model",
+    "quantity_floors",
+    "results_document",
+    "robot_seed",
+    "run_checks",
+    "sample_states",
+    "standard_sources",
+    "textbook_sources",
+    "versions",
+]

@@ -1,0 +1,181 @@
+"""Comparing a pair of implementations: relative norm-wise errors, floors, tolerances.
+
+Relative error of a pair (x, y) at one sample: ``‖x − y‖ / max(‖x‖, ‖y‖, floor)``
+with the Frobenius norm for matrices and the 2-norm for vectors; ``floor`` is
+``REL_FLOOR_FRACTION`` times the largest norm of that quantity over all samples, so
+that a sample where the quantity is nearly zero (gravity on a horizontal link) is
+judged against the robot's scale and not against its own round-off. What cannot be
+compared (not finite, zero by construction, an engine missing) goes to the result's
+``not_compared`` list, never into agreement.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..kinematics import forward_kinematics_batch
+from ..model import Robot
+from .results import (
+    DYNAMIC_QUANTITIES,
+    PAIRS,
+    QUANTITIES,
+    TOLERANCES,
+    Comparison,
+    FindingRecord,
+    RobotResult,
+)
+
+# Fraction of the largest norm over the samples used as the denominator floor.
+REL_FLOOR_FRACTION = 1e-3
+
+
+# Forward dynamics solves with M: its round-off is about cond(M) · eps; an error
+# below COND_SAFETY · cond(M) · eps is explained by conditioning alone.
+COND_SAFETY = 10.0
+
+
+EPS = float(np.finfo(float).eps)
+
+
+def compare(
+    quantity: str,
+    pair: str,
+    x: np.ndarray,
+    y: np.ndarray,
+    tol: np.ndarray | None = None,
+    scale_floor: float = 0.0,
+) -> Comparison:
+    """Relative, norm-wise comparison over samples (see the module docstring).
+
+    ``tol`` optionally gives a per-sample tolerance (forward dynamics: widened by the
+    conditioning of M); the default is ``TOLERANCES[quantity]`` for every sample.
+    ``scale_floor`` is the robot's own scale for the quantity (see
+    :func:`quantity_floors`): a quantity that is zero by symmetry at every sample is
+    then judged against the robot's scale, not against its own round-off.
+    """
+    n = x.shape[0]
+    xs, ys = x.reshape(n, -1), y.reshape(n, -1)
+    diff = np.linalg.norm(xs - ys, axis=1)
+    scale = np.maximum(np.linalg.norm(xs, axis=1), np.linalg.norm(ys, axis=1))
+    floor = max(REL_FLOOR_FRACTION * float(np.max(scale, initial=0.0)), scale_floor, 1e-300)
+    rel = diff / np.maximum(scale, floor)
+    tols = np.full(n, TOLERANCES[quantity]) if tol is None else np.asarray(tol)
+    worst = int(np.argmax(rel / tols)) if n else 0
+    max_rel = float(np.max(rel, initial=0.0))
+    return Comparison(
+        quantity,
+        pair,
+        float(np.max(diff, initial=0.0)),
+        max_rel,
+        float(np.max(tols, initial=TOLERANCES[quantity])),
+        bool(np.all(rel <= tols)),
+        worst,
+        [float(r) for r in rel],
+    )
+
+
+def quantity_floors(robot: Robot, q: np.ndarray, M: np.ndarray) -> dict[str, float]:
+    """The robot's natural scale of each quantity, times ``REL_FLOOR_FRACTION``.
+
+    From our own values: ``‖M‖`` (largest over samples), the reach ``L`` (largest
+    com distance from the root origin), total mass ``m`` and ``|g|``. Generalised
+    forces: ``max(‖M‖·(1 rad/s²), m |g| L)``; Coriolis: ``‖M‖·(1 rad/s)²``;
+    accelerations: 1 rad/s²; Jacobians: ``max(L, 1)``; energies: ``‖M‖·(1 rad/s)²``
+    and ``m |g| L``.
+    """
+    M_norm = float(np.max(np.linalg.norm(M.reshape(len(M), -1), axis=1), initial=0.0))
+    kin = forward_kinematics_batch(robot, q[:1])
+    reach = float(np.max(np.linalg.norm(kin.com[0] - kin.p[0, 0], axis=1), initial=0.0))
+    mg_l = robot.mass * float(np.linalg.norm(robot.gravity)) * reach
+    force = max(M_norm, mg_l)
+    scales = {
+        "mass_matrix": M_norm,
+        "bias_forces": force,
+        "gravity": force,
+        "coriolis": M_norm,
+        "inverse_dynamics": force,
+        "forward_dynamics": 1.0,
+        "jacobian": max(reach, 1.0),
+        "kinetic_energy": M_norm,
+        "potential_energy": mg_l,
+    }
+    return {k: REL_FLOOR_FRACTION * v for k, v in scales.items()}
+
+
+def forward_dynamics_tolerance(res: RobotResult, M: np.ndarray) -> np.ndarray:
+    """Per-sample tolerance of forward dynamics: solving with M loses up to
+    cond(M)·eps in any implementation, so the tolerance is widened to
+    ``COND_SAFETY · cond(M) · eps`` where that exceeds the plain one (a finding)."""
+    conds = np.linalg.cond(M)
+    fd_tol = np.maximum(TOLERANCES["forward_dynamics"], COND_SAFETY * conds * EPS)
+    widened = np.isfinite(fd_tol) & (fd_tol > TOLERANCES["forward_dynamics"])
+    if np.any(widened):
+        res.findings.append(
+            FindingRecord(
+                "ill_conditioned_mass_matrix",
+                None,
+                f"cond(M) reaches {float(np.max(conds[widened])):.2e}: forward dynamics is "
+                f"compared within {COND_SAFETY:g}·cond(M)·eps (up to "
+                f"{float(np.max(fd_tol[widened])):.1e}) instead of "
+                f"{TOLERANCES['forward_dynamics']:.0e}, the round-off bound of solving with M",
+            )
+        )
+    return fd_tol
+
+
+def trivially_zero(robot: Robot) -> dict[str, str]:
+    """Quantities that are zero by construction of the model, with the reason.
+
+    No moving mass, inertia or armature: D = 0, so C q̇, T, τ are 0 (and q̈ undefined).
+    No moving mass, or no gravity: g = 0 and P = 0.
+    """
+    start = 0 if robot.floating_base else 1
+    moving = robot.bodies[start:]
+    mass = sum(b.mass for b in moving)
+    inertia = any(np.any(b.inertia) for b in moving) or bool(np.any(robot.armature))
+    out: dict[str, str] = {}
+    if mass == 0.0 and not inertia:
+        why = "zero by construction: no moving body has mass, inertia or armature"
+        out.update(dict.fromkeys(DYNAMIC_QUANTITIES, why))
+    elif mass == 0.0 or not np.any(robot.gravity):
+        why = "zero by construction: " + ("no moving mass" if mass == 0.0 else "no gravity")
+        out.update(dict.fromkeys(("gravity", "potential_energy"), why))
+    return out
+
+
+def compare_all(
+    res: RobotResult, robot: Robot, values: dict[str, dict[str, np.ndarray]], q: np.ndarray
+) -> None:
+    """Every quantity of every pair; what cannot be compared goes to ``not_compared``."""
+    fd_tol = None
+    floors: dict[str, float] = {}
+    if "mtr_dyn" in values:
+        floors = quantity_floors(robot, q, values["mtr_dyn"]["mass_matrix"])
+        fd_tol = forward_dynamics_tolerance(res, values["mtr_dyn"]["mass_matrix"])
+    massless = [f.body for f in robot.findings if f.kind == "massless_moving_body"]
+    trivial = trivially_zero(robot)
+    for pair in PAIRS:
+        x_name, y_name = pair.split("~")
+        missing = [n for n in (x_name, y_name) if n not in values]
+        for quantity in QUANTITIES:
+            if missing:
+                _skip(res, quantity, pair, f"{' and '.join(missing)} gave no values")
+                continue
+            x, y = values[x_name][quantity], values[y_name][quantity]
+            if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
+                bad = [n for n, arr in ((x_name, x), (y_name, y)) if not np.all(np.isfinite(arr))]
+                why = f"; M is singular: moving bodies without mass {massless}" if massless else ""
+                _skip(res, quantity, pair, f"{', '.join(bad)} gave non-finite values{why}")
+                continue
+            if quantity in trivial and not np.any(x) and not np.any(y):
+                # 0 = 0 where the model has nothing that could make it nonzero is not
+                # agreement. (A zero the physics gives, e.g. gravity on a horizontal
+                # planar arm, is compared: a wrong axis or sign would show.)
+                _skip(res, quantity, pair, trivial[quantity])
+                continue
+            fd = fd_tol if quantity == "forward_dynamics" else None
+            res.comparisons.append(compare(quantity, pair, x, y, fd, floors.get(quantity, 0.0)))
+
+
+def _skip(res: RobotResult, quantity: str, pair: str, reason: str) -> None:
+    res.not_compared.append({"quantity": quantity, "pair": pair, "reason": reason})

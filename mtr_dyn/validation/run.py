@@ -1,0 +1,148 @@
+"""Running many robots: in this process, or in a pool of spawned workers that a
+dead worker or Ctrl-C cannot hang."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from typing import Any
+
+from .check import check_robot
+from .results import RobotResult
+from .sources import RobotSource
+
+
+def check_worker(args: tuple[RobotSource, int, int, bool]) -> dict[str, Any]:
+    src, samples, seed, fix = args
+    try:
+        return check_robot(src, samples, seed, fix).to_json()
+    except Exception as exc:  # noqa: BLE001 - one robot's crash must not lose the run
+        return RobotResult(
+            src.name, src.source, 0, 0, "error", f"internal error: {type(exc).__name__}: {exc}"
+        ).to_json()
+
+
+#: How often (s) the pool's waiting loop looks at the interrupt flag.
+POLL_SECONDS = 0.1
+
+
+def run_checks(
+    sources: Sequence[RobotSource],
+    samples: int,
+    seed: int,
+    *,
+    jobs: int = 1,
+    fix_inertias: bool = True,
+    progress: Callable[[dict[str, Any]], None] | None = None,
+) -> list[dict[str, Any]]:
+    """Check many robots, in ``jobs`` worker processes; results in the sources' order.
+
+    ``progress`` is called with each robot's result as soon as it is finished (in the
+    order they finish). A worker that dies (segfault, out of memory) turns its robot
+    into an error row. Ctrl-C (SIGINT) stops the workers and raises
+    :class:`KeyboardInterrupt` here, once, from this function's own code.
+    """
+    tasks = [(s, samples, seed, fix_inertias) for s in sources]
+    results: list[dict[str, Any] | None] = [None] * len(tasks)
+
+    def done(i: int, row: dict[str, Any]) -> None:
+        results[i] = row
+        if progress:
+            progress(row)
+
+    if jobs <= 1 or len(tasks) <= 1:
+        for i, t in enumerate(tasks):
+            done(i, check_worker(t))
+        return [r for r in results if r is not None]
+    import multiprocessing as mp
+
+    ctx = mp.get_context("spawn")
+    lost = _run_pool(tasks, jobs, ctx, done)
+    # A dead worker breaks the whole pool: rerun each lost robot alone, so that only
+    # the one that kills its process becomes an error row.
+    for i in sorted(lost):
+        done(i, _worker_isolated(tasks[i], ctx))
+    return [r for r in results if r is not None]
+
+
+def _run_pool(
+    tasks: list[tuple[RobotSource, int, int, bool]],
+    jobs: int,
+    ctx: Any,
+    done: Callable[[int, dict[str, Any]], None],
+) -> list[int]:
+    """Run ``tasks`` on ``jobs`` spawned workers; returns the indices whose worker died.
+
+    SIGINT reaches the whole process group. The workers ignore it (the disposition is
+    inherited through spawn's exec), and the parent only sets a flag, so that no
+    KeyboardInterrupt lands inside the executor's locks (that left it hung or raised
+    "release unlocked lock"); the loop then stops the workers and raises.
+    """
+    import concurrent.futures as cf
+    import signal
+    import threading
+
+    interrupted = threading.Event()
+    in_main = threading.current_thread() is threading.main_thread()
+    previous = signal.getsignal(signal.SIGINT) if in_main else None
+    lost: list[int] = []
+    pool = cf.ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=_ignore_sigint)
+    try:
+        if in_main:
+            signal.signal(signal.SIGINT, signal.SIG_IGN)  # the spawned workers inherit this
+        futs = {pool.submit(check_worker, t): i for i, t in enumerate(tasks)}
+        if in_main:
+            signal.signal(signal.SIGINT, lambda *_: interrupted.set())
+        pending = set(futs)
+        while pending:
+            finished, pending = cf.wait(pending, POLL_SECONDS, cf.FIRST_COMPLETED)
+            if interrupted.is_set():
+                raise KeyboardInterrupt
+            for fut in finished:
+                try:
+                    row = fut.result()
+                except Exception:  # noqa: BLE001 - BrokenProcessPool: a worker died
+                    lost.append(futs[fut])
+                    continue
+                done(futs[fut], row)
+    except BaseException:
+        _stop_pool(pool)
+        raise
+    finally:
+        if in_main:
+            signal.signal(signal.SIGINT, previous)
+    pool.shutdown(wait=True)
+    return lost
+
+
+def _ignore_sigint() -> None:
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _stop_pool(pool: Any) -> None:
+    """Cancel what has not started, end the running workers, and wait for them."""
+    processes = list(getattr(pool, "_processes", {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for proc in processes:
+        proc.terminate()
+    for proc in processes:
+        proc.join(timeout=10)
+    pool.shutdown(wait=True)
+
+
+def _worker_isolated(task: tuple[RobotSource, int, int, bool], ctx: Any) -> dict[str, Any]:
+    import concurrent.futures as cf
+
+    with cf.ProcessPoolExecutor(max_workers=1, mp_context=ctx) as pool:
+        try:
+            return pool.submit(check_worker, task).result()
+        except Exception as exc:  # noqa: BLE001 - the worker process died
+            return RobotResult(
+                task[0].name,
+                task[0].source,
+                0,
+                0,
+                "error",
+                f"worker process died: {type(exc).__name__}: {exc}",
+            ).to_json()

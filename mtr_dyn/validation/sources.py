@@ -1,0 +1,90 @@
+"""Where a robot model comes from: a URDF (+ SRDF), the standard sets, the textbook.
+
+:func:`load_source_model` builds our model of a source; the check looks it up through
+this module, so that fault injection can replace it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..io.urdf import load_urdf
+from ..model import Robot
+
+
+@dataclass(frozen=True)
+class RobotSource:
+    """Where a robot comes from: one URDF (+ optional SRDF for armature)."""
+
+    name: str
+    urdf_path: str
+    floating_base: bool = False
+    srdf_path: str | None = None
+    use_srdf_armature: bool = True
+    source: str = "urdf"
+    notes: tuple[str, ...] = ()
+
+
+# ------------------------------------------------------------------ the check --
+def load_source_model(src: RobotSource) -> Robot:
+    """Our model of a source (armature from the SRDF when the source says so)."""
+    armature = None
+    if src.srdf_path and src.use_srdf_armature:
+        from ..io.registry import srdf_armature
+
+        probe = load_urdf(src.urdf_path, src.floating_base)
+        armature = {k: v for k, v in srdf_armature(src.srdf_path, probe.joint_names).items() if v}
+    robot = load_urdf(src.urdf_path, src.floating_base, armature=armature)
+    return robot.replace(name=src.name)
+
+
+def standard_sources(names: Sequence[str] | None = None) -> list[RobotSource]:
+    """Sources for robots of example-robot-data (all that have a URDF by default)."""
+    from ..io.registry import robot_record, standard_robots
+
+    records = [robot_record(n) for n in names] if names else list(standard_robots())
+    out = []
+    for r in records:
+        if r.urdf_path is None:
+            out.append(
+                RobotSource(
+                    r.name,
+                    str(r.sdf_path),
+                    r.free_flyer,
+                    None,
+                    False,
+                    "example-robot-data",
+                    ("SDF only: no URDF to read",),
+                )
+            )
+            continue
+        out.append(
+            RobotSource(
+                r.name,
+                str(r.urdf_path),
+                r.free_flyer,
+                str(r.srdf_path) if r.srdf_path else None,
+                r.has_rotor_parameters,
+                "example-robot-data",
+                tuple(r.notes),
+            )
+        )
+    return out
+
+
+def textbook_sources(directory: str | Path) -> list[RobotSource]:
+    """The textbook DH arms written out as URDF files in ``directory``."""
+    from ..atomic import write_text_atomic
+    from ..io.dh import to_urdf
+    from ..io.textbook import textbook_arms
+
+    d = Path(directory)
+    d.mkdir(parents=True, exist_ok=True)
+    out = []
+    for name, robot in textbook_arms().items():
+        path = d / f"{name}.urdf"
+        write_text_atomic(path, to_urdf(robot))
+        out.append(RobotSource(f"textbook/{name}", str(path), False, None, False, "textbook DH"))
+    return out
