@@ -16,6 +16,14 @@ MuJoCo (URDF import, free joint added on the root body): qpos ``[p, qw, qx, qy, 
 joints]``, qvel ``[ṗ_world, ω_base, joints]``; joints sit at ``jnt_qposadr`` /
 ``jnt_dofadr`` (URDF file order); continuous joints are plain angles.
 
+MJCF (``mjcf_engines``): a body with several joints is, in our model, a chain of one-joint
+bodies in MJCF order. A ball joint is ours as ``q = (qx, qy, qz, qw)`` of the child relative
+to the joint frame, ``v = ω`` in the child frame. MuJoCo stores the same ``ω`` but the
+quaternion ``(qw, qx, qy, qz)``; Pinocchio's ``JointModelSpherical`` stores both as we do.
+Pinocchio merges the joints of one body into a ``JointModelComposite`` named
+``Composite_<first joint>``; its q and v are its parts' in MJCF order, so each of our
+joints sits at the composite's ``idx_q``/``idx_v`` plus the sizes of the parts before it.
+
 Each function below is pure (arrays in, new arrays out) and states its derivation.
 """
 
@@ -57,15 +65,39 @@ def index_by_name(ours: Sequence[str], theirs: Sequence[str]) -> np.ndarray:
     return np.array([pos[n] for n in ours], dtype=int)
 
 
+#: q and v sizes of a ball joint: a unit quaternion, and the angular velocity (child frame).
+BALL_NQ = 4
+BALL_NV = 3
+
+
+def _joint_sizes(n_joints: int, ball: Sequence[bool]) -> tuple[list[int], list[int]]:
+    """Per joint ``(nq, nv)``: 4 and 3 for a ball joint, 1 and 1 otherwise.
+
+    ``ball`` may be empty: every joint is then a 1-dof joint (the URDF layouts).
+    """
+    flags = list(ball) if ball else [False] * n_joints
+    if len(flags) != n_joints:
+        raise ConventionError(f"{len(flags)} ball flags for {n_joints} joints")
+    return ([BALL_NQ if b else 1 for b in flags], [BALL_NV if b else 1 for b in flags])
+
+
+def _expand(starts: Sequence[int], sizes: Sequence[int]) -> list[int]:
+    """``[s, s+1, …, s+n-1]`` for each ``(s, n)``, concatenated."""
+    return [s + i for s, n in zip(starts, sizes, strict=True) for i in range(n)]
+
+
 @dataclass(frozen=True)
 class PinocchioLayout:
     """Where each of our joints sits in Pinocchio's q and v.
 
     Attributes:
         floating: whether joint 1 is a free flyer.
-        idx_q, idx_v: Pinocchio ``idx_q``/``idx_v`` of each joint of ``joint_names``.
+        idx_q, idx_v: first index in Pinocchio's q and v of each joint of ``joint_names``
+            (a joint's own ``idx_q``/``idx_v``, or its part's offset inside a composite).
         continuous: per joint, True when Pinocchio stores it as ``(cos θ, sin θ)``.
         nq, nv: Pinocchio's ``model.nq``, ``model.nv``.
+        ball: per joint, True for a spherical joint (q 4 entries (x, y, z, w), v 3 in the
+            child frame, the same as ours); empty means no ball joints.
     """
 
     floating: bool
@@ -75,12 +107,23 @@ class PinocchioLayout:
     continuous: tuple[bool, ...]
     nq: int
     nv: int
+    ball: tuple[bool, ...] = ()
+
+    @property
+    def joint_nq(self) -> list[int]:
+        """Our q entries per joint (1, or 4 for a ball joint)."""
+        return _joint_sizes(len(self.joint_names), self.ball)[0]
+
+    @property
+    def joint_nv(self) -> list[int]:
+        """Our v entries per joint (1, or 3 for a ball joint)."""
+        return _joint_sizes(len(self.joint_names), self.ball)[1]
 
     @property
     def v_index(self) -> np.ndarray:
         """``iv`` with ``v_ours[k] == v_pin[iv[k]]`` (so ``M_ours = M_pin[iv][:, iv]``)."""
         base = list(range(FREE_FLYER_NV)) if self.floating else []
-        return np.array(base + list(self.idx_v), dtype=int)
+        return np.array(base + _expand(self.idx_v, self.joint_nv), dtype=int)
 
 
 @dataclass(frozen=True)
@@ -92,6 +135,8 @@ class MujocoLayout:
         free_qposadr, free_dofadr: addresses of the free joint (-1 if fixed base).
         qposadr, dofadr: ``jnt_qposadr``/``jnt_dofadr`` of each joint of ``joint_names``.
         nq, nv: ``model.nq``, ``model.nv``.
+        ball: per joint, True for a ball joint (qpos 4 entries (w, x, y, z), qvel 3 in the
+            child frame); empty means no ball joints.
     """
 
     floating: bool
@@ -102,12 +147,23 @@ class MujocoLayout:
     dofadr: tuple[int, ...]
     nq: int
     nv: int
+    ball: tuple[bool, ...] = ()
+
+    @property
+    def joint_nq(self) -> list[int]:
+        """Our q entries per joint (1, or 4 for a ball joint)."""
+        return _joint_sizes(len(self.joint_names), self.ball)[0]
+
+    @property
+    def joint_nv(self) -> list[int]:
+        """Our v entries per joint (1, or 3 for a ball joint)."""
+        return _joint_sizes(len(self.joint_names), self.ball)[1]
 
     @property
     def v_index(self) -> np.ndarray:
         """``iv`` with ``v_ours[k] == qvel[iv[k]]`` up to the base rotation (see ``S``)."""
         base = list(range(self.free_dofadr, self.free_dofadr + 6)) if self.floating else []
-        return np.array(base + list(self.dofadr), dtype=int)
+        return np.array(base + _expand(self.dofadr, self.joint_nv), dtype=int)
 
 
 # --------------------------------------------------------------------------------------
@@ -208,34 +264,48 @@ def pin_q_from_ours(
             p_q, R_q = pin_root_pose_from_ours(q[:3], matrix_from_quat_xyzw(quat), R_root,
                                                p_root)
             q_pin[:3], q_pin[3:7] = p_q, quat_xyzw_from_matrix(R_q)
-    for k, (iq, cont) in enumerate(zip(lay.idx_q, lay.continuous, strict=True)):
+    k = n0
+    for iq, cont, n in zip(lay.idx_q, lay.continuous, lay.joint_nq, strict=True):
         if cont:
-            q_pin[iq:iq + 2] = cos_sin_from_angle(q[n0 + k])
+            q_pin[iq:iq + 2] = cos_sin_from_angle(q[k])
+        elif n == BALL_NQ:
+            # Pinocchio's spherical joint stores (x, y, z, w), as we do: normalise only.
+            q_pin[iq:iq + 4] = q[k:k + 4] / np.linalg.norm(q[k:k + 4])
         else:
-            q_pin[iq] = q[n0 + k]
+            q_pin[iq] = q[k]
+        k += n
     return q_pin
 
 
 def mj_qpos_from_ours(q: np.ndarray, lay: MujocoLayout) -> np.ndarray:
-    """Our q -> MuJoCo qpos: quaternion reordered to ``(w, x, y, z)``, joints by qposadr."""
+    """Our q -> MuJoCo qpos: quaternions (free and ball) reordered to ``(w, x, y, z)``,
+    joints by qposadr."""
     q = np.asarray(q, dtype=float)
     qpos = np.zeros(lay.nq)
-    n0 = 0
+    k = 0
     if lay.floating:
-        n0, a = FREE_FLYER_NQ, lay.free_qposadr
+        k, a = FREE_FLYER_NQ, lay.free_qposadr
         qpos[a:a + 3] = q[:3]
         qpos[a + 3:a + 7] = quat_wxyz_from_xyzw(q[3:7] / np.linalg.norm(q[3:7]))
-    qpos[list(lay.qposadr)] = q[n0:]
+    for a, n in zip(lay.qposadr, lay.joint_nq, strict=True):
+        if n == BALL_NQ:
+            qpos[a:a + 4] = quat_wxyz_from_xyzw(q[k:k + 4] / np.linalg.norm(q[k:k + 4]))
+        else:
+            qpos[a] = q[k]
+        k += n
     return qpos
 
 
 def ours_q_from_mj_qpos(qpos: np.ndarray, lay: MujocoLayout) -> np.ndarray:
     """Inverse of :func:`mj_qpos_from_ours`."""
-    base = []
+    qpos = np.asarray(qpos, dtype=float)
+    parts = []
     if lay.floating:
         a = lay.free_qposadr
-        base = [qpos[a:a + 3], quat_xyzw_from_wxyz(qpos[a + 3:a + 7])]
-    return np.concatenate([*base, np.asarray(qpos)[list(lay.qposadr)]])
+        parts = [qpos[a:a + 3], quat_xyzw_from_wxyz(qpos[a + 3:a + 7])]
+    for a, n in zip(lay.qposadr, lay.joint_nq, strict=True):
+        parts.append(quat_xyzw_from_wxyz(qpos[a:a + 4]) if n == BALL_NQ else qpos[a:a + 1])
+    return np.concatenate(parts) if parts else np.zeros(0)
 
 
 # --------------------------------------------------------------------------------------
@@ -245,7 +315,8 @@ def mj_velocity_map(q: np.ndarray, lay: MujocoLayout) -> np.ndarray:
     """``S`` with ``v_ours = S qvel``: ``S = blkdiag(R_world_baseᵀ, I₃, P)`` in our rows.
 
     MuJoCo's free joint stores ``ṗ_world``; we store ``v_lin_base = Rᵀ ṗ_world``; the
-    angular part is in the base frame on both sides; ``P`` permutes the other dofs by name.
+    angular part is in the base frame on both sides; ``P`` permutes the other dofs by name
+    (a ball joint's three rates are in the child frame on both sides: an identity block).
     S is orthogonal (rotation and permutation blocks), so ``S⁻¹ = Sᵀ``. Power is invariant
     (``τ_mjᵀ qvel = τ_oursᵀ v_ours``), hence ``τ_mj = Sᵀ τ_ours``, ``M_mj = Sᵀ M_ours S``,
     ``J_mj = J_ours S``.

@@ -49,6 +49,7 @@ class MujocoRobot:
     Attributes:
         importer_changes: per body, what the importer changed relative to the URDF
             (only filled with ``fix_inertias=True``; empty otherwise).
+        engine_messages: what MuJoCo said while loading (MJCF loader; counted lines).
     """
 
     urdf_path: str
@@ -58,14 +59,15 @@ class MujocoRobot:
     data: Any = field(repr=False)
     layout: cv.MujocoLayout = field(repr=False)
     importer_changes: dict[str, dict[str, Any]] = field(default_factory=dict, repr=False)
+    engine_messages: tuple[str, ...] = field(default=(), repr=False)
 
     @property
     def nq(self) -> int:
-        return (cv.FREE_FLYER_NQ if self.floating_base else 0) + len(self.joint_names)
+        return (cv.FREE_FLYER_NQ if self.floating_base else 0) + sum(self.layout.joint_nq)
 
     @property
     def nv(self) -> int:
-        return (cv.FREE_FLYER_NV if self.floating_base else 0) + len(self.joint_names)
+        return (cv.FREE_FLYER_NV if self.floating_base else 0) + sum(self.layout.joint_nv)
 
     # -- helpers ---------------------------------------------------------------------
     def _forward(self, q, v=None, qacc=None, qfrc_applied=None):

@@ -47,15 +47,17 @@ class PinocchioRobot:
     data: Any = field(repr=False)
     layout: cv.PinocchioLayout = field(repr=False)
     armature: np.ndarray = field(repr=False)
+    #: What Pinocchio said while loading (MJCF loader; counted lines).
+    engine_messages: tuple[str, ...] = field(default=(), repr=False)
 
     # -- coordinate helpers ----------------------------------------------------------
     @property
     def nq(self) -> int:
-        return (cv.FREE_FLYER_NQ if self.floating_base else 0) + len(self.joint_names)
+        return (cv.FREE_FLYER_NQ if self.floating_base else 0) + sum(self.layout.joint_nq)
 
     @property
     def nv(self) -> int:
-        return (cv.FREE_FLYER_NV if self.floating_base else 0) + len(self.joint_names)
+        return (cv.FREE_FLYER_NV if self.floating_base else 0) + sum(self.layout.joint_nv)
 
     def _root(self):
         if not self.floating_base:
