@@ -69,15 +69,16 @@ def mujoco_mjcf_joints(model) -> tuple[list[str], list[str], str | None]:
         if not name:
             raise cv.ConventionError(f"joint {j} of body {body!r} has no name")
         if jt == mujoco.mjtJoint.mjJNT_FREE:
-            free.append(f"{name} (body {body!r})")
+            free.append((name, body))
         else:
             names.append(name)
             kinds.append(kind_of[jt])
     if len(free) > 1:
+        listed = ", ".join(f"{n!r} (body {b!r})" for n, b in free)
         raise cv.ConventionError(
-            f"{len(free)} free joints {free}: our model has one floating base"
+            f"{len(free)} free joints {listed}: our model has one floating base"
         )
-    return names, kinds, (free[0].split(" ")[0] if free else None)
+    return names, kinds, (free[0][0] if free else None)
 
 
 def _mujoco_layout(model, joint_names: Sequence[str] | None) -> cv.MujocoLayout:
