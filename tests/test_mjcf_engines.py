@@ -111,6 +111,7 @@ def test_pinocchio_kinetic_energy_drops_unaligned_armature():
         q, v, *_ = random_state(m.layout, m.nq, m.nv, seed)
         half_vMv = 0.5 * v @ p.mass_matrix(q) @ v
         missing = 0.5 * p.armature[k] * v[k] ** 2
+        assert rel(p.kinetic_energy_armature_gap(v), missing) < CROSS_RTOL
         assert rel(m.kinetic_energy(q, v), half_vMv) < CROSS_RTOL
         assert rel(p.kinetic_energy(q, v), half_vMv - missing) < CROSS_RTOL
         assert rel(p.kinetic_energy(q, v), half_vMv) > REVERSED_MIN * 1e-1  # ~1e-4 here

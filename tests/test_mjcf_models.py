@@ -168,8 +168,50 @@ def test_standard_model_agrees_or_differs_as_measured(name):
         assert max(worst.values()) < CROSS_RTOL, worst
     else:
         assert worst["M"] > CROSS_RTOL or worst["g"] > CROSS_RTOL, worst
-    fixed = worst_differences(m, pinocchio_with_mujoco_physics(m, p, allow_missing=True))
-    assert max(fixed.values()) < CROSS_RTOL, fixed  # the listed differences explain it all
+    fixed = pinocchio_with_mujoco_physics(m, p, allow_missing=True)
+    worst = worst_differences(m, fixed)
+    assert max(worst.values()) < CROSS_RTOL, worst  # the listed differences explain it all
+    assert _kinetic_energy_gap(m, fixed) < CROSS_RTOL
+
+
+#: Models whose Pinocchio kinetic energy lacks unaligned hinges' armature (measured worst
+#: relative gap at seed 0: ant 0.32, hopper 0.061, walker 7e-4, humanoid 3e-4).
+KE_ARMATURE_GAP = {"gymnasium/ant", "gymnasium/hopper", "gymnasium/humanoid",
+                   "gymnasium/humanoidstandup", "gymnasium/walker2d", "gymnasium/walker2d_v5",
+                   "dm_control/humanoid", "dm_control/walker"}
+
+
+def _kinetic_energy_gap(m, p, with_gap: bool = True) -> float:
+    """Relative KE difference, Pinocchio's ``computeKineticEnergy`` plus (if ``with_gap``)
+    the armature it leaves out (``kinetic_energy_armature_gap``), vs MuJoCo's."""
+    from test_mjcf_engines import random_state
+
+    worst = 0.0
+    for seed in range(3):
+        q, v, *_ = random_state(m.layout, m.nq, m.nv, seed)
+        v[p.nv:] = 0.0
+        ke = p.kinetic_energy(q[:p.nq], v[:p.nv])
+        if with_gap:
+            ke += p.kinetic_energy_armature_gap(v[:p.nv])
+        worst = max(worst, _rel(ke, m.kinetic_energy(q, v)))
+    return worst
+
+
+@pytest.mark.parametrize("name", sorted(_models()))
+def test_pinocchio_kinetic_energy_lacks_unaligned_armature(name):
+    """pin 4.1.0 ``computeKineticEnergy`` leaves out the armature of RevoluteUnaligned
+    hinges (axes like (0, -1, 0) or (1, 1, 0)) that are not part of a composite joint
+    (humanoid's hips and shoulders keep theirs); with it added back the engines agree."""
+    from mtr_dyn.engines.mjcf_differences import pinocchio_with_mujoco_physics
+
+    pair = _pair(name)
+    if pair is None:
+        pytest.skip("refused (see test_standard_model_agrees_or_differs_as_measured)")
+    m, p = pair
+    p = pinocchio_with_mujoco_physics(m, p, allow_missing=True)  # same inertias and gravity
+    raw = _kinetic_energy_gap(m, p, with_gap=False)
+    assert (raw > CROSS_RTOL) == (name in KE_ARMATURE_GAP), raw
+    assert _kinetic_energy_gap(m, p) < CROSS_RTOL
 
 
 # --------------------------------------------------------------------------------------

@@ -159,6 +159,17 @@ class PinocchioRobot:
         pin = require("pinocchio")
         return float(pin.computeKineticEnergy(self.model, self.data, self._q(q), self._v(v)))
 
+    def kinetic_energy_armature_gap(self, v) -> float:
+        """What ``computeKineticEnergy`` leaves out (pin 4.1.0): ``½ Σ a_i v_i²`` over the
+        ``JointModelRevoluteUnaligned`` joints (not inside a composite), whose armature
+        ``crba``, ``rnea`` and ``aba`` do include. J.
+
+        Measured in tests/test_mjcf_engines.py: ``½ vᵀ crba v − computeKineticEnergy``
+        equals this to 1e-10 (MJCF: hinges with non-axis axes, e.g. gymnasium ant, hopper).
+        """
+        v_pin = self._v(v)
+        return 0.5 * float(np.sum(unaligned_revolute_armature(self.model) * v_pin**2))
+
     def potential_energy(self, q) -> float:
         """``P = −Σ m_i gᵀ c_i`` (``computePotentialEnergy``), J."""
         pin = require("pinocchio")
@@ -179,6 +190,19 @@ class PinocchioRobot:
     def versions(self) -> dict[str, str]:
         """Versions of the engine and of numpy."""
         return {"pinocchio": require("pinocchio").__version__, "numpy": np.__version__}
+
+
+def unaligned_revolute_armature(model) -> np.ndarray:
+    """Per Pinocchio v entry: the armature of a ``JointModelRevoluteUnaligned`` joint, 0
+    elsewhere. Only joints of that type on their own: inside a ``JointModelComposite``
+    the same axis keeps its armature in ``computeKineticEnergy`` (measured, humanoid)."""
+    out = np.zeros(model.nv)
+    arm = np.array(model.armature)
+    for jid in range(1, model.njoints):
+        j = model.joints[jid]
+        if j.shortname() == "JointModelRevoluteUnaligned":
+            out[j.idx_v] = arm[j.idx_v]
+    return out
 
 
 def _child_link(model, jid: int) -> str:
