@@ -109,6 +109,24 @@ def test_notes_on_free_joints_are_true():
         assert m.nv > 0, name
 
 
+def test_notes_on_props_name_real_bodies():
+    """Every body a "props:" note quotes is a MuJoCo body of that model (prefix for '*')."""
+    import re
+
+    import mujoco
+
+    for name, model in _models().items():
+        quoted = [b for n in model.notes if n.startswith("props:")
+                  for b in re.findall(r"'([^']+)'", n)]
+        if not quoted:
+            continue
+        m = mujoco.MjModel.from_xml_path(str(model.path))
+        bodies = [m.body(i).name for i in range(m.nbody)]
+        for b in quoted:
+            assert any(x == b or (b.endswith("*") and x.startswith(b[:-1])) for x in bodies), (
+                name, b)
+
+
 @functools.cache
 def _pair(name: str):
     """(MuJoCo robot with Pinocchio's joints first, Pinocchio robot), or None if refused."""
