@@ -46,6 +46,7 @@ from .kinematics import com_positions, forward_kinematics, link_pose
 from .model import Body, Finding, Frame, Joint, Mimic, Robot
 from .newton_euler import newton_euler
 from .pseudoinverse import damped_pinv, pinv, pinv_definition
+from .reduction import lock_joints
 from .rmrc import IKResult, solve_ik
 from .singularity import (
     condition_number,
@@ -96,6 +97,7 @@ __all__ = [
     "link_pose",
     "load",
     "load_urdf",
+    "lock_joints",
     "manipulability",
     "mass_matrix",
     "mass_matrix_derivatives",
