@@ -28,7 +28,7 @@ from .state import configuration
 
 Array = NDArray[np.float64]
 
-__all__ = ["lock_joints"]
+__all__ = ["drop_subtrees", "lock_joints"]
 
 
 def joint_motion(joint: Joint, q: float) -> Array:
@@ -156,3 +156,61 @@ def _merged_body(robot: Robot, k: int, keeper: list[int], T: list[Array]) -> Bod
     mass, com, inertia = combine(parts)
     own = robot.bodies[k]
     return Body(own.name, mass, com, inertia, tuple(dict.fromkeys(links)))
+
+
+def drop_subtrees(robot: Robot, joints: Iterable[str]) -> Robot:
+    """``robot`` without ``joints`` and everything below them: their child bodies, the
+    bodies further down, and the frames on those bodies are removed, not merged (what
+    example-robot-data's TalosLegsLoader does when it rebuilds a model from the first
+    joints). The remaining joints keep their order and armature.
+
+    Raises:
+        UnknownNameError: a name in ``joints`` is not a joint of ``robot``.
+        ModelError: nothing would move (every joint of a fixed-base robot dropped).
+    """
+    dropped = _locked_indices(robot, joints)
+    nb = len(robot.bodies)
+    alive = [True] * nb
+    for j, joint in enumerate(robot.joints):  # parents come first: one pass suffices
+        if j in dropped or not alive[joint.parent]:
+            alive[joint.child] = False
+    kept_joints = [j for j, joint in enumerate(robot.joints) if alive[joint.child]]
+    if not robot.floating_base and robot.n_joints and not kept_joints:
+        from .errors import ModelError
+
+        raise ModelError(
+            f"dropping {sorted(robot.joints[j].name for j in dropped)} from fixed-base robot "
+            f"{robot.name!r} leaves nothing that moves",
+            file=robot.source or robot.name,
+            element="joints",
+        )
+    new_index = {b: i for i, b in enumerate(b for b in range(nb) if alive[b])}
+    new_joints = tuple(
+        replace(
+            robot.joints[j],
+            parent=new_index[robot.joints[j].parent],
+            child=new_index[robot.joints[j].child],
+        )
+        for j in kept_joints
+    )
+    kept_dofs = list(range(robot.base_nv)) + [robot.base_nv + j for j in kept_joints]
+    removed = [robot.joints[j].name for j in range(robot.n_joints) if j not in kept_joints]
+    findings = robot.findings
+    if removed:
+        findings = findings + (
+            Finding(
+                "subtrees_dropped",
+                None,
+                f"{len(removed)} joints and the bodies below them removed (not merged): "
+                + ", ".join(removed),
+            ),
+        )
+    return robot.replace(
+        bodies=tuple(robot.bodies[b] for b in range(nb) if alive[b]),
+        joints=new_joints,
+        frames=tuple(
+            Frame(f.name, new_index[f.body], f.placement) for f in robot.frames if alive[f.body]
+        ),
+        armature=np.asarray(robot.armature)[kept_dofs],
+        findings=findings,
+    )

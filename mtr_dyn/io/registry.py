@@ -36,7 +36,11 @@ __all__ = [
     "RobotDataMissingError",
     "RobotRecord",
     "UnknownRobotError",
+    "as_loaded_model",
+    "changes_model",
     "load",
+    "loader_joint_order",
+    "loader_steps",
     "robot_data_version",
     "robot_record",
     "srdf_armature",
@@ -405,3 +409,106 @@ def load(name: str, *, floating_base: bool | None = None) -> Any:
             k: v for k, v in srdf_armature(record.srdf_path, probe.joint_names).items() if v
         }
     return load_urdf(record.urdf_path, fb, armature=armature).replace(name=name)
+
+
+# ------------------------------------------------------------ as loaded --
+def loader_steps(record: RobotRecord) -> tuple[str, ...]:
+    """What the loader does to the model beyond ``buildModelFromUrdf(urdf)``, in words.
+
+    Read from the loader classes (robots_loader.py, utils.py, talos.py, panda.py,
+    human.py of example-robot-data-loaders 5.0.0). Steps that change no dynamics
+    (reference postures, collision pairs, capsules) are named where a loader has them.
+    """
+    steps = []
+    if record.free_flyer:
+        steps.append("adds a JointModelFreeFlyer root joint")
+    if record.has_rotor_parameters:
+        steps.append(
+            "reads <rotor_params> from the SRDF: armature = rotor inertia x gear ratio^2"
+        )
+    elif _IGNORED_ROTOR_NOTE in record.notes:
+        steps.append("skips the SRDF's <rotor_params> (has_rotor_parameters False): armature 0")
+    if record.root_joint_rotation is not None:
+        steps.append(f"sets the root joint placement rotation to {record.root_joint_rotation}")
+    if record.keep_joints_below is not None:
+        steps.append(
+            f"rebuilds the model from the joints with id < {record.keep_joints_below}: the "
+            "bodies of the other joints are dropped, not merged"
+        )
+    if record.name == "panda_collision":
+        steps.append("resets q0 to neutral and srdf_path to None; cylinders become capsules")
+    return tuple(steps)
+
+
+def changes_model(record: RobotRecord) -> bool:
+    """True when the loader's model differs from ``buildModelFromUrdf(urdf)`` in
+    structure or dynamics: a free flyer, armature, a root rotation or a reduction.
+    Robots with no URDF (cassie) are excluded: there is no model of ours to rebuild."""
+    if record.urdf_path is None:
+        return False
+    return bool(
+        record.free_flyer
+        or record.has_rotor_parameters
+        or record.root_joint_rotation is not None
+        or record.keep_joints_below is not None
+    )
+
+
+def loader_joint_order(urdf_path: str | Path) -> tuple[str, ...]:
+    """The movable joints of a URDF in Pinocchio's joint-id order.
+
+    Pinocchio's URDF parser walks the tree depth first from the root link; urdfdom
+    keeps joints in a map sorted by name, so the children of each link come in the
+    order of their joints' names. Fixed joints take no id (their links are merged),
+    but their subtrees are walked where they hang.
+    """
+    root = ET.parse(urdf_path).getroot()
+    children: dict[str, list[tuple[str, str, str]]] = {}
+    child_links: set[str] = set()
+    for joint in root.findall("joint"):
+        kind, name = joint.get("type"), joint.get("name", "")
+        parent, child = joint.find("parent"), joint.find("child")
+        if kind is None or parent is None or child is None:
+            continue
+        children.setdefault(parent.get("link", ""), []).append((name, kind, child.get("link", "")))
+        child_links.add(child.get("link", ""))
+    roots = [link.get("name", "") for link in root.findall("link")]
+    roots = [n for n in roots if n not in child_links]
+    order: list[str] = []
+    # Iterative depth-first walk (deep chains must not hit the recursion limit); a
+    # link's children are pushed in reverse name order so they pop in name order.
+    walk = sorted(children.get(roots[0], []) if roots else [], reverse=True)
+    while walk:
+        name, kind, child = walk.pop()
+        if kind != "fixed":
+            order.append(name)
+        walk.extend(sorted(children.get(child, []), reverse=True))
+    return tuple(order)
+
+
+def as_loaded_model(name: str) -> Any:
+    """Our model of robot ``name`` built the way its loader builds the Pinocchio model.
+
+    :func:`load` (URDF, free flyer, armature read or skipped as the loader does), then:
+
+    * a root joint rotation ``R0`` (human): the loader's world is the root joint's
+      parent frame, ``T_world_base = [R0, 0] T(q)``; in that frame's axes q keeps its
+      meaning and gravity is ``R0ᵀ g`` (so our world is the root joint's frame);
+    * a reduction to the joints with id < N (talos_legs): the other joints and the
+      bodies below them are dropped (:func:`mtr_dyn.reduction.drop_subtrees`).
+    """
+    import numpy as np
+
+    from mtr_dyn.reduction import drop_subtrees
+
+    record = robot_record(name)
+    robot = load(name)
+    if record.root_joint_rotation is not None:
+        R0 = np.array(record.root_joint_rotation, dtype=float)
+        robot = robot.replace(gravity=R0.T @ np.asarray(robot.gravity))
+    if record.keep_joints_below is not None:
+        assert record.urdf_path is not None  # load() refused SDF models above
+        first = record.keep_joints_below - 1 - (1 if record.free_flyer else 0)
+        kept = set(loader_joint_order(record.urdf_path)[:first])
+        robot = drop_subtrees(robot, [j for j in robot.joint_names if j not in kept])
+    return robot.replace(name=name, source=str(record.description_path))

@@ -30,9 +30,12 @@ def _combine_into_body(robot: Robot, b: int, per_link: dict[str, tuple[float, An
     return combine(parts)
 
 
-def body_table(robot: Robot, pin_robot: Any, mj_robot: Any, urdf_path: str) -> list[dict[str, Any]]:
+def body_table(
+    robot: Robot, pin_robot: Any, mj_robot: Any, urdf_path: str, loaded: Any = None
+) -> list[dict[str, Any]]:
     """Per body: mass, com and inertia about the com in the body frame, from the raw
-    URDF, our model, Pinocchio's model and MuJoCo's compiled model."""
+    URDF, our model, Pinocchio's model, MuJoCo's compiled model and, for an "as loaded"
+    row, the model ``example_robot_data.load`` returned (key ``as_loaded``)."""
     rows = []
     raw: dict[str, tuple[float, Any, Any]] = {}
     try:
@@ -48,6 +51,7 @@ def body_table(robot: Robot, pin_robot: Any, mj_robot: Any, urdf_path: str) -> l
     if pin_robot is not None:
         for bi in pin_robot.body_inertias():
             pin_by_link[bi.link_name] = bi
+    loaded_by_link = _by_link(loaded)
     mj_links: dict[str, tuple[float, Any, Any]] = {}
     if mj_robot is not None:
         for bi in mj_robot.body_inertias():
@@ -64,6 +68,9 @@ def body_table(robot: Robot, pin_robot: Any, mj_robot: Any, urdf_path: str) -> l
             entries["pinocchio"] = (bi.mass, bi.com_body, bi.inertia_com_body)
         if mj_links:
             entries["mujoco"] = _combine_into_body(robot, b, mj_links)
+        if body.name in loaded_by_link:
+            bi = loaded_by_link[body.name]
+            entries["as_loaded"] = (bi.mass, bi.com_body, bi.inertia_com_body)
         for k, (m, c, I_) in entries.items():
             row[k] = {
                 "mass": float(m),
@@ -73,6 +80,11 @@ def body_table(robot: Robot, pin_robot: Any, mj_robot: Any, urdf_path: str) -> l
         row["differs"] = _differs(entries)
         rows.append(row)
     return rows
+
+
+def _by_link(engine: Any) -> dict[str, Any]:
+    """An engine's body inertias by link name ({} without an engine)."""
+    return {} if engine is None else {bi.link_name: bi for bi in engine.body_inertias()}
 
 
 def _differs(entries: dict[str, tuple[float, Any, Any]]) -> list[str]:

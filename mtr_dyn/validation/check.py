@@ -14,7 +14,7 @@ from ..model import Robot
 from . import evaluate, sources
 from .bodies import body_table
 from .compare import compare_all
-from .engine_loading import load_mujoco_model
+from .engine_loading import load_as_loaded_engines, load_mujoco_model
 from .evaluate import jacobian_links
 from .findings import (
     conventions_applied,
@@ -118,26 +118,23 @@ def _check_robot(
         res.findings.append(FindingRecord("mtr_dyn_failed", None, f"{type(exc).__name__}: {exc}"))
     pin_robot = mj_robot = None
     engine_errors: list[str] = []
-    from ..engines import EngineError, load_pinocchio
+
+    from ..engines import EngineError
 
     messages.drain()
-    try:
-        pin_robot = load_pinocchio(
-            src.urdf_path,
-            floating_base=src.floating_base,
-            srdf_path=src.srdf_path if src.use_srdf_armature else None,
-            joint_names=robot.joint_names,
-        )
-        values["pinocchio"] = evaluate.evaluate_engine(pin_robot, links, q, v, a, tau)
-        res.engines_loaded.append("pinocchio")
-    except (EngineError, RuntimeError, ValueError, KeyError) as exc:
-        # Pinocchio's own exception says only "not a valid URDF model"; urdfdom printed
-        # the reason ("joint [j]: limit has no effort") on the native stderr.
-        reasons = [line for line in messages.drain() if line.startswith("Error:")]
-        why = f" (urdfdom: {'; '.join(r[6:].strip() for r in reasons)})" if reasons else ""
-        engine_errors.append(f"pinocchio: {exc}{why}")
-        res.findings.append(FindingRecord("engine_refused", None, f"pinocchio: {exc}{why}"))
-    mj_robot = load_mujoco_model(src, robot, res, fix_inertias, engine_errors)
+    loaded = None
+    if src.source == sources.AS_LOADED:
+        loaded = load_as_loaded_engines(src, robot, res, fix_inertias, engine_errors)
+        pin_robot, mj_robot = loaded.loaded, loaded.mujoco
+        if pin_robot is not None:
+            values["pinocchio"] = evaluate.evaluate_engine(pin_robot, links, q, v, a, tau)
+            res.engines_loaded.append("pinocchio")
+    else:
+        pin_robot = _load_pinocchio(src, robot, res, messages, engine_errors)
+        if pin_robot is not None:
+            values["pinocchio"] = evaluate.evaluate_engine(pin_robot, links, q, v, a, tau)
+            res.engines_loaded.append("pinocchio")
+        mj_robot = load_mujoco_model(src, robot, res, fix_inertias, engine_errors)
     if mj_robot is not None:
         for link, ipos in mj_robot.sameframe_offsets().items():
             res.findings.append(
@@ -158,9 +155,16 @@ def _check_robot(
         res.engines_loaded.insert(0, "mtr_dyn")
 
     compare_all(res, robot, values, q)
+    if loaded is not None and loaded.mujoco_absent:
+        absent_reason(res, "mujoco", loaded.mujoco_absent)
     res.conventions = conventions_applied(robot, pin_robot, mj_robot)
     try:
-        res.body_table = body_table(robot, pin_robot, mj_robot, src.urdf_path)
+        if loaded is None:
+            res.body_table = body_table(robot, pin_robot, mj_robot, src.urdf_path)
+        else:
+            res.body_table = body_table(
+                robot, loaded.pin_urdf, mj_robot, src.urdf_path, loaded=pin_robot
+            )
     except Exception as exc:  # noqa: BLE001 - the table is diagnostic only
         res.findings.append(FindingRecord("body_table_failed", None, str(exc)))
     diagnose(res, robot, values, q, v, a)
@@ -179,8 +183,40 @@ def _check_robot(
             )
     record_worst(res, values, q, v, a)
     res.status, res.error = _status(res, engine_errors, "mtr_dyn" in values)
+    if loaded is not None and loaded.structure_differs and res.status != "error":
+        res.status = "disagree"  # the loader built other joints than ours: no pair to compare
     res.seconds = time.perf_counter() - t0
     return res
+
+
+def _load_pinocchio(
+    src: RobotSource, robot: Robot, res: RobotResult, messages: Any, engine_errors: list[str]
+) -> Any:
+    """Pinocchio from the URDF, or None with the refusal as a finding and an error."""
+    from ..engines import EngineError, load_pinocchio
+
+    try:
+        return load_pinocchio(
+            src.urdf_path,
+            floating_base=src.floating_base,
+            srdf_path=src.srdf_path if src.use_srdf_armature else None,
+            joint_names=robot.joint_names,
+        )
+    except (EngineError, RuntimeError, ValueError, KeyError) as exc:
+        # Pinocchio's own exception says only "not a valid URDF model"; urdfdom printed
+        # the reason ("joint [j]: limit has no effort") on the native stderr.
+        reasons = [line for line in messages.drain() if line.startswith("Error:")]
+        why = f" (urdfdom: {'; '.join(r[6:].strip() for r in reasons)})" if reasons else ""
+        engine_errors.append(f"pinocchio: {exc}{why}")
+        res.findings.append(FindingRecord("engine_refused", None, f"pinocchio: {exc}{why}"))
+        return None
+
+
+def absent_reason(res: RobotResult, engine: str, reason: str) -> None:
+    """Give the ``not_compared`` entries of ``engine``'s pairs the reason it is absent."""
+    for entry in res.not_compared:
+        if engine in entry["pair"].split("~") and entry["reason"].endswith("gave no values"):
+            entry["reason"] = reason
 
 
 def _status(res: RobotResult, engine_errors: list[str], ours: bool) -> tuple[str, str | None]:

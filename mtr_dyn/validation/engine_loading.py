@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -105,3 +106,73 @@ def describe_change(change: dict[str, Any]) -> str:
             f"{np.array2string(c, precision=4)}"
         )
     return "; ".join(parts)
+
+
+# ------------------------------------------------------------------ as loaded --
+@dataclass
+class AsLoadedEngines:
+    """The engines of an "as loaded" row.
+
+    ``loaded``: the loader's Pinocchio model (compared as "pinocchio"); ``pin_urdf``:
+    Pinocchio from the plain URDF (the body table's "pinocchio" column); ``mujoco``:
+    MuJoCo with the loader's structure, or None with ``mujoco_absent`` saying why;
+    ``structure_differs``: the loaded joints are not ours (a disagreement).
+    """
+
+    loaded: Any = None
+    pin_urdf: Any = None
+    mujoco: Any = None
+    mujoco_absent: str | None = None
+    structure_differs: bool = False
+
+
+def load_as_loaded_engines(
+    src: RobotSource, robot: Robot, res: RobotResult, fix_inertias: bool, errors: list[str]
+) -> AsLoadedEngines:
+    """Run the loader of ``src.robot`` and build the engines to compare with ours."""
+    from ..engines import EngineError, load_pinocchio
+    from ..engines.as_loaded import StructureDiffers, load_as_loaded
+    from ..io.registry import robot_record
+
+    out = AsLoadedEngines()
+    record = robot_record(str(src.robot))
+    try:
+        out.loaded = load_as_loaded(str(src.robot), joint_names=robot.joint_names)
+    except StructureDiffers as exc:
+        out.structure_differs = True
+        res.findings.append(FindingRecord("as_loaded_structure", None, str(exc)))
+    except (EngineError, RuntimeError, ValueError, KeyError) as exc:
+        errors.append(f"example_robot_data: {exc}")
+        res.findings.append(FindingRecord("engine_refused", None, f"example_robot_data: {exc}"))
+    if out.loaded is not None:
+        R0 = out.loaded.root_rotation
+        if not np.array_equal(R0, np.eye(3)):
+            res.findings.append(
+                FindingRecord(
+                    "as_loaded_root_rotation",
+                    None,
+                    f"the loaded root joint placement rotates by {fmt(R0)}; compared in the "
+                    "loader's coordinates: our world is the root joint's parent frame "
+                    "(gravity R0ᵀ g), Pinocchio's Jacobians rotated into its axes",
+                )
+            )
+    try:
+        out.pin_urdf = load_pinocchio(
+            src.urdf_path,
+            floating_base=src.floating_base,
+            srdf_path=src.srdf_path if src.use_srdf_armature else None,
+        )
+    except (EngineError, RuntimeError, ValueError, KeyError):
+        out.pin_urdf = None  # only the body table's column is missing
+    if record.keep_joints_below is not None:
+        out.mujoco_absent = (
+            "not compared: MuJoCo reads the whole URDF, and the loader's reduction "
+            f"(joints with id < {record.keep_joints_below}, the other bodies dropped) has "
+            "no MuJoCo counterpart here"
+        )
+        return out
+    out.mujoco = load_mujoco_model(src, robot, res, fix_inertias, errors)
+    if out.mujoco is not None and record.root_joint_rotation is not None:
+        # The same structure: a free base in a world whose axes are the root joint's.
+        out.mujoco.model.opt.gravity[:] = robot.gravity
+    return out

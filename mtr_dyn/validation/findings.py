@@ -80,6 +80,8 @@ def diagnose(
     passed = {(c.quantity, c.pair) for c in res.comparisons if c.passed}
     for c in failed:
         names = c.pair.split("~")
+        if res.source == "as loaded" and "pinocchio" in names:
+            names.append("as_loaded")  # the row's Pinocchio is the loader's model
         # Body rows compare every source with mtr_dyn: a row explains this pair when one
         # of the pair's sources differs from mtr_dyn (and mtr_dyn itself is the other,
         # or the two engines differ from it differently).

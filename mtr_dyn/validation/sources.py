@@ -25,11 +25,22 @@ class RobotSource:
     use_srdf_armature: bool = True
     source: str = "urdf"
     notes: tuple[str, ...] = ()
+    #: The example-robot-data name (key of ``ROBOTS``) of an "as loaded" source.
+    robot: str | None = None
+
+
+#: Source kind of the Pinocchio model ``example_robot_data.load(name)`` returns.
+AS_LOADED = "as loaded"
 
 
 # ------------------------------------------------------------------ the check --
 def load_source_model(src: RobotSource) -> Robot:
-    """Our model of a source (armature from the SRDF when the source says so)."""
+    """Our model of a source (armature from the SRDF when the source says so; for an
+    "as loaded" source, rebuilt the way its loader builds it)."""
+    if src.source == AS_LOADED and src.robot is not None:
+        from ..io.registry import as_loaded_model
+
+        return as_loaded_model(src.robot).replace(name=src.name)
     armature = None
     if src.srdf_path and src.use_srdf_armature:
         from ..io.registry import srdf_armature
@@ -87,4 +98,40 @@ def textbook_sources(directory: str | Path) -> list[RobotSource]:
         path = d / f"{name}.urdf"
         write_text_atomic(path, to_urdf(robot))
         out.append(RobotSource(f"textbook/{name}", str(path), False, None, False, "textbook DH"))
+    return out
+
+
+def as_loaded_sources(names: Sequence[str] | None = None) -> list[RobotSource]:
+    """One "as loaded" source per robot whose loader changes the model (a free flyer,
+    armature, a root rotation, a reduction: :func:`mtr_dyn.io.registry.changes_model`);
+    with ``names``, exactly those robots."""
+    from ..io.registry import changes_model, loader_steps, robot_record, standard_robots
+
+    records = [robot_record(n) for n in names] if names else list(standard_robots())
+    out = []
+    for r in records:
+        if r.urdf_path is None or not (names or changes_model(r)):
+            continue
+        out.append(
+            RobotSource(
+                f"{r.name} (as loaded)",
+                str(r.urdf_path),
+                r.free_flyer,
+                str(r.srdf_path) if r.srdf_path else None,
+                r.has_rotor_parameters,
+                AS_LOADED,
+                tuple(f"the loader {step}" for step in loader_steps(r)),
+                robot=r.name,
+            )
+        )
+    return out
+
+
+def default_sources(work_dir: str | Path) -> list[RobotSource]:
+    """The default set of ``mtr-dyn check`` and ``report``: every standard robot with a
+    URDF, the textbook arms (written to ``work_dir/textbook``), then the "as loaded"
+    rows (each runs its loader, 0.1-5 s; the pool starts them first)."""
+    out = [s for s in standard_sources() if s.urdf_path.endswith(".urdf")]
+    out += textbook_sources(Path(work_dir) / "textbook")
+    out += as_loaded_sources()
     return out
