@@ -230,3 +230,20 @@ def test_same_mass_matrix_as_pinocchio_build_reduced_model(name, lock) -> None:
     assert err <= tol
     g_pin = pin.computeGeneralizedGravity(red_model, red_model.createData(), q_red_pin)
     assert rel_err(gravity_vector(reduced, q_red), g_pin[iv]) <= tol
+
+
+def test_drop_subtrees_removes_the_bodies_below() -> None:
+    from mtr_dyn.reduction import drop_subtrees
+
+    robot = _chain()
+    cut = drop_subtrees(robot, ["j2"])
+    assert cut.joint_names == ("j1",)  # j3 hangs below j2: gone with it
+    assert [b.name for b in cut.bodies] == ["l0", "l1"]
+    assert cut.link_names == ("l0", "l1")
+    assert cut.mass == 2.0  # removed, not merged
+    np.testing.assert_array_equal(cut.armature, [0.0])
+    assert cut.findings[-1].kind == "subtrees_dropped"
+    # One link left: I_zz + m d² = 0.03 + 1 · 0.1² about the joint axis.
+    assert mass_matrix(cut, [0.4])[0, 0] == pytest.approx(0.04, rel=1e-15)
+    with pytest.raises(UnknownNameError):
+        drop_subtrees(robot, ["nope"])

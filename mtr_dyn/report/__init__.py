@@ -126,6 +126,20 @@ def _summary_rows(doc: dict[str, Any], quantities: list[str], pairs: list[str]):
     return rows
 
 
+#: Columns of the per-body table, in order (keys of the results' ``body_table`` rows).
+BODY_SOURCES = ("urdf", "mtr_dyn", "pinocchio", "mujoco", "as_loaded")
+
+
+def body_source_labels(r: dict[str, Any]) -> dict[str, str]:
+    """Column headings of the per-body table: in an "as loaded" row the compared
+    Pinocchio is the loader's model, and the "pinocchio" column is Pinocchio from the URDF."""
+    labels = {s: s for s in BODY_SOURCES}
+    labels["as_loaded"] = "as loaded"
+    if r.get("source") == "as loaded":
+        labels["pinocchio"] = "pinocchio (URDF)"
+    return labels
+
+
 def _robot_context(i: int, r: dict[str, Any], with_plots: bool) -> dict[str, Any]:
     from ..validation import QUANTITIES
 
@@ -145,8 +159,8 @@ def _robot_context(i: int, r: dict[str, Any], with_plots: bool) -> dict[str, Any
         ],
         "differing": [b for b in body_rows if b.get("differs")],
         "others": [b for b in body_rows if not b.get("differs")],
-        "sources": [s for s in ("urdf", "mtr_dyn", "pinocchio", "mujoco")
-                    if any(s in b for b in body_rows)],
+        "sources": [s for s in BODY_SOURCES if any(s in b for b in body_rows)],
+        "source_labels": body_source_labels(r),
         "heatmap": None,
         "distribution": None,
         "worst": None,

@@ -89,7 +89,7 @@ def _run_pool(
     try:
         if in_main:
             signal.signal(signal.SIGINT, signal.SIG_IGN)  # the spawned workers inherit this
-        futs = {pool.submit(check_worker, t): i for i, t in enumerate(tasks)}
+        futs = {pool.submit(check_worker, tasks[i]): i for i in start_order(tasks)}
         if in_main:
             signal.signal(signal.SIGINT, lambda *_: interrupted.set())
         pending = set(futs)
@@ -112,6 +112,15 @@ def _run_pool(
             signal.signal(signal.SIGINT, previous)
     pool.shutdown(wait=True)
     return lost
+
+
+def start_order(tasks: Sequence[tuple[RobotSource, int, int, bool]]) -> list[int]:
+    """Task indices in the order the pool starts them: "as loaded" rows first, since
+    each runs its loader (0.1-5 s, meshes) while most rows take 20-100 ms; the longest
+    first keeps the last worker from finishing alone (results keep the sources' order)."""
+    from .sources import AS_LOADED
+
+    return sorted(range(len(tasks)), key=lambda i: tasks[i][0].source != AS_LOADED)
 
 
 def _ignore_sigint() -> None:

@@ -1,0 +1,154 @@
+"""The "as loaded" rows: the model example_robot_data.load(name) returns, compared with
+our model rebuilt the loader's way, and with MuJoCo where the structure exists."""
+
+from __future__ import annotations
+
+import pytest
+
+pin = pytest.importorskip("pinocchio")
+erd = pytest.importorskip("example_robot_data")
+
+from mtr_dyn.io import registry  # noqa: E402
+from mtr_dyn.validation import check_robot  # noqa: E402
+from mtr_dyn.validation.run import start_order  # noqa: E402
+from mtr_dyn.validation.sources import (  # noqa: E402
+    AS_LOADED,
+    as_loaded_sources,
+    default_sources,
+)
+
+
+def _source(name: str):
+    (src,) = as_loaded_sources([name])
+    return src
+
+
+def test_loader_joint_order_is_pinocchios_for_every_standard_robot() -> None:
+    # talos_legs keeps "the joints with id < 14": our rebuild needs Pinocchio's ids.
+    for record in registry.standard_robots():
+        if record.urdf_path is None:
+            continue
+        model = pin.buildModelFromUrdf(str(record.urdf_path), mimic=False)
+        assert registry.loader_joint_order(record.urdf_path) == tuple(model.names)[1:], record.name
+
+
+def test_default_rows_are_the_robots_whose_loader_changes_the_model() -> None:
+    names = {s.robot for s in as_loaded_sources()}
+    assert {"talos_legs", "human", "talos", "talos_arm", "solo12"} <= names
+    # Loaders that only parse the URDF (no free flyer, no rotor parameters) get no row;
+    # cassie has no URDF to rebuild ours from.
+    assert not names & {"panda", "panda_collision", "ur5", "double_pendulum", "cassie"}
+    for src in as_loaded_sources():
+        assert src.source == AS_LOADED and src.name == f"{src.robot} (as loaded)"
+        assert src.notes, src.name  # what the loader does, in words
+
+
+def test_default_sources_hold_urdf_textbook_and_as_loaded_rows(tmp_path) -> None:
+    kinds = {s.source for s in default_sources(tmp_path)}
+    assert kinds == {"example-robot-data", "textbook DH", AS_LOADED}
+    names = [s.name for s in default_sources(tmp_path)]
+    assert len(names) == len(set(names))
+
+
+def test_the_pool_starts_as_loaded_rows_first(tmp_path) -> None:
+    srcs = default_sources(tmp_path)
+    order = start_order([(s, 1, 0, True) for s in srcs])
+    n = sum(s.source == AS_LOADED for s in srcs)
+    assert all(srcs[i].source == AS_LOADED for i in order[:n])
+    assert sorted(order) == list(range(len(srcs)))
+
+
+def test_rebuilt_talos_legs_has_the_loaders_joints() -> None:
+    ours = registry.as_loaded_model("talos_legs")
+    loaded = erd.load("talos_legs").model
+    assert ours.joint_names == tuple(loaded.names)[2:]
+    assert ours.floating_base
+    assert "torso_1_link" not in {b.name for b in ours.bodies}  # dropped, not merged
+
+
+def test_talos_legs_loader_counts_fixed_links_twice() -> None:
+    """TalosLegsLoader copies the frames with addFrame, which appends each frame's
+    inertia to its joint again: the sole links (fixed on leg_*_6) count twice. The
+    amount expected here comes from the full model's frames, not from the check."""
+    res = check_robot(_source("talos_legs"), samples=3)
+    assert res.status == "disagree"
+    full = erd.load("talos").model
+    extra = {}
+    for side in ("left", "right"):
+        jid = full.getJointId(f"leg_{side}_6_joint")
+        extra[f"leg_{side}_6_link"] = sum(
+            f.inertia.mass for f in full.frames if f.parentJoint == jid
+        )
+    rows = {r["body"]: r for r in res.body_table}
+    for body, dm in extra.items():
+        assert dm > 0
+        row = rows[body]
+        assert row["differs"] == ["as_loaded"]
+        assert row["as_loaded"]["mass"] - row["mtr_dyn"]["mass"] == pytest.approx(dm, rel=1e-9)
+        assert row["pinocchio"]["mass"] == pytest.approx(row["mtr_dyn"]["mass"], rel=1e-12)
+    found = [f for f in res.findings if f.kind == "body_model_differs"]
+    assert {f.body for f in found} == set(extra)
+    assert any("as_loaded mass 1.61457 kg" in f.detail for f in found)
+    disagree = [f.detail for f in res.findings if f.kind == "quantity_disagrees"]
+    assert any(
+        d.startswith("mass_matrix mtr_dyn~pinocchio") and "leg_left_6_link" in d for d in disagree
+    )
+    # MuJoCo cannot be given the loader's structure: named, not silently skipped.
+    reasons = {n["reason"] for n in res.not_compared if "mujoco" in n["pair"]}
+    assert reasons and all("reduction" in r for r in reasons)
+
+
+def test_human_agrees_in_the_loaders_coordinates() -> None:
+    res = check_robot(_source("human"), samples=3)
+    assert res.status == "agree", res.error
+    assert {c.pair for c in res.comparisons} == {
+        "mtr_dyn~pinocchio",
+        "mtr_dyn~mujoco",
+        "pinocchio~mujoco",
+    }
+    assert any(f.kind == "as_loaded_root_rotation" for f in res.findings)
+
+
+def test_human_without_the_root_rotation_disagrees(monkeypatch) -> None:
+    # The comparison sees the rotation: rebuilt without it, gravity is wrong.
+    record = registry.robot_record("human")
+    import dataclasses
+
+    plain = dataclasses.replace(record, root_joint_rotation=None)
+    monkeypatch.setattr(registry, "robot_record", lambda name: plain)
+    res = check_robot(_source("human"), samples=3)
+    assert res.status == "disagree"
+    failed = {(c.quantity, c.pair) for c in res.comparisons if not c.passed}
+    assert ("gravity", "mtr_dyn~pinocchio") in failed
+    assert ("mass_matrix", "mtr_dyn~pinocchio") not in failed  # D does not see gravity
+
+
+def test_talos_arm_reads_the_rotor_parameters_as_the_loader_does() -> None:
+    res = check_robot(_source("talos_arm"), samples=3)
+    assert res.status == "agree", res.error
+    assert any(res.conventions["armature"].values())
+    # Every body of the table has the loader's column next to the others.
+    for row in res.body_table:
+        assert {"mtr_dyn", "pinocchio", "mujoco", "as_loaded", "urdf"} <= set(row), row["body"]
+
+
+def test_structure_difference_is_a_disagreement(monkeypatch) -> None:
+    # Rebuilt without talos_legs' reduction, our model has joints the loader dropped.
+    import dataclasses
+
+    record = registry.robot_record("talos_legs")
+    monkeypatch.setattr(
+        registry, "robot_record", lambda name: dataclasses.replace(record, keep_joints_below=None)
+    )
+    res = check_robot(_source("talos_legs"), samples=2)
+    assert res.status == "disagree"
+    (f,) = [f for f in res.findings if f.kind == "as_loaded_structure"]
+    assert "missing ['arm_left_1_joint'" in f.detail
+
+
+def test_report_shows_the_as_loaded_column() -> None:
+    from mtr_dyn.report import body_source_labels
+
+    assert body_source_labels({"source": AS_LOADED})["as_loaded"] == "as loaded"
+    assert body_source_labels({"source": AS_LOADED})["pinocchio"] == "pinocchio (URDF)"
+    assert body_source_labels({"source": "urdf"})["pinocchio"] == "pinocchio"
