@@ -14,7 +14,7 @@ from ..model import Robot
 from . import evaluate, sources
 from .bodies import body_table
 from .compare import compare_all
-from .engine_loading import load_as_loaded_engines, load_mujoco_model
+from .engine_loading import load_as_loaded_engines, load_mjcf_engines, load_mujoco_model
 from .evaluate import jacobian_links
 from .findings import (
     conventions_applied,
@@ -123,7 +123,13 @@ def _check_robot(
 
     messages.drain()
     loaded = None
-    if src.source == sources.AS_LOADED:
+    structure: list[str] = []
+    if src.source == sources.MJCF:
+        pin_robot, mj_robot, structure = load_mjcf_engines(src, robot, res, engine_errors)
+        if pin_robot is not None:
+            values["pinocchio"] = evaluate.evaluate_engine(pin_robot, links, q, v, a, tau)
+            res.engines_loaded.append("pinocchio")
+    elif src.source == sources.AS_LOADED:
         loaded = load_as_loaded_engines(src, robot, res, fix_inertias, engine_errors)
         pin_robot, mj_robot = loaded.loaded, loaded.mujoco
         if pin_robot is not None:
@@ -135,7 +141,9 @@ def _check_robot(
             values["pinocchio"] = evaluate.evaluate_engine(pin_robot, links, q, v, a, tau)
             res.engines_loaded.append("pinocchio")
         mj_robot = load_mujoco_model(src, robot, res, fix_inertias, engine_errors)
-    if mj_robot is not None:
+    if mj_robot is not None and src.source != sources.MJCF:
+        # 'sameframe' drops a com offset the URDF gives; an MJCF file means what
+        # MuJoCo's compiler makes of it.
         for link, ipos in mj_robot.sameframe_offsets().items():
             res.findings.append(
                 FindingRecord(
@@ -185,6 +193,8 @@ def _check_robot(
     res.status, res.error = _status(res, engine_errors, "mtr_dyn" in values)
     if loaded is not None and loaded.structure_differs and res.status != "error":
         res.status = "disagree"  # the loader built other joints than ours: no pair to compare
+    if structure and res.status != "error":
+        res.status = "disagree"  # Pinocchio's MJCF model lacks joints of the file
     res.seconds = time.perf_counter() - t0
     return res
 

@@ -176,3 +176,62 @@ def load_as_loaded_engines(
         # The same structure: a free base in a world whose axes are the root joint's.
         out.mujoco.model.opt.gravity[:] = robot.gravity
     return out
+
+
+def load_mjcf_engines(
+    src: RobotSource, robot: Robot, res: RobotResult, errors: list[str]
+) -> tuple[Any, Any, list[str]]:
+    """MuJoCo (native) and Pinocchio (``buildModelFromMJCF``) of an MJCF source.
+
+    Returns ``(pinocchio, mujoco, structure)``: either engine None when it refuses
+    the file (its message becomes an error), and in ``structure`` the joints of ours
+    that Pinocchio's model lacks (its parser keeps only the world's first subtree):
+    then Pinocchio is left out of the comparison and the robot disagrees, with the
+    joints and bodies named. What the two engines read differently (gravity, masses
+    from geoms, armature) becomes ``engine_model_differs`` findings, body by body.
+    """
+    from ..engines import EngineError
+    from ..engines.mjcf_engines import load_mujoco_mjcf, load_pinocchio_mjcf
+
+    names = robot.joint_names
+    mj = pin = None
+    structure: list[str] = []
+    try:
+        mj = load_mujoco_mjcf(src.urdf_path, joint_names=names)
+    except (EngineError, ValueError, KeyError, RuntimeError) as exc:
+        errors.append(f"mujoco: {getattr(exc, 'engine_message', exc)}")
+        res.findings.append(FindingRecord("engine_refused", None, f"mujoco: {exc}"))
+    try:
+        own_order = load_pinocchio_mjcf(src.urdf_path)
+    except (EngineError, ValueError, KeyError, RuntimeError) as exc:
+        errors.append(f"pinocchio: {getattr(exc, 'engine_message', exc)}")
+        res.findings.append(FindingRecord("engine_refused", None, f"pinocchio: {exc}"))
+        own_order = None
+    if own_order is not None:
+        structure = [n for n in names if n not in own_order.joint_names]
+        extra = [n for n in own_order.joint_names if n not in names]
+        if structure or extra:
+            res.findings.append(
+                FindingRecord(
+                    "engine_structure_differs",
+                    None,
+                    "Pinocchio's MJCF model has other joints than the file: "
+                    + (f"missing {structure}" if structure else "")
+                    + ("; " if structure and extra else "")
+                    + (f"extra {extra}" if extra else "")
+                    + " (buildModelFromMJCF keeps only the world's first subtree); "
+                    "Pinocchio is not compared",
+                )
+            )
+            structure = structure or extra
+        else:
+            pin = load_pinocchio_mjcf(src.urdf_path, joint_names=names)
+    if mj is not None and own_order is not None:
+        from ..engines.mjcf_differences import model_differences
+
+        for d in model_differences(mj, own_order):
+            body = d.where if d.kind != "gravity" else None
+            res.findings.append(
+                FindingRecord("engine_model_differs", body, f"MuJoCo and Pinocchio: {d.describe()}")
+            )
+    return pin, mj, structure

@@ -31,6 +31,9 @@ class RobotSource:
 
 #: Source kind of the Pinocchio model ``example_robot_data.load(name)`` returns.
 AS_LOADED = "as loaded"
+#: Source kind of an MJCF file: ours from :func:`mtr_dyn.io.mjcf.load_mjcf`, MuJoCo
+#: natively, Pinocchio through ``buildModelFromMJCF``.
+MJCF = "mjcf"
 
 
 # ------------------------------------------------------------------ the check --
@@ -41,6 +44,10 @@ def load_source_model(src: RobotSource) -> Robot:
         from ..io.registry import as_loaded_model
 
         return as_loaded_model(src.robot).replace(name=src.name)
+    if src.source == MJCF:
+        from ..io.mjcf import load_mjcf
+
+        return load_mjcf(src.urdf_path).replace(name=src.name)
     armature = None
     if src.srdf_path and src.use_srdf_armature:
         from ..io.registry import srdf_armature
@@ -127,11 +134,29 @@ def as_loaded_sources(names: Sequence[str] | None = None) -> list[RobotSource]:
     return out
 
 
+def mjcf_source(path: str | Path, name: str | None = None) -> RobotSource:
+    """A source for one MJCF file (``urdf_path`` holds its path)."""
+    p = Path(path)
+    return RobotSource(name or p.stem, str(p.resolve()), source=MJCF)
+
+
+def mjcf_sources() -> list[RobotSource]:
+    """The MJCF models of the installed gymnasium and dm_control (extra ``mjcf``)."""
+    from ..io.mjcf_models import standard_mjcf_models
+
+    return [
+        RobotSource(m.name, str(m.path), source=MJCF, notes=tuple(m.notes))
+        for m in standard_mjcf_models()
+    ]
+
+
 def default_sources(work_dir: str | Path) -> list[RobotSource]:
     """The default set of ``mtr-dyn check`` and ``report``: every standard robot with a
-    URDF, the textbook arms (written to ``work_dir/textbook``), then the "as loaded"
-    rows (each runs its loader, 0.1-5 s; the pool starts them first)."""
+    URDF, the textbook arms (written to ``work_dir/textbook``), the "as loaded" rows
+    (each runs its loader, 0.1-5 s; the pool starts them first), and the MJCF models
+    of gymnasium and dm_control when they are installed."""
     out = [s for s in standard_sources() if s.urdf_path.endswith(".urdf")]
     out += textbook_sources(Path(work_dir) / "textbook")
     out += as_loaded_sources()
+    out += mjcf_sources()
     return out
