@@ -39,6 +39,7 @@ from .inertia import (
     sphere_inertia,
 )
 from .io.dh import DHRow, from_dh, to_urdf
+from .io.mjcf import load_mjcf
 from .io.registry import load
 from .io.urdf import load_urdf, robot_from_urdf_text
 from .jacobian import geometric_jacobian, link_jacobians
@@ -95,6 +96,7 @@ __all__ = [
     "link_jacobians",
     "link_pose",
     "load",
+    "load_mjcf",
     "load_urdf",
     "manipulability",
     "mass_matrix",

@@ -90,7 +90,8 @@ def compare(path, rng, samples=3):
     m = mj_model(path)
     d = mujoco.MjData(m)
     errs = {"frame": 0.0, "M": 0.0, "mass": 0.0}
-    errs["mass"] = abs(robot.mass - float(np.sum(m.body_mass)))
+    kept = [i for i in range(m.nbody) if body_frame_name(m, i) in robot.link_names]
+    errs["mass"] = abs(robot.mass - float(np.sum(m.body_mass[kept])))
     for k in range(samples):
         qpos = m.qpos0.copy()
         if k:

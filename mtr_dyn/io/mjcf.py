@@ -312,10 +312,10 @@ class _Builder:
             self.out.findings.append(Finding(
                 "ignored_gravcomp", name, f"gravcomp={a.get('gravcomp')!r}: a passive force, "
                 "not part of g"))
-        for child in el:
-            if child.tag == "frame" and child.find(".//joint") is not None:
+        for j, _, _ in self._children(el, np.eye(4), sub, "joint"):
+            if j not in el:
                 raise ModelError("a <joint> inside a <frame> is not supported",
-                                 file=self.files.of(child), element=f"{where}/{_name(child)}")
+                                 file=self.files.of(j), element=f"{where}/<frame>/{_name(j)}")
         T0 = parent.X @ T_frame @ pose(a, self.compiler)
         joints = [j for j in el if j.tag in ("joint", "freejoint")]
         if not joints:

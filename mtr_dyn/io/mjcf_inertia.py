@@ -88,8 +88,8 @@ def geom_frame(a: Attrs, kind: str, compiler: Compiler) -> tuple[Array, Array]:
     size = size.copy()
     if kind in ("capsule", "cylinder"):
         size[1] = length / 2
-    else:  # box, ellipsoid: the third half-size along the segment
-        size[2] = length / 2
+    else:  # box, ellipsoid: size[0] across (both ways, as MuJoCo), half the segment along
+        size = np.array([size[0], size[0], length / 2])
     return transform(z_to_vector(d / length), (ends[:3] + ends[3:]) / 2), size
 
 

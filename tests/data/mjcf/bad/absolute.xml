@@ -1,0 +1,1 @@
+<mujoco><worldbody><include file="/etc/passwd"/></worldbody></mujoco>

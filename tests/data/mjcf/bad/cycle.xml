@@ -1,0 +1,1 @@
+<mujoco><include file="cycle.xml"/></mujoco>

@@ -1,0 +1,1 @@
+<mujoco><worldbody><include file="../frames_degree.xml"/></worldbody></mujoco>

@@ -1,0 +1,1 @@
+<mujoco><worldbody><include file="part.xml"/></worldbody></mujoco>
