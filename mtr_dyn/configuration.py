@@ -3,7 +3,8 @@
 The counterparts of Pinocchio's ``pinocchio.neutral(model)`` and
 ``pinocchio.randomConfiguration(model)``, in this package's layout of q (see
 :mod:`mtr_dyn.model`): ``[p (m), quat (x, y, z, w)]`` for a floating base, then one
-coordinate per joint (continuous joints are plain angles).
+coordinate per 1-dof joint (continuous joints are plain angles) and a unit
+quaternion ``(x, y, z, w)`` per ball joint.
 
 Where a limit is infinite (continuous joints, joints without ``<limit>``, the
 base position) Pinocchio's ``randomConfiguration`` refuses to draw; here the
@@ -49,19 +50,26 @@ def _batch_shape(robot: Robot, size: object) -> tuple[int, ...]:
 def neutral(robot: Robot, size: int | None = None) -> Array:
     """The neutral configuration (nq,), or (size, nq) copies of it.
 
-    Zero for every joint, the base at the world origin with the identity
-    quaternion ``(x, y, z, w) = (0, 0, 0, 1)``: Pinocchio's ``neutral``. As there,
+    Zero for every 1-dof joint, the identity quaternion ``(x, y, z, w) = (0, 0, 0, 1)``
+    for every ball joint, the base at the world origin with the identity
+    quaternion: Pinocchio's ``neutral``. As there,
     a joint whose limits exclude 0 is still 0 (the neutral q is a reference, not
     a reachable pose); use :func:`random_configuration` for q within the limits.
     """
     q = np.zeros(_batch_shape(robot, size))
     if robot.floating_base:
         q[..., 6] = 1.0
+    for j, joint in enumerate(robot.joints):
+        if joint.is_ball:
+            q[..., robot.q_index(j) + 3] = 1.0
     return q
 
 
 def joint_ranges(robot: Robot) -> tuple[Array, Array]:
     """``(lower, upper)`` (n_joints,) of the joints, infinite sides replaced (module doc).
+
+    A ball joint (no limits; its q is a quaternion) gets ``±UNBOUNDED_ANGLE_RANGE``
+    as a continuous joint does; :func:`random_configuration` does not use it.
 
     Raises:
         ModelError: a joint with ``lower > upper``, which no configuration satisfies.
@@ -94,7 +102,8 @@ def random_configuration(
 
     * joints: uniform in ``[lower, upper]`` (infinite limits: see the module doc);
     * floating base: position uniform in ``±UNBOUNDED_LENGTH_RANGE`` m per axis,
-      quaternion uniform on SO(3) (Shoemake's method: unit norm by construction).
+      quaternion uniform on SO(3) (Shoemake's method: unit norm by construction);
+    * ball joints: a quaternion uniform on SO(3), as the base's.
 
     The same generator state gives the same q (pass ``np.random.default_rng(seed)``).
 
@@ -113,12 +122,32 @@ def random_configuration(
     if robot.floating_base:
         r = UNBOUNDED_LENGTH_RANGE
         q[:, 0:3] = rng.uniform(-r, r, (B, 3))
-        u1, u2, u3 = rng.uniform(0.0, 1.0, (3, B))
-        a, b = np.sqrt(1.0 - u1), np.sqrt(u1)
-        q[:, 3] = a * np.sin(2.0 * math.pi * u2)
-        q[:, 4] = a * np.cos(2.0 * math.pi * u2)
-        q[:, 5] = b * np.sin(2.0 * math.pi * u3)
-        q[:, 6] = b * np.cos(2.0 * math.pi * u3)
+        q[:, 3:7] = _uniform_quaternions(rng, B)
     lower, upper = joint_ranges(robot)
-    q[:, robot.base_nq :] = rng.uniform(lower, upper, (B, robot.n_joints))
+    if not robot.has_ball:
+        q[:, robot.base_nq :] = rng.uniform(lower, upper, (B, robot.n_joints))
+        return q.reshape(shape)
+    # Same draws as above for the 1-dof joints (one (B, n1) uniform), then the balls.
+    one = [j for j, joint in enumerate(robot.joints) if not joint.is_ball]
+    cols = [robot.q_index(j) for j in one]
+    q[:, cols] = rng.uniform(lower[one], upper[one], (B, len(one)))
+    for j, joint in enumerate(robot.joints):
+        if joint.is_ball:
+            s = robot.q_index(j)
+            q[:, s : s + 4] = _uniform_quaternions(rng, B)
     return q.reshape(shape)
+
+
+def _uniform_quaternions(rng: np.random.Generator, B: int) -> Array:
+    """(B, 4) quaternions ``(x, y, z, w)`` uniform on SO(3) (Shoemake), unit by construction."""
+    u1, u2, u3 = rng.uniform(0.0, 1.0, (3, B))
+    a, b = np.sqrt(1.0 - u1), np.sqrt(u1)
+    return np.stack(
+        [
+            a * np.sin(2.0 * math.pi * u2),
+            a * np.cos(2.0 * math.pi * u2),
+            b * np.sin(2.0 * math.pi * u3),
+            b * np.cos(2.0 * math.pi * u3),
+        ],
+        axis=1,
+    )

@@ -1,4 +1,4 @@
-"""The robot model: a frozen kinematic tree of rigid bodies joined by 1-dof joints.
+"""The robot model: a frozen kinematic tree of rigid bodies joined by 1-dof and ball joints.
 
 Layout (used by every formula of the package):
 
@@ -11,9 +11,14 @@ Layout (used by every formula of the package):
 * ``q`` (nq,) = ``[p_world_base (m), quat_world_base (x, y, z, w)]`` when floating,
   then one coordinate per joint in ``joint_names`` order (rad or m). Continuous
   joints are plain angles (Pinocchio stores them as (cos, sin); the engine
-  adapters map them).
+  adapters map them). A ball joint takes 4 entries of q: the unit quaternion
+  ``(x, y, z, w)`` of the child frame in the joint frame (Pinocchio's
+  ``JointModelSpherical``), so ``T_parent_child = placement · [R(quat), 0]``.
 * ``v`` (nv,) = ``[Rᵀ ṗ (m/s, base frame), ω (rad/s, base frame)]`` when floating,
-  then one rate per joint. These are quasi-velocities: not the time derivative of q.
+  then one rate per 1-dof joint, three per ball joint: the angular velocity of the
+  child relative to the parent, in the child frame (Pinocchio's and MuJoCo's ball
+  velocity). Base and ball rates are quasi-velocities: not the time derivative of q.
+  :meth:`Robot.q_index` and :meth:`Robot.v_index` give where each joint starts.
 """
 
 from __future__ import annotations
@@ -27,8 +32,11 @@ from numpy.typing import NDArray
 from .errors import ModelError
 
 Array = NDArray[np.float64]
-JointKind = Literal["revolute", "continuous", "prismatic"]
-MOVABLE_KINDS: tuple[str, ...] = ("revolute", "continuous", "prismatic")
+JointKind = Literal["revolute", "continuous", "prismatic", "ball"]
+MOVABLE_KINDS: tuple[str, ...] = ("revolute", "continuous", "prismatic", "ball")
+#: The zero axis a ball joint stores: it has no axis, and a zero vector makes any
+#: 1-dof formula applied to it by mistake give zero instead of a plausible value.
+BALL_AXIS = (0.0, 0.0, 0.0)
 
 DEFAULT_GRAVITY = (0.0, 0.0, -9.81)
 
@@ -102,11 +110,14 @@ class Body:
 
 @dataclass(frozen=True, slots=True)
 class Joint:
-    """A 1-dof joint moving body ``child`` relative to body ``parent``.
+    """A joint moving body ``child`` relative to body ``parent``: 1-dof, or a ball.
 
     ``placement`` (4, 4) is the joint frame in the parent body frame at q = 0; the
     child body frame is the joint frame after the motion (URDF convention). ``axis``
-    is a unit vector in the joint frame.
+    is a unit vector in the joint frame. A ``"ball"`` joint (spherical, 3 dof, q a
+    unit quaternion, v the angular velocity in the child frame) has no axis: it is
+    stored as :data:`BALL_AXIS` (zeros) whatever is passed, and its limits must be
+    infinite (a ModelError otherwise: no cone limits).
     """
 
     name: str
@@ -128,12 +139,42 @@ class Joint:
         object.__setattr__(
             self, "placement", _frozen_array(self.placement, (4, 4), f"{what} placement")
         )
-        object.__setattr__(self, "axis", _frozen_array(self.axis, (3,), f"{what} axis"))
+        if self.kind not in MOVABLE_KINDS:
+            raise ModelError(
+                f"{what} has kind {self.kind!r}; expected one of {', '.join(MOVABLE_KINDS)}",
+                element=what,
+                value=self.kind,
+            )
+        axis = BALL_AXIS if self.kind == "ball" else self.axis
+        object.__setattr__(self, "axis", _frozen_array(axis, (3,), f"{what} axis"))
+        if self.kind == "ball" and (np.isfinite(self.lower) or np.isfinite(self.upper)):
+            raise ModelError(
+                f"{what} is a ball joint with limits [{self.lower!r}, {self.upper!r}]; "
+                "ball joints take no limits (keep them infinite)",
+                element=what,
+                value=(self.lower, self.upper),
+            )
 
     @property
     def is_revolute(self) -> bool:
-        """True for revolute and continuous joints (they rotate about ``axis``)."""
+        """True for revolute and continuous joints (they rotate about ``axis``) and ball
+        joints (they rotate, about three axes)."""
         return self.kind != "prismatic"
+
+    @property
+    def is_ball(self) -> bool:
+        """True for a ball (spherical) joint."""
+        return self.kind == "ball"
+
+    @property
+    def nq(self) -> int:
+        """Entries of q: 4 for a ball joint (quaternion x, y, z, w), else 1."""
+        return 4 if self.kind == "ball" else 1
+
+    @property
+    def nv(self) -> int:
+        """Entries of v: 3 for a ball joint (ω in the child frame), else 1."""
+        return 3 if self.kind == "ball" else 1
 
 
 @dataclass(frozen=True, slots=True)
@@ -191,6 +232,11 @@ class Robot:
                 value=self.gravity,
             )
         object.__setattr__(self, "gravity", gravity)
+        q_start = np.cumsum([self.base_nq] + [joint.nq for joint in self.joints])
+        v_start = np.cumsum([self.base_nv] + [joint.nv for joint in self.joints])
+        object.__setattr__(self, "_q_start", tuple(int(i) for i in q_start))
+        object.__setattr__(self, "_v_start", tuple(int(i) for i in v_start))
+        object.__setattr__(self, "_has_ball", any(joint.is_ball for joint in self.joints))
         arm = np.zeros(self.nv) if self.armature is None else self.armature
         armature = _frozen_array(arm, (self.nv,), "armature", file)
         if not np.all(np.isfinite(armature)):
@@ -211,7 +257,7 @@ class Robot:
     # --- sizes and names -------------------------------------------------------
     @property
     def n_joints(self) -> int:
-        """Number of movable 1-dof joints (the floating base not counted)."""
+        """Number of movable joints, ball joints included (the floating base not counted)."""
         return len(self.joints)
 
     @property
@@ -226,13 +272,33 @@ class Robot:
 
     @property
     def nq(self) -> int:
-        """Size of q."""
-        return self.base_nq + self.n_joints
+        """Size of q: the base block plus ``Joint.nq`` of every joint."""
+        return self._q_start[-1]  # type: ignore[attr-defined, no-any-return]
 
     @property
     def nv(self) -> int:
-        """Size of v (and of tau)."""
-        return self.base_nv + self.n_joints
+        """Size of v (and of tau): the base block plus ``Joint.nv`` of every joint."""
+        return self._v_start[-1]  # type: ignore[attr-defined, no-any-return]
+
+    @property
+    def has_ball(self) -> bool:
+        """True when some joint is a ball joint (q is then longer than v by 1 per ball)."""
+        return self._has_ball  # type: ignore[attr-defined, no-any-return]
+
+    def q_index(self, j: int) -> int:
+        """First index of joint ``j`` (0-based in ``joints``) in q, the base block included."""
+        return self._q_start[self._joint_number(j)]  # type: ignore[attr-defined, no-any-return]
+
+    def v_index(self, j: int) -> int:
+        """First index of joint ``j`` (0-based in ``joints``) in v, the base block included."""
+        return self._v_start[self._joint_number(j)]  # type: ignore[attr-defined, no-any-return]
+
+    def _joint_number(self, j: int) -> int:
+        if isinstance(j, bool) or not isinstance(j, int | np.integer) or not (
+            0 <= j < self.n_joints
+        ):
+            raise IndexError(f"robot {self.name!r} has no joint {j!r} ({self.n_joints} joints)")
+        return int(j)
 
     @property
     def joint_names(self) -> tuple[str, ...]:
@@ -241,9 +307,16 @@ class Robot:
 
     @property
     def dof_names(self) -> tuple[str, ...]:
-        """One name per entry of v: base dofs as ``root_vx`` ... ``root_wz``, then joints."""
+        """One name per entry of v: base dofs as ``root_vx`` ... ``root_wz``, then joints
+        (a ball joint ``b`` as ``b_wx``, ``b_wy``, ``b_wz``)."""
         base = ("root_vx", "root_vy", "root_vz", "root_wx", "root_wy", "root_wz")
-        return (base if self.floating_base else ()) + self.joint_names
+        names: list[str] = list(base) if self.floating_base else []
+        for joint in self.joints:
+            if joint.is_ball:
+                names += [f"{joint.name}_wx", f"{joint.name}_wy", f"{joint.name}_wz"]
+            else:
+                names.append(joint.name)
+        return tuple(names)
 
     @property
     def link_names(self) -> tuple[str, ...]:
@@ -287,7 +360,7 @@ class Robot:
         return self.frames[index]  # type: ignore[no-any-return]
 
     def joint_index(self, name: str) -> int:
-        """Index of joint ``name`` among ``joints`` (add ``base_nv`` for its v index).
+        """Index of joint ``name`` among ``joints`` (:meth:`v_index` gives its place in v).
 
         Raises:
             UnknownNameError: (also a KeyError) as :meth:`frame`, for joints.

@@ -11,8 +11,9 @@ Batching rule of the whole package: a state of shape (n,) gives unbatched
 results; a batch of shape (B, n) gives results with a leading B axis (B = 0
 included: empty results of the right shape).
 
-Quaternion rule: the floating base's quaternion ``(x, y, z, w)`` must have unit
-norm to within ``QUATERNION_NORM_TOL``; it is then renormalised exactly. A
+Quaternion rule: the floating base's quaternion ``(x, y, z, w)`` and the
+quaternion of every ball joint must have unit norm to within
+``QUATERNION_NORM_TOL``; each is then renormalised exactly. A
 quaternion further from unit norm is rejected, because a silently normalised
 garbage quaternion hides a bug in the caller (Pinocchio's bias is corrupted by a
 non-unit quaternion while its mass matrix is not, see conventions).
@@ -139,25 +140,40 @@ def as_batch(robot: Robot, x: object, size: int, what: str) -> tuple[Array, bool
     return arr.reshape(-1, size), single
 
 
+def quaternion_blocks(robot: Robot) -> tuple[tuple[int, str], ...]:
+    """``(first q index, what)`` of every quaternion in q: the base's, then each ball's."""
+    blocks = [(3, "base quaternion")] if robot.floating_base else []
+    if robot.has_ball:
+        blocks += [
+            (robot.q_index(j), f"quaternion of ball joint {joint.name!r}")
+            for j, joint in enumerate(robot.joints)
+            if joint.is_ball
+        ]
+    return tuple(blocks)
+
+
 def configuration(robot: Robot, q: object, name: str = "q") -> tuple[Array, bool]:
-    """Validated q as (B, nq) with the base quaternion normalised; see the module rule.
+    """Validated q as (B, nq) with every quaternion normalised; see the module rule.
 
     ``name``: the argument's name in the caller's signature, for the messages.
     """
     qb, single = as_batch(robot, q, robot.nq, name)
-    if robot.floating_base:
-        quat = qb[:, 3:7]
+    blocks = quaternion_blocks(robot) if robot.floating_base or robot.has_ball else ()
+    if blocks:
+        qb = qb.copy()
+    for start, what in blocks:
+        quat = qb[:, start : start + 4]
         norm = np.linalg.norm(quat, axis=1)
         bad = np.abs(norm - 1.0) > QUATERNION_NORM_TOL
         if np.any(bad):
             i = int(np.argmax(bad))
             row = "" if single else f" (row {i})"
             raise StateError(
-                f"{name} of robot {robot.name!r}: base quaternion (x, y, z, w) = {quat[i].tolist()}"
-                f"{row} has norm {norm[i]:.9g}; expected 1 within {QUATERNION_NORM_TOL:g}"
+                f"{name} of robot {robot.name!r}: {what} (x, y, z, w) = {quat[i].tolist()}"
+                f"{row} (q[{start}:{start + 4}]) has norm {norm[i]:.9g}; expected 1 within "
+                f"{QUATERNION_NORM_TOL:g}"
             )
-        qb = qb.copy()
-        qb[:, 3:7] = quat / norm[:, None]
+        qb[:, start : start + 4] = quat / norm[:, None]
     return qb, single
 
 
