@@ -121,3 +121,116 @@ def compare(path, rng, samples=3):
         scale = max(1.0, float(np.max(np.abs(M_from_mj))))
         errs["M"] = max(errs["M"], float(np.max(np.abs(M_ours - M_from_mj))) / scale)
     return errs
+
+
+def _motion(joint, qj):
+    """The child frame in the joint frame: our model's joint motion, written out."""
+    T = np.eye(4)
+    if joint.kind == "ball":
+        T[:3, :3] = matrix_from_quaternion(qj / np.linalg.norm(qj))
+    elif joint.kind == "prismatic":
+        T[:3, 3] = joint.axis * qj[0]
+    else:
+        from mtr_dyn.rotations import matrix_from_axis_angle
+
+        T[:3, :3] = matrix_from_axis_angle(joint.axis, qj[0])
+    return T
+
+
+def body_poses(robot, q):
+    """World pose of every body from the model's placements alone (no core kinematics)."""
+    T = [np.eye(4)]
+    if robot.floating_base:
+        T[0][:3, :3] = matrix_from_quaternion(q[3:7])
+        T[0][:3, 3] = q[:3]
+    for j, joint in enumerate(robot.joints):
+        a = robot.q_index(j)
+        qj = q[a:a + joint.nq]
+        T.append(T[joint.parent] @ joint.placement @ _motion(joint, qj))
+    return T
+
+
+def frame_poses(robot, q):
+    """World pose of every frame, from :func:`body_poses`."""
+    T = body_poses(robot, q)
+    return {f.name: T[f.body] @ f.placement for f in robot.frames}
+
+
+def mass_matrix_written_out(robot, q):
+    """``D = Σ m Jvᵀ Jv + Jωᵀ I_world Jω + diag(armature)`` from world twists of each dof.
+
+    Our v: base ``[Rᵀ ṗ, ω_base]``, 1-dof rates about/along the joint axis, a ball's
+    angular velocity in its child frame. Written out here so that the reader's output is
+    checked against MuJoCo without the core's kinematics.
+    """
+    T = body_poses(robot, q)
+    nb = len(robot.bodies)
+    # per dof: (body whose motion it starts, angular direction, linear direction, point)
+    dofs = []
+    if robot.floating_base:
+        R0, p0 = T[0][:3, :3], T[0][:3, 3]
+        dofs += [(0, np.zeros(3), R0[:, k], p0) for k in range(3)]
+        dofs += [(0, R0[:, k], np.zeros(3), p0) for k in range(3)]
+    for joint in robot.joints:
+        Tj = T[joint.parent] @ joint.placement
+        Tc = T[joint.child]
+        if joint.kind == "ball":
+            dofs += [(joint.child, Tc[:3, k], np.zeros(3), Tc[:3, 3]) for k in range(3)]
+        elif joint.kind == "prismatic":
+            dofs.append((joint.child, np.zeros(3), Tj[:3, :3] @ joint.axis, Tj[:3, 3]))
+        else:
+            dofs.append((joint.child, Tj[:3, :3] @ joint.axis, np.zeros(3), Tj[:3, 3]))
+    moved = [set() for _ in dofs]  # bodies each dof moves: its body's subtree
+    for k, (b0, _, _, _) in enumerate(dofs):
+        for b in range(nb):
+            c = b
+            while c > 0 and c != b0:
+                c = robot.joints[c - 1].parent
+            if c == b0:
+                moved[k].add(b)
+    D = np.diag(robot.armature).astype(float)
+    for b, body in enumerate(robot.bodies):
+        R, p = T[b][:3, :3], T[b][:3, 3]
+        c = p + R @ body.com
+        Jv = np.zeros((3, robot.nv))
+        Jw = np.zeros((3, robot.nv))
+        for k, (_, w, lin, o) in enumerate(dofs):
+            if b in moved[k]:
+                Jw[:, k] = w
+                Jv[:, k] = lin + np.cross(w, c - o)
+        D += body.mass * Jv.T @ Jv + Jw.T @ (R @ body.inertia @ R.T) @ Jw
+    return D
+
+
+def compare_written_out(path, rng, samples=3):
+    """Largest differences between MuJoCo and :func:`frame_poses` (frames) and
+    :func:`mass_matrix_written_out` (M), at qpos0 and random qpos."""
+    import mujoco
+
+    robot, m = load_mjcf(path), mj_model(path)
+    d = mujoco.MjData(m)
+    worst, worst_M = 0.0, 0.0
+    for k in range(samples):
+        qpos = m.qpos0 + (rng.normal(size=m.nq) if k else 0.0)
+        for j in range(m.njnt):
+            t, a = int(m.jnt_type[j]), int(m.jnt_qposadr[j])
+            s = {int(mujoco.mjtJoint.mjJNT_FREE): a + 3, int(mujoco.mjtJoint.mjJNT_BALL): a}
+            if t in s:
+                qpos[s[t]:s[t] + 4] /= np.linalg.norm(qpos[s[t]:s[t] + 4])
+        d.qpos[:] = qpos
+        mujoco.mj_forward(m, d)
+        q = ours_q_from_qpos(robot, m, qpos)
+        poses = frame_poses(robot, q)
+        M_mj = np.zeros((m.nv, m.nv))
+        mujoco.mj_fullM(m, d, M_mj)
+        S = velocity_map(robot, m, d)
+        M_from_mj = S @ M_mj @ S.T
+        diff = np.max(np.abs(mass_matrix_written_out(robot, q) - M_from_mj))
+        worst_M = max(worst_M, float(diff) / max(1.0, float(np.max(np.abs(M_from_mj)))))
+        for i in range(1, m.nbody):
+            if body_frame_name(m, i) not in poses:
+                continue  # a static body the reader dropped (a finding says so)
+            T = poses[body_frame_name(m, i)]
+            worst = max(worst, float(np.max(np.abs(T[:3, 3] - d.xpos[i]))),
+                        float(np.max(np.abs(T[:3, :3] - d.xmat[i].reshape(3, 3)))))
+    return {"frame": worst, "M": worst_M}

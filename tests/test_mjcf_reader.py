@@ -19,10 +19,17 @@ from mtr_dyn.io.mjcf import load_mjcf, robot_from_mjcf_text
 
 mujoco = pytest.importorskip("mujoco")
 
-from mjcf_compare import body_frame_name, compare, joint_name, mj_model  # noqa: E402
+from mjcf_compare import (  # noqa: E402
+    body_frame_name,
+    compare,
+    compare_written_out,
+    joint_name,
+    mj_model,
+)
 
 DATA = Path(__file__).parent / "data" / "mjcf"
 FILES = sorted(DATA.glob("*.xml"))
+BALL = sorted((DATA / "ball").glob("*.xml"))
 
 # Both sides compute the same closed forms in float64; 1e-10 is the issue's bar (the
 # measured differences are below 1e-15).
@@ -38,16 +45,35 @@ def _gymnasium_files() -> list[Path]:
 
 
 GYM = _gymnasium_files()
-ALL = FILES + GYM
+ALL = FILES + BALL + GYM
+# The core's kinematics and dynamics of ball joints come with branch i11-ball's later
+# commits; strict, so that the mark must go once they are merged.
+CORE_BALL = pytest.mark.xfail(strict=True, reason="core ball-joint dynamics not merged yet")
+CORE = FILES + [pytest.param(p, marks=CORE_BALL) for p in BALL] + GYM
+
+
+def _id(p: object) -> str:
+    return p.name if isinstance(p, Path) else str(p)
 
 
 @pytest.mark.filterwarnings("ignore")
-@pytest.mark.parametrize("path", ALL, ids=lambda p: p.name)
-def test_frames_and_mass_matrix_match_mujoco(path: Path) -> None:
+@pytest.mark.parametrize("path", CORE, ids=_id)
+def test_core_frames_and_mass_matrix_match_mujoco(path: Path) -> None:
+    """mtr_dyn.link_pose and mtr_dyn.mass_matrix on the model read, against MuJoCo."""
     errs = compare(path, np.random.default_rng(7), samples=4)
     assert errs["frame"] < TOL
     assert errs["M"] < TOL
     assert errs["mass"] < TOL
+
+
+@pytest.mark.filterwarnings("ignore")
+@pytest.mark.parametrize("path", ALL, ids=_id)
+def test_model_written_out_matches_mujoco(path: Path) -> None:
+    """The model's placements, axes, inertias and armature alone (frames chained and D
+    summed in the test, no core kinematics) against MuJoCo: ball joints included."""
+    errs = compare_written_out(path, np.random.default_rng(11), samples=4)
+    assert errs["frame"] < TOL
+    assert errs["M"] < TOL
 
 
 def _single_bodies(robot, m):
@@ -58,7 +84,8 @@ def _single_bodies(robot, m):
             yield b, names[body.name]
 
 
-@pytest.mark.parametrize("path", ALL, ids=lambda p: p.name)
+@pytest.mark.filterwarnings("ignore")
+@pytest.mark.parametrize("path", ALL, ids=_id)
 def test_body_inertias_match_mujoco(path: Path) -> None:
     """Mass, com and inertia of each body, in the MJCF body frame (ipos, iquat, inertia)."""
     robot, m = load_mjcf(path), mj_model(path)
@@ -81,17 +108,18 @@ def test_body_inertias_match_mujoco(path: Path) -> None:
     assert checked > 0
 
 
-@pytest.mark.parametrize("path", ALL, ids=lambda p: p.name)
+@pytest.mark.filterwarnings("ignore")
+@pytest.mark.parametrize("path", ALL, ids=_id)
 def test_joint_parameters_match_mujoco(path: Path) -> None:
     robot, m = load_mjcf(path), mj_model(path)
     names = [joint_name(m, j) for j in range(m.njnt)]
     for k, joint in enumerate(robot.joints):
         j = names.index(joint.name)
-        dof = m.jnt_dofadr[j]
-        row = robot.base_nv + k
-        assert robot.armature[row] == pytest.approx(m.dof_armature[dof], abs=1e-15)
+        dof, row = m.jnt_dofadr[j], robot.v_index(k)
+        n = joint.nv
+        assert np.allclose(robot.armature[row:row + n], m.dof_armature[dof:dof + n], atol=1e-15)
         assert joint.damping == pytest.approx(m.dof_damping[dof], abs=1e-15)
-        if m.jnt_limited[j]:
+        if m.jnt_limited[j] and joint.kind != "ball":  # ball ranges: ignored, a finding
             assert (joint.lower, joint.upper) == pytest.approx(tuple(m.jnt_range[j]), abs=1e-14)
         else:
             assert np.isinf(joint.lower) and np.isinf(joint.upper)
@@ -225,3 +253,13 @@ def test_gravity_option_flag_and_argument() -> None:
     assert r.gravity.tolist() == [0, 0, 0]
     r = robot_from_mjcf_text(_world(body), gravity=(1.0, 2.0, 3.0))
     assert r.gravity.tolist() == [1, 2, 3]
+
+
+def test_ball_joints_are_read_as_ball_joints() -> None:
+    r = load_mjcf(DATA / "ball" / "ball_arm.xml")
+    assert [j.kind for j in r.joints] == ["ball", "revolute", "ball"]
+    assert [b.name for b in r.bodies] == ["world", "upper", "lower__elbow_hinge", "lower"]
+    assert (r.nq, r.nv) == (9, 7)
+    assert r.armature[:3].tolist() == [0.1] * 3
+    assert [f.kind for f in r.findings] == ["ignored_ball_range"]
+    assert all(np.isinf([j.lower, j.upper]).all() for j in r.joints)
