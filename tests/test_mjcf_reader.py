@@ -117,7 +117,9 @@ def test_joint_parameters_match_mujoco(path: Path) -> None:
         j = names.index(joint.name)
         dof, row = m.jnt_dofadr[j], robot.v_index(k)
         n = joint.nv
-        assert np.allclose(robot.armature[row:row + n], m.dof_armature[dof:dof + n], atol=1e-15)
+        if not np.any(m.actuator_armature):  # else: checked through D (written-out test)
+            assert np.allclose(robot.armature[row:row + n], m.dof_armature[dof:dof + n],
+                               atol=1e-15)
         assert joint.damping == pytest.approx(m.dof_damping[dof], abs=1e-15)
         if m.jnt_limited[j] and joint.kind != "ball":  # ball ranges: ignored, a finding
             assert (joint.lower, joint.upper) == pytest.approx(tuple(m.jnt_range[j]), abs=1e-14)
@@ -263,3 +265,29 @@ def test_ball_joints_are_read_as_ball_joints() -> None:
     assert r.armature[:3].tolist() == [0.1] * 3
     assert [f.kind for f in r.findings] == ["ignored_ball_range"]
     assert all(np.isinf([j.lower, j.upper]).all() for j in r.joints)
+
+
+def test_actuator_armature_enters_d_as_armature_times_gear_squared() -> None:
+    """Read: joint 0.1 + motor 0.4 · 2²; slide 0.2 · 3² (class geared) + 0.05."""
+    r = load_mjcf(DATA / "ball" / "actuators.xml")
+    assert r.armature.tolist() == pytest.approx([0.1 + 1.6, 1.8 + 0.05, 0, 0, 0], abs=1e-15)
+
+
+@pytest.mark.parametrize(
+    ("section", "value", "words"),
+    [
+        ('<actuator><motor name="m" joint="b" armature="0.3"/></actuator>', "0.3",
+         "joint 'b' is not supported"),
+        ('<actuator><motor name="m" site="s" armature="0.3"/></actuator>', "0.3",
+         "tendon, site or body"),
+        ('<tendon><fixed name="t" armature="0.2"><joint joint="j" coef="1"/></fixed></tendon>',
+         "0.2", "tendon armature"),
+    ],
+)
+def test_armature_that_is_not_per_dof_is_refused(section: str, value: str, words: str) -> None:
+    text = ('<mujoco><worldbody><body name="a"><joint name="j"/><geom size="1"/><site name="s"/>'
+            '<body name="c"><joint name="b" type="ball"/><geom size="1"/></body></body>'
+            f'</worldbody>{section}</mujoco>')
+    err = _err(text)
+    assert err.file == "model.xml" and err.value == value and words in str(err)
+    assert "name=" in err.element

@@ -157,6 +157,7 @@ class _Builder:
         self.body_ids = 0
         self.joint_ids = 0
         self.floating = False
+        self.classes: Classes = read_defaults(root, files)
         self._check_elements()
         self.compiler: Compiler = read_compiler(
             [_raw(el, files, "<compiler>") for el in root.findall("compiler")])
@@ -169,12 +170,13 @@ class _Builder:
                              "free body's frame to its inertial frame)", file=self.file,
                              element="<compiler>", value="true")
         self.gravity = self._gravity() if gravity is None else gravity
-        self.classes: Classes = read_defaults(root, files)
         self.mjcf_mass: list[tuple[int, int]] = []  # (our body, index of its part) per body
 
     # --- checks of the whole file -------------------------------------------------
     def _check_elements(self) -> None:
         for el in self.root:
+            if el.tag == "tendon":
+                self._tendon_armature(el)
             if el.tag in WITH_FINDING_TOP and len(el):
                 self.out.findings.append(Finding(
                     f"ignored_{el.tag}", None,
@@ -192,6 +194,16 @@ class _Builder:
                     f"<{el.tag}> is not supported by this reader (expand it first, e.g. "
                     "load the file in MuJoCo and save it with mj_saveLastXML)",
                     file=self.files.of(el), element=_name(el), value=el.tag)
+
+    def _tendon_armature(self, section: ET.Element) -> None:
+        """A tendon's armature adds ``armature Jᵀ J`` to D (J the tendon's Jacobian):
+        refused, since it is not a per-dof armature."""
+        for k, el in enumerate(section):
+            label = f"name={el.get('name')!r}" if el.get("name") else f"#{k}"
+            a = resolve(el, DEFAULT_CLASS, self.classes, self.files, f"<tendon>/<{el.tag} {label}>")
+            if a.nonnegative("armature", 0.0) > 0.0:
+                raise a.error("tendon armature is not supported (it adds armature Jᵀ J of "
+                              "the tendon's Jacobian to D)", "armature", a.get("armature"))
 
     def _gravity(self) -> Sequence[float]:
         g: Sequence[float] = DEFAULT_GRAVITY
@@ -464,6 +476,7 @@ class _Builder:
     # --- the Robot --------------------------------------------------------------------
     def _robot(self) -> Robot:
         out = self.out
+        self._actuator_armature()
         if self.compiler.settotalmass > 0:
             self._scale_mass(self.compiler.settotalmass)
         bodies, seen = [], set()
@@ -493,6 +506,31 @@ class _Builder:
                      gravity=self.gravity,  # type: ignore[arg-type]  # checked by Robot
                      armature=np.array(out.armature), findings=tuple(out.findings),
                      source=self.file)
+
+    def _actuator_armature(self) -> None:
+        """Actuator ``armature`` (a rotor's reflected inertia): MuJoCo adds
+        ``armature gear²`` to the dof of a hinge or slide joint transmission."""
+        rows, start = {}, 6 if self.floating else 0
+        for joint in self.out.joints:
+            rows[joint.name] = (start, joint.kind)
+            start += 3 if joint.kind == "ball" else 1
+        for section in self.root.findall("actuator"):
+            for k, el in enumerate(section):
+                label = f"name={el.get('name')!r}" if el.get("name") else f"#{k}"
+                where = f"<actuator>/<{el.tag} {label}>"
+                a = resolve(el, DEFAULT_CLASS, self.classes, self.files, where)
+                armature = a.nonnegative("armature", 0.0)
+                if armature == 0.0:
+                    continue
+                target = a.get("joint") or a.get("jointinparent")
+                if target is None or target not in rows or rows[target][1] == "ball":
+                    what = (f"joint {target!r}" if target else "a tendon, site or body "
+                            "transmission")
+                    raise a.error(f"actuator armature on {what} is not supported (only on "
+                                  "a hinge or slide joint)", "armature", a.get("armature"))
+                gear = a.some_floats("gear", 1, 6)
+                g = 1.0 if gear is None else float(gear[0])
+                self.out.armature[rows[target][0]] += armature * g * g
 
     def _scale_mass(self, total: float) -> None:
         """``<compiler settotalmass>``: every body's mass and inertia times one factor."""

@@ -21,6 +21,10 @@ from ..errors import ModelError
 from .mjcf_frames import Attrs
 from .urdf import decode_xml, parse_xml, read_urdf_bytes
 
+# Actuator elements: MuJoCo keeps one actuator default per class, which every one of
+# these tags writes and reads (the last written wins).
+ACTUATORS = ("general", "motor", "position", "velocity", "intvelocity", "orientation", "pid",
+             "damper", "cylinder", "muscle", "adhesion", "dcmotor", "plugin")
 # Nesting depth of includes: deeper is a cycle or a generated file out of control.
 MAX_INCLUDE_DEPTH = 16
 DEFAULT_CLASS = "main"
@@ -120,7 +124,7 @@ def _read_class(
         if child.tag == "default":
             continue
         src = f"{where}/<{child.tag}>"
-        attrs = values.setdefault(child.tag, {})
+        attrs = values.setdefault(_key(child.tag), {})
         attrs.update({k: (v, src) for k, v in child.attrib.items()})
     classes[name] = values
     for child in el.findall("default"):
@@ -142,8 +146,14 @@ def resolve(
         raise ModelError(
             f"class={name!r} names no <default class>", file=file, element=where, value=name
         )
-    base = classes[name].get(el.tag, {})
+    base = classes[name].get(_key(el.tag), {})
     values = {**{k: v for k, (v, _) in base.items()}, **el.attrib}
     values.pop("class", None)
     origin = {k: src for k, (_, src) in base.items() if k not in el.attrib}
     return Attrs(file, where, el.tag, values, origin)
+
+
+def _key(tag: str) -> str:
+    if tag in ("spatial", "fixed"):
+        return "tendon"  # one tendon default per class
+    return "actuator" if tag in ACTUATORS else tag
