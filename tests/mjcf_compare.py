@@ -209,7 +209,8 @@ def compare_written_out(path, rng, samples=3):
 
     robot, m = load_mjcf(path), mj_model(path)
     d = mujoco.MjData(m)
-    worst, worst_M = 0.0, 0.0
+    worst, worst_M, sites = 0.0, 0.0, 0
+    body_names = {body_frame_name(m, i) for i in range(m.nbody)}
     for k in range(samples):
         qpos = m.qpos0 + (rng.normal(size=m.nq) if k else 0.0)
         for j in range(m.njnt):
@@ -233,4 +234,11 @@ def compare_written_out(path, rng, samples=3):
             T = poses[body_frame_name(m, i)]
             worst = max(worst, float(np.max(np.abs(T[:3, 3] - d.xpos[i]))),
                         float(np.max(np.abs(T[:3, :3] - d.xmat[i].reshape(3, 3)))))
-    return {"frame": worst, "M": worst_M}
+        for i in range(m.nsite):
+            name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_SITE, i)
+            if name and name in poses and name not in body_names:
+                T = poses[name]
+                worst = max(worst, float(np.max(np.abs(T[:3, 3] - d.site_xpos[i]))),
+                            float(np.max(np.abs(T[:3, :3] - d.site_xmat[i].reshape(3, 3)))))
+                sites += 1
+    return {"frame": worst, "M": worst_M, "sites": sites}

@@ -72,7 +72,7 @@ def test_model_written_out_matches_mujoco(path: Path) -> None:
     """The model's placements, axes, inertias and armature alone (frames chained and D
     summed in the test, no core kinematics) against MuJoCo: ball joints included."""
     errs = compare_written_out(path, np.random.default_rng(11), samples=4)
-    assert errs["frame"] < TOL
+    assert errs["frame"] < TOL  # bodies and named sites
     assert errs["M"] < TOL
 
 

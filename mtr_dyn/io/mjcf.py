@@ -57,7 +57,7 @@ from .mjcf_defaults import (
     resolve,
 )
 from .mjcf_frames import MIN_NORM, Attrs, Compiler, pose, read_compiler
-from .mjcf_inertia import Part, geom_part, inertial
+from .mjcf_inertia import Part, geom_frame, geom_part, inertial
 from .urdf import decode_xml, parse_xml, read_urdf_bytes
 
 Array = NDArray[np.float64]
@@ -188,7 +188,7 @@ class _Builder:
             elif el.tag not in IGNORED_TOP + WITH_FINDING_TOP + ("deformable",):
                 raise ModelError(f"<{el.tag}> is not an MJCF section", file=self.files.of(el),
                                  element=f"<{el.tag}>", value=el.tag)
-        for el in self.root.iter():
+        for el in (e for w in self.root.findall("worldbody") for e in w.iter()):
             if el.tag in REFUSED:
                 raise ModelError(
                     f"<{el.tag}> is not supported by this reader (expand it first, e.g. "
@@ -471,7 +471,10 @@ class _Builder:
             if not sname:
                 continue  # an unnamed site cannot be looked up
             a = resolve(s, c, self.classes, self.files, f"{where}/<site name={sname!r}>")
-            self.out.frames.append(Frame(sname, place.body, place.X @ Ts @ pose(a, self.compiler)))
+            # fromto: the frame at the middle, z along the segment (as for a capsule)
+            T = geom_frame(a, "capsule", self.compiler)[0] if a.get("fromto") else pose(
+                a, self.compiler)
+            self.out.frames.append(Frame(sname, place.body, place.X @ Ts @ T))
 
     # --- the Robot --------------------------------------------------------------------
     def _robot(self) -> Robot:

@@ -81,7 +81,7 @@ def geom_frame(a: Attrs, kind: str, compiler: Compiler) -> tuple[Array, Array]:
         raise a.error(f"fromto on a {kind} geom (MuJoCo allows it on "
                       f"{', '.join(FROMTO_TYPES)})", "fromto", fromto)
     ends = a.floats("fromto", 6, None)
-    d = ends[3:] - ends[:3]
+    d = ends[:3] - ends[3:]  # MuJoCo's z points from "to" back to "from"
     length = float(np.linalg.norm(d))
     if length < MIN_NORM:
         raise a.error(f"fromto={fromto!r} has zero length", "fromto", fromto)

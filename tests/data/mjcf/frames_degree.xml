@@ -9,6 +9,7 @@
       <joint name="j_hinge" type="hinge" axis="0 1 0" pos="0.1 0.2 0.3" ref="15" range="-90 90"/>
       <geom type="box" size="0.1 0.2 0.05"/>
       <site name="base_site" pos="0 0.1 0" quat="0.9 0.1 0 0.3"/>
+      <site name="fromto_site" type="capsule" fromto="0 0 0 0.1 -0.2 0.3" size="0.01"/>
       <body name="upper" pos="0.2 0 0.1" quat="0.5 0.5 -0.5 0.5">
         <joint name="j_upper" axis="1 0 0" pos="0 0.05 0" armature="0.3" damping="0.5"/>
         <geom type="capsule" fromto="0 0 0 0.3 0.1 0" size="0.04"/>
