@@ -362,6 +362,11 @@ class _Builder:
                                "type", kind)
             if kind == "free":
                 return self._free(jel, jname, jwhere, cls, joints, top_level, name)
+            if kind in ("hinge", "ball") and any(j.kind == "ball" for j in self.out.joints[
+                    len(self.out.joints) - k:]):
+                raise ModelError(f"{kind} joint {jname!r} follows a ball joint in one body "
+                                 "(MuJoCo refuses a rotation after a ball)",
+                                 file=self.files.of(jel), element=jwhere, value=kind)
             a = resolve(jel, cls, self.classes, self.files, jwhere)
             if kind == "ball" and "ball" not in MOVABLE_KINDS:
                 raise a.error("ball joints are not supported by this model version", "type",
