@@ -296,4 +296,5 @@ def test_armature_that_is_not_per_dof_is_refused(section: str, value: str, words
 def test_a_rotation_after_a_ball_joint_is_refused_as_mujoco_does() -> None:
     err = _err(_world('<body name="b"><joint name="s" type="ball"/><joint name="h"/>'
                       '<geom size="1"/></body>'))
-    assert "<joint name='h'>" in err.element and err.value == "hinge" and "follows a ball" in str(err)
+    assert "<joint name='h'>" in err.element and err.value == "hinge"
+    assert "follows a ball" in str(err)
