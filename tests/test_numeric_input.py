@@ -185,6 +185,7 @@ NOT_NUMERIC_STATE = {
     "Body", "DHRow", "Finding", "Frame", "IKResult", "Joint", "Mimic", "Robot",
     "box_inertia", "cylinder_inertia", "inertia_findings", "parallel_axis", "rotate_inertia",
     "sphere_inertia", "from_dh", "to_urdf", "load", "load_urdf", "robot_from_urdf_text",
+    "load_mjcf",
 }  # fmt: skip
 
 
