@@ -44,12 +44,28 @@ def _gymnasium_files() -> list[Path]:
     return sorted((Path(gymnasium.__file__).parent / "envs/mujoco/assets").glob("*.xml"))
 
 
+def _dm_control_files() -> tuple[list[Path], list[Path]]:
+    """dm_control's suite: (files the reader takes, files it refuses by design)."""
+    try:
+        import dm_control
+    except ImportError:
+        return [], []
+    files = sorted((Path(dm_control.__file__).parent / "suite").glob("*.xml"))
+    return ([p for p in files if p.name not in DM_CONTROL_REFUSED],
+            [p for p in files if p.name in DM_CONTROL_REFUSED])
+
+
+# dog and quadruped carry a free ball beside the free robot (two free joints; our model
+# has one root); lqr.xml is a template dm_control fills in at run time (no joint).
+DM_CONTROL_REFUSED = {"dog.xml": "2 free bodies", "quadruped.xml": "2 free bodies",
+                      "lqr.xml": "no joint"}
 GYM = _gymnasium_files()
-ALL = FILES + BALL + GYM
+DMC, DMC_REFUSED = _dm_control_files()
+ALL = FILES + BALL + GYM + DMC
 # The core's kinematics and dynamics of ball joints come with branch i11-ball's later
 # commits; strict, so that the mark must go once they are merged.
 CORE_BALL = pytest.mark.xfail(strict=True, reason="core ball-joint dynamics not merged yet")
-CORE = FILES + [pytest.param(p, marks=CORE_BALL) for p in BALL] + GYM
+CORE = FILES + [pytest.param(p, marks=CORE_BALL) for p in BALL] + GYM + DMC
 
 
 def _id(p: object) -> str:
@@ -129,7 +145,9 @@ def test_joint_parameters_match_mujoco(path: Path) -> None:
         free = [j for j in range(m.njnt) if m.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE][0]
         dof = m.jnt_dofadr[free]
         assert np.allclose(robot.armature[:6], m.dof_armature[dof:dof + 6], atol=1e-15)
-    assert np.allclose(robot.gravity, m.opt.gravity, atol=1e-15)
+    # <flag gravity="disable"> keeps opt.gravity and sets a disable flag: g is then zero
+    off = m.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_GRAVITY
+    assert np.allclose(robot.gravity, 0.0 if off else m.opt.gravity, atol=1e-15)
 
 
 def test_features_are_what_the_files_say() -> None:
@@ -298,3 +316,10 @@ def test_a_rotation_after_a_ball_joint_is_refused_as_mujoco_does() -> None:
                       '<geom size="1"/></body>'))
     assert "<joint name='h'>" in err.element and err.value == "hinge"
     assert "follows a ball" in str(err)
+
+
+@pytest.mark.parametrize("path", DMC_REFUSED, ids=_id)
+def test_dm_control_models_refused_say_why(path: Path) -> None:
+    with pytest.raises(ModelError, match=DM_CONTROL_REFUSED[path.name]) as info:
+        load_mjcf(path)
+    assert info.value.file == str(path)
