@@ -65,7 +65,7 @@ def _runs(robot: Robot) -> tuple[list[list[int]], list[int], list[int]]:
     while stack:
         b = stack.pop()
         if b:
-            depth[b] = depth[robot.joints[b - 1].parent] + 1
+            depth[b] = depth[robot.joints[b - 1].parent] + robot.joints[b - 1].nv
         if not current and runs:  # b starts a run: its parent is lca(previous leaf, next leaf)
             shared.append(depth[robot.joints[b - 1].parent] if b else 0)
         if depth[b]:  # a body with an empty support (the fixed root) belongs to no group
@@ -178,7 +178,7 @@ def _make_groups(robot: Robot) -> list[tuple[list[int], Array]]:
 
 def _support_array(robot: Robot, b: int) -> Array:
     """v indices of body b's support, increasing (base columns first)."""
-    sup = np.asarray(robot.support(b), dtype=int) + robot.base_nv
+    sup = np.asarray(robot.support_dofs(b), dtype=int)
     return np.concatenate([np.arange(robot.base_nv), sup])
 
 
@@ -195,7 +195,9 @@ def _support_rows(robot: Robot, bodies: list[int], cols: Array) -> Array:
         parent = robot.joints[b - 1].parent if b else -1
         if parent in row_of:
             rows[g] = rows[row_of[parent]]
-            rows[g, np.searchsorted(cols, robot.base_nv + b - 1)] = 1.0
+            first = robot.v_index(b - 1)  # the columns of body b's own joint (3 for a ball)
+            own = np.arange(first, first + robot.joints[b - 1].nv)
+            rows[g, np.searchsorted(cols, own)] = 1.0
         else:
             rows[g, np.searchsorted(cols, _support_array(robot, b))] = 1.0
     return rows

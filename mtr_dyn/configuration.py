@@ -23,6 +23,8 @@ from numpy.typing import NDArray
 
 from .errors import ModelError, StateError
 from .model import Robot
+from .rotations import matrix_from_quaternion, quaternion_exp, quaternion_multiply
+from .state import configuration, matching, result
 
 Array = NDArray[np.float64]
 
@@ -151,3 +153,29 @@ def _uniform_quaternions(rng: np.random.Generator, B: int) -> Array:
         ],
         axis=1,
     )
+
+
+def integrate(robot: Robot, q: object, dv: object) -> Array:
+    """The configuration reached from q by the velocity increment ``dv`` (nv,) in unit time.
+
+    1-dof joints: ``q + dv``. Ball joints and the base rotation: ``quat ⊗ exp(dv_ω)``
+    (the increment is in the child, resp. base, frame: right multiplication, as
+    ``v`` is). Base position: ``p + R dv_lin`` (first order in the rotation: the
+    direction of ``v_lin`` at q, which is what a derivative along ``v`` needs).
+    q (nq,) or (B, nq), dv (nv,) or (B, nv); returns the shape of q.
+    """
+    qb, single = configuration(robot, q)
+    db = matching(robot, dv, qb.shape[0], "dv")
+    out = qb.copy()
+    if robot.floating_base:
+        R = matrix_from_quaternion(qb[:, 3:7])
+        out[:, 0:3] += np.einsum("bij,bj->bi", R, db[:, 0:3])
+        out[:, 3:7] = quaternion_multiply(qb[:, 3:7], quaternion_exp(db[:, 3:6]))
+    for j, joint in enumerate(robot.joints):
+        s, t = robot.q_index(j), robot.v_index(j)
+        if joint.is_ball:
+            step = quaternion_exp(db[:, t : t + 3])
+            out[:, s : s + 4] = quaternion_multiply(qb[:, s : s + 4], step)
+        else:
+            out[:, s] += db[:, t]
+    return result(out, single, "integrate", robot, q=qb, dv=db)

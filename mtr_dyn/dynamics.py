@@ -34,6 +34,37 @@ skew-symmetric, so ``C = C_Christoffel − H(p_b)`` keeps ``Ḋ − 2C`` skew an
 ``C q̇`` is the true bias. (Check against Newton-Euler: ``m(v̇ + ω × v) = f`` for a
 single body.)
 
+Ball joints (Boltzmann-Hamel at a joint of the tree). A ball joint's q is a unit
+quaternion and its v the angular velocity ω of the child relative to the parent, in
+the child frame: ``Ṙ_rel = R_rel [ω]×``. Like the base's ω it is a quasi-velocity:
+its three directions ``X_a`` (``R_rel → R_rel exp(ε [e_a]×)``, left-invariant fields
+of SO(3)) satisfy ``[X_a, X_b] = X_{e_a × e_b}``, the so(3) half of the bracket
+above, and commute with every other joint's direction (each joint has its own
+coordinates). In the formulas, ``∂/∂q_k`` along a ball dof means the derivative
+along ``X_a``, i.e. the tangent-space derivative of the quaternion
+``d/dε f(quat ⊗ (e_a ε/2, 1))`` (what :func:`mtr_dyn.configuration.integrate` steps
+along), not a partial derivative in the quaternion's four components.
+
+* Which terms of ∂D/∂q need it. Along ``X_a`` the subtree of the ball turns about
+  ``z_a = R_child e_a`` through ``o_j``, exactly as under a revolute joint with that
+  axis, so every rule above holds with k the ball column a, with one exception: the
+  ball's own three axes are fixed in the child, so they all turn with each other,
+  ``∂z_b/∂X_a = z_a × z_b`` for every pair a, b of the same ball (the ordering rule
+  "k ≤ i" would give 0 for b before a). Hence for columns i and k of one ball,
+  ``∂J_i/∂q_k = z_k × J_i`` (both halves, the linear one by the Jacobi identity
+  ``(z_k × z_i) × d + z_i × (z_k × d) = z_k × (z_i × d)``). D is not invariant
+  along ``X_a`` (the rest of the tree stays), unlike along the base directions.
+* The Hamel term. Hamel's equations for L = ½ vᵀ D v − P are the Euler-Lagrange
+  equations with ∂ read as the ``X`` derivatives (these give the Christoffel part
+  C_Christoffel, and ``g = X(P)``) plus ``−ad*_v p`` over the non-commuting
+  directions. For a ball's block that is ``−(p_ball × ω) = ω × p_ball`` with
+  ``p_ball = (D v)_ball``, the subtree's angular momentum about ``o_j`` in the
+  child frame: Euler's ``𝓘 ω̇ + ω × 𝓘 ω``. As a matrix, ``H`` gets the block
+  ``[p_ball]×`` (skew) at the ball's rows and columns, so ``C = C_Christoffel − H``
+  keeps ``Ḋ − 2C`` skew, with ``Ḋ = Σ_i v_i X_i D`` the rate along the true motion.
+* g needs no Hamel term: ``g_k = X_k(P) = −Σ_i m_i gᵀ J_vci,k`` since the com moves
+  by ``J_vci`` along ``X_k``; the same holds for the kinetic energy ``½ vᵀ D v``.
+
 Shapes: a single state gives unbatched results; (B, n) inputs give (B, ...).
 Units: SI (kg, m, s, rad, N, N m).
 """
@@ -67,8 +98,10 @@ class BodyColumns:
     Attributes:
         cols: (n_b,) indices into v of the columns that can be nonzero.
         axes: (B, n_b, 3) world axis of each column (base columns: ``R e_a``).
-        revolute: (n_b,) True where the column rotates (revolute joints, base ω).
+        revolute: (n_b,) True where the column rotates (revolute joints, base ω, balls).
         is_joint: (n_b,) True for joint columns (False for base columns).
+        joint: (n_b,) the joint of each column (-1 for base columns).
+        ball: (n_b,) True for the columns of ball joints.
         Jv: (B, n_b, 3) linear columns at the com (m/s per unit rate), world frame.
         Jw: (B, n_b, 3) angular columns (rad/s per unit rate), world frame.
         inertia_world: (B, 3, 3) ``R I Rᵀ`` about the com.
@@ -79,6 +112,8 @@ class BodyColumns:
     axes: Array
     revolute: Array
     is_joint: Array
+    joint: Array
+    ball: Array
     Jv: Array
     Jw: Array
     inertia_world: Array
@@ -90,8 +125,9 @@ def body_columns(robot: Robot, kin: Kinematics) -> list[BodyColumns]:
     out = []
     B = kin.R.shape[0]
     off = robot.base_nv
+    dof_joint = robot.dof_joint()
     for b, body in enumerate(robot.bodies):
-        support = robot.support(b)
+        support = robot.support_dofs(b)
         c = kin.com[:, b]
         n_b = off + len(support)
         axes = np.zeros((B, n_b, 3))
@@ -99,6 +135,8 @@ def body_columns(robot: Robot, kin: Kinematics) -> list[BodyColumns]:
         Jw = np.zeros((B, n_b, 3))
         revolute = np.zeros(n_b, dtype=bool)
         is_joint = np.zeros(n_b, dtype=bool)
+        joint = np.full(n_b, -1, dtype=int)
+        ball = np.zeros(n_b, dtype=bool)
         cols = np.zeros(n_b, dtype=int)
         if robot.floating_base:
             R0 = kin.R[:, 0]
@@ -109,20 +147,25 @@ def body_columns(robot: Robot, kin: Kinematics) -> list[BodyColumns]:
             Jw[:, 3:6] = axes[:, 3:6]
             revolute[3:6] = True
             cols[:6] = np.arange(6)
-        for n, j in enumerate(support, start=off):
-            z = kin.z[:, j]
+        for n, col in enumerate(support, start=off):
+            d = col - off  # the column among the joint dofs
+            z = kin.z[:, d]
             axes[:, n] = z
-            cols[n] = off + j
+            cols[n] = col
             is_joint[n] = True
-            if robot.joints[j].is_revolute:
+            joint[n] = dof_joint[d]
+            ball[n] = robot.joints[joint[n]].is_ball
+            if robot.joints[joint[n]].is_revolute:
                 revolute[n] = True
-                Jv[:, n] = cross(z, c - kin.o[:, j])
+                Jv[:, n] = cross(z, c - kin.o[:, d])
                 Jw[:, n] = z
             else:
                 Jv[:, n] = z
         R = kin.R[:, b]
         Iw = R @ body.inertia @ np.swapaxes(R, 1, 2)
-        out.append(BodyColumns(cols, axes, revolute, is_joint, Jv, Jw, Iw, body.mass))
+        out.append(
+            BodyColumns(cols, axes, revolute, is_joint, joint, ball, Jv, Jw, Iw, body.mass)
+        )
     return out
 
 
@@ -153,9 +196,12 @@ def _mass_matrix_derivatives(robot: Robot, columns: list[BodyColumns], B: int) -
         X = cross(bc.axes[:, :, None, :], bc.Jv[:, None, :, :])
         Y = cross(bc.axes[:, :, None, :], bc.Jw[:, None, :, :])
         kk = np.nonzero(bc.is_joint)[0]  # derivative directions: joint columns only
-        k_le_i = (order[kk][:, None] <= order[None, :]) & bc.revolute[kk][:, None]
-        i_lt_k = (order[None, :] < order[kk][:, None]) & bc.revolute[None, :]
-        # dJv[:, k, i] = z_k × Jv_i (k revolute, k ≤ i) + z_i × Jv_k (i revolute, i < k)
+        # Columns of one ball joint all turn with each other (module docstring).
+        same_ball = bc.ball[kk][:, None] & (bc.joint[kk][:, None] == bc.joint[None, :])
+        k_le_i = ((order[kk][:, None] <= order[None, :]) | same_ball) & bc.revolute[kk][:, None]
+        i_lt_k = (order[None, :] < order[kk][:, None]) & bc.revolute[None, :] & ~same_ball
+        # dJv[:, k, i] = z_k × Jv_i (k revolute, k ≤ i or same ball)
+        #              + z_i × Jv_k (i revolute, i < k, not the same ball)
         dJv = (
             k_le_i[None, :, :, None] * X[:, kk, :, :]
             + i_lt_k[None, :, :, None] * np.swapaxes(X, 1, 2)[:, kk, :, :]
@@ -185,8 +231,17 @@ def _chunks(B: int, per_state_bytes: int) -> Iterator[slice]:
         yield slice(start, min(B, start + step))
 
 
+def _has_hamel(robot: Robot) -> bool:
+    """True when some velocity is a quasi-velocity (floating base or a ball joint)."""
+    return robot.floating_base or robot.has_ball
+
+
 def _hamel(robot: Robot, D: Array, v: Array) -> Array:
-    """``H(p_b)`` (B, nv, nv) with ``p_b = (D v)[:6]``: the Boltzmann-Hamel correction."""
+    """``H`` (B, nv, nv): the Boltzmann-Hamel correction (module docstring).
+
+    Base block ``H(p_b)`` with ``p_b = (D v)[:6]``; each ball joint's block
+    ``[p_ball]×`` with ``p_ball = (D v)`` at its three rows.
+    """
     H = np.zeros((v.shape[0], robot.nv, robot.nv))
     if robot.floating_base:
         p = np.einsum("bij,bj->bi", D[:, :6, :], v)
@@ -194,6 +249,11 @@ def _hamel(robot: Robot, D: Array, v: Array) -> Array:
         H[:, 0:3, 3:6] = Pl
         H[:, 3:6, 0:3] = Pl
         H[:, 3:6, 3:6] = Pa
+    for j, joint in enumerate(robot.joints):
+        if joint.is_ball:
+            s = robot.v_index(j)
+            p = np.einsum("bij,bj->bi", D[:, s : s + 3, :], v)
+            H[:, s : s + 3, s : s + 3] = skew(p)
     return H
 
 
@@ -205,12 +265,12 @@ def _coriolis_from(dD: Array, v: Array) -> Array:
     return 0.5 * (Ddot + A - T)
 
 
-def _fast_map(qb: Array, fn: Callable[[slice], Array], width: int) -> Array:
+def _fast_map(robot: Robot, qb: Array, fn: Callable[[slice], Array], width: int) -> Array:
     """``fn`` over chunks of :func:`fastpath.chunk_size` states, written into one
     preallocated output (B, width) (peak memory: the output plus one chunk's work
     arrays). B = 0 gives (0, width) without calling ``fn`` (the numpy chunks
     reshape with -1, which an empty chunk cannot do)."""
-    B, step = qb.shape[0], fastpath.chunk_size()
+    B, step = qb.shape[0], fastpath.chunk_size(robot)
     if B == 0:
         return np.zeros((0, width))
     first = fn(slice(0, min(B, step)))
@@ -224,7 +284,7 @@ def _fast_map(qb: Array, fn: Callable[[slice], Array], width: int) -> Array:
 
 
 def _mass_matrix_batch(robot: Robot, qb: Array) -> Array:
-    B, step = qb.shape[0], fastpath.chunk_size()
+    B, step = qb.shape[0], fastpath.chunk_size(robot)
     # Chunks write straight into one output: peak memory is D plus one chunk's work.
     out = np.zeros((B, robot.nv, robot.nv))
     for i in range(0, B, step):
@@ -248,7 +308,7 @@ def _bias_batch(
             robot, qb[s], vb[s], None if ab is None else ab[s], gravity=gravity
         )
 
-    return _fast_map(qb, chunk, robot.nv)
+    return _fast_map(robot, qb, chunk, robot.nv)
 
 
 # ---------------------------------------------------------------- public API --
@@ -304,7 +364,7 @@ def coriolis_matrix(robot: Robot, q: object, qd: object) -> Array:
         B = qb[s].shape[0]
         dD = _mass_matrix_derivatives(robot, cols, B)
         C = _coriolis_from(dD, vb[s])
-        if robot.floating_base:
+        if _has_hamel(robot):
             D = _mass_matrix_from_columns(robot, cols, B)
             C -= _hamel(robot, D, vb[s])
         parts.append(C)
@@ -323,7 +383,7 @@ def mass_matrix_rate(robot: Robot, q: object, qd: object) -> Array:
 def gravity_vector(robot: Robot, q: object) -> Array:
     """``g(q) = ∂P/∂q = −Σ_i m_i J_vciᵀ g`` (nv,) [N, N m]; base rows in the base frame."""
     qb, single = configuration(robot, q)
-    g = _fast_map(qb, lambda s: fastpath.gravity_chunk(robot, qb[s]), robot.nv)
+    g = _fast_map(robot, qb, lambda s: fastpath.gravity_chunk(robot, qb[s]), robot.nv)
     return result(g, single, "gravity_vector", robot, q=qb)
 
 

@@ -59,6 +59,17 @@ a chunk function is called with ``numba=False``; ``numba=True`` insists on the
 kernels (ImportError without numba). The first call in a fresh installation
 compiles the kernels (≈ 3 s; then cached on disk by numba's ``cache=True``). On
 the kernel path the chunk is :data:`KERNEL_CHUNK` (see :func:`chunk_size`).
+
+Ball joints. A ball joint's three entries of v are three revolute columns about
+its child frame's axes (:mod:`mtr_dyn.kinematics`); the axes turn with the child,
+so their rates use the child's ω (``col_body`` is the child for a ball column, the
+parent for a 1-dof one: the same rate, since a 1-dof axis is fixed in both). The
+formula ``C q̇ = Σ J_bᵀ (M_b J̇_b q̇ + ...)`` is the virtual-work form of Newton-Euler,
+valid for quasi-velocities, so it carries the Boltzmann-Hamel term of
+:mod:`mtr_dyn.dynamics` without writing it. The compiled kernels handle 1-dof
+joints only: a robot with ball joints always takes the numpy path, whatever
+``numba`` says (tests/test_ball_joints.py checks both paths agree with the tensor
+formulas and with Pinocchio).
 """
 
 from __future__ import annotations
@@ -92,14 +103,15 @@ NUMPY_CHUNK = 512
 KERNEL_CHUNK = 1 << 14
 
 
-def chunk_size() -> int:
+def chunk_size(robot: Robot | None = None) -> int:
     """States per call of a chunk function for callers that split a batch.
 
     :data:`NUMPY_CHUNK` on the numpy path, :data:`KERNEL_CHUNK` when the kernels
-    are used (same rule as the chunk functions with ``numba=None``);
-    ``dynamics._fast_map`` asks this function for its chunk size.
+    are used (same rule as the chunk functions with ``numba=None``; a ``robot`` with
+    ball joints always takes the numpy path); ``dynamics._fast_map`` asks this
+    function for its chunk size.
     """
-    return KERNEL_CHUNK if _use_numba(None) else NUMPY_CHUNK
+    return KERNEL_CHUNK if _kernel_path(robot, None) else NUMPY_CHUNK
 
 
 #: Bytes of numpy-path work arrays per pass: a chunk whose groups would need more is
@@ -150,11 +162,15 @@ def plan(robot: Robot) -> _Plan:
         return hit[1]
     nv = robot.nv
     off = robot.base_nv
+    joints = [robot.joints[j] for j in robot.dof_joint()]  # the joint of each column
     revolute = np.array(
         ([False] * 3 + [True] * 3 if robot.floating_base else [])
-        + [j.is_revolute for j in robot.joints]
+        + [j.is_revolute for j in joints]
     )
-    col_body = np.array([0] * off + [j.parent for j in robot.joints], dtype=int)
+    # A ball's axes turn with its child, a 1-dof axis is fixed in the parent (module doc).
+    col_body = np.array(
+        [0] * off + [j.child if j.is_ball else j.parent for j in joints], dtype=int
+    )
     groups = []
     for bodies, cols in _make_groups(robot):
         support = _support_rows(robot, bodies, cols)[:, None, :]
@@ -275,6 +291,13 @@ def _kernels() -> ModuleType | None:
 def numba_available() -> bool:
     """True when the compiled kernels can be used (numba imports)."""
     return _kernels() is not None
+
+
+def _kernel_path(robot: Robot | None, numba: bool | None) -> bool:
+    """:func:`_use_numba`, except that a robot with ball joints takes the numpy path."""
+    if robot is not None and robot.has_ball:
+        return False
+    return _use_numba(numba)
 
 
 def _use_numba(numba: bool | None) -> bool:
@@ -445,7 +468,7 @@ def mass_matrix_chunk(
     False forces numpy, True forces the kernels. ``out``: a zeroed, C-contiguous
     (B, nv, nv) array to write into (saves a copy per chunk of a large batch).
     """
-    if _use_numba(numba):
+    if _kernel_path(robot, numba):
         return _nb_mass_matrix(robot, q, out)
     pl = plan(robot)
     if out is not None or q.shape[0] > pl.max_states:
@@ -481,7 +504,7 @@ def _numpy_mass_matrix(robot: Robot, pl: _Plan, q: Array) -> Array:
 
 def gravity_chunk(robot: Robot, q: Array, *, numba: bool | None = None) -> Array:
     """``g(q) = −Σ m_b J_vbᵀ g`` (B, nv) for a validated chunk (``numba``: as above)."""
-    if _use_numba(numba):
+    if _kernel_path(robot, numba):
         return _nb_bias(robot, q, None, None, True)
     pl = plan(robot)
     if q.shape[0] > pl.max_states:
@@ -523,7 +546,7 @@ def bias_chunk(
     With ``a`` given the result is ``D a + C q̇ + g``: ``J a`` joins ``J̇ q̇`` and the
     armature adds ``armature · a``. ``numba``: as for :func:`mass_matrix_chunk`.
     """
-    if _use_numba(numba):
+    if _kernel_path(robot, numba):
         return _nb_bias(robot, q, v, a, gravity)
     pl = plan(robot)
     if q.shape[0] > pl.max_states:

@@ -13,6 +13,10 @@ Floating base, with ``v_base = (Rᵀ ṗ, ω_base)`` in the base frame: a point'
 velocity is ``ṗ + ω × (p − p_base) = R v_lin − [p − p_base]× R ω_b``, so the base
 columns are ``[[R, −[p − p_base]× R], [0, R]]``.
 
+Ball joint (v = ω in the child frame): three revolute columns, one per child-frame
+axis ``z_a = R_child e_a`` through the joint origin (see :mod:`mtr_dyn.kinematics`):
+the angular block is ``R_child`` and the linear one ``−[p − o_j]× R_child``.
+
 Rows: linear (m/s) first, then angular (rad/s), both in world axes (Pinocchio's
 ``LOCAL_WORLD_ALIGNED`` at the point).
 """
@@ -41,13 +45,16 @@ def point_jacobian_batch(robot: Robot, kin: Kinematics, body: int, point: Array)
         J[:, :3, 3:6] = -skew(point - kin.p[:, 0]) @ R0
         J[:, 3:6, 3:6] = R0
     off = robot.base_nv
-    for j in robot.support(body):
-        z = kin.z[:, j]
-        if robot.joints[j].is_revolute:
-            J[:, :3, off + j] = cross(z, point - kin.o[:, j])
-            J[:, 3:, off + j] = z
+    joints = robot.joints
+    dof_joint = robot.dof_joint() if robot.has_ball else None
+    for col in robot.support_dofs(body):
+        d = col - off  # the column among the joint dofs
+        z = kin.z[:, d]
+        if joints[d if dof_joint is None else dof_joint[d]].is_revolute:
+            J[:, :3, col] = cross(z, point - kin.o[:, d])
+            J[:, 3:, col] = z
         else:
-            J[:, :3, off + j] = z
+            J[:, :3, col] = z
     return J
 
 

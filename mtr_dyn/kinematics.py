@@ -5,6 +5,12 @@ its origin is ``o_j`` and its axis ``z_j = R_world_jf · axis_j`` (world frame).
 Revolute: the child turns by ``q_j`` about ``z_j`` through ``o_j``. Prismatic: the
 child slides by ``q_j`` (m) along ``z_j``. URDF's joint axis plays the role of the
 lecture's ``z_{i-1}`` (in DH, joint i turns about the z axis of frame i-1).
+
+Ball joint (q a unit quaternion, v = ω in the child frame): the child turns by
+``R(quat)`` about the joint origin, ``T_child = T_parent · placement · [R(quat), 0]``.
+Its three entries of v are revolute columns about the child frame's own axes
+``z_a = R_child e_a`` through ``o_j = p_child`` (``Σ_a z_a v_a = R_child ω``): the
+rotational half of the floating base's columns, at a joint of the tree.
 """
 
 from __future__ import annotations
@@ -29,8 +35,10 @@ class Kinematics:
     Attributes:
         R: (B, nb, 3, 3) ``R_world_body``.
         p: (B, nb, 3) body frame origins (m), world frame.
-        z: (B, nj, 3) joint axes (unit), world frame.
-        o: (B, nj, 3) joint origins (m), world frame.
+        z: (B, nd, 3) axis (unit) of every joint entry of v (nd = nv − base_nv; a
+            1-dof joint has one, a ball joint three: its child frame's axes), world.
+        o: (B, nd, 3) origin (m) of the same columns, world frame. Without ball
+            joints nd = nj and column j is joint j.
         com: (B, nb, 3) body centres of mass (m), world frame.
     """
 
@@ -57,6 +65,12 @@ class _Constants:
     axes: Array  # (nj, 3) joint axes in the joint (= child) frame
     prismatic: Array  # (nj,) 1.0 for prismatic joints
     coms: Array  # (nb, 3) body-frame centres of mass
+    qcol: Array  # (nj,) q index of each joint (a ball joint: its first, value unused)
+    ball: Array  # (n_ball,) joint indices of the ball joints
+    ball_q: Array  # (n_ball, 4) their q indices
+    one_dof: Array  # (nj − n_ball,) joint indices of the 1-dof joints
+    one_col: Array  # (nj − n_ball,) their columns among the nd joint dofs
+    ball_col: Array  # (n_ball,) first column of each ball among the nd joint dofs
 
 
 _CONSTANTS: dict[int, tuple[weakref.ref[Robot], _Constants]] = {}
@@ -81,12 +95,21 @@ def _constants(robot: Robot) -> _Constants:
             E = np.zeros((4, 4))
             E[:3, 3] = a
             C[3, j] = P @ E
+    ball = np.array([j for j, joint in enumerate(robot.joints) if joint.is_ball], dtype=int)
+    one = np.array([j for j, joint in enumerate(robot.joints) if not joint.is_ball], dtype=int)
+    off = robot.base_nv
     const = _Constants(
         C=C,
         parents=tuple(j.parent for j in robot.joints),
         axes=np.array([j.axis for j in robot.joints]).reshape(nj, 3),
         prismatic=np.array([0.0 if j.is_revolute else 1.0 for j in robot.joints]),
         coms=np.stack([b.com for b in robot.bodies]),
+        qcol=np.array([robot.q_index(j) for j in range(nj)], dtype=int),
+        ball=ball,
+        ball_q=np.array([robot.q_index(j) + np.arange(4) for j in ball], dtype=int).reshape(-1, 4),
+        one_dof=one,
+        one_col=np.array([robot.v_index(j) - off for j in one], dtype=int),
+        ball_col=np.array([robot.v_index(j) - off for j in ball], dtype=int),
     )
     _CONSTANTS[id(robot)] = (weakref.ref(robot), const)
     return const
@@ -112,18 +135,42 @@ def forward_kinematics_batch(robot: Robot, q: Array) -> Kinematics:
     else:
         T[:, 0] = np.eye(4)
     if nj:
-        qj = q[:, robot.base_nq :]
+        # A ball joint's C1..C3 are 0 (zero axis): its entry of qj only multiplies zeros.
+        qj = q[:, k.qcol] if robot.has_ball else q[:, robot.base_nq :]
         A = k.C[0] + np.sin(qj)[:, :, None, None] * k.C[1]
         A += (1.0 - np.cos(qj))[:, :, None, None] * k.C[2]
         A += qj[:, :, None, None] * k.C[3]
+        if k.ball.size:
+            # T_parent_child = placement · [R(quat), 0] for a ball joint.
+            Rq = matrix_from_quaternion(q[:, k.ball_q])  # (B, n_ball, 3, 3)
+            A[:, k.ball, :3, :3] = k.C[0][k.ball, :3, :3] @ Rq
         for j, par in enumerate(k.parents):
             np.matmul(T[:, par], A[:, j], out=T[:, j + 1])
     R = T[:, :, :3, :3]
     p = T[:, :, :3, 3]
     z = (R[:, 1:] @ k.axes[:, :, None])[..., 0]
     o = p[:, 1:] - z * (qj * k.prismatic)[:, :, None] if nj else np.empty((B, 0, 3))
+    if k.ball.size:
+        z, o = _dof_columns(robot, k, R, p, z, o)
     com = p + (R @ k.coms[:, :, None])[..., 0]
     return Kinematics(np.ascontiguousarray(R), np.ascontiguousarray(p), z, o, com)
+
+
+def _dof_columns(
+    robot: Robot, k: _Constants, R: Array, p: Array, z: Array, o: Array
+) -> tuple[Array, Array]:
+    """Per-joint axes and origins (B, nj, 3) spread to one per joint dof (B, nd, 3):
+    a ball's three columns are its child frame's axes ``R_child e_a`` at ``p_child``."""
+    B, nd = R.shape[0], robot.nv - robot.base_nv
+    zc = np.empty((B, nd, 3))
+    oc = np.empty((B, nd, 3))
+    zc[:, k.one_col] = z[:, k.one_dof]
+    oc[:, k.one_col] = o[:, k.one_dof]
+    child = k.ball + 1
+    for a in range(3):
+        zc[:, k.ball_col + a] = R[:, child][..., a]
+        oc[:, k.ball_col + a] = p[:, child]
+    return zc, oc
 
 
 def forward_kinematics(robot: Robot, q: object) -> Kinematics:

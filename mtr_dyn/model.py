@@ -237,6 +237,8 @@ class Robot:
         object.__setattr__(self, "_q_start", tuple(int(i) for i in q_start))
         object.__setattr__(self, "_v_start", tuple(int(i) for i in v_start))
         object.__setattr__(self, "_has_ball", any(joint.is_ball for joint in self.joints))
+        dof_joint = tuple(j for j, joint in enumerate(self.joints) for _ in range(joint.nv))
+        object.__setattr__(self, "_dof_joint", dof_joint)
         arm = np.zeros(self.nv) if self.armature is None else self.armature
         armature = _frozen_array(arm, (self.nv,), "armature", file)
         if not np.all(np.isfinite(armature)):
@@ -338,6 +340,19 @@ class Robot:
             b = int(parents[b])
         path.reverse()
         return tuple(path)
+
+    def support_dofs(self, body: int) -> tuple[int, ...]:
+        """v indices of the joints between the root and ``body`` (increasing, base block
+        excluded): :meth:`support` with each joint's ``nv`` entries (3 for a ball)."""
+        support = self.support(body)
+        if not self.has_ball:
+            return tuple(self.base_nv + j for j in support)
+        starts = self._v_start  # type: ignore[attr-defined]
+        return tuple(i for j in support for i in range(starts[j], starts[j + 1]))
+
+    def dof_joint(self) -> tuple[int, ...]:
+        """The joint index of every entry of v after the base block (nv − base_nv,)."""
+        return self._dof_joint  # type: ignore[attr-defined, no-any-return]
 
     def __repr__(self) -> str:
         return (

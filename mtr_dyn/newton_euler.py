@@ -9,6 +9,10 @@ Outward pass (root to leaves), for body c moved by joint j from parent p, with
 * prismatic: ``ω_c = ω_p``, ``ω̇_c = ω̇_p``,
   ``a_c = a_p + ω̇_p × r + ω_p × (ω_p × r) + 2 ω_p × z q̇ + z q̈``;
 
+* ball (``w = R_c ω_rel``, ``ω_rel`` = v of the joint, child frame):
+  ``ω_c = ω_p + w``, ``ω̇_c = ω̇_p + R_c ω̇_rel + ω_p × w`` (since
+  ``d/dt (R_c ω_rel) = ω_c × w + R_c ω̇_rel`` and ``w × w = 0``), ``a_c`` as revolute;
+
 (a: acceleration of the body-frame origin). At the com ``a_ci = a_c + ω̇ × ρ +
 ω × (ω × ρ)`` with ``ρ = r_ci − p_c``, and the body needs the force
 ``F = m (a_ci − g)`` and the moment about its com ``N = 𝓘 ω̇ + ω × 𝓘 ω``.
@@ -16,7 +20,8 @@ Outward pass (root to leaves), for body c moved by joint j from parent p, with
 Inward pass: the wrench joint j transmits to its subtree, with moments about
 ``o_j``: ``f_j = F_c + Σ f_k``, ``n_j = N_c + (r_cc − o_j) × F_c + Σ (n_k + (o_k − o_j) ×
 f_k)`` over child joints k; then ``τ_j = z_jᵀ n_j`` (revolute) or ``z_jᵀ f_j``
-(prismatic), plus ``armature_j q̈_j``.
+(prismatic), or ``R_cᵀ n_j`` (ball: the moment in the child frame), plus
+``armature_j q̈_j``.
 
 Floating base with ``v = (Rᵀ ṗ, ω_b)``: ``ω = R ω_b``, ``ω̇ = R ω̇_b`` and
 ``p̈ = R (v̇_lin + ω_b × v_lin)`` (since ``ṗ = R v_lin``); the base entries of τ are
@@ -58,12 +63,19 @@ def newton_euler(
         acc[:, 0] = np.einsum("bij,bj->bi", R0, a[:, 0:3] + cross(v[:, 3:6], v[:, 0:3]))
     for j, joint in enumerate(robot.joints):
         p, c = joint.parent, joint.child
-        z = kin.z[:, j]
+        s = robot.v_index(j)  # its v entries, and its columns of kin.z at s - off
         r = kin.p[:, c] - kin.p[:, p]
-        qd_j = v[:, off + j, None]
-        qdd_j = a[:, off + j, None]
         wp = w[:, p]
         acc[:, c] = acc[:, p] + cross(wd[:, p], r) + cross(wp, cross(wp, r))
+        if joint.is_ball:
+            Rc = kin.R[:, c]
+            w_rel = np.einsum("bij,bj->bi", Rc, v[:, s : s + 3])
+            w[:, c] = wp + w_rel
+            wd[:, c] = wd[:, p] + np.einsum("bij,bj->bi", Rc, a[:, s : s + 3]) + cross(wp, w_rel)
+            continue
+        z = kin.z[:, s - off]
+        qd_j = v[:, s, None]
+        qdd_j = a[:, s, None]
         if joint.is_revolute:
             w[:, c] = wp + z * qd_j
             wd[:, c] = wd[:, p] + z * qdd_j + cross(wp, z) * qd_j
@@ -93,12 +105,16 @@ def newton_euler(
     tau = np.zeros((B, robot.nv))
     for j, joint in enumerate(robot.joints):
         c = joint.child
-        z = kin.z[:, j]
+        s = robot.v_index(j)
+        if joint.is_ball:  # moment about o_j = p_c, in the child frame
+            tau[:, s : s + 3] = np.einsum("bji,bj->bi", kin.R[:, c], n[:, c])
+            continue
+        z = kin.z[:, s - off]
         if joint.is_revolute:
             # The child origin is the joint origin o_j, so n[:, c] is about o_j.
-            tau[:, off + j] = np.einsum("bi,bi->b", z, n[:, c])
+            tau[:, s] = np.einsum("bi,bi->b", z, n[:, c])
         else:
-            tau[:, off + j] = np.einsum("bi,bi->b", z, f[:, c])
+            tau[:, s] = np.einsum("bi,bi->b", z, f[:, c])
     if robot.floating_base:
         R0 = kin.R[:, 0]
         tau[:, 0:3] = np.einsum("bji,bj->bi", R0, f[:, 0])

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from .configuration import integrate
 from .errors import StateError
 from .jacobian import point_jacobian_batch
 from .kinematics import forward_kinematics_batch, frame_pose_batch
@@ -113,7 +114,11 @@ def _integrate(robot: Robot, q: Array, dv: Array) -> Array:
         if angle > 0.0:
             R = R @ matrix_from_axis_angle(w / angle, angle)
         out[3:7] = quaternion_from_matrix(R)
-    out[robot.base_nq :] = q[robot.base_nq :] + dv[robot.base_nv :]
+    if robot.has_ball:  # quaternion steps for the balls (the base as above)
+        joints = integrate(robot, q, np.concatenate([np.zeros(robot.base_nv), dv[robot.base_nv :]]))
+        out[robot.base_nq :] = joints[robot.base_nq :]
+    else:
+        out[robot.base_nq :] = q[robot.base_nq :] + dv[robot.base_nv :]
     return out
 
 

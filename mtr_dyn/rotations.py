@@ -82,6 +82,31 @@ def matrix_from_quaternion(quat_xyzw: Array) -> Array:
     return R
 
 
+def quaternion_multiply(a: Array, b: Array) -> Array:
+    """Hamilton product ``a ⊗ b`` of quaternions ``(x, y, z, w)``, (..., 4).
+
+    ``R(a ⊗ b) = R(a) R(b)``."""
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    av, aw = a[..., :3], a[..., 3:4]
+    bv, bw = b[..., :3], b[..., 3:4]
+    vec = aw * bv + bw * av + cross(av, bv)
+    w = aw * bw - np.sum(av * bv, axis=-1, keepdims=True)
+    return np.concatenate([vec, w], axis=-1)
+
+
+def quaternion_exp(w: Array) -> Array:
+    """Unit quaternion ``(x, y, z, w)`` of the rotation vector ``w`` (rad), (..., 3) -> (..., 4):
+    ``(sin(θ/2) w/θ, cos(θ/2))`` with θ = |w|, by its series below θ = 1e-4."""
+    w = np.asarray(w, dtype=float)
+    theta = np.linalg.norm(w, axis=-1, keepdims=True)
+    small = theta < 1e-4
+    # sin(θ/2)/θ = 1/2 − θ²/48 + O(θ⁴): the error at 1e-4 is below 1e-18.
+    safe = np.where(small, 1.0, theta)
+    factor = np.where(small, 0.5 - theta**2 / 48.0, np.sin(theta / 2.0) / safe)
+    return np.concatenate([factor * w, np.cos(theta / 2.0)], axis=-1)
+
+
 def quaternion_from_matrix(R: Array) -> Array:
     """Rotation matrix (3, 3) to a unit quaternion ``(x, y, z, w)`` with ``w >= 0``."""
     R = np.asarray(R, dtype=float)

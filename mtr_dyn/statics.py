@@ -12,6 +12,8 @@ Two independent routes, which must agree (ERRATA 10):
 Floating base: the base entries of τ are the wrench transmitted to the base, in the
 base frame and about its origin, ``[Rᵀ f; Rᵀ (n + (p − p_base) × f)]``, which is what
 ``Jᵀ F`` gives with the quasi-velocity base columns of :mod:`mtr_dyn.jacobian`.
+A ball joint's three entries are the moment about its origin in the child frame,
+``ⁱnᵢ`` itself (its columns are the child frame's axes).
 """
 
 from __future__ import annotations
@@ -55,12 +57,17 @@ def joint_torques_from_wrench(
 
 
 def _local_transform(robot: Robot, j: int, qj: Array) -> Array:
-    """(B, 4, 4) ``T_parent_child`` of joint j: placement, then the joint motion."""
+    """(B, 4, 4) ``T_parent_child`` of joint j: placement, then the joint motion.
+
+    ``qj``: (B,) the joint's coordinate, or (B, 4) the quaternion of a ball joint.
+    """
     joint = robot.joints[j]
     B = qj.shape[0]
     M = np.zeros((B, 4, 4))
     M[:, 3, 3] = 1.0
-    if joint.is_revolute:
+    if joint.is_ball:
+        M[:, :3, :3] = matrix_from_quaternion(qj)
+    elif joint.is_revolute:
         M[:, :3, :3] = matrix_from_axis_angle(joint.axis, qj)
     else:
         M[:, :3, :3] = np.eye(3)
@@ -90,8 +97,11 @@ def static_recursion(
     frame = robot.frame(link)
     offset = None if point is None else link_point(point)
     path = robot.support(frame.body)
-    off_q, off_v = robot.base_nq, robot.base_nv
-    local = {j: _local_transform(robot, j, qb[:, off_q + j]) for j in path}
+    local = {}
+    for j in path:
+        s = robot.q_index(j)
+        qj = qb[:, s : s + 4] if robot.joints[j].is_ball else qb[:, s]
+        local[j] = _local_transform(robot, j, qj)
     # World rotation of the tool body (to bring the world wrench into its frame).
     R_wb = np.broadcast_to(np.eye(3), (B, 3, 3)).copy()
     if robot.floating_base:
@@ -107,7 +117,10 @@ def static_recursion(
     tau = np.zeros((B, robot.nv))
     for j in reversed(path):
         joint = robot.joints[j]
-        tau[:, off_v + j] = (n if joint.is_revolute else f) @ joint.axis
+        if joint.is_ball:
+            tau[:, robot.v_index(j) : robot.v_index(j) + 3] = n
+        else:
+            tau[:, robot.v_index(j)] = (n if joint.is_revolute else f) @ joint.axis
         R, P = local[j][:, :3, :3], local[j][:, :3, 3]
         f = np.einsum("bij,bj->bi", R, f)
         n = np.einsum("bij,bj->bi", R, n) + cross(P, f)

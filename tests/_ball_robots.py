@@ -18,8 +18,10 @@ def _inertia(rng: np.random.Generator) -> np.ndarray:
 
 
 def ball_tree(
-    seed: int = 0, kinds: tuple[str, ...] = ("ball", "revolute", "ball", "prismatic"),
-    parents: tuple[int, ...] | None = None, floating_base: bool = False,
+    seed: int = 0,
+    kinds: tuple[str, ...] = ("ball", "revolute", "ball", "prismatic"),
+    parents: tuple[int, ...] | None = None,
+    floating_base: bool = False,
 ) -> Robot:
     """A random tree: joint j (kind ``kinds[j]``) hangs body j + 1 from ``parents[j]``."""
     rng = np.random.default_rng(seed)
@@ -35,7 +37,5 @@ def ball_tree(
         P = transform(matrix_from_rpy(rng.uniform(-np.pi, np.pi, 3)), rng.uniform(-0.5, 0.5, 3))
         axis = rng.normal(size=3)
         lim = (-np.inf, np.inf) if kind in ("ball", "continuous") else (-1.0, 1.0)
-        joints.append(
-            Joint(f"j{j}", kind, parents[j], j + 1, P, axis / np.linalg.norm(axis), *lim)
-        )
+        joints.append(Joint(f"j{j}", kind, parents[j], j + 1, P, axis / np.linalg.norm(axis), *lim))
     return Robot("ball_tree", tuple(bodies), tuple(joints), floating_base=floating_base)

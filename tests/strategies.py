@@ -20,7 +20,7 @@ import numpy as np
 from hypothesis import strategies as st
 
 from mtr_dyn.io.urdf import robot_from_urdf_text
-from mtr_dyn.model import Robot
+from mtr_dyn.model import Joint, Robot
 
 # Bounds of the random geometry (m, rad) and of the mass distribution.
 ORIGIN_XYZ = 0.5
@@ -157,6 +157,28 @@ def robots(
     return robot_from_urdf_text(rr.urdf, rr.floating_base, file="random.urdf"), rr.urdf
 
 
+@st.composite
+def ball_robots(
+    draw: st.DrawFn,
+    max_bodies: int = 8,
+    floating_base: bool | None = None,
+    min_mass: float = 1e-2,
+    max_mass: float = 1e2,
+) -> Robot:
+    """A random tree of :func:`robots` with some joints turned into ball joints (opt-in:
+    URDF has no ball joints, so :func:`robots` never draws them). At least one ball;
+    each other joint becomes a ball with probability ½, keeping its placement."""
+    drawn = robots(max(max_bodies, 2), floating_base, min_mass, max_mass)
+    robot, _ = draw(drawn.filter(lambda r: r[0].n_joints > 0))
+    first = draw(st.integers(0, robot.n_joints - 1))
+    joints = []
+    for j, joint in enumerate(robot.joints):
+        if j == first or draw(st.booleans()):
+            joint = Joint(joint.name, "ball", joint.parent, joint.child, joint.placement, ())
+        joints.append(joint)
+    return robot.replace(joints=tuple(joints), armature=None)
+
+
 class RobotState(NamedTuple):
     """A drawn state: q (nq,), v (nv,), a (nv,)."""
 
@@ -192,12 +214,16 @@ def unit_quaternions(draw: st.DrawFn) -> np.ndarray:
 
 @st.composite
 def configurations(draw: st.DrawFn, robot: Robot) -> np.ndarray:
-    """q within the joint limits (continuous joints within ±π)."""
+    """q within the joint limits (continuous joints within ±π; ball joints: a unit
+    quaternion, uniform)."""
     parts: list[float] = []
     if robot.floating_base:
         parts += list(draw(xyzs(BASE_POSITION)))
         parts += list(draw(unit_quaternions()))
     for joint in robot.joints:
+        if joint.is_ball:
+            parts += list(draw(unit_quaternions()))
+            continue
         lo, hi = _joint_range(joint)
         parts.append(draw(bounded(lo, hi)))
     return np.array(parts, dtype=float)
