@@ -23,11 +23,19 @@ def ball_tree(
     parents: tuple[int, ...] | None = None,
     floating_base: bool = False,
 ) -> Robot:
-    """A random tree: joint j (kind ``kinds[j]``) hangs body j + 1 from ``parents[j]``."""
+    """A random tree: joint j (kind ``kinds[j]``) hangs body j + 1 from ``parents[j]``
+    (default: drawn, in depth-first order)."""
     rng = np.random.default_rng(seed)
     n = len(kinds)
     if parents is None:
-        parents = tuple(int(rng.integers(0, j + 1)) for j in range(n))
+        # Depth-first order (each body hangs from the path root..previous body), as
+        # Pinocchio's algorithms need: a subtree's v entries are then contiguous.
+        path, drawn = [0], []
+        for j in range(n):
+            parent = path[int(rng.integers(0, len(path)))]
+            path = path[: path.index(parent) + 1] + [j + 1]
+            drawn.append(parent)
+        parents = tuple(drawn)
     bodies = []
     for i in range(n + 1):
         m, inertia = _inertia(rng)

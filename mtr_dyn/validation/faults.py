@@ -218,6 +218,24 @@ def _next_joint_axes(robot: Robot, q: Array) -> Kinematics:
     return Kinematics(kin.R, kin.p, kin.z[:, nxt], kin.o[:, nxt], kin.com)
 
 
+def _ball_axes_in_parent_frame(robot: Robot, q: Array) -> Kinematics:
+    """Kinematics whose ball-joint columns are the joint frame's axes ``R_parent P_R e_a``
+    (v read as ω in the parent frame) where the child frame's ``R_child e_a`` belong.
+
+    The two agree only while the ball's quaternion is the identity; elsewhere every
+    column of the ball, hence the Jacobians below it, D and g, is turned by R(quat).
+    """
+    kin = forward_kinematics_batch(robot, q)
+    z = kin.z.copy()
+    off = robot.base_nv
+    for j, joint in enumerate(robot.joints):
+        if joint.is_ball:
+            R_joint = kin.R[:, joint.parent] @ joint.placement[:3, :3]
+            s = robot.v_index(j) - off
+            z[:, s : s + 3] = np.swapaxes(R_joint, 1, 2)  # row a: the column R_joint e_a
+    return Kinematics(kin.R, kin.p, z, kin.o, kin.com)
+
+
 def _quaternion_wxyz() -> contextlib.AbstractContextManager:
     """Our q read with the quaternion as ``(w, x, y, z)``: every formula of ours then
     uses the rotation of ``(q[4], q[5], q[6], q[3])`` in our ``(x, y, z, w)`` order."""
@@ -415,6 +433,25 @@ FAULTS: tuple[Fault, ...] = (
 )
 
 
+#: Faults observable only on robots with ball joints. No URDF of the standard set
+#: has one, so they are not in :data:`FAULTS` (whose robots come from
+#: ``validation.standard_sources``); tests/test_ball_faults.py checks them against
+#: Pinocchio on hand-built trees. To put one in the report's table, give it the
+#: name of a standard source with ball joints (an MJCF model) in ``robots`` and
+#: append it to FAULTS.
+BALL_FAULTS: tuple[Fault, ...] = (
+    Fault(
+        "ball_velocity_parent_frame",
+        "ball-joint angular velocity taken in the parent (joint) frame, columns "
+        "R_parent P e_a, where Pinocchio's and MuJoCo's child frame R_child e_a belongs; "
+        "the Jacobians, D and g built from those columns",
+        (),
+        ("jacobian",) + _DYN + ("gravity",),
+        _formula_fault(kinematics=_ball_axes_in_parent_frame),
+    ),
+)
+
+
 # ------------------------------------------------------------ the extra check --
 def pinv_comparison(src: cc.RobotSource, samples: int, seed: int) -> cc.Comparison:
     """``J⁺`` of our tool Jacobian (``mtr_dyn.pseudoinverse.pinv``) against
@@ -539,6 +576,7 @@ def run_fault_injection(
 
 
 __all__ = [
+    "BALL_FAULTS",
     "FAULTS",
     "Fault",
     "lecture_mass_gravity",
