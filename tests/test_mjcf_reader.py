@@ -62,10 +62,7 @@ DM_CONTROL_REFUSED = {"dog.xml": "2 free bodies", "quadruped.xml": "2 free bodie
 GYM = _gymnasium_files()
 DMC, DMC_REFUSED = _dm_control_files()
 ALL = FILES + BALL + GYM + DMC
-# The core's kinematics and dynamics of ball joints come with branch i11-ball's later
-# commits; strict, so that the mark must go once they are merged.
-CORE_BALL = pytest.mark.xfail(strict=True, reason="core ball-joint dynamics not merged yet")
-CORE = FILES + [pytest.param(p, marks=CORE_BALL) for p in BALL] + GYM + DMC
+CORE = FILES + BALL + GYM + DMC
 
 
 def _id(p: object) -> str:
