@@ -120,6 +120,13 @@ def compare(path, rng, samples=3):
         M_from_mj = S @ M_mj @ S.T
         scale = max(1.0, float(np.max(np.abs(M_from_mj))))
         errs["M"] = max(errs["M"], float(np.max(np.abs(M_ours - M_from_mj))) / scale)
+        # g: MuJoCo's qfrc_bias at zero velocity, as a force in our v (τ_ours = S τ_mj)
+        d.qvel[:] = 0.0
+        mujoco.mj_forward(m, d)
+        g_mj = S @ d.qfrc_bias
+        g_ours = mtr_dyn.gravity_vector(robot, q)
+        scale = max(1.0, float(np.max(np.abs(g_mj))))
+        errs["g"] = max(errs.get("g", 0.0), float(np.max(np.abs(g_ours - g_mj))) / scale)
     return errs
 
 

@@ -2,7 +2,8 @@
 fromto, several joints in one body, welded bodies, <inertial> and geoms mixed.
 
 Compared: body frames and the mass matrix built from the model alone (the test's
-written-out sums, ball joints included) at qpos0 and random qpos.
+written-out sums) and from the core (link_pose, mass_matrix, gravity_vector), ball
+joints included, at qpos0 and random qpos.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ from hypothesis import strategies as st
 
 pytest.importorskip("mujoco")
 
-from mjcf_compare import compare_written_out  # noqa: E402
+from mjcf_compare import compare, compare_written_out  # noqa: E402
 
 # float64 closed forms on both sides; the issue's bar (measured: below 1e-14).
 TOL = 1e-10
@@ -107,5 +108,7 @@ def test_random_mjcf_matches_mujoco(text: str, seed: int) -> None:
         path = Path(tmp) / "model.xml"
         path.write_text(text)
         errs = compare_written_out(path, np.random.default_rng(seed), samples=3)
+        core = compare(path, np.random.default_rng(seed), samples=2)
     assert errs["frame"] < TOL, text
     assert errs["M"] < TOL, text
+    assert max(core["frame"], core["M"], core["g"]) < TOL, text

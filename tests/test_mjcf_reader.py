@@ -72,10 +72,12 @@ def _id(p: object) -> str:
 @pytest.mark.filterwarnings("ignore")
 @pytest.mark.parametrize("path", CORE, ids=_id)
 def test_core_frames_and_mass_matrix_match_mujoco(path: Path) -> None:
-    """mtr_dyn.link_pose and mtr_dyn.mass_matrix on the model read, against MuJoCo."""
+    """mtr_dyn.link_pose, mass_matrix and gravity_vector on the model read, against
+    MuJoCo (xpos/xmat, mj_fullM, qfrc_bias at zero velocity)."""
     errs = compare(path, np.random.default_rng(7), samples=4)
     assert errs["frame"] < TOL
     assert errs["M"] < TOL
+    assert errs["g"] < TOL
     assert errs["mass"] < TOL
 
 
