@@ -142,13 +142,35 @@ def _sources(args: argparse.Namespace, work_dir: Path) -> list[Any]:
         )
     if args.robot:
         out += standard_sources(_unique(args.robot))
+    if args.as_loaded:
+        from mtr_dyn.validation.sources import as_loaded_sources
+
+        out += as_loaded_sources(_unique(args.as_loaded))
+    for item in _unique(args.mjcf or []):
+        out.append(_mjcf_source(item))
     if getattr(args, "textbook", False):
         out += textbook_sources(work_dir / "textbook")
     if not out:
-        # The standard set: every robot with a URDF (cassie ships only an SDF).
-        out = [s for s in standard_sources() if s.urdf_path.endswith(".urdf")]
-        out += textbook_sources(work_dir / "textbook")
+        from mtr_dyn.validation.sources import default_sources
+
+        # Every standard robot with a URDF (cassie ships only an SDF), the textbook
+        # arms, the as-loaded rows and the MJCF models of gymnasium and dm_control.
+        out = default_sources(work_dir)
     return out
+
+
+def _mjcf_source(item: str) -> Any:
+    """A source for --mjcf: a file (read now, so that a broken one is exit 2), or the
+    name of a standard MJCF model (``gymnasium/ant``)."""
+    from mtr_dyn.io.mjcf import load_mjcf
+    from mtr_dyn.validation.sources import mjcf_source, mjcf_sources
+
+    if not Path(item).exists():
+        by_name = {s.name: s for s in mjcf_sources()}
+        if item in by_name:
+            return by_name[item]
+    load_mjcf(item)
+    return mjcf_source(item)
 
 
 def _unique(items: Sequence[str]) -> list[str]:
@@ -346,6 +368,18 @@ def _add_selection(p: argparse.ArgumentParser) -> None:
         help="a robot of example-robot-data (repeatable; default: every standard robot)",
     )
     p.add_argument("--urdf", action="append", metavar="PATH", help="a URDF file (repeatable)")
+    p.add_argument(
+        "--mjcf",
+        action="append",
+        metavar="PATH",
+        help="an MJCF file, or a standard MJCF model such as gymnasium/ant (repeatable)",
+    )
+    p.add_argument(
+        "--as-loaded",
+        action="append",
+        metavar="NAME",
+        help="a robot as example_robot_data.load(NAME) returns it (repeatable)",
+    )
     p.add_argument("--srdf", metavar="PATH", help="SRDF with rotor parameters, for --urdf")
     p.add_argument(
         "--floating-base", action="store_true", help="give --urdf a free-flyer root joint"

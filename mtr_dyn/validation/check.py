@@ -126,6 +126,7 @@ def _check_robot(
     structure: list[str] = []
     if src.source == sources.MJCF:
         pin_robot, mj_robot, structure = load_mjcf_engines(src, robot, res, engine_errors)
+        links = _shared_links(res, values, links, q, (pin_robot, mj_robot))
         if pin_robot is not None:
             values["pinocchio"] = evaluate.evaluate_engine(pin_robot, links, q, v, a, tau)
             res.engines_loaded.append("pinocchio")
@@ -141,9 +142,9 @@ def _check_robot(
             values["pinocchio"] = evaluate.evaluate_engine(pin_robot, links, q, v, a, tau)
             res.engines_loaded.append("pinocchio")
         mj_robot = load_mujoco_model(src, robot, res, fix_inertias, engine_errors)
+    # 'sameframe' drops a com offset a URDF gives; an MJCF file means what MuJoCo's
+    # compiler makes of it.
     if mj_robot is not None and src.source != sources.MJCF:
-        # 'sameframe' drops a com offset the URDF gives; an MJCF file means what
-        # MuJoCo's compiler makes of it.
         for link, ipos in mj_robot.sameframe_offsets().items():
             res.findings.append(
                 FindingRecord(
@@ -154,6 +155,7 @@ def _check_robot(
                     "URDF gives (and body_ipos stores)",
                 )
             )
+    if mj_robot is not None:
         try:
             values["mujoco"] = evaluate.evaluate_engine(mj_robot, links, q, v, a, tau)
             res.engines_loaded.append("mujoco")
@@ -197,6 +199,46 @@ def _check_robot(
         res.status = "disagree"  # Pinocchio's MJCF model lacks joints of the file
     res.seconds = time.perf_counter() - t0
     return res
+
+
+def _shared_links(
+    res: RobotResult,
+    values: dict[str, dict[str, np.ndarray]],
+    links: list[str],
+    q: np.ndarray,
+    engines: tuple[Any, ...],
+) -> list[str]:
+    """The links every loaded engine knows by name; ours restricted to them.
+
+    An MJCF body without a name, and the intermediate bodies of several joints in one
+    body (``<body>__<joint>``), exist only in our model: their Jacobians cannot be
+    paired. They are listed in a finding, and the rest is compared.
+    """
+
+    def known(engine: Any, name: str) -> bool:
+        try:
+            engine.jacobians(q[0], [name])
+        except (KeyError, ValueError):
+            return False
+        return True
+
+    keep = [i for i, n in enumerate(links) if all(known(e, n) for e in engines if e is not None)]
+    if len(keep) == len(links):
+        return links
+    dropped = [links[i] for i in range(len(links)) if i not in set(keep)]
+    res.findings.append(
+        FindingRecord(
+            "jacobian_links_not_shared",
+            None,
+            f"Jacobians not compared for {len(dropped)} bodies an engine does not name alike "
+            f"(unnamed MJCF bodies, our intermediate bodies of multi-joint bodies): {dropped}",
+        )
+    )
+    if "mtr_dyn" in values:
+        J = values["mtr_dyn"]["jacobian"]
+        B, nv = J.shape[0], J.shape[-1]
+        values["mtr_dyn"]["jacobian"] = J.reshape(B, len(links), 6, nv)[:, keep].reshape(B, -1, nv)
+    return [links[i] for i in keep]
 
 
 def _load_pinocchio(

@@ -51,6 +51,19 @@ def conventions_applied(robot: Robot, pin_robot: Any, mj_robot: Any) -> dict[str
     return out
 
 
+def _odd_one_out(quantity: str, pair: str, passed: set[tuple[str, str]]) -> str | None:
+    """The implementation of a failed ``pair`` that also fails with the third one, when
+    the other two agree: the odd one out of three."""
+    names = pair.split("~")
+    others = [p for p in PAIRS if p != pair]
+    for odd in names:
+        keep = [n for n in names if n != odd][0]
+        third = [p for p in others if odd not in p.split("~") and keep in p.split("~")]
+        if third and (quantity, third[0]) in passed:
+            return odd
+    return None
+
+
 def diagnose(
     res: RobotResult,
     robot: Robot,
@@ -87,6 +100,14 @@ def diagnose(
         # or the two engines differ from it differently).
         bodies = sorted({r["body"] for r in differing if set(r["differs"]) & set(names)})
         causes = []
+        odd = _odd_one_out(c.quantity, c.pair, passed)
+        if odd:
+            causes.append(f"{odd} differs from the other two, which agree")
+        if c.quantity == "kinetic_energy" and "pinocchio" in names and res.source == "mjcf":
+            causes.append(
+                "pin 4.1.0's computeKineticEnergy leaves out the armature of "
+                "JointModelRevoluteUnaligned joints (crba, rnea and aba keep it)"
+            )
         if bodies:
             causes.append("bodies whose models differ: " + ", ".join(bodies))
         if "mujoco" in names and sameframe:
