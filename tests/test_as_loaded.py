@@ -3,6 +3,7 @@ our model rebuilt the loader's way, and with MuJoCo where the structure exists."
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 pin = pytest.importorskip("pinocchio")
@@ -152,3 +153,32 @@ def test_report_shows_the_as_loaded_column() -> None:
     assert body_source_labels({"source": AS_LOADED})["as_loaded"] == "as loaded"
     assert body_source_labels({"source": AS_LOADED})["pinocchio"] == "pinocchio (URDF)"
     assert body_source_labels({"source": "urdf"})["pinocchio"] == "pinocchio"
+
+
+def _fingerprint(model) -> list:
+    """Everything of a Pinocchio model that dynamics reads, as plain numbers."""
+    out = [model.nq, model.nv, list(model.names), list(model.parents)]
+    for arr in (model.armature, model.lowerPositionLimit, model.upperPositionLimit,
+                model.effortLimit, model.velocityLimit, model.gravity.vector):
+        out.append(np.array(arr).tolist())
+    out += [M.homogeneous.tolist() for M in model.jointPlacements]
+    out += [(Y.mass, Y.lever.tolist(), Y.inertia.tolist()) for Y in model.inertias]
+    out += [
+        (f.name, f.parentJoint, f.parentFrame, int(f.type), f.placement.homogeneous.tolist(),
+         f.inertia.mass)
+        for f in model.frames
+    ]
+    return out
+
+
+@pytest.mark.parametrize("name", ["talos_legs", "human", "panda_collision", "talos_arm", "solo12"])
+def test_the_loader_without_meshes_gives_the_same_model(name) -> None:
+    # The check skips geometry (0.1-6 s of meshes per robot); the model must not change.
+    # (Run for every as-loaded robot once: 43 robots identical, 39 s -> 0.2 s.)
+    from mtr_dyn.engines.as_loaded import run_loader
+
+    full = run_loader(name, meshes=True)
+    bare = run_loader(name)
+    assert len(full.visual_model.geometryObjects) > 0
+    assert len(bare.visual_model.geometryObjects) == 0
+    assert _fingerprint(bare.model) == _fingerprint(full.model)

@@ -1,7 +1,11 @@
 """Pinocchio as a user gets it: the model that ``example_robot_data.load(name)`` returns.
 
-The loader runs in full (meshes and collision geometry included, ~0.1-5 s per robot);
-its ``robot.model`` is then spoken in the mtr_dyn layout like
+The loader runs as shipped; by default only its first step, ``RobotWrapper.BuildFromURDF``,
+is told to build no geometry (``geometry_types=[]``): reading and meshing the visual and
+collision files takes 0.1-6 s per robot, and Pinocchio builds geometry from a *const*
+model (``buildGeomFromUrdf(const Model &, ...)``), so ``robot.model`` is the same
+(tests/test_as_loaded.py compares both ways for several robots). ``meshes=True`` runs
+the loader untouched. Its ``robot.model`` is then spoken in the mtr_dyn layout like
 :class:`~mtr_dyn.engines.pinocchio_engine.PinocchioRobot`, with one difference: q is
 passed through unchanged, in the loader's own coordinates. A root joint placement
 ``[R0, p0]`` the loader sets (human) is not undone: our model of the loaded robot
@@ -65,20 +69,54 @@ def root_placement(model, floating: bool) -> tuple[np.ndarray, np.ndarray]:
     return np.array(M.rotation), np.array(M.translation)
 
 
-def load_as_loaded(name: str, *, joint_names: Sequence[str] | None = None) -> LoadedPinocchioRobot:
+#: Positional arguments of ``buildModelsFromUrdf`` after the file name, as the loaders
+#: pass them (``RobotWrapper.BuildFromURDF(path, [package_dir], root_joint)``).
+_URDF_ARGS = ("package_dirs", "root_joint")
+
+
+def _model_only_build(original):  # type: ignore[no-untyped-def]
+    """``buildModelsFromUrdf`` that builds the model and empty geometry models."""
+    pin = require("pinocchio")
+
+    def build(filename, *args, **kwargs):  # type: ignore[no-untyped-def]
+        if len(args) > len(_URDF_ARGS):  # another calling convention: leave it alone
+            return original(filename, *args, **kwargs)
+        kwargs.update(zip(_URDF_ARGS, args, strict=False))  # fewer args: defaults
+        (model,) = original(filename, **{**kwargs, "geometry_types": []})
+        return model, pin.GeometryModel(), pin.GeometryModel()
+
+    return build
+
+
+def run_loader(name: str, *, meshes: bool = False):  # type: ignore[no-untyped-def]
+    """``example_robot_data.load(name)``; without ``meshes``, no geometry is built."""
+    erd = require("example_robot_data")
+    if meshes:
+        return erd.load(name)
+    from unittest import mock
+
+    import pinocchio.robot_wrapper as rw
+
+    with mock.patch.object(rw, "buildModelsFromUrdf", _model_only_build(rw.buildModelsFromUrdf)):
+        return erd.load(name)
+
+
+def load_as_loaded(
+    name: str, *, joint_names: Sequence[str] | None = None, meshes: bool = False
+) -> LoadedPinocchioRobot:
     """Run ``example_robot_data.load(name)`` and wrap its ``robot.model``.
 
     Args:
         name: a key of ``example_robot_data.ROBOTS``.
         joint_names: our order of the 1-dof joints (default: Pinocchio's order).
+        meshes: run the loader untouched, geometry included (see the module docstring).
 
     Raises:
         EngineRefused: the loader raised (its message is kept).
         StructureDiffers: the loaded joints are not ``joint_names``.
     """
-    erd = require("example_robot_data")
     try:
-        wrapper = erd.load(name)
+        wrapper = run_loader(name, meshes=meshes)
     except Exception as exc:  # noqa: BLE001 - any loader failure is the loader's refusal
         raise EngineRefused("example_robot_data", name, f"{type(exc).__name__}: {exc}") from exc
     model = wrapper.model

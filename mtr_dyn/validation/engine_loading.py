@@ -145,6 +145,16 @@ def load_as_loaded_engines(
         errors.append(f"example_robot_data: {exc}")
         res.findings.append(FindingRecord("engine_refused", None, f"example_robot_data: {exc}"))
     if out.loaded is not None:
+        res.findings.append(
+            FindingRecord(
+                "as_loaded_loader",
+                None,
+                f"example_robot_data.load({src.robot!r}) ran as shipped, except that its "
+                "BuildFromURDF built no geometry (geometry_types=[]): Pinocchio builds "
+                "geometry from a const model, so robot.model is the same (tested), and the "
+                "meshes took 0.1-6 s per robot",
+            )
+        )
         R0 = out.loaded.root_rotation
         if not np.array_equal(R0, np.eye(3)):
             res.findings.append(
