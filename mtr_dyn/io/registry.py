@@ -11,6 +11,10 @@ read meshes and collision geometry, which takes seconds per robot):
 * what a loader class does to the model after loading (``notes`` and the
   structured fields ``root_joint_rotation`` and ``keep_joints_below``).
 
+:func:`loader_steps` says in words what each loader does beyond parsing the URDF,
+:func:`changes_model` whether that changes the model, and :func:`as_loaded_model`
+builds our model the loader's way (the "as loaded" rows of the check).
+
 The joint counts and the root link are read from the URDF text with
 ``defusedxml``; nothing here imports Pinocchio or MuJoCo.  The package
 ``example_robot_data`` (extra ``engines``) is imported lazily, only to read its
@@ -387,7 +391,8 @@ def load(name: str, *, floating_base: bool | None = None) -> Any:
     same files: the URDF, a free-flyer root when the loader adds one (``floating_base``
     overrides it), and the SRDF armature (``rotor inertia · gear ratio²``) when the
     loader reads rotor parameters. Loader steps that reduce or rotate the model are not
-    applied; they are listed in ``robot_record(name).notes``.
+    applied here (they are listed in ``robot_record(name).notes``); :func:`as_loaded_model`
+    applies them too.
 
     Raises:
         UnknownRobotError: not a standard robot (the message suggests close names).
