@@ -73,7 +73,8 @@ _NOTES: dict[str, tuple[str, ...]] = {
         "TalosLegsLoader rebuilds the model keeping only joints with id < 14 "
         "(universe, root_joint, 12 leg joints); bodies of removed joints are dropped, "
         "not merged, so the upper body mass is missing; rotor parameters are then "
-        "re-read from the SRDF",
+        "re-read from the SRDF; it copies the frames with addFrame, which appends each "
+        "fixed-joint frame's inertia to its joint again (the 'as loaded' row measures it)",
     ),
     "panda_collision": (
         "PandaLoaderCollision resets q0 to pinocchio.neutral and srdf_path to None after "
