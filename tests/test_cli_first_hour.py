@@ -297,7 +297,12 @@ def test_robots_header_counts_what_check_checks(capsys, monkeypatch) -> None:
 
 
 def test_interrupt_stops_the_pool_every_time(tmp_path) -> None:
-    """SIGINT while --jobs 2 runs: exit 130 with the message, promptly, every time."""
+    """SIGINT while --jobs 2 runs: exit 130 with the message, promptly, every time.
+
+    Each interrupt comes once the run has printed its first robot (the pool is
+    working), then after a growing delay, so that it lands at different moments:
+    while workers start, mid-robot, between robots.
+    """
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
     cmd = [sys.executable, "-m", "mtr_dyn", "check", "--jobs", "2", "--samples", "200",
            "--json", str(tmp_path / "never.json")]
@@ -306,7 +311,9 @@ def test_interrupt_stops_the_pool_every_time(tmp_path) -> None:
             cmd, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
             start_new_session=True,
         )
-        time.sleep(2.0 + 0.7 * attempt)  # workers starting, then mid-run
+        first = proc.stdout.readline()  # blocks until the first robot is done
+        assert first, proc.stderr.read().decode()
+        time.sleep(0.4 * attempt)
         os.killpg(proc.pid, signal.SIGINT)  # as a terminal's Ctrl-C: the whole group
         try:
             _, err = proc.communicate(timeout=30)
