@@ -32,13 +32,9 @@ from .sources import RobotSource
 # errors are judged against the robot's scale; for a model spanning 1e300 m that scale
 # hides any error (and squares overflow), so such a model is refused, not "agreed".
 MAX_MODEL_REACH = 1e4
-
-
 # Memory the values of one robot may take (bytes): every quantity of every sample is
 # held by three implementations at once; beyond this the run would swap or die.
 MAX_CHECK_BYTES = 6 * 1024**3
-
-
 # Largest nv whose full Coriolis matrix (Christoffel symbols, nv³ numbers per state) is
 # compared with Pinocchio's: the largest standard robot has nv 60-some and takes < 1 s;
 # a 150-link chain took 27 s there, and 1,200 links ran out of 24 GiB.

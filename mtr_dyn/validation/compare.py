@@ -27,13 +27,9 @@ from .results import (
 
 # Fraction of the largest norm over the samples used as the denominator floor.
 REL_FLOOR_FRACTION = 1e-3
-
-
 # Forward dynamics solves with M: its round-off is about cond(M) · eps; an error
 # below COND_SAFETY · cond(M) · eps is explained by conditioning alone.
 COND_SAFETY = 10.0
-
-
 EPS = float(np.finfo(float).eps)
 
 

@@ -531,7 +531,7 @@ def _check(src: cc.RobotSource, samples: int, seed: int, with_pinv: bool) -> dic
 def run_baseline(robots: Sequence[str], samples: int = 4, seed: int = 0) -> list[dict[str, Any]]:
     """The unmodified code on ``robots`` (with the pseudo-inverse comparison): every row
     must have ``caught`` False for the fault table to mean anything."""
-    return [_check(src, samples, seed, True) for src in cc.standard_sources(list(robots))]
+    return [_check(src, samples, seed, True) for src in sources.sources_by_name(list(robots))]
 
 
 def run_fault_injection(
@@ -562,7 +562,7 @@ def run_fault_injection(
             rows.append({**base, "robot": None, "caught": False,
                          "note": f"observable on {', '.join(fault.robots)}: none selected"})
             continue
-        for src in cc.standard_sources(names):
+        for src in sources.sources_by_name(names):
             with fault.patch():
                 try:
                     row = _check(src, samples, seed, "pseudo_inverse" in fault.quantities)

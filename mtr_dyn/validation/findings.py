@@ -37,6 +37,7 @@ def conventions_applied(robot: Robot, pin_robot: Any, mj_robot: Any) -> dict[str
             else "none (fixed base)"
         ),
         "continuous_joints": [j.name for j in robot.joints if j.kind == "continuous"],
+        "ball_joints": [j.name for j in robot.joints if j.kind == "ball"],
         "armature": {robot.dof_names[i]: float(x) for i, x in enumerate(robot.armature) if x},
         "mimic_joints_independent": [j.name for j in robot.joints if j.mimic is not None],
     }
@@ -160,9 +161,10 @@ def coriolis_matrix_finding(
             + (
                 ""
                 if same
-                else " (the matrix is not unique: with base-frame quasi-velocities ours "
-                "carries the Boltzmann-Hamel term −H(p_b))"
-                if robot.floating_base
+                else " (the matrix is not unique: with quasi-velocities (a floating base's "
+                "body-frame twist, a ball joint's child-frame ω) ours carries the "
+                "Boltzmann-Hamel terms)"
+                if robot.floating_base or any(j.kind == "ball" for j in robot.joints)
                 else ""
             ),
         )

@@ -23,8 +23,6 @@ QUANTITIES: tuple[str, ...] = (
 )
 
 PAIRS: tuple[str, ...] = ("mtr_dyn~pinocchio", "mtr_dyn~mujoco", "pinocchio~mujoco")
-
-
 ENGINES: tuple[str, ...] = ("mtr_dyn", "pinocchio", "mujoco")
 
 
@@ -34,13 +32,9 @@ ENGINES: tuple[str, ...] = ("mtr_dyn", "pinocchio", "mujoco")
 # leaves five orders of margin for round-off while any modelling or formula slip
 # (a wrong inertia, frame or sign) shows up at 1e-6 or far above.
 TOLERANCES: dict[str, float] = dict.fromkeys(QUANTITIES, 1e-10)
-
-
 # Quantities that carry dynamics (mass, inertia, gravity); a robot where none of them
 # could be compared is "vacuous": its agreement would be 0 = 0.
 DYNAMIC_QUANTITIES: tuple[str, ...] = tuple(q for q in QUANTITIES if q != "jacobian")
-
-
 STATUSES: tuple[str, ...] = ("agree", "disagree", "vacuous", "error")
 
 

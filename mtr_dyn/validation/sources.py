@@ -140,14 +140,40 @@ def mjcf_source(path: str | Path, name: str | None = None) -> RobotSource:
     return RobotSource(name or p.stem, str(p.resolve()), source=MJCF)
 
 
+#: MJCF models shipped with mtr_dyn (``mtr_dyn/data/mjcf``): ball joints, which no
+#: model of gymnasium or dm_control has.
+SHIPPED_MJCF = Path(__file__).resolve().parent.parent / "data" / "mjcf"
+
+
 def mjcf_sources() -> list[RobotSource]:
-    """The MJCF models of the installed gymnasium and dm_control (extra ``mjcf``)."""
+    """The MJCF models shipped with mtr_dyn, then those of the installed gymnasium and
+    dm_control (extra ``mjcf``)."""
     from ..io.mjcf_models import standard_mjcf_models
 
-    return [
+    shipped = [
+        RobotSource(f"mtr_dyn/{p.stem}", str(p), source=MJCF)
+        for p in sorted(SHIPPED_MJCF.glob("*.xml"))
+    ]
+    return shipped + [
         RobotSource(m.name, str(m.path), source=MJCF, notes=tuple(m.notes))
         for m in standard_mjcf_models()
     ]
+
+
+def sources_by_name(names: Sequence[str]) -> list[RobotSource]:
+    """Sources of any kind by their row name: a standard robot (``panda``), an as-loaded
+    row (``talos_legs (as loaded)``) or an MJCF model (``gymnasium/ant``)."""
+    suffix = " (as loaded)"
+    mjcf = {s.name: s for s in mjcf_sources()} if any("/" in n for n in names) else {}
+    out = []
+    for name in names:
+        if name in mjcf:
+            out.append(mjcf[name])
+        elif name.endswith(suffix):
+            out += as_loaded_sources([name[: -len(suffix)]])
+        else:
+            out += standard_sources([name])
+    return out
 
 
 def default_sources(work_dir: str | Path) -> list[RobotSource]:
