@@ -44,9 +44,9 @@ def test_default_rows_are_the_robots_whose_loader_changes_the_model() -> None:
         assert src.notes, src.name  # what the loader does, in words
 
 
-def test_default_sources_hold_urdf_textbook_and_as_loaded_rows(tmp_path) -> None:
+def test_default_sources_hold_every_kind(tmp_path) -> None:
     kinds = {s.source for s in default_sources(tmp_path)}
-    assert kinds == {"example-robot-data", "textbook DH", AS_LOADED}
+    assert kinds == {"example-robot-data", "textbook DH", AS_LOADED, "mjcf"}
     names = [s.name for s in default_sources(tmp_path)]
     assert len(names) == len(set(names))
 
