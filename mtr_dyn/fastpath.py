@@ -63,7 +63,9 @@ the kernel path the chunk is :data:`KERNEL_CHUNK` (see :func:`chunk_size`).
 Ball joints. A ball joint's three entries of v are three revolute columns about
 its child frame's axes (:mod:`mtr_dyn.kinematics`); the axes turn with the child,
 so their rates use the child's ω (``col_body`` is the child for a ball column, the
-parent for a 1-dof one: the same rate, since a 1-dof axis is fixed in both). The
+parent for a 1-dof one: the same rate, since a 1-dof axis is fixed in both). In
+``J̇ q̇`` alone the parent's ω would do as well, as the difference ``Σ_a (w × z_a) v_a``
+is ``w × w = 0`` with ``w = R_child ω_rel``; the child's ω gives ``J̇`` itself. The
 formula ``C q̇ = Σ J_bᵀ (M_b J̇_b q̇ + ...)`` is the virtual-work form of Newton-Euler,
 valid for quasi-velocities, so it carries the Boltzmann-Hamel term of
 :mod:`mtr_dyn.dynamics` without writing it. The compiled kernels handle 1-dof

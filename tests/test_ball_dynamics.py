@@ -14,7 +14,17 @@ import math
 import numpy as np
 import pytest
 from _record import record
-from _tolerances import FD_RTOL, FD_STEP, algorithm_rtol, pd_rtol, rel_err, sum_rtol
+from _tolerances import (
+    ENERGY_DRIFT_RTOL,
+    ENERGY_DT,
+    ENERGY_T,
+    FD_RTOL,
+    FD_STEP,
+    algorithm_rtol,
+    pd_rtol,
+    rel_err,
+    sum_rtol,
+)
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from strategies import S_MAX, ball_robots, states
@@ -280,3 +290,66 @@ def test_ball_robots_take_the_numpy_path_whatever_numba_says(
     tensor = D @ a + dyn.coriolis_matrix(robot, q, v) @ v + dyn.gravity_vector(robot, q)
     assert rel_err(tau, tensor, sc.force) <= tol
     assert fastpath.chunk_size(robot) == fastpath.NUMPY_CHUNK
+
+
+# ------------------------------------------------------ energy conservation --
+def _quat_rate(quat: np.ndarray, w_child: np.ndarray) -> np.ndarray:
+    """``½ quat ⊗ (ω, 0)`` for ``Ṙ = R [ω]×`` (ω in the child frame), (x, y, z, w) order."""
+    u, s = quat[:3], quat[3]
+    return 0.5 * np.concatenate([s * w_child + np.cross(u, w_child), [-u @ w_child]])
+
+
+def _quaternion_starts(robot: Robot) -> list[tuple[int, int]]:
+    """(q index, v index of ω) of every quaternion: the base's, then each ball's."""
+    out = [(3, 3)] if robot.floating_base else []
+    return out + [
+        (robot.q_index(j), robot.v_index(j)) for j, jt in enumerate(robot.joints) if jt.is_ball
+    ]
+
+
+def _normalised(robot: Robot, q: np.ndarray) -> np.ndarray:
+    q = q.copy()
+    for s, _ in _quaternion_starts(robot):
+        q[s : s + 4] /= np.linalg.norm(q[s : s + 4])
+    return q
+
+
+def _state_rate(robot: Robot, x: np.ndarray) -> np.ndarray:
+    """d/dt (q, v) with τ = 0: q̇ written out per joint (not by integrate), v̇ by forward dynamics."""
+    q, v = _normalised(robot, x[: robot.nq]), x[robot.nq :]
+    qdot = np.empty(robot.nq)
+    if robot.floating_base:
+        qdot[0:3] = matrix_from_quaternion(q[3:7]) @ v[0:3]
+    for j, joint in enumerate(robot.joints):
+        if not joint.is_ball:
+            qdot[robot.q_index(j)] = v[robot.v_index(j)]
+    for s, t in _quaternion_starts(robot):
+        qdot[s : s + 4] = _quat_rate(q[s : s + 4], v[t : t + 3])
+    vdot = dyn.forward_dynamics(robot, q, v, np.zeros(robot.nv))
+    return np.concatenate([qdot, vdot])
+
+
+@settings(max_examples=25, deadline=None)
+@given(cases())
+def test_energy_is_conserved_without_gravity_and_torque(case: tuple) -> None:
+    """RK4 of the quaternion ODE in its embedding (renormalised after each step) with
+    the ball's Hamel term inside forward dynamics: K stays K(0) (tolerance as in
+    tests/test_dynamics_properties.py)."""
+    robot, q, v, _ = case
+    robot = robot.replace(gravity=[0.0, 0.0, 0.0], armature=None)
+    x = np.concatenate([q, v])
+    E0 = float(dyn.kinetic_energy(robot, q, v))
+    drift = 0.0
+    h = ENERGY_DT
+    for _ in range(round(ENERGY_T / ENERGY_DT)):
+        k1 = _state_rate(robot, x)
+        k2 = _state_rate(robot, x + 0.5 * h * k1)
+        k3 = _state_rate(robot, x + 0.5 * h * k2)
+        k4 = _state_rate(robot, x + h * k3)
+        x = x + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
+        x[: robot.nq] = _normalised(robot, x[: robot.nq])
+        E = float(dyn.kinetic_energy(robot, x[: robot.nq], x[robot.nq :]))
+        drift = max(drift, abs(E - E0))
+    err = drift / max(E0, np.finfo(float).tiny)
+    record("ball: energy drift (RK4, 0.1 s, dt 1e-3)", err, ENERGY_DRIFT_RTOL)
+    assert err <= ENERGY_DRIFT_RTOL
