@@ -93,3 +93,41 @@ def test_ball_quaternion_rule() -> None:
     batch[2, 1:5] = 0.0
     with pytest.raises(StateError, match=r"row 2"):
         configuration(robot, batch)
+
+
+# ------------------------------------------------------ statics and rmrc --
+# Duality against the recursion: two routes summing ≤ 5 bodies' moments of O(1)
+# numbers, a few dozen flops each: 1e-12 relative leaves a wide margin over round-off.
+STATICS_RTOL = 1e-12
+
+
+@pytest.mark.parametrize("floating", [False, True])
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_static_recursion_equals_duality_with_ball_joints(seed: int, floating: bool) -> None:
+    from mtr_dyn.statics import joint_torques_from_wrench, static_recursion
+
+    robot = ball_tree(seed, kinds=("ball", "revolute", "ball", "prismatic"), floating_base=floating)
+    rng = np.random.default_rng(seed)
+    q = random_configuration(robot, rng, 3)
+    W = rng.normal(size=(3, 6))
+    for link in ("body2", "body4"):
+        tau_rec = static_recursion(robot, q, link, W, point=(0.1, -0.2, 0.05))
+        tau_dual = joint_torques_from_wrench(robot, q, link, W, point=(0.1, -0.2, 0.05))
+        err = np.linalg.norm(tau_rec - tau_dual) / np.linalg.norm(tau_dual)
+        assert err < STATICS_RTOL
+
+
+def test_inverse_kinematics_turns_ball_joints() -> None:
+    """solve_ik reaches a pose of a chain of two ball joints (steps by quaternion
+    products: q stays a unit quaternion per ball)."""
+    from mtr_dyn.kinematics import link_pose
+    from mtr_dyn.rmrc import solve_ik
+
+    robot = ball_tree(3, kinds=("ball", "ball"), parents=(0, 1))
+    rng = np.random.default_rng(3)
+    target = link_pose(robot, random_configuration(robot, rng), "body2")
+    res = solve_ik(robot, neutral(robot), "body2", target, max_steps=500)
+    assert res.converged, res
+    for s in (0, 4):
+        assert abs(np.linalg.norm(res.q[s : s + 4]) - 1.0) < 1e-12
+    assert np.abs(link_pose(robot, res.q, "body2") - target).max() < 1e-8
