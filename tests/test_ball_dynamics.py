@@ -25,7 +25,7 @@ from _tolerances import (
     rel_err,
     sum_rtol,
 )
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from strategies import S_MAX, ball_robots, states
 
@@ -120,8 +120,15 @@ def test_Ddot_minus_2C_is_skew_and_Ddot_is_the_rate_along_the_motion(case: tuple
     assert err <= sum_rtol(len(robot.bodies))
     # Ḋ along the true motion: q(t) = q ⊕ t v (constant ω in the child frame is exactly
     # the quaternion rate ½ quat ⊗ (ω, 0)).
-    fd = along(lambda qq: dyn.mass_matrix(robot, qq), robot, q, v)
-    err = rel_err(Ddot, fd, sc.inertia * sc.W)
+    # Along the unit direction u = v/|v| (Ḋ is linear in v): the step FD_STEP is then a
+    # length in q-space, and a tiny drawn v (hypothesis found 1e-69) cannot hide under
+    # the differences' round-off.
+    nv = float(np.linalg.norm(v))
+    assume(nv > 1e-3)
+    u = v / nv
+    fd = along(lambda qq: dyn.mass_matrix(robot, qq), robot, q, u)
+    su = Scale(robot, q, u, a)
+    err = rel_err(dyn.mass_matrix_rate(robot, q, u), fd, su.inertia * su.W)
     record("ball: Ddot vs central difference of D", err, FD_RTOL)
     assert err <= FD_RTOL
 
@@ -192,6 +199,11 @@ def test_kinetic_energy_is_the_sum_over_bodies(case: tuple) -> None:
     """½ vᵀ D v against ½ Σ (m |ċ|² + ωᵀ 𝓘 ω) with ċ and ω from central differences of
     forward kinematics along the motion (no Jacobian involved)."""
     robot, q, v, a = case
+    # A unit direction (K is quadratic in v): with a tiny drawn v (hypothesis found
+    # 7.8e-69) the differences would vanish under round-off.
+    nv = float(np.linalg.norm(v))
+    assume(nv > 1e-3)
+    v = v / nv
     h = FD_STEP
     kp = forward_kinematics(robot, integrate(robot, q, h * v))
     km = forward_kinematics(robot, integrate(robot, q, -h * v))
