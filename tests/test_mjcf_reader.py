@@ -322,3 +322,58 @@ def test_dm_control_models_refused_say_why(path: Path) -> None:
     with pytest.raises(ModelError, match=DM_CONTROL_REFUSED[path.name]) as info:
         load_mjcf(path)
     assert info.value.file == str(path)
+
+
+@pytest.mark.parametrize(
+    ("text", "element", "value"),
+    [
+        (_world('<body name="b"><joint name="j" armture="0.1"/><geom size="1"/></body>'),
+         "<joint name='j'>", "0.1"),
+        (_world(ARM.format('<geom size="1"/>'), '<default><geom dnsity="5"/></default>'),
+         "<default class='main'>/<geom>", "5"),
+        (_world(ARM.format('<geom size="1"/>'), '<default><joint name="x"/></default>'),
+         "<default class='main'>/<joint>", "x"),
+        (_world('<body name="b" poss="1 0 0"><joint name="j"/><geom size="1"/></body>'),
+         "<body name='b'>", "1 0 0"),
+        (_world(ARM.format('<geom size="1"/>'), '<option gravty="0 0 -1"/>'), "<option>",
+         "0 0 -1"),
+    ],
+)
+def test_unknown_attributes_are_refused_not_dropped(text, element, value) -> None:
+    err = _err(text)
+    assert err.element == element and err.value == value and "has no attribute" in str(err)
+
+
+def _mujoco_schema() -> dict[str, set[str]]:
+    """Element path -> attributes, parsed from mujoco.mj_printSchema's text."""
+    import re
+
+    paths: dict[str, set[str]] = {}
+    stack: list[tuple[int, str]] = []
+    current: set[str] = set()
+    for line in mujoco.mj_printSchema(False, False).splitlines():
+        m = re.match(r"^(\s*)(\S+) \(.\)\s*(.*)$", line)
+        if m:
+            indent = len(m.group(1))
+            while stack and stack[-1][0] >= indent:
+                stack.pop()
+            stack.append((indent, m.group(2)))
+            current = paths.setdefault("/".join(n for _, n in stack), set())
+            current.update(m.group(3).split())
+        elif line.strip():
+            current.update(line.split())
+    return paths
+
+
+def test_attribute_lists_are_the_installed_mujocos() -> None:
+    """The reader's lists equal the schema of the MuJoCo installed (a new MuJoCo with new
+    attributes makes this fail, so the lists are looked at again)."""
+    from mtr_dyn.io.mjcf_schema import ATTRIBUTES
+
+    schema = _mujoco_schema()
+    where = {"compiler": "mujoco/compiler", "option": "mujoco/option",
+             "flag": "mujoco/option/flag", "body": "mujoco/(world)body"}
+    for tag in ("compiler", "option", "flag", "body", "inertial", "joint", "freejoint", "geom",
+                "site"):
+        path = where.get(tag, f"mujoco/(world)body/{tag}")
+        assert set(ATTRIBUTES[tag]) == schema[path], tag

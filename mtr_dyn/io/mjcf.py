@@ -58,6 +58,7 @@ from .mjcf_defaults import (
 )
 from .mjcf_frames import MIN_NORM, Attrs, Compiler, pose, read_compiler
 from .mjcf_inertia import Part, geom_frame, geom_part, inertial
+from .mjcf_schema import DEFAULTABLE, check_attributes
 from .urdf import decode_xml, parse_xml, read_urdf_bytes
 
 Array = NDArray[np.float64]
@@ -188,12 +189,27 @@ class _Builder:
             elif el.tag not in IGNORED_TOP + WITH_FINDING_TOP + ("deformable",):
                 raise ModelError(f"<{el.tag}> is not an MJCF section", file=self.files.of(el),
                                  element=f"<{el.tag}>", value=el.tag)
+        self._check_attributes()
         for el in (e for w in self.root.findall("worldbody") for e in w.iter()):
             if el.tag in REFUSED:
                 raise ModelError(
                     f"<{el.tag}> is not supported by this reader (expand it first, e.g. "
                     "load the file in MuJoCo and save it with mj_saveLastXML)",
                     file=self.files.of(el), element=_name(el), value=el.tag)
+
+    def _check_attributes(self) -> None:
+        """Unknown attributes of the elements whose meaning is read: refused (a typo must
+        not drop a value silently)."""
+        els = [e for w in self.root.findall("worldbody") for e in w.iter() if e is not w]
+        els += [e for tag in ("compiler", "option") for e in self.root.findall(tag)]
+        els += self.root.findall("option/flag")
+        for el in els:
+            check_attributes(el, self.files.of(el), _name(el))
+        for d in self.root.iter("default"):
+            for el in d:
+                if el.tag in DEFAULTABLE:
+                    where = f"<default class={d.get('class', DEFAULT_CLASS)!r}>/<{el.tag}>"
+                    check_attributes(el, self.files.of(el), where, in_default=True)
 
     def _tendon_armature(self, section: ET.Element) -> None:
         """A tendon's armature adds ``armature Jᵀ J`` to D (J the tendon's Jacobian):
