@@ -46,7 +46,7 @@ from numpy.typing import NDArray
 
 from ..errors import ModelError
 from ..inertia import combine, inertia_findings, rotate_inertia
-from ..model import DEFAULT_GRAVITY, MOVABLE_KINDS, Body, Finding, Frame, Joint, Robot, transform
+from ..model import MOVABLE_KINDS, Body, Finding, Frame, Joint, Robot, transform
 from ..rotations import matrix_from_axis_angle
 from .mjcf_defaults import (
     DEFAULT_CLASS,
@@ -58,17 +58,13 @@ from .mjcf_defaults import (
 )
 from .mjcf_frames import MIN_NORM, Attrs, Compiler, pose, read_compiler
 from .mjcf_inertia import Part, geom_frame, geom_part, inertial
-from .mjcf_schema import DEFAULTABLE, check_attributes
+from .mjcf_sections import actuator_armature, check_sections, name_of, raw, read_gravity
 from .urdf import decode_xml, parse_xml, read_urdf_bytes
 
 Array = NDArray[np.float64]
 
 __all__ = ["load_mjcf", "robot_from_mjcf_text"]
 
-REFUSED = ("attach", "replicate", "composite", "flexcomp", "plugin")
-IGNORED_TOP = ("size", "visual", "statistic", "custom", "extension", "asset", "contact",
-               "actuator", "sensor", "keyframe", "compiler", "option", "default", "worldbody")
-WITH_FINDING_TOP = ("tendon", "equality")
 JOINT_TYPES = ("hinge", "slide", "ball", "free")
 _KIND = {"hinge": "revolute", "slide": "prismatic", "ball": "ball"}
 
@@ -117,12 +113,7 @@ def robot_from_mjcf_text(
     return _Builder(root, files, gravity).build()
 
 
-def _raw(el: ET.Element, files: Files, where: str) -> Attrs:
-    return Attrs(files.of(el), where, el.tag, dict(el.attrib), {})
-
-
-def _name(el: ET.Element) -> str:
-    return f"<{el.tag} name={el.get('name')!r}>" if el.get("name") else f"<{el.tag}>"
+_raw = raw
 
 
 @dataclass
@@ -159,7 +150,7 @@ class _Builder:
         self.joint_ids = 0
         self.floating = False
         self.classes: Classes = read_defaults(root, files)
-        self._check_elements()
+        self.out.findings += check_sections(root, files, self.classes)
         self.compiler: Compiler = read_compiler(
             [_raw(el, files, "<compiler>") for el in root.findall("compiler")])
         for key in ("boundmass", "boundinertia"):
@@ -170,68 +161,8 @@ class _Builder:
             raise ModelError("<compiler alignfree='true'> is not supported (it moves the "
                              "free body's frame to its inertial frame)", file=self.file,
                              element="<compiler>", value="true")
-        self.gravity = self._gravity() if gravity is None else gravity
+        self.gravity = read_gravity(root, files) if gravity is None else gravity
         self.mjcf_mass: list[tuple[int, int]] = []  # (our body, index of its part) per body
-
-    # --- checks of the whole file -------------------------------------------------
-    def _check_elements(self) -> None:
-        for el in self.root:
-            if el.tag == "tendon":
-                self._tendon_armature(el)
-            if el.tag in WITH_FINDING_TOP and len(el):
-                self.out.findings.append(Finding(
-                    f"ignored_{el.tag}", None,
-                    f"<{el.tag}> with {len(el)} elements ignored: it adds forces or "
-                    "constraints, not terms of D, C or g"))
-            elif el.tag == "deformable" and len(el):
-                raise ModelError("<deformable> (flex, skin) is not supported",
-                                 file=self.files.of(el), element="<deformable>")
-            elif el.tag not in IGNORED_TOP + WITH_FINDING_TOP + ("deformable",):
-                raise ModelError(f"<{el.tag}> is not an MJCF section", file=self.files.of(el),
-                                 element=f"<{el.tag}>", value=el.tag)
-        self._check_attributes()
-        for el in (e for w in self.root.findall("worldbody") for e in w.iter()):
-            if el.tag in REFUSED:
-                raise ModelError(
-                    f"<{el.tag}> is not supported by this reader (expand it first, e.g. "
-                    "load the file in MuJoCo and save it with mj_saveLastXML)",
-                    file=self.files.of(el), element=_name(el), value=el.tag)
-
-    def _check_attributes(self) -> None:
-        """Unknown attributes of the elements whose meaning is read: refused (a typo must
-        not drop a value silently)."""
-        els = [e for w in self.root.findall("worldbody") for e in w.iter() if e is not w]
-        els += [e for tag in ("compiler", "option") for e in self.root.findall(tag)]
-        els += self.root.findall("option/flag")
-        for el in els:
-            check_attributes(el, self.files.of(el), _name(el))
-        for d in self.root.iter("default"):
-            for el in d:
-                if el.tag in DEFAULTABLE:
-                    where = f"<default class={d.get('class', DEFAULT_CLASS)!r}>/<{el.tag}>"
-                    check_attributes(el, self.files.of(el), where, in_default=True)
-
-    def _tendon_armature(self, section: ET.Element) -> None:
-        """A tendon's armature adds ``armature Jᵀ J`` to D (J the tendon's Jacobian):
-        refused, since it is not a per-dof armature."""
-        for k, el in enumerate(section):
-            label = f"name={el.get('name')!r}" if el.get("name") else f"#{k}"
-            a = resolve(el, DEFAULT_CLASS, self.classes, self.files, f"<tendon>/<{el.tag} {label}>")
-            if a.nonnegative("armature", 0.0) > 0.0:
-                raise a.error("tendon armature is not supported (it adds armature Jᵀ J of "
-                              "the tendon's Jacobian to D)", "armature", a.get("armature"))
-
-    def _gravity(self) -> Sequence[float]:
-        g: Sequence[float] = DEFAULT_GRAVITY
-        for el in self.root.findall("option"):
-            a = _raw(el, self.files, "<option>")
-            if a.get("gravity") is not None:
-                g = tuple(a.floats("gravity", 3, None))
-            for flag in el.findall("flag"):
-                fa = _raw(flag, self.files, "<option>/<flag>")
-                if fa.choice("gravity", "enable", ("enable", "disable")) == "disable":
-                    g = (0.0, 0.0, 0.0)
-        return g
 
     # --- the tree -------------------------------------------------------------------
     def build(self) -> Robot:
@@ -245,7 +176,7 @@ class _Builder:
         for j in nested:
             if id(j) not in top_free:
                 raise ModelError("a free joint must be in a body directly under <worldbody>",
-                                 file=self.files.of(j), element=_name(j), value=j.get("name"))
+                                 file=self.files.of(j), element=name_of(j), value=j.get("name"))
         if len(free) > 1:
             names = [el.get("name") for el, _, _ in free]
             raise ModelError(f"{len(free)} free bodies {names!r}: at most one free joint "
@@ -277,7 +208,7 @@ class _Builder:
             if child.tag == tag:
                 found.append((child, T, cls))
             elif child.tag == "frame":
-                a = _raw(child, self.files, _name(child))
+                a = _raw(child, self.files, name_of(child))
                 sub = child.get("childclass", cls)
                 if sub not in self.classes:
                     raise a.error(f"childclass={sub!r} names no <default class>",
@@ -306,7 +237,7 @@ class _Builder:
             raise ModelError(
                 "a body with joints under the world beside the floating base is not "
                 "supported (our model has one root)", file=self.files.of(el),
-                element=_name(el), value=el.get("name"))
+                element=name_of(el), value=el.get("name"))
         n = sum(1 for _ in el.iter("body"))
         self.body_ids += n
         self.out.findings.append(Finding(
@@ -343,7 +274,7 @@ class _Builder:
         for j, _, _ in self._children(el, np.eye(4), sub, "joint"):
             if j not in el:
                 raise ModelError("a <joint> inside a <frame> is not supported",
-                                 file=self.files.of(j), element=f"{where}/<frame>/{_name(j)}")
+                                 file=self.files.of(j), element=f"{where}/<frame>/{name_of(j)}")
         T0 = parent.X @ T_frame @ pose(a, self.compiler)
         joints = [j for j in el if j.tag in ("joint", "freejoint")]
         if not joints:
@@ -500,7 +431,9 @@ class _Builder:
     # --- the Robot --------------------------------------------------------------------
     def _robot(self) -> Robot:
         out = self.out
-        self._actuator_armature()
+        for row, extra in actuator_armature(self.root, self.files, self.classes, out.joints,
+                                            self.floating):
+            out.armature[row] += extra
         if self.compiler.settotalmass > 0:
             self._scale_mass(self.compiler.settotalmass)
         bodies, seen = [], set()
@@ -530,31 +463,6 @@ class _Builder:
                      gravity=self.gravity,  # type: ignore[arg-type]  # checked by Robot
                      armature=np.array(out.armature), findings=tuple(out.findings),
                      source=self.file)
-
-    def _actuator_armature(self) -> None:
-        """Actuator ``armature`` (a rotor's reflected inertia): MuJoCo adds
-        ``armature gear²`` to the dof of a hinge or slide joint transmission."""
-        rows, start = {}, 6 if self.floating else 0
-        for joint in self.out.joints:
-            rows[joint.name] = (start, joint.kind)
-            start += 3 if joint.kind == "ball" else 1
-        for section in self.root.findall("actuator"):
-            for k, el in enumerate(section):
-                label = f"name={el.get('name')!r}" if el.get("name") else f"#{k}"
-                where = f"<actuator>/<{el.tag} {label}>"
-                a = resolve(el, DEFAULT_CLASS, self.classes, self.files, where)
-                armature = a.nonnegative("armature", 0.0)
-                if armature == 0.0:
-                    continue
-                target = a.get("joint") or a.get("jointinparent")
-                if target is None or target not in rows or rows[target][1] == "ball":
-                    what = (f"joint {target!r}" if target else "a tendon, site or body "
-                            "transmission")
-                    raise a.error(f"actuator armature on {what} is not supported (only on "
-                                  "a hinge or slide joint)", "armature", a.get("armature"))
-                gear = a.some_floats("gear", 1, 6)
-                g = 1.0 if gear is None else float(gear[0])
-                self.out.armature[rows[target][0]] += armature * g * g
 
     def _scale_mass(self, total: float) -> None:
         """``<compiler settotalmass>``: every body's mass and inertia times one factor."""
