@@ -377,3 +377,10 @@ def test_attribute_lists_are_the_installed_mujocos() -> None:
                 "site"):
         path = where.get(tag, f"mujoco/(world)body/{tag}")
         assert set(ATTRIBUTES[tag]) == schema[path], tag
+
+
+def test_settotalmass_with_dropped_static_bodies_is_refused() -> None:
+    text = ('<mujoco><compiler settotalmass="3"/><worldbody><body name="post"><geom size="1"/>'
+            '</body><body name="b"><freejoint/><geom size="1"/></body></worldbody></mujoco>')
+    err = _err(text)
+    assert err.element == "<compiler>" and err.value == 3.0 and "settotalmass" in str(err)

@@ -113,9 +113,6 @@ def robot_from_mjcf_text(
     return _Builder(root, files, gravity).build()
 
 
-_raw = raw
-
-
 @dataclass
 class _Place:
     """Where an MJCF body's frame lives in our model: our body, and the pose in it."""
@@ -152,7 +149,7 @@ class _Builder:
         self.classes: Classes = read_defaults(root, files)
         self.out.findings += check_sections(root, files, self.classes)
         self.compiler: Compiler = read_compiler(
-            [_raw(el, files, "<compiler>") for el in root.findall("compiler")])
+            [raw(el, files, "<compiler>") for el in root.findall("compiler")])
         for key in ("boundmass", "boundinertia"):
             if getattr(self.compiler, key) > 0:
                 raise ModelError(f"<compiler {key}> is not supported", file=self.file,
@@ -208,7 +205,7 @@ class _Builder:
             if child.tag == tag:
                 found.append((child, T, cls))
             elif child.tag == "frame":
-                a = _raw(child, self.files, name_of(child))
+                a = raw(child, self.files, name_of(child))
                 sub = child.get("childclass", cls)
                 if sub not in self.classes:
                     raise a.error(f"childclass={sub!r} names no <default class>",
@@ -263,7 +260,7 @@ class _Builder:
         self.body_ids += 1
         name = el.get("name") or f"body{body_id}"
         where = f"<body name={name!r}>"
-        a = _raw(el, self.files, where)
+        a = raw(el, self.files, where)
         sub = el.get("childclass", cls)
         if sub not in self.classes:
             raise a.error(f"childclass={sub!r} names no <default class>", "childclass", sub)
@@ -358,7 +355,7 @@ class _Builder:
             raise ModelError("a free joint must be the only joint of a body directly under "
                              "<worldbody>", file=self.files.of(jel), element=jwhere, value=jname)
         if jel.tag == "freejoint":
-            a = _raw(jel, self.files, jwhere)  # <freejoint> takes no defaults (MuJoCo)
+            a = raw(jel, self.files, jwhere)  # <freejoint> takes no defaults (MuJoCo)
             armature = damping = 0.0
         else:
             a = resolve(jel, cls, self.classes, self.files, jwhere)
@@ -400,7 +397,7 @@ class _Builder:
         mode = self.compiler.inertiafromgeom
         inert = el.find("inertial")
         if inert is not None and mode != "true":
-            return inertial(_raw(inert, self.files, f"{where}/<inertial>"), self.compiler)
+            return inertial(raw(inert, self.files, f"{where}/<inertial>"), self.compiler)
         if mode == "false":
             return None
         parts = []
@@ -435,6 +432,11 @@ class _Builder:
                                             self.floating):
             out.armature[row] += extra
         if self.compiler.settotalmass > 0:
+            if any(f.kind == "static_body_dropped" for f in out.findings):
+                # MuJoCo's total counts the dropped bodies, whose mass is not computed
+                raise ModelError("settotalmass with bodies welded to the world beside a "
+                                 "floating base is not supported", file=self.file,
+                                 element="<compiler>", value=self.compiler.settotalmass)
             self._scale_mass(self.compiler.settotalmass)
         bodies, seen = [], set()
         for b, name in enumerate(out.names):
