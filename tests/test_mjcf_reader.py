@@ -9,6 +9,7 @@ and inertias in the MJCF body frames, armature, damping, limits and gravity.
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -215,6 +216,12 @@ ARM = '<body name="arm"><joint name="j"/>{}</body>'
         (_world(ARM.format('<geom size="1"/>'), '<compiler angle="grad"/>'), "<compiler>",
          "grad", "not one of"),
         ("<robot name='x'/>", None, "robot", "expected <mujoco>"),
+        (_world(ARM.format('<geom type="capsule" fromto="0 0 0 1 0 0" size="1e-200"/>')),
+         "<geom #0>", "1e-200", "too small or too large"),
+        (_world(ARM.format('<geom size="1" pos="1e200 0 0"/><geom size="1"/>')),
+         "<body name='arm'>", pytest.approx(2 * 4 / 3 * math.pi * 1000), "overflows"),
+        (_world(ARM.format('<inertial mass="1e300" pos="0 0 0" diaginertia="1 1 1"/>')),
+         "<body name='arm'>", 1e300, "overflows"),
     ],
 )
 def test_bad_input_names_file_element_and_value(text, element, value, words) -> None:

@@ -60,6 +60,7 @@ from .mjcf_frames import MIN_NORM, Attrs, Compiler, pose, read_compiler
 from .mjcf_inertia import Part, geom_frame, geom_part, inertial
 from .mjcf_sections import actuator_armature, check_sections, name_of, raw, read_gravity
 from .urdf import decode_xml, parse_xml, read_urdf_bytes
+from .urdf_elements import MAX_INERTIAL
 
 Array = NDArray[np.float64]
 
@@ -397,7 +398,8 @@ class _Builder:
         mode = self.compiler.inertiafromgeom
         inert = el.find("inertial")
         if inert is not None and mode != "true":
-            return inertial(raw(inert, self.files, f"{where}/<inertial>"), self.compiler)
+            part = inertial(raw(inert, self.files, f"{where}/<inertial>"), self.compiler)
+            return _combined([(part.mass, part.com, part.inertia)], self.files.of(el), where)
         if mode == "false":
             return None
         parts = []
@@ -410,8 +412,7 @@ class _Builder:
                 parts.append((part.mass, R @ part.com + p, rotate_inertia(R, part.inertia)))
         if not parts:
             return None
-        mass, com, inertia = combine(parts)
-        return Part(mass, com, inertia)
+        return _combined(parts, self.files.of(el), where)
 
     def _sites(self, el: ET.Element, place: _Place, T: Array, cls: str,
                where: str = "<worldbody>") -> None:
@@ -440,7 +441,9 @@ class _Builder:
             self._scale_mass(self.compiler.settotalmass)
         bodies, seen = [], set()
         for b, name in enumerate(out.names):
-            mass, com, inertia = combine([(p.mass, p.com, p.inertia) for p in out.parts[b]])
+            total = _combined([(p.mass, p.com, p.inertia) for p in out.parts[b]], self.file,
+                              f"<body name={name!r}>")
+            mass, com, inertia = total.mass, total.com, total.inertia
             moving = b > 0 or self.floating
             if moving and mass <= 0.0 and "__" not in name:
                 out.findings.append(Finding("massless_moving_body", name,
@@ -484,3 +487,16 @@ def _unit_axis(a: Attrs) -> Array:
     if norm < MIN_NORM:
         raise a.error(f"axis={a.get('axis')!r} has zero length", "axis", a.get("axis"))
     return axis / norm
+
+
+def _combined(parts: list[tuple[float, Array, Array]], file: str, where: str) -> Part:
+    """The parts' sum (``inertia.combine``), refused when it overflows."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        mass, com, inertia = combine(parts)
+    ok = math.isfinite(mass) and np.all(np.isfinite(com)) and np.all(np.isfinite(inertia))
+    if not ok or mass > MAX_INERTIAL or np.max(np.abs(inertia), initial=0.0) > MAX_INERTIAL:
+        raise ModelError(
+            f"the mass or inertia overflows (|value| > {MAX_INERTIAL:g}: masses, inertias "
+            "or lengths are too large for the dynamics)", file=file, element=where,
+            value=mass)
+    return Part(mass, com, inertia)

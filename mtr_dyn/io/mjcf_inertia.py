@@ -174,6 +174,13 @@ def geom_part(a: Attrs, compiler: Compiler) -> Part | None:
     if shell and kind not in ("sphere", "box"):
         raise a.error(f"shellinertia='true' on a {kind} geom is not supported "
                       "(supported: sphere, box)", "shellinertia", "true")
-    measure, unit_inertia = (_shell if shell else _solid)(kind, size[:3])
-    m = mass if mass is not None else density * measure
-    return Part(m, T[:3, 3].copy(), rotate_inertia(T[:3, :3], unit_inertia * (m / measure)))
+    with np.errstate(over="ignore", under="ignore", invalid="ignore"):
+        measure, unit_inertia = (_shell if shell else _solid)(kind, size[:3])
+        m = mass if mass is not None else density * measure
+        inertia = unit_inertia * (m / measure) if mass is not None else unit_inertia * density
+    if not (measure > 0 and math.isfinite(measure) and math.isfinite(m)
+            and np.all(np.isfinite(inertia))):
+        raise a.error(f"size={a.get('size')!r} (fromto={a.get('fromto')!r}) gives a "
+                      f"{kind} of {'area' if shell else 'volume'} {measure!r}: too small or "
+                      "too large to weigh", "size", a.get("size"))
+    return Part(m, T[:3, 3].copy(), rotate_inertia(T[:3, :3], inertia))
