@@ -216,6 +216,9 @@ ARM = '<body name="arm"><joint name="j"/>{}</body>'
         (_world(ARM.format('<geom size="1"/>'), '<compiler angle="grad"/>'), "<compiler>",
          "grad", "not one of"),
         ("<robot name='x'/>", None, "robot", "expected <mujoco>"),
+        (_world('<body name="a"><joint name="j"/><geom size="1"/></body>'
+                '<body name="b"><joint name="j"/><geom size="1"/></body>'), "<joint name='j'>",
+         ["j"], "duplicate joint names"),
         (_world(ARM.format('<geom type="capsule" fromto="0 0 0 1 0 0" size="1e-200"/>')),
          "<geom #0>", "1e-200", "too small or too large"),
         (_world(ARM.format('<geom size="1" pos="1e200 0 0"/><geom size="1"/>')),

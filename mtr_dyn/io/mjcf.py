@@ -439,6 +439,12 @@ class _Builder:
                                  "floating base is not supported", file=self.file,
                                  element="<compiler>", value=self.compiler.settotalmass)
             self._scale_mass(self.compiler.settotalmass)
+        for kind, names in (("joint", [j.name for j in out.joints]), ("body", out.names)):
+            dup = sorted({n for n in names if names.count(n) > 1})
+            if dup:
+                raise ModelError(f"duplicate {kind} names {dup!r} (MuJoCo refuses them; "
+                                 "joints are matched by name)", file=self.file,
+                                 element=f"<{kind} name={dup[0]!r}>", value=dup)
         bodies, seen = [], set()
         for b, name in enumerate(out.names):
             total = _combined([(p.mass, p.com, p.inertia) for p in out.parts[b]], self.file,
