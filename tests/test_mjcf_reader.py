@@ -29,7 +29,7 @@ from mjcf_compare import (  # noqa: E402
 )
 
 DATA = Path(__file__).parent / "data" / "mjcf"
-FILES = sorted(DATA.glob("*.xml"))
+FILES = sorted(DATA.glob("*.xml")) + [DATA / "nested_include" / "main.xml"]
 BALL = sorted((DATA / "ball").glob("*.xml"))
 
 # Both sides compute the same closed forms in float64; 1e-10 is the bar (the
@@ -259,6 +259,11 @@ def test_include_cycle_and_errors_name_the_included_file() -> None:
         load_mjcf(DATA / "bad" / "includes_bad_part.xml")
     assert info.value.file == str((DATA / "bad" / "part.xml").resolve())
     assert info.value.value == "0 0 x"
+
+
+def test_nested_include_is_found_beside_the_including_file() -> None:
+    r = load_mjcf(DATA / "nested_include" / "main.xml")
+    assert r.joint_names == ("ja", "jb")
 
 
 def test_include_from_text_needs_a_folder() -> None:

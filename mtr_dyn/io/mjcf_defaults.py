@@ -1,8 +1,9 @@
 """MJCF ``<include>`` expansion and ``<default>`` classes.
 
 Includes: ``<include file="x.xml"/>`` is replaced by the children of ``x.xml``'s
-``<mujoco>`` root. The path is taken relative to the main model's folder (MuJoCo's
-rule) and must stay inside it: an absolute path, or one that leaves the folder
+``<mujoco>`` root. The path is taken relative to the main model's folder, else (not
+found there) to the including file's folder, as MuJoCo 4 does; it must stay inside the
+main model's folder: an absolute path, or one that leaves the folder
 (``../``, a symbolic link out), is refused. Every element remembers its file, so an
 error names the included file.
 
@@ -82,7 +83,10 @@ def _included(el: ET.Element, folder: Path, files: Files, depth: int) -> list[ET
             f"includes nest deeper than {MAX_INCLUDE_DEPTH} (a cycle?)",
             file=file, element=where, value=name,
         )
+    # MuJoCo looks in the main model's folder, then in the including file's folder.
     target = (folder / name).resolve()
+    if not target.exists() and file != files.main:
+        target = (Path(file).parent / name).resolve()
     if Path(name).is_absolute() or not target.is_relative_to(folder.resolve()):
         raise ModelError(
             f"file={name!r} leaves the model's folder {str(folder)!r} (includes must stay "
