@@ -19,17 +19,25 @@ The model:
   The frame named after the MJCF body is the MJCF body frame (``robot.frame(name)``
   gives MuJoCo's ``xpos``/``xquat``); centres of mass are in our body frame.
 * Our q equals MuJoCo's qpos for hinge and slide joints: a joint's ``ref`` is folded
-  into its placement. Armature enters ``robot.armature``; ``damping`` and
-  ``frictionloss`` are read into the joint.
+  into its placement; a ball joint's q is MuJoCo's qpos in the order (x, y, z, w).
+  Unnamed bodies and joints are ``body<id>``/``joint<id>`` with MuJoCo's ids.
+* Armature: the joint's, plus ``armature gear²`` of each actuator on it (MuJoCo adds
+  both to D), in ``robot.armature``; ``damping`` and ``frictionloss`` are read into
+  the joint.
 * Mass and inertia: ``<inertial>``, or the geoms as MuJoCo's compiler takes them
   (:mod:`~mtr_dyn.io.mjcf_inertia`), then ``<compiler settotalmass>``.
+* Sites become frames; an attribute MuJoCo does not define on an element the reader
+  interprets is refused (:mod:`~mtr_dyn.io.mjcf_schema`).
 
 Not supported, refused: ``attach``, ``replicate``, ``composite``, ``flexcomp``,
 ``<deformable>`` content, plugins, ``balanceinertia``, ``boundmass``/``boundinertia``,
-``alignfree``, a free joint below the world's children, mesh (plane, height field,
-SDF) geoms whose inertia is needed. Ignored with a finding: tendons and equality
-constraints (they add forces or constraints, not terms of D, C or g), ball-joint
-ranges, a free joint's damping, sites whose name is already a frame's.
+``alignfree``, a free joint below the world's children or beside another one, bodies
+with joints beside a floating base, mesh (plane, height field, SDF) geoms whose inertia
+is needed, tendon armature, actuator armature on a ball, tendon, site or body.
+Ignored with a finding: tendons and equality constraints (they add forces or
+constraints, not terms of D, C or g), ball-joint ranges, a free joint's damping,
+gravcomp, static bodies beside a floating base, sites whose name is already a frame's.
+See :mod:`~mtr_dyn.io.mjcf_sections` for the sections around the tree.
 """
 
 from __future__ import annotations
