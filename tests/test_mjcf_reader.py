@@ -243,6 +243,7 @@ def test_mesh_inertia_is_refused_with_the_reason() -> None:
     err = info.value
     assert err.file == str(path) and "<geom name='shell'>" in err.element
     assert err.value == "mesh" and "mesh inertia" in str(err)
+    assert "file 'm.stl'" in str(err) and "inertia='legacy'" in str(err)
 
 
 @pytest.mark.parametrize("name", ["escape.xml", "absolute.xml"])

@@ -168,6 +168,11 @@ class _Builder:
                              "free body's frame to its inertial frame)", file=self.file,
                              element="<compiler>", value="true")
         self.gravity = read_gravity(root, files) if gravity is None else gravity
+        self.meshes = {  # mesh name -> (file, MuJoCo inertia mode), for messages
+            m.get("name") or Path(m.get("file", "")).stem: (
+                m.get("file", "?"),
+                resolve(m, DEFAULT_CLASS, self.classes, files, "<mesh>").get("inertia", "legacy"))
+            for m in root.findall("asset/mesh")}
         self.mjcf_mass: list[tuple[int, int]] = []  # (our body, index of its part) per body
 
     # --- the tree -------------------------------------------------------------------
@@ -414,7 +419,8 @@ class _Builder:
         for k, (g, T, c) in enumerate(self._children(el, np.eye(4), cls, "geom")):
             gname = g.get("name")
             gwhere = f"{where}/<geom {'name=' + repr(gname) if gname else f'#{k}'}>"
-            part = geom_part(resolve(g, c, self.classes, self.files, gwhere), self.compiler)
+            part = geom_part(resolve(g, c, self.classes, self.files, gwhere), self.compiler,
+                             self.meshes)
             if part is not None:
                 R, p = T[:3, :3], T[:3, 3]
                 parts.append((part.mass, R @ part.com + p, rotate_inertia(R, part.inertia)))

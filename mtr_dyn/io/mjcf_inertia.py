@@ -13,6 +13,7 @@ file, which this reader never opens.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -142,8 +143,13 @@ def _shell(kind: str, s: Array) -> tuple[float, Array]:
     raise NotImplementedError(kind)
 
 
-def geom_part(a: Attrs, compiler: Compiler) -> Part | None:
-    """A geom's contribution to its body's inertia (None if it contributes nothing)."""
+def geom_part(
+    a: Attrs, compiler: Compiler, meshes: Mapping[str, tuple[str, str]] | None = None
+) -> Part | None:
+    """A geom's contribution to its body's inertia (None if it contributes nothing).
+
+    ``meshes`` maps a mesh name to its file and MuJoCo inertia mode (for the message).
+    """
     kind = a.get("type", "sphere")
     if kind not in PRIMITIVES + UNWEIGHABLE:
         raise a.error(f"type={kind!r} is not a MuJoCo geom type", "type", kind)
@@ -157,10 +163,14 @@ def geom_part(a: Attrs, compiler: Compiler) -> Part | None:
     if (mass == 0.0 if mass is not None else density == 0.0):
         return None
     if kind in UNWEIGHABLE:
+        what = "it"
+        if kind == "mesh":
+            file, mode = (meshes or {}).get(a.get("mesh", ""), ("?", "legacy"))
+            what = (f"mesh inertia (mesh {a.get('mesh')!r}, file {file!r}: MuJoCo computes "
+                    f"it from the file with inertia={mode!r})")
         raise a.error(
             f"the inertia of a {kind} geom is needed (its body has no <inertial>, or "
-            "inertiafromgeom='true') and this reader does not compute "
-            f"{'mesh inertia from the mesh file' if kind == 'mesh' else 'it'} "
+            f"inertiafromgeom='true') and this reader does not compute {what} "
             "(give the body an <inertial>, or mass='0' to the geom)",
             "type",
             kind,
