@@ -9,6 +9,7 @@ and inertias in the MJCF body frames, armature, damping, limits and gravity.
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -28,7 +29,7 @@ from mjcf_compare import (  # noqa: E402
 )
 
 DATA = Path(__file__).parent / "data" / "mjcf"
-FILES = sorted(DATA.glob("*.xml"))
+FILES = sorted(DATA.glob("*.xml")) + [DATA / "nested_include" / "main.xml"]
 BALL = sorted((DATA / "ball").glob("*.xml"))
 
 # Both sides compute the same closed forms in float64; 1e-10 is the issue's bar (the
@@ -215,6 +216,15 @@ ARM = '<body name="arm"><joint name="j"/>{}</body>'
         (_world(ARM.format('<geom size="1"/>'), '<compiler angle="grad"/>'), "<compiler>",
          "grad", "not one of"),
         ("<robot name='x'/>", None, "robot", "expected <mujoco>"),
+        (_world('<body name="a"><joint name="j"/><geom size="1"/></body>'
+                '<body name="b"><joint name="j"/><geom size="1"/></body>'), "<joint name='j'>",
+         ["j"], "duplicate joint names"),
+        (_world(ARM.format('<geom type="capsule" fromto="0 0 0 1 0 0" size="1e-200"/>')),
+         "<geom #0>", "1e-200", "too small or too large"),
+        (_world(ARM.format('<geom size="1" pos="1e200 0 0"/><geom size="1"/>')),
+         "<body name='arm'>", pytest.approx(2 * 4 / 3 * math.pi * 1000), "overflows"),
+        (_world(ARM.format('<inertial mass="1e300" pos="0 0 0" diaginertia="1 1 1"/>')),
+         "<body name='arm'>", 1e300, "overflows"),
     ],
 )
 def test_bad_input_names_file_element_and_value(text, element, value, words) -> None:
@@ -233,6 +243,7 @@ def test_mesh_inertia_is_refused_with_the_reason() -> None:
     err = info.value
     assert err.file == str(path) and "<geom name='shell'>" in err.element
     assert err.value == "mesh" and "mesh inertia" in str(err)
+    assert "file 'm.stl'" in str(err) and "inertia='legacy'" in str(err)
 
 
 @pytest.mark.parametrize("name", ["escape.xml", "absolute.xml"])
@@ -249,6 +260,11 @@ def test_include_cycle_and_errors_name_the_included_file() -> None:
         load_mjcf(DATA / "bad" / "includes_bad_part.xml")
     assert info.value.file == str((DATA / "bad" / "part.xml").resolve())
     assert info.value.value == "0 0 x"
+
+
+def test_nested_include_is_found_beside_the_including_file() -> None:
+    r = load_mjcf(DATA / "nested_include" / "main.xml")
+    assert r.joint_names == ("ja", "jb")
 
 
 def test_include_from_text_needs_a_folder() -> None:
@@ -322,3 +338,65 @@ def test_dm_control_models_refused_say_why(path: Path) -> None:
     with pytest.raises(ModelError, match=DM_CONTROL_REFUSED[path.name]) as info:
         load_mjcf(path)
     assert info.value.file == str(path)
+
+
+@pytest.mark.parametrize(
+    ("text", "element", "value"),
+    [
+        (_world('<body name="b"><joint name="j" armture="0.1"/><geom size="1"/></body>'),
+         "<joint name='j'>", "0.1"),
+        (_world(ARM.format('<geom size="1"/>'), '<default><geom dnsity="5"/></default>'),
+         "<default class='main'>/<geom>", "5"),
+        (_world(ARM.format('<geom size="1"/>'), '<default><joint name="x"/></default>'),
+         "<default class='main'>/<joint>", "x"),
+        (_world('<body name="b" poss="1 0 0"><joint name="j"/><geom size="1"/></body>'),
+         "<body name='b'>", "1 0 0"),
+        (_world(ARM.format('<geom size="1"/>'), '<option gravty="0 0 -1"/>'), "<option>",
+         "0 0 -1"),
+    ],
+)
+def test_unknown_attributes_are_refused_not_dropped(text, element, value) -> None:
+    err = _err(text)
+    assert err.element == element and err.value == value and "has no attribute" in str(err)
+
+
+def _mujoco_schema() -> dict[str, set[str]]:
+    """Element path -> attributes, parsed from mujoco.mj_printSchema's text."""
+    import re
+
+    paths: dict[str, set[str]] = {}
+    stack: list[tuple[int, str]] = []
+    current: set[str] = set()
+    for line in mujoco.mj_printSchema(False, False).splitlines():
+        m = re.match(r"^(\s*)(\S+) \(.\)\s*(.*)$", line)
+        if m:
+            indent = len(m.group(1))
+            while stack and stack[-1][0] >= indent:
+                stack.pop()
+            stack.append((indent, m.group(2)))
+            current = paths.setdefault("/".join(n for _, n in stack), set())
+            current.update(m.group(3).split())
+        elif line.strip():
+            current.update(line.split())
+    return paths
+
+
+def test_attribute_lists_are_the_installed_mujocos() -> None:
+    """The reader's lists equal the schema of the MuJoCo installed (a new MuJoCo with new
+    attributes makes this fail, so the lists are looked at again)."""
+    from mtr_dyn.io.mjcf_schema import ATTRIBUTES
+
+    schema = _mujoco_schema()
+    where = {"compiler": "mujoco/compiler", "option": "mujoco/option",
+             "flag": "mujoco/option/flag", "body": "mujoco/(world)body"}
+    for tag in ("compiler", "option", "flag", "body", "inertial", "joint", "freejoint", "geom",
+                "site"):
+        path = where.get(tag, f"mujoco/(world)body/{tag}")
+        assert set(ATTRIBUTES[tag]) == schema[path], tag
+
+
+def test_settotalmass_with_dropped_static_bodies_is_refused() -> None:
+    text = ('<mujoco><compiler settotalmass="3"/><worldbody><body name="post"><geom size="1"/>'
+            '</body><body name="b"><freejoint/><geom size="1"/></body></worldbody></mujoco>')
+    err = _err(text)
+    assert err.element == "<compiler>" and err.value == 3.0 and "settotalmass" in str(err)

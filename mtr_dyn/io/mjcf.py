@@ -19,17 +19,25 @@ The model:
   The frame named after the MJCF body is the MJCF body frame (``robot.frame(name)``
   gives MuJoCo's ``xpos``/``xquat``); centres of mass are in our body frame.
 * Our q equals MuJoCo's qpos for hinge and slide joints: a joint's ``ref`` is folded
-  into its placement. Armature enters ``robot.armature``; ``damping`` and
-  ``frictionloss`` are read into the joint.
+  into its placement; a ball joint's q is MuJoCo's qpos in the order (x, y, z, w).
+  Unnamed bodies and joints are ``body<id>``/``joint<id>`` with MuJoCo's ids.
+* Armature: the joint's, plus ``armature gear²`` of each actuator on it (MuJoCo adds
+  both to D), in ``robot.armature``; ``damping`` and ``frictionloss`` are read into
+  the joint.
 * Mass and inertia: ``<inertial>``, or the geoms as MuJoCo's compiler takes them
   (:mod:`~mtr_dyn.io.mjcf_inertia`), then ``<compiler settotalmass>``.
+* Sites become frames; an attribute MuJoCo does not define on an element the reader
+  interprets is refused (:mod:`~mtr_dyn.io.mjcf_schema`).
 
 Not supported, refused: ``attach``, ``replicate``, ``composite``, ``flexcomp``,
 ``<deformable>`` content, plugins, ``balanceinertia``, ``boundmass``/``boundinertia``,
-``alignfree``, a free joint below the world's children, mesh (plane, height field,
-SDF) geoms whose inertia is needed. Ignored with a finding: tendons and equality
-constraints (they add forces or constraints, not terms of D, C or g), ball-joint
-ranges, a free joint's damping, sites whose name is already a frame's.
+``alignfree``, a free joint below the world's children or beside another one, bodies
+with joints beside a floating base, mesh (plane, height field, SDF) geoms whose inertia
+is needed, tendon armature, actuator armature on a ball, tendon, site or body.
+Ignored with a finding: tendons and equality constraints (they add forces or
+constraints, not terms of D, C or g), ball-joint ranges, a free joint's damping,
+gravcomp, static bodies beside a floating base, sites whose name is already a frame's.
+See :mod:`~mtr_dyn.io.mjcf_sections` for the sections around the tree.
 """
 
 from __future__ import annotations
@@ -46,7 +54,7 @@ from numpy.typing import NDArray
 
 from ..errors import ModelError
 from ..inertia import combine, inertia_findings, rotate_inertia
-from ..model import DEFAULT_GRAVITY, MOVABLE_KINDS, Body, Finding, Frame, Joint, Robot, transform
+from ..model import MOVABLE_KINDS, Body, Finding, Frame, Joint, Robot, transform
 from ..rotations import matrix_from_axis_angle
 from .mjcf_defaults import (
     DEFAULT_CLASS,
@@ -58,16 +66,14 @@ from .mjcf_defaults import (
 )
 from .mjcf_frames import MIN_NORM, Attrs, Compiler, pose, read_compiler
 from .mjcf_inertia import Part, geom_frame, geom_part, inertial
+from .mjcf_sections import actuator_armature, check_sections, name_of, raw, read_gravity
 from .urdf import decode_xml, parse_xml, read_urdf_bytes
+from .urdf_elements import MAX_INERTIAL
 
 Array = NDArray[np.float64]
 
 __all__ = ["load_mjcf", "robot_from_mjcf_text"]
 
-REFUSED = ("attach", "replicate", "composite", "flexcomp", "plugin")
-IGNORED_TOP = ("size", "visual", "statistic", "custom", "extension", "asset", "contact",
-               "actuator", "sensor", "keyframe", "compiler", "option", "default", "worldbody")
-WITH_FINDING_TOP = ("tendon", "equality")
 JOINT_TYPES = ("hinge", "slide", "ball", "free")
 _KIND = {"hinge": "revolute", "slide": "prismatic", "ball": "ball"}
 
@@ -116,14 +122,6 @@ def robot_from_mjcf_text(
     return _Builder(root, files, gravity).build()
 
 
-def _raw(el: ET.Element, files: Files, where: str) -> Attrs:
-    return Attrs(files.of(el), where, el.tag, dict(el.attrib), {})
-
-
-def _name(el: ET.Element) -> str:
-    return f"<{el.tag} name={el.get('name')!r}>" if el.get("name") else f"<{el.tag}>"
-
-
 @dataclass
 class _Place:
     """Where an MJCF body's frame lives in our model: our body, and the pose in it."""
@@ -158,9 +156,9 @@ class _Builder:
         self.joint_ids = 0
         self.floating = False
         self.classes: Classes = read_defaults(root, files)
-        self._check_elements()
+        self.out.findings += check_sections(root, files, self.classes)
         self.compiler: Compiler = read_compiler(
-            [_raw(el, files, "<compiler>") for el in root.findall("compiler")])
+            [raw(el, files, "<compiler>") for el in root.findall("compiler")])
         for key in ("boundmass", "boundinertia"):
             if getattr(self.compiler, key) > 0:
                 raise ModelError(f"<compiler {key}> is not supported", file=self.file,
@@ -169,53 +167,13 @@ class _Builder:
             raise ModelError("<compiler alignfree='true'> is not supported (it moves the "
                              "free body's frame to its inertial frame)", file=self.file,
                              element="<compiler>", value="true")
-        self.gravity = self._gravity() if gravity is None else gravity
+        self.gravity = read_gravity(root, files) if gravity is None else gravity
+        self.meshes = {  # mesh name -> (file, MuJoCo inertia mode), for messages
+            m.get("name") or Path(m.get("file", "")).stem: (
+                m.get("file", "?"),
+                resolve(m, DEFAULT_CLASS, self.classes, files, "<mesh>").get("inertia", "legacy"))
+            for m in root.findall("asset/mesh")}
         self.mjcf_mass: list[tuple[int, int]] = []  # (our body, index of its part) per body
-
-    # --- checks of the whole file -------------------------------------------------
-    def _check_elements(self) -> None:
-        for el in self.root:
-            if el.tag == "tendon":
-                self._tendon_armature(el)
-            if el.tag in WITH_FINDING_TOP and len(el):
-                self.out.findings.append(Finding(
-                    f"ignored_{el.tag}", None,
-                    f"<{el.tag}> with {len(el)} elements ignored: it adds forces or "
-                    "constraints, not terms of D, C or g"))
-            elif el.tag == "deformable" and len(el):
-                raise ModelError("<deformable> (flex, skin) is not supported",
-                                 file=self.files.of(el), element="<deformable>")
-            elif el.tag not in IGNORED_TOP + WITH_FINDING_TOP + ("deformable",):
-                raise ModelError(f"<{el.tag}> is not an MJCF section", file=self.files.of(el),
-                                 element=f"<{el.tag}>", value=el.tag)
-        for el in (e for w in self.root.findall("worldbody") for e in w.iter()):
-            if el.tag in REFUSED:
-                raise ModelError(
-                    f"<{el.tag}> is not supported by this reader (expand it first, e.g. "
-                    "load the file in MuJoCo and save it with mj_saveLastXML)",
-                    file=self.files.of(el), element=_name(el), value=el.tag)
-
-    def _tendon_armature(self, section: ET.Element) -> None:
-        """A tendon's armature adds ``armature Jᵀ J`` to D (J the tendon's Jacobian):
-        refused, since it is not a per-dof armature."""
-        for k, el in enumerate(section):
-            label = f"name={el.get('name')!r}" if el.get("name") else f"#{k}"
-            a = resolve(el, DEFAULT_CLASS, self.classes, self.files, f"<tendon>/<{el.tag} {label}>")
-            if a.nonnegative("armature", 0.0) > 0.0:
-                raise a.error("tendon armature is not supported (it adds armature Jᵀ J of "
-                              "the tendon's Jacobian to D)", "armature", a.get("armature"))
-
-    def _gravity(self) -> Sequence[float]:
-        g: Sequence[float] = DEFAULT_GRAVITY
-        for el in self.root.findall("option"):
-            a = _raw(el, self.files, "<option>")
-            if a.get("gravity") is not None:
-                g = tuple(a.floats("gravity", 3, None))
-            for flag in el.findall("flag"):
-                fa = _raw(flag, self.files, "<option>/<flag>")
-                if fa.choice("gravity", "enable", ("enable", "disable")) == "disable":
-                    g = (0.0, 0.0, 0.0)
-        return g
 
     # --- the tree -------------------------------------------------------------------
     def build(self) -> Robot:
@@ -229,7 +187,7 @@ class _Builder:
         for j in nested:
             if id(j) not in top_free:
                 raise ModelError("a free joint must be in a body directly under <worldbody>",
-                                 file=self.files.of(j), element=_name(j), value=j.get("name"))
+                                 file=self.files.of(j), element=name_of(j), value=j.get("name"))
         if len(free) > 1:
             names = [el.get("name") for el, _, _ in free]
             raise ModelError(f"{len(free)} free bodies {names!r}: at most one free joint "
@@ -261,7 +219,7 @@ class _Builder:
             if child.tag == tag:
                 found.append((child, T, cls))
             elif child.tag == "frame":
-                a = _raw(child, self.files, _name(child))
+                a = raw(child, self.files, name_of(child))
                 sub = child.get("childclass", cls)
                 if sub not in self.classes:
                     raise a.error(f"childclass={sub!r} names no <default class>",
@@ -290,7 +248,7 @@ class _Builder:
             raise ModelError(
                 "a body with joints under the world beside the floating base is not "
                 "supported (our model has one root)", file=self.files.of(el),
-                element=_name(el), value=el.get("name"))
+                element=name_of(el), value=el.get("name"))
         n = sum(1 for _ in el.iter("body"))
         self.body_ids += n
         self.out.findings.append(Finding(
@@ -316,7 +274,7 @@ class _Builder:
         self.body_ids += 1
         name = el.get("name") or f"body{body_id}"
         where = f"<body name={name!r}>"
-        a = _raw(el, self.files, where)
+        a = raw(el, self.files, where)
         sub = el.get("childclass", cls)
         if sub not in self.classes:
             raise a.error(f"childclass={sub!r} names no <default class>", "childclass", sub)
@@ -327,7 +285,7 @@ class _Builder:
         for j, _, _ in self._children(el, np.eye(4), sub, "joint"):
             if j not in el:
                 raise ModelError("a <joint> inside a <frame> is not supported",
-                                 file=self.files.of(j), element=f"{where}/<frame>/{_name(j)}")
+                                 file=self.files.of(j), element=f"{where}/<frame>/{name_of(j)}")
         T0 = parent.X @ T_frame @ pose(a, self.compiler)
         joints = [j for j in el if j.tag in ("joint", "freejoint")]
         if not joints:
@@ -411,7 +369,7 @@ class _Builder:
             raise ModelError("a free joint must be the only joint of a body directly under "
                              "<worldbody>", file=self.files.of(jel), element=jwhere, value=jname)
         if jel.tag == "freejoint":
-            a = _raw(jel, self.files, jwhere)  # <freejoint> takes no defaults (MuJoCo)
+            a = raw(jel, self.files, jwhere)  # <freejoint> takes no defaults (MuJoCo)
             armature = damping = 0.0
         else:
             a = resolve(jel, cls, self.classes, self.files, jwhere)
@@ -453,21 +411,22 @@ class _Builder:
         mode = self.compiler.inertiafromgeom
         inert = el.find("inertial")
         if inert is not None and mode != "true":
-            return inertial(_raw(inert, self.files, f"{where}/<inertial>"), self.compiler)
+            part = inertial(raw(inert, self.files, f"{where}/<inertial>"), self.compiler)
+            return _combined([(part.mass, part.com, part.inertia)], self.files.of(el), where)
         if mode == "false":
             return None
         parts = []
         for k, (g, T, c) in enumerate(self._children(el, np.eye(4), cls, "geom")):
             gname = g.get("name")
             gwhere = f"{where}/<geom {'name=' + repr(gname) if gname else f'#{k}'}>"
-            part = geom_part(resolve(g, c, self.classes, self.files, gwhere), self.compiler)
+            part = geom_part(resolve(g, c, self.classes, self.files, gwhere), self.compiler,
+                             self.meshes)
             if part is not None:
                 R, p = T[:3, :3], T[:3, 3]
                 parts.append((part.mass, R @ part.com + p, rotate_inertia(R, part.inertia)))
         if not parts:
             return None
-        mass, com, inertia = combine(parts)
-        return Part(mass, com, inertia)
+        return _combined(parts, self.files.of(el), where)
 
     def _sites(self, el: ET.Element, place: _Place, T: Array, cls: str,
                where: str = "<worldbody>") -> None:
@@ -484,12 +443,27 @@ class _Builder:
     # --- the Robot --------------------------------------------------------------------
     def _robot(self) -> Robot:
         out = self.out
-        self._actuator_armature()
+        for row, extra in actuator_armature(self.root, self.files, self.classes, out.joints,
+                                            self.floating):
+            out.armature[row] += extra
         if self.compiler.settotalmass > 0:
+            if any(f.kind == "static_body_dropped" for f in out.findings):
+                # MuJoCo's total counts the dropped bodies, whose mass is not computed
+                raise ModelError("settotalmass with bodies welded to the world beside a "
+                                 "floating base is not supported", file=self.file,
+                                 element="<compiler>", value=self.compiler.settotalmass)
             self._scale_mass(self.compiler.settotalmass)
+        for kind, names in (("joint", [j.name for j in out.joints]), ("body", out.names)):
+            dup = sorted({n for n in names if names.count(n) > 1})
+            if dup:
+                raise ModelError(f"duplicate {kind} names {dup!r} (MuJoCo refuses them; "
+                                 "joints are matched by name)", file=self.file,
+                                 element=f"<{kind} name={dup[0]!r}>", value=dup)
         bodies, seen = [], set()
         for b, name in enumerate(out.names):
-            mass, com, inertia = combine([(p.mass, p.com, p.inertia) for p in out.parts[b]])
+            total = _combined([(p.mass, p.com, p.inertia) for p in out.parts[b]], self.file,
+                              f"<body name={name!r}>")
+            mass, com, inertia = total.mass, total.com, total.inertia
             moving = b > 0 or self.floating
             if moving and mass <= 0.0 and "__" not in name:
                 out.findings.append(Finding("massless_moving_body", name,
@@ -515,31 +489,6 @@ class _Builder:
                      armature=np.array(out.armature), findings=tuple(out.findings),
                      source=self.file)
 
-    def _actuator_armature(self) -> None:
-        """Actuator ``armature`` (a rotor's reflected inertia): MuJoCo adds
-        ``armature gear²`` to the dof of a hinge or slide joint transmission."""
-        rows, start = {}, 6 if self.floating else 0
-        for joint in self.out.joints:
-            rows[joint.name] = (start, joint.kind)
-            start += 3 if joint.kind == "ball" else 1
-        for section in self.root.findall("actuator"):
-            for k, el in enumerate(section):
-                label = f"name={el.get('name')!r}" if el.get("name") else f"#{k}"
-                where = f"<actuator>/<{el.tag} {label}>"
-                a = resolve(el, DEFAULT_CLASS, self.classes, self.files, where)
-                armature = a.nonnegative("armature", 0.0)
-                if armature == 0.0:
-                    continue
-                target = a.get("joint") or a.get("jointinparent")
-                if target is None or target not in rows or rows[target][1] == "ball":
-                    what = (f"joint {target!r}" if target else "a tendon, site or body "
-                            "transmission")
-                    raise a.error(f"actuator armature on {what} is not supported (only on "
-                                  "a hinge or slide joint)", "armature", a.get("armature"))
-                gear = a.some_floats("gear", 1, 6)
-                g = 1.0 if gear is None else float(gear[0])
-                self.out.armature[rows[target][0]] += armature * g * g
-
     def _scale_mass(self, total: float) -> None:
         """``<compiler settotalmass>``: every body's mass and inertia times one factor."""
         current = sum(self.out.parts[b][i].mass for b, i in self.mjcf_mass)
@@ -558,3 +507,16 @@ def _unit_axis(a: Attrs) -> Array:
     if norm < MIN_NORM:
         raise a.error(f"axis={a.get('axis')!r} has zero length", "axis", a.get("axis"))
     return axis / norm
+
+
+def _combined(parts: list[tuple[float, Array, Array]], file: str, where: str) -> Part:
+    """The parts' sum (``inertia.combine``), refused when it overflows."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        mass, com, inertia = combine(parts)
+    ok = math.isfinite(mass) and np.all(np.isfinite(com)) and np.all(np.isfinite(inertia))
+    if not ok or mass > MAX_INERTIAL or np.max(np.abs(inertia), initial=0.0) > MAX_INERTIAL:
+        raise ModelError(
+            f"the mass or inertia overflows (|value| > {MAX_INERTIAL:g}: masses, inertias "
+            "or lengths are too large for the dynamics)", file=file, element=where,
+            value=mass)
+    return Part(mass, com, inertia)
