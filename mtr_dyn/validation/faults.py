@@ -43,7 +43,7 @@ from numpy.typing import NDArray
 from .. import validation as cc
 from ..jacobian import point_jacobian_batch
 from ..kinematics import Kinematics, forward_kinematics_batch
-from ..model import Body, Robot
+from ..model import DEFAULT_GRAVITY, Body, Robot
 from . import evaluate, sources
 
 Array = NDArray[np.float64]
@@ -337,6 +337,16 @@ class Fault:
     patch: Callable[[], contextlib.AbstractContextManager]
 
 
+def _mjcf_quat_xyzw() -> contextlib.AbstractContextManager:
+    from ..io import mjcf_frames
+
+    def wrong(q: Array) -> Array:
+        return mjcf_frames_original(np.roll(np.asarray(q, dtype=float), 1))
+
+    mjcf_frames_original = mjcf_frames.quat_wxyz_to_matrix
+    return _patched(mjcf_frames, "quat_wxyz_to_matrix", wrong)
+
+
 _DYN = ("mass_matrix", "inverse_dynamics", "forward_dynamics", "kinetic_energy")
 _BIAS = ("coriolis", "bias_forces", "inverse_dynamics", "forward_dynamics")
 _GRAV = ("gravity", "bias_forces", "inverse_dynamics", "forward_dynamics", "potential_energy")
@@ -429,6 +439,22 @@ FAULTS: tuple[Fault, ...] = (
         ("a1",),
         ("mass_matrix", "gravity", "jacobian"),
         _conventions_patch("index_by_name", _index_by_position),
+    ),
+    Fault(
+        "mjcf_quat_xyzw",
+        "an MJCF quat read as (x, y, z, w) where MuJoCo writes (w, x, y, z), in our "
+        "MJCF reader (body frames and inertial axes)",
+        ("mtr_dyn/spherical_pendulums",),
+        ("mass_matrix", "gravity", "jacobian"),
+        _mjcf_quat_xyzw,
+    ),
+    Fault(
+        "loader_root_rotation_ignored",
+        "the as-loaded model rebuilt without the rotation human's loader gives its "
+        "free-flyer placement (gravity left in the URDF's axes)",
+        ("human (as loaded)",),
+        _GRAV,
+        _model_fault(lambda robot: robot.replace(gravity=np.array(DEFAULT_GRAVITY))),
     ),
 )
 
@@ -524,6 +550,8 @@ def _summary(res: cc.RobotResult, extra: Sequence[cc.Comparison]) -> dict[str, A
 
 def _check(src: cc.RobotSource, samples: int, seed: int, with_pinv: bool) -> dict[str, Any]:
     res = cc.check_robot(src, samples, seed)
+    # The pseudo-inverse is compared against Pinocchio built from a URDF.
+    with_pinv = with_pinv and src.source not in (sources.MJCF, sources.AS_LOADED)
     extra = [pinv_comparison(src, samples, seed)] if with_pinv else []
     return _summary(res, extra)
 
@@ -584,3 +612,9 @@ __all__ = [
     "run_baseline",
     "run_fault_injection",
 ]
+
+
+# The ball fault joins the table on the shipped MJCF model with ball joints.
+FAULTS = FAULTS + tuple(
+    dataclasses.replace(f, robots=("mtr_dyn/spherical_pendulums",)) for f in BALL_FAULTS
+)

@@ -15,8 +15,8 @@
       <body name="lower" pos="0.03 0 -0.5" euler="0.2 -0.1 0.3">
         <joint name="elbow" type="ball" pos="0 0.02 0" armature="0.005"/>
         <inertial pos="0 0.01 -0.2" mass="1.2" fullinertia="0.02 0.025 0.01 0.001 -0.002 0.0015"/>
-        <body name="hand" pos="0 0 -0.4">
-          <joint name="wrist" type="hinge" axis="0.3 0.4 0.866" armature="0.002"/>
+        <body name="hand" pos="0 0 -0.4" axisangle="0.6 0.8 0 0.7">
+          <joint name="wrist" type="hinge" axis="0 0 1" armature="0.002"/>
           <inertial pos="0.01 0 -0.05" mass="0.4" diaginertia="0.002 0.0015 0.001"/>
         </body>
       </body>
