@@ -37,7 +37,16 @@ from .results import (
 )
 from .run import run_checks
 from .sampling import robot_seed, sample_states
-from .sources import RobotSource, load_source_model, standard_sources, textbook_sources
+from .sources import (
+    RobotSource,
+    as_loaded_sources,
+    default_sources,
+    load_source_model,
+    mjcf_sources,
+    sources_by_name,
+    standard_sources,
+    textbook_sources,
+)
 
 __all__ = [
     "DYNAMIC_QUANTITIES",
@@ -50,17 +59,21 @@ __all__ = [
     "FindingRecord",
     "RobotResult",
     "RobotSource",
+    "as_loaded_sources",
     "check_robot",
     "compare",
+    "default_sources",
     "evaluate_engine",
     "evaluate_ours",
     "jacobian_links",
     "load_source_model",
+    "mjcf_sources",
     "quantity_floors",
     "results_document",
     "robot_seed",
     "run_checks",
     "sample_states",
+    "sources_by_name",
     "standard_sources",
     "textbook_sources",
     "versions",
