@@ -24,6 +24,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+from mtr_dyn.console import WrittenOutputs, counts_text, reporter
 from mtr_dyn.errors import MtrDynError
 
 EXIT_OK, EXIT_DISAGREE, EXIT_BAD_INPUT = 0, 1, 2
@@ -45,7 +46,6 @@ def default_jobs(samples: int) -> int:
     return 1 if samples < PARALLEL_FROM_SAMPLES else max(1, os.cpu_count() or 1)
 
 
-STATUSES = ("agree", "disagree", "vacuous", "error")
 
 
 def _engine_view(src: Any) -> dict[str, str]:
@@ -178,30 +178,6 @@ def _unique(items: Sequence[str]) -> list[str]:
     return list(dict.fromkeys(items))
 
 
-def _reporter(total: int, stream: Any) -> tuple[Callable[[dict[str, Any]], None], Callable]:
-    """Prints one summary line per robot as it finishes; a tqdm bar on a terminal."""
-    bar = None
-    if sys.stderr.isatty():
-        try:
-            from tqdm import tqdm
-
-            bar = tqdm(total=total, file=sys.stderr, unit="robot", leave=False)
-        except ImportError:
-            bar = None
-
-    def step(row: dict[str, Any]) -> None:
-        line = summary_line(row)
-        if bar is not None and stream is sys.stderr:
-            bar.write(line, file=sys.stderr)
-        else:
-            print(line, file=stream, flush=True)
-        if bar is not None:
-            bar.set_postfix_str(row["name"][:30])
-            bar.update(1)
-
-    return step, (bar.close if bar is not None else (lambda: None))
-
-
 def run_selected(
     args: argparse.Namespace, stream: Any = None
 ) -> tuple[dict[str, Any], float]:
@@ -217,7 +193,7 @@ def run_selected(
         work = Path(args.work_dir) if args.work_dir else Path(tmp)
         sources = _sources(args, work)
         t0 = time.perf_counter()
-        step, close = _reporter(len(sources), stream) if stream else (None, lambda: None)
+        step, close = reporter(len(sources), stream) if stream else (None, lambda: None)
         try:
             robots = run_checks(
                 sources,
@@ -234,73 +210,12 @@ def run_selected(
     return doc, time.perf_counter() - t0
 
 
-def summary_line(r: dict[str, Any]) -> str:
-    """One line per robot: status, worst relative error per pair, what was not compared.
-
-    A pair shows ``(k/9)`` when only k of the 9 quantities were compared, and ``–``
-    when none was: a worst error over nothing is not 0.
-    """
-    from mtr_dyn.validation import PAIRS, QUANTITIES
-
-    worst: dict[str, float] = {}
-    count: dict[str, int] = {}
-    for c in r["comparisons"]:
-        worst[c["pair"]] = max(worst.get(c["pair"], 0.0), c["max_rel"])
-        count[c["pair"]] = count.get(c["pair"], 0) + 1
-    parts = []
-    if r["status"] != "error" or r["comparisons"]:
-        for p in PAIRS:
-            n = count.get(p, 0)
-            if not n:
-                parts.append(f"{p}=–")
-                continue
-            frac = "" if n == len(QUANTITIES) else f"({n}/{len(QUANTITIES)})"
-            parts.append(f"{p}={worst[p]:.1e}{frac}")
-    # One line per robot: engine messages may span lines.
-    tail = "  " + " ".join(str(r["error"]).split()) if r.get("error") else ""
-    failed = sorted({c["quantity"] for c in r["comparisons"] if not c["passed"]})
-    if failed:
-        tail += "  failed: " + ",".join(failed)
-    # Pairs with an engine missing already show "–"; list what two engines had but
-    # could not be compared (non-finite, zero by construction).
-    skipped = sorted(
-        {n["quantity"] for n in r.get("not_compared", []) if "gave no values" not in n["reason"]}
-    )
-    if skipped and r["status"] != "vacuous" and r["comparisons"]:
-        tail += "  not compared: " + ",".join(skipped)
-    return f"{r['name']:28s} {r['status']:9s} {'  '.join(parts)}{tail}".rstrip()
-
-
-def _counts(doc: dict[str, Any]) -> str:
-    counts = {s: sum(r["status"] == s for r in doc["robots"]) for s in STATUSES}
-    return ", ".join(f"{n} {s}" for s, n in counts.items() if n or s != "vacuous")
-
-
 def _exit_code(doc: dict[str, Any]) -> int:
     return EXIT_OK if all(r["status"] == "agree" for r in doc["robots"]) else EXIT_DISAGREE
 
 
 def _json_text(doc: dict[str, Any]) -> str:
     return json.dumps(doc, indent=1, allow_nan=False, default=str)
-
-
-class _Written:
-    """What this run has written, for a Ctrl-C message that says only what is true."""
-
-    def __init__(self) -> None:
-        self.paths: list[str] = []
-        self.writing: str | None = None  # an output being replaced (atomically)
-
-    def message(self) -> str:
-        head = "mtr-dyn: interrupted; "
-        if self.writing:
-            return head + (
-                f"{self.writing} is either the previous one or the complete new one "
-                "(each output is replaced atomically)"
-            )
-        if not self.paths:
-            return head + "nothing was written (files of earlier runs are unchanged)"
-        return head + "complete files written: " + ", ".join(self.paths)
 
 
 def _cmd_check(args: argparse.Namespace) -> int:
@@ -313,7 +228,7 @@ def _cmd_check(args: argparse.Namespace) -> int:
     # With the JSON on stdout, the per-robot lines go to stderr.
     stream = sys.stderr if to_stdout else sys.stdout
     doc, seconds = run_selected(args, stream)
-    print(f"# {len(doc['robots'])} robots in {seconds:.1f} s: {_counts(doc)}", file=stream)
+    print(f"# {len(doc['robots'])} robots in {seconds:.1f} s: {counts_text(doc)}", file=stream)
     if to_stdout:
         sys.stdout.write(_json_text(doc) + "\n")
     elif args.json is not None:
@@ -342,7 +257,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
     args.written.paths.append(str(index))
     print(
         f"wrote {index} ({index.stat().st_size / 1024:.0f} KiB) for {len(doc['robots'])} "
-        f"robots in {seconds:.1f} s: {_counts(doc)}"
+        f"robots in {seconds:.1f} s: {counts_text(doc)}"
     )
     return _exit_code(doc) if args.strict else EXIT_OK
 
@@ -357,7 +272,6 @@ def _cmd_references(args: argparse.Namespace) -> int:
     if args.action == "update":
         return references.update(directory, args.robot or None)
     return references.verify(directory, args.robot or None)
-
 
 
 def _add_selection(p: argparse.ArgumentParser) -> None:
@@ -545,7 +459,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             _check_selection(parser, args)
     except SystemExit as exc:  # argparse: bad options are bad input
         return int(exc.code) if isinstance(exc.code, int) else EXIT_BAD_INPUT
-    args.written = _Written()
+    args.written = WrittenOutputs()
     func: Callable[[argparse.Namespace], int] = args.func
     try:
         return func(args)
