@@ -33,17 +33,21 @@ EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE, what a shell reports
 #: Largest --samples: the per-robot memory guard of the check (MAX_CHECK_BYTES) bounds
 #: big robots further; past this even a 2-dof arm spends minutes in Python loops.
 MAX_SAMPLES = 100_000
-#: Default --jobs, chosen from measurements on 2 cores (77 robots, median of 3 runs):
-#: at 10 samples `check` took 5.2 s with --jobs 1 and 4.7 s with --jobs 2, and `report`
-#: 8.7 s and 9.2 s: a wash, since each spawned worker first imports Pinocchio and MuJoCo
-#: (~1.5 s) and most robots take 20-100 ms. At 100 samples `check` took 14.7 s and
-#: 11.1 s. So: one process below PARALLEL_FROM_SAMPLES samples, every core from there.
-PARALLEL_FROM_SAMPLES = 50
+#: Default --jobs, chosen from measurements on 2 quiet cores. Each spawned worker first
+#: imports Pinocchio and MuJoCo (~1.5 s), and most robots take 20-100 ms, so the pool pays
+#: only for enough work. 77 robots x 10 samples: `check` 5.2 s with --jobs 1 and 4.7 s
+#: with 2, `report` 8.7 s and 9.2 s (a wash). 151 robots x 10 samples (as-loaded and MJCF
+#: rows added): `check` 10.2 s and 8.8 s, `report` 22.2 s and 20.6 s. 77 x 100: `check`
+#: 14.7 s and 11.1 s. One robot: no pool. So every core from PARALLEL_FROM_WORK
+#: robot-samples, one process below.
+PARALLEL_FROM_WORK = 1000
 
 
-def default_jobs(samples: int) -> int:
-    """Worker processes when --jobs is not given (see PARALLEL_FROM_SAMPLES)."""
-    return 1 if samples < PARALLEL_FROM_SAMPLES else max(1, os.cpu_count() or 1)
+def default_jobs(samples: int, robots: int) -> int:
+    """Worker processes when --jobs is not given (see PARALLEL_FROM_WORK)."""
+    if robots < 2 or samples * robots < PARALLEL_FROM_WORK:
+        return 1
+    return max(1, os.cpu_count() or 1)
 
 
 
@@ -199,7 +203,7 @@ def run_selected(
                 sources,
                 args.samples,
                 args.seed,
-                jobs=args.jobs or default_jobs(args.samples),
+                jobs=args.jobs or default_jobs(args.samples, len(sources)),
                 fix_inertias=args.fix_inertias,
                 progress=step,
             )
@@ -316,9 +320,9 @@ def _add_selection(p: argparse.ArgumentParser) -> None:
         "--jobs",
         type=_bounded_int(1, 256),
         default=None,
-        help=f"worker processes (default: 1 below {PARALLEL_FROM_SAMPLES} samples, where "
-        "starting workers that each import the engines costs what they save; else the "
-        "number of cores)",
+        help=f"worker processes (default: one process below {PARALLEL_FROM_WORK} robots x "
+        "samples, where starting workers that each import the engines costs what they save; "
+        "else the number of cores)",
     )
     p.add_argument(
         "--fix-inertias",

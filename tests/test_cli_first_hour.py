@@ -346,8 +346,9 @@ def test_a_10000_link_chain_is_an_error_row_not_a_crash(tmp_path, capsys) -> Non
 
 def test_default_jobs_follows_the_measured_rule(monkeypatch) -> None:
     monkeypatch.setattr(os, "cpu_count", lambda: 2)
-    assert cli.default_jobs(10) == 1
-    assert cli.default_jobs(cli.PARALLEL_FROM_SAMPLES) == 2
+    assert cli.default_jobs(10, 77) == 1
+    assert cli.default_jobs(10, 151) == 2
+    assert cli.default_jobs(10**5, 1) == 1  # one robot: no pool to fill
     assert cli.build_parser().parse_args(["check"]).jobs is None  # resolved per run
 
 
