@@ -94,13 +94,17 @@ def _cmd_robots(args: argparse.Namespace) -> int:
         for record in records:
             print(record.name)
         return EXIT_OK
+    from mtr_dyn.validation.sources import as_loaded_sources, mjcf_sources
+
     with_urdf = sum(r.urdf_path is not None for r in records)
     n_textbook = len(textbook_arms())
+    n_loaded, n_mjcf = len(as_loaded_sources()), len(mjcf_sources())
     print(
         f"# example-robot-data {robot_data_version()}: {len(records)} robots, {with_urdf} with "
-        f"a URDF; `mtr-dyn check` checks those {with_urdf} and the {n_textbook} textbook arms "
-        f"({with_urdf + n_textbook} robots). Engine columns: nq/nv of the model each builds "
-        "from the URDF, or why it refused"
+        f"a URDF; `mtr-dyn check` checks those {with_urdf}, the {n_textbook} textbook arms, "
+        f"{n_loaded} robots as their loaders return them and {n_mjcf} MJCF models "
+        f"({with_urdf + n_textbook + n_loaded + n_mjcf} robots). Engine columns: nq/nv of the "
+        "model each builds from the URDF, or why it refused"
     )
     sources = {s.name: s for s in standard_sources()}
     for r in records:

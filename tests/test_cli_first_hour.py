@@ -281,15 +281,18 @@ def test_textbook_files_go_to_a_temporary_folder(tmp_path, monkeypatch) -> None:
     assert (keep / "textbook" / "puma560.urdf").is_file()
 
 
-def test_robots_header_counts_what_check_checks(capsys, monkeypatch) -> None:
+def test_robots_header_counts_what_check_checks(capsys, monkeypatch, tmp_path) -> None:
     monkeypatch.setattr(cli, "_engine_view", lambda src: {"mtr_dyn": "1/1"})
     assert main(["robots"]) == 0
     lines = capsys.readouterr().out.splitlines()
     header, rows = lines[0], lines[1:]
     from mtr_dyn.io.textbook import textbook_arms
+    from mtr_dyn.validation.sources import default_sources
 
-    checked = sum("SDF only" not in r for r in rows) + len(textbook_arms())
-    assert f"({checked} robots)" in header
+    assert sum("SDF only" not in r for r in rows) + len(textbook_arms()) < len(
+        default_sources(tmp_path)
+    )
+    assert f"({len(default_sources(tmp_path))} robots)" in header
     # The SDF-only row's note starts in the column of the others' engine view.
     cassie = next(r for r in rows if r.startswith("cassie"))
     ur5 = next(r for r in rows if r.startswith("ur5 "))
