@@ -153,7 +153,11 @@ def _sources(args: argparse.Namespace, work_dir: Path) -> list[Any]:
     if args.as_loaded:
         from mtr_dyn.validation.sources import as_loaded_sources
 
-        out += as_loaded_sources(_unique(args.as_loaded))
+        loaded = as_loaded_sources(_unique(args.as_loaded))
+        missing = sorted(set(args.as_loaded) - {s.robot for s in loaded})
+        if missing:  # e.g. cassie: its loader reads an SDF, ours reads URDF
+            raise MtrDynError(f"--as-loaded {', '.join(missing)}: no URDF to rebuild it from")
+        out += loaded
     for item in _unique(args.mjcf or []):
         out.append(_mjcf_source(item))
     if getattr(args, "textbook", False):

@@ -382,3 +382,9 @@ def test_references_verify_counts_engine_output_instead_of_printing_it(
     out, err = capfd.readouterr()
     assert "native noise" not in err
     assert "an engine printed 1x: native noise from an engine" in out
+
+
+def test_as_loaded_without_a_urdf_is_bad_input(no_run, capsys) -> None:
+    """cassie ships only an SDF: --as-loaded cassie must not fall back to the default set."""
+    assert main(["check", "--as-loaded", "cassie"]) == 2
+    assert "cassie" in capsys.readouterr().err
