@@ -21,7 +21,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from strategies import robots, states
 
-from mtr_dyn import _grouping, fastpath
+from mtr_dyn import _grouping, fastpath, numpy_plan
 from mtr_dyn import dynamics as dyn
 from mtr_dyn.kinematics import forward_kinematics_batch
 from mtr_dyn.model import Robot
@@ -368,8 +368,8 @@ def test_numpy_passes_and_index_scatter_change_nothing(data: st.DataObject) -> N
     q, _ = configuration(robot, q)
     small = robot_from_urdf_text(urdf, robot.floating_base)
     with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(fastpath, "_WORK_BYTES_MAX", 1)
-        mp.setattr(fastpath, "_FLAT_MAX", 0)
+        mp.setattr(numpy_plan, "_WORK_BYTES_MAX", 1)
+        mp.setattr(numpy_plan, "_FLAT_MAX", 0)
         assert fastpath.plan(small).max_states == 1
         assert all(g.flat is None for g in fastpath.plan(small).groups)
     fD, fb = _scales(robot, q, v, a)
