@@ -86,8 +86,25 @@ def _expand(starts: Sequence[int], sizes: Sequence[int]) -> list[int]:
     return [s + i for s, n in zip(starts, sizes, strict=True) for i in range(n)]
 
 
+class _JointSizes:
+    """``joint_nq``/``joint_nv`` of a layout with ``joint_names`` and ``ball`` fields."""
+
+    joint_names: tuple[str, ...]
+    ball: tuple[bool, ...]
+
+    @property
+    def joint_nq(self) -> list[int]:
+        """Our q entries per joint (1, or 4 for a ball joint)."""
+        return _joint_sizes(len(self.joint_names), self.ball)[0]
+
+    @property
+    def joint_nv(self) -> list[int]:
+        """Our v entries per joint (1, or 3 for a ball joint)."""
+        return _joint_sizes(len(self.joint_names), self.ball)[1]
+
+
 @dataclass(frozen=True)
-class PinocchioLayout:
+class PinocchioLayout(_JointSizes):
     """Where each of our joints sits in Pinocchio's q and v.
 
     Attributes:
@@ -110,16 +127,6 @@ class PinocchioLayout:
     ball: tuple[bool, ...] = ()
 
     @property
-    def joint_nq(self) -> list[int]:
-        """Our q entries per joint (1, or 4 for a ball joint)."""
-        return _joint_sizes(len(self.joint_names), self.ball)[0]
-
-    @property
-    def joint_nv(self) -> list[int]:
-        """Our v entries per joint (1, or 3 for a ball joint)."""
-        return _joint_sizes(len(self.joint_names), self.ball)[1]
-
-    @property
     def v_index(self) -> np.ndarray:
         """``iv`` with ``v_ours[k] == v_pin[iv[k]]`` (so ``M_ours = M_pin[iv][:, iv]``)."""
         base = list(range(FREE_FLYER_NV)) if self.floating else []
@@ -127,7 +134,7 @@ class PinocchioLayout:
 
 
 @dataclass(frozen=True)
-class MujocoLayout:
+class MujocoLayout(_JointSizes):
     """Where each of our joints sits in MuJoCo's qpos and qvel.
 
     Attributes:
@@ -148,16 +155,6 @@ class MujocoLayout:
     nq: int
     nv: int
     ball: tuple[bool, ...] = ()
-
-    @property
-    def joint_nq(self) -> list[int]:
-        """Our q entries per joint (1, or 4 for a ball joint)."""
-        return _joint_sizes(len(self.joint_names), self.ball)[0]
-
-    @property
-    def joint_nv(self) -> list[int]:
-        """Our v entries per joint (1, or 3 for a ball joint)."""
-        return _joint_sizes(len(self.joint_names), self.ball)[1]
 
     @property
     def v_index(self) -> np.ndarray:

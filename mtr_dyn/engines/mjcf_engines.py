@@ -27,7 +27,7 @@ from mtr_dyn.engines import EngineRefused
 from mtr_dyn.engines import conventions as cv
 from mtr_dyn.engines._lazy import require
 from mtr_dyn.engines.messages import captured_engine_messages, message_counts
-from mtr_dyn.engines.mujoco_engine import MujocoRobot
+from mtr_dyn.engines.mujoco_engine import MujocoRobot, rigid_body_dynamics_only
 from mtr_dyn.engines.pinocchio_engine import PinocchioRobot
 
 #: Pinocchio joint short names (prefixes) and the MuJoCo joint type each stands for.
@@ -135,13 +135,7 @@ def load_mujoco_mjcf(
         layout = _mujoco_layout(model, joint_names)
     except cv.ConventionError as exc:
         raise EngineRefused("mujoco", path, str(exc)) from exc
-    model.opt.disableflags |= (
-        mujoco.mjtDisableBit.mjDSBL_CONSTRAINT
-        | mujoco.mjtDisableBit.mjDSBL_DAMPER
-        | mujoco.mjtDisableBit.mjDSBL_SPRING
-        | mujoco.mjtDisableBit.mjDSBL_ACTUATION
-    )
-    model.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
+    rigid_body_dynamics_only(model)  # the same switches as the URDF adapter
     return MujocoRobot(
         path, layout.floating, layout.joint_names, model, mujoco.MjData(model), layout,
         engine_messages=_messages(msgs),

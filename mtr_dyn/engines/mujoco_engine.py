@@ -396,6 +396,20 @@ def _check_world_root(path: str) -> None:
             )
 
 
+def rigid_body_dynamics_only(model: Any) -> None:
+    """Switch off what is not rigid-body dynamics (constraints, damping, springs,
+    actuation) and switch on the energies, so that MuJoCo's M, bias, q̈ and energies
+    are those the other implementations compute."""
+    mujoco = require("mujoco")
+    model.opt.disableflags |= (
+        mujoco.mjtDisableBit.mjDSBL_CONSTRAINT
+        | mujoco.mjtDisableBit.mjDSBL_DAMPER
+        | mujoco.mjtDisableBit.mjDSBL_SPRING
+        | mujoco.mjtDisableBit.mjDSBL_ACTUATION
+    )
+    model.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
+
+
 def load_mujoco(
     urdf_path: str | Path,
     *,
@@ -446,13 +460,7 @@ def load_mujoco(
     changes: dict[str, dict[str, Any]] = {}
     if fix_inertias:
         changes = _write_back_inertias(model, path)
-    model.opt.disableflags |= (
-        mujoco.mjtDisableBit.mjDSBL_CONSTRAINT
-        | mujoco.mjtDisableBit.mjDSBL_DAMPER
-        | mujoco.mjtDisableBit.mjDSBL_SPRING
-        | mujoco.mjtDisableBit.mjDSBL_ACTUATION
-    )
-    model.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
+    rigid_body_dynamics_only(model)
     data = mujoco.MjData(model)
     if fix_inertias:
         mujoco.mj_setConst(model, data)

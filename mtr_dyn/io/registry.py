@@ -26,8 +26,6 @@ from __future__ import annotations
 import functools
 import importlib
 import importlib.metadata
-import math
-import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -332,7 +330,10 @@ def srdf_armature(
     Entries for joints not in ``joint_names`` are skipped, as Pinocchio does (e.g.
     ``talos_arm`` reads ``talos.srdf``, which lists every joint of the full robot).
     """
+    from mtr_dyn.io.urdf_elements import ElementReader
+
     path = Path(srdf_path)
+    reader = ElementReader(str(path))
     armature = dict.fromkeys(joint_names, 0.0)
     params = _read_srdf(path).find("rotor_params")
     if params is None:
@@ -348,25 +349,12 @@ def srdf_armature(
             )
         if name not in armature:
             continue
+        # The URDF reader's number rules (xs:double, finite), here also >= 0.
         where = f"<rotor_params><joint name={name!r}>"
-        rotor = _srdf_number(path, where, "mass", mass)
-        gear = _srdf_number(path, where, "gear_ratio", ratio)
+        rotor = reader.nonnegative(joint, "mass", where)
+        gear = reader.nonnegative(joint, "gear_ratio", where)
         armature[name] = rotor * gear**2
     return armature
-
-
-# An SRDF number: finite and not negative (a rotor inertia, a gear ratio's square).
-_SRDF_NUMBER = re.compile(r"[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?")
-
-
-def _srdf_number(path: Path, where: str, attr: str, text: str) -> float:
-    """A number of an SRDF attribute, in XML Schema's decimal/double form, finite, >= 0."""
-    value = float(text) if _SRDF_NUMBER.fullmatch(text.strip()) else math.nan
-    if not (math.isfinite(value) and value >= 0.0):
-        raise ModelError(
-            f"{attr}={text!r} is not a finite number >= 0", file=str(path), element=where
-        )
-    return value
 
 
 def _read_srdf(path: Path) -> Any:
