@@ -76,10 +76,17 @@ def _all_finite(arr: Array) -> bool:
     ``Σ x_i`` as one BLAS dot with a ones vector is non-finite whenever an entry is
     (inf and nan propagate through additions), at ~0.7 µs for 81 entries, a third
     of ``isfinite().all()``. Only if the sum is not finite (an entry is, or the
-    sum of entries near 1.8e308 overflowed) is the exact test run.
+    sum of entries near 1.8e308 overflowed) is the exact test run. Past the cached
+    sizes (a batch of results) the sum is a plain reduction: a fresh ones vector of
+    14 million entries (talos' D at B = 10,000) cost 10 µs per state.
     """
     flat = arr if arr.ndim == 1 else arr.reshape(-1)
-    if math.isfinite(np.dot(flat, _ones(flat.size))):
+    if flat.size <= _ONES_CACHED_UP_TO:
+        total = np.dot(flat, _ones(flat.size))
+    else:
+        with np.errstate(over="ignore", invalid="ignore"):
+            total = np.add.reduce(flat)
+    if math.isfinite(total):
         return True
     return bool(np.isfinite(arr).all())
 
