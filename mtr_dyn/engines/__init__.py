@@ -1,6 +1,6 @@
-"""Reference engines (Pinocchio, MuJoCo) behind one interface in the mtr_dyn layout.
+"""Reference engines (Pinocchio, MuJoCo, Drake, iDynTree) behind one interface.
 
-Both adapters take and return q, v, a, tau in the mtr_dyn coordinate layout
+The adapters take and return q, v, a, tau in the mtr_dyn coordinate layout
 (see :mod:`mtr_dyn.engines.conventions`); the engines themselves are imported
 lazily, so importing this package never requires them.
 """
@@ -65,10 +65,26 @@ def load_pinocchio_mjcf(*args, **kwargs):
     return _load(*args, **kwargs)
 
 
+def load_drake(*args, **kwargs):
+    """Build a :class:`~mtr_dyn.engines.drake_engine.DrakeRobot` from a URDF; see there."""
+    from mtr_dyn.engines.drake_engine import load_drake as _load
+
+    return _load(*args, **kwargs)
+
+
+def load_idyntree(*args, **kwargs):
+    """Build a :class:`~mtr_dyn.engines.idyntree_engine.IDynTreeRobot` from a URDF; see there."""
+    from mtr_dyn.engines.idyntree_engine import load_idyntree as _load
+
+    return _load(*args, **kwargs)
+
+
 __all__ = [
     "EngineError",
     "EngineRefused",
     "EngineUnavailable",
+    "load_drake",
+    "load_idyntree",
     "load_mujoco",
     "load_mujoco_mjcf",
     "load_pinocchio",

@@ -1,4 +1,4 @@
-"""Lazy import of the optional reference engines (Pinocchio, MuJoCo)."""
+"""Lazy import of the optional reference engines (Pinocchio, MuJoCo, Drake, iDynTree)."""
 
 from __future__ import annotations
 
@@ -10,6 +10,10 @@ from types import ModuleType
 _DISTRIBUTIONS = {
     "pinocchio": "pin",
     "mujoco": "mujoco",
+    "pydrake": "drake",
+    "pydrake.multibody.plant": "drake",
+    "idyntree": "idyntree",
+    "idyntree.bindings": "idyntree",
     "example_robot_data": "example-robot-data",
 }
 
@@ -21,7 +25,7 @@ except ImportError:  # pragma: no cover - errors module not present yet
 
 
 class EngineUnavailable(_Base, ImportError):
-    """A reference engine (Pinocchio or MuJoCo) is not installed."""
+    """A reference engine (Pinocchio, MuJoCo, Drake or iDynTree) is not installed."""
 
 
 def require(module_name: str) -> ModuleType:
