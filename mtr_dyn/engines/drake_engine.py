@@ -34,7 +34,7 @@ from mtr_dyn.engines._lazy import require
 from mtr_dyn.engines.pinocchio_engine import BodyInertia
 
 #: Name of the QuaternionFloatingJoint put between the world and a floating root body.
-FREE_JOINT_NAME = "mtr_dyn_root_free"
+FREE_JOINT_NAME = dp.FREE_JOINT_NAME
 #: Prefix of the actuators that carry the armature (one per joint with armature > 0).
 ARMATURE_ACTUATOR_PREFIX = "mtr_dyn_armature_"
 
@@ -49,6 +49,10 @@ class DrakeRobot:
         link_names: the model's links (URDF ``<link>`` order), for :meth:`body_inertias`.
         frames: link name -> Drake body frame (a root link ``world`` is Drake's world).
         welded_potential: ``−Σ m gᵀ c`` of the bodies welded to the world (constant, J).
+        inertia_changes: per link, what Drake's parser changed relative to the URDF
+            ``<inertial>`` (:func:`~mtr_dyn.engines.drake_parsing.inertia_changes`).
+        runtime_messages: Drake's refusals while computing (forward dynamics of a
+            singular M), one line each.
         engine_messages: Drake's log lines while loading, and what was removed from the
             text before parsing.
     """
@@ -64,6 +68,8 @@ class DrakeRobot:
     frames: dict[str, Any] = field(repr=False)
     welded_potential: float = 0.0
     engine_messages: tuple[str, ...] = field(default=(), repr=False)
+    inertia_changes: dict[str, Any] = field(default_factory=dict, repr=False)
+    runtime_messages: list[str] = field(default_factory=list, repr=False)
 
     @property
     def nq(self) -> int:
@@ -133,12 +139,19 @@ class DrakeRobot:
     def forward_dynamics(self, q, v, tau) -> np.ndarray:
         """``a = M⁻¹ (τ − b)`` from the plant's time derivatives (Drake's articulated-body
         algorithm) with ``τ_d = S τ`` on the applied-generalized-force input; ``a = Sᵀ v̇_d
-        + a0``."""
+        + a0``. Where Drake's ABA refuses (M singular) the result is NaN and Drake's
+        message goes to :attr:`runtime_messages`."""
         S, a0 = self._set(q, v)
         self.plant.get_applied_generalized_force_input_port().FixValue(
             self.context, cv.drake_force_from_ours(tau, S)
         )
-        xdot = self.plant.EvalTimeDerivatives(self.context).CopyToVector()
+        try:
+            xdot = self.plant.EvalTimeDerivatives(self.context).CopyToVector()
+        except RuntimeError as exc:
+            # ABA refuses an articulated inertia that is not positive definite (a moving
+            # body with no inertia about its axis): M is singular, q̈ undefined, as ours.
+            self.runtime_messages.append(dp.refusal_text(exc))
+            return np.full(self.nv, np.nan)
         return cv.ours_acc_from_drake(xdot[self.layout.nq:], S, a0)
 
     def _frame(self, link_name: str):
@@ -184,111 +197,30 @@ class DrakeRobot:
     def body_inertias(self) -> list[BodyInertia]:
         """One entry per link as Drake parsed it: mass, com and inertia about the com in
         the link frame (``default_spatial_inertia`` shifted to the com)."""
-        return [body_inertia(self.plant, name, self.frames[name]) for name in self.link_names]
+        return [dp.body_inertia(self.plant, n, self.frames[n]) for n in self.link_names]
 
     def versions(self) -> dict[str, str]:
         """Versions of the engine and of numpy."""
         return {"drake": importlib.metadata.version("drake"), "numpy": np.__version__}
 
 
-def body_inertia(plant, link_name: str, frame) -> BodyInertia:
-    """A Drake body's default mass, com (body frame) and rotational inertia about the com."""
-    body = frame.body()
-    joint = next(
-        (plant.get_joint(j).name() for j in plant.GetJointIndices()
-         if plant.get_joint(j).child_body().index() == body.index()),
-        "",
-    )
-    if body.index() == plant.world_body().index():
-        return BodyInertia(joint, link_name, 0.0, np.zeros(3), np.zeros((3, 3)))
-    M_BBo_B = body.default_spatial_inertia()
-    mass = float(M_BBo_B.get_mass())
-    com = np.array(M_BBo_B.get_com())
-    I_com = (
-        np.array(M_BBo_B.Shift(com).CalcRotationalInertia().CopyToFullMatrix3())
-        if mass > 0
-        else np.array(M_BBo_B.CalcRotationalInertia().CopyToFullMatrix3())
-    )
-    return BodyInertia(joint, link_name, mass, com, I_com)
-
-
-# ------------------------------------------------------------------------------------
-# Building the plant
-# ------------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class _Parsed:
-    """A plant after parsing, before :func:`finish_plant` (what the loaders share)."""
-
-    path: str
-    plant: Any
-    instances: tuple[Any, ...]
-    root_link: str
-    link_names: tuple[str, ...]
-    notes: tuple[str, ...] = ()
-
-
-def _model_joints(parsed: _Parsed) -> list[Any]:
-    plant = parsed.plant
-    return [
-        plant.get_joint(j)
-        for inst in parsed.instances
-        for j in plant.GetJointIndices(inst)
-    ]
-
-
-def _one_dof_joints(parsed: _Parsed) -> list[Any]:
-    """The model's revolute/prismatic joints (damping zeroed); any joint that is not
-    one of those or a weld is refused with its name and Drake class."""
-    out = []
-    for joint in _model_joints(parsed):
-        kind = dp.joint_kind(joint)
-        if kind == "WeldJoint" or joint.name() == FREE_JOINT_NAME:
-            continue
-        if kind not in dp.ONE_DOF_JOINTS:
-            raise EngineRefused(
-                "drake",
-                parsed.path,
-                f"joint {joint.name()!r} is a {kind} (q {joint.num_positions()}, "
-                f"v {joint.num_velocities()}): not a 1-dof joint of the mtr_dyn layout",
-            )
-        joint.set_default_damping(0.0)  # ours has no damping; Drake would apply it
-        out.append(joint)
-    return out
-
-
-def _attach_root(parsed: _Parsed, floating: bool) -> None:
-    plant = parsed.plant
-    if parsed.root_link == "world":  # Drake's URDF parser makes it the world body
-        if floating:
-            raise EngineRefused(
-                "drake", parsed.path, "root link 'world' is Drake's world body: no floating base "
-                "can be added to it",
-            )
-        return
-    root = plant.GetBodyByName(parsed.root_link, parsed.instances[0])
-    if floating:
-        QuaternionFloatingJoint = require("pydrake.multibody.tree").QuaternionFloatingJoint
-        plant.AddJoint(QuaternionFloatingJoint(FREE_JOINT_NAME, plant.world_frame(),
-                                               root.body_frame()))
-    else:
-        plant.WeldFrames(plant.world_frame(), root.body_frame())
-
-
 def finish_plant(
-    parsed: _Parsed,
+    parsed: dp.Parsed,
     log: list[str],
     *,
     floating_base: bool,
     joint_names: Sequence[str] | None,
     armature_by_name: dict[str, float],
     gravity: Sequence[float] | None,
+    raw_inertias: bool = False,
 ) -> DrakeRobot:
-    """Root joint, armature actuators, gravity, ``Finalize``; the layout by name."""
+    """Root joint, armature actuators, gravity, ``Finalize``; the layout by name; with
+    ``raw_inertias`` the URDF's inertias written into the context."""
     from mtr_dyn.model import DEFAULT_GRAVITY
 
     plant = parsed.plant
-    _attach_root(parsed, floating_base)
-    joints = _one_dof_joints(parsed)
+    dp.attach_root(parsed, floating_base)
+    joints = dp.one_dof_joints(parsed)
     names = [j.name() for j in joints]
     for joint in joints:
         arm = float(armature_by_name.get(joint.name(), 0.0))
@@ -322,8 +254,18 @@ def finish_plant(
     )
     armature = np.array([float(armature_by_name.get(n, 0.0)) for n in joint_names])
     armature.setflags(write=False)
-    frames = _link_frames(parsed)
+    frames = dp.link_frames(parsed)
+    links = tuple(n for n in parsed.link_names if n in frames)
     context = plant.CreateDefaultContext()
+    changes: dict[str, Any] = {}
+    notes = list(parsed.notes)
+    if parsed.urdf:
+        parsed_inertias = [dp.body_inertia(plant, n, frames[n]) for n in links]
+        changes = dp.inertia_changes(parsed_inertias, parsed.path)
+    if raw_inertias and parsed.urdf:
+        kept = dp.write_raw_inertias(plant, context, frames, parsed.path)
+        notes += [f"URDF inertias written into the context; Drake's kept for {kept} "
+                  "(mass 0 with a nonzero inertia)"] if kept else []
     return DrakeRobot(
         urdf_path=parsed.path,
         floating_base=floating_base,
@@ -332,36 +274,12 @@ def finish_plant(
         context=context,
         layout=layout,
         armature=armature,
-        link_names=tuple(n for n in parsed.link_names if n in frames),
+        link_names=links,
         frames=frames,
-        welded_potential=_welded_potential(plant, context),
-        engine_messages=(*parsed.notes, *log),
+        welded_potential=dp.welded_potential(plant, context),
+        engine_messages=(*notes, *log),
+        inertia_changes=changes,
     )
-
-
-def _link_frames(parsed: _Parsed) -> dict[str, Any]:
-    plant = parsed.plant
-    frames = {
-        plant.get_body(b).name(): plant.get_body(b).body_frame()
-        for inst in parsed.instances
-        for b in plant.GetBodyIndices(inst)
-    }
-    if "world" in parsed.link_names:
-        frames["world"] = plant.world_frame()
-    return frames
-
-
-def _welded_potential(plant, context) -> float:
-    """``−Σ m gᵀ c`` of the bodies welded to the world (part of ``CalcPotentialEnergy``)."""
-    g = np.array(plant.gravity_field().gravity_vector())
-    total = 0.0
-    for body in plant.GetBodiesWeldedTo(plant.world_body()):
-        if body.index() == plant.world_body().index():
-            continue
-        X_WB = plant.EvalBodyPoseInWorld(context, body)
-        c_world = X_WB.multiply(np.array(body.default_com()))
-        total -= float(body.default_mass()) * float(g @ c_world)
-    return total
 
 
 def load_drake(
@@ -371,6 +289,7 @@ def load_drake(
     srdf_path: str | Path | None = None,
     joint_names: Sequence[str] | None = None,
     gravity: Sequence[float] | None = None,
+    raw_inertias: bool = False,
 ) -> DrakeRobot:
     """Parse a URDF with Drake into a continuous-time ``MultibodyPlant``.
 
@@ -383,6 +302,9 @@ def load_drake(
             inertia with gear ratio 1.
         joint_names: our order of the 1-dof joints (matched by name); default Drake's.
         gravity: world gravity (m/s²); default ``mtr_dyn.model.DEFAULT_GRAVITY``.
+        raw_inertias: write the URDF's own inertias into the context where Drake's
+            parser replaced them (see ``inertia_changes``), so that the engines compare
+            one model; ``body_inertias`` still reports what Drake parsed.
 
     Raises:
         EngineRefused: Drake does not parse or finalise the model, or it has a joint
@@ -398,11 +320,14 @@ def load_drake(
             instances = Parser(plant).AddModels(file_contents=text, file_type="urdf")
         except RuntimeError as exc:
             raise EngineRefused("drake", path, dp.refusal_text(exc)) from exc
-        parsed = _Parsed(path, plant, tuple(instances), root_link,
-                         tuple(dp.urdf_link_names(path)), notes)
+        parsed = dp.Parsed(
+            path, plant, tuple(instances), root_link, tuple(dp.urdf_link_names(path)), notes
+        )
         arm: dict[str, float] = {}
         if srdf_path is not None:
-            all_names = [j.name() for j in _model_joints(parsed)]
+            all_names = [j.name() for j in dp.model_joints(parsed)]
             arm = dict(zip(all_names, cv.armature_from_srdf(srdf_path, all_names), strict=True))
-        return finish_plant(parsed, log, floating_base=floating_base, joint_names=joint_names,
-                            armature_by_name=arm, gravity=gravity)
+        return finish_plant(
+            parsed, log, floating_base=floating_base, joint_names=joint_names,
+            armature_by_name=arm, gravity=gravity, raw_inertias=raw_inertias,
+        )

@@ -24,12 +24,20 @@ import contextlib
 import logging
 import xml.etree.ElementTree as StdET
 from collections.abc import Iterator
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from mtr_dyn.engines.pinocchio_engine import BodyInertia
 
 #: Python logger pydrake forwards Drake's (spdlog) messages to.
 DRAKE_LOGGER = "drake"
 #: URDF elements removed before Drake parses the text (see the module docstring).
 STRIPPED_URDF_TAGS = ("visual", "collision", "transmission", "mimic")
+#: Name of the QuaternionFloatingJoint put between the world and a floating root body.
+FREE_JOINT_NAME = "mtr_dyn_root_free"
 #: Drake joint classes that are one-dof joints of our layout.
 ONE_DOF_JOINTS = ("RevoluteJoint", "PrismaticJoint")
 
@@ -107,3 +115,205 @@ def joint_kind(joint) -> str:
 def refusal_text(exc: BaseException) -> str:
     """Drake's exception text on one line, ``<literal-string>`` named as the model text."""
     return " ".join(str(exc).replace("<literal-string>", "<model text>").split())
+
+
+# ------------------------------------------------------------------------------------
+# Building the plant (shared by the URDF, SDF and MJCF loaders)
+# ------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Parsed:
+    """A plant after parsing, before it is finalised.
+
+    Attributes:
+        path: the model file.
+        instances: Drake's model instances of the file.
+        root_link: the body the root joint attaches (``world``: Drake's world body).
+        link_names: the model's links in file order (the per-body table's rows).
+        notes: what was removed from the text before parsing.
+        urdf: the file is a URDF (its ``<inertial>`` elements can be compared).
+    """
+
+    path: str
+    plant: Any
+    instances: tuple[Any, ...]
+    root_link: str
+    link_names: tuple[str, ...]
+    notes: tuple[str, ...] = ()
+    urdf: bool = True
+
+
+def model_joints(parsed: Parsed) -> list[Any]:
+    """Every joint of the model's instances (welds included)."""
+    plant = parsed.plant
+    return [plant.get_joint(j) for inst in parsed.instances for j in plant.GetJointIndices(inst)]
+
+
+def one_dof_joints(parsed: Parsed) -> list[Any]:
+    """The model's revolute/prismatic joints, their damping set to zero (ours has none;
+    Drake would apply it in the time derivatives and ``CalcForceElementsContribution``).
+
+    Raises:
+        EngineRefused: a joint that is neither one of those nor a weld, with its name
+            and Drake class (a URDF ``planar``/``floating`` joint, an SDF ball joint).
+    """
+    from mtr_dyn.engines import EngineRefused
+
+    out = []
+    for joint in model_joints(parsed):
+        kind = joint_kind(joint)
+        if kind == "WeldJoint" or joint.name() == FREE_JOINT_NAME:
+            continue
+        if kind not in ONE_DOF_JOINTS:
+            raise EngineRefused(
+                "drake",
+                parsed.path,
+                f"joint {joint.name()!r} is a {kind} (q {joint.num_positions()}, "
+                f"v {joint.num_velocities()}): not a 1-dof joint of the mtr_dyn layout",
+            )
+        joint.set_default_damping(0.0)
+        out.append(joint)
+    return out
+
+
+def attach_root(parsed: Parsed, floating: bool) -> None:
+    """Weld the root link to the world, or hang it from a ``QuaternionFloatingJoint``."""
+    from mtr_dyn.engines import EngineRefused
+    from mtr_dyn.engines._lazy import require
+
+    plant = parsed.plant
+    if parsed.root_link == "world":  # Drake's URDF parser makes it the world body
+        if floating:
+            raise EngineRefused(
+                "drake", parsed.path, "root link 'world' is Drake's world body: no floating "
+                "base can be added to it",
+            )
+        return
+    root = plant.GetBodyByName(parsed.root_link, parsed.instances[0])
+    if floating:
+        QuaternionFloatingJoint = require("pydrake.multibody.tree").QuaternionFloatingJoint
+        plant.AddJoint(
+            QuaternionFloatingJoint(FREE_JOINT_NAME, plant.world_frame(), root.body_frame())
+        )
+    elif not any(
+        plant.get_joint(j).child_body().index() == root.index() for j in plant.GetJointIndices()
+    ):  # an SDF/MJCF root may be joined to the world by the file already
+        plant.WeldFrames(plant.world_frame(), root.body_frame())
+
+
+def link_frames(parsed: Parsed) -> dict[str, Any]:
+    """Link name -> Drake body frame (a link named ``world`` -> the world frame)."""
+    plant = parsed.plant
+    frames = {
+        plant.get_body(b).name(): plant.get_body(b).body_frame()
+        for inst in parsed.instances
+        for b in plant.GetBodyIndices(inst)
+    }
+    if "world" in parsed.link_names:
+        frames["world"] = plant.world_frame()
+    return frames
+
+
+def welded_potential(plant, context) -> float:
+    """``−Σ m gᵀ c`` of the bodies welded to the world (part of ``CalcPotentialEnergy``,
+    left out by Pinocchio as a constant), with the context's inertias."""
+    g = np.array(plant.gravity_field().gravity_vector())
+    world = plant.world_body().index()
+    total = 0.0
+    for body in plant.GetBodiesWeldedTo(plant.world_body()):
+        if body.index() == world:
+            continue
+        c_world = plant.EvalBodyPoseInWorld(context, body).multiply(
+            np.array(body.CalcCenterOfMassInBodyFrame(context))
+        )
+        total -= float(body.get_mass(context)) * float(g @ c_world)
+    return total
+
+
+def body_inertia(plant, link_name: str, frame) -> BodyInertia:
+    """A Drake body's default (as parsed) mass, com in the body frame and rotational
+    inertia about the com in body axes; ``joint_name`` is the joint whose child it is."""
+    body = frame.body()
+    joint = next(
+        (
+            plant.get_joint(j).name()
+            for j in plant.GetJointIndices()
+            if plant.get_joint(j).child_body().index() == body.index()
+        ),
+        "",
+    )
+    if body.index() == plant.world_body().index():
+        return BodyInertia(joint, link_name, 0.0, np.zeros(3), np.zeros((3, 3)))
+    M_BBo_B = body.default_spatial_inertia()
+    mass = float(M_BBo_B.get_mass())
+    com = np.array(M_BBo_B.get_com())
+    I_Bo = np.array(M_BBo_B.CalcRotationalInertia().CopyToFullMatrix3())
+    # Parallel axis: I_com = I_Bo − m (|c|² 1 − c cᵀ).
+    I_com = I_Bo - mass * (float(com @ com) * np.eye(3) - np.outer(com, com))
+    return BodyInertia(joint, link_name, mass, com, I_com)
+
+
+#: Relative change of a link's inertia above which Drake's parser is said to change it.
+CHANGE_RTOL = 1e-12
+
+
+def inertia_changes(parsed_inertias: list[BodyInertia], urdf_path: str) -> dict[str, Any]:
+    """Per link, what Drake's parser changed relative to the URDF ``<inertial>``
+    (``{"mass"|"com"|"inertia": {"urdf": .., "drake": ..}}``).
+
+    Measured (drake 1.51.1, tests/test_drake_engine.py): a rotational inertia that fails
+    ``CouldBePhysicallyValid`` (a principal moment below zero, even by 1e-22, or the
+    triangle inequality broken) is replaced, with a warning, by that of a solid sphere
+    of the link's mass at water density, ``I = ⅖ m r²`` with ``r = (3 m / 4π ρ)^⅓``,
+    ``ρ = 1000 kg/m³``; a link of mass 0 with a nonzero inertia becomes a 1 kg such
+    sphere (Drake stores the inertia per unit mass, so it cannot hold the URDF's).
+    """
+    from mtr_dyn.engines.mujoco_engine import urdf_inertials
+
+    raw = urdf_inertials(urdf_path)
+    out: dict[str, Any] = {}
+    for b in parsed_inertias:
+        r = raw.get(b.link_name)
+        if r is None or b.link_name == "world":
+            continue
+        pairs = {
+            "mass": (r.mass, b.mass),
+            "com": (r.com_link, b.com_body),
+            "inertia": (r.inertia_com_link, b.inertia_com_body),
+        }
+        # Drake stores the inertia about the body origin per unit mass: shifting it back
+        # to the com rounds at the scale of m |c|², not of I_com.
+        scales = {"inertia": r.mass * float(r.com_link @ r.com_link)}
+        diff = {}
+        for key, (u, d) in pairs.items():
+            scale = max(float(np.max(np.abs(u))), scales.get(key, 0.0), 1e-300)
+            if float(np.max(np.abs(np.asarray(d) - u))) > CHANGE_RTOL * scale:
+                diff[key] = {"urdf": np.asarray(u), "drake": np.asarray(d)}
+        if diff:
+            out[b.link_name] = diff
+    return out
+
+
+def write_raw_inertias(plant, context, frames: dict[str, Any], urdf_path: str) -> list[str]:
+    """Put the URDF's own inertias into the context's body parameters (validity check
+    skipped); returns the links that cannot be written: mass 0 with a nonzero inertia
+    (Drake's ``SpatialInertia`` holds the inertia per unit mass)."""
+    from mtr_dyn.engines._lazy import require
+    from mtr_dyn.engines.mujoco_engine import urdf_inertials
+
+    tree = require("pydrake.multibody.tree")
+    skipped = []
+    for link, r in urdf_inertials(urdf_path).items():
+        frame = frames.get(link)
+        if frame is None or link == "world":
+            continue
+        if r.mass <= 0.0:
+            if np.any(r.inertia_com_link):
+                skipped.append(link)
+            continue
+        c = r.com_link
+        I_Bo = r.inertia_com_link + r.mass * (float(c @ c) * np.eye(3) - np.outer(c, c))
+        G = I_Bo / r.mass
+        unit = tree.UnitInertia(G[0, 0], G[1, 1], G[2, 2], G[0, 1], G[0, 2], G[1, 2])
+        M_BBo_B = tree.SpatialInertia(r.mass, c, unit, skip_validity_check=True)
+        frame.body().SetSpatialInertiaInBodyFrame(context, M_BBo_B)
+    return skipped
