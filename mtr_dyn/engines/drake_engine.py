@@ -233,7 +233,7 @@ def finish_plant(
     try:
         plant.Finalize()
     except RuntimeError as exc:
-        raise EngineRefused("drake", parsed.path, dp.refusal_text(exc)) from exc
+        raise EngineRefused("drake", parsed.path, dp.refusal_text(exc, parsed.path)) from exc
     if joint_names is None:
         joint_names = names
     if sorted(joint_names) != sorted(names):
@@ -314,12 +314,12 @@ def load_drake(
     Parser = require("pydrake.multibody.parsing").Parser
     path = str(urdf_path)
     text, root_link, notes = dp.drake_urdf_text(path)
-    with dp.captured_drake_log() as log:
+    with dp.captured_drake_log(path) as log:
         plant = MultibodyPlant(time_step=0.0)
         try:
             instances = Parser(plant).AddModels(file_contents=text, file_type="urdf")
         except RuntimeError as exc:
-            raise EngineRefused("drake", path, dp.refusal_text(exc)) from exc
+            raise EngineRefused("drake", path, dp.refusal_text(exc, path)) from exc
         parsed = dp.Parsed(
             path, plant, tuple(instances), root_link, tuple(dp.urdf_link_names(path)), notes
         )

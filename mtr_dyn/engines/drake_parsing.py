@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import contextlib
 import logging
+import re
 import xml.etree.ElementTree as StdET
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -42,22 +43,36 @@ FREE_JOINT_NAME = "mtr_dyn_root_free"
 ONE_DOF_JOINTS = ("RevoluteJoint", "PrismaticJoint")
 
 
+#: How Drake names a model given as text (``AddModels(file_contents=...)``).
+_TEXT_NAME = re.compile(r"<literal-string>\.\w+")
+
+
+def named_text(message: str, path: str | Path | None) -> str:
+    """Drake's message on one line, the model text named by its file: line numbers
+    count in the text Drake was given (without the removed elements)."""
+    if path is not None:
+        message = _TEXT_NAME.sub(f"{Path(path).name} [as given to Drake]", message)
+    return " ".join(message.split())
+
+
 class _ListHandler(logging.Handler):
-    def __init__(self, sink: list[str]) -> None:
+    def __init__(self, sink: list[str], path: str | Path | None) -> None:
         super().__init__(logging.DEBUG)
         self.sink = sink
+        self.path = path
 
     def emit(self, record: logging.LogRecord) -> None:
-        self.sink.append(f"{record.levelname.lower()}: {record.getMessage()}")
+        self.sink.append(named_text(record.getMessage(), self.path))
 
 
 @contextlib.contextmanager
-def captured_drake_log() -> Iterator[list[str]]:
-    """Collect Drake's log lines (``"warning: <file>:47: The tag ... is ignored"``) for
-    the duration of the block; nothing reaches the terminal or the root logger."""
+def captured_drake_log(path: str | Path | None = None) -> Iterator[list[str]]:
+    """Collect Drake's log lines (``"panda.urdf [as given to Drake]:47: warning: The tag
+    'safety_controller' ... will be ignored."``) for the duration of the block; nothing
+    reaches the terminal or the root logger."""
     logger = logging.getLogger(DRAKE_LOGGER)
     lines: list[str] = []
-    handler = _ListHandler(lines)
+    handler = _ListHandler(lines, path)
     saved = logger.propagate
     logger.addHandler(handler)
     logger.propagate = False
@@ -112,9 +127,9 @@ def joint_kind(joint) -> str:
     return type(joint).__name__
 
 
-def refusal_text(exc: BaseException) -> str:
-    """Drake's exception text on one line, ``<literal-string>`` named as the model text."""
-    return " ".join(str(exc).replace("<literal-string>", "<model text>").split())
+def refusal_text(exc: BaseException, path: str | Path | None = None) -> str:
+    """Drake's exception text on one line (see :func:`named_text`)."""
+    return named_text(str(exc), path)
 
 
 # ------------------------------------------------------------------------------------
