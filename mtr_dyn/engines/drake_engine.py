@@ -53,6 +53,8 @@ class DrakeRobot:
             ``<inertial>`` (:func:`~mtr_dyn.engines.drake_parsing.inertia_changes`).
         runtime_messages: Drake's refusals while computing (forward dynamics of a
             singular M), one line each.
+        snapped_axes: joints whose axis is within ``AXIS_SNAP_TILT`` of a coordinate
+            axis, which Drake uses instead (joint name -> tilt, rad).
         engine_messages: Drake's log lines while loading, and what was removed from the
             text before parsing.
     """
@@ -70,6 +72,7 @@ class DrakeRobot:
     engine_messages: tuple[str, ...] = field(default=(), repr=False)
     inertia_changes: dict[str, Any] = field(default_factory=dict, repr=False)
     runtime_messages: list[str] = field(default_factory=list, repr=False)
+    snapped_axes: dict[str, float] = field(default_factory=dict, repr=False)
 
     @property
     def nq(self) -> int:
@@ -208,14 +211,17 @@ def finish_plant(
     parsed: dp.Parsed,
     log: list[str],
     *,
-    floating_base: bool,
+    floating_base: bool | None,
     joint_names: Sequence[str] | None,
     armature_by_name: dict[str, float],
     gravity: Sequence[float] | None,
     raw_inertias: bool = False,
 ) -> DrakeRobot:
     """Root joint, armature actuators, gravity, ``Finalize``; the layout by name; with
-    ``raw_inertias`` the URDF's inertias written into the context."""
+    ``raw_inertias`` the URDF's inertias written into the context.
+
+    ``floating_base=None``: the file decides (SDF, MJCF): floating when the plant has one
+    free body after ``Finalize``; ``gravity=None`` keeps the file's (or the default)."""
     from mtr_dyn.model import DEFAULT_GRAVITY
 
     plant = parsed.plant
@@ -228,12 +234,15 @@ def finish_plant(
             act = plant.AddJointActuator(ARMATURE_ACTUATOR_PREFIX + joint.name(), joint)
             act.set_default_rotor_inertia(arm)
             act.set_default_gear_ratio(1.0)  # reflected inertia = rotor_inertia · 1²
-    g = np.asarray(DEFAULT_GRAVITY if gravity is None else gravity, dtype=float)
-    plant.mutable_gravity_field().set_gravity_vector(g)
+    if gravity is not None or parsed.urdf:
+        g = np.asarray(DEFAULT_GRAVITY if gravity is None else gravity, dtype=float)
+        plant.mutable_gravity_field().set_gravity_vector(g)
     try:
         plant.Finalize()
     except RuntimeError as exc:
         raise EngineRefused("drake", parsed.path, dp.refusal_text(exc, parsed.path)) from exc
+    free = dp.free_joint(parsed, floating_base)
+    floating_base = free is not None
     if joint_names is None:
         joint_names = names
     if sorted(joint_names) != sorted(names):
@@ -241,7 +250,6 @@ def finish_plant(
             f"joint_names {list(joint_names)} must be a permutation of Drake's {names}"
         )
     chosen = [joints[i] for i in cv.index_by_name(joint_names, names)]
-    free = plant.GetJointByName(FREE_JOINT_NAME) if floating_base else None
     layout = cv.DrakeLayout(
         floating=floating_base,
         joint_names=tuple(joint_names),
@@ -262,6 +270,9 @@ def finish_plant(
     if parsed.urdf:
         parsed_inertias = [dp.body_inertia(plant, n, frames[n]) for n in links]
         changes = dp.inertia_changes(parsed_inertias, parsed.path)
+    snaps = dp.snapped_axes(joints)
+    notes += [f"joint {n!r}: axis {t:.1e} rad from a coordinate axis; Drake's mobilizer uses "
+              "the coordinate axis" for n, t in snaps.items()]
     if raw_inertias and parsed.urdf:
         kept = dp.write_raw_inertias(plant, context, frames, parsed.path)
         notes += [f"URDF inertias written into the context; Drake's kept for {kept} "
@@ -279,6 +290,7 @@ def finish_plant(
         welded_potential=dp.welded_potential(plant, context),
         engine_messages=(*notes, *log),
         inertia_changes=changes,
+        snapped_axes=snaps,
     )
 
 
@@ -331,3 +343,76 @@ def load_drake(
             parsed, log, floating_base=floating_base, joint_names=joint_names,
             armature_by_name=arm, gravity=gravity, raw_inertias=raw_inertias,
         )
+
+
+def _parse_file(path: str, file_type: str, text: str | None, notes: tuple[str, ...],
+                package_map: dict[str, str] | None = None):
+    """``(parsed, log)`` of a file Drake reads as it is (SDF, MJCF), or EngineRefused."""
+    MultibodyPlant = require("pydrake.multibody.plant").MultibodyPlant
+    Parser = require("pydrake.multibody.parsing").Parser
+    plant = MultibodyPlant(time_step=0.0)
+    parser = Parser(plant)
+    for name, folder in (package_map or {}).items():
+        parser.package_map().Add(name, str(folder))
+    try:
+        if text is None:
+            instances = parser.AddModels(path)
+        else:
+            instances = parser.AddModels(file_contents=text, file_type=file_type)
+    except RuntimeError as exc:
+        raise EngineRefused("drake", path, dp.refusal_text(exc, path)) from exc
+    bodies = tuple(
+        plant.get_body(b).name() for inst in instances for b in plant.GetBodyIndices(inst)
+    )
+    return dp.Parsed(path, plant, tuple(instances), "", bodies, notes, urdf=False)
+
+
+def load_drake_sdf(
+    sdf_path: str | Path,
+    *,
+    package_map: dict[str, str] | None = None,
+    joint_names: Sequence[str] | None = None,
+    gravity: Sequence[float] | None = None,
+) -> DrakeRobot:
+    """An SDFormat model parsed by Drake (geometry removed first: no meshes needed).
+
+    The file decides the base: floating when one body is left free (``Finalize`` puts it
+    on a ``QuaternionFloatingJoint``). ``package_map``: package name -> folder, for
+    ``package://`` includes. Measured (drake 1.51.1): example-robot-data's cassie.sdf is
+    refused, "Joint type (gearbox) not supported for joint 'left-roll-joint'".
+
+    Raises:
+        EngineRefused: Drake's message, or a joint outside our layout (ball, universal).
+    """
+    path = str(sdf_path)
+    root = dp._parse(path)
+    text, removed = dp.stripped_text(root, ("visual", "collision"))
+    notes = tuple(f"removed {n} <{t}> element(s) before parsing" for t, n in removed.items() if n)
+    with dp.captured_drake_log(path) as log:
+        parsed = _parse_file(path, "sdf", text, notes, package_map)
+        return finish_plant(parsed, log, floating_base=None, joint_names=joint_names,
+                            armature_by_name={}, gravity=gravity)
+
+
+def load_drake_mjcf(
+    mjcf_path: str | Path,
+    *,
+    joint_names: Sequence[str] | None = None,
+    gravity: Sequence[float] | None = None,
+) -> DrakeRobot:
+    """An MJCF file parsed by Drake's MuJoCo parser, read as it is (geoms give the
+    inertias there, so nothing is removed; mesh geoms need their files).
+
+    The file decides the base (a ``<freejoint>`` is Drake's ``QuaternionFloatingJoint``)
+    and the gravity (``<option gravity>``), unless ``gravity`` is given. Joint damping is
+    set to zero as for URDF. A ball joint (Drake: ``BallRpyJoint``, q roll-pitch-yaw) is
+    refused: our layout stores a quaternion.
+
+    Raises:
+        EngineRefused: Drake's message, or a joint outside our layout.
+    """
+    path = str(mjcf_path)
+    with dp.captured_drake_log(path) as log:
+        parsed = _parse_file(path, "xml", None, ())
+        return finish_plant(parsed, log, floating_base=None, joint_names=joint_names,
+                            armature_by_name={}, gravity=gravity)

@@ -41,6 +41,8 @@ STRIPPED_URDF_TAGS = ("visual", "collision", "transmission", "mimic")
 FREE_JOINT_NAME = "mtr_dyn_root_free"
 #: Drake joint classes that are one-dof joints of our layout.
 ONE_DOF_JOINTS = ("RevoluteJoint", "PrismaticJoint")
+#: Drake's free-body joint: our floating base (one at most).
+FREE_JOINT_KIND = "QuaternionFloatingJoint"
 
 
 #: How Drake names a model given as text (``AddModels(file_contents=...)``).
@@ -176,8 +178,8 @@ def one_dof_joints(parsed: Parsed) -> list[Any]:
     out = []
     for joint in model_joints(parsed):
         kind = joint_kind(joint)
-        if kind == "WeldJoint" or joint.name() == FREE_JOINT_NAME:
-            continue
+        if kind in ("WeldJoint", FREE_JOINT_KIND):
+            continue  # free joints: see free_joint()
         if kind not in ONE_DOF_JOINTS:
             raise EngineRefused(
                 "drake",
@@ -190,12 +192,39 @@ def one_dof_joints(parsed: Parsed) -> list[Any]:
     return out
 
 
-def attach_root(parsed: Parsed, floating: bool) -> None:
+def free_joint(parsed: Parsed, floating: bool | None) -> Any:
+    """The one ``QuaternionFloatingJoint`` of the finalised plant (ours, the file's, or
+    the one ``Finalize`` adds to a body left unattached), or None.
+
+    Raises:
+        EngineRefused: several free bodies (our model has one floating base), or a free
+            joint where a fixed base was asked for.
+    """
+    from mtr_dyn.engines import EngineRefused
+
+    plant = parsed.plant
+    free = [
+        plant.get_joint(j)
+        for j in plant.GetJointIndices()
+        if joint_kind(plant.get_joint(j)) == FREE_JOINT_KIND
+    ]
+    if len(free) > 1 or (free and floating is False):
+        listed = ", ".join(f"{j.name()!r} (body {j.child_body().name()!r})" for j in free)
+        raise EngineRefused(
+            "drake", parsed.path, f"{len(free)} free joint(s) {listed}: our model has "
+            + ("one floating base" if len(free) > 1 else "a fixed base here"),
+        )
+    return free[0] if free else None
+
+
+def attach_root(parsed: Parsed, floating: bool | None) -> None:
     """Weld the root link to the world, or hang it from a ``QuaternionFloatingJoint``."""
     from mtr_dyn.engines import EngineRefused
     from mtr_dyn.engines._lazy import require
 
     plant = parsed.plant
+    if floating is None or not parsed.root_link:
+        return  # as the file says (SDF, MJCF)
     if parsed.root_link == "world":  # Drake's URDF parser makes it the world body
         if floating:
             raise EngineRefused(
@@ -332,3 +361,33 @@ def write_raw_inertias(plant, context, frames: dict[str, Any], urdf_path: str) -
         M_BBo_B = tree.SpatialInertia(r.mass, c, unit, skip_validity_check=True)
         frame.body().SetSpatialInertiaInBodyFrame(context, M_BBo_B)
     return skipped
+
+
+#: A joint axis this close to +x, +y or +z (the norm of its other two components) is
+#: moved onto it by Drake's mobilizers: measured with drake 1.51.1, a tilt of 1.5e-8 was
+#: dropped (M off by ~1-8x the tilt, relative), one of 2e-8 kept; an axis near −x, −y
+#: or −z keeps its tilt (tests/test_drake_random.py).
+AXIS_SNAP_TILT = 2e-8
+
+
+def axis_tilt(axis: np.ndarray) -> tuple[int, float]:
+    """``(k, tilt)``: the coordinate axis nearest to a unit axis, signed (``+1..+3`` for
+    +x..+z, ``−1..−3`` for −x..−z), and the norm of the other two components."""
+    a = np.asarray(axis, dtype=float)
+    k = int(np.argmax(np.abs(a)))
+    others = np.delete(a, k)
+    # hypot of the small components, not √(|a|² − a_k²): that cancels to ~1e-8.
+    return (k + 1) * (1 if a[k] > 0 else -1), float(np.hypot(others[0], others[1]))
+
+
+def snapped_axes(joints: list[Any]) -> dict[str, float]:
+    """Joints whose axis lies within :data:`AXIS_SNAP_TILT` of +x, +y or +z without
+    being on it: Drake computes with that coordinate axis (a modelling difference of
+    the tilt's size); joint name -> tilt (rad)."""
+    out = {}
+    for joint in joints:
+        get = getattr(joint, "revolute_axis", None) or joint.translation_axis
+        k, tilt = axis_tilt(np.array(get()))
+        if k > 0 and 0.0 < tilt < AXIS_SNAP_TILT:
+            out[joint.name()] = tilt
+    return out
