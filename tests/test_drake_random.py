@@ -114,14 +114,17 @@ def _two_links(axis: str, kind: str = "continuous") -> str:
 
 
 # Found 1 (shrunk by Hypothesis, then reduced by hand): a continuous joint with axis
-# (0, 1, 2e-10) on a floating base. Drake's mobilizer uses the y axis itself (measured:
-# a tilt of 1.5e-8 is dropped, 2e-8 kept; the error grows linearly, M ~8x the tilt
-# relative); ours and Pinocchio keep the tilt. q̈ differed by 1.2e-10 > 1e-10. With ours
+# (0, 1, 2e-10) on a floating base. Drake's mobilizer uses the y axis itself (see
+# drake_parsing.snapped_axes; the error grows linearly with the tilt); ours and
+# Pinocchio keep the tilt. q̈ differed by 1.2e-10 > 1e-10. With ours
 # given the y axis the two agree to round-off.
 NEAR_AXIS = RandomRobot(_two_links("0.0 1.0 2e-10"), True)
 # Found 2 (Hypothesis): axis (0, 1e-9, −1) is flagged by a test that ignores the sign,
 # but Drake keeps its tilt (only +x, +y, +z are snapped): the flag must not fire.
 NEGATIVE_NEAR_AXIS = RandomRobot(_two_links("0.0 1e-09 -1.0", "revolute"), False)
+# Found 3 (Hypothesis): a tilt of 1.98e-8 from +y was flagged by a limit of 2e-8 but is
+# kept by Drake: the rule is a stored component of exactly 1.0, not a tilt limit.
+WIDER_TILT = RandomRobot(_two_links("0.0 0.9999999999999998 1.983831202521721e-08"), False)
 
 
 @settings(
@@ -131,6 +134,7 @@ NEGATIVE_NEAR_AXIS = RandomRobot(_two_links("0.0 1e-09 -1.0", "revolute"), False
 )
 @example(NEAR_AXIS)
 @example(NEGATIVE_NEAR_AXIS)
+@example(WIDER_TILT)
 @given(random_urdf(max_bodies=MAX_BODIES, min_mass=MIN_MASS, max_mass=MAX_MASS))
 def test_random_robot_agrees_with_drake(rr: RandomRobot) -> None:
     _check(rr)
@@ -144,22 +148,21 @@ def test_random_floating_robot_agrees_with_drake(rr: RandomRobot) -> None:
 
 
 def test_near_axis_snap_is_measured():
-    """Drake drops a tilt of 1.5e-8 from +y and keeps one of 3e-8, and keeps any tilt
-    from −y or −z; ours keeps all (found 2 by Hypothesis: axis (0, 1e-9, −1) is not
-    snapped). Revolute and prismatic alike."""
-    from mtr_dyn.engines.drake_parsing import AXIS_SNAP_TILT
-
+    """Drake moves an axis onto +x/+y/+z exactly when the stored unit axis has a
+    component of exactly 1.0 (tilts up to ~1.8e-8); ours keeps the tilt. A tilt of
+    1.98e-8 (found 3 by Hypothesis), or one from −y, or spread over two components so
+    that the largest is below 1.0, is kept. Revolute and prismatic alike."""
     for kind in ("revolute", "prismatic"):
-        for axis in ("0 1 3e-8", "0 -1 1.5e-8", "1e-9 0 -1"):  # farther, or negative
+        for axis in ("0 1 1.98e-8", "0 -1 1.5e-8", "1e-9 0 -1", "1 1.5e-8 1.5e-8"):
             kept, snapped = _compare_with_drake(*[_two_links(axis, kind)] * 2, False)
             assert not kept and not snapped, axis
-        assert AXIS_SNAP_TILT < 3e-8
-        text = _two_links("0 1 1.5e-8", kind)
-        failed, snapped = _compare_with_drake(text, text, False)
-        assert snapped == {"j1": pytest.approx(1.5e-8, rel=1e-6)}
-        assert "mass_matrix" in {f[0] for f in failed} or kind == "prismatic"
-        again, _ = _compare_with_drake(_snapped_text(text, snapped), text, False)
-        assert not again
+        for axis in ("0 1 1.5e-8", "1e-9 0 1", "1 1e-9 1e-9"):
+            text = _two_links(axis, kind)
+            failed, snapped = _compare_with_drake(text, text, False)
+            assert list(snapped) == ["j1"], axis
+            assert failed or kind == "prismatic", axis  # a slide axis: M barely moves
+            again, _ = _compare_with_drake(_snapped_text(text, snapped), text, False)
+            assert not again, axis
 
 
 def test_a_wrong_model_is_caught():

@@ -363,31 +363,29 @@ def write_raw_inertias(plant, context, frames: dict[str, Any], urdf_path: str) -
     return skipped
 
 
-#: A joint axis this close to +x, +y or +z (the norm of its other two components) is
-#: moved onto it by Drake's mobilizers: measured with drake 1.51.1, a tilt of 1.5e-8 was
-#: dropped (M off by ~1-8x the tilt, relative), one of 2e-8 kept; an axis near −x, −y
-#: or −z keeps its tilt (tests/test_drake_random.py).
-AXIS_SNAP_TILT = 2e-8
-
-
-def axis_tilt(axis: np.ndarray) -> tuple[int, float]:
-    """``(k, tilt)``: the coordinate axis nearest to a unit axis, signed (``+1..+3`` for
-    +x..+z, ``−1..−3`` for −x..−z), and the norm of the other two components."""
+def axis_tilt(axis: np.ndarray) -> tuple[int, float, float]:
+    """``(k, a_k, tilt)`` of a unit axis: the index of its largest component, that
+    component, and the norm of the other two (the angle from ``±e_k``, rad)."""
     a = np.asarray(axis, dtype=float)
     k = int(np.argmax(np.abs(a)))
     others = np.delete(a, k)
     # hypot of the small components, not √(|a|² − a_k²): that cancels to ~1e-8.
-    return (k + 1) * (1 if a[k] > 0 else -1), float(np.hypot(others[0], others[1]))
+    return k, float(a[k]), float(np.hypot(others[0], others[1]))
 
 
 def snapped_axes(joints: list[Any]) -> dict[str, float]:
-    """Joints whose axis lies within :data:`AXIS_SNAP_TILT` of +x, +y or +z without
-    being on it: Drake computes with that coordinate axis (a modelling difference of
-    the tilt's size); joint name -> tilt (rad)."""
+    """Joints whose axis Drake's mobilizer replaces by +x, +y or +z; name -> tilt (rad).
+
+    Measured with drake 1.51.1 (tests/test_drake_random.py): when a component of the
+    stored unit axis is exactly +1.0 while the others are not zero (a tilt below
+    ~1.8e-8, e.g. ``(0, 1, 2e-10)``), Drake computes with that coordinate axis: M then
+    differs from ours by about the tilt, relative. An axis near −x, −y, −z keeps its
+    tilt.
+    """
     out = {}
     for joint in joints:
         get = getattr(joint, "revolute_axis", None) or joint.translation_axis
-        k, tilt = axis_tilt(np.array(get()))
-        if k > 0 and 0.0 < tilt < AXIS_SNAP_TILT:
+        _, a_k, tilt = axis_tilt(np.array(get()))
+        if a_k == 1.0 and tilt > 0.0:
             out[joint.name()] = tilt
     return out
