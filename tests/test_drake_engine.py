@@ -499,3 +499,156 @@ def test_body_inertias_one_per_urdf_link():
                                    atol=1e-12 * max(np.abs(r.inertia_com_link).max(), 1e-3))
     assert d.inertia_changes == {}
     assert {b.joint_name for b in rows if b.link_name == "panda_link1"} == {"panda_joint1"}
+
+
+# --------------------------------------------------------------------------------------
+# SDF and MJCF
+# --------------------------------------------------------------------------------------
+def test_cassie_sdf_is_refused_with_drakes_message():
+    """example-robot-data ships cassie only as SDF; Drake 1.51.1 has no gearbox joint."""
+    from mtr_dyn.engines.drake_engine import load_drake_sdf
+    from mtr_dyn.io.registry import robot_record
+
+    with pytest.raises(EngineRefused, match="gearbox") as info:
+        load_drake_sdf(robot_record("cassie").sdf_path)
+    assert "left-roll-joint" in info.value.engine_message
+
+
+SDF = """<?xml version="1.0"?>
+<sdf version="1.9"><model name="pendulum">
+  <link name="base"><inertial><mass>2.0</mass><inertia><ixx>0.1</ixx><iyy>0.2</iyy>
+    <izz>0.3</izz><ixy>0</ixy><ixz>0</ixz><iyz>0</iyz></inertia></inertial>
+    <visual name="v"><geometry><mesh><uri>package://nowhere/m.obj</uri></mesh></geometry>
+    </visual></link>
+  <link name="arm"><pose>0 0 0.3 0 0 0</pose><inertial><pose>0.1 0.05 0 0 0 0</pose>
+    <mass>1.5</mass><inertia><ixx>0.01</ixx><iyy>0.02</iyy><izz>0.03</izz><ixy>0</ixy>
+    <ixz>0</ixz><iyz>0</iyz></inertia></inertial></link>
+  <joint name="hinge" type="revolute"><parent>base</parent><child>arm</child>
+    <axis><xyz>0 1 0</xyz></axis></joint>
+  {weld}
+</model></sdf>
+"""
+SDF_URDF = """<?xml version="1.0"?>
+<robot name="pendulum">
+  <link name="base"><inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="2.0"/>
+    <inertia ixx="0.1" iyy="0.2" izz="0.3" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="arm"><inertial><origin xyz="0.1 0.05 0" rpy="0 0 0"/><mass value="1.5"/>
+    <inertia ixx="0.01" iyy="0.02" izz="0.03" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="hinge" type="continuous"><parent link="base"/><child link="arm"/>
+    <origin xyz="0 0 0.3" rpy="0 0 0"/><axis xyz="0 1 0"/></joint>
+</robot>
+"""
+
+
+@pytest.mark.parametrize("floating", [False, True])
+def test_sdf_model_agrees_with_the_same_urdf(tmp_path, floating):
+    """A small SDF (welded to the world, or left free: Drake's Finalize floats it) against
+    ours from the equivalent URDF: the SDF path's base and layout handling."""
+    from mtr_dyn.engines.drake_engine import load_drake_sdf
+    from mtr_dyn.io.urdf import load_urdf
+
+    weld = "" if floating else ('<joint name="fix" type="fixed"><parent>world</parent>'
+                                "<child>base</child></joint>")
+    (tmp_path / "p.sdf").write_text(SDF.format(weld=weld), encoding="utf-8")
+    (tmp_path / "p.urdf").write_text(SDF_URDF, encoding="utf-8")
+    mine = load_urdf(tmp_path / "p.urdf", floating)
+    d = load_drake_sdf(tmp_path / "p.sdf", joint_names=mine.joint_names)
+    assert d.floating_base is floating and (d.nq, d.nv) == (mine.nq, mine.nv)
+    q, v, a, _, dyn = _states(mine, 2, 4)
+    M, g = dyn.mass_matrix(mine, q), dyn.gravity_vector(mine, q)
+    for i in range(len(q)):
+        assert _rel(d.mass_matrix(q[i]), M[i]) < CROSS_RTOL
+        assert _rel(d.gravity(q[i]), g[i]) < CROSS_RTOL
+    assert any("<visual>" in m for m in d.engine_messages)
+
+
+MJCF = """<mujoco model="m">
+  <worldbody>
+    <body name="a" pos="0 0 1">
+      <joint name="j1" type="hinge" axis="1 0 0" pos="0 0 0.2"/>{second}
+      <inertial pos="0.3 0.1 0" mass="1" diaginertia="0.1 0.2 0.3"/>
+      <body name="b" pos="0.4 0 0">
+        <joint name="j3" type="slide" axis="0 1 0"/>
+        <inertial pos="0.1 0 0" mass="0.5" diaginertia="0.01 0.02 0.03"/>
+      </body>
+    </body>
+  </worldbody>
+</mujoco>
+"""
+
+
+def _mjcf_pair(tmp_path, second: str = ""):
+    from mtr_dyn.engines.drake_engine import load_drake_mjcf
+    from mtr_dyn.io.mjcf import load_mjcf
+
+    path = tmp_path / "m.xml"
+    path.write_text(MJCF.format(second=second), encoding="utf-8")
+    mine = load_mjcf(path)
+    return mine, load_drake_mjcf(path, joint_names=mine.joint_names)
+
+
+def test_mjcf_model_agrees(tmp_path):
+    """One joint per body: Drake's MJCF parser and ours agree on every quantity."""
+    from mtr_dyn.validation.evaluate import evaluate_engine, evaluate_ours
+
+    mine, d = _mjcf_pair(tmp_path)
+    q, v, a, _, dyn = _states(mine, 2, 6)
+    tau = dyn.inverse_dynamics(mine, q, v, a)
+    theirs = evaluate_engine(d, ["a", "b"], q, v, a, tau)
+    ours = evaluate_ours(mine, q, v, a, tau)
+    for key, x in ours.items():
+        for i in range(len(q)):
+            assert _rel(theirs[key][i], x[i]) < CROSS_RTOL, key
+
+
+def test_mjcf_first_of_several_joints_sits_at_the_parent_origin(tmp_path):
+    """Measured (drake 1.51.1): in a body with several joints, Drake's MJCF parser puts
+    the first joint at the parent's frame and the body's pos after it (MuJoCo and ours:
+    every joint in the body frame). With one joint per body they agree (above); here
+    the Jacobian of 'a' differs by about |pos| = 1 m."""
+    mine, d = _mjcf_pair(tmp_path, '\n      <joint name="j2" type="hinge" axis="0 1 0"/>')
+    j1 = d.plant.GetJointByName("j1")
+    np.testing.assert_array_equal(
+        j1.frame_on_parent().GetFixedPoseInBodyFrame().translation(), [0.0, 0.0, 0.2]
+    )
+    from mtr_dyn.jacobian import link_jacobians
+
+    q = np.array([[0.3, 0.5, 0.1]])
+    J = link_jacobians(mine, q, ["a"]).reshape(6, -1)
+    assert _rel(d.jacobian(q[0], "a"), J) > 0.1
+
+
+def test_mjcf_ball_joint_is_refused():
+    from mtr_dyn.engines.drake_engine import load_drake_mjcf
+    from mtr_dyn.validation.sources import SHIPPED_MJCF
+
+    with pytest.raises(EngineRefused, match="BallRpyJoint"):
+        load_drake_mjcf(SHIPPED_MJCF / "spherical_pendulums.xml")
+
+
+def test_mjcf_what_drake_ignores(tmp_path):
+    """Measured (drake 1.51.1): ``settotalmass`` and ``<flag gravity="disable"/>`` are
+    ignored (with a logged warning for the first), and a joint's armature is kept only
+    where an actuator drives it (as rotor inertia · gear²)."""
+    from mtr_dyn.engines.drake_engine import load_drake_mjcf
+
+    text = """<mujoco model="m"><compiler settotalmass="3"/>
+      <option><flag gravity="disable"/></option>
+      <worldbody><body name="a"><joint name="j1" axis="0 1 0" armature="0.5"/>
+        <inertial pos="0.3 0 0" mass="1" diaginertia="0.1 0.2 0.3"/>
+        <body name="b" pos="0.4 0 0"><joint name="j2" axis="0 1 0" armature="0.25"/>
+          <inertial pos="0.1 0 0" mass="1" diaginertia="0.01 0.02 0.03"/></body>
+      </body></worldbody>
+      <actuator><motor joint="j1" gear="10"/></actuator></mujoco>"""
+    path = tmp_path / "ign.xml"
+    path.write_text(text, encoding="utf-8")
+    d = load_drake_mjcf(path)
+    assert [b.mass for b in d.body_inertias()] == [1.0, 1.0]  # not scaled to 3 kg
+    assert any("settotalmass" in m for m in d.engine_messages)
+    np.testing.assert_array_equal(d.plant.gravity_field().gravity_vector(), [0, 0, -9.81])
+    M0 = d.mass_matrix(np.zeros(2))
+    act = d.plant.get_joint_actuator(d.plant.GetJointActuatorIndices()[0])
+    assert act.default_rotor_inertia() * act.default_gear_ratio() ** 2 == pytest.approx(0.5)
+    bare = 0.2 + 1 * 0.3**2 + 0.02 + 1 * 0.5**2  # rigid-body M[0, 0] at q = 0 (I_yy)
+    assert M0[0, 0] == pytest.approx(bare + 0.5, rel=1e-12)  # j1's armature (actuated)
+    assert M0[1, 1] == pytest.approx(0.02 + 1 * 0.1**2, rel=1e-12)  # j2's 0.25 dropped
