@@ -440,3 +440,155 @@ def armature_from_srdf(srdf_path: str | Path, joint_names: Sequence[str]) -> np.
 
     arm = srdf_armature(srdf_path, list(joint_names))
     return np.array([arm[n] for n in joint_names], dtype=float)
+
+
+# --------------------------------------------------------------------------------------
+# iDynTree
+# --------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class IDynTreeLayout:
+    """Where each of our coordinates sits in iDynTree's free-floating vectors.
+
+    iDynTree's velocity is always ``ν = [base twist (6), joint rates (ndofs)]``; with
+    ``BODY_FIXED_REPRESENTATION`` the base twist is ``[R_wbᵀ ṗ_b, ω_b]`` of its base link
+    ``b``: ours when ``b`` is our root link (``Ad_root`` the identity). A massless root
+    link welded to one other link becomes an *additional frame* of that link in
+    iDynTree's URDF parser; ``b`` is then the link carrying it and ``Ad_root =
+    Ad(b_H_root)`` maps our base twist to ``b``'s.
+
+    Attributes:
+        floating: our base is free (else iDynTree's base is held at rest).
+        joint_names: our 1-dof joints, in our order.
+        dof: iDynTree DOF offset (``getDOFsOffset``) of each joint of ``joint_names``.
+        ndofs: iDynTree's ``getNrOfDOFs``.
+        Ad_root: 6 x 6 constant adjoint ``ν_b = Ad_root v_root`` (linear rows first).
+    """
+
+    floating: bool
+    joint_names: tuple[str, ...]
+    dof: tuple[int, ...]
+    ndofs: int
+    Ad_root: np.ndarray
+
+    @property
+    def nv(self) -> int:
+        """Our nv."""
+        return (FREE_FLYER_NV if self.floating else 0) + len(self.joint_names)
+
+    @property
+    def v_index(self) -> np.ndarray:
+        """``iv`` with ``v_ours[k] ↔ ν_idt[iv[k]]`` (the base block then goes through
+        ``Ad_root``); for a fixed base only the joint entries ``6 + dof``."""
+        base = list(range(FREE_FLYER_NV)) if self.floating else []
+        return np.array(base + [FREE_FLYER_NV + d for d in self.dof], dtype=int)
+
+
+def twist_adjoint(R: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """``Ad_H`` of ``H = (R, p) = a_H_b`` for twists with LINEAR rows first:
+    ``ν_a = Ad_H ν_b`` with ``Ad_H = [[R, [p]× R], [0, R]]`` (body-fixed twists of two
+    rigidly attached frames, ``p`` the origin of b in a: ``ω_a = R ω_b`` and the origin of
+    a moves with ``v_a = R v_b + ω_a × (−p) = R v_b + [p]× R ω_b``)."""
+    R, p = np.asarray(R, dtype=float), np.asarray(p, dtype=float)
+    px = np.array([[0.0, -p[2], p[1]], [p[2], 0.0, -p[0]], [-p[1], p[0], 0.0]])
+    Ad = np.zeros((6, 6))
+    Ad[:3, :3], Ad[:3, 3:], Ad[3:, 3:] = R, px @ R, R
+    return Ad
+
+
+def idyntree_world_base_transform(
+    q_base: np.ndarray | None, H_root_in_base: np.ndarray
+) -> np.ndarray:
+    """4 x 4 ``world_H_b`` that iDynTree's ``setRobotState`` takes, from our base pose.
+
+    Ours: ``q_base = [p_world, (qx, qy, qz, qw)]`` of the root link (None: a fixed base
+    at the world origin). iDynTree takes a homogeneous transform, so the quaternion
+    becomes ``R_world_root`` (:func:`matrix_from_quat_xyzw`). ``H_root_in_base`` is
+    ``b_H_root`` (identity when the root is iDynTree's base link); ``world_H_b =
+    world_H_root · (b_H_root)⁻¹``.
+    """
+    H_wr = np.eye(4)
+    if q_base is not None:
+        q_base = np.asarray(q_base, dtype=float)
+        H_wr[:3, :3] = matrix_from_quat_xyzw(q_base[3:7])
+        H_wr[:3, 3] = q_base[:3]
+    R, p = H_root_in_base[:3, :3], H_root_in_base[:3, 3]
+    H_rb = np.eye(4)
+    H_rb[:3, :3], H_rb[:3, 3] = R.T, -R.T @ p
+    return H_wr @ H_rb
+
+
+def idyntree_from_ours_vector(x: np.ndarray, lay: IDynTreeLayout) -> np.ndarray:
+    """Our velocity or acceleration (nv) -> iDynTree's ``ν`` or ``ν̇`` (6 + ndofs).
+
+    ``ν_b = Ad_root v_root``: Ad_root is constant, so accelerations map the same way (no
+    velocity-product term). A fixed base gets a zero base twist and acceleration.
+    """
+    x = np.asarray(x, dtype=float)
+    out = np.zeros(FREE_FLYER_NV + lay.ndofs)
+    n0 = FREE_FLYER_NV if lay.floating else 0
+    if lay.floating:
+        out[:FREE_FLYER_NV] = lay.Ad_root @ x[:FREE_FLYER_NV]
+    out[lay.v_index[n0:]] = x[n0:]
+    return out
+
+
+def ours_from_idyntree_vector(x_idt: np.ndarray, lay: IDynTreeLayout) -> np.ndarray:
+    """Inverse of :func:`idyntree_from_ours_vector` (velocities, accelerations)."""
+    x_idt = np.asarray(x_idt, dtype=float)
+    out = x_idt[lay.v_index].copy()
+    if lay.floating:
+        out[:FREE_FLYER_NV] = np.linalg.solve(lay.Ad_root, x_idt[:FREE_FLYER_NV])
+    return out
+
+
+def ours_force_from_idyntree(tau_idt: np.ndarray, lay: IDynTreeLayout) -> np.ndarray:
+    """iDynTree generalised force (6 + ndofs) -> ours: ``τ_ours = Pᵀ τ_idt`` where
+    ``ν_idt = P v_ours`` (same power); the base part is ``Ad_rootᵀ τ_b``. A fixed base
+    keeps only the joint torques."""
+    tau_idt = np.asarray(tau_idt, dtype=float)
+    out = tau_idt[lay.v_index].copy()
+    if lay.floating:
+        out[:FREE_FLYER_NV] = lay.Ad_root.T @ tau_idt[:FREE_FLYER_NV]
+    return out
+
+
+def idyntree_force_from_ours(tau: np.ndarray, lay: IDynTreeLayout) -> np.ndarray:
+    """Inverse of :func:`ours_force_from_idyntree` for a floating base: ``τ_b =
+    Ad_root⁻ᵀ τ_root`` (the base wrench on iDynTree's base link, in its frame)."""
+    tau = np.asarray(tau, dtype=float)
+    out = np.zeros(FREE_FLYER_NV + lay.ndofs)
+    n0 = FREE_FLYER_NV if lay.floating else 0
+    if lay.floating:
+        out[:FREE_FLYER_NV] = np.linalg.solve(lay.Ad_root.T, tau[:FREE_FLYER_NV])
+    out[lay.v_index[n0:]] = tau[n0:]
+    return out
+
+
+def ours_from_idyntree_matrix(A_idt: np.ndarray, lay: IDynTreeLayout) -> np.ndarray:
+    """(6 + ndofs)² iDynTree matrix (M) -> ours: ``Pᵀ A P`` (kinetic energy invariant);
+    for a fixed base the joint block ``A[6:, 6:]`` permuted by name."""
+    iv = lay.v_index
+    A = np.asarray(A_idt, dtype=float)[np.ix_(iv, iv)]
+    if lay.floating:
+        n = FREE_FLYER_NV
+        A[:n, :] = lay.Ad_root.T @ A[:n, :]
+        A[:, :n] = A[:, :n] @ lay.Ad_root
+    return A
+
+
+def ours_from_idyntree_jacobian(
+    J_idt: np.ndarray, R_world_frame: np.ndarray, lay: IDynTreeLayout
+) -> np.ndarray:
+    """6 x (6 + ndofs) body-fixed frame Jacobian -> ours (6 x nv).
+
+    ``BODY_FIXED_REPRESENTATION`` gives the frame's twist ``[R_wfᵀ ṗ_f, R_wfᵀ ω]``
+    (linear rows first, the frame's own axes, its origin); ours is world-aligned at the
+    same origin: rows ``blkdiag(R_wf, R_wf) J``. Columns: ``J P`` (base through
+    ``Ad_root``, joints by name).
+    """
+    R = np.asarray(R_world_frame, dtype=float)
+    J = np.asarray(J_idt, dtype=float)[:, lay.v_index]
+    J = np.vstack([R @ J[:3], R @ J[3:]])
+    if lay.floating:
+        J[:, :FREE_FLYER_NV] = J[:, :FREE_FLYER_NV] @ lay.Ad_root
+    return J
