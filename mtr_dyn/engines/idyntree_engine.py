@@ -152,13 +152,18 @@ class IDynTreeRobot:
         gravity argument: a uniform field is added as the base acceleration ``R_wbᵀ g``,
         exact for a free system; the base force as an external wrench on the base link).
         Fixed base (ABA has no fixed base) or armature (ABA has no rotor inertia): solved
-        by Cholesky with this adapter's own M and bias.
+        by Cholesky with this adapter's own M and bias; NaN where M is not positive
+        definite (a massless moving body: no acceleration is defined; ABA then gives
+        non-finite values too, measured on romeo's fingers).
         """
         if self.floating_base and not np.any(self.armature):
             return self._aba(q, v, tau)
         M = self.mass_matrix(q)
         rhs = np.asarray(tau, dtype=float) - self.bias_forces(q, v)
-        L = np.linalg.cholesky(M)
+        try:
+            L = np.linalg.cholesky(M)
+        except np.linalg.LinAlgError:
+            return np.full(self.nv, np.nan)
         return np.linalg.solve(L.T, np.linalg.solve(L, rhs))
 
     def _aba(self, q, v, tau) -> np.ndarray:
