@@ -257,11 +257,14 @@ def test_world_base_transform_from_our_quaternion(monkeypatch):
         cv.matrix_from_quat_xyzw(np.array([0.0, 0.0, np.sin(0.25), np.cos(0.25)])))]
     H_root = np.eye(4)
     H_root[:3, 3] = [0.5, 0.0, 0.0]  # root 0.5 m along b's x
-    H = cv.idyntree_world_base_transform(q_base, H_root)
+    H = cv.idyntree_world_base_transform(q_base, cv.inverse_transform(H_root))
     R = cv.matrix_from_quat_xyzw(q_base[3:])
     np.testing.assert_allclose(H[:3, :3], R, atol=1e-15)
     np.testing.assert_allclose(H[:3, 3], q_base[:3] - R @ [0.5, 0.0, 0.0], atol=1e-15)
     np.testing.assert_allclose(cv.idyntree_world_base_transform(None, np.eye(4)), np.eye(4))
+    # Not inverting b_H_root (the wrong way round) puts b on the other side of the root.
+    wrong = cv.idyntree_world_base_transform(q_base, H_root)
+    assert _rel(wrong[:3, 3], H[:3, 3]) >= REVERSED_MIN
 
     _, pin, idt = _engines("solo12")
     q, *_ = _state(pin.nq, pin.nv, True, 3)

@@ -24,6 +24,14 @@ Pinocchio merges the joints of one body into a ``JointModelComposite`` named
 ``Composite_<first joint>``; its q and v are its parts' in MJCF order, so each of our
 joints sits at the composite's ``idx_q``/``idx_v`` plus the sizes of the parts before it.
 
+iDynTree (``KinDynComputations``, ``BODY_FIXED_REPRESENTATION``): always free-floating,
+``ν = [R_wbᵀ ṗ_b, ω_b, joints]`` of its base link b and ``ν̇ = dν/dt``: ours when b is our
+root. The base pose goes in as a 4 x 4 ``world_H_b`` (our quaternion as a rotation
+matrix); joints sit at their ``getDOFsOffset`` (found by name). A massless root welded to
+one link is an additional frame of that link: the base block then maps through the
+constant adjoint ``Ad(b_H_root)``. Frame Jacobians come in the frame's own axes (linear
+rows first) and are rotated to world-aligned axes. A fixed base is the joint block.
+
 Each function below is pure (arrays in, new arrays out) and states its derivation.
 """
 
@@ -461,14 +469,15 @@ class IDynTreeLayout:
         joint_names: our 1-dof joints, in our order.
         dof: iDynTree DOF offset (``getDOFsOffset``) of each joint of ``joint_names``.
         ndofs: iDynTree's ``getNrOfDOFs``.
-        Ad_root: 6 x 6 constant adjoint ``ν_b = Ad_root v_root`` (linear rows first).
+        Ad_root: 6 x 6 constant adjoint ``ν_b = Ad_root v_root`` (linear rows first);
+            None when the root is iDynTree's base (the identity: no product computed).
     """
 
     floating: bool
     joint_names: tuple[str, ...]
     dof: tuple[int, ...]
     ndofs: int
-    Ad_root: np.ndarray
+    Ad_root: np.ndarray | None = None
 
     @property
     def nv(self) -> int:
@@ -495,26 +504,31 @@ def twist_adjoint(R: np.ndarray, p: np.ndarray) -> np.ndarray:
     return Ad
 
 
+def inverse_transform(H: np.ndarray) -> np.ndarray:
+    """``H⁻¹ = [[Rᵀ, −Rᵀ p], [0, 1]]`` of a 4 x 4 rigid transform."""
+    R, p = np.asarray(H, dtype=float)[:3, :3], np.asarray(H, dtype=float)[:3, 3]
+    out = np.eye(4)
+    out[:3, :3], out[:3, 3] = R.T, -R.T @ p
+    return out
+
+
 def idyntree_world_base_transform(
-    q_base: np.ndarray | None, H_root_in_base: np.ndarray
+    q_base: np.ndarray | None, H_base_in_root: np.ndarray
 ) -> np.ndarray:
     """4 x 4 ``world_H_b`` that iDynTree's ``setRobotState`` takes, from our base pose.
 
     Ours: ``q_base = [p_world, (qx, qy, qz, qw)]`` of the root link (None: a fixed base
     at the world origin). iDynTree takes a homogeneous transform, so the quaternion
-    becomes ``R_world_root`` (:func:`matrix_from_quat_xyzw`). ``H_root_in_base`` is
-    ``b_H_root`` (identity when the root is iDynTree's base link); ``world_H_b =
-    world_H_root · (b_H_root)⁻¹``.
+    becomes ``R_world_root`` (:func:`matrix_from_quat_xyzw`). ``H_base_in_root`` is
+    ``root_H_b = (b_H_root)⁻¹`` (identity when the root is iDynTree's base link), so
+    ``world_H_b = world_H_root · root_H_b``.
     """
+    if q_base is None:
+        return np.array(H_base_in_root, dtype=float)
     H_wr = np.eye(4)
-    if q_base is not None:
-        q_base = np.asarray(q_base, dtype=float)
-        H_wr[:3, :3] = matrix_from_quat_xyzw(q_base[3:7])
-        H_wr[:3, 3] = q_base[:3]
-    R, p = H_root_in_base[:3, :3], H_root_in_base[:3, 3]
-    H_rb = np.eye(4)
-    H_rb[:3, :3], H_rb[:3, 3] = R.T, -R.T @ p
-    return H_wr @ H_rb
+    H_wr[:3, :3] = matrix_from_quat_xyzw(q_base[3:7])
+    H_wr[:3, 3] = q_base[:3]
+    return H_wr @ H_base_in_root
 
 
 def idyntree_from_ours_vector(x: np.ndarray, lay: IDynTreeLayout) -> np.ndarray:
@@ -527,7 +541,8 @@ def idyntree_from_ours_vector(x: np.ndarray, lay: IDynTreeLayout) -> np.ndarray:
     out = np.zeros(FREE_FLYER_NV + lay.ndofs)
     n0 = FREE_FLYER_NV if lay.floating else 0
     if lay.floating:
-        out[:FREE_FLYER_NV] = lay.Ad_root @ x[:FREE_FLYER_NV]
+        base = x[:FREE_FLYER_NV]
+        out[:FREE_FLYER_NV] = base if lay.Ad_root is None else lay.Ad_root @ base
     out[lay.v_index[n0:]] = x[n0:]
     return out
 
@@ -535,8 +550,8 @@ def idyntree_from_ours_vector(x: np.ndarray, lay: IDynTreeLayout) -> np.ndarray:
 def ours_from_idyntree_vector(x_idt: np.ndarray, lay: IDynTreeLayout) -> np.ndarray:
     """Inverse of :func:`idyntree_from_ours_vector` (velocities, accelerations)."""
     x_idt = np.asarray(x_idt, dtype=float)
-    out = x_idt[lay.v_index].copy()
-    if lay.floating:
+    out = x_idt[lay.v_index]
+    if lay.floating and lay.Ad_root is not None:
         out[:FREE_FLYER_NV] = np.linalg.solve(lay.Ad_root, x_idt[:FREE_FLYER_NV])
     return out
 
@@ -546,8 +561,8 @@ def ours_force_from_idyntree(tau_idt: np.ndarray, lay: IDynTreeLayout) -> np.nda
     ``ν_idt = P v_ours`` (same power); the base part is ``Ad_rootᵀ τ_b``. A fixed base
     keeps only the joint torques."""
     tau_idt = np.asarray(tau_idt, dtype=float)
-    out = tau_idt[lay.v_index].copy()
-    if lay.floating:
+    out = tau_idt[lay.v_index]
+    if lay.floating and lay.Ad_root is not None:
         out[:FREE_FLYER_NV] = lay.Ad_root.T @ tau_idt[:FREE_FLYER_NV]
     return out
 
@@ -559,7 +574,9 @@ def idyntree_force_from_ours(tau: np.ndarray, lay: IDynTreeLayout) -> np.ndarray
     out = np.zeros(FREE_FLYER_NV + lay.ndofs)
     n0 = FREE_FLYER_NV if lay.floating else 0
     if lay.floating:
-        out[:FREE_FLYER_NV] = np.linalg.solve(lay.Ad_root.T, tau[:FREE_FLYER_NV])
+        base = tau[:FREE_FLYER_NV]
+        out[:FREE_FLYER_NV] = base if lay.Ad_root is None else np.linalg.solve(lay.Ad_root.T,
+                                                                                base)
     out[lay.v_index[n0:]] = tau[n0:]
     return out
 
@@ -569,7 +586,7 @@ def ours_from_idyntree_matrix(A_idt: np.ndarray, lay: IDynTreeLayout) -> np.ndar
     for a fixed base the joint block ``A[6:, 6:]`` permuted by name."""
     iv = lay.v_index
     A = np.asarray(A_idt, dtype=float)[np.ix_(iv, iv)]
-    if lay.floating:
+    if lay.floating and lay.Ad_root is not None:
         n = FREE_FLYER_NV
         A[:n, :] = lay.Ad_root.T @ A[:n, :]
         A[:, :n] = A[:, :n] @ lay.Ad_root
@@ -589,6 +606,6 @@ def ours_from_idyntree_jacobian(
     R = np.asarray(R_world_frame, dtype=float)
     J = np.asarray(J_idt, dtype=float)[:, lay.v_index]
     J = np.vstack([R @ J[:3], R @ J[3:]])
-    if lay.floating:
+    if lay.floating and lay.Ad_root is not None:
         J[:, :FREE_FLYER_NV] = J[:, :FREE_FLYER_NV] @ lay.Ad_root
     return J

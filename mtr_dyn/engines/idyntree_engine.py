@@ -63,7 +63,8 @@ class IDynTreeRobot:
     base_link: str = ""
     link_names: tuple[str, ...] = ()
     engine_messages: tuple[str, ...] = field(default=(), repr=False)
-    _root_in_base: np.ndarray = field(default_factory=lambda: np.eye(4), repr=False)
+    #: ``root_H_b``: iDynTree's base link in our root's frame (identity if the same).
+    _base_in_root: np.ndarray = field(default_factory=lambda: np.eye(4), repr=False)
     #: (link index, mass, com in link frame) of the links that move with a fixed base.
     _moving: tuple[tuple[int, float, np.ndarray], ...] = field(default=(), repr=False)
     _buf: dict[str, Any] = field(default_factory=dict, repr=False)
@@ -78,16 +79,31 @@ class IDynTreeRobot:
 
     # -- state -----------------------------------------------------------------------
     def _set(self, q, v=None, gravity: bool = True) -> None:
-        """``setRobotState`` from our (q, v); gravity zero when ``gravity`` is False."""
+        """``setRobotState`` from our (q, v); gravity zero when ``gravity`` is False.
+
+        iDynTree's own types are built here: the numpy overload of ``setRobotState``
+        costs ~23 µs of SWIG dispatch per call, these conversions ~5 µs (measured).
+        """
+        idt = require("idyntree.bindings")
         q = np.asarray(q, dtype=float)
-        lay = self.layout
+        lay, buf = self.layout, self._buf
         n0 = cv.FREE_FLYER_NQ if self.floating_base else 0
         s = np.zeros(lay.ndofs)
-        s[list(lay.dof)] = q[n0:]
-        H = cv.idyntree_world_base_transform(q[:n0] if n0 else None, self._root_in_base)
-        nu = np.zeros(_NV0 + lay.ndofs) if v is None else cv.idyntree_from_ours_vector(v, lay)
-        g = self.gravity_vector if gravity else np.zeros(3)
-        self.kd.setRobotState(H, s, nu[:_NV0], nu[_NV0:], g)
+        s[buf["dof"]] = q[n0:]
+        if n0:
+            H = cv.idyntree_world_base_transform(q[:n0], self._base_in_root)
+        else:
+            H = buf["H_fixed"]
+        if v is None:
+            twist, s_dot = buf["zero_twist"], buf["zero_dofs"]
+        else:
+            nu = cv.idyntree_from_ours_vector(v, lay)
+            twist = idt.Twist.FromPython(nu[:_NV0])
+            s_dot = idt.VectorDynSize.FromPython(nu[_NV0:])
+        g = buf["gravity"] if gravity else buf["no_gravity"]
+        self.kd.setRobotState(
+            idt.Transform(idt.Matrix4x4(H)), idt.VectorDynSize.FromPython(s), twist, s_dot, g
+        )
 
     def _joint_arm(self, x) -> np.ndarray:
         """``diag(armature) x`` in our layout (zero on the base)."""
@@ -170,9 +186,9 @@ class IDynTreeRobot:
         idt = require("idyntree.bindings")
         lay, n0 = self.layout, cv.FREE_FLYER_NQ
         q = np.asarray(q, dtype=float)
-        H = cv.idyntree_world_base_transform(q[:n0], self._root_in_base)
+        H = cv.idyntree_world_base_transform(q[:n0], self._base_in_root)
         s = np.zeros(lay.ndofs)
-        s[list(lay.dof)] = q[n0:]
+        s[self._buf["dof"]] = q[n0:]
         nu = cv.idyntree_from_ours_vector(v, lay)
         f = cv.idyntree_force_from_ours(tau, lay)
         pos, vel, acc = idt.FreeFloatingPos(self.model), idt.FreeFloatingVel(self.model), (
@@ -310,7 +326,7 @@ def _one_dof_joints(model, path: str) -> list[tuple[str, int]]:
     return out
 
 
-def _layout(model, joint_names, floating: bool, Ad_root: np.ndarray, path: str):
+def _layout(model, joint_names, floating: bool, Ad_root: np.ndarray | None, path: str):
     joints = _one_dof_joints(model, path)
     names = [n for n, _ in joints]
     if joint_names is None:
@@ -390,8 +406,8 @@ def load_idyntree(
         H = model.getFrameTransform(frame).asHomogeneousTransform().toNumPy()
     kd.setFloatingBase(base)
     kd.setFrameVelocityRepresentation(idt.BODY_FIXED_REPRESENTATION)
-    layout = _layout(model, joint_names, floating_base, cv.twist_adjoint(H[:3, :3], H[:3, 3]),
-                     path)
+    Ad = None if base == root else cv.twist_adjoint(H[:3, :3], H[:3, 3])
+    layout = _layout(model, joint_names, floating_base, Ad, path)
     armature = np.zeros(len(layout.joint_names))
     if srdf_path is not None:
         armature = cv.armature_from_srdf(srdf_path, layout.joint_names)
@@ -405,9 +421,15 @@ def load_idyntree(
         "tau": idt.FreeFloatingGeneralizedTorques(model),
         "traversal": traversal,
         "base_index": model.getLinkIndex(base),
+        "dof": np.array(layout.dof, dtype=int),
+        "H_fixed": cv.idyntree_world_base_transform(None, cv.inverse_transform(H)),
+        "zero_twist": idt.Twist.FromPython(np.zeros(_NV0)),
+        "zero_dofs": idt.VectorDynSize.FromPython(np.zeros(layout.ndofs)),
+        "no_gravity": idt.Vector3.FromPython(np.zeros(3)),
     }
     g = np.array(DEFAULT_GRAVITY if gravity is None else gravity, dtype=float)
     g.setflags(write=False)
+    buf["gravity"] = idt.Vector3.FromPython(g)
     return IDynTreeRobot(
         urdf_path=path,
         floating_base=floating_base,
@@ -420,7 +442,7 @@ def load_idyntree(
         base_link=base,
         link_names=tuple(links),
         engine_messages=messages,
-        _root_in_base=H,
+        _base_in_root=cv.inverse_transform(H),
         _moving=_moving_links(model, traversal),
         _buf=buf,
     )
