@@ -107,9 +107,9 @@ class IDynTreeRobot:
 
     def _joint_arm(self, x) -> np.ndarray:
         """``diag(armature) x`` in our layout (zero on the base)."""
+        k = self.nv - len(self.armature)
         out = np.zeros(self.nv)
-        out[self.nv - len(self.armature):] = self.armature * np.asarray(x)[self.nv - len(
-            self.armature):]
+        out[k:] = self.armature * np.asarray(x, dtype=float)[k:]
         return out
 
     def _bias(self) -> np.ndarray:
