@@ -25,7 +25,7 @@ settings.register_profile("ci", max_examples=150, deadline=None, derandomize=Tru
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci" if ON_CI else "dev"))
 
 #: Modules a test marked ``engines`` needs (import name).
-ENGINE_MODULES = ("pinocchio", "mujoco", "example_robot_data")
+ENGINE_MODULES = ("pinocchio", "mujoco", "pydrake", "idyntree", "example_robot_data")
 
 
 def _missing_engines() -> list[str]:
