@@ -47,3 +47,63 @@ def document(robots: list[dict[str, Any]]) -> dict[str, Any]:
 
 def all_agree(name: str, rel: float = 1e-15) -> dict[str, Any]:
     return robot(name, "agree", [comparison(q, p, rel) for q in QUANTITIES for p in PAIRS])
+
+
+# ------------------------------------------------- five implementations (issue 12) --
+#: The implementations of issue 12 (``validation.results.IMPLEMENTATIONS`` after it lands).
+FIVE = ("mtr_dyn", "pinocchio", "mujoco", "drake", "idyntree")
+#: Their ten pairs, in that order (``itertools.combinations``, as ``results.PAIRS``).
+TEN_PAIRS = tuple(f"{a}~{b}" for i, a in enumerate(FIVE) for b in FIVE[i + 1:])
+
+
+def vote(quantity: str, verdict: str, groups: list[list[str]], odd: str | None = None,
+         worst_pair: str = TEN_PAIRS[0], worst_rel: float = 1e-15, text: str = "",
+         **extra: Any) -> dict[str, Any]:
+    """A ``votes`` entry of the contract (section 3)."""
+    minority = [n for g in groups[1:] for n in g]
+    return {"quantity": quantity, "verdict": verdict, "groups": groups, "odd": odd,
+            "minority": minority, "worst_pair": worst_pair, "worst_rel": worst_rel,
+            "tolerance": DEFAULT_TOL, "body": None, "amount": None, "text": text, **extra}
+
+
+def five_way(name: str, odd: str | None = None, bad: dict[str, float] | None = None,
+             absent: dict[str, str] | None = None, status: str | None = None) -> dict:
+    """A robot compared by all five implementations (less ``absent``): every pair at
+    1e-15, except that the pairs of ``odd`` have ``bad[quantity]`` for the quantities in
+    ``bad``; the votes say so (``odd_one_out`` where ``odd`` is set)."""
+    bad = bad or {}
+    absent = absent or {}
+    present = [n for n in FIVE if n not in absent]
+    comps, skipped, votes = [], [], []
+    for q in QUANTITIES:
+        for p in TEN_PAIRS:
+            missing = [n for n in p.split("~") if n in absent]
+            if missing:
+                skipped.append({"quantity": q, "pair": p, "reason": absent[missing[0]]})
+                continue
+            rel = bad[q] if q in bad and odd in p.split("~") else 1e-15
+            comps.append(comparison(q, p, rel))
+        if q in bad and odd:
+            rest = [n for n in present if n != odd]
+            votes.append(vote(q, "odd_one_out", [rest, [odd]], odd=odd,
+                              worst_pair=f"mtr_dyn~{odd}", worst_rel=bad[q],
+                              text=f"{odd} differs from the other {len(rest)}: {q}, "
+                                   f"{bad[q]:.1e}"))
+        else:
+            votes.append(vote(q, "agree", [present]))
+    failed = any(not c["passed"] for c in comps)
+    return robot(name, status or ("disagree" if failed else "agree"), comps,
+                 not_compared=skipped, votes=votes, engines_loaded=present,
+                 engines_absent=dict(absent))
+
+
+def five_way_document(robots: list[dict[str, Any]], engines: dict | None = None) -> dict:
+    """A document with the issue-12 keys ``engines`` and ``implementations``."""
+    doc = document(robots)
+    doc["engines"] = engines if engines is not None else {
+        n: {"selected": True, "installed": True, "version": f"{n}-1.0", "message": None}
+        for n in FIVE[1:]
+    }
+    doc["implementations"] = ["mtr_dyn"] + [
+        n for n, e in doc["engines"].items() if e["selected"] and e["installed"]]
+    return doc

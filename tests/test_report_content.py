@@ -142,10 +142,10 @@ def test_cells_coloured_against_the_tolerance_applied_and_show_it():
     plain = robot("plain", "agree", [comparison(fd, PAIRS[0], ratio * DEFAULT_TOL)])
     page = render(document([widened, plain]))
     cells = _cells(page)
-    w = next(v for k, v in cells.items() if k.startswith(f"{fd} {PAIRS[0]}: 3.20e-10"))
-    p = next(v for k, v in cells.items() if k.startswith(f"{fd} {PAIRS[0]}: 1.00e-13"))
+    w = next(v for k, v in cells.items() if k.startswith(f"{fd}: worst pair {PAIRS[0]} 3.20e-10"))
+    p = next(v for k, v in cells.items() if k.startswith(f"{fd}: worst pair {PAIRS[0]} 1.00e-13"))
     assert w[1] == p[1]  # same colour: same distance to the tolerance applied
-    wt = next(k for k in cells if k.startswith(f"{fd} {PAIRS[0]}: 3.20e-10"))
+    wt = next(k for k in cells if k.startswith(f"{fd}: worst pair {PAIRS[0]} 3.20e-10"))
     assert "tolerance applied 3.2e-07" in wt and "default 1e-10" in wt
     assert "<sup>*</sup>" in w[2] and "widened" in w[0]
     assert "<sup>*</sup>" not in p[2]
@@ -194,9 +194,11 @@ def test_vacuous_robots_and_not_compared_cells():
     assert groups == ["disagree", "error", "vacuous", "agree"]
     cells = _cells(page)
     nc = [(k, v) for k, v in cells.items() if ": not compared: " in k]
-    assert len(nc) == len(skipped)
+    # One cell per quantity: the vacuous robot's skipped quantities carry the reason.
+    skipped_q = {s["quantity"] for s in skipped}
+    with_reason = [(k, v) for k, v in nc if k.endswith(html.unescape(html.escape(reason)))]
+    assert {k.split(":")[0] for k, _ in with_reason} == skipped_q
     for k, (cls, style, text) in nc:
-        assert k.endswith(html.unescape(html.escape(reason)))
         assert "nc" in cls.split() and style == "" and text == "nc"
     assert "Not compared:" in page and "engine messages" in page
     assert page.index('id="robot-1"') < page.index('id="robot-0"')  # vacuous before agree

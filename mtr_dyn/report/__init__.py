@@ -10,8 +10,12 @@ surrogates, no absolute paths of the machine that ran it.
 
 A robot's ``status`` is ``disagree``, ``error``, ``vacuous`` (nothing with dynamics was
 compared) or ``agree``. Its ``not_compared`` list (``quantity``, ``pair``, ``reason``)
-names comparisons that were skipped: shown as "not compared" cells, never coloured.
-Each comparison's ``tolerance`` is the one applied to it; cells are coloured against it.
+names comparisons that were skipped: a quantity no pair compared is a "not compared"
+cell, never coloured. Each comparison's ``tolerance`` is the one applied to it; the
+summary's cell of a quantity is coloured by its worst pair against that pair's
+tolerance and names the odd engine of the robot's ``votes`` (:mod:`.summary`). The
+header lists the document's ``engines`` block; a robot's page its votes and
+``engines_absent``. Documents without those keys (older runs) render too.
 """
 
 from __future__ import annotations
@@ -23,17 +27,27 @@ from pathlib import Path
 from typing import Any
 
 from ..atomic import write_files_together
+from .fault_table import fault_references, fault_rows
 from .plots import (
     PAIR_SHORT,
-    cell_style,
     distribution_svg,
     heatmap_svg,
     legend_svg,
-    log10_error,
     short_label,
 )
 from .public import public
 from .snippet import snippet
+from .summary import (
+    engines_block,
+    implementations,
+    made_comparisons,
+    not_compared,
+    not_compared_groups,
+    prose_list,
+    ratio,
+    summary_rows,
+    vote_rows,
+)
 
 #: Robots that agree get plots only if they are among this many with the largest worst
 #: error relative to tolerance (keeps the page small: SVG plots are ~30-80 KiB each).
@@ -41,8 +55,6 @@ PLOT_AGREEING = 3
 #: Statuses in the order the page groups them (problems first).
 STATUSES: tuple[str, ...] = ("disagree", "error", "vacuous", "agree")
 STATUS_ORDER = {s: i for i, s in enumerate(STATUSES)}
-#: Tolerance assumed for a quantity missing from the document's "tolerances".
-DEFAULT_TOLERANCE = 1e-10
 FINDING_LABELS = {
     "body_model_differs": "a body's model differs between engines",
     "quantity_disagrees": "a quantity disagrees",
@@ -70,71 +82,27 @@ def _fmt_vec(x: list[float], prec: int = 5) -> str:
 def _worst_key(r: dict[str, Any]) -> float:
     """Worst error relative to its tolerance over the comparisons of a robot that were
     made (not those listed as not compared)."""
-    skipped = _not_compared(r)
-    return max(
-        (c["max_rel"] / max(c["tolerance"], 1e-300) for c in r.get("comparisons", [])
-         if (c["quantity"], c["pair"]) not in skipped),
-        default=0.0,
-    )
+    return max((ratio(c) for c in made_comparisons(r)), default=0.0)
 
 
-def _not_compared(r: dict[str, Any]) -> dict[tuple[str, str], str]:
-    return {(n["quantity"], n["pair"]): n.get("reason", "") for n in r.get("not_compared") or []}
-
-
-def _cell(qn: str, p: str, c: dict[str, Any] | None, skipped: str | None,
-          default_tol: float) -> dict[str, Any]:
-    """One summary cell: text, CSS, tooltip, failed and widened-tolerance flags."""
-    if skipped is not None:
-        return {"text": "nc", "cls": "nc", "style": "", "failed": False, "mark": False,
-                "title": f"{qn} {p}: not compared: {skipped or 'no reason given'}"}
-    if c is None:
-        return {"text": "–", "cls": "", "style": "", "failed": False, "mark": False,
-                "title": f"{qn} {p}: no value (an engine did not load or failed)"}
-    tol = float(c.get("tolerance", default_tol))
-    widened = not _same(tol, default_tol)
-    title = f"{qn} {p}: {c['max_rel']:.2e} (tolerance applied {tol:.1e}"
-    title += f", default {default_tol:.0e})" if widened else ")"
-    return {
-        # exactly equal: "=" (a "0" would read as 10⁰)
-        "text": f"{round(log10_error(c['max_rel'])):d}" if c["max_rel"] > 0 else "=",
-        "cls": "",
-        "style": cell_style(c["max_rel"], tol),
-        "title": title,
-        "failed": not c["passed"],
-        "mark": widened,
-    }
-
-
-def _same(a: float, b: float) -> bool:
-    return abs(a - b) <= 1e-12 * max(abs(a), abs(b))
-
-
-def _summary_rows(doc: dict[str, Any], quantities: list[str], pairs: list[str]):
-    rows = []
-    tols = doc.get("tolerances") or {}
-    for i, r in enumerate(doc.get("robots", [])):
-        by = {(c["quantity"], c["pair"]): c for c in r.get("comparisons", [])}
-        skipped = _not_compared(r)
-        cells = [
-            _cell(qn, p, by.get((qn, p)), skipped.get((qn, p)),
-                  float(tols.get(qn, DEFAULT_TOLERANCE)))
-            for qn in quantities for p in pairs
-        ]
-        rows.append({"index": i, "name": r["name"], "status": r["status"], "cells": cells})
-    rows.sort(key=lambda x: (STATUS_ORDER.get(x["status"], len(STATUSES)), x["index"]))
-    return rows
+def _summary_rows(doc: dict[str, Any], quantities: list[str]) -> list[dict[str, Any]]:
+    """One row per robot, one cell per quantity (see :mod:`.summary`), problems first."""
+    return summary_rows(doc, quantities, STATUS_ORDER)
 
 
 #: Columns of the per-body table, in order (keys of the results' ``body_table`` rows).
-BODY_SOURCES = ("urdf", "mtr_dyn", "pinocchio", "mujoco", "as_loaded")
+BODY_SOURCES = ("urdf", "mtr_dyn", "pinocchio", "mujoco", "drake", "idyntree", "as_loaded")
 
 
 def body_source_labels(r: dict[str, Any]) -> dict[str, str]:
     """Column headings of the per-body table: in an "as loaded" row the compared
-    Pinocchio is the loader's model, and the "pinocchio" column is Pinocchio from the URDF."""
+    Pinocchio is the loader's model, and the "pinocchio" column is Pinocchio from the URDF.
+    Drake's and iDynTree's columns are their links as they parsed them, combined into
+    our bodies."""
     labels = {s: s for s in BODY_SOURCES}
     labels["as_loaded"] = "as loaded"
+    labels["drake"] = "drake (as parsed)"
+    labels["idyntree"] = "idyntree (as parsed)"
     if r.get("source") == "as loaded":
         labels["pinocchio"] = "pinocchio (URDF)"
     return labels
@@ -143,8 +111,8 @@ def body_source_labels(r: dict[str, Any]) -> dict[str, str]:
 def _robot_context(i: int, r: dict[str, Any], with_plots: bool) -> dict[str, Any]:
     from ..validation import QUANTITIES
 
-    skipped = _not_compared(r)
-    comps = [c for c in r.get("comparisons", []) if (c["quantity"], c["pair"]) not in skipped]
+    skipped = not_compared(r)
+    comps = made_comparisons(r)
     body_rows = r.get("body_table") or []
     dof_names = list(r.get("dof_names") or [])
     ctx: dict[str, Any] = {
@@ -152,7 +120,9 @@ def _robot_context(i: int, r: dict[str, Any], with_plots: bool) -> dict[str, Any
         "id": f"robot-{i}",
         "r": r,
         "failed": [c for c in comps if not c["passed"]],
-        "not_compared": list(r.get("not_compared") or []),
+        "not_compared": not_compared_groups(r, QUANTITIES),
+        "absent": dict(r.get("engines_absent") or {}),
+        "votes": vote_rows(r, QUANTITIES),
         "findings": [
             {"label": FINDING_LABELS.get(f["kind"], f["kind"].replace("_", " ")), **f}
             for f in r.get("findings", [])
@@ -214,7 +184,7 @@ def render(doc: dict[str, Any], plot_agreeing: int = PLOT_AGREEING) -> str:
 
     import jinja2
 
-    from ..validation import PAIRS, QUANTITIES
+    from ..validation import QUANTITIES
 
     env = jinja2.Environment(
         loader=jinja2.PackageLoader("mtr_dyn", "templates"),
@@ -244,9 +214,9 @@ def render(doc: dict[str, Any], plot_agreeing: int = PLOT_AGREEING) -> str:
         versions=versions,
         tolerances=tols,
         quantities=list(QUANTITIES),
-        pairs=list(PAIRS),
-        pair_short=PAIR_SHORT,
-        rows=_summary_rows(doc, list(QUANTITIES), list(PAIRS)),
+        engines=engines_block(doc),
+        against=prose_list(n for n in implementations(doc) if n != "mtr_dyn"),
+        rows=_summary_rows(doc, list(QUANTITIES)),
         robots=contexts,
         statuses=STATUSES,
         counts=counts,
@@ -254,7 +224,8 @@ def render(doc: dict[str, Any], plot_agreeing: int = PLOT_AGREEING) -> str:
         plot_agreeing=max(plot_agreeing, 0),
         n_agree=len(ranked),
         plotted_agree=[robots[i]["name"] for i in ranked[: max(plot_agreeing, 0)]],
-        fault_injection=doc.get("fault_injection") or [],
+        fault_injection=fault_rows(doc.get("fault_injection") or []),
+        fault_references=fault_references(doc.get("fault_injection") or []),
     )
 
 

@@ -9,6 +9,7 @@ every cell truthfully.
 from __future__ import annotations
 
 import io
+import itertools
 import math
 import re
 from typing import Any
@@ -27,11 +28,16 @@ MAX_TICK_LABELS = 40
 MAX_LABEL_CHARS = 24
 #: Heat map edge (inches at 72 dpi): grows with the dofs, bounded.
 HEATMAP_MIN_IN, HEATMAP_MAX_IN = 3.0, 9.0
-PAIR_SHORT = {
-    "mtr_dyn~pinocchio": "ours~pin",
-    "mtr_dyn~mujoco": "ours~mj",
-    "pinocchio~mujoco": "pin~mj",
-}
+#: Short names of the implementations in plot labels.
+SHORT = {"mtr_dyn": "ours", "pinocchio": "pin", "mujoco": "mj", "drake": "drake",
+         "idyntree": "idt"}
+#: Every pair of the five implementations (``validation.results.PAIRS`` order), short.
+PAIR_SHORT = {f"{a}~{b}": f"{SHORT[a]}~{SHORT[b]}"
+              for a, b in itertools.combinations(SHORT, 2)}
+#: Marker and colour of each pair in the distribution plot, in PAIR_SHORT order.
+MARKERS = ("o", "s", "^", "v", "D", "P", "X", "<", ">", "*")
+COLOURS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2",
+           "#7f7f7f", "#bcbd22", "#17becf")
 
 
 def log10_error(x: float) -> float:
@@ -156,26 +162,28 @@ def heatmap_svg(delta: list[list[float]], dof_names: list[str], title: str, salt
 def distribution_svg(comparisons: list[dict[str, Any]], quantities: list[str], salt: str) -> Markup:
     """log10 relative error of every sample, per quantity (rows) and pair (markers); a
     short black bar marks the tolerance applied to each quantity and pair."""
-    fig, ax = _figure(7.0, 0.28 * len(quantities) + 1.0)
-    markers = {"mtr_dyn~pinocchio": "o", "mtr_dyn~mujoco": "s", "pinocchio~mujoco": "^"}
-    offsets = {"mtr_dyn~pinocchio": -0.22, "mtr_dyn~mujoco": 0.0, "pinocchio~mujoco": 0.22}
-    colours = {
-        "mtr_dyn~pinocchio": "#1f77b4",
-        "mtr_dyn~mujoco": "#d62728",
-        "pinocchio~mujoco": "#2ca02c",
-    }
+    pairs = list(dict.fromkeys(c["pair"] for c in comparisons if c["quantity"] in quantities))
+    known = list(PAIR_SHORT)
+    style = {p: (known.index(p) if p in known else len(known) + k) for k, p in enumerate(pairs)}
+    # Pairs spread over ±0.33 of a row, so that ten pairs stay apart.
+    step = 0.66 / max(len(pairs) - 1, 1)
+    offsets = {p: (k * step - 0.33 if len(pairs) > 1 else 0.0) for k, p in enumerate(pairs)}
+    markers = {p: MARKERS[style[p] % len(MARKERS)] for p in pairs}
+    colours = {p: COLOURS[style[p] % len(COLOURS)] for p in pairs}
+    fig, ax = _figure(7.0, (0.28 + 0.04 * max(len(pairs) - 3, 0)) * len(quantities) + 1.0)
     seen = set()
     for c in comparisons:
         if c["quantity"] not in quantities:
             continue
-        y = quantities.index(c["quantity"]) + offsets.get(c["pair"], 0.0)
+        y = quantities.index(c["quantity"]) + offsets[c["pair"]]
         xs = [log10_error(r) for r in c["rel_per_sample"]]
         label = PAIR_SHORT.get(c["pair"], c["pair"]) if c["pair"] not in seen else None
         seen.add(c["pair"])
         ax.scatter(xs, [y] * len(xs), s=12, marker=markers.get(c["pair"], "o"), alpha=0.7,
                    c=colours.get(c["pair"], "#555"), label=label, linewidths=0)
         if c.get("tolerance", 0) > 0:
-            ax.vlines(log10_error(c["tolerance"]), y - 0.11, y + 0.11, color="k", lw=1.5)
+            half = 0.4 * step if len(pairs) > 1 else 0.11
+            ax.vlines(log10_error(c["tolerance"]), y - half, y + half, color="k", lw=1.5)
     ax.set_yticks(range(len(quantities)), quantities, fontsize=8)
     ax.set_xlim(LOG_MIN, LOG_MAX)
     ax.set_xticks(range(int(LOG_MIN), int(LOG_MAX) + 1, 2))
@@ -184,12 +192,13 @@ def distribution_svg(comparisons: list[dict[str, Any]], quantities: list[str], s
     ax.invert_yaxis()
     ax.grid(axis="x", lw=0.3)
     if seen:
-        ax.legend(fontsize=7, loc="upper left", ncol=3, frameon=False, bbox_to_anchor=(0, 1.12))
+        ax.legend(fontsize=7, loc="lower left", ncol=5, frameon=False, bbox_to_anchor=(0, 1.0))
     return _svg(fig, salt)
 
 
 __all__ = [
     "PAIR_SHORT",
+    "SHORT",
     "cell_style",
     "distribution_svg",
     "heatmap_svg",
