@@ -1,7 +1,9 @@
-"""The per-body table: mass, com and inertia of every body from every source."""
+"""The per-body table: mass, com and inertia of every body from every source (the raw
+URDF, mtr_dyn, Pinocchio, MuJoCo, Drake, iDynTree, the as-loaded model)."""
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -30,47 +32,64 @@ def _combine_into_body(robot: Robot, b: int, per_link: dict[str, tuple[float, An
     return combine(parts)
 
 
-def body_table(
-    robot: Robot, pin_robot: Any, mj_robot: Any, urdf_path: str, loaded: Any = None
-) -> list[dict[str, Any]]:
-    """Per body: mass, com and inertia about the com in the body frame, from the raw
-    URDF, our model, Pinocchio's model, MuJoCo's compiled model and, for an "as loaded"
-    row, the model ``example_robot_data.load`` returned (key ``as_loaded``)."""
-    rows = []
-    raw: dict[str, tuple[float, Any, Any]] = {}
-    try:
-        from ..engines.mujoco_engine import urdf_inertials
+#: The engines of the per-body table, in column order, and how each reports inertias:
+#: Pinocchio per joint body (fixed links merged, joint frame); the others per URDF link in
+#: the link frame, combined here into our bodies.
+BODY_ENGINES: tuple[str, ...] = ("pinocchio", "mujoco", "drake", "idyntree")
+PER_LINK_ENGINES: tuple[str, ...] = ("mujoco", "drake", "idyntree")
 
-        raw = {
-            k: (u.mass, u.com_link, u.inertia_com_link)
-            for k, u in urdf_inertials(urdf_path).items()
-        }
-    except Exception:  # noqa: BLE001 - the URDF column is optional
-        raw = {}
-    pin_by_link: dict[str, Any] = {}
-    if pin_robot is not None:
-        for bi in pin_robot.body_inertias():
-            pin_by_link[bi.link_name] = bi
-    loaded_by_link = _by_link(loaded)
-    mj_links: dict[str, tuple[float, Any, Any]] = {}
-    if mj_robot is not None:
-        for bi in mj_robot.body_inertias():
-            mj_links[bi.link_name] = (bi.mass, bi.com_body, bi.inertia_com_body)
+
+def body_table(
+    robot: Robot,
+    engines: Mapping[str, Any],
+    urdf_path: str | None,
+    _legacy_urdf_path: str | None = None,
+    *,
+    loaded: Any = None,
+) -> list[dict[str, Any]]:
+    """Per body: mass (kg), com (m) and inertia about the com (kg m²) in the body frame,
+    from the raw URDF, our model, each engine of ``engines`` and, for an "as loaded"
+    row, the model ``example_robot_data.load`` returned (key ``as_loaded``).
+
+    Args:
+        engines: "pinocchio", "mujoco", "drake", "idyntree" -> adapter or None. Pinocchio's
+            ``body_inertias()`` are per joint body (matched by our body's name); the
+            others' per URDF link in the link frame, combined into our bodies as they
+            parsed them.
+        urdf_path: the URDF of the raw column (None or unreadable: no such column).
+        loaded: the as-loaded Pinocchio model (per joint body, like Pinocchio).
+
+    Every row's ``differs`` lists the sources that differ from mtr_dyn beyond BODY_RTOL.
+    (``_legacy_urdf_path``: the old call ``body_table(robot, pin, mj, path)`` until
+    check.py passes the mapping; remove at the issue-12 merge.)
+    """
+    if not isinstance(engines, Mapping):  # the old positional form (pin, mj, path)
+        engines, urdf_path = {"pinocchio": engines, "mujoco": urdf_path}, _legacy_urdf_path
+    unknown = sorted(set(engines) - set(BODY_ENGINES))
+    if unknown:
+        raise ValueError(f"body_table: unknown engine {unknown[0]!r}; expected one of "
+                         f"{', '.join(BODY_ENGINES)}")
+    raw = _raw_inertials(urdf_path)
+    pin_by_body, loaded_by_body = _by_link(engines.get("pinocchio")), _by_link(loaded)
+    per_link = {
+        k: {bi.link_name: (bi.mass, bi.com_body, bi.inertia_com_body)
+            for bi in engines[k].body_inertias()}
+        for k in PER_LINK_ENGINES if engines.get(k) is not None
+    }
+    rows = []
     for b, body in enumerate(robot.bodies):
         if b == 0 and not robot.floating_base:
             continue
-        row: dict[str, Any] = {"body": body.name, "links": list(body.links)}
         entries = {"mtr_dyn": (body.mass, body.com, body.inertia)}
         if raw:
             entries["urdf"] = _combine_into_body(robot, b, raw)
-        if body.name in pin_by_link:
-            bi = pin_by_link[body.name]
-            entries["pinocchio"] = (bi.mass, bi.com_body, bi.inertia_com_body)
-        if mj_links:
-            entries["mujoco"] = _combine_into_body(robot, b, mj_links)
-        if body.name in loaded_by_link:
-            bi = loaded_by_link[body.name]
-            entries["as_loaded"] = (bi.mass, bi.com_body, bi.inertia_com_body)
+        if body.name in pin_by_body:
+            entries["pinocchio"] = _entry(pin_by_body[body.name])
+        for k, links in per_link.items():
+            entries[k] = _combine_into_body(robot, b, links)
+        if body.name in loaded_by_body:
+            entries["as_loaded"] = _entry(loaded_by_body[body.name])
+        row: dict[str, Any] = {"body": body.name, "links": list(body.links)}
         for k, (m, c, I_) in entries.items():
             row[k] = {
                 "mass": float(m),
@@ -80,6 +99,26 @@ def body_table(
         row["differs"] = _differs(entries)
         rows.append(row)
     return rows
+
+
+def _raw_inertials(urdf_path: str | None) -> dict[str, tuple[float, Any, Any]]:
+    """Per URDF link: (mass, com, inertia about the com) in the link frame, as written
+    ({} without a readable URDF: the column is optional)."""
+    if not urdf_path:
+        return {}
+    try:
+        from ..engines.mujoco_engine import urdf_inertials
+
+        return {
+            k: (u.mass, u.com_link, u.inertia_com_link)
+            for k, u in urdf_inertials(urdf_path).items()
+        }
+    except Exception:  # noqa: BLE001 - the URDF column is optional
+        return {}
+
+
+def _entry(bi: Any) -> tuple[float, Any, Any]:
+    return bi.mass, bi.com_body, bi.inertia_com_body
 
 
 def _by_link(engine: Any) -> dict[str, Any]:
