@@ -1,9 +1,11 @@
 """Sensitivity: each textbook mistake of mtr_dyn.faults is caught by the cross-check.
 
-The unmodified code agrees with both engines on every robot the faults use; each
+The unmodified code agrees with every engine on every robot the faults use; each
 fault, injected alone, makes at least one of its own quantities fail against an
-engine. The table (fault, robot, quantity, pair, orders above tolerance) is written
-to tests/artifacts/fault_injection.json for the closing note and the report.
+engine, and each reference engine that can see the fault catches it in its pair
+mtr_dyn~engine (one column per reference). The table (fault, robot, quantity, pair,
+orders above tolerance, per-reference columns) is written to
+tests/artifacts/fault_injection.json for the closing note and the report.
 """
 
 from __future__ import annotations
@@ -32,6 +34,21 @@ SAME_FORMULA_RTOL = 1e-13
 # A mistake must show at least this many orders above the 1e-10 tolerance: an error
 # of 1e-6 relative, i.e. a formula slip and not round-off (see validation.TOLERANCES).
 MIN_ORDERS = 4.0
+#: (fault, reference engine) pairs where the engine cannot see the fault by
+#: construction; everywhere else a loaded reference must catch it. Where an engine is
+#: listed, its column must say "missed" (or "not compared"), never "caught": a change
+#: shows here.
+INVISIBLE: dict[tuple[str, str], str] = {
+    **{("continuous_from_cos", e): "the mistake is in the map to Pinocchio's (cos θ, sin θ); "
+       "this engine stores a continuous joint's θ" for e in ("mujoco", "drake", "idyntree")},
+    ("joints_by_position", "mujoco"): "MuJoCo's joint order on a1 is ours: by position and "
+    "by name give the same map (measured)",
+    **{("loader_root_rotation_ignored", e): "the as-loaded row builds this engine with our "
+       "model's gravity, which the fault changes" for e in ("mujoco", "drake", "idyntree")},
+}
+#: Faults whose visibility to Drake and iDynTree depends on their native joint order
+#: (not by construction): only Pinocchio's and MuJoCo's columns are asserted.
+ORDER_DEPENDENT = {"joints_by_position"}
 
 
 @pytest.fixture(scope="module")
@@ -92,6 +109,56 @@ def test_fault_is_caught_by_its_quantity(table, fault):
             q for q, _ in row["failed"]
         ]
         assert row["orders_above_tolerance"] >= MIN_ORDERS, row
+
+
+def test_one_column_per_reference_engine(table):
+    """Every row has a column for each reference engine; a loaded engine's column says
+    caught or missed (or that its pair compared none of the fault's quantities), an
+    engine that gave no values says not compared with the reason."""
+    for row in table:
+        if row["robot"] is None:
+            continue
+        cols = row["by_reference"]
+        assert set(faults.REFERENCES) <= set(cols), row["fault"]
+        for engine, col in cols.items():
+            assert col["pair"] == f"mtr_dyn~{engine}"
+            if engine not in row["engines_loaded"]:
+                assert col["state"] == "not compared" and col["reason"], (row["fault"], col)
+            elif col["state"] == "not compared":
+                assert "compared none of the fault's quantities" in col["reason"], col
+            else:
+                assert col["state"] in ("caught", "missed"), col
+
+
+def test_reference_columns_agree_with_the_failed_comparisons(table):
+    """A column says caught exactly when a comparison of its pair failed, with the
+    orders of the worst failing one (the table's own numbers, not a second opinion)."""
+    for row in table:
+        failed_pairs = {p for _, p in row.get("failed", [])}
+        for engine, col in row.get("by_reference", {}).items():
+            assert (col["state"] == "caught") == (col["pair"] in failed_pairs), (row, engine)
+            if col["state"] == "caught":
+                assert [col["quantity"], col["pair"]] in row["failed"]
+                assert col["orders_above_tolerance"] == pytest.approx(
+                    np.log10(col["max_rel"] / col["tolerance"]))
+
+
+@pytest.mark.parametrize("fault", [f.name for f in faults.FAULTS])
+def test_fault_is_caught_by_each_reference_that_can_see_it(table, fault):
+    rows = [r for r in table if r["fault"] == fault]
+    for row in rows:
+        for engine, col in row["by_reference"].items():
+            if engine not in row["engines_loaded"] or col["state"] == "not compared":
+                continue
+            if (fault, engine) in INVISIBLE:
+                assert col["state"] == "missed", (engine, col, INVISIBLE[(fault, engine)])
+            elif fault in ORDER_DEPENDENT and engine not in ("pinocchio", "mujoco"):
+                continue
+            else:
+                assert col["state"] == "caught", (engine, col)
+                assert col["orders_above_tolerance"] >= MIN_ORDERS, (engine, col)
+        # Pinocchio sees every fault of the table (the pseudo-inverse is checked with it).
+        assert row["by_reference"]["pinocchio"]["state"] == "caught", row
 
 
 def test_patches_are_undone(table):

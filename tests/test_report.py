@@ -167,10 +167,14 @@ def test_fault_injection_hook(small_doc, tmp_path):
     doc = dict(small_doc)
     doc["fault_injection"] = [
         {"fault": "<i>sign of gravity</i>", "caught_by_quantity": "gravity",
-         "caught_by_pair": "mtr_dyn~pinocchio", "orders_above_tolerance": 9.5}
+         "caught_by_pair": "mtr_dyn~pinocchio", "orders_above_tolerance": 9.5,
+         "by_reference": {"pinocchio": {"state": "caught", "pair": "mtr_dyn~pinocchio",
+                                        "quantity": "gravity", "max_rel": 0.3,
+                                        "tolerance": 1e-10, "orders_above_tolerance": 9.5}}}
     ]
     page = render(doc)
     assert "What this suite can catch" in page and "&lt;i&gt;sign of gravity" in page
+    assert '<th class="ref">drake</th>' in page and 'class="caught"' in page
 
 
 def test_render_without_engines_on_a_stored_shape():

@@ -198,7 +198,7 @@ def test_vacuous_robots_and_not_compared_cells():
     skipped_q = {s["quantity"] for s in skipped}
     with_reason = [(k, v) for k, v in nc if k.endswith(html.unescape(html.escape(reason)))]
     assert {k.split(":")[0] for k, _ in with_reason} == skipped_q
-    for k, (cls, style, text) in nc:
+    for _, (cls, style, text) in nc:
         assert "nc" in cls.split() and style == "" and text == "nc"
     assert "Not compared:" in page and "engine messages" in page
     assert page.index('id="robot-1"') < page.index('id="robot-0"')  # vacuous before agree

@@ -228,3 +228,34 @@ def test_fixture_documents_follow_the_contract():
     assert g["odd"] == "idyntree" and g["minority"] == ["idyntree"]
     assert r["engines_loaded"] == list(FIVE)
     assert vote("gravity", "agree", [list(FIVE)])["minority"] == []
+
+
+# ------------------------------------------------------------ the fault table --
+def test_fault_table_has_one_column_per_reference():
+    caught = {"state": "caught", "pair": "mtr_dyn~pinocchio", "quantity": "gravity",
+              "max_rel": 0.2, "tolerance": 1e-10, "orders_above_tolerance": 9.3}
+    missed = {"state": "missed", "pair": "mtr_dyn~mujoco", "quantity": "bias_forces",
+              "max_rel": 1e-15, "tolerance": 1e-10, "orders_above_tolerance": -5.0}
+    absent = {"state": "not compared", "pair": "mtr_dyn~drake",
+              "reason": "drake refused: <mesh> missing"}
+    rows = [{"fault": "gravity_sign", "description": "gravity +9.81 ẑ", "robot": "panda",
+             "caught": True, "caught_by_quantity": "gravity",
+             "caught_by_pair": "mtr_dyn~pinocchio", "orders_above_tolerance": 9.3,
+             "by_reference": {"pinocchio": caught, "mujoco": missed, "drake": absent}},
+            {"fault": "old_row", "robot": "ur5", "caught": True}]  # written before the columns
+    doc = five_way_document([five_way("panda")])
+    doc["fault_injection"] = rows
+    page = render(doc)
+    table = page[page.index('id="fault-table"'):]
+    table = table[:table.index("</table>")]
+    heads = re.findall(r'<th class="ref">(.*?)</th>', table)
+    assert heads == ["pinocchio", "mujoco", "drake", "idyntree"]
+    assert "caught by the pair mtr_dyn~engine" in table
+    trs = re.findall(r"<tr><td>.*?</tr>", table, re.S)
+    cells = [re.findall(r'<td class="(\w+)" title="([^"]*)">(.*?)</td>', tr) for tr in trs]
+    first = [(c, t) for c, _, t in cells[0]]
+    assert first == [("caught", "yes, 9.3"), ("missed", "no"), ("nc", "not compared"),
+                     ("nr", "–")]
+    assert "drake refused: <mesh> missing" in html.unescape(cells[0][2][1])
+    assert "<mesh>" not in page
+    assert [t for _, _, t in cells[1]] == ["–"] * 4

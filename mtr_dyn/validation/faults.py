@@ -3,9 +3,10 @@
 A validation suite is only worth what it can catch. Each :class:`Fault` below
 reproduces one mistake people really make in these formulas (or in the maps to
 the engines) and says where it is observable; :func:`run_fault_injection` runs the
-three-way cross-check of :mod:`mtr_dyn.validation` with the fault in place, one
-fault at a time, and reports which quantity and pair caught it and by how many
-orders of magnitude above the tolerance.
+cross-check of :mod:`mtr_dyn.validation` with the fault in place (with every
+reference engine the check loads), one fault at a time, and reports which quantity and
+pair caught it and by how many orders of magnitude above the tolerance, and, per
+reference engine, whether the pair mtr_dyn~engine caught it.
 
 Faults are injected only at seams that stay stable while the library's internals
 change (no private function of :mod:`mtr_dyn.dynamics` is touched):
@@ -258,7 +259,73 @@ def pinv_comparison(src: cc.RobotSource, samples: int, seed: int) -> cc.Comparis
 
 
 # ---------------------------------------------------------------- running --
-def _summary(res: cc.RobotResult, extra: Sequence[cc.Comparison]) -> dict[str, Any]:
+#: The reference engines of the per-reference columns, where ``results`` does not name
+#: them yet (``validation.results.REFERENCE_ENGINES`` of issue 12).
+REFERENCES: tuple[str, ...] = ("pinocchio", "mujoco", "drake", "idyntree")
+
+
+def _reference_engines() -> tuple[str, ...]:
+    from . import results
+
+    return tuple(getattr(results, "REFERENCE_ENGINES", REFERENCES))
+
+
+def _orders(c: cc.Comparison) -> float | None:
+    """log10(max_rel / tolerance) of a comparison (None: exactly equal values)."""
+    if not math.isfinite(c.max_rel):
+        return math.inf
+    if c.max_rel <= 0:
+        return None
+    return math.log10(c.max_rel / c.tolerance)
+
+
+def by_reference(
+    res: cc.RobotResult, comps: Sequence[cc.Comparison], expected: Sequence[str] | None
+) -> dict[str, dict[str, Any]]:
+    """Per reference engine: did the pair ``mtr_dyn~<engine>`` catch the fault?
+
+    ``state`` is "caught" (a comparison of the pair failed: the one furthest above its
+    tolerance is given), "missed" (the pair compared the fault's ``expected`` quantities
+    and every one passed: the closest to its tolerance is given) or "not compared" (the
+    engine gave no values, or the pair compared none of ``expected``: ``reason``). The
+    engines are the reference engines, then any other that a pair of ``res`` names, so
+    the columns follow however many engines the check loaded.
+    """
+    pairs = [c.pair for c in res.comparisons] + [n["pair"] for n in res.not_compared]
+    named = [n for p in pairs for n in p.split("~")]
+    engines = list(_reference_engines())
+    engines += [n for n in dict.fromkeys(named) if n != "mtr_dyn" and n not in engines]
+    absent = dict(getattr(res, "engines_absent", None) or {})
+    out: dict[str, dict[str, Any]] = {}
+    for engine in engines:
+        pair = f"mtr_dyn~{engine}"
+        mine = [c for c in comps if c.pair == pair]
+        failed = [c for c in mine if not c.passed]
+        relevant = [c for c in mine if expected is None or c.quantity in expected]
+        if failed or relevant:
+            worst = max(failed or relevant, key=lambda c: c.max_rel / c.tolerance)
+            out[engine] = {
+                "state": "caught" if failed else "missed", "pair": pair,
+                "quantity": worst.quantity, "max_rel": worst.max_rel,
+                "tolerance": worst.tolerance, "orders_above_tolerance": _orders(worst),
+            }
+            continue
+        skipped = [n["reason"] for n in res.not_compared if n["pair"] == pair]
+        if mine:
+            reason = f"{pair} compared none of the fault's quantities ({', '.join(expected or [])})"
+        elif engine in absent:
+            reason = absent[engine]
+        elif skipped:
+            reason = skipped[0]
+        else:
+            reason = f"{engine} was not in this run (not selected, or not installed)"
+        out[engine] = {"state": "not compared", "pair": pair, "reason": reason}
+    return out
+
+
+def _summary(
+    res: cc.RobotResult, extra: Sequence[cc.Comparison], expected: Sequence[str] | None = None
+) -> dict[str, Any]:
     comps = list(res.comparisons) + list(extra)
     failed = [c for c in comps if not c.passed]
     row: dict[str, Any] = {
@@ -272,6 +339,8 @@ def _summary(res: cc.RobotResult, extra: Sequence[cc.Comparison]) -> dict[str, A
         "tolerance": None,
         "orders_above_tolerance": None,
         "failed": sorted({(c.quantity, c.pair) for c in failed}),
+        "engines_loaded": list(res.engines_loaded),
+        "by_reference": by_reference(res, comps, expected),
     }
     if failed:
         worst = max(failed, key=lambda c: c.max_rel / c.tolerance)
@@ -290,12 +359,13 @@ def _summary(res: cc.RobotResult, extra: Sequence[cc.Comparison]) -> dict[str, A
     return row
 
 
-def _check(src: cc.RobotSource, samples: int, seed: int, with_pinv: bool) -> dict[str, Any]:
+def _check(src: cc.RobotSource, samples: int, seed: int, with_pinv: bool,
+           expected: Sequence[str] | None = None) -> dict[str, Any]:
     res = cc.check_robot(src, samples, seed)
     # The pseudo-inverse is compared against Pinocchio built from a URDF.
     with_pinv = with_pinv and src.source not in (sources.MJCF, sources.AS_LOADED)
     extra = [pinv_comparison(src, samples, seed)] if with_pinv else []
-    return _summary(res, extra)
+    return _summary(res, extra, expected)
 
 
 def run_baseline(robots: Sequence[str], samples: int = 4, seed: int = 0) -> list[dict[str, Any]]:
@@ -320,8 +390,9 @@ def run_fault_injection(
         furthest above its tolerance), ``max_rel``, ``tolerance``,
         ``orders_above_tolerance = log10(max_rel / tolerance)``, ``failed`` (every
         failing [quantity, pair]), ``expected_quantities`` and ``caught_by_expected``
-        (one of the fault's own quantities failed). This is the report's
-        ``doc["fault_injection"]``.
+        (one of the fault's own quantities failed), ``engines_loaded`` and
+        ``by_reference`` (one entry per reference engine: did mtr_dyn~engine catch it,
+        see :func:`by_reference`). This is the report's ``doc["fault_injection"]``.
     """
     rows: list[dict[str, Any]] = []
     for fault in FAULTS:
@@ -335,7 +406,8 @@ def run_fault_injection(
         for src in sources.sources_by_name(names):
             with fault.patch():
                 try:
-                    row = _check(src, samples, seed, "pseudo_inverse" in fault.quantities)
+                    row = _check(src, samples, seed, "pseudo_inverse" in fault.quantities,
+                                 fault.quantities)
                 except Exception as exc:  # noqa: BLE001 - a crash is not a catch
                     row = {"robot": src.name, "caught": False,
                            "error": f"{type(exc).__name__}: {exc}"}
@@ -348,7 +420,9 @@ def run_fault_injection(
 __all__ = [
     "BALL_FAULTS",
     "FAULTS",
+    "REFERENCES",
     "Fault",
+    "by_reference",
     "lecture_mass_gravity",
     "pinv_comparison",
     "run_baseline",
