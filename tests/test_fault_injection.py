@@ -41,14 +41,12 @@ MIN_ORDERS = 4.0
 INVISIBLE: dict[tuple[str, str], str] = {
     **{("continuous_from_cos", e): "the mistake is in the map to Pinocchio's (cos θ, sin θ); "
        "this engine stores a continuous joint's θ" for e in ("mujoco", "drake", "idyntree")},
-    ("joints_by_position", "mujoco"): "MuJoCo's joint order on a1 is ours: by position and "
-    "by name give the same map (measured)",
+    **{("joints_by_position", e): "this engine's joint order on a1 is ours: by position and "
+       "by name give the same map (measured; iDynTree's and Pinocchio's differ, and catch it)"
+       for e in ("mujoco", "drake")},
     **{("loader_root_rotation_ignored", e): "the as-loaded row builds this engine with our "
        "model's gravity, which the fault changes" for e in ("mujoco", "drake", "idyntree")},
 }
-#: Faults whose visibility to Drake and iDynTree depends on their native joint order
-#: (not by construction): only Pinocchio's and MuJoCo's columns are asserted.
-ORDER_DEPENDENT = {"joints_by_position"}
 
 
 @pytest.fixture(scope="module")
@@ -134,8 +132,10 @@ def test_reference_columns_agree_with_the_failed_comparisons(table):
     """A column says caught exactly when a comparison of its pair failed, with the
     orders of the worst failing one (the table's own numbers, not a second opinion)."""
     for row in table:
-        failed_pairs = {p for _, p in row.get("failed", [])}
-        for engine, col in row.get("by_reference", {}).items():
+        if row["robot"] is None:
+            continue
+        failed_pairs = {p for _, p in row["failed"]}
+        for engine, col in row["by_reference"].items():
             assert (col["state"] == "caught") == (col["pair"] in failed_pairs), (row, engine)
             if col["state"] == "caught":
                 assert [col["quantity"], col["pair"]] in row["failed"]
@@ -152,8 +152,6 @@ def test_fault_is_caught_by_each_reference_that_can_see_it(table, fault):
                 continue
             if (fault, engine) in INVISIBLE:
                 assert col["state"] == "missed", (engine, col, INVISIBLE[(fault, engine)])
-            elif fault in ORDER_DEPENDENT and engine not in ("pinocchio", "mujoco"):
-                continue
             else:
                 assert col["state"] == "caught", (engine, col)
                 assert col["orders_above_tolerance"] >= MIN_ORDERS, (engine, col)
