@@ -171,19 +171,26 @@ def distribution_svg(comparisons: list[dict[str, Any]], quantities: list[str], s
     markers = {p: MARKERS[style[p] % len(MARKERS)] for p in pairs}
     colours = {p: COLOURS[style[p] % len(COLOURS)] for p in pairs}
     fig, ax = _figure(7.0, (0.28 + 0.04 * max(len(pairs) - 3, 0)) * len(quantities) + 1.0)
-    seen = set()
-    for c in comparisons:
-        if c["quantity"] not in quantities:
-            continue
-        y = quantities.index(c["quantity"]) + offsets[c["pair"]]
-        xs = [log10_error(r) for r in c["rel_per_sample"]]
-        label = PAIR_SHORT.get(c["pair"], c["pair"]) if c["pair"] not in seen else None
-        seen.add(c["pair"])
-        ax.scatter(xs, [y] * len(xs), s=12, marker=markers.get(c["pair"], "o"), alpha=0.7,
-                   c=colours.get(c["pair"], "#555"), label=label, linewidths=0)
-        if c.get("tolerance", 0) > 0:
-            half = 0.4 * step if len(pairs) > 1 else 0.11
-            ax.vlines(log10_error(c["tolerance"]), y - half, y + half, color="k", lw=1.5)
+    # One scatter and one set of tolerance bars per pair (not per comparison): ten pairs
+    # times nine quantities made 90 artists per plot, the report's slowest part.
+    half = 0.4 * step if len(pairs) > 1 else 0.11
+    for p in pairs:
+        xs: list[float] = []
+        ys: list[float] = []
+        bars: list[tuple[float, float]] = []
+        for c in comparisons:
+            if c["pair"] != p or c["quantity"] not in quantities:
+                continue
+            y = quantities.index(c["quantity"]) + offsets[p]
+            xs += [log10_error(r) for r in c["rel_per_sample"]]
+            ys += [y] * len(c["rel_per_sample"])
+            if c.get("tolerance", 0) > 0:
+                bars.append((log10_error(c["tolerance"]), y))
+        ax.scatter(xs, ys, s=12, marker=markers[p], alpha=0.7, c=colours[p],
+                   label=PAIR_SHORT.get(p, p), linewidths=0)
+        if bars:
+            bx, by = zip(*bars, strict=True)
+            ax.vlines(bx, [y - half for y in by], [y + half for y in by], color="k", lw=1.5)
     ax.set_yticks(range(len(quantities)), quantities, fontsize=8)
     ax.set_xlim(LOG_MIN, LOG_MAX)
     ax.set_xticks(range(int(LOG_MIN), int(LOG_MAX) + 1, 2))
@@ -191,7 +198,7 @@ def distribution_svg(comparisons: list[dict[str, Any]], quantities: list[str], s
     ax.set_xlabel("log10 relative error per sample (bar: the tolerance applied)", fontsize=8)
     ax.invert_yaxis()
     ax.grid(axis="x", lw=0.3)
-    if seen:
+    if pairs:
         ax.legend(fontsize=7, loc="lower left", ncol=5, frameon=False, bbox_to_anchor=(0, 1.0))
     return _svg(fig, salt)
 
