@@ -259,3 +259,14 @@ def test_fault_table_has_one_column_per_reference():
     assert "drake refused: <mesh> missing" in html.unescape(cells[0][2][1])
     assert "<mesh>" not in page
     assert [t for _, _, t in cells[1]] == ["–"] * 4
+
+
+def test_disagreements_grouped_by_quantity():
+    """Ten pairs: the robot's "Disagrees in" line names each quantity once, with its
+    failing pairs, instead of one entry per (quantity, pair)."""
+    r = five_way("bolt", "drake", {"mass_matrix": ODD_REL, "gravity": 2e-3})
+    page = html.unescape(render(five_way_document([r])))
+    line = re.search(r"<strong>Disagrees in:</strong>(.*?)</p>", page, re.S).group(1)
+    assert line.count("mass_matrix") == 1 and line.count("gravity") == 1
+    assert "mass_matrix (mtr_dyn~drake, 6.10e-04; pinocchio~drake, 6.10e-04;" in line
+    assert line.count("drake") == 2 * 4  # four failing pairs per quantity

@@ -85,6 +85,16 @@ def _worst_key(r: dict[str, Any]) -> float:
     return max((ratio(c) for c in made_comparisons(r)), default=0.0)
 
 
+def _failed_by_quantity(comps: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The failed comparisons grouped by quantity (first-seen order): quantity, pairs
+    [(pair, max_rel)]: one entry per quantity keeps ten pairs readable."""
+    out: dict[str, list[tuple[str, float]]] = {}
+    for c in comps:
+        if not c["passed"]:
+            out.setdefault(c["quantity"], []).append((c["pair"], float(c["max_rel"])))
+    return [{"quantity": q, "pairs": ps} for q, ps in out.items()]
+
+
 def _summary_rows(doc: dict[str, Any], quantities: list[str]) -> list[dict[str, Any]]:
     """One row per robot, one cell per quantity (see :mod:`.summary`), problems first."""
     return summary_rows(doc, quantities, STATUS_ORDER)
@@ -119,7 +129,7 @@ def _robot_context(i: int, r: dict[str, Any], with_plots: bool) -> dict[str, Any
         "index": i,
         "id": f"robot-{i}",
         "r": r,
-        "failed": [c for c in comps if not c["passed"]],
+        "failed": _failed_by_quantity(comps),
         "not_compared": not_compared_groups(r, QUANTITIES),
         "absent": dict(r.get("engines_absent") or {}),
         "votes": vote_rows(r, QUANTITIES),
