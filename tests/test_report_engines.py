@@ -270,3 +270,22 @@ def test_disagreements_grouped_by_quantity():
     assert line.count("mass_matrix") == 1 and line.count("gravity") == 1
     assert "mass_matrix (mtr_dyn~drake, 6.10e-04; pinocchio~drake, 6.10e-04;" in line
     assert line.count("drake") == 2 * 4  # four failing pairs per quantity
+
+
+def test_many_per_pair_findings_are_collapsed():
+    from mtr_dyn.report import OPEN_PER_PAIR_FINDINGS
+
+    r = five_way("bolt", "drake", {"mass_matrix": ODD_REL})
+    per_pair = [{"kind": "quantity_disagrees", "body": None,
+                 "detail": f"mass_matrix {p}: max relative error 6.1e-04 <i>"}
+                for p in TEN_PAIRS if "drake" in p]
+    r["findings"] = [{"kind": "body_model_differs", "body": "leg", "detail": "drake mass"}]
+    few = render(five_way_document([{**r, "findings": r["findings"] + per_pair}]))
+    assert len(per_pair) <= OPEN_PER_PAIR_FINDINGS and 'class="per-pair"' not in few
+    many = per_pair * 3
+    page = render(five_way_document([{**r, "findings": r["findings"] + many}]))
+    collapsed = page[page.index('<details class="per-pair">'):]
+    collapsed = collapsed[:collapsed.index("</details>")]
+    assert f"with its cause ({len(many)})" in collapsed
+    assert collapsed.count("<li>") == len(many) and "&lt;i&gt;" in collapsed
+    assert "a body&#39;s model differs between engines" in page

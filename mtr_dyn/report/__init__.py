@@ -52,6 +52,9 @@ from .summary import (
 #: Robots that agree get plots only if they are among this many with the largest worst
 #: error relative to tolerance (keeps the page small: SVG plots are ~30-80 KiB each).
 PLOT_AGREEING = 3
+#: A robot's "a quantity disagrees" findings (one per failed quantity and pair) are
+#: listed open up to this many; more (ten pairs) go into a collapsed list.
+OPEN_PER_PAIR_FINDINGS = 9
 #: Statuses in the order the page groups them (problems first).
 STATUSES: tuple[str, ...] = ("disagree", "error", "vacuous", "agree")
 STATUS_ORDER = {s: i for i, s in enumerate(STATUSES)}
@@ -135,7 +138,11 @@ def _robot_context(i: int, r: dict[str, Any], with_plots: bool) -> dict[str, Any
         "votes": vote_rows(r, QUANTITIES),
         "findings": [
             {"label": FINDING_LABELS.get(f["kind"], f["kind"].replace("_", " ")), **f}
-            for f in r.get("findings", [])
+            for f in r.get("findings", []) if f["kind"] != "quantity_disagrees"
+        ],
+        "per_pair": [
+            {"label": FINDING_LABELS["quantity_disagrees"], **f}
+            for f in r.get("findings", []) if f["kind"] == "quantity_disagrees"
         ],
         "differing": [b for b in body_rows if b.get("differs")],
         "others": [b for b in body_rows if not b.get("differs")],
@@ -231,6 +238,7 @@ def render(doc: dict[str, Any], plot_agreeing: int = PLOT_AGREEING) -> str:
         statuses=STATUSES,
         counts=counts,
         legend=legend_svg(),
+        open_per_pair=OPEN_PER_PAIR_FINDINGS,
         plot_agreeing=max(plot_agreeing, 0),
         n_agree=len(ranked),
         plotted_agree=[robots[i]["name"] for i in ranked[: max(plot_agreeing, 0)]],
@@ -268,4 +276,4 @@ def write_report(
     return write_files_together(out_dir, files)["index.html"]
 
 
-__all__ = ["PLOT_AGREEING", "STATUSES", "render", "write_report"]
+__all__ = ["OPEN_PER_PAIR_FINDINGS", "PLOT_AGREEING", "STATUSES", "render", "write_report"]
