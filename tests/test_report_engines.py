@@ -289,3 +289,21 @@ def test_many_per_pair_findings_are_collapsed():
     assert f"with its cause ({len(many)})" in collapsed
     assert collapsed.count("<li>") == len(many) and "&lt;i&gt;" in collapsed
     assert "a body&#39;s model differs between engines" in page
+
+
+def test_snippet_says_when_the_worst_pair_is_not_reproduced():
+    from mtr_dyn.report.snippet import snippet
+
+    w = {"pair": "mtr_dyn~drake", "max_rel": ODD_REL, "sample": 0, "q": [0.1, 0.2],
+         "v": [0.0, 0.0], "a": [0.0, 0.0]}
+    r = five_way("arm")
+    assert "# drake: not reproduced here" in snippet(r, "mass_matrix", w)
+    w["pair"] = "mtr_dyn~mujoco"
+    assert "not reproduced" not in snippet(r, "mass_matrix", w)
+
+
+def test_model_file_named_by_its_kind():
+    sdf = five_way("cassie")
+    sdf.update(source="sdf", urdf_path="cassie.sdf")
+    page = render(five_way_document([sdf, five_way("panda")]))
+    assert "SDF <code>cassie.sdf</code>" in page and "URDF <code>panda.urdf</code>" in page

@@ -126,6 +126,10 @@ def snippet(r: dict[str, Any], quantity: str, w: dict[str, Any]) -> str:
         f"# worst: {quantity}, {w.get('pair')}, relative error {w.get('max_rel', 0):.3e}, "
         f"sample {w.get('sample')}",
     ]
+    others = [n for n in str(w.get("pair") or "").split("~") if n in ("drake", "idyntree")]
+    if others:
+        lines.append(f"# {' and '.join(others)}: not reproduced here (this snippet calls "
+                     "Pinocchio and MuJoCo only)")
     return "\n".join(lines)
 
 
