@@ -165,9 +165,10 @@ def _sources(args: argparse.Namespace, work_dir: Path) -> list[Any]:
     if not out:
         from mtr_dyn.validation.sources import default_sources
 
-        # Every standard robot with a URDF (cassie ships only an SDF), the textbook
-        # arms, the as-loaded rows and the MJCF models of gymnasium and dm_control.
-        out = default_sources(work_dir)
+        # Every standard robot with a URDF, cassie (only an SDF) when Drake is
+        # selected, the textbook arms, the as-loaded rows and the MJCF models of
+        # gymnasium and dm_control.
+        out = default_sources(work_dir, getattr(args, "engines", None))
     return out
 
 
@@ -214,11 +215,12 @@ def run_selected(
                 jobs=args.jobs or default_jobs(args.samples, len(sources)),
                 fix_inertias=args.fix_inertias,
                 progress=step,
+                engines=args.engines,
             )
         finally:
             close()
     command = "mtr-dyn " + " ".join(shlex.quote(a) for a in sys.argv[1:])
-    doc = results_document(robots, args.seed, args.samples, command)
+    doc = results_document(robots, args.seed, args.samples, command, args.engines)
     return doc, time.perf_counter() - t0
 
 
@@ -239,6 +241,7 @@ def _cmd_check(args: argparse.Namespace) -> int:
         check_output_file(args.json, "--json")
     # With the JSON on stdout, the per-robot lines go to stderr.
     stream = sys.stderr if to_stdout else sys.stdout
+    _say_missing_engines(args.engines)
     doc, seconds = run_selected(args, stream)
     print(f"# {len(doc['robots'])} robots in {seconds:.1f} s: {counts_text(doc)}", file=stream)
     if to_stdout:
@@ -256,6 +259,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
     from mtr_dyn.report import write_report
 
     out = check_output_folder(args.out, "--out")
+    _say_missing_engines(args.engines)
     doc, seconds = run_selected(args, sys.stdout if args.verbose else None)
     if not args.no_faults:
         from mtr_dyn.validation.faults import run_fault_injection
@@ -272,6 +276,31 @@ def _cmd_report(args: argparse.Namespace) -> int:
         f"robots in {seconds:.1f} s: {counts_text(doc)}"
     )
     return _exit_code(doc) if args.strict else EXIT_OK
+
+
+def _say_missing_engines(engines: Sequence[str] | None) -> None:
+    """One stderr line per selected engine that is not installed; the run goes on."""
+    from mtr_dyn.validation.engine_loading import engine_missing
+
+    for name in engines or ():
+        missing = engine_missing(name)
+        if missing:
+            print(f"mtr-dyn: --engines {name}: {missing}; the others run", file=sys.stderr)
+
+
+def _engines_option(text: str) -> tuple[str, ...]:
+    """``--engines pinocchio,mujoco,drake,idyntree``: known names, no empty list."""
+    from mtr_dyn.validation.results import REFERENCE_ENGINES
+
+    names = [n.strip() for n in text.split(",")]
+    choices = ", ".join(REFERENCE_ENGINES)
+    for n in names:
+        if n not in REFERENCE_ENGINES:
+            shown = repr(n) if n else "an empty name"
+            raise argparse.ArgumentTypeError(
+                f"{shown} in {text!r} is not an engine; choose from {choices}"
+            )
+    return tuple(dict.fromkeys(names))
 
 
 def _cmd_references(args: argparse.Namespace) -> int:
@@ -339,6 +368,15 @@ def _add_selection(p: argparse.ArgumentParser) -> None:
         help="where MuJoCo refuses a URDF's inertias, compile it with bounds and write the "
         "raw URDF inertias back, so that all engines compare the same inertias; the refusal "
         "stays a finding (default: on; --no-fix-inertias makes a refusal an error)",
+    )
+    p.add_argument(
+        "--engines",
+        type=_engines_option,
+        default=None,
+        metavar="LIST",
+        help="the reference engines to compare with mtr_dyn, comma-separated, from "
+        "pinocchio,mujoco,drake,idyntree (default: all installed; a selected one that is "
+        "not installed is listed as such and the others run)",
     )
     p.add_argument(
         "--work-dir",

@@ -7,42 +7,92 @@ import sys
 from collections.abc import Callable
 from typing import Any
 
-from .validation.results import PAIRS, QUANTITIES, STATUSES
+from .validation.results import QUANTITIES, STATUSES, pairs_of
+from .validation.vote import count_word, names_text
 
 
 def summary_line(r: dict[str, Any]) -> str:
-    """One line per robot: status, worst relative error per pair, what was not compared.
+    """One line per robot: status, the worst relative error over all pairs (and which
+    pair), how many of the selected pairs were compared, the votes that name an odd
+    engine or find no majority, what failed and what was not compared.
 
-    A pair shows ``(k/9)`` when only k of the 9 quantities were compared, and ``–``
-    when none was: a worst error over nothing is not 0.
+    ``k/n pairs``: k pairs compared of the n among the selected implementations;
+    ``(k/9)``: only k of the 9 quantities were compared; ``–`` when nothing was: a
+    worst error over nothing is not 0.
     """
-    worst: dict[str, float] = {}
-    count: dict[str, int] = {}
-    for c in r["comparisons"]:
-        worst[c["pair"]] = max(worst.get(c["pair"], 0.0), c["max_rel"])
-        count[c["pair"]] = count.get(c["pair"], 0) + 1
+    comps = r["comparisons"]
     parts = []
-    if r["status"] != "error" or r["comparisons"]:
-        for p in PAIRS:
-            n = count.get(p, 0)
-            if not n:
-                parts.append(f"{p}=–")
-                continue
-            frac = "" if n == len(QUANTITIES) else f"({n}/{len(QUANTITIES)})"
-            parts.append(f"{p}={worst[p]:.1e}{frac}")
+    if r["status"] != "error" or comps:
+        selected = set(r.get("engines_loaded", [])) | set(r.get("engines_absent", {}))
+        n_sel = len(pairs_of(selected)) or len(pairs_of(c["pair"].split("~")[0] for c in comps))
+        if comps:
+            worst = max(comps, key=lambda c: c["max_rel"])
+            n_pairs = len({c["pair"] for c in comps})
+            n_q = len({c["quantity"] for c in comps})
+            frac = "" if n_q == len(QUANTITIES) else f" ({n_q}/{len(QUANTITIES)})"
+            parts.append(
+                f"worst {worst['max_rel']:.1e} ({worst['pair']}) {n_pairs}/{n_sel} pairs{frac}"
+            )
+        else:
+            parts.append(f"– 0/{n_sel} pairs")
     # One line per robot: engine messages may span lines.
     tail = "  " + " ".join(str(r["error"]).split()) if r.get("error") else ""
-    failed = sorted({c["quantity"] for c in r["comparisons"] if not c["passed"]})
+    said = vote_summary(r.get("votes", []))
+    if said:
+        tail += "  vote: " + said
+    failed = sorted({c["quantity"] for c in comps if not c["passed"]}, key=QUANTITIES.index)
     if failed:
         tail += "  failed: " + ",".join(failed)
-    # Pairs with an engine missing already show "–"; list what two engines had but
-    # could not be compared (non-finite, zero by construction).
+    absent = [
+        n for n, why in r.get("engines_absent", {}).items() if not why.startswith("not installed")
+    ]
+    if absent and r["status"] != "error":
+        tail += "  no values: " + ",".join(absent)
+    # Pairs with an implementation missing are counted above; list what two that gave
+    # values could not compare (non-finite, zero by construction).
+    loaded = set(r.get("engines_loaded", []))
     skipped = sorted(
-        {n["quantity"] for n in r.get("not_compared", []) if "gave no values" not in n["reason"]}
+        {
+            n["quantity"]
+            for n in r.get("not_compared", [])
+            if set(n["pair"].split("~")) <= loaded
+        },
+        key=QUANTITIES.index,
     )
-    if skipped and r["status"] != "vacuous" and r["comparisons"]:
+    if skipped and r["status"] != "vacuous" and comps:
         tail += "  not compared: " + ",".join(skipped)
     return f"{r['name']:28s} {r['status']:9s} {'  '.join(parts)}{tail}".rstrip()
+
+
+def vote_summary(votes: list[dict[str, Any]]) -> str:
+    """The votes that name an odd engine, a minority or no majority, grouped by who is
+    outvoted: ``drake differs from the other four: mass_matrix,gravity (body 'x',
+    6.1e-04)``; ``no majority: coriolis``. Empty when every vote agrees or too few
+    implementations compared a quantity to vote."""
+    groups: dict[tuple[str, tuple[str, ...]], list[dict[str, Any]]] = {}
+    for v in votes:
+        if v["verdict"] in ("odd_one_out", "minority", "no_majority"):
+            key = (v["verdict"], tuple(v["minority"]))
+            groups.setdefault(key, []).append(v)
+    out = []
+    for (verdict, minority), vs in groups.items():
+        quantities = ",".join(v["quantity"] for v in vs)
+        if verdict == "no_majority":
+            out.append(f"no majority: {quantities}")
+            continue
+        voters = sum(len(g) for g in vs[0]["groups"])
+        verb = "differs" if len(minority) == 1 else "differ"
+        body = next((v["body"] for v in vs if v["body"]), None)
+        amounts = [v["amount"] for v in vs if v["amount"] is not None]
+        detail = ", ".join(
+            ([f"body {body!r}"] if body else []) + ([f"{max(amounts):.1e}"] if amounts else [])
+        )
+        out.append(
+            f"{names_text(list(minority))} {verb} from the other "
+            f"{count_word(voters - len(minority))}: {quantities}"
+            + (f" ({detail})" if detail else "")
+        )
+    return "; ".join(out)
 
 
 def counts_text(doc: dict[str, Any]) -> str:

@@ -16,6 +16,8 @@ from pathlib import Path
 import pytest
 
 from mtr_dyn.cli import main
+from mtr_dyn.validation.results import IMPLEMENTATIONS, REFERENCE_ENGINES, pairs_of
+from mtr_dyn.validation.vote import VERDICTS
 
 pytestmark = pytest.mark.engines
 
@@ -30,6 +32,8 @@ QUANTITIES = {
     "kinetic_energy",
     "potential_energy",
 }
+#: The pairs of the three implementations every environment of the tests has; a row's
+#: own pairs are those of its ``engines_loaded`` (up to 10 with Drake and iDynTree).
 PAIRS = {"mtr_dyn~pinocchio", "mtr_dyn~mujoco", "pinocchio~mujoco"}
 
 _INERTIA = '<inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/>'
@@ -84,7 +88,12 @@ def _run(tmp_path: Path, *args: str) -> tuple[int, dict]:
 def _assert_schema(doc: dict) -> None:
     """The JSON shape issue 4 asks for (more fields are allowed)."""
     assert isinstance(doc["versions"], dict) and doc["versions"]
-    assert {"pinocchio", "mujoco", "numpy"} <= set(doc["versions"])
+    assert {"pinocchio", "mujoco", "drake", "idyntree", "numpy"} <= set(doc["versions"])
+    assert set(doc["engines"]) == set(REFERENCE_ENGINES)
+    for e in doc["engines"].values():
+        assert set(e) == {"selected", "installed", "version", "message"}
+        assert (e["message"] is None) == e["installed"]
+    assert doc["implementations"][0] == "mtr_dyn"
     assert isinstance(doc["seed"], int) and isinstance(doc["samples"], int)
     assert isinstance(doc["robots"], list) and doc["robots"]
     for r in doc["robots"]:
@@ -93,8 +102,13 @@ def _assert_schema(doc: dict) -> None:
         assert r["status"] in ("agree", "disagree", "error")
         assert r["error"] is None or isinstance(r["error"], str)
         assert (r["error"] is None) == (r["status"] != "error")
+        assert set(r["engines_loaded"]) <= set(IMPLEMENTATIONS)
+        assert all(isinstance(why, str) and why for why in r["engines_absent"].values())
+        assert not set(r["engines_loaded"]) & set(r["engines_absent"])
+        for v in r["votes"]:
+            assert v["verdict"] in VERDICTS and isinstance(v["text"], str)
         for c in r["comparisons"]:
-            assert c["quantity"] in QUANTITIES and c["pair"] in PAIRS
+            assert c["quantity"] in QUANTITIES and c["pair"] in pairs_of(r["engines_loaded"])
             for key in ("max_abs", "max_rel", "tolerance"):
                 assert isinstance(c[key], float) and math.isfinite(c[key])
             assert isinstance(c["passed"], bool)
@@ -118,8 +132,9 @@ def test_panda_agrees_and_json_has_the_schema(tmp_path: Path) -> None:
     )
     assert (r["nq"], r["nv"]) == (9, 9)
     assert {c["quantity"] for c in r["comparisons"]} == QUANTITIES
+    assert PAIRS <= set(pairs_of(r["engines_loaded"]))
     assert {(c["quantity"], c["pair"]) for c in r["comparisons"]} == {
-        (q, p) for q in QUANTITIES for p in PAIRS
+        (q, p) for q in QUANTITIES for p in pairs_of(r["engines_loaded"])
     }
     # The file is strict JSON: no NaN or Infinity anywhere.
     json.dumps(doc, allow_nan=False)

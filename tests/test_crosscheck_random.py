@@ -117,7 +117,9 @@ def _max_examples() -> int:
 @example(MUJOCO_SAMEFRAME)
 @given(random_urdf(max_bodies=MAX_BODIES, min_mass=MIN_MASS, max_mass=MAX_MASS))
 def test_random_robot_agrees(rr: RandomRobot) -> None:
-    from mtr_dyn.validation import PAIRS, QUANTITIES, RobotSource, check_robot
+    from mtr_dyn.validation import QUANTITIES, RobotSource, check_robot
+    from mtr_dyn.validation.engine_loading import installed_engines
+    from mtr_dyn.validation.results import pairs_of
 
     # tmp_path is function-scoped and would be shared by all examples: use our own.
     with tempfile.TemporaryDirectory(prefix="mtr_dyn_random_") as tmp:
@@ -126,8 +128,9 @@ def test_random_robot_agrees(rr: RandomRobot) -> None:
             fh.write(rr.urdf)
         res = check_robot(RobotSource("random", path, rr.floating_base), SAMPLES, SEED)
     assert res.error is None, res.error
+    assert res.engines_loaded == ["mtr_dyn", *installed_engines()]
     got = sorted((c.quantity, c.pair) for c in res.comparisons)
-    assert got == sorted((q, p) for q in QUANTITIES for p in PAIRS)
+    assert got == sorted((q, p) for q in QUANTITIES for p in pairs_of(res.engines_loaded))
     failed = [(c.quantity, c.pair, c.max_rel, c.tolerance) for c in res.comparisons if not c.passed]
     sameframe = [f.body for f in res.findings if f.kind == "mujoco_sameframe"]
     if sameframe:

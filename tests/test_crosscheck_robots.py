@@ -97,14 +97,16 @@ def test_subset_coverage() -> None:
 @pytest.mark.parametrize("name", list(SUBSET))
 def test_robot_agrees(name: str) -> None:
     """Every quantity, every pair within validation.TOLERANCES at every sample."""
-    from mtr_dyn.validation import PAIRS, QUANTITIES, TOLERANCES
+    from mtr_dyn.validation import QUANTITIES, TOLERANCES
+    from mtr_dyn.validation.engine_loading import installed_engines
+    from mtr_dyn.validation.results import pairs_of
 
     res = _result(name)
     assert res.error is None
     assert res.status == "agree", [f.detail for f in res.findings]
-    assert res.engines_loaded == ["mtr_dyn", "pinocchio", "mujoco"]
+    assert res.engines_loaded == ["mtr_dyn", *installed_engines()]
     got = sorted((c.quantity, c.pair) for c in res.comparisons)
-    assert got == sorted((q, p) for q in QUANTITIES for p in PAIRS)
+    assert got == sorted((q, p) for q in QUANTITIES for p in pairs_of(res.engines_loaded))
     worst: dict[str, float] = {}
     for c in res.comparisons:
         tol = TOLERANCES[c.quantity]
@@ -133,8 +135,11 @@ def test_coriolis_matrix_finding(name: str, verdict: str) -> None:
     assert finding.detail.startswith(verdict + " Pinocchio's computeCoriolisMatrix")
     if verdict == "differs from":
         assert "Boltzmann-Hamel" in finding.detail
+    from mtr_dyn.validation.results import pairs_of
+
     coriolis = [c for c in res.comparisons if c.quantity == "coriolis"]
-    assert len(coriolis) == 3 and all(c.passed for c in coriolis)
+    assert len(coriolis) == len(pairs_of(res.engines_loaded)) >= 3
+    assert all(c.passed for c in coriolis)
 
 
 def test_results_json_serialisable() -> None:

@@ -3,37 +3,52 @@ diagnose. Never raises for a bad robot: it becomes an error row."""
 
 from __future__ import annotations
 
+import inspect
+from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from .. import dynamics as dyn
+from ..engines import EngineError
 from ..errors import MtrDynError
 from ..kinematics import forward_kinematics_batch
 from ..model import Robot
 from . import evaluate, sources
 from .bodies import body_table
 from .compare import compare_all
-from .engine_loading import load_as_loaded_engines, load_mjcf_engines, load_mujoco_model
+from .engine_loading import (
+    MTR_DYN_NO_SDF,
+    LoadRequest,
+    engine_missing,
+    load_as_loaded_engines,
+    load_reference,
+    mjcf_model_differences,
+    select_engines,
+)
 from .evaluate import jacobian_links
 from .findings import (
+    captured_python_log,
     conventions_applied,
     coriolis_matrix_finding,
     diagnose,
     engine_log_findings,
     fmt,
+    python_log_findings,
     record_worst,
 )
-from .results import DYNAMIC_QUANTITIES, FindingRecord, RobotResult
+from .results import DYNAMIC_QUANTITIES, IMPLEMENTATIONS, FindingRecord, RobotResult
 from .sampling import robot_seed, sample_states
 from .sources import RobotSource
+from .vote import names_text, votes
 
 # Largest distance (m) of a centre of mass from the root that is compared. Relative
 # errors are judged against the robot's scale; for a model spanning 1e300 m that scale
 # hides any error (and squares overflow), so such a model is refused, not "agreed".
 MAX_MODEL_REACH = 1e4
 # Memory the values of one robot may take (bytes): every quantity of every sample is
-# held by three implementations at once; beyond this the run would swap or die.
+# held by every implementation at once; beyond this the run would swap or die.
 MAX_CHECK_BYTES = 6 * 1024**3
 # Largest nv whose full Coriolis matrix (Christoffel symbols, nv³ numbers per state) is
 # compared with Pinocchio's: the largest standard robot has nv 60-some and takes < 1 s;
@@ -42,23 +57,36 @@ CORIOLIS_MATRIX_MAX_NV = 80
 
 
 def check_robot(
-    src: RobotSource, samples: int = 10, seed: int = 0, fix_inertias: bool = True
+    src: RobotSource,
+    samples: int = 10,
+    seed: int = 0,
+    fix_inertias: bool = True,
+    engines: Sequence[str] | None = None,
 ) -> RobotResult:
     """Cross-check one robot; never raises for a bad robot (it becomes an error row).
 
-    Engine messages (MuJoCo's warnings, native output of any engine) are captured for
-    the duration and become ``engine_log`` findings; nothing is printed.
+    ``engines``: the reference engines to compare with ours (None: all installed); a
+    selected engine that gives no values is in ``engines_absent`` with the reason.
+    Engine messages (MuJoCo's warnings, Drake's log, native output of any engine) are
+    captured for the duration and become ``engine_log`` findings; nothing is printed.
     """
     from ..engines.messages import captured_engine_messages
 
-    with captured_engine_messages() as messages:
-        res = _check_robot(src, samples, seed, fix_inertias, messages)
+    selected = select_engines(engines)
+    with captured_python_log("drake") as drake_log, captured_engine_messages() as messages:
+        res = _check_robot(src, samples, seed, fix_inertias, messages, selected)
     engine_log_findings(res, messages)
+    python_log_findings(res, "Drake", drake_log)
     return res
 
 
 def _check_robot(
-    src: RobotSource, samples: int, seed: int, fix_inertias: bool, messages: Any
+    src: RobotSource,
+    samples: int,
+    seed: int,
+    fix_inertias: bool,
+    messages: Any,
+    selected: tuple[str, ...],
 ) -> RobotResult:
     import time
 
@@ -76,6 +104,14 @@ def _check_robot(
     )
     for note in src.notes:
         res.findings.append(FindingRecord("loader_note", None, note))
+    for name in selected:
+        missing = engine_missing(name)
+        if missing:
+            res.engines_absent[name] = missing
+    if src.source == sources.SDF:
+        _check_sdf(src, res, selected, messages)
+        res.seconds = time.perf_counter() - t0
+        return res
     try:
         robot = sources.load_source_model(src)
     except MtrDynError as exc:
@@ -91,7 +127,7 @@ def _check_robot(
     res.dof_names = list(robot.dof_names)
     for f in robot.findings:
         res.findings.append(FindingRecord(f.kind, f.body, f.detail))
-    refusal = _refuse_scale(robot, samples)
+    refusal = _refuse_scale(robot, samples, 1 + len(selected))
     if refusal:
         res.error = refusal
         res.seconds = time.perf_counter() - t0
@@ -100,7 +136,7 @@ def _check_robot(
     res.seed = rseed
     q, v, a = sample_states(robot, samples, rseed)
     try:
-        # One joint-force vector per sample, shared by the three forward dynamics.
+        # One joint-force vector per sample, shared by every forward dynamics.
         tau = dyn.inverse_dynamics(robot, q, v, a)
     except MtrDynError as exc:  # e.g. a result that overflows float64
         res.error = f"mtr_dyn cannot evaluate the model: {exc}"
@@ -112,36 +148,24 @@ def _check_robot(
         values["mtr_dyn"] = evaluate.evaluate_ours(robot, q, v, a, tau)
     except (np.linalg.LinAlgError, MtrDynError) as exc:
         res.findings.append(FindingRecord("mtr_dyn_failed", None, f"{type(exc).__name__}: {exc}"))
-    pin_robot = mj_robot = None
+        res.engines_absent["mtr_dyn"] = f"mtr_dyn failed: {type(exc).__name__}: {exc}"
     engine_errors: list[str] = []
-
-    from ..engines import EngineError
-
     messages.drain()
-    loaded = None
-    structure: list[str] = []
+    req = LoadRequest(src, robot, res, fix_inertias, engine_errors, messages)
+    if src.source == sources.AS_LOADED and "pinocchio" in selected:
+        req.as_loaded = load_as_loaded_engines(src, robot, res, engine_errors)
+    loaded = {
+        name: engine
+        for name in selected
+        if name not in res.engines_absent and (engine := load_reference(name, req)) is not None
+    }
     if src.source == sources.MJCF:
-        pin_robot, mj_robot, structure = load_mjcf_engines(src, robot, res, engine_errors)
-        links = _shared_links(res, values, links, q, (pin_robot, mj_robot))
-        if pin_robot is not None:
-            values["pinocchio"] = evaluate.evaluate_engine(pin_robot, links, q, v, a, tau)
-            res.engines_loaded.append("pinocchio")
-    elif src.source == sources.AS_LOADED:
-        loaded = load_as_loaded_engines(src, robot, res, fix_inertias, engine_errors)
-        pin_robot, mj_robot = loaded.loaded, loaded.mujoco
-        if pin_robot is not None:
-            values["pinocchio"] = evaluate.evaluate_engine(pin_robot, links, q, v, a, tau)
-            res.engines_loaded.append("pinocchio")
-    else:
-        pin_robot = _load_pinocchio(src, robot, res, messages, engine_errors)
-        if pin_robot is not None:
-            values["pinocchio"] = evaluate.evaluate_engine(pin_robot, links, q, v, a, tau)
-            res.engines_loaded.append("pinocchio")
-        mj_robot = load_mujoco_model(src, robot, res, fix_inertias, engine_errors)
+        mjcf_model_differences(res, loaded.get("mujoco"), req)
+        links = _shared_links(res, values, links, q, tuple(loaded.values()))
     # 'sameframe' drops a com offset a URDF gives; an MJCF file means what MuJoCo's
     # compiler makes of it.
-    if mj_robot is not None and src.source != sources.MJCF:
-        for link, ipos in mj_robot.sameframe_offsets().items():
+    if "mujoco" in loaded and src.source != sources.MJCF:
+        for link, ipos in loaded["mujoco"].sameframe_offsets().items():
             res.findings.append(
                 FindingRecord(
                     "mujoco_sameframe",
@@ -151,29 +175,24 @@ def _check_robot(
                     "URDF gives (and body_ipos stores)",
                 )
             )
-    if mj_robot is not None:
+    for name, engine in loaded.items():
         try:
-            values["mujoco"] = evaluate.evaluate_engine(mj_robot, links, q, v, a, tau)
-            res.engines_loaded.append("mujoco")
-        except (EngineError, ValueError, KeyError, RuntimeError) as exc:
-            engine_errors.append(f"mujoco: {exc}")
-    if "mtr_dyn" in values:
-        res.engines_loaded.insert(0, "mtr_dyn")
+            values[name] = evaluate.evaluate_engine(engine, links, q, v, a, tau)
+        except (EngineError, ValueError, KeyError, RuntimeError, np.linalg.LinAlgError) as exc:
+            engine_errors.append(f"{name}: {exc}")
+            res.engines_absent[name] = f"{name} failed: {' '.join(str(exc).split())}"
+    res.engines_loaded = [n for n in IMPLEMENTATIONS if n in values]
 
-    compare_all(res, robot, values, q)
-    if loaded is not None and loaded.mujoco_absent:
-        absent_reason(res, "mujoco", loaded.mujoco_absent)
-    res.conventions = conventions_applied(robot, pin_robot, mj_robot)
+    compare_all(res, robot, values, q, ("mtr_dyn", *selected))
+    res.conventions = conventions_applied(robot, loaded)
     try:
-        if loaded is None:
-            res.body_table = body_table(robot, pin_robot, mj_robot, src.urdf_path)
-        else:
-            res.body_table = body_table(
-                robot, loaded.pin_urdf, mj_robot, src.urdf_path, loaded=pin_robot
-            )
+        res.body_table = _body_table(robot, loaded, src.urdf_path, req.as_loaded)
     except Exception as exc:  # noqa: BLE001 - the table is diagnostic only
         res.findings.append(FindingRecord("body_table_failed", None, str(exc)))
+    aliases = {"pinocchio": ("as_loaded",)} if src.source == sources.AS_LOADED else None
+    res.votes = votes(res.comparisons, res.body_table, aliases)
     diagnose(res, robot, values, q, v, a)
+    pin_robot = loaded.get("pinocchio")
     if pin_robot is not None and "mtr_dyn" in values:
         if robot.nv <= CORIOLIS_MATRIX_MAX_NV:
             coriolis_matrix_finding(res, robot, pin_robot, q, v)
@@ -189,12 +208,62 @@ def _check_robot(
             )
     record_worst(res, values, q, v, a)
     res.status, res.error = _status(res, engine_errors, "mtr_dyn" in values)
-    if loaded is not None and loaded.structure_differs and res.status != "error":
-        res.status = "disagree"  # the loader built other joints than ours: no pair to compare
+    structure = req.as_loaded is not None and req.as_loaded.structure_differs
     if structure and res.status != "error":
+        res.status = "disagree"  # the loader built other joints than ours: no pair to compare
+    if req.extras.get("structure") and res.status != "error":
         res.status = "disagree"  # Pinocchio's MJCF model lacks joints of the file
     res.seconds = time.perf_counter() - t0
     return res
+
+
+def _body_table(robot: Robot, loaded: dict[str, Any], urdf_path: str, run: Any) -> list:
+    """The per-body table of the loaded engines (an as-loaded row: Pinocchio's column
+    from the plain URDF, the loader's model as ``as_loaded``)."""
+    engines = dict(loaded)
+    if run is not None:
+        engines["pinocchio"] = run.pin_urdf
+    engines = {k: e for k, e in engines.items() if e is not None}
+    loaded_pin = run.loaded if run is not None else None
+    if "engines" in inspect.signature(body_table).parameters:
+        return body_table(robot, engines, urdf_path, loaded=loaded_pin)
+    # TODO(lead): the old signature, until the report helper's body_table(robot,
+    # engines, urdf_path, loaded=None) is merged; then delete this branch.
+    return body_table(
+        robot, engines.get("pinocchio"), engines.get("mujoco"), urdf_path, loaded=loaded_pin
+    )
+
+
+def _check_sdf(
+    src: RobotSource, res: RobotResult, selected: tuple[str, ...], messages: Any
+) -> None:
+    """An SDF source: no model of ours, so no states to compare at. The row says which
+    implementations read the file (``engines_loaded``, nq/nv from the first) and why
+    each other one did not (``engines_absent``)."""
+    res.engines_absent["mtr_dyn"] = MTR_DYN_NO_SDF
+    errors: list[str] = []
+    req = LoadRequest(src, None, res, True, errors, messages)
+    for name in selected:
+        if name in res.engines_absent:
+            continue
+        engine = load_reference(name, req)
+        if engine is not None:
+            res.engines_loaded.append(name)
+            if not res.nq:
+                res.nq, res.nv = int(engine.nq), int(engine.nv)
+                res.joint_names = list(engine.joint_names)
+    if errors:
+        res.status, res.error = "error", "; ".join(errors)
+        return
+    read = names_text(res.engines_loaded) if res.engines_loaded else "no selected engine"
+    res.status = "vacuous"
+    res.error = (
+        f"no dynamics compared: only {read} read {Path(src.urdf_path).name}, and one "
+        "implementation has nothing to be compared with"
+        if len(res.engines_loaded) <= 1
+        else f"no dynamics compared: {read} read the SDF, but without a model of ours "
+        "there are no states to compare them at"
+    )
 
 
 def _shared_links(
@@ -237,36 +306,6 @@ def _shared_links(
     return [links[i] for i in keep]
 
 
-def _load_pinocchio(
-    src: RobotSource, robot: Robot, res: RobotResult, messages: Any, engine_errors: list[str]
-) -> Any:
-    """Pinocchio from the URDF, or None with the refusal as a finding and an error."""
-    from ..engines import EngineError, load_pinocchio
-
-    try:
-        return load_pinocchio(
-            src.urdf_path,
-            floating_base=src.floating_base,
-            srdf_path=src.srdf_path if src.use_srdf_armature else None,
-            joint_names=robot.joint_names,
-        )
-    except (EngineError, RuntimeError, ValueError, KeyError) as exc:
-        # Pinocchio's own exception says only "not a valid URDF model"; urdfdom printed
-        # the reason ("joint [j]: limit has no effort") on the native stderr.
-        reasons = [line for line in messages.drain() if line.startswith("Error:")]
-        why = f" (urdfdom: {'; '.join(r[6:].strip() for r in reasons)})" if reasons else ""
-        engine_errors.append(f"pinocchio: {exc}{why}")
-        res.findings.append(FindingRecord("engine_refused", None, f"pinocchio: {exc}{why}"))
-        return None
-
-
-def absent_reason(res: RobotResult, engine: str, reason: str) -> None:
-    """Give the ``not_compared`` entries of ``engine``'s pairs the reason it is absent."""
-    for entry in res.not_compared:
-        if engine in entry["pair"].split("~") and entry["reason"].endswith("gave no values"):
-            entry["reason"] = reason
-
-
 def _status(res: RobotResult, engine_errors: list[str], ours: bool) -> tuple[str, str | None]:
     """(status, error) from the comparisons: see :data:`STATUSES`."""
     if engine_errors or not ours:
@@ -280,8 +319,9 @@ def _status(res: RobotResult, engine_errors: list[str], ours: bool) -> tuple[str
     return "agree", None
 
 
-def _refuse_scale(robot: Robot, samples: int) -> str | None:
-    """Why a robot is not checked at this size (reach, memory), or None."""
+def _refuse_scale(robot: Robot, samples: int, implementations: int = 3) -> str | None:
+    """Why a robot is not checked at this size (reach, memory), or None; every one of
+    ``implementations`` holds its values of all samples at once."""
     kin = forward_kinematics_batch(robot, sample_states(robot, 1, 0)[0])
     # Largest coordinate, not the norm: the norm of 1e300 m overflows to inf.
     reach = float(np.max(np.abs(kin.p[0] - kin.p[0, 0]), initial=0.0))
@@ -292,12 +332,13 @@ def _refuse_scale(robot: Robot, samples: int) -> str | None:
         )
     n_links = len(jacobian_links(robot))
     per_sample = 8 * (3 * (robot.nv**2 + 6 * n_links * robot.nv) + 20 * robot.nv)
-    need = 3 * samples * per_sample  # three implementations, and temporaries alike
+    n = max(implementations, 3)  # at least the temporaries of three
+    need = n * samples * per_sample
     if need > MAX_CHECK_BYTES:
-        most = MAX_CHECK_BYTES // (3 * per_sample)
+        most = MAX_CHECK_BYTES // (n * per_sample)
         if most < 1:
             return (
-                f"too large to check: one sample needs about {3 * per_sample / 1024**3:.1f} "
+                f"too large to check: one sample needs about {n * per_sample / 1024**3:.1f} "
                 f"GiB (nv {robot.nv}, {n_links} links), over the "
                 f"{MAX_CHECK_BYTES / 1024**3:g} GiB limit"
             )

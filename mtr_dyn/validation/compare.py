@@ -11,18 +11,21 @@ compared (not finite, zero by construction, an engine missing) goes to the resul
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from ..kinematics import forward_kinematics_batch
 from ..model import Robot
 from .results import (
     DYNAMIC_QUANTITIES,
-    PAIRS,
+    IMPLEMENTATIONS,
     QUANTITIES,
     TOLERANCES,
     Comparison,
     FindingRecord,
     RobotResult,
+    pairs_of,
 )
 
 # Fraction of the largest norm over the samples used as the denominator floor.
@@ -140,9 +143,16 @@ def trivially_zero(robot: Robot) -> dict[str, str]:
 
 
 def compare_all(
-    res: RobotResult, robot: Robot, values: dict[str, dict[str, np.ndarray]], q: np.ndarray
+    res: RobotResult,
+    robot: Robot,
+    values: dict[str, dict[str, np.ndarray]],
+    q: np.ndarray,
+    implementations: Sequence[str] = IMPLEMENTATIONS,
 ) -> None:
-    """Every quantity of every pair; what cannot be compared goes to ``not_compared``."""
+    """Every quantity of every pair of the selected ``implementations``; what cannot be
+    compared goes to ``not_compared`` (a pair with an implementation that gave no
+    values: with ``res.engines_absent``'s reason; an implementation that was not
+    selected is not listed)."""
     fd_tol = None
     floors: dict[str, float] = {}
     if "mtr_dyn" in values:
@@ -150,12 +160,15 @@ def compare_all(
         fd_tol = forward_dynamics_tolerance(res, values["mtr_dyn"]["mass_matrix"])
     massless = [f.body for f in robot.findings if f.kind == "massless_moving_body"]
     trivial = trivially_zero(robot)
-    for pair in PAIRS:
+    for pair in pairs_of(implementations):
         x_name, y_name = pair.split("~")
         missing = [n for n in (x_name, y_name) if n not in values]
+        why_missing = "; ".join(
+            res.engines_absent.get(n) or f"{n} gave no values" for n in missing
+        )
         for quantity in QUANTITIES:
             if missing:
-                _skip(res, quantity, pair, f"{' and '.join(missing)} gave no values")
+                _skip(res, quantity, pair, why_missing)
                 continue
             x, y = values[x_name][quantity], values[y_name][quantity]
             if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):

@@ -4,11 +4,20 @@ settings and the robots."""
 from __future__ import annotations
 
 import platform
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
-from .results import TOLERANCES
+from .results import REFERENCE_ENGINES, TOLERANCES
+
+#: Distribution of each reference engine (the version the document records).
+ENGINE_DISTRIBUTIONS: dict[str, str] = {
+    "pinocchio": "pin",
+    "mujoco": "mujoco",
+    "drake": "drake",
+    "idyntree": "idyntree",
+}
 
 
 # ------------------------------------------------------------------ many robots --
@@ -20,8 +29,7 @@ def versions() -> dict[str, str]:
 
     out = {"mtr_dyn": __version__, "python": platform.python_version(), "numpy": np.__version__}
     for dist, key in (
-        ("pin", "pinocchio"),
-        ("mujoco", "mujoco"),
+        *((d, e) for e, d in ENGINE_DISTRIBUTIONS.items()),
         ("example-robot-data", "example-robot-data"),
         ("example-robot-data-loaders", "example-robot-data-loaders"),
     ):
@@ -32,14 +40,45 @@ def versions() -> dict[str, str]:
     return out
 
 
+def engines_block(engines: Sequence[str] | None = None) -> dict[str, dict[str, Any]]:
+    """Per reference engine: ``selected`` (``engines``, None: all installed),
+    ``installed``, ``version`` (None when not installed) and ``message`` (why it is
+    not installed, else None)."""
+    from .engine_loading import engine_missing, select_engines
+
+    chosen = select_engines(engines)
+    found = versions()
+    out: dict[str, dict[str, Any]] = {}
+    for name in REFERENCE_ENGINES:
+        missing = engine_missing(name)
+        version = found.get(name)
+        out[name] = {
+            "selected": name in chosen,
+            "installed": missing is None,
+            "version": None if missing or version == "not installed" else version,
+            "message": missing,
+        }
+    return out
+
+
 def results_document(
-    robots: list[dict[str, Any]], seed: int, samples: int, command: str = ""
+    robots: list[dict[str, Any]],
+    seed: int,
+    samples: int,
+    command: str = "",
+    engines: Sequence[str] | None = None,
 ) -> dict[str, Any]:
-    """The JSON document: versions, seed, samples, tolerances, robots."""
+    """The JSON document: versions, the engines (selected, installed, version, why
+    not), the implementations compared (mtr_dyn first), seed, samples, tolerances,
+    robots."""
     import datetime
 
+    block = engines_block(engines)
     return {
         "versions": versions(),
+        "engines": block,
+        "implementations": ["mtr_dyn"]
+        + [n for n, e in block.items() if e["selected"] and e["installed"]],
         "seed": seed,
         "samples": samples,
         "tolerances": TOLERANCES,

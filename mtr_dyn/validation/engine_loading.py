@@ -1,16 +1,196 @@
-"""Loading the engines for a check: MuJoCo with its inertia fallback, refusals in words."""
+"""Loading the engines for a check: which are installed, one loader per engine and
+source kind (:data:`REFERENCE_LOADERS`), MuJoCo with its inertia fallback, refusals
+in words.
+
+A loader takes a :class:`LoadRequest` and returns the engine's adapter, or ``None``
+when it has recorded the refusal itself (a finding and an error), or raises:
+:class:`~mtr_dyn.engines.EngineUnavailable` (not installed), :class:`EngineAbsent`
+(the engine does not apply to this source, e.g. MuJoCo reads no SDF) or a refusal
+(:class:`~mtr_dyn.engines.EngineError`, ``RuntimeError``, ``ValueError``,
+``KeyError``, ``OSError``). :func:`load_reference` turns each outcome into the row's
+``engines_absent``, findings and errors.
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import functools
+import importlib.util
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from ..model import Robot
+from . import sources
 from .findings import fmt
-from .results import FindingRecord, RobotResult
+from .results import REFERENCE_ENGINES, FindingRecord, RobotResult
 from .sources import RobotSource
+
+# ------------------------------------------------------------ installed engines --
+#: The Python modules each reference engine needs: the engine and our adapter. Found
+#: with ``importlib.util.find_spec``, so that asking does not import the engine.
+ENGINE_MODULES: dict[str, tuple[str, ...]] = {
+    "pinocchio": ("pinocchio", "mtr_dyn.engines.pinocchio_engine"),
+    "mujoco": ("mujoco", "mtr_dyn.engines.mujoco_engine"),
+    "drake": ("pydrake", "mtr_dyn.engines.drake_engine"),
+    "idyntree": ("idyntree", "mtr_dyn.engines.idyntree_engine"),
+}
+#: How to install each engine (the pins of the ``engines`` extra).
+INSTALL_HINTS: dict[str, str] = {
+    "pinocchio": 'pip install "mtr_dyn[engines]" (pin==4.1.0)',
+    "mujoco": 'pip install "mtr_dyn[engines]" (mujoco==4.0.1)',
+    "drake": 'pip install "mtr_dyn[engines]" (drake==1.51.1)',
+    "idyntree": 'pip install "mtr_dyn[engines]" (idyntree==15.1.0)',
+}
+
+
+@functools.cache
+def _module_found(module: str) -> bool:
+    try:
+        return importlib.util.find_spec(module) is not None
+    except (ImportError, ValueError):
+        return False
+
+
+def engine_missing(name: str) -> str | None:
+    """``"not installed: <how to install>"`` for an engine that cannot be imported, or
+    None when it is installed (its module and our adapter are found)."""
+    for module in ENGINE_MODULES[name]:
+        if _module_found(module):
+            continue
+        if module.startswith("mtr_dyn."):
+            return f"not installed: this mtr_dyn has no {name} adapter (module {module!r})"
+        return f"not installed: {INSTALL_HINTS[name]}; module {module!r} not found"
+    return None
+
+
+def installed_engines() -> tuple[str, ...]:
+    """The reference engines that are installed, in REFERENCE_ENGINES order."""
+    return tuple(e for e in REFERENCE_ENGINES if engine_missing(e) is None)
+
+
+def select_engines(engines: Sequence[str] | None) -> tuple[str, ...]:
+    """The selected reference engines in REFERENCE_ENGINES order (None: all installed).
+
+    Raises ``ValueError`` naming an unknown engine and the choices.
+    """
+    if engines is None:
+        return installed_engines()
+    unknown = [e for e in engines if e not in REFERENCE_ENGINES]
+    if unknown:
+        raise ValueError(
+            f"unknown engine {unknown[0]!r}; choose from {', '.join(REFERENCE_ENGINES)}"
+        )
+    return tuple(e for e in REFERENCE_ENGINES if e in set(engines))
+
+
+class EngineAbsent(Exception):
+    """An engine that does not apply to a source (MuJoCo reads no SDF); the reason."""
+
+
+@dataclass
+class LoadRequest:
+    """What a loader gets: the source, our model of it (None for SDF), the row (for
+    findings), the run's settings, the errors list, the engine messages, the
+    as-loaded run of the loader, and ``extras`` a loader may leave for the check
+    (``structure``: joints Pinocchio's MJCF model lacks; ``pinocchio_mjcf``: that
+    model in its own order, for the MuJoCo/Pinocchio model differences)."""
+
+    src: RobotSource
+    robot: Robot | None
+    res: RobotResult
+    fix_inertias: bool = True
+    errors: list[str] = field(default_factory=list)
+    messages: Any = None
+    as_loaded: Any = None
+    extras: dict[str, Any] = field(default_factory=dict)
+
+
+Loader = Callable[[LoadRequest], Any]
+
+
+def source_kind(src: RobotSource) -> str:
+    """The key of :data:`REFERENCE_LOADERS` for a source: as loaded, MJCF, SDF, or
+    URDF (a URDF file, a standard robot, a textbook arm)."""
+    if src.source in (sources.AS_LOADED, sources.MJCF, sources.SDF):
+        return src.source
+    return sources.URDF
+
+
+def load_reference(name: str, req: LoadRequest) -> Any:
+    """Engine ``name``'s adapter for ``req.src``, or None with ``engines_absent[name]``
+    saying why (and a refusal also as a finding and an error)."""
+    from ..engines import EngineError, EngineUnavailable
+
+    res = req.res
+    loader = REFERENCE_LOADERS[source_kind(req.src)].get(name)
+    if loader is None:
+        res.engines_absent[name] = f"{name} has no loader for {source_kind(req.src)} sources"
+        return None
+    try:
+        engine = loader(req)
+    except EngineUnavailable as exc:
+        res.engines_absent[name] = f"not installed: {exc}"
+        return None
+    except EngineAbsent as exc:
+        res.engines_absent[name] = str(exc)
+        return None
+    except (EngineError, RuntimeError, ValueError, KeyError, OSError) as exc:
+        msg = " ".join(str(getattr(exc, "engine_message", exc)).split())
+        req.errors.append(f"{name}: {msg}")
+        res.findings.append(FindingRecord("engine_refused", None, f"{name}: {exc}"))
+        res.engines_absent[name] = f"{name} refused: {msg}"
+        return None
+    if engine is None and name not in res.engines_absent:
+        # The loader recorded its refusal (finding and error): the row says the same.
+        said = [e for e in req.errors if e.startswith(name)]
+        res.engines_absent[name] = said[-1] if said else f"{name} refused the model"
+    return engine
+
+
+# ------------------------------------------------------------------ URDF loaders --
+def _urdf_kwargs(req: LoadRequest) -> dict[str, Any]:
+    src = req.src
+    return {
+        "floating_base": src.floating_base,
+        "srdf_path": src.srdf_path if src.use_srdf_armature else None,
+        "joint_names": req.robot.joint_names if req.robot is not None else None,
+    }
+
+
+def _pinocchio_urdf(req: LoadRequest) -> Any:
+    """Pinocchio from the URDF, or None with the refusal as a finding and an error."""
+    from ..engines import EngineError, load_pinocchio
+
+    try:
+        return load_pinocchio(req.src.urdf_path, **_urdf_kwargs(req))
+    except (EngineError, RuntimeError, ValueError, KeyError) as exc:
+        # Pinocchio's own exception says only "not a valid URDF model"; urdfdom printed
+        # the reason ("joint [j]: limit has no effort") on the native stderr.
+        drained = req.messages.drain() if req.messages is not None else []
+        reasons = [line for line in drained if line.startswith("Error:")]
+        why = f" (urdfdom: {'; '.join(r[6:].strip() for r in reasons)})" if reasons else ""
+        req.errors.append(f"pinocchio: {exc}{why}")
+        req.res.findings.append(FindingRecord("engine_refused", None, f"pinocchio: {exc}{why}"))
+        return None
+
+
+def _mujoco_urdf(req: LoadRequest) -> Any:
+    assert req.robot is not None
+    return load_mujoco_model(req.src, req.robot, req.res, req.fix_inertias, req.errors)
+
+
+def _drake_urdf(req: LoadRequest) -> Any:
+    from ..engines import load_drake
+
+    return load_drake(req.src.urdf_path, **_urdf_kwargs(req))
+
+
+def _idyntree_urdf(req: LoadRequest) -> Any:
+    from ..engines import load_idyntree
+
+    return load_idyntree(req.src.urdf_path, **_urdf_kwargs(req))
 
 
 def load_mujoco_model(
@@ -111,31 +291,27 @@ def describe_change(change: dict[str, Any]) -> str:
 # ------------------------------------------------------------------ as loaded --
 @dataclass
 class AsLoadedEngines:
-    """The engines of an "as loaded" row.
+    """The loader's run of an "as loaded" row.
 
     ``loaded``: the loader's Pinocchio model (compared as "pinocchio"); ``pin_urdf``:
-    Pinocchio from the plain URDF (the body table's "pinocchio" column); ``mujoco``:
-    MuJoCo with the loader's structure, or None with ``mujoco_absent`` saying why;
+    Pinocchio from the plain URDF (the body table's "pinocchio" column);
     ``structure_differs``: the loaded joints are not ours (a disagreement).
     """
 
     loaded: Any = None
     pin_urdf: Any = None
-    mujoco: Any = None
-    mujoco_absent: str | None = None
     structure_differs: bool = False
 
 
 def load_as_loaded_engines(
-    src: RobotSource, robot: Robot, res: RobotResult, fix_inertias: bool, errors: list[str]
+    src: RobotSource, robot: Robot, res: RobotResult, errors: list[str]
 ) -> AsLoadedEngines:
-    """Run the loader of ``src.robot`` and build the engines to compare with ours."""
+    """Run the loader of ``src.robot``: its Pinocchio model, and Pinocchio from the
+    plain URDF for the body table."""
     from ..engines import EngineError, load_pinocchio
     from ..engines.as_loaded import StructureDiffers, load_as_loaded
-    from ..io.registry import robot_record
 
     out = AsLoadedEngines()
-    record = robot_record(str(src.robot))
     try:
         out.loaded = load_as_loaded(str(src.robot), joint_names=robot.joint_names)
     except StructureDiffers as exc:
@@ -174,74 +350,189 @@ def load_as_loaded_engines(
         )
     except (EngineError, RuntimeError, ValueError, KeyError):
         out.pin_urdf = None  # only the body table's column is missing
-    if record.keep_joints_below is not None:
-        out.mujoco_absent = (
-            "not compared: MuJoCo reads the whole URDF, and the loader's reduction "
-            f"(joints with id < {record.keep_joints_below}, the other bodies dropped) has "
-            "no MuJoCo counterpart here"
-        )
-        return out
-    out.mujoco = load_mujoco_model(src, robot, res, fix_inertias, errors)
-    if out.mujoco is not None and record.root_joint_rotation is not None:
-        # The same structure: a free base in a world whose axes are the root joint's.
-        out.mujoco.model.opt.gravity[:] = robot.gravity
     return out
 
 
-def load_mjcf_engines(
-    src: RobotSource, robot: Robot, res: RobotResult, errors: list[str]
-) -> tuple[Any, Any, list[str]]:
-    """MuJoCo (native) and Pinocchio (``buildModelFromMJCF``) of an MJCF source.
+_ENGINE_TITLES = {"mujoco": "MuJoCo", "drake": "Drake", "idyntree": "iDynTree"}
 
-    Returns ``(pinocchio, mujoco, structure)``: either engine None when it refuses
-    the file (its message becomes an error), and in ``structure`` the joints of ours
-    that Pinocchio's model lacks (its parser keeps only the world's first subtree):
-    then Pinocchio is left out of the comparison and the robot disagrees, with the
-    joints and bodies named. What the two engines read differently (gravity, masses
-    from geoms, armature) becomes ``engine_model_differs`` findings, body by body.
-    """
-    from ..engines import EngineError
-    from ..engines.mjcf_engines import load_mujoco_mjcf, load_pinocchio_mjcf
 
-    names = robot.joint_names
-    mj = pin = None
-    structure: list[str] = []
-    try:
-        mj = load_mujoco_mjcf(src.urdf_path, joint_names=names)
-    except (EngineError, ValueError, KeyError, RuntimeError) as exc:
-        errors.append(f"mujoco: {getattr(exc, 'engine_message', exc)}")
-        res.findings.append(FindingRecord("engine_refused", None, f"mujoco: {exc}"))
-    try:
-        own_order = load_pinocchio_mjcf(src.urdf_path)
-    except (EngineError, ValueError, KeyError, RuntimeError) as exc:
-        errors.append(f"pinocchio: {getattr(exc, 'engine_message', exc)}")
-        res.findings.append(FindingRecord("engine_refused", None, f"pinocchio: {exc}"))
-        own_order = None
-    if own_order is not None:
-        structure = [n for n in names if n not in own_order.joint_names]
-        extra = [n for n in own_order.joint_names if n not in names]
-        if structure or extra:
-            res.findings.append(
-                FindingRecord(
-                    "engine_structure_differs",
-                    None,
-                    "Pinocchio's MJCF model has other joints than the file: "
-                    + (f"missing {structure}" if structure else "")
-                    + ("; " if structure and extra else "")
-                    + (f"extra {extra}" if extra else "")
-                    + " (buildModelFromMJCF keeps only the world's first subtree); "
-                    "Pinocchio is not compared",
-                )
-            )
-            structure = structure or extra
-        else:
-            pin = load_pinocchio_mjcf(src.urdf_path, joint_names=names)
-    if mj is not None and own_order is not None:
-        from ..engines.mjcf_differences import model_differences
+def _same_structure(req: LoadRequest, name: str) -> Any:
+    """The loader's record, or EngineAbsent when its reduction has no counterpart in an
+    engine that reads the whole URDF."""
+    from ..io.registry import robot_record
 
-        for d in model_differences(mj, own_order):
-            body = d.where if d.kind != "gravity" else None
-            res.findings.append(
-                FindingRecord("engine_model_differs", body, f"MuJoCo and Pinocchio: {d.describe()}")
-            )
-    return pin, mj, structure
+    record = robot_record(str(req.src.robot))
+    if record.keep_joints_below is not None:
+        raise EngineAbsent(
+            f"not compared: {_ENGINE_TITLES[name]} reads the whole URDF, and the loader's "
+            f"reduction (joints with id < {record.keep_joints_below}, the other bodies "
+            f"dropped) has no {_ENGINE_TITLES[name]} counterpart here"
+        )
+    return record
+
+
+def _pinocchio_as_loaded(req: LoadRequest) -> Any:
+    run = req.as_loaded
+    if run is None or run.structure_differs:
+        raise EngineAbsent(
+            "not compared: the loader's model has other joints than ours "
+            "(finding as_loaded_structure)"
+        )
+    if run.loaded is None:  # the loader failed: its error is the row's
+        raise EngineAbsent("not compared: example_robot_data's loader failed")
+    return run.loaded
+
+
+def _mujoco_as_loaded(req: LoadRequest) -> Any:
+    record = _same_structure(req, "mujoco")
+    assert req.robot is not None
+    mj = load_mujoco_model(req.src, req.robot, req.res, req.fix_inertias, req.errors)
+    if mj is not None and record.root_joint_rotation is not None:
+        # The same structure: a free base in a world whose axes are the root joint's.
+        mj.model.opt.gravity[:] = req.robot.gravity
+    return mj
+
+
+def _drake_as_loaded(req: LoadRequest) -> Any:
+    from ..engines import load_drake
+
+    _same_structure(req, "drake")
+    assert req.robot is not None
+    return load_drake(req.src.urdf_path, **_urdf_kwargs(req), gravity=req.robot.gravity)
+
+
+def _idyntree_as_loaded(req: LoadRequest) -> Any:
+    from ..engines import load_idyntree
+
+    _same_structure(req, "idyntree")
+    assert req.robot is not None
+    return load_idyntree(req.src.urdf_path, **_urdf_kwargs(req), gravity=req.robot.gravity)
+
+
+# ------------------------------------------------------------------ MJCF --------
+def _mujoco_mjcf(req: LoadRequest) -> Any:
+    from ..engines.mjcf_engines import load_mujoco_mjcf
+
+    assert req.robot is not None
+    return load_mujoco_mjcf(req.src.urdf_path, joint_names=req.robot.joint_names)
+
+
+def _pinocchio_mjcf(req: LoadRequest) -> Any:
+    """Pinocchio's ``buildModelFromMJCF`` of the file, or EngineAbsent when its model
+    has other joints than ours (its parser keeps only the world's first subtree):
+    then ``extras["structure"]`` names them and the robot disagrees."""
+    from ..engines.mjcf_engines import load_pinocchio_mjcf
+
+    assert req.robot is not None
+    names = req.robot.joint_names
+    own_order = load_pinocchio_mjcf(req.src.urdf_path)
+    req.extras["pinocchio_mjcf"] = own_order
+    structure = [n for n in names if n not in own_order.joint_names]
+    extra = [n for n in own_order.joint_names if n not in names]
+    if not (structure or extra):
+        return load_pinocchio_mjcf(req.src.urdf_path, joint_names=names)
+    text = (
+        "Pinocchio's MJCF model has other joints than the file: "
+        + (f"missing {structure}" if structure else "")
+        + ("; " if structure and extra else "")
+        + (f"extra {extra}" if extra else "")
+        + " (buildModelFromMJCF keeps only the world's first subtree)"
+    )
+    req.res.findings.append(
+        FindingRecord("engine_structure_differs", None, text + "; Pinocchio is not compared")
+    )
+    req.extras["structure"] = structure or extra
+    raise EngineAbsent(f"not compared: {text}")
+
+
+def _drake_mjcf(req: LoadRequest) -> Any:
+    from ..engines.drake_engine import load_drake_mjcf
+
+    assert req.robot is not None
+    return load_drake_mjcf(req.src.urdf_path, joint_names=req.robot.joint_names)
+
+
+def _idyntree_mjcf(req: LoadRequest) -> Any:
+    raise EngineAbsent(
+        "iDynTree reads URDF, SDF and its JSON model, not MJCF (ModelLoader: "
+        "'Unsupported filetype')"
+    )
+
+
+def mjcf_model_differences(res: RobotResult, mj: Any, req: LoadRequest) -> None:
+    """What MuJoCo and Pinocchio read differently from one MJCF file (gravity, masses
+    from geoms, armature): ``engine_model_differs`` findings, body by body."""
+    own_order = req.extras.get("pinocchio_mjcf")
+    if mj is None or own_order is None:
+        return
+    from ..engines.mjcf_differences import model_differences
+
+    for d in model_differences(mj, own_order):
+        body = d.where if d.kind != "gravity" else None
+        res.findings.append(
+            FindingRecord("engine_model_differs", body, f"MuJoCo and Pinocchio: {d.describe()}")
+        )
+
+
+# ------------------------------------------------------------------ SDF ---------
+#: Why mtr_dyn gives no values for an SDF source.
+MTR_DYN_NO_SDF = "mtr_dyn reads URDF and MJCF, not SDF"
+
+
+def _pinocchio_sdf(req: LoadRequest) -> Any:
+    from ..engines import require
+
+    pin = require("pinocchio")
+    if not getattr(pin, "WITH_SDFORMAT", False):
+        raise EngineAbsent(
+            f"Pinocchio {pin.__version__} was built without SDFormat "
+            "(pinocchio.WITH_SDFORMAT is False)"
+        )
+    raise EngineAbsent("mtr_dyn has no adapter for Pinocchio's SDF parser")
+
+
+def _mujoco_sdf(req: LoadRequest) -> Any:
+    raise EngineAbsent("MuJoCo reads URDF and MJCF, not SDF")
+
+
+def _idyntree_sdf(req: LoadRequest) -> Any:
+    raise EngineAbsent(
+        "iDynTree 15.1.0's wheel was built without SDFormat (ModelLoader: 'iDynTree was "
+        "not compiled with SDFormat support')"
+    )
+
+
+def _drake_sdf(req: LoadRequest) -> Any:
+    from ..engines.drake_engine import load_drake_sdf
+
+    return load_drake_sdf(req.src.urdf_path)
+
+
+#: Source kind -> engine -> loader (see the module docstring). Tests replace entries
+#: (a fake engine) with ``monkeypatch.setitem``.
+REFERENCE_LOADERS: dict[str, dict[str, Loader]] = {
+    sources.URDF: {
+        "pinocchio": _pinocchio_urdf,
+        "mujoco": _mujoco_urdf,
+        "drake": _drake_urdf,
+        "idyntree": _idyntree_urdf,
+    },
+    sources.AS_LOADED: {
+        "pinocchio": _pinocchio_as_loaded,
+        "mujoco": _mujoco_as_loaded,
+        "drake": _drake_as_loaded,
+        "idyntree": _idyntree_as_loaded,
+    },
+    sources.MJCF: {
+        "pinocchio": _pinocchio_mjcf,
+        "mujoco": _mujoco_mjcf,
+        "drake": _drake_mjcf,
+        "idyntree": _idyntree_mjcf,
+    },
+    sources.SDF: {
+        "pinocchio": _pinocchio_sdf,
+        "mujoco": _mujoco_sdf,
+        "drake": _drake_sdf,
+        "idyntree": _idyntree_sdf,
+    },
+}

@@ -3,13 +3,17 @@ engine messages, the Coriolis matrix, the worst sample)."""
 
 from __future__ import annotations
 
+import contextlib
+import logging
+from collections.abc import Iterator, Mapping
 from typing import Any
 
 import numpy as np
 
 from .. import dynamics as dyn
 from ..model import Robot
-from .results import PAIRS, TOLERANCES, FindingRecord, RobotResult
+from .results import TOLERANCES, FindingRecord, RobotResult
+from .vote import vote_cause
 
 
 def fmt(x: Any) -> str:
@@ -26,8 +30,49 @@ def engine_log_findings(res: RobotResult, messages: Any) -> None:
         res.findings.append(FindingRecord("engine_log", None, f"{who} {times}: {text}"))
 
 
-def conventions_applied(robot: Robot, pin_robot: Any, mj_robot: Any) -> dict[str, Any]:
-    """The convention maps this robot needed, in words and indices."""
+class _ListHandler(logging.Handler):
+    def __init__(self, sink: list[str]) -> None:
+        super().__init__(logging.INFO)
+        self.sink = sink
+
+    def emit(self, record: logging.LogRecord) -> None:
+        self.sink.append(f"{record.levelname.lower()}: {record.getMessage()}")
+
+
+@contextlib.contextmanager
+def captured_python_log(name: str) -> Iterator[list[str]]:
+    """The records of Python logger ``name`` (Drake's C++ log is routed to "drake"),
+    collected instead of printed; the logger's handlers and propagation restored."""
+    logger = logging.getLogger(name)
+    sink: list[str] = []
+    handler = _ListHandler(sink)
+    propagate = logger.propagate
+    logger.addHandler(handler)
+    logger.propagate = False  # not to the root logger (or Python's last-resort print)
+    try:
+        yield sink
+    finally:
+        logger.removeHandler(handler)
+        logger.propagate = propagate
+
+
+def python_log_findings(res: RobotResult, who: str, records: list[str]) -> None:
+    """One ``engine_log`` finding per distinct logged message, with its count."""
+    from ..engines.messages import MAX_DISTINCT_MESSAGES, MAX_MESSAGE_CHARS
+
+    counts: dict[str, int] = {}
+    for text in records:
+        key = " ".join(text.split())[:MAX_MESSAGE_CHARS]
+        counts[key] = counts.get(key, 0) + 1
+    ranked = sorted(counts.items(), key=lambda kv: (-kv[1], kv[0]))[:MAX_DISTINCT_MESSAGES]
+    for text, count in ranked:
+        times = "once" if count == 1 else f"{count} times"
+        res.findings.append(FindingRecord("engine_log", None, f"{who} logged {times}: {text}"))
+
+
+def conventions_applied(robot: Robot, engines: Mapping[str, Any]) -> dict[str, Any]:
+    """The convention maps this robot needed, in words and indices (``engines``: name
+    -> the loaded adapter)."""
     out: dict[str, Any] = {
         "free_flyer": (
             "Pinocchio q [p, qx, qy, qz, qw], v [Rᵀṗ, ω_base] (as mtr_dyn); MuJoCo qpos "
@@ -41,28 +86,14 @@ def conventions_applied(robot: Robot, pin_robot: Any, mj_robot: Any) -> dict[str
         "armature": {robot.dof_names[i]: float(x) for i, x in enumerate(robot.armature) if x},
         "mimic_joints_independent": [j.name for j in robot.joints if j.mimic is not None],
     }
-    if pin_robot is not None:
-        idx = [int(i) for i in pin_robot.layout.v_index]
-        out["pinocchio_v_index"] = idx
-        out["pinocchio_order_differs"] = idx != sorted(idx)
-    if mj_robot is not None:
-        idx = [int(i) for i in mj_robot.layout.v_index]
-        out["mujoco_v_index"] = idx
-        out["mujoco_order_differs"] = idx != sorted(idx)
+    for name, engine in engines.items():
+        layout = getattr(engine, "layout", None)
+        if layout is None or not hasattr(layout, "v_index"):
+            continue
+        idx = [int(i) for i in layout.v_index]
+        out[f"{name}_v_index"] = idx
+        out[f"{name}_order_differs"] = idx != sorted(idx)
     return out
-
-
-def _odd_one_out(quantity: str, pair: str, passed: set[tuple[str, str]]) -> str | None:
-    """The implementation of a failed ``pair`` that also fails with the third one, when
-    the other two agree: the odd one out of three."""
-    names = pair.split("~")
-    others = [p for p in PAIRS if p != pair]
-    for odd in names:
-        keep = [n for n in names if n != odd][0]
-        third = [p for p in others if odd not in p.split("~") and keep in p.split("~")]
-        if third and (quantity, third[0]) in passed:
-            return odd
-    return None
 
 
 def diagnose(
@@ -91,7 +122,7 @@ def diagnose(
                 )
             )
     sameframe = [f.body for f in res.findings if f.kind == "mujoco_sameframe"]
-    passed = {(c.quantity, c.pair) for c in res.comparisons if c.passed}
+    by_quantity = {v["quantity"]: v for v in res.votes}
     for c in failed:
         names = c.pair.split("~")
         if res.source == "as loaded" and "pinocchio" in names:
@@ -101,9 +132,10 @@ def diagnose(
         # or the two engines differ from it differently).
         bodies = sorted({r["body"] for r in differing if set(r["differs"]) & set(names)})
         causes = []
-        odd = _odd_one_out(c.quantity, c.pair, passed)
-        if odd:
-            causes.append(f"{odd} differs from the other two, which agree")
+        the_vote = by_quantity.get(c.quantity)
+        said = vote_cause(the_vote, c.pair)
+        if said:
+            causes.append(said)
         if c.quantity == "kinetic_energy" and "pinocchio" in names and res.source == "mjcf":
             causes.append(
                 "pin 4.1.0's computeKineticEnergy leaves out the armature of "
@@ -116,14 +148,14 @@ def diagnose(
                 "MuJoCo drops the com offset of 'sameframe' bodies: "
                 + ", ".join(str(b) for b in sameframe)
             )
-        if not causes:
-            if "mtr_dyn" in names and (c.quantity, "pinocchio~mujoco") in passed:
-                causes.append(
-                    "the body models agree and the engines agree with each other, "
-                    "so the difference is in mtr_dyn's formula"
-                )
-            else:
-                causes.append("the body models agree; no model difference explains it")
+        odd_ours = the_vote is not None and the_vote["odd"] == "mtr_dyn"
+        if odd_ours and not bodies and not (sameframe and "mujoco" in names):
+            causes.append(
+                "the body models agree and the engines agree with each other, "
+                "so the difference is in mtr_dyn's formula"
+            )
+        elif not causes:
+            causes.append("the body models agree; no model difference explains it")
         res.findings.append(
             FindingRecord(
                 "quantity_disagrees",
@@ -191,14 +223,10 @@ def record_worst(
                 "v": v[i].tolist(),
                 "a": a[i].tolist(),
             }
-    for pair in PAIRS:
-        x_name, y_name = pair.split("~")
-        if x_name in values and y_name in values:
-            comp = next(
-                (c for c in res.comparisons if c.pair == pair and c.quantity == "mass_matrix"), None
-            )
-            if comp is None:
-                continue
-            i = comp.worst_sample
-            d = np.abs(values[x_name]["mass_matrix"][i] - values[y_name]["mass_matrix"][i])
-            res.mass_matrix_delta[pair] = d.tolist()
+    for comp in res.comparisons:
+        if comp.quantity != "mass_matrix":
+            continue
+        x_name, y_name = comp.pair.split("~")
+        i = comp.worst_sample
+        d = np.abs(values[x_name]["mass_matrix"][i] - values[y_name]["mass_matrix"][i])
+        res.mass_matrix_delta[comp.pair] = d.tolist()

@@ -7,6 +7,8 @@ comparing, diagnosing and running import it, and not each other.
 
 from __future__ import annotations
 
+import itertools
+from collections.abc import Iterable
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
@@ -22,8 +24,21 @@ QUANTITIES: tuple[str, ...] = (
     "potential_energy",
 )
 
-PAIRS: tuple[str, ...] = ("mtr_dyn~pinocchio", "mtr_dyn~mujoco", "pinocchio~mujoco")
-ENGINES: tuple[str, ...] = ("mtr_dyn", "pinocchio", "mujoco")
+#: Every implementation the check can compare: ours first, then the references.
+IMPLEMENTATIONS: tuple[str, ...] = ("mtr_dyn", "pinocchio", "mujoco", "drake", "idyntree")
+#: The old name of :data:`IMPLEMENTATIONS`, same meaning.
+ENGINES: tuple[str, ...] = IMPLEMENTATIONS
+#: The engines ``--engines`` selects from.
+REFERENCE_ENGINES: tuple[str, ...] = IMPLEMENTATIONS[1:]
+#: Every pair ``"a~b"`` in :data:`IMPLEMENTATIONS` order (10); the first three keep the
+#: names of the three-implementation check, so stored results stay readable.
+PAIRS: tuple[str, ...] = tuple(f"{a}~{b}" for a, b in itertools.combinations(IMPLEMENTATIONS, 2))
+
+
+def pairs_of(names: Iterable[str]) -> tuple[str, ...]:
+    """The pairs among ``names`` (any order, unknown names ignored), in PAIRS order."""
+    chosen = set(names)
+    return tuple(p for p in PAIRS if set(p.split("~")) <= chosen)
 
 
 # Agreement threshold, relative and norm-wise, for every quantity and pair. The
@@ -85,6 +100,11 @@ class RobotResult:
     body_table: list[dict[str, Any]] = field(default_factory=list)
     conventions: dict[str, Any] = field(default_factory=dict)
     engines_loaded: list[str] = field(default_factory=list)
+    #: Selected implementation -> why it gave no values for this robot (an engine
+    #: that was not selected is not listed).
+    engines_absent: dict[str, str] = field(default_factory=dict)
+    #: One vote per quantity some pair compared (see :mod:`.vote`).
+    votes: list[dict[str, Any]] = field(default_factory=list)
     seconds: float = 0.0
 
     def to_json(self) -> dict[str, Any]:

@@ -10,11 +10,14 @@ from .check import check_robot
 from .results import RobotResult
 from .sources import RobotSource
 
+#: One robot's task: source, samples, seed, fix_inertias, the selected engines.
+Task = tuple[RobotSource, int, int, bool, tuple[str, ...] | None]
 
-def check_worker(args: tuple[RobotSource, int, int, bool]) -> dict[str, Any]:
-    src, samples, seed, fix = args
+
+def check_worker(args: Task) -> dict[str, Any]:
+    src, samples, seed, fix, engines = args
     try:
-        return check_robot(src, samples, seed, fix).to_json()
+        return check_robot(src, samples, seed, fix, engines).to_json()
     except Exception as exc:  # noqa: BLE001 - one robot's crash must not lose the run
         return RobotResult(
             src.name, src.source, 0, 0, "error", f"internal error: {type(exc).__name__}: {exc}"
@@ -33,15 +36,19 @@ def run_checks(
     jobs: int = 1,
     fix_inertias: bool = True,
     progress: Callable[[dict[str, Any]], None] | None = None,
+    engines: Sequence[str] | None = None,
 ) -> list[dict[str, Any]]:
     """Check many robots, in ``jobs`` worker processes; results in the sources' order.
+
+    ``engines``: the reference engines to compare with ours (None: all installed).
 
     ``progress`` is called with each robot's result as soon as it is finished (in the
     order they finish). A worker that dies (segfault, out of memory) turns its robot
     into an error row. Ctrl-C (SIGINT) stops the workers and raises
     :class:`KeyboardInterrupt` here, once, from this function's own code.
     """
-    tasks = [(s, samples, seed, fix_inertias) for s in sources]
+    chosen = None if engines is None else tuple(engines)
+    tasks: list[Task] = [(s, samples, seed, fix_inertias, chosen) for s in sources]
     results: list[dict[str, Any] | None] = [None] * len(tasks)
 
     def done(i: int, row: dict[str, Any]) -> None:
@@ -65,7 +72,7 @@ def run_checks(
 
 
 def _run_pool(
-    tasks: list[tuple[RobotSource, int, int, bool]],
+    tasks: list[Task],
     jobs: int,
     ctx: Any,
     done: Callable[[int, dict[str, Any]], None],
@@ -114,7 +121,7 @@ def _run_pool(
     return lost
 
 
-def start_order(tasks: Sequence[tuple[RobotSource, int, int, bool]]) -> list[int]:
+def start_order(tasks: Sequence[Task]) -> list[int]:
     """Task indices in the order the pool starts them: "as loaded" rows first, since
     each runs its loader (0.1-5 s, meshes) while most rows take 20-100 ms; the longest
     first keeps the last worker from finishing alone (results keep the sources' order)."""
@@ -140,7 +147,7 @@ def _stop_pool(pool: Any) -> None:
     pool.shutdown(wait=True)
 
 
-def _worker_isolated(task: tuple[RobotSource, int, int, bool], ctx: Any) -> dict[str, Any]:
+def _worker_isolated(task: Task, ctx: Any) -> dict[str, Any]:
     import concurrent.futures as cf
 
     with cf.ProcessPoolExecutor(max_workers=1, mp_context=ctx) as pool:

@@ -29,6 +29,11 @@ class RobotSource:
     robot: str | None = None
 
 
+#: Source kind of a URDF file (also the standard robots and the textbook arms).
+URDF = "urdf"
+#: Source kind of an SDF file (cassie): ``urdf_path`` holds its path; only Drake reads
+#: it (our reader reads URDF and MJCF).
+SDF = "sdf"
 #: Source kind of the Pinocchio model ``example_robot_data.load(name)`` returns.
 AS_LOADED = "as loaded"
 #: Source kind of an MJCF file: ours from :func:`mtr_dyn.io.mjcf.load_mjcf`, MuJoCo
@@ -44,6 +49,10 @@ def load_source_model(src: RobotSource) -> Robot:
         from ..io.registry import as_loaded_model
 
         return as_loaded_model(src.robot).replace(name=src.name)
+    if src.source == SDF:
+        from ..errors import ModelError
+
+        raise ModelError(f"{src.urdf_path}: mtr_dyn reads URDF and MJCF, not SDF")
     if src.source == MJCF:
         from ..io.mjcf import load_mjcf
 
@@ -59,7 +68,8 @@ def load_source_model(src: RobotSource) -> Robot:
 
 
 def standard_sources(names: Sequence[str] | None = None) -> list[RobotSource]:
-    """Sources for robots of example-robot-data (all that have a URDF by default)."""
+    """Sources for robots of example-robot-data (all that have a URDF by default); a
+    robot that ships only an SDF (cassie) gets an :data:`SDF` source."""
     from ..io.registry import robot_record, standard_robots
 
     records = [robot_record(n) for n in names] if names else list(standard_robots())
@@ -73,8 +83,9 @@ def standard_sources(names: Sequence[str] | None = None) -> list[RobotSource]:
                     r.free_flyer,
                     None,
                     False,
-                    "example-robot-data",
-                    ("SDF only: no URDF to read",),
+                    SDF,
+                    ("SDF only: no URDF to read", *r.notes),
+                    robot=r.name,
                 )
             )
             continue
@@ -176,12 +187,18 @@ def sources_by_name(names: Sequence[str]) -> list[RobotSource]:
     return out
 
 
-def default_sources(work_dir: str | Path) -> list[RobotSource]:
+def default_sources(
+    work_dir: str | Path, engines: Sequence[str] | None = None
+) -> list[RobotSource]:
     """The default set of ``mtr-dyn check`` and ``report``: every standard robot with a
-    URDF, the textbook arms (written to ``work_dir/textbook``), the "as loaded" rows
-    (each runs its loader, 0.1-5 s; the pool starts them first), and the MJCF models
-    of gymnasium and dm_control when they are installed."""
-    out = [s for s in standard_sources() if s.urdf_path.endswith(".urdf")]
+    URDF, the SDF-only robots (cassie) when ``engines`` holds Drake (None: all
+    installed), the textbook arms (written to ``work_dir/textbook``), the "as loaded"
+    rows (each runs its loader, 0.1-5 s; the pool starts them first), and the MJCF
+    models of gymnasium and dm_control when they are installed."""
+    from .engine_loading import select_engines
+
+    drake = "drake" in select_engines(engines)
+    out = [s for s in standard_sources() if s.source != SDF or drake]
     out += textbook_sources(Path(work_dir) / "textbook")
     out += as_loaded_sources()
     out += mjcf_sources()

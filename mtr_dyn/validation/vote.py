@@ -1,0 +1,220 @@
+"""The vote: per robot and quantity, which implementations agree, and which one is odd.
+
+A pair comparison says only that two implementations differ, not which one is wrong.
+With several independent implementations, the ones that agree outvote the others:
+
+* the voters of a quantity are the implementations in at least one of its compared
+  pairs; two agree when their pair ``passed`` (a pair not compared is not agreement);
+* the majority is the largest group in which every pair agrees (a maximum clique of
+  the agreement graph), when it is unique and has more than half the voters;
+* verdicts: ``agree`` (all voters in one group), ``odd_one_out`` (all but one),
+  ``minority`` (a majority, and two or more outside it), ``no_majority`` (no unique
+  group of more than half, e.g. 2 + 2 + 1), ``too_few`` (fewer than
+  :data:`MIN_VOTERS`: a pair that disagrees cannot say who is wrong).
+
+Pure functions over :class:`~.results.Comparison` lists and the per-body table.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from .results import IMPLEMENTATIONS, QUANTITIES, Comparison
+
+#: Fewest voters for a verdict on who is wrong: with two, a disagreement is symmetric.
+MIN_VOTERS = 3
+VERDICTS: tuple[str, ...] = ("agree", "odd_one_out", "minority", "no_majority", "too_few")
+_WORDS = {1: "one", 2: "two", 3: "three", 4: "four", 5: "five"}
+
+
+def count_word(n: int) -> str:
+    """``2 -> "two"`` up to five, digits beyond."""
+    return _WORDS.get(n, str(n))
+
+
+def names_text(names: Sequence[str]) -> str:
+    """``a``, ``a and b``, ``a, b and c``."""
+    return names[0] if len(names) == 1 else ", ".join(names[:-1]) + " and " + names[-1]
+
+
+def _ordered(names: Iterable[str]) -> list[str]:
+    """Implementations in IMPLEMENTATIONS order (unknown names last, sorted)."""
+    known = {n: i for i, n in enumerate(IMPLEMENTATIONS)}
+    return sorted(set(names), key=lambda n: (known.get(n, len(known)), n))
+
+
+def _largest_cliques(members: Sequence[str], agree: set[frozenset[str]]) -> list[list[str]]:
+    """Every largest group of ``members`` in which each pair agrees (n <= 5: brute force)."""
+    for size in range(len(members), 0, -1):
+        found = [
+            list(group)
+            for group in itertools.combinations(members, size)
+            if all(frozenset(p) in agree for p in itertools.combinations(group, 2))
+        ]
+        if found:
+            return found
+    return []
+
+
+def _partition(members: Sequence[str], agree: set[frozenset[str]], first: list[str] | None):
+    """Groups covering ``members``: ``first`` (if given), then largest cliques greedily."""
+    groups = [first] if first else []
+    rest = [m for m in members if not first or m not in first]
+    while rest:
+        group = _largest_cliques(rest, agree)[0]
+        groups.append(group)
+        rest = [m for m in rest if m not in group]
+    return sorted(groups, key=len, reverse=True)  # stable: the majority stays first
+
+
+def _body_difference(a: Mapping[str, Any], b: Mapping[str, Any]) -> float:
+    """Largest relative difference of mass, com (against 1 mm) and inertia of two entries."""
+    dm = abs(a["mass"] - b["mass"]) / max(abs(a["mass"]), abs(b["mass"]), 1e-300)
+    ca, cb = np.asarray(a["com"]), np.asarray(b["com"])
+    dc = float(np.max(np.abs(ca - cb))) / max(float(np.max(np.abs(ca))), 1e-3)
+    ia, ib = np.asarray(a["inertia"]), np.asarray(b["inertia"])
+    di = float(np.max(np.abs(ia - ib))) / max(float(np.max(np.abs(ia))), 1e-300)
+    return max(dm, dc, di)
+
+
+def odd_bodies(
+    body_table: Sequence[Mapping[str, Any]],
+    odd: Sequence[str],
+    majority: Sequence[str],
+    aliases: Mapping[str, Sequence[str]] | None = None,
+) -> list[str]:
+    """Bodies whose model explains the minority ``odd``, the most different first.
+
+    A row's ``differs`` lists the sources that differ from mtr_dyn. A reference engine
+    is explained by a row that lists it (or one of its ``aliases``: an as-loaded row's
+    Pinocchio is the loader's model, column ``as_loaded``); mtr_dyn by a row where
+    every majority engine with a column differs from it.
+    """
+    aliases = aliases or {}
+    found: list[tuple[float, int, str]] = []
+    for i, row in enumerate(body_table):
+        differs = set(row.get("differs") or ())
+        if not differs:
+            continue
+        for name in odd:
+            if name == "mtr_dyn":
+                cols = [k for m in majority for k in aliases.get(m, (m,)) if k in row]
+                if cols and set(cols) <= differs:
+                    found.append((-_body_difference(row["mtr_dyn"], row[cols[0]]), i, row["body"]))
+                    break
+                continue
+            keys = [k for k in aliases.get(name, (name,)) if k in differs and k in row]
+            if keys:
+                found.append((-_body_difference(row["mtr_dyn"], row[keys[0]]), i, row["body"]))
+                break
+    return [body for _, _, body in sorted(found)]
+
+
+def vote(
+    quantity: str,
+    comparisons: Sequence[Comparison],
+    body_table: Sequence[Mapping[str, Any]] = (),
+    aliases: Mapping[str, Sequence[str]] | None = None,
+) -> dict[str, Any] | None:
+    """The vote on one quantity (see the module docstring), or None if no pair
+    compared it. Keys as in the results JSON: quantity, verdict, groups, odd,
+    minority, worst_pair, worst_rel, tolerance, body, amount, text."""
+    comps = [c for c in comparisons if c.quantity == quantity]
+    if not comps:
+        return None
+    members = _ordered(n for c in comps for n in c.pair.split("~"))
+    agree = {frozenset(c.pair.split("~")) for c in comps if c.passed}
+    worst = max(comps, key=lambda c: c.max_rel / c.tolerance)
+    best = _largest_cliques(members, agree)
+    n, k = len(members), len(best[0])
+    majority: list[str] | None = None
+    if n < MIN_VOTERS:
+        verdict = "too_few"
+    elif k == n:
+        verdict, majority = "agree", best[0]
+    elif len(best) == 1 and 2 * k > n:
+        verdict, majority = ("odd_one_out" if n - k == 1 else "minority"), best[0]
+    else:
+        verdict = "no_majority"
+    groups = _partition(members, agree, majority)
+    minority = [m for m in members if majority is not None and m not in majority]
+    out: dict[str, Any] = {
+        "quantity": quantity,
+        "verdict": verdict,
+        "groups": groups,
+        "odd": minority[0] if verdict == "odd_one_out" else None,
+        "minority": minority,
+        "worst_pair": worst.pair,
+        "worst_rel": worst.max_rel,
+        "tolerance": worst.tolerance,
+        "body": None,
+        "amount": None,
+        "text": "",
+    }
+    extra = ""
+    if minority and majority is not None:
+        against = [
+            c.max_rel
+            for c in comps
+            if len(set(c.pair.split("~")) & set(minority)) == 1
+            and set(c.pair.split("~")) & set(majority)
+        ]
+        out["amount"] = min(against) if against else None
+        bodies = odd_bodies(body_table, minority, majority, aliases)
+        if bodies:
+            out["body"] = bodies[0]
+            more = f" and {len(bodies) - 1} more" if len(bodies) > 1 else ""
+            extra = f", body {bodies[0]!r}{more}"
+    out["text"] = _text(out, members, extra)
+    return out
+
+
+def _text(v: Mapping[str, Any], members: Sequence[str], extra: str) -> str:
+    q, worst = v["quantity"], f"{v['worst_rel']:.1e} ({v['worst_pair']})"
+    if v["verdict"] == "agree":
+        return f"all {count_word(len(members))} agree: {q}, worst {worst}"
+    if v["verdict"] in ("odd_one_out", "minority"):
+        minority = v["minority"]
+        verb = "differs" if len(minority) == 1 else "differ"
+        others = count_word(len(members) - len(minority))
+        amount = f", {v['amount']:.1e}" if v["amount"] is not None else ""
+        return f"{names_text(minority)} {verb} from the other {others}: {q}{extra}{amount}"
+    if v["verdict"] == "no_majority":
+        groups = " | ".join("+".join(g) for g in v["groups"])
+        return f"no majority among {count_word(len(members))}: {q}, groups {groups}, worst {worst}"
+    a, b = members[0], members[-1]
+    if len(v["groups"]) == 1:
+        return f"too few to vote: {q} compared only by {a} and {b}, which agree"
+    return (
+        f"too few to vote: {q} compared only by {a} and {b}, which differ by {worst}: "
+        "two cannot say which is wrong"
+    )
+
+
+def votes(
+    comparisons: Sequence[Comparison],
+    body_table: Sequence[Mapping[str, Any]] = (),
+    aliases: Mapping[str, Sequence[str]] | None = None,
+) -> list[dict[str, Any]]:
+    """One vote per quantity that some pair compared, in QUANTITIES order."""
+    out = [vote(q, comparisons, body_table, aliases) for q in QUANTITIES]
+    return [v for v in out if v is not None]
+
+
+def vote_cause(v: Mapping[str, Any] | None, pair: str) -> str | None:
+    """What the vote says about a failed ``pair``, as a cause in a finding, or None."""
+    if v is None:
+        return None
+    names = set(pair.split("~"))
+    minority = list(v["minority"])
+    if v["verdict"] in ("odd_one_out", "minority") and names & set(minority):
+        others = count_word(sum(len(g) for g in v["groups"]) - len(minority))
+        verb = "differs" if len(minority) == 1 else "differ"
+        return f"{names_text(minority)} {verb} from the other {others}, which agree"
+    if v["verdict"] == "no_majority":
+        return "no majority: " + " | ".join("+".join(g) for g in v["groups"])
+    return None
