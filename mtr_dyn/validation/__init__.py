@@ -1,16 +1,21 @@
-"""The validation side: mtr_dyn, Pinocchio and MuJoCo on the same robots and states.
+"""The validation side: mtr_dyn, Pinocchio, MuJoCo, Drake and iDynTree on the same
+robots and states.
 
 For each robot: build our model and the engines' from one source, draw seeded
 states, evaluate every quantity in each implementation, compare each pair with
-relative norm-wise errors, and turn every disagreement into a named finding (which
-body, which quantity, what value where). One concept per module:
+relative norm-wise errors, let the implementations vote on who is odd, and turn
+every disagreement into a named finding (which body, which quantity, what value
+where). One concept per module:
 
 * :mod:`.results`: the records and names everything else passes around;
 * :mod:`.sources`: where models come from; :mod:`.sampling`: seeded states;
 * :mod:`.evaluate`: every quantity from ours and from an engine;
 * :mod:`.compare`: pair errors, floors, tolerances, what is not compared;
+* :mod:`.vote`: which implementations agree, and which one is odd;
 * :mod:`.bodies`: the per-body table; :mod:`.findings`: diagnosis in words;
-* :mod:`.engine_loading`: the engines for a check (MuJoCo's inertia fallback);
+* :mod:`.engine_selection`: installed and selected engines; :mod:`.engine_loading`:
+  the engines for a check (one loader per engine and source kind, MuJoCo's inertia
+  fallback);
 * :mod:`.check`: one robot end to end; :mod:`.run`: many robots, the worker pool;
 * :mod:`.document`: the results document; :mod:`.faults`: fault injection;
   :mod:`.references` (with :mod:`.reference_schema`, :mod:`.reference_dirs`):
@@ -27,13 +32,16 @@ from .evaluate import evaluate_engine, evaluate_ours, jacobian_links
 from .results import (
     DYNAMIC_QUANTITIES,
     ENGINES,
+    IMPLEMENTATIONS,
     PAIRS,
     QUANTITIES,
+    REFERENCE_ENGINES,
     STATUSES,
     TOLERANCES,
     Comparison,
     FindingRecord,
     RobotResult,
+    pairs_of,
 )
 from .run import run_checks
 from .sampling import robot_seed, sample_states
@@ -47,12 +55,15 @@ from .sources import (
     standard_sources,
     textbook_sources,
 )
+from .vote import votes
 
 __all__ = [
     "DYNAMIC_QUANTITIES",
     "ENGINES",
+    "IMPLEMENTATIONS",
     "PAIRS",
     "QUANTITIES",
+    "REFERENCE_ENGINES",
     "STATUSES",
     "TOLERANCES",
     "Comparison",
@@ -68,6 +79,7 @@ __all__ = [
     "jacobian_links",
     "load_source_model",
     "mjcf_sources",
+    "pairs_of",
     "quantity_floors",
     "results_document",
     "robot_seed",
@@ -77,4 +89,5 @@ __all__ = [
     "standard_sources",
     "textbook_sources",
     "versions",
+    "votes",
 ]

@@ -13,9 +13,7 @@ when it has recorded the refusal itself (a finding and an error), or raises:
 
 from __future__ import annotations
 
-import functools
-import importlib.util
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -23,66 +21,16 @@ import numpy as np
 
 from ..model import Robot
 from . import sources
+
+# Re-exported: the seam of the check is this module (tests patch ENGINE_MODULES here).
+from .engine_selection import ENGINE_MODULES as ENGINE_MODULES
+from .engine_selection import INSTALL_HINTS as INSTALL_HINTS
+from .engine_selection import engine_missing as engine_missing
+from .engine_selection import installed_engines as installed_engines
+from .engine_selection import select_engines as select_engines
 from .findings import fmt
-from .results import REFERENCE_ENGINES, FindingRecord, RobotResult
+from .results import FindingRecord, RobotResult
 from .sources import RobotSource
-
-# ------------------------------------------------------------ installed engines --
-#: The Python modules each reference engine needs: the engine and our adapter. Found
-#: with ``importlib.util.find_spec``, so that asking does not import the engine.
-ENGINE_MODULES: dict[str, tuple[str, ...]] = {
-    "pinocchio": ("pinocchio", "mtr_dyn.engines.pinocchio_engine"),
-    "mujoco": ("mujoco", "mtr_dyn.engines.mujoco_engine"),
-    "drake": ("pydrake", "mtr_dyn.engines.drake_engine"),
-    "idyntree": ("idyntree", "mtr_dyn.engines.idyntree_engine"),
-}
-#: How to install each engine (the pins of the ``engines`` extra).
-INSTALL_HINTS: dict[str, str] = {
-    "pinocchio": 'pip install "mtr_dyn[engines]" (pin==4.1.0)',
-    "mujoco": 'pip install "mtr_dyn[engines]" (mujoco==4.0.1)',
-    "drake": 'pip install "mtr_dyn[engines]" (drake==1.51.1)',
-    "idyntree": 'pip install "mtr_dyn[engines]" (idyntree==15.1.0)',
-}
-
-
-@functools.cache
-def _module_found(module: str) -> bool:
-    try:
-        return importlib.util.find_spec(module) is not None
-    except (ImportError, ValueError):
-        return False
-
-
-def engine_missing(name: str) -> str | None:
-    """``"not installed: <how to install>"`` for an engine that cannot be imported, or
-    None when it is installed (its module and our adapter are found)."""
-    for module in ENGINE_MODULES[name]:
-        if _module_found(module):
-            continue
-        if module.startswith("mtr_dyn."):
-            return f"not installed: this mtr_dyn has no {name} adapter (module {module!r})"
-        return f"not installed: {INSTALL_HINTS[name]}; module {module!r} not found"
-    return None
-
-
-def installed_engines() -> tuple[str, ...]:
-    """The reference engines that are installed, in REFERENCE_ENGINES order."""
-    return tuple(e for e in REFERENCE_ENGINES if engine_missing(e) is None)
-
-
-def select_engines(engines: Sequence[str] | None) -> tuple[str, ...]:
-    """The selected reference engines in REFERENCE_ENGINES order (None: all installed).
-
-    Raises ``ValueError`` naming an unknown engine and the choices.
-    """
-    if engines is None:
-        return installed_engines()
-    unknown = [e for e in engines if e not in REFERENCE_ENGINES]
-    if unknown:
-        raise ValueError(
-            f"unknown engine {unknown[0]!r}; choose from {', '.join(REFERENCE_ENGINES)}"
-        )
-    return tuple(e for e in REFERENCE_ENGINES if e in set(engines))
 
 
 class EngineAbsent(Exception):
@@ -181,10 +129,47 @@ def _mujoco_urdf(req: LoadRequest) -> Any:
     return load_mujoco_model(req.src, req.robot, req.res, req.fix_inertias, req.errors)
 
 
-def _drake_urdf(req: LoadRequest) -> Any:
-    from ..engines import load_drake
+def _drake_urdf(req: LoadRequest, **extra: Any) -> Any:
+    """Drake from the URDF. With ``fix_inertias`` the URDF's own inertias are written
+    into Drake's context where its parser replaced them (``raw_inertias``: as for
+    MuJoCo, the engines then compare one model); each replacement is a finding."""
+    import inspect
 
-    return load_drake(req.src.urdf_path, **_urdf_kwargs(req))
+    from ..engines import drake_engine
+
+    load = drake_engine.load_drake
+    kwargs = {**_urdf_kwargs(req), **extra}
+    raw = "raw_inertias" in inspect.signature(load).parameters
+    if raw:
+        kwargs["raw_inertias"] = req.fix_inertias
+    engine = load(req.src.urdf_path, **kwargs)
+    changes = getattr(engine, "inertia_changes", None) or {}
+    for link, change in changes.items():
+        req.res.findings.append(
+            FindingRecord("drake_importer_changed", link, _describe_drake_change(change))
+        )
+    if changes and raw and req.fix_inertias:
+        req.res.findings.append(
+            FindingRecord(
+                "drake_raw_inertias",
+                None,
+                "Drake's parser replaced inertias it judged not physically valid; the URDF's "
+                "own inertias were written into its context, so the engines compare the "
+                "same inertias (--no-fix-inertias compares Drake's replacements)",
+            )
+        )
+    return engine
+
+
+def _describe_drake_change(change: dict[str, Any]) -> str:
+    parts = []
+    for key, d in change.items():
+        u, c = np.asarray(d["urdf"]), np.asarray(d["drake"])
+        parts.append(
+            f"{key}: URDF {np.array2string(u, precision=4)} -> Drake "
+            f"{np.array2string(c, precision=4)}"
+        )
+    return "Drake's parser changed " + "; ".join(parts)
 
 
 def _idyntree_urdf(req: LoadRequest) -> Any:
@@ -394,11 +379,9 @@ def _mujoco_as_loaded(req: LoadRequest) -> Any:
 
 
 def _drake_as_loaded(req: LoadRequest) -> Any:
-    from ..engines import load_drake
-
     _same_structure(req, "drake")
     assert req.robot is not None
-    return load_drake(req.src.urdf_path, **_urdf_kwargs(req), gravity=req.robot.gravity)
+    return _drake_urdf(req, gravity=req.robot.gravity)
 
 
 def _idyntree_as_loaded(req: LoadRequest) -> Any:
@@ -445,11 +428,20 @@ def _pinocchio_mjcf(req: LoadRequest) -> Any:
     raise EngineAbsent(f"not compared: {text}")
 
 
-def _drake_mjcf(req: LoadRequest) -> Any:
-    from ..engines.drake_engine import load_drake_mjcf
+def _drake_reader(name: str, what: str) -> Any:
+    """``drake_engine.<name>``, or EngineAbsent when this adapter has no such reader."""
+    from ..engines import drake_engine
 
+    reader = getattr(drake_engine, name, None)
+    if reader is None:
+        raise EngineAbsent(f"this mtr_dyn's Drake adapter reads no {what} ({name} missing)")
+    return reader
+
+
+def _drake_mjcf(req: LoadRequest) -> Any:
     assert req.robot is not None
-    return load_drake_mjcf(req.src.urdf_path, joint_names=req.robot.joint_names)
+    load = _drake_reader("load_drake_mjcf", "MJCF")
+    return load(req.src.urdf_path, joint_names=req.robot.joint_names)
 
 
 def _idyntree_mjcf(req: LoadRequest) -> Any:
@@ -503,9 +495,7 @@ def _idyntree_sdf(req: LoadRequest) -> Any:
 
 
 def _drake_sdf(req: LoadRequest) -> Any:
-    from ..engines.drake_engine import load_drake_sdf
-
-    return load_drake_sdf(req.src.urdf_path)
+    return _drake_reader("load_drake_sdf", "SDF")(req.src.urdf_path)
 
 
 #: Source kind -> engine -> loader (see the module docstring). Tests replace entries
