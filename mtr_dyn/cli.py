@@ -2,7 +2,8 @@
 
 Commands:
   robots       list the standard robots of example-robot-data
-  check        cross-check mtr_dyn, Pinocchio and MuJoCo on robots and states
+  check        cross-check mtr_dyn against Pinocchio, MuJoCo, Drake and iDynTree
+               (--engines: which of them; default all installed) on robots and states
   report       write the HTML discrepancy report (index.html and results.json)
   references   verify or update the frozen engine values
 
@@ -428,7 +429,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     robots.set_defaults(func=_cmd_robots)
 
-    check = sub.add_parser("check", help="cross-check mtr_dyn, Pinocchio and MuJoCo")
+    check = sub.add_parser(
+        "check", help="cross-check mtr_dyn against Pinocchio, MuJoCo, Drake and iDynTree"
+    )
     _add_selection(check)
     check.add_argument(
         "--json", metavar="PATH", help="write the results as JSON ('-': to stdout)"

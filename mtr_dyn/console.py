@@ -24,7 +24,8 @@ def summary_line(r: dict[str, Any]) -> str:
     parts = []
     if r["status"] != "error" or comps:
         selected = set(r.get("engines_loaded", [])) | set(r.get("engines_absent", {}))
-        n_sel = len(pairs_of(selected)) or len(pairs_of(c["pair"].split("~")[0] for c in comps))
+        selected |= {n for c in comps for n in c["pair"].split("~")}  # a stored row
+        n_sel = len(pairs_of(selected))
         if comps:
             worst = max(comps, key=lambda c: c["max_rel"])
             n_pairs = len({c["pair"] for c in comps})

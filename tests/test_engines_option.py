@@ -273,3 +273,16 @@ def test_json_on_stdout_carries_votes_and_engines(five, capsys) -> None:
     assert mm["verdict"] == "odd_one_out" and mm["odd"] == "drake"
     assert set(mm) >= {"groups", "minority", "worst_pair", "worst_rel", "tolerance", "body",
                        "amount", "text"}
+
+
+def test_as_loaded_reduction_leaves_drake_and_idyntree_out_with_the_reason(monkeypatch) -> None:
+    """talos_legs' loader drops the joints above the legs: no engine that reads the
+    whole URDF has that structure, so Drake and iDynTree are absent, as MuJoCo is."""
+    monkeypatch.setitem(engine_loading.ENGINE_MODULES, "drake", ("numpy",))
+    monkeypatch.setitem(engine_loading.ENGINE_MODULES, "idyntree", ("numpy",))
+    (src,) = sources.as_loaded_sources(["talos_legs"])
+    res = check_robot(src, 2, 0, engines=ALL)
+    for name, title in (("mujoco", "MuJoCo"), ("drake", "Drake"), ("idyntree", "iDynTree")):
+        assert res.engines_absent[name].startswith(f"not compared: {title} reads the whole URDF")
+        assert "reduction" in res.engines_absent[name]
+    assert res.engines_loaded == ["mtr_dyn", "pinocchio"]

@@ -255,15 +255,20 @@ def _check_sdf(
     if errors:
         res.status, res.error = "error", "; ".join(errors)
         return
-    read = names_text(res.engines_loaded) if res.engines_loaded else "no selected engine"
+    name = Path(src.urdf_path).name
     res.status = "vacuous"
-    res.error = (
-        f"no dynamics compared: only {read} read {Path(src.urdf_path).name}, and one "
-        "implementation has nothing to be compared with"
-        if len(res.engines_loaded) <= 1
-        else f"no dynamics compared: {read} read the SDF, but without a model of ours "
-        "there are no states to compare them at"
-    )
+    if not res.engines_loaded:
+        res.error = f"no dynamics compared: no selected implementation reads {name}"
+    elif len(res.engines_loaded) == 1:
+        res.error = (
+            f"no dynamics compared: only {res.engines_loaded[0]} read {name}, and one "
+            "implementation has nothing to be compared with"
+        )
+    else:
+        res.error = (
+            f"no dynamics compared: {names_text(res.engines_loaded)} read {name}, but "
+            "without a model of ours there are no states to compare them at"
+        )
 
 
 def _shared_links(
