@@ -95,17 +95,21 @@ def _cmd_robots(args: argparse.Namespace) -> int:
         for record in records:
             print(record.name)
         return EXIT_OK
+    from mtr_dyn.validation.engine_selection import installed_engines
     from mtr_dyn.validation.sources import as_loaded_sources, mjcf_sources
 
     with_urdf = sum(r.urdf_path is not None for r in records)
+    drake = "drake" in installed_engines()
+    n_sdf = (len(records) - with_urdf) if drake else 0
     n_textbook = len(textbook_arms())
     n_loaded, n_mjcf = len(as_loaded_sources()), len(mjcf_sources())
+    sdf = f", the {n_sdf} with only an SDF through Drake" if n_sdf else ""
     print(
         f"# example-robot-data {robot_data_version()}: {len(records)} robots, {with_urdf} with "
-        f"a URDF; `mtr-dyn check` checks those {with_urdf}, the {n_textbook} textbook arms, "
-        f"{n_loaded} robots as their loaders return them and {n_mjcf} MJCF models "
-        f"({with_urdf + n_textbook + n_loaded + n_mjcf} robots). Engine columns: nq/nv of the "
-        "model each builds from the URDF, or why it refused"
+        f"a URDF; `mtr-dyn check` checks those {with_urdf}{sdf}, the {n_textbook} textbook "
+        f"arms, {n_loaded} robots as their loaders return them and {n_mjcf} MJCF models "
+        f"({with_urdf + n_sdf + n_textbook + n_loaded + n_mjcf} robots). Engine columns: "
+        "nq/nv of the model each builds from the URDF, or why it refused"
     )
     sources = {s.name: s for s in standard_sources()}
     for r in records:
@@ -117,7 +121,8 @@ def _cmd_robots(args: argparse.Namespace) -> int:
         dof = f"rev={r.n_revolute} cont={r.n_continuous} pris={r.n_prismatic}"
         line = f"{r.name:28s} {dof:24s} {','.join(flags):28s}"
         if r.urdf_path is None:
-            print(f"{line} SDF only (no URDF): not checked")
+            how = "checked through Drake alone" if drake else "not checked (needs Drake)"
+            print(f"{line} SDF only (no URDF): {how}")
             continue
         if not args.no_engines:
             view = _engine_view(sources[r.name])

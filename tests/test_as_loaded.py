@@ -45,8 +45,12 @@ def test_default_rows_are_the_robots_whose_loader_changes_the_model() -> None:
 
 
 def test_default_sources_hold_every_kind(tmp_path) -> None:
+    from mtr_dyn.validation.engine_loading import installed_engines
+
     kinds = {s.source for s in default_sources(tmp_path)}
-    assert kinds == {"example-robot-data", "textbook DH", AS_LOADED, "mjcf"}
+    # cassie ships only an SDF, which only Drake reads.
+    sdf = {"sdf"} if "drake" in installed_engines() else set()
+    assert kinds == {"example-robot-data", "textbook DH", AS_LOADED, "mjcf"} | sdf
     names = [s.name for s in default_sources(tmp_path)]
     assert len(names) == len(set(names))
 
@@ -100,9 +104,14 @@ def test_talos_legs_loader_counts_fixed_links_twice() -> None:
 
 
 def test_human_agrees_in_the_loaders_coordinates() -> None:
+    from mtr_dyn.validation.engine_loading import installed_engines
+    from mtr_dyn.validation.results import pairs_of
+
     res = check_robot(_source("human"), samples=3)
     assert res.status == "agree", res.error
-    assert {c.pair for c in res.comparisons} == {
+    # The loader's structure is the URDF's: every installed engine is compared.
+    assert res.engines_loaded == ["mtr_dyn", *installed_engines()]
+    assert {c.pair for c in res.comparisons} == set(pairs_of(res.engines_loaded)) >= {
         "mtr_dyn~pinocchio",
         "mtr_dyn~mujoco",
         "pinocchio~mujoco",

@@ -36,13 +36,19 @@ class _ListHandler(logging.Handler):
         self.sink = sink
 
     def emit(self, record: logging.LogRecord) -> None:
+        # An adapter that collects the log itself while loading (Drake's parser
+        # warnings go to its engine_messages) has its own handler on the logger then:
+        # those records are its, not to be counted twice.
+        if any(h is not self for h in logging.getLogger(record.name).handlers):
+            return
         self.sink.append(f"{record.levelname.lower()}: {record.getMessage()}")
 
 
 @contextlib.contextmanager
 def captured_python_log(name: str) -> Iterator[list[str]]:
     """The records of Python logger ``name`` (Drake's C++ log is routed to "drake"),
-    collected instead of printed; the logger's handlers and propagation restored."""
+    collected instead of printed (except those an adapter collects itself, see
+    ``_ListHandler``); the logger's handlers and propagation restored."""
     logger = logging.getLogger(name)
     sink: list[str] = []
     handler = _ListHandler(sink)
