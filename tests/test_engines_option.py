@@ -162,17 +162,32 @@ def test_report_takes_engines_too(monkeypatch, tmp_path) -> None:
     assert seen["engines"] == ("drake", "mujoco")
 
 
-def test_a_refusing_engine_is_an_error_with_its_message(monkeypatch) -> None:
+def test_a_refusing_new_reference_is_absent_and_named(monkeypatch) -> None:
+    """Drake refuses (its adapter maps no ball joint, say): the robot is compared
+    without it, the refusal is a finding and the reason, and the line counts 6/10."""
+
     def refuse(req):
         raise EngineRefused("drake", req.src.urdf_path, "Joint type (gearbox) not supported")
 
     install_fake(monkeypatch, "drake", refuse)
     res = check_robot(_panda(), 2, 0, engines=("pinocchio", "mujoco", "drake"))
-    assert res.status == "error" and "gearbox" in res.error and res.error.startswith("drake:")
+    assert res.status == "agree" and res.error is None
     assert res.engines_absent["drake"].startswith("drake refused: Joint type (gearbox)")
     assert any(f.kind == "engine_refused" and "gearbox" in f.detail for f in res.findings)
-    # The others were still compared.
     assert {c.pair for c in res.comparisons} == set(pairs_of(["mtr_dyn", "pinocchio", "mujoco"]))
+    reasons = {n["reason"] for n in res.not_compared}
+    assert reasons == {res.engines_absent["drake"]}
+    line = summary_line(res.to_json())
+    assert "3/6 pairs" in line and "no values: drake" in line
+
+
+def test_a_refusing_pinocchio_is_still_an_error(monkeypatch) -> None:
+    def refuse(req):
+        raise EngineRefused("pinocchio", req.src.urdf_path, "not a valid model")
+
+    install_fake(monkeypatch, "pinocchio", refuse)
+    res = check_robot(_panda(), 2, 0, engines=("pinocchio", "mujoco"))
+    assert res.status == "error" and res.error == "pinocchio: not a valid model"
 
 
 def test_an_engine_failing_to_evaluate_is_an_error(monkeypatch) -> None:

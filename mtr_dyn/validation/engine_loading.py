@@ -32,6 +32,15 @@ from .findings import fmt
 from .results import FindingRecord, RobotResult
 from .sources import RobotSource
 
+#: Engines whose refusal of a model makes the robot an error row (as before Drake and
+#: iDynTree came): Pinocchio and MuJoCo read every joint of the URDF and MJCF models
+#: checked here, so their refusal is a broken file. Drake's and iDynTree's adapters map
+#: only 1-dof joints and a free base (no ball joint, no SDF gearbox): their refusal
+#: says that engine cannot hold this model, and the robot is compared without it
+#: (``engines_absent``, an ``engine_refused`` finding, ``k/n pairs`` on its line).
+#: An SDF source has no model of ours: there a refusal is always an error.
+REFUSAL_IS_ERROR: frozenset[str] = frozenset({"pinocchio", "mujoco"})
+
 
 class EngineAbsent(Exception):
     """An engine that does not apply to a source (MuJoCo reads no SDF); the reason."""
@@ -86,7 +95,8 @@ def load_reference(name: str, req: LoadRequest) -> Any:
         return None
     except (EngineError, RuntimeError, ValueError, KeyError, OSError) as exc:
         msg = " ".join(str(getattr(exc, "engine_message", exc)).split())
-        req.errors.append(f"{name}: {msg}")
+        if name in REFUSAL_IS_ERROR or req.robot is None:
+            req.errors.append(f"{name}: {msg}")
         res.findings.append(FindingRecord("engine_refused", None, f"{name}: {exc}"))
         res.engines_absent[name] = f"{name} refused: {msg}"
         return None
