@@ -49,7 +49,9 @@ GOOD_URDF = """<?xml version="1.0"?>
     <axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
 </robot>
 """
-SENTINELS = ("sentinel", "/etc/passwd")
+#: Every mesh path of GOOD_URDF holds one of these. (Not plain "sentinel": Drake stats
+#: its own resource marker, pydrake/share/drake/.drake-find_resource-sentinel.)
+SENTINELS = ("sentinel_abs", "sentinel_pkg", "sentinel_relative", "arm_sentinel", "/etc/passwd")
 
 
 def _leftovers(folder: Path, keep: set[str]) -> list[str]:
