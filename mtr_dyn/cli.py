@@ -2,7 +2,8 @@
 
 Commands:
   robots       list the standard robots of example-robot-data
-  check        cross-check mtr_dyn, Pinocchio and MuJoCo on robots and states
+  check        cross-check mtr_dyn against Pinocchio, MuJoCo, Drake and iDynTree
+               (--engines: which of them; default all installed) on robots and states
   report       write the HTML discrepancy report (index.html and results.json)
   references   verify or update the frozen engine values
 
@@ -94,17 +95,21 @@ def _cmd_robots(args: argparse.Namespace) -> int:
         for record in records:
             print(record.name)
         return EXIT_OK
+    from mtr_dyn.validation.engine_selection import installed_engines
     from mtr_dyn.validation.sources import as_loaded_sources, mjcf_sources
 
     with_urdf = sum(r.urdf_path is not None for r in records)
+    drake = "drake" in installed_engines()
+    n_sdf = (len(records) - with_urdf) if drake else 0
     n_textbook = len(textbook_arms())
     n_loaded, n_mjcf = len(as_loaded_sources()), len(mjcf_sources())
+    sdf = f", the {n_sdf} with only an SDF through Drake" if n_sdf else ""
     print(
         f"# example-robot-data {robot_data_version()}: {len(records)} robots, {with_urdf} with "
-        f"a URDF; `mtr-dyn check` checks those {with_urdf}, the {n_textbook} textbook arms, "
-        f"{n_loaded} robots as their loaders return them and {n_mjcf} MJCF models "
-        f"({with_urdf + n_textbook + n_loaded + n_mjcf} robots). Engine columns: nq/nv of the "
-        "model each builds from the URDF, or why it refused"
+        f"a URDF; `mtr-dyn check` checks those {with_urdf}{sdf}, the {n_textbook} textbook "
+        f"arms, {n_loaded} robots as their loaders return them and {n_mjcf} MJCF models "
+        f"({with_urdf + n_sdf + n_textbook + n_loaded + n_mjcf} robots). Engine columns: "
+        "nq/nv of the model each builds from the URDF, or why it refused"
     )
     sources = {s.name: s for s in standard_sources()}
     for r in records:
@@ -116,7 +121,8 @@ def _cmd_robots(args: argparse.Namespace) -> int:
         dof = f"rev={r.n_revolute} cont={r.n_continuous} pris={r.n_prismatic}"
         line = f"{r.name:28s} {dof:24s} {','.join(flags):28s}"
         if r.urdf_path is None:
-            print(f"{line} SDF only (no URDF): not checked")
+            how = "checked through Drake alone" if drake else "not checked (needs Drake)"
+            print(f"{line} SDF only (no URDF): {how}")
             continue
         if not args.no_engines:
             view = _engine_view(sources[r.name])
@@ -165,9 +171,10 @@ def _sources(args: argparse.Namespace, work_dir: Path) -> list[Any]:
     if not out:
         from mtr_dyn.validation.sources import default_sources
 
-        # Every standard robot with a URDF (cassie ships only an SDF), the textbook
-        # arms, the as-loaded rows and the MJCF models of gymnasium and dm_control.
-        out = default_sources(work_dir)
+        # Every standard robot with a URDF, cassie (only an SDF) when Drake is
+        # selected, the textbook arms, the as-loaded rows and the MJCF models of
+        # gymnasium and dm_control.
+        out = default_sources(work_dir, getattr(args, "engines", None))
     return out
 
 
@@ -214,11 +221,12 @@ def run_selected(
                 jobs=args.jobs or default_jobs(args.samples, len(sources)),
                 fix_inertias=args.fix_inertias,
                 progress=step,
+                engines=args.engines,
             )
         finally:
             close()
     command = "mtr-dyn " + " ".join(shlex.quote(a) for a in sys.argv[1:])
-    doc = results_document(robots, args.seed, args.samples, command)
+    doc = results_document(robots, args.seed, args.samples, command, args.engines)
     return doc, time.perf_counter() - t0
 
 
@@ -239,6 +247,7 @@ def _cmd_check(args: argparse.Namespace) -> int:
         check_output_file(args.json, "--json")
     # With the JSON on stdout, the per-robot lines go to stderr.
     stream = sys.stderr if to_stdout else sys.stdout
+    _say_missing_engines(args.engines)
     doc, seconds = run_selected(args, stream)
     print(f"# {len(doc['robots'])} robots in {seconds:.1f} s: {counts_text(doc)}", file=stream)
     if to_stdout:
@@ -256,6 +265,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
     from mtr_dyn.report import write_report
 
     out = check_output_folder(args.out, "--out")
+    _say_missing_engines(args.engines)
     doc, seconds = run_selected(args, sys.stdout if args.verbose else None)
     if not args.no_faults:
         from mtr_dyn.validation.faults import run_fault_injection
@@ -272,6 +282,31 @@ def _cmd_report(args: argparse.Namespace) -> int:
         f"robots in {seconds:.1f} s: {counts_text(doc)}"
     )
     return _exit_code(doc) if args.strict else EXIT_OK
+
+
+def _say_missing_engines(engines: Sequence[str] | None) -> None:
+    """One stderr line per selected engine that is not installed; the run goes on."""
+    from mtr_dyn.validation.engine_loading import engine_missing
+
+    for name in engines or ():
+        missing = engine_missing(name)
+        if missing:
+            print(f"mtr-dyn: --engines {name}: {missing}; the others run", file=sys.stderr)
+
+
+def _engines_option(text: str) -> tuple[str, ...]:
+    """``--engines pinocchio,mujoco,drake,idyntree``: known names, no empty list."""
+    from mtr_dyn.validation.results import REFERENCE_ENGINES
+
+    names = [n.strip() for n in text.split(",")]
+    choices = ", ".join(REFERENCE_ENGINES)
+    for n in names:
+        if n not in REFERENCE_ENGINES:
+            shown = repr(n) if n else "an empty name"
+            raise argparse.ArgumentTypeError(
+                f"{shown} in {text!r} is not an engine; choose from {choices}"
+            )
+    return tuple(dict.fromkeys(names))
 
 
 def _cmd_references(args: argparse.Namespace) -> int:
@@ -341,6 +376,15 @@ def _add_selection(p: argparse.ArgumentParser) -> None:
         "stays a finding (default: on; --no-fix-inertias makes a refusal an error)",
     )
     p.add_argument(
+        "--engines",
+        type=_engines_option,
+        default=None,
+        metavar="LIST",
+        help="the reference engines to compare with mtr_dyn, comma-separated, from "
+        "pinocchio,mujoco,drake,idyntree (default: all installed; a selected one that is "
+        "not installed is listed as such and the others run)",
+    )
+    p.add_argument(
         "--work-dir",
         metavar="DIR",
         help="keep generated files (the textbook arms as URDF) in DIR "
@@ -390,7 +434,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     robots.set_defaults(func=_cmd_robots)
 
-    check = sub.add_parser("check", help="cross-check mtr_dyn, Pinocchio and MuJoCo")
+    check = sub.add_parser(
+        "check", help="cross-check mtr_dyn against Pinocchio, MuJoCo, Drake and iDynTree"
+    )
     _add_selection(check)
     check.add_argument(
         "--json", metavar="PATH", help="write the results as JSON ('-': to stdout)"
