@@ -124,8 +124,6 @@ def test_real_pinocchio_and_mujoco_columns(arm):
     for row in rows:
         assert {"pinocchio", "mujoco", "urdf", "mtr_dyn"} <= set(row)
         assert row["differs"] == [], row
-    # The call check.py made before issue 12 (until it passes the mapping).
-    assert body_table(robot, pin, mj, path) == rows
 
 
 @pytest.mark.engines

@@ -43,7 +43,6 @@ def body_table(
     robot: Robot,
     engines: Mapping[str, Any],
     urdf_path: str | None,
-    _legacy_urdf_path: str | None = None,
     *,
     loaded: Any = None,
 ) -> list[dict[str, Any]]:
@@ -60,11 +59,7 @@ def body_table(
         loaded: the as-loaded Pinocchio model (per joint body, like Pinocchio).
 
     Every row's ``differs`` lists the sources that differ from mtr_dyn beyond BODY_RTOL.
-    (``_legacy_urdf_path``: the old call ``body_table(robot, pin, mj, path)`` until
-    check.py passes the mapping; remove at the issue-12 merge.)
     """
-    if not isinstance(engines, Mapping):  # the old positional form (pin, mj, path)
-        engines, urdf_path = {"pinocchio": engines, "mujoco": urdf_path}, _legacy_urdf_path
     unknown = sorted(set(engines) - set(BODY_ENGINES))
     if unknown:
         raise ValueError(f"body_table: unknown engine {unknown[0]!r}; expected one of "

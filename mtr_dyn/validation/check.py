@@ -3,7 +3,6 @@ diagnose. Never raises for a bad robot: it becomes an error row."""
 
 from __future__ import annotations
 
-import inspect
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -225,13 +224,7 @@ def _body_table(robot: Robot, loaded: dict[str, Any], urdf_path: str, run: Any) 
         engines["pinocchio"] = run.pin_urdf
     engines = {k: e for k, e in engines.items() if e is not None}
     loaded_pin = run.loaded if run is not None else None
-    if "engines" in inspect.signature(body_table).parameters:
-        return body_table(robot, engines, urdf_path, loaded=loaded_pin)
-    # TODO(lead): the old signature, until the report helper's body_table(robot,
-    # engines, urdf_path, loaded=None) is merged; then delete this branch.
-    return body_table(
-        robot, engines.get("pinocchio"), engines.get("mujoco"), urdf_path, loaded=loaded_pin
-    )
+    return body_table(robot, engines, urdf_path, loaded=loaded_pin)
 
 
 def _check_sdf(
