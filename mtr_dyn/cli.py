@@ -54,10 +54,14 @@ def default_jobs(samples: int, robots: int) -> int:
 
 
 def _engine_view(src: Any) -> dict[str, str]:
-    """What mtr_dyn, Pinocchio and MuJoCo make of one robot: ``nq/nv`` or why not."""
-    from mtr_dyn.engines import EngineError, load_mujoco, load_pinocchio
+    """What mtr_dyn and each installed engine make of one robot: ``nq/nv`` or why not
+    (Pinocchio and MuJoCo: their own model's sizes; Drake and iDynTree: the adapter's,
+    which are Drake's own and, for iDynTree's always free-floating model, its joints
+    plus the base when the robot has one)."""
+    from mtr_dyn import engines
     from mtr_dyn.engines.messages import captured_engine_messages
     from mtr_dyn.validation import load_source_model
+    from mtr_dyn.validation.engine_selection import installed_engines
 
     out: dict[str, str] = {}
     names = None
@@ -68,17 +72,20 @@ def _engine_view(src: Any) -> dict[str, str]:
     except MtrDynError as exc:
         out["mtr_dyn"] = f"refused: {exc.args[0].split(': ', 1)[-1][:70]}"
     srdf = src.srdf_path if src.use_srdf_armature else None
-    for engine, load in (("pinocchio", load_pinocchio), ("mujoco", load_mujoco)):
+    for engine in installed_engines():
         try:
             with captured_engine_messages():
-                m = load(
+                m = getattr(engines, f"load_{engine}")(
                     src.urdf_path,
                     floating_base=src.floating_base,
                     srdf_path=srdf,
                     joint_names=names,
                 )
-            out[engine] = f"{m.model.nq}/{m.model.nv}"
-        except (EngineError, RuntimeError, ValueError, KeyError) as exc:
+            if engine in ("pinocchio", "mujoco"):
+                out[engine] = f"{m.model.nq}/{m.model.nv}"
+            else:
+                out[engine] = f"{m.nq}/{m.nv}"
+        except (engines.EngineError, RuntimeError, ValueError, KeyError) as exc:
             msg = getattr(exc, "engine_message", str(exc)).splitlines()[0]
             out[engine] = f"refused: {msg[:70]}"
     return out

@@ -101,6 +101,21 @@ MUJOCO_SAMEFRAME = RandomRobot(
     False,
 )
 
+# Found 4 (by Hypothesis, once Drake joined the check): an axis (0, 1, 2e-10). Drake
+# computes about +y (see tests/test_drake_random.py), so its values differ from the
+# others' by ~1e-10 relative; the check names it (drake_axis_snapped) and the vote
+# names Drake.
+DRAKE_SNAPPED_AXIS = RandomRobot(
+    _urdf(
+        ["0.0 0.0 0.0", "0.5 0.0 0.0", "0.25 0.0 0.1"],
+        [
+            _joint(1, 0, "revolute", "0.0 0.0 0.0", "0.0 1.0 2e-10"),
+            _joint(2, 1, "revolute", "0.5 0.0 0.0", "0.0 0.0 1.0"),
+        ],
+    ),
+    False,
+)
+
 
 def _max_examples() -> int:
     current = settings.get_current_profile_name()
@@ -115,6 +130,7 @@ def _max_examples() -> int:
 @example(NV1)
 @example(ZERO_BY_SYMMETRY)
 @example(MUJOCO_SAMEFRAME)
+@example(DRAKE_SNAPPED_AXIS)
 @given(random_urdf(max_bodies=MAX_BODIES, min_mass=MIN_MASS, max_mass=MAX_MASS))
 def test_random_robot_agrees(rr: RandomRobot) -> None:
     from mtr_dyn.validation import QUANTITIES, RobotSource, check_robot
@@ -133,6 +149,16 @@ def test_random_robot_agrees(rr: RandomRobot) -> None:
     assert got == sorted((q, p) for q in QUANTITIES for p in pairs_of(res.engines_loaded))
     failed = [(c.quantity, c.pair, c.max_rel, c.tolerance) for c in res.comparisons if not c.passed]
     sameframe = [f.body for f in res.findings if f.kind == "mujoco_sameframe"]
+    if any(f.kind == "drake_axis_snapped" for f in res.findings):
+        # Drake's own behaviour (tests/test_drake_random.py measures it): an axis within
+        # 2e-8 of a coordinate axis is snapped to it. Only Drake's pairs may fail, and
+        # the vote must name Drake wherever it decides.
+        assert all("drake" in pair for _, pair, _, _ in failed), failed
+        odd = {v["odd"] for v in res.votes if v["verdict"] == "odd_one_out"}
+        assert odd <= {"drake"}, res.votes
+        if failed:
+            assert res.status == "disagree"
+            return  # Drake's snap above: not a measure of agreement
     if sameframe:
         # MuJoCo's own behaviour (found 3 above): only its pairs may fail, and the
         # finding that names the body must be there; ours and Pinocchio still agree.

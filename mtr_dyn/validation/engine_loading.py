@@ -158,6 +158,16 @@ def _drake_urdf(req: LoadRequest, **extra: Any) -> Any:
         req.res.findings.append(
             FindingRecord("drake_importer_changed", link, _describe_drake_change(change))
         )
+    for joint, tilt in (getattr(engine, "snapped_axes", None) or {}).items():
+        req.res.findings.append(
+            FindingRecord(
+                "drake_axis_snapped",
+                None,
+                f"Drake computes joint {joint!r} about the coordinate axis its axis is "
+                f"{tilt:.1e} rad from (drake 1.51.1 snaps a unit axis with a component of "
+                "exactly 1.0): its values differ from the others' by about that, relative",
+            )
+        )
     if changes and raw and req.fix_inertias:
         req.res.findings.append(
             FindingRecord(
