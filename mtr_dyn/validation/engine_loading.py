@@ -451,7 +451,8 @@ def _drake_reader(name: str, what: str) -> Any:
 def _drake_mjcf(req: LoadRequest) -> Any:
     assert req.robot is not None
     load = _drake_reader("load_drake_mjcf", "MJCF")
-    return load(req.src.urdf_path, joint_names=req.robot.joint_names)
+    req.extras["drake_mjcf"] = load(req.src.urdf_path, joint_names=req.robot.joint_names)
+    return req.extras["drake_mjcf"]
 
 
 def _idyntree_mjcf(req: LoadRequest) -> Any:
@@ -462,8 +463,22 @@ def _idyntree_mjcf(req: LoadRequest) -> Any:
 
 
 def mjcf_model_differences(res: RobotResult, mj: Any, req: LoadRequest) -> None:
-    """What MuJoCo and Pinocchio read differently from one MJCF file (gravity, masses
-    from geoms, armature): ``engine_model_differs`` findings, body by body."""
+    """What MuJoCo and Pinocchio, and MuJoCo and Drake, read differently from one MJCF
+    file (gravity, masses from geoms, armature, joint placement): ``engine_model_differs``
+    findings, body by body."""
+    drake = req.extras.get("drake_mjcf")
+    if mj is not None and drake is not None:
+        from ..engines.drake_mjcf_differences import drake_model_differences
+
+        try:
+            found = drake_model_differences(mj, drake)
+        except (RuntimeError, ValueError, KeyError) as exc:  # a file outside the measured
+            found = []
+            res.findings.append(FindingRecord(
+                "engine_model_differs", None, f"MuJoCo and Drake: not compared: {exc}"))
+        for dd in found:
+            res.findings.append(FindingRecord(
+                "engine_model_differs", dd.body, f"MuJoCo and Drake: {dd.describe()}"))
     own_order = req.extras.get("pinocchio_mjcf")
     if mj is None or own_order is None:
         return

@@ -1,0 +1,232 @@
+"""What Drake's MuJoCo parser (drake 1.51.1) reads differently from MuJoCo's compiler, on
+the standard MJCF models, and the findings the check makes of it.
+
+For every standard model that both load, the kinds of differences are exactly the
+measured ones below, and where no joint is placed differently they explain the whole
+disagreement: Drake given MuJoCo's inertias, gravity and armature agrees with MuJoCo.
+The expected values come from the file or from MuJoCo's compiled model, not from the
+module under test.
+"""
+
+from __future__ import annotations
+
+import functools
+import importlib.metadata as md
+
+import numpy as np
+import pytest
+
+pytestmark = [
+    pytest.mark.engines,
+    pytest.mark.skipif(
+        not (md.packages_distributions().get("gymnasium")
+             and md.packages_distributions().get("dm_control")
+             and md.packages_distributions().get("pydrake")),
+        reason="the 'mjcf' extra (gymnasium, dm_control) or drake is not installed",
+    ),
+]
+
+#: Two float64 engines on the same model agree to ~1e-15 (measured worst 1.5e-13 on
+#: dm_control/swimmer's bias, whose bodies weigh ~1e-2 kg); a model difference is >1e-4.
+CROSS_RTOL = 1e-10
+
+#: Kinds of DrakeModelDifference per model (measured); every other model that both
+#: engines load has none.
+EXPECTED = {
+    "gymnasium/half_cheetah": {"mass", "inertia"},  # settotalmass ignored
+    "dm_control/cheetah": {"mass", "inertia"},  # settotalmass ignored
+    "gymnasium/pusher": {"armature"},  # 0.04 on 4 joints no actuator drives
+    "gymnasium/pusher_v5": {"armature"},
+    "gymnasium/swimmer": {"armature"},  # 0.1 on the 3 root joints
+    "dm_control/finger": {"gravity"},  # <flag gravity="disable"/> ignored
+    "dm_control/fish": {"gravity", "joint placement"},  # + tail and fins: 2 joints
+    "gymnasium/humanoid": {"joint placement"},  # bodies with several joints
+    "gymnasium/humanoidstandup": {"joint placement"},
+    "dm_control/humanoid": {"joint placement"},
+    # + armature from a <default> two classes up, lost by Drake's parser
+    "dm_control/humanoid_CMU": {"armature", "joint placement"},
+}
+
+
+def _sources():
+    from mtr_dyn.validation.sources import mjcf_sources
+
+    return {s.name: s for s in mjcf_sources()}
+
+
+@functools.cache
+def _engines(name: str):
+    """(MuJoCo, Drake) of a standard model, or None when one of them refuses it."""
+    from mtr_dyn.engines import EngineRefused
+    from mtr_dyn.engines.drake_engine import load_drake_mjcf
+    from mtr_dyn.engines.mjcf_engines import load_mujoco_mjcf
+
+    path = _sources()[name].urdf_path
+    try:
+        mj = load_mujoco_mjcf(path)
+        return mj, load_drake_mjcf(path, joint_names=mj.joint_names)
+    except EngineRefused:
+        return None
+
+
+def _differences(name: str):
+    from mtr_dyn.engines.drake_mjcf_differences import drake_model_differences
+
+    mj, dr = _engines(name)
+    return drake_model_differences(mj, dr)
+
+
+def _rel(a, b) -> float:
+    a, b = np.asarray(a), np.asarray(b)
+    return float(np.linalg.norm(a - b) / max(np.linalg.norm(a), 1e-300))
+
+
+def _state(e, seed: int):
+    rng = np.random.default_rng(seed)
+    q, v = rng.normal(size=e.nq), rng.normal(size=e.nv)
+    if e.floating_base:
+        q[3:7] /= np.linalg.norm(q[3:7])
+    return q, v
+
+
+@pytest.mark.parametrize("name", sorted(_sources()))
+def test_kinds_of_differences_per_model(name):
+    if _engines(name) is None:
+        pytest.skip("MuJoCo or Drake refuses the model (its own finding)")
+    assert {d.kind for d in _differences(name)} == EXPECTED.get(name, set())
+
+
+@pytest.mark.parametrize("name", sorted(_sources()))
+def test_mujoco_physics_explain_the_disagreement(name):
+    """Without a placement difference, Drake given MuJoCo's inertias, gravity and
+    armature agrees with MuJoCo on M, b and g; with one, it still does not."""
+    from mtr_dyn.engines.drake_mjcf_differences import drake_with_mujoco_physics
+
+    if _engines(name) is None:
+        pytest.skip("MuJoCo or Drake refuses the model (its own finding)")
+    mj, dr = _engines(name)
+    fixed = drake_with_mujoco_physics(mj, mj.joint_names)
+    worst = 0.0
+    for seed in range(3):
+        q, v = _state(mj, seed)
+        worst = max(worst, _rel(mj.mass_matrix(q), fixed.mass_matrix(q)),
+                    _rel(mj.bias_forces(q, v), fixed.bias_forces(q, v)),
+                    _rel(mj.gravity(q), fixed.gravity(q)))
+    if "joint placement" in EXPECTED.get(name, set()):
+        assert worst > 1e-3
+    else:
+        assert worst < CROSS_RTOL
+
+
+def test_settotalmass_is_ignored_half_cheetah():
+    """MuJoCo rescales to <compiler settotalmass="14">; Drake keeps the geoms' masses."""
+    mj, dr = _engines("gymnasium/half_cheetah")
+    by = {(d.kind, d.where): d for d in _differences("gymnasium/half_cheetah")}
+    torso = by["mass", "body 'torso'"]
+    assert torso.mujoco == pytest.approx(6.25, abs=5e-3)
+    assert torso.drake == pytest.approx(9.46, abs=5e-3)
+    assert "settotalmass" in torso.why
+    masses = [d for (kind, _), d in by.items() if kind == "mass"]
+    assert len(masses) == 7  # every moving body
+    assert sum(d.mujoco for d in masses) == pytest.approx(14.0, rel=1e-12)
+    # One scale factor for every body: a rescaling, not a different geom volume.
+    ratios = [d.drake / d.mujoco for d in masses]
+    assert np.ptp(ratios) < 1e-9 * ratios[0]
+
+
+def test_armature_without_actuator_pusher():
+    mj, _ = _engines("gymnasium/pusher")
+    diffs = _differences("gymnasium/pusher")
+    joints = {d.where.split("'")[1]: d for d in diffs}
+    assert set(joints) == {"obj_slidey", "obj_slidex", "goal_slidey", "goal_slidex"}
+    for name, d in joints.items():
+        assert d.mujoco == float(mj.model.dof_armature[mj.model.joint(name).dofadr[0]]) == 0.04
+        assert d.drake == 0.0
+        assert "no actuator drives this joint" in d.why
+    assert {d.body for d in diffs} == {"object", "goal"}
+
+
+def test_disabled_gravity_is_ignored_finger():
+    (d,) = _differences("dm_control/finger")
+    assert d.kind == "gravity" and d.body is None
+    np.testing.assert_array_equal(d.mujoco, np.zeros(3))
+    np.testing.assert_allclose(d.drake, [0.0, 0.0, -9.81])
+    assert 'gravity="disable"' in d.why
+
+
+def test_first_joints_of_a_body_in_the_parent_frame_humanoid():
+    """In a body with several joints, Drake puts each joint but the last at its pos and
+    axis in the parent's frame: exactly those joints differ, by the distance of the
+    parent's origin from MuJoCo's axis line."""
+    mj, _ = _engines("gymnasium/humanoid")
+    m = mj.model
+    expected = {
+        m.joint(int(m.body_jntadr[b]) + k).name
+        for b in range(m.nbody) if m.body_jntnum[b] > 1 and m.jnt_type[m.body_jntadr[b]] != 0
+        for k in range(int(m.body_jntnum[b]) - 1)
+    }
+    diffs = {d.where.split("'")[1]: d for d in _differences("gymnasium/humanoid")}
+    assert set(diffs) == expected
+    assert all(d.kind == "joint placement" and "parent body's frame" in d.why
+               for d in diffs.values())
+    # right_shoulder1: pos 0, axis (2 1 1) in right_upper_arm (pos 0 -0.17 0.06 in the
+    # torso); Drake's anchor is the torso origin, 0.1746 m from MuJoCo's axis line.
+    off, axis = np.array([0.0, -0.17, 0.06]), np.array([2.0, 1.0, 1.0]) / np.sqrt(6.0)
+    dist = np.linalg.norm(off - (off @ axis) * axis)
+    d = diffs["right_shoulder1"]
+    assert d.body == "right_upper_arm"
+    assert d.amount == pytest.approx(dist, rel=1e-9)
+
+
+@pytest.mark.parametrize("name", ["gymnasium/reacher", "dm_control/acrobot", "gymnasium/ant"])
+def test_no_difference_where_drake_agrees(name):
+    assert _differences(name) == []  # ant: its unnamed bodies are Drake's 'body<i>'
+
+
+def test_armature_lost_through_nested_defaults(tmp_path):
+    """Drake's parser drops an armature a joint inherits from a <default> two classes up
+    (humanoid_CMU's 'main' > 'humanoid' > 'stiff_medium'); one class up it is kept."""
+    from mtr_dyn.engines.drake_engine import load_drake_mjcf
+    from mtr_dyn.engines.drake_mjcf_differences import armature_differences
+    from mtr_dyn.engines.mjcf_engines import load_mujoco_mjcf
+
+    path = tmp_path / "nested.xml"
+    path.write_text("""<mujoco model="nested">
+  <default class="main"><joint armature="0.01"/>
+    <default class="h"><default class="c"><joint damping="1"/></default></default>
+  </default>
+  <worldbody>
+    <body name="a"><joint name="j1" axis="0 1 0"/><geom size="0.1" mass="1"/>
+      <body name="b" pos="0 0 -1"><joint name="j2" class="c" axis="0 1 0"/>
+        <geom size="0.1" mass="1"/></body>
+    </body>
+  </worldbody>
+  <actuator><motor joint="j1" gear="2"/><motor joint="j2" gear="3"/></actuator>
+</mujoco>""")
+    mj = load_mujoco_mjcf(path)
+    (d,) = armature_differences(mj, load_drake_mjcf(path))
+    assert d.where == "joint 'j2' of body 'b'" and d.mujoco == 0.01 and d.drake == 0.0
+    assert "<default>" in d.why
+
+
+def test_check_reports_the_differences_as_findings():
+    """The check names each difference as an engine_model_differs finding, with the body."""
+    from mtr_dyn.validation.check import check_robot
+
+    srcs = _sources()
+    res = check_robot(srcs["gymnasium/half_cheetah"], samples=2)
+    found = [f for f in res.findings
+             if f.kind == "engine_model_differs" and f.detail.startswith("MuJoCo and Drake")]
+    assert {f.body for f in found} == {"torso", "bthigh", "bshin", "bfoot", "fthigh",
+                                        "fshin", "ffoot"}
+    torso = next(f for f in found if f.body == "torso" and "mass" in f.detail)
+    assert "MuJoCo 6.25" in torso.detail and "Drake 9.45" in torso.detail
+    res = check_robot(srcs["dm_control/finger"], samples=2)
+    grav = [f for f in res.findings if f.kind == "engine_model_differs"
+            and f.detail.startswith("MuJoCo and Drake: gravity")]
+    assert len(grav) == 1 and grav[0].body is None
+    res = check_robot(srcs["gymnasium/humanoid"], samples=2)
+    bodies = {f.body for f in res.findings if f.kind == "engine_model_differs"
+              and f.detail.startswith("MuJoCo and Drake: joint placement")}
+    assert bodies == {"lwaist", "right_thigh", "left_thigh", "right_upper_arm",
+                      "left_upper_arm"}
