@@ -230,3 +230,62 @@ def test_check_reports_the_differences_as_findings():
               and f.detail.startswith("MuJoCo and Drake: joint placement")}
     assert bodies == {"lwaist", "right_thigh", "left_thigh", "right_upper_arm",
                       "left_upper_arm"}
+
+
+
+def _split_joint_bodies(src, dst) -> None:
+    """Write ``src`` to ``dst`` with each body of n > 1 joints as n nested bodies of one
+    joint each: the outer one at the body's pos and orientation, the others at its
+    origin, the innermost with the body's name, geoms and children. That is MuJoCo's
+    meaning of several joints in one body, in a form Drake places right (the wrappers
+    are massless: Drake allows that, MuJoCo refuses it)."""
+    import xml.etree.ElementTree as ET
+
+    tree = ET.parse(src)
+    for body in list(tree.getroot().iter("body")):
+        joints = [c for c in body if c.tag == "joint"]
+        if len(joints) < 2 or body.get("name") is None:
+            continue
+        others = [c for c in body if c.tag != "joint"]
+        for c in list(body):
+            body.remove(c)
+        name, childclass = body.get("name"), body.get("childclass")
+        body.set("name", f"{name}__0")
+        outer = body
+        for k, joint in enumerate(joints[:-1]):
+            outer.append(joint)
+            inner_name = name if k == len(joints) - 2 else f"{name}__{k + 1}"
+            outer = ET.SubElement(outer, "body", {"name": inner_name})
+            if childclass:
+                outer.set("childclass", childclass)
+        outer.append(joints[-1])
+        outer.extend(others)
+    tree.write(dst)
+
+
+@pytest.mark.parametrize("name", sorted(n for n, kinds in EXPECTED.items()
+                                        if "joint placement" in kinds))
+def test_one_joint_per_body_explains_the_placements(name, tmp_path):
+    """The same file with each joint in a body of its own, read by Drake and given
+    MuJoCo's inertias, gravity and armature, agrees with MuJoCo: the joint placements
+    explain the rest of the disagreement."""
+    from pathlib import Path
+
+    from mtr_dyn.engines.drake_mjcf_differences import (
+        drake_model_differences,
+        drake_with_mujoco_physics,
+    )
+
+    mj, _ = _engines(name)
+    src = Path(mj.urdf_path)
+    if (src.parent / "common").is_dir():  # dm_control's <include file="./common/...">
+        (tmp_path / "common").symlink_to(src.parent / "common")
+    split = tmp_path / src.name
+    _split_joint_bodies(src, split)
+    fixed = drake_with_mujoco_physics(mj, mj.joint_names, drake_path=split)
+    assert "joint placement" not in {d.kind for d in drake_model_differences(mj, fixed)}
+    for seed in range(3):
+        q, v = _state(mj, seed)
+        assert _rel(mj.mass_matrix(q), fixed.mass_matrix(q)) < CROSS_RTOL
+        assert _rel(mj.bias_forces(q, v), fixed.bias_forces(q, v)) < CROSS_RTOL
+        assert _rel(mj.gravity(q), fixed.gravity(q)) < CROSS_RTOL

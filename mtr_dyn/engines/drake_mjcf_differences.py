@@ -12,7 +12,7 @@ the amount, so that a vote that names Drake as the odd engine has a named cause:
 * ``gravity``: MuJoCo's effective gravity (zero under ``<flag gravity="disable"/>``) vs
   the plant's gravity field;
 * ``armature`` per joint: MuJoCo's ``dof_armature`` vs the reflected rotor inertia
-  (``rotor_inertia · gear_ratio²``) of Drake's actuators on that joint, 0 without one;
+  (``rotor_inertia · gear_ratio²``) of Drake's actuator on that joint, 0 without one;
 * ``joint placement``: the joint's axis line in the world at q = 0 (for a hinge, the
   distance of Drake's anchor from MuJoCo's axis, and the angle between the axes; for a
   slide, the angle); ``body placement``: the body frame's world pose at q = 0.
@@ -25,13 +25,20 @@ from __future__ import annotations
 
 import xml.etree.ElementTree as StdET
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from mtr_dyn.engines import conventions as cv
 from mtr_dyn.engines._lazy import require
 from mtr_dyn.engines.mjcf_differences import DIFF_RTOL, mujoco_gravity
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+    from pathlib import Path
+
+    from mtr_dyn.engines.drake_engine import DrakeRobot
+    from mtr_dyn.engines.mujoco_engine import MujocoRobot
 
 #: Distance (m) and angle (rad) above which a joint or body is said to be placed
 #: differently: both engines compose the same float64 poses from the file (round-off
@@ -119,13 +126,13 @@ def _mujoco_body(model, b: int) -> tuple[float, np.ndarray, np.ndarray]:
     return float(model.body_mass[b]), np.array(model.body_ipos[b]), I_com
 
 
-def drake_body_name(model, b: int) -> str:
+def drake_body_name(model: Any, b: int) -> str:
     """Drake's name of MuJoCo body ``b``: its name, or ``body<b>`` for an unnamed body
     (what Drake's parser calls it, measured on gymnasium's ant)."""
     return model.body(b).name or f"body{b}"
 
 
-def inertia_differences(mj, dr) -> list[DrakeModelDifference]:
+def inertia_differences(mj: MujocoRobot, dr: DrakeRobot) -> list[DrakeModelDifference]:
     """Mass, com and inertia of every moving MuJoCo body against Drake's body of that name."""
     model = mj.model
     drake = {bi.link_name: bi for bi in dr.body_inertias()}
@@ -152,7 +159,7 @@ def inertia_differences(mj, dr) -> list[DrakeModelDifference]:
     return out
 
 
-def gravity_difference(mj, dr) -> list[DrakeModelDifference]:
+def gravity_difference(mj: MujocoRobot, dr: DrakeRobot) -> list[DrakeModelDifference]:
     """MuJoCo's effective gravity against the plant's (empty when they agree)."""
     mujoco = require("mujoco")
     g_mj = mujoco_gravity(mj)
@@ -166,17 +173,24 @@ def gravity_difference(mj, dr) -> list[DrakeModelDifference]:
                                  _amount(g_mj, g_d), why)]
 
 
-def drake_armature(dr) -> dict[str, float]:
-    """Per Drake joint: the reflected rotor inertia of the actuators on it (kg m² or kg)."""
-    plant, out = dr.plant, {}
+def drake_actuators(plant: Any) -> dict[str, Any]:
+    """Per joint: the actuator whose reflected inertia Drake's M holds, the last one on it
+    (measured: a second actuator on a joint replaces the first's, it does not add)."""
+    out = {}
     for a in plant.GetJointActuatorIndices():
         act = plant.get_joint_actuator(a)
-        name = act.joint().name()
-        out[name] = out.get(name, 0.0) + float(act.default_reflected_inertia())
+        out[act.joint().name()] = act
     return out
 
 
-def armature_differences(mj, dr) -> list[DrakeModelDifference]:
+def drake_armature(dr: DrakeRobot) -> dict[str, float]:
+    """Per actuated Drake joint: the reflected rotor inertia ``rotor_inertia · gear²`` its
+    M holds (kg m² or kg)."""
+    return {name: float(act.default_reflected_inertia())
+            for name, act in drake_actuators(dr.plant).items()}
+
+
+def armature_differences(mj: MujocoRobot, dr: DrakeRobot) -> list[DrakeModelDifference]:
     """MuJoCo's ``dof_armature`` of every 1-dof joint against Drake's reflected inertia."""
     model, arm_d = mj.model, drake_armature(dr)
     set_on = _joints_with_armature_attribute(mj.urdf_path)
@@ -235,7 +249,7 @@ def _drake_joint_axis(joint, R_WF: np.ndarray) -> np.ndarray:
     return R_WF @ np.asarray(axis, float)
 
 
-def placement_differences(mj, dr) -> list[DrakeModelDifference]:
+def placement_differences(mj: MujocoRobot, dr: DrakeRobot) -> list[DrakeModelDifference]:
     """Joint axis lines and body frames in the world at q = 0, MuJoCo against Drake."""
     mj._forward(_neutral(mj))
     dr._set(_neutral(dr))
@@ -299,35 +313,45 @@ def _placement_why(model, data, j: int, p_d, a_d) -> str:
     return f"the body has {n} joints" if n > 1 else ""
 
 
-def drake_model_differences(mj, dr) -> list[DrakeModelDifference]:
+def drake_model_differences(mj: MujocoRobot, dr: DrakeRobot) -> list[DrakeModelDifference]:
     """Every gravity, body inertia, armature and placement difference of the two models."""
     return [*gravity_difference(mj, dr), *inertia_differences(mj, dr),
             *armature_differences(mj, dr), *placement_differences(mj, dr)]
 
 
-def drake_with_mujoco_physics(mj, joint_names=None):
+def drake_with_mujoco_physics(
+    mj: MujocoRobot,
+    joint_names: Sequence[str] | None = None,
+    drake_path: str | Path | None = None,
+) -> DrakeRobot:
     """Drake's model of ``mj``'s file given MuJoCo's inertias, gravity and armature (the
     kinematics stay Drake's): where it agrees with MuJoCo, the listed differences other
     than placements explain the whole disagreement.
 
-    The armature Drake lacks goes on extra actuators (rotor inertia, gear ratio 1); the
-    inertias are written into the context as the adapter does for URDF.
+    MuJoCo's armature becomes the rotor inertia of the joint's actuator (or of an extra
+    one, gear ratio 1, on a joint without one: the last actuator's counts); the
+    inertias are written into the context as the adapter does for URDF. ``drake_path``:
+    the file Drake reads instead of ``mj``'s (the same bodies and joints by name, e.g.
+    with each joint in a body of its own).
     """
     from mtr_dyn.engines import drake_engine as de
     from mtr_dyn.engines import drake_parsing as dp
 
     tree = require("pydrake.multibody.tree")
-    path, model = mj.urdf_path, mj.model
+    path, model = str(drake_path or mj.urdf_path), mj.model
     with dp.captured_drake_log(path) as log:
         parsed = de._parse_file(path, "xml", None, ())
-        have = drake_armature(_Plant(parsed.plant))
-        extra = {}
+        actuators, extra = drake_actuators(parsed.plant), {}
         for j in range(model.njnt):
-            if int(model.jnt_type[j]) in _ONE_DOF:
-                name = model.joint(j).name
-                missing = float(model.dof_armature[model.jnt_dofadr[j]]) - have.get(name, 0.0)
-                if missing > 0.0:
-                    extra[name] = missing
+            name, arm = model.joint(j).name, float(model.dof_armature[model.jnt_dofadr[j]])
+            if int(model.jnt_type[j]) not in _ONE_DOF:
+                continue
+            act = actuators.get(name)
+            if act is not None and act.default_gear_ratio() != 0.0:
+                # Drake's M holds this actuator's reflected inertia: set it, not add one
+                act.set_default_rotor_inertia(arm / act.default_gear_ratio() ** 2)
+            elif arm:
+                extra[name] = arm
         dr = de.finish_plant(parsed, log, floating_base=None, joint_names=joint_names,
                              armature_by_name=extra, gravity=mujoco_gravity(mj))
     for b in _moving_bodies(model):
@@ -344,14 +368,8 @@ def drake_with_mujoco_physics(mj, joint_names=None):
     return dr
 
 
-@dataclass(frozen=True)
-class _Plant:
-    """A plant seen as :func:`drake_armature` sees a DrakeRobot (before ``Finalize``)."""
-
-    plant: Any
-
-
-__all__ = ["PLACEMENT_TOL", "DrakeModelDifference", "armature_differences", "drake_armature",
+__all__ = ["PLACEMENT_TOL", "DrakeModelDifference", "armature_differences", "drake_actuators",
+           "drake_armature",
            "drake_body_name", "drake_with_mujoco_physics",
            "drake_model_differences", "gravity_difference", "inertia_differences",
            "placement_differences"]
