@@ -205,3 +205,23 @@ def test_vote_summary_groups_quantities_by_who_is_outvoted() -> None:
         "idyntree differs from the other four: mass_matrix,gravity (1.0e+00); "
         "no majority: coriolis"
     )
+
+
+def test_a_parser_difference_finding_names_the_body_the_inertias_do_not() -> None:
+    # Drake placed a joint elsewhere (an MJCF parser difference against MuJoCo): the
+    # inertia table shows nothing, the finding names the body, and the vote uses it.
+    from mtr_dyn.validation.results import Comparison
+    from mtr_dyn.validation.vote import vote
+
+    def comp(pair: str, ok: bool) -> Comparison:
+        return Comparison("mass_matrix", pair, 0.1, 0.0 if ok else 0.1, 1e-10, ok, 0)
+
+    comps = [
+        comp("mtr_dyn~pinocchio", True), comp("mtr_dyn~mujoco", True),
+        comp("pinocchio~mujoco", True), comp("mtr_dyn~drake", False),
+        comp("pinocchio~drake", False), comp("mujoco~drake", False),
+    ]
+    plain = vote("mass_matrix", comps, [])
+    assert plain["odd"] == "drake" and plain["body"] is None
+    named = vote("mass_matrix", comps, [], named={"drake": ["lwaist"], "pinocchio": ["x"]})
+    assert named["body"] == "lwaist" and "body 'lwaist'" in named["text"]

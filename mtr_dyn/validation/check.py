@@ -189,7 +189,7 @@ def _check_robot(
     except Exception as exc:  # noqa: BLE001 - the table is diagnostic only
         res.findings.append(FindingRecord("body_table_failed", None, str(exc)))
     aliases = {"pinocchio": ("as_loaded",)} if src.source == sources.AS_LOADED else None
-    res.votes = votes(res.comparisons, res.body_table, aliases)
+    res.votes = votes(res.comparisons, res.body_table, aliases, _named_bodies(res))
     diagnose(res, robot, values, q, v, a)
     pin_robot = loaded.get("pinocchio")
     if pin_robot is not None and "mtr_dyn" in values:
@@ -214,6 +214,23 @@ def _check_robot(
         res.status = "disagree"  # Pinocchio's MJCF model lacks joints of the file
     res.seconds = time.perf_counter() - t0
     return res
+
+
+#: How an ``engine_model_differs`` finding names the engine it compares with MuJoCo.
+_DIFFERS_PREFIX = {"MuJoCo and Pinocchio:": "pinocchio", "MuJoCo and Drake:": "drake"}
+
+
+def _named_bodies(res: RobotResult) -> dict[str, list[str]]:
+    """Engine -> bodies its ``engine_model_differs`` findings name (MJCF parser
+    differences against MuJoCo), in the order found."""
+    out: dict[str, list[str]] = {}
+    for f in res.findings:
+        if f.kind != "engine_model_differs" or not f.body:
+            continue
+        for prefix, engine in _DIFFERS_PREFIX.items():
+            if f.detail.startswith(prefix) and f.body not in out.setdefault(engine, []):
+                out[engine].append(f.body)
+    return out
 
 
 def _body_table(robot: Robot, loaded: dict[str, Any], urdf_path: str, run: Any) -> list:

@@ -119,10 +119,16 @@ def vote(
     comparisons: Sequence[Comparison],
     body_table: Sequence[Mapping[str, Any]] = (),
     aliases: Mapping[str, Sequence[str]] | None = None,
+    named: Mapping[str, Sequence[str]] | None = None,
 ) -> dict[str, Any] | None:
     """The vote on one quantity (see the module docstring), or None if no pair
     compared it. Keys as in the results JSON: quantity, verdict, groups, odd,
-    minority, worst_pair, worst_rel, tolerance, body, amount, text."""
+    minority, worst_pair, worst_rel, tolerance, body, amount, text.
+
+    ``named``: engine -> bodies that a parser-difference finding names for it (what
+    MuJoCo, the reference for an MJCF file, and that engine read differently: joint
+    placements, armature), used where the inertia table explains nothing.
+    """
     comps = [c for c in comparisons if c.quantity == quantity]
     if not comps:
         return None
@@ -165,6 +171,8 @@ def vote(
         ]
         out["amount"] = min(against) if against else None
         bodies = odd_bodies(body_table, minority, majority, aliases)
+        if not bodies and named and "mujoco" in majority:
+            bodies = list(dict.fromkeys(b for m in minority for b in named.get(m, ())))
         if bodies:
             out["body"] = bodies[0]
             more = f" and {len(bodies) - 1} more" if len(bodies) > 1 else ""
@@ -199,9 +207,10 @@ def votes(
     comparisons: Sequence[Comparison],
     body_table: Sequence[Mapping[str, Any]] = (),
     aliases: Mapping[str, Sequence[str]] | None = None,
+    named: Mapping[str, Sequence[str]] | None = None,
 ) -> list[dict[str, Any]]:
     """One vote per quantity that some pair compared, in QUANTITIES order."""
-    out = [vote(q, comparisons, body_table, aliases) for q in QUANTITIES]
+    out = [vote(q, comparisons, body_table, aliases, named) for q in QUANTITIES]
     return [v for v in out if v is not None]
 
 
