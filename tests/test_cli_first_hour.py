@@ -282,7 +282,10 @@ def test_textbook_files_go_to_a_temporary_folder(tmp_path, monkeypatch) -> None:
 
 
 def test_robots_header_counts_what_check_checks(capsys, monkeypatch, tmp_path) -> None:
-    monkeypatch.setattr(cli, "_engine_view", lambda src: {"mtr_dyn": "1/1"})
+    from mtr_dyn import robot_listing
+
+    monkeypatch.setattr(robot_listing, "engine_view", lambda src: {"mtr_dyn": "1/1"})
+    monkeypatch.setattr(robot_listing, "sdf_view", lambda path: "drake=refused: x")
     assert main(["robots"]) == 0
     lines = capsys.readouterr().out.splitlines()
     header, rows = lines[0], lines[1:]
