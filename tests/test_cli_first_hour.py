@@ -310,8 +310,10 @@ def test_interrupt_stops_the_pool_every_time(tmp_path) -> None:
     while workers start, mid-robot, between robots.
     """
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
-    cmd = [sys.executable, "-m", "mtr_dyn", "check", "--jobs", "2", "--samples", "200",
-           "--json", str(tmp_path / "never.json")]
+    # -X faulthandler: a run still going after the timeout gets SIGABRT, and every
+    # thread's stack goes to stderr, so a hang says where it is.
+    cmd = [sys.executable, "-X", "faulthandler", "-m", "mtr_dyn", "check", "--jobs", "2",
+           "--samples", "200", "--json", str(tmp_path / "never.json")]
     for attempt in range(4):
         proc = subprocess.Popen(
             cmd, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
@@ -324,8 +326,14 @@ def test_interrupt_stops_the_pool_every_time(tmp_path) -> None:
         try:
             _, err = proc.communicate(timeout=30)
         except subprocess.TimeoutExpired:
+            os.kill(proc.pid, signal.SIGABRT)
+            try:
+                _, err = proc.communicate(timeout=10)
+            except subprocess.TimeoutExpired:
+                err = b""
             os.killpg(proc.pid, signal.SIGKILL)
-            pytest.fail(f"attempt {attempt}: still running 30 s after SIGINT")
+            tail = err.decode(errors="replace")[-4000:]
+            pytest.fail(f"attempt {attempt}: still running 30 s after SIGINT; stacks:\n{tail}")
         text = err.decode()
         assert proc.returncode == 130, text
         assert "interrupted; nothing was written" in text and "Traceback" not in text

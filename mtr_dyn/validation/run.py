@@ -137,13 +137,29 @@ def _ignore_sigint() -> None:
 
 
 def _stop_pool(pool: Any) -> None:
-    """Cancel what has not started, end the running workers, and wait for them."""
+    """Cancel what has not started, end the running workers, and wait for them.
+
+    A guard, not a measured cause: a worker ended while it sends a result (a robot's
+    result is hundreds of kB, several pipe buffers) would leave a partial message in
+    the result pipe, and the executor's manager thread would wait in ``recv`` for
+    bytes that never come, since this process holds the pipe's write end too; then
+    ``shutdown(wait=True)``, or the interpreter's exit that joins the thread, hangs.
+    Closing our write end once the workers are dead turns such a message into EOF,
+    which the thread handles as a broken pool. (One CI run stayed "still running 30 s
+    after SIGINT"; it did not reproduce in 30 attempts here, loaded or not.)
+    """
     processes = list(getattr(pool, "_processes", {}).values())
     pool.shutdown(wait=False, cancel_futures=True)
     for proc in processes:
         proc.terminate()
     for proc in processes:
         proc.join(timeout=10)
+        if proc.is_alive():
+            proc.kill()
+            proc.join(timeout=5)
+    writer = getattr(getattr(pool, "_result_queue", None), "_writer", None)
+    if writer is not None:
+        writer.close()
     pool.shutdown(wait=True)
 
 
