@@ -8,6 +8,7 @@ floating base, then one coordinate per joint of ``robot.joint_names`` (continuou
 joints are angles); ``v = [Rᵀ ṗ, ω]`` in the base frame, then joint rates.
 """
 
+from .check_api import CheckResult, check
 from .configuration import neutral, random_configuration
 from .dynamics import (
     bias_forces,
@@ -62,6 +63,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "Body",
+    "CheckResult",
     "DHRow",
     "Finding",
     "Frame",
@@ -77,6 +79,7 @@ __all__ = [
     "__version__",
     "bias_forces",
     "box_inertia",
+    "check",
     "christoffel",
     "com_positions",
     "condition_number",

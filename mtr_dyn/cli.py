@@ -172,17 +172,24 @@ def _cmd_check(args: argparse.Namespace) -> int:
     from mtr_dyn.atomic import write_text_atomic
     from mtr_dyn.output_paths import check_output_file
 
+    fmt = getattr(args, "format", "text")
     to_stdout = args.json == "-"
+    if to_stdout and fmt not in ("text", "json"):
+        raise MtrDynError(f"--json - and --format {fmt} both write to stdout; give --json a file")
     if args.json is not None and not to_stdout:
         check_output_file(args.json, "--json")
-    # With the JSON on stdout, the per-robot lines go to stderr.
-    stream = sys.stderr if to_stdout else sys.stdout
+    # With the JSON (or another format) on stdout, the per-robot lines go to stderr.
+    stream = sys.stderr if to_stdout or fmt != "text" else sys.stdout
     _say_missing_engines(args.engines)
     doc, seconds = run_selected(args, stream)
     print(f"# {len(doc['robots'])} robots in {seconds:.1f} s: {counts_text(doc)}", file=stream)
-    if to_stdout:
+    if to_stdout or fmt == "json":
         sys.stdout.write(_json_text(doc) + "\n")
-    elif args.json is not None:
+    elif fmt != "text":
+        from mtr_dyn.formats import render
+
+        sys.stdout.write(render(doc, fmt))
+    if args.json is not None and not to_stdout:
         args.written.writing = f"--json {args.json}"
         write_text_atomic(args.json, _json_text(doc))
         args.written.writing = None
@@ -370,6 +377,16 @@ def build_parser() -> argparse.ArgumentParser:
     _add_selection(check)
     check.add_argument(
         "--json", metavar="PATH", help="write the results as JSON ('-': to stdout)"
+    )
+    check.add_argument(
+        "--format",
+        choices=("text", "json", "junit", "github", "markdown"),
+        default="text",
+        help="what goes to stdout: text (one line per robot, default), json (the results "
+        "document), junit (JUnit XML, one test case per robot x quantity x pair), github "
+        "(workflow-command annotations at the URDF line of the body or joint named), "
+        "markdown (a summary table for a pull request or $GITHUB_STEP_SUMMARY); with a "
+        "format other than text the per-robot lines go to stderr",
     )
     check.set_defaults(func=_cmd_check)
 

@@ -1,0 +1,203 @@
+"""``mtr_dyn.check(...)``: the cross-check of ``mtr-dyn check`` as a Python call.
+
+The engines are imported only when :func:`check` runs (``import mtr_dyn`` stays
+numpy-only).
+"""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from .errors import ModelError, StateError
+
+if TYPE_CHECKING:
+    from .validation.results import Comparison, FindingRecord, RobotResult
+    from .validation.sources import RobotSource
+
+#: Largest ``samples`` (as ``mtr-dyn check --samples``).
+MAX_SAMPLES = 100_000
+#: How :func:`check` reads a file: by suffix (an MJCF model is ``.xml``, a URDF anything else).
+MJCF_SUFFIXES = (".xml", ".mjcf")
+_WORST = ("agree", "vacuous", "disagree", "error")  # CheckResult.status, least to most severe
+
+
+@dataclass
+class CheckResult:
+    """What :func:`check` found, for one or several robots.
+
+    Attributes:
+        document: the results document (what ``mtr-dyn check --json`` writes).
+        robots: one :class:`~mtr_dyn.validation.results.RobotResult` per robot.
+    """
+
+    document: dict[str, Any]
+    robots: list[RobotResult] = field(default_factory=list)
+
+    @property
+    def status(self) -> str:
+        """"agree" when every robot agrees, else the worst of error > disagree >
+        vacuous among the robots."""
+        return max((r.status for r in self.robots), key=_WORST.index, default="agree")
+
+    @property
+    def comparisons(self) -> list[Comparison]:
+        """Every robot's comparisons (one per quantity and pair compared)."""
+        return [c for r in self.robots for c in r.comparisons]
+
+    @property
+    def findings(self) -> list[FindingRecord]:
+        """Every robot's findings, in words."""
+        return [f for r in self.robots for f in r.findings]
+
+    @property
+    def exit_code(self) -> int:
+        """What ``mtr-dyn check`` exits with: 0 when every robot agrees, else 1."""
+        return 0 if all(r.status == "agree" for r in self.robots) else 1
+
+    def to_json(self) -> dict[str, Any]:
+        """The results document (a copy), as ``mtr-dyn check --json`` writes it."""
+        return copy.deepcopy(self.document)
+
+    def to_junit(self) -> str:
+        """JUnit XML, one test case per robot x quantity x pair."""
+        from .formats.junit import to_junit
+
+        return to_junit(self.document)
+
+    def to_github(self, root: str | None = None) -> str:
+        """GitHub workflow commands (``::error file=...,line=N::...``); file paths
+        relative to ``root`` (default: the current folder)."""
+        from .formats.github import to_github
+
+        return to_github(self.document, root)
+
+    def to_markdown(self) -> str:
+        """A Markdown summary table, one row per robot."""
+        from .formats.markdown import to_markdown
+
+        return to_markdown(self.document)
+
+
+def _engines(engines: str | Sequence[str] | None) -> tuple[str, ...] | None:
+    """``"pinocchio,mujoco"`` or a sequence of names -> known names, no repeats."""
+    from .validation.results import REFERENCE_ENGINES
+
+    if engines is None:
+        return None
+    names = [n.strip() for n in engines.split(",")] if isinstance(engines, str) else list(engines)
+    bad = [n for n in names if n not in REFERENCE_ENGINES]
+    if bad or not names:
+        raise ModelError(
+            f"{bad[0]!r} is not an engine; choose from {', '.join(REFERENCE_ENGINES)}"
+            if bad
+            else "no engine given",
+            element="engines",
+            value=engines,
+        )
+    return tuple(dict.fromkeys(names))
+
+
+def _source(
+    item: str | Path | RobotSource, floating_base: bool, srdf: str | Path | None
+) -> RobotSource:
+    """One robot source: a RobotSource, a URDF or MJCF file, a standard MJCF model
+    (``gymnasium/ant``) or a robot of example-robot-data (``panda``)."""
+    from .validation.sources import RobotSource, mjcf_source, mjcf_sources, standard_sources
+
+    if isinstance(item, RobotSource):
+        return item
+    text = str(item)
+    path = Path(text)
+    is_file = path.suffix.lower() in (*MJCF_SUFFIXES, ".urdf") or path.exists()
+    if not is_file and "/" in text:
+        by_name = {s.name: s for s in mjcf_sources()}
+        if text in by_name:
+            return by_name[text]
+    if is_file and path.suffix.lower() in MJCF_SUFFIXES:
+        from .io.mjcf import load_mjcf
+
+        load_mjcf(path)  # a broken file raises here, naming itself
+        return mjcf_source(path)
+    if is_file or isinstance(item, Path):
+        from .io.urdf import load_urdf
+
+        robot = load_urdf(path, floating_base)
+        if srdf is not None:
+            from .io.registry import srdf_armature
+
+            srdf_armature(srdf, robot.joint_names)
+        return RobotSource(
+            path.stem,
+            str(path.resolve()),
+            floating_base,
+            str(Path(srdf).resolve()) if srdf is not None else None,
+            srdf is not None,
+            "urdf",
+        )
+    return standard_sources([text])[0]  # an unknown name raises, listing the valid ones
+
+
+def _robot_result(row: dict[str, Any]) -> RobotResult:
+    """A RobotResult back from its JSON dict (``RobotResult.to_json`` inverted)."""
+    from .validation.results import Comparison, FindingRecord, RobotResult
+
+    return RobotResult(
+        **{
+            **row,
+            "comparisons": [Comparison(**c) for c in row["comparisons"]],
+            "findings": [FindingRecord(**f) for f in row["findings"]],
+        }
+    )
+
+
+def check(
+    robot_or_path: str | Path | RobotSource | Sequence[str | Path | RobotSource],
+    *,
+    engines: str | Sequence[str] | None = None,
+    samples: int = 10,
+    seed: int = 0,
+    floating_base: bool = False,
+    srdf: str | Path | None = None,
+    fix_inertias: bool = True,
+    jobs: int = 1,
+) -> CheckResult:
+    """Cross-check mtr_dyn against the reference engines on one or several robots.
+
+    Args:
+        robot_or_path: a robot of example-robot-data (``"panda"``), a URDF file, an
+            MJCF file (``.xml``), a standard MJCF model (``"gymnasium/ant"``), or a
+            list of them.
+        engines: reference engines (names or ``"pinocchio,mujoco"``; None: all installed).
+        samples: random states per robot (1..100,000); seed: the seed (>= 0).
+        floating_base, srdf: for URDF files, as ``--floating-base`` / ``--srdf``.
+        fix_inertias: as ``--fix-inertias`` (MuJoCo's refused inertias written back).
+        jobs: worker processes (1: this process).
+
+    Returns:
+        a :class:`CheckResult`; ``to_json()`` is the document of ``mtr-dyn check --json``.
+
+    Raises:
+        ModelError: a broken file, an unknown robot or engine name.
+        StateError: samples or seed out of range.
+    """
+    from .validation import results_document, run_checks
+
+    for arg, value, lo, hi in (("samples", samples, 1, MAX_SAMPLES), ("seed", seed, 0, 2**63 - 1)):
+        if isinstance(value, bool) or not isinstance(value, int) or not lo <= value <= hi:
+            raise StateError(f"{arg}={value!r}: expected an integer in [{lo}, {hi:,}]")
+    chosen = _engines(engines)
+    many = not isinstance(robot_or_path, str | Path) and isinstance(robot_or_path, Sequence)
+    items = list(robot_or_path) if many else [robot_or_path]  # type: ignore[list-item]
+    if not items:
+        raise ModelError("no robot given", element="robot_or_path", value=robot_or_path)
+    sources = [_source(i, floating_base, srdf) for i in items]
+    if srdf is not None and not any(s.source == "urdf" for s in sources):
+        raise ModelError("srdf applies to a URDF file; none was given", element="srdf", value=srdf)
+    rows = run_checks(sources, samples, seed, jobs=jobs, fix_inertias=fix_inertias, engines=chosen)
+    command = f"mtr_dyn.check({robot_or_path!r}, samples={samples}, seed={seed})"
+    doc = results_document(rows, seed, samples, command, chosen)
+    return CheckResult(doc, [_robot_result(r) for r in rows])

@@ -1,0 +1,118 @@
+"""CI-native renderings of the results document (the dict ``mtr-dyn check --json``
+writes): JUnit XML, GitHub workflow commands, a Markdown summary.
+
+Each format is a pure function of the document -> str (:mod:`.junit`,
+:mod:`.github`, :mod:`.markdown`); this module holds what they share: one test case
+per robot x quantity x pair, its id ``robot::quantity::pair`` and its message in words.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+#: The values of ``mtr-dyn check --format``.
+FORMATS: tuple[str, ...] = ("text", "json", "junit", "github", "markdown")
+
+
+@dataclass(frozen=True)
+class Case:
+    """One test case: ``outcome`` is "passed", "failed", "skipped" or "error"."""
+
+    robot: str
+    quantity: str
+    pair: str
+    outcome: str
+    message: str
+    detail: str = ""
+
+    @property
+    def id(self) -> str:
+        """``panda::mass_matrix::mtr_dyn~pinocchio`` (the pytest plugin's item id)."""
+        return f"{self.robot}::{self.quantity}::{self.pair}"
+
+
+def vote_of(robot: Mapping[str, Any], quantity: str) -> dict[str, Any] | None:
+    """The robot's vote on ``quantity``, or None."""
+    return next((v for v in robot.get("votes", []) if v["quantity"] == quantity), None)
+
+
+def disagreement(robot: Mapping[str, Any], quantity: str, pair: str) -> str:
+    """The ``quantity_disagrees`` finding of one failed pair (its detail), else a line
+    from the comparison itself."""
+    head = f"{quantity} {pair}:"
+    for f in robot.get("findings", []):
+        if f["kind"] == "quantity_disagrees" and f["detail"].startswith(head):
+            return str(f["detail"])
+    c = next(
+        (c for c in robot.get("comparisons", []) if (c["quantity"], c["pair"]) == (quantity, pair)),
+        None,
+    )
+    if c is None:
+        return f"{quantity} {pair}: disagrees"
+    return (
+        f"{head} max relative error {c['max_rel']:.3e} (tolerance {c['tolerance']:.0e}) "
+        f"at sample {c['worst_sample']}"
+    )
+
+
+def failure_text(robot: Mapping[str, Any], quantity: str, pair: str) -> str:
+    """The finding in words, the vote's text, and the bodies whose models differ."""
+    lines = [disagreement(robot, quantity, pair)]
+    v = vote_of(robot, quantity)
+    if v is not None and v.get("text"):
+        lines.append("vote: " + str(v["text"]))
+    names = set(pair.split("~"))
+    for f in robot.get("findings", []):
+        if f["kind"] == "body_model_differs" and any(f"; {n} mass" in f["detail"] for n in names):
+            lines.append(str(f["detail"]))
+    return "\n".join(lines)
+
+
+def robot_cases(robot: Mapping[str, Any]) -> Iterator[Case]:
+    """The test cases of one robot: each compared pair, each pair not compared
+    (skipped, with the reason); an error or vacuous row has one more case,
+    ``robot::check::-`` (an error, a failure)."""
+    name = str(robot["name"])
+    said = " ".join(str(robot.get("error") or "").split())
+    if robot["status"] == "error":
+        yield Case(name, "check", "-", "error", said or "could not be checked")
+    elif robot["status"] == "vacuous":  # exit 1 as well: nothing dynamic was compared
+        yield Case(name, "check", "-", "failed", f"vacuous: {said}", f"vacuous: {said}")
+    for c in robot.get("comparisons", []):
+        q, pair = c["quantity"], c["pair"]
+        if c["passed"]:
+            yield Case(name, q, pair, "passed", "")
+        else:
+            text = failure_text(robot, q, pair)
+            yield Case(name, q, pair, "failed", text.split("\n", 1)[0], text)
+    for n in robot.get("not_compared", []):
+        yield Case(name, n["quantity"], n["pair"], "skipped", str(n["reason"]))
+
+
+def cases(doc: Mapping[str, Any]) -> Iterator[Case]:
+    """Every robot's test cases, in the document's order."""
+    for robot in doc["robots"]:
+        yield from robot_cases(robot)
+
+
+def render(doc: Mapping[str, Any], fmt: str) -> str:
+    """The document in format ``fmt`` (one of :data:`FORMATS` but "text")."""
+    if fmt == "json":
+        import json
+
+        return json.dumps(doc, indent=1, allow_nan=False, default=str) + "\n"
+    if fmt == "junit":
+        from .junit import to_junit
+
+        return to_junit(doc)
+    if fmt == "github":
+        from .github import to_github
+
+        return to_github(doc)
+    if fmt == "markdown":
+        from .markdown import to_markdown
+
+        return to_markdown(doc)
+    raise ValueError(f"format {fmt!r}: choose from {', '.join(FORMATS[1:])}")

@@ -1,0 +1,71 @@
+"""A Markdown summary of a results document, for a pull request or
+``$GITHUB_STEP_SUMMARY``: one table row per robot (status, worst error, the vote's
+odd engine, the failed quantities)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+from ..validation.results import QUANTITIES, STATUSES
+
+_MARK = {"agree": "✅", "disagree": "❌", "vacuous": "⚠️", "error": "⚠️"}
+
+
+def cell(text: object) -> str:
+    """``text`` safe in a table cell: one line, ``|`` and backslash escaped, and
+    ``<``, ``>``, ``&`` as entities (GitHub renders inline HTML)."""
+    s = " ".join(str(text).split())
+    s = s.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+    return s.replace("\\", "\\\\").replace("|", "\\|").replace("`", "\\`") or " "
+
+
+def _odd(robot: Mapping[str, Any]) -> str:
+    """Who the votes outvote, with the body they name: ``mtr_dyn (body 'link3')``."""
+    out: list[str] = []
+    for v in robot.get("votes", []):
+        if v["verdict"] == "no_majority":
+            out.append("no majority")
+        elif v["verdict"] in ("odd_one_out", "minority"):
+            who = ", ".join(v["minority"])
+            out.append(f"{who} (body {v['body']!r})" if v.get("body") else who)
+    return "; ".join(dict.fromkeys(out)) or "–"
+
+
+def robot_row(robot: Mapping[str, Any]) -> str:
+    comps = robot.get("comparisons", [])
+    if comps:
+        w = max(comps, key=lambda c: c["max_rel"])
+        worst = f"{w['max_rel']:.1e} ({w['pair']})"
+    else:
+        worst = "–"
+    failed = sorted({c["quantity"] for c in comps if not c["passed"]}, key=QUANTITIES.index)
+    status = f"{_MARK.get(robot['status'], '')} {robot['status']}".strip()
+    if robot.get("error"):
+        status += ": " + str(robot["error"])
+    cells = (robot["name"], status, worst, _odd(robot), ", ".join(failed) or "–")
+    return "| " + " | ".join(cell(c) for c in cells) + " |"
+
+
+def to_markdown(doc: Mapping[str, Any]) -> str:
+    """A heading with the counts, the table, and the implementations compared."""
+    robots = doc["robots"]
+    counts = {s: sum(r["status"] == s for r in robots) for s in STATUSES}
+    said = ", ".join(f"{n} {s}" for s, n in counts.items() if n or s != "vacuous")
+    lines = [
+        f"### mtr-dyn check: {len(robots)} robots, {said}",
+        "",
+        "| robot | status | worst relative error | odd engine (vote) | failed quantities |",
+        "|---|---|---|---|---|",
+        *(robot_row(r) for r in robots),
+        "",
+    ]
+    versions = doc.get("versions", {})
+    impl = [f"{n} {versions.get(n, '')}".strip() for n in doc.get("implementations", [])]
+    tolerances = doc.get("tolerances") or {}
+    tol = f", relative tolerance {max(tolerances.values()):.0e}" if tolerances else ""
+    lines.append(
+        f"Compared: {cell(', '.join(impl))}; {doc.get('samples')} samples, "
+        f"seed {doc.get('seed')}{tol}."
+    )
+    return "\n".join(lines) + "\n"
