@@ -48,12 +48,15 @@ def _shown_path(path: str | None, root: str | None) -> str | None:
 
 
 def _named(robot: Mapping[str, Any], quantity: str) -> list[str]:
-    """Bodies that explain a failed quantity: the vote's, then the findings' bodies."""
+    """Bodies that explain a failed quantity: the vote's, then those whose models
+    differ, then any other body a finding names."""
     out = []
     v = vote_of(robot, quantity)
     if v is not None and v.get("body"):
         out.append(str(v["body"]))
-    out += [str(f["body"]) for f in robot.get("findings", []) if f.get("body")]
+    findings = [f for f in robot.get("findings", []) if f.get("body")]
+    out += [str(f["body"]) for f in findings if f["kind"] == "body_model_differs"]
+    out += [str(f["body"]) for f in findings]
     return list(dict.fromkeys(out))
 
 

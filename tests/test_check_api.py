@@ -1,0 +1,171 @@
+"""``mtr_dyn.check(...)`` (the call behind ``mtr-dyn check``) and ``--format``.
+
+Real runs on a textbook arm written out as URDF; a 1 % inertia error on our side
+only (the fault-injection seam ``sources.load_source_model``) for a disagreement.
+Every run is in this process (one robot, or ``jobs=1``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import xml.etree.ElementTree as ET
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+import mtr_dyn
+from mtr_dyn.cli import main
+from mtr_dyn.errors import ModelError, MtrDynError, StateError
+from mtr_dyn.io.textbook import textbook_arms
+from mtr_dyn.validation import sources
+from mtr_dyn.validation.results import Comparison, FindingRecord, RobotResult, pairs_of
+
+pytestmark = pytest.mark.engines
+
+ARM = "planar_elbow"
+SAMPLES = 2
+#: What differs between two runs of the same check: the clock and how it was asked for.
+RUN_SPECIFIC = ("date", "command")
+
+
+def _write_arm(directory: Path, stem: str = ARM) -> Path:
+    path = directory / f"{stem}.urdf"
+    path.write_text(mtr_dyn.to_urdf(textbook_arms()[ARM]))
+    return path
+
+
+def _without_clock(doc: dict[str, Any]) -> dict[str, Any]:
+    out = {k: v for k, v in doc.items() if k not in RUN_SPECIFIC}
+    out["robots"] = [{k: v for k, v in r.items() if k != "seconds"} for r in doc["robots"]]
+    return out
+
+
+def _break_inertia_of(monkeypatch, stem: str) -> None:
+    """Our model of the source named ``stem`` gets its last body's inertia 1 % larger."""
+    original = sources.load_source_model
+
+    def load(src):
+        robot = original(src)
+        if src.name != stem:
+            return robot
+        last = robot.bodies[-1]
+        wrong = dataclasses.replace(last, inertia=np.asarray(last.inertia) * 1.01)
+        return robot.replace(bodies=(*robot.bodies[:-1], wrong))
+
+    monkeypatch.setattr(sources, "load_source_model", load)
+
+
+def test_check_returns_the_document_of_the_cli(tmp_path, capsys) -> None:
+    path = _write_arm(tmp_path)
+    result = mtr_dyn.check(str(path), samples=SAMPLES)
+    assert main(["check", "--urdf", str(path), "--samples", str(SAMPLES), "--json", "-"]) == 0
+    cli_doc = json.loads(capsys.readouterr().out)
+    assert _without_clock(result.to_json()) == _without_clock(cli_doc)
+    assert result.status == "agree" and result.exit_code == 0
+
+
+def test_check_result_holds_robot_results(tmp_path, monkeypatch) -> None:
+    good, bad = _write_arm(tmp_path, "good"), _write_arm(tmp_path, "bad")
+    _break_inertia_of(monkeypatch, "bad")
+    result = mtr_dyn.check([good, str(bad)], samples=SAMPLES)
+    assert [type(r) for r in result.robots] == [RobotResult, RobotResult]
+    assert [r.status for r in result.robots] == ["agree", "disagree"]
+    assert result.status == "disagree" and result.exit_code == 1
+    assert all(isinstance(c, Comparison) for c in result.comparisons)
+    assert len(result.comparisons) == sum(len(r.comparisons) for r in result.robots)
+    assert all(isinstance(f, FindingRecord) for f in result.findings)
+    assert any(f.kind == "quantity_disagrees" for f in result.findings)
+    # The objects say what the document says.
+    assert [r.to_json() for r in result.robots] == result.to_json()["robots"]
+    assert result.to_json() is not result.to_json()  # a copy: editing it changes nothing
+    assert "<failure" in result.to_junit() and "::error file=" in result.to_github()
+    assert "| bad | ❌ disagree |" in result.to_markdown()
+
+
+def test_check_a_standard_robot_with_selected_engines() -> None:
+    result = mtr_dyn.check("panda", samples=SAMPLES, engines="pinocchio,mujoco")
+    assert result.status == "agree" and [r.name for r in result.robots] == ["panda"]
+    assert result.to_json()["implementations"] == ["mtr_dyn", "pinocchio", "mujoco"]
+    assert {c.pair for c in result.comparisons} == set(
+        pairs_of(["mtr_dyn", "pinocchio", "mujoco"])
+    )
+
+
+def test_check_an_mjcf_file() -> None:
+    path = sources.SHIPPED_MJCF / "spherical_pendulums.xml"
+    result = mtr_dyn.check(path, samples=SAMPLES, engines=["pinocchio", "mujoco"])
+    assert result.robots[0].source == "mjcf" and result.robots[0].urdf_path == str(path)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "words"),
+    [
+        ({"robot_or_path": "no_such_robot_here"}, MtrDynError, "no_such_robot_here"),
+        ({"robot_or_path": "panda", "samples": 0}, StateError, "samples=0"),
+        ({"robot_or_path": "panda", "seed": -1}, StateError, "seed=-1"),
+        ({"robot_or_path": "panda", "engines": "pinocchio,nope"}, ModelError, "'nope'"),
+        ({"robot_or_path": "panda", "srdf": "x.srdf"}, ModelError, "srdf"),
+        ({"robot_or_path": []}, ModelError, "no robot"),
+    ],
+)
+def test_bad_arguments_are_named(kwargs, error, words) -> None:
+    with pytest.raises(error, match=words):
+        mtr_dyn.check(**kwargs)
+
+
+def test_a_broken_urdf_names_the_file(tmp_path) -> None:
+    path = tmp_path / "broken.urdf"
+    path.write_text("<robot name='r'><link name='a'>")
+    with pytest.raises(ModelError, match="broken.urdf"):
+        mtr_dyn.check(path)
+
+
+# --------------------------------------------------------------------- --format --
+def _cli(capsys, *args: str) -> tuple[int, str, str]:
+    code = main(["check", *args])
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def test_format_json_is_the_json_document(tmp_path, capsys) -> None:
+    path = str(_write_arm(tmp_path))
+    code, out, err = _cli(capsys, "--urdf", path, "--samples", "2", "--format", "json")
+    code2, out2, _ = _cli(capsys, "--urdf", path, "--samples", "2", "--json", "-")
+    assert code == code2 == 0 and ARM in err  # the robot's line went to stderr
+    assert _without_clock(json.loads(out)) == _without_clock(json.loads(out2))
+
+
+def test_format_junit_github_markdown_on_stdout(tmp_path, capsys, monkeypatch) -> None:
+    path = _write_arm(tmp_path)
+    _break_inertia_of(monkeypatch, ARM)
+    monkeypatch.chdir(tmp_path)
+    code, out, err = _cli(capsys, "--urdf", str(path), "--samples", "2", "--format", "junit")
+    assert code == 1 and ARM in err and "disagree" in err
+    root = ET.fromstring(out)
+    assert int(root.get("failures")) > 0 and int(root.get("tests")) == 10 * 9
+
+    code, out, _ = _cli(capsys, "--urdf", str(path), "--samples", "2", "--format", "github")
+    assert code == 1 and out.startswith(f"::error file={ARM}.urdf,line=")
+
+    code, out, _ = _cli(capsys, "--urdf", str(path), "--samples", "2", "--format", "markdown")
+    assert code == 1 and f"| {ARM} | ❌ disagree |" in out
+
+
+def test_format_text_is_unchanged(tmp_path, capsys) -> None:
+    path = str(_write_arm(tmp_path))
+    code, out, err = _cli(capsys, "--urdf", path, "--samples", "2")
+    assert code == 0 and out.startswith(f"{ARM} ") and "# 1 robots in" in out and err == ""
+
+
+def test_json_to_stdout_and_another_format_is_bad_input(tmp_path, capsys) -> None:
+    path = str(_write_arm(tmp_path))
+    code, out, err = _cli(capsys, "--urdf", path, "--json", "-", "--format", "junit")
+    assert code == 2 and out == "" and "--json - and --format junit" in err
+
+
+def test_format_choices_are_checked(capsys) -> None:
+    code, _, err = _cli(capsys, "--robot", "panda", "--format", "xml")
+    assert code == 2 and "invalid choice: 'xml'" in err
