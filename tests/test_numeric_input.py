@@ -187,6 +187,7 @@ NOT_NUMERIC_STATE = {
     "sphere_inertia", "from_dh", "to_urdf", "load", "load_urdf", "robot_from_urdf_text",
     "lock_joints",  # model building: its q_ref errors are tested in tests/test_lock_joints.py
     "load_mjcf",
+    "check",  # the cross-check: its samples/seed errors are tested in tests/test_check_api.py
 }  # fmt: skip
 
 
