@@ -1,0 +1,291 @@
+"""The pytest plugin (``mtr_dyn.pytest_plugin``, entry point ``pytest11``), run in a
+temporary project through ``pytester``: robots as test items, references as items,
+the JUnit XML they give, and nothing at all without an ``--mtr-dyn-*`` option."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import subprocess
+import sys
+import warnings
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import pytest
+
+from mtr_dyn.validation.engine_selection import installed_engines
+from mtr_dyn.validation.results import QUANTITIES, pairs_of
+
+pytest_plugins = ["pytester"]
+
+#: States per robot in these runs: the items, not the statistics, are under test.
+SAMPLES = "--mtr-dyn-samples=2"
+#: The engines' SWIG bindings warn on import; not what these runs look at.
+QUIET = ("-p", "no:cacheprovider", "-W", "ignore::DeprecationWarning")
+
+#: A fixed-base two-link arm with valid inertias: every implementation agrees on it.
+ARM_URDF = """<?xml version="1.0"?>
+<robot name="arm">
+  <link name="base"/>
+  <link name="upper">
+    <inertial><origin xyz="0 0 0.2"/><mass value="2.0"/>
+      <inertia ixx="0.03" ixy="0" ixz="0" iyy="0.03" iyz="0" izz="0.004"/></inertial>
+  </link>
+  <link name="fore">
+    <inertial><origin xyz="0.1 0 0.15"/><mass value="1.0"/>
+      <inertia ixx="0.01" ixy="0.001" ixz="0" iyy="0.012" iyz="0" izz="0.003"/></inertial>
+  </link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="upper"/>
+    <origin xyz="0 0 0.1"/><axis xyz="0 1 0"/>
+    <limit lower="-3" upper="3" effort="10" velocity="5"/></joint>
+  <joint name="j2" type="revolute"><parent link="upper"/><child link="fore"/>
+    <origin xyz="0 0 0.4"/><axis xyz="1 0 0"/>
+    <limit lower="-3" upper="3" effort="10" velocity="5"/></joint>
+</robot>
+"""
+#: The arm with a deliberate inertia error: a tool link of mass 0 but nonzero inertia,
+#: fixed to 'fore'. Drake's parser makes it 1 kg and iDynTree drops its inertia, so
+#: both differ from the other three on the lumped body 'fore' (the bolt robot's
+#: FL_FOOT in example-robot-data is such a link).
+BAD_ARM_URDF = ARM_URDF.replace('name="arm"', 'name="bad_arm"').replace(
+    "</robot>",
+    """  <link name="tool">
+    <inertial><origin xyz="0 0 0.05"/><mass value="0"/>
+      <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
+  </link>
+  <joint name="tool_fixed" type="fixed"><parent link="fore"/><child link="tool"/>
+    <origin xyz="0 0 0.3"/></joint>
+</robot>
+""",
+)
+#: A rotor with inertia but no mass: gravity and potential energy are zero by
+#: construction, so those pairs are not compared (skipped items) with Pinocchio and
+#: MuJoCo, which agree on the rest.
+WHEEL_URDF = """<?xml version="1.0"?>
+<robot name="wheel">
+  <link name="base"/>
+  <link name="rotor">
+    <inertial><origin xyz="0 0 0"/><mass value="0"/>
+      <inertia ixx="0.02" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.03"/></inertial>
+  </link>
+  <joint name="spin" type="continuous"><parent link="base"/><child link="rotor"/>
+    <axis xyz="0 0 1"/></joint>
+</robot>
+"""
+
+ALL_PAIRS = pairs_of(("mtr_dyn", *installed_engines()))
+needs_engines = pytest.mark.engines
+needs_drake_idyntree = pytest.mark.skipif(
+    not {"drake", "idyntree"} <= set(installed_engines()),
+    reason="the inertia error shows as Drake's and iDynTree's reading of the tool link",
+)
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _engines_imported_once(tmp_path_factory: pytest.TempPathFactory) -> None:
+    """Imports every engine in this process before the in-process runs: ``pytester``
+    restores ``sys.modules`` after each run, and an engine's native module imported
+    inside a run cannot be imported a second time in the same process."""
+    if not installed_engines():
+        return
+    from mtr_dyn.validation import RobotSource, check_robot
+
+    path = tmp_path_factory.mktemp("warm") / "arm.urdf"
+    path.write_text(ARM_URDF)
+    with warnings.catch_warnings():  # the SWIG bindings' import-time warnings
+        warnings.simplefilter("ignore", DeprecationWarning)
+        check_robot(RobotSource("arm", str(path)), samples=1)
+
+
+def _write(pytester: pytest.Pytester, name: str, text: str) -> str:
+    path = pytester.path / name
+    path.write_text(text)
+    return str(path)
+
+
+def _failure_texts(result: pytest.RunResult) -> dict[str, str]:
+    """nodeid -> the longrepr text of each failed item."""
+    reports = result.reprec.getreports("pytest_runtest_logreport")  # type: ignore[attr-defined]
+    return {r.nodeid: str(r.longrepr) for r in reports if r.failed}
+
+
+def test_without_options_the_plugin_adds_nothing(pytester: pytest.Pytester) -> None:
+    pytester.makepyfile(test_plain="def test_one():\n    assert 1 + 1 == 2\n")
+    result = pytester.runpytest(*QUIET)
+    result.assert_outcomes(passed=1)
+    help_text = pytester.runpytest("--help").stdout.str()
+    assert "--mtr-dyn-urdf" in help_text and "--mtr-dyn-references" in help_text
+
+
+def test_importing_the_plugin_imports_no_engine() -> None:
+    code = (
+        "import sys, mtr_dyn.pytest_plugin; "
+        "print(sorted(m for m in ('pinocchio', 'mujoco', 'pydrake', 'idyntree', "
+        "'mtr_dyn.validation', 'mtr_dyn.pytest_items') if m in sys.modules))"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    ).stdout
+    assert out.strip() == "[]"
+
+
+@needs_engines
+def test_passing_urdf_gives_one_passing_item_per_quantity_and_pair(
+    pytester: pytest.Pytester,
+) -> None:
+    arm = _write(pytester, "arm.urdf", ARM_URDF)
+    result = pytester.runpytest("--mtr-dyn-urdf", arm, SAMPLES, *QUIET)
+    result.assert_outcomes(passed=len(QUANTITIES) * len(ALL_PAIRS))
+    ids = pytester.runpytest("--mtr-dyn-urdf", arm, "--collect-only", "-q", *QUIET)
+    assert "arm::mass_matrix::mtr_dyn~pinocchio" in ids.stdout.str().splitlines()
+
+
+@needs_engines
+def test_k_selects_the_items_of_one_quantity(pytester: pytest.Pytester) -> None:
+    arm = _write(pytester, "arm.urdf", ARM_URDF)
+    result = pytester.runpytest("--mtr-dyn-urdf", arm, SAMPLES, "-k", "mass_matrix", *QUIET)
+    n = len(ALL_PAIRS)
+    result.assert_outcomes(passed=n, deselected=(len(QUANTITIES) - 1) * n)
+
+
+@needs_engines
+@needs_drake_idyntree
+def test_inertia_error_fails_with_the_finding_naming_the_body(
+    pytester: pytest.Pytester,
+) -> None:
+    bad = _write(pytester, "bad_arm.urdf", BAD_ARM_URDF)
+    # -k takes no "~": "mtr_dyn and drake" is the pair mtr_dyn~drake
+    only = "mass_matrix and mtr_dyn and drake"
+    result = pytester.runpytest("--mtr-dyn-urdf", bad, SAMPLES, "-k", only, *QUIET)
+    result.assert_outcomes(failed=1, deselected=len(QUANTITIES) * len(ALL_PAIRS) - 1)
+    (text,) = _failure_texts(result).values()
+    assert text.startswith("bad_arm: mass_matrix mtr_dyn~drake: max relative error")
+    assert "vote: drake and idyntree differ from the other three: mass_matrix, body 'fore'" in text
+    assert "body 'fore': mtr_dyn mass 1 kg" in text and "drake mass 2 kg" in text
+    assert "Traceback" not in text and "CheckFailure" not in text
+
+
+@needs_engines
+@needs_drake_idyntree
+def test_x_stops_at_the_first_failing_item(pytester: pytest.Pytester) -> None:
+    arm = _write(pytester, "arm.urdf", ARM_URDF)
+    bad = _write(pytester, "bad_arm.urdf", BAD_ARM_URDF)
+    result = pytester.runpytest("--mtr-dyn-urdf", arm, "--mtr-dyn-urdf", bad, SAMPLES, "-x", *QUIET)
+    outcomes = result.parseoutcomes()
+    assert outcomes["failed"] == 1
+    assert outcomes["passed"] >= len(QUANTITIES) * len(ALL_PAIRS)  # the whole good arm ran
+
+
+def test_unreadable_model_is_one_failing_load_item(pytester: pytest.Pytester) -> None:
+    broken = _write(pytester, "broken.urdf", "<robot name='broken'><link name=")
+    result = pytester.runpytest("--mtr-dyn-urdf", broken, *QUIET)
+    result.assert_outcomes(failed=1)
+    (nodeid, text), = _failure_texts(result).items()
+    assert nodeid == "broken::load"
+    assert "broken.urdf" in text and "Traceback" not in text
+
+
+def test_bad_engine_name_is_a_usage_error(pytester: pytest.Pytester) -> None:
+    result = pytester.runpytest_subprocess("--mtr-dyn-urdf", "x.urdf", "--mtr-dyn-engines", "pin")
+    assert result.ret == pytest.ExitCode.USAGE_ERROR
+    assert "unknown engine 'pin'" in result.stderr.str()
+
+
+def _reference_copy(pytester: pytest.Pytester, robot: str = "panda") -> Path:
+    """A reference folder holding a copy of one of the checkout's reference files."""
+    import mtr_dyn
+
+    src = Path(mtr_dyn.__file__).resolve().parent.parent / "references" / f"{robot}.json"
+    if not src.is_file():
+        pytest.skip(f"no {src}: not a source checkout")
+    refs = pytester.path / "refs"
+    refs.mkdir()
+    (refs / src.name).write_text(src.read_text())
+    return refs
+
+
+@needs_engines
+def test_unchanged_reference_passes(pytester: pytest.Pytester) -> None:
+    refs = _reference_copy(pytester)
+    result = pytester.runpytest("--mtr-dyn-references", str(refs), *QUIET)
+    result.assert_outcomes(passed=1)
+
+
+@needs_engines
+def test_drifted_reference_fails_with_the_drift_text(pytester: pytest.Pytester) -> None:
+    refs = _reference_copy(pytester)
+    doc = json.loads((refs / "panda.json").read_text())
+    doc["values"]["pinocchio"]["mass_matrix"][0][0][0] *= 1.01  # one stored number, 1 %
+    (refs / "panda.json").write_text(json.dumps(doc))
+    result = pytester.runpytest("--mtr-dyn-references", str(refs), *QUIET)
+    result.assert_outcomes(failed=1)
+    (nodeid, text), = _failure_texts(result).items()
+    assert nodeid == "refs::panda"
+    assert "mass_matrix" in text and "pinocchio" in text and "moved" in text
+
+
+@needs_engines
+@needs_drake_idyntree
+def test_junit_xml_has_one_testcase_per_item(pytester: pytest.Pytester) -> None:
+    """In a subprocess: the entry point loads the plugin in a fresh interpreter."""
+    arm = _write(pytester, "arm.urdf", ARM_URDF)
+    bad = _write(pytester, "bad_arm.urdf", BAD_ARM_URDF)
+    wheel = _write(pytester, "wheel.urdf", WHEEL_URDF)
+    missing = str(pytester.path / "missing.urdf")
+    xml_path = pytester.path / "junit.xml"
+    args = ["--mtr-dyn-urdf", arm, "--mtr-dyn-urdf", bad, "--mtr-dyn-urdf", missing, SAMPLES]
+    result = pytester.runpytest_subprocess(*args, f"--junitxml={xml_path}", *QUIET)
+    assert result.ret == pytest.ExitCode.TESTS_FAILED
+    cases = ET.parse(xml_path).getroot().findall(".//testcase")
+    by_id = {f"{c.get('classname')}.{c.get('name')}": c for c in cases}
+    per_robot = len(QUANTITIES) * len(ALL_PAIRS)
+    assert len(cases) == 2 * per_robot + 1
+    assert "arm.mass_matrix.mtr_dyn~pinocchio" in by_id
+    assert not [k for k, c in by_id.items() if k.startswith("arm.") and len(c)]  # all pass
+    failed = [k for k, c in by_id.items() if c.find("failure") is not None]
+    assert "missing.load" in failed
+    assert "bad_arm.mass_matrix.mtr_dyn~drake" in failed
+    assert all(k.startswith(("bad_arm.", "missing.")) for k in failed)
+    message = by_id["bad_arm.mass_matrix.mtr_dyn~drake"].find("failure").get("message")
+    assert "body 'fore'" in message
+
+    # Skipped items: Pinocchio and MuJoCo only, a massless rotor (gravity and potential
+    # energy zero by construction: not compared, with the reason).
+    xml2 = pytester.path / "wheel.xml"
+    engines = "--mtr-dyn-engines=pinocchio,mujoco"
+    result = pytester.runpytest_subprocess(
+        "--mtr-dyn-urdf", wheel, engines, SAMPLES, f"--junitxml={xml2}", *QUIET
+    )
+    assert result.ret == pytest.ExitCode.OK
+    suite = ET.parse(xml2).getroot().find("testsuite")
+    assert suite is not None
+    pairs = pairs_of(("mtr_dyn", "pinocchio", "mujoco"))
+    assert int(suite.get("tests")) == len(QUANTITIES) * len(pairs)
+    assert int(suite.get("skipped")) == 2 * len(pairs)
+    assert int(suite.get("failures")) == 0
+    skips = [c.find("skipped") for c in suite.findall("testcase")]
+    reasons = {s.get("message") for s in skips if s is not None}
+    assert reasons == {"not compared: zero by construction: no moving mass"}
+
+
+@needs_engines
+def test_fixture_returns_the_results(pytester: pytest.Pytester) -> None:
+    _write(pytester, "arm.urdf", ARM_URDF)
+    pytester.makepyfile(
+        test_mine="""
+def test_arm(mtr_dyn_check):
+    (res,) = mtr_dyn_check(urdf="arm.urdf", samples=2, engines=["pinocchio"])
+    assert res.name == "arm" and res.status == "agree"
+    assert {c.pair for c in res.comparisons} == {"mtr_dyn~pinocchio"}
+"""
+    )
+    pytester.runpytest(*QUIET).assert_outcomes(passed=1)
+
+
+def test_plugin_is_registered_by_the_entry_point() -> None:
+    from importlib.metadata import entry_points
+
+    (ep,) = [e for e in entry_points(group="pytest11") if e.name == "mtr_dyn"]
+    assert ep.value == "mtr_dyn.pytest_plugin"
+    assert importlib.util.find_spec(ep.value) is not None
