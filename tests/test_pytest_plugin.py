@@ -289,3 +289,18 @@ def test_plugin_is_registered_by_the_entry_point() -> None:
     (ep,) = [e for e in entry_points(group="pytest11") if e.name == "mtr_dyn"]
     assert ep.value == "mtr_dyn.pytest_plugin"
     assert importlib.util.find_spec(ep.value) is not None
+
+
+@needs_engines
+def test_mjcf_file_gives_items_named_by_its_stem(pytester: pytest.Pytester) -> None:
+    import mtr_dyn
+
+    model = Path(mtr_dyn.__file__).parent / "data" / "mjcf" / "spherical_pendulums.xml"
+    engines = "--mtr-dyn-engines=pinocchio,mujoco"
+    result = pytester.runpytest("--mtr-dyn-mjcf", str(model), engines, SAMPLES, *QUIET)
+    outcomes = result.parseoutcomes()
+    pairs = pairs_of(("mtr_dyn", "pinocchio", "mujoco"))
+    assert outcomes.get("passed", 0) + outcomes.get("skipped", 0) == len(QUANTITIES) * len(pairs)
+    assert "failed" not in outcomes
+    ids = pytester.runpytest("--mtr-dyn-mjcf", str(model), engines, "--collect-only", "-q")
+    assert "spherical_pendulums::mass_matrix::pinocchio~mujoco" in ids.stdout.str()
