@@ -59,7 +59,8 @@ def failing_files(doc: dict, files: Sequence[str]) -> list[str]:
     for r in doc.get("robots", []):
         if r.get("status") != "agree":
             path = given.get(str(r.get("urdf_path")), r.get("urdf_path") or r.get("name"))
-            why = f" ({r['error']})" if r.get("error") else ""
+            # One line per file: the error text may span lines (MuJoCo's does).
+            why = f" ({' '.join(str(r['error']).split())})" if r.get("error") else ""
             out.append(f"{path}: {r.get('status')}{why}")
     return out
 
