@@ -34,7 +34,7 @@ HOOKS = ROOT / ".pre-commit-hooks.yaml"
 #: engines into a fresh environment (34 s measured with pip's cache warm).
 TRY_REPO_TIMEOUT_S = 900
 
-# Runs check-jsonschema with every socket connect refused: the vendored schemas must
+# Runs check-jsonschema with every name lookup and socket connect refused: the vendored schemas must
 # validate without a download (a remote $ref or metaschema fetch fails the run).
 _OFFLINE_CHECK_JSONSCHEMA = """
 import socket, sys
@@ -43,6 +43,7 @@ def _refuse(*args, **kwargs):
 socket.socket.connect = _refuse
 socket.socket.connect_ex = _refuse
 socket.create_connection = _refuse
+socket.getaddrinfo = _refuse
 from check_jsonschema import main
 sys.argv = ["check-jsonschema", *sys.argv[1:]]
 main()
@@ -137,7 +138,7 @@ def test_offline_guard_catches_a_download(tmp_path: Path) -> None:
         timeout=120,
     )
     assert run.returncode != 0
-    assert "validation done" not in run.stdout
+    assert "network use by check-jsonschema" in run.stdout + run.stderr
 
 
 def _run_lines(path: Path) -> list[str]:
@@ -340,3 +341,37 @@ def test_try_repo_fails_on_a_broken_inertia_naming_it(
     named = [line for line in out.splitlines() if line.startswith("mtr-dyn-check: ")]
     assert len(named) == 1, out  # the valid robot is not named
     assert "arm/broken.urdf" in named[0] and "'fore'" in named[0], out
+
+
+# ------------------------------------------------- the README section's snippets
+
+
+def _yaml_blocks(path: Path) -> list[str]:
+    return re.findall(r"```yaml\n(.*?)```", path.read_text(encoding="utf-8"), flags=re.S)
+
+
+def test_readme_section_workflow_snippet_is_valid(tmp_path: Path) -> None:
+    """The short workflow the README shows is valid too, not only the example file."""
+    (workflow,) = [b for b in _yaml_blocks(CI / "README_SECTION.md") if "jobs:" in b]
+    path = tmp_path / "workflow.yml"
+    path.write_text(workflow, encoding="utf-8")
+    run = _check_jsonschema("vendor.github-workflows", path, tmp_path)
+    assert run.returncode == 0, run.stdout + run.stderr
+    assert "pytest --mtr-dyn-urdf robots/my_robot.urdf" in workflow
+
+
+@pytest.mark.parametrize("doc", ["README_SECTION.md", "README.md"])
+def test_pre_commit_config_snippets_are_valid(doc: str, tmp_path: Path) -> None:
+    """The ``.pre-commit-config.yaml`` the docs show passes pre-commit's own check
+    (offline) and names the hook that .pre-commit-hooks.yaml defines."""
+    (config,) = [b for b in _yaml_blocks(CI / doc) if "repos:" in b]
+    path = tmp_path / ".pre-commit-config.yaml"
+    path.write_text(config, encoding="utf-8")
+    run = subprocess.run(
+        [sys.executable, "-m", "pre_commit", "validate-config", str(path)],
+        capture_output=True, text=True, timeout=120,
+        env=dict(os.environ, PRE_COMMIT_HOME=str(tmp_path / "pre-commit-home")),
+    )
+    assert run.returncode == 0, run.stdout + run.stderr
+    (repo,) = yaml.safe_load(config)["repos"]
+    assert [h["id"] for h in repo["hooks"]] == [_hook()["id"]]
