@@ -60,6 +60,17 @@ from .statics import joint_torques_from_wrench, static_recursion
 
 __version__ = "0.1.0"
 
+
+def __getattr__(name: str):
+    """``mtr_dyn.references`` on first use (freeze/verify): a lazy import, so that
+    ``import mtr_dyn`` stays free of the validation code and the engines."""
+    if name == "references":
+        import importlib
+
+        return importlib.import_module(".references", __name__)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
 __all__ = [
     "Body",
     "DHRow",
@@ -111,6 +122,7 @@ __all__ = [
     "pinv_definition",
     "potential_energy",
     "random_configuration",
+    "references",
     "robot_from_urdf_text",
     "rotate_inertia",
     "singular_directions",

@@ -170,6 +170,23 @@ def load_reference(path: str | Path) -> dict[str, Any]:
         NotAReferenceError: not UTF-8, not JSON, or not a reference file at all.
         ReferenceFileError: unreadable, or damaged (names the key path).
     """
+    return validate_reference(_parse_json(path), Path(path))
+
+
+def load_json(path: str | Path) -> dict[str, Any]:
+    """A reference file's JSON object, any format (NotAReferenceError: not an object)."""
+    doc = _parse_json(path)
+    if not isinstance(doc, dict):
+        raise NotAReferenceError("the top level is not an object: not a reference file",
+                                 file=path)
+    if doc.get("format") not in (FORMAT, 2):
+        raise NotAReferenceError(
+            f"format is {doc.get('format')!r}, expected {FORMAT} or 2: not a reference file",
+            file=path, key="format")
+    return doc
+
+
+def _parse_json(path: str | Path) -> Any:
     p = Path(path)
     try:
         text = p.read_bytes().decode("utf-8")
@@ -191,7 +208,7 @@ def load_reference(path: str | Path) -> dict[str, Any]:
         raise NotAReferenceError(
             "not JSON (nested too deeply): not a reference file", file=p
         ) from None
-    return validate_reference(doc, p)
+    return doc
 
 
 # ------------------------------------------------------------------ computation --
@@ -494,6 +511,7 @@ __all__ = [
     "check_ours_against",
     "compare_values",
     "find_references_dir",
+    "load_json",
     "load_reference",
     "update",
     "verify",

@@ -1,0 +1,276 @@
+"""Frozen references of a user's own model (``references update --urdf/--mjcf``,
+``references verify`` with the drift report, ``mtr_dyn.references``)."""
+
+from __future__ import annotations
+
+import json
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import mtr_dyn
+from mtr_dyn.cli import main
+from mtr_dyn.io.textbook import textbook_arms
+
+pytest.importorskip("pinocchio")
+pytest.importorskip("mujoco")
+
+#: The edit of the issue's "Done when": one link's inertia scaled by 1 %.
+EDIT_FACTOR = 1.01
+#: The link that is edited (a middle link, so that the mass matrix sees it).
+EDITED_LINK_INDEX = 1
+
+
+def _arm_urdf(folder: Path) -> Path:
+    """A textbook 3-dof arm written as a user's URDF ``my_arm.urdf``."""
+    arms = textbook_arms()
+    name = next(n for n in sorted(arms) if arms[n].nv == 3)
+    path = folder / "my_arm.urdf"
+    path.write_text(mtr_dyn.to_urdf(arms[name]))
+    return path
+
+
+def _link_names(urdf: Path) -> list[str]:
+    return re.findall(r'<link name="([^"]+)"', urdf.read_text())
+
+
+def _scale_one_inertia(urdf: Path, index: int, factor: float) -> str:
+    """Scale every inertia entry of the ``index``-th ``<inertia>`` element; returns the
+    name of the link it belongs to."""
+    text = urdf.read_text()
+    matches = list(re.finditer(r"<inertia ([^/]*)/>", text))
+    m = matches[index]
+    attrs = re.sub(
+        r'(i[xyz]{2})="([^"]+)"', lambda a: f'{a[1]}="{float(a[2]) * factor!r}"', m[1]
+    )
+    urdf.write_text(text[: m.start(1)] + attrs + text[m.end(1) :])
+    owner = [n for n in re.finditer(r'<link name="([^"]+)"', text) if n.start() < m.start()]
+    return owner[-1][1]
+
+
+def _freeze(tmp_path: Path, *extra: str) -> tuple[Path, Path]:
+    urdf = _arm_urdf(tmp_path)
+    refs = tmp_path / "refs"
+    assert main(["references", "update", "--urdf", str(urdf), "--dir", str(refs), *extra]) == 0
+    return urdf, refs
+
+
+def _verify_json(refs: Path, capsys, *extra: str) -> tuple[int, dict]:
+    capsys.readouterr()
+    code = main(["references", "verify", "--dir", str(refs), "--json", "-", *extra])
+    out = capsys.readouterr().out
+    return code, json.loads(out[out.index("\n{") + 1 :])
+
+
+def _body_of_link(urdf: Path, link: str) -> str:
+    robot = mtr_dyn.load_urdf(str(urdf))
+    return next(b.name for b in robot.bodies if link in b.links)
+
+
+# ------------------------------------------------------------------ done when --
+def test_a_users_robot_frozen_edited_and_verified(tmp_path, capsys):
+    urdf, refs = _freeze(tmp_path)
+    doc = json.loads((refs / "my_arm.json").read_text())
+    assert {"mtr_dyn", "pinocchio", "mujoco"} <= set(doc["values"])
+    assert doc["provenance"]["model_file"] == "../my_arm.urdf"
+    code, report = _verify_json(refs, capsys)
+    assert (code, report["drifts"]) == (0, [])
+
+    link = _scale_one_inertia(urdf, EDITED_LINK_INDEX, EDIT_FACTOR)
+    body = _body_of_link(urdf, link)
+    code, report = _verify_json(refs, capsys)
+    assert code == 1
+    kinds = {d["kind"] for d in report["drifts"]}
+    assert kinds == {"model_file"}
+    file_drift = next(d for d in report["drifts"] if d["quantity"] is None)
+    assert file_drift["where"] == body
+    assert "inertia" in file_drift["detail"] and "model file changed" in file_drift["detail"]
+    # The 1 % edit shows at 1e-2 on the inertia entries of that body.
+    assert file_drift["max_rel"] == pytest.approx(EDIT_FACTOR - 1, rel=1e-6)
+    mm = [d for d in report["drifts"] if d["quantity"] == "mass_matrix"]
+    assert {d["engine"] for d in mm} >= {"mtr_dyn", "pinocchio", "mujoco"}
+    assert all(d["where"] == body and d["max_rel"] > 1e-6 for d in mm)
+
+
+def test_an_engine_drift_names_the_engine_and_the_dof_pair(tmp_path, capsys):
+    _, refs = _freeze(tmp_path)
+    path = refs / "my_arm.json"
+    doc = json.loads(path.read_text())
+    doc["values"]["pinocchio"]["mass_matrix"][2][1][2] *= 1 + 1e-6
+    path.write_text(json.dumps(doc))
+    code, report = _verify_json(refs, capsys)
+    assert code == 1
+    (drift,) = report["drifts"]
+    dofs = doc["layout"]["dof_names"]
+    assert (drift["kind"], drift["engine"], drift["quantity"]) == (
+        "engine", "pinocchio", "mass_matrix"
+    )
+    assert drift["where"] == f"{dofs[1]},{dofs[2]}"
+    assert 1e-8 < drift["max_rel"] < 1e-5
+    assert "same model file" in drift["detail"]
+
+
+def test_our_drift_is_reported_as_ours(tmp_path, capsys, monkeypatch):
+    from mtr_dyn.validation import evaluate
+
+    _, refs = _freeze(tmp_path)
+    real = evaluate.evaluate_ours
+
+    def drifted(robot, q, v, a, tau):
+        out = real(robot, q, v, a, tau)
+        out["gravity"] = out["gravity"] * (1 + 1e-7)
+        return out
+
+    monkeypatch.setattr(evaluate, "evaluate_ours", drifted)
+    code, report = _verify_json(refs, capsys)
+    assert code == 1
+    (drift,) = report["drifts"]
+    assert (drift["kind"], drift["engine"], drift["quantity"]) == ("ours", "mtr_dyn", "gravity")
+
+
+def test_update_never_replaces_other_values_without_force(tmp_path, capsys):
+    urdf, refs = _freeze(tmp_path)
+    path = refs / "my_arm.json"
+    before = path.read_bytes()
+    capsys.readouterr()
+    assert main(["references", "update", "--urdf", str(urdf), "--dir", str(refs)]) == 0
+    assert "unchanged" in capsys.readouterr().out
+    assert path.read_bytes() == before
+    _scale_one_inertia(urdf, EDITED_LINK_INDEX, EDIT_FACTOR)
+    assert main(["references", "update", "--urdf", str(urdf), "--dir", str(refs)]) == 1
+    out = capsys.readouterr().out
+    assert "--force" in out and "model file changed" in out
+    assert path.read_bytes() == before
+    assert main(["references", "update", "--urdf", str(urdf), "--dir", str(refs), "--force"]) == 0
+    assert path.read_bytes() != before
+    assert main(["references", "verify", "--dir", str(refs)]) == 0
+
+
+def test_a_file_that_is_not_a_reference_is_exit_2(tmp_path, capsys):
+    _, refs = _freeze(tmp_path)
+    (refs / "notes.json").write_text('{"hello": 1}')
+    code, report = _verify_json(refs, capsys)
+    assert code == 2 and report["status"] == "bad input"
+    assert any("notes.json" in e for e in report["errors"])
+
+
+def test_a_missing_model_file_is_exit_2(tmp_path, capsys):
+    urdf, refs = _freeze(tmp_path)
+    urdf.unlink()
+    code, report = _verify_json(refs, capsys)
+    assert code == 2 and "does not exist" in report["errors"][0]
+
+
+def test_own_tolerances_are_named_used_and_shown(tmp_path, capsys):
+    _, refs = _freeze(tmp_path)
+    path = refs / "my_arm.json"
+    doc = json.loads(path.read_text())
+    doc["values"]["mujoco"]["mass_matrix"][0][0][0] *= 1 + 1e-6
+    doc["tolerances"] = {"mass_matrix": 1e-4}
+    doc["tolerance_reason"] = "MuJoCo agrees on this model only to 1e-6"
+    path.write_text(json.dumps(doc))
+    code, report = _verify_json(refs, capsys)
+    assert code == 0
+    assert report["tolerances"]["my_arm"]["values"] == {"mass_matrix": 1e-4}
+    main(["references", "verify", "--dir", str(refs)])
+    assert "only to 1e-6" in capsys.readouterr().out
+    del doc["tolerance_reason"]
+    path.write_text(json.dumps(doc))
+    code, report = _verify_json(refs, capsys)
+    assert code == 2 and "tolerance_reason" in report["errors"][0]
+
+
+def test_rtol_loosens_the_default_tolerance(tmp_path, capsys):
+    _, refs = _freeze(tmp_path)
+    path = refs / "my_arm.json"
+    doc = json.loads(path.read_text())
+    doc["values"]["mujoco"]["gravity"][0][1] *= 1 + 1e-6
+    path.write_text(json.dumps(doc))
+    assert _verify_json(refs, capsys)[0] == 1
+    assert _verify_json(refs, capsys, "--rtol", "1e-4")[0] == 0
+
+
+def test_the_library_calls_are_the_cli(tmp_path):
+    urdf = _arm_urdf(tmp_path)
+    refs = tmp_path / "refs"
+    first = mtr_dyn.references.freeze(urdf, refs, samples=2)
+    assert first.written and first.exit_code == 0
+    assert mtr_dyn.references.verify(refs).exit_code == 0
+    _scale_one_inertia(urdf, EDITED_LINK_INDEX, EDIT_FACTOR)
+    refused = mtr_dyn.references.freeze(urdf, refs, samples=2)
+    assert refused.refused and not refused.written and refused.exit_code == 1
+    report = mtr_dyn.references.verify(refs)
+    assert report.exit_code == 1
+    assert {d.kind for d in report.drifts} == {"model_file"}
+    assert "mass_matrix" in report.text()
+    assert json.loads(json.dumps(report.to_json()))["status"] == "changed"
+
+
+def test_an_mjcf_model_is_frozen_and_verified(tmp_path, capsys):
+    from mtr_dyn.validation.sources import SHIPPED_MJCF
+
+    model = tmp_path / "pendulums.xml"
+    shutil.copy(SHIPPED_MJCF / "spherical_pendulums.xml", model)
+    refs = tmp_path / "refs"
+    assert main(["references", "update", "--mjcf", str(model), "--dir", str(refs)]) == 0
+    doc = json.loads((refs / "pendulums.json").read_text())
+    assert doc["provenance"]["model_kind"] == "mjcf" and "mujoco" in doc["values"]
+    assert _verify_json(refs, capsys)[0] == 0
+
+
+def test_a_floating_base_with_srdf_is_frozen(tmp_path, capsys):
+    urdf = _arm_urdf(tmp_path)
+    srdf = tmp_path / "my_arm.srdf"
+    joint = re.findall(r'<joint name="([^"]+)" type="revolute"', urdf.read_text())[0]
+    srdf.write_text(
+        f'<robot name="a"><joint name="{joint}"><rotor_params mass="0" inertia="0" '
+        'gear_ratio="1"/></joint></robot>'
+    )
+    refs = tmp_path / "refs"
+    args = ["references", "update", "--urdf", str(urdf), "--srdf", str(srdf),
+            "--floating-base", "--dir", str(refs)]
+    assert main(args) == 0
+    doc = json.loads((refs / "my_arm.json").read_text())
+    assert doc["layout"]["floating_base"] and doc["layout"]["nv"] == 9
+    assert doc["provenance"]["srdf_file"] == "../my_arm.srdf"
+    assert _verify_json(refs, capsys)[0] == 0
+    srdf.write_text(srdf.read_text().replace('gear_ratio="1"', 'gear_ratio="2"'))
+    code, report = _verify_json(refs, capsys)
+    assert code == 1 and "SRDF changed" in report["drifts"][0]["detail"]
+
+
+def test_model_options_are_refused_with_the_wrong_action(tmp_path, capsys):
+    urdf = _arm_urdf(tmp_path)
+    assert main(["references", "verify", "--urdf", str(urdf), "--dir", str(tmp_path)]) == 2
+    assert main(["references", "update", "--urdf", str(urdf)]) == 2
+    assert "--dir" in capsys.readouterr().err
+
+
+def test_import_mtr_dyn_imports_no_engine():
+    code = (
+        "import sys, mtr_dyn; assert 'mtr_dyn.references' not in sys.modules; "
+        "r = mtr_dyn.references; "
+        "assert not any(m.split('.')[0] in ('pinocchio', 'mujoco', 'pydrake', 'idyntree') "
+        "for m in sys.modules); print(r.freeze.__name__, r.verify.__name__)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    assert out.stdout.split() == ["freeze", "verify"]
+
+
+def test_worst_place_names_the_dof_pair_and_the_link_row():
+    from mtr_dyn.validation.drift import worst_place
+
+    a = np.zeros((2, 3, 3))
+    b = a.copy()
+    b[1, 2, 0] = 1.0
+    assert worst_place("mass_matrix", a, b, ["q1", "q2", "q3"], []) == "q3,q1"
+    j = np.zeros((1, 12, 2))
+    k = j.copy()
+    k[0, 10, 1] = 1.0
+    assert worst_place("jacobian", j, k, ["q1", "q2"], ["l1", "l2"]) == "l2 wy,q2"
