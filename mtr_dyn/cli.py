@@ -469,6 +469,18 @@ actions:
   update  recompute the files of the --robot robots (default: the CI subset) and
           replace each atomically; nothing is written until all are computed.
 
+any model (your own robot):
+  update --urdf my.urdf [--srdf my.srdf] [--floating-base] --dir refs/  (or
+          --mjcf my.xml): freeze the model into refs/<stem>.json: the model file's
+          sha256, the per-body table, our values and every installed engine's at
+          seeded states. Values that differ from the file's are printed and kept
+          unless --force is given (the same values: "unchanged").
+  verify --dir refs/ [--rtol X] [--json PATH|-]: the drift report: which robot,
+          quantity and engine moved, by how much and where (worst dof pair, or the
+          body whose inertia changed); kinds: model_file (its hash changed),
+          engine (same file, an engine moved), ours. Default tolerance: the
+          check's; a file's own "tolerances" (with "tolerance_reason") win.
+
 exit codes:
   0  verify: every file verified, nothing moved; update: the files are written
   1  a value moved, a URDF or SRDF changed, or a reference file is damaged or does

@@ -95,7 +95,8 @@ DAMAGED = [
     ("top-level-list", [_UR5], "the top level is a list", 2),
     ("top-level-null", None, "the top level is null", 2),
     ("format-missing", _set(_UR5, "format", ...), "format", 2),
-    ("format-2", _set(_UR5, "format", 2), "format", 2),
+    # Format 2 is the reference of any model (test_user_references); 3 is unknown.
+    ("format-3", _set(_UR5, "format", 3), "format", 2),
 ]
 
 

@@ -274,3 +274,27 @@ def test_worst_place_names_the_dof_pair_and_the_link_row():
     k = j.copy()
     k[0, 10, 1] = 1.0
     assert worst_place("jacobian", j, k, ["q1", "q2"], ["l1", "l2"]) == "l2 wy,q2"
+
+
+def test_a_bad_rtol_is_bad_input(tmp_path, capsys):
+    _, refs = _freeze(tmp_path)
+    code, report = _verify_json(refs, capsys, "--rtol", "-1")
+    assert code == 2 and "--rtol" in report["errors"][0]
+
+
+def test_a_damaged_user_reference_is_one_error(tmp_path, capsys):
+    _, refs = _freeze(tmp_path)
+    path = refs / "my_arm.json"
+    doc = json.loads(path.read_text())
+    doc["values"] = "x"
+    path.write_text(json.dumps(doc))
+    code, report = _verify_json(refs, capsys)
+    assert code == 2 and "my_arm.json" in report["errors"][0]
+
+
+def test_builtin_references_verify_through_the_drift_report(capsys):
+    from mtr_dyn.validation.reference_dirs import find_references_dir
+
+    refs = find_references_dir()
+    code, report = _verify_json(refs, capsys, "--robot", "ur5")
+    assert (code, report["robots"], report["drifts"]) == (0, ["ur5"], [])

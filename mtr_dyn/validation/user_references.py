@@ -356,8 +356,10 @@ def verify(directory: str | Path, *, rtol: float | None = None,
                 report.tolerances[doc["robot"]] = {"values": doc["tolerances"],
                                                    "reason": doc["tolerance_reason"]}
             report.drifts += verify_document(doc, path, rtol)
-        except (MtrDynError, OSError, KeyError, TypeError, ValueError) as exc:
-            report.errors.append(f"{path}: {exc}")
+        except (MtrDynError, OSError, KeyError, TypeError, ValueError, AttributeError,
+                IndexError) as exc:
+            named = isinstance(exc, ReferenceFileError) and exc.file
+            report.errors.append(str(exc) if named else f"{path}: {exc}")
     return report
 
 
