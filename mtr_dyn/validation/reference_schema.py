@@ -16,6 +16,7 @@ Two kinds of failure, because ``references verify`` gives them different exit co
 
 from __future__ import annotations
 
+import json
 import re
 from collections.abc import Sequence
 from pathlib import Path
@@ -228,6 +229,44 @@ def _check_arrays(c: _Checker, doc: dict[str, Any], lay: dict[str, Any]) -> None
             c.array(by_q[quantity], key, shapes[quantity])
 
 
+def load_json(path: str | Path) -> dict[str, Any]:
+    """A reference file's JSON object, any format (NotAReferenceError: not an object)."""
+    doc = _parse_json(path)
+    if not isinstance(doc, dict):
+        raise NotAReferenceError("the top level is not an object: not a reference file",
+                                 file=path)
+    if doc.get("format") not in (FORMAT, 2):
+        raise NotAReferenceError(
+            f"format is {doc.get('format')!r}, expected {FORMAT} or 2: not a reference file",
+            file=path, key="format")
+    return doc
+
+
+def _parse_json(path: str | Path) -> Any:
+    p = Path(path)
+    try:
+        text = p.read_bytes().decode("utf-8")
+    except OSError as exc:
+        raise ReferenceFileError(f"cannot read the file: {exc.strerror or exc}", file=p) from exc
+    except UnicodeDecodeError as exc:
+        raise NotAReferenceError(
+            f"not UTF-8 text (byte {exc.start}): not a reference file", file=p
+        ) from None
+    try:
+        doc = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise NotAReferenceError(
+            f"not JSON ({exc.msg} at line {exc.lineno}, column {exc.colno}): "
+            "not a reference file",
+            file=p,
+        ) from None
+    except RecursionError:
+        raise NotAReferenceError(
+            "not JSON (nested too deeply): not a reference file", file=p
+        ) from None
+    return doc
+
+
 def validate_reference(doc: Any, path: str | Path) -> dict[str, Any]:
     """Check the whole structure of a parsed reference file; returns it unchanged.
 
@@ -302,5 +341,6 @@ __all__ = [
     "ReferenceFileError",
     "check_layout_matches",
     "check_marker",
+    "load_json",
     "validate_reference",
 ]

@@ -63,7 +63,9 @@ from .reference_schema import (
     REF_QUANTITIES,
     NotAReferenceError,
     ReferenceFileError,
+    _parse_json,
     check_layout_matches,
+    load_json,
     validate_reference,
 )
 
@@ -171,44 +173,6 @@ def load_reference(path: str | Path) -> dict[str, Any]:
         ReferenceFileError: unreadable, or damaged (names the key path).
     """
     return validate_reference(_parse_json(path), Path(path))
-
-
-def load_json(path: str | Path) -> dict[str, Any]:
-    """A reference file's JSON object, any format (NotAReferenceError: not an object)."""
-    doc = _parse_json(path)
-    if not isinstance(doc, dict):
-        raise NotAReferenceError("the top level is not an object: not a reference file",
-                                 file=path)
-    if doc.get("format") not in (FORMAT, 2):
-        raise NotAReferenceError(
-            f"format is {doc.get('format')!r}, expected {FORMAT} or 2: not a reference file",
-            file=path, key="format")
-    return doc
-
-
-def _parse_json(path: str | Path) -> Any:
-    p = Path(path)
-    try:
-        text = p.read_bytes().decode("utf-8")
-    except OSError as exc:
-        raise ReferenceFileError(f"cannot read the file: {exc.strerror or exc}", file=p) from exc
-    except UnicodeDecodeError as exc:
-        raise NotAReferenceError(
-            f"not UTF-8 text (byte {exc.start}): not a reference file", file=p
-        ) from None
-    try:
-        doc = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise NotAReferenceError(
-            f"not JSON ({exc.msg} at line {exc.lineno}, column {exc.colno}): "
-            "not a reference file",
-            file=p,
-        ) from None
-    except RecursionError:
-        raise NotAReferenceError(
-            "not JSON (nested too deeply): not a reference file", file=p
-        ) from None
-    return doc
 
 
 # ------------------------------------------------------------------ computation --
