@@ -63,7 +63,9 @@ from .reference_schema import (
     REF_QUANTITIES,
     NotAReferenceError,
     ReferenceFileError,
+    _parse_json,
     check_layout_matches,
+    load_json,
     validate_reference,
 )
 
@@ -170,28 +172,7 @@ def load_reference(path: str | Path) -> dict[str, Any]:
         NotAReferenceError: not UTF-8, not JSON, or not a reference file at all.
         ReferenceFileError: unreadable, or damaged (names the key path).
     """
-    p = Path(path)
-    try:
-        text = p.read_bytes().decode("utf-8")
-    except OSError as exc:
-        raise ReferenceFileError(f"cannot read the file: {exc.strerror or exc}", file=p) from exc
-    except UnicodeDecodeError as exc:
-        raise NotAReferenceError(
-            f"not UTF-8 text (byte {exc.start}): not a reference file", file=p
-        ) from None
-    try:
-        doc = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise NotAReferenceError(
-            f"not JSON ({exc.msg} at line {exc.lineno}, column {exc.colno}): "
-            "not a reference file",
-            file=p,
-        ) from None
-    except RecursionError:
-        raise NotAReferenceError(
-            "not JSON (nested too deeply): not a reference file", file=p
-        ) from None
-    return validate_reference(doc, p)
+    return validate_reference(_parse_json(path), Path(path))
 
 
 # ------------------------------------------------------------------ computation --
@@ -494,6 +475,7 @@ __all__ = [
     "check_ours_against",
     "compare_values",
     "find_references_dir",
+    "load_json",
     "load_reference",
     "update",
     "verify",
