@@ -34,8 +34,8 @@ class CheckFailure(Exception):
 def _check_sources(
     sources: Sequence[RobotSource], samples: int, seed: int, engines: Sequence[str] | None
 ) -> list[RobotResult]:
-    """The results of ``sources``, one per robot."""
-    # lead: switch to mtr_dyn.check at merge
+    """The results of ``sources``, one per robot (the items check one robot each, on
+    the first of its items that runs)."""
     from mtr_dyn.validation import check_robot
 
     return [check_robot(s, samples, seed, True, engines) for s in sources]
@@ -69,9 +69,11 @@ def run_check(
     engines: Sequence[str] | None = None,
     seed: int = 0,
     floating_base: bool = False,
-) -> list[RobotResult]:
-    """What the fixture ``mtr_dyn_check`` returns: the check of every file, one result
-    per robot (URDF files first). A file that cannot be read raises its ModelError."""
+) -> Any:
+    """What the fixture ``mtr_dyn_check`` returns: :func:`mtr_dyn.check` of every file,
+    a :class:`~mtr_dyn.check_api.CheckResult` (``.robots``: one result per robot, URDF
+    files first; ``.status``, ``.to_json()``, ``.to_junit()``). A file that cannot be
+    read raises its ModelError."""
     def many(x: Any) -> list[Any]:
         return [] if x is None else [x] if isinstance(x, (str, Path)) else list(x)
 
@@ -79,7 +81,9 @@ def run_check(
     srcs += [mjcf_source(p) for p in many(mjcf)]
     if not srcs:
         raise MtrDynError("mtr_dyn_check: give urdf= or mjcf= (a path or a list of paths)")
-    return _check_sources(srcs, samples, seed, engines)
+    from mtr_dyn import check
+
+    return check(srcs, engines=engines, samples=samples, seed=seed)
 
 
 # ------------------------------------------------------------------ messages --
@@ -202,7 +206,6 @@ def _verify(directory: str, robot: str) -> tuple[int, str]:
     out = io.StringIO()
     with contextlib.redirect_stdout(out):
         report = references.verify(directory, [robot])
-    # lead: switch to the DriftReport at merge (verify returns it; drop the int path)
     if hasattr(report, "exit_code"):
         return int(report.exit_code), str(report.text())
     return int(report), out.getvalue()

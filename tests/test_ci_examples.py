@@ -9,8 +9,6 @@ schema that wanted a download fails the test. The hook runs as a user's would: t
 from __future__ import annotations
 
 import argparse
-import contextlib
-import io
 import os
 import re
 import shlex
@@ -152,22 +150,7 @@ def _run_lines(path: Path) -> list[str]:
     return [" ".join(line.split()) for line in lines if line]
 
 
-def _check_accepts(*argv: str) -> bool:
-    """Whether ``mtr-dyn check ARGV`` parses (argparse's complaint is swallowed)."""
-    try:
-        with contextlib.redirect_stderr(io.StringIO()):
-            cli.build_parser().parse_args(["check", *argv])
-    except SystemExit:
-        return False
-    return True
-
-
 @pytest.mark.parametrize("path", [WORKFLOW, GITLAB], ids=["github", "gitlab"])
-@pytest.mark.xfail(
-    not _check_accepts("--format", "github"),
-    reason="mtr-dyn check --format lands with issue 13's formats helper",
-    strict=True,
-)
 def test_ci_file_mtr_dyn_commands_parse(path: Path) -> None:
     """Every ``mtr-dyn`` command the example runs is one the CLI accepts."""
     commands = [c for c in _run_lines(path) if c.startswith("mtr-dyn ")]

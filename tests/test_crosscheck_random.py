@@ -116,6 +116,49 @@ DRAKE_SNAPPED_AXIS = RandomRobot(
     False,
 )
 
+# Found 5 (by Hypothesis, in a dev run after issue 12): an inertial rpy of 1.2e-7 rad on a
+# body MuJoCo's compiler marks 'sameframe' (mjSAMEFRAME_BODY): its kinematics use the body
+# axes as the inertia axes, M moves by 5e-10. The check names it (mujoco_sameframe, with
+# the angle) as it does the dropped com offset of found 3.
+MUJOCO_SAMEFRAME_ROTATION = RandomRobot(
+    """<?xml version="1.0"?>
+<robot name="random">
+  <link name="link0">
+    <inertial>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <mass value="1.0"/>
+      <inertia ixx="0.0625" ixy="0" ixz="0" iyy="0.0625" iyz="0" izz="0.0625"/>
+    </inertial>
+  </link>
+  <link name="link1">
+    <inertial>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <mass value="1.0"/>
+      <inertia ixx="0.0625" ixy="0" ixz="0" iyy="0.0625" iyz="0" izz="0.0625"/>
+    </inertial>
+  </link>
+  <link name="link2">
+    <inertial>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 1.192092896e-07 0.0"/>
+      <mass value="1.0"/>
+      <inertia ixx="0.078125" ixy="0" ixz="0" iyy="0.078125" iyz="0" izz="0.0625"/>
+    </inertial>
+  </link>
+  <joint name="joint1" type="fixed">
+    <parent link="link0"/>
+    <child link="link1"/>
+    <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+  </joint>
+  <joint name="joint2" type="fixed">
+    <parent link="link0"/>
+    <child link="link2"/>
+    <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+  </joint>
+</robot>
+""",
+    True,
+)
+
 
 def _max_examples() -> int:
     current = settings.get_current_profile_name()
@@ -131,6 +174,7 @@ def _max_examples() -> int:
 @example(ZERO_BY_SYMMETRY)
 @example(MUJOCO_SAMEFRAME)
 @example(DRAKE_SNAPPED_AXIS)
+@example(MUJOCO_SAMEFRAME_ROTATION)
 @given(random_urdf(max_bodies=MAX_BODIES, min_mass=MIN_MASS, max_mass=MAX_MASS))
 def test_random_robot_agrees(rr: RandomRobot) -> None:
     from mtr_dyn.validation import QUANTITIES, RobotSource, check_robot

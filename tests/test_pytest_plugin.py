@@ -275,7 +275,9 @@ def test_fixture_returns_the_results(pytester: pytest.Pytester) -> None:
     pytester.makepyfile(
         test_mine="""
 def test_arm(mtr_dyn_check):
-    (res,) = mtr_dyn_check(urdf="arm.urdf", samples=2, engines=["pinocchio"])
+    result = mtr_dyn_check(urdf="arm.urdf", samples=2, engines=["pinocchio"])
+    assert result.status == "agree" and "<testsuite" in result.to_junit()
+    (res,) = result.robots
     assert res.name == "arm" and res.status == "agree"
     assert {c.pair for c in res.comparisons} == {"mtr_dyn~pinocchio"}
 """

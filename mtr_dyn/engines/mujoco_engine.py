@@ -205,6 +205,26 @@ class MujocoRobot:
                 out[m.body(b).name] = np.array(m.body_ipos[b])
         return out
 
+    def sameframe_rotations(self) -> dict[str, float]:
+        """Bodies whose inertia rotation MuJoCo's kinematics ignores, with the angle (rad).
+
+        The same test as :meth:`sameframe_offsets`, for the rotation: a body marked
+        ``mjSAMEFRAME_BODY`` or ``mjSAMEFRAME_BODYROT`` gets the body's axes as its
+        inertia axes although ``body_iquat`` keeps a small rotation (found by the
+        random cross-check: an inertial ``rpy`` of 1.2e-7 rad is dropped, and M moves
+        by 5e-10 relative).
+        """
+        mujoco = require("mujoco")
+        m = self.model
+        rot_same = {int(mujoco.mjtSameFrame.mjSAMEFRAME_BODY),
+                    int(mujoco.mjtSameFrame.mjSAMEFRAME_BODYROT)}
+        out = {}
+        for b in range(1, m.nbody):
+            w = float(np.clip(abs(m.body_iquat[b][0]), 0.0, 1.0))
+            if int(m.body_sameframe[b]) in rot_same and w != 1.0:
+                out[m.body(b).name] = 2.0 * float(np.arccos(w))
+        return out
+
     def versions(self) -> dict[str, str]:
         """Versions of the engine and of numpy."""
         return {"mujoco": require("mujoco").__version__, "numpy": np.__version__}

@@ -174,6 +174,16 @@ def _check_robot(
                     "URDF gives (and body_ipos stores)",
                 )
             )
+        for link, angle in loaded["mujoco"].sameframe_rotations().items():
+            res.findings.append(
+                FindingRecord(
+                    "mujoco_sameframe",
+                    link,
+                    f"MuJoCo's compiler marked body {link!r} 'sameframe': its kinematics use "
+                    f"the body axes as inertia axes, dropping the rotation of {angle:.2e} rad "
+                    "that the URDF's inertial rpy gives (and body_iquat stores)",
+                )
+            )
     for name, engine in loaded.items():
         try:
             values[name] = evaluate.evaluate_engine(engine, links, q, v, a, tau)

@@ -151,7 +151,7 @@ def diagnose(
             causes.append("bodies whose models differ: " + ", ".join(bodies))
         if "mujoco" in names and sameframe:
             causes.append(
-                "MuJoCo drops the com offset of 'sameframe' bodies: "
+                "MuJoCo drops the com offset or inertia rotation of 'sameframe' bodies: "
                 + ", ".join(str(b) for b in sameframe)
             )
         odd_ours = the_vote is not None and the_vote["odd"] == "mtr_dyn"
