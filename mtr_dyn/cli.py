@@ -202,8 +202,15 @@ def _cmd_report(args: argparse.Namespace) -> int:
     from mtr_dyn.report import write_report
 
     out = check_output_folder(args.out, "--out")
+    if args.references is not None and not Path(args.references).is_dir():
+        raise MtrDynError(f"--references {args.references!r}: not a folder")
     _say_missing_engines(args.engines)
     doc, seconds = run_selected(args, sys.stdout if args.verbose else None)
+    if args.references is not None:
+        from mtr_dyn import references
+
+        drift = references.verify(args.references)
+        doc["references"] = {"dir": str(args.references), **drift.to_json()}
     if not args.no_faults:
         from mtr_dyn.validation.faults import run_fault_injection
 
@@ -420,6 +427,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     report.add_argument(
         "--verbose", action="store_true", help="print one line per robot as it finishes"
+    )
+    report.add_argument(
+        "--references",
+        metavar="DIR",
+        help="a references folder (mtr-dyn references update): verify it and link each "
+        "robot's row to its drift",
     )
     report.set_defaults(func=_cmd_report)
 

@@ -35,7 +35,16 @@ def _blocks(lang: str) -> list[str]:
 
 def test_readme_has_the_blocks_this_test_runs() -> None:
     assert _blocks("python") and _blocks("sh")
-    assert {kind for kind, _ in BLOCK.findall(README.read_text())} <= {"python", "sh", "text"}
+    assert {kind for kind, _ in BLOCK.findall(README.read_text())} <= {
+        "python", "sh", "text", "yaml"
+    }
+
+
+def test_ci_section_is_the_checked_one() -> None:
+    """The README's "Use it in your CI" is examples/ci/README_SECTION.md, whose workflow
+    and pre-commit snippets tests/test_ci_examples.py validates."""
+    section = (ROOT / "examples" / "ci" / "README_SECTION.md").read_text(encoding="utf-8")
+    assert section.strip() in README.read_text()
 
 
 @pytest.fixture

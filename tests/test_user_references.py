@@ -298,3 +298,25 @@ def test_builtin_references_verify_through_the_drift_report(capsys):
     refs = find_references_dir()
     code, report = _verify_json(refs, capsys, "--robot", "ur5")
     assert (code, report["robots"], report["drifts"]) == (0, ["ur5"], [])
+
+
+def test_report_links_each_robot_to_its_reference_drift(tmp_path, monkeypatch) -> None:
+    """``mtr-dyn report --references DIR``: the row of a robot whose frozen values moved
+    links to its drift, which names the body; an unchanged one says so."""
+    urdf, refs = _freeze(tmp_path)
+    out = tmp_path / "report"
+    monkeypatch.chdir(tmp_path)
+    args = ["report", "--urdf", str(urdf), "--samples", "2", "--no-faults", "--out", str(out),
+            "--references", str(refs)]
+    assert main(args) == 0
+    html = (out / "index.html").read_text(encoding="utf-8")
+    assert "ref ok" in html and 'id="reference-drift"' in html
+    link = _scale_one_inertia(urdf, EDITED_LINK_INDEX, 1.01)
+    body = _body_of_link(urdf, link)
+    assert main(args) == 0
+    html = (out / "index.html").read_text(encoding="utf-8")
+    doc = json.loads((out / "results.json").read_text(encoding="utf-8"))
+    assert doc["references"]["status"] == "changed"
+    assert any(d["where"] == body for d in doc["references"]["drifts"])
+    assert 'class="drift moved" href="#drift-0"' in html and body in html
+    assert main([*args[:-1], str(tmp_path / "nowhere")]) == 2

@@ -242,9 +242,34 @@ def render(doc: dict[str, Any], plot_agreeing: int = PLOT_AGREEING) -> str:
         plot_agreeing=max(plot_agreeing, 0),
         n_agree=len(ranked),
         plotted_agree=[robots[i]["name"] for i in ranked[: max(plot_agreeing, 0)]],
+        drift=drift_context(doc.get("references")),
         fault_injection=fault_rows(doc.get("fault_injection") or []),
         fault_references=fault_references(doc.get("fault_injection") or []),
     )
+
+
+def drift_context(refs: dict[str, Any] | None) -> dict[str, Any] | None:
+    """The reference-drift section (``report --references``): per verified robot its
+    anchor, whether anything moved, and the drifts; None without a references folder."""
+    if not refs:
+        return None
+    robots = list(refs.get("robots") or [])
+    drifts = list(refs.get("drifts") or [])
+    rows = [
+        {
+            "robot": name,
+            "anchor": f"drift-{i}",
+            "drifts": [d for d in drifts if d.get("robot") == name],
+        }
+        for i, name in enumerate(robots)
+    ]
+    return {
+        "dir": refs.get("dir", ""),
+        "status": refs.get("status", ""),
+        "errors": list(refs.get("errors") or []),
+        "rows": rows,
+        "anchors": {r["robot"]: r for r in rows},
+    }
 
 
 def write_report(
