@@ -10,6 +10,7 @@ joints are angles); ``v = [Rᵀ ṗ, ω]`` in the base frame, then joint rates.
 
 from .check_api import CheckResult, check
 from .configuration import neutral, random_configuration
+from .derivatives import gravity_derivatives
 from .dynamics import (
     bias_forces,
     christoffel,
@@ -103,6 +104,7 @@ __all__ = [
     "forward_kinematics",
     "from_dh",
     "geometric_jacobian",
+    "gravity_derivatives",
     "gravity_vector",
     "inertia_findings",
     "inverse_dynamics",

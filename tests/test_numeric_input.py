@@ -103,6 +103,9 @@ CALLS: dict[str, Call] = {
     "coriolis_matrix": Call(lambda r, q, qd: dyn.coriolis_matrix(r, q, qd), _pick("q", "qd"), S),
     "mass_matrix_rate": Call(lambda r, q, qd: dyn.mass_matrix_rate(r, q, qd), _pick("q", "qd"), S),
     "gravity_vector": Call(lambda r, q: dyn.gravity_vector(r, q), _pick("q"), S),
+    "gravity_derivatives": Call(
+        lambda r, q: mtr_dyn.gravity_derivatives(r, q), _pick("q"), S
+    ),
     "coriolis_forces": Call(lambda r, q, qd: dyn.coriolis_forces(r, q, qd), _pick("q", "qd"), S),
     "bias_forces": Call(lambda r, q, qd: dyn.bias_forces(r, q, qd), _pick("q", "qd"), S),
     "inverse_dynamics": Call(
