@@ -36,10 +36,12 @@ N/m (prismatic), with base rows and columns in the base frame (linear then angul
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 from numpy.typing import NDArray
 
-from .dynamics import BodyColumns, _chunks, body_columns
+from .dynamics import _chunks
 from .kinematics import forward_kinematics_batch
 from .model import Robot
 from .rotations import cross
@@ -48,40 +50,89 @@ from .state import configuration, result
 Array = NDArray[np.float64]
 
 
-def _body_gravity_derivatives(bc: BodyColumns, gravity: Array) -> Array:
-    """``−m (∂J_v/∂q)ᵀ g`` of one body over its columns: (B, n_b, n_b) ``[i, k]``."""
-    nb = bc.cols.size
-    order = np.arange(nb)
-    base = ~bc.is_joint
-    # Columns that all turn with each other: the base's six, a ball's three.
-    same = (base[:, None] & base[None, :]) | (
-        bc.ball[:, None] & bc.ball[None, :] & (bc.joint[:, None] == bc.joint[None, :])
+@dataclass(frozen=True)
+class _Columns:
+    """Per-robot constants: which v columns are in which body's support.
+
+    Attributes:
+        support: (nb, nv) ``support[b, i]``: column i moves body b (the base's six
+            columns move every body of a floating robot).
+        first: (nv, nv) ``first[k, i]``: the rule ``z_k × J_vi`` applies: k revolute
+            and an ancestor of (or equal to) column i, or in i's group.
+        second: (nv, nv) ``second[k, i]``: the rule ``z_i × J_vk`` applies: i revolute
+            and a strict ancestor of k, not in k's group.
+        revolute: (nv,) True where the column rotates (base ω, revolute, ball).
+    """
+
+    support: Array
+    first: Array
+    second: Array
+    revolute: Array
+
+
+def _columns(robot: Robot) -> _Columns:
+    n, nb, off = robot.nv, len(robot.bodies), robot.base_nv
+    support = np.zeros((nb, n), dtype=bool)
+    support[:, :off] = True
+    for b in range(nb):
+        support[b, list(robot.support_dofs(b))] = True
+    body = np.zeros(n, dtype=int)  # the body each column moves first (base: the root)
+    group = np.full(n, -1, dtype=int)  # columns that all turn with each other
+    revolute = np.zeros(n, dtype=bool)
+    revolute[3:off] = True
+    group[:off] = 0
+    for d, j in enumerate(robot.dof_joint()):
+        joint = robot.joints[j]
+        body[off + d] = joint.child
+        revolute[off + d] = joint.is_revolute
+        if joint.is_ball:
+            group[off + d] = 1 + j
+    # ancestor[k, i]: column k is in the support of column i's body.
+    ancestor = support[body].T
+    same = (group[:, None] == group[None, :]) & (group[:, None] >= 0)
+    order = np.arange(n)
+    first = ancestor & ((order[:, None] <= order[None, :]) | same) & revolute[:, None]
+    second = ancestor.T & (order[None, :] < order[:, None]) & revolute[None, :] & ~same
+    return _Columns(support, first, second, revolute)
+
+
+def _gravity_derivatives_chunk(robot: Robot, cols: _Columns, qb: Array) -> Array:
+    """``G[b, i, k] = −gᵀ Σ_bodies m (∂J_vi/∂q_k)``, summed per column over subtrees.
+
+    ``A_i = Σ_{bodies moved by i} m J_vi`` = ``z_i × (h_i − M_i o_i)`` (revolute) or
+    ``M_i z_i`` (prismatic), with ``M_i``, ``h_i`` the mass and first mass moment
+    of the bodies column i moves; then ``gᵀ ∂A_i/∂q_k`` is ``gᵀ (z_k × A_i)`` (first
+    rule) or ``gᵀ (z_i × A_k)`` (second rule, the bodies moved by k).
+    """
+    kin = forward_kinematics_batch(robot, qb)
+    B, n, off = qb.shape[0], robot.nv, robot.base_nv
+    mass = np.array([b.mass for b in robot.bodies])
+    weights = cols.support * mass[:, None]  # (nb, nv)
+    M = weights.sum(axis=0)  # (nv,)
+    h = np.einsum("ni,bnc->bic", weights, kin.com)  # (B, nv, 3)
+    z = np.empty((B, n, 3))
+    o = np.zeros((B, n, 3))
+    if robot.floating_base:
+        z[:, 0:3] = np.swapaxes(kin.R[:, 0], 1, 2)  # column a is R e_a
+        z[:, 3:6] = z[:, 0:3]
+        o[:, 3:6] = kin.p[:, 0][:, None, :]
+    z[:, off:] = kin.z
+    o[:, off:] = kin.o
+    A = np.where(
+        cols.revolute[None, :, None], cross(z, h - M[None, :, None] * o), M[None, :, None] * z
     )
-    k_le_i = ((order[:, None] <= order[None, :]) | same) & bc.revolute[:, None]
-    i_lt_k = (order[None, :] < order[:, None]) & bc.revolute[None, :] & ~same
-    # gX[k, i] = gᵀ (z_k × J_vi) = z_k · (J_vi × g)
-    W = cross(bc.Jv, np.broadcast_to(gravity, bc.Jv.shape))
-    gX = np.einsum("bkc,bic->bki", bc.axes, W)
-    # gᵀ ∂J_vi/∂q_k, indexed [k, i]
-    dP = k_le_i[None] * gX + i_lt_k[None] * np.swapaxes(gX, 1, 2)
-    return -bc.mass * np.swapaxes(dP, 1, 2)
+    gravity = np.broadcast_to(np.asarray(robot.gravity, dtype=float), A.shape)
+    gX = np.einsum("bkc,bic->bki", z, cross(A, gravity))  # gᵀ (z_k × A_i)
+    dP = cols.first * gX + cols.second * np.swapaxes(gX, 1, 2)  # [k, i]
+    return -np.swapaxes(dP, 1, 2)
 
 
 def _gravity_derivatives_batch(robot: Robot, qb: Array) -> Array:
-    n = robot.nv
-    gravity = np.asarray(robot.gravity, dtype=float)
-    parts = []
-    # Work per state: ~10 (n_b, n_b, 3) arrays per body, n_b ≤ nv.
-    per_state = 8 * 30 * n * n * max(len(robot.bodies), 1)
-    for s in _chunks(qb.shape[0], per_state):
-        B = qb[s].shape[0]
-        G = np.zeros((B, n, n))
-        for bc in body_columns(robot, forward_kinematics_batch(robot, qb[s])):
-            if bc.cols.size == 0 or bc.mass == 0.0:
-                continue
-            cols = bc.cols
-            G[:, cols[:, None], cols[None, :]] += _body_gravity_derivatives(bc, gravity)
-        parts.append(G)
+    cols = _columns(robot)
+    per_state = 8 * 10 * robot.nv * (robot.nv + len(robot.bodies))
+    parts = [
+        _gravity_derivatives_chunk(robot, cols, qb[s]) for s in _chunks(qb.shape[0], per_state)
+    ]
     return np.concatenate(parts, axis=0)
 
 
