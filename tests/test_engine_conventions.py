@@ -11,6 +11,8 @@ import functools
 
 import numpy as np
 import pytest
+from _adapter_calls import QUANTITIES
+from _adapter_calls import rel as _rel
 
 from mtr_dyn.engines import EngineRefused
 from mtr_dyn.engines import conventions as cv
@@ -62,22 +64,8 @@ def _state(n_q: int, n_v: int, floating: bool, seed: int):
     return q, rng.normal(size=n_v), rng.normal(size=n_v), rng.normal(size=n_v)
 
 
-def _rel(x, ref) -> float:
-    x, ref = np.atleast_1d(np.asarray(x, float)), np.atleast_1d(np.asarray(ref, float))
-    return float(np.linalg.norm(x - ref) / max(np.linalg.norm(ref), 1e-300))
 
 
-QUANTITIES = {
-    "mass_matrix": lambda e, q, v, a, t, link: e.mass_matrix(q),
-    "bias_forces": lambda e, q, v, a, t, link: e.bias_forces(q, v),
-    "gravity": lambda e, q, v, a, t, link: e.gravity(q),
-    "coriolis": lambda e, q, v, a, t, link: e.coriolis(q, v),
-    "inverse_dynamics": lambda e, q, v, a, t, link: e.inverse_dynamics(q, v, a),
-    "forward_dynamics": lambda e, q, v, a, t, link: e.forward_dynamics(q, v, t),
-    "jacobian": lambda e, q, v, a, t, link: e.jacobian(q, link),
-    "kinetic_energy": lambda e, q, v, a, t, link: e.kinetic_energy(q, v),
-    "potential_energy": lambda e, q, v, a, t, link: e.potential_energy(q),
-}
 
 
 # --------------------------------------------------------------------------------------

@@ -136,22 +136,17 @@ def _drake_urdf(req: LoadRequest, **extra: Any) -> Any:
     """Drake from the URDF. With ``fix_inertias`` the URDF's own inertias are written
     into Drake's context where its parser replaced them (``raw_inertias``: as for
     MuJoCo, the engines then compare one model); each replacement is a finding."""
-    import inspect
+    from ..engines.drake_engine import load_drake
 
-    from ..engines import drake_engine
-
-    load = drake_engine.load_drake
-    kwargs = {**_urdf_kwargs(req), **extra}
-    raw = "raw_inertias" in inspect.signature(load).parameters
-    if raw:
-        kwargs["raw_inertias"] = req.fix_inertias
-    engine = load(req.src.urdf_path, **kwargs)
-    changes = getattr(engine, "inertia_changes", None) or {}
+    engine = load_drake(
+        req.src.urdf_path, **_urdf_kwargs(req), **extra, raw_inertias=req.fix_inertias
+    )
+    changes = engine.inertia_changes
     for link, change in changes.items():
         req.res.findings.append(
             FindingRecord("drake_importer_changed", link, _describe_drake_change(change))
         )
-    for joint, tilt in (getattr(engine, "snapped_axes", None) or {}).items():
+    for joint, tilt in engine.snapped_axes.items():
         req.res.findings.append(
             FindingRecord(
                 "drake_axis_snapped",
@@ -161,7 +156,7 @@ def _drake_urdf(req: LoadRequest, **extra: Any) -> Any:
                 "exactly 1.0): its values differ from the others' by about that, relative",
             )
         )
-    if changes and raw and req.fix_inertias:
+    if changes and req.fix_inertias:
         req.res.findings.append(
             FindingRecord(
                 "drake_raw_inertias",

@@ -46,20 +46,13 @@ def _pinocchio_mjcf(req: LoadRequest) -> Any:
     raise EngineAbsent(f"not compared: {text}")
 
 
-def _drake_reader(name: str, what: str) -> Any:
-    """``drake_engine.<name>``, or EngineAbsent when this adapter has no such reader."""
-    from ..engines import drake_engine
-
-    reader = getattr(drake_engine, name, None)
-    if reader is None:
-        raise EngineAbsent(f"this mtr_dyn's Drake adapter reads no {what} ({name} missing)")
-    return reader
-
-
 def _drake_mjcf(req: LoadRequest) -> Any:
     assert req.robot is not None
-    load = _drake_reader("load_drake_mjcf", "MJCF")
-    req.extras["drake_mjcf"] = load(req.src.urdf_path, joint_names=req.robot.joint_names)
+    from ..engines.drake_engine import load_drake_mjcf
+
+    req.extras["drake_mjcf"] = load_drake_mjcf(
+        req.src.urdf_path, joint_names=req.robot.joint_names
+    )
     return req.extras["drake_mjcf"]
 
 
@@ -128,4 +121,6 @@ def _idyntree_sdf(req: LoadRequest) -> Any:
 
 
 def _drake_sdf(req: LoadRequest) -> Any:
-    return _drake_reader("load_drake_sdf", "SDF")(req.src.urdf_path)
+    from ..engines.drake_engine import load_drake_sdf
+
+    return load_drake_sdf(req.src.urdf_path)
