@@ -26,6 +26,9 @@ def check_worker(args: Task) -> dict[str, Any]:
 
 #: How often (s) the pool's waiting loop looks at the interrupt flag.
 POLL_SECONDS = 0.1
+#: How long (s) an interrupted run waits for the pool's manager thread to see EOF
+#: and end; it ends in milliseconds once the workers are dead and our pipe end shut.
+MANAGER_JOIN_SECONDS = 10.0
 
 
 def run_checks(
@@ -139,16 +142,18 @@ def _ignore_sigint() -> None:
 def _stop_pool(pool: Any) -> None:
     """Cancel what has not started, end the running workers, and wait for them.
 
-    A guard, not a measured cause: a worker ended while it sends a result (a robot's
-    result is hundreds of kB, several pipe buffers) would leave a partial message in
-    the result pipe, and the executor's manager thread would wait in ``recv`` for
-    bytes that never come, since this process holds the pipe's write end too; then
-    ``shutdown(wait=True)``, or the interpreter's exit that joins the thread, hangs.
-    Closing our write end once the workers are dead turns such a message into EOF,
-    which the thread handles as a broken pool. (One CI run stayed "still running 30 s
-    after SIGINT"; it did not reproduce in 30 attempts here, loaded or not.)
+    A worker ended while it sends a result (a robot's result is hundreds of kB,
+    several pipe buffers) leaves a partial message in the result pipe. The executor's
+    manager thread then waits in ``recv`` for bytes that never come, since this
+    process holds the pipe's write end too, and the interpreter's exit, which joins
+    that thread, hangs (seen twice in CI: the stacks showed the thread in ``recv``).
+    Closing our write end once the workers are dead turns the partial message into
+    EOF, which the thread handles as a broken pool. The pool's own references are
+    taken first: ``shutdown`` drops them (``_result_queue`` becomes None).
     """
-    processes = list(getattr(pool, "_processes", {}).values())
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    result_queue = getattr(pool, "_result_queue", None)
+    manager = getattr(pool, "_executor_manager_thread", None)
     pool.shutdown(wait=False, cancel_futures=True)
     for proc in processes:
         proc.terminate()
@@ -157,10 +162,11 @@ def _stop_pool(pool: Any) -> None:
         if proc.is_alive():
             proc.kill()
             proc.join(timeout=5)
-    writer = getattr(getattr(pool, "_result_queue", None), "_writer", None)
-    if writer is not None:
+    writer = getattr(result_queue, "_writer", None)
+    if writer is not None and not writer.closed:
         writer.close()
-    pool.shutdown(wait=True)
+    if manager is not None:
+        manager.join(timeout=MANAGER_JOIN_SECONDS)
 
 
 def _worker_isolated(task: Task, ctx: Any) -> dict[str, Any]:
