@@ -35,6 +35,14 @@ class EngineRefused(EngineError):
         super().__init__(f"{engine} refused {self.path}: {engine_message}")
 
 
+class QuantityUnavailable(EngineError):
+    """An engine cannot give one quantity for this model (the others still compare).
+
+    The message is the reason in words, shown in the report's "not compared" list,
+    e.g. "iDynTree has no derivatives of the dynamics".
+    """
+
+
 def load_pinocchio(*args, **kwargs):
     """Build a :class:`~mtr_dyn.engines.pinocchio_engine.PinocchioRobot`; see there."""
     from mtr_dyn.engines.pinocchio_engine import load_pinocchio as _load
@@ -83,6 +91,7 @@ __all__ = [
     "EngineError",
     "EngineRefused",
     "EngineUnavailable",
+    "QuantityUnavailable",
     "load_drake",
     "load_idyntree",
     "load_mujoco",
