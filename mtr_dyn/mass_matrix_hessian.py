@@ -115,9 +115,9 @@ def _body_second_derivatives(bc: BodyColumns, kk: Array, F: Array, S: Array) -> 
     # First derivatives along X_l (l in kk), of every column i: (B, nl, nb, 3).
     dz = Ff[None, :, :, None] * cross(zk[:, :, None], z[:, None])
     dJw = Ff[None, :, :, None] * cross(zk[:, :, None], Jw[:, None])
-    dJv = Ff[None, :, :, None] * cross(zk[:, :, None], Jv[:, None]) + Sf[
-        None, :, :, None
-    ] * cross(z[:, None], Jvk[:, :, None])
+    dJv = Ff[None, :, :, None] * cross(zk[:, :, None], Jv[:, None]) + Sf[None, :, :, None] * cross(
+        z[:, None], Jvk[:, :, None]
+    )
     dI = rev[None, :, None, None] * _commute(zk, Iw[:, None])  # (B, nl, 3, 3)
     dz_k, dJv_k = dz[:, :, kk], dJv[:, :, kk]  # [b, l, k]: ∂_l z_k, ∂_l J_vk
     # Second derivatives [b, k, l, i] = X_l of the first-derivative rule of (k, i).
@@ -159,8 +159,13 @@ def _second_derivatives(robot: Robot, columns: list[BodyColumns], B: int) -> Arr
         kk, F, S = _masks(bc)
         t = _body_second_derivatives(bc, kk, F, S)
         c, ck = bc.cols, bc.cols[kk]
-        out[:, ck[:, None, None, None], ck[None, :, None, None], c[None, None, :, None],
-            c[None, None, None, :]] += t
+        out[
+            :,
+            ck[:, None, None, None],
+            ck[None, :, None, None],
+            c[None, None, :, None],
+            c[None, None, None, :],
+        ] += t
     return out
 
 
