@@ -255,3 +255,43 @@ def test_refuses_a_result_that_would_not_fit() -> None:
     ):
         with pytest.raises(StateError, match=message):
             f(robot, *args)
+
+
+# ---------------------------------------------------------------- Pinocchio --
+# Pinocchio's computeRNEADerivatives at q̈ = 0 is ∂(C q̇ + g)/∂(q, q̇) (tangent space,
+# its v order; free flyer: base-frame linear then angular, as ours), so the Coriolis
+# parts are ``dtau_dq − computeGeneralizedGravityDerivatives`` and ``dtau_dv``, mapped
+# by ours_from_pin_matrix. Two exact algorithms (O(1) numbers, ≤ 40 bodies): round-off
+# ~1e-13 relative to the Coriolis scale; a wrong term is O(1).
+PIN_RTOL = 1e-10
+PIN_ROBOTS = ("panda", "ur5", "solo12", "talos")
+
+
+@pytest.mark.engines
+@pytest.mark.parametrize("name", PIN_ROBOTS)
+def test_coriolis_derivatives_agree_with_pinocchio(name: str) -> None:
+    import pinocchio as pin
+    from test_gravity_derivatives import _engine
+
+    from mtr_dyn.engines import conventions as cv
+
+    robot, p = _engine(name)
+    rng = np.random.default_rng(14)
+    worst_q = worst_v = 0.0
+    for _ in range(2):
+        q = random_configuration(robot, rng)
+        v = rng.uniform(-2.0, 2.0, robot.nv)
+        qp, vp, zero = p._q(q), p._v(v), np.zeros(robot.nv)
+        dq, dv, _ = pin.computeRNEADerivatives(p.model, p.data, qp, vp, zero)
+        dq, dv = np.array(dq), np.array(dv)
+        dg = np.array(pin.computeGeneralizedGravityDerivatives(p.model, p.data, qp))
+        pin_q = cv.ours_from_pin_matrix(dq - dg, p.layout)
+        pin_v = cv.ours_from_pin_matrix(dv, p.layout)
+        scale = _scale_c(robot, v)
+        worst_q = max(worst_q, rel_err(coriolis_force_derivatives(robot, q, v), pin_q, scale))
+        worst_v = max(
+            worst_v, rel_err(coriolis_force_velocity_derivatives(robot, q, v), pin_v, scale)
+        )
+    record(f"d(Cqd)/dq vs Pinocchio {name}", worst_q, PIN_RTOL)
+    record(f"d(Cqd)/dqd vs Pinocchio {name}", worst_v, PIN_RTOL)
+    assert worst_q <= PIN_RTOL and worst_v <= PIN_RTOL
