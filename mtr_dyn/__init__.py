@@ -10,7 +10,12 @@ joints are angles); ``v = [Rᵀ ṗ, ω]`` in the base frame, then joint rates.
 
 from .check_api import CheckResult, check
 from .configuration import neutral, random_configuration
-from .derivatives import gravity_derivatives
+from .derivatives import (
+    forward_dynamics_derivatives,
+    gravity_derivatives,
+    inverse_dynamics_derivative_terms,
+    inverse_dynamics_derivatives,
+)
 from .dynamics import (
     bias_forces,
     christoffel,
@@ -101,6 +106,7 @@ __all__ = [
     "damped_pinv",
     "elbow_determinant",
     "forward_dynamics",
+    "forward_dynamics_derivatives",
     "forward_kinematics",
     "from_dh",
     "geometric_jacobian",
@@ -108,6 +114,8 @@ __all__ = [
     "gravity_vector",
     "inertia_findings",
     "inverse_dynamics",
+    "inverse_dynamics_derivative_terms",
+    "inverse_dynamics_derivatives",
     "joint_torques_from_wrench",
     "kinetic_energy",
     "link_jacobians",

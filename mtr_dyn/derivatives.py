@@ -1,5 +1,16 @@
 """Exact derivatives of the dynamics, from the lecture's quantities (issue 14).
 
+* :func:`gravity_derivatives`: ∂g/∂q by the column rules (below).
+* :func:`inverse_dynamics_derivatives`: ∂τ/∂q and ∂τ/∂q̇ of ``τ = D q̈ + C q̇ + g``,
+  by differentiating the Jacobian columns as rigid motions
+  (:mod:`mtr_dyn.spatial_derivatives` derives it); its three terms
+  ``∂D/∂q · q̈ + ∂(C q̇)/∂q + ∂g/∂q`` come apart by
+  :func:`inverse_dynamics_derivative_terms`.
+* :func:`forward_dynamics_derivatives`: from ``D(q) q̈ + h(q, q̇) = τ`` at the forward
+  dynamics' q̈, ``∂q̈/∂q = −D⁻¹ ∂τ/∂q``, ``∂q̈/∂q̇ = −D⁻¹ ∂τ/∂q̇``, ``∂q̈/∂τ = D⁻¹``.
+
+No finite differences anywhere in the library.
+
 Gravity: ``g(q) = ∂P/∂q = −Σ_i m_i J_vciᵀ g`` (:func:`mtr_dyn.dynamics.gravity_vector`),
 so ``∂g/∂q_k = −Σ_i m_i (∂J_vci/∂q_k)ᵀ g`` with ``g`` the world gravity vector
 (m/s²) and the com Jacobian columns ``J_vci`` in the world frame. The column
@@ -41,11 +52,13 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from . import dynamics as dyn
 from .dynamics import _chunks
 from .kinematics import forward_kinematics_batch
 from .model import Robot
 from .rotations import cross
-from .state import configuration, result
+from .spatial_derivatives import inverse_dynamics_derivatives_batch
+from .state import configuration, matching, result
 
 Array = NDArray[np.float64]
 
@@ -145,6 +158,108 @@ def gravity_derivatives(robot: Robot, q: object) -> Array:
     ``computeGeneralizedGravityDerivatives``; base rows and columns in the base frame.
     """
     qb, single = configuration(robot, q)
-    return result(
-        _gravity_derivatives_batch(robot, qb), single, "gravity_derivatives", robot, q=qb
+    return result(_gravity_derivatives_batch(robot, qb), single, "gravity_derivatives", robot, q=qb)
+
+
+def _per_state_bytes(robot: Robot) -> int:
+    """Work memory of one state in the recursion: ~12 (nb, nv, 6) arrays."""
+    return 8 * 12 * 6 * robot.nv * (len(robot.bodies) + robot.nv)
+
+
+def _id_derivatives_batch(
+    robot: Robot, qb: Array, vb: Array, ab: Array, gravity: bool = True
+) -> tuple[Array, Array]:
+    dq = np.empty((qb.shape[0], robot.nv, robot.nv))
+    dv = np.empty_like(dq)
+    for s in _chunks(qb.shape[0], _per_state_bytes(robot)):
+        dq[s], dv[s] = inverse_dynamics_derivatives_batch(
+            robot, qb[s], vb[s], ab[s], gravity=gravity
+        )
+    return dq, dv
+
+
+def inverse_dynamics_derivatives(
+    robot: Robot, q: object, qd: object, qdd: object
+) -> tuple[Array, Array]:
+    """``(∂τ/∂q, ∂τ/∂q̇)`` of ``τ = D(q) q̈ + C(q, q̇) q̇ + g(q)``, each (nv, nv) or
+    (B, nv, nv), ``[i, k] = ∂τ_i/∂x_k``; exact.
+
+    ``∂τ/∂q = ∂D/∂q · q̈ + ∂(C q̇)/∂q + ∂g/∂q`` [N m/rad, N/m, ...] and
+    ``∂τ/∂q̇ = ∂(C q̇)/∂q̇`` (= 2C on a fixed base with 1-dof joints) [N m s/rad, N s/m].
+    Floating base and ball joints: column k is the tangent-space derivative along
+    ``integrate(q, ε e_k)``, as Pinocchio's ``computeRNEADerivatives``; base rows and
+    columns in the base frame (linear then angular), as v.
+    """
+    qb, single = configuration(robot, q)
+    vb = matching(robot, qd, qb.shape[0], "qd")
+    ab = matching(robot, qdd, qb.shape[0], "qdd")
+    dq, dv = _id_derivatives_batch(robot, qb, vb, ab)
+    inputs = {"q": qb, "qd": vb, "qdd": ab}
+    return (
+        result(dq, single, "inverse_dynamics_derivatives", robot, **inputs),
+        result(dv, single, "inverse_dynamics_derivatives", robot, **inputs),
+    )
+
+
+def inverse_dynamics_derivative_terms(
+    robot: Robot, q: object, qd: object, qdd: object
+) -> tuple[Array, Array, Array]:
+    """The three terms of ``∂τ/∂q``: ``(∂D/∂q · q̈, ∂(C q̇)/∂q, ∂g/∂q)``, each (nv, nv)
+    or batched, ``[i, k]``; they sum to :func:`inverse_dynamics_derivatives`' first
+    output (τ is linear in q̈ and in gravity, quadratic in q̇: each term is the
+    derivative with the other inputs zero). ``(∂D/∂q · q̈)[i, k] = Σ_j ∂D_ij/∂q_k q̈_j``.
+    """
+    qb, single = configuration(robot, q)
+    vb = matching(robot, qd, qb.shape[0], "qd")
+    ab = matching(robot, qdd, qb.shape[0], "qdd")
+    zero = np.zeros_like(vb)
+    inputs = {"q": qb, "qd": vb, "qdd": ab}
+    terms = (
+        _id_derivatives_batch(robot, qb, zero, ab, gravity=False)[0],
+        _id_derivatives_batch(robot, qb, vb, zero, gravity=False)[0],
+        _gravity_derivatives_batch(robot, qb),
+    )
+    return tuple(  # type: ignore[return-value]
+        result(t, single, "inverse_dynamics_derivative_terms", robot, **inputs) for t in terms
+    )
+
+
+def forward_dynamics_derivatives(
+    robot: Robot, q: object, qd: object, tau: object
+) -> tuple[Array, Array, Array]:
+    """``(∂q̈/∂q, ∂q̈/∂q̇, ∂q̈/∂τ)`` of ``q̈ = D⁻¹ (τ − C q̇ − g)``, each (nv, nv) or batched.
+
+    Differentiating ``D(q) q̈ + C q̇ + g = τ`` at the forward dynamics' own q̈:
+    ``∂q̈/∂q = −D⁻¹ ∂τ/∂q``, ``∂q̈/∂q̇ = −D⁻¹ ∂τ/∂q̇``, ``∂q̈/∂τ = D⁻¹``, with ∂τ from
+    :func:`inverse_dynamics_derivatives` (same tangent space and frames). Units: 1/s²,
+    1/s, and the inverse of D's (1/(kg m²), 1/kg).
+
+    Raises:
+        SingularMassMatrixError: D is not positive definite (as :func:`forward_dynamics`).
+    """
+    qb, single = configuration(robot, q)
+    vb = matching(robot, qd, qb.shape[0], "qd")
+    tb = matching(robot, tau, qb.shape[0], "tau")
+    qdd = dyn.forward_dynamics(robot, qb, vb, tb)
+    dq, dv = _id_derivatives_batch(robot, qb, vb, qdd)
+    D = dyn._mass_matrix_batch(robot, qb)
+    try:
+        L = np.linalg.cholesky(D)
+    except np.linalg.LinAlgError:
+        raise dyn._singular_mass_matrix(robot, D) from None
+    n = robot.nv
+    rhs = np.concatenate([-dq, -dv, np.broadcast_to(np.eye(n), D.shape)], axis=-1)
+    # D⁻¹ rhs by the Cholesky factor: two triangular solves (numpy has no batched
+    # triangular solver; solve on L is the same O(n³)).
+    x = np.linalg.solve(np.swapaxes(L, -1, -2), np.linalg.solve(L, rhs))
+    inputs = {"q": qb, "qd": vb, "tau": tb}
+    return tuple(  # type: ignore[return-value]
+        result(
+            np.ascontiguousarray(x[..., i * n : (i + 1) * n]),
+            single,
+            "forward_dynamics_derivatives",
+            robot,
+            **inputs,
+        )
+        for i in range(3)
     )
