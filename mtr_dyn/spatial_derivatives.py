@@ -63,6 +63,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from . import fastpath
 from .kinematics import forward_kinematics_batch
 from .model import Robot
 from .rotations import cross, skew
@@ -186,22 +187,54 @@ def _apply(I: Array, x: Array) -> Array:
 
 
 def inverse_dynamics_derivatives_batch(
-    robot: Robot, q: Array, v: Array, a: Array, *, gravity: bool = True
+    robot: Robot, q: Array, v: Array, a: Array, *, gravity: bool = True, numba: bool | None = None
 ) -> tuple[Array, Array]:
     """``(∂τ/∂q, ∂τ/∂q̇)`` (B, nv, nv) each, ``[i, l] = ∂τ_i/∂x_l`` (module docstring).
 
     ``gravity=False`` drops ``A_g``: with ``v = 0`` that leaves ``∂D/∂q · q̈``, with
-    ``a = 0`` ``∂(C q̇)/∂q`` (the split of the module docstring).
+    ``a = 0`` ``∂(C q̇)/∂q`` (the split of the module docstring). ``numba``: as the
+    chunk functions of :mod:`mtr_dyn.fastpath` (None: the compiled loop of
+    :mod:`mtr_dyn._numba_derivatives` when numba imports and the robot has no ball
+    joint; the numpy path is the reference the tests hold it to).
     """
+    if fastpath._kernel_path(robot, numba):
+        return _compiled(robot, q, v, a, gravity)
+    return _numpy_batch(robot, q, v, a, gravity)
+
+
+def _gravity_acceleration(robot: Robot, gravity: bool) -> Array:
+    """``A_g = (0, −g)`` (or 0): gravity as an upward acceleration of the world."""
+    Ag = np.zeros(6)
+    if gravity:
+        Ag[3:] = -np.asarray(robot.gravity, dtype=float)
+    return Ag
+
+
+def _compiled(robot: Robot, q: Array, v: Array, a: Array, gravity: bool) -> tuple[Array, Array]:
+    from . import _numba_derivatives as kernels
+
+    pk, tree = fastpath.packed(robot), _tree(robot)
+    B, n = q.shape[0], robot.nv
+    dq = np.empty((B, n, n))
+    dv = np.empty((B, n, n))
+    c = np.ascontiguousarray
+    kernels.rnea_derivatives_batch(
+        c(q, dtype=float), c(v, dtype=float), c(a, dtype=float),
+        _gravity_acceleration(robot, gravity), pk.floating, pk.jpar, pk.jrev, pk.jC, pk.jp,
+        pk.jPa, pk.jaxis, pk.mass, pk.com, pk.inertia, tree.parent, tree.carrier,
+        tree.before, pk.sup, pk.nsup, pk.col_rev, dq, dv,
+    )  # fmt: skip
+    return dq, dv
+
+
+def _numpy_batch(robot: Robot, q: Array, v: Array, a: Array, gravity: bool) -> tuple[Array, Array]:
     kin = forward_kinematics_batch(robot, q)
     tree = _tree(robot)
     B, n, nb = q.shape[0], robot.nv, len(robot.bodies)
     S = _columns(robot, kin)  # (B, n, 6)
     I = _inertias(robot, kin)  # (B, nb, 6, 6)
     # Forward pass: body twists and accelerations (A includes gravity as A_g).
-    Ag = np.zeros(6)
-    if gravity:
-        Ag[3:] = -np.asarray(robot.gravity, dtype=float)
+    Ag = _gravity_acceleration(robot, gravity)
     V = np.zeros((B, nb + 1, 6))  # index nb is the world (V = 0, A = A_g)
     A = np.zeros((B, nb + 1, 6))
     A[:, nb] = Ag

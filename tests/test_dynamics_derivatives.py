@@ -296,3 +296,24 @@ def test_bad_input_names_the_argument() -> None:
         mtr_dyn.inverse_dynamics_derivatives(robot, np.zeros(2), np.zeros(2), np.zeros(3))
     with pytest.raises(mtr_dyn.StateError, match="tau"):
         mtr_dyn.forward_dynamics_derivatives(robot, np.zeros(2), np.zeros(2), [np.nan, 0.0])
+
+
+# ------------------------------------------------------------- compiled loop --
+# The compiled loop and the numpy path sum the same terms in another order: their
+# difference is round-off, ~nb · 10 eps of the torque scale.
+PATHS_RTOL = 1e-12
+
+
+@given(_cases(floating_base=None))
+def test_the_compiled_loop_equals_the_numpy_path(case: tuple) -> None:
+    pytest.importorskip("numba")
+    from mtr_dyn.spatial_derivatives import inverse_dynamics_derivatives_batch
+
+    robot, q, v, a = case
+    args = (robot, q[None], v[None], a[None])
+    compiled = inverse_dynamics_derivatives_batch(*args, numba=True)
+    reference = inverse_dynamics_derivatives_batch(*args, numba=False)
+    s = _scale(robot, v, a)
+    err = max(rel_err(x, y, s) for x, y in zip(compiled, reference, strict=True))
+    record("dtau compiled loop vs numpy path", err, PATHS_RTOL)
+    assert err <= PATHS_RTOL
