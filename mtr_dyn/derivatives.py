@@ -240,26 +240,15 @@ def forward_dynamics_derivatives(
     qb, single = configuration(robot, q)
     vb = matching(robot, qd, qb.shape[0], "qd")
     tb = matching(robot, tau, qb.shape[0], "tau")
-    qdd = dyn.forward_dynamics(robot, qb, vb, tb)
+    qdd = dyn.forward_dynamics(robot, qb, vb, tb)  # raises if D is singular
     dq, dv = _id_derivatives_batch(robot, qb, vb, qdd)
-    D = dyn._mass_matrix_batch(robot, qb)
-    try:
-        L = np.linalg.cholesky(D)
-    except np.linalg.LinAlgError:
-        raise dyn._singular_mass_matrix(robot, D) from None
-    n = robot.nv
-    rhs = np.concatenate([-dq, -dv, np.broadcast_to(np.eye(n), D.shape)], axis=-1)
-    # D⁻¹ rhs by the Cholesky factor: two triangular solves (numpy has no batched
-    # triangular solver; solve on L is the same O(n³)).
-    x = np.linalg.solve(np.swapaxes(L, -1, -2), np.linalg.solve(L, rhs))
+    # D⁻¹ once (D is SPD: forward_dynamics' Cholesky succeeded), then two batched
+    # products; symmetrised, since the inverse of a symmetric matrix is symmetric
+    # and LU's round-off is not.
+    Dinv = np.linalg.inv(dyn._mass_matrix_batch(robot, qb))
+    Dinv = 0.5 * (Dinv + np.swapaxes(Dinv, -1, -2))
     inputs = {"q": qb, "qd": vb, "tau": tb}
+    parts = (-(Dinv @ dq), -(Dinv @ dv), Dinv)
     return tuple(  # type: ignore[return-value]
-        result(
-            np.ascontiguousarray(x[..., i * n : (i + 1) * n]),
-            single,
-            "forward_dynamics_derivatives",
-            robot,
-            **inputs,
-        )
-        for i in range(3)
+        result(x, single, "forward_dynamics_derivatives", robot, **inputs) for x in parts
     )
