@@ -11,6 +11,21 @@
 
 No finite differences anywhere in the library.
 
+∂(C q̇)/∂q̇ (the velocity derivative of τ). On a fixed base with 1-dof joints
+``(C q̇)_k = Σ_ij c_ijk q̇_i q̇_j`` with ``c_ijk = c_jik``, so ``∂(C q̇)/∂q̇ = 2C``.
+With quasi-velocities (floating base, ball joints) :mod:`mtr_dyn.dynamics` writes
+``C v = C_Chr(v) v − H(p) v`` with ``p = D v`` and the Boltzmann-Hamel block
+``H(p) v = ad*_v p`` (base: ``(p_lin × ω, p_lin × v_lin + p_ang × ω)``; ball:
+``p × ω``). ``C_Chr v`` is still quadratic through symmetric symbols (``2 C_Chr``);
+``H(p(v)) v`` is bilinear in v and p = D v, so its derivative is ``H(p)`` (v varied,
+p held) plus ``K = (∂(ad*_v p)/∂p) D`` (p varied through D v) with, in the base
+rows, ``∂(ad*_v p)/∂p = [[−[ω]×, 0], [−[v_lin]×, −[ω]×]]`` and, in a ball's rows,
+``−[ω]×``. With ``C = C_Chr − H`` (:func:`mtr_dyn.dynamics.coriolis_matrix`):
+
+    ``∂(C q̇)/∂q̇ = 2 C_Chr − H − K = 2C + H(p) − K``,
+
+which the tests check against :func:`inverse_dynamics_derivatives`.
+
 Gravity: ``g(q) = ∂P/∂q = −Σ_i m_i J_vciᵀ g`` (:func:`mtr_dyn.dynamics.gravity_vector`),
 so ``∂g/∂q_k = −Σ_i m_i (∂J_vci/∂q_k)ᵀ g`` with ``g`` the world gravity vector
 (m/s²) and the com Jacobian columns ``J_vci`` in the world frame. The column

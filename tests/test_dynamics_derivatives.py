@@ -317,3 +317,29 @@ def test_the_compiled_loop_equals_the_numpy_path(case: tuple) -> None:
     err = max(rel_err(x, y, s) for x, y in zip(compiled, reference, strict=True))
     record("dtau compiled loop vs numpy path", err, PATHS_RTOL)
     assert err <= PATHS_RTOL
+
+
+@given(_cases(floating_base=None, ball=True))
+def test_velocity_derivative_with_the_hamel_terms(case: tuple) -> None:
+    """``∂(C q̇)/∂q̇ = 2C + H(p) − K`` (derivation in mtr_dyn.derivatives' docstring)."""
+    from mtr_dyn.rotations import skew
+
+    robot, q, v, _ = case
+    dv = mtr_dyn.inverse_dynamics_derivatives(robot, q, v, np.zeros(robot.nv))[1]
+    D = dyn.mass_matrix(robot, q)
+    H = dyn._hamel(robot, D[None], v[None])[0]
+    K = np.zeros_like(D)
+    if robot.floating_base:
+        w, vl = v[3:6], v[0:3]
+        ad_star = np.zeros((6, 6))
+        ad_star[:3, :3] = ad_star[3:, 3:] = -skew(w)
+        ad_star[3:, :3] = -skew(vl)
+        K[:6] = ad_star @ D[:6]
+    for j, joint in enumerate(robot.joints):
+        if joint.is_ball:
+            s = robot.v_index(j)
+            K[s : s + 3] = -skew(v[s : s + 3]) @ D[s : s + 3]
+    expected = 2 * dyn.coriolis_matrix(robot, q, v) + H - K
+    err = rel_err(dv, expected, _scale(robot, v, 0 * v))
+    record("dtau/dv = 2C + H - K (floating base, balls)", err, EXACT_RTOL)
+    assert err <= EXACT_RTOL
