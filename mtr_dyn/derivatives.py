@@ -1,5 +1,31 @@
 """Exact derivatives of the dynamics, from the lecture's quantities (issue 14).
 
+* :func:`gravity_derivatives`: ∂g/∂q by the column rules (below).
+* :func:`inverse_dynamics_derivatives`: ∂τ/∂q and ∂τ/∂q̇ of ``τ = D q̈ + C q̇ + g``,
+  by differentiating the Jacobian columns as rigid motions
+  (:mod:`mtr_dyn.spatial_derivatives` derives it); its three terms
+  ``∂D/∂q · q̈ + ∂(C q̇)/∂q + ∂g/∂q`` come apart by
+  :func:`inverse_dynamics_derivative_terms`.
+* :func:`forward_dynamics_derivatives`: from ``D(q) q̈ + h(q, q̇) = τ`` at the forward
+  dynamics' q̈, ``∂q̈/∂q = −D⁻¹ ∂τ/∂q``, ``∂q̈/∂q̇ = −D⁻¹ ∂τ/∂q̇``, ``∂q̈/∂τ = D⁻¹``.
+
+No finite differences anywhere in the library.
+
+∂(C q̇)/∂q̇ (the velocity derivative of τ). On a fixed base with 1-dof joints
+``(C q̇)_k = Σ_ij c_ijk q̇_i q̇_j`` with ``c_ijk = c_jik``, so ``∂(C q̇)/∂q̇ = 2C``.
+With quasi-velocities (floating base, ball joints) :mod:`mtr_dyn.dynamics` writes
+``C v = C_Chr(v) v − H(p) v`` with ``p = D v`` and the Boltzmann-Hamel block
+``H(p) v = ad*_v p`` (base: ``(p_lin × ω, p_lin × v_lin + p_ang × ω)``; ball:
+``p × ω``). ``C_Chr v`` is still quadratic through symmetric symbols (``2 C_Chr``);
+``H(p(v)) v`` is bilinear in v and p = D v, so its derivative is ``H(p)`` (v varied,
+p held) plus ``K = (∂(ad*_v p)/∂p) D`` (p varied through D v) with, in the base
+rows, ``∂(ad*_v p)/∂p = [[−[ω]×, 0], [−[v_lin]×, −[ω]×]]`` and, in a ball's rows,
+``−[ω]×``. With ``C = C_Chr − H`` (:func:`mtr_dyn.dynamics.coriolis_matrix`):
+
+    ``∂(C q̇)/∂q̇ = 2 C_Chr − H − K = 2C + H(p) − K``,
+
+which the tests check against :func:`inverse_dynamics_derivatives`.
+
 Gravity: ``g(q) = ∂P/∂q = −Σ_i m_i J_vciᵀ g`` (:func:`mtr_dyn.dynamics.gravity_vector`),
 so ``∂g/∂q_k = −Σ_i m_i (∂J_vci/∂q_k)ᵀ g`` with ``g`` the world gravity vector
 (m/s²) and the com Jacobian columns ``J_vci`` in the world frame. The column
@@ -41,11 +67,13 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from . import dynamics as dyn
 from .dynamics import _chunks
 from .kinematics import forward_kinematics_batch
 from .model import Robot
 from .rotations import cross
-from .state import configuration, result
+from .spatial_derivatives import inverse_dynamics_derivatives_batch
+from .state import configuration, matching, result
 
 Array = NDArray[np.float64]
 
@@ -145,6 +173,97 @@ def gravity_derivatives(robot: Robot, q: object) -> Array:
     ``computeGeneralizedGravityDerivatives``; base rows and columns in the base frame.
     """
     qb, single = configuration(robot, q)
-    return result(
-        _gravity_derivatives_batch(robot, qb), single, "gravity_derivatives", robot, q=qb
+    return result(_gravity_derivatives_batch(robot, qb), single, "gravity_derivatives", robot, q=qb)
+
+
+def _per_state_bytes(robot: Robot) -> int:
+    """Work memory of one state in the recursion: ~12 (nb, nv, 6) arrays."""
+    return 8 * 12 * 6 * robot.nv * (len(robot.bodies) + robot.nv)
+
+
+def _id_derivatives_batch(
+    robot: Robot, qb: Array, vb: Array, ab: Array, gravity: bool = True
+) -> tuple[Array, Array]:
+    dq = np.empty((qb.shape[0], robot.nv, robot.nv))
+    dv = np.empty_like(dq)
+    for s in _chunks(qb.shape[0], _per_state_bytes(robot)):
+        dq[s], dv[s] = inverse_dynamics_derivatives_batch(
+            robot, qb[s], vb[s], ab[s], gravity=gravity
+        )
+    return dq, dv
+
+
+def inverse_dynamics_derivatives(
+    robot: Robot, q: object, qd: object, qdd: object
+) -> tuple[Array, Array]:
+    """``(∂τ/∂q, ∂τ/∂q̇)`` of ``τ = D(q) q̈ + C(q, q̇) q̇ + g(q)``, each (nv, nv) or
+    (B, nv, nv), ``[i, k] = ∂τ_i/∂x_k``; exact.
+
+    ``∂τ/∂q = ∂D/∂q · q̈ + ∂(C q̇)/∂q + ∂g/∂q`` [N m/rad, N/m, ...] and
+    ``∂τ/∂q̇ = ∂(C q̇)/∂q̇`` (= 2C on a fixed base with 1-dof joints) [N m s/rad, N s/m].
+    Floating base and ball joints: column k is the tangent-space derivative along
+    ``integrate(q, ε e_k)``, as Pinocchio's ``computeRNEADerivatives``; base rows and
+    columns in the base frame (linear then angular), as v.
+    """
+    qb, single = configuration(robot, q)
+    vb = matching(robot, qd, qb.shape[0], "qd")
+    ab = matching(robot, qdd, qb.shape[0], "qdd")
+    dq, dv = _id_derivatives_batch(robot, qb, vb, ab)
+    inputs = {"q": qb, "qd": vb, "qdd": ab}
+    return (
+        result(dq, single, "inverse_dynamics_derivatives", robot, **inputs),
+        result(dv, single, "inverse_dynamics_derivatives", robot, **inputs),
+    )
+
+
+def inverse_dynamics_derivative_terms(
+    robot: Robot, q: object, qd: object, qdd: object
+) -> tuple[Array, Array, Array]:
+    """The three terms of ``∂τ/∂q``: ``(∂D/∂q · q̈, ∂(C q̇)/∂q, ∂g/∂q)``, each (nv, nv)
+    or batched, ``[i, k]``; they sum to :func:`inverse_dynamics_derivatives`' first
+    output (τ is linear in q̈ and in gravity, quadratic in q̇: each term is the
+    derivative with the other inputs zero). ``(∂D/∂q · q̈)[i, k] = Σ_j ∂D_ij/∂q_k q̈_j``.
+    """
+    qb, single = configuration(robot, q)
+    vb = matching(robot, qd, qb.shape[0], "qd")
+    ab = matching(robot, qdd, qb.shape[0], "qdd")
+    zero = np.zeros_like(vb)
+    inputs = {"q": qb, "qd": vb, "qdd": ab}
+    terms = (
+        _id_derivatives_batch(robot, qb, zero, ab, gravity=False)[0],
+        _id_derivatives_batch(robot, qb, vb, zero, gravity=False)[0],
+        _gravity_derivatives_batch(robot, qb),
+    )
+    return tuple(  # type: ignore[return-value]
+        result(t, single, "inverse_dynamics_derivative_terms", robot, **inputs) for t in terms
+    )
+
+
+def forward_dynamics_derivatives(
+    robot: Robot, q: object, qd: object, tau: object
+) -> tuple[Array, Array, Array]:
+    """``(∂q̈/∂q, ∂q̈/∂q̇, ∂q̈/∂τ)`` of ``q̈ = D⁻¹ (τ − C q̇ − g)``, each (nv, nv) or batched.
+
+    Differentiating ``D(q) q̈ + C q̇ + g = τ`` at the forward dynamics' own q̈:
+    ``∂q̈/∂q = −D⁻¹ ∂τ/∂q``, ``∂q̈/∂q̇ = −D⁻¹ ∂τ/∂q̇``, ``∂q̈/∂τ = D⁻¹``, with ∂τ from
+    :func:`inverse_dynamics_derivatives` (same tangent space and frames). Units: 1/s²,
+    1/s, and the inverse of D's (1/(kg m²), 1/kg).
+
+    Raises:
+        SingularMassMatrixError: D is not positive definite (as :func:`forward_dynamics`).
+    """
+    qb, single = configuration(robot, q)
+    vb = matching(robot, qd, qb.shape[0], "qd")
+    tb = matching(robot, tau, qb.shape[0], "tau")
+    qdd = dyn.forward_dynamics(robot, qb, vb, tb)  # raises if D is singular
+    dq, dv = _id_derivatives_batch(robot, qb, vb, qdd)
+    # D⁻¹ once (D is SPD: forward_dynamics' Cholesky succeeded), then two batched
+    # products; symmetrised, since the inverse of a symmetric matrix is symmetric
+    # and LU's round-off is not.
+    Dinv = np.linalg.inv(dyn._mass_matrix_batch(robot, qb))
+    Dinv = 0.5 * (Dinv + np.swapaxes(Dinv, -1, -2))
+    inputs = {"q": qb, "qd": vb, "tau": tb}
+    parts = (-(Dinv @ dq), -(Dinv @ dv), Dinv)
+    return tuple(  # type: ignore[return-value]
+        result(x, single, "forward_dynamics_derivatives", robot, **inputs) for x in parts
     )
