@@ -231,10 +231,10 @@ def _rps(draw: st.DrawFn) -> _Case:
 CASES = {"planar elbow": _elbows(), "planar RP": _rps()}
 
 
-def _check(key: str, ours: np.ndarray, hand: np.ndarray, floor: float) -> None:
+def _check(key: str, ours: np.ndarray, hand: np.ndarray, floor: float, tol: float = RTOL) -> None:
     err = rel_err(ours, hand, floor)
-    record(f"closed form {key}", err, RTOL)
-    assert err <= RTOL
+    record(f"closed form {key}", err, tol)
+    assert err <= tol
 
 
 @pytest.mark.parametrize("arm", CASES)
@@ -284,9 +284,11 @@ def test_forward_dynamics_derivatives_by_hand(arm: str, data) -> None:  # noqa: 
     _, dq, dqd, dtau = c.forward(tau)
     ours = mtr_dyn.forward_dynamics_derivatives(c.robot, c.q, c.qd, tau)
     Dn = float(np.linalg.norm(np.linalg.inv(c.D())))  # scale of D⁻¹ (1/kg m²)
+    # A solve with D turns relative errors ε of its inputs into κ(D) ε.
+    tol = RTOL * float(np.linalg.cond(c.D()))
     for name, got, hand in zip(("dq", "dqd", "dtau"), ours, (dq, dqd, dtau), strict=True):
         floor = Dn * (c.scale if name != "dtau" else 1.0)
-        _check(f"{arm}: forward_dynamics_derivatives {name}", got, hand, floor)
+        _check(f"{arm}: forward_dynamics_derivatives {name}", got, hand, floor, tol)
 
 
 # ---------------------------------------------------------------- Cartesian PP --

@@ -19,11 +19,12 @@ import numpy as np
 import pytest
 from _ball_robots import ball_tree
 from _record import record
-from _tolerances import FD_RTOL, FD_STEP, rel_err, sum_rtol
+from _tolerances import FD_RTOL, FD_STEP, algorithm_rtol, rel_err, sum_rtol
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from strategies import ball_robots, robots, states
 
+import mtr_dyn
 from mtr_dyn import dynamics as dyn
 from mtr_dyn.configuration import integrate, neutral, random_configuration
 from mtr_dyn.errors import StateError
@@ -223,6 +224,33 @@ def test_twice_C_alone_misses_the_hamel_terms() -> None:
     q, v = random_configuration(robot, rng), rng.uniform(-2.0, 2.0, robot.nv)
     fd = _along_qd(robot, q, v)
     assert rel_err(2.0 * dyn.coriolis_matrix(robot, q, v), fd) > 0.1
+
+
+# ------------------------------------------- the fast recursion against this --
+@pytest.mark.parametrize("kind", KINDS)
+@settings(max_examples=EXAMPLES)
+@given(data=st.data())
+def test_inverse_dynamics_derivatives_equal_the_lecture_route(kind: str, data) -> None:  # noqa: ANN001
+    """``mtr_dyn.inverse_dynamics_derivatives`` (spatial recursion) against
+    ``∂D/∂q q̈ + ∂(C q̇)/∂q + ∂g/∂q`` and ``∂(C q̇)/∂q̇`` of this module: two exact
+    algorithms, so the tolerance is the round-off of two different summations."""
+    robot, q, v = data.draw(_cases(**KINDS[kind]))
+    a = data.draw(states(robot)).a
+    dD = dyn.mass_matrix_derivatives(robot, q)
+    route_q = np.einsum("kij,j->ik", dD, a) + coriolis_force_derivatives(robot, q, v)
+    route_q += mtr_dyn.gravity_derivatives(robot, q)
+    fast_q, fast_v = mtr_dyn.inverse_dynamics_derivatives(robot, q, v, a)
+    _, fast_c, _ = mtr_dyn.inverse_dynamics_derivative_terms(robot, q, v, a)
+    g = float(np.linalg.norm(robot.gravity))
+    scale = _scale_D(robot) * (g + float(np.abs(a).max()) + float(v @ v) + 1.0)
+    tol = algorithm_rtol(len(robot.bodies))
+    err_q = rel_err(fast_q, route_q, scale)
+    err_c = rel_err(fast_c, coriolis_force_derivatives(robot, q, v), _scale_c(robot, v))
+    err_v = rel_err(fast_v, coriolis_force_velocity_derivatives(robot, q, v), scale)
+    record(f"inverse_dynamics_derivatives dq {kind} vs lecture route", err_q, tol)
+    record(f"inverse_dynamics_derivative_terms dCv {kind} vs lecture route", err_c, tol)
+    record(f"inverse_dynamics_derivatives dqd {kind} vs lecture route", err_v, tol)
+    assert err_q <= tol and err_c <= tol and err_v <= tol
 
 
 # ------------------------------------------------------------ batch, size --
