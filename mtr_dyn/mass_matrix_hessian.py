@@ -52,8 +52,10 @@ m. With ``C = C_Chr − H(p)`` (:func:`mtr_dyn.dynamics.coriolis_matrix`):
     ``∂(C q̇)/∂q̇ = 2 C + H(p) − [H(D e_m) q̇]_m``,  which is ``2 C`` on a fixed base
     without ball joints.
 
-Memory: ∂²D has nv⁴ entries per state; batches are chunked and a request whose
-result would exceed :data:`MAX_RESULT_BYTES` is refused (StateError).
+Memory: ∂²D has nv⁴ entries per state; batches are chunked. A call of
+:func:`mass_matrix_second_derivatives` whose result (B nv⁴ float64) would exceed
+:data:`MAX_RESULT_BYTES` is refused (StateError), as is
+:func:`coriolis_force_derivatives` when one state's nv⁴ work array would.
 Units: ∂²D in kg m²/rad² (revolute pairs; kg m/rad, kg for prismatic ones),
 ∂(C q̇)/∂q in N m/rad (N/m, ...), ∂(C q̇)/∂q̇ in N m s/rad (N s/m, ...).
 """
@@ -238,11 +240,12 @@ def coriolis_force_derivatives(robot: Robot, q: object, qd: object) -> Array:
     reference for the fast recursions, not a fast path.
 
     Raises:
-        StateError: the ∂²D work array would exceed MAX_RESULT_BYTES.
+        StateError: one state's ∂²D work array (nv⁴ float64) would exceed
+            MAX_RESULT_BYTES (batches are chunked, so B does not matter).
     """
     qb, single = configuration(robot, q)
     vb = matching(robot, qd, qb.shape[0], "qd")
-    _check_size(robot, qb.shape[0], "coriolis_force_derivatives")
+    _check_size(robot, 1, "coriolis_force_derivatives")  # chunks hold one state or more
     parts = [
         _coriolis_q_chunk(robot, qb[s], vb[s])
         for s in _chunks(qb.shape[0], _per_state_bytes(robot))

@@ -273,16 +273,21 @@ def test_a_batch_equals_the_stack_of_single_states(case: tuple, B: int) -> None:
 
 
 def test_refuses_a_result_that_would_not_fit() -> None:
+    """∂²D of a batch whose B nv⁴ float64 exceed the limit; the q-derivative of C q̇
+    only when one state's nv⁴ work array does (it is chunked per state)."""
     robot = ball_tree(0, kinds=("ball",) * 10)  # nv = 30: 6.5 MB per state
     B = MAX_RESULT_BYTES // (8 * robot.nv**4) + 1
-    qb = neutral(robot, B)
     message = rf"{B} state\(s\) × nv⁴ = {B} × 30⁴ float64 is [0-9,]+ bytes"
+    with pytest.raises(StateError, match=message):
+        mass_matrix_second_derivatives(robot, neutral(robot, B))
+    big = ball_tree(0, kinds=("ball",) * 43)  # nv = 129: 2.2 GB for one state
+    assert 8 * big.nv**4 > MAX_RESULT_BYTES
     for f, args in (
-        (mass_matrix_second_derivatives, (qb,)),
-        (coriolis_force_derivatives, (qb, np.zeros(robot.nv))),
+        (mass_matrix_second_derivatives, (neutral(big),)),
+        (coriolis_force_derivatives, (neutral(big), np.zeros(big.nv))),
     ):
-        with pytest.raises(StateError, match=message):
-            f(robot, *args)
+        with pytest.raises(StateError, match=r"1 state\(s\) × nv⁴ = 1 × 129⁴"):
+            f(big, *args)
 
 
 # ---------------------------------------------------------------- Pinocchio --
