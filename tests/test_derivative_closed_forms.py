@@ -78,6 +78,7 @@ class _Case:
     qd: np.ndarray
     qdd: np.ndarray
     scale: float  # the size of the summed terms of τ and its derivatives (floor)
+    inertia: float  # the size of the summed terms of D and its derivatives (floor)
 
     def D(self) -> np.ndarray: ...
     def c(self) -> np.ndarray: ...
@@ -100,6 +101,7 @@ class _Elbow(_Case):
     def __init__(self, e: Elbow) -> None:
         self.e, self.robot = e, e.robot()
         self.q, self.qd, self.qdd, self.scale = e.q, e.qd, e.qdd, e.force_scale
+        self.inertia = e.inertia_scale
         self.b = e.m2 * e.l1 * e.lc2
         self.A = (e.m1 * e.lc1 + e.m2 * e.l1) * e.g
         self.G = e.m2 * e.lc2 * e.g
@@ -171,7 +173,8 @@ class _RP(_Case):
         self.qd = np.array([draw(bounded(-2.0, 2.0)), draw(bounded(-2.0, 2.0))])
         self.qdd = np.array([draw(bounded(-5.0, 5.0)), draw(bounded(-5.0, 5.0))])
         M = self.m1 + self.m2
-        self.scale = M * self.grav + (M + self.I1 + self.I2) * (5.0 + 4.0)
+        self.inertia = M * 1.0**2 + self.I1 + self.I2  # lengths ≤ 1 m
+        self.scale = M * self.grav + self.inertia * (5.0 + 4.0)
 
     def D(self) -> np.ndarray:
         a = self.m1 * self.lc1**2 + self.I1 + self.I2
@@ -249,7 +252,7 @@ def test_hand_equations_of_motion_are_the_robot(arm: str, data) -> None:  # noqa
 @given(data=st.data())
 def test_second_derivatives_of_D_by_hand(arm: str, data) -> None:  # noqa: ANN001
     c = data.draw(CASES[arm])
-    _check(f"{arm}: d2D", mass_matrix_second_derivatives(c.robot, c.q), c.d2D(), c.scale)
+    _check(f"{arm}: d2D", mass_matrix_second_derivatives(c.robot, c.q), c.d2D(), c.inertia)
 
 
 @pytest.mark.parametrize("arm", CASES)
