@@ -106,6 +106,28 @@ CALLS: dict[str, Call] = {
     "gravity_derivatives": Call(
         lambda r, q: mtr_dyn.gravity_derivatives(r, q), _pick("q"), S
     ),
+    # The derivative functions return tuples: joined along the last axis, (…, nv, k nv).
+    "inverse_dynamics_derivatives": Call(
+        lambda r, q, qd, qdd: np.concatenate(
+            mtr_dyn.inverse_dynamics_derivatives(r, q, qd, qdd), axis=-1
+        ),
+        _pick("q", "qd", "qdd"),
+        S,
+    ),
+    "inverse_dynamics_derivative_terms": Call(
+        lambda r, q, qd, qdd: np.concatenate(
+            mtr_dyn.inverse_dynamics_derivative_terms(r, q, qd, qdd), axis=-1
+        ),
+        _pick("q", "qd", "qdd"),
+        S,
+    ),
+    "forward_dynamics_derivatives": Call(
+        lambda r, q, qd, tau: np.concatenate(
+            mtr_dyn.forward_dynamics_derivatives(r, q, qd, tau), axis=-1
+        ),
+        _pick("q", "qd", "tau"),
+        S,
+    ),
     "coriolis_forces": Call(lambda r, q, qd: dyn.coriolis_forces(r, q, qd), _pick("q", "qd"), S),
     "bias_forces": Call(lambda r, q, qd: dyn.bias_forces(r, q, qd), _pick("q", "qd"), S),
     "inverse_dynamics": Call(
