@@ -23,14 +23,16 @@ import importlib.metadata
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
 from mtr_dyn.engines import EngineRefused
 from mtr_dyn.engines import conventions as cv
+from mtr_dyn.engines import drake_derivatives as dd
 from mtr_dyn.engines import drake_parsing as dp
 from mtr_dyn.engines._lazy import require
+from mtr_dyn.engines.derivative_methods import AUTOMATIC_DIFFERENTIATION
 from mtr_dyn.engines.pinocchio_engine import BodyInertia
 
 #: Name of the QuaternionFloatingJoint put between the world and a floating root body.
@@ -73,6 +75,10 @@ class DrakeRobot:
     inertia_changes: dict[str, Any] = field(default_factory=dict, repr=False)
     runtime_messages: list[str] = field(default_factory=list, repr=False)
     snapped_axes: dict[str, float] = field(default_factory=dict, repr=False)
+    #: The AutoDiffXd plant and context, built on the first derivative call.
+    autodiff_cache: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
+    #: Forward-mode AutoDiffXd through the plant (drake_derivatives).
+    derivative_method: ClassVar[str] = AUTOMATIC_DIFFERENTIATION
 
     @property
     def nq(self) -> int:
@@ -156,6 +162,18 @@ class DrakeRobot:
             self.runtime_messages.append(dp.refusal_text(exc))
             return np.full(self.nv, np.nan)
         return cv.ours_acc_from_drake(xdot[self.layout.nq:], S, a0)
+
+    def gravity_derivatives(self, q) -> np.ndarray:
+        """``∂g/∂q``, ours; see :mod:`~mtr_dyn.engines.drake_derivatives`."""
+        return dd.gravity_derivatives(self, q)
+
+    def inverse_dynamics_derivatives(self, q, v, a) -> tuple[np.ndarray, np.ndarray]:
+        """``(∂τ/∂q, ∂τ/∂v)``, ours; see :mod:`~mtr_dyn.engines.drake_derivatives`."""
+        return dd.inverse_dynamics_derivatives(self, q, v, a)
+
+    def forward_dynamics_derivatives(self, q, v, tau) -> tuple[np.ndarray, ...]:
+        """``(∂q̈/∂q, ∂q̈/∂v, M⁻¹)``, ours; see :mod:`~mtr_dyn.engines.drake_derivatives`."""
+        return dd.forward_dynamics_derivatives(self, q, v, tau)
 
     def _frame(self, link_name: str):
         try:

@@ -28,17 +28,25 @@ import xml.etree.ElementTree as StdET
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
-from mtr_dyn.engines import EngineRefused
+from mtr_dyn.engines import EngineRefused, QuantityUnavailable
 from mtr_dyn.engines import conventions as cv
 from mtr_dyn.engines._lazy import require
+from mtr_dyn.engines.derivative_methods import NONE
 from mtr_dyn.engines.messages import captured_engine_messages
 from mtr_dyn.engines.pinocchio_engine import BodyInertia
 
 _ENGINE = "idyntree"
+#: Why the derivative methods raise. Checked in idyntree 15.1: KinDynComputations offers
+#: the mass matrix, the Coriolis matrix and Ṁ = C + Cᵀ (getCoriolisAndMassMatrices), i.e.
+#: ∂M/∂q along v only, but no derivative of τ, q̈ or g with respect to q or v.
+NO_DERIVATIVES = (
+    "iDynTree has no derivatives of the dynamics (KinDynComputations gives M, C and "
+    "the time derivative of M, not ∂τ/∂q, ∂τ/∂v, ∂q̈/∂q or ∂g/∂q)"
+)
 _NV0 = cv.FREE_FLYER_NV
 
 
@@ -68,6 +76,8 @@ class IDynTreeRobot:
     #: (link index, mass, com in link frame) of the links that move with a fixed base.
     _moving: tuple[tuple[int, float, np.ndarray], ...] = field(default=(), repr=False)
     _buf: dict[str, Any] = field(default_factory=dict, repr=False)
+    #: iDynTree has no derivatives of the dynamics (see NO_DERIVATIVES).
+    derivative_method: ClassVar[str] = NONE
 
     @property
     def nq(self) -> int:
@@ -213,6 +223,18 @@ class IDynTreeRobot:
         return cv.ours_from_idyntree_vector(nu_dot, lay)
 
     # -- kinematics ------------------------------------------------------------------
+    def gravity_derivatives(self, q) -> np.ndarray:
+        """Raises :class:`QuantityUnavailable`: see :data:`NO_DERIVATIVES`."""
+        raise QuantityUnavailable(NO_DERIVATIVES)
+
+    def inverse_dynamics_derivatives(self, q, v, a) -> tuple[np.ndarray, np.ndarray]:
+        """Raises :class:`QuantityUnavailable`: see :data:`NO_DERIVATIVES`."""
+        raise QuantityUnavailable(NO_DERIVATIVES)
+
+    def forward_dynamics_derivatives(self, q, v, tau) -> tuple[np.ndarray, ...]:
+        """Raises :class:`QuantityUnavailable`: see :data:`NO_DERIVATIVES`."""
+        raise QuantityUnavailable(NO_DERIVATIVES)
+
     def _frame_index(self, link_name: str) -> int:
         if not self.model.isFrameNameUsed(link_name):
             raise KeyError(

@@ -6,13 +6,15 @@ import xml.etree.ElementTree as StdET
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
 from mtr_dyn.engines import EngineRefused
 from mtr_dyn.engines import conventions as cv
+from mtr_dyn.engines import mujoco_derivatives as mjd
 from mtr_dyn.engines._lazy import require
+from mtr_dyn.engines.derivative_methods import FINITE_DIFFERENCES
 from mtr_dyn.engines.pinocchio_engine import BodyInertia
 
 #: Name given to the free joint added on the root body of a floating-base robot.
@@ -60,6 +62,8 @@ class MujocoRobot:
     layout: cv.MujocoLayout = field(repr=False)
     importer_changes: dict[str, dict[str, Any]] = field(default_factory=dict, repr=False)
     engine_messages: tuple[str, ...] = field(default=(), repr=False)
+    #: ``mjd_inverseFD`` / ``mjd_transitionFD``, made centred (mujoco_derivatives).
+    derivative_method: ClassVar[str] = FINITE_DIFFERENCES
 
     @property
     def nq(self) -> int:
@@ -133,6 +137,18 @@ class MujocoRobot:
         S = cv.mj_velocity_map(q, self.layout)
         S, a0 = self._forward(q, v, qfrc_applied=cv.mj_force_from_ours(tau, S))
         return cv.ours_acc_from_mj(np.array(self.data.qacc), S, a0)
+
+    def gravity_derivatives(self, q) -> np.ndarray:
+        """``∂g/∂q``, ours; see :mod:`~mtr_dyn.engines.mujoco_derivatives`."""
+        return mjd.gravity_derivatives(self, q)
+
+    def inverse_dynamics_derivatives(self, q, v, a) -> tuple[np.ndarray, np.ndarray]:
+        """``(∂τ/∂q, ∂τ/∂v)``, ours; see :mod:`~mtr_dyn.engines.mujoco_derivatives`."""
+        return mjd.inverse_dynamics_derivatives(self, q, v, a)
+
+    def forward_dynamics_derivatives(self, q, v, tau) -> tuple[np.ndarray, ...]:
+        """``(∂q̈/∂q, ∂q̈/∂v, M⁻¹)``, ours; see :mod:`~mtr_dyn.engines.mujoco_derivatives`."""
+        return mjd.forward_dynamics_derivatives(self, q, v, tau)
 
     def body_id(self, link_name: str) -> int:
         """MuJoCo body of a URDF link (a root link named ``world`` is body 0)."""

@@ -5,13 +5,14 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
-from mtr_dyn.engines import EngineRefused
+from mtr_dyn.engines import EngineRefused, QuantityUnavailable
 from mtr_dyn.engines import conventions as cv
 from mtr_dyn.engines._lazy import require
+from mtr_dyn.engines.derivative_methods import ANALYTICAL
 
 #: Pinocchio joint short names that are one-dof joints of the mtr_dyn layout.
 _ONE_DOF_PREFIXES = ("JointModelR", "JointModelP")
@@ -49,6 +50,8 @@ class PinocchioRobot:
     armature: np.ndarray = field(repr=False)
     #: What Pinocchio said while loading (MJCF loader; counted lines).
     engine_messages: tuple[str, ...] = field(default=(), repr=False)
+    #: Pinocchio differentiates its recursive algorithms in closed form.
+    derivative_method: ClassVar[str] = ANALYTICAL
 
     # -- coordinate helpers ----------------------------------------------------------
     @property
@@ -124,6 +127,57 @@ class PinocchioRobot:
         """``a = M⁻¹ (τ − b)`` by ABA (armature included), nv."""
         pin = require("pinocchio")
         return self._vec(pin.aba(self.model, self.data, self._q(q), self._v(v), self._v(tau)))
+
+    # -- derivatives of the dynamics -------------------------------------------------
+    # Measured with pin 4.1.0 (tests/test_engine_derivatives.py): each output is
+    # [row i, column k] = ∂f_i/∂x_k, column k along pin.integrate(q, ε e_k) for q, i.e. our
+    # tangent space (the free flyer's local (v_lin, ω) is our base v, to first order our
+    # integrate), so only the dof permutation ``_mat`` is needed. The Python bindings give
+    # full symmetric matrices (∂τ/∂a = crba, ABA's Minv = inv(crba)), armature included.
+    # Composite joints (an MJCF body with several joints) are refused: there the three
+    # functions disagree with centred differences of rnea/aba/gravity along
+    # pin.integrate by O(1) in the composite's columns (pin 4.1.0, measured).
+    def _check_derivatives(self) -> None:
+        composite = [self.model.names[j] for j in range(1, self.model.njoints)
+                     if self.model.joints[j].shortname().startswith("JointModelComposite")]
+        if composite:
+            raise QuantityUnavailable(
+                f"Pinocchio {require('pinocchio').__version__}'s derivatives of the dynamics "
+                f"are wrong for composite joints ({', '.join(composite)}: an MJCF body with "
+                "several joints): its columns differ from centred differences of its own "
+                "rnea by O(1)"
+            )
+
+    def gravity_derivatives(self, q) -> np.ndarray:
+        """``∂g/∂q`` (``computeGeneralizedGravityDerivatives``), tangent space, nv x nv."""
+        pin = require("pinocchio")
+        self._check_derivatives()
+        return self._mat(
+            pin.computeGeneralizedGravityDerivatives(self.model, self.data, self._q(q))
+        )
+
+    def inverse_dynamics_derivatives(self, q, v, a) -> tuple[np.ndarray, np.ndarray]:
+        """``(∂τ/∂q, ∂τ/∂v)`` of ``τ = M a + b`` (``computeRNEADerivatives``), nv x nv each."""
+        pin = require("pinocchio")
+        self._check_derivatives()
+        dq, dv, _ = pin.computeRNEADerivatives(
+            self.model, self.data, self._q(q), self._v(v), self._v(a)
+        )
+        return self._mat(dq), self._mat(dv)
+
+    def forward_dynamics_derivatives(self, q, v, tau) -> tuple[np.ndarray, ...]:
+        """``(∂q̈/∂q, ∂q̈/∂v, ∂q̈/∂τ = M⁻¹)`` of ABA (``computeABADerivatives``).
+
+        Minv is symmetrised from its upper triangle, which is all the C++ fills (the
+        Python bindings measured full already: then this changes nothing)."""
+        pin = require("pinocchio")
+        self._check_derivatives()
+        dq, dv, Minv = pin.computeABADerivatives(
+            self.model, self.data, self._q(q), self._v(v), self._v(tau)
+        )
+        Minv = np.array(Minv)
+        Minv = np.triu(Minv) + np.triu(Minv, 1).T
+        return self._mat(dq), self._mat(dv), self._mat(Minv)
 
     def jacobian(self, q, link_name: str) -> np.ndarray:
         """6 x nv Jacobian of the link frame origin, linear rows first, world-aligned axes."""
