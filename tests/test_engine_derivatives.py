@@ -23,7 +23,8 @@ from mtr_dyn.engines import derivative_methods as dm
 pytestmark = pytest.mark.engines
 
 #: Two exact derivatives (Pinocchio analytical, Drake AutoDiff) of one model: measured
-#: ≤ 3e-13 (talos' ∂q̈/∂q, conditioning of M); 1e-10 as in the other cross-checks.
+#: ≤ 1.5e-12 here (solo12's ∂q̈/∂q, conditioning of M; tiago_pro 5e-12); 1e-10 as in the
+#: other cross-checks.
 EXACT_RTOL = 1e-10
 #: Our centred differences of an adapter's own functions, with MuJoCo's step: the same
 #: error bound as MuJoCo's own (derived in derivative_methods).

@@ -26,11 +26,12 @@ METHODS = (ANALYTICAL, FINITE_DIFFERENCES, AUTOMATIC_DIFFERENTIATION, NONE)
 MUJOCO_FD_STEP = 1e-5
 #: Relative (Frobenius) error bound of MuJoCo's derivatives at MUJOCO_FD_STEP. Inverse
 #: dynamics and gravity: h²/6·c3 + c0·u/h with c3 ≲ 1 (sin/cos) and c0 ≲ 100 (|τ|/|∂τ/∂v|,
-#: gravity-dominated τ) gives ≲ 2e-9 (measured ≤ 2.1e-9, tiago_pro's ∂τ/∂v; panda 2.5e-10,
-#: ur5 3.9e-10, talos 2.1e-10). Forward dynamics: MuJoCo's q̈ carries a relative error up
+#: gravity-dominated τ) gives ≲ 2e-9 (measured ≤ 2.8e-9, tiago_pro's ∂τ/∂v; panda 3.1e-10,
+#: ur5 6.0e-10, talos 1.8e-10). Forward dynamics: MuJoCo's q̈ carries a relative error up
 #: to u·κ(M), amplified by 1/h in the difference: u·κ(M)/h, with κ(M) up to 8e4 (talos)
 #: and 7.6e6 (tiago_pro) on the CI robots, i.e. 2e-6 to 2e-4 as a worst case; measured
-#: ∂q̈/∂q 3.5e-9 panda, 1.1e-9 ur5, 1.6e-7 talos, 7.1e-7 tiago_pro (the κ bound holds for
-#: the worst direction only). 1e-5 covers the measured worst with a factor 14 and stays
-#: far below what a convention error gives (a dropped or transposed term: > 1e-2).
+#: ∂q̈/∂q (∂q̈/∂v) against Pinocchio, worst of 4 states: panda 1.3e-9 (3.3e-9), ur5 3.5e-10
+#: (8.0e-10), talos 1.3e-7 (5.7e-9), tiago_pro 1.1e-6 (6.6e-7): the κ bound holds for the
+#: worst direction only. 1e-5 covers the measured worst with a factor 9 and stays far
+#: below what a convention error gives (a dropped or transposed term: > 1e-2).
 MUJOCO_FD_RTOL = 1e-5
