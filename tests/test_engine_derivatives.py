@@ -376,3 +376,25 @@ def test_idyntree_has_no_derivatives():
         with pytest.raises(QuantityUnavailable, match="iDynTree has no derivatives"):
             call()
     assert "iDynTree has no derivatives of the dynamics" in NO_DERIVATIVES
+
+
+@pytest.mark.parametrize("integrator", ("mjINT_RK4", "mjINT_IMPLICITFAST"))
+def test_mujoco_any_integrator_and_noslip(integrator):
+    """``mjd_inverseFD`` refuses RK4 and noslip iterations: the adapter runs both FD calls
+    with Euler and no noslip, gets the same derivatives, and restores the options."""
+    import mujoco
+
+    from mtr_dyn.engines.mjcf_engines import load_mujoco_mjcf
+
+    ref_m, p = _mjcf("free_ball", "derivatives")
+    m = load_mujoco_mjcf(DATA / "free_ball.xml")
+    m.model.opt.integrator = getattr(mujoco.mjtIntegrator, integrator)
+    m.model.opt.noslip_iterations = 3
+    saved = (m.model.opt.integrator, m.model.opt.timestep, m.model.opt.disableflags)
+    q, v, a, tau = _mjcf_state(m.layout, m.nq, m.nv, 0)
+    got = _derivatives(m, q, v, a, tau)
+    ref = _derivatives(p, q, v, a, tau)
+    for key in ref:
+        assert rel(got[key], ref[key]) <= dm.MUJOCO_FD_RTOL, key
+    assert (m.model.opt.integrator, m.model.opt.timestep, m.model.opt.disableflags) == saved
+    assert m.model.opt.noslip_iterations == 3

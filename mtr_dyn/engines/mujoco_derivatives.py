@@ -8,10 +8,11 @@ What MuJoCo gives, measured with mujoco 4.0.1 (tests/test_engine_derivatives.py)
   (``(f(x+h) − f(x−h)) / 2h``, exactly what a centred loop computes).
 * ``mjd_transitionFD`` (``flg_centered=1``) gives ``A = ∂x_next/∂x`` (not transposed)
   for ``x = (δqpos, qvel)``. With the Euler integrator ``qvel' = qvel + h qacc``, so
-  ``∂qacc/∂qpos = A[vel, pos] / h`` and ``∂qacc/∂qvel = (A[vel, vel] − I) / h``. The
-  call runs with ``h = 1`` (no 1/h amplification of round-off), the Euler integrator and
-  ``mjDSBL_EULERDAMP`` (MuJoCo's Euler otherwise treats joint damping implicitly, which
-  would enter A through ``(M + h D)⁻¹``; the adapter's models have damping disabled).
+  ``∂qacc/∂qpos = A[vel, pos] / h`` and ``∂qacc/∂qvel = (A[vel, vel] − I) / h``. Both
+  calls run with ``h = 1`` (no 1/h amplification of round-off), the Euler integrator
+  (``mjd_inverseFD`` refuses RK4), no noslip iterations (refused too) and
+  ``mjDSBL_EULERDAMP``; the adapter's models disable the damper, and then (measured) no
+  implicit damping enters A either.
 * ``∂q̈/∂τ = M⁻¹``: the adapter's models have no actuators (``nu = 0``, actuation
   disabled), so ``B`` is empty; M⁻¹ comes from ``mj_solveM`` (MuJoCo's LDLᵀ, exact).
 * Gravity derivatives: ``∂qfrc_inverse/∂q`` at ``qvel = qacc = 0``.
@@ -26,6 +27,8 @@ base rotation. MuJoCo's tangent ``δ_mj = Sᵀ δ``. Hence, for τ (and likewise
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
 from typing import Any
 
 import numpy as np
@@ -36,6 +39,25 @@ from mtr_dyn.engines._lazy import require
 from mtr_dyn.engines.derivative_methods import MUJOCO_FD_STEP
 
 
+@contextmanager
+def _fd_options(model: Any) -> Iterator[None]:
+    """The options both FD calls need, restored afterwards: the Euler integrator (RK4
+    makes ``mjd_inverseFD`` refuse; implicit integrators change what the transition
+    means), no noslip iterations (refused too), ``mjDSBL_EULERDAMP`` (no implicit
+    damping) and ``h = 1`` (``qvel' = qvel + qacc``: no 1/h amplification)."""
+    mujoco = require("mujoco")
+    opt = model.opt
+    saved = (opt.timestep, opt.integrator, opt.disableflags, opt.noslip_iterations)
+    opt.timestep = 1.0
+    opt.integrator = mujoco.mjtIntegrator.mjINT_EULER
+    opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_EULERDAMP
+    opt.noslip_iterations = 0
+    try:
+        yield
+    finally:
+        opt.timestep, opt.integrator, opt.disableflags, opt.noslip_iterations = saved
+
+
 def _inverse_fd(robot: Any, step: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Centred ``(J_q, J_v, J_a)`` of ``qfrc_inverse`` at the state in ``robot.data``,
     MuJoCo coordinates, ``[row i, column k] = ∂f_i/∂x_k``."""
@@ -43,12 +65,13 @@ def _inverse_fd(robot: Any, step: float) -> tuple[np.ndarray, np.ndarray, np.nda
     m, d = robot.model, robot.data
     saved = (d.qpos.copy(), d.qvel.copy(), d.qacc.copy())
     sums = [np.zeros((m.nv, m.nv)) for _ in range(3)]
-    for h in (step, -step):
-        d.qpos[:], d.qvel[:], d.qacc[:] = saved
-        out = [np.zeros((m.nv, m.nv)) for _ in range(3)]
-        mujoco.mjd_inverseFD(m, d, h, 0, *out, None, None, None, None)
-        for s, o in zip(sums, out, strict=True):
-            s += o
+    with _fd_options(m):
+        for h in (step, -step):
+            d.qpos[:], d.qvel[:], d.qacc[:] = saved
+            out = [np.zeros((m.nv, m.nv)) for _ in range(3)]
+            mujoco.mjd_inverseFD(m, d, h, 0, *out, None, None, None, None)
+            for s, o in zip(sums, out, strict=True):
+                s += o
     d.qpos[:], d.qvel[:], d.qacc[:] = saved
     return tuple(0.5 * s.T for s in sums)
 
@@ -67,16 +90,9 @@ def _transition_fd(robot: Any, step: float) -> tuple[np.ndarray, np.ndarray]:
     mujoco = require("mujoco")
     m, d = robot.model, robot.data
     nv = m.nv
-    opt = m.opt
-    saved = (opt.timestep, opt.integrator, opt.disableflags)
-    opt.timestep = 1.0
-    opt.integrator = mujoco.mjtIntegrator.mjINT_EULER
-    opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_EULERDAMP
-    try:
-        A = np.zeros((2 * nv + m.na, 2 * nv + m.na))
+    A = np.zeros((2 * nv + m.na, 2 * nv + m.na))
+    with _fd_options(m):
         mujoco.mjd_transitionFD(m, d, step, 1, A, None, None, None)
-    finally:
-        opt.timestep, opt.integrator, opt.disableflags = saved
     return A[nv:2 * nv, 0:nv], A[nv:2 * nv, nv:2 * nv] - np.eye(nv)
 
 
