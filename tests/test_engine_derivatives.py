@@ -363,6 +363,27 @@ def test_drake_autodiff_plant_is_built_once():
     assert d.autodiff_cache["plant"] is plant
 
 
+def test_drake_autodiff_context_takes_the_raw_inertias():
+    """allegro link_3.0: Drake's parser replaces its inertia; ``raw_inertias`` writes the
+    URDF's into the double context, and the AutoDiff context copies it (parameters):
+    ∂q̈/∂τ = M⁻¹ then matches Pinocchio's, with Drake's own inertia it does not."""
+    from mtr_dyn.engines.drake_engine import load_drake
+    from mtr_dyn.engines.pinocchio_engine import load_pinocchio
+    from mtr_dyn.validation.sources import standard_sources
+
+    src = standard_sources(["allegro_left_hand"])[0]
+    pin = load_pinocchio(src.urdf_path, floating_base=False)
+    raw = load_drake(src.urdf_path, floating_base=False, joint_names=pin.joint_names,
+                     raw_inertias=True)
+    own = load_drake(src.urdf_path, floating_base=False, joint_names=pin.joint_names)
+    q = np.linspace(-0.2, 0.3, pin.nq)
+    v, tau = np.linspace(0.3, -0.4, pin.nv), np.linspace(-1.0, 1.0, pin.nv)
+    ref = pin.forward_dynamics_derivatives(q, v, tau)
+    assert rel(raw.forward_dynamics_derivatives(q, v, tau)[2], ref[2]) <= EXACT_RTOL
+    assert rel(raw.gravity_derivatives(q), pin.gravity_derivatives(q)) <= EXACT_RTOL
+    assert rel(own.forward_dynamics_derivatives(q, v, tau)[2], ref[2]) >= WRONG_MIN
+
+
 def test_idyntree_has_no_derivatives():
     from mtr_dyn.engines.idyntree_engine import NO_DERIVATIVES, load_idyntree
 
