@@ -51,6 +51,11 @@ from .io.registry import load
 from .io.urdf import load_urdf, robot_from_urdf_text
 from .jacobian import geometric_jacobian, link_jacobians
 from .kinematics import com_positions, forward_kinematics, link_pose
+from .mass_matrix_hessian import (
+    coriolis_force_derivatives,
+    coriolis_force_velocity_derivatives,
+    mass_matrix_second_derivatives,
+)
 from .model import Body, Finding, Frame, Joint, Mimic, Robot
 from .newton_euler import newton_euler
 from .pseudoinverse import damped_pinv, pinv, pinv_definition
@@ -100,6 +105,8 @@ __all__ = [
     "christoffel",
     "com_positions",
     "condition_number",
+    "coriolis_force_derivatives",
+    "coriolis_force_velocity_derivatives",
     "coriolis_forces",
     "coriolis_matrix",
     "cylinder_inertia",
@@ -128,6 +135,7 @@ __all__ = [
     "mass_matrix",
     "mass_matrix_derivatives",
     "mass_matrix_rate",
+    "mass_matrix_second_derivatives",
     "neutral",
     "newton_euler",
     "parallel_axis",

@@ -106,6 +106,17 @@ CALLS: dict[str, Call] = {
     "gravity_derivatives": Call(
         lambda r, q: mtr_dyn.gravity_derivatives(r, q), _pick("q"), S
     ),
+    "mass_matrix_second_derivatives": Call(
+        lambda r, q: mtr_dyn.mass_matrix_second_derivatives(r, q), _pick("q"), S
+    ),
+    "coriolis_force_derivatives": Call(
+        lambda r, q, qd: mtr_dyn.coriolis_force_derivatives(r, q, qd), _pick("q", "qd"), S
+    ),
+    "coriolis_force_velocity_derivatives": Call(
+        lambda r, q, qd: mtr_dyn.coriolis_force_velocity_derivatives(r, q, qd),
+        _pick("q", "qd"),
+        S,
+    ),
     # The derivative functions return tuples: joined along the last axis, (…, nv, k nv).
     "inverse_dynamics_derivatives": Call(
         lambda r, q, qd, qdd: np.concatenate(
