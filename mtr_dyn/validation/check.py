@@ -37,7 +37,14 @@ from .findings import (
     python_log_findings,
     record_worst,
 )
-from .results import DYNAMIC_QUANTITIES, IMPLEMENTATIONS, FindingRecord, RobotResult
+from .results import (
+    DERIVATIVE_QUANTITIES,
+    DYNAMIC_QUANTITIES,
+    IMPLEMENTATIONS,
+    OURS_DERIVATIVE_METHOD,
+    FindingRecord,
+    RobotResult,
+)
 from .sampling import robot_seed, sample_states
 from .sources import RobotSource
 from .vote import names_text, votes
@@ -53,6 +60,11 @@ MAX_CHECK_BYTES = 6 * 1024**3
 # compared with Pinocchio's: the largest standard robot has nv 60-some and takes < 1 s;
 # a 150-link chain took 27 s there, and 1,200 links ran out of 24 GiB.
 CORIOLIS_MATRIX_MAX_NV = 80
+# Largest nv whose derivatives of the dynamics are compared: ∂τ/∂q needs ∂D/∂q · q̈ and
+# ∂(C q̇)/∂q (nv³ numbers per state, nv⁴ work in the second derivatives of D), and
+# the engines' derivatives are called one state at a time. Every standard robot
+# (largest nv 101, tiago_dual) is under it.
+DERIVATIVES_MAX_NV = 128
 
 
 def check_robot(
@@ -143,8 +155,9 @@ def _check_robot(
         return res
     links = jacobian_links(robot)
     values: dict[str, dict[str, np.ndarray]] = {}
+    with_derivatives = _derivatives_compared(res, robot, ("mtr_dyn", *selected))
     try:
-        values["mtr_dyn"] = evaluate.evaluate_ours(robot, q, v, a, tau)
+        values["mtr_dyn"] = evaluate.evaluate_ours(robot, q, v, a, tau, with_derivatives)
     except (np.linalg.LinAlgError, MtrDynError) as exc:
         res.findings.append(FindingRecord("mtr_dyn_failed", None, f"{type(exc).__name__}: {exc}"))
         res.engines_absent["mtr_dyn"] = f"mtr_dyn failed: {type(exc).__name__}: {exc}"
@@ -184,13 +197,21 @@ def _check_robot(
                     "that the URDF's inertial rpy gives (and body_iquat stores)",
                 )
             )
+    res.derivative_methods = {"mtr_dyn": OURS_DERIVATIVE_METHOD}
     for name, engine in loaded.items():
+        method = getattr(engine, "derivative_method", None)
+        if isinstance(method, str):
+            res.derivative_methods[name] = method
+        missing_q = res.quantities_unavailable.setdefault(name, {})
         try:
-            values[name] = evaluate.evaluate_engine(engine, links, q, v, a, tau)
+            values[name] = evaluate.evaluate_engine(
+                engine, links, q, v, a, tau, with_derivatives, missing_q
+            )
         except (EngineError, ValueError, KeyError, RuntimeError, np.linalg.LinAlgError) as exc:
             engine_errors.append(f"{name}: {exc}")
             res.engines_absent[name] = f"{name} failed: {' '.join(str(exc).split())}"
     res.engines_loaded = [n for n in IMPLEMENTATIONS if n in values]
+    res.quantities_unavailable = {k: d for k, d in res.quantities_unavailable.items() if d}
 
     compare_all(res, robot, values, q, ("mtr_dyn", *selected))
     res.conventions = conventions_applied(robot, loaded)
@@ -331,6 +352,20 @@ def _shared_links(
     return [links[i] for i in keep]
 
 
+def _derivatives_compared(res: RobotResult, robot: Robot, names: Sequence[str]) -> bool:
+    """Whether the derivatives are evaluated at this size; if not, every
+    implementation's reason is in ``res.quantities_unavailable``."""
+    if robot.nv <= DERIVATIVES_MAX_NV:
+        return True
+    why = (
+        f"not evaluated: nv = {robot.nv} is over {DERIVATIVES_MAX_NV} (the derivatives "
+        "cost nv³ memory and about nv⁴ time per state)"
+    )
+    for name in names:
+        res.quantities_unavailable[name] = dict.fromkeys(DERIVATIVE_QUANTITIES, why)
+    return False
+
+
 def _status(res: RobotResult, engine_errors: list[str], ours: bool) -> tuple[str, str | None]:
     """(status, error) from the comparisons: see :data:`STATUSES`."""
     if engine_errors or not ours:
@@ -356,7 +391,10 @@ def _refuse_scale(robot: Robot, samples: int, implementations: int = 3) -> str |
             "relative errors against such a scale hide any difference; not compared"
         )
     n_links = len(jacobian_links(robot))
-    per_sample = 8 * (3 * (robot.nv**2 + 6 * n_links * robot.nv) + 20 * robot.nv)
+    # D (nv²), the Jacobians (6 L nv), the three derivatives (6 nv²: held), with
+    # temporaries; ours' nv³ intermediates are computed in memory-bounded chunks.
+    nv2 = robot.nv**2 * (7 if robot.nv <= DERIVATIVES_MAX_NV else 1)
+    per_sample = 8 * (3 * (nv2 + 6 * n_links * robot.nv) + 20 * robot.nv)
     n = max(implementations, 3)  # at least the temporaries of three
     need = n * samples * per_sample
     if need > MAX_CHECK_BYTES:

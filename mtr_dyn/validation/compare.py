@@ -11,13 +11,14 @@ compared (not finite, zero by construction, an engine missing) goes to the resul
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 
 from ..kinematics import forward_kinematics_batch
 from ..model import Robot
 from .results import (
+    DERIVATIVE_QUANTITIES,
     DYNAMIC_QUANTITIES,
     IMPLEMENTATIONS,
     QUANTITIES,
@@ -79,8 +80,10 @@ def quantity_floors(robot: Robot, q: np.ndarray, M: np.ndarray) -> dict[str, flo
     From our own values: ``‖M‖`` (largest over samples), the reach ``L`` (largest
     com distance from the root origin), total mass ``m`` and ``|g|``. Generalised
     forces: ``max(‖M‖·(1 rad/s²), m |g| L)``; Coriolis: ``‖M‖·(1 rad/s)²``;
-    accelerations: 1 rad/s²; Jacobians: ``max(L, 1)``; energies: ``‖M‖·(1 rad/s)²``
-    and ``m |g| L``.
+    accelerations: 1 rad/s²; ∂g/∂q: ``m |g| L`` per rad; ∂τ/∂(q, q̇): as the forces
+    (per rad, per rad/s); the forward-dynamics derivatives none (∂q̈/∂τ = D⁻¹ is never
+    zero, and its scale is 1/D's, which a floor from ‖D‖ would misjudge); Jacobians:
+    ``max(L, 1)``; energies: ``‖M‖·(1 rad/s)²`` and ``m |g| L``.
     """
     M_norm = float(np.max(np.linalg.norm(M.reshape(len(M), -1), axis=1), initial=0.0))
     kin = forward_kinematics_batch(robot, q[:1])
@@ -94,6 +97,9 @@ def quantity_floors(robot: Robot, q: np.ndarray, M: np.ndarray) -> dict[str, flo
         "coriolis": M_norm,
         "inverse_dynamics": force,
         "forward_dynamics": 1.0,
+        "gravity_derivatives": mg_l,
+        "inverse_dynamics_derivatives": force,
+        "forward_dynamics_derivatives": 0.0,
         "jacobian": max(reach, 1.0),
         "kinetic_energy": M_norm,
         "potential_energy": mg_l,
@@ -138,8 +144,41 @@ def trivially_zero(robot: Robot) -> dict[str, str]:
         out.update(dict.fromkeys(DYNAMIC_QUANTITIES, why))
     elif mass == 0.0 or not np.any(robot.gravity):
         why = "zero by construction: " + ("no moving mass" if mass == 0.0 else "no gravity")
-        out.update(dict.fromkeys(("gravity", "potential_energy"), why))
+        out.update(dict.fromkeys(("gravity", "gravity_derivatives", "potential_energy"), why))
     return out
+
+
+def _finite_differences() -> str:
+    """The ``derivative_method`` of a finite-difference engine (read when an engine
+    reports a method: the module comes with the engines' derivatives)."""
+    from ..engines import derivative_methods
+
+    return str(derivative_methods.FINITE_DIFFERENCES)
+
+
+def finite_difference_rtol() -> float:
+    """``MUJOCO_FD_RTOL``: the engines' named tolerance of finite-difference
+    derivatives (derived there from the step and the robot's scale)."""
+    from ..engines import derivative_methods
+
+    return float(derivative_methods.MUJOCO_FD_RTOL)
+
+
+def finite_difference_pairs(methods: Mapping[str, str], pairs: Sequence[str]) -> list[str]:
+    """The ``pairs`` with an implementation whose ``derivative_method`` (``methods``:
+    implementation -> method) is finite differences."""
+    others = {m for n, m in methods.items() if n != "mtr_dyn"}
+    if not others:
+        return []
+    fd = {n for n, m in methods.items() if m == _finite_differences()}
+    return [p for p in pairs if fd & set(p.split("~"))]
+
+
+def _unavailable_reason(res: RobotResult, quantity: str, pair: str) -> str:
+    """Why a pair whose implementations both gave values lacks ``quantity``."""
+    got = [res.quantities_unavailable.get(n, {}).get(quantity) for n in pair.split("~")]
+    reasons = [r for r in got if r]
+    return "; ".join(dict.fromkeys(reasons)) or f"{pair}: {quantity} not evaluated"
 
 
 def compare_all(
@@ -155,12 +194,15 @@ def compare_all(
     selected is not listed)."""
     fd_tol = None
     floors: dict[str, float] = {}
+    selected = pairs_of(implementations)
+    res.finite_difference_pairs = finite_difference_pairs(res.derivative_methods, selected)
+    fd_pairs = set(res.finite_difference_pairs)
     if "mtr_dyn" in values:
         floors = quantity_floors(robot, q, values["mtr_dyn"]["mass_matrix"])
         fd_tol = forward_dynamics_tolerance(res, values["mtr_dyn"]["mass_matrix"])
     massless = [f.body for f in robot.findings if f.kind == "massless_moving_body"]
     trivial = trivially_zero(robot)
-    for pair in pairs_of(implementations):
+    for pair in selected:
         x_name, y_name = pair.split("~")
         missing = [n for n in (x_name, y_name) if n not in values]
         why_missing = "; ".join(
@@ -169,6 +211,9 @@ def compare_all(
         for quantity in QUANTITIES:
             if missing:
                 _skip(res, quantity, pair, why_missing)
+                continue
+            if quantity not in values[x_name] or quantity not in values[y_name]:
+                _skip(res, quantity, pair, _unavailable_reason(res, quantity, pair))
                 continue
             x, y = values[x_name][quantity], values[y_name][quantity]
             if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
@@ -182,8 +227,24 @@ def compare_all(
                 # planar arm, is compared: a wrong axis or sign would show.)
                 _skip(res, quantity, pair, trivial[quantity])
                 continue
-            fd = fd_tol if quantity == "forward_dynamics" else None
-            res.comparisons.append(compare(quantity, pair, x, y, fd, floors.get(quantity, 0.0)))
+            tol = pair_tolerance(quantity, pair in fd_pairs, fd_tol, len(x))
+            res.comparisons.append(compare(quantity, pair, x, y, tol, floors.get(quantity, 0.0)))
+
+
+def pair_tolerance(
+    quantity: str, finite_difference: bool, cond_tol: np.ndarray | None, n: int
+) -> np.ndarray | None:
+    """Per-sample tolerance of one pair, or None for ``TOLERANCES[quantity]``.
+
+    Forward dynamics and its derivatives (∂q̈/∂τ = D⁻¹) solve with D: ``cond_tol``
+    (:func:`forward_dynamics_tolerance`). A derivative compared with a
+    finite-difference reference: at least :func:`finite_difference_rtol`.
+    """
+    tol = cond_tol if quantity in ("forward_dynamics", "forward_dynamics_derivatives") else None
+    if finite_difference and quantity in DERIVATIVE_QUANTITIES:
+        base = np.full(n, TOLERANCES[quantity]) if tol is None else np.asarray(tol)
+        tol = np.maximum(base, finite_difference_rtol())
+    return tol
 
 
 def _skip(res: RobotResult, quantity: str, pair: str, reason: str) -> None:

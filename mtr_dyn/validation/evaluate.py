@@ -2,6 +2,12 @@
 
 :func:`evaluate_ours` is looked up through this module by the check, so that fault
 injection can replace it.
+
+The derivatives (``results.DERIVATIVE_QUANTITIES``) are stacked column blocks:
+``[∂τ/∂q | ∂τ/∂q̇]`` and ``[∂q̈/∂q | ∂q̈/∂q̇ | ∂q̈/∂τ]``. The forward-dynamics ones are
+taken at the check's shared τ = D a + b, so at q̈ = a (to round-off): each
+implementation solves its own forward dynamics there, which is the cost of one more
+inverse-dynamics derivative and one solve with D per sample.
 """
 
 from __future__ import annotations
@@ -11,9 +17,11 @@ from typing import Any
 
 import numpy as np
 
+from .. import derivatives
 from .. import dynamics as dyn
 from ..jacobian import link_jacobians
 from ..model import Robot
+from .results import DERIVATIVE_QUANTITIES
 
 
 def jacobian_links(robot: Robot) -> list[str]:
@@ -24,10 +32,18 @@ def jacobian_links(robot: Robot) -> list[str]:
 
 # ------------------------------------------------------------------ evaluation --
 def evaluate_ours(
-    robot: Robot, q: np.ndarray, v: np.ndarray, a: np.ndarray, tau: np.ndarray
+    robot: Robot,
+    q: np.ndarray,
+    v: np.ndarray,
+    a: np.ndarray,
+    tau: np.ndarray,
+    with_derivatives: bool = True,
 ) -> dict[str, np.ndarray]:
-    """Every quantity from our formulas, batched over the samples."""
+    """Every quantity from our formulas, batched over the samples (the derivatives
+    only ``with_derivatives``)."""
     out: dict[str, np.ndarray] = {}
+    if with_derivatives:
+        out.update(derivatives_ours(robot, q, v, a, tau))
     out["mass_matrix"] = dyn.mass_matrix(robot, q)
     out["gravity"] = dyn.gravity_vector(robot, q)
     out["coriolis"] = dyn.coriolis_forces(robot, q, v)
@@ -46,6 +62,69 @@ def evaluate_ours(
     return out
 
 
+def derivatives_ours(
+    robot: Robot, q: np.ndarray, v: np.ndarray, a: np.ndarray, tau: np.ndarray
+) -> dict[str, np.ndarray]:
+    """The three derivative quantities from :mod:`mtr_dyn.derivatives`, batched; the
+    forward-dynamics ones NaN where D is singular (no acceleration is defined)."""
+    out = {"gravity_derivatives": np.asarray(derivatives.gravity_derivatives(robot, q))}
+    out["inverse_dynamics_derivatives"] = np.concatenate(
+        derivatives.inverse_dynamics_derivatives(robot, q, v, a), axis=-1
+    )
+    try:
+        blocks = derivatives.forward_dynamics_derivatives(robot, q, v, tau)
+        out["forward_dynamics_derivatives"] = np.concatenate(blocks, axis=-1)
+    except np.linalg.LinAlgError:
+        out["forward_dynamics_derivatives"] = np.full((len(q), robot.nv, 3 * robot.nv), np.nan)
+    return out
+
+
+def _engine_derivative_calls(
+    engine: Any, q: np.ndarray, v: np.ndarray, a: np.ndarray, tau: np.ndarray
+) -> dict[str, Callable[[int], Any]]:
+    """The adapter calls of the derivative quantities (single state, blocks stacked)."""
+
+    def stacked(method: str, *args: np.ndarray) -> Callable[[int], Any]:
+        f = getattr(engine, method)
+        return lambda i: np.concatenate([np.asarray(x) for x in f(*(x[i] for x in args))], -1)
+
+    return {
+        "gravity_derivatives": lambda i: engine.gravity_derivatives(q[i]),
+        "inverse_dynamics_derivatives": stacked("inverse_dynamics_derivatives", q, v, a),
+        "forward_dynamics_derivatives": stacked("forward_dynamics_derivatives", q, v, tau),
+    }
+
+
+def engine_derivatives(
+    engine: Any,
+    q: np.ndarray,
+    v: np.ndarray,
+    a: np.ndarray,
+    tau: np.ndarray,
+    unavailable: dict[str, str],
+) -> dict[str, np.ndarray]:
+    """The derivative quantities an adapter gives, one state at a time.
+
+    A quantity the adapter has no method for, or for which it raises
+    :class:`mtr_dyn.engines.QuantityUnavailable` (at any sample), is left out and its
+    reason put in ``unavailable``; any other error propagates (the engine failed).
+    """
+    from ..engines import QuantityUnavailable
+
+    out: dict[str, np.ndarray] = {}
+    who = type(engine).__name__
+    for quantity in DERIVATIVE_QUANTITIES:
+        if not callable(getattr(engine, quantity, None)):
+            unavailable[quantity] = f"{who} has no {quantity} method"
+            continue
+        call = _engine_derivative_calls(engine, q, v, a, tau)[quantity]
+        try:
+            out[quantity] = np.array([np.asarray(call(i), dtype=float) for i in range(len(q))])
+        except QuantityUnavailable as exc:
+            unavailable[quantity] = " ".join(str(exc).split()) or f"{who}: unavailable"
+    return out
+
+
 def evaluate_engine(
     engine: Any,
     links: Sequence[str],
@@ -53,8 +132,12 @@ def evaluate_engine(
     v: np.ndarray,
     a: np.ndarray,
     tau: np.ndarray,
+    with_derivatives: bool = True,
+    unavailable: dict[str, str] | None = None,
 ) -> dict[str, np.ndarray]:
-    """Every quantity from an engine adapter, one state at a time."""
+    """Every quantity from an engine adapter, one state at a time; the derivatives
+    only ``with_derivatives``, those the engine cannot give left out with the reason
+    in ``unavailable`` (see :func:`engine_derivatives`)."""
     n = len(q)
     calls: dict[str, Callable[[int], Any]] = {
         "mass_matrix": lambda i: engine.mass_matrix(q[i]),
@@ -71,6 +154,10 @@ def evaluate_engine(
             else np.zeros((0, len(v[i])))
         ),
     }
-    return {
+    out = {
         k: np.array([np.asarray(f(i), dtype=float) for i in range(n)]) for k, f in calls.items()
     }
+    if with_derivatives:
+        sink: dict[str, str] = {} if unavailable is None else unavailable
+        out.update(engine_derivatives(engine, q, v, a, tau, sink))
+    return out

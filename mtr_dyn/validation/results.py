@@ -19,6 +19,9 @@ QUANTITIES: tuple[str, ...] = (
     "coriolis",
     "inverse_dynamics",
     "forward_dynamics",
+    "gravity_derivatives",
+    "inverse_dynamics_derivatives",
+    "forward_dynamics_derivatives",
     "jacobian",
     "kinetic_energy",
     "potential_energy",
@@ -46,7 +49,24 @@ def pairs_of(names: Iterable[str]) -> tuple[str, ...]:
 # linearly with the depth of the tree and with cond(M) for forward dynamics); 1e-10
 # leaves five orders of margin for round-off while any modelling or formula slip
 # (a wrong inertia, frame or sign) shows up at 1e-6 or far above.
+# The derivatives (issue 14) keep it for exact implementations (ours, Pinocchio's
+# analytical ones, Drake's automatic differentiation): they are as exact as the
+# dynamics. A pair with a finite-difference reference (MuJoCo) is compared within
+# that engine's own named tolerance instead (:func:`derivative_tolerance`).
 TOLERANCES: dict[str, float] = dict.fromkeys(QUANTITIES, 1e-10)
+#: The derivatives of the dynamics, with their layouts (B samples):
+#: gravity (B, nv, nv) ∂g/∂q; inverse dynamics (B, nv, 2 nv) [∂τ/∂q | ∂τ/∂q̇];
+#: forward dynamics (B, nv, 3 nv) [∂q̈/∂q | ∂q̈/∂q̇ | ∂q̈/∂τ] at the shared τ. ∂/∂q is
+#: taken in the tangent space (along ``configuration.integrate(q, ε e_k)``).
+DERIVATIVE_QUANTITIES: tuple[str, ...] = (
+    "gravity_derivatives",
+    "inverse_dynamics_derivatives",
+    "forward_dynamics_derivatives",
+)
+#: How the report labels a pair in :attr:`RobotResult.finite_difference_pairs`.
+FINITE_DIFFERENCE_LABEL = "finite-difference reference"
+#: ``derivative_method`` of ours (the contract's ``derivative_methods.ANALYTICAL``).
+OURS_DERIVATIVE_METHOD = "analytical"
 # Quantities that carry dynamics (mass, inertia, gravity); a robot where none of them
 # could be compared is "vacuous": its agreement would be 0 = 0.
 DYNAMIC_QUANTITIES: tuple[str, ...] = tuple(q for q in QUANTITIES if q != "jacobian")
@@ -103,6 +123,17 @@ class RobotResult:
     #: Selected implementation -> why it gave no values for this robot (an engine
     #: that was not selected is not listed).
     engines_absent: dict[str, str] = field(default_factory=dict)
+    #: Implementation -> how it computes the derivatives of the dynamics (its
+    #: ``derivative_method``: "analytical", "finite differences", "automatic
+    #: differentiation", "none"); an engine without the attribute is not listed.
+    derivative_methods: dict[str, str] = field(default_factory=dict)
+    #: Pairs whose derivatives are compared with a finite-difference reference (an
+    #: implementation with ``derivative_method`` "finite differences", MuJoCo), within
+    #: that engine's tolerance: the report labels them "finite-difference reference".
+    finite_difference_pairs: list[str] = field(default_factory=list)
+    #: Implementation -> {quantity: why it gave no values for that quantity} (an
+    #: engine that has no derivatives, or not on this model).
+    quantities_unavailable: dict[str, dict[str, str]] = field(default_factory=dict)
     #: One vote per quantity some pair compared (see :mod:`.vote`).
     votes: list[dict[str, Any]] = field(default_factory=list)
     seconds: float = 0.0
