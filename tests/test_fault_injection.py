@@ -67,7 +67,7 @@ def test_catalogue_covers_the_issue():
         "christoffel_index_slip", "pinv_transposed_svd", "inertia_not_rotated",
         "inertia_about_origin", "inertial_rpy_ignored", "gravity_sign", "z_i_for_z_im1",
         "quaternion_wxyz", "base_velocity_world", "armature_ignored",
-        "continuous_from_cos", "joints_by_position", "mjcf_quat_xyzw",
+        "continuous_from_cos", "joints_by_position", "mjcf_quat_xyzw", "dD_term_dropped",
         "loader_root_rotation_ignored", "ball_velocity_parent_frame",
     }
     for f in faults.FAULTS:

@@ -61,9 +61,9 @@ def _ours_fault(
         original = evaluate.evaluate_ours
 
         def evaluate_faulty(
-            robot: Robot, q: Array, v: Array, a: Array, tau: Array
+            robot: Robot, q: Array, v: Array, a: Array, tau: Array, *args: Any
         ) -> dict[str, Array]:
-            out = original(robot, q, v, a, tau)
+            out = original(robot, q, v, a, tau, *args)
             change(robot, q, v, a, tau, out)
             return out
 
@@ -170,6 +170,31 @@ def _christoffel_slip(robot: Robot, q: Array, v: Array, a: Array, tau: Array, ou
     _rederive(out, v, a, tau)
 
 
+def _dD_term_dropped(robot: Robot, q: Array, v: Array, a: Array, tau: Array, out: dict) -> None:
+    """``∂τ/∂q = ∂(C q̇)/∂q + ∂g/∂q`` with the term ``∂D/∂q · q̈`` left out.
+
+    From :func:`mtr_dyn.derivatives.inverse_dynamics_derivative_terms` (total minus
+    ``dD_qdd``); the forward-dynamics derivative re-derived from it, ``∂q̈/∂q =
+    −D⁻¹ ∂τ/∂q`` at the check's q̈ = a (τ is the shared D a + b); ∂τ/∂q̇, ∂q̈/∂q̇
+    and D⁻¹ are kept. Observable wherever q̈ ≠ 0 and D depends on q.
+    """
+    if "inverse_dynamics_derivatives" not in out:
+        return  # derivatives not evaluated (DERIVATIVES_MAX_NV)
+    from .. import derivatives
+
+    n = robot.nv
+    dD_qdd, _, _ = derivatives.inverse_dynamics_derivative_terms(robot, q, v, a)
+    dtau = out["inverse_dynamics_derivatives"].copy()
+    dtau[..., :n] -= np.asarray(dD_qdd)
+    out["inverse_dynamics_derivatives"] = dtau
+    fwd = out["forward_dynamics_derivatives"].copy()
+    try:
+        fwd[..., :n] = -np.linalg.solve(out["mass_matrix"], dtau[..., :n])
+    except np.linalg.LinAlgError:
+        fwd[..., :n] = np.nan
+    out["forward_dynamics_derivatives"] = fwd
+
+
 def _next_joint_axes(robot: Robot, q: Array) -> Kinematics:
     """Kinematics whose joint j carries the axis and origin of the next joint down the chain.
 
@@ -211,12 +236,12 @@ def _quaternion_wxyz() -> contextlib.AbstractContextManager:
     original = evaluate.evaluate_ours
 
     def evaluate_faulty(
-        robot: Robot, q: Array, v: Array, a: Array, tau: Array
+        robot: Robot, q: Array, v: Array, a: Array, tau: Array, *args: Any
     ) -> dict[str, Array]:
         q_read = q.copy()
         if robot.floating_base:
             q_read[:, 3:7] = np.roll(q[:, 3:7], -1, axis=1)
-        return original(robot, q_read, v, a, tau)
+        return original(robot, q_read, v, a, tau, *args)
 
     return _patched(evaluate, "evaluate_ours", evaluate_faulty)
 

@@ -20,6 +20,9 @@ change (no private function of :mod:`mtr_dyn.dynamics` is touched):
   values to round-off when no mistake is asked for), and re-derive from them every
   quantity that depends on them (``b = C q̇ + g``, ``τ = D a + b``,
   ``a = D⁻¹(τ − b)``, ``K = ½ vᵀ D v``).
+* the **derivative fault** (issue 14) takes ours' ∂τ/∂q apart with
+  ``derivatives.inverse_dynamics_derivative_terms`` and drops the ∂D/∂q · q̈ term,
+  re-deriving ∂q̈/∂q = −D⁻¹ ∂τ/∂q from it.
 * **convention faults** patch one function of :mod:`mtr_dyn.engines.conventions`
   (continuous angles, joint matching by name).
 * the **pseudo-inverse** is not one of the cross-checked quantities: it gets its own
@@ -49,6 +52,7 @@ from .fault_mistakes import (
     _christoffel_slip,
     _conventions_patch,
     _cos_sin_from_acos,
+    _dD_term_dropped,
     _formula_fault,
     _index_by_position,
     _inertia_about_origin,
@@ -93,6 +97,7 @@ class Fault:
 _DYN = ("mass_matrix", "inverse_dynamics", "forward_dynamics", "kinetic_energy")
 _BIAS = ("coriolis", "bias_forces", "inverse_dynamics", "forward_dynamics")
 _GRAV = ("gravity", "bias_forces", "inverse_dynamics", "forward_dynamics", "potential_energy")
+_DERIV = ("inverse_dynamics_derivatives", "forward_dynamics_derivatives")
 
 FAULTS: tuple[Fault, ...] = (
     Fault(
@@ -101,6 +106,14 @@ FAULTS: tuple[Fault, ...] = (
         ("panda",),
         _BIAS,
         _ours_fault(_christoffel_slip),
+    ),
+    Fault(
+        "dD_term_dropped",
+        "∂D term of ∂τ/∂q dropped: ∂τ/∂q = ∂(C q̇)/∂q + ∂g/∂q without ∂D/∂q · q̈ "
+        "(and ∂q̈/∂q = −D⁻¹ ∂τ/∂q from it)",
+        ("panda",),
+        _DERIV,
+        _ours_fault(_dD_term_dropped),
     ),
     Fault(
         "pinv_transposed_svd",

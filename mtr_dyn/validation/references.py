@@ -205,8 +205,9 @@ def _engine_values(src: Any, robot: Any, q: np.ndarray, v: np.ndarray) -> dict[s
 
 
 def _evaluate_subset(evaluate_engine, eng, links, q, v, zeros) -> dict[str, np.ndarray]:
-    # evaluate_engine computes every quantity; keep the frozen ones.
-    allv = evaluate_engine(eng, links, q, v, zeros, zeros)
+    # evaluate_engine computes every quantity; keep the frozen ones (no derivative
+    # is frozen: see REF_QUANTITIES).
+    allv = evaluate_engine(eng, links, q, v, zeros, zeros, with_derivatives=False)
     return {k: allv[k] for k in REF_QUANTITIES}
 
 
@@ -214,7 +215,7 @@ def _our_values(robot: Any, q: np.ndarray, v: np.ndarray) -> dict[str, np.ndarra
     from . import evaluate_ours
 
     zeros = np.zeros_like(v)
-    allv = evaluate_ours(robot, q, v, zeros, zeros)
+    allv = evaluate_ours(robot, q, v, zeros, zeros, with_derivatives=False)
     return {k: allv[k] for k in REF_QUANTITIES}
 
 

@@ -92,7 +92,9 @@ def compute_values(
 
     links = jacobian_links(robot)
     zeros = np.zeros_like(v)
-    values = {"mtr_dyn": _subset(evaluate.evaluate_ours(robot, q, v, zeros, zeros))}
+    values = {"mtr_dyn": _subset(
+        evaluate.evaluate_ours(robot, q, v, zeros, zeros, with_derivatives=False)
+    )}
     res = RobotResult(src.name, src.source, robot.nq, robot.nv, "error", None)
     with captured_engine_messages() as messages:
         req = LoadRequest(src, robot, res, True, [], messages)
@@ -101,7 +103,9 @@ def compute_values(
             if eng is None:
                 continue
             try:
-                values[name] = _subset(evaluate.evaluate_engine(eng, links, q, v, zeros, zeros))
+                values[name] = _subset(
+                    evaluate.evaluate_engine(eng, links, q, v, zeros, zeros, False)
+                )
             except (MtrDynError, ValueError, KeyError, RuntimeError) as exc:
                 res.engines_absent[name] = f"{name} failed: {exc}"
     return values, dict(res.engines_absent)
