@@ -21,7 +21,13 @@ from mtr_dyn.cli import main
 from mtr_dyn.errors import ModelError, MtrDynError, StateError
 from mtr_dyn.io.textbook import textbook_arms
 from mtr_dyn.validation import sources
-from mtr_dyn.validation.results import Comparison, FindingRecord, RobotResult, pairs_of
+from mtr_dyn.validation.results import (
+    QUANTITIES,
+    Comparison,
+    FindingRecord,
+    RobotResult,
+    pairs_of,
+)
 
 pytestmark = pytest.mark.engines
 
@@ -145,7 +151,7 @@ def test_format_junit_github_markdown_on_stdout(tmp_path, capsys, monkeypatch) -
     code, out, err = _cli(capsys, "--urdf", str(path), "--samples", "2", "--format", "junit")
     assert code == 1 and ARM in err and "disagree" in err
     root = ET.fromstring(out)
-    assert int(root.get("failures")) > 0 and int(root.get("tests")) == 10 * 9
+    assert int(root.get("failures")) > 0 and int(root.get("tests")) == 10 * len(QUANTITIES)
 
     code, out, _ = _cli(capsys, "--urdf", str(path), "--samples", "2", "--format", "github")
     assert code == 1 and out.startswith(f"::error file={ARM}.urdf,line=")

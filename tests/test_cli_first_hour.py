@@ -19,6 +19,7 @@ import pytest
 
 from mtr_dyn import cli
 from mtr_dyn.cli import main
+from mtr_dyn.validation.results import DERIVATIVE_QUANTITIES, QUANTITIES
 
 pytestmark = pytest.mark.engines
 
@@ -94,7 +95,7 @@ def test_urdf_without_inertials_is_vacuous(tmp_path, capsys) -> None:
     assert {c["quantity"] for c in r["comparisons"]} == {"jacobian"}
     assert {n["quantity"] for n in r["not_compared"]} >= {"mass_matrix", "gravity"}
     # The summary line never shows a worst error over quantities that were not compared.
-    assert "vacuous" in line and "(1/9)" in line
+    assert "vacuous" in line and f"(1/{len(QUANTITIES)})" in line
 
 
 def test_all_massless_moving_bodies_is_vacuous(tmp_path) -> None:
@@ -114,7 +115,9 @@ def test_a_zero_the_physics_gives_is_still_compared(tmp_path) -> None:
     (r,) = doc["robots"]
     assert code == 0 and r["status"] == "agree"
     assert any(c["quantity"] == "gravity" for c in r["comparisons"])
-    assert not r["not_compared"]
+    # Nothing skipped as zero: only derivatives an engine cannot give are not compared.
+    assert {n["quantity"] for n in r["not_compared"]} <= set(DERIVATIVE_QUANTITIES)
+    assert not any(n["reason"].startswith("zero by") for n in r["not_compared"])
 
 
 def test_a_model_spanning_1e300_m_is_refused_not_agreed(tmp_path) -> None:

@@ -29,6 +29,7 @@ from mtr_dyn.formats.markdown import to_markdown
 from mtr_dyn.io.source_lines import element_line
 from mtr_dyn.io.textbook import textbook_arms
 from mtr_dyn.validation import engine_loading, sources
+from mtr_dyn.validation.results import DERIVATIVE_QUANTITIES, QUANTITIES
 
 pytestmark = pytest.mark.engines
 
@@ -111,13 +112,18 @@ def _testcases(xml_text: str) -> list[ET.Element]:
 
 def test_junit_of_agreeing_robot_has_one_case_per_quantity_and_pair(agree) -> None:
     robot = agree["robots"][0]
-    assert robot["status"] == "agree" and len(robot["comparisons"]) == 10 * 9
+    n = 10 * len(QUANTITIES)
+    skipped = robot["not_compared"]
+    assert robot["status"] == "agree" and len(robot["comparisons"]) + len(skipped) == n
+    # Only derivatives an engine cannot give are left out (iDynTree has none).
+    assert {x["quantity"] for x in skipped} <= set(DERIVATIVE_QUANTITIES)
     tcs = _testcases(to_junit(agree))
     ids = [f"{t.get('classname')}::{t.get('name')}" for t in tcs]
-    assert ids == [f"{ARM}::{c['quantity']}::{c['pair']}" for c in robot["comparisons"]]
-    assert all(len(t) == 0 for t in tcs)  # no failure, error or skipped child
+    assert ids == [f"{ARM}::{c['quantity']}::{c['pair']}" for c in robot["comparisons"] + skipped]
+    assert all(len(t) == 0 for t in tcs[: len(robot["comparisons"])])  # no failure or error
     root = ET.fromstring(to_junit(agree))
-    assert (root.get("tests"), root.get("failures"), root.get("skipped")) == ("90", "0", "0")
+    got = (root.get("tests"), root.get("failures"), root.get("skipped"))
+    assert got == (str(n), "0", str(len(skipped)))
 
 
 def test_junit_failure_carries_the_finding_and_the_vote_naming_the_body(disagree) -> None:
@@ -139,11 +145,16 @@ def test_junit_pairs_not_compared_are_skipped_with_the_reason(drake_refuses) -> 
     robot = drake_refuses["robots"][0]
     tcs = _testcases(to_junit(drake_refuses))
     skipped = [t for t in tcs if t.find("skipped") is not None]
-    assert len(skipped) == 4 * 9 == len(robot["not_compared"])  # drake's 4 pairs
-    assert {t.get("name").split("::")[1] for t in skipped} == {
+    assert len(skipped) == len(robot["not_compared"])
+    drake = [t for t in skipped if "drake" in t.get("name").split("::")[1]]
+    assert len(drake) == 4 * len(QUANTITIES)  # drake's 4 pairs, every quantity
+    assert {t.get("name").split("::")[1] for t in drake} == {
         "mtr_dyn~drake", "pinocchio~drake", "mujoco~drake", "drake~idyntree"
     }
-    assert all("fake: not a valid model" in t.find("skipped").get("message") for t in skipped)
+    assert all("fake: not a valid model" in t.find("skipped").get("message") for t in drake)
+    # The other skipped cases are derivatives an engine cannot give.
+    assert {t.get("name").split("::")[0] for t in skipped if t not in drake} <= set(
+        DERIVATIVE_QUANTITIES)
     assert len(tcs) == len(robot["comparisons"]) + len(skipped)
 
 

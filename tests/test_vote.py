@@ -11,7 +11,7 @@ import itertools
 import pytest
 
 from mtr_dyn.console import summary_line, vote_summary
-from mtr_dyn.validation.results import IMPLEMENTATIONS, PAIRS, Comparison, pairs_of
+from mtr_dyn.validation.results import IMPLEMENTATIONS, PAIRS, QUANTITIES, Comparison, pairs_of
 from mtr_dyn.validation.vote import VERDICTS, odd_bodies, vote, vote_cause, votes
 
 #: The check's tolerance (validation.TOLERANCES): the hand-made errors sit far on
@@ -184,7 +184,7 @@ def test_summary_line_names_the_odd_engine_and_counts_pairs() -> None:
     comps = comparisons(values) + comparisons(dict.fromkeys(FIVE, 1.0), "gravity")
     line = summary_line(_row(comps))
     assert "\n" not in line
-    assert "worst 6.1e-04 (mtr_dyn~drake) 10/10 pairs (2/9)" in line
+    assert f"worst 6.1e-04 (mtr_dyn~drake) 10/10 pairs (2/{len(QUANTITIES)})" in line
     assert "vote: drake differs from the other four: mass_matrix (6.1e-04)" in line
     assert "failed: mass_matrix" in line
 

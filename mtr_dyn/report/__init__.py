@@ -38,6 +38,7 @@ from .plots import (
 from .public import public
 from .snippet import snippet
 from .summary import (
+    derivative_rows,
     engines_block,
     implementations,
     made_comparisons,
@@ -136,6 +137,7 @@ def _robot_context(i: int, r: dict[str, Any], with_plots: bool) -> dict[str, Any
         "not_compared": not_compared_groups(r, QUANTITIES),
         "absent": dict(r.get("engines_absent") or {}),
         "votes": vote_rows(r, QUANTITIES),
+        "derivatives": derivative_rows(r),
         "findings": [
             {"label": FINDING_LABELS.get(f["kind"], f["kind"].replace("_", " ")), **f}
             for f in r.get("findings", []) if f["kind"] != "quantity_disagrees"

@@ -20,6 +20,14 @@ from typing import Any
 
 from .plots import cell_style
 
+#: The label of a pair whose derivatives were compared with a finite-difference
+#: reference (``RobotResult.finite_difference_pairs``; same text as
+#: ``validation.results.FINITE_DIFFERENCE_LABEL``, a test checks they agree).
+FD_LABEL = "finite-difference reference"
+#: The derivative quantities (``validation.results.DERIVATIVE_QUANTITIES``).
+DERIVATIVES: tuple[str, ...] = (
+    "gravity_derivatives", "inverse_dynamics_derivatives", "forward_dynamics_derivatives",
+)
 #: Tolerance assumed for a quantity missing from the document's "tolerances".
 DEFAULT_TOLERANCE = 1e-10
 #: The reference engines, in the order of ``validation.results.REFERENCE_ENGINES``
@@ -104,7 +112,8 @@ def _grouped_reasons(skipped: dict[str, str]) -> str:
 
 
 def quantity_cell(qn: str, comps: Sequence[dict[str, Any]], skipped: dict[str, str],
-                  vote: dict[str, Any] | None, default_tol: float) -> dict[str, Any]:
+                  vote: dict[str, Any] | None, default_tol: float,
+                  fd_pairs: Iterable[str] = ()) -> dict[str, Any]:
     """One summary cell for quantity ``qn`` of one robot.
 
     Args:
@@ -113,16 +122,19 @@ def quantity_cell(qn: str, comps: Sequence[dict[str, Any]], skipped: dict[str, s
         vote: the robot's vote for ``qn``, or None.
         default_tol: the quantity's default tolerance (a cell whose worst pair had
             another one is marked).
+        fd_pairs: the robot's pairs with a finite-difference reference.
 
     Returns:
         text, vote (the vote mark or None), cls, style, title, failed, mark (tolerance
-        other than the default).
+        other than the default), fd (a derivative some pair compared with a
+        finite-difference reference).
     """
     if not comps:
         why = (_grouped_reasons(skipped) if skipped
                else "no values (an engine did not load or the check failed)")
         return {"text": "nc", "vote": None, "cls": "nc", "style": "", "failed": False,
-                "mark": False, "title": f"{qn}: not compared: {why}"}
+                "mark": False, "fd": False, "title": f"{qn}: not compared: {why}"}
+    fd = sorted({c["pair"] for c in comps} & set(fd_pairs)) if qn in DERIVATIVES else []
     worst = max(comps, key=lambda c: ratio(c, default_tol))
     tol = float(worst.get("tolerance", default_tol))
     widened = not _same(tol, default_tol)
@@ -130,6 +142,8 @@ def quantity_cell(qn: str, comps: Sequence[dict[str, Any]], skipped: dict[str, s
     title = (f"{qn}: worst pair {worst['pair']} {float(worst['max_rel']):.2e} "
              f"(tolerance applied {tol:.1e}" + (f", default {default_tol:.0e})" if widened else ")")
              + f"; {n_pairs} of {n_pairs + len(skipped)} pairs compared")
+    if fd:
+        title += f"; {FD_LABEL} (compared within its own tolerance): {', '.join(fd)}"
     if skipped:
         title += f"; not compared: {_grouped_reasons(skipped)}"
     if vote and vote.get("text"):
@@ -144,6 +158,7 @@ def quantity_cell(qn: str, comps: Sequence[dict[str, Any]], skipped: dict[str, s
         "title": title,
         "failed": any(not c.get("passed", True) for c in comps),
         "mark": widened,
+        "fd": bool(fd),
     }
 
 
@@ -166,13 +181,14 @@ def summary_rows(doc: dict[str, Any], quantities: Sequence[str],
         made = made_comparisons(r)
         skipped = not_compared(r)
         votes = votes_by_quantity(r)
+        fd_pairs = list(r.get("finite_difference_pairs") or [])
         cells = []
         for qn in quantities:
             comps = [c for c in made if c["quantity"] == qn]
             done = {c["pair"] for c in comps}
             skip = {p: why for (q, p), why in skipped.items() if q == qn and p not in done}
             cells.append(quantity_cell(qn, comps, skip, votes.get(qn),
-                                       float(tols.get(qn, DEFAULT_TOLERANCE))))
+                                       float(tols.get(qn, DEFAULT_TOLERANCE)), fd_pairs))
         loaded = list(r.get("engines_loaded") or [])
         absent = dict(r.get("engines_absent") or {})
         title = "compared: " + (", ".join(loaded) or "none")
@@ -199,6 +215,22 @@ def not_compared_groups(r: dict[str, Any], quantities: Sequence[str]) -> list[di
             items.append({"pair": pair, "quantities": "every quantity" if every else ", ".join(qs)})
         out.append({"reason": why, "pairs": items})
     return out
+
+
+def derivative_rows(r: dict[str, Any]) -> list[dict[str, Any]]:
+    """The robot's comparisons of the derivative quantities, one row per quantity and
+    pair: quantity, pair, max_rel, tolerance, passed, reference (:data:`FD_LABEL` for
+    a pair with a finite-difference reference, else "exact")."""
+    fd = set(r.get("finite_difference_pairs") or [])
+    order = {q: i for i, q in enumerate(DERIVATIVES)}
+    rows = [
+        {"quantity": c["quantity"], "pair": c["pair"], "max_rel": float(c["max_rel"]),
+         "tolerance": float(c.get("tolerance", DEFAULT_TOLERANCE)),
+         "passed": bool(c.get("passed", True)),
+         "reference": FD_LABEL if c["pair"] in fd else "exact"}
+        for c in made_comparisons(r) if c["quantity"] in order
+    ]
+    return sorted(rows, key=lambda x: order[x["quantity"]])
 
 
 # ------------------------------------------------------------- engines block --
@@ -286,9 +318,12 @@ def vote_rows(r: dict[str, Any], quantities: Sequence[str]) -> list[dict[str, An
 
 __all__ = [
     "DEFAULT_TOLERANCE",
+    "DERIVATIVES",
+    "FD_LABEL",
     "LABELS",
     "REFERENCES",
     "VERDICTS",
+    "derivative_rows",
     "engines_block",
     "implementations",
     "made_comparisons",
