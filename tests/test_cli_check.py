@@ -28,6 +28,9 @@ QUANTITIES = {
     "coriolis",
     "inverse_dynamics",
     "forward_dynamics",
+    "gravity_derivatives",
+    "inverse_dynamics_derivatives",
+    "forward_dynamics_derivatives",
     "jacobian",
     "kinetic_energy",
     "potential_energy",
@@ -131,11 +134,14 @@ def test_panda_agrees_and_json_has_the_schema(tmp_path: Path) -> None:
         None,
     )
     assert (r["nq"], r["nv"]) == (9, 9)
-    assert {c["quantity"] for c in r["comparisons"]} == QUANTITIES
+    from _expected_pairs import expected_comparisons, unavailable_pairs
+
     assert PAIRS <= set(pairs_of(r["engines_loaded"]))
-    assert {(c["quantity"], c["pair"]) for c in r["comparisons"]} == {
-        (q, p) for q in QUANTITIES for p in pairs_of(r["engines_loaded"])
-    }
+    got = sorted((c["quantity"], c["pair"]) for c in r["comparisons"])
+    assert got == expected_comparisons(r)
+    skipped = sorted((n["quantity"], n["pair"]) for n in r["not_compared"])
+    assert skipped == sorted(set(unavailable_pairs(r)))
+    assert all(n["reason"] for n in r["not_compared"])
     # The file is strict JSON: no NaN or Infinity anywhere.
     json.dumps(doc, allow_nan=False)
 

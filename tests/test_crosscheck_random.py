@@ -177,9 +177,8 @@ def _max_examples() -> int:
 @example(MUJOCO_SAMEFRAME_ROTATION)
 @given(random_urdf(max_bodies=MAX_BODIES, min_mass=MIN_MASS, max_mass=MAX_MASS))
 def test_random_robot_agrees(rr: RandomRobot) -> None:
-    from mtr_dyn.validation import QUANTITIES, RobotSource, check_robot
+    from mtr_dyn.validation import RobotSource, check_robot
     from mtr_dyn.validation.engine_loading import installed_engines
-    from mtr_dyn.validation.results import pairs_of
 
     # tmp_path is function-scoped and would be shared by all examples: use our own.
     with tempfile.TemporaryDirectory(prefix="mtr_dyn_random_") as tmp:
@@ -189,8 +188,10 @@ def test_random_robot_agrees(rr: RandomRobot) -> None:
         res = check_robot(RobotSource("random", path, rr.floating_base), SAMPLES, SEED)
     assert res.error is None, res.error
     assert res.engines_loaded == ["mtr_dyn", *installed_engines()]
+    from _expected_pairs import expected_comparisons
+
     got = sorted((c.quantity, c.pair) for c in res.comparisons)
-    assert got == sorted((q, p) for q in QUANTITIES for p in pairs_of(res.engines_loaded))
+    assert got == expected_comparisons(res)
     failed = [(c.quantity, c.pair, c.max_rel, c.tolerance) for c in res.comparisons if not c.passed]
     sameframe = [f.body for f in res.findings if f.kind == "mujoco_sameframe"]
     if any(f.kind == "drake_axis_snapped" for f in res.findings):

@@ -105,17 +105,24 @@ def test_robot_agrees(name: str) -> None:
     assert res.error is None
     assert res.status == "agree", [f.detail for f in res.findings]
     assert res.engines_loaded == ["mtr_dyn", *installed_engines()]
+    from _expected_pairs import expected_comparisons
+
+    from mtr_dyn.validation.results import DERIVATIVE_QUANTITIES
+
     got = sorted((c.quantity, c.pair) for c in res.comparisons)
-    assert got == sorted((q, p) for q in QUANTITIES for p in pairs_of(res.engines_loaded))
+    assert got == expected_comparisons(res)
+    assert set(got) >= {(q, p) for q in QUANTITIES for p in pairs_of(res.engines_loaded)
+                        if q not in DERIVATIVE_QUANTITIES}
     worst: dict[str, float] = {}
     for c in res.comparisons:
-        tol = TOLERANCES[c.quantity]
+        fd = c.quantity in DERIVATIVE_QUANTITIES and c.pair in res.finite_difference_pairs
+        tol = c.tolerance if fd else TOLERANCES[c.quantity]
         assert c.passed, (c.quantity, c.pair, c.max_rel, c.tolerance)
         assert c.max_rel <= tol, (c.quantity, c.pair, c.max_rel)
         assert len(c.rel_per_sample) == SAMPLES
         assert max(c.rel_per_sample) == c.max_rel
         assert c.max_abs >= 0.0
-        if c.quantity != "forward_dynamics":
+        if c.quantity not in ("forward_dynamics", "forward_dynamics_derivatives"):
             assert c.tolerance == tol
         worst[c.pair] = max(worst.get(c.pair, 0.0), c.max_rel)
     for pair, err in worst.items():

@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 
 from mtr_dyn.validation.engine_selection import installed_engines
-from mtr_dyn.validation.results import QUANTITIES, pairs_of
+from mtr_dyn.validation.results import DERIVATIVE_QUANTITIES, QUANTITIES, pairs_of
 
 pytest_plugins = ["pytester"]
 
@@ -136,7 +136,16 @@ def test_passing_urdf_gives_one_passing_item_per_quantity_and_pair(
 ) -> None:
     arm = _write(pytester, "arm.urdf", ARM_URDF)
     result = pytester.runpytest("--mtr-dyn-urdf", arm, SAMPLES, *QUIET)
-    result.assert_outcomes(passed=len(QUANTITIES) * len(ALL_PAIRS))
+    # One item per quantity and pair; only a derivative an engine cannot give is
+    # skipped (iDynTree has none), never one of the dynamics.
+    got = result.parseoutcomes()
+    assert got["passed"] + got.get("skipped", 0) == len(QUANTITIES) * len(ALL_PAIRS)
+    assert got.get("skipped", 0) <= len(DERIVATIVE_QUANTITIES) * len(ALL_PAIRS)
+    assert "failed" not in got
+    dynamics = pytester.runpytest("--mtr-dyn-urdf", arm, SAMPLES, "-k", "not derivatives", *QUIET)
+    n_dynamics = (len(QUANTITIES) - len(DERIVATIVE_QUANTITIES)) * len(ALL_PAIRS)
+    dynamics.assert_outcomes(passed=n_dynamics, deselected=len(QUANTITIES) * len(ALL_PAIRS)
+                             - n_dynamics)
     ids = pytester.runpytest("--mtr-dyn-urdf", arm, "--collect-only", "-q", *QUIET)
     assert "arm::mass_matrix::mtr_dyn~pinocchio" in ids.stdout.str().splitlines()
 
@@ -174,7 +183,8 @@ def test_x_stops_at_the_first_failing_item(pytester: pytest.Pytester) -> None:
     result = pytester.runpytest("--mtr-dyn-urdf", arm, "--mtr-dyn-urdf", bad, SAMPLES, "-x", *QUIET)
     outcomes = result.parseoutcomes()
     assert outcomes["failed"] == 1
-    assert outcomes["passed"] >= len(QUANTITIES) * len(ALL_PAIRS)  # the whole good arm ran
+    ran = outcomes["passed"] + outcomes.get("skipped", 0)
+    assert ran >= len(QUANTITIES) * len(ALL_PAIRS)  # the whole good arm ran
 
 
 def test_unreadable_model_is_one_failing_load_item(pytester: pytest.Pytester) -> None:
@@ -242,7 +252,9 @@ def test_junit_xml_has_one_testcase_per_item(pytester: pytest.Pytester) -> None:
     per_robot = len(QUANTITIES) * len(ALL_PAIRS)
     assert len(cases) == 2 * per_robot + 1
     assert "arm.mass_matrix.mtr_dyn~pinocchio" in by_id
-    assert not [k for k, c in by_id.items() if k.startswith("arm.") and len(c)]  # all pass
+    # The good arm passes everything (a derivative an engine cannot give is skipped).
+    assert not [k for k, c in by_id.items() if k.startswith("arm.") and len(c)
+                and (c.find("skipped") is None or "derivatives" not in k)]
     failed = [k for k, c in by_id.items() if c.find("failure") is not None]
     assert "missing.load" in failed
     assert "bad_arm.mass_matrix.mtr_dyn~drake" in failed
@@ -262,11 +274,17 @@ def test_junit_xml_has_one_testcase_per_item(pytester: pytest.Pytester) -> None:
     assert suite is not None
     pairs = pairs_of(("mtr_dyn", "pinocchio", "mujoco"))
     assert int(suite.get("tests")) == len(QUANTITIES) * len(pairs)
-    assert int(suite.get("skipped")) == 2 * len(pairs)
     assert int(suite.get("failures")) == 0
-    skips = [c.find("skipped") for c in suite.findall("testcase")]
-    reasons = {s.get("message") for s in skips if s is not None}
-    assert reasons == {"not compared: zero by construction: no moving mass"}
+    skips = {f"{c.get('classname')}.{c.get('name')}": c.find("skipped")
+             for c in suite.findall("testcase")}
+    reasons = {k: s.get("message") for k, s in skips.items() if s is not None}
+    zero = "not compared: zero by construction: no moving mass"
+    dynamics = {k: why for k, why in reasons.items() if "derivatives" not in k}
+    assert set(dynamics.values()) == {zero} and len(dynamics) == 2 * len(pairs)
+    # gravity_derivatives: zero by construction too, where the engine gives it.
+    for k, why in reasons.items():
+        if ".gravity_derivatives." in f".{k}" and why != zero:
+            assert "gravity_derivatives" in why or "derivatives" in why, (k, why)
 
 
 @needs_engines
