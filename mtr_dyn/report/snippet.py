@@ -32,6 +32,26 @@ def _urdf_lines(path: str | None) -> list[str]:
     return [f"urdf = {path!r}  # relative paths: from the folder the report was made in"]
 
 
+#: Pinocchio's call for each derivative quantity (blocks in our dof order).
+PIN_DERIVATIVES = {
+    "gravity_derivatives": [
+        "dg_dq = pin.computeGeneralizedGravityDerivatives(model, data, q_pin)",
+        "print('dg/dq (Pinocchio):', dg_dq[np.ix_(idx_pin, idx_pin)].tolist())",
+    ],
+    "inverse_dynamics_derivatives": [
+        "dtau_dq, dtau_dv, _ = pin.computeRNEADerivatives(model, data, q_pin, v_pin, a_pin)",
+        "print('[dtau/dq | dtau/dv] (Pinocchio):', np.hstack([dtau_dq[np.ix_(idx_pin, idx_pin)],"
+        " dtau_dv[np.ix_(idx_pin, idx_pin)]]).tolist())",
+    ],
+    "forward_dynamics_derivatives": [
+        "# at the check's shared tau = D a + b (so qdd = a): Pinocchio's own tau",
+        "ddq_dq, ddq_dv, Minv = pin.computeABADerivatives(model, data, q_pin, v_pin, tau)",
+        "print('[dqdd/dq | dqdd/dv | dqdd/dtau] (Pinocchio):', np.hstack([x[np.ix_(idx_pin, "
+        "idx_pin)] for x in (ddq_dq, ddq_dv, Minv)]).tolist())",
+    ],
+}
+
+
 def snippet(r: dict[str, Any], quantity: str, w: dict[str, Any]) -> str:
     """Python that reproduces the worst sample ``w`` of robot ``r`` (a results dict)."""
     fb = bool(r.get("floating_base", False))
@@ -123,9 +143,13 @@ def snippet(r: dict[str, Any], quantity: str, w: dict[str, Any]) -> str:
         "M_mj = M_mj[np.ix_(idx_mj, idx_mj)]  # our dof order",
         "print('M (Pinocchio):', M.tolist())",
         "print('M (MuJoCo):', M_mj.tolist())",
+        *PIN_DERIVATIVES.get(quantity, []),
         f"# worst: {quantity}, {w.get('pair')}, relative error {w.get('max_rel', 0):.3e}, "
         f"sample {w.get('sample')}",
     ]
+    if quantity in PIN_DERIVATIVES:
+        lines.append("# MuJoCo's derivatives (mjd_inverseFD, mjd_transitionFD: finite "
+                     "differences) are not reproduced here")
     others = [n for n in str(w.get("pair") or "").split("~") if n in ("drake", "idyntree")]
     if others:
         lines.append(f"# {' and '.join(others)}: not reproduced here (this snippet calls "
