@@ -44,9 +44,22 @@ INVISIBLE: dict[tuple[str, str], str] = {
     **{("joints_by_position", e): "this engine's joint order on a1 is ours: by position and "
        "by name give the same map (measured; iDynTree's and Pinocchio's differ, and catch it)"
        for e in ("mujoco", "drake")},
+    ("dD_term_dropped", "idyntree"): "iDynTree has no derivatives of the dynamics",
     **{("loader_root_rotation_ignored", e): "the as-loaded row builds this engine with our "
        "model's gravity, which the fault changes" for e in ("mujoco", "drake", "idyntree")},
 }
+
+
+#: Faults seen only in the derivatives: they need an engine's derivatives to be caught.
+DERIVATIVE_FAULTS = {"dD_term_dropped"}
+
+
+def _needs_engine_derivatives(fault: str) -> None:
+    from mtr_dyn.engines.pinocchio_engine import PinocchioRobot
+
+    if fault in DERIVATIVE_FAULTS and not hasattr(PinocchioRobot, "inverse_dynamics_derivatives"):
+        pytest.skip("Pinocchio's adapter has no derivatives yet (the engines side of issue 14); "
+                    "tests/test_check_derivatives.py catches it against exact fake ones")
 
 
 @pytest.fixture(scope="module")
@@ -97,6 +110,7 @@ def test_lecture_reimplementation_is_the_library(robot):
 
 @pytest.mark.parametrize("fault", [f.name for f in faults.FAULTS])
 def test_fault_is_caught_by_its_quantity(table, fault):
+    _needs_engine_derivatives(fault)
     rows = [r for r in table if r["fault"] == fault]
     assert rows
     for row in rows:
@@ -145,6 +159,7 @@ def test_reference_columns_agree_with_the_failed_comparisons(table):
 
 @pytest.mark.parametrize("fault", [f.name for f in faults.FAULTS])
 def test_fault_is_caught_by_each_reference_that_can_see_it(table, fault):
+    _needs_engine_derivatives(fault)
     rows = [r for r in table if r["fault"] == fault]
     for row in rows:
         for engine, col in row["by_reference"].items():
