@@ -44,7 +44,6 @@ INVISIBLE: dict[tuple[str, str], str] = {
     **{("joints_by_position", e): "this engine's joint order on a1 is ours: by position and "
        "by name give the same map (measured; iDynTree's and Pinocchio's differ, and catch it)"
        for e in ("mujoco", "drake")},
-    ("dD_term_dropped", "idyntree"): "iDynTree has no derivatives of the dynamics",
     **{("loader_root_rotation_ignored", e): "the as-loaded row builds this engine with our "
        "model's gravity, which the fault changes" for e in ("mujoco", "drake", "idyntree")},
 }
