@@ -34,6 +34,10 @@ SAME_FORMULA_RTOL = 1e-13
 # A mistake must show at least this many orders above the 1e-10 tolerance: an error
 # of 1e-6 relative, i.e. a formula slip and not round-off (see validation.TOLERANCES).
 MIN_ORDERS = 4.0
+# Against a finite-difference reference (MuJoCo's derivatives, MUJOCO_FD_RTOL = 1e-5,
+# five orders above 1e-10) a caught derivative fault must still be 3 orders above
+# that tolerance: 1e-2 relative, a formula slip and not finite-difference error.
+MIN_FD_ORDERS = 3.0
 #: (fault, reference engine) pairs where the engine cannot see the fault by
 #: construction; everywhere else a loaded reference must catch it. Where an engine is
 #: listed, its column must say "missed" (or "not compared"), never "caught": a change
@@ -59,6 +63,17 @@ def _needs_engine_derivatives(fault: str) -> None:
     if fault in DERIVATIVE_FAULTS and not hasattr(PinocchioRobot, "inverse_dynamics_derivatives"):
         pytest.skip("Pinocchio's adapter has no derivatives yet (the engines side of issue 14); "
                     "tests/test_check_derivatives.py catches it against exact fake ones")
+
+
+def _finite_differences(engine: str, col: dict) -> bool:
+    """Whether ``col`` (a by_reference column) is a derivative compared with an engine
+    whose derivatives are finite differences (MuJoCo's adapter says so)."""
+    from mtr_dyn.engines.mujoco_engine import MujocoRobot
+    from mtr_dyn.validation.results import DERIVATIVE_QUANTITIES
+
+    method = getattr(MujocoRobot, "derivative_method", None)
+    fd = engine == "mujoco" and method == "finite differences"
+    return fd and col.get("quantity") in DERIVATIVE_QUANTITIES
 
 
 @pytest.fixture(scope="module")
@@ -168,7 +183,8 @@ def test_fault_is_caught_by_each_reference_that_can_see_it(table, fault):
                 assert col["state"] == "missed", (engine, col, INVISIBLE[(fault, engine)])
             else:
                 assert col["state"] == "caught", (engine, col)
-                assert col["orders_above_tolerance"] >= MIN_ORDERS, (engine, col)
+                least = MIN_FD_ORDERS if _finite_differences(engine, col) else MIN_ORDERS
+                assert col["orders_above_tolerance"] >= least, (engine, col)
         # Pinocchio sees every fault of the table (the pseudo-inverse is checked with it).
         assert row["by_reference"]["pinocchio"]["state"] == "caught", row
 
