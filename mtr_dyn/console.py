@@ -17,7 +17,7 @@ def summary_line(r: dict[str, Any]) -> str:
     engine or find no majority, what failed and what was not compared.
 
     ``k/n pairs``: k pairs compared of the n among the selected implementations;
-    ``(k/9)``: only k of the 9 quantities were compared; ``–`` when nothing was: a
+    ``(k/12)``: only k of the 12 quantities were compared; ``–`` when nothing was: a
     worst error over nothing is not 0.
     """
     comps = r["comparisons"]

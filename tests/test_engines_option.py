@@ -17,12 +17,13 @@ from typing import Any
 
 import numpy as np
 import pytest
+from _expected_pairs import unavailable_pairs
 
 from mtr_dyn.cli import main
 from mtr_dyn.console import summary_line
 from mtr_dyn.engines import EngineRefused
 from mtr_dyn.validation import check_robot, engine_loading, sources, standard_sources
-from mtr_dyn.validation.results import REFERENCE_ENGINES, pairs_of
+from mtr_dyn.validation.results import QUANTITIES, REFERENCE_ENGINES, pairs_of
 
 pytestmark = pytest.mark.engines
 
@@ -100,7 +101,7 @@ def test_engines_selects_the_references(five) -> None:
     assert res.engines_loaded == ["mtr_dyn", "mujoco"]
     assert {c.pair for c in res.comparisons} == {"mtr_dyn~mujoco"}
     # Engines that were not selected are not listed robot by robot.
-    assert res.not_compared == [] and res.engines_absent == {}
+    assert _skipped_but_unavailable(res) == [] and res.engines_absent == {}
     assert {v["verdict"] for v in res.votes} == {"too_few"}
     assert res.status == "agree"
 
@@ -132,13 +133,21 @@ def test_a_selected_engine_that_is_not_installed_is_listed_and_the_rest_runs(
         assert r["status"] == "agree"
         assert set(r["engines_absent"]) == {"idyntree"}
         assert r["engines_absent"]["idyntree"].startswith("not installed")
-        missing = {(n["quantity"], n["pair"]) for n in r["not_compared"]}
-        assert {n["pair"] for n in r["not_compared"]} == {
+        skipped = _skipped_but_unavailable(r)
+        missing = {(n["quantity"], n["pair"]) for n in skipped}
+        assert {n["pair"] for n in skipped} == {
             "mtr_dyn~idyntree", "pinocchio~idyntree", "mujoco~idyntree",
         }  # fmt: skip
-        assert len(missing) == 27
-        assert all(n["reason"].startswith("not installed") for n in r["not_compared"])
+        assert len(missing) == 3 * len(QUANTITIES)
+        assert all(n["reason"].startswith("not installed") for n in skipped)
         assert "3/6 pairs" in summary_line(r)
+
+
+def _skipped_but_unavailable(row: Any) -> list[dict[str, str]]:
+    """``not_compared`` without the derivatives an implementation cannot give."""
+    left_out = set(unavailable_pairs(row))
+    entries = row["not_compared"] if isinstance(row, dict) else row.not_compared
+    return [n for n in entries if (n["quantity"], n["pair"]) not in left_out]
 
 
 @pytest.mark.parametrize("value", ["pinocchio,bullet", "pinocchio,", "Drake"])
@@ -175,7 +184,7 @@ def test_a_refusing_new_reference_is_absent_and_named(monkeypatch) -> None:
     assert res.engines_absent["drake"].startswith("drake refused: Joint type (gearbox)")
     assert any(f.kind == "engine_refused" and "gearbox" in f.detail for f in res.findings)
     assert {c.pair for c in res.comparisons} == set(pairs_of(["mtr_dyn", "pinocchio", "mujoco"]))
-    reasons = {n["reason"] for n in res.not_compared}
+    reasons = {n["reason"] for n in _skipped_but_unavailable(res)}
     assert reasons == {res.engines_absent["drake"]}
     line = summary_line(res.to_json())
     assert "3/6 pairs" in line and "no values: drake" in line

@@ -121,8 +121,8 @@ def test_our_drift_is_reported_as_ours(tmp_path, capsys, monkeypatch):
     _, refs = _freeze(tmp_path)
     real = evaluate.evaluate_ours
 
-    def drifted(robot, q, v, a, tau):
-        out = real(robot, q, v, a, tau)
+    def drifted(robot, q, v, a, tau, *args, **kw):
+        out = real(robot, q, v, a, tau, *args, **kw)
         out["gravity"] = out["gravity"] * (1 + 1e-7)
         return out
 

@@ -61,9 +61,9 @@ def _ours_fault(
         original = evaluate.evaluate_ours
 
         def evaluate_faulty(
-            robot: Robot, q: Array, v: Array, a: Array, tau: Array, *args: Any
+            robot: Robot, q: Array, v: Array, a: Array, tau: Array, *args: Any, **kw: Any
         ) -> dict[str, Array]:
-            out = original(robot, q, v, a, tau, *args)
+            out = original(robot, q, v, a, tau, *args, **kw)
             change(robot, q, v, a, tau, out)
             return out
 
@@ -236,12 +236,12 @@ def _quaternion_wxyz() -> contextlib.AbstractContextManager:
     original = evaluate.evaluate_ours
 
     def evaluate_faulty(
-        robot: Robot, q: Array, v: Array, a: Array, tau: Array, *args: Any
+        robot: Robot, q: Array, v: Array, a: Array, tau: Array, *args: Any, **kw: Any
     ) -> dict[str, Array]:
         q_read = q.copy()
         if robot.floating_base:
             q_read[:, 3:7] = np.roll(q[:, 3:7], -1, axis=1)
-        return original(robot, q_read, v, a, tau, *args)
+        return original(robot, q_read, v, a, tau, *args, **kw)
 
     return _patched(evaluate, "evaluate_ours", evaluate_faulty)
 
