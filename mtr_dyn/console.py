@@ -12,22 +12,27 @@ from .validation.vote import count_word, names_text
 
 
 def summary_line(r: dict[str, Any]) -> str:
-    """One line per robot: status, the worst relative error over all pairs (and which
-    pair), how many of the selected pairs were compared, the votes that name an odd
-    engine or find no majority, what failed and what was not compared.
+    """One line per robot: status, the worst relative error over all pairs (the largest
+    against its tolerance, and which pair), how many of the selected pairs were
+    compared, the votes that name an odd engine or find no majority, what failed, the
+    implementations without derivatives (``no derivatives: idyntree``) and what else
+    was not compared.
 
     ``k/n pairs``: k pairs compared of the n among the selected implementations;
     ``(k/12)``: only k of the 12 quantities were compared; ``–`` when nothing was: a
     worst error over nothing is not 0.
     """
     comps = r["comparisons"]
+    unavailable = r.get("quantities_unavailable") or {}
     parts = []
     if r["status"] != "error" or comps:
         selected = set(r.get("engines_loaded", [])) | set(r.get("engines_absent", {}))
         selected |= {n for c in comps for n in c["pair"].split("~")}  # a stored row
         n_sel = len(pairs_of(selected))
         if comps:
-            worst = max(comps, key=lambda c: c["max_rel"])
+            # Largest against its own tolerance: a finite-difference pair's 1e-10 is
+            # not worse than an exact pair's 1e-13.
+            worst = max(comps, key=lambda c: c["max_rel"] / max(c["tolerance"], 1e-300))
             n_pairs = len({c["pair"] for c in comps})
             n_q = len({c["quantity"] for c in comps})
             frac = "" if n_q == len(QUANTITIES) else f" ({n_q}/{len(QUANTITIES)})"
@@ -49,6 +54,10 @@ def summary_line(r: dict[str, Any]) -> str:
     ]
     if absent and r["status"] != "error":
         tail += "  no values: " + ",".join(absent)
+    loaded_names = r.get("engines_loaded", [])
+    no_derivatives = [n for n in loaded_names if len(unavailable.get(n, {})) == 3]
+    if no_derivatives and comps:
+        tail += "  no derivatives: " + ",".join(no_derivatives)
     # Pairs with an implementation missing are counted above; list what two that gave
     # values could not compare (non-finite, zero by construction).
     loaded = set(r.get("engines_loaded", []))
@@ -57,6 +66,7 @@ def summary_line(r: dict[str, Any]) -> str:
             n["quantity"]
             for n in r.get("not_compared", [])
             if set(n["pair"].split("~")) <= loaded
+            and not any(n["quantity"] in unavailable.get(m, {}) for m in n["pair"].split("~"))
         },
         key=QUANTITIES.index,
     )

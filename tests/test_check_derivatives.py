@@ -219,3 +219,28 @@ def test_derivatives_over_the_nv_guard_are_not_evaluated(monkeypatch, methods):
     skipped = {n["quantity"]: n["reason"] for n in res.not_compared}
     assert set(skipped) == set(DERIVATIVE_QUANTITIES)
     assert "nv = 9 is over 5" in skipped["inverse_dynamics_derivatives"]
+
+
+def test_summary_line_names_engines_without_derivatives_and_ranks_by_tolerance():
+    """An engine without derivatives is named once (not every skipped pair), and the
+    worst pair is the one furthest against its own tolerance: an FD pair's 1e-9 under
+    1e-5 is not worse than an exact pair's 1e-12 under 1e-10."""
+    from mtr_dyn.console import summary_line
+
+    def comp(q, pair, rel, tol):
+        return {"quantity": q, "pair": pair, "max_rel": rel, "tolerance": tol,
+                "passed": rel <= tol}
+
+    row = {
+        "name": "arm", "status": "agree", "error": None, "votes": [],
+        "engines_loaded": ["mtr_dyn", "mujoco", "idyntree"], "engines_absent": {},
+        "comparisons": [comp("mass_matrix", "mtr_dyn~mujoco", 1e-12, 1e-10),
+                        comp("gravity_derivatives", "mtr_dyn~mujoco", 1e-9, 1e-5)],
+        "quantities_unavailable": {"idyntree": dict.fromkeys(DERIVATIVE_QUANTITIES, "none")},
+        "not_compared": [{"quantity": q, "pair": p, "reason": "none"}
+                         for q in DERIVATIVE_QUANTITIES
+                         for p in ("mtr_dyn~idyntree", "mujoco~idyntree")],
+    }
+    line = summary_line(row)
+    assert "worst 1.0e-12 (mtr_dyn~mujoco)" in line
+    assert "no derivatives: idyntree" in line and "not compared" not in line
