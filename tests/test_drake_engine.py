@@ -89,8 +89,9 @@ def test_drake_agrees_with_ours(name):
     ours, _, d = _engines(name)
     q, v, a, tau, dyn = _states(ours, 4, 1)
     tau = dyn.inverse_dynamics(ours, q, v, a)
-    mine = evaluate_ours(ours, q, v, a, tau)
-    theirs = evaluate_engine(d, jacobian_links(ours), q, v, a, tau)
+    # The dynamics; Drake's derivatives are checked in tests/test_engine_derivatives*.py.
+    mine = evaluate_ours(ours, q, v, a, tau, with_derivatives=False)
+    theirs = evaluate_engine(d, jacobian_links(ours), q, v, a, tau, with_derivatives=False)
     for key, x in mine.items():
         for i in range(len(q)):
             assert _rel(theirs[key][i], x[i]) < CROSS_RTOL, (key, i)
@@ -582,8 +583,8 @@ def test_mjcf_model_agrees(tmp_path):
     mine, d = _mjcf_pair(tmp_path)
     q, v, a, _, dyn = _states(mine, 2, 6)
     tau = dyn.inverse_dynamics(mine, q, v, a)
-    theirs = evaluate_engine(d, ["a", "b"], q, v, a, tau)
-    ours = evaluate_ours(mine, q, v, a, tau)
+    theirs = evaluate_engine(d, ["a", "b"], q, v, a, tau, with_derivatives=False)
+    ours = evaluate_ours(mine, q, v, a, tau, with_derivatives=False)
     for key, x in ours.items():
         for i in range(len(q)):
             assert _rel(theirs[key][i], x[i]) < CROSS_RTOL, key

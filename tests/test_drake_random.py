@@ -84,8 +84,9 @@ def _compare_with_drake(
     assert drake.inertia_changes == {}, "valid inertias by construction: Drake keeps them"
     q, v, a = sample_states(robot, SAMPLES, SEED)
     tau = dyn.inverse_dynamics(robot, q, v, a)
-    ours = evaluate_ours(robot, q, v, a, tau)
-    theirs = evaluate_engine(drake, jacobian_links(robot), q, v, a, tau)
+    # The dynamics (issue 12); derivatives: tests/test_engine_derivatives*.py.
+    ours = evaluate_ours(robot, q, v, a, tau, with_derivatives=False)
+    theirs = evaluate_engine(drake, jacobian_links(robot), q, v, a, tau, with_derivatives=False)
     floors = quantity_floors(robot, q, ours["mass_matrix"])
     res = RobotResult("random", "urdf", robot.nq, robot.nv, "agree", None)
     fd_tol = forward_dynamics_tolerance(res, ours["mass_matrix"])
