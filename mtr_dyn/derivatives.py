@@ -11,6 +11,21 @@
 
 No finite differences anywhere in the library.
 
+∂(C q̇)/∂q̇ (the velocity derivative of τ). On a fixed base with 1-dof joints
+``(C q̇)_k = Σ_ij c_ijk q̇_i q̇_j`` with ``c_ijk = c_jik``, so ``∂(C q̇)/∂q̇ = 2C``.
+With quasi-velocities (floating base, ball joints) :mod:`mtr_dyn.dynamics` writes
+``C v = C_Chr(v) v − H(p) v`` with ``p = D v`` and the Boltzmann-Hamel block
+``H(p) v = ad*_v p`` (base: ``(p_lin × ω, p_lin × v_lin + p_ang × ω)``; ball:
+``p × ω``). ``C_Chr v`` is still quadratic through symmetric symbols (``2 C_Chr``);
+``H(p(v)) v`` is bilinear in v and p = D v, so its derivative is ``H(p)`` (v varied,
+p held) plus ``K = (∂(ad*_v p)/∂p) D`` (p varied through D v) with, in the base
+rows, ``∂(ad*_v p)/∂p = [[−[ω]×, 0], [−[v_lin]×, −[ω]×]]`` and, in a ball's rows,
+``−[ω]×``. With ``C = C_Chr − H`` (:func:`mtr_dyn.dynamics.coriolis_matrix`):
+
+    ``∂(C q̇)/∂q̇ = 2 C_Chr − H − K = 2C + H(p) − K``,
+
+which the tests check against :func:`inverse_dynamics_derivatives`.
+
 Gravity: ``g(q) = ∂P/∂q = −Σ_i m_i J_vciᵀ g`` (:func:`mtr_dyn.dynamics.gravity_vector`),
 so ``∂g/∂q_k = −Σ_i m_i (∂J_vci/∂q_k)ᵀ g`` with ``g`` the world gravity vector
 (m/s²) and the com Jacobian columns ``J_vci`` in the world frame. The column
@@ -240,26 +255,15 @@ def forward_dynamics_derivatives(
     qb, single = configuration(robot, q)
     vb = matching(robot, qd, qb.shape[0], "qd")
     tb = matching(robot, tau, qb.shape[0], "tau")
-    qdd = dyn.forward_dynamics(robot, qb, vb, tb)
+    qdd = dyn.forward_dynamics(robot, qb, vb, tb)  # raises if D is singular
     dq, dv = _id_derivatives_batch(robot, qb, vb, qdd)
-    D = dyn._mass_matrix_batch(robot, qb)
-    try:
-        L = np.linalg.cholesky(D)
-    except np.linalg.LinAlgError:
-        raise dyn._singular_mass_matrix(robot, D) from None
-    n = robot.nv
-    rhs = np.concatenate([-dq, -dv, np.broadcast_to(np.eye(n), D.shape)], axis=-1)
-    # D⁻¹ rhs by the Cholesky factor: two triangular solves (numpy has no batched
-    # triangular solver; solve on L is the same O(n³)).
-    x = np.linalg.solve(np.swapaxes(L, -1, -2), np.linalg.solve(L, rhs))
+    # D⁻¹ once (D is SPD: forward_dynamics' Cholesky succeeded), then two batched
+    # products; symmetrised, since the inverse of a symmetric matrix is symmetric
+    # and LU's round-off is not.
+    Dinv = np.linalg.inv(dyn._mass_matrix_batch(robot, qb))
+    Dinv = 0.5 * (Dinv + np.swapaxes(Dinv, -1, -2))
     inputs = {"q": qb, "qd": vb, "tau": tb}
+    parts = (-(Dinv @ dq), -(Dinv @ dv), Dinv)
     return tuple(  # type: ignore[return-value]
-        result(
-            np.ascontiguousarray(x[..., i * n : (i + 1) * n]),
-            single,
-            "forward_dynamics_derivatives",
-            robot,
-            **inputs,
-        )
-        for i in range(3)
+        result(x, single, "forward_dynamics_derivatives", robot, **inputs) for x in parts
     )
