@@ -29,6 +29,7 @@ SAMPLES = 4
 FD_ERROR_FRACTION = 0.1
 #: The fake FD tolerance where the engines' derivative_methods module is absent.
 FAKE_FD_RTOL = 1e-6
+FAKE_FD_STEP = 1e-5
 
 # Ours, captured before any fault patch replaces evaluate_ours (the faults patch the
 # validation's evaluate, not mtr_dyn.derivatives).
@@ -54,7 +55,8 @@ class Proxy:
         self._g, self._inv, self._fwd = _exact(robot)
 
     def __getattr__(self, name: str) -> Any:
-        if name.startswith("_"):
+        # Not forwarded: private names, and the adapters' own derivatives.
+        if name.startswith("_") or name in DERIVATIVE_QUANTITIES:
             raise AttributeError(name)
         return getattr(self._real, name)
 
@@ -98,7 +100,7 @@ def methods(monkeypatch) -> types.ModuleType:
     except ImportError:
         mod = types.ModuleType("mtr_dyn.engines.derivative_methods")
         mod.ANALYTICAL, mod.FINITE_DIFFERENCES = "analytical", "finite differences"
-        mod.MUJOCO_FD_RTOL = FAKE_FD_RTOL
+        mod.MUJOCO_FD_RTOL, mod.MUJOCO_FD_STEP = FAKE_FD_RTOL, FAKE_FD_STEP
         monkeypatch.setitem(sys.modules, mod.__name__, mod)
         monkeypatch.setattr(engines, "derivative_methods", mod, raising=False)
     return mod
@@ -244,3 +246,22 @@ def test_summary_line_names_engines_without_derivatives_and_ranks_by_tolerance()
     line = summary_line(row)
     assert "worst 1.0e-12 (mtr_dyn~mujoco)" in line
     assert "no derivatives: idyntree" in line and "not compared" not in line
+
+
+def test_fd_forward_derivatives_tolerance_grows_with_cond_over_the_step(methods):
+    """MuJoCo's q̈ carries cond(D)·eps, which its finite difference divides by the step:
+    per sample, max(MUJOCO_FD_RTOL, cond(D)·eps/MUJOCO_FD_STEP); other derivatives and
+    exact pairs are unaffected by that term."""
+    from mtr_dyn.validation.compare import EPS, pair_tolerance
+
+    rtol, step = float(methods.MUJOCO_FD_RTOL), float(methods.MUJOCO_FD_STEP)
+    conds = np.array([10.0, 1e9])
+    cond_tol = np.array([1e-10, 10 * 1e9 * EPS])
+    got = pair_tolerance("forward_dynamics_derivatives", True, cond_tol, 2, conds)
+    np.testing.assert_allclose(got, [rtol, max(rtol, 1e9 * EPS / step)])
+    assert got[1] > rtol  # the sample with cond 1e9 is widened beyond the plain FD bound
+    g = pair_tolerance("gravity_derivatives", True, cond_tol, 2, conds)
+    np.testing.assert_allclose(g, [rtol, rtol])
+    np.testing.assert_array_equal(
+        pair_tolerance("forward_dynamics_derivatives", False, cond_tol, 2, conds), cond_tol)
+    assert pair_tolerance("gravity_derivatives", False, cond_tol, 2, conds) is None

@@ -164,6 +164,13 @@ def finite_difference_rtol() -> float:
     return float(derivative_methods.MUJOCO_FD_RTOL)
 
 
+def finite_difference_step() -> float:
+    """``MUJOCO_FD_STEP``: the step of the engines' finite differences."""
+    from ..engines import derivative_methods
+
+    return float(derivative_methods.MUJOCO_FD_STEP)
+
+
 def finite_difference_pairs(methods: Mapping[str, str], pairs: Sequence[str]) -> list[str]:
     """The ``pairs`` with an implementation whose ``derivative_method`` (``methods``:
     implementation -> method) is finite differences."""
@@ -192,7 +199,7 @@ def compare_all(
     compared goes to ``not_compared`` (a pair with an implementation that gave no
     values: with ``res.engines_absent``'s reason; an implementation that was not
     selected is not listed)."""
-    fd_tol = None
+    fd_tol = conds = None
     floors: dict[str, float] = {}
     selected = pairs_of(implementations)
     res.finite_difference_pairs = finite_difference_pairs(res.derivative_methods, selected)
@@ -200,6 +207,7 @@ def compare_all(
     if "mtr_dyn" in values:
         floors = quantity_floors(robot, q, values["mtr_dyn"]["mass_matrix"])
         fd_tol = forward_dynamics_tolerance(res, values["mtr_dyn"]["mass_matrix"])
+        conds = np.linalg.cond(values["mtr_dyn"]["mass_matrix"])
     massless = [f.body for f in robot.findings if f.kind == "massless_moving_body"]
     trivial = trivially_zero(robot)
     for pair in selected:
@@ -227,23 +235,34 @@ def compare_all(
                 # planar arm, is compared: a wrong axis or sign would show.)
                 _skip(res, quantity, pair, trivial[quantity])
                 continue
-            tol = pair_tolerance(quantity, pair in fd_pairs, fd_tol, len(x))
+            tol = pair_tolerance(quantity, pair in fd_pairs, fd_tol, len(x), conds)
             res.comparisons.append(compare(quantity, pair, x, y, tol, floors.get(quantity, 0.0)))
 
 
 def pair_tolerance(
-    quantity: str, finite_difference: bool, cond_tol: np.ndarray | None, n: int
+    quantity: str,
+    finite_difference: bool,
+    cond_tol: np.ndarray | None,
+    n: int,
+    conds: np.ndarray | None = None,
 ) -> np.ndarray | None:
     """Per-sample tolerance of one pair, or None for ``TOLERANCES[quantity]``.
 
     Forward dynamics and its derivatives (∂q̈/∂τ = D⁻¹) solve with D: ``cond_tol``
     (:func:`forward_dynamics_tolerance`). A derivative compared with a
-    finite-difference reference: at least :func:`finite_difference_rtol`.
+    finite-difference reference: at least :func:`finite_difference_rtol`; its
+    forward-dynamics derivatives differentiate a q̈ that carries up to cond(D)·eps
+    relative error, amplified by 1/h in the difference (the derivation next to
+    ``MUJOCO_FD_RTOL``), so also at least ``cond(D)·eps / MUJOCO_FD_STEP`` per sample
+    (``conds``: cond(D) per sample).
     """
     tol = cond_tol if quantity in ("forward_dynamics", "forward_dynamics_derivatives") else None
     if finite_difference and quantity in DERIVATIVE_QUANTITIES:
         base = np.full(n, TOLERANCES[quantity]) if tol is None else np.asarray(tol)
         tol = np.maximum(base, finite_difference_rtol())
+        if quantity == "forward_dynamics_derivatives" and conds is not None:
+            amplified = np.asarray(conds) * EPS / finite_difference_step()
+            tol = np.maximum(tol, np.where(np.isfinite(amplified), amplified, tol))
     return tol
 
 
