@@ -391,10 +391,10 @@ def _refuse_scale(robot: Robot, samples: int, implementations: int = 3) -> str |
             "relative errors against such a scale hide any difference; not compared"
         )
     n_links = len(jacobian_links(robot))
-    # D (nv²), the Jacobians (6 L nv), the three derivatives (6 nv²: held), with
-    # temporaries; ours' nv³ intermediates are computed in memory-bounded chunks.
-    nv2 = robot.nv**2 * (7 if robot.nv <= DERIVATIVES_MAX_NV else 1)
-    per_sample = 8 * (3 * (nv2 + 6 * n_links * robot.nv) + 20 * robot.nv)
+    # D (nv²) and the Jacobians (6 L nv) with temporaries (x3); the three derivatives
+    # (6 nv²) held and stacked once (x2); ours' intermediates go in bounded chunks.
+    derivatives = 6 * robot.nv**2 if robot.nv <= DERIVATIVES_MAX_NV else 0
+    per_sample = 8 * (3 * (robot.nv**2 + 6 * n_links * robot.nv) + 2 * derivatives + 20 * robot.nv)
     n = max(implementations, 3)  # at least the temporaries of three
     need = n * samples * per_sample
     if need > MAX_CHECK_BYTES:
