@@ -27,7 +27,9 @@ def _doc(fd_rel: float = 3e-8) -> dict:
         for p in PAIRS3:
             fd = q in DERIVATIVE_QUANTITIES and p in FD_PAIRS
             comps.append(comparison(q, p, fd_rel if fd else 1e-15, FD_TOL if fd else DEFAULT_TOL))
-    r = robot("arm", "agree", comps, finite_difference_pairs=FD_PAIRS,
+    methods = {"mtr_dyn": "analytical", "pinocchio": "analytical",
+               "mujoco": "finite differences"}
+    r = robot("arm", "agree", comps, finite_difference_pairs=FD_PAIRS, derivative_methods=methods,
               engines_loaded=["mtr_dyn", "pinocchio", "mujoco"])
     return document([r])
 
@@ -80,6 +82,9 @@ def test_robot_page_lists_each_derivative_pair_with_its_reference():
     for x in rows:
         assert x["reference"] == (FD_LABEL if x["pair"] in FD_PAIRS else "exact")
         assert x["tolerance"] == (FD_TOL if x["pair"] in FD_PAIRS else DEFAULT_TOL)
+    by_pair = {x["pair"]: x["methods"] for x in rows}
+    assert by_pair["mtr_dyn~mujoco"] == "analytical ~ finite differences"
+    assert by_pair["mtr_dyn~pinocchio"] == "analytical ~ analytical"
     page = render(_doc())
     table = page[page.index('<table class="derivatives">'):]
     table = table[:table.index("</table>")]

@@ -220,14 +220,17 @@ def not_compared_groups(r: dict[str, Any], quantities: Sequence[str]) -> list[di
 def derivative_rows(r: dict[str, Any]) -> list[dict[str, Any]]:
     """The robot's comparisons of the derivative quantities, one row per quantity and
     pair: quantity, pair, max_rel, tolerance, passed, reference (:data:`FD_LABEL` for
-    a pair with a finite-difference reference, else "exact")."""
+    a pair with a finite-difference reference, else "exact") and methods (each
+    implementation's ``derivative_method``, "?" where the document has none)."""
     fd = set(r.get("finite_difference_pairs") or [])
+    methods = dict(r.get("derivative_methods") or {})
     order = {q: i for i, q in enumerate(DERIVATIVES)}
     rows = [
         {"quantity": c["quantity"], "pair": c["pair"], "max_rel": float(c["max_rel"]),
          "tolerance": float(c.get("tolerance", DEFAULT_TOLERANCE)),
          "passed": bool(c.get("passed", True)),
-         "reference": FD_LABEL if c["pair"] in fd else "exact"}
+         "reference": FD_LABEL if c["pair"] in fd else "exact",
+         "methods": " ~ ".join(methods.get(n, "?") for n in c["pair"].split("~"))}
         for c in made_comparisons(r) if c["quantity"] in order
     ]
     return sorted(rows, key=lambda x: order[x["quantity"]])
