@@ -74,6 +74,23 @@ def test_no_fd_mark_without_finite_difference_pairs():
     assert not any('class="fd"' in inner for _, inner in _cells(page))
 
 
+def test_header_states_the_finite_difference_tolerance():
+    doc = _doc()
+    assert 'id="fd-tolerance"' not in render(doc)  # an older document has none
+    doc["finite_difference_tolerance"] = {"rtol": FD_TOL, "step": 1e-5}
+    page = render(doc)
+    assert "derivatives with a finite-difference reference: 1e-06 (step 1e-05" in page
+
+
+def test_document_records_the_engines_finite_difference_tolerance():
+    from mtr_dyn.engines import derivative_methods
+    from mtr_dyn.validation.document import results_document
+
+    doc = results_document([], 0, 1, engines=("pinocchio",))
+    assert doc["finite_difference_tolerance"] == {
+        "rtol": derivative_methods.MUJOCO_FD_RTOL, "step": derivative_methods.MUJOCO_FD_STEP}
+
+
 def test_robot_page_lists_each_derivative_pair_with_its_reference():
     r = _doc()["robots"][0]
     rows = derivative_rows(r)

@@ -69,9 +69,11 @@ def results_document(
     engines: Sequence[str] | None = None,
 ) -> dict[str, Any]:
     """The JSON document: versions, the engines (selected, installed, version, why
-    not), the implementations compared (mtr_dyn first), seed, samples, tolerances,
-    robots."""
+    not), the implementations compared (mtr_dyn first), seed, samples, tolerances
+    (and the finite-difference one of the derivatives), robots."""
     import datetime
+
+    from .compare import finite_difference_rtol, finite_difference_step
 
     block = engines_block(engines)
     return {
@@ -82,6 +84,11 @@ def results_document(
         "seed": seed,
         "samples": samples,
         "tolerances": TOLERANCES,
+        # Derivatives of a pair with a finite-difference engine (per pair, see compare).
+        "finite_difference_tolerance": {
+            "rtol": finite_difference_rtol(),
+            "step": finite_difference_step(),
+        },
         "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
         "command": command,
         "robots": robots,
