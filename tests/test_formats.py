@@ -192,7 +192,9 @@ def test_github_error_points_at_the_line_of_the_named_link(disagree, arm) -> Non
     line = _line_of(arm, f'<link name="{BODY}"')
     for kind, props, msg in parsed:
         assert kind == "error" and props["file"] == arm.name and props["line"] == str(line)
-        assert "mtr_dyn differs from the other four" in msg
+        # iDynTree has no derivatives: three others vote on those.
+        derivative = props["title"].split()[-1] in DERIVATIVE_QUANTITIES
+        assert f"mtr_dyn differs from the other {'three' if derivative else 'four'}" in msg
     assert parsed[0][2].splitlines()[1].startswith("mass_matrix mtr_dyn~")
 
 
