@@ -1,7 +1,8 @@
 """The (quantity, pair) comparisons a check row must have made: every quantity of
 every pair of its loaded implementations, except the derivatives that an
 implementation said it cannot give (``quantities_unavailable``, with the reason in
-``not_compared``)."""
+``not_compared``) and a finite-difference reference too coarse for the robot's
+conditioning (``compare.FD_MAX_RTOL``, also with its reason)."""
 
 from __future__ import annotations
 
@@ -17,11 +18,13 @@ def _get(row: Any, key: str) -> Any:
 def expected_comparisons(row: Any) -> list[tuple[str, str]]:
     """Sorted (quantity, pair) a row (RobotResult or its JSON) must have compared."""
     unavailable = _get(row, "quantities_unavailable")
+    coarse = {(n["quantity"], n["pair"]) for n in _get(row, "not_compared")
+              if "finite-difference reference's" in n["reason"] and "too coarse" in n["reason"]}
     return sorted(
         (q, p)
         for q in QUANTITIES
         for p in pairs_of(_get(row, "engines_loaded"))
-        if not any(q in unavailable.get(n, {}) for n in p.split("~"))
+        if not any(q in unavailable.get(n, {}) for n in p.split("~")) and (q, p) not in coarse
     )
 
 

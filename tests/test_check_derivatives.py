@@ -265,3 +265,17 @@ def test_fd_forward_derivatives_tolerance_grows_with_cond_over_the_step(methods)
     np.testing.assert_array_equal(
         pair_tolerance("forward_dynamics_derivatives", False, cond_tol, 2, conds), cond_tol)
     assert pair_tolerance("gravity_derivatives", False, cond_tol, 2, conds) is None
+
+
+def test_fd_pair_too_coarse_for_the_conditioning_is_not_compared(monkeypatch, methods):
+    """Where cond(D)·eps/MUJOCO_FD_STEP exceeds FD_MAX_RTOL, the finite-difference pair's
+    forward-dynamics derivatives are not compared (with the reason), never 'agree within
+    a tolerance of 1'; the exact pairs still are."""
+    # panda's cond(D)·eps is ~1e-13: a step of 1e-12 makes the bound ~0.1, over 1e-3.
+    monkeypatch.setattr(methods, "MUJOCO_FD_STEP", 1e-12)
+    res = _run(monkeypatch, "panda", lambda real, robot: fake(
+        real, robot, "exact", methods.FINITE_DIFFERENCES))
+    skipped = {n["quantity"]: n["reason"] for n in res.not_compared}
+    assert set(skipped) == {"forward_dynamics_derivatives"}
+    assert "too coarse" in skipped["forward_dynamics_derivatives"]
+    assert "gravity_derivatives" in _by_quantity(res)

@@ -181,6 +181,20 @@ def finite_difference_pairs(methods: Mapping[str, str], pairs: Sequence[str]) ->
     return [p for p in pairs if fd & set(p.split("~"))]
 
 
+# Largest tolerance a finite-difference comparison may have: a dropped or transposed
+# term gives 1e-2 and more (the engines' measurement next to MUJOCO_FD_RTOL); above
+# 1e-3 the comparison could no longer tell such a slip from the differences' own error.
+FD_MAX_RTOL = 1e-3
+
+
+def _fd_too_coarse(quantity: str, tol: float) -> str:
+    return (
+        f"the finite-difference reference's {quantity} is too coarse here: cond(D)·eps/step "
+        f"reaches {tol:.1e} (above {FD_MAX_RTOL:.0e}), which no longer tells a formula "
+        "slip from the differences' error"
+    )
+
+
 def _unavailable_reason(res: RobotResult, quantity: str, pair: str) -> str:
     """Why a pair whose implementations both gave values lacks ``quantity``."""
     got = [res.quantities_unavailable.get(n, {}).get(quantity) for n in pair.split("~")]
@@ -236,6 +250,9 @@ def compare_all(
                 _skip(res, quantity, pair, trivial[quantity])
                 continue
             tol = pair_tolerance(quantity, pair in fd_pairs, fd_tol, len(x), conds)
+            if pair in fd_pairs and tol is not None and np.max(tol) > FD_MAX_RTOL:
+                _skip(res, quantity, pair, _fd_too_coarse(quantity, float(np.max(tol))))
+                continue
             res.comparisons.append(compare(quantity, pair, x, y, tol, floors.get(quantity, 0.0)))
 
 
