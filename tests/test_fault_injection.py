@@ -34,6 +34,10 @@ SAME_FORMULA_RTOL = 1e-13
 # A mistake must show at least this many orders above the 1e-10 tolerance: an error
 # of 1e-6 relative, i.e. a formula slip and not round-off (see validation.TOLERANCES).
 MIN_ORDERS = 4.0
+# Against a finite-difference reference (MuJoCo's derivatives, MUJOCO_FD_RTOL = 1e-5,
+# five orders above 1e-10) a caught derivative fault must still be 3 orders above
+# that tolerance: 1e-2 relative, a formula slip and not finite-difference error.
+MIN_FD_ORDERS = 3.0
 #: (fault, reference engine) pairs where the engine cannot see the fault by
 #: construction; everywhere else a loaded reference must catch it. Where an engine is
 #: listed, its column must say "missed" (or "not compared"), never "caught": a change
@@ -47,6 +51,29 @@ INVISIBLE: dict[tuple[str, str], str] = {
     **{("loader_root_rotation_ignored", e): "the as-loaded row builds this engine with our "
        "model's gravity, which the fault changes" for e in ("mujoco", "drake", "idyntree")},
 }
+
+
+#: Faults seen only in the derivatives: they need an engine's derivatives to be caught.
+DERIVATIVE_FAULTS = {"dD_term_dropped"}
+
+
+def _needs_engine_derivatives(fault: str) -> None:
+    from mtr_dyn.engines.pinocchio_engine import PinocchioRobot
+
+    if fault in DERIVATIVE_FAULTS and not hasattr(PinocchioRobot, "inverse_dynamics_derivatives"):
+        pytest.skip("Pinocchio's adapter has no derivatives yet (the engines side of issue 14); "
+                    "tests/test_check_derivatives.py catches it against exact fake ones")
+
+
+def _finite_differences(engine: str, col: dict) -> bool:
+    """Whether ``col`` (a by_reference column) is a derivative compared with an engine
+    whose derivatives are finite differences (MuJoCo's adapter says so)."""
+    from mtr_dyn.engines.mujoco_engine import MujocoRobot
+    from mtr_dyn.validation.results import DERIVATIVE_QUANTITIES
+
+    method = getattr(MujocoRobot, "derivative_method", None)
+    fd = engine == "mujoco" and method == "finite differences"
+    return fd and col.get("quantity") in DERIVATIVE_QUANTITIES
 
 
 @pytest.fixture(scope="module")
@@ -67,7 +94,7 @@ def test_catalogue_covers_the_issue():
         "christoffel_index_slip", "pinv_transposed_svd", "inertia_not_rotated",
         "inertia_about_origin", "inertial_rpy_ignored", "gravity_sign", "z_i_for_z_im1",
         "quaternion_wxyz", "base_velocity_world", "armature_ignored",
-        "continuous_from_cos", "joints_by_position", "mjcf_quat_xyzw",
+        "continuous_from_cos", "joints_by_position", "mjcf_quat_xyzw", "dD_term_dropped",
         "loader_root_rotation_ignored", "ball_velocity_parent_frame",
     }
     for f in faults.FAULTS:
@@ -97,6 +124,7 @@ def test_lecture_reimplementation_is_the_library(robot):
 
 @pytest.mark.parametrize("fault", [f.name for f in faults.FAULTS])
 def test_fault_is_caught_by_its_quantity(table, fault):
+    _needs_engine_derivatives(fault)
     rows = [r for r in table if r["fault"] == fault]
     assert rows
     for row in rows:
@@ -145,6 +173,7 @@ def test_reference_columns_agree_with_the_failed_comparisons(table):
 
 @pytest.mark.parametrize("fault", [f.name for f in faults.FAULTS])
 def test_fault_is_caught_by_each_reference_that_can_see_it(table, fault):
+    _needs_engine_derivatives(fault)
     rows = [r for r in table if r["fault"] == fault]
     for row in rows:
         for engine, col in row["by_reference"].items():
@@ -154,7 +183,8 @@ def test_fault_is_caught_by_each_reference_that_can_see_it(table, fault):
                 assert col["state"] == "missed", (engine, col, INVISIBLE[(fault, engine)])
             else:
                 assert col["state"] == "caught", (engine, col)
-                assert col["orders_above_tolerance"] >= MIN_ORDERS, (engine, col)
+                least = MIN_FD_ORDERS if _finite_differences(engine, col) else MIN_ORDERS
+                assert col["orders_above_tolerance"] >= least, (engine, col)
         # Pinocchio sees every fault of the table (the pseudo-inverse is checked with it).
         assert row["by_reference"]["pinocchio"]["state"] == "caught", row
 
