@@ -89,9 +89,12 @@ def rnea_derivatives_batch(
     t2 = np.empty(6)
     t3 = np.empty(6)
     W = np.empty(6)
-    dV = np.empty(6)
-    dA = np.empty(6)
+    X = np.empty(6)
     df = np.empty(6)
+    IA = np.empty((nb, 6))
+    P1 = np.empty((nv, 6))
+    P2 = np.empty((nv, 6))
+    P4 = np.empty((nv, 6))
     for s in range(B):
         qs, vs, as_ = q[s], v[s], a[s]
         _forward(qs, floating, jpar, jrev, jC, jp, jPa, jaxis, com_local, Apose, R, p, com, z, o)
@@ -125,7 +128,9 @@ def rnea_derivatives_batch(
                 for c in range(6):
                     A[b, c] += S[k, c] * as_[k] + t1[c] * vs[k]
             _inertia_apply(Ic[b], com[b], mass[b], V[b], h[b])
-            _inertia_apply(Ic[b], com[b], mass[b], A[b], F[b])
+            _inertia_apply(Ic[b], com[b], mass[b], A[b], IA[b])
+            for c in range(6):
+                F[b, c] = IA[b, c]
             _fcross_add(V[b], h[b], F[b])
         for b in range(nb - 1, 0, -1):
             for c in range(6):
@@ -135,56 +140,49 @@ def rnea_derivatives_batch(
                 for c in range(6):
                     dFq[b, l, c] = 0.0
                     dFv[b, l, c] = 0.0
-        # Every (body b, column l in supp b): ∂f_b along q_l and q̇_l.
+        # Per column l: P1 = S_l × A_λ, P2 = V_λ × S_l, P4 = V_βl × S_l (λ, β of l).
+        for l in range(nv):
+            lam = before[l] if before[l] >= 0 else nb
+            _mcross(S[l], A[lam], P1[l])
+            _mcross(V[lam], S[l], P2[l])
+            _mcross(V[carrier[l]], S[l], P4[l])
+        # Every (body b, column l in supp b): ∂f_b along q_l and q̇_l. The module
+        # docstring's ∂f = dI A + I dA + dV ×* h + V ×* (dI V + I dV), with
+        # dI x = S_l ×* (I x) − I (S_l × x) and V − W = V_λ, collects into
+        #   ∂f/∂q_l = S_l ×* (I A) + I (P2 × W − P1) + (S_l × W) ×* h + V ×* (S_l ×* h + I P2),
+        #   ∂f/∂q̇_l = I (P4 + S_l × W) + S_l ×* h + V ×* (I S_l):
+        # four inertia products per pair instead of seven.
         for b in range(nb):
-            Ib, cb, mb = Ic[b], com[b], mass[b]
+            Ib, cb, mb, hb, Vb = Ic[b], com[b], mass[b], h[b], V[b]
             for i in range(nsup[b]):
                 l = sup[b, i]
                 lam = before[l] if before[l] >= 0 else nb
                 Sl = S[l]
                 for c in range(6):
-                    W[c] = V[b, c] - V[lam, c]
-                    t1[c] = A[b, c] - A[lam, c]
-                _mcross(Sl, W, dV)
-                _mcross(Sl, t1, dA)
-                _mcross(V[lam], Sl, t2)
-                _mcross(t2, W, t3)
+                    W[c] = Vb[c] - V[lam, c]
+                _mcross(Sl, W, X)  # S_l × W
+                _mcross(P2[l], W, t1)
                 for c in range(6):
-                    dA[c] += t3[c]
-                # df = dI A + I dA + dV ×* h + V ×* dI V + V ×* I dV, with
-                # dI x = S_l ×* (I x) − I (S_l × x).
-                _inertia_apply(Ib, cb, mb, dA, df)
+                    t1[c] -= P1[l, c]
+                _inertia_apply(Ib, cb, mb, t1, df)  # I (P2 × W − P1)
+                _fcross_add(Sl, IA[b], df)
+                _fcross_add(X, hb, df)
                 for c in range(6):
                     t2[c] = 0.0
-                _inertia_apply(Ib, cb, mb, A[b], t3)
-                _fcross_add(Sl, t3, t2)  # S_l ×* (I A)
-                _mcross(Sl, A[b], t1)
-                _inertia_apply(Ib, cb, mb, t1, t3)
+                _fcross_add(Sl, hb, t2)  # S_l ×* h, used twice
+                _inertia_apply(Ib, cb, mb, P2[l], t3)
                 for c in range(6):
-                    df[c] += t2[c] - t3[c]
-                _fcross_add(dV, h[b], df)
-                for c in range(6):
-                    t2[c] = 0.0
-                _fcross_add(Sl, h[b], t2)  # S_l ×* (I V)
-                _mcross(Sl, V[b], t1)
-                _inertia_apply(Ib, cb, mb, t1, t3)
-                for c in range(6):
-                    t2[c] -= t3[c]  # dI V
-                _inertia_apply(Ib, cb, mb, dV, t3)
-                for c in range(6):
-                    t2[c] += t3[c]  # dI V + I dV
-                _fcross_add(V[b], t2, df)
+                    t3[c] += t2[c]
+                _fcross_add(Vb, t3, df)
                 for c in range(6):
                     dFq[b, l, c] = df[c]
-                # Velocity: dA_v = V_βl × S_l + S_l × W; df_v = I dA_v + S_l ×* h + V ×* I S_l.
-                _mcross(V[carrier[l]], Sl, t1)
-                _mcross(Sl, W, t2)
                 for c in range(6):
-                    t1[c] += t2[c]
+                    t1[c] = P4[l, c] + X[c]
                 _inertia_apply(Ib, cb, mb, t1, df)
-                _fcross_add(Sl, h[b], df)
+                for c in range(6):
+                    df[c] += t2[c]
                 _inertia_apply(Ib, cb, mb, Sl, t3)
-                _fcross_add(V[b], t3, df)
+                _fcross_add(Vb, t3, df)
                 for c in range(6):
                     dFv[b, l, c] = df[c]
         for b in range(nb - 1, 0, -1):
