@@ -73,6 +73,7 @@ from .kinematics import forward_kinematics_batch
 from .model import Robot
 from .rotations import cross
 from .spatial_derivatives import inverse_dynamics_derivatives_batch
+from .spd_solve import spd_solve
 from .state import configuration, matching, result
 
 Array = NDArray[np.float64]
@@ -257,13 +258,16 @@ def forward_dynamics_derivatives(
     tb = matching(robot, tau, qb.shape[0], "tau")
     qdd = dyn.forward_dynamics(robot, qb, vb, tb)  # raises if D is singular
     dq, dv = _id_derivatives_batch(robot, qb, vb, qdd)
-    # D⁻¹ once (D is SPD: forward_dynamics' Cholesky succeeded), then two batched
-    # products; symmetrised, since the inverse of a symmetric matrix is symmetric
-    # and LU's round-off is not.
-    Dinv = np.linalg.inv(dyn._mass_matrix_batch(robot, qb))
+    # One Cholesky solve of D against [−∂τ/∂q | −∂τ/∂q̇ | I] (D is SPD: forward_dynamics
+    # factored it); D⁻¹ symmetrised, since the solve's round-off is not symmetric.
+    n = robot.nv
+    D = dyn._mass_matrix_batch(robot, qb)
+    rhs = np.concatenate([-dq, -dv, np.broadcast_to(np.eye(n), D.shape)], axis=-1)
+    x = spd_solve(D, rhs)
+    Dinv = x[..., 2 * n :]
     Dinv = 0.5 * (Dinv + np.swapaxes(Dinv, -1, -2))
     inputs = {"q": qb, "qd": vb, "tau": tb}
-    parts = (-(Dinv @ dq), -(Dinv @ dv), Dinv)
+    parts = (x[..., :n], x[..., n : 2 * n], Dinv)
     return tuple(  # type: ignore[return-value]
-        result(x, single, "forward_dynamics_derivatives", robot, **inputs) for x in parts
+        result(part, single, "forward_dynamics_derivatives", robot, **inputs) for part in parts
     )

@@ -82,6 +82,7 @@ from .errors import SingularMassMatrixError
 from .kinematics import Kinematics, forward_kinematics_batch
 from .model import Robot
 from .rotations import cross, skew
+from .spd_solve import spd_solve
 from .state import configuration, finite_result, matching, result
 
 Array = NDArray[np.float64]
@@ -469,13 +470,10 @@ def forward_dynamics(robot: Robot, q: object, qd: object, tau: object) -> Array:
     inputs = {"q": qb, "qd": vb, "tau": tb}
     finite_result(D, "forward_dynamics", robot, single, **inputs)
     b = finite_result(_bias_batch(robot, qb, vb), "forward_dynamics", robot, single, **inputs)
-    rhs = tb - b
     try:
-        L = np.linalg.cholesky(D)
+        qdd = spd_solve(D, (tb - b)[..., None])[..., 0]
     except np.linalg.LinAlgError:
         raise _singular_mass_matrix(robot, D) from None
-    y = np.linalg.solve(L, rhs[..., None])
-    qdd = np.linalg.solve(np.swapaxes(L, -1, -2), y)[..., 0]
     return result(qdd, single, "forward_dynamics", robot, **inputs)
 
 
