@@ -48,14 +48,20 @@ def cholesky_solve_batch(D, R, out, ok):
             continue
         X = out[s]
         Rs = R[s]
-        for c in range(m):  # L y = r, then Lᵀ x = y, column by column
-            for i in range(n):
-                x = Rs[i, c]
-                for k in range(i):
-                    x -= L[i, k] * X[k, c]
-                X[i, c] = x / L[i, i]
-            for i in range(n - 1, -1, -1):
-                x = X[i, c]
-                for k in range(i + 1, n):
-                    x -= L[k, i] * X[k, c]
-                X[i, c] = x / L[i, i]
+        # L y = r, then Lᵀ x = y, a row of all m right-hand sides at a time (contiguous).
+        for i in range(n):
+            for c in range(m):
+                X[i, c] = Rs[i, c]
+            for k in range(i):
+                lik = L[i, k]
+                for c in range(m):
+                    X[i, c] -= lik * X[k, c]
+            for c in range(m):
+                X[i, c] /= L[i, i]
+        for i in range(n - 1, -1, -1):
+            for k in range(i + 1, n):
+                lki = L[k, i]
+                for c in range(m):
+                    X[i, c] -= lki * X[k, c]
+            for c in range(m):
+                X[i, c] /= L[i, i]

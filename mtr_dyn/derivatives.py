@@ -258,16 +258,13 @@ def forward_dynamics_derivatives(
     tb = matching(robot, tau, qb.shape[0], "tau")
     qdd = dyn.forward_dynamics(robot, qb, vb, tb)  # raises if D is singular
     dq, dv = _id_derivatives_batch(robot, qb, vb, qdd)
-    # One Cholesky solve of D against [−∂τ/∂q | −∂τ/∂q̇ | I] (D is SPD: forward_dynamics
-    # factored it); D⁻¹ symmetrised, since the solve's round-off is not symmetric.
-    n = robot.nv
+    # D⁻¹ by one Cholesky solve against I (D is SPD: forward_dynamics factored it),
+    # symmetrised since the solve's round-off is not; then two batched products.
     D = dyn._mass_matrix_batch(robot, qb)
-    rhs = np.concatenate([-dq, -dv, np.broadcast_to(np.eye(n), D.shape)], axis=-1)
-    x = spd_solve(D, rhs)
-    Dinv = x[..., 2 * n :]
+    Dinv = spd_solve(D, np.broadcast_to(np.eye(robot.nv), D.shape))
     Dinv = 0.5 * (Dinv + np.swapaxes(Dinv, -1, -2))
     inputs = {"q": qb, "qd": vb, "tau": tb}
-    parts = (x[..., :n], x[..., n : 2 * n], Dinv)
+    parts = (-(Dinv @ dq), -(Dinv @ dv), Dinv)
     return tuple(  # type: ignore[return-value]
         result(part, single, "forward_dynamics_derivatives", robot, **inputs) for part in parts
     )
