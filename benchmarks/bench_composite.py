@@ -17,7 +17,7 @@ import argparse
 import sys
 
 import numpy as np
-from bench_dynamics import chain_urdf, per_state
+from bench_dynamics import chain_models, per_state
 
 import mtr_dyn
 from mtr_dyn.composite_inertia import mass_matrix_composite
@@ -28,13 +28,7 @@ SIZES = (7, 15, 30, 60, 120)
 def bench(n: int, B: int, repeats: int, rng) -> tuple[float, float, float]:
     import pinocchio as pin
 
-    text = chain_urdf(n, rng)
-    ours = mtr_dyn.robot_from_urdf_text(text)
-    pm = pin.buildModelFromXML(text)
-    pd = pm.createData()
-    q = rng.uniform(-np.pi, np.pi, (B, n))
-    order = [ours.joint_names.index(pm.names[j]) for j in range(1, pm.njoints)]
-    qp = [np.column_stack([np.cos(x[order]), np.sin(x[order])]).ravel() for x in q]
+    ours, pm, pd, q, qp = chain_models(n, B, rng)
 
     def crba() -> None:
         for x in qp:

@@ -350,17 +350,25 @@ def chain_urdf(n: int, rng: np.random.Generator) -> str:
     return "\n".join(parts)
 
 
-def _bench_chain(n: int, B: int, repeats: int, rng) -> tuple[float, float]:
+def chain_models(n: int, B: int, rng):
+    """A random chain of n joints as ours and as Pinocchio's model and data, with B
+    random q in ours and in Pinocchio's layout: ``(ours, pm, pd, q, qp)``."""
     import pinocchio as pin
 
     text = chain_urdf(n, rng)
     ours = mtr_dyn.robot_from_urdf_text(text)
     pm = pin.buildModelFromXML(text)
-    pd = pm.createData()
     q = rng.uniform(-np.pi, np.pi, (B, n))
     # Continuous joints are (cos, sin) in Pinocchio; matched by name.
     order = [ours.joint_names.index(pm.names[j]) for j in range(1, pm.njoints)]
     qp = [np.column_stack([np.cos(x[order]), np.sin(x[order])]).ravel() for x in q]
+    return ours, pm, pm.createData(), q, qp
+
+
+def _bench_chain(n: int, B: int, repeats: int, rng) -> tuple[float, float]:
+    import pinocchio as pin
+
+    ours, pm, pd, q, qp = chain_models(n, B, rng)
     M = np.empty((B, n, n))
 
     def pin_crba():

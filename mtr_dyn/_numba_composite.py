@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ._numba_kernels import _FAST, _forward, _world_inertia
+from ._numba_kernels import _FAST, _forward, _twists, _world_inertia
 
 
 @njit(cache=True, nogil=True, fastmath=_FAST)
@@ -36,15 +36,7 @@ def composite_mass_matrix_batch(
     F = np.empty(6)
     for s in range(B):
         _forward(q[s], floating, jpar, jrev, jC, jp, jPa, jaxis, com_local, Apose, R, p, com, z, o)
-        for k in range(nv):
-            if col_rev[k]:
-                S[k, 0], S[k, 1], S[k, 2] = z[k, 0], z[k, 1], z[k, 2]
-                S[k, 3] = o[k, 1] * z[k, 2] - o[k, 2] * z[k, 1]
-                S[k, 4] = o[k, 2] * z[k, 0] - o[k, 0] * z[k, 2]
-                S[k, 5] = o[k, 0] * z[k, 1] - o[k, 1] * z[k, 0]
-            else:
-                S[k, 0] = S[k, 1] = S[k, 2] = 0.0
-                S[k, 3], S[k, 4], S[k, 5] = z[k, 0], z[k, 1], z[k, 2]
+        _twists(z, o, col_rev, S)
         # I_b about the origin: [[𝓘 + m(|c|² 1 − c cᵀ), m [c]×], [−m [c]×, m 1]].
         for b in range(nb):
             _world_inertia(R, b, inertia, Iw)

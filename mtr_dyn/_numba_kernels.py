@@ -133,6 +133,21 @@ def _world_inertia(R, b, inertia, out):
 
 
 @njit(cache=True, nogil=True, fastmath=_FAST)
+def _twists(z, o, col_rev, S):
+    """``S[k]`` (nv, 6): column k as a world twist at the world origin, angular first:
+    ``(z_k, o_k × z_k)`` (revolute) or ``(0, z_k)`` (prismatic)."""
+    for k in range(col_rev.shape[0]):
+        if col_rev[k]:
+            S[k, 0], S[k, 1], S[k, 2] = z[k, 0], z[k, 1], z[k, 2]
+            S[k, 3] = o[k, 1] * z[k, 2] - o[k, 2] * z[k, 1]
+            S[k, 4] = o[k, 2] * z[k, 0] - o[k, 0] * z[k, 2]
+            S[k, 5] = o[k, 0] * z[k, 1] - o[k, 1] * z[k, 0]
+        else:
+            S[k, 0] = S[k, 1] = S[k, 2] = 0.0
+            S[k, 3], S[k, 4], S[k, 5] = z[k, 0], z[k, 1], z[k, 2]
+
+
+@njit(cache=True, nogil=True, fastmath=_FAST)
 def _columns(b, sup, nsup, col_rev, z, o, com, J):
     """Com Jacobian columns of body b into ``J[i] = (J_v, J_ω)`` for its support entries."""
     for i in range(nsup[b]):

@@ -72,9 +72,9 @@ from .dynamics import _chunks
 from .kinematics import forward_kinematics_batch
 from .model import Robot
 from .rotations import cross
-from .spatial_derivatives import inverse_dynamics_derivatives_batch
+from .spatial_derivatives import _tree, inverse_dynamics_derivatives_batch
 from .spd_solve import spd_solve
-from .state import configuration, matching, result
+from .state import configuration, finite_result, matching, result
 
 Array = NDArray[np.float64]
 
@@ -100,11 +100,8 @@ class _Columns:
 
 
 def _columns(robot: Robot) -> _Columns:
-    n, nb, off = robot.nv, len(robot.bodies), robot.base_nv
-    support = np.zeros((nb, n), dtype=bool)
-    support[:, :off] = True
-    for b in range(nb):
-        support[b, list(robot.support_dofs(b))] = True
+    n, off = robot.nv, robot.base_nv
+    support = _tree(robot).support  # cached per robot
     body = np.zeros(n, dtype=int)  # the body each column moves first (base: the root)
     group = np.full(n, -1, dtype=int)  # columns that all turn with each other
     revolute = np.zeros(n, dtype=bool)
@@ -256,14 +253,22 @@ def forward_dynamics_derivatives(
     qb, single = configuration(robot, q)
     vb = matching(robot, qd, qb.shape[0], "qd")
     tb = matching(robot, tau, qb.shape[0], "tau")
-    qdd = dyn.forward_dynamics(robot, qb, vb, tb)  # raises if D is singular
-    dq, dv = _id_derivatives_batch(robot, qb, vb, qdd)
-    # D⁻¹ by one Cholesky solve against I (D is SPD: forward_dynamics factored it),
-    # symmetrised since the solve's round-off is not; then two batched products.
-    D = dyn._mass_matrix_batch(robot, qb)
-    Dinv = spd_solve(D, np.broadcast_to(np.eye(robot.nv), D.shape))
-    Dinv = 0.5 * (Dinv + np.swapaxes(Dinv, -1, -2))
     inputs = {"q": qb, "qd": vb, "tau": tb}
+    # One D and one Cholesky solve against [τ − b | I]: q̈ (as forward_dynamics) and D⁻¹
+    # (symmetrised, since the solve's round-off is not symmetric); then two products.
+    D = finite_result(
+        dyn._mass_matrix_batch(robot, qb), "forward_dynamics", robot, single, **inputs
+    )
+    b = finite_result(dyn._bias_batch(robot, qb, vb), "forward_dynamics", robot, single, **inputs)
+    rhs = np.concatenate([(tb - b)[..., None], np.broadcast_to(np.eye(robot.nv), D.shape)], -1)
+    try:
+        x = spd_solve(D, rhs)
+    except np.linalg.LinAlgError:
+        raise dyn._singular_mass_matrix(robot, D) from None
+    qdd = x[..., 0]
+    Dinv = x[..., 1:]
+    Dinv = 0.5 * (Dinv + np.swapaxes(Dinv, -1, -2))
+    dq, dv = _id_derivatives_batch(robot, qb, vb, qdd)
     parts = (-(Dinv @ dq), -(Dinv @ dv), Dinv)
     return tuple(  # type: ignore[return-value]
         result(part, single, "forward_dynamics_derivatives", robot, **inputs) for part in parts

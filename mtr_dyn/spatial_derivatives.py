@@ -94,6 +94,8 @@ class _Tree:
         carrier: (nv,) ``β k``: the body that carries column k (its joint's child;
             the root for base columns).
         before: (nv,) ``λ``: the body before column k's joint (-1: the world).
+        support: (nb, nv) ``support[b, l]``: column l moves body b (l ∈ supp b; the
+            base's six columns move every body).
         pair_body, pair_col: (P,) every (body b, column l) with l in supp b.
         moves_axis: (nv, nv) ``[l, k]``: axis k is beyond l (l ∈ supp β k).
         revolute: (nv,) True where the column rotates.
@@ -102,6 +104,7 @@ class _Tree:
     parent: Array
     carrier: Array
     before: Array
+    support: Array
     pair_body: Array
     pair_col: Array
     moves_axis: Array
@@ -141,7 +144,7 @@ def _build_tree(robot: Robot) -> _Tree:
         support[b, list(robot.support_dofs(b))] = True
     pair_body, pair_col = np.nonzero(support)
     moves_axis = support[carrier].T  # [l, k] = support[carrier[k], l]
-    return _Tree(parent, carrier, before, pair_body, pair_col, moves_axis, revolute)
+    return _Tree(parent, carrier, before, support, pair_body, pair_col, moves_axis, revolute)
 
 
 def _columns(robot: Robot, kin: object) -> Array:

@@ -22,11 +22,10 @@ The largest error of each property test is recorded (tests/_record.py).
 
 from __future__ import annotations
 
-import functools
-
 import numpy as np
 import pytest
 from _ball_robots import ball_tree
+from _pinocchio_robots import ROBOTS, robot_and_pinocchio
 from _record import record
 from _tolerances import rel_err
 from hypothesis import given
@@ -174,24 +173,6 @@ def test_velocity_derivative_is_not_2c_on_a_floating_base() -> None:
 
 
 # ---------------------------------------------------------------- Pinocchio --
-ROBOTS = ("panda", "ur5", "talos_arm", "solo12", "talos")
-
-
-@functools.cache
-def _engine(name: str):
-    pytest.importorskip("example_robot_data")
-    from mtr_dyn.engines.pinocchio_engine import load_pinocchio
-    from mtr_dyn.io.registry import load, robot_record
-
-    rec = robot_record(name)
-    robot = load(name)
-    p = load_pinocchio(
-        rec.urdf_path,
-        floating_base=rec.free_flyer,
-        srdf_path=rec.srdf_path,
-        joint_names=robot.joint_names,
-    )
-    return robot, p
 
 
 def _pinocchio_errors(pin, robot, model, data, to_ours, q_pin, q, v, a) -> tuple[float, float]:
@@ -226,7 +207,7 @@ class _Maps:
 @pytest.mark.parametrize("name", ROBOTS)
 def test_robots_agree_with_pinocchio(name: str) -> None:
     pin = pytest.importorskip("pinocchio")
-    robot, p = _engine(name)
+    robot, p = robot_and_pinocchio(name)
     rng = np.random.default_rng(14)
     worst_id = worst_fd = 0.0
     for _ in range(3):

@@ -304,11 +304,11 @@ PIN_ROBOTS = ("panda", "ur5", "solo12", "talos")
 @pytest.mark.parametrize("name", PIN_ROBOTS)
 def test_coriolis_derivatives_agree_with_pinocchio(name: str) -> None:
     import pinocchio as pin
-    from test_gravity_derivatives import _engine
+    from _pinocchio_robots import robot_and_pinocchio
 
     from mtr_dyn.engines import conventions as cv
 
-    robot, p = _engine(name)
+    robot, p = robot_and_pinocchio(name)
     rng = np.random.default_rng(14)
     worst_q = worst_v = 0.0
     for _ in range(2):
