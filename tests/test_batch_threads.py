@@ -28,9 +28,12 @@ def test_threads_are_used_and_each_slice_written_once():
     B = 4 * MIN_STATES_PER_THREAD
     out = np.zeros(B)
     names = set()
+    # All four slices must be in flight at once, or the barrier times out.
+    barrier = threading.Barrier(4, timeout=10)
 
     def fn(s):
         names.add(threading.current_thread().name)
+        barrier.wait()
         out[s] += 1.0
 
     run_over_states(fn, B, threads=4)
