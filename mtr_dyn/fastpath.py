@@ -87,6 +87,7 @@ from numpy.typing import NDArray
 from .model import Robot
 from .numpy_plan import (
     _cross3,
+    _Frame,
     _frame,
     _jacobians,
     _passes,
@@ -336,8 +337,12 @@ def mass_matrix_chunk(
 
 
 def _numpy_mass_matrix(robot: Robot, pl: _Plan, q: Array) -> Array:
-    fr = _frame(robot, pl, q)
-    B, n = q.shape[0], pl.nv
+    return numpy_mass_matrix_of(pl, _frame(robot, pl, q))
+
+
+def numpy_mass_matrix_of(pl: _Plan, fr: _Frame) -> Array:
+    """``D`` (B, nv, nv) of a chunk whose kinematics ``fr`` is computed (numpy path)."""
+    B, n = fr.zT.shape[0], pl.nv
     D = np.zeros((B, n, n))
     for g in pl.groups:
         U, _, z = _jacobians(fr, g)
@@ -364,9 +369,12 @@ def gravity_chunk(robot: Robot, q: Array, *, numba: bool | None = None) -> Array
     pl = plan(robot)
     if q.shape[0] > pl.max_states:
         return np.concatenate([gravity_chunk(robot, q[s], numba=False) for s in _passes(pl, q)])
-    fr = _frame(robot, pl, q)
-    B = q.shape[0]
-    out = np.zeros((B, pl.nv))
+    return numpy_gravity_of(robot, pl, _frame(robot, pl, q))
+
+
+def numpy_gravity_of(robot: Robot, pl: _Plan, fr: _Frame) -> Array:
+    """``g`` (B, nv) of a chunk whose kinematics ``fr`` is computed (numpy path)."""
+    out = np.zeros((fr.zT.shape[0], pl.nv))
     for g in pl.groups:
         U, _, _ = _jacobians(fr, g)
         w = -pl.masses[g.bodies][:, None] * robot.gravity  # (nG, 3)
@@ -398,8 +406,14 @@ def bias_chunk(
             for s in _passes(pl, q)
         ]
         return np.concatenate(parts)
-    fr = _frame(robot, pl, q)
-    B, nb = q.shape[0], pl.nb
+    return numpy_bias_of(robot, pl, _frame(robot, pl, q), v, a, gravity)
+
+
+def numpy_bias_of(
+    robot: Robot, pl: _Plan, fr: _Frame, v: Array, a: Array | None, gravity: bool
+) -> Array:
+    """:func:`bias_chunk` of a chunk whose kinematics ``fr`` is computed (numpy path)."""
+    B, nb = fr.zT.shape[0], pl.nb
     kin = fr.kin
     # Body velocities from the columns: ω_b = Σ J_ω,k v_k, ċ_b = Σ J_v,k v_k.
     w = np.zeros((B, nb, 3))
