@@ -69,6 +69,7 @@ from .singularity import (
     wrist_singular,
 )
 from .statics import joint_torques_from_wrench, static_recursion
+from .terms import Terms, evaluate
 
 __version__ = "0.1.0"
 
@@ -97,6 +98,7 @@ __all__ = [
     "Robot",
     "SingularMassMatrixError",
     "StateError",
+    "Terms",
     "UnknownNameError",
     "__version__",
     "bias_forces",
@@ -112,6 +114,7 @@ __all__ = [
     "cylinder_inertia",
     "damped_pinv",
     "elbow_determinant",
+    "evaluate",
     "forward_dynamics",
     "forward_dynamics_derivatives",
     "forward_kinematics",

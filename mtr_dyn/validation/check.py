@@ -73,11 +73,13 @@ def check_robot(
     seed: int = 0,
     fix_inertias: bool = True,
     engines: Sequence[str] | None = None,
+    threads: int | None = None,
 ) -> RobotResult:
     """Cross-check one robot; never raises for a bad robot (it becomes an error row).
 
     ``engines``: the reference engines to compare with ours (None: all installed); a
     selected engine that gives no values is in ``engines_absent`` with the reason.
+    ``threads``: our evaluation's batch split over threads (the same bits for any count).
     Engine messages (MuJoCo's warnings, Drake's log, native output of any engine) are
     captured for the duration and become ``engine_log`` findings; nothing is printed.
     """
@@ -85,7 +87,7 @@ def check_robot(
 
     selected = select_engines(engines)
     with captured_python_log("drake") as drake_log, captured_engine_messages() as messages:
-        res = _check_robot(src, samples, seed, fix_inertias, messages, selected)
+        res = _check_robot(src, samples, seed, fix_inertias, messages, selected, threads)
     engine_log_findings(res, messages)
     python_log_findings(res, "Drake", drake_log)
     return res
@@ -98,6 +100,7 @@ def _check_robot(
     fix_inertias: bool,
     messages: Any,
     selected: tuple[str, ...],
+    threads: int | None = None,
 ) -> RobotResult:
     import time
 
@@ -157,7 +160,9 @@ def _check_robot(
     values: dict[str, dict[str, np.ndarray]] = {}
     with_derivatives = _derivatives_compared(res, robot, ("mtr_dyn", *selected))
     try:
-        values["mtr_dyn"] = evaluate.evaluate_ours(robot, q, v, a, tau, with_derivatives)
+        values["mtr_dyn"] = evaluate.evaluate_ours(
+            robot, q, v, a, tau, with_derivatives, threads=threads
+        )
     except (np.linalg.LinAlgError, MtrDynError) as exc:
         res.findings.append(FindingRecord("mtr_dyn_failed", None, f"{type(exc).__name__}: {exc}"))
         res.engines_absent["mtr_dyn"] = f"mtr_dyn failed: {type(exc).__name__}: {exc}"

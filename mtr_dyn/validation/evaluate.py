@@ -18,16 +18,14 @@ from typing import Any
 import numpy as np
 
 from .. import derivatives
-from .. import dynamics as dyn
-from ..jacobian import link_jacobians
 from ..model import Robot
+from ..terms import evaluate, moving_links
 from .results import DERIVATIVE_QUANTITIES
 
 
 def jacobian_links(robot: Robot) -> list[str]:
     """Links whose Jacobians are compared: the frame of every moving body."""
-    start = 0 if robot.floating_base else 1
-    return [robot.bodies[b].name for b in range(start, len(robot.bodies))]
+    return list(moving_links(robot))
 
 
 # ------------------------------------------------------------------ evaluation --
@@ -38,27 +36,32 @@ def evaluate_ours(
     a: np.ndarray,
     tau: np.ndarray,
     with_derivatives: bool = True,
+    *,
+    threads: int | None = None,
 ) -> dict[str, np.ndarray]:
     """Every quantity from our formulas, batched over the samples (the derivatives
-    only ``with_derivatives``)."""
+    only ``with_derivatives``): one :func:`mtr_dyn.evaluate` (one forward kinematics
+    per state, the batch split over ``threads``) gives all but the derivatives."""
     out: dict[str, np.ndarray] = {}
     if with_derivatives:
         out.update(derivatives_ours(robot, q, v, a, tau))
-    out["mass_matrix"] = dyn.mass_matrix(robot, q)
-    out["gravity"] = dyn.gravity_vector(robot, q)
-    out["coriolis"] = dyn.coriolis_forces(robot, q, v)
-    out["bias_forces"] = out["coriolis"] + out["gravity"]
-    out["inverse_dynamics"] = np.einsum("bij,bj->bi", out["mass_matrix"], a) + out["bias_forces"]
     try:
-        out["forward_dynamics"] = dyn.forward_dynamics(robot, q, v, tau)
+        terms = evaluate(robot, q, v, a, tau, threads=threads)
+        qdd = terms.qdd
     except np.linalg.LinAlgError:
         # D is singular (a massless moving body): no acceleration is defined.
-        out["forward_dynamics"] = np.full_like(tau, np.nan)
-    out["kinetic_energy"] = 0.5 * np.einsum("bi,bij,bj->b", v, out["mass_matrix"], v)
-    out["potential_energy"] = dyn.potential_energy(robot, q)
+        terms = evaluate(robot, q, v, a, threads=threads)
+        qdd = np.full_like(tau, np.nan)
+    out["mass_matrix"] = terms.D
+    out["gravity"] = terms.gravity
+    out["coriolis"] = terms.coriolis
+    out["bias_forces"] = terms.bias
+    out["inverse_dynamics"] = terms.tau
+    out["forward_dynamics"] = qdd
+    out["kinetic_energy"] = terms.kinetic_energy
+    out["potential_energy"] = terms.potential_energy
     # Stacked (6 · n_links, nv) per sample, as the engines' Jacobians are stacked.
-    J = link_jacobians(robot, q, jacobian_links(robot))
-    out["jacobian"] = J.reshape(len(q), -1, robot.nv)
+    out["jacobian"] = terms.jacobians
     return out
 
 

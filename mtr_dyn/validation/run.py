@@ -10,14 +10,14 @@ from .check import check_robot
 from .results import RobotResult
 from .sources import RobotSource
 
-#: One robot's task: source, samples, seed, fix_inertias, the selected engines.
-Task = tuple[RobotSource, int, int, bool, tuple[str, ...] | None]
+#: One robot's task: source, samples, seed, fix_inertias, the selected engines, threads.
+Task = tuple[RobotSource, int, int, bool, tuple[str, ...] | None, int]
 
 
 def check_worker(args: Task) -> dict[str, Any]:
-    src, samples, seed, fix, engines = args
+    src, samples, seed, fix, engines, threads = args
     try:
-        return check_robot(src, samples, seed, fix, engines).to_json()
+        return check_robot(src, samples, seed, fix, engines, threads).to_json()
     except Exception as exc:  # noqa: BLE001 - one robot's crash must not lose the run
         return RobotResult(
             src.name, src.source, 0, 0, "error", f"internal error: {type(exc).__name__}: {exc}"
@@ -40,10 +40,12 @@ def run_checks(
     fix_inertias: bool = True,
     progress: Callable[[dict[str, Any]], None] | None = None,
     engines: Sequence[str] | None = None,
+    threads: int = 1,
 ) -> list[dict[str, Any]]:
     """Check many robots, in ``jobs`` worker processes; results in the sources' order.
 
     ``engines``: the reference engines to compare with ours (None: all installed).
+    ``threads``: threads per robot for our batched evaluation (bit-identical results).
 
     ``progress`` is called with each robot's result as soon as it is finished (in the
     order they finish). A worker that dies (segfault, out of memory) turns its robot
@@ -51,7 +53,7 @@ def run_checks(
     :class:`KeyboardInterrupt` here, once, from this function's own code.
     """
     chosen = None if engines is None else tuple(engines)
-    tasks: list[Task] = [(s, samples, seed, fix_inertias, chosen) for s in sources]
+    tasks: list[Task] = [(s, samples, seed, fix_inertias, chosen, threads) for s in sources]
     results: list[dict[str, Any] | None] = [None] * len(tasks)
 
     def done(i: int, row: dict[str, Any]) -> None:
