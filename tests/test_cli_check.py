@@ -240,6 +240,28 @@ def test_jobs_2_equals_jobs_1(tmp_path: Path) -> None:
         }
 
 
+def test_threads_2_equals_threads_1(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """``--threads 2`` splits our evaluation of 513 samples in two and changes no bit."""
+    from mtr_dyn import batch_threads
+
+    splits: list[int] = []
+    real = batch_threads.state_slices
+    monkeypatch.setattr(
+        batch_threads, "state_slices", lambda B, parts: splits.append(parts) or real(B, parts)
+    )
+    args = ["--robot", "double_pendulum", "--samples", "513", "--engines", "pinocchio"]
+    code1, doc1 = _run(tmp_path, *args, "--jobs", "1", "--threads", "1")
+    assert splits == []
+    code2, doc2 = _run(tmp_path, *args, "--jobs", "1", "--threads", "2")
+    assert splits == [2]  # the run really went over two threads
+    assert code1 == code2 == 0
+    timing = {"seconds"}
+    for r1, r2 in zip(doc1["robots"], doc2["robots"], strict=True):
+        assert {k: v for k, v in r1.items() if k not in timing} == {
+            k: v for k, v in r2.items() if k not in timing
+        }
+
+
 @pytest.mark.timeout(120)
 def test_panda_10000_samples_finishes(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     t0 = time.perf_counter()
