@@ -319,3 +319,13 @@ def test_threads_give_the_same_bits(
         assert np.array_equal(getattr(one, name), getattr(two, name)), name
     for name in ("kinetic_energy", "potential_energy"):
         assert np.array_equal(getattr(one, name), getattr(two, name)), name
+
+
+@pytest.mark.parametrize("floating", [False, True], ids=["fixed", "floating"])
+def test_empty_batch_gives_empty_fields(floating: bool) -> None:
+    robot = _two_link(floating)
+    zeros = np.zeros((0, robot.nv))
+    terms = mtr_dyn.evaluate(robot, np.zeros((0, robot.nq)), zeros, zeros, zeros)
+    n, L = robot.nv, len(terms.links)
+    assert terms.D.shape == (0, n, n) and terms.qdd.shape == terms.tau.shape == (0, n)
+    assert terms.jacobians.shape == (0, 6 * L, n) and terms.potential_energy.shape == (0,)
