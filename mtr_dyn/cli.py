@@ -152,6 +152,7 @@ def run_selected(
                 fix_inertias=args.fix_inertias,
                 progress=step,
                 engines=args.engines,
+                scheduler=args.scheduler,
             )
         finally:
             close()
@@ -349,6 +350,9 @@ def _add_selection(p: argparse.ArgumentParser) -> None:
         help="keep generated files (the textbook arms as URDF) in DIR "
         "(default: a temporary folder, removed after the run)",
     )
+    from mtr_dyn.executor_options import add_executor_options
+
+    add_executor_options(p)
 
 
 def _bounded_int(lo: int, hi: int) -> Callable[[str], int]:
@@ -373,6 +377,9 @@ def _check_selection(parser: argparse.ArgumentParser, args: argparse.Namespace) 
             parser.error(f"{' and '.join(alone)} apply to --urdf files; no --urdf was given")
     if getattr(args, "json", None) == "":
         parser.error("--json: empty path (give a file name, or '-' for stdout)")
+    from mtr_dyn.executor_options import check_executor_options
+
+    check_executor_options(parser, args)
 
 
 def build_parser() -> argparse.ArgumentParser:

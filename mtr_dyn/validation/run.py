@@ -40,10 +40,13 @@ def run_checks(
     fix_inertias: bool = True,
     progress: Callable[[dict[str, Any]], None] | None = None,
     engines: Sequence[str] | None = None,
+    scheduler: str | None = None,
 ) -> list[dict[str, Any]]:
     """Check many robots, in ``jobs`` worker processes; results in the sources' order.
 
     ``engines``: the reference engines to compare with ours (None: all installed).
+    ``scheduler``: the address of a dask.distributed scheduler (``tcp://host:8786``)
+    whose workers run the robots instead (:mod:`.dask_run`; ``jobs`` is then unused).
 
     ``progress`` is called with each robot's result as soon as it is finished (in the
     order they finish). A worker that dies (segfault, out of memory) turns its robot
@@ -59,6 +62,11 @@ def run_checks(
         if progress:
             progress(row)
 
+    if scheduler is not None:
+        from .dask_run import run_on_dask
+
+        run_on_dask(tasks, scheduler, done)
+        return [r for r in results if r is not None]
     if jobs <= 1 or len(tasks) <= 1:
         for i, t in enumerate(tasks):
             done(i, check_worker(t))
