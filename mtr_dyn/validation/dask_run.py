@@ -276,9 +276,12 @@ def preflight(client: Any, address: str, tasks: Sequence[Task], shipped: dict[st
     for worker, env in sorted(theirs.items()):
         problems += [f"{worker}: {p}" for p in _differences(ours, env, threads.get(worker, 1))]
     if problems:
-        shown = "; ".join(problems[:5]) + (f"; and {len(problems) - 5} more" if len(problems) > 5
-                                          else "")
-        raise MtrDynError(f"--scheduler {address}: the workers differ from this machine: {shown}")
+        more = f"; and {len(problems) - 5} more" if len(problems) > 5 else ""
+        raise MtrDynError(
+            f"--scheduler {address}: a worker would not give this machine's rows: "
+            + "; ".join(problems[:5])
+            + more
+        )
 
 
 def _differences(ours: dict[str, Any], theirs: dict[str, Any], nthreads: int) -> list[str]:
