@@ -46,7 +46,7 @@ def cluster():
     # (a user's scheduler keeps its own setting, default 3).
     with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
         c = LocalCluster(
-            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0"
         )
     yield c
     c.close()
@@ -95,8 +95,10 @@ def test_cli_check_on_dask(cluster, tmp_path, local_rows) -> None:
 def test_ctrl_c_cancels_the_tasks(cluster, tmp_path) -> None:
     """SIGINT once the first robot is done: exit 130, and the scheduler forgets the
     run's other tasks (the client cancelled them and closed)."""
-    cmd = [sys.executable, "-m", "mtr_dyn", "check", "--executor", "dask", "--scheduler",
-           cluster.scheduler_address, "--samples", "50", "--json", str(tmp_path / "never.json")]
+    # Nine robots: the first is done in about a second, the others are still queued.
+    cmd = [sys.executable, "-m", "mtr_dyn", "check", "--textbook", "--robot", "ur5", "--robot",
+           "panda", "--robot", "solo12", "--samples", "100", "--executor", "dask",
+           "--scheduler", cluster.scheduler_address, "--json", str(tmp_path / "never.json")]
     proc = subprocess.Popen(
         cmd, cwd=tmp_path, env={**os.environ, "PYTHONUNBUFFERED": "1"},
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True,
@@ -138,7 +140,7 @@ def test_a_scheduler_without_workers_says_so(capsys, monkeypatch) -> None:
     from distributed import LocalCluster
 
     monkeypatch.setattr(dask_run, "WORKERS_SECONDS", 1.0)
-    with LocalCluster(n_workers=0, processes=False, dashboard_address=None) as empty:
+    with LocalCluster(n_workers=0, processes=False, dashboard_address=":0") as empty:
         address = empty.scheduler_address
         err = _cli_error(capsys, "--executor", "dask", "--scheduler", address)
     assert f"--scheduler {address}: the scheduler has no worker after 1 s" in err
@@ -173,10 +175,12 @@ def test_preflight_names_what_differs() -> None:
         **ours,
         "versions": {**ours["versions"], "numpy": "0.0"},
         "mtr_dyn": "other",
+        "settings": {"MTR_DYN_NO_NUMBA": "1"},
         "files": {"/nonexistent/a.urdf": "abc"},
     }
     text = " | ".join(dask_run._differences(ours, theirs, 4))
-    for words in ("4 threads", "numpy 0.0, here", "another mtr_dyn source", "/nonexistent/a.urdf"):
+    for words in ("4 threads", "numpy 0.0, here", "another mtr_dyn source", "/nonexistent/a.urdf",
+                  "MTR_DYN_NO_NUMBA"):
         assert words in text
 
 

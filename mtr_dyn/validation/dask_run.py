@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import hashlib
 import importlib.metadata
+import os
 import queue
 import signal
 import sys
@@ -118,9 +119,19 @@ def run_on_dask(
             _run(client, tasks, done, run_id)
         finally:
             if shipped:
-                client.unregister_worker_plugin(plugin)
+                _quietly(client.unregister_worker_plugin, plugin)
     finally:
-        client.close(timeout=CLOSE_SECONDS)
+        _quietly(client.close, timeout=CLOSE_SECONDS)
+
+
+def _quietly(call: Callable[..., Any], *args: Any, **kwargs: Any) -> None:
+    """Clean-up that must not hide the error or interrupt that led to it: a cluster
+    that is gone cannot be told to drop our tasks or files, and the run has already
+    failed or ended."""
+    try:
+        call(*args, **kwargs)
+    except Exception:  # noqa: BLE001, S110 - see the docstring
+        pass
 
 
 def _ship(client: Any, address: str, files: dict[str, bytes], name: str) -> None:
@@ -173,7 +184,7 @@ def _run(
             left -= 1
             done(futures[fut], _row(fut, tasks[futures[fut]]))
     except BaseException:
-        client.cancel(list(futures), force=True)
+        _quietly(client.cancel, list(futures), force=True)
         raise
     finally:
         if in_main:
@@ -238,7 +249,8 @@ def file_digest(path: str) -> str | None:
 
 def environment(paths: Sequence[str] = ()) -> dict[str, Any]:
     """What must match between this machine and a worker for equal rows: Python, the
-    numerical packages, mtr_dyn's own source (a digest of its files), and ``paths``'
+    numerical packages, mtr_dyn's own source (a digest of its files), its settings
+    (``MTR_DYN_*`` variables: MTR_DYN_NO_NUMBA picks the numpy path), and ``paths``'
     digests."""
     import mtr_dyn
 
@@ -256,6 +268,7 @@ def environment(paths: Sequence[str] = ()) -> dict[str, Any]:
         "python": ".".join(map(str, sys.version_info[:3])),
         "versions": versions,
         "mtr_dyn": h.hexdigest(),
+        "settings": {k: v for k, v in sorted(os.environ.items()) if k.startswith("MTR_DYN_")},
         "files": {p: file_digest(p) for p in paths},
     }
 
@@ -296,6 +309,8 @@ def _differences(ours: dict[str, Any], theirs: dict[str, Any], nthreads: int) ->
     for name, version in ours["versions"].items():
         if theirs["versions"].get(name) != version:
             out.append(f"{name} {theirs['versions'].get(name)}, here {version}")
+    if theirs["settings"] != ours["settings"]:
+        out.append(f"settings {theirs['settings']}, here {ours['settings']}")
     if theirs["mtr_dyn"] != ours["mtr_dyn"]:
         out.append("another mtr_dyn source (install the same commit on every machine)")
     missing = [p for p, d in ours["files"].items() if theirs["files"].get(p) != d]
