@@ -27,6 +27,7 @@ from typing import Any
 
 from mtr_dyn.console import WrittenOutputs, counts_text, reporter
 from mtr_dyn.errors import MtrDynError
+from mtr_dyn.executor_options import add_executor_options, check_executor_options
 
 EXIT_OK, EXIT_DISAGREE, EXIT_BAD_INPUT = 0, 1, 2
 EXIT_INTERRUPTED = 130
@@ -350,8 +351,6 @@ def _add_selection(p: argparse.ArgumentParser) -> None:
         help="keep generated files (the textbook arms as URDF) in DIR "
         "(default: a temporary folder, removed after the run)",
     )
-    from mtr_dyn.executor_options import add_executor_options
-
     add_executor_options(p)
 
 
@@ -377,8 +376,6 @@ def _check_selection(parser: argparse.ArgumentParser, args: argparse.Namespace) 
             parser.error(f"{' and '.join(alone)} apply to --urdf files; no --urdf was given")
     if getattr(args, "json", None) == "":
         parser.error("--json: empty path (give a file name, or '-' for stdout)")
-    from mtr_dyn.executor_options import check_executor_options
-
     check_executor_options(parser, args)
 
 
