@@ -28,6 +28,7 @@ from typing import Any
 from mtr_dyn.cli_references import add_references_command
 from mtr_dyn.console import WrittenOutputs, counts_text, reporter
 from mtr_dyn.errors import MtrDynError
+from mtr_dyn.executor_options import add_executor_options, check_executor_options
 
 EXIT_OK, EXIT_DISAGREE, EXIT_BAD_INPUT = 0, 1, 2
 EXIT_INTERRUPTED = 130
@@ -154,6 +155,7 @@ def run_selected(
                 progress=step,
                 engines=args.engines,
                 threads=args.threads,
+                scheduler=args.scheduler,
             )
         finally:
             close()
@@ -331,6 +333,7 @@ def _add_selection(p: argparse.ArgumentParser) -> None:
         help="keep generated files (the textbook arms as URDF) in DIR "
         "(default: a temporary folder, removed after the run)",
     )
+    add_executor_options(p)
 
 
 def _bounded_int(lo: int, hi: int) -> Callable[[str], int]:
@@ -355,6 +358,7 @@ def _check_selection(parser: argparse.ArgumentParser, args: argparse.Namespace) 
             parser.error(f"{' and '.join(alone)} apply to --urdf files; no --urdf was given")
     if getattr(args, "json", None) == "":
         parser.error("--json: empty path (give a file name, or '-' for stdout)")
+    check_executor_options(parser, args)
 
 
 def build_parser() -> argparse.ArgumentParser:
