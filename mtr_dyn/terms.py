@@ -91,6 +91,19 @@ class _Outputs:
     potential: Array
 
 
+def _rows(o: _Outputs, s: slice) -> _Outputs:
+    """Views of the rows ``s`` of every output (``tau`` stays (0, nv) when not asked for)."""
+    return _Outputs(
+        D=o.D[s],
+        gravity=o.gravity[s],
+        coriolis=o.coriolis[s],
+        tau=o.tau[s] if o.tau.shape[0] else o.tau,
+        jacobians=o.jacobians[s],
+        kinetic=o.kinetic[s],
+        potential=o.potential[s],
+    )
+
+
 def _link_data(robot: Robot, links: tuple[str, ...]) -> tuple[Array, Array]:
     """(L,) body of each link frame and (L, 3) its origin in the body frame (m)."""
     frames = [robot.frame(name) for name in links]
@@ -202,7 +215,7 @@ def evaluate(
     fill = _kernel_slice if fastpath._kernel_path(robot, None) else _numpy_slice
 
     def work(s: slice) -> None:
-        sub = _Outputs(*(x[s] if x.shape[0] == B else x for x in vars(o).values()))
+        sub = _rows(o, s)
         fill(robot, qb[s], vb[s], None if ab is None else ab[s], links, sub)
         if qdd is not None and tb is not None:
             rhs = (tb[s] - sub.coriolis - sub.gravity)[..., None]
