@@ -1,0 +1,318 @@
+"""`make bench`: ours against the strongest peer, per quantity, robot and batch size.
+
+One process; for each robot and B every case (ours, ours on N threads, the peers of
+:mod:`peers`, native) is timed in interleaved rounds (round r times every case once,
+starting at a rotating case, so a burst of load from other processes hits all alike);
+the figure is the median over rounds, in µs per state. "native" is a C++ loop over
+Pinocchio (:mod:`native_peer`), timed in its own process over ``--native-states``
+states and shown on the rows of that B. Then the scaling of D in n on serial chains
+and on a four-branch tree: ours, the Pinocchio loop and native ``crba``, with the
+fitted exponents.
+
+Usage::
+
+    .venv/bin/python benchmarks/bench.py                       # full (a few minutes)
+    .venv/bin/python benchmarks/bench.py --quick               # ~30 s (+ first compile)
+    .venv/bin/python benchmarks/bench.py --markdown build/bench.md
+
+Writes ``benchmarks/results.json`` (git-ignored).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import statistics
+import sys
+import tempfile
+import time
+from importlib import metadata
+from pathlib import Path
+
+import bench_table as tbl
+import native_peer
+import numpy as np
+import peers
+from models import branched_parents, chain_urdf, random_states, tree_urdf
+
+import mtr_dyn
+from mtr_dyn.engines import load_mujoco, load_pinocchio
+from mtr_dyn.io.registry import robot_record, srdf_armature
+
+HERE = Path(__file__).resolve().parent
+ROBOTS = ("panda", "talos", "chain60")
+BATCHES = (1, 100, 10000)
+SCALING_N = (7, 15, 30, 60, 120)
+
+
+# ------------------------------------------------------------------ machine ---
+def machine() -> dict[str, object]:
+    """CPU model, cores, load average now, versions."""
+    cpu = platform.processor() or "?"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    versions = {}
+    for pkg in ("numpy", "numba", "pin", "mujoco", "example-robot-data"):
+        try:
+            versions[pkg] = metadata.version(pkg)
+        except metadata.PackageNotFoundError:
+            versions[pkg] = "absent"
+    versions["mtr_dyn"] = mtr_dyn.__version__
+    env = {k: v for k, v in os.environ.items() if k.startswith(("OMP_", "OPENBLAS", "MTR_DYN"))}
+    return {
+        "cpu": cpu, "cores": os.cpu_count(), "python": sys.version.split()[0],
+        "versions": versions, "env": env, "load_average": list(os.getloadavg()),
+    }  # fmt: skip
+
+
+# ------------------------------------------------------------------- timing ---
+def measure(cases: dict[str, peers.Case], repeats: int, sample_s: float) -> dict[str, float]:
+    """Median µs per state of every case over ``repeats`` interleaved rounds.
+
+    Each case is called twice first (compilation, caches, first-touch pages); a sample
+    repeats the call until it lasts about ``sample_s``.
+    """
+    inner: dict[str, int] = {}
+    for label, (fn, _) in cases.items():
+        fn()
+        t0 = time.perf_counter()
+        fn()
+        inner[label] = max(1, round(sample_s / max(time.perf_counter() - t0, 1e-7)))
+    samples: dict[str, list[float]] = {label: [] for label in cases}
+    labels = list(cases)
+    for r in range(repeats):
+        for label in labels[r % len(labels):] + labels[: r % len(labels)]:
+            fn, states = cases[label]
+            t0 = time.perf_counter()
+            for _ in range(inner[label]):
+                fn()
+            samples[label].append((time.perf_counter() - t0) / inner[label] / states * 1e6)
+    return {label: statistics.median(s) for label, s in samples.items()}
+
+
+# ------------------------------------------------------------------- robots ---
+def load_robot(name: str, tmp: Path, rng: np.random.Generator) -> dict:
+    """Ours, Pinocchio's and MuJoCo's model of a registry robot or ``chainN``."""
+    if name.startswith("chain"):
+        path = tmp / f"{name}.urdf"
+        path.write_text(chain_urdf(int(name[5:]), rng))
+        urdf, free, srdf, arm = str(path), False, None, None
+    else:
+        rec = robot_record(name)
+        urdf, free = rec.urdf_path, rec.free_flyer
+        srdf = rec.srdf_path if rec.has_rotor_parameters else None
+        probe = mtr_dyn.load_urdf(urdf, free)
+        arm = srdf_armature(srdf, probe.joint_names) if srdf else None
+    ours = mtr_dyn.load_urdf(urdf, free, armature=arm)
+    kw = {"floating_base": free, "srdf_path": srdf, "joint_names": ours.joint_names}
+    pr = load_pinocchio(urdf, **kw)
+    try:
+        mr = load_mujoco(urdf, **kw)
+    except Exception as exc:  # noqa: BLE001 - MuJoCo is one optional peer
+        print(f"  {name}: no MuJoCo model ({type(exc).__name__}: {exc})", flush=True)
+        mr = None
+    return {"name": name, "ours": ours, "pin": pr, "mj": mr, "urdf": urdf, "free": free}
+
+
+def bench_batch(rob: dict, B: int, args, rng, native: dict[str, float] | None) -> list[dict]:
+    """All quantities of one robot at one B, each quantity's cases interleaved."""
+    import pinocchio as pin
+
+    ours, pr = rob["ours"], rob["pin"]
+    q, v, a = random_states(ours, B, rng)
+    tau = mtr_dyn.inverse_dynamics(ours, q, v, a)
+    ins = peers.pin_inputs(pr, q, v, a, tau)
+    n_loop = min(B, args.loop_states)
+    mj = peers.mujoco_cases(rob["mj"], ins, n_loop) if rob["mj"] is not None else {}
+    rows = []
+    for Q in peers.quantities():
+        if Q.small_batches_only and B > 100 or Q.name in args.skip:
+            continue
+        cases = peers.ours_cases(Q.ours, Q.ours_args(ours, ins.single()), B, args.threads)
+        fn = getattr(pin, Q.pin_name)
+        cases["pin loop"] = peers.pin_loop(fn, pr.model, pr.data, Q.pin_args(ins), n_loop)
+        if Q.parallel:
+            for t in sorted({1, args.threads}):
+                cases[f"{Q.parallel} {t} thr"] = peers.in_parallel(
+                    pin, Q.parallel, pr.model, ins, t, Q.zero_acc
+                )
+        if Q.name in mj:
+            cases["MuJoCo loop"] = mj[Q.name]
+        rows.append(_row(rob, Q.name, B, cases, args, native, Q.native))
+    if "J, one link" not in args.skip and B <= 100:
+        link, cases = peers.frame_jacobian_cases(pin, ours, pr, ins, n_loop)
+        rows.append(_row(rob, f"J of {link}", B, cases, args, None, ()))
+    return rows
+
+
+def _row(rob, quantity, B, cases, args, native, native_algos) -> dict:
+    times: dict[str, float | None] = dict(measure(cases, args.repeats, args.sample_s))
+    if native and B == args.native_states:
+        for k, algo in enumerate(native_algos):
+            label = "native" if k == 0 else f"native {algo}"
+            times[label] = native.get(algo)
+    row = {"quantity": quantity, "robot": rob["name"], "nv": rob["ours"].nv, "B": B,
+           "times": times}  # fmt: skip
+    print(tbl.text([row], args.threads).splitlines()[1], flush=True)
+    return row
+
+
+# ------------------------------------------------------------------ scaling ---
+def bench_scaling(args, rng, binary, tmp: Path) -> dict:
+    """D per state on chains and on a four-branch tree of n joints, with exponents."""
+    import pinocchio as pin
+
+    out: dict[str, dict] = {}
+    for shape in ("chain", "tree"):
+        res: dict[str, list] = {"n": [], "ours": [], "pin loop": [], "native": []}
+        for n in args.scaling_n:
+            parents = list(range(n)) if shape == "chain" else branched_parents(n)
+            path = tmp / f"{shape}{n}.urdf"
+            path.write_text(tree_urdf(parents, rng, shape))
+            ours = mtr_dyn.load_urdf(str(path), False)
+            pr = load_pinocchio(str(path), floating_base=False, joint_names=ours.joint_names)
+            q, _, _ = random_states(ours, args.scaling_batch, rng)
+            qp = [pr._q(x) for x in q[: args.loop_states]]
+            cases = {
+                "ours": ((lambda r=ours, x=q: mtr_dyn.mass_matrix(r, x)), len(q)),
+                "pin loop": peers.pin_loop(pin.crba, pr.model, pr.data, (qp,), len(qp)),
+            }
+            t = measure(cases, args.repeats, args.sample_s)
+            nat = None
+            if binary is not None:
+                run = native_peer.run(binary, path, args.scaling_batch, args.repeats, 1,
+                                      False, "crba,crba_world")  # fmt: skip
+                nat = min(run.median_us.values())
+            for key, val in (("n", n), ("ours", t["ours"]), ("pin loop", t["pin loop"]),
+                             ("native", nat)):  # fmt: skip
+                res[key].append(val)
+            print(f"{shape} n={n:>4}  ours D {t['ours']:9.2f} µs   pin loop crba "
+                  f"{t['pin loop']:9.2f} µs   native crba {tbl.fmt_us(nat):>8} µs", flush=True)
+        res["exponent"] = {
+            k: tbl.exponent(res["n"], res[k])
+            for k in ("ours", "pin loop", "native") if None not in res[k]
+        }  # fmt: skip
+        print(f"{shape}: exponent of D in n " + ", ".join(
+            f"{k} {e:.2f}" for k, e in res["exponent"].items()), flush=True)  # fmt: skip
+        out[shape] = res
+    return out
+
+
+# --------------------------------------------------------------------- main ---
+def parse_args(argv: list[str] | None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--robots", help=f"default {','.join(ROBOTS)} (--quick: panda,talos)")
+    ap.add_argument("--batch-sizes", help="default 1,100,10000 (--quick: 1,1000)")
+    ap.add_argument("--repeats", type=int, help="rounds (default 5, --quick 3)")
+    ap.add_argument("--threads", type=int, default=os.cpu_count() or 1,
+                    help="the second thread count (ours threads=N, *InParallel on N)")
+    ap.add_argument("--quick", action="store_true",
+                    help="panda and talos at B = 1 and 1000, 3 rounds, short scaling (~30 s)")
+    ap.add_argument("--no-native", action="store_true", help="skip the C++ peer")
+    ap.add_argument("--no-scaling", action="store_true")
+    ap.add_argument("--skip", default="", help="comma-separated quantities to leave out")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--markdown", help="also write the table as markdown to this file")
+    ap.add_argument("--output", default=str(HERE / "results.json"))
+    args = ap.parse_args(argv)
+    quick = args.quick
+    robots = args.robots or ("panda,talos" if quick else ",".join(ROBOTS))
+    args.robots = robots.split(",")
+    batches = args.batch_sizes or ("1,1000" if quick else ",".join(map(str, BATCHES)))
+    args.batches = [int(b) for b in batches.split(",")]
+    args.repeats = args.repeats or (3 if quick else 5)
+    args.skip = set(filter(None, args.skip.split(",")))
+    args.sample_s, args.loop_states, args.scaling_n, args.scaling_batch = (
+        (0.004, 200, (7, 15, 30, 60), 200) if quick else (0.02, 1000, SCALING_N, 1000))
+    if quick:
+        args.skip |= {"newton_euler", "C(q, q̇)", "J, one link", "J, all links"}
+    args.native_states = max(args.batches)
+    return args
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parse_args(argv)
+    rng = np.random.default_rng(args.seed)
+    info = machine()
+    print(json.dumps(info), flush=True)
+    binary, how = (None, "--no-native") if args.no_native else native_peer.build()
+    print(f"native peer: {how}", flush=True)
+    rows: list[dict] = []
+    natives: dict[str, dict] = {}
+    with tempfile.TemporaryDirectory() as tmpdir:
+        tmp = Path(tmpdir)
+        print(tbl.text([], args.threads), end="", flush=True)
+        for name in args.robots:
+            rob = load_robot(name, tmp, rng)
+            native = None
+            if binary is not None:
+                run = native_peer.run(binary, rob["urdf"], args.native_states, args.repeats,
+                                      args.seed, rob["free"])  # fmt: skip
+                native = run.median_us
+                natives[name] = {"nq": run.nq, "nv": run.nv, "B": run.B,
+                                 "median_us": run.median_us, "min_us": run.min_us}  # fmt: skip
+                print(f"  {name}: native µs/state " + ", ".join(
+                    f"{k} {t:.2f}" for k, t in native.items()), flush=True)  # fmt: skip
+            for B in args.batches:
+                rows += bench_batch(rob, B, args, rng, native)
+        scaling = None if args.no_scaling else bench_scaling(args, rng, binary, tmp)
+    info["load_average_after"] = list(os.getloadavg())
+    print()
+    print(tbl.text(rows, args.threads), end="")
+    print(f"load average before {info['load_average']}, after {info['load_average_after']}")
+    result = {"machine": info, "native_build": how, "native": natives, "rows": rows,
+              "scaling": scaling, "threads": args.threads}  # fmt: skip
+    Path(args.output).write_text(json.dumps(result, indent=1))
+    print(f"wrote {args.output}")
+    if args.markdown:
+        Path(args.markdown).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.markdown).write_text(markdown_report(result))
+        print(f"wrote {args.markdown}")
+    return 0
+
+
+def markdown_report(result: dict) -> str:
+    """The run as markdown: machine and load, the table, native figures, scaling."""
+    m = result["machine"]
+    v = m["versions"]
+    lines = [
+        f"Machine: {m['cores']} cores, {m['cpu']}, Python {m['python']}, "
+        + ", ".join(f"{k} {x}" for k, x in v.items())
+        + f". Load average (1, 5, 15 min) before {m['load_average']}, "
+        f"after {m['load_average_after']}.",
+        "",
+        f"Native peer: `{result['native_build']}`.",
+        "",
+        tbl.markdown(result["rows"], result["threads"]),
+    ]
+    if result["native"]:
+        algos = sorted({a for n in result["native"].values() for a in n["median_us"]})
+        lines += ["Native loop, µs per state (median; B states per round):", "",
+                  "| robot | B | " + " | ".join(algos) + " |",
+                  "|---|---:|" + "---:|" * len(algos)]  # fmt: skip
+        for name, n in result["native"].items():
+            lines.append(f"| {name} | {n['B']} | "
+                         + " | ".join(tbl.fmt_us(n["median_us"].get(a)) for a in algos) + " |")
+        lines.append("")
+    for shape, res in (result["scaling"] or {}).items():
+        lines += [f"Scaling of D, {shape} (µs per state):", "",
+                  "| n | ours | pin loop crba | native crba |", "|---:|---:|---:|---:|"]
+        for i, n in enumerate(res["n"]):
+            lines.append(f"| {n} | " + " | ".join(tbl.fmt_us(res[k][i]) for k in
+                                                    ("ours", "pin loop", "native")) + " |")
+        lines.append("| exponent | " + " | ".join(
+            f"{res['exponent'][k]:.2f}" if k in res["exponent"] else "–"
+            for k in ("ours", "pin loop", "native")) + " |")
+        lines.append("")
+    return "\n".join(lines) + "\n"
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

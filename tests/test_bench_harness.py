@@ -1,0 +1,116 @@
+"""The benchmark harness's pure parts: the table's strongest peer and ratios, the native
+peer's output parser, the benchmark trees. No timing, no compiler."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "benchmarks"))
+
+import bench_table as tbl  # noqa: E402
+import native_peer  # noqa: E402
+from models import branched_parents, tree_urdf  # noqa: E402
+
+ROW = {
+    "quantity": "τ", "robot": "panda", "nv": 9, "B": 10000,
+    "times": {
+        "ours": 2.0, "ours 2 thr": 1.2, "native": 1.5, "pin loop": 3.0,
+        "rneaInParallel 1 thr": 1.6, "rneaInParallel 2 thr": 0.9, "MuJoCo loop": None,
+    },
+}  # fmt: skip
+
+
+def test_threads_of_labels():
+    assert tbl.threads_of("rneaInParallel 2 thr") == 2
+    assert tbl.threads_of("ours 16 thr") == 16
+    assert tbl.threads_of("native") == 1
+    assert tbl.threads_of("pin loop") == 1
+
+
+def test_strongest_peer_per_thread_count():
+    # One thread: native (1.5) beats rneaInParallel 1 thr (1.6); ours never counts.
+    assert tbl.strongest(ROW["times"], 1) == ("native", 1.5)
+    # Two threads: the 2-thread peer (0.9) is the strongest.
+    assert tbl.strongest(ROW["times"], 2) == ("rneaInParallel 2 thr", 0.9)
+
+
+def test_summary_ratios():
+    s = tbl.summarize(ROW, 2)
+    assert s["ratio_1"] == pytest.approx(2.0 / 1.5)
+    assert s["ratio_n"] == pytest.approx(1.2 / 0.9)
+
+
+def test_missing_values_give_dashes():
+    row = {"quantity": "D", "robot": "talos", "nv": 38, "B": 1,
+           "times": {"ours": 5.0, "ours 2 thr": None, "pin loop": None}}  # fmt: skip
+    s = tbl.summarize(row, 2)
+    assert s["strongest_1"] is None and s["ratio_1"] is None and s["ratio_n"] is None
+    line = tbl.cells(row, 2)
+    assert line[3] == "5.00" and line[4] == "–" and line[-1] == "–"
+
+
+def test_markdown_has_one_line_per_row_and_the_ratio():
+    md = tbl.markdown([ROW, ROW], 2).splitlines()
+    assert len(md) == 4  # header, alignment, two rows
+    assert md[0].count("|") == md[2].count("|")
+    assert "| 1.33 |" in md[2]  # 2.0 / 1.5
+
+
+def test_text_table_is_aligned():
+    lines = tbl.text([ROW], 2).splitlines()
+    assert len(lines) == 2 and len(lines[0]) == len(lines[1])
+
+
+def test_exponent_of_a_power_law():
+    n = np.array([7, 15, 30, 60, 120])
+    assert tbl.exponent(n, 3.0 * n**2.5) == pytest.approx(2.5)
+
+
+NATIVE_OUTPUT = """model\t9\t9\t10
+result\tcrba_upper\t0.861059\t0.786204\t10000\t5
+result\tcrba\t0.855765\t0.786275\t10000\t5
+result\taba\t3.168129\t2.714368\t10000\t5
+checksum\t2313.5951570303314
+"""
+
+
+def test_parse_native_output():
+    run = native_peer.parse_output(NATIVE_OUTPUT)
+    assert (run.nq, run.nv, run.B, run.repeats) == (9, 9, 10000, 5)
+    assert run.median_us == {"crba_upper": 0.861059, "crba": 0.855765, "aba": 3.168129}
+    assert run.min_us["aba"] == 2.714368
+
+
+def test_parse_native_output_rejects_other_text():
+    with pytest.raises(ValueError):
+        native_peer.parse_output("error: cannot open robot.urdf\n")
+
+
+def test_compile_command_matches_the_wheel_build():
+    cmd = native_peer.command(Path("/p"), [Path("/h")], Path("/o"))
+    assert "-O3" in cmd and "-DNDEBUG" in cmd
+    assert not any(c.startswith("-march") for c in cmd)  # Eigen ABI: as the wheel
+    assert "-DPINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION" in cmd
+
+
+def test_branched_parents_four_branches():
+    parents = branched_parents(10, 4)
+    assert parents[:4] == [0, 0, 0, 0]  # four branches on the root
+    assert parents[4:8] == [1, 2, 3, 4]
+    assert all(p < i for i, p in enumerate(parents, start=1))
+
+
+def test_tree_urdf_loads_as_the_tree():
+    import mtr_dyn
+
+    parents = branched_parents(8, 4)
+    robot = mtr_dyn.robot_from_urdf_text(tree_urdf(parents, np.random.default_rng(0)))
+    assert robot.nv == 8
+    # Ours may order the bodies depth first: compare by link name.
+    names = [b.name for b in robot.bodies]
+    got = {names[j.child]: names[j.parent] for j in robot.joints}
+    assert got == {f"l{i}": f"l{p}" for i, p in enumerate(parents, start=1)}
