@@ -28,8 +28,11 @@ lint: $(STAMP)
 test: lint
 	$(VENV)/bin/pytest
 
+# One table, ours against the strongest peer (benchmarks/README.md); a few minutes, plus
+# 1-3 min the first time to compile the native peer into build/. BENCH_ARGS=--quick: ~30 s.
+BENCH_ARGS ?=
 bench: $(STAMP)
-	$(PY) benchmarks/bench_dynamics.py
+	$(PY) benchmarks/bench.py --markdown build/bench.md $(BENCH_ARGS)
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache .ruff_cache .hypothesis tests/artifacts

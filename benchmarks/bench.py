@@ -118,11 +118,22 @@ def load_robot(name: str, tmp: Path, rng: np.random.Generator) -> dict:
     except Exception as exc:  # noqa: BLE001 - MuJoCo is one optional peer
         print(f"  {name}: no MuJoCo model ({type(exc).__name__}: {exc})", flush=True)
         mr = None
-    return {"name": name, "ours": ours, "pin": pr, "mj": mr, "urdf": urdf, "free": free}
+    return {"name": name, "ours": ours, "pin": pr, "mj": mr, "urdf": urdf, "free": free,
+            "skipped": []}  # fmt: skip
 
 
-def bench_batch(rob: dict, B: int, args, rng, native: dict[str, float] | None) -> list[dict]:
-    """All quantities of one robot at one B, each quantity's cases interleaved."""
+def bench_batch(rob: dict, B: int, args, rng, native, est: dict[str, float]) -> list[dict]:
+    """All quantities of one robot at one B, each quantity's cases interleaved.
+
+    ``native``: the robot in the native library (or None), timed from B = 100 on (at
+    B = 1 a ctypes call is no peer a Python user has). ``est``: our µs per state of
+    each quantity at the previous (smaller) B; a quantity
+    whose call would last more than ``--max-call-s`` at this B is timed on fewer states
+    (``row["ours_states"]``, starred in the table; the peers keep all B), or skipped
+    if even 100 states would (listed in ``rob["skipped"]``), else the run would take
+    hours (today: the Christoffel-based ``coriolis_matrix`` on chain60 costs 0.4 s per
+    state).
+    """
     import pinocchio as pin
 
     ours, pr = rob["ours"], rob["pin"]
@@ -135,7 +146,15 @@ def bench_batch(rob: dict, B: int, args, rng, native: dict[str, float] | None) -
     for Q in peers.quantities():
         if Q.small_batches_only and B > 100 or Q.name in args.skip:
             continue
-        cases = peers.ours_cases(Q.ours, Q.ours_args(ours, ins.single()), B, args.threads)
+        n_ours = B
+        if est.get(Q.name, 0.0) * B * 1e-6 > args.max_call_s:
+            n_ours = max(100, int(args.max_call_s / (est[Q.name] * 1e-6)))
+            if n_ours >= B:
+                rob["skipped"].append(f"{Q.name} B={B} (ours ~{est[Q.name] * B * 1e-6:.0f} s)")
+                print(f"  skipped: {rob['skipped'][-1]}", flush=True)
+                continue
+        sub = ins.head(n_ours)
+        cases = peers.ours_cases(Q.ours, Q.ours_args(ours, sub.single()), n_ours, args.threads)
         fn = getattr(pin, Q.pin_name)
         cases["pin loop"] = peers.pin_loop(fn, pr.model, pr.data, Q.pin_args(ins), n_loop)
         if Q.parallel:
@@ -145,27 +164,31 @@ def bench_batch(rob: dict, B: int, args, rng, native: dict[str, float] | None) -
                 )
         if Q.name in mj:
             cases["MuJoCo loop"] = mj[Q.name]
-        rows.append(_row(rob, Q.name, B, cases, args, native, Q.native))
+        if native is not None and B >= 100:
+            for k, algo in enumerate(Q.native):
+                cases["native" if k == 0 else f"native {algo}"] = native.case(algo, B)
+            if Q.name == "D":  # the upper triangle only: reported, not a peer (see README)
+                cases[tbl.INFO + "native crba_upper"] = native.case("crba_upper", B)
+        rows.append(_row(rob, Q.name, B, cases, args, n_ours))
+        est[Q.name] = rows[-1]["times"]["ours"]
     if "J, one link" not in args.skip and B <= 100:
         link, cases = peers.frame_jacobian_cases(pin, ours, pr, ins, n_loop)
-        rows.append(_row(rob, f"J of {link}", B, cases, args, None, ()))
+        rows.append(_row(rob, f"J of {link}", B, cases, args))
     return rows
 
 
-def _row(rob, quantity, B, cases, args, native, native_algos) -> dict:
+def _row(rob, quantity, B, cases, args, n_ours: int | None = None) -> dict:
     times: dict[str, float | None] = dict(measure(cases, args.repeats, args.sample_s))
-    if native and B == args.native_states:
-        for k, algo in enumerate(native_algos):
-            label = "native" if k == 0 else f"native {algo}"
-            times[label] = native.get(algo)
     row = {"quantity": quantity, "robot": rob["name"], "nv": rob["ours"].nv, "B": B,
            "times": times}  # fmt: skip
+    if n_ours is not None and n_ours < B:
+        row["ours_states"] = n_ours
     print(tbl.text([row], args.threads).splitlines()[1], flush=True)
     return row
 
 
 # ------------------------------------------------------------------ scaling ---
-def bench_scaling(args, rng, binary, tmp: Path) -> dict:
+def bench_scaling(args, rng, lib, tmp: Path) -> dict:
     """D per state on chains and on a four-branch tree of n joints, with exponents."""
     import pinocchio as pin
 
@@ -184,12 +207,15 @@ def bench_scaling(args, rng, binary, tmp: Path) -> dict:
                 "ours": ((lambda r=ours, x=q: mtr_dyn.mass_matrix(r, x)), len(q)),
                 "pin loop": peers.pin_loop(pin.crba, pr.model, pr.data, (qp,), len(qp)),
             }
+            nm = lib.load(path, False, len(q), args.seed) if lib is not None else None
+            if nm is not None:
+                cases["native LOCAL"] = nm.case("crba", len(q))
+                cases["native WORLD"] = nm.case("crba_world", len(q))
             t = measure(cases, args.repeats, args.sample_s)
-            nat = None
-            if binary is not None:
-                run = native_peer.run(binary, path, args.scaling_batch, args.repeats, 1,
-                                      False, "crba,crba_world")  # fmt: skip
-                nat = min(run.median_us.values())
+            # Native: the faster of crba's two conventions (full D both).
+            nat = min(t["native LOCAL"], t["native WORLD"]) if nm is not None else None
+            if nm is not None:
+                nm.close()
             for key, val in (("n", n), ("ours", t["ours"]), ("pin loop", t["pin loop"]),
                              ("native", nat)):  # fmt: skip
                 res[key].append(val)
@@ -218,6 +244,8 @@ def parse_args(argv: list[str] | None):
     ap.add_argument("--no-native", action="store_true", help="skip the C++ peer")
     ap.add_argument("--no-scaling", action="store_true")
     ap.add_argument("--skip", default="", help="comma-separated quantities to leave out")
+    ap.add_argument("--max-call-s", type=float, default=3.0,
+                    help="skip a quantity at a B where one call of ours would last longer")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--markdown", help="also write the table as markdown to this file")
     ap.add_argument("--output", default=str(HERE / "results.json"))
@@ -233,7 +261,6 @@ def parse_args(argv: list[str] | None):
         (0.004, 200, (7, 15, 30, 60), 200) if quick else (0.02, 1000, SCALING_N, 1000))
     if quick:
         args.skip |= {"newton_euler", "C(q, q̇)", "J, one link", "J, all links"}
-    args.native_states = max(args.batches)
     return args
 
 
@@ -242,33 +269,36 @@ def main(argv: list[str] | None = None) -> int:
     rng = np.random.default_rng(args.seed)
     info = machine()
     print(json.dumps(info), flush=True)
-    binary, how = (None, "--no-native") if args.no_native else native_peer.build()
+    path, how = (None, "--no-native") if args.no_native else native_peer.build()
+    lib = native_peer.NativeLib(path) if path is not None else None
     print(f"native peer: {how}", flush=True)
     rows: list[dict] = []
-    natives: dict[str, dict] = {}
+    skipped: list[str] = []
     with tempfile.TemporaryDirectory() as tmpdir:
         tmp = Path(tmpdir)
         print(tbl.text([], args.threads), end="", flush=True)
         for name in args.robots:
             rob = load_robot(name, tmp, rng)
             native = None
-            if binary is not None:
-                run = native_peer.run(binary, rob["urdf"], args.native_states, args.repeats,
-                                      args.seed, rob["free"])  # fmt: skip
-                native = run.median_us
-                natives[name] = {"nq": run.nq, "nv": run.nv, "B": run.B,
-                                 "median_us": run.median_us, "min_us": run.min_us}  # fmt: skip
-                print(f"  {name}: native µs/state " + ", ".join(
-                    f"{k} {t:.2f}" for k, t in native.items()), flush=True)  # fmt: skip
-            for B in args.batches:
-                rows += bench_batch(rob, B, args, rng, native)
-        scaling = None if args.no_scaling else bench_scaling(args, rng, binary, tmp)
+            if lib is not None:
+                native = lib.load(rob["urdf"], rob["free"], max(args.batches), args.seed)
+                if native.nv != rob["ours"].nv:
+                    raise RuntimeError(f"{name}: native nv {native.nv} != ours {rob['ours'].nv}")
+            est: dict[str, float] = {}
+            for B in sorted(args.batches):
+                rows += bench_batch(rob, B, args, rng, native, est)
+            skipped += [f"{name}: {s}" for s in rob["skipped"]]
+            if native is not None:
+                native.close()
+        scaling = None if args.no_scaling else bench_scaling(args, rng, lib, tmp)
     info["load_average_after"] = list(os.getloadavg())
     print()
     print(tbl.text(rows, args.threads), end="")
     print(f"load average before {info['load_average']}, after {info['load_average_after']}")
-    result = {"machine": info, "native_build": how, "native": natives, "rows": rows,
-              "scaling": scaling, "threads": args.threads}  # fmt: skip
+    if skipped:
+        print("skipped (ours too slow for one call):", "; ".join(skipped))
+    result = {"machine": info, "native_build": how, "rows": rows,
+              "skipped": skipped, "scaling": scaling, "threads": args.threads}  # fmt: skip
     Path(args.output).write_text(json.dumps(result, indent=1))
     print(f"wrote {args.output}")
     if args.markdown:
@@ -292,15 +322,15 @@ def markdown_report(result: dict) -> str:
         "",
         tbl.markdown(result["rows"], result["threads"]),
     ]
-    if result["native"]:
-        algos = sorted({a for n in result["native"].values() for a in n["median_us"]})
-        lines += ["Native loop, µs per state (median; B states per round):", "",
-                  "| robot | B | " + " | ".join(algos) + " |",
-                  "|---|---:|" + "---:|" * len(algos)]  # fmt: skip
-        for name, n in result["native"].items():
-            lines.append(f"| {name} | {n['B']} | "
-                         + " | ".join(tbl.fmt_us(n["median_us"].get(a)) for a in algos) + " |")
-        lines.append("")
+    if any("ours_states" in r for r in result["rows"]):
+        lines += ["\\* ours timed on fewer states than B (one call on all B would last more "
+                  "than `--max-call-s`): " + "; ".join(
+                      f"{r['quantity']} {r['robot']} B={r['B']}: {r['ours_states']} states"
+                      for r in result["rows"] if "ours_states" in r) + ".", ""]  # fmt: skip
+    if result.get("skipped"):
+        lines += ["Skipped (one call of ours would last more than `--max-call-s`): "
+                  + "; ".join(result["skipped"]) + ".", ""]
+    lines += [tbl.native_markdown(result["rows"]), ""]
     for shape, res in (result["scaling"] or {}).items():
         lines += [f"Scaling of D, {shape} (µs per state):", "",
                   "| n | ours | pin loop crba | native crba |", "|---:|---:|---:|---:|"]

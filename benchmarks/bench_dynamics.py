@@ -50,6 +50,7 @@ from importlib import metadata
 from pathlib import Path
 
 import numpy as np
+from models import chain_urdf, random_states
 
 import mtr_dyn
 from mtr_dyn import dynamics as dyn
@@ -126,21 +127,6 @@ def per_state(fn: Callable[[], object], B: int, repeats: int) -> float:
             fn()
         samples.append((time.perf_counter() - t0) / inner)
     return statistics.median(samples) / B * 1e6
-
-
-def random_states(robot, B: int, rng: np.random.Generator):
-    """q within ±π on each joint (or the joint limits), unit base quaternion, v, a ~ N(0, 1)."""
-    q = np.empty((B, robot.nq))
-    off = robot.base_nq
-    for j, joint in enumerate(robot.joints):
-        lo = max(joint.lower, -np.pi)
-        hi = min(joint.upper, np.pi)
-        q[:, off + j] = rng.uniform(lo, hi, B)
-    if robot.floating_base:
-        q[:, 0:3] = rng.normal(size=(B, 3))
-        quat = rng.normal(size=(B, 4))
-        q[:, 3:7] = quat / np.linalg.norm(quat, axis=1, keepdims=True)
-    return q, rng.normal(size=(B, robot.nv)), rng.normal(size=(B, robot.nv))
 
 
 # ------------------------------------------------------------------- robots ---
@@ -318,38 +304,6 @@ HEADER = (
 
 
 # ------------------------------------------------------------------ scaling ---
-def chain_urdf(n: int, rng: np.random.Generator) -> str:
-    """A serial chain of n revolute joints with random axes, offsets and inertias."""
-
-    def inertial():
-        m = rng.uniform(0.5, 3.0)
-        d = rng.uniform(0.01, 0.1, 3)
-        d = np.minimum(d, 0.9 * (d.sum() - d))  # triangle inequality of principal moments
-        Qm, _ = np.linalg.qr(rng.normal(size=(3, 3)))
-        inertia = Qm @ np.diag(d) @ Qm.T
-        c = rng.uniform(-0.1, 0.1, 3)
-        return (
-            f'<inertial><origin xyz="{c[0]} {c[1]} {c[2]}"/><mass value="{m}"/>'
-            f'<inertia ixx="{inertia[0, 0]}" ixy="{inertia[0, 1]}" ixz="{inertia[0, 2]}" '
-            f'iyy="{inertia[1, 1]}" iyz="{inertia[1, 2]}" izz="{inertia[2, 2]}"/></inertial>'
-        )
-
-    parts = ['<robot name="chain">', f'<link name="l0">{inertial()}</link>']
-    for i in range(1, n + 1):
-        ax = rng.normal(size=3)
-        ax /= np.linalg.norm(ax)
-        xyz = rng.uniform(-0.3, 0.3, 3)
-        rpy = rng.uniform(-np.pi, np.pi, 3)
-        parts.append(f'<link name="l{i}">{inertial()}</link>')
-        parts.append(
-            f'<joint name="j{i}" type="continuous"><parent link="l{i - 1}"/>'
-            f'<child link="l{i}"/><origin xyz="{xyz[0]} {xyz[1]} {xyz[2]}" '
-            f'rpy="{rpy[0]} {rpy[1]} {rpy[2]}"/><axis xyz="{ax[0]} {ax[1]} {ax[2]}"/></joint>'
-        )
-    parts.append("</robot>")
-    return "\n".join(parts)
-
-
 def chain_models(n: int, B: int, rng):
     """A random chain of n joints as ours and as Pinocchio's model and data, with B
     random q in ours and in Pinocchio's layout: ``(ours, pm, pd, q, qp)``."""

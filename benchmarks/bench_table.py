@@ -15,6 +15,9 @@ import re
 import numpy as np
 
 OURS = "ours"
+#: A label with this prefix is reported (results.json, the native table) but is no
+#: peer: e.g. crba's upper triangle alone, less than the full D that ours returns.
+INFO = "info: "
 _THREADS = re.compile(r"\s(\d+) thr$")
 #: Peer columns of the table, in order (the InParallel ones are matched by prefix).
 PEER_COLUMNS = ("native", "pin loop", "MuJoCo loop")
@@ -40,7 +43,8 @@ def strongest(times: dict[str, float | None], max_threads: int) -> tuple[str, fl
     peers = [
         (t, label)
         for label, t in times.items()
-        if t is not None and not is_ours(label) and threads_of(label) <= max_threads
+        if t is not None and not is_ours(label) and not label.startswith(INFO)
+        and threads_of(label) <= max_threads
     ]
     if not peers:
         return None
@@ -113,7 +117,8 @@ def cells(row: dict, threads: int) -> list[str]:
     s = summarize(row, threads)
     best1, bestn = s["strongest_1"], s["strongest_n"]
     return [
-        row["quantity"], row["robot"], str(row["B"]), fmt_us(times.get(OURS)),
+        row["quantity"], row["robot"], str(row["B"]),
+        fmt_us(times.get(OURS)) + ("*" if row.get("ours_states") else ""),
         fmt_us(times.get(ours_label(threads))),
         *(fmt_us(times.get(c)) for c in PEER_COLUMNS[:2]),
         fmt_us(in_parallel(times, 1)), fmt_us(in_parallel(times, threads)),
@@ -143,6 +148,27 @@ def text(rows: list[dict], threads: int) -> str:
         out.append("  ".join(c.ljust(w) if i < 2 else c.rjust(w) for i, (c, w) in
                              enumerate(zip(line, widths, strict=True))))  # fmt: skip
     return "\n".join(out) + "\n"
+
+
+def native_markdown(rows: list[dict]) -> str:
+    """The native loop's µs per state at each robot's largest B, one column per label."""
+    rows = [r for r in rows if any("native" in k for k in r["times"])]
+    if not rows:
+        return "Native loop: not measured."
+    top = {r["robot"]: max(x["B"] for x in rows if x["robot"] == r["robot"]) for r in rows}
+    table: dict[str, dict[str, float | None]] = {name: {} for name in top}
+    for r in rows:
+        if r["B"] == top[r["robot"]]:
+            for k, t in r["times"].items():
+                if "native" in k:
+                    table[r["robot"]][f"{r['quantity']}: {k.removeprefix(INFO)}"] = t
+    cols = list(dict.fromkeys(c for e in table.values() for c in e))
+    lines = ["Native loop (C++ over libpinocchio_default.so), µs per state:", "",
+             "| robot | B | " + " | ".join(cols) + " |", "|---|---:|" + "---:|" * len(cols)]
+    for name, e in table.items():
+        lines.append(f"| {name} | {top[name]} | " + " | ".join(fmt_us(e.get(c)) for c in cols)
+                     + " |")  # fmt: skip
+    return "\n".join(lines) + "\n"
 
 
 def exponent(n: list[int] | np.ndarray, t: list[float] | np.ndarray) -> float:

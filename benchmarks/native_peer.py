@@ -1,4 +1,4 @@
-"""Build and run the native peer (``benchmarks/native/pin_native.cpp``), parse its output.
+"""Build and load the native peer (``benchmarks/native/pin_native.cpp``, a shared library).
 
 The C++ loop calls the installed ``libpinocchio_default.so`` (the one behind ``import
 pinocchio``) with no Python in the timed region. Headers: Pinocchio's and Boost's come
@@ -16,10 +16,12 @@ pin version (compiling takes 1-3 minutes on 2 shared cores).
 
 from __future__ import annotations
 
+import ctypes
 import hashlib
 import shutil
 import subprocess
 import sys
+from collections.abc import Callable
 from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
@@ -28,7 +30,7 @@ HERE = Path(__file__).resolve().parent
 SOURCE = HERE / "native" / "pin_native.cpp"
 BUILD = HERE.parent / "build"
 HEADER_PACKAGES = ("cmeel-eigen==3.4.1", "cmeel-urdfdom-headers==3.0.0")
-FLAGS = ("-std=c++17", "-O3", "-DNDEBUG")
+FLAGS = ("-std=c++17", "-O3", "-DNDEBUG", "-shared", "-fPIC")
 #: Pinocchio's CMake target's interface definitions (pinocchioTargets.cmake): the
 #: explicit template instantiation makes the calls go to libpinocchio_default.so.
 DEFINES = (
@@ -39,41 +41,6 @@ DEFINES = (
     "-DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS",
 )
 LIBS = ("-lpinocchio_default", "-lpinocchio_parsers", "-lurdfdom_model")
-
-
-@dataclass(frozen=True)
-class NativeRun:
-    """One run of the native benchmark: µs per state for each algorithm."""
-
-    nq: int
-    nv: int
-    median_us: dict[str, float]
-    min_us: dict[str, float]
-    B: int
-    repeats: int
-
-
-def parse_output(text: str) -> NativeRun:
-    """Parse pin_native's tab-separated output (``model``, ``result`` and ``checksum`` lines).
-
-    Raises:
-        ValueError: no ``model`` line or no ``result`` line.
-    """
-    nq = nv = None
-    med: dict[str, float] = {}
-    low: dict[str, float] = {}
-    B = repeats = 0
-    for line in text.splitlines():
-        parts = line.strip().split("\t")
-        if parts[0] == "model" and len(parts) >= 3:
-            nq, nv = int(parts[1]), int(parts[2])
-        elif parts[0] == "result" and len(parts) == 6:
-            med[parts[1]] = float(parts[2])
-            low[parts[1]] = float(parts[3])
-            B, repeats = int(parts[4]), int(parts[5])
-    if nq is None or nv is None or not med:
-        raise ValueError(f"not pin_native output: {text[:200]!r}")
-    return NativeRun(nq, nv, med, low, B, repeats)
 
 
 def cmeel_prefix() -> Path | None:
@@ -114,7 +81,7 @@ def command(prefix: Path, includes: list[Path], out: Path) -> list[str]:
 
 
 def build() -> tuple[Path | None, str]:
-    """Compile pin_native (cached); return (binary or None, what happened)."""
+    """Compile pin_native as a shared library (cached); return (path or None, how)."""
     if shutil.which("g++") is None:
         return None, "no g++"
     prefix = cmeel_prefix()
@@ -128,7 +95,7 @@ def build() -> tuple[Path | None, str]:
         SOURCE.read_bytes() + " ".join(FLAGS + DEFINES).encode()
         + metadata.version("libpinocchio").encode()
     ).hexdigest()[:12]  # fmt: skip
-    out = BUILD / f"pin_native-{key}"
+    out = BUILD / f"pin_native-{key}.so"
     cmd = command(prefix, includes, out)
     if out.exists():
         return out, "cached: " + " ".join(cmd)
@@ -140,14 +107,77 @@ def build() -> tuple[Path | None, str]:
     return out, " ".join(cmd)
 
 
-def run(
-    binary: Path, urdf: str | Path, B: int, repeats: int, seed: int, freeflyer: bool,
-    algorithms: str = "",
-) -> NativeRun:
-    """Run pin_native on one URDF (``algorithms``: a comma-separated subset) and parse it."""
-    cmd = [str(binary), str(urdf), str(B), str(repeats), str(seed)]
-    cmd.append("freeflyer" if freeflyer else "fixed")
-    if algorithms:
-        cmd.append(algorithms)
-    res = subprocess.run(cmd, capture_output=True, text=True, check=True)
-    return parse_output(res.stdout)
+class NativeLib:
+    """The compiled peer, loaded with ctypes (its loops run without the GIL)."""
+
+    def __init__(self, path: Path) -> None:
+        lib = ctypes.CDLL(str(path))
+        lib.pn_load.argtypes = [ctypes.c_char_p, ctypes.c_int, ctypes.c_int, ctypes.c_uint]
+        lib.pn_load.restype = ctypes.c_void_p
+        lib.pn_error.restype = ctypes.c_char_p
+        lib.pn_name.argtypes = [ctypes.c_int]
+        lib.pn_name.restype = ctypes.c_char_p
+        for f in (lib.pn_nq, lib.pn_nv, lib.pn_free):
+            f.argtypes = [ctypes.c_void_p]
+        lib.pn_run.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_int]
+        lib.pn_run.restype = ctypes.c_double
+        self.lib = lib
+        self.algorithms = [lib.pn_name(k).decode() for k in range(lib.pn_count())]
+
+    def load(self, urdf: str | Path, freeflyer: bool, B: int, seed: int) -> NativeModel:
+        """Build the model from the URDF (free-flyer root or fixed) and draw B states."""
+        h = self.lib.pn_load(str(urdf).encode(), int(freeflyer), B, seed)
+        if not h:
+            raise RuntimeError(f"pin_native: {self.lib.pn_error().decode()}")
+        return NativeModel(self, h, B)
+
+
+@dataclass
+class NativeModel:
+    """One model and its states inside the library."""
+
+    native: NativeLib
+    handle: int
+    B: int
+
+    @property
+    def nv(self) -> int:
+        return int(self.native.lib.pn_nv(self.handle))
+
+    def case(self, algorithm: str, n: int) -> tuple[Callable[[], float], int]:
+        """``(fn, n)``: ``fn()`` runs ``algorithm`` on the first n (≤ B) states."""
+        if n > self.B:
+            raise ValueError(f"{n} states asked, {self.B} drawn")
+        k = self.native.algorithms.index(algorithm)
+        run, h = self.native.lib.pn_run, self.handle
+        return (lambda: run(h, k, n)), n
+
+    def close(self) -> None:
+        self.native.lib.pn_free(self.handle)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python benchmarks/native_peer.py URDF [B] [freeflyer]``: µs per state, by hand."""
+    import time
+
+    args = sys.argv[1:] if argv is None else argv
+    path, how = build()
+    if path is None:
+        print(how)
+        return 1
+    B = int(args[1]) if len(args) > 1 else 10000
+    model = NativeLib(path).load(args[0], "freeflyer" in args, B, 0)
+    for name in model.native.algorithms:
+        fn, n = model.case(name, B)
+        fn()
+        samples = []
+        for _ in range(5):
+            t0 = time.perf_counter()
+            fn()
+            samples.append((time.perf_counter() - t0) / n * 1e6)
+        print(f"{name}\t{sorted(samples)[2]:.3f}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

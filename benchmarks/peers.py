@@ -56,6 +56,11 @@ class Inputs:
     ap: np.ndarray
     taup: np.ndarray
 
+    def head(self, n: int) -> Inputs:
+        """The first n states."""
+        return Inputs(*(x[:n] for x in (self.q, self.v, self.a, self.tau, self.qp, self.vp,
+                                         self.ap, self.taup)))  # fmt: skip
+
     def single(self) -> tuple[np.ndarray, ...]:
         """Our arguments: vectors at B = 1, batches otherwise."""
         if len(self.q) == 1:

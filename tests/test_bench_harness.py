@@ -1,5 +1,5 @@
 """The benchmark harness's pure parts: the table's strongest peer and ratios, the native
-peer's output parser, the benchmark trees. No timing, no compiler."""
+peer's compile line, the benchmark trees. No timing, no compiler."""
 
 from __future__ import annotations
 
@@ -70,24 +70,17 @@ def test_exponent_of_a_power_law():
     assert tbl.exponent(n, 3.0 * n**2.5) == pytest.approx(2.5)
 
 
-NATIVE_OUTPUT = """model\t9\t9\t10
-result\tcrba_upper\t0.861059\t0.786204\t10000\t5
-result\tcrba\t0.855765\t0.786275\t10000\t5
-result\taba\t3.168129\t2.714368\t10000\t5
-checksum\t2313.5951570303314
-"""
+def test_info_labels_are_no_peer():
+    times = {"ours": 1.0, "native": 2.0, tbl.INFO + "native crba_upper": 0.5}
+    assert tbl.strongest(times, 1) == ("native", 2.0)
 
 
-def test_parse_native_output():
-    run = native_peer.parse_output(NATIVE_OUTPUT)
-    assert (run.nq, run.nv, run.B, run.repeats) == (9, 9, 10000, 5)
-    assert run.median_us == {"crba_upper": 0.861059, "crba": 0.855765, "aba": 3.168129}
-    assert run.min_us["aba"] == 2.714368
-
-
-def test_parse_native_output_rejects_other_text():
-    with pytest.raises(ValueError):
-        native_peer.parse_output("error: cannot open robot.urdf\n")
+def test_native_table_takes_each_robots_largest_batch():
+    small = {**ROW, "B": 100, "times": {"ours": 9.0, "native": 7.0}}
+    md = tbl.native_markdown([small, ROW]).splitlines()
+    assert md[2] == "| robot | B | τ: native |"
+    assert md[4] == "| panda | 10000 | 1.50 |"
+    assert tbl.native_markdown([{**ROW, "times": {"ours": 1.0}}]) == "Native loop: not measured."
 
 
 def test_compile_command_matches_the_wheel_build():
