@@ -73,28 +73,40 @@ def machine() -> dict[str, object]:
 
 
 # ------------------------------------------------------------------- timing ---
-def measure(cases: dict[str, peers.Case], repeats: int, sample_s: float) -> dict[str, float]:
-    """Median µs per state of every case over ``repeats`` interleaved rounds.
+def measure(
+    cases: dict[str, peers.Case], repeats: int, sample_s: float, case_budget_s: float = 3.0,
+    stat: str = "median",
+) -> dict[str, float]:
+    """µs per state of every case: the median (or min) over interleaved rounds.
 
     Each case is called twice first (compilation, caches, first-touch pages); a sample
-    repeats the call until it lasts about ``sample_s``.
+    repeats the call until it lasts about ``sample_s`` (short samples are less often
+    cut by the scheduler on a shared machine). A case whose single call is long joins
+    only the first ``max(3, case_budget_s / call)`` rounds, so that one slow case does
+    not make the run last minutes.
     """
     inner: dict[str, int] = {}
+    rounds: dict[str, int] = {}
     for label, (fn, _) in cases.items():
         fn()
         t0 = time.perf_counter()
         fn()
-        inner[label] = max(1, round(sample_s / max(time.perf_counter() - t0, 1e-7)))
+        t = max(time.perf_counter() - t0, 1e-7)
+        inner[label] = max(1, round(sample_s / t))
+        rounds[label] = max(3, min(repeats, int(case_budget_s / (t * inner[label]))))
     samples: dict[str, list[float]] = {label: [] for label in cases}
     labels = list(cases)
     for r in range(repeats):
         for label in labels[r % len(labels):] + labels[: r % len(labels)]:
+            if r >= rounds[label]:
+                continue
             fn, states = cases[label]
             t0 = time.perf_counter()
             for _ in range(inner[label]):
                 fn()
             samples[label].append((time.perf_counter() - t0) / inner[label] / states * 1e6)
-    return {label: statistics.median(s) for label, s in samples.items()}
+    pick = min if stat == "min" else statistics.median
+    return {label: pick(s) for label, s in samples.items()}
 
 
 # ------------------------------------------------------------------- robots ---
@@ -178,7 +190,9 @@ def bench_batch(rob: dict, B: int, args, rng, native, est: dict[str, float]) -> 
 
 
 def _row(rob, quantity, B, cases, args, n_ours: int | None = None) -> dict:
-    times: dict[str, float | None] = dict(measure(cases, args.repeats, args.sample_s))
+    times: dict[str, float | None] = dict(
+        measure(cases, args.repeats, args.sample_s, stat=args.stat)
+    )
     row = {"quantity": quantity, "robot": rob["name"], "nv": rob["ours"].nv, "B": B,
            "times": times}  # fmt: skip
     if n_ours is not None and n_ours < B:
@@ -211,7 +225,7 @@ def bench_scaling(args, rng, lib, tmp: Path) -> dict:
             if nm is not None:
                 cases["native LOCAL"] = nm.case("crba", len(q))
                 cases["native WORLD"] = nm.case("crba_world", len(q))
-            t = measure(cases, args.repeats, args.sample_s)
+            t = measure(cases, args.repeats, args.sample_s, stat=args.stat)
             # Native: the faster of crba's two conventions (full D both).
             nat = min(t["native LOCAL"], t["native WORLD"]) if nm is not None else None
             if nm is not None:
@@ -236,7 +250,9 @@ def parse_args(argv: list[str] | None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--robots", help=f"default {','.join(ROBOTS)} (--quick: panda,talos)")
     ap.add_argument("--batch-sizes", help="default 1,100,10000 (--quick: 1,1000)")
-    ap.add_argument("--repeats", type=int, help="rounds (default 5, --quick 3)")
+    ap.add_argument("--repeats", type=int, help="rounds (default 15, --quick 11)")
+    ap.add_argument("--stat", choices=("median", "min"), default="median",
+                    help="per case over the rounds (min: the least disturbed sample)")
     ap.add_argument("--threads", type=int, default=os.cpu_count() or 1,
                     help="the second thread count (ours threads=N, *InParallel on N)")
     ap.add_argument("--quick", action="store_true",
@@ -255,10 +271,10 @@ def parse_args(argv: list[str] | None):
     args.robots = robots.split(",")
     batches = args.batch_sizes or ("1,1000" if quick else ",".join(map(str, BATCHES)))
     args.batches = [int(b) for b in batches.split(",")]
-    args.repeats = args.repeats or (3 if quick else 5)
+    args.repeats = args.repeats or (11 if quick else 15)
     args.skip = set(filter(None, args.skip.split(",")))
     args.sample_s, args.loop_states, args.scaling_n, args.scaling_batch = (
-        (0.004, 200, (7, 15, 30, 60), 200) if quick else (0.02, 1000, SCALING_N, 1000))
+        (0.001, 200, (7, 15, 30, 60), 200) if quick else (0.002, 1000, SCALING_N, 1000))
     if quick:
         args.skip |= {"newton_euler", "C(q, q̇)", "J, one link", "J, all links"}
     return args
@@ -297,7 +313,8 @@ def main(argv: list[str] | None = None) -> int:
     print(f"load average before {info['load_average']}, after {info['load_average_after']}")
     if skipped:
         print("skipped (ours too slow for one call):", "; ".join(skipped))
-    result = {"machine": info, "native_build": how, "rows": rows,
+    result = {"machine": info, "native_build": how, "stat": args.stat,
+              "repeats": args.repeats, "rows": rows,
               "skipped": skipped, "scaling": scaling, "threads": args.threads}  # fmt: skip
     Path(args.output).write_text(json.dumps(result, indent=1))
     print(f"wrote {args.output}")
