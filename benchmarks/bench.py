@@ -68,7 +68,7 @@ def machine() -> dict[str, object]:
     env = {k: v for k, v in os.environ.items() if k.startswith(("OMP_", "OPENBLAS", "MTR_DYN"))}
     return {
         "cpu": cpu, "cores": os.cpu_count(), "python": sys.version.split()[0],
-        "versions": versions, "env": env, "load_average": list(os.getloadavg()),
+        "versions": versions, "env": env, "load_average": [round(x, 2) for x in os.getloadavg()],
     }  # fmt: skip
 
 
@@ -288,6 +288,7 @@ def main(argv: list[str] | None = None) -> int:
     path, how = (None, "--no-native") if args.no_native else native_peer.build()
     lib = native_peer.NativeLib(path) if path is not None else None
     print(f"native peer: {how}", flush=True)
+    how = how if path is None else ("cached" if how.startswith("cached") else "compiled")
     rows: list[dict] = []
     skipped: list[str] = []
     with tempfile.TemporaryDirectory() as tmpdir:
@@ -307,7 +308,7 @@ def main(argv: list[str] | None = None) -> int:
             if native is not None:
                 native.close()
         scaling = None if args.no_scaling else bench_scaling(args, rng, lib, tmp)
-    info["load_average_after"] = list(os.getloadavg())
+    info["load_average_after"] = [round(x, 2) for x in os.getloadavg()]
     print()
     print(tbl.text(rows, args.threads), end="")
     print(f"load average before {info['load_average']}, after {info['load_average_after']}")
@@ -335,7 +336,9 @@ def markdown_report(result: dict) -> str:
         + f". Load average (1, 5, 15 min) before {m['load_average']}, "
         f"after {m['load_average_after']}.",
         "",
-        f"Native peer: `{result['native_build']}`.",
+        f"Native peer: {result['native_build']}"
+        + f" (flags `{' '.join(native_peer.FLAGS)}`, as the pin wheel). Figures: the "
+        f"{result['stat']} over {result['repeats']} interleaved rounds, µs per state.",
         "",
         tbl.markdown(result["rows"], result["threads"]),
     ]
