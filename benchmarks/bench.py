@@ -138,8 +138,10 @@ def bench_batch(rob: dict, B: int, args, rng, native, est: dict[str, float]) -> 
     """All quantities of one robot at one B, each quantity's cases interleaved.
 
     ``native``: the robot in the native library (or None), timed from B = 100 on (at
-    B = 1 a ctypes call is no peer a Python user has). ``est``: our µs per state of
-    each quantity at the previous (smaller) B; a quantity
+    B = 1 a ctypes call is no peer a Python user has), like the Python loops on at most
+    ``--loop-states`` states: a loop's cost per state does not depend on B, and a short
+    sample is cut less often by the scheduler of a shared machine than one 60 ms call.
+    ``est``: our µs per state of each quantity at the previous (smaller) B; a quantity
     whose call would last more than ``--max-call-s`` at this B is timed on fewer states
     (``row["ours_states"]``, starred in the table; the peers keep all B), or skipped
     if even 100 states would (listed in ``rob["skipped"]``), else the run would take
@@ -156,7 +158,7 @@ def bench_batch(rob: dict, B: int, args, rng, native, est: dict[str, float]) -> 
     mj = peers.mujoco_cases(rob["mj"], ins, n_loop) if rob["mj"] is not None else {}
     rows = []
     for Q in peers.quantities():
-        if Q.small_batches_only and B > 100 or Q.name in args.skip:
+        if Q.small_batches_only and B > 100 or Q.key in args.skip:
             continue
         n_ours = B
         if est.get(Q.name, 0.0) * B * 1e-6 > args.max_call_s:
@@ -178,12 +180,12 @@ def bench_batch(rob: dict, B: int, args, rng, native, est: dict[str, float]) -> 
             cases["MuJoCo loop"] = mj[Q.name]
         if native is not None and B >= 100:
             for k, algo in enumerate(Q.native):
-                cases["native" if k == 0 else f"native {algo}"] = native.case(algo, B)
+                cases["native" if k == 0 else f"native {algo}"] = native.case(algo, n_loop)
             if Q.name == "D":  # the upper triangle only: reported, not a peer (see README)
-                cases[tbl.INFO + "native crba_upper"] = native.case("crba_upper", B)
+                cases[tbl.INFO + "native crba_upper"] = native.case("crba_upper", n_loop)
         rows.append(_row(rob, Q.name, B, cases, args, n_ours))
         est[Q.name] = rows[-1]["times"]["ours"]
-    if "J, one link" not in args.skip and B <= 100:
+    if "J1" not in args.skip and B <= 100:
         link, cases = peers.frame_jacobian_cases(pin, ours, pr, ins, n_loop)
         rows.append(_row(rob, f"J of {link}", B, cases, args))
     return rows
@@ -259,7 +261,10 @@ def parse_args(argv: list[str] | None):
                     help="panda and talos at B = 1 and 1000, 3 rounds, short scaling (~30 s)")
     ap.add_argument("--no-native", action="store_true", help="skip the C++ peer")
     ap.add_argument("--no-scaling", action="store_true")
-    ap.add_argument("--skip", default="", help="comma-separated quantities to leave out")
+    ap.add_argument("--skip", default="", help="quantities to leave out, comma-separated "
+                    "keys: D, b, tau, qdd, J, dtau, ne, C, J1 (J of one link)")
+    ap.add_argument("--loop-states", type=int,
+                    help="states of the Python and native loops (default 1000, --quick 200)")
     ap.add_argument("--max-call-s", type=float, default=3.0,
                     help="skip a quantity at a B where one call of ours would last longer")
     ap.add_argument("--seed", type=int, default=0)
@@ -273,10 +278,11 @@ def parse_args(argv: list[str] | None):
     args.batches = [int(b) for b in batches.split(",")]
     args.repeats = args.repeats or (11 if quick else 15)
     args.skip = set(filter(None, args.skip.split(",")))
-    args.sample_s, args.loop_states, args.scaling_n, args.scaling_batch = (
+    args.sample_s, loop_states, args.scaling_n, args.scaling_batch = (
         (0.001, 200, (7, 15, 30, 60), 200) if quick else (0.002, 1000, SCALING_N, 1000))
+    args.loop_states = args.loop_states or loop_states
     if quick:
-        args.skip |= {"newton_euler", "C(q, q̇)", "J, one link", "J, all links"}
+        args.skip |= {"ne", "C", "J1", "J"}
     return args
 
 

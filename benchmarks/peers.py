@@ -147,6 +147,7 @@ def mujoco_cases(mr, ins: Inputs, n: int) -> dict[str, Case]:
 class Quantity:
     """One line family of the table: ours, the Pinocchio call, the native algorithm."""
 
+    key: str  # for --skip
     name: str
     ours: Callable[..., Any]
     ours_args: Callable[[Any, tuple], tuple]  # (robot, (q, v, a, tau)) -> args
@@ -163,24 +164,24 @@ class Quantity:
 def quantities() -> list[Quantity]:
     """The quantities of the table, in order."""
     return [
-        Quantity("D", mtr_dyn.mass_matrix, lambda r, s: (r, s[0]), "crba",
+        Quantity("D", "D", mtr_dyn.mass_matrix, lambda r, s: (r, s[0]), "crba",
                  lambda i: (i.qp,), ("crba", "crba_world")),
-        Quantity("C q̇ + g", mtr_dyn.bias_forces, lambda r, s: (r, s[0], s[1]),
+        Quantity("b", "C q̇ + g", mtr_dyn.bias_forces, lambda r, s: (r, s[0], s[1]),
                  "nonLinearEffects", lambda i: (i.qp, i.vp), ("nonLinearEffects",),
                  "rneaInParallel", zero_acc=True),
-        Quantity("τ", mtr_dyn.inverse_dynamics, lambda r, s: (r, *s[:3]), "rnea",
+        Quantity("tau", "τ", mtr_dyn.inverse_dynamics, lambda r, s: (r, *s[:3]), "rnea",
                  lambda i: (i.qp, i.vp, i.ap), ("rnea",), "rneaInParallel"),
-        Quantity("q̈", mtr_dyn.forward_dynamics, lambda r, s: (r, s[0], s[1], s[3]), "aba",
+        Quantity("qdd", "q̈", mtr_dyn.forward_dynamics, lambda r, s: (r, s[0], s[1], s[3]), "aba",
                  lambda i: (i.qp, i.vp, i.taup), ("aba",), "abaInParallel"),
-        Quantity("J, all links", mtr_dyn.link_jacobians, lambda r, s: (r, s[0]),
+        Quantity("J", "J, all links", mtr_dyn.link_jacobians, lambda r, s: (r, s[0]),
                  "computeJointJacobians", lambda i: (i.qp,), ("computeJointJacobians",)),
-        Quantity("∂τ/∂q, ∂τ/∂q̇", mtr_dyn.inverse_dynamics_derivatives,
+        Quantity("dtau", "∂τ/∂q, ∂τ/∂q̇", mtr_dyn.inverse_dynamics_derivatives,
                  lambda r, s: (r, *s[:3]), "computeRNEADerivatives",
                  lambda i: (i.qp, i.vp, i.ap), ("computeRNEADerivatives",)),
-        Quantity("newton_euler", mtr_dyn.newton_euler, lambda r, s: (r, *s[:3]), "rnea",
+        Quantity("ne", "newton_euler", mtr_dyn.newton_euler, lambda r, s: (r, *s[:3]), "rnea",
                  lambda i: (i.qp, i.vp, i.ap), ("rnea",), "rneaInParallel",
                  small_batches_only=True),
-        Quantity("C(q, q̇)", mtr_dyn.coriolis_matrix, lambda r, s: (r, s[0], s[1]),
+        Quantity("C", "C(q, q̇)", mtr_dyn.coriolis_matrix, lambda r, s: (r, s[0], s[1]),
                  "computeCoriolisMatrix", lambda i: (i.qp, i.vp), ("computeCoriolisMatrix",),
                  small_batches_only=True),
     ]  # fmt: skip
