@@ -184,7 +184,16 @@ def quantities() -> list[Quantity]:
         Quantity("C", "C(q, q̇)", mtr_dyn.coriolis_matrix, lambda r, s: (r, s[0], s[1]),
                  "computeCoriolisMatrix", lambda i: (i.qp, i.vp), ("computeCoriolisMatrix",),
                  small_batches_only=True),
-    ]  # fmt: skip
+    ] + _evaluate()  # fmt: skip
+
+
+def _evaluate() -> list[Quantity]:
+    """``mtr_dyn.evaluate(robot, q, v, a)`` (issue 15: every term from one kinematics
+    pass) against ``computeAllTerms``, once it exists."""
+    if not hasattr(mtr_dyn, "evaluate"):
+        return []
+    return [Quantity("all", "evaluate", mtr_dyn.evaluate, lambda r, s: (r, *s[:3]),
+                     "computeAllTerms", lambda i: (i.qp, i.vp), ())]  # fmt: skip
 
 
 def frame_jacobian_cases(pin, ours, pr, ins: Inputs, n: int) -> tuple[str, dict[str, Case]]:

@@ -107,3 +107,30 @@ def test_tree_urdf_loads_as_the_tree():
     names = [b.name for b in robot.bodies]
     got = {names[j.child]: names[j.parent] for j in robot.joints}
     assert got == {f"l{i}": f"l{p}" for i, p in enumerate(parents, start=1)}
+
+
+def test_threads_keyword_detected_from_the_signature():
+    import peers
+
+    def with_threads(robot, q, threads=None):
+        return q
+
+    def without(robot, q):
+        return q
+
+    assert peers.accepts_threads(with_threads)
+    assert not peers.accepts_threads(without)
+    cases = peers.ours_cases(with_threads, (None, 1.0), 100, 2)
+    assert set(cases) == {"ours", "ours 2 thr"}
+    assert set(peers.ours_cases(without, (None, 1.0), 100, 2)) == {"ours"}
+
+
+def test_evaluate_row_follows_the_api(monkeypatch):
+    import peers
+
+    import mtr_dyn
+
+    monkeypatch.setattr(mtr_dyn, "evaluate", lambda *args: None, raising=False)
+    assert "evaluate" in [q.name for q in peers.quantities()]
+    monkeypatch.delattr(mtr_dyn, "evaluate")
+    assert "evaluate" not in [q.name for q in peers.quantities()]
