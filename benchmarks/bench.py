@@ -342,7 +342,9 @@ def markdown_report(result: dict) -> str:
         + f". Load average (1, 5, 15 min) before {m['load_average']}, "
         f"after {m['load_average_after']}.",
         "",
-        f"Native peer: {result['native_build']}"
+        (f"Native peer: {result['native_build']}" if result["native_build"] in
+         ("cached", "compiled") else f"Native peer: not built ({result['native_build']}); "
+         "rneaInParallel and abaInParallel on one thread stand as the native-speed proxy")
         + f" (flags `{' '.join(native_peer.FLAGS)}`, as the pin wheel). Figures: the "
         f"{result['stat']} over {result['repeats']} interleaved rounds, µs per state.",
         "",

@@ -1,7 +1,7 @@
 """Scaling of D(q) in n: the literal sum over bodies, the composite-inertia form, crba.
 
 Per state at B = 1000 (median over repeats, one process) on random serial chains of
-n = 7 … 120 continuous joints (``bench_dynamics.chain_urdf``), with the log-log slope
+n = 7 … 120 continuous joints (``models.chain_urdf``), with the log-log slope
 of each: ours ``mass_matrix`` (the lecture's Σ_b J_bᵀ M_b J_b, compiled),
 ``mass_matrix_composite`` (D_ij = S_iᵀ I^c S_j, compiled; :mod:`mtr_dyn.composite_inertia`)
 and a Python loop over Pinocchio's ``crba``.
