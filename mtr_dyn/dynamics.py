@@ -77,7 +77,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from . import fastpath
+from . import fastpath, rnea_path
 from .errors import SingularMassMatrixError
 from .kinematics import Kinematics, forward_kinematics_batch
 from .model import Robot
@@ -456,25 +456,25 @@ def _positive_definite(D: Array) -> bool:
 
 
 def forward_dynamics(robot: Robot, q: object, qd: object, tau: object) -> Array:
-    """``q̈ = D⁻¹ (τ − C q̇ − g)`` by Cholesky of D (nv,) [rad/s², m/s²].
+    """``q̈ = D⁻¹ (τ − C q̇ − g)`` (nv,) [rad/s², m/s²] by Cholesky (:mod:`mtr_dyn.rnea_path`).
 
     Raises:
-        SingularMassMatrixError: (a StateError and a numpy LinAlgError) when D is not
-            positive definite, e.g. a massless moving body; the message names the
-            dofs that move nothing and the massless bodies.
+        SingularMassMatrixError: (a StateError and a LinAlgError) when D is not positive
+            definite (a massless moving body); it names the dofs and bodies that move nothing.
     """
     qb, single = configuration(robot, q)
     vb = matching(robot, qd, qb.shape[0], "qd")
     tb = matching(robot, tau, qb.shape[0], "tau")
-    D = _mass_matrix_batch(robot, qb)
-    inputs = {"q": qb, "qd": vb, "tau": tb}
-    finite_result(D, "forward_dynamics", robot, single, **inputs)
-    b = finite_result(_bias_batch(robot, qb, vb), "forward_dynamics", robot, single, **inputs)
-    try:
-        qdd = spd_solve(D, (tb - b)[..., None])[..., 0]
-    except np.linalg.LinAlgError:
-        raise _singular_mass_matrix(robot, D) from None
-    return result(qdd, single, "forward_dynamics", robot, **inputs)
+    ins = {"q": qb, "qd": vb, "tau": tb}
+    qdd = rnea_path.forward_dynamics_or_none(robot, qb, vb, tb)  # None: numpy, or name the error
+    if qdd is None:
+        D = finite_result(_mass_matrix_batch(robot, qb), "forward_dynamics", robot, single, **ins)
+        b = finite_result(_bias_batch(robot, qb, vb), "forward_dynamics", robot, single, **ins)
+        try:
+            qdd = spd_solve(D, (tb - b)[..., None])[..., 0]
+        except np.linalg.LinAlgError:
+            raise _singular_mass_matrix(robot, D) from None
+    return result(qdd, single, "forward_dynamics", robot, **ins)
 
 
 def kinetic_energy(robot: Robot, q: object, qd: object) -> Array:

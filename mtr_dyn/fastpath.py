@@ -49,10 +49,12 @@ model and cached; the kernels need only :func:`packed` (padded support lists).
 
 Compiled kernels (optional). When numba imports (extra ``fast``:
 ``pip install -e '.[fast]'``), the chunk functions hand the whole chunk to the
-kernels of :mod:`mtr_dyn._numba_kernels`: the same formulas (columns per body over
-its support, ``D = Σ_b J_bᵀ M_b J_b``, ``C q̇`` from the exact column rates, g and
-``D q̈`` in the same pass) as a compiled loop over states, one thread. Results agree
-with the numpy path to round-off (summation order differs; tests/test_fast_paths.py).
+kernels of :mod:`mtr_dyn._numba_kernels` for D (columns per body over its support,
+``D = Σ_b J_bᵀ M_b J_b``) and of :mod:`mtr_dyn._numba_rnea` for ``C q̇``, g and
+``D q̈`` (the lecture's Newton-Euler recursion, O(n) per state, which equals the sum
+above: both are the true inverse dynamics), as compiled loops over states, one
+thread. Results agree with the numpy path to round-off (summation order differs;
+tests/test_fast_paths.py).
 The numpy path is used when numba is missing, when the environment variable
 ``MTR_DYN_NO_NUMBA`` is ``1`` (or ``true``, ``yes``; read at each call), or when
 a chunk function is called with ``numba=False``; ``numba=True`` insists on the
@@ -294,24 +296,12 @@ def _nb_mass_matrix(robot: Robot, q: Array, out: Array | None = None) -> Array:
 
 
 def _nb_bias(robot: Robot, q: Array, v: Array | None, a: Array | None, gravity: bool) -> Array:
-    """``C q̇ (+ g) (+ D a)`` by the kernel; ``v`` or ``a`` None drops those terms."""
-    k, pk = _kernels(), packed(robot)
-    B = q.shape[0]
-    out = np.empty((B, robot.nv))
-    zero = np.zeros((1, robot.nv))  # never indexed past row 0 when its flag is off
-    k.bias_batch(  # type: ignore[union-attr]
-        _c(q),
-        zero if v is None else _c(v),
-        zero if a is None else _c(a),
-        v is not None,
-        a is not None,
-        pk.gravity if gravity else np.zeros(3),
-        *pk.tree,
-        pk.col_body,
-        pk.armature,
-        out,
-    )
-    return out
+    """``C q̇ (+ g) (+ D a)`` by the O(n) Newton-Euler kernel (:mod:`mtr_dyn.rnea_path`;
+    ``_numba_kernels.bias_batch``, the per-body sum, stays as its reference in the tests);
+    ``v`` or ``a`` None drops those terms."""
+    from . import rnea_path
+
+    return rnea_path.bias(robot, q, v, a, gravity=gravity)
 
 
 def mass_matrix_chunk(

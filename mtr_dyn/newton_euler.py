@@ -33,6 +33,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from . import fastpath
 from .kinematics import forward_kinematics_batch
 from .model import Robot
 from .rotations import cross
@@ -42,13 +43,37 @@ Array = NDArray[np.float64]
 
 
 def newton_euler(
-    robot: Robot, q: object, qd: object, qdd: object, *, gravity: bool = True
+    robot: Robot,
+    q: object,
+    qd: object,
+    qdd: object,
+    *,
+    gravity: bool = True,
+    numba: bool | None = None,
 ) -> Array:
-    """Joint forces ``τ`` (nv,) [N, N m] (or (B, nv)) by recursive Newton-Euler."""
+    """Joint forces ``τ`` (nv,) [N, N m] (or (B, nv)) by recursive Newton-Euler.
+
+    The recursion of the module docstring, compiled (:mod:`mtr_dyn._numba_rnea`, one
+    pass per state, O(n)) when numba imports and the robot has no ball joint, else
+    in numpy (:func:`newton_euler_numpy`, the reference); ``numba``: None picks, as
+    :func:`mtr_dyn.fastpath.bias_chunk` does; False forces numpy.
+    """
     qb, single = configuration(robot, q)
     B = qb.shape[0]
     v = matching(robot, qd, B, "qd")
     a = matching(robot, qdd, B, "qdd")
+    if fastpath._kernel_path(robot, numba):
+        tau = fastpath.bias_chunk(robot, qb, v, a, gravity=gravity, numba=True)
+    else:
+        tau = newton_euler_numpy(robot, qb, v, a, gravity=gravity)
+    return result(tau, single, "newton_euler", robot, q=qb, qd=v, qdd=a)
+
+
+def newton_euler_numpy(
+    robot: Robot, qb: Array, v: Array, a: Array, *, gravity: bool = True
+) -> Array:
+    """The recursion in numpy over a validated batch (B, nq), (B, nv), (B, nv) -> (B, nv)."""
+    B = qb.shape[0]
     kin = forward_kinematics_batch(robot, qb)
     nb = len(robot.bodies)
     g = robot.gravity if gravity else np.zeros(3)
@@ -120,4 +145,4 @@ def newton_euler(
         tau[:, 0:3] = np.einsum("bji,bj->bi", R0, f[:, 0])
         tau[:, 3:6] = np.einsum("bji,bj->bi", R0, n[:, 0])
     tau += robot.armature * a
-    return result(tau, single, "newton_euler", robot, q=qb, qd=v, qdd=a)
+    return tau

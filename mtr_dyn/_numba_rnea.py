@@ -1,0 +1,338 @@
+"""Compiled recursive Newton-Euler (numba): ``τ = D q̈ + C q̇ + g`` in O(n) per state.
+
+The lecture's Newton-Euler recursion of :mod:`mtr_dyn.newton_euler` (its docstring
+has the formulas), world frame, written as scalar loops so that no numpy call is paid
+per joint. Per state:
+
+* forward kinematics :func:`mtr_dyn._numba_kernels._forward` (``R_b``, ``p_b``, the
+  com ``c_b``, the axes ``z_k``);
+* outward pass, body c moved by joint j from parent p, ``r = p_c − p_p``:
+  ``a_c = a_p + ω̇_p × r + ω_p × (ω_p × r)`` (a: acceleration of the body origin);
+  revolute ``ω_c = ω_p + z q̇``, ``ω̇_c = ω̇_p + z q̈ + (ω_p × z) q̇``; prismatic
+  ``ω_c = ω_p``, ``ω̇_c = ω̇_p``, ``a_c += 2 (ω_p × z) q̇ + z q̈``. Gravity enters as
+  the root's acceleration ``a_0 = −g`` (a uniform acceleration of every point, so
+  ``m (a_com − g)`` of every body comes out of the same recursion);
+* inward pass, leaves first: ``ρ = c − p_c``, ``a_com = a_c + ω̇ × ρ + ω × (ω × ρ)``,
+  ``F = m a_com``, ``N = R (I ω̇ₗ + ωₗ × I ωₗ)`` with ``ωₗ = Rᵀ ω`` (body frame: the
+  constant body inertia, no ``R I Rᵀ`` per state); ``f_c += F``, ``n_c += N + ρ × F``
+  (moment about ``p_c``); ``τ_j = z · n_c`` (revolute, ``p_c`` is on the axis) or
+  ``z · f_c`` (prismatic), plus ``armature_j q̈_j``; then ``f_p += f_c``,
+  ``n_p += n_c + r × f_c``;
+* floating base with ``v = (Rᵀ ṗ, ω_b)``: ``ω_0 = R ω_b``, ``ω̇_0 = R ω̇_b``,
+  ``a_0 = R (v̇_lin + ω_b × v_lin) − g``; the base rows of τ are ``(Rᵀ f_0, Rᵀ n_0)``.
+
+``use_v = False`` skips the velocity terms (``g`` or ``D q̈ + g``), ``use_a = False``
+the acceleration terms (``C q̇ + g``); ``gravity`` zero gives ``C q̇`` alone. 1-dof
+joints and a floating base (ball joints take the numpy path). Strict IEEE arithmetic
+(no fastmath), as :mod:`mtr_dyn._numba_kernels`: every state gives the same bits,
+whatever batch or thread it is computed in. Arrays C-contiguous float64 / int64.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ._numba_kernels import _FAST, _forward
+
+
+@njit(cache=True, nogil=True, fastmath=_FAST)
+def _rnea_state(
+    qs, vs, as_, use_v, use_a, gravity, floating, jpar, jrev, jC, jp, jPa, jaxis, mass,
+    com_local, inertia, armature, R, p, com, z, o, A, w, wd, al, f, n, tau,
+):  # fmt: skip
+    """``tau = D q̈ + C q̇ + g`` of one state (module docstring); the rest are work arrays."""
+    nb = com_local.shape[0]
+    nj = jpar.shape[0]
+    off = 6 if floating else 0
+    g0, g1, g2 = gravity[0], gravity[1], gravity[2]
+    _forward(qs, floating, jpar, jrev, jC, jp, jPa, jaxis, com_local, A, R, p, com, z, o)
+    # Root: ω, ω̇ and the origin's acceleration (gravity as a uniform −g).
+    for c in range(3):
+        w[0, c] = 0.0
+        wd[0, c] = 0.0
+    al[0, 0], al[0, 1], al[0, 2] = -g0, -g1, -g2
+    if floating:
+        R0 = R[0]
+        if use_v:
+            x0, x1, x2 = vs[0], vs[1], vs[2]
+            y0, y1, y2 = vs[3], vs[4], vs[5]
+            for c in range(3):
+                w[0, c] = R0[c, 0] * y0 + R0[c, 1] * y1 + R0[c, 2] * y2
+            u0, u1, u2 = y1 * x2 - y2 * x1, y2 * x0 - y0 * x2, y0 * x1 - y1 * x0
+        else:
+            u0 = u1 = u2 = 0.0
+        if use_a:
+            u0 += as_[0]
+            u1 += as_[1]
+            u2 += as_[2]
+            for c in range(3):
+                wd[0, c] = R0[c, 0] * as_[3] + R0[c, 1] * as_[4] + R0[c, 2] * as_[5]
+        for c in range(3):
+            al[0, c] += R0[c, 0] * u0 + R0[c, 1] * u1 + R0[c, 2] * u2
+    # Outward pass.
+    for j in range(nj):
+        pb = jpar[j]
+        cb = j + 1
+        k = off + j
+        wp0, wp1, wp2 = w[pb, 0], w[pb, 1], w[pb, 2]
+        dp0, dp1, dp2 = wd[pb, 0], wd[pb, 1], wd[pb, 2]
+        r0 = p[cb, 0] - p[pb, 0]
+        r1 = p[cb, 1] - p[pb, 1]
+        r2 = p[cb, 2] - p[pb, 2]
+        e0 = wp1 * r2 - wp2 * r1  # ω_p × r
+        e1 = wp2 * r0 - wp0 * r2
+        e2 = wp0 * r1 - wp1 * r0
+        al[cb, 0] = al[pb, 0] + (dp1 * r2 - dp2 * r1) + (wp1 * e2 - wp2 * e1)
+        al[cb, 1] = al[pb, 1] + (dp2 * r0 - dp0 * r2) + (wp2 * e0 - wp0 * e2)
+        al[cb, 2] = al[pb, 2] + (dp0 * r1 - dp1 * r0) + (wp0 * e1 - wp1 * e0)
+        z0, z1, z2 = z[k, 0], z[k, 1], z[k, 2]
+        qd = vs[k] if use_v else 0.0
+        qdd = as_[k] if use_a else 0.0
+        c0 = (wp1 * z2 - wp2 * z1) * qd  # (ω_p × z) q̇
+        c1 = (wp2 * z0 - wp0 * z2) * qd
+        c2 = (wp0 * z1 - wp1 * z0) * qd
+        if jrev[j]:
+            w[cb, 0] = wp0 + z0 * qd
+            w[cb, 1] = wp1 + z1 * qd
+            w[cb, 2] = wp2 + z2 * qd
+            wd[cb, 0] = dp0 + z0 * qdd + c0
+            wd[cb, 1] = dp1 + z1 * qdd + c1
+            wd[cb, 2] = dp2 + z2 * qdd + c2
+        else:
+            w[cb, 0], w[cb, 1], w[cb, 2] = wp0, wp1, wp2
+            wd[cb, 0], wd[cb, 1], wd[cb, 2] = dp0, dp1, dp2
+            al[cb, 0] += 2.0 * c0 + z0 * qdd
+            al[cb, 1] += 2.0 * c1 + z1 * qdd
+            al[cb, 2] += 2.0 * c2 + z2 * qdd
+    for b in range(nb):
+        for c in range(3):
+            f[b, c] = 0.0
+            n[b, c] = 0.0
+    # Inward pass: each body's own wrench, then its subtree's to the parent.
+    for b in range(nb - 1, -1, -1):
+        Rb = R[b]
+        W0, W1, W2 = w[b, 0], w[b, 1], w[b, 2]
+        D0, D1, D2 = wd[b, 0], wd[b, 1], wd[b, 2]
+        h0 = com[b, 0] - p[b, 0]  # ρ
+        h1 = com[b, 1] - p[b, 1]
+        h2 = com[b, 2] - p[b, 2]
+        e0 = W1 * h2 - W2 * h1
+        e1 = W2 * h0 - W0 * h2
+        e2 = W0 * h1 - W1 * h0
+        m = mass[b]
+        F0 = m * (al[b, 0] + (D1 * h2 - D2 * h1) + (W1 * e2 - W2 * e1))
+        F1 = m * (al[b, 1] + (D2 * h0 - D0 * h2) + (W2 * e0 - W0 * e2))
+        F2 = m * (al[b, 2] + (D0 * h1 - D1 * h0) + (W0 * e1 - W1 * e0))
+        # Body frame: ωₗ = Rᵀ ω, ω̇ₗ = Rᵀ ω̇; Nₗ = I ω̇ₗ + ωₗ × I ωₗ; N = R Nₗ.
+        l0 = Rb[0, 0] * W0 + Rb[1, 0] * W1 + Rb[2, 0] * W2
+        l1 = Rb[0, 1] * W0 + Rb[1, 1] * W1 + Rb[2, 1] * W2
+        l2 = Rb[0, 2] * W0 + Rb[1, 2] * W1 + Rb[2, 2] * W2
+        d0 = Rb[0, 0] * D0 + Rb[1, 0] * D1 + Rb[2, 0] * D2
+        d1 = Rb[0, 1] * D0 + Rb[1, 1] * D1 + Rb[2, 1] * D2
+        d2 = Rb[0, 2] * D0 + Rb[1, 2] * D1 + Rb[2, 2] * D2
+        Ib = inertia[b]
+        i0 = Ib[0, 0] * l0 + Ib[0, 1] * l1 + Ib[0, 2] * l2
+        i1 = Ib[1, 0] * l0 + Ib[1, 1] * l1 + Ib[1, 2] * l2
+        i2 = Ib[2, 0] * l0 + Ib[2, 1] * l1 + Ib[2, 2] * l2
+        N0 = Ib[0, 0] * d0 + Ib[0, 1] * d1 + Ib[0, 2] * d2 + (l1 * i2 - l2 * i1)
+        N1 = Ib[1, 0] * d0 + Ib[1, 1] * d1 + Ib[1, 2] * d2 + (l2 * i0 - l0 * i2)
+        N2 = Ib[2, 0] * d0 + Ib[2, 1] * d1 + Ib[2, 2] * d2 + (l0 * i1 - l1 * i0)
+        fb0 = f[b, 0] + F0
+        fb1 = f[b, 1] + F1
+        fb2 = f[b, 2] + F2
+        nb0 = n[b, 0] + (Rb[0, 0] * N0 + Rb[0, 1] * N1 + Rb[0, 2] * N2) + (h1 * F2 - h2 * F1)
+        nb1 = n[b, 1] + (Rb[1, 0] * N0 + Rb[1, 1] * N1 + Rb[1, 2] * N2) + (h2 * F0 - h0 * F2)
+        nb2 = n[b, 2] + (Rb[2, 0] * N0 + Rb[2, 1] * N1 + Rb[2, 2] * N2) + (h0 * F1 - h1 * F0)
+        if b == 0:
+            f[0, 0], f[0, 1], f[0, 2] = fb0, fb1, fb2
+            n[0, 0], n[0, 1], n[0, 2] = nb0, nb1, nb2
+            break
+        j = b - 1
+        k = off + j
+        z0, z1, z2 = z[k, 0], z[k, 1], z[k, 2]
+        if jrev[j]:
+            t = z0 * nb0 + z1 * nb1 + z2 * nb2
+        else:
+            t = z0 * fb0 + z1 * fb1 + z2 * fb2
+        tau[k] = t + armature[k] * as_[k] if use_a else t
+        pb = jpar[j]
+        r0 = p[b, 0] - p[pb, 0]
+        r1 = p[b, 1] - p[pb, 1]
+        r2 = p[b, 2] - p[pb, 2]
+        f[pb, 0] += fb0
+        f[pb, 1] += fb1
+        f[pb, 2] += fb2
+        n[pb, 0] += nb0 + (r1 * fb2 - r2 * fb1)
+        n[pb, 1] += nb1 + (r2 * fb0 - r0 * fb2)
+        n[pb, 2] += nb2 + (r0 * fb1 - r1 * fb0)
+    if floating:
+        R0 = R[0]
+        for c in range(3):
+            t0 = R0[0, c] * f[0, 0] + R0[1, c] * f[0, 1] + R0[2, c] * f[0, 2]
+            t1 = R0[0, c] * n[0, 0] + R0[1, c] * n[0, 1] + R0[2, c] * n[0, 2]
+            tau[c] = t0 + armature[c] * as_[c] if use_a else t0
+            tau[3 + c] = t1 + armature[3 + c] * as_[3 + c] if use_a else t1
+
+
+# ------------------------------------------------------------ flat model ---
+# The model as two flat arrays (``mtr_dyn.rnea_path.flat`` builds them): numba's
+# dispatcher checks each argument's type on every call (~0.15 µs an array), so two
+# arrays instead of fifteen keep a one-state call short.
+#   mi = [floating, nb, nj, nv, smax, jpar (nj), jrev (nj), ncs (nv), colsup (nv·smax)]
+#   mf = [jC (27 nj), jp (3 nj), jPa (3 nj), jaxis (3 nj), mass (nb), com (3 nb),
+#         inertia (9 nb), armature (nv)]
+@njit(cache=True, nogil=True)
+def _unpack(mf, mi):
+    floating = mi[0] != 0
+    nb, nj, nv, smax = mi[1], mi[2], mi[3], mi[4]
+    o = 5
+    jpar = mi[o : o + nj]
+    jrev = mi[o + nj : o + 2 * nj]
+    ncs = mi[o + 2 * nj : o + 2 * nj + nv]
+    colsup = mi[o + 2 * nj + nv : o + 2 * nj + nv + nv * smax].reshape((nv, smax))
+    o = 0
+    jC = mf[o : o + 27 * nj].reshape((nj, 3, 3, 3))
+    o += 27 * nj
+    jp = mf[o : o + 3 * nj].reshape((nj, 3))
+    o += 3 * nj
+    jPa = mf[o : o + 3 * nj].reshape((nj, 3))
+    o += 3 * nj
+    jaxis = mf[o : o + 3 * nj].reshape((nj, 3))
+    o += 3 * nj
+    mass = mf[o : o + nb]
+    o += nb
+    com_local = mf[o : o + 3 * nb].reshape((nb, 3))
+    o += 3 * nb
+    inertia = mf[o : o + 9 * nb].reshape((nb, 3, 3))
+    o += 9 * nb
+    armature = mf[o : o + nv]
+    return floating, jpar, jrev, jC, jp, jPa, jaxis, mass, com_local, inertia, armature, ncs, colsup
+
+
+@njit(cache=True, nogil=True, fastmath=_FAST)
+def rnea_batch(q, v, a, use_v, use_a, gravity, mf, mi, out):
+    """``out[s] = D q̈ + C q̇ + g`` (B, nv) by the Newton-Euler recursion (module docstring).
+
+    ``use_v`` / ``use_a`` False: v / a are not read past row 0 (pass a (1, nv) row).
+    """
+    fl, jpar, jrev, jC, jp, jPa, jaxis, mass, com_local, inertia, arm, _, _ = _unpack(mf, mi)
+    nb, nv = com_local.shape[0], arm.shape[0]
+    R = np.empty((nb, 3, 3))
+    p = np.empty((nb, 3))
+    com = np.empty((nb, 3))
+    z = np.empty((nv, 3))
+    o = np.empty((nv, 3))
+    A = np.empty((3, 4))
+    w = np.empty((nb, 3))
+    wd = np.empty((nb, 3))
+    al = np.empty((nb, 3))
+    f = np.empty((nb, 3))
+    n = np.empty((nb, 3))
+    for s in range(q.shape[0]):
+        _rnea_state(
+            q[s], v[s] if use_v else v[0], a[s] if use_a else a[0], use_v, use_a, gravity,
+            fl, jpar, jrev, jC, jp, jPa, jaxis, mass, com_local, inertia, arm,
+            R, p, com, z, o, A, w, wd, al, f, n, out[s],
+        )  # fmt: skip
+
+
+# -------------------------------------------------------- tree Cholesky ---
+@njit(cache=True, nogil=True, fastmath=_FAST)
+def tree_ltl(D, ncs, colsup):
+    """``D = Lᵀ L`` in place (lower triangle of D becomes L); False if D is not positive
+    definite (a pivot ≤ 0 or not finite).
+
+    Featherstone's LTL factorisation for a tree: ``D_ij ≠ 0`` only when column j is an
+    ancestor of column i or the reverse (``colsup[i, :ncs[i]]``: the ancestors of i,
+    increasing, ending with i). Eliminating from the last column up, row k only
+    touches the rows of k's ancestors, at their ancestors' columns, so there is no
+    fill-in outside the pattern and the cost is ``Σ_k depth_k²`` instead of ``n³/3``.
+    """
+    n = D.shape[0]
+    for k in range(n - 1, -1, -1):
+        x = D[k, k]
+        if not (x > 0.0) or not math.isfinite(x):
+            return False
+        d = math.sqrt(x)
+        D[k, k] = d
+        m = ncs[k] - 1  # the strict ancestors of k: colsup[k, :m]
+        Dk = D[k]
+        for t in range(m):
+            Dk[colsup[k, t]] /= d
+        for t in range(m - 1, -1, -1):
+            i = colsup[k, t]
+            lki = Dk[i]
+            Di = D[i]
+            for u in range(t + 1):  # ancestors of i (and i): colsup[k, :t + 1]
+                jj = colsup[k, u]
+                Di[jj] -= lki * Dk[jj]
+    return True
+
+
+@njit(cache=True, nogil=True, fastmath=_FAST)
+def tree_ltl_solve(L, ncs, colsup, x):
+    """``x ← (Lᵀ L)⁻¹ x`` in place with the factor of :func:`tree_ltl`: ``Lᵀ y = x`` from the
+    leaves up, then ``L x = y`` from the root down (each a walk over the ancestors)."""
+    n = L.shape[0]
+    for i in range(n - 1, -1, -1):
+        yi = x[i] / L[i, i]
+        x[i] = yi
+        for t in range(ncs[i] - 1):
+            j = colsup[i, t]
+            x[j] -= L[i, j] * yi
+    for i in range(n):
+        t_ = x[i]
+        for t in range(ncs[i] - 1):
+            j = colsup[i, t]
+            t_ -= L[i, j] * x[j]
+        x[i] = t_ / L[i, i]
+
+
+@njit(cache=True, nogil=True, fastmath=_FAST)
+def tree_cholesky_solve_batch(D, X, ncs, colsup, ok):
+    """``X[s] ← D[s]⁻¹ X[s]`` (B, n) for SPD D of tree sparsity; D is overwritten by its
+    factor; ``ok[s] = 0`` where D[s] is not positive definite (X[s] then unset)."""
+    for s in range(D.shape[0]):
+        good = tree_ltl(D[s], ncs, colsup)
+        ok[s] = 1 if good else 0
+        if good:
+            tree_ltl_solve(D[s], ncs, colsup, X[s])
+
+
+@njit(cache=True, nogil=True, fastmath=_FAST)
+def forward_dynamics_batch(q, v, tau, D, mf, mi, gravity, out, ok):
+    """``out[s] = D[s]⁻¹ (τ_s − C q̇ − g)`` (B, nv): the bias by Newton-Euler, then the
+    tree Cholesky of ``D[s]`` (given; overwritten by its factor). ``ok`` as above."""
+    fl, jpar, jrev, jC, jp, jPa, jaxis, mass, com_local, inertia, arm, ncs, colsup = _unpack(
+        mf, mi
+    )
+    nb, nv = com_local.shape[0], arm.shape[0]
+    R = np.empty((nb, 3, 3))
+    p = np.empty((nb, 3))
+    com = np.empty((nb, 3))
+    z = np.empty((nv, 3))
+    o = np.empty((nv, 3))
+    A = np.empty((3, 4))
+    w = np.empty((nb, 3))
+    wd = np.empty((nb, 3))
+    al = np.empty((nb, 3))
+    f = np.empty((nb, 3))
+    n = np.empty((nb, 3))
+    zero = np.zeros(nv)
+    for s in range(q.shape[0]):
+        x = out[s]
+        _rnea_state(
+            q[s], v[s], zero, True, False, gravity,
+            fl, jpar, jrev, jC, jp, jPa, jaxis, mass, com_local, inertia, arm,
+            R, p, com, z, o, A, w, wd, al, f, n, x,
+        )  # fmt: skip
+        ts = tau[s]
+        for k in range(nv):
+            x[k] = ts[k] - x[k]
+        good = tree_ltl(D[s], ncs, colsup)
+        ok[s] = 1 if good else 0
+        if good:
+            tree_ltl_solve(D[s], ncs, colsup, x)

@@ -1,0 +1,169 @@
+"""The compiled Newton-Euler path: ``C q̇ + g``, τ and q̈ of validated batches.
+
+* ``τ = D q̈ + C q̇ + g`` (and its parts) by the lecture's recursive Newton-Euler,
+  O(n) per state (:mod:`mtr_dyn._numba_rnea`); :func:`mtr_dyn.fastpath.bias_chunk`
+  and :func:`mtr_dyn.newton_euler.newton_euler` call :func:`bias`.
+* ``q̈ = D⁻¹ (τ − C q̇ − g)``: D from the mass-matrix kernel that
+  :func:`mtr_dyn.fastpath.mass_matrix_chunk` dispatches to, then, in one compiled
+  loop, the bias by Newton-Euler and Featherstone's tree Cholesky ``D = Lᵀ L`` with
+  its two triangular solves (``Σ depth²`` per state instead of ``n³/3``, no general
+  solve; :func:`mtr_dyn._numba_rnea.tree_ltl`).
+
+Only for robots the kernels handle (1-dof joints, optional floating base) and only
+when numba imports; the callers fall back to the numpy formulas otherwise. Each
+state is computed on its own, so a split of the batch over threads
+(:mod:`mtr_dyn.batch_threads`) gives bit-identical results.
+"""
+
+from __future__ import annotations
+
+import weakref
+
+import numpy as np
+from numpy.typing import NDArray
+
+from . import fastpath
+from .batch_threads import run_over_states
+from .model import Robot
+
+Array = NDArray[np.float64]
+
+#: Bytes of D held per chunk of :func:`forward_dynamics` (D is computed, factored and
+#: dropped chunk by chunk): small enough to stay in the L2 cache, large enough that
+#: the two kernel calls per chunk cost little (≈ 10 µs against ≥ 64 states).
+FD_CHUNK_BYTES = 512 * 1024
+FD_CHUNK_MIN = 64
+
+_FLAT: dict[int, tuple[weakref.ref[Robot], tuple[Array, Array]]] = {}
+
+
+def flat(robot: Robot) -> tuple[Array, Array]:
+    """``(mf, mi)``: the packed model of :func:`mtr_dyn.fastpath.packed` as one float64
+    and one int64 array (layout: :mod:`mtr_dyn._numba_rnea`), plus each column's
+    ancestor columns for the tree Cholesky; cached per robot like ``packed``."""
+    key = id(robot)
+    hit = _FLAT.get(key)
+    if hit is not None and hit[0]() is robot:
+        return hit[1]
+    pk = fastpath.packed(robot)
+    nb, nj, nv = pk.mass.shape[0], pk.jpar.shape[0], robot.nv
+    off = robot.base_nv
+    ncs = np.empty(nv, dtype=np.int64)
+    smax = max(int(pk.nsup.max()), 1)
+    colsup = np.zeros((nv, smax), dtype=np.int64)
+    for k in range(off):  # the base columns form a chain 0, 1, …, 5
+        ncs[k] = k + 1
+        colsup[k, : k + 1] = np.arange(k + 1)
+    for j in range(nj):  # column off + j: body j + 1's support, which ends with it
+        ncs[off + j] = pk.nsup[j + 1]
+        colsup[off + j] = pk.sup[j + 1]
+    mi = np.concatenate(
+        [[int(pk.floating), nb, nj, nv, smax], pk.jpar, pk.jrev, ncs, colsup.ravel()]
+    ).astype(np.int64)
+    mf = np.concatenate(
+        [
+            pk.jC.ravel(), pk.jp.ravel(), pk.jPa.ravel(), pk.jaxis.ravel(), pk.mass,
+            pk.com.ravel(), pk.inertia.ravel(), pk.armature,
+        ]  # fmt: skip
+    ).astype(np.float64)
+    _FLAT[key] = (weakref.ref(robot), (mf, mi))
+    weakref.finalize(robot, _FLAT.pop, key, None)
+    return mf, mi
+
+
+def _c(x: Array) -> Array:
+    return np.ascontiguousarray(x, dtype=np.float64)
+
+
+def bias(
+    robot: Robot,
+    q: Array,
+    v: Array | None,
+    a: Array | None,
+    *,
+    gravity: bool = True,
+    threads: int | None = None,
+) -> Array:
+    """``C q̇ (+ g) (+ D a)`` (B, nv) [N, N m] by Newton-Euler; ``v`` or ``a`` None drops
+    those terms (``v`` and ``a`` None: g). Validated batches (B, nq), (B, nv)."""
+    from . import _numba_rnea
+
+    mf, mi = flat(robot)
+    B = q.shape[0]
+    out = np.empty((B, robot.nv))
+    zero = np.zeros((1, robot.nv))  # never indexed past row 0 when its flag is off
+    q, vv, aa = _c(q), zero if v is None else _c(v), zero if a is None else _c(a)
+    g = robot.gravity if gravity else np.zeros(3)
+    uv, ua = v is not None, a is not None
+
+    def run(s: slice) -> None:
+        vs = vv[s] if uv else vv
+        as_ = aa[s] if ua else aa
+        _numba_rnea.rnea_batch(q[s], vs, as_, uv, ua, _c(g), mf, mi, out[s])
+
+    run_over_states(run, B, threads)
+    return out
+
+
+def forward_dynamics(
+    robot: Robot, q: Array, v: Array, tau: Array, *, threads: int | None = None
+) -> tuple[Array, bool]:
+    """``(q̈, ok)``: ``q̈ = D⁻¹ (τ − C q̇ − g)`` (B, nv) [rad/s², m/s²] for validated
+    batches; ``ok`` False when some D is not positive definite or a value is not
+    finite (the caller then reruns its reference path for the error it names)."""
+    from . import _numba_rnea
+
+    mf, mi = flat(robot)
+    B, nv = q.shape[0], robot.nv
+    q, v, tau = _c(q), _c(v), _c(tau)
+    g = _c(robot.gravity)
+    out = np.empty((B, nv))
+    step = max(FD_CHUNK_MIN, FD_CHUNK_BYTES // (8 * nv * nv))
+    bad = []
+
+    def run(s: slice) -> None:
+        D = np.empty((min(step, s.stop - s.start), nv, nv))
+        ok = np.empty(D.shape[0], dtype=np.int64)
+        for i in range(s.start, s.stop, step):
+            e = min(i + step, s.stop)
+            Dc, okc = D[: e - i], ok[: e - i]
+            Dc.fill(0.0)  # mass_matrix_chunk's out= contract: zeroed
+            fastpath.mass_matrix_chunk(robot, q[i:e], numba=True, out=Dc)
+            _numba_rnea.forward_dynamics_batch(q[i:e], v[i:e], tau[i:e], Dc, mf, mi, g,
+                                               out[i:e], okc)  # fmt: skip
+            if not okc.all():
+                bad.append(i)
+
+    run_over_states(run, B, threads)
+    return out, not bad and bool(np.isfinite(out).all())
+
+
+def tree_cholesky_solve(robot: Robot, D: Array, X: Array) -> tuple[Array, bool]:
+    """``(D⁻¹ X, ok)`` for D (B, nv, nv) of ``robot``'s tree sparsity, X (B, nv), by the
+    tree Cholesky (D is copied, not changed); ``ok`` False if some D is not SPD."""
+    from . import _numba_rnea
+
+    mf, mi = flat(robot)
+    nv = robot.nv
+    o = 5 + 2 * (mi[2])
+    ncs = mi[o : o + nv]
+    colsup = mi[o + nv : o + nv + nv * mi[4]].reshape(nv, mi[4])
+    Dw = np.array(D, dtype=np.float64, order="C", copy=True)
+    Xw = np.array(X, dtype=np.float64, order="C", copy=True)
+    ok = np.empty(D.shape[0], dtype=np.int64)
+    _numba_rnea.tree_cholesky_solve_batch(Dw, Xw, _c(ncs), _c_int(colsup), ok)
+    return Xw, bool(ok.all())
+
+
+def _c_int(x: NDArray[np.int64]) -> NDArray[np.int64]:
+    return np.ascontiguousarray(x, dtype=np.int64)
+
+
+def forward_dynamics_or_none(robot: Robot, q: Array, v: Array, tau: Array) -> Array | None:
+    """:func:`forward_dynamics` when the kernels handle ``robot`` and it succeeded, else
+    None (numpy path, or a D that is not positive definite or a non-finite value: the
+    caller's reference path then raises the error that names the cause)."""
+    if q.shape[0] == 0 or not fastpath._kernel_path(robot, None):
+        return None
+    qdd, ok = forward_dynamics(robot, q, v, tau)
+    return qdd if ok else None
