@@ -4,8 +4,11 @@ The lecture's Newton-Euler recursion of :mod:`mtr_dyn.newton_euler` (its docstri
 has the formulas), world frame, written as scalar loops so that no numpy call is paid
 per joint. Per state:
 
-* forward kinematics :func:`mtr_dyn._numba_kernels._forward` (``R_b``, ``p_b``, the
-  com ``c_b``, the axes ``z_k``);
+* forward kinematics fused into the outward pass, in relative vectors only (the
+  recursion never needs a position): ``R_c = R_p A_j(q_j)`` with
+  ``A_j = P_R (I + sin q K̂ + (1 − cos q) K̂²)`` (revolute) or ``P_R`` (prismatic),
+  ``r = p_c − p_p = R_p t_j`` (``t_j = P_p``, or ``P_p + q P_R axis``), the axis
+  ``z = R_c axis`` and the com offset ``ρ = c − p_c = R_c c_local``;
 * outward pass, body c moved by joint j from parent p, ``r = p_c − p_p``:
   ``a_c = a_p + ω̇_p × r + ω_p × (ω_p × r)`` (a: acceleration of the body origin);
   revolute ``ω_c = ω_p + z q̇``, ``ω̇_c = ω̇_p + z q̈ + (ω_p × z) q̇``; prismatic
@@ -35,26 +38,46 @@ import math
 import numpy as np
 from numba import njit
 
-from ._numba_kernels import _FAST, _forward
+from ._numba_kernels import _FAST
+
+
+@njit(cache=True, nogil=True, fastmath=_FAST)
+def _base_rotation(q, R):
+    """``R[0]`` from the base quaternion ``q[3:7] = (x, y, z, w)`` (unit, validated)."""
+    x, y, zq, w = q[3], q[4], q[5], q[6]
+    R[0, 0, 0] = 1.0 - 2.0 * (y * y + zq * zq)
+    R[0, 0, 1] = 2.0 * (x * y - zq * w)
+    R[0, 0, 2] = 2.0 * (x * zq + y * w)
+    R[0, 1, 0] = 2.0 * (x * y + zq * w)
+    R[0, 1, 1] = 1.0 - 2.0 * (x * x + zq * zq)
+    R[0, 1, 2] = 2.0 * (y * zq - x * w)
+    R[0, 2, 0] = 2.0 * (x * zq - y * w)
+    R[0, 2, 1] = 2.0 * (y * zq + x * w)
+    R[0, 2, 2] = 1.0 - 2.0 * (x * x + y * y)
 
 
 @njit(cache=True, nogil=True, fastmath=_FAST)
 def _rnea_state(
     qs, vs, as_, use_v, use_a, gravity, floating, jpar, jrev, jC, jp, jPa, jaxis, mass,
-    com_local, inertia, armature, R, p, com, z, o, A, w, wd, al, f, n, tau,
+    com_local, inertia, armature, R, rr, zz, w, wd, al, f, n, tau,
 ):  # fmt: skip
-    """``tau = D q̈ + C q̇ + g`` of one state (module docstring); the rest are work arrays."""
+    """``tau = D q̈ + C q̇ + g`` of one state (module docstring); the rest are work arrays:
+    ``R`` (nb, 3, 3) body rotations, ``rr`` (nb, 3) ``p_c − p_p``, ``zz`` (nb, 3) the axis
+    of the joint moving each body, ``w``, ``wd``, ``al``, ``f``, ``n`` (nb, 3).
+
+    The kinematics is fused into the outward pass, in relative vectors only
+    (``r = R_p t_j``, ``ρ = R_c c_local``): the recursion never needs a position."""
     nb = com_local.shape[0]
     nj = jpar.shape[0]
     off = 6 if floating else 0
-    g0, g1, g2 = gravity[0], gravity[1], gravity[2]
-    _forward(qs, floating, jpar, jrev, jC, jp, jPa, jaxis, com_local, A, R, p, com, z, o)
-    # Root: ω, ω̇ and the origin's acceleration (gravity as a uniform −g).
+    qoff = 7 if floating else 0
+    # Root: R_0, ω, ω̇ and the origin's acceleration (gravity as a uniform −g).
     for c in range(3):
         w[0, c] = 0.0
         wd[0, c] = 0.0
-    al[0, 0], al[0, 1], al[0, 2] = -g0, -g1, -g2
+        al[0, c] = -gravity[c]
     if floating:
+        _base_rotation(qs, R)
         R0 = R[0]
         if use_v:
             x0, x1, x2 = vs[0], vs[1], vs[2]
@@ -72,29 +95,59 @@ def _rnea_state(
                 wd[0, c] = R0[c, 0] * as_[3] + R0[c, 1] * as_[4] + R0[c, 2] * as_[5]
         for c in range(3):
             al[0, c] += R0[c, 0] * u0 + R0[c, 1] * u1 + R0[c, 2] * u2
-    # Outward pass.
+    else:
+        for r_ in range(3):
+            for c in range(3):
+                R[0, r_, c] = 1.0 if r_ == c else 0.0
+    # Outward pass: pose, then ω, ω̇ and the origin's acceleration.
     for j in range(nj):
         pb = jpar[j]
         cb = j + 1
         k = off + j
+        qj = qs[qoff + j]
+        rev = jrev[j] != 0
+        Cj = jC[j]
+        if rev:  # joint rotation A = C0 + sin q C1 + (1 − cos q) C2, offset t = P_p
+            sq = np.sin(qj)
+            vq = 1.0 - np.cos(qj)
+            t0, t1, t2 = jp[j, 0], jp[j, 1], jp[j, 2]
+        else:  # A = C0, t = P_p + q P_R axis
+            sq = vq = 0.0
+            t0 = jp[j, 0] + qj * jPa[j, 0]
+            t1 = jp[j, 1] + qj * jPa[j, 1]
+            t2 = jp[j, 2] + qj * jPa[j, 2]
+        Rp = R[pb]
+        Rc = R[cb]
+        for r_ in range(3):
+            x0, x1, x2 = Rp[r_, 0], Rp[r_, 1], Rp[r_, 2]
+            for c in range(3):
+                a0 = Cj[0, 0, c] + sq * Cj[1, 0, c] + vq * Cj[2, 0, c]
+                a1 = Cj[0, 1, c] + sq * Cj[1, 1, c] + vq * Cj[2, 1, c]
+                a2 = Cj[0, 2, c] + sq * Cj[1, 2, c] + vq * Cj[2, 2, c]
+                Rc[r_, c] = x0 * a0 + x1 * a1 + x2 * a2
+        r0 = Rp[0, 0] * t0 + Rp[0, 1] * t1 + Rp[0, 2] * t2  # r = p_c − p_p = R_p t
+        r1 = Rp[1, 0] * t0 + Rp[1, 1] * t1 + Rp[1, 2] * t2
+        r2 = Rp[2, 0] * t0 + Rp[2, 1] * t1 + Rp[2, 2] * t2
+        rr[cb, 0], rr[cb, 1], rr[cb, 2] = r0, r1, r2
+        ax0, ax1, ax2 = jaxis[j, 0], jaxis[j, 1], jaxis[j, 2]
+        z0 = Rc[0, 0] * ax0 + Rc[0, 1] * ax1 + Rc[0, 2] * ax2
+        z1 = Rc[1, 0] * ax0 + Rc[1, 1] * ax1 + Rc[1, 2] * ax2
+        z2 = Rc[2, 0] * ax0 + Rc[2, 1] * ax1 + Rc[2, 2] * ax2
+        zz[cb, 0], zz[cb, 1], zz[cb, 2] = z0, z1, z2
         wp0, wp1, wp2 = w[pb, 0], w[pb, 1], w[pb, 2]
         dp0, dp1, dp2 = wd[pb, 0], wd[pb, 1], wd[pb, 2]
-        r0 = p[cb, 0] - p[pb, 0]
-        r1 = p[cb, 1] - p[pb, 1]
-        r2 = p[cb, 2] - p[pb, 2]
         e0 = wp1 * r2 - wp2 * r1  # ω_p × r
         e1 = wp2 * r0 - wp0 * r2
         e2 = wp0 * r1 - wp1 * r0
         al[cb, 0] = al[pb, 0] + (dp1 * r2 - dp2 * r1) + (wp1 * e2 - wp2 * e1)
         al[cb, 1] = al[pb, 1] + (dp2 * r0 - dp0 * r2) + (wp2 * e0 - wp0 * e2)
         al[cb, 2] = al[pb, 2] + (dp0 * r1 - dp1 * r0) + (wp0 * e1 - wp1 * e0)
-        z0, z1, z2 = z[k, 0], z[k, 1], z[k, 2]
         qd = vs[k] if use_v else 0.0
         qdd = as_[k] if use_a else 0.0
         c0 = (wp1 * z2 - wp2 * z1) * qd  # (ω_p × z) q̇
         c1 = (wp2 * z0 - wp0 * z2) * qd
         c2 = (wp0 * z1 - wp1 * z0) * qd
-        if jrev[j]:
+        if rev:
             w[cb, 0] = wp0 + z0 * qd
             w[cb, 1] = wp1 + z1 * qd
             w[cb, 2] = wp2 + z2 * qd
@@ -116,9 +169,10 @@ def _rnea_state(
         Rb = R[b]
         W0, W1, W2 = w[b, 0], w[b, 1], w[b, 2]
         D0, D1, D2 = wd[b, 0], wd[b, 1], wd[b, 2]
-        h0 = com[b, 0] - p[b, 0]  # ρ
-        h1 = com[b, 1] - p[b, 1]
-        h2 = com[b, 2] - p[b, 2]
+        cl0, cl1, cl2 = com_local[b, 0], com_local[b, 1], com_local[b, 2]
+        h0 = Rb[0, 0] * cl0 + Rb[0, 1] * cl1 + Rb[0, 2] * cl2  # ρ = c − p_b = R_b c_local
+        h1 = Rb[1, 0] * cl0 + Rb[1, 1] * cl1 + Rb[1, 2] * cl2
+        h2 = Rb[2, 0] * cl0 + Rb[2, 1] * cl1 + Rb[2, 2] * cl2
         e0 = W1 * h2 - W2 * h1
         e1 = W2 * h0 - W0 * h2
         e2 = W0 * h1 - W1 * h0
@@ -152,16 +206,14 @@ def _rnea_state(
             break
         j = b - 1
         k = off + j
-        z0, z1, z2 = z[k, 0], z[k, 1], z[k, 2]
+        z0, z1, z2 = zz[b, 0], zz[b, 1], zz[b, 2]
         if jrev[j]:
             t = z0 * nb0 + z1 * nb1 + z2 * nb2
         else:
             t = z0 * fb0 + z1 * fb1 + z2 * fb2
         tau[k] = t + armature[k] * as_[k] if use_a else t
         pb = jpar[j]
-        r0 = p[b, 0] - p[pb, 0]
-        r1 = p[b, 1] - p[pb, 1]
-        r2 = p[b, 2] - p[pb, 2]
+        r0, r1, r2 = rr[b, 0], rr[b, 1], rr[b, 2]
         f[pb, 0] += fb0
         f[pb, 1] += fb1
         f[pb, 2] += fb2
@@ -212,6 +264,16 @@ def _unpack(mf, mi):
     return floating, jpar, jrev, jC, jp, jPa, jaxis, mass, com_local, inertia, armature, ncs, colsup
 
 
+@njit(cache=True, nogil=True)
+def _work(nb):
+    """The work arrays of :func:`_rnea_state`, views of one allocation (a one-state call
+    pays one allocation, not eight)."""
+    buf = np.empty(30 * nb)
+    R = buf[: 9 * nb].reshape((nb, 3, 3))
+    rest = buf[9 * nb :].reshape((7, nb, 3))
+    return R, rest[0], rest[1], rest[2], rest[3], rest[4], rest[5], rest[6]
+
+
 @njit(cache=True, nogil=True, fastmath=_FAST)
 def rnea_batch(q, v, a, use_v, use_a, gravity, mf, mi, out):
     """``out[s] = D q̈ + C q̇ + g`` (B, nv) by the Newton-Euler recursion (module docstring).
@@ -219,23 +281,13 @@ def rnea_batch(q, v, a, use_v, use_a, gravity, mf, mi, out):
     ``use_v`` / ``use_a`` False: v / a are not read past row 0 (pass a (1, nv) row).
     """
     fl, jpar, jrev, jC, jp, jPa, jaxis, mass, com_local, inertia, arm, _, _ = _unpack(mf, mi)
-    nb, nv = com_local.shape[0], arm.shape[0]
-    R = np.empty((nb, 3, 3))
-    p = np.empty((nb, 3))
-    com = np.empty((nb, 3))
-    z = np.empty((nv, 3))
-    o = np.empty((nv, 3))
-    A = np.empty((3, 4))
-    w = np.empty((nb, 3))
-    wd = np.empty((nb, 3))
-    al = np.empty((nb, 3))
-    f = np.empty((nb, 3))
-    n = np.empty((nb, 3))
+    nb = com_local.shape[0]
+    R, rr, zz, w, wd, al, f, n = _work(nb)
     for s in range(q.shape[0]):
         _rnea_state(
             q[s], v[s] if use_v else v[0], a[s] if use_a else a[0], use_v, use_a, gravity,
             fl, jpar, jrev, jC, jp, jPa, jaxis, mass, com_local, inertia, arm,
-            R, p, com, z, o, A, w, wd, al, f, n, out[s],
+            R, rr, zz, w, wd, al, f, n, out[s],
         )  # fmt: skip
 
 
@@ -310,24 +362,14 @@ def forward_dynamics_batch(q, v, tau, D, mf, mi, gravity, out, ok):
         mf, mi
     )
     nb, nv = com_local.shape[0], arm.shape[0]
-    R = np.empty((nb, 3, 3))
-    p = np.empty((nb, 3))
-    com = np.empty((nb, 3))
-    z = np.empty((nv, 3))
-    o = np.empty((nv, 3))
-    A = np.empty((3, 4))
-    w = np.empty((nb, 3))
-    wd = np.empty((nb, 3))
-    al = np.empty((nb, 3))
-    f = np.empty((nb, 3))
-    n = np.empty((nb, 3))
+    R, rr, zz, w, wd, al, f, n = _work(nb)
     zero = np.zeros(nv)
     for s in range(q.shape[0]):
         x = out[s]
         _rnea_state(
             q[s], v[s], zero, True, False, gravity,
             fl, jpar, jrev, jC, jp, jPa, jaxis, mass, com_local, inertia, arm,
-            R, p, com, z, o, A, w, wd, al, f, n, x,
+            R, rr, zz, w, wd, al, f, n, x,
         )  # fmt: skip
         ts = tau[s]
         for k in range(nv):

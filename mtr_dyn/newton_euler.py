@@ -33,7 +33,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from . import fastpath
+from . import fastpath, rnea_path
 from .kinematics import forward_kinematics_batch
 from .model import Robot
 from .rotations import cross
@@ -63,7 +63,7 @@ def newton_euler(
     v = matching(robot, qd, B, "qd")
     a = matching(robot, qdd, B, "qdd")
     if fastpath._kernel_path(robot, numba):
-        tau = fastpath.bias_chunk(robot, qb, v, a, gravity=gravity, numba=True)
+        tau = rnea_path.bias(robot, qb, v, a, gravity=gravity)
     else:
         tau = newton_euler_numpy(robot, qb, v, a, gravity=gravity)
     return result(tau, single, "newton_euler", robot, q=qb, qd=v, qdd=a)

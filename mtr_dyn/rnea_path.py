@@ -18,6 +18,7 @@ state is computed on its own, so a split of the batch over threads
 from __future__ import annotations
 
 import weakref
+from types import ModuleType
 
 import numpy as np
 from numpy.typing import NDArray
@@ -71,6 +72,18 @@ def flat(robot: Robot) -> tuple[Array, Array]:
     return mf, mi
 
 
+_KERNELS: list[ModuleType] = []
+
+
+def _kernels() -> ModuleType:
+    """:mod:`mtr_dyn._numba_rnea`, imported on first use (it needs numba)."""
+    if not _KERNELS:
+        from . import _numba_rnea
+
+        _KERNELS.append(_numba_rnea)
+    return _KERNELS[0]
+
+
 def _c(x: Array) -> Array:
     return np.ascontiguousarray(x, dtype=np.float64)
 
@@ -86,23 +99,39 @@ def bias(
 ) -> Array:
     """``C q̇ (+ g) (+ D a)`` (B, nv) [N, N m] by Newton-Euler; ``v`` or ``a`` None drops
     those terms (``v`` and ``a`` None: g). Validated batches (B, nq), (B, nv)."""
-    from . import _numba_rnea
-
+    k = _kernels()
     mf, mi = flat(robot)
     B = q.shape[0]
     out = np.empty((B, robot.nv))
-    zero = np.zeros((1, robot.nv))  # never indexed past row 0 when its flag is off
+    zero = _zero_row(robot.nv)  # never indexed past row 0 when its flag is off
     q, vv, aa = _c(q), zero if v is None else _c(v), zero if a is None else _c(a)
-    g = robot.gravity if gravity else np.zeros(3)
+    g = _c(robot.gravity) if gravity else _NO_GRAVITY
     uv, ua = v is not None, a is not None
+    if threads is None or threads == 1:  # the one-state path: no closure, no pool
+        k.rnea_batch(q, vv, aa, uv, ua, g, mf, mi, out)
+        return out
 
     def run(s: slice) -> None:
         vs = vv[s] if uv else vv
         as_ = aa[s] if ua else aa
-        _numba_rnea.rnea_batch(q[s], vs, as_, uv, ua, _c(g), mf, mi, out[s])
+        k.rnea_batch(q[s], vs, as_, uv, ua, g, mf, mi, out[s])
 
     run_over_states(run, B, threads)
     return out
+
+
+# Shared zeros the kernels only read. Not flagged read-only: numba types a read-only
+# array differently and would compile (and cache) a second specialisation.
+_NO_GRAVITY = np.zeros(3)
+_ZEROS: dict[int, Array] = {}
+
+
+def _zero_row(nv: int) -> Array:
+    """A (1, nv) row of zeros, shared (the kernels only read it)."""
+    z = _ZEROS.get(nv)
+    if z is None:
+        z = _ZEROS.setdefault(nv, np.zeros((1, nv)))
+    return z
 
 
 def forward_dynamics(
