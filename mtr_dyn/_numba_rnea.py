@@ -292,78 +292,109 @@ def rnea_batch(q, v, a, use_v, use_a, gravity, mf, mi, out):
 
 
 # -------------------------------------------------------- tree Cholesky ---
+# Featherstone's LTL factorisation ``D = Lᵀ L`` for a tree: ``D_ij ≠ 0`` only when
+# column j is an ancestor of column i or the reverse (``colsup[i, :ncs[i]]``: the
+# ancestors of i, increasing, ending with i). Eliminating from the last column up,
+# row k only touches the rows of k's ancestors, at their ancestors' columns, so there
+# is no fill-in outside the pattern and the cost is ``Σ_k depth_k² / 2`` instead of
+# ``n³/6``. Stored packed by ancestors, ``P[i, u] = L[i, colsup[i, u]]`` (the diagonal
+# at ``u = ncs[i] − 1``): the ancestors of an ancestor i = colsup[k, t] of k are the
+# prefix ``colsup[k, :t + 1]``, so the update of row i by row k is the contiguous
+# ``P[i, :t + 1] −= P[k, t] P[k, :t + 1]`` (an axpy the compiler vectorises, no gather).
 @njit(cache=True, nogil=True, fastmath=_FAST)
-def tree_ltl(D, ncs, colsup):
-    """``D = Lᵀ L`` in place (lower triangle of D becomes L); False if D is not positive
-    definite (a pivot ≤ 0 or not finite).
+def _pack(D, ncs, colsup, P):
+    """``P[i, u] = D[i, colsup[i, u]]`` for ``u < ncs[i]`` (the tree's lower triangle)."""
+    for i in range(D.shape[0]):
+        Di = D[i]
+        Pi = P[i]
+        for u in range(ncs[i]):
+            Pi[u] = Di[colsup[i, u]]
 
-    Featherstone's LTL factorisation for a tree: ``D_ij ≠ 0`` only when column j is an
-    ancestor of column i or the reverse (``colsup[i, :ncs[i]]``: the ancestors of i,
-    increasing, ending with i). Eliminating from the last column up, row k only
-    touches the rows of k's ancestors, at their ancestors' columns, so there is no
-    fill-in outside the pattern and the cost is ``Σ_k depth_k²`` instead of ``n³/3``.
-    """
-    n = D.shape[0]
+
+@njit(cache=True, nogil=True, fastmath=_FAST)
+def _factor_packed(P, ncs, colsup):
+    """``P ← L`` packed (``Lᵀ L`` = the packed D); False if D is not positive definite
+    (a pivot ≤ 0 or not finite)."""
+    n = P.shape[0]
     for k in range(n - 1, -1, -1):
-        x = D[k, k]
+        m = ncs[k] - 1
+        Pk = P[k]
+        x = Pk[m]
         if not (x > 0.0) or not math.isfinite(x):
             return False
         d = math.sqrt(x)
-        D[k, k] = d
-        m = ncs[k] - 1  # the strict ancestors of k: colsup[k, :m]
-        Dk = D[k]
+        Pk[m] = d
+        for u in range(m):
+            Pk[u] /= d
         for t in range(m):
-            Dk[colsup[k, t]] /= d
-        for t in range(m - 1, -1, -1):
-            i = colsup[k, t]
-            lki = Dk[i]
-            Di = D[i]
-            for u in range(t + 1):  # ancestors of i (and i): colsup[k, :t + 1]
-                jj = colsup[k, u]
-                Di[jj] -= lki * Dk[jj]
+            Pi = P[colsup[k, t]]
+            lkt = Pk[t]
+            for u in range(t + 1):
+                Pi[u] -= lkt * Pk[u]
     return True
 
 
 @njit(cache=True, nogil=True, fastmath=_FAST)
-def tree_ltl_solve(L, ncs, colsup, x):
-    """``x ← (Lᵀ L)⁻¹ x`` in place with the factor of :func:`tree_ltl`: ``Lᵀ y = x`` from the
-    leaves up, then ``L x = y`` from the root down (each a walk over the ancestors)."""
-    n = L.shape[0]
+def _solve_packed(P, ncs, colsup, x):
+    """``x ← (Lᵀ L)⁻¹ x`` in place: ``Lᵀ y = x`` from the leaves up, then ``L x = y`` from
+    the root down (each a walk over the ancestors)."""
+    n = P.shape[0]
     for i in range(n - 1, -1, -1):
-        yi = x[i] / L[i, i]
+        m = ncs[i] - 1
+        yi = x[i] / P[i, m]
         x[i] = yi
-        for t in range(ncs[i] - 1):
-            j = colsup[i, t]
-            x[j] -= L[i, j] * yi
+        for t in range(m):
+            x[colsup[i, t]] -= P[i, t] * yi
     for i in range(n):
-        t_ = x[i]
-        for t in range(ncs[i] - 1):
-            j = colsup[i, t]
-            t_ -= L[i, j] * x[j]
-        x[i] = t_ / L[i, i]
+        m = ncs[i] - 1
+        acc = x[i]
+        for t in range(m):
+            acc -= P[i, t] * x[colsup[i, t]]
+        x[i] = acc / P[i, m]
+
+
+@njit(cache=True, nogil=True, fastmath=_FAST)
+def tree_ltl(D, ncs, colsup):
+    """``D = Lᵀ L`` in place (the tree pattern of D's lower triangle becomes L); False if
+    D is not positive definite. The packed factorisation above, unpacked (for tests)."""
+    n = D.shape[0]
+    P = np.zeros((n, colsup.shape[1]))
+    _pack(D, ncs, colsup, P)
+    if not _factor_packed(P, ncs, colsup):
+        return False
+    for i in range(n):
+        for u in range(ncs[i]):
+            D[i, colsup[i, u]] = P[i, u]
+    return True
 
 
 @njit(cache=True, nogil=True, fastmath=_FAST)
 def tree_cholesky_solve_batch(D, X, ncs, colsup, ok):
-    """``X[s] ← D[s]⁻¹ X[s]`` (B, n) for SPD D of tree sparsity; D is overwritten by its
-    factor; ``ok[s] = 0`` where D[s] is not positive definite (X[s] then unset)."""
+    """``X[s] ← D[s]⁻¹ X[s]`` (B, n) for SPD D of tree sparsity (D is only read);
+    ``ok[s] = 0`` where D[s] is not positive definite (X[s] then unset)."""
+    P = np.zeros((D.shape[1], colsup.shape[1]))
     for s in range(D.shape[0]):
-        good = tree_ltl(D[s], ncs, colsup)
+        _pack(D[s], ncs, colsup, P)
+        good = _factor_packed(P, ncs, colsup)
         ok[s] = 1 if good else 0
         if good:
-            tree_ltl_solve(D[s], ncs, colsup, X[s])
+            _solve_packed(P, ncs, colsup, X[s])
 
 
 @njit(cache=True, nogil=True, fastmath=_FAST)
 def forward_dynamics_batch(q, v, tau, D, mf, mi, gravity, out, ok):
     """``out[s] = D[s]⁻¹ (τ_s − C q̇ − g)`` (B, nv): the bias by Newton-Euler, then the
-    tree Cholesky of ``D[s]`` (given; overwritten by its factor). ``ok`` as above."""
-    fl, jpar, jrev, jC, jp, jPa, jaxis, mass, com_local, inertia, arm, ncs, colsup = _unpack(
-        mf, mi
-    )
+    tree Cholesky of ``D[s]`` (given, only read). ``ok[s] = 0`` where D[s] is not
+    positive definite (``out[s]`` is then unset).
+
+    One state at a time: a variant that factored 8 states side by side (lanes
+    innermost, to vectorise the short ancestor loops) measured slower (talos 1.7 against
+    1.4 µs, a 60-joint chain 22 against 11 µs per state: its factors leave the cache)."""
+    fl, jpar, jrev, jC, jp, jPa, jaxis, mass, com_local, inertia, arm, ncs, colsup = _unpack(mf, mi)
     nb, nv = com_local.shape[0], arm.shape[0]
     R, rr, zz, w, wd, al, f, n = _work(nb)
     zero = np.zeros(nv)
+    P = np.zeros((nv, colsup.shape[1]))
     for s in range(q.shape[0]):
         x = out[s]
         _rnea_state(
@@ -374,7 +405,8 @@ def forward_dynamics_batch(q, v, tau, D, mf, mi, gravity, out, ok):
         ts = tau[s]
         for k in range(nv):
             x[k] = ts[k] - x[k]
-        good = tree_ltl(D[s], ncs, colsup)
+        _pack(D[s], ncs, colsup, P)
+        good = _factor_packed(P, ncs, colsup)
         ok[s] = 1 if good else 0
         if good:
-            tree_ltl_solve(D[s], ncs, colsup, x)
+            _solve_packed(P, ncs, colsup, x)
