@@ -9,7 +9,9 @@ Ours: the public functions (``bias_forces``, ``inverse_dynamics``,
 (:mod:`mtr_dyn.rnea_path`) split over N threads. Rounds are interleaved (each round
 times every function once) and the figure is the median per state over rounds, so
 the load of other processes hits all columns alike; ratios are medians of per-round
-ratios.
+ratios. ``OMP_WAIT_POLICY=PASSIVE`` (unless set): after a multi-thread call
+Pinocchio's idle OpenMP workers otherwise spin for a while and take a core from the
+next single-thread measurement, ours or theirs.
 
 Usage::
 
@@ -20,6 +22,7 @@ Usage::
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import sys
 import time
@@ -29,6 +32,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")  # before pinocchio loads libgomp
 
 from bench_dynamics import chain_models, load_all, random_states  # noqa: E402
 

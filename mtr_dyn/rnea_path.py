@@ -35,13 +35,15 @@ Array = NDArray[np.float64]
 FD_CHUNK_BYTES = 512 * 1024
 FD_CHUNK_MIN = 64
 
-_FLAT: dict[int, tuple[weakref.ref[Robot], tuple[Array, Array]]] = {}
+_FLAT: dict[int, tuple[weakref.ref[Robot], tuple[Array, Array, Array]]] = {}
 
 
-def flat(robot: Robot) -> tuple[Array, Array]:
-    """``(mf, mi)``: the packed model of :func:`mtr_dyn.fastpath.packed` as one float64
-    and one int64 array (layout: :mod:`mtr_dyn._numba_rnea`), plus each column's
-    ancestor columns for the tree Cholesky; cached per robot like ``packed``."""
+def flat(robot: Robot) -> tuple[Array, Array, Array]:
+    """``(mf, mi, gravity)``: the packed model of :func:`mtr_dyn.fastpath.packed` as one
+    float64 and one int64 array (layout: :mod:`mtr_dyn._numba_rnea`), plus each column's
+    ancestor columns for the tree Cholesky, and a writable copy of the gravity vector
+    (the model's is read-only, and numba compiles read-only arrays as another type);
+    cached per robot like ``packed``."""
     key = id(robot)
     hit = _FLAT.get(key)
     if hit is not None and hit[0]() is robot:
@@ -67,9 +69,10 @@ def flat(robot: Robot) -> tuple[Array, Array]:
             pk.com.ravel(), pk.inertia.ravel(), pk.armature,
         ]  # fmt: skip
     ).astype(np.float64)
-    _FLAT[key] = (weakref.ref(robot), (mf, mi))
+    entry = (mf, mi, np.array(robot.gravity, dtype=np.float64))
+    _FLAT[key] = (weakref.ref(robot), entry)
     weakref.finalize(robot, _FLAT.pop, key, None)
-    return mf, mi
+    return entry
 
 
 _KERNELS: list[ModuleType] = []
@@ -100,12 +103,12 @@ def bias(
     """``C q̇ (+ g) (+ D a)`` (B, nv) [N, N m] by Newton-Euler; ``v`` or ``a`` None drops
     those terms (``v`` and ``a`` None: g). Validated batches (B, nq), (B, nv)."""
     k = _kernels()
-    mf, mi = flat(robot)
+    mf, mi, grav = flat(robot)
     B = q.shape[0]
     out = np.empty((B, robot.nv))
     zero = _zero_row(robot.nv)  # never indexed past row 0 when its flag is off
     q, vv, aa = _c(q), zero if v is None else _c(v), zero if a is None else _c(a)
-    g = _c(robot.gravity) if gravity else _NO_GRAVITY
+    g = grav if gravity else _NO_GRAVITY
     uv, ua = v is not None, a is not None
     if threads is None or threads == 1:  # the one-state path: no closure, no pool
         k.rnea_batch(q, vv, aa, uv, ua, g, mf, mi, out)
@@ -142,10 +145,9 @@ def forward_dynamics(
     finite (the caller then reruns its reference path for the error it names)."""
     from . import _numba_rnea
 
-    mf, mi = flat(robot)
+    mf, mi, g = flat(robot)
     B, nv = q.shape[0], robot.nv
     q, v, tau = _c(q), _c(v), _c(tau)
-    g = _c(robot.gravity)
     out = np.empty((B, nv))
     step = max(FD_CHUNK_MIN, FD_CHUNK_BYTES // (8 * nv * nv))
     bad = []
@@ -172,7 +174,7 @@ def tree_cholesky_solve(robot: Robot, D: Array, X: Array) -> tuple[Array, bool]:
     tree Cholesky (D is copied, not changed); ``ok`` False if some D is not SPD."""
     from . import _numba_rnea
 
-    mf, mi = flat(robot)
+    _, mi, _ = flat(robot)
     nv = robot.nv
     o = 5 + 2 * (mi[2])
     ncs = mi[o : o + nv]
