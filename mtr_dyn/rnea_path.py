@@ -194,7 +194,7 @@ def forward_dynamics_or_none(robot: Robot, q: Array, v: Array, tau: Array) -> Ar
     """:func:`forward_dynamics` when the kernels handle ``robot`` and it succeeded, else
     None (numpy path, or a D that is not positive definite or a non-finite value: the
     caller's reference path then raises the error that names the cause)."""
-    if q.shape[0] == 0 or not fastpath._kernel_path(robot, None):
+    if q.shape[0] == 0 or robot.nv == 0 or not fastpath._kernel_path(robot, None):
         return None
     qdd, ok = forward_dynamics(robot, q, v, tau)
     return qdd if ok else None

@@ -117,6 +117,34 @@ def test_random_trees_equal_the_other_formulas(floating: bool, data: st.DataObje
     _check_all(robot, q, v, a)
 
 
+@needs_numba
+@pytest.mark.parametrize("floating", [False, True], ids=["fixed", "floating"])
+@settings(max_examples=25)
+@given(data=st.data())
+def test_random_trees_forward_dynamics_solves_the_equation(
+    floating: bool, data: st.DataObject
+) -> None:
+    robot, _ = data.draw(robots(max_bodies=8, floating_base=floating), label="robot")
+    draws = [data.draw(states(robot), label=f"state{i}") for i in range(BATCH)]
+    q, v, tau = (np.stack([getattr(s, f) for s in draws]) for f in ("q", "v", "a"))
+    q, _ = configuration(robot, q)
+    _check_residual(robot, q, v, tau)
+
+
+def _check_residual(robot: Robot, q, v, tau) -> None:
+    """``D q̈ = τ − C q̇ − g`` with D and the bias of the numpy path, to the residual of a
+    stable solve plus the bias's round-off between two algorithms."""
+    qdd = dyn.forward_dynamics(robot, q, v, tau)
+    D = fastpath.mass_matrix_chunk(robot, q, numba=False)
+    b = fastpath.bias_chunk(robot, q, v, numba=False)
+    floor = _floor(robot, q, v, qdd)
+    for i in range(q.shape[0]):
+        res = float(np.linalg.norm(D[i] @ qdd[i] - (tau[i] - b[i])))
+        bound = RESIDUAL_RTOL_PER_DOF * robot.nv * np.linalg.norm(D[i]) * np.linalg.norm(qdd[i])
+        bound += algorithm_rtol(len(robot.bodies)) * floor
+        assert res <= bound, f"state {i}: residual {res:.3g} > {bound:.3g}"
+
+
 def _standard(name: str) -> Robot:
     import mtr_dyn
     from mtr_dyn.io.registry import robot_record, srdf_armature
@@ -151,19 +179,10 @@ def test_standard_robots_equal_the_other_formulas(name: str) -> None:
 @pytest.mark.engines
 @pytest.mark.parametrize("name", ["panda", "talos"])
 def test_forward_dynamics_solves_the_equation(name: str) -> None:
-    """``D q̈ = τ − C q̇ − g`` for the compiled q̈ (tree Cholesky), to the residual of a
-    stable solve plus the bias's round-off; and it equals the numpy path's q̈."""
+    """``D q̈ = τ − C q̇ − g`` for the compiled q̈ (tree Cholesky)."""
     robot = _standard(name)
     q, v, tau = _random_states(robot, 8, 12)
-    qdd = dyn.forward_dynamics(robot, q, v, tau)
-    D = dyn.mass_matrix(robot, q)
-    b = fastpath.bias_chunk(robot, q, v, numba=False)
-    floor = _floor(robot, q, v, qdd)
-    for i in range(q.shape[0]):
-        res = D[i] @ qdd[i] - (tau[i] - b[i])
-        bound = RESIDUAL_RTOL_PER_DOF * robot.nv * np.linalg.norm(D[i]) * np.linalg.norm(qdd[i])
-        bound += algorithm_rtol(len(robot.bodies)) * floor
-        assert np.linalg.norm(res) <= bound, f"state {i}: residual {np.linalg.norm(res):.3g}"
+    _check_residual(robot, q, v, tau)
 
 
 @needs_numba
