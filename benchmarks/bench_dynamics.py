@@ -295,7 +295,7 @@ def check_values(ours, pr, q, v, a) -> None:
         "D-pin": max(np.abs(D[i] - pr.mass_matrix(q[i])).max() for i in range(len(q))),
         "b-pin": max(np.abs(b[i] - pr.bias_forces(q[i], v[i])).max() for i in range(len(q))),
         "b-tensor": float(np.abs(b - b_tensor).max()),
-        "tau-newton_euler": float(np.abs(tau - newton_euler(ours, q, v, a)).max()),
+        "tau-newton_euler": float(np.abs(tau - newton_euler(ours, q, v, a, numba=False)).max()),
     }
     print("    check (max abs err):", ", ".join(f"{k} {e:.1e}" for k, e in errs.items()))
 
