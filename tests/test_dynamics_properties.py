@@ -189,9 +189,12 @@ def test_euler_lagrange_equals_newton_euler(case: tuple) -> None:
 
 @given(cases())
 def test_inverse_dynamics_equals_newton_euler(case: tuple) -> None:
-    """``inverse_dynamics`` (evaluated without the n³ tensor) against Newton-Euler."""
+    """``inverse_dynamics`` (evaluated without the n³ tensor) against Newton-Euler.
+
+    The numpy recursion: the compiled ``newton_euler`` is the kernel that
+    ``inverse_dynamics`` itself runs, so only the numpy one is an independent check."""
     robot, q, v, a = case
-    tau_ne = newton_euler(robot, q, v, a)
+    tau_ne = newton_euler(robot, q, v, a, numba=False)
     err = rel_err(dyn.inverse_dynamics(robot, q, v, a), tau_ne, Scale(robot, q, v, a).force)
     tol = algorithm_rtol(len(robot.bodies))
     record("inverse_dynamics vs Newton-Euler", err, tol)
