@@ -143,8 +143,7 @@ def forward_dynamics(
     """``(q̈, ok)``: ``q̈ = D⁻¹ (τ − C q̇ − g)`` (B, nv) [rad/s², m/s²] for validated
     batches; ``ok`` False when some D is not positive definite or a value is not
     finite (the caller then reruns its reference path for the error it names)."""
-    from . import _numba_rnea
-
+    k = _kernels()
     mf, mi, g = flat(robot)
     B, nv = q.shape[0], robot.nv
     q, v, tau = _c(q), _c(v), _c(tau)
@@ -160,8 +159,7 @@ def forward_dynamics(
             Dc, okc = D[: e - i], ok[: e - i]
             Dc.fill(0.0)  # mass_matrix_chunk's out= contract: zeroed
             fastpath.mass_matrix_chunk(robot, q[i:e], numba=True, out=Dc)
-            _numba_rnea.forward_dynamics_batch(q[i:e], v[i:e], tau[i:e], Dc, mf, mi, g,
-                                               out[i:e], okc)  # fmt: skip
+            k.forward_dynamics_batch(q[i:e], v[i:e], tau[i:e], Dc, mf, mi, g, out[i:e], okc)
             if not okc.all():
                 bad.append(i)
 
@@ -172,8 +170,6 @@ def forward_dynamics(
 def tree_cholesky_solve(robot: Robot, D: Array, X: Array) -> tuple[Array, bool]:
     """``(D⁻¹ X, ok)`` for D (B, nv, nv) of ``robot``'s tree sparsity, X (B, nv), by the
     tree Cholesky (D is copied, not changed); ``ok`` False if some D is not SPD."""
-    from . import _numba_rnea
-
     _, mi, _ = flat(robot)
     nv = robot.nv
     o = 5 + 2 * (mi[2])
@@ -182,7 +178,7 @@ def tree_cholesky_solve(robot: Robot, D: Array, X: Array) -> tuple[Array, bool]:
     Dw = np.array(D, dtype=np.float64, order="C", copy=True)
     Xw = np.array(X, dtype=np.float64, order="C", copy=True)
     ok = np.empty(D.shape[0], dtype=np.int64)
-    _numba_rnea.tree_cholesky_solve_batch(Dw, Xw, _c(ncs), _c_int(colsup), ok)
+    _kernels().tree_cholesky_solve_batch(Dw, Xw, _c_int(ncs), _c_int(colsup), ok)
     return Xw, bool(ok.all())
 
 

@@ -105,3 +105,29 @@ def test_not_positive_definite_is_reported() -> None:
     ok = np.empty(3, dtype=np.int64)
     tree_cholesky_solve_batch(D, np.ones((3, 5)), ncs, colsup, ok)
     assert ok.tolist() == [1, 0, 0]
+
+
+@pytest.mark.engines
+@pytest.mark.parametrize("name", ["panda", "talos"])
+def test_robot_mass_matrices(name: str) -> None:
+    """``rnea_path.tree_cholesky_solve`` on D of a real tree (talos: a floating base, two
+    legs, two arms, a head) equals ``np.linalg.solve``."""
+    import mtr_dyn
+    from mtr_dyn import dynamics as dyn
+    from mtr_dyn import rnea_path
+    from mtr_dyn.io.registry import robot_record
+
+    rec = robot_record(name)
+    robot = mtr_dyn.load_urdf(rec.urdf_path, rec.free_flyer)
+    rng = np.random.default_rng(4)
+    q = np.zeros((5, robot.nq))
+    q[:, robot.base_nq :] = rng.uniform(-np.pi, np.pi, (5, robot.n_joints))
+    if robot.floating_base:
+        q[:, 6] = 1.0
+    D = dyn.mass_matrix(robot, q)
+    X = rng.normal(size=(5, robot.nv))
+    x, ok = rnea_path.tree_cholesky_solve(robot, D, X)
+    assert ok
+    for i in range(5):
+        tol = FACTOR_RTOL_PER_DOF_COND * robot.nv * float(np.linalg.cond(D[i]))
+        assert rel_err(x[i], np.linalg.solve(D[i], X[i])) <= tol
