@@ -379,34 +379,3 @@ def tree_cholesky_solve_batch(D, X, ncs, colsup, ok):
         ok[s] = 1 if good else 0
         if good:
             _solve_packed(P, ncs, colsup, X[s])
-
-
-@njit(cache=True, nogil=True, fastmath=_FAST)
-def forward_dynamics_batch(q, v, tau, D, mf, mi, gravity, out, ok):
-    """``out[s] = D[s]⁻¹ (τ_s − C q̇ − g)`` (B, nv): the bias by Newton-Euler, then the
-    tree Cholesky of ``D[s]`` (given, only read). ``ok[s] = 0`` where D[s] is not
-    positive definite (``out[s]`` is then unset).
-
-    One state at a time: a variant that factored 8 states side by side (lanes
-    innermost, to vectorise the short ancestor loops) measured slower (talos 1.7 against
-    1.4 µs, a 60-joint chain 22 against 11 µs per state: its factors leave the cache)."""
-    fl, jpar, jrev, jC, jp, jPa, jaxis, mass, com_local, inertia, arm, ncs, colsup = _unpack(mf, mi)
-    nb, nv = com_local.shape[0], arm.shape[0]
-    R, rr, zz, w, wd, al, f, n = _work(nb)
-    zero = np.zeros(nv)
-    P = np.zeros((nv, colsup.shape[1]))
-    for s in range(q.shape[0]):
-        x = out[s]
-        _rnea_state(
-            q[s], v[s], zero, True, False, gravity,
-            fl, jpar, jrev, jC, jp, jPa, jaxis, mass, com_local, inertia, arm,
-            R, rr, zz, w, wd, al, f, n, x,
-        )  # fmt: skip
-        ts = tau[s]
-        for k in range(nv):
-            x[k] = ts[k] - x[k]
-        _pack(D[s], ncs, colsup, P)
-        good = _factor_packed(P, ncs, colsup)
-        ok[s] = 1 if good else 0
-        if good:
-            _solve_packed(P, ncs, colsup, x)

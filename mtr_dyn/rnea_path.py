@@ -3,10 +3,10 @@
 * ``τ = D q̈ + C q̇ + g`` (and its parts) by the lecture's recursive Newton-Euler,
   O(n) per state (:mod:`mtr_dyn._numba_rnea`); :func:`mtr_dyn.fastpath.bias_chunk`
   and :func:`mtr_dyn.newton_euler.newton_euler` call :func:`bias`.
-* ``q̈ = D⁻¹ (τ − C q̇ − g)``: D from the mass-matrix kernel that
-  :func:`mtr_dyn.fastpath.mass_matrix_chunk` dispatches to, then, in one compiled
-  loop, the bias by Newton-Euler and Featherstone's tree Cholesky ``D = Lᵀ L`` with
-  its two triangular solves (``Σ depth²`` per state instead of ``n³/3``, no general
+* ``q̈ = D⁻¹ (τ − C q̇ − g)``: per chunk of states, D from the mass-matrix kernel
+  that :func:`mtr_dyn.fastpath.mass_matrix_chunk` dispatches to, the bias by
+  Newton-Euler, then Featherstone's tree Cholesky ``D = Lᵀ L`` with its two
+  triangular solves (``Σ depth² / 2`` per state instead of ``n³/6``, no general
   solve; :func:`mtr_dyn._numba_rnea.tree_ltl`).
 
 Only for robots the kernels handle (1-dof joints, optional floating base) and only
@@ -142,11 +142,20 @@ def forward_dynamics(
 ) -> tuple[Array, bool]:
     """``(q̈, ok)``: ``q̈ = D⁻¹ (τ − C q̇ − g)`` (B, nv) [rad/s², m/s²] for validated
     batches; ``ok`` False when some D is not positive definite or a value is not
-    finite (the caller then reruns its reference path for the error it names)."""
+    finite (the caller then reruns its reference path for the error it names).
+
+    Per chunk of states (D stays in cache): D by the kernel ``fastpath`` dispatches to,
+    ``τ − C q̇ − g`` by the Newton-Euler kernel, then the tree Cholesky solve in place.
+    Two compiled calls rather than one fused loop: the fused loop compiled the
+    Newton-Euler recursion a second time (6.4 s more on a cold cache, loaded 2-core
+    machine) and gave the same bits at the same speed (panda 8.25 against 8.17 µs,
+    talos 26.8 against 25.8 µs per state, interleaved)."""
     k = _kernels()
     mf, mi, g = flat(robot)
     B, nv = q.shape[0], robot.nv
     q, v, tau = _c(q), _c(v), _c(tau)
+    ncs, colsup = _columns(mi, nv)
+    zero = _zero_row(nv)
     out = np.empty((B, nv))
     step = max(FD_CHUNK_MIN, FD_CHUNK_BYTES // (8 * nv * nv))
     bad = []
@@ -156,10 +165,12 @@ def forward_dynamics(
         ok = np.empty(D.shape[0], dtype=np.int64)
         for i in range(s.start, s.stop, step):
             e = min(i + step, s.stop)
-            Dc, okc = D[: e - i], ok[: e - i]
+            Dc, okc, x = D[: e - i], ok[: e - i], out[i:e]
             Dc.fill(0.0)  # mass_matrix_chunk's out= contract: zeroed
             fastpath.mass_matrix_chunk(robot, q[i:e], numba=True, out=Dc)
-            k.forward_dynamics_batch(q[i:e], v[i:e], tau[i:e], Dc, mf, mi, g, out[i:e], okc)
+            k.rnea_batch(q[i:e], v[i:e], zero, True, False, g, mf, mi, x)
+            np.subtract(tau[i:e], x, out=x)
+            k.tree_cholesky_solve_batch(Dc, x, ncs, colsup, okc)
             if not okc.all():
                 bad.append(i)
 
@@ -167,23 +178,22 @@ def forward_dynamics(
     return out, not bad and bool(np.isfinite(out).all())
 
 
+def _columns(mi: NDArray[np.int64], nv: int) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """``(ncs, colsup)`` of the flat model: each column's ancestor columns (contiguous
+    views of ``mi``)."""
+    o, smax = 5 + 2 * int(mi[2]), int(mi[4])
+    return mi[o : o + nv], mi[o + nv : o + nv + nv * smax].reshape(nv, smax)
+
+
 def tree_cholesky_solve(robot: Robot, D: Array, X: Array) -> tuple[Array, bool]:
     """``(D⁻¹ X, ok)`` for D (B, nv, nv) of ``robot``'s tree sparsity, X (B, nv), by the
-    tree Cholesky (D is copied, not changed); ``ok`` False if some D is not SPD."""
+    tree Cholesky (D is only read); ``ok`` False if some D is not positive definite."""
     _, mi, _ = flat(robot)
-    nv = robot.nv
-    o = 5 + 2 * (mi[2])
-    ncs = mi[o : o + nv]
-    colsup = mi[o + nv : o + nv + nv * mi[4]].reshape(nv, mi[4])
-    Dw = np.array(D, dtype=np.float64, order="C", copy=True)
+    ncs, colsup = _columns(mi, robot.nv)
     Xw = np.array(X, dtype=np.float64, order="C", copy=True)
     ok = np.empty(D.shape[0], dtype=np.int64)
-    _kernels().tree_cholesky_solve_batch(Dw, Xw, _c_int(ncs), _c_int(colsup), ok)
+    _kernels().tree_cholesky_solve_batch(_c(D), Xw, ncs, colsup, ok)
     return Xw, bool(ok.all())
-
-
-def _c_int(x: NDArray[np.int64]) -> NDArray[np.int64]:
-    return np.ascontiguousarray(x, dtype=np.int64)
 
 
 def forward_dynamics_or_none(robot: Robot, q: Array, v: Array, tau: Array) -> Array | None:
