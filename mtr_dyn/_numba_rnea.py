@@ -118,13 +118,12 @@ def _rnea_state(
             t2 = jp[j, 2] + qj * jPa[j, 2]
         Rp = R[pb]
         Rc = R[cb]
-        for r_ in range(3):
-            x0, x1, x2 = Rp[r_, 0], Rp[r_, 1], Rp[r_, 2]
-            for c in range(3):
-                a0 = Cj[0, 0, c] + sq * Cj[1, 0, c] + vq * Cj[2, 0, c]
-                a1 = Cj[0, 1, c] + sq * Cj[1, 1, c] + vq * Cj[2, 1, c]
-                a2 = Cj[0, 2, c] + sq * Cj[1, 2, c] + vq * Cj[2, 2, c]
-                Rc[r_, c] = x0 * a0 + x1 * a1 + x2 * a2
+        for c in range(3):  # column c of A, then column c of R_c = R_p A
+            a0 = Cj[0, 0, c] + sq * Cj[1, 0, c] + vq * Cj[2, 0, c]
+            a1 = Cj[0, 1, c] + sq * Cj[1, 1, c] + vq * Cj[2, 1, c]
+            a2 = Cj[0, 2, c] + sq * Cj[1, 2, c] + vq * Cj[2, 2, c]
+            for r_ in range(3):
+                Rc[r_, c] = Rp[r_, 0] * a0 + Rp[r_, 1] * a1 + Rp[r_, 2] * a2
         r0 = Rp[0, 0] * t0 + Rp[0, 1] * t1 + Rp[0, 2] * t2  # r = p_c − p_p = R_p t
         r1 = Rp[1, 0] * t0 + Rp[1, 1] * t1 + Rp[1, 2] * t2
         r2 = Rp[2, 0] * t0 + Rp[2, 1] * t1 + Rp[2, 2] * t2
