@@ -72,16 +72,23 @@ Units: SI (kg, m, s, rad, N, N m).
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
 from . import fastpath
+from .batch_threads import run_over_states, thread_count
+from .christoffel_terms import (  # noqa: F401  (re-exported: the tests' reference D)
+    _coriolis_from,
+    _hamel,
+    _has_hamel,
+    _mass_matrix_derivatives,
+    _mass_matrix_from_columns,
+    body_columns,
+)
 from .errors import SingularMassMatrixError
-from .kinematics import Kinematics, forward_kinematics_batch
+from .kinematics import forward_kinematics_batch
 from .model import Robot
-from .rotations import cross, skew
 from .spd_solve import spd_solve
 from .state import configuration, finite_result, matching, result
 
@@ -90,136 +97,6 @@ Array = NDArray[np.float64]
 # Chunk size target for the (B, n, n, n) derivative tensors: keeps peak memory
 # bounded whatever B is.
 _CHUNK_BYTES = 64 * 1024 * 1024
-
-
-@dataclass(frozen=True)
-class BodyColumns:
-    """Jacobian columns of one body's centre of mass, restricted to its support.
-
-    Attributes:
-        cols: (n_b,) indices into v of the columns that can be nonzero.
-        axes: (B, n_b, 3) world axis of each column (base columns: ``R e_a``).
-        revolute: (n_b,) True where the column rotates (revolute joints, base ω, balls).
-        is_joint: (n_b,) True for joint columns (False for base columns).
-        joint: (n_b,) the joint of each column (-1 for base columns).
-        ball: (n_b,) True for the columns of ball joints.
-        Jv: (B, n_b, 3) linear columns at the com (m/s per unit rate), world frame.
-        Jw: (B, n_b, 3) angular columns (rad/s per unit rate), world frame.
-        inertia_world: (B, 3, 3) ``R I Rᵀ`` about the com.
-        mass: body mass (kg).
-    """
-
-    cols: Array
-    axes: Array
-    revolute: Array
-    is_joint: Array
-    joint: Array
-    ball: Array
-    Jv: Array
-    Jw: Array
-    inertia_world: Array
-    mass: float
-
-
-def body_columns(robot: Robot, kin: Kinematics) -> list[BodyColumns]:
-    """The com Jacobian columns of every body (lecture: ``J_vci``, ``J_ωi``)."""
-    out = []
-    B = kin.R.shape[0]
-    off = robot.base_nv
-    dof_joint = robot.dof_joint()
-    for b, body in enumerate(robot.bodies):
-        support = robot.support_dofs(b)
-        c = kin.com[:, b]
-        n_b = off + len(support)
-        axes = np.zeros((B, n_b, 3))
-        Jv = np.zeros((B, n_b, 3))
-        Jw = np.zeros((B, n_b, 3))
-        revolute = np.zeros(n_b, dtype=bool)
-        is_joint = np.zeros(n_b, dtype=bool)
-        joint = np.full(n_b, -1, dtype=int)
-        ball = np.zeros(n_b, dtype=bool)
-        cols = np.zeros(n_b, dtype=int)
-        if robot.floating_base:
-            R0 = kin.R[:, 0]
-            axes[:, 0:3] = np.swapaxes(R0, 1, 2)  # column a is R e_a
-            axes[:, 3:6] = axes[:, 0:3]
-            Jv[:, 0:3] = axes[:, 0:3]
-            Jv[:, 3:6] = cross(axes[:, 3:6], (c - kin.p[:, 0])[:, None, :])
-            Jw[:, 3:6] = axes[:, 3:6]
-            revolute[3:6] = True
-            cols[:6] = np.arange(6)
-        for n, col in enumerate(support, start=off):
-            d = col - off  # the column among the joint dofs
-            z = kin.z[:, d]
-            axes[:, n] = z
-            cols[n] = col
-            is_joint[n] = True
-            joint[n] = dof_joint[d]
-            ball[n] = robot.joints[joint[n]].is_ball
-            if robot.joints[joint[n]].is_revolute:
-                revolute[n] = True
-                Jv[:, n] = cross(z, c - kin.o[:, d])
-                Jw[:, n] = z
-            else:
-                Jv[:, n] = z
-        R = kin.R[:, b]
-        Iw = R @ body.inertia @ np.swapaxes(R, 1, 2)
-        out.append(
-            BodyColumns(cols, axes, revolute, is_joint, joint, ball, Jv, Jw, Iw, body.mass)
-        )
-    return out
-
-
-def _mass_matrix_from_columns(robot: Robot, columns: list[BodyColumns], B: int) -> Array:
-    D = np.zeros((B, robot.nv, robot.nv))
-    for bc in columns:
-        if bc.cols.size == 0:
-            continue
-        blk = bc.mass * np.einsum("bic,bjc->bij", bc.Jv, bc.Jv)
-        IJw = np.einsum("bcd,bjd->bcj", bc.inertia_world, bc.Jw)
-        blk += np.einsum("bic,bcj->bij", bc.Jw, IJw)
-        D[:, bc.cols[:, None], bc.cols[None, :]] += blk
-    idx = np.arange(robot.nv)
-    D[:, idx, idx] += robot.armature
-    return D
-
-
-def _mass_matrix_derivatives(robot: Robot, columns: list[BodyColumns], B: int) -> Array:
-    """``dD[b, k] = ∂D/∂q_k`` (B, nv, nv, nv), exact; zero along base directions."""
-    n = robot.nv
-    dD = np.zeros((B, n, n, n))
-    for bc in columns:
-        nb = bc.cols.size
-        if nb == 0 or not np.any(bc.is_joint):
-            continue
-        order = np.arange(nb)
-        # X[:, a, c] = axis_a × Jv_c, Y[:, a, c] = axis_a × Jw_c   (B, nb, nb, 3)
-        X = cross(bc.axes[:, :, None, :], bc.Jv[:, None, :, :])
-        Y = cross(bc.axes[:, :, None, :], bc.Jw[:, None, :, :])
-        kk = np.nonzero(bc.is_joint)[0]  # derivative directions: joint columns only
-        # Columns of one ball joint all turn with each other (module docstring).
-        same_ball = bc.ball[kk][:, None] & (bc.joint[kk][:, None] == bc.joint[None, :])
-        k_le_i = ((order[kk][:, None] <= order[None, :]) | same_ball) & bc.revolute[kk][:, None]
-        i_lt_k = (order[None, :] < order[kk][:, None]) & bc.revolute[None, :] & ~same_ball
-        # dJv[:, k, i] = z_k × Jv_i (k revolute, k ≤ i or same ball)
-        #              + z_i × Jv_k (i revolute, i < k, not the same ball)
-        dJv = (
-            k_le_i[None, :, :, None] * X[:, kk, :, :]
-            + i_lt_k[None, :, :, None] * np.swapaxes(X, 1, 2)[:, kk, :, :]
-        )
-        dJw = k_le_i[None, :, :, None] * Y[:, kk, :, :]
-        Iw = bc.inertia_world
-        # ∂𝓘/∂q_k = [z_k]× 𝓘 − 𝓘 [z_k]× for revolute k.
-        Zk = skew(bc.axes[:, kk, :]) * bc.revolute[kk][None, :, None, None]
-        dIw = Zk @ Iw[:, None] - Iw[:, None] @ Zk
-        t = bc.mass * np.einsum("bkic,bjc->bkij", dJv, bc.Jv)
-        IJw = np.einsum("bcd,bjd->bcj", Iw, bc.Jw)  # (B, 3, nb)
-        t += np.einsum("bkic,bcj->bkij", dJw, IJw)
-        t = t + np.swapaxes(t, 2, 3)
-        t += np.einsum("bic,bkcd,bjd->bkij", bc.Jw, dIw, bc.Jw)
-        cols = bc.cols
-        dD[:, cols[kk][:, None, None], cols[None, :, None], cols[None, None, :]] += t
-    return dD
 
 
 def _chunks(B: int, per_state_bytes: int) -> Iterator[slice]:
@@ -232,64 +109,44 @@ def _chunks(B: int, per_state_bytes: int) -> Iterator[slice]:
         yield slice(start, min(B, start + step))
 
 
-def _has_hamel(robot: Robot) -> bool:
-    """True when some velocity is a quasi-velocity (floating base or a ball joint)."""
-    return robot.floating_base or robot.has_ball
-
-
-def _hamel(robot: Robot, D: Array, v: Array) -> Array:
-    """``H`` (B, nv, nv): the Boltzmann-Hamel correction (module docstring).
-
-    Base block ``H(p_b)`` with ``p_b = (D v)[:6]``; each ball joint's block
-    ``[p_ball]×`` with ``p_ball = (D v)`` at its three rows.
-    """
-    H = np.zeros((v.shape[0], robot.nv, robot.nv))
-    if robot.floating_base:
-        p = np.einsum("bij,bj->bi", D[:, :6, :], v)
-        Pl, Pa = skew(p[:, :3]), skew(p[:, 3:6])
-        H[:, 0:3, 3:6] = Pl
-        H[:, 3:6, 0:3] = Pl
-        H[:, 3:6, 3:6] = Pa
-    for j, joint in enumerate(robot.joints):
-        if joint.is_ball:
-            s = robot.v_index(j)
-            p = np.einsum("bij,bj->bi", D[:, s : s + 3, :], v)
-            H[:, s : s + 3, s : s + 3] = skew(p)
-    return H
-
-
-def _coriolis_from(dD: Array, v: Array) -> Array:
-    """``C_kj = ½ (Σ_i v_i ∂_i d_kj + Σ_i v_i ∂_j d_ki − Σ_i v_i ∂_k d_ij)``."""
-    Ddot = np.einsum("bikj,bi->bkj", dD, v)
-    A = np.einsum("bjki,bi->bkj", dD, v)
-    T = np.einsum("bkij,bi->bkj", dD, v)
-    return 0.5 * (Ddot + A - T)
-
-
-def _fast_map(robot: Robot, qb: Array, fn: Callable[[slice], Array], width: int) -> Array:
+def _fast_map(
+    robot: Robot, qb: Array, fn: Callable[[slice], Array], width: int, threads: object = None
+) -> Array:
     """``fn`` over chunks of :func:`fastpath.chunk_size` states, written into one
     preallocated output (B, width) (peak memory: the output plus one chunk's work
-    arrays). B = 0 gives (0, width) without calling ``fn`` (the numpy chunks
-    reshape with -1, which an empty chunk cannot do)."""
+    arrays per thread), the batch split over ``threads`` (:mod:`mtr_dyn.batch_threads`).
+    B = 0 gives (0, width) without calling ``fn`` (the numpy chunks reshape with -1,
+    which an empty chunk cannot do)."""
     B, step = qb.shape[0], fastpath.chunk_size(robot)
     if B == 0:
         return np.zeros((0, width))
-    first = fn(slice(0, min(B, step)))
-    if B <= step:
-        return first
-    out = np.empty((B,) + first.shape[1:], dtype=first.dtype)
-    out[:step] = first
-    for i in range(step, B, step):
-        out[i : min(B, i + step)] = fn(slice(i, min(B, i + step)))
+    if B <= step and thread_count(threads) == 1:
+        return fn(slice(0, B))
+    out = np.empty((B, width))
+
+    def part(s: slice) -> None:
+        for i in range(s.start, s.stop, step):
+            stop = min(s.stop, i + step)
+            out[i:stop] = fn(slice(i, stop))
+
+    run_over_states(part, B, threads)
     return out
 
 
-def _mass_matrix_batch(robot: Robot, qb: Array) -> Array:
+def _mass_matrix_batch(robot: Robot, qb: Array, threads: object = None) -> Array:
     B, step = qb.shape[0], fastpath.chunk_size(robot)
     # Chunks write straight into one output: peak memory is D plus one chunk's work.
     out = np.zeros((B, robot.nv, robot.nv))
-    for i in range(0, B, step):
-        fastpath.mass_matrix_chunk(robot, qb[i : i + step], out=out[i : i + step])
+
+    def part(s: slice) -> None:
+        for i in range(s.start, s.stop, step):
+            stop = min(s.stop, i + step)
+            fastpath.mass_matrix_chunk(robot, qb[i:stop], out=out[i:stop])
+
+    if thread_count(threads) == 1:
+        part(slice(0, B))
+    else:
+        run_over_states(part, B, threads)
     return out
 
 
@@ -302,25 +159,38 @@ def _derivatives_batch(robot: Robot, qb: Array) -> Array:
 
 
 def _bias_batch(
-    robot: Robot, qb: Array, vb: Array, ab: Array | None = None, *, gravity: bool = True
+    robot: Robot,
+    qb: Array,
+    vb: Array,
+    ab: Array | None = None,
+    *,
+    gravity: bool = True,
+    threads: object = None,
 ) -> Array:
     def chunk(s: slice) -> Array:
         return fastpath.bias_chunk(
             robot, qb[s], vb[s], None if ab is None else ab[s], gravity=gravity
         )
 
-    return _fast_map(robot, qb, chunk, robot.nv)
+    return _fast_map(robot, qb, chunk, robot.nv, threads)
 
 
 # ---------------------------------------------------------------- public API --
-def mass_matrix(robot: Robot, q: object) -> Array:
+def mass_matrix(robot: Robot, q: object, *, threads: int | None = None) -> Array:
     """Joint-space inertia ``D(q)`` (nv, nv) [kg m², kg], or (B, nv, nv).
 
-    ``D = Σ m_i J_vciᵀ J_vci + J_ωiᵀ R_i I_i R_iᵀ J_ωi + diag(armature)``, summed as
-    stacked link Jacobians ``Uᵀ (M U)`` per branch (:mod:`mtr_dyn.fastpath`).
+    ``D = Σ m_i J_vciᵀ J_vci + J_ωiᵀ R_i I_i R_iᵀ J_ωi + diag(armature)``, evaluated by
+    composite bodies (:mod:`mtr_dyn.composite_inertia`): the sum over bodies summed
+    over subtrees first, ``D_ij = M J_v,i(c)ᵀ J_v,j(c) + J_ω,iᵀ 𝓘^c J_ω,j`` with
+    (M, c, 𝓘^c) the mass, world com and rotational inertia about it of the subtree
+    beyond the deeper of the two joints; O(n²) per state on a chain. The literal
+    sum term by term stays the reference (``fastpath.mass_matrix_chunk(...,
+    literal=True)``).
+    ``threads``: split a batch over this many threads (0: every core; None or 1: the
+    calling thread); the results are bit-identical for every value.
     """
     qb, single = configuration(robot, q)
-    return result(_mass_matrix_batch(robot, qb), single, "mass_matrix", robot, q=qb)
+    return result(_mass_matrix_batch(robot, qb, threads), single, "mass_matrix", robot, q=qb)
 
 
 def mass_matrix_derivatives(robot: Robot, q: object) -> Array:
@@ -381,14 +251,19 @@ def mass_matrix_rate(robot: Robot, q: object, qd: object) -> Array:
     return result(Ddot, single, "mass_matrix_rate", robot, q=qb, qd=vb)
 
 
-def gravity_vector(robot: Robot, q: object) -> Array:
-    """``g(q) = ∂P/∂q = −Σ_i m_i J_vciᵀ g`` (nv,) [N, N m]; base rows in the base frame."""
+def gravity_vector(robot: Robot, q: object, *, threads: int | None = None) -> Array:
+    """``g(q) = ∂P/∂q = −Σ_i m_i J_vciᵀ g`` (nv,) [N, N m]; base rows in the base frame.
+    ``threads``: split a batch over this many threads (0: every core; None or 1: the
+    calling thread); the results are bit-identical for every value.
+    """
     qb, single = configuration(robot, q)
-    g = _fast_map(robot, qb, lambda s: fastpath.gravity_chunk(robot, qb[s]), robot.nv)
+    g = _fast_map(robot, qb, lambda s: fastpath.gravity_chunk(robot, qb[s]), robot.nv, threads)
     return result(g, single, "gravity_vector", robot, q=qb)
 
 
-def coriolis_forces(robot: Robot, q: object, qd: object) -> Array:
+def coriolis_forces(
+    robot: Robot, q: object, qd: object, *, threads: int | None = None
+) -> Array:
     """``C(q, q̇) q̇`` (nv,) [N, N m]: Coriolis and centrifugal forces only.
 
     Evaluated without the (nv, nv, nv) tensor as ``Ḋ q̇ − ½ ∂(q̇ᵀ D q̇)/∂q``, the
@@ -397,27 +272,34 @@ def coriolis_forces(robot: Robot, q: object, qd: object) -> Array:
     """
     qb, single = configuration(robot, q)
     vb = matching(robot, qd, qb.shape[0], "qd")
-    c = _bias_batch(robot, qb, vb, gravity=False)
+    c = _bias_batch(robot, qb, vb, gravity=False, threads=threads)
     return result(c, single, "coriolis_forces", robot, q=qb, qd=vb)
 
 
-def bias_forces(robot: Robot, q: object, qd: object) -> Array:
-    """``C(q, q̇) q̇ + g(q)`` (nv,) [N, N m] (Pinocchio's ``nonLinearEffects``)."""
+def bias_forces(robot: Robot, q: object, qd: object, *, threads: int | None = None) -> Array:
+    """``C(q, q̇) q̇ + g(q)`` (nv,) [N, N m] (Pinocchio's ``nonLinearEffects``).
+    ``threads``: split a batch over this many threads (0: every core; None or 1: the
+    calling thread); the results are bit-identical for every value.
+    """
     qb, single = configuration(robot, q)
     vb = matching(robot, qd, qb.shape[0], "qd")
-    b = _bias_batch(robot, qb, vb)
+    b = _bias_batch(robot, qb, vb, threads=threads)
     return result(b, single, "bias_forces", robot, q=qb, qd=vb)
 
 
-def inverse_dynamics(robot: Robot, q: object, qd: object, qdd: object) -> Array:
+def inverse_dynamics(
+    robot: Robot, q: object, qd: object, qdd: object, *, threads: int | None = None
+) -> Array:
     """``τ = D q̈ + C q̇ + g`` (nv,) [N, N m], Euler-Lagrange form.
 
     ``D q̈`` is ``Σ J_bᵀ M_b (J_b q̈)`` (the same link Jacobians as D, without forming D).
+    ``threads``: split a batch over this many threads (0: every core; None or 1: the
+    calling thread); the results are bit-identical for every value.
     """
     qb, single = configuration(robot, q)
     vb = matching(robot, qd, qb.shape[0], "qd")
     ab = matching(robot, qdd, qb.shape[0], "qdd")
-    tau = _bias_batch(robot, qb, vb, ab)
+    tau = _bias_batch(robot, qb, vb, ab, threads=threads)
     return result(tau, single, "inverse_dynamics", robot, q=qb, qd=vb, qdd=ab)
 
 
@@ -455,21 +337,27 @@ def _positive_definite(D: Array) -> bool:
     return True
 
 
-def forward_dynamics(robot: Robot, q: object, qd: object, tau: object) -> Array:
+def forward_dynamics(
+    robot: Robot, q: object, qd: object, tau: object, *, threads: int | None = None
+) -> Array:
     """``q̈ = D⁻¹ (τ − C q̇ − g)`` by Cholesky of D (nv,) [rad/s², m/s²].
 
     Raises:
         SingularMassMatrixError: (a StateError and a numpy LinAlgError) when D is not
             positive definite, e.g. a massless moving body; the message names the
             dofs that move nothing and the massless bodies.
+
+    ``threads``: D and ``C q̇ + g`` split over threads as in :func:`mass_matrix`.
     """
     qb, single = configuration(robot, q)
     vb = matching(robot, qd, qb.shape[0], "qd")
     tb = matching(robot, tau, qb.shape[0], "tau")
-    D = _mass_matrix_batch(robot, qb)
+    D = _mass_matrix_batch(robot, qb, threads)
     inputs = {"q": qb, "qd": vb, "tau": tb}
     finite_result(D, "forward_dynamics", robot, single, **inputs)
-    b = finite_result(_bias_batch(robot, qb, vb), "forward_dynamics", robot, single, **inputs)
+    b = finite_result(
+        _bias_batch(robot, qb, vb, threads=threads), "forward_dynamics", robot, single, **inputs
+    )
     try:
         qdd = spd_solve(D, (tb - b)[..., None])[..., 0]
     except np.linalg.LinAlgError:
@@ -477,11 +365,12 @@ def forward_dynamics(robot: Robot, q: object, qd: object, tau: object) -> Array:
     return result(qdd, single, "forward_dynamics", robot, **inputs)
 
 
-def kinetic_energy(robot: Robot, q: object, qd: object) -> Array:
-    """``K = ½ q̇ᵀ D(q) q̇`` (J), armature (rotor energy) included."""
+def kinetic_energy(robot: Robot, q: object, qd: object, *, threads: int | None = None) -> Array:
+    """``K = ½ q̇ᵀ D(q) q̇`` (J), armature (rotor energy) included (``threads``: D split
+    over threads as in :func:`mass_matrix`)."""
     qb, single = configuration(robot, q)
     vb = matching(robot, qd, qb.shape[0], "qd")
-    D = _mass_matrix_batch(robot, qb)
+    D = _mass_matrix_batch(robot, qb, threads)
     K = 0.5 * np.einsum("bi,bij,bj->b", vb, D, vb)
     return result(K, single, "kinetic_energy", robot, q=qb, qd=vb)
 

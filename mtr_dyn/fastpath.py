@@ -315,14 +315,28 @@ def _nb_bias(robot: Robot, q: Array, v: Array | None, a: Array | None, gravity: 
 
 
 def mass_matrix_chunk(
-    robot: Robot, q: Array, *, numba: bool | None = None, out: Array | None = None
+    robot: Robot,
+    q: Array,
+    *,
+    numba: bool | None = None,
+    out: Array | None = None,
+    literal: bool = False,
 ) -> Array:
     """``D(q)`` (B, nv, nv) for a validated chunk (armature on the diagonal).
 
+    By composite bodies (:mod:`mtr_dyn.composite_inertia`: the lecture's sum over
+    bodies summed over subtrees first, O(n²) per state on a chain); ``literal=True``
+    gives the reference, the lecture's sum ``Σ_b J_bᵀ M_b J_b`` term by term (O(n³)).
     ``numba``: None picks the kernels when available (see the module docstring),
     False forces numpy, True forces the kernels. ``out``: a zeroed, C-contiguous
     (B, nv, nv) array to write into (saves a copy per chunk of a large batch).
     """
+    if not literal:
+        from . import composite_inertia as ci
+
+        if _kernel_path(robot, numba):
+            return ci.compiled_batch(robot, q, out)
+        return ci.numpy_chunk(robot, q, out)
     if _kernel_path(robot, numba):
         return _nb_mass_matrix(robot, q, out)
     pl = plan(robot)

@@ -65,8 +65,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from .christoffel_terms import BodyColumns
 from .dynamics import (
-    BodyColumns,
     _chunks,
     _coriolis_from,
     _hamel,

@@ -1,15 +1,15 @@
-"""D by composite inertias equals the lecture's literal sum over bodies (issue 15).
+"""D by composite bodies equals the lecture's literal sum over bodies (issue 15).
 
-``mass_matrix_composite`` (``D_ij = S_iᵀ I^c_βj S_j``, the sum exchanged over subtrees)
-on random trees against the numpy path of ``mass_matrix`` (the literal
-``Σ_b m J_vᵀ J_v + J_ωᵀ R I Rᵀ J_ω`` by stacked link Jacobians), both of its own
-paths (numpy and compiled).
+``mass_matrix_composite`` (``D_ij = M J_v,i(c)ᵀ J_v,j(c) + J_ω,iᵀ 𝓘^c J_ω,j`` for the
+subtree beyond the deeper joint: the sum exchanged over subtrees, the default of
+``mass_matrix``) on random trees against the literal ``Σ_b m J_vᵀ J_v + J_ωᵀ R I Rᵀ J_ω``
+(``fastpath.mass_matrix_chunk(..., literal=True)``, numpy: stacked link Jacobians),
+both of its own paths (numpy and compiled).
 
-Not the default of ``mass_matrix``: its inertias are taken about the world origin,
-so an entry that is small next to ``m |c|²`` (|c| the com's distance from the
-origin) loses digits to cancellation. Measured: the PUMA 560's d66 = I6_zz = 4e-5
-kg m² comes out 4e-14 relative off (the literal sum: within 16 eps), though
-norm-wise the two agree to 1e-16.
+Entry-wise accuracy: the composites are combined about their own coms (parallel
+axes), so no term of size ``m |c|²`` (|c| the distance from the world origin) enters;
+the PUMA 560's d66 = I6_zz is held to 16 eps in tests/test_dynamics_closed_forms.py
+(with inertias about the world origin it came out 4e-14 relative off).
 """
 
 from __future__ import annotations
@@ -30,7 +30,7 @@ MIN_MASS, MAX_MASS = 1e-3, 1e3
 
 
 def _literal(robot, q) -> np.ndarray:
-    return fastpath.mass_matrix_chunk(robot, q[None], numba=False)[0]
+    return fastpath.mass_matrix_chunk(robot, q[None], numba=False, literal=True)[0]
 
 
 @given(
@@ -60,6 +60,22 @@ def test_composite_equals_the_literal_sum_with_ball_joints(case: tuple) -> None:
     err = rel_err(mass_matrix_composite(robot, q), ref)
     record("D composite inertias vs literal sum (ball joints)", err, tol)
     assert err <= tol
+
+
+def test_a_batch_across_block_boundaries_gives_the_bits_of_single_states() -> None:
+    """The compiled loop works on blocks of states (SIMD lanes) and pads the last one:
+    every state's bits are those of the one-state loop, whatever its lane or block."""
+    if not fastpath.numba_available():
+        pytest.skip("numba not installed")
+    from mtr_dyn import _numba_composite
+
+    robot = ball_tree(1, kinds=("revolute", "prismatic", "revolute"), floating_base=True)
+    B = 2 * _numba_composite.BLOCK + 3
+    qb = mtr_dyn.random_configuration(robot, np.random.default_rng(1), size=B)
+    batch = mass_matrix_composite(robot, qb, numba=True)
+    singles = np.stack([mass_matrix_composite(robot, q, numba=True) for q in qb])
+    np.testing.assert_array_equal(batch, singles)
+    np.testing.assert_array_equal(batch[5:], mass_matrix_composite(robot, qb[5:], numba=True))
 
 
 def test_a_batch_and_bad_input() -> None:
