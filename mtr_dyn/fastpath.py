@@ -8,7 +8,18 @@ the arithmetic is arranged differently:
   revolute for the angular ones), so a link Jacobian column at the com ``c_b`` is
   ``[z_k × (c_b − o_k); z_k]`` (revolute) or ``[z_k; 0]`` (prismatic), and zero
   when k is not in the support of body b.
-* **Groups** (numpy path only; the kernels loop over bodies). Bodies are split
+* **D by composite bodies** (what :func:`mass_matrix_chunk` computes by default).
+  The lecture's sum over bodies summed over subtrees first
+  (:mod:`mtr_dyn.composite_inertia` derives it): ``D_ij = M J_v,i(c)ᵀ J_v,j(c) +
+  J_ω,iᵀ 𝓘^c J_ω,j`` with M, c and 𝓘^c the mass, world com and rotational inertia
+  about it of the subtree beyond the deeper of the two joints, built by one backward
+  pass of parallel-axis combinations: O(n²) per state on a chain, against O(n³) for
+  the sum term by term. Compiled, it runs over blocks of 32 states with the states
+  innermost, so that LLVM vectorises across them (:mod:`mtr_dyn._numba_composite`).
+  ``literal=True`` gives the literal sum (the groups below, or the per-body kernel),
+  kept as the reference.
+* **Groups** (numpy path of the literal D, g and the bias; the kernels loop over
+  bodies). Bodies are split
   into groups; a group keeps the union of its bodies' supports as its columns, so
   its stacked Jacobian ``U`` (6 rows per body, world frame) is dense but for the
   zeros of the support pattern. With ``V = M U`` (``M = diag(m I₃, R I Rᵀ)`` per
@@ -50,8 +61,9 @@ model and cached; the kernels need only :func:`packed` (padded support lists).
 Compiled kernels (optional). When numba imports (extra ``fast``:
 ``pip install -e '.[fast]'``), the chunk functions hand the whole chunk to the
 kernels of :mod:`mtr_dyn._numba_kernels`: the same formulas (columns per body over
-its support, ``D = Σ_b J_bᵀ M_b J_b``, ``C q̇`` from the exact column rates, g and
-``D q̈`` in the same pass) as a compiled loop over states, one thread. Results agree
+its support, the literal ``D = Σ_b J_bᵀ M_b J_b``, ``C q̇`` from the exact column rates,
+g and ``D q̈`` in the same pass) as a compiled loop over states, one thread; D by
+composite bodies is the block loop of :mod:`mtr_dyn._numba_composite`. Results agree
 with the numpy path to round-off (summation order differs; tests/test_fast_paths.py).
 The numpy path is used when numba is missing, when the environment variable
 ``MTR_DYN_NO_NUMBA`` is ``1`` (or ``true``, ``yes``; read at each call), or when
@@ -285,7 +297,14 @@ def _c(x: Array) -> Array:
     return np.ascontiguousarray(x, dtype=np.float64)
 
 
-def _nb_mass_matrix(robot: Robot, q: Array, out: Array | None = None) -> Array:
+def _nb_mass_matrix(
+    robot: Robot, q: Array, out: Array | None = None, literal: bool = False
+) -> Array:
+    """D by the compiled loops: composite bodies, or the literal sum over bodies."""
+    if not literal:
+        from . import composite_inertia
+
+        return composite_inertia.compiled_batch(robot, q, out)
     k, pk = _kernels(), packed(robot)
     if out is None:
         out = np.zeros((q.shape[0], robot.nv, robot.nv))  # the kernel adds into it
@@ -331,14 +350,12 @@ def mass_matrix_chunk(
     False forces numpy, True forces the kernels. ``out``: a zeroed, C-contiguous
     (B, nv, nv) array to write into (saves a copy per chunk of a large batch).
     """
-    if not literal:
-        from . import composite_inertia as ci
-
-        if _kernel_path(robot, numba):
-            return ci.compiled_batch(robot, q, out)
-        return ci.numpy_chunk(robot, q, out)
     if _kernel_path(robot, numba):
-        return _nb_mass_matrix(robot, q, out)
+        return _nb_mass_matrix(robot, q, out, literal)
+    if not literal:
+        from . import composite_inertia
+
+        return composite_inertia.numpy_chunk(robot, q, out)
     pl = plan(robot)
     if out is not None or q.shape[0] > pl.max_states:
         if out is None:
