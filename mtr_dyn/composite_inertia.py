@@ -85,6 +85,8 @@ class _Composites:
         pair_i, pair_j: (P,) every (i, j) with i ≤ j and i on the root path of β_j.
         max_states: states per numpy pass that keep its work arrays (about ten
             (B, P, 3) arrays) within ``numpy_plan._WORK_BYTES_MAX``.
+        kernel_args: the model arguments of the compiled loop, in its order (one
+            lookup per call: at B = 1 each lookup is a visible share of the time).
     """
 
     mass: Array
@@ -93,6 +95,7 @@ class _Composites:
     pair_i: Array
     pair_j: Array
     max_states: int
+    kernel_args: tuple
 
 
 _CACHE: dict[int, tuple[weakref.ref[Robot], _Composites]] = {}
@@ -117,9 +120,15 @@ def composites(robot: Robot) -> _Composites:
         held[p] = total
     i, j = np.nonzero(tree.moves_axis & np.triu(np.ones((robot.nv,) * 2, dtype=bool)))
     work = 8 * (10 * 3 * i.size + 2 * robot.nv**2 + 30 * nb)  # bytes per state
+    pk = fastpath.packed(robot)
+    args = (
+        pk.floating, pk.jpar, pk.jrev, pk.jC, pk.jp, pk.jPa, pk.jaxis, pk.com, pk.inertia,
+        tree.parent, tree.carrier, pk.sup, pk.nsup, pk.col_rev, held, weight, reduced,
+        pk.armature,
+    )  # fmt: skip
     out = _Composites(
         held, weight, reduced, i.astype(np.intp), j.astype(np.intp),
-        max(1, _WORK_BYTES_MAX // work),
+        max(1, _WORK_BYTES_MAX // work), args,
     )  # fmt: skip
     _CACHE[id(robot)] = (weakref.ref(robot), out)
     weakref.finalize(robot, _CACHE.pop, id(robot), None)
@@ -179,14 +188,19 @@ def numpy_chunk(robot: Robot, q: Array, out: Array | None = None) -> Array:
     return out
 
 
+_KERNELS: list = []  # [mtr_dyn._numba_composite] once imported (numba is optional)
+
+
 def compiled_batch(robot: Robot, q: Array, out: Array | None = None) -> Array:
     """``D`` (B, nv, nv) of a validated batch by the compiled loop (1-dof joints only).
 
     ``out``: a zeroed, C-contiguous (B, nv, nv) array to write into.
     """
-    from . import _numba_composite as kernels
+    if not _KERNELS:
+        from . import _numba_composite
 
-    pk, tree, cp = fastpath.packed(robot), _tree(robot), composites(robot)
+        _KERNELS.append(_numba_composite)
+    kernels = _KERNELS[0]
     if out is None:
         # Zeroed: the loop writes only the pairs on one root path (the others are 0).
         out = np.zeros((q.shape[0], robot.nv, robot.nv))
@@ -196,11 +210,7 @@ def compiled_batch(robot: Robot, q: Array, out: Array | None = None) -> Array:
         kernel = kernels.composite_mass_matrix_blocks
     else:
         kernel = kernels.composite_mass_matrix_states
-    kernel(
-        np.ascontiguousarray(q, dtype=float), pk.floating, pk.jpar, pk.jrev, pk.jC,
-        pk.jp, pk.jPa, pk.jaxis, pk.com, pk.inertia, tree.parent, tree.carrier, pk.sup,
-        pk.nsup, pk.col_rev, cp.mass, cp.weight, cp.reduced, pk.armature, out,
-    )  # fmt: skip
+    kernel(np.ascontiguousarray(q, dtype=float), *composites(robot).kernel_args, out)
     return out
 
 

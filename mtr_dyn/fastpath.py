@@ -155,6 +155,18 @@ def _kernels() -> ModuleType | None:
     return _KERNELS[0]
 
 
+_COMPOSITE: list[ModuleType] = []
+
+
+def _composite() -> ModuleType:
+    """:mod:`mtr_dyn.composite_inertia` (imported on first use: it imports this module)."""
+    if not _COMPOSITE:
+        from . import composite_inertia
+
+        _COMPOSITE.append(composite_inertia)
+    return _COMPOSITE[0]
+
+
 def numba_available() -> bool:
     """True when the compiled kernels can be used (numba imports)."""
     return _kernels() is not None
@@ -302,9 +314,7 @@ def _nb_mass_matrix(
 ) -> Array:
     """D by the compiled loops: composite bodies, or the literal sum over bodies."""
     if not literal:
-        from . import composite_inertia
-
-        return composite_inertia.compiled_batch(robot, q, out)
+        return _composite().compiled_batch(robot, q, out)
     k, pk = _kernels(), packed(robot)
     if out is None:
         out = np.zeros((q.shape[0], robot.nv, robot.nv))  # the kernel adds into it
@@ -353,9 +363,7 @@ def mass_matrix_chunk(
     if _kernel_path(robot, numba):
         return _nb_mass_matrix(robot, q, out, literal)
     if not literal:
-        from . import composite_inertia
-
-        return composite_inertia.numpy_chunk(robot, q, out)
+        return _composite().numpy_chunk(robot, q, out)
     pl = plan(robot)
     if out is not None or q.shape[0] > pl.max_states:
         if out is None:
