@@ -86,7 +86,8 @@ class _Composites:
         max_states: states per numpy pass that keep its work arrays (about ten
             (B, P, 3) arrays) within ``numpy_plan._WORK_BYTES_MAX``.
         kernel_args: the model arguments of the compiled loop, in its order (one
-            lookup per call: at B = 1 each lookup is a visible share of the time).
+            lookup per call: at B = 1 each lookup is a visible share of the time);
+            empty for a robot with ball joints (numpy path only).
     """
 
     mass: Array
@@ -120,12 +121,14 @@ def composites(robot: Robot) -> _Composites:
         held[p] = total
     i, j = np.nonzero(tree.moves_axis & np.triu(np.ones((robot.nv,) * 2, dtype=bool)))
     work = 8 * (10 * 3 * i.size + 2 * robot.nv**2 + 30 * nb)  # bytes per state
-    pk = fastpath.packed(robot)
-    args = (
-        pk.floating, pk.jpar, pk.jrev, pk.jC, pk.jp, pk.jPa, pk.jaxis, pk.com, pk.inertia,
-        tree.parent, tree.carrier, pk.sup, pk.nsup, pk.col_rev, held, weight, reduced,
-        pk.armature,
-    )  # fmt: skip
+    args: tuple = ()
+    if not robot.has_ball:  # the compiled loop takes 1-dof joints only
+        pk = fastpath.packed(robot)
+        args = (
+            pk.floating, pk.jpar, pk.jrev, pk.jC, pk.jp, pk.jPa, pk.jaxis, pk.com, pk.inertia,
+            tree.parent, tree.carrier, pk.sup, pk.nsup, pk.col_rev, held, weight, reduced,
+            pk.armature,
+        )  # fmt: skip
     out = _Composites(
         held, weight, reduced, i.astype(np.intp), j.astype(np.intp),
         max(1, _WORK_BYTES_MAX // work), args,
