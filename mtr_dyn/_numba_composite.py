@@ -47,6 +47,8 @@ def _blocks(
     the last to the first) ``c_p += wgt[b] (c_b − c_p)``, ``𝓘_p += 𝓘_b + mu[b]
     (|e|² 1 − e eᵀ)`` with ``e = c_b − c_p``, ``wgt[b] = M_b / (M_p + M_b)`` and
     ``mu[b] = M_p M_b / (M_p + M_b)`` (``M_p``: what p holds before b joins).
+    Each stage is one loop over the lanes per joint, body or pair, with the model's
+    constants hoisted into scalars (fewer, longer loops: faster, and quicker to compile).
     """
     B, nq = q.shape
     nb = com_local.shape[0]
@@ -55,17 +57,15 @@ def _blocks(
     off = 6 if floating else 0
     qoff = 7 if floating else 0
     qT = np.empty((nq, L))
-    sq = np.empty(L)
-    vq = np.empty(L)
-    A = np.empty((3, 4, L))
+    sq = np.empty(L)  # sin q (revolute), 0 (prismatic)
+    vq = np.empty(L)  # 1 − cos q (revolute), 0 (prismatic)
+    tq = np.empty(L)  # 0 (revolute), q (prismatic)
     R = np.empty((nb, 3, 3, L))
     p = np.empty((nb, 3, L))
     cc = np.empty((nb, 3, L))  # com of the body, then of its subtree
     Ic = np.empty((nb, 6, L))  # xx yy zz xy xz yz about cc, world frame
-    T = np.empty((3, 3, L))
     z = np.empty((nv, 3, L))
     o = np.empty((nv, 3, L))
-    e = np.empty((3, L))
     Fv = np.empty((3, L))
     Fw = np.empty((3, L))
     val = np.empty(L)
@@ -74,34 +74,40 @@ def _blocks(
         for k in range(nq):
             for l in range(L):
                 qT[k, l] = q[s0 + min(l, nval - 1), k]
-        # ---- forward kinematics (as _numba_kernels._forward, per lane)
+        # ---- forward kinematics: the root, then T_child = T_parent A_j(q_j)
         if floating:
             for l in range(L):
                 x, y, zq, w = qT[3, l], qT[4, l], qT[5, l], qT[6, l]
-                R[0, 0, 0, l] = 1.0 - 2.0 * (y * y + zq * zq)
-                R[0, 0, 1, l] = 2.0 * (x * y - zq * w)
-                R[0, 0, 2, l] = 2.0 * (x * zq + y * w)
-                R[0, 1, 0, l] = 2.0 * (x * y + zq * w)
-                R[0, 1, 1, l] = 1.0 - 2.0 * (x * x + zq * zq)
-                R[0, 1, 2, l] = 2.0 * (y * zq - x * w)
-                R[0, 2, 0, l] = 2.0 * (x * zq - y * w)
-                R[0, 2, 1, l] = 2.0 * (y * zq + x * w)
-                R[0, 2, 2, l] = 1.0 - 2.0 * (x * x + y * y)
-            for a in range(3):  # base columns: R e_a, linear (0..2) then angular (3..5)
-                for c in range(3):
-                    for l in range(L):
-                        p[0, a, l] = qT[a, l]
-                        z[a, c, l] = R[0, c, a, l]
-                        z[a + 3, c, l] = R[0, c, a, l]
-                        o[a, c, l] = qT[c, l]
-                        o[a + 3, c, l] = qT[c, l]
+                r00 = 1.0 - 2.0 * (y * y + zq * zq)
+                r01 = 2.0 * (x * y - zq * w)
+                r02 = 2.0 * (x * zq + y * w)
+                r10 = 2.0 * (x * y + zq * w)
+                r11 = 1.0 - 2.0 * (x * x + zq * zq)
+                r12 = 2.0 * (y * zq - x * w)
+                r20 = 2.0 * (x * zq - y * w)
+                r21 = 2.0 * (y * zq + x * w)
+                r22 = 1.0 - 2.0 * (x * x + y * y)
+                R[0, 0, 0, l], R[0, 0, 1, l], R[0, 0, 2, l] = r00, r01, r02
+                R[0, 1, 0, l], R[0, 1, 1, l], R[0, 1, 2, l] = r10, r11, r12
+                R[0, 2, 0, l], R[0, 2, 1, l], R[0, 2, 2, l] = r20, r21, r22
+                p0, p1, p2 = qT[0, l], qT[1, l], qT[2, l]
+                p[0, 0, l], p[0, 1, l], p[0, 2, l] = p0, p1, p2
+                # base columns: R e_a, linear (0..2) then angular (3..5), through p
+                z[0, 0, l], z[0, 1, l], z[0, 2, l] = r00, r10, r20
+                z[1, 0, l], z[1, 1, l], z[1, 2, l] = r01, r11, r21
+                z[2, 0, l], z[2, 1, l], z[2, 2, l] = r02, r12, r22
+                z[3, 0, l], z[3, 1, l], z[3, 2, l] = r00, r10, r20
+                z[4, 0, l], z[4, 1, l], z[4, 2, l] = r01, r11, r21
+                z[5, 0, l], z[5, 1, l], z[5, 2, l] = r02, r12, r22
+                for a in range(6):
+                    o[a, 0, l], o[a, 1, l], o[a, 2, l] = p0, p1, p2
         else:
             for r in range(3):
-                for l in range(L):
-                    p[0, r, l] = 0.0
                 for c in range(3):
                     for l in range(L):
                         R[0, r, c, l] = 1.0 if r == c else 0.0
+                for l in range(L):
+                    p[0, r, l] = 0.0
         for j in range(nj):
             par = jpar[j]
             b = j + 1
@@ -110,70 +116,110 @@ def _blocks(
                 for l in range(L):
                     sq[l] = np.sin(qT[qoff + j, l])
                     vq[l] = 1.0 - np.cos(qT[qoff + j, l])
-                for r in range(3):
-                    for c in range(3):
-                        c0, c1, c2 = jC[j, 0, r, c], jC[j, 1, r, c], jC[j, 2, r, c]
-                        for l in range(L):
-                            A[r, c, l] = c0 + sq[l] * c1 + vq[l] * c2
-                    for l in range(L):
-                        A[r, 3, l] = jp[j, r]
-            else:  # A = C0, t = P_p + q P_R axis
-                for r in range(3):
-                    for c in range(3):
-                        for l in range(L):
-                            A[r, c, l] = jC[j, 0, r, c]
-                    for l in range(L):
-                        A[r, 3, l] = jp[j, r] + qT[qoff + j, l] * jPa[j, r]
-            for r in range(3):
-                for c in range(3):
-                    for l in range(L):
-                        R[b, r, c, l] = (
-                            R[par, r, 0, l] * A[0, c, l]
-                            + R[par, r, 1, l] * A[1, c, l]
-                            + R[par, r, 2, l] * A[2, c, l]
-                        )
+                    tq[l] = 0.0
+            else:  # A = C0, t = P_p + q P_R axis (C1, C2 times exact zeros)
                 for l in range(L):
-                    p[b, r, l] = p[par, r, l] + (
-                        R[par, r, 0, l] * A[0, 3, l]
-                        + R[par, r, 1, l] * A[1, 3, l]
-                        + R[par, r, 2, l] * A[2, 3, l]
-                    )
+                    sq[l] = 0.0
+                    vq[l] = 0.0
+                    tq[l] = qT[qoff + j, l]
+            C000, C001, C002 = jC[j, 0, 0, 0], jC[j, 0, 0, 1], jC[j, 0, 0, 2]
+            C010, C011, C012 = jC[j, 0, 1, 0], jC[j, 0, 1, 1], jC[j, 0, 1, 2]
+            C020, C021, C022 = jC[j, 0, 2, 0], jC[j, 0, 2, 1], jC[j, 0, 2, 2]
+            C100, C101, C102 = jC[j, 1, 0, 0], jC[j, 1, 0, 1], jC[j, 1, 0, 2]
+            C110, C111, C112 = jC[j, 1, 1, 0], jC[j, 1, 1, 1], jC[j, 1, 1, 2]
+            C120, C121, C122 = jC[j, 1, 2, 0], jC[j, 1, 2, 1], jC[j, 1, 2, 2]
+            C200, C201, C202 = jC[j, 2, 0, 0], jC[j, 2, 0, 1], jC[j, 2, 0, 2]
+            C210, C211, C212 = jC[j, 2, 1, 0], jC[j, 2, 1, 1], jC[j, 2, 1, 2]
+            C220, C221, C222 = jC[j, 2, 2, 0], jC[j, 2, 2, 1], jC[j, 2, 2, 2]
+            t0, t1, t2 = jp[j, 0], jp[j, 1], jp[j, 2]
+            u0, u1, u2 = jPa[j, 0], jPa[j, 1], jPa[j, 2]
             a0, a1, a2 = jaxis[j, 0], jaxis[j, 1], jaxis[j, 2]
-            for r in range(3):
-                for l in range(L):
-                    zz = R[b, r, 0, l] * a0 + R[b, r, 1, l] * a1 + R[b, r, 2, l] * a2
-                    z[k, r, l] = zz
-                    o[k, r, l] = p[b, r, l] if jrev[j] != 0 else p[b, r, l] - zz * qT[qoff + j, l]
+            for l in range(L):
+                sl, vl, tl = sq[l], vq[l], tq[l]
+                A00 = C000 + sl * C100 + vl * C200
+                A01 = C001 + sl * C101 + vl * C201
+                A02 = C002 + sl * C102 + vl * C202
+                A10 = C010 + sl * C110 + vl * C210
+                A11 = C011 + sl * C111 + vl * C211
+                A12 = C012 + sl * C112 + vl * C212
+                A20 = C020 + sl * C120 + vl * C220
+                A21 = C021 + sl * C121 + vl * C221
+                A22 = C022 + sl * C122 + vl * C222
+                A03 = t0 + tl * u0
+                A13 = t1 + tl * u1
+                A23 = t2 + tl * u2
+                P00, P01, P02 = R[par, 0, 0, l], R[par, 0, 1, l], R[par, 0, 2, l]
+                P10, P11, P12 = R[par, 1, 0, l], R[par, 1, 1, l], R[par, 1, 2, l]
+                P20, P21, P22 = R[par, 2, 0, l], R[par, 2, 1, l], R[par, 2, 2, l]
+                Q00 = P00 * A00 + P01 * A10 + P02 * A20
+                R[b, 0, 0, l] = Q00
+                Q01 = P00 * A01 + P01 * A11 + P02 * A21
+                R[b, 0, 1, l] = Q01
+                Q02 = P00 * A02 + P01 * A12 + P02 * A22
+                R[b, 0, 2, l] = Q02
+                Q10 = P10 * A00 + P11 * A10 + P12 * A20
+                R[b, 1, 0, l] = Q10
+                Q11 = P10 * A01 + P11 * A11 + P12 * A21
+                R[b, 1, 1, l] = Q11
+                Q12 = P10 * A02 + P11 * A12 + P12 * A22
+                R[b, 1, 2, l] = Q12
+                Q20 = P20 * A00 + P21 * A10 + P22 * A20
+                R[b, 2, 0, l] = Q20
+                Q21 = P20 * A01 + P21 * A11 + P22 * A21
+                R[b, 2, 1, l] = Q21
+                Q22 = P20 * A02 + P21 * A12 + P22 * A22
+                R[b, 2, 2, l] = Q22
+                x0 = p[par, 0, l] + (P00 * A03 + P01 * A13 + P02 * A23)
+                p[b, 0, l] = x0
+                x1 = p[par, 1, l] + (P10 * A03 + P11 * A13 + P12 * A23)
+                p[b, 1, l] = x1
+                x2 = p[par, 2, l] + (P20 * A03 + P21 * A13 + P22 * A23)
+                p[b, 2, l] = x2
+                w0 = Q00 * a0 + Q01 * a1 + Q02 * a2
+                z[k, 0, l] = w0
+                o[k, 0, l] = x0 - w0 * tl
+                w1 = Q10 * a0 + Q11 * a1 + Q12 * a2
+                z[k, 1, l] = w1
+                o[k, 1, l] = x1 - w1 * tl
+                w2 = Q20 * a0 + Q21 * a1 + Q22 * a2
+                z[k, 2, l] = w2
+                o[k, 2, l] = x2 - w2 * tl
         # ---- every body's com and 𝓘_b = R I Rᵀ about it (world frame)
         for b in range(nb):
-            for r in range(3):
-                x0, x1, x2 = com_local[b, 0], com_local[b, 1], com_local[b, 2]
-                for l in range(L):
-                    cc[b, r, l] = p[b, r, l] + (
-                        R[b, r, 0, l] * x0 + R[b, r, 1, l] * x1 + R[b, r, 2, l] * x2
-                    )
-                for c in range(3):
-                    i0, i1, i2 = inertia[b, 0, c], inertia[b, 1, c], inertia[b, 2, c]
-                    for l in range(L):
-                        T[r, c, l] = R[b, r, 0, l] * i0 + R[b, r, 1, l] * i1 + R[b, r, 2, l] * i2
-            for t in range(6):  # (r, c) = (0,0) (1,1) (2,2) (0,1) (0,2) (1,2)
-                r = t if t < 3 else (0 if t < 5 else 1)
-                c = t if t < 3 else (1 if t == 3 else 2)
-                for l in range(L):
-                    Ic[b, t, l] = (
-                        T[r, 0, l] * R[b, c, 0, l]
-                        + T[r, 1, l] * R[b, c, 1, l]
-                        + T[r, 2, l] * R[b, c, 2, l]
-                    )
+            y0, y1, y2 = com_local[b, 0], com_local[b, 1], com_local[b, 2]
+            I00, I01, I02 = inertia[b, 0, 0], inertia[b, 0, 1], inertia[b, 0, 2]
+            I10, I11, I12 = inertia[b, 1, 0], inertia[b, 1, 1], inertia[b, 1, 2]
+            I20, I21, I22 = inertia[b, 2, 0], inertia[b, 2, 1], inertia[b, 2, 2]
+            for l in range(L):
+                P00, P01, P02 = R[b, 0, 0, l], R[b, 0, 1, l], R[b, 0, 2, l]
+                P10, P11, P12 = R[b, 1, 0, l], R[b, 1, 1, l], R[b, 1, 2, l]
+                P20, P21, P22 = R[b, 2, 0, l], R[b, 2, 1, l], R[b, 2, 2, l]
+                cc[b, 0, l] = p[b, 0, l] + (P00 * y0 + P01 * y1 + P02 * y2)
+                cc[b, 1, l] = p[b, 1, l] + (P10 * y0 + P11 * y1 + P12 * y2)
+                cc[b, 2, l] = p[b, 2, l] + (P20 * y0 + P21 * y1 + P22 * y2)
+                T00 = P00 * I00 + P01 * I10 + P02 * I20
+                T01 = P00 * I01 + P01 * I11 + P02 * I21
+                T02 = P00 * I02 + P01 * I12 + P02 * I22
+                T10 = P10 * I00 + P11 * I10 + P12 * I20
+                T11 = P10 * I01 + P11 * I11 + P12 * I21
+                T12 = P10 * I02 + P11 * I12 + P12 * I22
+                T20 = P20 * I00 + P21 * I10 + P22 * I20
+                T21 = P20 * I01 + P21 * I11 + P22 * I21
+                T22 = P20 * I02 + P21 * I12 + P22 * I22
+                Ic[b, 0, l] = T00 * P00 + T01 * P01 + T02 * P02
+                Ic[b, 1, l] = T10 * P10 + T11 * P11 + T12 * P12
+                Ic[b, 2, l] = T20 * P20 + T21 * P21 + T22 * P22
+                Ic[b, 3, l] = T00 * P10 + T01 * P11 + T02 * P12
+                Ic[b, 4, l] = T00 * P20 + T01 * P21 + T02 * P22
+                Ic[b, 5, l] = T10 * P20 + T11 * P21 + T12 * P22
         # ---- subtrees into their parents: parallel axes about the combined com
         for b in range(nb - 1, 0, -1):
             pb = parent[b]
             wb, ub = wgt[b], mu[b]
-            for r in range(3):
-                for l in range(L):
-                    e[r, l] = cc[b, r, l] - cc[pb, r, l]
             for l in range(L):
-                e0, e1, e2 = e[0, l], e[1, l], e[2, l]
+                e0 = cc[b, 0, l] - cc[pb, 0, l]
+                e1 = cc[b, 1, l] - cc[pb, 1, l]
+                e2 = cc[b, 2, l] - cc[pb, 2, l]
                 cc[pb, 0, l] += wb * e0
                 cc[pb, 1, l] += wb * e1
                 cc[pb, 2, l] += wb * e2
