@@ -196,11 +196,13 @@ def tree_cholesky_solve(robot: Robot, D: Array, X: Array) -> tuple[Array, bool]:
     return Xw, bool(ok.all())
 
 
-def forward_dynamics_or_none(robot: Robot, q: Array, v: Array, tau: Array) -> Array | None:
+def forward_dynamics_or_none(
+    robot: Robot, q: Array, v: Array, tau: Array, *, threads: int | None = None
+) -> Array | None:
     """:func:`forward_dynamics` when the kernels handle ``robot`` and it succeeded, else
     None (numpy path, or a D that is not positive definite or a non-finite value: the
     caller's reference path then raises the error that names the cause)."""
     if q.shape[0] == 0 or robot.nv == 0 or not fastpath._kernel_path(robot, None):
         return None
-    qdd, ok = forward_dynamics(robot, q, v, tau)
+    qdd, ok = forward_dynamics(robot, q, v, tau, threads=threads)
     return qdd if ok else None
