@@ -11,6 +11,7 @@ from _ball_robots import ball_tree
 import mtr_dyn
 from mtr_dyn import batch_threads
 from mtr_dyn import dynamics as dyn
+from mtr_dyn import rnea_path
 
 #: Big enough to be split in two (the split keeps at least this many states per thread),
 #: and not a multiple of the compiled D loop's block of states.
@@ -52,7 +53,9 @@ def test_two_threads_give_the_bits_of_one(
         splits.append((n, threads))
         return batch_threads.run_over_states(fn, n, threads)
 
-    monkeypatch.setattr(dyn, "run_over_states", spy)
+    # forward_dynamics splits in rnea_path on the kernel path, in dynamics otherwise.
+    for module in (dyn, rnea_path):
+        monkeypatch.setattr(module, "run_over_states", spy)
     f = FUNCTIONS[name]
     one = f(robot, q, v, a, threads=1)
     two = f(robot, q, v, a, threads=2)
