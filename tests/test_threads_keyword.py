@@ -9,9 +9,8 @@ import pytest
 from _ball_robots import ball_tree
 
 import mtr_dyn
-from mtr_dyn import batch_threads
+from mtr_dyn import batch_threads, rnea_path
 from mtr_dyn import dynamics as dyn
-from mtr_dyn import rnea_path
 
 #: Big enough to be split in two (the split keeps at least this many states per thread),
 #: and not a multiple of the compiled D loop's block of states.
