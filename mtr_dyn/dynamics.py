@@ -77,7 +77,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from . import fastpath
+from . import fastpath, single_state
 from .errors import SingularMassMatrixError
 from .kinematics import Kinematics, forward_kinematics_batch
 from .model import Robot
@@ -319,6 +319,8 @@ def mass_matrix(robot: Robot, q: object) -> Array:
     ``D = Σ m_i J_vciᵀ J_vci + J_ωiᵀ R_i I_i R_iᵀ J_ωi + diag(armature)``, summed as
     stacked link Jacobians ``Uᵀ (M U)`` per branch (:mod:`mtr_dyn.fastpath`).
     """
+    if (D := single_state.mass_matrix(robot, q)) is not None:  # one plain state
+        return D
     qb, single = configuration(robot, q)
     return result(_mass_matrix_batch(robot, qb), single, "mass_matrix", robot, q=qb)
 
@@ -356,18 +358,17 @@ def coriolis_matrix(robot: Robot, q: object, qd: object) -> Array:
     Satisfies ``Ḋ − 2C`` skew-symmetric and gives the true Coriolis/centrifugal
     force ``C q̇`` (N, N m) for fixed and floating bases.
     """
-    n = robot.nv
+    if (C := single_state.coriolis_matrix(robot, q, qd)) is not None:  # one plain state
+        return C
     qb, single = configuration(robot, q)
     vb = matching(robot, qd, qb.shape[0], "qd")
     parts = []
-    for s in _chunks(qb.shape[0], 8 * 5 * n**3):
+    for s in _chunks(qb.shape[0], 8 * 5 * robot.nv**3):
         cols = body_columns(robot, forward_kinematics_batch(robot, qb[s]))
         B = qb[s].shape[0]
-        dD = _mass_matrix_derivatives(robot, cols, B)
-        C = _coriolis_from(dD, vb[s])
+        C = _coriolis_from(_mass_matrix_derivatives(robot, cols, B), vb[s])
         if _has_hamel(robot):
-            D = _mass_matrix_from_columns(robot, cols, B)
-            C -= _hamel(robot, D, vb[s])
+            C -= _hamel(robot, _mass_matrix_from_columns(robot, cols, B), vb[s])
         parts.append(C)
     C = np.concatenate(parts, axis=0)
     return result(C, single, "coriolis_matrix", robot, q=qb, qd=vb)
@@ -403,6 +404,8 @@ def coriolis_forces(robot: Robot, q: object, qd: object) -> Array:
 
 def bias_forces(robot: Robot, q: object, qd: object) -> Array:
     """``C(q, q̇) q̇ + g(q)`` (nv,) [N, N m] (Pinocchio's ``nonLinearEffects``)."""
+    if (b := single_state.bias(robot, q, qd, None, True)) is not None:  # one plain state
+        return b
     qb, single = configuration(robot, q)
     vb = matching(robot, qd, qb.shape[0], "qd")
     b = _bias_batch(robot, qb, vb)

@@ -26,6 +26,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from . import single_state
 from .errors import StateError
 from .kinematics import Kinematics, forward_kinematics_batch
 from .model import Robot
@@ -79,6 +80,8 @@ def geometric_jacobian(robot: Robot, q: object, link: str, point: object | None 
         ``J`` with ``[v; ω] = J v``: linear velocity of the point and angular velocity
         of the link, both in world axes.
     """
+    if (J := single_state.geometric_jacobian(robot, q, link, point)) is not None:
+        return J  # one plain state: one compiled call (mtr_dyn.single_state)
     qb, single = configuration(robot, q)
     frame = robot.frame(link)
     local = frame.placement[:3, 3].copy()

@@ -123,10 +123,11 @@ def test_public_functions_follow_the_environment_switch(monkeypatch: pytest.Monk
     monkeypatch.setattr(
         fastpath, "_nb_mass_matrix", lambda *args: calls.append("numba") or real(*args)
     )
-    D_fast = dyn.mass_matrix(robot, q)
+    qb = np.stack([q, q])  # a batch: a single state takes mtr_dyn.single_state's entry
+    D_fast = dyn.mass_matrix(robot, qb)
     assert calls == ["numba"]
     monkeypatch.setenv(fastpath.NO_NUMBA_ENV, "1")
-    D_numpy = dyn.mass_matrix(robot, q)
+    D_numpy = dyn.mass_matrix(robot, qb)
     assert calls == ["numba"]  # not called again
     assert rel_err(D_fast, D_numpy, 1.0) <= sum_rtol(len(robot.bodies))
     for fn in (dyn.bias_forces, dyn.coriolis_forces):

@@ -1,0 +1,247 @@
+"""Compiled single-state entries (numba): one state, few arguments, checks inside.
+
+Imported lazily by :mod:`mtr_dyn.single_state` when numba is installed. At B = 1 the
+batch kernels of :mod:`mtr_dyn._numba_kernels` cost more to call than to run: numba
+types and unboxes each of their ~16 arguments (≈ 0.1 µs each), which is as much as
+panda's whole D. Here the model travels as two flat buffers (``fb`` float64, ``ib``
+int64, laid out by :func:`mtr_dyn.single_state._flatten`; ``ib[:_HEADER]`` holds the
+sizes and offsets) and is cut back into views inside the compiled code (a view costs
+nanoseconds there). Each entry also does the checks the Python gate would do:
+
+* ``q`` (and ``v``, ``a``, ``point``) finite, every quaternion within
+  ``QUATERNION_NORM_TOL`` of unit norm (then normalised exactly as
+  :func:`mtr_dyn.state.configuration` does: ``x / √(((x₀² + x₁²) + x₂²) + x₃²)``, the
+  order of numpy's norm, so the normalised q is the same to the bit);
+* the result finite.
+
+They return a status instead of raising: 0 = done, 1 = an input is not fit (the caller
+runs the full Python gate, which raises the documented error), 2 = the result is
+not finite (the caller runs the full path, whose exit check names the inputs). So
+every error message stays the one of the full path.
+
+Strict IEEE arithmetic (``_FAST`` of the batch kernels), ``cache=True``,
+``nogil=True``; arrays C-contiguous float64 / int64.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from ._numba_kernels import _FAST, bias_batch, mass_matrix_batch
+
+#: Entries of ``ib`` before the int arrays: floating, nj, nb, nv, nq, smax, then the
+#: start of each float array (jC, jp, jPa, jaxis, mass, com, inertia, armature,
+#: gravity, tol) and of each int array (jpar, jrev, sup, nsup, col_rev, col_body,
+#: parent, carrier, quaternion starts), then the number of quaternions.
+_HEADER = 26
+
+ST_OK = 0
+ST_BAD_INPUT = 1
+ST_NOT_FINITE = 2
+
+
+@njit(cache=True, nogil=True, fastmath=_FAST)
+def _model(fb, ib):
+    """The model arrays of :mod:`mtr_dyn.fastpath` (``_Packed``) as views of the buffers."""
+    nj, nb, nv, smax = ib[1], ib[2], ib[3], ib[5]
+    jC = fb[ib[6] : ib[6] + 27 * nj].reshape((nj, 3, 3, 3))
+    jp = fb[ib[7] : ib[7] + 3 * nj].reshape((nj, 3))
+    jPa = fb[ib[8] : ib[8] + 3 * nj].reshape((nj, 3))
+    jaxis = fb[ib[9] : ib[9] + 3 * nj].reshape((nj, 3))
+    mass = fb[ib[10] : ib[10] + nb]
+    com = fb[ib[11] : ib[11] + 3 * nb].reshape((nb, 3))
+    inertia = fb[ib[12] : ib[12] + 9 * nb].reshape((nb, 3, 3))
+    armature = fb[ib[13] : ib[13] + nv]
+    gravity = fb[ib[14] : ib[14] + 3]
+    jpar = ib[ib[16] : ib[16] + nj]
+    jrev = ib[ib[17] : ib[17] + nj]
+    sup = ib[ib[18] : ib[18] + nb * smax].reshape((nb, smax))
+    nsup = ib[ib[19] : ib[19] + nb]
+    col_rev = ib[ib[20] : ib[20] + nv]
+    col_body = ib[ib[21] : ib[21] + nv]
+    return (
+        jC, jp, jPa, jaxis, mass, com, inertia, armature, gravity,
+        jpar, jrev, sup, nsup, col_rev, col_body,
+    )  # fmt: skip
+
+
+@njit(cache=True, nogil=True, fastmath=_FAST)
+def _finite(x):
+    """True when every entry of the flat array ``x`` is finite."""
+    for i in range(x.shape[0]):
+        if not np.isfinite(x[i]):
+            return False
+    return True
+
+
+@njit(cache=True, nogil=True, fastmath=_FAST)
+def _state(q, fb, ib, qs):
+    """``qs[0] = q`` with every quaternion normalised; False when q is not fit
+    (a non-finite entry, a quaternion off unit norm by more than the tolerance)."""
+    if not _finite(q):
+        return False
+    for i in range(q.shape[0]):
+        qs[0, i] = q[i]
+    tol = fb[ib[15]]
+    nquat = ib[25]
+    for t in range(nquat):
+        s = ib[ib[24] + t]
+        x0, x1, x2, x3 = q[s], q[s + 1], q[s + 2], q[s + 3]
+        norm = np.sqrt(((x0 * x0 + x1 * x1) + x2 * x2) + x3 * x3)
+        if not np.abs(norm - 1.0) <= tol:
+            return False
+        for c in range(4):
+            qs[0, s + c] = q[s + c] / norm
+    return True
+
+
+@njit(cache=True, nogil=True, fastmath=_FAST)
+def mass_matrix_one(q, fb, ib, out):
+    """``out = D(q)`` (nv, nv), ``out`` zeroed on entry; a status (module docstring)."""
+    qs = np.empty((1, q.shape[0]))
+    if not _state(q, fb, ib, qs):
+        return ST_BAD_INPUT
+    jC, jp, jPa, jaxis, mass, com, inertia, armature, _, jpar, jrev, sup, nsup, col_rev, _ = (
+        _model(fb, ib)
+    )
+    nv = out.shape[0]
+    mass_matrix_batch(
+        qs, ib[0] != 0, jpar, jrev, jC, jp, jPa, jaxis, mass, com, inertia, sup, nsup, col_rev,
+        armature, out.reshape((1, nv, nv)),
+    )  # fmt: skip
+    return ST_OK if _finite(out.reshape(nv * nv)) else ST_NOT_FINITE
+
+
+@njit(cache=True, nogil=True, fastmath=_FAST)
+def bias_one(q, v, a, mode, fb, ib, out):
+    """``out = C q̇ (+ g) (+ D q̈)`` (nv,); a status (module docstring).
+
+    ``mode`` bits: 1 velocity terms (``v`` is read), 2 ``D a`` (``a`` is read),
+    4 gravity. An unread ``v`` or ``a`` may be any float64 vector of length nv.
+    """
+    use_v, use_a, use_g = (mode & 1) != 0, (mode & 2) != 0, (mode & 4) != 0
+    qs = np.empty((1, q.shape[0]))
+    if not _state(q, fb, ib, qs):
+        return ST_BAD_INPUT
+    if (use_v and not _finite(v)) or (use_a and not _finite(a)):
+        return ST_BAD_INPUT
+    jC, jp, jPa, jaxis, mass, com, inertia, armature, gravity, jpar, jrev, sup, nsup, col_rev, \
+        col_body = _model(fb, ib)  # fmt: skip
+    nv = out.shape[0]
+    g = gravity.copy() if use_g else np.zeros(3)
+    bias_batch(
+        qs, v.reshape((1, nv)), a.reshape((1, nv)), use_v, use_a, g, ib[0] != 0, jpar, jrev,
+        jC, jp, jPa, jaxis, mass, com, inertia, sup, nsup, col_rev, col_body, armature,
+        out.reshape((1, nv)),
+    )  # fmt: skip
+    return ST_OK if _finite(out) else ST_NOT_FINITE
+
+
+@njit(cache=True, nogil=True, fastmath=_FAST)
+def _chain_pose(q, j, par, rev, jC, jp, jPa, A, R, p):
+    """Joint j's child pose from its parent's: the arithmetic of ``_forward`` (same bits)."""
+    qj = q[j]
+    b = j + 1
+    if rev:
+        sq = np.sin(qj)
+        vq = 1.0 - np.cos(qj)
+        for r in range(3):
+            for c in range(3):
+                A[r, c] = jC[j, 0, r, c] + sq * jC[j, 1, r, c] + vq * jC[j, 2, r, c]
+            A[r, 3] = jp[j, r]
+    else:
+        for r in range(3):
+            for c in range(3):
+                A[r, c] = jC[j, 0, r, c]
+            A[r, 3] = jp[j, r] + qj * jPa[j, r]
+    for r in range(3):
+        x0, x1, x2 = R[par, r, 0], R[par, r, 1], R[par, r, 2]
+        for c in range(3):
+            R[b, r, c] = x0 * A[0, c] + x1 * A[1, c] + x2 * A[2, c]
+        p[b, r] = p[par, r] + x0 * A[0, 3] + x1 * A[1, 3] + x2 * A[2, 3]
+
+
+@njit(cache=True, nogil=True, fastmath=_FAST)
+def jacobian_one(q, body, frame_p, frame_R, point, use_point, fb, ib, out):
+    """``out`` (6, nv), zeroed on entry: the Jacobian of a point fixed on ``body``.
+
+    The point, in the body frame, is ``frame_p + frame_R point`` (``frame_p`` alone
+    without ``use_point``). Forward kinematics runs along the body's root path only:
+    poses ``T_child = T_parent A_j(q_j)`` as in ``_forward``, then the columns
+    ``[z_k × (p − o_k); z_k]`` (revolute), ``[z_k; 0]`` (prismatic) and, for a floating
+    base, ``[[R, −[p − p_base]× R], [0, R]]`` (:mod:`mtr_dyn.jacobian`). A status.
+    """
+    floating = ib[0] != 0
+    qs = np.empty((1, q.shape[0]))
+    if not _state(q, fb, ib, qs):
+        return ST_BAD_INPUT
+    if use_point and not _finite(point):
+        return ST_BAD_INPUT
+    jC, jp, jPa, jaxis, _, _, _, _, _, jpar, jrev, sup, nsup, _, _ = _model(fb, ib)
+    qv = qs[0]
+    nb = ib[2]
+    off = 6 if floating else 0
+    qoff = 7 if floating else 0
+    R = np.empty((nb, 3, 3))
+    p = np.empty((nb, 3))
+    A = np.empty((3, 4))
+    if floating:
+        x, y, zq, w = qv[3], qv[4], qv[5], qv[6]
+        R[0, 0, 0] = 1.0 - 2.0 * (y * y + zq * zq)
+        R[0, 0, 1] = 2.0 * (x * y - zq * w)
+        R[0, 0, 2] = 2.0 * (x * zq + y * w)
+        R[0, 1, 0] = 2.0 * (x * y + zq * w)
+        R[0, 1, 1] = 1.0 - 2.0 * (x * x + zq * zq)
+        R[0, 1, 2] = 2.0 * (y * zq - x * w)
+        R[0, 2, 0] = 2.0 * (x * zq - y * w)
+        R[0, 2, 1] = 2.0 * (y * zq + x * w)
+        R[0, 2, 2] = 1.0 - 2.0 * (x * x + y * y)
+        for a in range(3):
+            p[0, a] = qv[a]
+    else:
+        for r in range(3):
+            p[0, r] = 0.0
+            for c in range(3):
+                R[0, r, c] = 1.0 if r == c else 0.0
+    ns = nsup[body]
+    for i in range(off, ns):  # the root path's joints, parents first
+        j = sup[body, i] - off
+        _chain_pose(qv[qoff:], j, jpar[j], jrev[j] != 0, jC, jp, jPa, A, R, p)
+    # The point in the world: p_b + R_b (frame_p [+ frame_R point]).
+    loc = np.empty(3)
+    for r in range(3):
+        loc[r] = frame_p[r]
+        if use_point:
+            loc[r] += frame_R[r, 0] * point[0] + frame_R[r, 1] * point[1] + frame_R[r, 2] * point[2]
+    pw = np.empty(3)
+    for r in range(3):
+        pw[r] = p[body, r] + (R[body, r, 0] * loc[0] + R[body, r, 1] * loc[1]
+                              + R[body, r, 2] * loc[2])  # fmt: skip
+    if floating:
+        d0, d1, d2 = pw[0] - p[0, 0], pw[1] - p[0, 1], pw[2] - p[0, 2]
+        for c in range(3):
+            r0, r1, r2 = R[0, 0, c], R[0, 1, c], R[0, 2, c]  # R e_c
+            out[0, c], out[1, c], out[2, c] = r0, r1, r2
+            out[3, 3 + c], out[4, 3 + c], out[5, 3 + c] = r0, r1, r2
+            # −[d]× R e_c = (R e_c) × d
+            out[0, 3 + c] = r1 * d2 - r2 * d1
+            out[1, 3 + c] = r2 * d0 - r0 * d2
+            out[2, 3 + c] = r0 * d1 - r1 * d0
+    for i in range(off, ns):
+        k = sup[body, i]
+        j = k - off
+        b = j + 1
+        z0 = R[b, 0, 0] * jaxis[j, 0] + R[b, 0, 1] * jaxis[j, 1] + R[b, 0, 2] * jaxis[j, 2]
+        z1 = R[b, 1, 0] * jaxis[j, 0] + R[b, 1, 1] * jaxis[j, 1] + R[b, 1, 2] * jaxis[j, 2]
+        z2 = R[b, 2, 0] * jaxis[j, 0] + R[b, 2, 1] * jaxis[j, 1] + R[b, 2, 2] * jaxis[j, 2]
+        if jrev[j] != 0:  # o_k = p_b: the joint frame's origin
+            e0, e1, e2 = pw[0] - p[b, 0], pw[1] - p[b, 1], pw[2] - p[b, 2]
+            out[0, k] = z1 * e2 - z2 * e1
+            out[1, k] = z2 * e0 - z0 * e2
+            out[2, k] = z0 * e1 - z1 * e0
+            out[3, k], out[4, k], out[5, k] = z0, z1, z2
+        else:
+            out[0, k], out[1, k], out[2, k] = z0, z1, z2
+    return ST_OK if _finite(out.reshape(6 * out.shape[1])) else ST_NOT_FINITE
+

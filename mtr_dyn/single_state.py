@@ -1,0 +1,221 @@
+"""The single-state (B = 1) path: the common call checked cheaply, computed by one compiled entry.
+
+At B = 1 the batch machinery costs more than the arithmetic: on panda the Python
+gate (:func:`mtr_dyn.state.configuration`, the exit check
+:func:`mtr_dyn.state.result`), the dispatch rule's environment read, the packing and
+numba's typing of ~16 arguments took ~10 of the 12 µs of ``mass_matrix``. Each
+function here is tried first by its public function and answers only the common
+case: numba available and not switched off, a robot without ball joints, and
+inputs that are C-contiguous, writeable float64 vectors of the right length (a
+1-D ``numpy.ndarray`` of exactly that dtype object, so a byte-swapped or
+subclassed array is not common). Then one compiled entry of
+:mod:`mtr_dyn._numba_single` (or :mod:`mtr_dyn._numba_coriolis`) checks finiteness
+and the quaternion norms, computes, and checks that the result is finite.
+
+Every other case, and every failed check, returns None: the caller then runs its
+full path, whose gate raises the documented error (the same message as before,
+since the same code raises it) or computes the case (lists, integers, float32,
+batches, ball joints, ``MTR_DYN_NO_NUMBA=1``). Nothing is planned per call: the
+model's flat buffers are built once per Robot and cached like
+:func:`mtr_dyn.fastpath.packed`. Results equal the batch path to round-off (the
+same kernels for D and the bias, to the bit; the Jacobian and C(q, q̇) by their own
+loops, tests/test_single_state.py).
+"""
+
+from __future__ import annotations
+
+import os
+import weakref
+from dataclasses import dataclass, field
+from types import ModuleType
+
+import numpy as np
+from numpy.typing import NDArray
+
+from . import fastpath
+from .model import Robot
+from .state import QUATERNION_NORM_TOL, quaternion_blocks
+
+Array = NDArray[np.float64]
+
+_F64 = np.dtype(np.float64)
+
+# ``os.environ.get`` of a missing variable costs ~1 µs (a KeyError raised and caught
+# inside the Mapping), as much as panda's D. On CPython the environment's own dict
+# (``os.environ._data``, bytes keys on POSIX, upper-case str on Windows) answers the
+# same question in ~50 ns and is what ``os.environ`` reads and writes through, so
+# ``monkeypatch.setenv`` and ``os.environ[...] = ...`` are seen at once. Elsewhere
+# the public mapping is read.
+_ENV = os.environ
+_ENV_DATA: dict | None = getattr(_ENV, "_data", None)
+if _ENV_DATA is not None:
+    _ENV_KEY = _ENV.encodekey(fastpath.NO_NUMBA_ENV)  # type: ignore[attr-defined]
+    _ENV_ON = {_ENV.encodevalue(v) for v in ("1", "true", "yes")}  # type: ignore[attr-defined]
+
+
+def _numba_off() -> bool:
+    """``MTR_DYN_NO_NUMBA`` asks for the numpy path (read at each call, as fastpath does)."""
+    if _ENV_DATA is not None:
+        return _ENV_DATA.get(_ENV_KEY) in _ENV_ON
+    return _ENV.get(fastpath.NO_NUMBA_ENV, "") in ("1", "true", "yes")
+
+
+_MODULES: list[ModuleType | None] = []
+
+
+def _kernels() -> ModuleType | None:
+    """:mod:`mtr_dyn._numba_single`, imported on first use; None without numba."""
+    if not _MODULES:
+        if fastpath.numba_available():
+            from . import _numba_single
+
+            _MODULES.append(_numba_single)
+        else:
+            _MODULES.append(None)
+    return _MODULES[0]
+
+
+@dataclass
+class _Entry:
+    """Per-robot constants of the single-state path (built once, see :func:`_entry`)."""
+
+    usable: bool
+    nq: int
+    nv: int
+    fb: Array
+    ib: NDArray[np.int64]
+    zeros_v: Array
+    frames: dict[str, tuple[int, Array, Array]] = field(default_factory=dict)
+
+
+_ENTRIES: dict[int, tuple[weakref.ref[Robot], _Entry]] = {}
+
+
+def _entry(robot: Robot) -> _Entry:
+    """The robot's :class:`_Entry`, cached by id with a weak reference (as ``packed``)."""
+    hit = _ENTRIES.get(id(robot))
+    if hit is not None and hit[0]() is robot:
+        return hit[1]
+    usable = not robot.has_ball and _kernels() is not None
+    fb, ib = _flatten(robot) if usable else (np.zeros(0), np.zeros(0, dtype=np.int64))
+    e = _Entry(usable, robot.nq, robot.nv, fb, ib, np.zeros(robot.nv))
+    key = id(robot)
+    _ENTRIES[key] = (weakref.ref(robot), e)
+    weakref.finalize(robot, _ENTRIES.pop, key, None)
+    return e
+
+
+def _flatten(robot: Robot) -> tuple[Array, NDArray[np.int64]]:
+    """``fastpath.packed(robot)`` as one float64 and one int64 buffer (layout:
+    :data:`mtr_dyn._numba_single._HEADER`)."""
+    from ._numba_single import _HEADER
+
+    pk = fastpath.packed(robot)
+    floats = [pk.jC, pk.jp, pk.jPa, pk.jaxis, pk.mass, pk.com, pk.inertia, pk.armature,
+              pk.gravity, np.array([QUATERNION_NORM_TOL])]  # fmt: skip
+    parent = np.array([-1] + [j.parent for j in robot.joints], dtype=np.int64)
+    carrier = np.array(pk.col_body, dtype=np.int64)
+    quats = np.array([s for s, _ in quaternion_blocks(robot)], dtype=np.int64)
+    ints = [pk.jpar, pk.jrev, pk.sup, pk.nsup, pk.col_rev, pk.col_body, parent, carrier, quats]
+    f_start = np.cumsum([0] + [a.size for a in floats])
+    i_start = _HEADER + np.cumsum([0] + [a.size for a in ints])
+    head = [int(pk.floating), robot.n_joints, len(robot.bodies), robot.nv, robot.nq,
+            pk.sup.shape[1], *f_start[:-1], *i_start[:-1], quats.size]  # fmt: skip
+    assert len(head) == _HEADER
+    fb = np.concatenate([np.ravel(a).astype(np.float64) for a in floats])
+    ib = np.concatenate([np.array(head, dtype=np.int64)]
+                        + [np.ravel(a).astype(np.int64) for a in ints])  # fmt: skip
+    return fb, ib
+
+
+def _plain(x: object, n: int) -> bool:
+    """``x`` is a C-contiguous, writeable float64 vector of length n (the compiled
+    entries' one specialisation; anything else goes the full path)."""
+    if type(x) is not np.ndarray or x.dtype is not _F64 or x.shape != (n,):
+        return False
+    flags = x.flags
+    return flags.c_contiguous and flags.writeable
+
+
+def _ready(robot: Robot) -> _Entry | None:
+    e = _entry(robot)
+    return e if e.usable and not _numba_off() else None
+
+
+def mass_matrix(robot: Robot, q: object) -> Array | None:
+    """``D(q)`` (nv, nv) for one plain state, or None (the caller's full path decides)."""
+    e = _ready(robot)
+    if e is None or not _plain(q, e.nq):
+        return None
+    out = np.zeros((e.nv, e.nv))
+    return out if _MODULES[0].mass_matrix_one(q, e.fb, e.ib, out) == 0 else None  # type: ignore[union-attr]
+
+
+#: ``mode`` bits of :func:`mtr_dyn._numba_single.bias_one`.
+VELOCITY, ACCELERATION, GRAVITY = 1, 2, 4
+
+
+def bias(
+    robot: Robot, q: object, v: object | None, a: object | None, gravity: bool
+) -> Array | None:
+    """``C q̇ (+ g) (+ D a)`` (nv,) for one plain state (``v``/``a`` None: those terms
+    dropped), or None (the caller's full path decides)."""
+    e = _ready(robot)
+    if e is None or not _plain(q, e.nq):
+        return None
+    mode = GRAVITY if gravity else 0
+    if v is None:
+        v = e.zeros_v
+    elif _plain(v, e.nv):
+        mode |= VELOCITY
+    else:
+        return None
+    if a is None:
+        a = e.zeros_v
+    elif _plain(a, e.nv):
+        mode |= ACCELERATION
+    else:
+        return None
+    out = np.empty(e.nv)
+    status = _MODULES[0].bias_one(q, v, a, mode, e.fb, e.ib, out)  # type: ignore[union-attr]
+    return out if status == 0 else None
+
+
+def geometric_jacobian(
+    robot: Robot, q: object, link: object, point: object | None
+) -> Array | None:
+    """The (6, nv) Jacobian of :func:`mtr_dyn.jacobian.geometric_jacobian` for one plain
+    state (and a plain 3-vector ``point`` if given), or None."""
+    e = _ready(robot)
+    if e is None or not _plain(q, e.nq) or type(link) is not str:
+        return None
+    fr = e.frames.get(link)
+    if fr is None:
+        try:
+            frame = robot.frame(link)
+        except KeyError:
+            return None  # the full path raises the UnknownNameError
+        fr = (frame.body, np.ascontiguousarray(frame.placement[:3, 3]),
+              np.ascontiguousarray(frame.placement[:3, :3]))  # fmt: skip
+        e.frames[link] = fr
+    if point is None:
+        pt, use = fr[1], False
+    elif _plain(point, 3):
+        pt, use = point, True
+    else:
+        return None
+    out = np.zeros((6, e.nv))
+    status = _MODULES[0].jacobian_one(q, fr[0], fr[1], fr[2], pt, use, e.fb, e.ib, out)  # type: ignore[union-attr]
+    return out if status == 0 else None
+
+
+def coriolis_matrix(robot: Robot, q: object, qd: object) -> Array | None:
+    """The Christoffel ``C(q, q̇)`` (nv, nv) of :func:`mtr_dyn.dynamics.coriolis_matrix`
+    (minus the Hamel term) for one plain state, by :mod:`mtr_dyn._numba_coriolis`; or None."""
+    e = _ready(robot)
+    if e is None or not _plain(q, e.nq) or not _plain(qd, e.nv):
+        return None
+    from . import _numba_coriolis  # its own compile: paid by the first C only
+
+    out = np.empty((e.nv, e.nv))
+    return out if _numba_coriolis.coriolis_one(q, qd, e.fb, e.ib, out) == 0 else None
