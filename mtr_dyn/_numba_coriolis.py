@@ -44,7 +44,7 @@ import numpy as np
 from numba import njit
 
 from ._numba_kernels import _FAST, _columns, _forward, _world_inertia
-from ._numba_single import ST_BAD_INPUT, ST_NOT_FINITE, ST_OK, _finite, _model, _state
+from ._numba_single import ST_BAD_INPUT, ST_NOT_FINITE, ST_OK, _finite, _finite2, _model, _state
 
 
 @njit(cache=True, nogil=True, fastmath=_FAST)
@@ -159,7 +159,7 @@ def _body_terms(b, v, m, Iw, J, sup, ns, off, col_rev, z, Dd, N, Dv, F, Y, S, T,
 @njit(cache=True, nogil=True, fastmath=_FAST)
 def coriolis_one(q, v, fb, ib, out):
     """``out = C(q, q̇)`` (nv, nv), Christoffel form minus the Hamel term; a status."""
-    qs = np.empty((1, q.shape[0]))
+    qs = np.empty(q.shape[0])
     if not _state(q, fb, ib, qs) or not _finite(v):
         return ST_BAD_INPUT
     jC, jp, jPa, jaxis, mass, com_local, inertia, armature, _, jpar, jrev, sup, nsup, col_rev, \
@@ -173,7 +173,7 @@ def coriolis_one(q, v, fb, ib, out):
     z = np.empty((nv, 3))
     o = np.empty((nv, 3))
     A = np.empty((3, 4))
-    _forward(qs[0], floating, jpar, jrev, jC, jp, jPa, jaxis, com_local, A, R, p, com, z, o)
+    _forward(qs, floating, jpar, jrev, jC, jp, jPa, jaxis, com_local, A, R, p, com, z, o)
     Iw = np.empty((3, 3))
     J = np.empty((smax, 6))
     F = np.empty((smax, 6))
@@ -217,4 +217,4 @@ def coriolis_one(q, v, fb, ib, out):
                 out[r0 + 1, c0 + 2] += x0
                 out[r0 + 2, c0 + 0] += x1
                 out[r0 + 2, c0 + 1] -= x0
-    return ST_OK if _finite(out.reshape(nv * nv)) else ST_NOT_FINITE
+    return ST_OK if _finite2(out) else ST_NOT_FINITE

@@ -3,12 +3,13 @@
 Imported lazily by :mod:`mtr_dyn.single_state` when numba is installed. At B = 1 the
 batch kernels of :mod:`mtr_dyn._numba_kernels` cost more to call than to run: numba
 types and unboxes each of their ~16 arguments (≈ 0.1 µs each), which is as much as
-panda's whole D. Here the model travels as two flat buffers (``fb`` float64, ``ib``
-int64, laid out by :func:`mtr_dyn.single_state._flatten`; ``ib[:_HEADER]`` holds the
-sizes and offsets) and is cut back into views inside the compiled code (a view costs
-nanoseconds there). Each entry also does the checks the Python gate would do:
+panda's whole D. Here the model travels as two buffers (``fb`` float64 rows of 3,
+``ib`` int64, laid out by :func:`mtr_dyn.single_state._flatten`; ``ib[:_HEADER]``
+holds the sizes and offsets) and is cut back into views inside the compiled code (a
+view costs nanoseconds there). Each entry also does the checks the Python gate would
+do:
 
-* ``q`` (and ``v``, ``a``, ``point``) finite, every quaternion within
+* ``q`` (and ``v``, ``point``) finite, every quaternion within
   ``QUATERNION_NORM_TOL`` of unit norm (then normalised exactly as
   :func:`mtr_dyn.state.configuration` does: ``x / √(((x₀² + x₁²) + x₂²) + x₃²)``, the
   order of numpy's norm, so the normalised q is the same to the bit);
@@ -19,126 +20,163 @@ runs the full Python gate, which raises the documented error), 2 = the result is
 not finite (the caller runs the full path, whose exit check names the inputs). So
 every error message stays the one of the full path.
 
+First call. An entry does not call a batch kernel: numba links a called kernel into
+the caller and optimises it again, which doubled the cold-cache compile of the first
+D. The small helpers (views, checks) are inlined at the numba level
+(``inline="always"``): as separately compiled functions each paid numba's fixed
+per-function compile and cache cost.
+
 Strict IEEE arithmetic (``_FAST`` of the batch kernels), ``cache=True``,
 ``nogil=True``; arrays C-contiguous float64 / int64.
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
 
-from ._numba_kernels import _FAST, bias_batch, mass_matrix_batch
+from ._numba_kernels import _FAST, _columns, _forward, _world_inertia
 
-#: Entries of ``ib`` before the int arrays: floating, nj, nb, nv, nq, smax, then the
-#: start of each float array (jC, jp, jPa, jaxis, mass, com, inertia, armature,
-#: gravity, tol) and of each int array (jpar, jrev, sup, nsup, col_rev, col_body,
-#: parent, carrier, quaternion starts), then the number of quaternions.
-_HEADER = 26
+#: Entries of ``ib`` before its int arrays: floating, nj, nb, nv, nq, smax; the first
+#: row in ``fb`` of jC, jp, jPa, jaxis, com, inertia, gravity, and of the scalars (mass,
+#: armature, tolerance: ``fb``'s rows read flat); the start in ``ib`` of jpar, jrev,
+#: nsup, col_rev, col_body, quaternion starts, sup; the number of quaternions.
+_HEADER = 22
 
 ST_OK = 0
 ST_BAD_INPUT = 1
 ST_NOT_FINITE = 2
 
 
-@njit(cache=True, nogil=True, fastmath=_FAST)
+@njit(cache=True, nogil=True, fastmath=_FAST, inline="always")
 def _model(fb, ib):
-    """The model arrays of :mod:`mtr_dyn.fastpath` (``_Packed``) as views of the buffers."""
+    """The model arrays of :mod:`mtr_dyn.fastpath` (``_Packed``) as views of the buffers.
+
+    ``fb`` is (rows, 3): a run of rows is already a C-contiguous (n, 3) array, so only
+    jC, the inertias, the flat scalars and sup need a reshape (each reshape costs
+    compile time at every call site: the first call of a cold cache pays it).
+    """
     nj, nb, nv, smax = ib[1], ib[2], ib[3], ib[5]
-    jC = fb[ib[6] : ib[6] + 27 * nj].reshape((nj, 3, 3, 3))
-    jp = fb[ib[7] : ib[7] + 3 * nj].reshape((nj, 3))
-    jPa = fb[ib[8] : ib[8] + 3 * nj].reshape((nj, 3))
-    jaxis = fb[ib[9] : ib[9] + 3 * nj].reshape((nj, 3))
-    mass = fb[ib[10] : ib[10] + nb]
-    com = fb[ib[11] : ib[11] + 3 * nb].reshape((nb, 3))
-    inertia = fb[ib[12] : ib[12] + 9 * nb].reshape((nb, 3, 3))
-    armature = fb[ib[13] : ib[13] + nv]
-    gravity = fb[ib[14] : ib[14] + 3]
-    jpar = ib[ib[16] : ib[16] + nj]
-    jrev = ib[ib[17] : ib[17] + nj]
-    sup = ib[ib[18] : ib[18] + nb * smax].reshape((nb, smax))
-    nsup = ib[ib[19] : ib[19] + nb]
-    col_rev = ib[ib[20] : ib[20] + nv]
-    col_body = ib[ib[21] : ib[21] + nv]
+    jC = fb[ib[6] : ib[6] + 9 * nj].reshape((nj, 3, 3, 3))
+    jp = fb[ib[7] : ib[7] + nj]
+    jPa = fb[ib[8] : ib[8] + nj]
+    jaxis = fb[ib[9] : ib[9] + nj]
+    com = fb[ib[10] : ib[10] + nb]
+    inertia = fb[ib[11] : ib[11] + 3 * nb].reshape((nb, 3, 3))
+    gravity = fb[ib[12]]
+    flat = fb[ib[13] :].reshape(3 * (fb.shape[0] - ib[13]))
+    mass = flat[:nb]
+    armature = flat[nb : nb + nv]
+    jpar = ib[ib[14] : ib[14] + nj]
+    jrev = ib[ib[15] : ib[15] + nj]
+    nsup = ib[ib[16] : ib[16] + nb]
+    col_rev = ib[ib[17] : ib[17] + nv]
+    col_body = ib[ib[18] : ib[18] + nv]
+    sup = ib[ib[20] : ib[20] + nb * smax].reshape((nb, smax))
     return (
         jC, jp, jPa, jaxis, mass, com, inertia, armature, gravity,
         jpar, jrev, sup, nsup, col_rev, col_body,
     )  # fmt: skip
 
 
-@njit(cache=True, nogil=True, fastmath=_FAST)
+@njit(cache=True, nogil=True, fastmath=_FAST, inline="always")
 def _finite(x):
     """True when every entry of the flat array ``x`` is finite."""
     for i in range(x.shape[0]):
-        if not np.isfinite(x[i]):
+        if not math.isfinite(x[i]):  # math, not np: a lighter compile (first call)
             return False
     return True
 
 
-@njit(cache=True, nogil=True, fastmath=_FAST)
+@njit(cache=True, nogil=True, fastmath=_FAST, inline="always")
 def _state(q, fb, ib, qs):
-    """``qs[0] = q`` with every quaternion normalised; False when q is not fit
-    (a non-finite entry, a quaternion off unit norm by more than the tolerance)."""
+    """``qs = q`` with every quaternion normalised; False when q is not fit (a
+    non-finite entry, a quaternion off unit norm by more than the tolerance)."""
     if not _finite(q):
         return False
     for i in range(q.shape[0]):
-        qs[0, i] = q[i]
-    tol = fb[ib[15]]
-    nquat = ib[25]
-    for t in range(nquat):
-        s = ib[ib[24] + t]
+        qs[i] = q[i]
+    nb, nv = ib[2], ib[3]
+    t = nb + nv  # the tolerance, after mass and armature in the flat scalars
+    tol = fb[ib[13] + t // 3, t % 3]
+    for n in range(ib[21]):
+        s = ib[ib[19] + n]
         x0, x1, x2, x3 = q[s], q[s + 1], q[s + 2], q[s + 3]
-        norm = np.sqrt(((x0 * x0 + x1 * x1) + x2 * x2) + x3 * x3)
-        if not np.abs(norm - 1.0) <= tol:
+        norm = math.sqrt(((x0 * x0 + x1 * x1) + x2 * x2) + x3 * x3)
+        if not abs(norm - 1.0) <= tol:
             return False
         for c in range(4):
-            qs[0, s + c] = q[s + c] / norm
+            qs[s + c] = q[s + c] / norm
+    return True
+
+
+@njit(cache=True, nogil=True, fastmath=_FAST, inline="always")
+def _finite2(x):
+    """True when every entry of the 2-D array ``x`` is finite."""
+    for i in range(x.shape[0]):
+        if not _finite(x[i]):
+            return False
     return True
 
 
 @njit(cache=True, nogil=True, fastmath=_FAST)
 def mass_matrix_one(q, fb, ib, out):
-    """``out = D(q)`` (nv, nv), ``out`` zeroed on entry; a status (module docstring)."""
-    qs = np.empty((1, q.shape[0]))
-    if not _state(q, fb, ib, qs):
-        return ST_BAD_INPUT
-    jC, jp, jPa, jaxis, mass, com, inertia, armature, _, jpar, jrev, sup, nsup, col_rev, _ = (
-        _model(fb, ib)
-    )
-    nv = out.shape[0]
-    mass_matrix_batch(
-        qs, ib[0] != 0, jpar, jrev, jC, jp, jPa, jaxis, mass, com, inertia, sup, nsup, col_rev,
-        armature, out.reshape((1, nv, nv)),
-    )  # fmt: skip
-    return ST_OK if _finite(out.reshape(nv * nv)) else ST_NOT_FINITE
+    """``out = D(q)`` (nv, nv), ``out`` zeroed on entry; a status (module docstring).
 
-
-@njit(cache=True, nogil=True, fastmath=_FAST)
-def bias_one(q, v, a, mode, fb, ib, out):
-    """``out = C q̇ (+ g) (+ D q̈)`` (nv,); a status (module docstring).
-
-    ``mode`` bits: 1 velocity terms (``v`` is read), 2 ``D a`` (``a`` is read),
-    4 gravity. An unread ``v`` or ``a`` may be any float64 vector of length nv.
+    The per-state loop of ``_numba_kernels.mass_matrix_batch`` (its docstring: the
+    same arithmetic in the same order, so the same bits), not a call of it (see
+    "First call" above).
     """
-    use_v, use_a, use_g = (mode & 1) != 0, (mode & 2) != 0, (mode & 4) != 0
-    qs = np.empty((1, q.shape[0]))
+    qs = np.empty(q.shape[0])
     if not _state(q, fb, ib, qs):
         return ST_BAD_INPUT
-    if (use_v and not _finite(v)) or (use_a and not _finite(a)):
-        return ST_BAD_INPUT
-    jC, jp, jPa, jaxis, mass, com, inertia, armature, gravity, jpar, jrev, sup, nsup, col_rev, \
-        col_body = _model(fb, ib)  # fmt: skip
-    nv = out.shape[0]
-    g = gravity.copy() if use_g else np.zeros(3)
-    bias_batch(
-        qs, v.reshape((1, nv)), a.reshape((1, nv)), use_v, use_a, g, ib[0] != 0, jpar, jrev,
-        jC, jp, jPa, jaxis, mass, com, inertia, sup, nsup, col_rev, col_body, armature,
-        out.reshape((1, nv)),
-    )  # fmt: skip
-    return ST_OK if _finite(out) else ST_NOT_FINITE
+    jC, jp, jPa, jaxis, mass, com_local, inertia, armature, _, jpar, jrev, sup, nsup, col_rev, \
+        _ = _model(fb, ib)  # fmt: skip
+    nb, nv, smax = ib[2], ib[3], ib[5]
+    R = np.empty((nb, 3, 3))
+    p = np.empty((nb, 3))
+    com = np.empty((nb, 3))
+    z = np.empty((nv, 3))
+    o = np.empty((nv, 3))
+    Iw = np.empty((3, 3))
+    A = np.empty((3, 4))
+    J = np.empty((smax, 6))
+    FT = np.empty((6, smax))
+    row = np.empty(smax)
+    _forward(qs, ib[0] != 0, jpar, jrev, jC, jp, jPa, jaxis, com_local, A, R, p, com, z, o)
+    for b in range(nb):
+        ns = nsup[b]
+        if ns == 0:
+            continue
+        m = mass[b]
+        _world_inertia(R, b, inertia, Iw)
+        _columns(b, sup, nsup, col_rev, z, o, com, J)
+        for i in range(ns):
+            FT[0, i] = m * J[i, 0]
+            FT[1, i] = m * J[i, 1]
+            FT[2, i] = m * J[i, 2]
+            for r in range(3):
+                FT[3 + r, i] = Iw[r, 0] * J[i, 3] + Iw[r, 1] * J[i, 4] + Iw[r, 2] * J[i, 5]
+        for i in range(ns):
+            x0, x1, x2, x3, x4, x5 = J[i, 0], J[i, 1], J[i, 2], J[i, 3], J[i, 4], J[i, 5]
+            for jj in range(i + 1):
+                row[jj] = (
+                    x0 * FT[0, jj] + x1 * FT[1, jj] + x2 * FT[2, jj]
+                    + x3 * FT[3, jj] + x4 * FT[4, jj] + x5 * FT[5, jj]
+                )  # fmt: skip
+            Dr = out[sup[b, i]]
+            for jj in range(i + 1):
+                Dr[sup[b, jj]] += row[jj]
+    for r in range(nv):
+        out[r, r] += armature[r]
+        for c in range(r):
+            out[c, r] = out[r, c]
+    return ST_OK if _finite2(out) else ST_NOT_FINITE
 
 
-@njit(cache=True, nogil=True, fastmath=_FAST)
+@njit(cache=True, nogil=True, fastmath=_FAST, inline="always")
 def _chain_pose(q, j, par, rev, jC, jp, jPa, A, R, p):
     """Joint j's child pose from its parent's: the arithmetic of ``_forward`` (same bits)."""
     qj = q[j]
@@ -173,13 +211,13 @@ def jacobian_one(q, body, frame_p, frame_R, point, use_point, fb, ib, out):
     base, ``[[R, −[p − p_base]× R], [0, R]]`` (:mod:`mtr_dyn.jacobian`). A status.
     """
     floating = ib[0] != 0
-    qs = np.empty((1, q.shape[0]))
+    qs = np.empty(q.shape[0])
     if not _state(q, fb, ib, qs):
         return ST_BAD_INPUT
     if use_point and not _finite(point):
         return ST_BAD_INPUT
     jC, jp, jPa, jaxis, _, _, _, _, _, jpar, jrev, sup, nsup, _, _ = _model(fb, ib)
-    qv = qs[0]
+    qv = qs
     nb = ib[2]
     off = 6 if floating else 0
     qoff = 7 if floating else 0
@@ -243,5 +281,5 @@ def jacobian_one(q, body, frame_p, frame_R, point, use_point, fb, ib, out):
             out[3, k], out[4, k], out[5, k] = z0, z1, z2
         else:
             out[0, k], out[1, k], out[2, k] = z0, z1, z2
-    return ST_OK if _finite(out.reshape(6 * out.shape[1])) else ST_NOT_FINITE
+    return ST_OK if _finite2(out) else ST_NOT_FINITE
 

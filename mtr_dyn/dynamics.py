@@ -364,8 +364,7 @@ def coriolis_matrix(robot: Robot, q: object, qd: object) -> Array:
     vb = matching(robot, qd, qb.shape[0], "qd")
     parts = []
     for s in _chunks(qb.shape[0], 8 * 5 * robot.nv**3):
-        cols = body_columns(robot, forward_kinematics_batch(robot, qb[s]))
-        B = qb[s].shape[0]
+        cols, B = body_columns(robot, forward_kinematics_batch(robot, qb[s])), len(qb[s])
         C = _coriolis_from(_mass_matrix_derivatives(robot, cols, B), vb[s])
         if _has_hamel(robot):
             C -= _hamel(robot, _mass_matrix_from_columns(robot, cols, B), vb[s])
@@ -404,8 +403,6 @@ def coriolis_forces(robot: Robot, q: object, qd: object) -> Array:
 
 def bias_forces(robot: Robot, q: object, qd: object) -> Array:
     """``C(q, q̇) q̇ + g(q)`` (nv,) [N, N m] (Pinocchio's ``nonLinearEffects``)."""
-    if (b := single_state.bias(robot, q, qd, None, True)) is not None:  # one plain state
-        return b
     qb, single = configuration(robot, q)
     vb = matching(robot, qd, qb.shape[0], "qd")
     b = _bias_batch(robot, qb, vb)

@@ -17,9 +17,10 @@ full path, whose gate raises the documented error (the same message as before,
 since the same code raises it) or computes the case (lists, integers, float32,
 batches, ball joints, ``MTR_DYN_NO_NUMBA=1``). Nothing is planned per call: the
 model's flat buffers are built once per Robot and cached like
-:func:`mtr_dyn.fastpath.packed`. Results equal the batch path to round-off (the
-same kernels for D and the bias, to the bit; the Jacobian and C(q, q̇) by their own
-loops, tests/test_single_state.py).
+:func:`mtr_dyn.fastpath.packed`. Results equal the batch path to round-off (D: the
+batch kernel's arithmetic, today to the bit; the Jacobian and C(q, q̇) by their own
+loops; tests/test_single_state.py). The bias, τ and q̈ keep their batch path at
+B = 1 (their kernels are being rewritten); an entry for them would follow D's.
 """
 
 from __future__ import annotations
@@ -84,7 +85,6 @@ class _Entry:
     nv: int
     fb: Array
     ib: NDArray[np.int64]
-    zeros_v: Array
     frames: dict[str, tuple[int, Array, Array]] = field(default_factory=dict)
 
 
@@ -97,8 +97,8 @@ def _entry(robot: Robot) -> _Entry:
     if hit is not None and hit[0]() is robot:
         return hit[1]
     usable = not robot.has_ball and _kernels() is not None
-    fb, ib = _flatten(robot) if usable else (np.zeros(0), np.zeros(0, dtype=np.int64))
-    e = _Entry(usable, robot.nq, robot.nv, fb, ib, np.zeros(robot.nv))
+    fb, ib = _flatten(robot) if usable else (np.zeros((0, 3)), np.zeros(0, dtype=np.int64))
+    e = _Entry(usable, robot.nq, robot.nv, fb, ib)
     key = id(robot)
     _ENTRIES[key] = (weakref.ref(robot), e)
     weakref.finalize(robot, _ENTRIES.pop, key, None)
@@ -106,23 +106,25 @@ def _entry(robot: Robot) -> _Entry:
 
 
 def _flatten(robot: Robot) -> tuple[Array, NDArray[np.int64]]:
-    """``fastpath.packed(robot)`` as one float64 and one int64 buffer (layout:
+    """``fastpath.packed(robot)`` as one float64 (rows, 3) and one int64 buffer (layout:
     :data:`mtr_dyn._numba_single._HEADER`)."""
     from ._numba_single import _HEADER
 
     pk = fastpath.packed(robot)
-    floats = [pk.jC, pk.jp, pk.jPa, pk.jaxis, pk.mass, pk.com, pk.inertia, pk.armature,
-              pk.gravity, np.array([QUATERNION_NORM_TOL])]  # fmt: skip
-    parent = np.array([-1] + [j.parent for j in robot.joints], dtype=np.int64)
-    carrier = np.array(pk.col_body, dtype=np.int64)
+    nj, nb = robot.n_joints, len(robot.bodies)
+    scalars = np.concatenate([pk.mass, pk.armature, [QUATERNION_NORM_TOL]])
+    scalars = np.concatenate([scalars, np.zeros(-scalars.size % 3)])
+    rows = [pk.jC.reshape(9 * nj, 3), pk.jp, pk.jPa, pk.jaxis, pk.com,
+            pk.inertia.reshape(3 * nb, 3), pk.gravity.reshape(1, 3),
+            scalars.reshape(-1, 3)]  # fmt: skip
     quats = np.array([s for s, _ in quaternion_blocks(robot)], dtype=np.int64)
-    ints = [pk.jpar, pk.jrev, pk.sup, pk.nsup, pk.col_rev, pk.col_body, parent, carrier, quats]
-    f_start = np.cumsum([0] + [a.size for a in floats])
+    ints = [pk.jpar, pk.jrev, pk.nsup, pk.col_rev, pk.col_body, quats, pk.sup]
+    f_start = np.cumsum([0] + [len(a) for a in rows])
     i_start = _HEADER + np.cumsum([0] + [a.size for a in ints])
-    head = [int(pk.floating), robot.n_joints, len(robot.bodies), robot.nv, robot.nq,
-            pk.sup.shape[1], *f_start[:-1], *i_start[:-1], quats.size]  # fmt: skip
+    head = [int(pk.floating), nj, nb, robot.nv, robot.nq, pk.sup.shape[1],
+            *f_start[:-1], *i_start[:-1], quats.size]  # fmt: skip
     assert len(head) == _HEADER
-    fb = np.concatenate([np.ravel(a).astype(np.float64) for a in floats])
+    fb = np.ascontiguousarray(np.concatenate(rows).astype(np.float64))
     ib = np.concatenate([np.array(head, dtype=np.int64)]
                         + [np.ravel(a).astype(np.int64) for a in ints])  # fmt: skip
     return fb, ib
@@ -149,36 +151,6 @@ def mass_matrix(robot: Robot, q: object) -> Array | None:
         return None
     out = np.zeros((e.nv, e.nv))
     return out if _MODULES[0].mass_matrix_one(q, e.fb, e.ib, out) == 0 else None  # type: ignore[union-attr]
-
-
-#: ``mode`` bits of :func:`mtr_dyn._numba_single.bias_one`.
-VELOCITY, ACCELERATION, GRAVITY = 1, 2, 4
-
-
-def bias(
-    robot: Robot, q: object, v: object | None, a: object | None, gravity: bool
-) -> Array | None:
-    """``C q̇ (+ g) (+ D a)`` (nv,) for one plain state (``v``/``a`` None: those terms
-    dropped), or None (the caller's full path decides)."""
-    e = _ready(robot)
-    if e is None or not _plain(q, e.nq):
-        return None
-    mode = GRAVITY if gravity else 0
-    if v is None:
-        v = e.zeros_v
-    elif _plain(v, e.nv):
-        mode |= VELOCITY
-    else:
-        return None
-    if a is None:
-        a = e.zeros_v
-    elif _plain(a, e.nv):
-        mode |= ACCELERATION
-    else:
-        return None
-    out = np.empty(e.nv)
-    status = _MODULES[0].bias_one(q, v, a, mode, e.fb, e.ib, out)  # type: ignore[union-attr]
-    return out if status == 0 else None
 
 
 def geometric_jacobian(

@@ -1,12 +1,12 @@
 """The single-state path (mtr_dyn.single_state) gives the full path's results and refuses
 what the full path refuses.
 
-* Values. D and the bias come from the same compiled kernels as the batch path, with q
-  normalised in the same order, so a single state and a batch of one agree to the
-  bit. The Jacobian (forward kinematics along the root path) and C(q, q̇) (prefix and
-  suffix sums instead of the (n, n, n) tensor) are other loops over the same terms:
-  they agree to the round-off of a sum of per-body terms, :func:`sum_rtol`, relative
-  to the scale of the terms (masses × lengths² × rates, as in tests/test_fast_paths.py).
+* Values. D (the batch kernel's loop, today the same bits; the batch D kernel may
+  change), the Jacobian (forward kinematics along the root path) and C(q, q̇) (prefix
+  and suffix sums instead of the (n, n, n) tensor) are loops over the same per-body
+  terms as the batch path: they agree to the round-off of a sum of per-body terms,
+  :func:`sum_rtol`, relative to the scale of the terms (masses × lengths² × rates, as
+  in tests/test_fast_paths.py).
 * Inputs. For any input, the fast path either declines (None: the public function
   then runs its full gate, which raises the documented error) or returns the full
   path's value; it never returns a value where the full path raises.
@@ -59,9 +59,7 @@ def test_single_state_equals_full_path(floating: bool, data: st.DataObject) -> N
     # A batch of one goes the full path (it is not a plain vector).
     D = single_state.mass_matrix(robot, q)
     assert D is not None
-    np.testing.assert_array_equal(D, dyn.mass_matrix(robot, q[None])[0])
-    b = dyn.bias_forces(robot, q, v)
-    np.testing.assert_array_equal(b, dyn.bias_forces(robot, q[None], v[None])[0])
+    assert rel_err(D, dyn.mass_matrix(robot, q[None])[0], fD) <= tol
     C = single_state.coriolis_matrix(robot, q, v)
     assert C is not None
     C_ref = dyn.coriolis_matrix(robot, q[None], v[None])[0]
@@ -95,7 +93,7 @@ def test_standard_robots(name: str) -> None:
     v = rng.normal(size=robot.nv)
     fD, fC = _scale(robot, q, v)
     tol = sum_rtol(len(robot.bodies))
-    np.testing.assert_array_equal(dyn.mass_matrix(robot, q), dyn.mass_matrix(robot, q[None])[0])
+    assert rel_err(dyn.mass_matrix(robot, q), dyn.mass_matrix(robot, q[None])[0], fD) <= tol
     C = dyn.coriolis_matrix(robot, q, v)
     assert rel_err(C, dyn.coriolis_matrix(robot, q[None], v[None])[0], fC) <= tol
     for link in robot.link_names:
@@ -197,7 +195,6 @@ def test_fast_gate_refuses_what_the_full_gate_refuses(data: st.DataObject) -> No
     checks = {
         "D": (single_state.mass_matrix, dyn.mass_matrix, (q,)),
         "C": (single_state.coriolis_matrix, dyn.coriolis_matrix, (q, v)),
-        "b": (lambda r, x, y: single_state.bias(r, x, y, None, True), dyn.bias_forces, (q, v)),
         "J": (
             lambda r, x, p: single_state.geometric_jacobian(r, x, link, p),
             lambda r, x, p: geometric_jacobian(r, x, link, p),
