@@ -76,7 +76,6 @@ formulas and with Pinocchio).
 
 from __future__ import annotations
 
-import os
 import weakref
 from dataclasses import dataclass
 from types import ModuleType
@@ -84,6 +83,7 @@ from types import ModuleType
 import numpy as np
 from numpy.typing import NDArray
 
+from . import _env
 from .model import Robot
 from .numpy_plan import (
     _cross3,
@@ -126,7 +126,7 @@ def chunk_size(robot: Robot | None = None) -> int:
 
 # ------------------------------------------------------- compiled kernels --
 #: Set to ``1`` to force the numpy path even when numba is installed.
-NO_NUMBA_ENV = "MTR_DYN_NO_NUMBA"
+NO_NUMBA_ENV = _env.NO_NUMBA_ENV
 
 _KERNELS: list[ModuleType | None] = []  # [module] or [None] once the import was tried
 
@@ -158,7 +158,7 @@ def _kernel_path(robot: Robot | None, numba: bool | None) -> bool:
 def _use_numba(numba: bool | None) -> bool:
     """The dispatch rule: an explicit argument wins, else the environment, else numba's presence."""
     if numba is None:
-        return os.environ.get(NO_NUMBA_ENV, "") not in ("1", "true", "yes") and numba_available()
+        return not _env.numba_switched_off() and numba_available()  # ~50 ns, not ~1 µs
     if numba and not numba_available():
         raise ImportError("numba=True but numba is not installed (extra 'fast')")
     return numba

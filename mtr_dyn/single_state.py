@@ -25,7 +25,6 @@ B = 1 (their kernels are being rewritten); an entry for them would follow D's.
 
 from __future__ import annotations
 
-import os
 import weakref
 from dataclasses import dataclass, field
 from types import ModuleType
@@ -34,32 +33,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import fastpath
+from ._env import numba_switched_off
 from .model import Robot
 from .state import QUATERNION_NORM_TOL, quaternion_blocks
 
 Array = NDArray[np.float64]
 
 _F64 = np.dtype(np.float64)
-
-# ``os.environ.get`` of a missing variable costs ~1 µs (a KeyError raised and caught
-# inside the Mapping), as much as panda's D. On CPython the environment's own dict
-# (``os.environ._data``, bytes keys on POSIX, upper-case str on Windows) answers the
-# same question in ~50 ns and is what ``os.environ`` reads and writes through, so
-# ``monkeypatch.setenv`` and ``os.environ[...] = ...`` are seen at once. Elsewhere
-# the public mapping is read.
-_ENV = os.environ
-_ENV_DATA: dict | None = getattr(_ENV, "_data", None)
-if _ENV_DATA is not None:
-    _ENV_KEY = _ENV.encodekey(fastpath.NO_NUMBA_ENV)  # type: ignore[attr-defined]
-    _ENV_ON = {_ENV.encodevalue(v) for v in ("1", "true", "yes")}  # type: ignore[attr-defined]
-
-
-def _numba_off() -> bool:
-    """``MTR_DYN_NO_NUMBA`` asks for the numpy path (read at each call, as fastpath does)."""
-    if _ENV_DATA is not None:
-        return _ENV_DATA.get(_ENV_KEY) in _ENV_ON
-    return _ENV.get(fastpath.NO_NUMBA_ENV, "") in ("1", "true", "yes")
-
 
 _MODULES: list[ModuleType | None] = []
 
@@ -141,7 +121,7 @@ def _plain(x: object, n: int) -> bool:
 
 def _ready(robot: Robot) -> _Entry | None:
     e = _entry(robot)
-    return e if e.usable and not _numba_off() else None
+    return e if e.usable and not numba_switched_off() else None
 
 
 def mass_matrix(robot: Robot, q: object) -> Array | None:

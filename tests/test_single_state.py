@@ -275,3 +275,23 @@ def test_unknown_link_raises_the_full_paths_error() -> None:
     assert single_state.geometric_jacobian(robot, q, "no_such_link", None) is None
     with pytest.raises(UnknownNameError):
         geometric_jacobian(robot, q, "no_such_link")
+
+
+@pytest.mark.parametrize("value", ["1", "true", "yes", "0", "", "no", "TRUE"])
+def test_environment_switch_is_read_at_each_call(
+    monkeypatch: pytest.MonkeyPatch, value: str
+) -> None:
+    """The cheap read of MTR_DYN_NO_NUMBA (mtr_dyn._env) answers as os.environ does,
+    right after each change."""
+    import os
+
+    from mtr_dyn import _env
+
+    monkeypatch.delenv(_env.NO_NUMBA_ENV, raising=False)
+    assert not _env.numba_switched_off()
+    monkeypatch.setenv(_env.NO_NUMBA_ENV, value)
+    assert _env.numba_switched_off() == (os.environ[_env.NO_NUMBA_ENV] in ("1", "true", "yes"))
+    os.environ[_env.NO_NUMBA_ENV] = "1"
+    assert _env.numba_switched_off()
+    del os.environ[_env.NO_NUMBA_ENV]
+    assert not _env.numba_switched_off()
