@@ -129,22 +129,31 @@ def mass_matrix_one(q, fb, ib, out):
     same arithmetic in the same order, so the same bits), not a call of it (see
     "First call" above).
     """
-    qs = np.empty(q.shape[0])
+    nb, nv, smax, nq = ib[2], ib[3], ib[5], q.shape[0]
+    # One allocation carved into the work arrays: eleven took ~0.4 µs, a fifth of D.
+    w = np.empty(nq + 15 * nb + 6 * nv + 21 + 13 * smax)
+    qs = w[:nq]
     if not _state(q, fb, ib, qs):
         return ST_BAD_INPUT
     jC, jp, jPa, jaxis, mass, com_local, inertia, armature, _, jpar, jrev, sup, nsup, col_rev, \
         _ = _model(fb, ib)  # fmt: skip
-    nb, nv, smax = ib[2], ib[3], ib[5]
-    R = np.empty((nb, 3, 3))
-    p = np.empty((nb, 3))
-    com = np.empty((nb, 3))
-    z = np.empty((nv, 3))
-    o = np.empty((nv, 3))
-    Iw = np.empty((3, 3))
-    A = np.empty((3, 4))
-    J = np.empty((smax, 6))
-    FT = np.empty((6, smax))
-    row = np.empty(smax)
+    t = nq
+    R = w[t : t + 9 * nb].reshape((nb, 3, 3))
+    t += 9 * nb
+    p = w[t : t + 3 * nb].reshape((nb, 3))
+    t += 3 * nb
+    com = w[t : t + 3 * nb].reshape((nb, 3))
+    t += 3 * nb
+    z = w[t : t + 3 * nv].reshape((nv, 3))
+    t += 3 * nv
+    o = w[t : t + 3 * nv].reshape((nv, 3))
+    t += 3 * nv
+    Iw = w[t : t + 9].reshape((3, 3))
+    A = w[t + 9 : t + 21].reshape((3, 4))
+    t += 21
+    J = w[t : t + 6 * smax].reshape((smax, 6))
+    FT = w[t + 6 * smax : t + 12 * smax].reshape((6, smax))
+    row = w[t + 12 * smax : t + 13 * smax]
     _forward(qs, ib[0] != 0, jpar, jrev, jC, jp, jPa, jaxis, com_local, A, R, p, com, z, o)
     for b in range(nb):
         ns = nsup[b]
@@ -211,19 +220,20 @@ def jacobian_one(q, body, frame_p, frame_R, point, use_point, fb, ib, out):
     base, ``[[R, −[p − p_base]× R], [0, R]]`` (:mod:`mtr_dyn.jacobian`). A status.
     """
     floating = ib[0] != 0
-    qs = np.empty(q.shape[0])
+    nb, nq = ib[2], q.shape[0]
+    w = np.empty(nq + 12 * nb + 12)  # one allocation: q, R, p, the joint pose A
+    qs = w[:nq]
     if not _state(q, fb, ib, qs):
         return ST_BAD_INPUT
     if use_point and not _finite(point):
         return ST_BAD_INPUT
     jC, jp, jPa, jaxis, _, _, _, _, _, jpar, jrev, sup, nsup, _, _ = _model(fb, ib)
     qv = qs
-    nb = ib[2]
     off = 6 if floating else 0
     qoff = 7 if floating else 0
-    R = np.empty((nb, 3, 3))
-    p = np.empty((nb, 3))
-    A = np.empty((3, 4))
+    R = w[nq : nq + 9 * nb].reshape((nb, 3, 3))
+    p = w[nq + 9 * nb : nq + 12 * nb].reshape((nb, 3))
+    A = w[nq + 12 * nb :].reshape((3, 4))
     if floating:
         x, y, zq, w = qv[3], qv[4], qv[5], qv[6]
         R[0, 0, 0] = 1.0 - 2.0 * (y * y + zq * zq)
@@ -247,17 +257,17 @@ def jacobian_one(q, body, frame_p, frame_R, point, use_point, fb, ib, out):
         j = sup[body, i] - off
         _chain_pose(qv[qoff:], j, jpar[j], jrev[j] != 0, jC, jp, jPa, A, R, p)
     # The point in the world: p_b + R_b (frame_p [+ frame_R point]).
-    loc = np.empty(3)
-    for r in range(3):
-        loc[r] = frame_p[r]
-        if use_point:
-            loc[r] += frame_R[r, 0] * point[0] + frame_R[r, 1] * point[1] + frame_R[r, 2] * point[2]
-    pw = np.empty(3)
-    for r in range(3):
-        pw[r] = p[body, r] + (R[body, r, 0] * loc[0] + R[body, r, 1] * loc[1]
-                              + R[body, r, 2] * loc[2])  # fmt: skip
+    l0, l1, l2 = frame_p[0], frame_p[1], frame_p[2]
+    if use_point:
+        l0 += frame_R[0, 0] * point[0] + frame_R[0, 1] * point[1] + frame_R[0, 2] * point[2]
+        l1 += frame_R[1, 0] * point[0] + frame_R[1, 1] * point[1] + frame_R[1, 2] * point[2]
+        l2 += frame_R[2, 0] * point[0] + frame_R[2, 1] * point[1] + frame_R[2, 2] * point[2]
+    Rb = R[body]
+    pw0 = p[body, 0] + (Rb[0, 0] * l0 + Rb[0, 1] * l1 + Rb[0, 2] * l2)
+    pw1 = p[body, 1] + (Rb[1, 0] * l0 + Rb[1, 1] * l1 + Rb[1, 2] * l2)
+    pw2 = p[body, 2] + (Rb[2, 0] * l0 + Rb[2, 1] * l1 + Rb[2, 2] * l2)
     if floating:
-        d0, d1, d2 = pw[0] - p[0, 0], pw[1] - p[0, 1], pw[2] - p[0, 2]
+        d0, d1, d2 = pw0 - p[0, 0], pw1 - p[0, 1], pw2 - p[0, 2]
         for c in range(3):
             r0, r1, r2 = R[0, 0, c], R[0, 1, c], R[0, 2, c]  # R e_c
             out[0, c], out[1, c], out[2, c] = r0, r1, r2
@@ -274,7 +284,7 @@ def jacobian_one(q, body, frame_p, frame_R, point, use_point, fb, ib, out):
         z1 = R[b, 1, 0] * jaxis[j, 0] + R[b, 1, 1] * jaxis[j, 1] + R[b, 1, 2] * jaxis[j, 2]
         z2 = R[b, 2, 0] * jaxis[j, 0] + R[b, 2, 1] * jaxis[j, 1] + R[b, 2, 2] * jaxis[j, 2]
         if jrev[j] != 0:  # o_k = p_b: the joint frame's origin
-            e0, e1, e2 = pw[0] - p[b, 0], pw[1] - p[b, 1], pw[2] - p[b, 2]
+            e0, e1, e2 = pw0 - p[b, 0], pw1 - p[b, 1], pw2 - p[b, 2]
             out[0, k] = z1 * e2 - z2 * e1
             out[1, k] = z2 * e0 - z0 * e2
             out[2, k] = z0 * e1 - z1 * e0

@@ -40,6 +40,7 @@ from .state import QUATERNION_NORM_TOL, quaternion_blocks
 Array = NDArray[np.float64]
 
 _F64 = np.dtype(np.float64)
+_POINT = (3,)
 
 _MODULES: list[ModuleType | None] = []
 
@@ -56,15 +57,19 @@ def _kernels() -> ModuleType | None:
     return _MODULES[0]
 
 
-@dataclass
+@dataclass(slots=True)
 class _Entry:
-    """Per-robot constants of the single-state path (built once, see :func:`_entry`)."""
+    """Per-robot constants of the single-state path (built once, see :func:`_entry`);
+    the shapes are kept as tuples so a call builds none."""
 
     usable: bool
-    nq: int
-    nv: int
+    q_shape: tuple[int]
+    v_shape: tuple[int]
+    D_shape: tuple[int, int]
+    J_shape: tuple[int, int]
     fb: Array
     ib: NDArray[np.int64]
+    kernels: ModuleType | None
     frames: dict[str, tuple[int, Array, Array]] = field(default_factory=dict)
 
 
@@ -78,7 +83,8 @@ def _entry(robot: Robot) -> _Entry:
         return hit[1]
     usable = not robot.has_ball and _kernels() is not None
     fb, ib = _flatten(robot) if usable else (np.zeros((0, 3)), np.zeros(0, dtype=np.int64))
-    e = _Entry(usable, robot.nq, robot.nv, fb, ib)
+    nq, nv = robot.nq, robot.nv
+    e = _Entry(usable, (nq,), (nv,), (nv, nv), (6, nv), fb, ib, _kernels())
     key = id(robot)
     _ENTRIES[key] = (weakref.ref(robot), e)
     weakref.finalize(robot, _ENTRIES.pop, key, None)
@@ -110,27 +116,28 @@ def _flatten(robot: Robot) -> tuple[Array, NDArray[np.int64]]:
     return fb, ib
 
 
-def _plain(x: object, n: int) -> bool:
-    """``x`` is a C-contiguous, writeable float64 vector of length n (the compiled
+def _plain(x: object, shape: tuple[int, ...]) -> bool:
+    """``x`` is a C-contiguous, writeable float64 ndarray of ``shape`` (the compiled
     entries' one specialisation; anything else goes the full path)."""
-    if type(x) is not np.ndarray or x.dtype is not _F64 or x.shape != (n,):
+    if type(x) is not np.ndarray or x.dtype is not _F64 or x.shape != shape:
         return False
     flags = x.flags
     return flags.c_contiguous and flags.writeable
 
 
 def _ready(robot: Robot) -> _Entry | None:
-    e = _entry(robot)
+    hit = _ENTRIES.get(id(robot))  # _entry's cache hit, inlined: this runs at every call
+    e = hit[1] if hit is not None and hit[0]() is robot else _entry(robot)
     return e if e.usable and not numba_switched_off() else None
 
 
 def mass_matrix(robot: Robot, q: object) -> Array | None:
     """``D(q)`` (nv, nv) for one plain state, or None (the caller's full path decides)."""
     e = _ready(robot)
-    if e is None or not _plain(q, e.nq):
+    if e is None or not _plain(q, e.q_shape):
         return None
-    out = np.zeros((e.nv, e.nv))
-    return out if _MODULES[0].mass_matrix_one(q, e.fb, e.ib, out) == 0 else None  # type: ignore[union-attr]
+    out = np.zeros(e.D_shape)
+    return out if e.kernels.mass_matrix_one(q, e.fb, e.ib, out) == 0 else None  # type: ignore[union-attr]
 
 
 def geometric_jacobian(
@@ -139,7 +146,7 @@ def geometric_jacobian(
     """The (6, nv) Jacobian of :func:`mtr_dyn.jacobian.geometric_jacobian` for one plain
     state (and a plain 3-vector ``point`` if given), or None."""
     e = _ready(robot)
-    if e is None or not _plain(q, e.nq) or type(link) is not str:
+    if e is None or not _plain(q, e.q_shape) or type(link) is not str:
         return None
     fr = e.frames.get(link)
     if fr is None:
@@ -152,12 +159,12 @@ def geometric_jacobian(
         e.frames[link] = fr
     if point is None:
         pt, use = fr[1], False
-    elif _plain(point, 3):
+    elif _plain(point, _POINT):
         pt, use = point, True
     else:
         return None
-    out = np.zeros((6, e.nv))
-    status = _MODULES[0].jacobian_one(q, fr[0], fr[1], fr[2], pt, use, e.fb, e.ib, out)  # type: ignore[union-attr]
+    out = np.zeros(e.J_shape)
+    status = e.kernels.jacobian_one(q, fr[0], fr[1], fr[2], pt, use, e.fb, e.ib, out)  # type: ignore[union-attr]
     return out if status == 0 else None
 
 
@@ -165,9 +172,9 @@ def coriolis_matrix(robot: Robot, q: object, qd: object) -> Array | None:
     """The Christoffel ``C(q, q̇)`` (nv, nv) of :func:`mtr_dyn.dynamics.coriolis_matrix`
     (minus the Hamel term) for one plain state, by :mod:`mtr_dyn._numba_coriolis`; or None."""
     e = _ready(robot)
-    if e is None or not _plain(q, e.nq) or not _plain(qd, e.nv):
+    if e is None or not _plain(q, e.q_shape) or not _plain(qd, e.v_shape):
         return None
     from . import _numba_coriolis  # its own compile: paid by the first C only
 
-    out = np.empty((e.nv, e.nv))
+    out = np.empty(e.D_shape)
     return out if _numba_coriolis.coriolis_one(q, qd, e.fb, e.ib, out) == 0 else None
