@@ -37,13 +37,14 @@ import math
 import numpy as np
 from numba import njit
 
-from ._numba_kernels import _FAST, _columns, _forward, _world_inertia
+from ._numba_kernels import _FAST, _forward, _twists, _world_inertia
 
 #: Entries of ``ib`` before its int arrays: floating, nj, nb, nv, nq, smax; the first
 #: row in ``fb`` of jC, jp, jPa, jaxis, com, inertia, gravity, and of the scalars (mass,
 #: armature, tolerance: ``fb``'s rows read flat); the start in ``ib`` of jpar, jrev,
-#: nsup, col_rev, col_body, quaternion starts, sup; the number of quaternions.
-_HEADER = 22
+#: nsup, col_rev, col_body, quaternion starts, sup; the number of quaternions; the
+#: start of the composite-inertia tree's parent (per body) and carrier (per column).
+_HEADER = 24
 
 ST_OK = 0
 ST_BAD_INPUT = 1
@@ -123,20 +124,25 @@ def _finite2(x):
 
 @njit(cache=True, nogil=True, fastmath=_FAST)
 def mass_matrix_one(q, fb, ib, out):
-    """``out = D(q)`` (nv, nv), ``out`` zeroed on entry; a status (module docstring).
+    """``out = D(q)`` (nv, nv) by composite inertias; a status (module docstring).
 
-    The per-state loop of ``_numba_kernels.mass_matrix_batch`` (its docstring: the
-    same arithmetic in the same order, so the same bits), not a call of it (see
-    "First call" above).
+    The per-state loop of ``_numba_composite.composite_mass_matrix_batch`` (its module
+    docstring and :mod:`mtr_dyn.composite_inertia` derive it): world twists ``S_k``,
+    spatial inertias about the world origin summed into composites leaf to root, then
+    ``D_ij = S_i · (I^c_βj S_j)`` over the support of each column's carrier β_j, plus
+    the armature. At B = 1 it is ~1.4× faster than the sum over bodies
+    ``Σ J_bᵀ M_b J_b`` (panda). Not a call of the batch kernel (see "First call").
     """
-    nb, nv, smax, nq = ib[2], ib[3], ib[5], q.shape[0]
+    nb, nv, nq = ib[2], ib[3], q.shape[0]
     # One allocation carved into the work arrays: eleven took ~0.4 µs, a fifth of D.
-    w = np.empty(nq + 15 * nb + 6 * nv + 21 + 13 * smax)
+    w = np.empty(nq + 51 * nb + 12 * nv + 27)
     qs = w[:nq]
     if not _state(q, fb, ib, qs):
         return ST_BAD_INPUT
     jC, jp, jPa, jaxis, mass, com_local, inertia, armature, _, jpar, jrev, sup, nsup, col_rev, \
         _ = _model(fb, ib)  # fmt: skip
+    parent = ib[ib[22] : ib[22] + nb]
+    carrier = ib[ib[23] : ib[23] + nv]
     t = nq
     R = w[t : t + 9 * nb].reshape((nb, 3, 3))
     t += 9 * nb
@@ -144,44 +150,60 @@ def mass_matrix_one(q, fb, ib, out):
     t += 3 * nb
     com = w[t : t + 3 * nb].reshape((nb, 3))
     t += 3 * nb
+    Ic = w[t : t + 36 * nb].reshape((nb, 6, 6))
+    t += 36 * nb
     z = w[t : t + 3 * nv].reshape((nv, 3))
     t += 3 * nv
     o = w[t : t + 3 * nv].reshape((nv, 3))
     t += 3 * nv
+    S = w[t : t + 6 * nv].reshape((nv, 6))
+    t += 6 * nv
     Iw = w[t : t + 9].reshape((3, 3))
     A = w[t + 9 : t + 21].reshape((3, 4))
-    t += 21
-    J = w[t : t + 6 * smax].reshape((smax, 6))
-    FT = w[t + 6 * smax : t + 12 * smax].reshape((6, smax))
-    row = w[t + 12 * smax : t + 13 * smax]
+    F = w[t + 21 : t + 27]
     _forward(qs, ib[0] != 0, jpar, jrev, jC, jp, jPa, jaxis, com_local, A, R, p, com, z, o)
-    for b in range(nb):
-        ns = nsup[b]
-        if ns == 0:
-            continue
-        m = mass[b]
+    _twists(z, o, col_rev, S)
+    for b in range(nb):  # [[𝓘 + m(|c|² 1 − c cᵀ), m [c]×], [−m [c]×, m 1]] about the origin
         _world_inertia(R, b, inertia, Iw)
-        _columns(b, sup, nsup, col_rev, z, o, com, J)
-        for i in range(ns):
-            FT[0, i] = m * J[i, 0]
-            FT[1, i] = m * J[i, 1]
-            FT[2, i] = m * J[i, 2]
-            for r in range(3):
-                FT[3 + r, i] = Iw[r, 0] * J[i, 3] + Iw[r, 1] * J[i, 4] + Iw[r, 2] * J[i, 5]
-        for i in range(ns):
-            x0, x1, x2, x3, x4, x5 = J[i, 0], J[i, 1], J[i, 2], J[i, 3], J[i, 4], J[i, 5]
-            for jj in range(i + 1):
-                row[jj] = (
-                    x0 * FT[0, jj] + x1 * FT[1, jj] + x2 * FT[2, jj]
-                    + x3 * FT[3, jj] + x4 * FT[4, jj] + x5 * FT[5, jj]
-                )  # fmt: skip
-            Dr = out[sup[b, i]]
-            for jj in range(i + 1):
-                Dr[sup[b, jj]] += row[jj]
-    for r in range(nv):
-        out[r, r] += armature[r]
-        for c in range(r):
-            out[c, r] = out[r, c]
+        m = mass[b]
+        c0, c1, c2 = com[b, 0], com[b, 1], com[b, 2]
+        cc = c0 * c0 + c1 * c1 + c2 * c2
+        I = Ic[b]
+        for r in range(3):
+            for c in range(3):
+                I[r, c] = Iw[r, c] - m * com[b, r] * com[b, c]
+                I[3 + r, 3 + c] = 0.0
+            I[r, r] += m * cc
+            I[3 + r, 3 + r] = m
+        I[0, 3], I[0, 4], I[0, 5] = 0.0, -m * c2, m * c1
+        I[1, 3], I[1, 4], I[1, 5] = m * c2, 0.0, -m * c0
+        I[2, 3], I[2, 4], I[2, 5] = -m * c1, m * c0, 0.0
+        for r in range(3):
+            for c in range(3):
+                I[3 + r, c] = I[c, 3 + r]
+    for b in range(nb - 1, 0, -1):  # parents come before children
+        pb = parent[b]
+        for r in range(6):
+            for c in range(6):
+                Ic[pb, r, c] += Ic[b, r, c]
+    for j in range(nv):
+        b = carrier[j]
+        I = Ic[b]
+        for r in range(6):
+            x = 0.0
+            for c in range(6):
+                x += I[r, c] * S[j, c]
+            F[r] = x
+        for k in range(nsup[b]):
+            i = sup[b, k]
+            if i > j:
+                break
+            x = 0.0
+            for r in range(6):
+                x += S[i, r] * F[r]
+            out[i, j] = x
+            out[j, i] = x
+        out[j, j] += armature[j]
     return ST_OK if _finite2(out) else ST_NOT_FINITE
 
 

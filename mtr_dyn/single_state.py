@@ -35,6 +35,7 @@ from numpy.typing import NDArray
 from . import fastpath
 from ._env import numba_switched_off
 from .model import Robot
+from .spatial_derivatives import _tree
 from .state import QUATERNION_NORM_TOL, quaternion_blocks
 
 Array = NDArray[np.float64]
@@ -104,11 +105,13 @@ def _flatten(robot: Robot) -> tuple[Array, NDArray[np.int64]]:
             pk.inertia.reshape(3 * nb, 3), pk.gravity.reshape(1, 3),
             scalars.reshape(-1, 3)]  # fmt: skip
     quats = np.array([s for s, _ in quaternion_blocks(robot)], dtype=np.int64)
-    ints = [pk.jpar, pk.jrev, pk.nsup, pk.col_rev, pk.col_body, quats, pk.sup]
+    tree = _tree(robot)  # composite inertias' parent and carrier
+    ints = [pk.jpar, pk.jrev, pk.nsup, pk.col_rev, pk.col_body, quats, pk.sup, tree.parent,
+            tree.carrier]  # fmt: skip
     f_start = np.cumsum([0] + [len(a) for a in rows])
-    i_start = _HEADER + np.cumsum([0] + [a.size for a in ints])
+    i_start = (_HEADER + np.cumsum([0] + [a.size for a in ints]))[:-1]
     head = [int(pk.floating), nj, nb, robot.nv, robot.nq, pk.sup.shape[1],
-            *f_start[:-1], *i_start[:-1], quats.size]  # fmt: skip
+            *f_start[:-1], *i_start[:-2], quats.size, *i_start[-2:]]  # fmt: skip
     assert len(head) == _HEADER
     fb = np.ascontiguousarray(np.concatenate(rows).astype(np.float64))
     ib = np.concatenate([np.array(head, dtype=np.int64)]
@@ -132,9 +135,19 @@ def _ready(robot: Robot) -> _Entry | None:
 
 
 def mass_matrix(robot: Robot, q: object) -> Array | None:
-    """``D(q)`` (nv, nv) for one plain state, or None (the caller's full path decides)."""
-    e = _ready(robot)
-    if e is None or not _plain(q, e.q_shape):
+    """``D(q)`` (nv, nv) for one plain state, or None (the caller's full path decides).
+
+    :func:`_ready` and :func:`_plain` written out: two Python calls are ~0.15 µs, a
+    tenth of panda's D at B = 1.
+    """
+    hit = _ENTRIES.get(id(robot))
+    e = hit[1] if hit is not None and hit[0]() is robot else _entry(robot)
+    if not e.usable or numba_switched_off():
+        return None
+    if type(q) is not np.ndarray or q.dtype is not _F64 or q.shape != e.q_shape:
+        return None
+    flags = q.flags
+    if not (flags.c_contiguous and flags.writeable):
         return None
     out = np.zeros(e.D_shape)
     return out if e.kernels.mass_matrix_one(q, e.fb, e.ib, out) == 0 else None  # type: ignore[union-attr]
