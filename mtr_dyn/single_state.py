@@ -157,9 +157,16 @@ def geometric_jacobian(
     robot: Robot, q: object, link: object, point: object | None
 ) -> Array | None:
     """The (6, nv) Jacobian of :func:`mtr_dyn.jacobian.geometric_jacobian` for one plain
-    state (and a plain 3-vector ``point`` if given), or None."""
-    e = _ready(robot)
-    if e is None or not _plain(q, e.q_shape) or type(link) is not str:
+    state (and a plain 3-vector ``point`` if given), or None (checks written out as in
+    :func:`mass_matrix`)."""
+    hit = _ENTRIES.get(id(robot))
+    e = hit[1] if hit is not None and hit[0]() is robot else _entry(robot)
+    if not e.usable or numba_switched_off() or type(link) is not str:
+        return None
+    if type(q) is not np.ndarray or q.dtype is not _F64 or q.shape != e.q_shape:
+        return None
+    flags = q.flags
+    if not (flags.c_contiguous and flags.writeable):
         return None
     fr = e.frames.get(link)
     if fr is None:
