@@ -134,33 +134,28 @@ def mass_matrix_one(q, fb, ib, out):
     ``Σ J_bᵀ M_b J_b`` (panda). Not a call of the batch kernel (see "First call").
     """
     nb, nv, nq = ib[2], ib[3], q.shape[0]
-    # One allocation carved into the work arrays: eleven took ~0.4 µs, a fifth of D.
-    w = np.empty(nq + 51 * nb + 12 * nv + 27)
-    qs = w[:nq]
+    # Work arrays in six allocations (eleven took ~0.4 µs, a fifth of D): the (n, 3)
+    # ones are row ranges of one array (C-contiguous views without a reshape; each
+    # reshape added ~0.1 s to the cold compile of the first call).
+    qs = np.empty(nq)
     if not _state(q, fb, ib, qs):
         return ST_BAD_INPUT
     jC, jp, jPa, jaxis, mass, com_local, inertia, armature, _, jpar, jrev, sup, nsup, col_rev, \
         _ = _model(fb, ib)  # fmt: skip
     parent = ib[ib[22] : ib[22] + nb]
     carrier = ib[ib[23] : ib[23] + nv]
-    t = nq
-    R = w[t : t + 9 * nb].reshape((nb, 3, 3))
-    t += 9 * nb
-    p = w[t : t + 3 * nb].reshape((nb, 3))
-    t += 3 * nb
-    com = w[t : t + 3 * nb].reshape((nb, 3))
-    t += 3 * nb
-    Ic = w[t : t + 36 * nb].reshape((nb, 6, 6))
-    t += 36 * nb
-    z = w[t : t + 3 * nv].reshape((nv, 3))
-    t += 3 * nv
-    o = w[t : t + 3 * nv].reshape((nv, 3))
-    t += 3 * nv
-    S = w[t : t + 6 * nv].reshape((nv, 6))
-    t += 6 * nv
-    Iw = w[t : t + 9].reshape((3, 3))
-    A = w[t + 9 : t + 21].reshape((3, 4))
-    F = w[t + 21 : t + 27]
+    rows = np.empty((2 * nb + 2 * nv + 3, 3))
+    p = rows[:nb]
+    com = rows[nb : 2 * nb]
+    z = rows[2 * nb : 2 * nb + nv]
+    o = rows[2 * nb + nv : 2 * nb + 2 * nv]
+    Iw = rows[2 * nb + 2 * nv : 2 * nb + 2 * nv + 3]
+    A = np.empty((3, 4))
+    R = np.empty((nb, 3, 3))
+    Ic = np.empty((nb, 6, 6))
+    S6 = np.empty((nv + 1, 6))
+    S = S6[:nv]
+    F = S6[nv]
     _forward(qs, ib[0] != 0, jpar, jrev, jC, jp, jPa, jaxis, com_local, A, R, p, com, z, o)
     _twists(z, o, col_rev, S)
     for b in range(nb):  # [[𝓘 + m(|c|² 1 − c cᵀ), m [c]×], [−m [c]×, m 1]] about the origin
