@@ -37,7 +37,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ._numba_kernels import _FAST, _forward, _twists, _world_inertia
+from ._numba_kernels import _FAST, _columns, _forward, _world_inertia
 
 #: Entries of ``ib`` before its int arrays: floating, nj, nb, nv, nq, smax; the first
 #: row in ``fb`` of jC, jp, jPa, jaxis, com, inertia, gravity, and of the scalars (mass,
@@ -124,81 +124,63 @@ def _finite2(x):
 
 @njit(cache=True, nogil=True, fastmath=_FAST)
 def mass_matrix_one(q, fb, ib, out):
-    """``out = D(q)`` (nv, nv) by composite inertias; a status (module docstring).
+    """``out = D(q)`` (nv, nv), ``out`` zeroed on entry; a status (module docstring).
 
-    The per-state loop of ``_numba_composite.composite_mass_matrix_batch`` (its module
-    docstring and :mod:`mtr_dyn.composite_inertia` derive it): world twists ``S_k``,
-    spatial inertias about the world origin summed into composites leaf to root, then
-    ``D_ij = S_i · (I^c_βj S_j)`` over the support of each column's carrier β_j, plus
-    the armature. At B = 1 it is ~1.4× faster than the sum over bodies
-    ``Σ J_bᵀ M_b J_b`` (panda). Not a call of the batch kernel (see "First call").
+    The per-state loop of ``_numba_kernels.mass_matrix_batch`` (its docstring: the
+    same arithmetic in the same order, so the same bits), not a call of it (see "First
+    call" above). Not by composite inertias about the world origin, although they cost
+    ~1.4× less arithmetic on panda: their ``m |c|²`` terms cancel, and a small diagonal
+    entry (the PUMA's d66 = I_zz = 4e-5 kg m², tests/test_dynamics_closed_forms.py)
+    lost ~11 digits relative to its own size.
     """
-    nb, nv, nq = ib[2], ib[3], q.shape[0]
+    nb, nv, smax, nq = ib[2], ib[3], ib[5], q.shape[0]
     # Work arrays in six allocations (eleven took ~0.4 µs, a fifth of D): the (n, 3)
-    # ones are row ranges of one array (C-contiguous views without a reshape; each
-    # reshape added ~0.1 s to the cold compile of the first call).
+    # ones are row ranges of one array (C-contiguous views without a reshape; ten
+    # reshapes added ~2 s to the loaded cold compile of the first call).
     qs = np.empty(nq)
     if not _state(q, fb, ib, qs):
         return ST_BAD_INPUT
     jC, jp, jPa, jaxis, mass, com_local, inertia, armature, _, jpar, jrev, sup, nsup, col_rev, \
         _ = _model(fb, ib)  # fmt: skip
-    parent = ib[ib[22] : ib[22] + nb]
-    carrier = ib[ib[23] : ib[23] + nv]
     rows = np.empty((2 * nb + 2 * nv + 3, 3))
     p = rows[:nb]
     com = rows[nb : 2 * nb]
     z = rows[2 * nb : 2 * nb + nv]
     o = rows[2 * nb + nv : 2 * nb + 2 * nv]
-    Iw = rows[2 * nb + 2 * nv : 2 * nb + 2 * nv + 3]
-    A = np.empty((3, 4))
+    Iw = rows[2 * nb + 2 * nv :]
     R = np.empty((nb, 3, 3))
-    Ic = np.empty((nb, 6, 6))
-    S6 = np.empty((nv + 1, 6))
-    S = S6[:nv]
-    F = S6[nv]
+    A = np.empty((3, 4))
+    J = np.empty((smax, 6))
+    FT = np.empty((7, smax))  # (m J_v, 𝓘 J_ω)ᵀ, then the row of products J_i · F_j
+    row = FT[6]
     _forward(qs, ib[0] != 0, jpar, jrev, jC, jp, jPa, jaxis, com_local, A, R, p, com, z, o)
-    _twists(z, o, col_rev, S)
-    for b in range(nb):  # [[𝓘 + m(|c|² 1 − c cᵀ), m [c]×], [−m [c]×, m 1]] about the origin
-        _world_inertia(R, b, inertia, Iw)
+    for b in range(nb):
+        ns = nsup[b]
+        if ns == 0:
+            continue
         m = mass[b]
-        c0, c1, c2 = com[b, 0], com[b, 1], com[b, 2]
-        cc = c0 * c0 + c1 * c1 + c2 * c2
-        I = Ic[b]
-        for r in range(3):
-            for c in range(3):
-                I[r, c] = Iw[r, c] - m * com[b, r] * com[b, c]
-                I[3 + r, 3 + c] = 0.0
-            I[r, r] += m * cc
-            I[3 + r, 3 + r] = m
-        I[0, 3], I[0, 4], I[0, 5] = 0.0, -m * c2, m * c1
-        I[1, 3], I[1, 4], I[1, 5] = m * c2, 0.0, -m * c0
-        I[2, 3], I[2, 4], I[2, 5] = -m * c1, m * c0, 0.0
-        for r in range(3):
-            for c in range(3):
-                I[3 + r, c] = I[c, 3 + r]
-    for b in range(nb - 1, 0, -1):  # parents come before children
-        pb = parent[b]
-        for r in range(6):
-            for c in range(6):
-                Ic[pb, r, c] += Ic[b, r, c]
-    for j in range(nv):
-        b = carrier[j]
-        I = Ic[b]
-        for r in range(6):
-            x = 0.0
-            for c in range(6):
-                x += I[r, c] * S[j, c]
-            F[r] = x
-        for k in range(nsup[b]):
-            i = sup[b, k]
-            if i > j:
-                break
-            x = 0.0
-            for r in range(6):
-                x += S[i, r] * F[r]
-            out[i, j] = x
-            out[j, i] = x
-        out[j, j] += armature[j]
+        _world_inertia(R, b, inertia, Iw)
+        _columns(b, sup, nsup, col_rev, z, o, com, J)
+        for i in range(ns):
+            FT[0, i] = m * J[i, 0]
+            FT[1, i] = m * J[i, 1]
+            FT[2, i] = m * J[i, 2]
+            for r in range(3):
+                FT[3 + r, i] = Iw[r, 0] * J[i, 3] + Iw[r, 1] * J[i, 4] + Iw[r, 2] * J[i, 5]
+        for i in range(ns):
+            x0, x1, x2, x3, x4, x5 = J[i, 0], J[i, 1], J[i, 2], J[i, 3], J[i, 4], J[i, 5]
+            for jj in range(i + 1):
+                row[jj] = (
+                    x0 * FT[0, jj] + x1 * FT[1, jj] + x2 * FT[2, jj]
+                    + x3 * FT[3, jj] + x4 * FT[4, jj] + x5 * FT[5, jj]
+                )  # fmt: skip
+            Dr = out[sup[b, i]]
+            for jj in range(i + 1):
+                Dr[sup[b, jj]] += row[jj]
+    for r in range(nv):
+        out[r, r] += armature[r]
+        for c in range(r):
+            out[c, r] = out[r, c]
     return ST_OK if _finite2(out) else ST_NOT_FINITE
 
 
