@@ -23,8 +23,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from strategies import ball_robots, robots, states
 
+from mtr_dyn import _env, fastpath, single_state
 from mtr_dyn import dynamics as dyn
-from mtr_dyn import fastpath, single_state
 from mtr_dyn.errors import StateError
 from mtr_dyn.jacobian import geometric_jacobian
 from mtr_dyn.kinematics import forward_kinematics_batch
@@ -32,8 +32,9 @@ from mtr_dyn.model import Robot
 from mtr_dyn.state import QUATERNION_NORM_TOL, quaternion_blocks
 
 needs_numba = pytest.mark.skipif(
-    not fastpath.numba_available(),
-    reason="numba is not installed (extra 'fast': pip install -e '.[fast]')",
+    not fastpath.numba_available() or _env.numba_switched_off(),
+    reason="numba is not installed (extra 'fast': pip install -e '.[fast]') or "
+    "MTR_DYN_NO_NUMBA switches it off",
 )
 
 
