@@ -42,9 +42,8 @@ from ._numba_kernels import _FAST, _columns, _forward, _world_inertia
 #: Entries of ``ib`` before its int arrays: floating, nj, nb, nv, nq, smax; the first
 #: row in ``fb`` of jC, jp, jPa, jaxis, com, inertia, gravity, and of the scalars (mass,
 #: armature, tolerance: ``fb``'s rows read flat); the start in ``ib`` of jpar, jrev,
-#: nsup, col_rev, col_body, quaternion starts, sup; the number of quaternions; the
-#: start of the composite-inertia tree's parent (per body) and carrier (per column).
-_HEADER = 24
+#: nsup, col_rev, col_body, quaternion starts, sup; the number of quaternions.
+_HEADER = 22
 
 ST_OK = 0
 ST_BAD_INPUT = 1

@@ -35,7 +35,6 @@ from numpy.typing import NDArray
 from . import fastpath
 from ._env import numba_switched_off
 from .model import Robot
-from .spatial_derivatives import _tree
 from .state import QUATERNION_NORM_TOL, quaternion_blocks
 
 Array = NDArray[np.float64]
@@ -105,13 +104,11 @@ def _flatten(robot: Robot) -> tuple[Array, NDArray[np.int64]]:
             pk.inertia.reshape(3 * nb, 3), pk.gravity.reshape(1, 3),
             scalars.reshape(-1, 3)]  # fmt: skip
     quats = np.array([s for s, _ in quaternion_blocks(robot)], dtype=np.int64)
-    tree = _tree(robot)  # composite inertias' parent and carrier
-    ints = [pk.jpar, pk.jrev, pk.nsup, pk.col_rev, pk.col_body, quats, pk.sup, tree.parent,
-            tree.carrier]  # fmt: skip
+    ints = [pk.jpar, pk.jrev, pk.nsup, pk.col_rev, pk.col_body, quats, pk.sup]
     f_start = np.cumsum([0] + [len(a) for a in rows])
-    i_start = (_HEADER + np.cumsum([0] + [a.size for a in ints]))[:-1]
+    i_start = _HEADER + np.cumsum([0] + [a.size for a in ints])
     head = [int(pk.floating), nj, nb, robot.nv, robot.nq, pk.sup.shape[1],
-            *f_start[:-1], *i_start[:-2], quats.size, *i_start[-2:]]  # fmt: skip
+            *f_start[:-1], *i_start[:-1], quats.size]  # fmt: skip
     assert len(head) == _HEADER
     fb = np.ascontiguousarray(np.concatenate(rows).astype(np.float64))
     ib = np.concatenate([np.array(head, dtype=np.int64)]
