@@ -208,14 +208,16 @@ def _chain_pose(q, j, par, rev, jC, jp, jPa, A, R, p):
 
 
 @njit(cache=True, nogil=True, fastmath=_FAST)
-def jacobian_one(q, body, frame_p, frame_R, point, use_point, fb, ib, out):
+def jacobian_one(q, body, frame, point, fb, ib, out):
     """``out`` (6, nv), zeroed on entry: the Jacobian of a point fixed on ``body``.
 
-    The point, in the body frame, is ``frame_p + frame_R point`` (``frame_p`` alone
-    without ``use_point``). Forward kinematics runs along the body's root path only:
-    poses ``T_child = T_parent A_j(q_j)`` as in ``_forward``, then the columns
-    ``[z_k × (p − o_k); z_k]`` (revolute), ``[z_k; 0]`` (prismatic) and, for a floating
-    base, ``[[R, −[p − p_base]× R], [0, R]]`` (:mod:`mtr_dyn.jacobian`). A status.
+    The point, in the body frame, is ``frame_p + frame_R point`` with ``frame`` (4, 3)
+    holding the link frame's ``frame_R`` (rows 0-2) and ``frame_p`` (row 3): the link
+    origin for ``point = 0`` (exactly: ``frame_p + 0``). Forward kinematics runs along
+    the body's root path only: poses ``T_child = T_parent A_j(q_j)`` as in ``_forward``,
+    then the columns ``[z_k × (p − o_k); z_k]`` (revolute), ``[z_k; 0]`` (prismatic)
+    and, for a floating base, ``[[R, −[p − p_base]× R], [0, R]]`` (:mod:`mtr_dyn.jacobian`).
+    A status.
     """
     floating = ib[0] != 0
     nb, nq = ib[2], q.shape[0]
@@ -223,7 +225,7 @@ def jacobian_one(q, body, frame_p, frame_R, point, use_point, fb, ib, out):
     qs = w[:nq]
     if not _state(q, fb, ib, qs):
         return ST_BAD_INPUT
-    if use_point and not _finite(point):
+    if not _finite(point):
         return ST_BAD_INPUT
     jC, jp, jPa, jaxis, _, _, _, _, _, jpar, jrev, sup, nsup, _, _ = _model(fb, ib)
     qv = qs
@@ -233,15 +235,15 @@ def jacobian_one(q, body, frame_p, frame_R, point, use_point, fb, ib, out):
     p = w[nq + 9 * nb : nq + 12 * nb].reshape((nb, 3))
     A = w[nq + 12 * nb :].reshape((3, 4))
     if floating:
-        x, y, zq, w = qv[3], qv[4], qv[5], qv[6]
+        x, y, zq, qw = qv[3], qv[4], qv[5], qv[6]
         R[0, 0, 0] = 1.0 - 2.0 * (y * y + zq * zq)
-        R[0, 0, 1] = 2.0 * (x * y - zq * w)
-        R[0, 0, 2] = 2.0 * (x * zq + y * w)
-        R[0, 1, 0] = 2.0 * (x * y + zq * w)
+        R[0, 0, 1] = 2.0 * (x * y - zq * qw)
+        R[0, 0, 2] = 2.0 * (x * zq + y * qw)
+        R[0, 1, 0] = 2.0 * (x * y + zq * qw)
         R[0, 1, 1] = 1.0 - 2.0 * (x * x + zq * zq)
-        R[0, 1, 2] = 2.0 * (y * zq - x * w)
-        R[0, 2, 0] = 2.0 * (x * zq - y * w)
-        R[0, 2, 1] = 2.0 * (y * zq + x * w)
+        R[0, 1, 2] = 2.0 * (y * zq - x * qw)
+        R[0, 2, 0] = 2.0 * (x * zq - y * qw)
+        R[0, 2, 1] = 2.0 * (y * zq + x * qw)
         R[0, 2, 2] = 1.0 - 2.0 * (x * x + y * y)
         for a in range(3):
             p[0, a] = qv[a]
@@ -255,11 +257,9 @@ def jacobian_one(q, body, frame_p, frame_R, point, use_point, fb, ib, out):
         j = sup[body, i] - off
         _chain_pose(qv[qoff:], j, jpar[j], jrev[j] != 0, jC, jp, jPa, A, R, p)
     # The point in the world: p_b + R_b (frame_p [+ frame_R point]).
-    l0, l1, l2 = frame_p[0], frame_p[1], frame_p[2]
-    if use_point:
-        l0 += frame_R[0, 0] * point[0] + frame_R[0, 1] * point[1] + frame_R[0, 2] * point[2]
-        l1 += frame_R[1, 0] * point[0] + frame_R[1, 1] * point[1] + frame_R[1, 2] * point[2]
-        l2 += frame_R[2, 0] * point[0] + frame_R[2, 1] * point[1] + frame_R[2, 2] * point[2]
+    l0 = frame[3, 0] + (frame[0, 0] * point[0] + frame[0, 1] * point[1] + frame[0, 2] * point[2])
+    l1 = frame[3, 1] + (frame[1, 0] * point[0] + frame[1, 1] * point[1] + frame[1, 2] * point[2])
+    l2 = frame[3, 2] + (frame[2, 0] * point[0] + frame[2, 1] * point[1] + frame[2, 2] * point[2])
     Rb = R[body]
     pw0 = p[body, 0] + (Rb[0, 0] * l0 + Rb[0, 1] * l1 + Rb[0, 2] * l2)
     pw1 = p[body, 1] + (Rb[1, 0] * l0 + Rb[1, 1] * l1 + Rb[1, 2] * l2)

@@ -41,6 +41,7 @@ Array = NDArray[np.float64]
 
 _F64 = np.dtype(np.float64)
 _POINT = (3,)
+_ORIGIN = np.zeros(3)  # read by the Jacobian entry, never written
 
 _MODULES: list[ModuleType | None] = []
 
@@ -70,7 +71,7 @@ class _Entry:
     fb: Array
     ib: NDArray[np.int64]
     kernels: ModuleType | None
-    frames: dict[str, tuple[int, Array, Array]] = field(default_factory=dict)
+    frames: dict[str, tuple[int, Array]] = field(default_factory=dict)
 
 
 _ENTRIES: dict[int, tuple[weakref.ref[Robot], _Entry]] = {}
@@ -171,17 +172,16 @@ def geometric_jacobian(
             frame = robot.frame(link)
         except KeyError:
             return None  # the full path raises the UnknownNameError
-        fr = (frame.body, np.ascontiguousarray(frame.placement[:3, 3]),
-              np.ascontiguousarray(frame.placement[:3, :3]))  # fmt: skip
+        # (4, 3): the frame's rotation (rows 0-2) and origin (row 3) in the body frame.
+        placed = np.concatenate([frame.placement[:3, :3], frame.placement[None, :3, 3]])
+        fr = (frame.body, np.ascontiguousarray(placed, dtype=np.float64))
         e.frames[link] = fr
     if point is None:
-        pt, use = fr[1], False
-    elif _plain(point, _POINT):
-        pt, use = point, True
-    else:
+        point = _ORIGIN  # the link origin: frame_p + R 0, exactly frame_p
+    elif not _plain(point, _POINT):
         return None
     out = np.zeros(e.J_shape)
-    status = e.kernels.jacobian_one(q, fr[0], fr[1], fr[2], pt, use, e.fb, e.ib, out)  # type: ignore[union-attr]
+    status = e.kernels.jacobian_one(q, fr[0], fr[1], point, e.fb, e.ib, out)  # type: ignore[union-attr]
     return out if status == 0 else None
 
 
