@@ -76,7 +76,7 @@ from collections.abc import Callable, Iterator
 import numpy as np
 from numpy.typing import NDArray
 
-from . import fastpath, rnea_path
+from . import fastpath, rnea_path, single_state
 from .batch_threads import run_over_states, thread_count
 from .christoffel_terms import (  # noqa: F401  (re-exported: the tests' reference D)
     _coriolis_from,
@@ -189,6 +189,8 @@ def mass_matrix(robot: Robot, q: object, *, threads: int | None = None) -> Array
     ``threads``: split a batch over this many threads (0: every core; None or 1: the
     calling thread); the results are bit-identical for every value.
     """
+    if (D := single_state.mass_matrix(robot, q)) is not None:  # one plain state
+        return D
     qb, single = configuration(robot, q)
     return result(_mass_matrix_batch(robot, qb, threads), single, "mass_matrix", robot, q=qb)
 
@@ -226,18 +228,16 @@ def coriolis_matrix(robot: Robot, q: object, qd: object) -> Array:
     Satisfies ``Ḋ − 2C`` skew-symmetric and gives the true Coriolis/centrifugal
     force ``C q̇`` (N, N m) for fixed and floating bases.
     """
-    n = robot.nv
+    if (C := single_state.coriolis_matrix(robot, q, qd)) is not None:  # one plain state
+        return C
     qb, single = configuration(robot, q)
     vb = matching(robot, qd, qb.shape[0], "qd")
     parts = []
-    for s in _chunks(qb.shape[0], 8 * 5 * n**3):
-        cols = body_columns(robot, forward_kinematics_batch(robot, qb[s]))
-        B = qb[s].shape[0]
-        dD = _mass_matrix_derivatives(robot, cols, B)
-        C = _coriolis_from(dD, vb[s])
+    for s in _chunks(qb.shape[0], 8 * 5 * robot.nv**3):
+        cols, B = body_columns(robot, forward_kinematics_batch(robot, qb[s])), len(qb[s])
+        C = _coriolis_from(_mass_matrix_derivatives(robot, cols, B), vb[s])
         if _has_hamel(robot):
-            D = _mass_matrix_from_columns(robot, cols, B)
-            C -= _hamel(robot, D, vb[s])
+            C -= _hamel(robot, _mass_matrix_from_columns(robot, cols, B), vb[s])
         parts.append(C)
     C = np.concatenate(parts, axis=0)
     return result(C, single, "coriolis_matrix", robot, q=qb, qd=vb)
