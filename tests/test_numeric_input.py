@@ -93,6 +93,16 @@ def _ik_numbers(res: mtr_dyn.IKResult) -> np.ndarray:
     return np.concatenate([res.q, [res.position_error, res.rotation_error]])
 
 
+def _terms_numbers(t: mtr_dyn.Terms) -> np.ndarray:
+    """Every numeric field of ``t``, flattened per state and joined: (…, k)."""
+    fields = (t.D, t.coriolis, t.gravity, t.bias, t.tau, t.qdd, t.jacobians,
+              t.kinetic_energy[..., None], t.potential_energy[..., None])  # fmt: skip
+    lead = t.gravity.shape[:-1]
+    # An explicit width, not -1: an empty batch has no size to infer it from.
+    flat = [np.reshape(f, lead + (math.prod(f.shape[len(lead) :]),)) for f in fields]
+    return np.concatenate(flat, axis=-1)
+
+
 S = ("q", "qd", "qdd", "tau", "wrench")  # the state arguments that take a batch axis
 CALLS: dict[str, Call] = {
     "mass_matrix": Call(lambda r, q: dyn.mass_matrix(r, q), _pick("q"), S),
@@ -149,6 +159,12 @@ CALLS: dict[str, Call] = {
     ),
     "kinetic_energy": Call(lambda r, q, qd: dyn.kinetic_energy(r, q, qd), _pick("q", "qd"), S),
     "potential_energy": Call(lambda r, q: dyn.potential_energy(r, q), _pick("q"), S),
+    # evaluate returns a record: its numeric fields joined into one vector per state.
+    "evaluate": Call(
+        lambda r, q, qd, qdd, tau: _terms_numbers(mtr_dyn.evaluate(r, q, qd, qdd, tau)),
+        _pick("q", "qd", "qdd", "tau"),
+        S,
+    ),
     "newton_euler": Call(
         lambda r, q, qd, qdd: mtr_dyn.newton_euler(r, q, qd, qdd), _pick("q", "qd", "qdd"), S
     ),
