@@ -20,9 +20,11 @@ runs the full Python gate, which raises the documented error), 2 = the result is
 not finite (the caller runs the full path, whose exit check names the inputs). So
 every error message stays the one of the full path.
 
-First call. An entry does not call a batch kernel: numba links a called kernel into
-the caller and optimises it again, which doubled the cold-cache compile of the first
-D. The small helpers (views, checks) are inlined at the numba level
+First call. The Jacobian entry does not call a batch kernel: numba links a called
+kernel into the caller and optimises it again. D calls the composite loop
+``_numba_composite._blocks`` (L = 1) on purpose: its bits are then those of the batch
+path, and numba compiles it once per process for every caller (the same argument
+types). The small helpers (views, checks) are inlined at the numba level
 (``inline="always"``): as separately compiled functions each paid numba's fixed
 per-function compile and cache cost.
 
@@ -37,13 +39,15 @@ import math
 import numpy as np
 from numba import njit
 
-from ._numba_kernels import _FAST, _columns, _forward, _world_inertia
+from ._numba_composite import _blocks
+from ._numba_kernels import _FAST
 
 #: Entries of ``ib`` before its int arrays: floating, nj, nb, nv, nq, smax; the first
 #: row in ``fb`` of jC, jp, jPa, jaxis, com, inertia, gravity, and of the scalars (mass,
 #: armature, tolerance: ``fb``'s rows read flat); the start in ``ib`` of jpar, jrev,
-#: nsup, col_rev, col_body, quaternion starts, sup; the number of quaternions.
-_HEADER = 22
+#: nsup, col_rev, col_body, quaternion starts, sup; the number of quaternions; the start
+#: in ``ib`` of the tree's parent and carrier (:func:`_composite_model`).
+_HEADER = 24
 
 ST_OK = 0
 ST_BAD_INPUT = 1
@@ -121,65 +125,43 @@ def _finite2(x):
     return True
 
 
+@njit(cache=True, nogil=True, fastmath=_FAST, inline="always")
+def _composite_model(fb, ib):
+    """The composite pass's model arrays (``composite_inertia._Composites``, the tree's
+    parent and carrier) as views of the buffers: after the tolerance in the flat
+    scalars the subtree masses, weights and reduced masses (nb each)."""
+    nb, nv = ib[2], ib[3]
+    flat = fb[ib[13] :].reshape(3 * (fb.shape[0] - ib[13]))
+    s = nb + nv + 1
+    mc = flat[s : s + nb]
+    wgt = flat[s + nb : s + 2 * nb]
+    mu = flat[s + 2 * nb : s + 3 * nb]
+    parent = ib[ib[22] : ib[22] + nb]
+    carrier = ib[ib[23] : ib[23] + nv]
+    return parent, carrier, mc, wgt, mu
+
+
 @njit(cache=True, nogil=True, fastmath=_FAST)
 def mass_matrix_one(q, fb, ib, out):
     """``out = D(q)`` (nv, nv), ``out`` zeroed on entry; a status (module docstring).
 
-    The per-state loop of ``_numba_kernels.mass_matrix_batch`` (its docstring: the
-    same arithmetic in the same order, so the same bits), not a call of it (see "First
-    call" above). Not by composite inertias about the world origin, although they cost
-    ~1.4× less arithmetic on panda: their ``m |c|²`` terms cancel, and a small diagonal
-    entry (the PUMA's d66 = I_zz = 4e-5 kg m², tests/test_dynamics_closed_forms.py)
-    lost ~11 digits relative to its own size.
+    D by composite bodies: ``_numba_composite._blocks`` with ``L = 1``, the loop the
+    batch path runs (``composite_inertia.compiled_batch``), called on the normalised
+    state as a batch of one, so a state's D has the same bits here and in any batch.
+    One routine for both: numba compiles it once per process (the same argument types
+    from every caller) and the first D of a cold cache compiles nothing else.
     """
-    nb, nv, smax, nq = ib[2], ib[3], ib[5], q.shape[0]
-    # Work arrays in six allocations (eleven took ~0.4 µs, a fifth of D): the (n, 3)
-    # ones are row ranges of one array (C-contiguous views without a reshape; ten
-    # reshapes added ~2 s to the loaded cold compile of the first call).
-    qs = np.empty(nq)
-    if not _state(q, fb, ib, qs):
+    nv, nq = ib[3], q.shape[0]
+    qs = np.empty((1, nq))
+    if not _state(q, fb, ib, qs[0]):
         return ST_BAD_INPUT
-    jC, jp, jPa, jaxis, mass, com_local, inertia, armature, _, jpar, jrev, sup, nsup, col_rev, \
+    jC, jp, jPa, jaxis, _, com_local, inertia, armature, _, jpar, jrev, sup, nsup, col_rev, \
         _ = _model(fb, ib)  # fmt: skip
-    rows = np.empty((2 * nb + 2 * nv + 3, 3))
-    p = rows[:nb]
-    com = rows[nb : 2 * nb]
-    z = rows[2 * nb : 2 * nb + nv]
-    o = rows[2 * nb + nv : 2 * nb + 2 * nv]
-    Iw = rows[2 * nb + 2 * nv :]
-    R = np.empty((nb, 3, 3))
-    A = np.empty((3, 4))
-    J = np.empty((smax, 6))
-    FT = np.empty((7, smax))  # (m J_v, 𝓘 J_ω)ᵀ, then the row of products J_i · F_j
-    row = FT[6]
-    _forward(qs, ib[0] != 0, jpar, jrev, jC, jp, jPa, jaxis, com_local, A, R, p, com, z, o)
-    for b in range(nb):
-        ns = nsup[b]
-        if ns == 0:
-            continue
-        m = mass[b]
-        _world_inertia(R, b, inertia, Iw)
-        _columns(b, sup, nsup, col_rev, z, o, com, J)
-        for i in range(ns):
-            FT[0, i] = m * J[i, 0]
-            FT[1, i] = m * J[i, 1]
-            FT[2, i] = m * J[i, 2]
-            for r in range(3):
-                FT[3 + r, i] = Iw[r, 0] * J[i, 3] + Iw[r, 1] * J[i, 4] + Iw[r, 2] * J[i, 5]
-        for i in range(ns):
-            x0, x1, x2, x3, x4, x5 = J[i, 0], J[i, 1], J[i, 2], J[i, 3], J[i, 4], J[i, 5]
-            for jj in range(i + 1):
-                row[jj] = (
-                    x0 * FT[0, jj] + x1 * FT[1, jj] + x2 * FT[2, jj]
-                    + x3 * FT[3, jj] + x4 * FT[4, jj] + x5 * FT[5, jj]
-                )  # fmt: skip
-            Dr = out[sup[b, i]]
-            for jj in range(i + 1):
-                Dr[sup[b, jj]] += row[jj]
-    for r in range(nv):
-        out[r, r] += armature[r]
-        for c in range(r):
-            out[c, r] = out[r, c]
+    parent, carrier, mc, wgt, mu = _composite_model(fb, ib)
+    _blocks(
+        qs, 1, ib[0] != 0, jpar, jrev, jC, jp, jPa, jaxis, com_local, inertia, parent, carrier,
+        sup, nsup, col_rev, mc, wgt, mu, armature, out.reshape((1, nv, nv)),
+    )  # fmt: skip
     return ST_OK if _finite2(out) else ST_NOT_FINITE
 
 

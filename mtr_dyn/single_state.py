@@ -17,10 +17,11 @@ full path, whose gate raises the documented error (the same message as before,
 since the same code raises it) or computes the case (lists, integers, float32,
 batches, ball joints, ``MTR_DYN_NO_NUMBA=1``). Nothing is planned per call: the
 model's flat buffers are built once per Robot and cached like
-:func:`mtr_dyn.fastpath.packed`. Results equal the batch path to round-off (D: the
-batch kernel's arithmetic, today to the bit; the Jacobian and C(q, q̇) by their own
-loops; tests/test_single_state.py). The bias, τ and q̈ keep their batch path at
-B = 1 (their kernels are being rewritten); an entry for them would follow D's.
+:func:`mtr_dyn.fastpath.packed`. Results equal the batch path: D to the bit (the one
+composite-bodies loop of :mod:`mtr_dyn._numba_composite`; tests/test_single_state_bits.py),
+the Jacobian and C(q, q̇) to round-off (their own loops; tests/test_single_state.py).
+The bias, τ and q̈ keep their batch path at B = 1 (their kernels are being
+rewritten); an entry for them would follow D's.
 """
 
 from __future__ import annotations
@@ -32,9 +33,10 @@ from types import ModuleType
 import numpy as np
 from numpy.typing import NDArray
 
-from . import fastpath
+from . import composite_inertia, fastpath
 from ._env import numba_switched_off
 from .model import Robot
+from .spatial_derivatives import _tree
 from .state import QUATERNION_NORM_TOL, quaternion_blocks
 
 Array = NDArray[np.float64]
@@ -98,18 +100,23 @@ def _flatten(robot: Robot) -> tuple[Array, NDArray[np.int64]]:
     from ._numba_single import _HEADER
 
     pk = fastpath.packed(robot)
+    cp = composite_inertia.composites(robot)
+    tree = _tree(robot)
     nj, nb = robot.n_joints, len(robot.bodies)
-    scalars = np.concatenate([pk.mass, pk.armature, [QUATERNION_NORM_TOL]])
+    scalars = np.concatenate(
+        [pk.mass, pk.armature, [QUATERNION_NORM_TOL], cp.mass, cp.weight, cp.reduced]
+    )
     scalars = np.concatenate([scalars, np.zeros(-scalars.size % 3)])
     rows = [pk.jC.reshape(9 * nj, 3), pk.jp, pk.jPa, pk.jaxis, pk.com,
             pk.inertia.reshape(3 * nb, 3), pk.gravity.reshape(1, 3),
             scalars.reshape(-1, 3)]  # fmt: skip
     quats = np.array([s for s, _ in quaternion_blocks(robot)], dtype=np.int64)
-    ints = [pk.jpar, pk.jrev, pk.nsup, pk.col_rev, pk.col_body, quats, pk.sup]
+    ints = [pk.jpar, pk.jrev, pk.nsup, pk.col_rev, pk.col_body, quats, pk.sup,
+            tree.parent, tree.carrier]  # fmt: skip
     f_start = np.cumsum([0] + [len(a) for a in rows])
     i_start = _HEADER + np.cumsum([0] + [a.size for a in ints])
     head = [int(pk.floating), nj, nb, robot.nv, robot.nq, pk.sup.shape[1],
-            *f_start[:-1], *i_start[:-1], quats.size]  # fmt: skip
+            *f_start[:-1], *i_start[:7], quats.size, *i_start[7:9]]  # fmt: skip
     assert len(head) == _HEADER
     fb = np.ascontiguousarray(np.concatenate(rows).astype(np.float64))
     ib = np.concatenate([np.array(head, dtype=np.int64)]
