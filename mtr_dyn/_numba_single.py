@@ -127,18 +127,35 @@ def _finite2(x):
 
 @njit(cache=True, nogil=True, fastmath=_FAST, inline="always")
 def _composite_model(fb, ib):
-    """The composite pass's model arrays (``composite_inertia._Composites``, the tree's
-    parent and carrier) as views of the buffers: after the tolerance in the flat
-    scalars the subtree masses, weights and reduced masses (nb each)."""
-    nb, nv = ib[2], ib[3]
+    """The arguments of ``_numba_composite._blocks`` after ``q, L`` and before ``out``,
+    as views of the buffers (the model arrays of :func:`_model` that the composite pass
+    reads, and ``composite_inertia._Composites``'s masses, weights and reduced masses:
+    after the tolerance in the flat scalars). Its own function, not :func:`_model` plus
+    a second one: every view and reshape adds compile time to the first call."""
+    nj, nb, nv, smax = ib[1], ib[2], ib[3], ib[5]
+    jC = fb[ib[6] : ib[6] + 9 * nj].reshape((nj, 3, 3, 3))
+    jp = fb[ib[7] : ib[7] + nj]
+    jPa = fb[ib[8] : ib[8] + nj]
+    jaxis = fb[ib[9] : ib[9] + nj]
+    com = fb[ib[10] : ib[10] + nb]
+    inertia = fb[ib[11] : ib[11] + 3 * nb].reshape((nb, 3, 3))
     flat = fb[ib[13] :].reshape(3 * (fb.shape[0] - ib[13]))
+    armature = flat[nb : nb + nv]
     s = nb + nv + 1
     mc = flat[s : s + nb]
     wgt = flat[s + nb : s + 2 * nb]
     mu = flat[s + 2 * nb : s + 3 * nb]
+    jpar = ib[ib[14] : ib[14] + nj]
+    jrev = ib[ib[15] : ib[15] + nj]
+    nsup = ib[ib[16] : ib[16] + nb]
+    col_rev = ib[ib[17] : ib[17] + nv]
+    sup = ib[ib[20] : ib[20] + nb * smax].reshape((nb, smax))
     parent = ib[ib[22] : ib[22] + nb]
     carrier = ib[ib[23] : ib[23] + nv]
-    return parent, carrier, mc, wgt, mu
+    return (
+        ib[0] != 0, jpar, jrev, jC, jp, jPa, jaxis, com, inertia, parent, carrier,
+        sup, nsup, col_rev, mc, wgt, mu, armature,
+    )  # fmt: skip
 
 
 @njit(cache=True, nogil=True, fastmath=_FAST)
@@ -151,16 +168,14 @@ def mass_matrix_one(q, fb, ib, out):
     One routine for both: numba compiles it once per process (the same argument types
     from every caller) and the first D of a cold cache compiles nothing else.
     """
-    nv, nq = ib[3], q.shape[0]
-    qs = np.empty((1, nq))
+    qs = np.empty((1, q.shape[0]))
     if not _state(q, fb, ib, qs[0]):
         return ST_BAD_INPUT
-    jC, jp, jPa, jaxis, _, com_local, inertia, armature, _, jpar, jrev, sup, nsup, col_rev, \
-        _ = _model(fb, ib)  # fmt: skip
-    parent, carrier, mc, wgt, mu = _composite_model(fb, ib)
+    (floating, jpar, jrev, jC, jp, jPa, jaxis, com, inertia, parent, carrier, sup, nsup,
+     col_rev, mc, wgt, mu, armature) = _composite_model(fb, ib)  # fmt: skip
     _blocks(
-        qs, 1, ib[0] != 0, jpar, jrev, jC, jp, jPa, jaxis, com_local, inertia, parent, carrier,
-        sup, nsup, col_rev, mc, wgt, mu, armature, out.reshape((1, nv, nv)),
+        qs, 1, floating, jpar, jrev, jC, jp, jPa, jaxis, com, inertia, parent, carrier,
+        sup, nsup, col_rev, mc, wgt, mu, armature, out.reshape((1, out.shape[0], out.shape[1])),
     )  # fmt: skip
     return ST_OK if _finite2(out) else ST_NOT_FINITE
 
