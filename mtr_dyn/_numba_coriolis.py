@@ -218,3 +218,14 @@ def coriolis_one(q, v, fb, ib, out):
                 out[r0 + 2, c0 + 0] += x1
                 out[r0 + 2, c0 + 1] -= x0
     return ST_OK if _finite2(out) else ST_NOT_FINITE
+
+
+@njit(cache=True, nogil=True, fastmath=_FAST)
+def coriolis_batch(q, v, fb, ib, out):
+    """``out[s] = C(q_s, q̇_s)`` (B, nv, nv) by :func:`coriolis_one` per state; the first
+    status that is not OK (the caller then runs its full path for the error it names)."""
+    for s in range(q.shape[0]):
+        status = coriolis_one(q[s], v[s], fb, ib, out[s])
+        if status != ST_OK:
+            return status
+    return ST_OK

@@ -226,12 +226,25 @@ def coriolis_matrix(robot: Robot, q: object, qd: object) -> Array:
     """``C(q, q̇)`` (nv, nv) with ``C_kj = Σ_i c_ijk q̇_i`` (minus the Hamel term ``H``).
 
     Satisfies ``Ḋ − 2C`` skew-symmetric and gives the true Coriolis/centrifugal
-    force ``C q̇`` (N, N m) for fixed and floating bases.
+    force ``C q̇`` (N, N m) for fixed and floating bases. With the kernels, each state
+    by the compiled ``C = ½ (Ḋ + N − Nᵀ)``, ``N_jk = ∂_k (D q̇)_j``
+    (:mod:`mtr_dyn._numba_coriolis`); else by the Christoffel tensor
+    (:func:`coriolis_matrix_tensor`). The two agree to round-off.
     """
     if (C := single_state.coriolis_matrix(robot, q, qd)) is not None:  # one plain state
         return C
     qb, single = configuration(robot, q)
     vb = matching(robot, qd, qb.shape[0], "qd")
+    C = single_state.coriolis_matrix_batch(robot, qb, vb)  # compiled, per state
+    if C is None:
+        C = coriolis_matrix_tensor(robot, qb, vb)
+    return result(C, single, "coriolis_matrix", robot, q=qb, qd=vb)
+
+
+def coriolis_matrix_tensor(robot: Robot, qb: Array, vb: Array) -> Array:
+    """:func:`coriolis_matrix` of validated batches by the lecture's route, the
+    Christoffel symbols of the exact (B, nv, nv, nv) ``∂D/∂q`` contracted with q̇ (the
+    reference of the compiled entry; the path of ball joints and of no numba)."""
     parts = []
     for s in _chunks(qb.shape[0], 8 * 5 * robot.nv**3):
         cols, B = body_columns(robot, forward_kinematics_batch(robot, qb[s])), len(qb[s])
@@ -239,8 +252,7 @@ def coriolis_matrix(robot: Robot, q: object, qd: object) -> Array:
         if _has_hamel(robot):
             C -= _hamel(robot, _mass_matrix_from_columns(robot, cols, B), vb[s])
         parts.append(C)
-    C = np.concatenate(parts, axis=0)
-    return result(C, single, "coriolis_matrix", robot, q=qb, qd=vb)
+    return np.concatenate(parts, axis=0)
 
 
 def mass_matrix_rate(robot: Robot, q: object, qd: object) -> Array:

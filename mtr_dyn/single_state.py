@@ -202,3 +202,18 @@ def coriolis_matrix(robot: Robot, q: object, qd: object) -> Array | None:
 
     out = np.empty(e.D_shape)
     return out if _numba_coriolis.coriolis_one(q, qd, e.fb, e.ib, out) == 0 else None
+
+
+def coriolis_matrix_batch(robot: Robot, q: Array, qd: Array) -> Array | None:
+    """:func:`coriolis_matrix` for validated batches q (B, nq), q̇ (B, nv): the same
+    compiled entry once per state, (B, nv, nv); or None (no kernels, ball joints, or a
+    state the entry refuses: the caller's tensor path then names the error)."""
+    e = _ready(robot)
+    if e is None or q.shape[0] == 0:
+        return None
+    from . import _numba_coriolis
+
+    q = np.ascontiguousarray(q, dtype=np.float64)
+    qd = np.ascontiguousarray(qd, dtype=np.float64)
+    out = np.empty((q.shape[0],) + e.D_shape)
+    return out if _numba_coriolis.coriolis_batch(q, qd, e.fb, e.ib, out) == 0 else None

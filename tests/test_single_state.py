@@ -63,8 +63,11 @@ def test_single_state_equals_full_path(floating: bool, data: st.DataObject) -> N
     assert rel_err(D, dyn.mass_matrix(robot, q[None])[0], fD) <= tol
     C = single_state.coriolis_matrix(robot, q, v)
     assert C is not None
-    C_ref = dyn.coriolis_matrix(robot, q[None], v[None])[0]
+    # The reference: the Christoffel tensor route (batches go the compiled entry too).
+    C_ref = dyn.coriolis_matrix_tensor(robot, q[None], v[None])[0]
     assert rel_err(C, C_ref, fC) <= tol
+    C_batch = dyn.coriolis_matrix(robot, np.stack([q, q]), np.stack([v, v]))
+    assert rel_err(C_batch[1], C_ref, fC) <= tol
     # C is the Christoffel C: C q̇ is the bias and Ḋ − 2C is skew (by the ref's Ḋ).
     assert rel_err(C @ v, dyn.coriolis_forces(robot, q[None], v[None])[0], fC) <= tol
     N = dyn.mass_matrix_rate(robot, q[None], v[None])[0] - 2 * C
@@ -96,7 +99,8 @@ def test_standard_robots(name: str) -> None:
     tol = sum_rtol(len(robot.bodies))
     assert rel_err(dyn.mass_matrix(robot, q), dyn.mass_matrix(robot, q[None])[0], fD) <= tol
     C = dyn.coriolis_matrix(robot, q, v)
-    assert rel_err(C, dyn.coriolis_matrix(robot, q[None], v[None])[0], fC) <= tol
+    assert rel_err(C, dyn.coriolis_matrix_tensor(robot, q[None], v[None])[0], fC) <= tol
+    assert rel_err(dyn.coriolis_matrix(robot, q[None], v[None])[0], C, fC) <= tol
     for link in robot.link_names:
         J = geometric_jacobian(robot, q, link)
         J_ref = geometric_jacobian(robot, q[None], link)[0]
