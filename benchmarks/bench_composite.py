@@ -93,7 +93,8 @@ def main(argv: list[str] | None = None) -> int:
             rows.append(t)
             print(f"{shape} n={n:>4}  " + "  ".join(f"{x:9.2f}" for x in t), flush=True)
         slopes = [np.polyfit(logn, np.log([r[i] for r in rows]), 1)[0] for i in range(len(COLUMNS))]
-        print(f"{shape} exponent " + "  ".join(f"{c}: {s:.2f}" for c, s in zip(COLUMNS, slopes, strict=True)))
+        pairs = zip(COLUMNS, slopes, strict=True)
+        print(f"{shape} exponent " + "  ".join(f"{c}: {s:.2f}" for c, s in pairs))
     return 0
 
 
