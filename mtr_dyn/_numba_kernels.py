@@ -48,6 +48,21 @@ _FAST: set[str] = set()
 
 
 @njit(cache=True, nogil=True, fastmath=_FAST)
+def _base_rotation(q, R):
+    """``R[0]`` from the base quaternion ``q[3:7] = (x, y, z, w)`` (unit, validated)."""
+    x, y, zq, w = q[3], q[4], q[5], q[6]
+    R[0, 0, 0] = 1.0 - 2.0 * (y * y + zq * zq)
+    R[0, 0, 1] = 2.0 * (x * y - zq * w)
+    R[0, 0, 2] = 2.0 * (x * zq + y * w)
+    R[0, 1, 0] = 2.0 * (x * y + zq * w)
+    R[0, 1, 1] = 1.0 - 2.0 * (x * x + zq * zq)
+    R[0, 1, 2] = 2.0 * (y * zq - x * w)
+    R[0, 2, 0] = 2.0 * (x * zq - y * w)
+    R[0, 2, 1] = 2.0 * (y * zq + x * w)
+    R[0, 2, 2] = 1.0 - 2.0 * (x * x + y * y)
+
+
+@njit(cache=True, nogil=True, fastmath=_FAST)
 def _forward(q, floating, jpar, jrev, jC, jp, jPa, jaxis, com_local, A, R, p, com, z, o):
     """World-frame ``R_b``, ``p_b``, ``c_b`` of every body and ``z_k``, ``o_k`` of every column.
 
@@ -61,16 +76,7 @@ def _forward(q, floating, jpar, jrev, jC, jp, jPa, jaxis, com_local, A, R, p, co
     off = 6 if floating else 0
     qoff = 7 if floating else 0
     if floating:
-        x, y, zq, w = q[3], q[4], q[5], q[6]
-        R[0, 0, 0] = 1.0 - 2.0 * (y * y + zq * zq)
-        R[0, 0, 1] = 2.0 * (x * y - zq * w)
-        R[0, 0, 2] = 2.0 * (x * zq + y * w)
-        R[0, 1, 0] = 2.0 * (x * y + zq * w)
-        R[0, 1, 1] = 1.0 - 2.0 * (x * x + zq * zq)
-        R[0, 1, 2] = 2.0 * (y * zq - x * w)
-        R[0, 2, 0] = 2.0 * (x * zq - y * w)
-        R[0, 2, 1] = 2.0 * (y * zq + x * w)
-        R[0, 2, 2] = 1.0 - 2.0 * (x * x + y * y)
+        _base_rotation(q, R)
         for a in range(3):  # base columns: R e_a, linear (0..2) then angular (3..5)
             p[0, a] = q[a]
             for c in range(3):
@@ -173,6 +179,54 @@ def _columns(b, sup, nsup, col_rev, z, o, com, J):
 
 
 @njit(cache=True, nogil=True, fastmath=_FAST)
+def _mass_rows(b, ns, sup, m, Iw, J, FT, row, D):
+    """``D += J_bᵀ M_b J_b`` on the lower triangle of body b's support columns."""
+    for i in range(ns):
+        FT[0, i] = m * J[i, 0]
+        FT[1, i] = m * J[i, 1]
+        FT[2, i] = m * J[i, 2]
+        for r in range(3):
+            FT[3 + r, i] = Iw[r, 0] * J[i, 3] + Iw[r, 1] * J[i, 4] + Iw[r, 2] * J[i, 5]
+    for i in range(ns):
+        x0, x1, x2, x3, x4, x5 = J[i, 0], J[i, 1], J[i, 2], J[i, 3], J[i, 4], J[i, 5]
+        for jj in range(i + 1):
+            row[jj] = (
+                x0 * FT[0, jj] + x1 * FT[1, jj] + x2 * FT[2, jj]
+                + x3 * FT[3, jj] + x4 * FT[4, jj] + x5 * FT[5, jj]
+            )
+        Dr = D[sup[b, i]]
+        for jj in range(i + 1):
+            Dr[sup[b, jj]] += row[jj]
+
+
+@njit(cache=True, nogil=True, fastmath=_FAST)
+def _rates(vs, nb, nv, sup, nsup, col_body, Jall, z, o, com, w, cd, zd, od):
+    """Body velocities ``ω_b = Σ J_ω,k v_k``, ``ċ_b = Σ J_v,k v_k`` and the column rates
+    ``ż_k = ω_β × z_k``, ``ȯ_k = ċ_β + ω_β × (o_k − c_β)`` (world; β = ``col_body[k]``)."""
+    for b in range(nb):
+        for c in range(3):
+            cd[b, c] = 0.0
+            w[b, c] = 0.0
+        for i in range(nsup[b]):
+            vk = vs[sup[b, i]]
+            for c in range(3):
+                cd[b, c] += Jall[b, i, c] * vk
+                w[b, c] += Jall[b, i, 3 + c] * vk
+    for k in range(nv):
+        be = col_body[k]
+        w0, w1, w2 = w[be, 0], w[be, 1], w[be, 2]
+        zd[k, 0] = w1 * z[k, 2] - w2 * z[k, 1]
+        zd[k, 1] = w2 * z[k, 0] - w0 * z[k, 2]
+        zd[k, 2] = w0 * z[k, 1] - w1 * z[k, 0]
+        r0 = o[k, 0] - com[be, 0]
+        r1 = o[k, 1] - com[be, 1]
+        r2 = o[k, 2] - com[be, 2]
+        od[k, 0] = cd[be, 0] + w1 * r2 - w2 * r1
+        od[k, 1] = cd[be, 1] + w2 * r0 - w0 * r2
+        od[k, 2] = cd[be, 2] + w0 * r1 - w1 * r0
+
+
+@njit(cache=True, nogil=True, fastmath=_FAST)
 def mass_matrix_batch(
     q, floating, jpar, jrev, jC, jp, jPa, jaxis, mass, com_local, inertia, sup, nsup, col_rev,
     armature, out,
@@ -208,22 +262,7 @@ def mass_matrix_batch(
             m = mass[b]
             _world_inertia(R, b, inertia, Iw)
             _columns(b, sup, nsup, col_rev, z, o, com, J)
-            for i in range(ns):
-                FT[0, i] = m * J[i, 0]
-                FT[1, i] = m * J[i, 1]
-                FT[2, i] = m * J[i, 2]
-                for r in range(3):
-                    FT[3 + r, i] = Iw[r, 0] * J[i, 3] + Iw[r, 1] * J[i, 4] + Iw[r, 2] * J[i, 5]
-            for i in range(ns):
-                x0, x1, x2, x3, x4, x5 = J[i, 0], J[i, 1], J[i, 2], J[i, 3], J[i, 4], J[i, 5]
-                for jj in range(i + 1):
-                    row[jj] = (
-                        x0 * FT[0, jj] + x1 * FT[1, jj] + x2 * FT[2, jj]
-                        + x3 * FT[3, jj] + x4 * FT[4, jj] + x5 * FT[5, jj]
-                    )
-                Dr = D[sup[b, i]]
-                for jj in range(i + 1):
-                    Dr[sup[b, jj]] += row[jj]
+            _mass_rows(b, ns, sup, m, Iw, J, FT, row, D)
         for r in range(nv):
             D[r, r] += armature[r]
             for c in range(r):
@@ -269,29 +308,7 @@ def bias_batch(
         for b in range(nb):
             _columns(b, sup, nsup, col_rev, z, o, com, Jall[b])
         if use_v:
-            # Body velocities ω_b = Σ J_ω,k v_k, ċ_b = Σ J_v,k v_k.
-            for b in range(nb):
-                for c in range(3):
-                    cd[b, c] = 0.0
-                    w[b, c] = 0.0
-                for i in range(nsup[b]):
-                    vk = vs[sup[b, i]]
-                    for c in range(3):
-                        cd[b, c] += Jall[b, i, c] * vk
-                        w[b, c] += Jall[b, i, 3 + c] * vk
-            # Column rates ż_k = ω_β × z_k, ȯ_k = ċ_β + ω_β × (o_k − c_β).
-            for k in range(nv):
-                be = col_body[k]
-                w0, w1, w2 = w[be, 0], w[be, 1], w[be, 2]
-                zd[k, 0] = w1 * z[k, 2] - w2 * z[k, 1]
-                zd[k, 1] = w2 * z[k, 0] - w0 * z[k, 2]
-                zd[k, 2] = w0 * z[k, 1] - w1 * z[k, 0]
-                r0 = o[k, 0] - com[be, 0]
-                r1 = o[k, 1] - com[be, 1]
-                r2 = o[k, 2] - com[be, 2]
-                od[k, 0] = cd[be, 0] + w1 * r2 - w2 * r1
-                od[k, 1] = cd[be, 1] + w2 * r0 - w0 * r2
-                od[k, 2] = cd[be, 2] + w0 * r1 - w1 * r0
+            _rates(vs, nb, nv, sup, nsup, col_body, Jall, z, o, com, w, cd, zd, od)
         for k in range(nv):
             tau[k] = armature[k] * as_[k] if use_a else 0.0
         for b in range(nb):

@@ -38,22 +38,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ._numba_kernels import _FAST
-
-
-@njit(cache=True, nogil=True, fastmath=_FAST)
-def _base_rotation(q, R):
-    """``R[0]`` from the base quaternion ``q[3:7] = (x, y, z, w)`` (unit, validated)."""
-    x, y, zq, w = q[3], q[4], q[5], q[6]
-    R[0, 0, 0] = 1.0 - 2.0 * (y * y + zq * zq)
-    R[0, 0, 1] = 2.0 * (x * y - zq * w)
-    R[0, 0, 2] = 2.0 * (x * zq + y * w)
-    R[0, 1, 0] = 2.0 * (x * y + zq * w)
-    R[0, 1, 1] = 1.0 - 2.0 * (x * x + zq * zq)
-    R[0, 1, 2] = 2.0 * (y * zq - x * w)
-    R[0, 2, 0] = 2.0 * (x * zq - y * w)
-    R[0, 2, 1] = 2.0 * (y * zq + x * w)
-    R[0, 2, 2] = 1.0 - 2.0 * (x * x + y * y)
+from ._numba_kernels import _FAST, _base_rotation
 
 
 @njit(cache=True, nogil=True, fastmath=_FAST)

@@ -40,7 +40,7 @@ import numpy as np
 from numba import njit
 
 from ._numba_composite import _blocks
-from ._numba_kernels import _FAST
+from ._numba_kernels import _FAST, _base_rotation
 
 #: Entries of ``ib`` before its int arrays: floating, nj, nb, nv, nq, smax; the first
 #: row in ``fb`` of jC, jp, jPa, jaxis, com, inertia, gravity, and of the scalars (mass,
@@ -232,16 +232,7 @@ def jacobian_one(q, body, frame, point, fb, ib, out):
     p = w[nq + 9 * nb : nq + 12 * nb].reshape((nb, 3))
     A = w[nq + 12 * nb :].reshape((3, 4))
     if floating:
-        x, y, zq, qw = qv[3], qv[4], qv[5], qv[6]
-        R[0, 0, 0] = 1.0 - 2.0 * (y * y + zq * zq)
-        R[0, 0, 1] = 2.0 * (x * y - zq * qw)
-        R[0, 0, 2] = 2.0 * (x * zq + y * qw)
-        R[0, 1, 0] = 2.0 * (x * y + zq * qw)
-        R[0, 1, 1] = 1.0 - 2.0 * (x * x + zq * zq)
-        R[0, 1, 2] = 2.0 * (y * zq - x * qw)
-        R[0, 2, 0] = 2.0 * (x * zq - y * qw)
-        R[0, 2, 1] = 2.0 * (y * zq + x * qw)
-        R[0, 2, 2] = 1.0 - 2.0 * (x * x + y * y)
+        _base_rotation(qv, R)
         for a in range(3):
             p[0, a] = qv[a]
     else:

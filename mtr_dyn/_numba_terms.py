@@ -24,54 +24,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ._numba_kernels import _FAST, _columns, _forward, _world_inertia
-
-
-@njit(cache=True, nogil=True, fastmath=_FAST)
-def _mass_rows(b, ns, sup, m, Iw, J, FT, row, D):
-    """``D += J_bᵀ M_b J_b`` on the lower triangle of body b's support columns."""
-    for i in range(ns):
-        FT[0, i] = m * J[i, 0]
-        FT[1, i] = m * J[i, 1]
-        FT[2, i] = m * J[i, 2]
-        for r in range(3):
-            FT[3 + r, i] = Iw[r, 0] * J[i, 3] + Iw[r, 1] * J[i, 4] + Iw[r, 2] * J[i, 5]
-    for i in range(ns):
-        x0, x1, x2, x3, x4, x5 = J[i, 0], J[i, 1], J[i, 2], J[i, 3], J[i, 4], J[i, 5]
-        for jj in range(i + 1):
-            row[jj] = (
-                x0 * FT[0, jj] + x1 * FT[1, jj] + x2 * FT[2, jj]
-                + x3 * FT[3, jj] + x4 * FT[4, jj] + x5 * FT[5, jj]
-            )
-        Dr = D[sup[b, i]]
-        for jj in range(i + 1):
-            Dr[sup[b, jj]] += row[jj]
-
-
-@njit(cache=True, nogil=True, fastmath=_FAST)
-def _rates(vs, nb, nv, sup, nsup, col_body, Jall, z, o, com, w, cd, zd, od):
-    """Body velocities ``ω_b``, ``ċ_b`` and the column rates ``ż_k``, ``ȯ_k`` (world)."""
-    for b in range(nb):
-        for c in range(3):
-            cd[b, c] = 0.0
-            w[b, c] = 0.0
-        for i in range(nsup[b]):
-            vk = vs[sup[b, i]]
-            for c in range(3):
-                cd[b, c] += Jall[b, i, c] * vk
-                w[b, c] += Jall[b, i, 3 + c] * vk
-    for k in range(nv):
-        be = col_body[k]
-        w0, w1, w2 = w[be, 0], w[be, 1], w[be, 2]
-        zd[k, 0] = w1 * z[k, 2] - w2 * z[k, 1]
-        zd[k, 1] = w2 * z[k, 0] - w0 * z[k, 2]
-        zd[k, 2] = w0 * z[k, 1] - w1 * z[k, 0]
-        r0 = o[k, 0] - com[be, 0]
-        r1 = o[k, 1] - com[be, 1]
-        r2 = o[k, 2] - com[be, 2]
-        od[k, 0] = cd[be, 0] + w1 * r2 - w2 * r1
-        od[k, 1] = cd[be, 1] + w2 * r0 - w0 * r2
-        od[k, 2] = cd[be, 2] + w0 * r1 - w1 * r0
+from ._numba_kernels import _FAST, _columns, _forward, _mass_rows, _rates, _world_inertia
 
 
 @njit(cache=True, nogil=True, fastmath=_FAST)
