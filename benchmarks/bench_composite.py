@@ -31,7 +31,7 @@ from bench_dynamics import per_state
 from models import branched_parents, tree_urdf
 
 import mtr_dyn
-from mtr_dyn import fastpath
+from mtr_dyn.dynamics.fast import dispatch as fastpath
 
 SIZES = (7, 15, 30, 60, 120)
 COLUMNS = ("mass_matrix", "composite, reused out", "literal, reused out", "crba", "crba + copy")

@@ -12,7 +12,7 @@ Per state, median over repeats, one process, interleaved with the reference:
 
 Inputs are converted to Pinocchio's layout beforehand; each loop stores nothing
 (Pinocchio returns its own matrices). Ours runs the compiled loop
-(:mod:`mtr_dyn._numba_derivatives`) when numba is installed, else numpy
+(:mod:`mtr_dyn.dynamics.fast.kernels.rnea_derivatives`) when numba is installed, else numpy
 (``--no-numba`` forces numpy).
 
 Usage::
@@ -36,8 +36,8 @@ import numpy as np
 from bench_dynamics import load_all, machine, per_state, random_states
 
 import mtr_dyn
-from mtr_dyn import dynamics as dyn
-from mtr_dyn.engines import conventions as cv
+from mtr_dyn.dynamics import euler_lagrange as dyn
+from mtr_dyn.engines.conventions import common as cv
 
 HERE = Path(__file__).resolve().parent
 ROBOTS = ("panda", "talos")

@@ -16,7 +16,7 @@ Per state, median over repeats, all in one process:
 Plus a scaling run over random serial chains (n = 2 … 64 revolute joints): D(q) per
 state at B = 1000 against Pinocchio's crba loop, with the log-log slope.
 
-Ours runs the compiled kernels (:mod:`mtr_dyn._numba_kernels`) when numba is
+Ours runs the compiled kernels (:mod:`mtr_dyn.dynamics.fast.kernels.literal`) when numba is
 installed; ``--no-numba`` sets ``MTR_DYN_NO_NUMBA=1`` so the same run times the
 pure-numpy path. ``--compile-time`` measures the kernels' first-call cost in fresh
 processes with an empty and then a filled numba cache. ``--threads N`` adds a
@@ -53,14 +53,14 @@ import numpy as np
 from models import chain_urdf, random_states
 
 import mtr_dyn
-from mtr_dyn import dynamics as dyn
-from mtr_dyn import fastpath
-from mtr_dyn.engines import conventions as cv
+from mtr_dyn.dynamics import euler_lagrange as dyn
+from mtr_dyn.dynamics.fast import dispatch as fastpath
+from mtr_dyn.dynamics.newton_euler import newton_euler
 from mtr_dyn.engines import load_mujoco, load_pinocchio
+from mtr_dyn.engines.conventions import common as cv
 from mtr_dyn.io.registry import robot_record, srdf_armature
-from mtr_dyn.jacobian import link_jacobians
-from mtr_dyn.model import Body, Joint, Robot
-from mtr_dyn.newton_euler import newton_euler
+from mtr_dyn.kinematics.jacobian import link_jacobians
+from mtr_dyn.model.robot import Body, Joint, Robot
 
 HERE = Path(__file__).resolve().parent
 ROBOTS = ("ur5", "panda", "talos_arm", "talos")

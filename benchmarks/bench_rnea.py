@@ -6,7 +6,7 @@ and ``pin.abaInParallel(threads, pool, q, v, tau, out)``, inputs as (nq, B) and
 (nv, B) Fortran-ordered matrices in Pinocchio's layout, converted before timing.
 Ours: the public functions (``bias_forces``, ``inverse_dynamics``,
 ``forward_dynamics``: validation included) on one thread, and the compiled path
-(:mod:`mtr_dyn.rnea_path`) split over N threads. Rounds are interleaved (each round
+(:mod:`mtr_dyn.dynamics.fast.rnea_path`) split over N threads. Rounds are interleaved (each round
 times every function once) and the figure is the median per state over rounds, so
 the load of other processes hits all columns alike; ratios are medians of per-round
 ratios. ``OMP_WAIT_POLICY=PASSIVE`` (unless set): after a multi-thread call
@@ -36,9 +36,9 @@ os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")  # before pinocchio loads li
 
 from bench_dynamics import chain_models, load_all, random_states  # noqa: E402
 
-from mtr_dyn import dynamics as dyn  # noqa: E402
-from mtr_dyn import rnea_path  # noqa: E402
-from mtr_dyn.newton_euler import newton_euler  # noqa: E402
+from mtr_dyn.dynamics import euler_lagrange as dyn
+from mtr_dyn.dynamics.fast import rnea_path
+from mtr_dyn.dynamics.newton_euler import newton_euler  # noqa: E402
 
 
 def _inputs(name: str, B: int, rng: np.random.Generator):

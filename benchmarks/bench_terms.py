@@ -27,7 +27,7 @@ import numpy as np
 from bench_dynamics import random_states
 
 import mtr_dyn
-from mtr_dyn import dynamics as dyn
+from mtr_dyn.dynamics import euler_lagrange as dyn
 
 
 def _check_calls(robot, q, v, a, tau, links) -> None:
@@ -71,7 +71,7 @@ def bench(robot, B: int, rounds: int, threads: int, rng) -> dict[str, float]:
     """µs per state of the three ways on B random states of ``robot``."""
     q, v, a = random_states(robot, B, rng)
     tau = dyn.inverse_dynamics(robot, q, v, a)
-    links = list(mtr_dyn.terms.moving_links(robot))
+    links = list(mtr_dyn.dynamics.terms.moving_links(robot))
     return interleaved(
         {
             "evaluate": lambda: mtr_dyn.evaluate(robot, q, v, a, tau, threads=threads),

@@ -3,20 +3,19 @@
 Core formulas need only numpy; Pinocchio and MuJoCo are imported by
 ``mtr_dyn.engines`` and ``mtr_dyn.validation`` only when used.
 
-Coordinates (see :mod:`mtr_dyn.model`): ``q = [p, quat (x, y, z, w)]`` for a
+Coordinates (see :mod:`mtr_dyn.model.robot`): ``q = [p, quat (x, y, z, w)]`` for a
 floating base, then one coordinate per joint of ``robot.joint_names`` (continuous
 joints are angles); ``v = [Rᵀ ṗ, ω]`` in the base frame, then joint rates.
 """
 
-from .check_api import CheckResult, check
-from .configuration import neutral, random_configuration
-from .derivatives import (
+from mtr_dyn.check_api import CheckResult, check
+from mtr_dyn.dynamics.derivatives import (
     forward_dynamics_derivatives,
     gravity_derivatives,
     inverse_dynamics_derivative_terms,
     inverse_dynamics_derivatives,
 )
-from .dynamics import (
+from mtr_dyn.dynamics.euler_lagrange import (
     bias_forces,
     christoffel,
     coriolis_forces,
@@ -30,14 +29,38 @@ from .dynamics import (
     mass_matrix_rate,
     potential_energy,
 )
-from .errors import (
+from mtr_dyn.dynamics.mass_matrix_hessian import (
+    coriolis_force_derivatives,
+    coriolis_force_velocity_derivatives,
+    mass_matrix_second_derivatives,
+)
+from mtr_dyn.dynamics.newton_euler import newton_euler
+from mtr_dyn.dynamics.terms import Terms, evaluate
+from mtr_dyn.errors import (
     ModelError,
     MtrDynError,
     SingularMassMatrixError,
     StateError,
     UnknownNameError,
 )
-from .inertia import (
+from mtr_dyn.io.dh import DHRow, from_dh, to_urdf
+from mtr_dyn.io.mjcf import load_mjcf
+from mtr_dyn.io.registry import load
+from mtr_dyn.io.urdf import load_urdf, robot_from_urdf_text
+from mtr_dyn.kinematics.forward import com_positions, forward_kinematics, link_pose
+from mtr_dyn.kinematics.jacobian import geometric_jacobian, link_jacobians
+from mtr_dyn.kinematics.pseudoinverse import damped_pinv, pinv, pinv_definition
+from mtr_dyn.kinematics.rmrc import IKResult, solve_ik
+from mtr_dyn.kinematics.singularity import (
+    condition_number,
+    elbow_determinant,
+    manipulability,
+    singular_directions,
+    wrist_singular,
+)
+from mtr_dyn.kinematics.statics import joint_torques_from_wrench, static_recursion
+from mtr_dyn.model.configuration import neutral, random_configuration
+from mtr_dyn.model.inertia import (
     box_inertia,
     cylinder_inertia,
     inertia_findings,
@@ -45,31 +68,8 @@ from .inertia import (
     rotate_inertia,
     sphere_inertia,
 )
-from .io.dh import DHRow, from_dh, to_urdf
-from .io.mjcf import load_mjcf
-from .io.registry import load
-from .io.urdf import load_urdf, robot_from_urdf_text
-from .jacobian import geometric_jacobian, link_jacobians
-from .kinematics import com_positions, forward_kinematics, link_pose
-from .mass_matrix_hessian import (
-    coriolis_force_derivatives,
-    coriolis_force_velocity_derivatives,
-    mass_matrix_second_derivatives,
-)
-from .model import Body, Finding, Frame, Joint, Mimic, Robot
-from .newton_euler import newton_euler
-from .pseudoinverse import damped_pinv, pinv, pinv_definition
-from .reduction import lock_joints
-from .rmrc import IKResult, solve_ik
-from .singularity import (
-    condition_number,
-    elbow_determinant,
-    manipulability,
-    singular_directions,
-    wrist_singular,
-)
-from .statics import joint_torques_from_wrench, static_recursion
-from .terms import Terms, evaluate
+from mtr_dyn.model.reduction import lock_joints
+from mtr_dyn.model.robot import Body, Finding, Frame, Joint, Mimic, Robot
 
 __version__ = "0.1.0"
 

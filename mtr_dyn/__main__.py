@@ -1,3 +1,3 @@
-from mtr_dyn.cli import main
+from mtr_dyn.cli.commands import main
 
 raise SystemExit(main())

@@ -12,11 +12,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from .errors import ModelError, StateError
+from mtr_dyn.errors import ModelError, StateError
 
 if TYPE_CHECKING:
-    from .validation.results import Comparison, FindingRecord, RobotResult
-    from .validation.sources import RobotSource
+    from mtr_dyn.validation.results import Comparison, FindingRecord, RobotResult
+    from mtr_dyn.validation.sources import RobotSource
 
 #: Largest ``samples`` (as ``mtr-dyn check --samples``).
 MAX_SAMPLES = 100_000
@@ -64,27 +64,27 @@ class CheckResult:
 
     def to_junit(self) -> str:
         """JUnit XML, one test case per robot x quantity x pair."""
-        from .formats.junit import to_junit
+        from mtr_dyn.formats.junit import to_junit
 
         return to_junit(self.document)
 
     def to_github(self, root: str | None = None) -> str:
         """GitHub workflow commands (``::error file=...,line=N::...``); file paths
         relative to ``root`` (default: the current folder)."""
-        from .formats.github import to_github
+        from mtr_dyn.formats.github import to_github
 
         return to_github(self.document, root)
 
     def to_markdown(self) -> str:
         """A Markdown summary table, one row per robot."""
-        from .formats.markdown import to_markdown
+        from mtr_dyn.formats.markdown import to_markdown
 
         return to_markdown(self.document)
 
 
 def _engines(engines: str | Sequence[str] | None) -> tuple[str, ...] | None:
     """``"pinocchio,mujoco"`` or a sequence of names -> known names, no repeats."""
-    from .validation.results import REFERENCE_ENGINES
+    from mtr_dyn.validation.results import REFERENCE_ENGINES
 
     if engines is None:
         return None
@@ -106,7 +106,7 @@ def _source(
 ) -> RobotSource:
     """One robot source: a RobotSource, a URDF or MJCF file, a standard MJCF model
     (``gymnasium/ant``) or a robot of example-robot-data (``panda``)."""
-    from .validation.sources import RobotSource, mjcf_source, mjcf_sources, standard_sources
+    from mtr_dyn.validation.sources import RobotSource, mjcf_source, mjcf_sources, standard_sources
 
     if isinstance(item, RobotSource):
         return item
@@ -118,16 +118,16 @@ def _source(
         if text in by_name:
             return by_name[text]
     if is_file and path.suffix.lower() in MJCF_SUFFIXES:
-        from .io.mjcf import load_mjcf
+        from mtr_dyn.io.mjcf import load_mjcf
 
         load_mjcf(path)  # a broken file raises here, naming itself
         return mjcf_source(path)
     if is_file or isinstance(item, Path):
-        from .io.urdf import load_urdf
+        from mtr_dyn.io.urdf import load_urdf
 
         robot = load_urdf(path, floating_base)
         if srdf is not None:
-            from .io.registry import srdf_armature
+            from mtr_dyn.io.registry import srdf_armature
 
             srdf_armature(srdf, robot.joint_names)
         return RobotSource(
@@ -143,7 +143,7 @@ def _source(
 
 def _robot_result(row: dict[str, Any]) -> RobotResult:
     """A RobotResult back from its JSON dict (``RobotResult.to_json`` inverted)."""
-    from .validation.results import Comparison, FindingRecord, RobotResult
+    from mtr_dyn.validation.results import Comparison, FindingRecord, RobotResult
 
     return RobotResult(
         **{
@@ -184,7 +184,7 @@ def check(
         ModelError: a broken file, an unknown robot or engine name.
         StateError: samples or seed out of range.
     """
-    from .validation import results_document, run_checks
+    from mtr_dyn.validation import results_document, run_checks
 
     for arg, value, lo, hi in (("samples", samples, 1, MAX_SAMPLES), ("seed", seed, 0, 2**63 - 1)):
         if isinstance(value, bool) or not isinstance(value, int) or not lo <= value <= hi:

@@ -9,9 +9,9 @@
 
 from __future__ import annotations
 
-from .validation.drift import Drift, DriftReport
-from .validation.reference_schema import NotAReferenceError, ReferenceFileError
-from .validation.user_references import FreezeReport, freeze, verify
+from mtr_dyn.validation.references.drift import Drift, DriftReport
+from mtr_dyn.validation.references.schema import NotAReferenceError, ReferenceFileError
+from mtr_dyn.validation.references.user import FreezeReport, freeze, verify
 
 __all__ = [
     "Drift",

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from mtr_dyn.model import Body, Joint, Robot, transform
-from mtr_dyn.rotations import matrix_from_rpy
+from mtr_dyn.model.robot import Body, Joint, Robot, transform
+from mtr_dyn.model.rotations import matrix_from_rpy
 
 
 def _inertia(rng: np.random.Generator) -> np.ndarray:

@@ -15,7 +15,7 @@ ROBOTS = ("panda", "ur5", "talos_arm", "solo12", "talos")
 def robot_and_pinocchio(name: str):
     """``(robot, PinocchioRobot)`` for ``name``, in the same joint order (SRDF if any)."""
     pytest.importorskip("example_robot_data")
-    from mtr_dyn.engines.pinocchio_engine import load_pinocchio
+    from mtr_dyn.engines.pinocchio.adapter import load_pinocchio
     from mtr_dyn.io.registry import load, robot_record
 
     rec = robot_record(name)

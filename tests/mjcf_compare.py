@@ -6,7 +6,7 @@ import numpy as np
 
 import mtr_dyn
 from mtr_dyn.io.mjcf import load_mjcf
-from mtr_dyn.rotations import matrix_from_quaternion
+from mtr_dyn.model.rotations import matrix_from_quaternion
 
 
 def mj_model(path):
@@ -138,7 +138,7 @@ def _motion(joint, qj):
     elif joint.kind == "prismatic":
         T[:3, 3] = joint.axis * qj[0]
     else:
-        from mtr_dyn.rotations import matrix_from_axis_angle
+        from mtr_dyn.model.rotations import matrix_from_axis_angle
 
         T[:3, :3] = matrix_from_axis_angle(joint.axis, qj[0])
     return T

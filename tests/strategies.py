@@ -20,7 +20,7 @@ import numpy as np
 from hypothesis import strategies as st
 
 from mtr_dyn.io.urdf import robot_from_urdf_text
-from mtr_dyn.model import Joint, Robot
+from mtr_dyn.model.robot import Joint, Robot
 
 # Bounds of the random geometry (m, rad) and of the mass distribution.
 ORIGIN_XYZ = 0.5
@@ -246,7 +246,7 @@ def random_dh_chain(draw: st.DrawFn, min_joints: int = 1, max_joints: int = 6) -
     valid random inertia in DH frame i. Build the robot with ``from_dh(rows)``.
     """
     from mtr_dyn.io.dh import DHRow
-    from mtr_dyn.rotations import matrix_from_rpy
+    from mtr_dyn.model.rotations import matrix_from_rpy
 
     n = draw(st.integers(min_joints, max_joints))
     rows = []

@@ -45,7 +45,7 @@ def test_default_rows_are_the_robots_whose_loader_changes_the_model() -> None:
 
 
 def test_default_sources_hold_every_kind(tmp_path) -> None:
-    from mtr_dyn.validation.engine_loading import installed_engines
+    from mtr_dyn.validation.loading.engines import installed_engines
 
     kinds = {s.source for s in default_sources(tmp_path)}
     # cassie ships only an SDF, which only Drake reads.
@@ -104,7 +104,7 @@ def test_talos_legs_loader_counts_fixed_links_twice() -> None:
 
 
 def test_human_agrees_in_the_loaders_coordinates() -> None:
-    from mtr_dyn.validation.engine_loading import installed_engines
+    from mtr_dyn.validation.loading.engines import installed_engines
     from mtr_dyn.validation.results import pairs_of
 
     res = check_robot(_source("human"), samples=3)
@@ -184,7 +184,7 @@ def _fingerprint(model) -> list:
 def test_the_loader_without_meshes_gives_the_same_model(name) -> None:
     # The check skips geometry (0.1-6 s of meshes per robot); the model must not change.
     # (Run for every as-loaded robot once: 43 robots identical, 39 s -> 0.2 s.)
-    from mtr_dyn.engines.as_loaded import run_loader
+    from mtr_dyn.engines.pinocchio.as_loaded import run_loader
 
     full = run_loader(name, meshes=True)
     bare = run_loader(name)

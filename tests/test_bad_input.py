@@ -6,7 +6,7 @@ and must give exit code 2 and exactly one line on stderr naming the file, the
 element and the value, with no traceback and no other exception, within a time
 bound. Broken inertias are findings, not errors: the check runs.
 
-Numeric input rule (mtr_dyn.state): q, v, a, tau of shape (n,) or (B, n), finite,
+Numeric input rule (mtr_dyn.model.state): q, v, a, tau of shape (n,) or (B, n), finite,
 numeric; otherwise StateError. The base quaternion (x, y, z, w) must have unit
 norm within ``QUATERNION_NORM_TOL`` (1e-6) and is then renormalised exactly; a
 quaternion further from unit norm is rejected, never silently normalised.
@@ -24,9 +24,9 @@ import pytest
 
 import mtr_dyn
 import mtr_dyn.io.urdf as urdf_module
-from mtr_dyn import cli
-from mtr_dyn import dynamics as dyn
-from mtr_dyn.state import QUATERNION_NORM_TOL
+from mtr_dyn.cli import commands as cli
+from mtr_dyn.dynamics import euler_lagrange as dyn
+from mtr_dyn.model.state import QUATERNION_NORM_TOL
 
 BAD = Path(__file__).resolve().parent / "data" / "bad_urdf"
 # A broken file of a few hundred bytes must be refused in well under a second; 20 s

@@ -2,7 +2,7 @@
 
 The random URDF trees of tests/strategies.py (fixed and floating bases) with some
 joints turned into ball joints (:func:`strategies.ball_robots`). Every derivative
-is taken along the group increment, ``q ⊕ δ`` = :func:`mtr_dyn.configuration.integrate`
+is taken along the group increment, ``q ⊕ δ`` = :func:`mtr_dyn.model.configuration.integrate`
 (``quat ⊗ exp(δ_ω)`` for a ball: δ in the child frame, as v), never in the
 quaternion's four components. Tolerances: tests/_tolerances.py.
 """
@@ -29,14 +29,14 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from strategies import S_MAX, ball_robots, states
 
-from mtr_dyn import dynamics as dyn
-from mtr_dyn import fastpath
-from mtr_dyn.configuration import integrate, random_configuration
-from mtr_dyn.jacobian import link_jacobians
-from mtr_dyn.kinematics import forward_kinematics
-from mtr_dyn.model import Robot
-from mtr_dyn.newton_euler import newton_euler
-from mtr_dyn.rotations import log_map, matrix_from_axis_angle, matrix_from_quaternion
+from mtr_dyn.dynamics import euler_lagrange as dyn
+from mtr_dyn.dynamics.fast import dispatch as fastpath
+from mtr_dyn.dynamics.newton_euler import newton_euler
+from mtr_dyn.kinematics.forward import forward_kinematics
+from mtr_dyn.kinematics.jacobian import link_jacobians
+from mtr_dyn.model.configuration import integrate, random_configuration
+from mtr_dyn.model.robot import Robot
+from mtr_dyn.model.rotations import log_map, matrix_from_axis_angle, matrix_from_quaternion
 
 MIN_MASS, MAX_MASS = 1e-3, 1e3
 
@@ -284,7 +284,7 @@ def test_ball_robots_take_the_numpy_path_whatever_numba_says(
     case: tuple, numba: bool | None
 ) -> None:
     """The kernels handle 1-dof joints only: ``numba=True`` on a ball robot falls back
-    to numpy (documented in mtr_dyn.fastpath) and agrees with the tensor formulas."""
+    to numpy (documented in mtr_dyn.dynamics.fast.dispatch) and agrees with the tensor formulas."""
     robot, q, v, a = case
     qb, vb, ab = q[None], v[None], a[None]
     if numba and not fastpath.numba_available():

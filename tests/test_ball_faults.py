@@ -11,8 +11,9 @@ import numpy as np
 import pytest
 from _ball_robots import ball_tree
 
-from mtr_dyn.configuration import random_configuration
-from mtr_dyn.validation import evaluate, faults
+from mtr_dyn.model.configuration import random_configuration
+from mtr_dyn.validation import evaluate
+from mtr_dyn.validation.faults import injection as faults
 
 pin = pytest.importorskip("pinocchio")
 from test_ball_pinocchio import PIN_RTOL, pinocchio_model  # noqa: E402
@@ -75,7 +76,7 @@ def test_fault_is_invisible_at_the_identity_quaternion() -> None:
     ball to show, which random_configuration always gives (and neutral never)."""
     robot = ball_tree(0, kinds=("ball", "revolute"))
     q = np.array([0.0, 0.0, 0.0, 1.0, 0.3])
-    from mtr_dyn.kinematics import forward_kinematics_batch
+    from mtr_dyn.kinematics.forward import forward_kinematics_batch
 
     kin = forward_kinematics_batch(robot, q[None])
     bad = faults._ball_axes_in_parent_frame(robot, q[None])

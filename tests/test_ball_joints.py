@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 from _ball_robots import ball_tree
 
-from mtr_dyn.configuration import neutral, random_configuration
 from mtr_dyn.errors import ModelError, StateError
-from mtr_dyn.model import Joint
-from mtr_dyn.state import configuration
+from mtr_dyn.model.configuration import neutral, random_configuration
+from mtr_dyn.model.robot import Joint
+from mtr_dyn.model.state import configuration
 
 
 def test_sizes_and_indices_fixed_base() -> None:
@@ -104,7 +104,7 @@ STATICS_RTOL = 1e-12
 @pytest.mark.parametrize("floating", [False, True])
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_static_recursion_equals_duality_with_ball_joints(seed: int, floating: bool) -> None:
-    from mtr_dyn.statics import joint_torques_from_wrench, static_recursion
+    from mtr_dyn.kinematics.statics import joint_torques_from_wrench, static_recursion
 
     robot = ball_tree(seed, kinds=("ball", "revolute", "ball", "prismatic"), floating_base=floating)
     rng = np.random.default_rng(seed)
@@ -120,8 +120,8 @@ def test_static_recursion_equals_duality_with_ball_joints(seed: int, floating: b
 def test_inverse_kinematics_turns_ball_joints() -> None:
     """solve_ik reaches a pose of a chain of two ball joints (steps by quaternion
     products: q stays a unit quaternion per ball)."""
-    from mtr_dyn.kinematics import link_pose
-    from mtr_dyn.rmrc import solve_ik
+    from mtr_dyn.kinematics.forward import link_pose
+    from mtr_dyn.kinematics.rmrc import solve_ik
 
     robot = ball_tree(3, kinds=("ball", "ball"), parents=(0, 1))
     rng = np.random.default_rng(3)

@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 from _ball_robots import ball_tree
 
-from mtr_dyn import dynamics as dyn
-from mtr_dyn.configuration import random_configuration
-from mtr_dyn.jacobian import link_jacobians
-from mtr_dyn.model import Robot
+from mtr_dyn.dynamics import euler_lagrange as dyn
+from mtr_dyn.kinematics.jacobian import link_jacobians
+from mtr_dyn.model.configuration import random_configuration
+from mtr_dyn.model.robot import Robot
 
 pin = pytest.importorskip("pinocchio")
 

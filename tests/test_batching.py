@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 import mtr_dyn
-from mtr_dyn import dynamics as dyn
-from mtr_dyn.newton_euler import newton_euler
+from mtr_dyn.dynamics import euler_lagrange as dyn
+from mtr_dyn.dynamics.newton_euler import newton_euler
 
 B = 4  # differs from nq (3 fixed, 10 floating), so a swapped axis cannot pass
 

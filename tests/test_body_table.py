@@ -16,7 +16,7 @@ import pytest
 from _report_docs import document, robot
 
 import mtr_dyn
-from mtr_dyn.engines.pinocchio_engine import BodyInertia
+from mtr_dyn.engines.pinocchio.adapter import BodyInertia
 from mtr_dyn.validation.bodies import BODY_RTOL, body_table
 
 # Link -> (mass kg, com m, inertia about the com kg m²) in the link frame, as the URDF

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 import mtr_dyn
-from mtr_dyn.cli import main
+from mtr_dyn.cli.commands import main
 from mtr_dyn.errors import ModelError, MtrDynError, StateError
 from mtr_dyn.io.textbook import textbook_arms
 from mtr_dyn.validation import sources

@@ -16,10 +16,12 @@ from typing import Any
 import numpy as np
 import pytest
 
-from mtr_dyn import derivatives, dynamics
 from mtr_dyn import validation as cc
+from mtr_dyn.dynamics import derivatives
+from mtr_dyn.dynamics import euler_lagrange as dynamics
 from mtr_dyn.engines import QuantityUnavailable
-from mtr_dyn.validation import check, faults
+from mtr_dyn.validation import check
+from mtr_dyn.validation.faults import injection as faults
 from mtr_dyn.validation.results import DERIVATIVE_QUANTITIES, QUANTITIES
 
 pytestmark = pytest.mark.engines
@@ -32,7 +34,7 @@ FAKE_FD_RTOL = 1e-6
 FAKE_FD_STEP = 1e-5
 
 # Ours, captured before any fault patch replaces evaluate_ours (the faults patch the
-# validation's evaluate, not mtr_dyn.derivatives).
+# validation's evaluate, not mtr_dyn.dynamics.derivatives).
 _GRAV = derivatives.gravity_derivatives
 
 
@@ -190,7 +192,7 @@ def test_dD_term_dropped_is_caught(monkeypatch, methods):
 
 def test_dD_term_dropped_removes_exactly_that_term():
     """The faulty ∂τ/∂q is the library's minus ∂D/∂q·q̈, and ∂q̈/∂q = −D⁻¹ of it."""
-    from mtr_dyn.validation.fault_mistakes import _dD_term_dropped
+    from mtr_dyn.validation.faults.mistakes import _dD_term_dropped
 
     (src,) = cc.standard_sources(["panda"])
     robot = cc.load_source_model(src)
@@ -227,7 +229,7 @@ def test_summary_line_names_engines_without_derivatives_and_ranks_by_tolerance()
     """An engine without derivatives is named once (not every skipped pair), and the
     worst pair is the one furthest against its own tolerance: an FD pair's 1e-9 under
     1e-5 is not worse than an exact pair's 1e-12 under 1e-10."""
-    from mtr_dyn.console import summary_line
+    from mtr_dyn.cli.console import summary_line
 
     def comp(q, pair, rel, tol):
         return {"quantity": q, "pair": pair, "max_rel": rel, "tolerance": tol,

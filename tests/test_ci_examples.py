@@ -20,7 +20,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from mtr_dyn import cli, precommit
+from mtr_dyn.cli import commands as cli
+from mtr_dyn.cli import precommit
 
 ROOT = Path(__file__).resolve().parents[1]
 CI = ROOT / "examples" / "ci"
@@ -202,7 +203,7 @@ def test_hook_definition() -> None:
     assert not re.search(hook["files"], "robots/arm.xml")
     # The console script the hook runs is the one pyproject installs.
     project = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"]
-    assert project["scripts"][hook["entry"]] == "mtr_dyn.precommit:main"
+    assert project["scripts"][hook["entry"]] == "mtr_dyn.cli.precommit:main"
 
 
 def test_hook_engines_are_pyproject_engines_extra() -> None:

@@ -17,8 +17,8 @@ from pathlib import Path
 
 import pytest
 
-from mtr_dyn import cli
-from mtr_dyn.cli import main
+from mtr_dyn.cli import commands as cli
+from mtr_dyn.cli.commands import main
 from mtr_dyn.validation.results import DERIVATIVE_QUANTITIES, QUANTITIES
 
 pytestmark = pytest.mark.engines
@@ -285,7 +285,7 @@ def test_textbook_files_go_to_a_temporary_folder(tmp_path, monkeypatch) -> None:
 
 
 def test_robots_header_counts_what_check_checks(capsys, monkeypatch, tmp_path) -> None:
-    from mtr_dyn import robot_listing
+    from mtr_dyn.cli import robots as robot_listing
 
     monkeypatch.setattr(robot_listing, "engine_view", lambda src: {"mtr_dyn": "1/1"})
     monkeypatch.setattr(robot_listing, "sdf_view", lambda path: "drake=refused: x")
@@ -382,7 +382,7 @@ def test_references_verify_counts_engine_output_instead_of_printing_it(
 ) -> None:
     """An engine that writes on the native stderr while references are recomputed."""
     import mtr_dyn.engines as engines
-    from mtr_dyn.cli import main as cli_main
+    from mtr_dyn.cli.commands import main as cli_main
 
     real = engines.load_pinocchio
 

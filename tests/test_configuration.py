@@ -13,8 +13,8 @@ import pytest
 from test_numeric_input import tree
 
 import mtr_dyn
-from mtr_dyn.rotations import matrix_from_quaternion
-from mtr_dyn.state import QUATERNION_NORM_TOL
+from mtr_dyn.model.rotations import matrix_from_quaternion
+from mtr_dyn.model.state import QUATERNION_NORM_TOL
 
 
 # ------------------------------------------------- neutral and random q ------
@@ -61,7 +61,7 @@ def test_random_quaternions_are_unit(random_q) -> None:
 
 
 def test_random_joints_are_within_their_limits_or_the_documented_ranges(random_q) -> None:
-    from mtr_dyn.configuration import UNBOUNDED_ANGLE_RANGE, UNBOUNDED_LENGTH_RANGE
+    from mtr_dyn.model.configuration import UNBOUNDED_ANGLE_RANGE, UNBOUNDED_LENGTH_RANGE
 
     robot = _limited_robot()
     qj = random_q[:, robot.base_nq :]

@@ -13,7 +13,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 from strategies import robots, states
 
-from mtr_dyn import dynamics as dyn
+from mtr_dyn.dynamics import euler_lagrange as dyn
 
 
 @given(st.data())

@@ -66,7 +66,7 @@ def _joint(i: int, parent: int, kind: str, xyz: str, axis: str) -> str:
 
 # Found 1 (shrunk by Hypothesis): one revolute joint, nv = 1. Pinocchio's
 # getFrameJacobian returns a 6 x 1 matrix that eigenpy hands over as a 1-D array of
-# length 6; PinocchioRobot.jacobian (mtr_dyn/engines/pinocchio_engine.py) indexes it
+# length 6; PinocchioRobot.jacobian (mtr_dyn/engines/pinocchio/adapter.py) indexes it
 # as 2-D -> IndexError in conventions.ours_from_pin_jacobian.
 NV1 = RandomRobot(
     _urdf(["0.0 0.0 0.0"] * 2, [_joint(1, 0, "revolute", "0.0 0.0 0.0", "0.0 0.0 1.0")]), False
@@ -178,7 +178,7 @@ def _max_examples() -> int:
 @given(random_urdf(max_bodies=MAX_BODIES, min_mass=MIN_MASS, max_mass=MAX_MASS))
 def test_random_robot_agrees(rr: RandomRobot) -> None:
     from mtr_dyn.validation import RobotSource, check_robot
-    from mtr_dyn.validation.engine_loading import installed_engines
+    from mtr_dyn.validation.loading.engines import installed_engines
 
     # tmp_path is function-scoped and would be shared by all examples: use our own.
     with tempfile.TemporaryDirectory(prefix="mtr_dyn_random_") as tmp:

@@ -98,7 +98,7 @@ def test_subset_coverage() -> None:
 def test_robot_agrees(name: str) -> None:
     """Every quantity, every pair within validation.TOLERANCES at every sample."""
     from mtr_dyn.validation import QUANTITIES, TOLERANCES
-    from mtr_dyn.validation.engine_loading import installed_engines
+    from mtr_dyn.validation.loading.engines import installed_engines
     from mtr_dyn.validation.results import pairs_of
 
     res = _result(name)

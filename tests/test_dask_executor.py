@@ -16,7 +16,7 @@ import time
 
 import pytest
 
-from mtr_dyn.cli import main
+from mtr_dyn.cli.commands import main
 from mtr_dyn.validation import dask_run, run_checks, standard_sources, textbook_sources
 
 pytestmark = pytest.mark.engines

@@ -43,14 +43,14 @@ from hypothesis import strategies as st
 from test_dynamics_closed_forms import Elbow, bounded, elbows
 
 import mtr_dyn
-from mtr_dyn import dynamics as dyn
-from mtr_dyn.io import textbook
-from mtr_dyn.mass_matrix_hessian import (
+from mtr_dyn.dynamics import euler_lagrange as dyn
+from mtr_dyn.dynamics.mass_matrix_hessian import (
     coriolis_force_derivatives,
     coriolis_force_velocity_derivatives,
     mass_matrix_second_derivatives,
 )
-from mtr_dyn.model import Body, Joint, Robot
+from mtr_dyn.io import textbook
+from mtr_dyn.model.robot import Body, Joint, Robot
 
 # The derivatives sum per-body terms as large as the inertia scale (m (l1 + l2)² + I)
 # that cancel to the entries; CLOSED_FORM_RTOL is relative to that scale (floors).

@@ -22,10 +22,10 @@ from mtr_dyn.io.textbook import (
     textbook_arms,
 )
 from mtr_dyn.io.urdf import robot_from_urdf_text
-from mtr_dyn.jacobian import geometric_jacobian
-from mtr_dyn.kinematics import com_positions, link_pose
-from mtr_dyn.rotations import matrix_from_rpy
-from mtr_dyn.singularity import elbow_determinant
+from mtr_dyn.kinematics.forward import com_positions, link_pose
+from mtr_dyn.kinematics.jacobian import geometric_jacobian
+from mtr_dyn.kinematics.singularity import elbow_determinant
+from mtr_dyn.model.rotations import matrix_from_rpy
 
 # Two exact routes to the same number differ by round-off of O(1) quantities only;
 # URDF text is written with repr() so it adds no loss.
@@ -121,7 +121,7 @@ def test_from_dh_link_data_in_frame_i():
     T1 = link_pose(robot, q, "link1")
     np.testing.assert_allclose(com_positions(robot, q)[1], T1[:3, :3] @ [0.1, -0.2, 0.05]
                                + T1[:3, 3], rtol=0, atol=EXACT_ATOL)
-    from mtr_dyn.kinematics import forward_kinematics
+    from mtr_dyn.kinematics.forward import forward_kinematics
     Rb = forward_kinematics(robot, q).R[0, 1]
     np.testing.assert_allclose(Rb @ robot.bodies[1].inertia @ Rb.T,
                                T1[:3, :3] @ I_i @ T1[:3, :3].T, rtol=0, atol=EXACT_ATOL)

@@ -15,7 +15,7 @@ from _adapter_calls import QUANTITIES
 from _adapter_calls import rel as _rel
 
 from mtr_dyn.engines import EngineRefused
-from mtr_dyn.engines import conventions as cv
+from mtr_dyn.engines.conventions import common as cv
 
 pytestmark = pytest.mark.engines
 
@@ -42,8 +42,8 @@ def _source(name: str):
 @functools.cache
 def _engines(name: str):
     """(ours, pinocchio, drake) of a standard robot, the engines in our joint order."""
-    from mtr_dyn.engines.drake_engine import load_drake
-    from mtr_dyn.engines.pinocchio_engine import load_pinocchio
+    from mtr_dyn.engines.drake.adapter import load_drake
+    from mtr_dyn.engines.pinocchio.adapter import load_pinocchio
     from mtr_dyn.validation.sources import load_source_model
 
     src = _source(name)
@@ -54,7 +54,7 @@ def _engines(name: str):
 
 
 def _states(robot, n: int = 3, seed: int = 0):
-    from mtr_dyn import dynamics as dyn
+    from mtr_dyn.dynamics import euler_lagrange as dyn
     from mtr_dyn.validation.sampling import sample_states
 
     q, v, a = sample_states(robot, n, seed)
@@ -112,7 +112,7 @@ def test_identities_within_drake():
 
 def test_gravity_argument():
     """A non-default world gravity is Drake's gravity field (ours with the same vector)."""
-    from mtr_dyn.engines.drake_engine import load_drake
+    from mtr_dyn.engines.drake.adapter import load_drake
 
     ours, _, _ = _engines("solo12")
     src = _source("solo12")
@@ -233,8 +233,8 @@ def test_gravity_sign():
 
 def test_joint_order_is_mapped_by_name():
     """a1: Drake's own order (URDF file order) is not Pinocchio's; positions differ."""
-    from mtr_dyn.engines.drake_engine import load_drake
-    from mtr_dyn.engines.pinocchio_engine import load_pinocchio
+    from mtr_dyn.engines.drake.adapter import load_drake
+    from mtr_dyn.engines.pinocchio.adapter import load_pinocchio
 
     src = _source("a1")
     p = load_pinocchio(src.urdf_path, floating_base=True)  # its own order
@@ -249,7 +249,7 @@ def test_joint_order_is_mapped_by_name():
 def test_armature_is_reflected_rotor_inertia():
     """talos: armature from the SRDF as actuator rotor inertia (gear ratio 1); Drake's M,
     τ and KE include it; leaving it out disagrees."""
-    from mtr_dyn.engines.drake_engine import load_drake
+    from mtr_dyn.engines.drake.adapter import load_drake
 
     ours, p, d = _engines("talos")
     assert d.armature.max() > 0
@@ -287,8 +287,8 @@ def test_inverse_dynamics_needs_force_elements():
 def test_potential_energy_leaves_out_welded_bodies():
     """Drake's CalcPotentialEnergy counts the bodies welded to the world; Pinocchio's zero
     does not: the adapter subtracts their constant share (talos_arm: arm_left_1_link)."""
-    from mtr_dyn.engines.drake_engine import load_drake
-    from mtr_dyn.engines.pinocchio_engine import load_pinocchio
+    from mtr_dyn.engines.drake.adapter import load_drake
+    from mtr_dyn.engines.pinocchio.adapter import load_pinocchio
 
     src = _source("talos_arm")
     p = load_pinocchio(src.urdf_path, floating_base=False)
@@ -306,8 +306,8 @@ def test_potential_energy_leaves_out_welded_bodies():
 def test_invalid_inertia_becomes_water_sphere():
     """allegro link_3.0 breaks the triangle inequality: Drake substitutes a solid sphere
     of the link's mass at water density; with raw_inertias the engines agree again."""
-    from mtr_dyn.engines.drake_engine import load_drake
-    from mtr_dyn.engines.mujoco_engine import urdf_inertials
+    from mtr_dyn.engines.drake.adapter import load_drake
+    from mtr_dyn.engines.mujoco.adapter import urdf_inertials
 
     src = _source("allegro_left_hand")
     parsed = load_drake(src.urdf_path, floating_base=False)
@@ -317,7 +317,7 @@ def test_invalid_inertia_becomes_water_sphere():
     r = (3 * mass / (4 * np.pi * WATER_DENSITY)) ** (1 / 3)
     np.testing.assert_allclose(change["inertia"]["drake"], 0.4 * mass * r**2 * np.eye(3),
                                rtol=1e-12, atol=0)
-    from mtr_dyn.engines.pinocchio_engine import load_pinocchio
+    from mtr_dyn.engines.pinocchio.adapter import load_pinocchio
 
     pin = load_pinocchio(src.urdf_path, floating_base=False)
     raw = load_drake(src.urdf_path, floating_base=False, joint_names=pin.joint_names,
@@ -334,7 +334,7 @@ def test_massless_link_with_inertia_becomes_one_kilogram():
     values agrees with Drake: the edit is the whole difference."""
     import tempfile
 
-    from mtr_dyn.engines.drake_engine import load_drake
+    from mtr_dyn.engines.drake.adapter import load_drake
     from mtr_dyn.io.urdf import load_urdf
 
     src = _source("bolt")
@@ -371,7 +371,7 @@ def _set_inertial(text: str, links: tuple[str, ...], mass: float, moment: float)
 
 def test_singular_mass_matrix_forward_dynamics_is_nan():
     """bravo7_gripper: a massless finger link; Drake's ABA refuses, as ours gives no q̈."""
-    from mtr_dyn.engines.drake_engine import load_drake
+    from mtr_dyn.engines.drake.adapter import load_drake
 
     src = _source("bravo7_gripper")
     d = load_drake(src.urdf_path, floating_base=False)
@@ -396,7 +396,7 @@ def _write(tmp_path, body: str):
 
 
 def test_refusal_carries_drakes_message(tmp_path):
-    from mtr_dyn.engines.drake_engine import load_drake
+    from mtr_dyn.engines.drake.adapter import load_drake
 
     path = _write(tmp_path, LINK.format(n="a", extra="") + LINK.format(n="b", extra="")
                   + JOINT.format(kind="revolute", child="c", extra=""))
@@ -411,7 +411,7 @@ def test_refusal_carries_drakes_message(tmp_path):
 
 def test_missing_meshes_are_not_needed(tmp_path):
     """Geometry is stripped: mesh files that do not exist, and unknown packages, load."""
-    from mtr_dyn.engines.drake_engine import load_drake
+    from mtr_dyn.engines.drake.adapter import load_drake
 
     visual = ('<visual><geometry><mesh filename="package://no_such_pkg/m.stl"/></geometry>'
               '</visual><collision><geometry><mesh filename="/no/such/file.dae"/></geometry>'
@@ -425,7 +425,7 @@ def test_missing_meshes_are_not_needed(tmp_path):
 
 def test_drake_log_is_captured(tmp_path, capsys, caplog):
     """Drake's warnings (an unsupported tag) land in engine_messages, nowhere else."""
-    from mtr_dyn.engines.drake_engine import load_drake
+    from mtr_dyn.engines.drake.adapter import load_drake
 
     path = _write(tmp_path, LINK.format(n="a", extra="") + LINK.format(n="b", extra="")
                   + JOINT.format(kind="revolute", child="b",
@@ -444,7 +444,7 @@ def test_mimic_and_transmission_are_removed():
     from pydrake.multibody.parsing import Parser
     from pydrake.multibody.plant import MultibodyPlant
 
-    from mtr_dyn.engines import drake_parsing as dp
+    from mtr_dyn.engines.drake import parsing as dp
 
     src = _source("talos_arm")
 
@@ -472,8 +472,8 @@ def test_unknown_link_is_a_key_error():
 
 def test_body_inertias_one_per_urdf_link():
     """Per URDF link, in the link frame, as parsed: panda's equal its <inertial>."""
-    from mtr_dyn.engines.drake_parsing import urdf_link_names
-    from mtr_dyn.engines.mujoco_engine import urdf_inertials
+    from mtr_dyn.engines.drake.parsing import urdf_link_names
+    from mtr_dyn.engines.mujoco.adapter import urdf_inertials
 
     src = _source("panda")
     _, _, d = _engines("panda")
@@ -495,7 +495,7 @@ def test_body_inertias_one_per_urdf_link():
 # --------------------------------------------------------------------------------------
 def test_cassie_sdf_is_refused_with_drakes_message():
     """example-robot-data ships cassie only as SDF; Drake 1.51.1 has no gearbox joint."""
-    from mtr_dyn.engines.drake_engine import load_drake_sdf
+    from mtr_dyn.engines.drake.adapter import load_drake_sdf
     from mtr_dyn.io.registry import robot_record
 
     with pytest.raises(EngineRefused, match="gearbox") as info:
@@ -533,7 +533,7 @@ SDF_URDF = """<?xml version="1.0"?>
 def test_sdf_model_agrees_with_the_same_urdf(tmp_path, floating):
     """A small SDF (welded to the world, or left free: Drake's Finalize floats it) against
     ours from the equivalent URDF: the SDF path's base and layout handling."""
-    from mtr_dyn.engines.drake_engine import load_drake_sdf
+    from mtr_dyn.engines.drake.adapter import load_drake_sdf
     from mtr_dyn.io.urdf import load_urdf
 
     weld = "" if floating else ('<joint name="fix" type="fixed"><parent>world</parent>'
@@ -567,7 +567,7 @@ MJCF = """<mujoco model="m">
 
 
 def _mjcf_pair(tmp_path, second: str = ""):
-    from mtr_dyn.engines.drake_engine import load_drake_mjcf
+    from mtr_dyn.engines.drake.adapter import load_drake_mjcf
     from mtr_dyn.io.mjcf import load_mjcf
 
     path = tmp_path / "m.xml"
@@ -600,7 +600,7 @@ def test_mjcf_first_of_several_joints_sits_at_the_parent_origin(tmp_path):
     np.testing.assert_array_equal(
         j1.frame_on_parent().GetFixedPoseInBodyFrame().translation(), [0.0, 0.0, 0.2]
     )
-    from mtr_dyn.jacobian import link_jacobians
+    from mtr_dyn.kinematics.jacobian import link_jacobians
 
     q = np.array([[0.3, 0.5, 0.1]])
     J = link_jacobians(mine, q, ["a"]).reshape(6, -1)
@@ -608,7 +608,7 @@ def test_mjcf_first_of_several_joints_sits_at_the_parent_origin(tmp_path):
 
 
 def test_mjcf_ball_joint_is_refused():
-    from mtr_dyn.engines.drake_engine import load_drake_mjcf
+    from mtr_dyn.engines.drake.adapter import load_drake_mjcf
     from mtr_dyn.validation.sources import SHIPPED_MJCF
 
     with pytest.raises(EngineRefused, match="BallRpyJoint"):
@@ -619,7 +619,7 @@ def test_mjcf_what_drake_ignores(tmp_path):
     """Measured (drake 1.51.1): ``settotalmass`` and ``<flag gravity="disable"/>`` are
     ignored (with a logged warning for the first), and a joint's armature is kept only
     where an actuator drives it (as rotor inertia · gear²)."""
-    from mtr_dyn.engines.drake_engine import load_drake_mjcf
+    from mtr_dyn.engines.drake.adapter import load_drake_mjcf
 
     text = """<mujoco model="m"><compiler settotalmass="3"/>
       <option><flag gravity="disable"/></option>

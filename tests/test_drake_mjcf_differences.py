@@ -58,7 +58,7 @@ def _sources():
 def _engines(name: str):
     """(MuJoCo, Drake) of a standard model, or None when one of them refuses it."""
     from mtr_dyn.engines import EngineRefused
-    from mtr_dyn.engines.drake_engine import load_drake_mjcf
+    from mtr_dyn.engines.drake.adapter import load_drake_mjcf
     from mtr_dyn.engines.mjcf_engines import load_mujoco_mjcf
 
     path = _sources()[name].urdf_path
@@ -70,7 +70,7 @@ def _engines(name: str):
 
 
 def _differences(name: str):
-    from mtr_dyn.engines.drake_mjcf_differences import drake_model_differences
+    from mtr_dyn.engines.drake.mjcf_differences import drake_model_differences
 
     mj, dr = _engines(name)
     return drake_model_differences(mj, dr)
@@ -100,7 +100,7 @@ def test_kinds_of_differences_per_model(name):
 def test_mujoco_physics_explain_the_disagreement(name):
     """Without a placement difference, Drake given MuJoCo's inertias, gravity and
     armature agrees with MuJoCo on M, b and g; with one, it still does not."""
-    from mtr_dyn.engines.drake_mjcf_differences import drake_with_mujoco_physics
+    from mtr_dyn.engines.drake.mjcf_differences import drake_with_mujoco_physics
 
     if _engines(name) is None:
         pytest.skip("MuJoCo or Drake refuses the model (its own finding)")
@@ -186,8 +186,8 @@ def test_no_difference_where_drake_agrees(name):
 def test_armature_lost_through_nested_defaults(tmp_path):
     """Drake's parser drops an armature a joint inherits from a <default> two classes up
     (humanoid_CMU's 'main' > 'humanoid' > 'stiff_medium'); one class up it is kept."""
-    from mtr_dyn.engines.drake_engine import load_drake_mjcf
-    from mtr_dyn.engines.drake_mjcf_differences import armature_differences
+    from mtr_dyn.engines.drake.adapter import load_drake_mjcf
+    from mtr_dyn.engines.drake.mjcf_differences import armature_differences
     from mtr_dyn.engines.mjcf_engines import load_mujoco_mjcf
 
     path = tmp_path / "nested.xml"
@@ -271,7 +271,7 @@ def test_one_joint_per_body_explains_the_placements(name, tmp_path):
     explain the rest of the disagreement."""
     from pathlib import Path
 
-    from mtr_dyn.engines.drake_mjcf_differences import (
+    from mtr_dyn.engines.drake.mjcf_differences import (
         drake_model_differences,
         drake_with_mujoco_physics,
     )

@@ -66,8 +66,8 @@ def _compare_with_drake(
     """``(failures, snapped)``: ``(quantity, max_rel, tolerance)`` of each quantity where
     ours (from ``ours_urdf``) and Drake (from ``drake_urdf``) disagree, and Drake's
     ``snapped_axes``."""
-    from mtr_dyn import dynamics as dyn
-    from mtr_dyn.engines.drake_engine import load_drake
+    from mtr_dyn.dynamics import euler_lagrange as dyn
+    from mtr_dyn.engines.drake.adapter import load_drake
     from mtr_dyn.io.urdf import load_urdf
     from mtr_dyn.validation.compare import compare, forward_dynamics_tolerance, quantity_floors
     from mtr_dyn.validation.evaluate import evaluate_engine, evaluate_ours, jacobian_links

@@ -19,9 +19,9 @@ from _tolerances import CLOSED_FORM_RTOL, EPS, pd_rtol, rel_err, sum_rtol
 from hypothesis import assume, given
 from hypothesis import strategies as st
 
-from mtr_dyn import dynamics as dyn
+from mtr_dyn.dynamics import euler_lagrange as dyn
+from mtr_dyn.dynamics.newton_euler import newton_euler
 from mtr_dyn.io import textbook
-from mtr_dyn.newton_euler import newton_euler
 
 
 def bounded(lo: float, hi: float) -> st.SearchStrategy[float]:
@@ -80,7 +80,7 @@ class Elbow:
         self.qd = np.array([draw(RATES), draw(RATES)])
         self.qdd = np.array([draw(bounded(-5.0, 5.0)), draw(bounded(-5.0, 5.0))])
 
-    def robot(self):  # noqa: ANN201 - mtr_dyn.model.Robot
+    def robot(self):  # noqa: ANN201 - mtr_dyn.model.robot.Robot
         return textbook.planar_elbow(
             self.l1, self.l2, self.lc1, self.lc2, self.m1, self.m2, self.I1, self.I2, g=self.g
         )

@@ -3,7 +3,7 @@
 References, each independent of the rigid-motion recursion under test:
 
 * centred finite differences of our own ``inverse_dynamics`` and ``forward_dynamics``
-  (the Euler-Lagrange kernels of :mod:`mtr_dyn.fastpath`) along the group increment
+  (the Euler-Lagrange kernels of :mod:`mtr_dyn.dynamics.fast.dispatch`) along the group increment
   ``integrate(q, ±h e_k)``, on random trees: fixed base, floating base, ball joints;
 * the split ``∂D/∂q · q̈`` against ``mass_matrix_derivatives`` (column rules),
   ``∂g/∂q`` against ``gravity_derivatives``, ``∂(C q̇)/∂q̇ = 2C`` on a fixed base
@@ -33,9 +33,9 @@ from hypothesis import strategies as st
 from strategies import ball_robots, robots, states
 
 import mtr_dyn
-from mtr_dyn import dynamics as dyn
-from mtr_dyn.configuration import integrate, random_configuration
-from mtr_dyn.model import Robot
+from mtr_dyn.dynamics import euler_lagrange as dyn
+from mtr_dyn.model.configuration import integrate, random_configuration
+from mtr_dyn.model.robot import Robot
 
 MIN_MASS, MAX_MASS = 1e-3, 1e3
 
@@ -193,7 +193,7 @@ class _Maps:
     """Our v and matrices from/to Pinocchio's layout (identity for rebuilt trees)."""
 
     def __init__(self, layout=None) -> None:
-        from mtr_dyn.engines import conventions as cv
+        from mtr_dyn.engines.conventions import common as cv
 
         self.layout, self.cv = layout, cv
 
@@ -288,7 +288,7 @@ PATHS_RTOL = 1e-12
 @given(_cases(floating_base=None))
 def test_the_compiled_loop_equals_the_numpy_path(case: tuple) -> None:
     pytest.importorskip("numba")
-    from mtr_dyn.spatial_derivatives import inverse_dynamics_derivatives_batch
+    from mtr_dyn.dynamics.rnea_derivatives import inverse_dynamics_derivatives_batch
 
     robot, q, v, a = case
     args = (robot, q[None], v[None], a[None])
@@ -302,8 +302,8 @@ def test_the_compiled_loop_equals_the_numpy_path(case: tuple) -> None:
 
 @given(_cases(floating_base=None, ball=True))
 def test_velocity_derivative_with_the_hamel_terms(case: tuple) -> None:
-    """``∂(C q̇)/∂q̇ = 2C + H(p) − K`` (derivation in mtr_dyn.derivatives' docstring)."""
-    from mtr_dyn.rotations import skew
+    """``∂(C q̇)/∂q̇ = 2C + H(p) − K`` (derivation in mtr_dyn.dynamics.derivatives' docstring)."""
+    from mtr_dyn.model.rotations import skew
 
     robot, q, v, _ = case
     dv = mtr_dyn.inverse_dynamics_derivatives(robot, q, v, np.zeros(robot.nv))[1]

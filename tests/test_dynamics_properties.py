@@ -20,7 +20,7 @@ Errors are relative and norm-wise with a floor set by the problem's scale (see
 tests/_tolerances.py). The largest error of each test is recorded in
 tests/artifacts/property_errors.json.
 
-Floating-base steps follow the velocity layout of mtr_dyn.model,
+Floating-base steps follow the velocity layout of mtr_dyn.model.robot,
 ``v = (Rᵀ ṗ, ω_body)``: moving along v for a time t means
 ``p ← p + t R v_lin`` and ``R ← R exp(t [ω]×)``.
 """
@@ -46,13 +46,17 @@ from hypothesis import assume, example, given
 from hypothesis import strategies as st
 from strategies import S_MAX, robots, states
 
-from mtr_dyn import dynamics as dyn
+from mtr_dyn.dynamics import euler_lagrange as dyn
+from mtr_dyn.dynamics.newton_euler import newton_euler
 from mtr_dyn.io.urdf import robot_from_urdf_text
-from mtr_dyn.jacobian import point_jacobian_batch
-from mtr_dyn.kinematics import forward_kinematics
-from mtr_dyn.model import Robot
-from mtr_dyn.newton_euler import newton_euler
-from mtr_dyn.rotations import matrix_from_axis_angle, matrix_from_quaternion, quaternion_from_matrix
+from mtr_dyn.kinematics.forward import forward_kinematics
+from mtr_dyn.kinematics.jacobian import point_jacobian_batch
+from mtr_dyn.model.robot import Robot
+from mtr_dyn.model.rotations import (
+    matrix_from_axis_angle,
+    matrix_from_quaternion,
+    quaternion_from_matrix,
+)
 
 MIN_MASS, MAX_MASS = 1e-3, 1e3
 

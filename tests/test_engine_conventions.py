@@ -15,7 +15,7 @@ from _adapter_calls import QUANTITIES
 from _adapter_calls import rel as _rel
 
 from mtr_dyn.engines import EngineRefused
-from mtr_dyn.engines import conventions as cv
+from mtr_dyn.engines.conventions import common as cv
 
 pytestmark = pytest.mark.engines
 
@@ -45,8 +45,8 @@ def _record(name):
 @functools.cache
 def _engines(name: str):
     """(pinocchio robot, mujoco robot) for a robot, MuJoCo in Pinocchio's joint order."""
-    from mtr_dyn.engines.mujoco_engine import load_mujoco
-    from mtr_dyn.engines.pinocchio_engine import load_pinocchio
+    from mtr_dyn.engines.mujoco.adapter import load_mujoco
+    from mtr_dyn.engines.pinocchio.adapter import load_pinocchio
 
     r = _record(name)
     p = load_pinocchio(r.urdf_path, floating_base=r.free_flyer, srdf_path=r.srdf_path)
@@ -101,7 +101,7 @@ def test_identities_within_each_engine(name):
 # --------------------------------------------------------------------------------------
 def test_joint_order_is_mapped_by_name():
     """a1: Pinocchio sorts siblings by name, MuJoCo keeps URDF order; positions differ."""
-    from mtr_dyn.engines.mujoco_engine import load_mujoco
+    from mtr_dyn.engines.mujoco.adapter import load_mujoco
 
     p, m = _engines("a1")
     r = _record("a1")
@@ -249,7 +249,7 @@ def test_armature_from_srdf():
     to M's diagonal; leaving it out of MuJoCo disagrees."""
     import pinocchio as pin
 
-    from mtr_dyn.engines.mujoco_engine import load_mujoco
+    from mtr_dyn.engines.mujoco.adapter import load_mujoco
 
     r = _record("talos_arm")
     p, m = _engines("talos_arm")
@@ -286,7 +286,7 @@ def test_root_link_named_world_is_mujoco_world_body():
 
 
 def test_mujoco_refusal_carries_its_message():
-    from mtr_dyn.engines.mujoco_engine import load_mujoco
+    from mtr_dyn.engines.mujoco.adapter import load_mujoco
 
     r = _record("finger_edu")
     with pytest.raises(EngineRefused, match="positive eigenvalues") as info:
@@ -297,8 +297,8 @@ def test_mujoco_refusal_carries_its_message():
 def test_fix_inertias_writes_urdf_values_back():
     """finger_edu: MuJoCo refuses one inertia; with fix_inertias the raw URDF values are
     restored, the change is recorded, and the engines agree again."""
-    from mtr_dyn.engines.mujoco_engine import load_mujoco, principal_inertia
-    from mtr_dyn.engines.pinocchio_engine import load_pinocchio
+    from mtr_dyn.engines.mujoco.adapter import load_mujoco, principal_inertia
+    from mtr_dyn.engines.pinocchio.adapter import load_pinocchio
 
     r = _record("finger_edu")
     p = load_pinocchio(r.urdf_path, floating_base=r.free_flyer, srdf_path=r.srdf_path)

@@ -40,9 +40,9 @@ DATA = Path(__file__).parent / "data" / "derivatives"
 @functools.cache
 def _robots(name: str) -> dict:
     """Ours and the three adapters of a standard robot, in our joint order."""
-    from mtr_dyn.engines.drake_engine import load_drake
-    from mtr_dyn.engines.mujoco_engine import load_mujoco
-    from mtr_dyn.engines.pinocchio_engine import load_pinocchio
+    from mtr_dyn.engines.drake.adapter import load_drake
+    from mtr_dyn.engines.mujoco.adapter import load_mujoco
+    from mtr_dyn.engines.pinocchio.adapter import load_pinocchio
     from mtr_dyn.validation.sources import load_source_model, standard_sources
 
     src = standard_sources([name])[0]
@@ -79,7 +79,7 @@ def _fd(f, x0, step_fn, h: float = dm.MUJOCO_FD_STEP) -> np.ndarray:
 
 
 def _along_q(ours):
-    from mtr_dyn.configuration import integrate
+    from mtr_dyn.model.configuration import integrate
 
     def step(q, dv):
         return np.zeros(ours.nv) if dv is None else integrate(ours, q, dv)
@@ -156,7 +156,7 @@ def test_talos_armature_reaches_every_engine():
 
 
 def test_derivative_methods():
-    from mtr_dyn.engines.idyntree_engine import IDynTreeRobot
+    from mtr_dyn.engines.idyntree.adapter import IDynTreeRobot
 
     r = _robots("ur5")
     assert r["pinocchio"].derivative_method == dm.ANALYTICAL
@@ -293,7 +293,7 @@ def test_mujoco_inverse_fd_is_transposed_and_one_sided():
                                                  ("drake", "drake_velocity_map_tangents")))
 def test_free_joint_chain_rule_is_needed(engine, tangents):
     """On a floating base, dropping the q-dependent map terms (dS) is caught."""
-    from mtr_dyn.engines import conventions_derivatives as cd
+    from mtr_dyn.engines.conventions import derivatives as cd
 
     r = _robots("solo12")
     tol = dm.MUJOCO_FD_RTOL if engine == "mujoco" else EXACT_RTOL
@@ -318,7 +318,7 @@ def test_mujoco_forward_derivatives_ignore_implicit_damping():
     With the damper on, the derivatives move by O(1): the test can see damping."""
     import mujoco
 
-    from mtr_dyn.engines.mujoco_engine import load_mujoco
+    from mtr_dyn.engines.mujoco.adapter import load_mujoco
 
     r = _robots("panda")
     m = r["mujoco"]
@@ -351,7 +351,7 @@ def test_mujoco_ball_joints_and_free_root_agree_with_pinocchio(seed):
 # Drake and iDynTree
 # --------------------------------------------------------------------------------------
 def test_drake_autodiff_plant_is_built_once():
-    from mtr_dyn.engines.drake_engine import load_drake
+    from mtr_dyn.engines.drake.adapter import load_drake
 
     d0 = _robots("ur5")["drake"]
     d = load_drake(d0.urdf_path, floating_base=False, joint_names=d0.joint_names)
@@ -367,8 +367,8 @@ def test_drake_autodiff_context_takes_the_raw_inertias():
     """allegro link_3.0: Drake's parser replaces its inertia; ``raw_inertias`` writes the
     URDF's into the double context, and the AutoDiff context copies it (parameters):
     ∂q̈/∂τ = M⁻¹ then matches Pinocchio's, with Drake's own inertia it does not."""
-    from mtr_dyn.engines.drake_engine import load_drake
-    from mtr_dyn.engines.pinocchio_engine import load_pinocchio
+    from mtr_dyn.engines.drake.adapter import load_drake
+    from mtr_dyn.engines.pinocchio.adapter import load_pinocchio
     from mtr_dyn.validation.sources import standard_sources
 
     src = standard_sources(["allegro_left_hand"])[0]
@@ -385,7 +385,7 @@ def test_drake_autodiff_context_takes_the_raw_inertias():
 
 
 def test_idyntree_has_no_derivatives():
-    from mtr_dyn.engines.idyntree_engine import NO_DERIVATIVES, load_idyntree
+    from mtr_dyn.engines.idyntree.adapter import NO_DERIVATIVES, load_idyntree
 
     ours = _robots("ur5")["ours"]
     e = load_idyntree(_robots("ur5")["pinocchio"].urdf_path, floating_base=False,

@@ -19,10 +19,11 @@ import numpy as np
 import pytest
 from _expected_pairs import unavailable_pairs
 
-from mtr_dyn.cli import main
-from mtr_dyn.console import summary_line
+from mtr_dyn.cli.commands import main
+from mtr_dyn.cli.console import summary_line
 from mtr_dyn.engines import EngineRefused
-from mtr_dyn.validation import check_robot, engine_loading, sources, standard_sources
+from mtr_dyn.validation import check_robot, sources, standard_sources
+from mtr_dyn.validation.loading import engines as engine_loading
 from mtr_dyn.validation.results import QUANTITIES, REFERENCE_ENGINES, pairs_of
 
 pytestmark = pytest.mark.engines
@@ -166,7 +167,7 @@ def test_report_takes_engines_too(monkeypatch, tmp_path) -> None:
         seen["engines"] = args.engines
         raise KeyboardInterrupt  # stop before the run
 
-    monkeypatch.setattr("mtr_dyn.cli.run_selected", fake_run)
+    monkeypatch.setattr("mtr_dyn.cli.commands.run_selected", fake_run)
     assert main(["report", "--out", str(tmp_path / "r"), "--engines", "drake,mujoco"]) == 130
     assert seen["engines"] == ("drake", "mujoco")
 

@@ -21,11 +21,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from strategies import robots, states
 
-from mtr_dyn import _grouping, fastpath, numpy_plan
-from mtr_dyn import dynamics as dyn
-from mtr_dyn.kinematics import forward_kinematics_batch
-from mtr_dyn.model import Robot
-from mtr_dyn.state import configuration
+from mtr_dyn.dynamics import euler_lagrange as dyn
+from mtr_dyn.dynamics.fast import dispatch as fastpath
+from mtr_dyn.dynamics.fast import grouping as _grouping
+from mtr_dyn.dynamics.fast import numpy_plan
+from mtr_dyn.kinematics.forward import forward_kinematics_batch
+from mtr_dyn.model.robot import Robot
+from mtr_dyn.model.state import configuration
 
 needs_numba = pytest.mark.skipif(
     not fastpath.numba_available(),
@@ -123,7 +125,8 @@ def test_public_functions_follow_the_environment_switch(monkeypatch: pytest.Monk
     monkeypatch.setattr(
         fastpath, "_nb_mass_matrix", lambda *args: calls.append("numba") or real(*args)
     )
-    qb = np.stack([q, q])  # a batch: a single state takes mtr_dyn.single_state's entry
+    qb = np.stack([q, q])  # a batch: a single state takes mtr_dyn.dynamics.fast.single_state's
+    # entry
     D_fast = dyn.mass_matrix(robot, qb)
     assert calls == ["numba"]
     monkeypatch.setenv(fastpath.NO_NUMBA_ENV, "1")
@@ -216,8 +219,8 @@ LARGE_TREE = 2000
 
 def _tree(parents: list[int], rng: np.random.Generator, floating: bool = False) -> Robot:
     """A random tree: body c + 1 hangs from ``parents[c]`` (revolute or prismatic joints)."""
-    from mtr_dyn.model import Body, Joint
-    from mtr_dyn.rotations import matrix_from_rpy
+    from mtr_dyn.model.robot import Body, Joint
+    from mtr_dyn.model.rotations import matrix_from_rpy
 
     def body(i: int) -> Body:
         s = rng.uniform(1e-3, 0.05, 3)  # second moments: a valid inertia by construction

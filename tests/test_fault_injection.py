@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 from mtr_dyn import validation as cc
-from mtr_dyn.validation import faults
+from mtr_dyn.validation.faults import injection as faults
 
 pytestmark = pytest.mark.engines
 
@@ -58,7 +58,7 @@ DERIVATIVE_FAULTS = {"dD_term_dropped"}
 
 
 def _needs_engine_derivatives(fault: str) -> None:
-    from mtr_dyn.engines.pinocchio_engine import PinocchioRobot
+    from mtr_dyn.engines.pinocchio.adapter import PinocchioRobot
 
     if fault in DERIVATIVE_FAULTS and not hasattr(PinocchioRobot, "inverse_dynamics_derivatives"):
         pytest.skip("Pinocchio's adapter has no derivatives yet (the engines side of issue 14); "
@@ -68,7 +68,7 @@ def _needs_engine_derivatives(fault: str) -> None:
 def _finite_differences(engine: str, col: dict) -> bool:
     """Whether ``col`` (a by_reference column) is a derivative compared with an engine
     whose derivatives are finite differences (MuJoCo's adapter says so)."""
-    from mtr_dyn.engines.mujoco_engine import MujocoRobot
+    from mtr_dyn.engines.mujoco.adapter import MujocoRobot
     from mtr_dyn.validation.results import DERIVATIVE_QUANTITIES
 
     method = getattr(MujocoRobot, "derivative_method", None)
@@ -191,14 +191,14 @@ def test_fault_is_caught_by_each_reference_that_can_see_it(table, fault):
 
 def test_patches_are_undone(table):
     """After the whole table has run, the library is the unmodified one again."""
-    from mtr_dyn import pseudoinverse
-    from mtr_dyn.engines import conventions
+    from mtr_dyn.engines.conventions import common as conventions
+    from mtr_dyn.kinematics import pseudoinverse
 
     assert cc.evaluate.evaluate_ours.__module__ == "mtr_dyn.validation.evaluate"
     assert cc.sources.load_source_model.__module__ == "mtr_dyn.validation.sources"
-    assert pseudoinverse.pinv.__module__ == "mtr_dyn.pseudoinverse"
-    assert conventions.index_by_name.__module__ == "mtr_dyn.engines.conventions"
-    assert conventions.cos_sin_from_angle.__module__ == "mtr_dyn.engines.conventions"
+    assert pseudoinverse.pinv.__module__ == "mtr_dyn.kinematics.pseudoinverse"
+    assert conventions.index_by_name.__module__ == "mtr_dyn.engines.conventions.common"
+    assert conventions.cos_sin_from_angle.__module__ == "mtr_dyn.engines.conventions.common"
     (row,) = faults.run_baseline(["panda"], SAMPLES, SEED)
     assert not row["caught"]
 

@@ -28,7 +28,8 @@ from mtr_dyn.formats.junit import to_junit
 from mtr_dyn.formats.markdown import to_markdown
 from mtr_dyn.io.source_lines import element_line
 from mtr_dyn.io.textbook import textbook_arms
-from mtr_dyn.validation import engine_loading, sources
+from mtr_dyn.validation import sources
+from mtr_dyn.validation.loading import engines as engine_loading
 from mtr_dyn.validation.results import DERIVATIVE_QUANTITIES, QUANTITIES
 
 pytestmark = pytest.mark.engines

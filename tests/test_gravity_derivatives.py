@@ -29,10 +29,10 @@ from hypothesis import strategies as st
 from strategies import ball_robots, configurations, robots
 
 import mtr_dyn
-from mtr_dyn import dynamics as dyn
-from mtr_dyn.configuration import integrate, random_configuration
+from mtr_dyn.dynamics import euler_lagrange as dyn
 from mtr_dyn.io.textbook import planar_elbow
-from mtr_dyn.model import Robot
+from mtr_dyn.model.configuration import integrate, random_configuration
+from mtr_dyn.model.robot import Robot
 
 MIN_MASS, MAX_MASS = 1e-3, 1e3
 
@@ -124,7 +124,7 @@ def test_floating_base_is_not_symmetric() -> None:
 @pytest.mark.parametrize("name", ROBOTS)
 def test_robots_agree_with_pinocchio(name: str) -> None:
     pin = pytest.importorskip("pinocchio")
-    from mtr_dyn.engines import conventions as cv
+    from mtr_dyn.engines.conventions import common as cv
 
     robot, p = robot_and_pinocchio(name)
     rng = np.random.default_rng(14)

@@ -17,7 +17,7 @@ from _adapter_calls import QUANTITIES
 from _adapter_calls import rel as _rel
 
 from mtr_dyn.engines import EngineRefused
-from mtr_dyn.engines import conventions as cv
+from mtr_dyn.engines.conventions import common as cv
 
 pytestmark = pytest.mark.engines
 if os.environ.get("CI", "").lower() != "true":  # CI installs the engines extra: no skip
@@ -103,8 +103,8 @@ def _record(name):
 @functools.cache
 def _engines(name: str):
     """(our Robot, Pinocchio, iDynTree), all in our joint order, armature from the SRDF."""
-    from mtr_dyn.engines.idyntree_engine import load_idyntree
-    from mtr_dyn.engines.pinocchio_engine import load_pinocchio
+    from mtr_dyn.engines.idyntree.adapter import load_idyntree
+    from mtr_dyn.engines.pinocchio.adapter import load_pinocchio
     from mtr_dyn.validation import sources
 
     src = sources.standard_sources([name])[0]
@@ -168,8 +168,8 @@ def test_panda_has_nine_independent_dofs_and_frame_jacobians():
 def test_root_frame_through_the_adjoint(tmp_path):
     """'mount' (massless, welded) is an iDynTree frame of 'body': every quantity still
     agrees with Pinocchio; with the adjoint applied the wrong way round it does not."""
-    from mtr_dyn.engines.idyntree_engine import load_idyntree
-    from mtr_dyn.engines.pinocchio_engine import load_pinocchio
+    from mtr_dyn.engines.idyntree.adapter import load_idyntree
+    from mtr_dyn.engines.pinocchio.adapter import load_pinocchio
 
     path = _write(tmp_path, MOUNTED)
     pin = load_pinocchio(path, floating_base=True)
@@ -208,7 +208,7 @@ def test_body_fixed_representation_is_ours():
     the same call then disagrees with Pinocchio (a rotated, moving base)."""
     import idyntree.bindings as idt_mod
 
-    from mtr_dyn.engines.idyntree_engine import load_idyntree
+    from mtr_dyn.engines.idyntree.adapter import load_idyntree
 
     r = _record("solo12")
     _, pin, _ = _engines("solo12")
@@ -239,7 +239,7 @@ def test_jacobian_rotated_to_world_axes():
 def test_world_base_transform_from_our_quaternion(monkeypatch):
     """Our (x, y, z, w) quaternion becomes ``world_H_b``; with the conjugate quaternion
     (the rotation the wrong way round) gravity and Jacobians disagree."""
-    from mtr_dyn.engines import idyntree_engine as mod
+    from mtr_dyn.engines.idyntree import adapter as mod
 
     q_base = np.r_[0.1, 0.2, 0.3, cv.quat_xyzw_from_matrix(
         cv.matrix_from_quat_xyzw(np.array([0.0, 0.0, np.sin(0.25), np.cos(0.25)])))]
@@ -284,7 +284,7 @@ def test_joints_matched_by_name():
 def test_gravity_vector_and_sign():
     """A tilted gravity vector reaches every quantity (ABA adds it as the base's
     acceleration ``R_wbᵀ g``); the opposite sign disagrees with ours."""
-    from mtr_dyn.engines.idyntree_engine import load_idyntree
+    from mtr_dyn.engines.idyntree.adapter import load_idyntree
 
     ours, pin, _ = _engines("solo12")
     g = np.array([1.5, -2.0, -9.0])
@@ -306,8 +306,8 @@ def test_gravity_vector_and_sign():
 def test_fixed_base_is_the_joint_block_at_rest():
     """Fixed base = the free-floating quantities at the identity pose with zero base twist
     and acceleration, rows/columns 6:; and they equal Pinocchio's fixed-base values."""
-    from mtr_dyn.engines.idyntree_engine import load_idyntree
-    from mtr_dyn.engines.pinocchio_engine import load_pinocchio
+    from mtr_dyn.engines.idyntree.adapter import load_idyntree
+    from mtr_dyn.engines.pinocchio.adapter import load_pinocchio
 
     r = _record("solo12")
     free = load_idyntree(r.urdf_path, floating_base=True)
@@ -333,7 +333,7 @@ def test_fixed_base_is_the_joint_block_at_rest():
 
 def test_armature_added_by_the_adapter():
     """talos_arm: SRDF armature on M's diagonal and ``arm · a`` in τ (iDynTree has none)."""
-    from mtr_dyn.engines.idyntree_engine import load_idyntree
+    from mtr_dyn.engines.idyntree.adapter import load_idyntree
 
     r = _record("talos_arm")
     _, _, idt = _engines("talos_arm")
@@ -363,8 +363,8 @@ def test_zero_mass_link_with_inertia_is_dropped(tmp_path):
     """iDynTree's parser makes a zero-mass link on a fixed joint an additional frame and
     drops its rotational inertia (bolt's FL_FOOT/FR_FOOT, 5.7e-7..8.4e-7 kg m²): M then
     equals Pinocchio's of the file without that inertia, not of the file itself."""
-    from mtr_dyn.engines.idyntree_engine import load_idyntree
-    from mtr_dyn.engines.pinocchio_engine import load_pinocchio
+    from mtr_dyn.engines.idyntree.adapter import load_idyntree
+    from mtr_dyn.engines.pinocchio.adapter import load_pinocchio
 
     full = _write(tmp_path, FOOTED.replace("FOOT/", FOOT_INERTIA + "/"), "full.urdf")
     dropped = _write(tmp_path, FOOTED.replace("FOOT/", 'ixx="0" ixy="0" ixz="0" iyy="0" '
@@ -384,7 +384,7 @@ def test_zero_mass_link_with_inertia_is_dropped(tmp_path):
 
 @functools.cache
 def _engines_bolt():
-    from mtr_dyn.engines.idyntree_engine import load_idyntree
+    from mtr_dyn.engines.idyntree.adapter import load_idyntree
 
     r = _record("bolt")
     return None, None, load_idyntree(r.urdf_path, floating_base=True)
@@ -393,7 +393,7 @@ def _engines_bolt():
 def test_body_inertias_one_per_urdf_link():
     """panda: every URDF link once, in the link frame, as parsed; panda_hand_tcp (a
     massless leaf) is an iDynTree frame with nothing on it."""
-    from mtr_dyn.engines.mujoco_engine import urdf_inertials
+    from mtr_dyn.engines.mujoco.adapter import urdf_inertials
 
     r = _record("panda")
     _, _, idt = _engines("panda")
@@ -417,7 +417,7 @@ def test_unknown_link_raises_key_error():
 
 
 def test_refusal_carries_idyntree_message_and_prints_nothing(tmp_path, capfd):
-    from mtr_dyn.engines.idyntree_engine import load_idyntree
+    from mtr_dyn.engines.idyntree.adapter import load_idyntree
 
     path = _write(tmp_path, "<robot name='broken'><link name='a'>")
     with pytest.raises(EngineRefused) as info:
@@ -431,7 +431,7 @@ def test_refusal_carries_idyntree_message_and_prints_nothing(tmp_path, capfd):
 def test_missing_meshes_do_not_matter(tmp_path, capfd):
     """Visual and collision meshes that do not exist (a path, an unresolved package://)
     change nothing and make iDynTree say nothing."""
-    from mtr_dyn.engines.idyntree_engine import load_idyntree
+    from mtr_dyn.engines.idyntree.adapter import load_idyntree
 
     geometry = (
         '<visual><geometry><mesh filename="/no/such/dir/arm.stl"/></geometry></visual>'
@@ -452,7 +452,7 @@ def test_missing_meshes_do_not_matter(tmp_path, capfd):
 def test_engine_messages_captured_not_printed(capfd):
     """allegro_left_hand: iDynTree's reporter complains about a material on stderr; the
     adapter keeps it in ``engine_messages`` and the model still loads."""
-    from mtr_dyn.engines.idyntree_engine import load_idyntree
+    from mtr_dyn.engines.idyntree.adapter import load_idyntree
 
     r = _record("allegro_left_hand")
     robot = load_idyntree(r.urdf_path, floating_base=False)
@@ -464,8 +464,8 @@ def test_engine_messages_captured_not_printed(capfd):
 def test_potential_energy_leaves_out_links_welded_to_a_fixed_base(tmp_path):
     """A heavy plate welded to the fixed root is a constant of P: left out, as Pinocchio
     (and we) do; iDynTree's total mass and com would include it."""
-    from mtr_dyn.engines.idyntree_engine import load_idyntree
-    from mtr_dyn.engines.pinocchio_engine import load_pinocchio
+    from mtr_dyn.engines.idyntree.adapter import load_idyntree
+    from mtr_dyn.engines.pinocchio.adapter import load_pinocchio
 
     plated = FOOTED.replace("FOOT/", FOOT_INERTIA + "/").replace(
         '<joint name="hip"',

@@ -23,9 +23,9 @@ from hypothesis import HealthCheck, given, settings
 from strategies import RandomRobot, random_urdf
 from test_dynamics_properties import Scale
 
-from mtr_dyn import dynamics as dyn
+from mtr_dyn.dynamics import euler_lagrange as dyn
 from mtr_dyn.io.urdf import robot_from_urdf_text
-from mtr_dyn.jacobian import link_jacobians
+from mtr_dyn.kinematics.jacobian import link_jacobians
 from mtr_dyn.validation.evaluate import jacobian_links
 from mtr_dyn.validation.sampling import sample_states
 
@@ -92,8 +92,8 @@ def _floors(sc: Scale, v: np.ndarray) -> dict[str, float]:
 )
 @given(random_urdf(max_bodies=MAX_BODIES, min_mass=MIN_MASS, max_mass=MAX_MASS))
 def test_random_robot_idyntree_agrees(rr: RandomRobot) -> None:
-    from mtr_dyn.engines.idyntree_engine import load_idyntree
-    from mtr_dyn.engines.pinocchio_engine import load_pinocchio
+    from mtr_dyn.engines.idyntree.adapter import load_idyntree
+    from mtr_dyn.engines.pinocchio.adapter import load_pinocchio
 
     robot = robot_from_urdf_text(rr.urdf, rr.floating_base, file="random.urdf")
     with tempfile.TemporaryDirectory(prefix="mtr_dyn_idt_") as tmp:

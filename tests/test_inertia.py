@@ -24,7 +24,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from mtr_dyn.errors import StateError
-from mtr_dyn.inertia import (
+from mtr_dyn.model.inertia import (
     box_inertia,
     combine,
     cylinder_inertia,
@@ -33,7 +33,7 @@ from mtr_dyn.inertia import (
     rotate_inertia,
     sphere_inertia,
 )
-from mtr_dyn.rotations import matrix_from_rpy
+from mtr_dyn.model.rotations import matrix_from_rpy
 
 # Exact quadratures (see the module docstring): only the round-off of summing
 # ≲ 10³ weighted nodes remains, relative Frobenius error ≲ 10³ eps.

@@ -8,9 +8,9 @@ from hypothesis import strategies as st
 from strategies import random_dh_chain, record_error, robots, states
 
 from mtr_dyn.io.dh import dh_forward, from_dh
-from mtr_dyn.jacobian import geometric_jacobian
-from mtr_dyn.kinematics import link_pose
-from mtr_dyn.rotations import (
+from mtr_dyn.kinematics.forward import link_pose
+from mtr_dyn.kinematics.jacobian import geometric_jacobian
+from mtr_dyn.model.rotations import (
     matrix_from_axis_angle,
     matrix_from_quaternion,
     quaternion_from_matrix,

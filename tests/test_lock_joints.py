@@ -30,7 +30,7 @@ from mtr_dyn import (
     lock_joints,
     mass_matrix,
 )
-from mtr_dyn.model import Robot
+from mtr_dyn.model.robot import Robot
 
 MIN_MASS, MAX_MASS = 1e-3, 1e3
 
@@ -62,7 +62,7 @@ def _kept(robot: Robot, locked: list[str]) -> tuple[list[int], list[int]]:
 
 def _force_scale(robot: Robot, q: np.ndarray) -> float:
     """m |g| L: the size of the terms g is summed from (L: farthest com or origin)."""
-    from mtr_dyn.kinematics import forward_kinematics
+    from mtr_dyn.kinematics.forward import forward_kinematics
 
     kin = forward_kinematics(robot, q)
     reach = float(np.max(np.linalg.norm(kin.com[0] - kin.p[0, 0], axis=1), initial=0.0))
@@ -233,7 +233,7 @@ def test_same_mass_matrix_as_pinocchio_build_reduced_model(name, lock) -> None:
 
 
 def test_drop_subtrees_removes_the_bodies_below() -> None:
-    from mtr_dyn.reduction import drop_subtrees
+    from mtr_dyn.model.reduction import drop_subtrees
 
     robot = _chain()
     cut = drop_subtrees(robot, ["j2"])

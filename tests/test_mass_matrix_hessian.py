@@ -25,16 +25,16 @@ from hypothesis import strategies as st
 from strategies import ball_robots, robots, states
 
 import mtr_dyn
-from mtr_dyn import dynamics as dyn
-from mtr_dyn.configuration import integrate, neutral, random_configuration
-from mtr_dyn.errors import StateError
-from mtr_dyn.mass_matrix_hessian import (
+from mtr_dyn.dynamics import euler_lagrange as dyn
+from mtr_dyn.dynamics.mass_matrix_hessian import (
     MAX_RESULT_BYTES,
     coriolis_force_derivatives,
     coriolis_force_velocity_derivatives,
     mass_matrix_second_derivatives,
 )
-from mtr_dyn.model import Robot
+from mtr_dyn.errors import StateError
+from mtr_dyn.model.configuration import integrate, neutral, random_configuration
+from mtr_dyn.model.robot import Robot
 
 # Each example costs O(nv⁴) twice: few examples (the profile keeps them derandomised on CI).
 EXAMPLES = 20
@@ -306,7 +306,7 @@ def test_coriolis_derivatives_agree_with_pinocchio(name: str) -> None:
     import pinocchio as pin
     from _pinocchio_robots import robot_and_pinocchio
 
-    from mtr_dyn.engines import conventions as cv
+    from mtr_dyn.engines.conventions import common as cv
 
     robot, p = robot_and_pinocchio(name)
     rng = np.random.default_rng(14)

@@ -171,7 +171,10 @@ def worst_differences(m, p, seeds=range(3)) -> dict[str, float]:
 @pytest.mark.timeout(120)
 @pytest.mark.parametrize("name", sorted(_models()))
 def test_standard_model_agrees_or_differs_as_measured(name):
-    from mtr_dyn.engines.mjcf_differences import model_differences, pinocchio_with_mujoco_physics
+    from mtr_dyn.engines.pinocchio.mjcf_differences import (
+        model_differences,
+        pinocchio_with_mujoco_physics,
+    )
 
     pair = _pair(name)
     expected = EXPECTED.get(name, (set(), "agree"))
@@ -220,7 +223,7 @@ def test_pinocchio_kinetic_energy_lacks_unaligned_armature(name):
     """pin 4.1.0 ``computeKineticEnergy`` leaves out the armature of RevoluteUnaligned
     hinges (axes like (0, -1, 0) or (1, 1, 0)) that are not part of a composite joint
     (humanoid's hips and shoulders keep theirs); with it added back the engines agree."""
-    from mtr_dyn.engines.mjcf_differences import pinocchio_with_mujoco_physics
+    from mtr_dyn.engines.pinocchio.mjcf_differences import pinocchio_with_mujoco_physics
 
     pair = _pair(name)
     if pair is None:
@@ -253,7 +256,7 @@ def _arm(geom_attrs: str = "", body_attrs: str = "") -> str:
 
 
 def _diffs(m, p):
-    from mtr_dyn.engines.mjcf_differences import model_differences
+    from mtr_dyn.engines.pinocchio.mjcf_differences import model_differences
 
     return {(d.kind, d.where): d for d in model_differences(m, p)}
 
@@ -287,7 +290,7 @@ def test_parser_ignores_settotalmass(tmp_path):
     ('<option><flag gravity="disable"/></option>', [0, 0, 0]),
 ])
 def test_parser_ignores_gravity_options(tmp_path, option, g_mujoco):
-    from mtr_dyn.engines.mjcf_differences import mujoco_gravity
+    from mtr_dyn.engines.pinocchio.mjcf_differences import mujoco_gravity
 
     m, p = _both(tmp_path, option + _arm())
     np.testing.assert_array_equal(mujoco_gravity(m), g_mujoco)

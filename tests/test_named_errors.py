@@ -15,7 +15,7 @@ import pytest
 from test_numeric_input import TIP, _q, tree
 
 import mtr_dyn
-from mtr_dyn.rotations import rotation_vector_from_matrix
+from mtr_dyn.model.rotations import rotation_vector_from_matrix
 
 # ------------------------------------------------------------ unknown names --
 LINK_CALLS = {
@@ -141,7 +141,7 @@ def test_solve_ik_accepts_a_rotation_within_the_tolerance() -> None:
     # A pose the arm reaches, written to 7 digits as in a text file: within
     # ROTATION_TOL of SO(3); the solver works on its nearest rotation and converges.
     from mtr_dyn.io.textbook import puma560
-    from mtr_dyn.rotations import ROTATION_TOL
+    from mtr_dyn.model.rotations import ROTATION_TOL
 
     robot = puma560()
     q_star = np.array([0.3, -0.5, 0.4, 0.8, -0.9, 0.2])

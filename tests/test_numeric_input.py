@@ -1,5 +1,5 @@
 """Numeric input and output rules of every public function (issue 10, items 4, 6, 11,
-12, 14, 15, 16): see :mod:`mtr_dyn.state`.
+12, 14, 15, 16): see :mod:`mtr_dyn.model.state`.
 
 * every numeric argument is a finite real array: complex (whose imaginary part
   would be dropped), text, bool and objects are refused with StateError;
@@ -30,8 +30,8 @@ import pytest
 from test_batching import _robot
 
 import mtr_dyn
-from mtr_dyn import dynamics as dyn
-from mtr_dyn import fastpath
+from mtr_dyn.dynamics import euler_lagrange as dyn
+from mtr_dyn.dynamics.fast import dispatch as fastpath
 
 Args = dict[str, np.ndarray]
 
@@ -285,7 +285,7 @@ BATCHED = sorted(n for n, c in CALLS.items() if c.batched)
 def test_an_empty_batch_gives_an_empty_result(
     name: str, floating: bool, path: str, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    # Both paths of mtr_dyn.fastpath (the environment switch is read per call).
+    # Both paths of mtr_dyn.dynamics.fast.dispatch (the environment switch is read per call).
     if path == "numpy":
         monkeypatch.setenv(fastpath.NO_NUMBA_ENV, "1")
     else:

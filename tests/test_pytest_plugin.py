@@ -122,7 +122,7 @@ def test_importing_the_plugin_imports_no_engine() -> None:
     code = (
         "import sys, mtr_dyn.pytest_plugin; "
         "print(sorted(m for m in ('pinocchio', 'mujoco', 'pydrake', 'idyntree', "
-        "'mtr_dyn.validation', 'mtr_dyn.pytest_items') if m in sys.modules))"
+        "'mtr_dyn.validation', 'mtr_dyn.pytest_plugin.items') if m in sys.modules))"
     )
     out = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, check=True

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mtr_dyn.validation import references as refs
+from mtr_dyn.validation.references import frozen as refs
 
 REF_DIR = Path(__file__).resolve().parent.parent / "references"
 REF_FILES = sorted(REF_DIR.glob("*.json"))
@@ -70,7 +70,7 @@ def test_ours_needs_no_engine():
     other test modules of the session may have imported them)."""
     code = (
         "import sys\n"
-        "from mtr_dyn.validation.references import check_ours_against\n"
+        "from mtr_dyn.validation.references.frozen import check_ours_against\n"
         f"check_ours_against({str(REF_DIR)!r})\n"
         f"print([m for m in {ENGINE_MODULES!r} if m in sys.modules])\n"
     )

@@ -18,9 +18,9 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from mtr_dyn.cli import main
-from mtr_dyn.validation import reference_dirs
-from mtr_dyn.validation import references as refs
+from mtr_dyn.cli.commands import main
+from mtr_dyn.validation.references import dirs as reference_dirs
+from mtr_dyn.validation.references import frozen as refs
 
 REF_DIR = Path(__file__).resolve().parent.parent / "references"
 SMALL = "double_pendulum_continuous"

@@ -110,7 +110,7 @@ def test_snippet_runs_without_mtr_dyn_and_gives_ours_m(tmp_path, monkeypatch):
 
 
 def test_snippet_compiler_text_matches_the_engine_module():
-    from mtr_dyn.engines.mujoco_engine import COMPILER_XML
+    from mtr_dyn.engines.mujoco.adapter import COMPILER_XML
     from mtr_dyn.report.snippet import COMPILER_XML as SNIPPET_XML
 
     assert SNIPPET_XML == COMPILER_XML

@@ -14,11 +14,11 @@ from mtr_dyn.errors import StateError
 from mtr_dyn.io.dh import from_dh, to_urdf
 from mtr_dyn.io.textbook import planar_elbow, puma560
 from mtr_dyn.io.urdf import robot_from_urdf_text
-from mtr_dyn.jacobian import geometric_jacobian
-from mtr_dyn.kinematics import link_pose
-from mtr_dyn.rmrc import solve_ik
-from mtr_dyn.rotations import matrix_from_quaternion
-from mtr_dyn.statics import joint_torques_from_wrench, static_recursion
+from mtr_dyn.kinematics.forward import link_pose
+from mtr_dyn.kinematics.jacobian import geometric_jacobian
+from mtr_dyn.kinematics.rmrc import solve_ik
+from mtr_dyn.kinematics.statics import joint_torques_from_wrench, static_recursion
+from mtr_dyn.model.rotations import matrix_from_quaternion
 
 # Two exact routes (Jacobian vs recursion) on wrenches of ±10 N over metre-scale
 # trees: round-off ~1e-14; a wrong lever arm or frame is an O(1) error.

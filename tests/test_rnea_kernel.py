@@ -1,4 +1,5 @@
-"""The compiled Newton-Euler kernel (``mtr_dyn.rnea_path``) against the other formulas.
+"""The compiled Newton-Euler kernel (``mtr_dyn.dynamics.fast.rnea_path``) against the other
+formulas.
 
 ``C q̇ + g``, ``C q̇``, g and ``τ = D q̈ + C q̇ + g`` by the O(n) recursion equal, on
 random trees (fixed and floating bases; revolute, continuous, prismatic and fixed
@@ -20,12 +21,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from strategies import robots, states
 
-from mtr_dyn import dynamics as dyn
-from mtr_dyn import fastpath, rnea_path
-from mtr_dyn.kinematics import forward_kinematics_batch
-from mtr_dyn.model import Robot
-from mtr_dyn.newton_euler import newton_euler, newton_euler_numpy
-from mtr_dyn.state import configuration
+from mtr_dyn.dynamics import euler_lagrange as dyn
+from mtr_dyn.dynamics.fast import dispatch as fastpath
+from mtr_dyn.dynamics.fast import rnea_path
+from mtr_dyn.dynamics.newton_euler import newton_euler, newton_euler_numpy
+from mtr_dyn.kinematics.forward import forward_kinematics_batch
+from mtr_dyn.model.robot import Robot
+from mtr_dyn.model.state import configuration
 
 needs_numba = pytest.mark.skipif(
     not fastpath.numba_available(),
@@ -53,8 +55,9 @@ def _floor(robot: Robot, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> float:
 
 
 def _per_body_kernel(robot: Robot, q, v, a, gravity: bool) -> np.ndarray:
-    """The per-body sum ``Σ_b J_bᵀ F_b`` of :mod:`mtr_dyn._numba_kernels` (the old path)."""
-    from mtr_dyn import _numba_kernels
+    """The per-body sum ``Σ_b J_bᵀ F_b`` of :mod:`mtr_dyn.dynamics.fast.kernels.literal` (the old
+    path)."""
+    from mtr_dyn.dynamics.fast.kernels import literal as _numba_kernels
 
     pk = fastpath.packed(robot)
     out = np.empty((q.shape[0], robot.nv))

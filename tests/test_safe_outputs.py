@@ -27,7 +27,8 @@ from pathlib import Path
 import pytest
 
 import mtr_dyn
-from mtr_dyn import atomic, cli
+from mtr_dyn import atomic
+from mtr_dyn.cli import commands as cli
 
 PREVIOUS = b'{"previous": "complete file"}\n'
 GOOD_URDF = """<?xml version="1.0"?>

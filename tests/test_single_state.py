@@ -1,4 +1,5 @@
-"""The single-state path (mtr_dyn.single_state) gives the full path's results and refuses
+"""The single-state path (mtr_dyn.dynamics.fast.single_state) gives the full path's results and
+refuses
 what the full path refuses.
 
 * Values. D (the batch kernel's loop, today the same bits; the batch D kernel may
@@ -23,13 +24,15 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from strategies import ball_robots, robots, states
 
-from mtr_dyn import _env, fastpath, single_state
-from mtr_dyn import dynamics as dyn
+from mtr_dyn.dynamics import euler_lagrange as dyn
+from mtr_dyn.dynamics.fast import dispatch as fastpath
+from mtr_dyn.dynamics.fast import numba_switch as _env
+from mtr_dyn.dynamics.fast import single_state
 from mtr_dyn.errors import StateError
-from mtr_dyn.jacobian import geometric_jacobian
-from mtr_dyn.kinematics import forward_kinematics_batch
-from mtr_dyn.model import Robot
-from mtr_dyn.state import QUATERNION_NORM_TOL, quaternion_blocks
+from mtr_dyn.kinematics.forward import forward_kinematics_batch
+from mtr_dyn.kinematics.jacobian import geometric_jacobian
+from mtr_dyn.model.robot import Robot
+from mtr_dyn.model.state import QUATERNION_NORM_TOL, quaternion_blocks
 
 needs_numba = pytest.mark.skipif(
     not fastpath.numba_available() or _env.numba_switched_off(),
@@ -286,11 +289,12 @@ def test_unknown_link_raises_the_full_paths_error() -> None:
 def test_environment_switch_is_read_at_each_call(
     monkeypatch: pytest.MonkeyPatch, value: str
 ) -> None:
-    """The cheap read of MTR_DYN_NO_NUMBA (mtr_dyn._env) answers as os.environ does,
+    """The cheap read of MTR_DYN_NO_NUMBA (mtr_dyn.dynamics.fast.numba_switch) answers as
+    os.environ does,
     right after each change."""
     import os
 
-    from mtr_dyn import _env
+    from mtr_dyn.dynamics.fast import numba_switch as _env
 
     monkeypatch.delenv(_env.NO_NUMBA_ENV, raising=False)
     assert not _env.numba_switched_off()

@@ -11,9 +11,9 @@ from hypothesis import strategies as st
 from strategies import bounded, record_error, robots, states
 
 from mtr_dyn.errors import StateError
-from mtr_dyn.jacobian import geometric_jacobian
-from mtr_dyn.pseudoinverse import damped_pinv, pinv, pinv_definition
-from mtr_dyn.singularity import (
+from mtr_dyn.kinematics.jacobian import geometric_jacobian
+from mtr_dyn.kinematics.pseudoinverse import damped_pinv, pinv, pinv_definition
+from mtr_dyn.kinematics.singularity import (
     condition_number,
     manipulability,
     singular_directions,

@@ -8,7 +8,7 @@ from _tolerances import EPS, rel_err
 from hypothesis import given
 from hypothesis import strategies as st
 
-from mtr_dyn.spd_solve import spd_solve
+from mtr_dyn.dynamics.fast.spd_solve import spd_solve
 
 # Two backward-stable Cholesky solves of the same system differ by ~cond(D) · n · eps
 # relative; the drawn matrices have cond(D) ≤ 1e6 (eigenvalues in [1e-3, 1e3]), n ≤ 40.

@@ -19,13 +19,13 @@ from hypothesis import strategies as st
 from strategies import ball_robots, robots, states
 
 import mtr_dyn
-from mtr_dyn import dynamics as dyn
-from mtr_dyn import fastpath
-from mtr_dyn.batch_threads import MIN_STATES_PER_THREAD
+from mtr_dyn.dynamics import euler_lagrange as dyn
+from mtr_dyn.dynamics.fast import dispatch as fastpath
+from mtr_dyn.dynamics.fast.threads import MIN_STATES_PER_THREAD
 from mtr_dyn.errors import SingularMassMatrixError
-from mtr_dyn.jacobian import link_jacobians
-from mtr_dyn.kinematics import forward_kinematics_batch
-from mtr_dyn.model import Body, Robot
+from mtr_dyn.kinematics.forward import forward_kinematics_batch
+from mtr_dyn.kinematics.jacobian import link_jacobians
+from mtr_dyn.model.robot import Body, Robot
 from mtr_dyn.validation import evaluate as check_eval
 
 # States per drawn batch: several, so that the kernel's reuse of its work arrays from
@@ -72,7 +72,7 @@ def _scales(robot: Robot, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> dict[s
 
 def _single_quantities(robot: Robot, q, v, a, tau) -> dict[str, np.ndarray]:
     """The fields of Terms from the single-quantity functions, one call each."""
-    links = list(mtr_dyn.terms.moving_links(robot))
+    links = list(mtr_dyn.dynamics.terms.moving_links(robot))
     J = link_jacobians(robot, q, links)
     return {
         "D": dyn.mass_matrix(robot, q),

@@ -16,7 +16,7 @@ from _tolerances import EPS, rel_err
 from hypothesis import given
 from hypothesis import strategies as st
 
-from mtr_dyn import fastpath
+from mtr_dyn.dynamics.fast import dispatch as fastpath
 
 pytestmark = pytest.mark.skipif(not fastpath.numba_available(), reason="numba is not installed")
 
@@ -57,7 +57,7 @@ def _tree_spd(rng: np.random.Generator, ncs: np.ndarray, colsup: np.ndarray) -> 
 
 @given(st.integers(0, 2**32 - 1), st.integers(1, 40))
 def test_tree_factor_equals_numpy_cholesky(seed: int, n: int) -> None:
-    from mtr_dyn._numba_rnea import tree_ltl
+    from mtr_dyn.dynamics.fast.kernels.rnea import tree_ltl
 
     rng = np.random.default_rng(seed)
     _, ncs, colsup = _tree(rng, n)
@@ -77,7 +77,7 @@ def test_tree_factor_equals_numpy_cholesky(seed: int, n: int) -> None:
 
 @given(st.integers(0, 2**32 - 1), st.integers(1, 40), st.integers(1, 4))
 def test_tree_solve_equals_numpy_solve(seed: int, n: int, B: int) -> None:
-    from mtr_dyn._numba_rnea import tree_cholesky_solve_batch
+    from mtr_dyn.dynamics.fast.kernels.rnea import tree_cholesky_solve_batch
 
     rng = np.random.default_rng(seed)
     _, ncs, colsup = _tree(rng, n)
@@ -92,7 +92,7 @@ def test_tree_solve_equals_numpy_solve(seed: int, n: int, B: int) -> None:
 
 
 def test_not_positive_definite_is_reported() -> None:
-    from mtr_dyn._numba_rnea import tree_cholesky_solve_batch
+    from mtr_dyn.dynamics.fast.kernels.rnea import tree_cholesky_solve_batch
 
     rng = np.random.default_rng(1)
     _, ncs, colsup = _tree(rng, 5)
@@ -113,8 +113,8 @@ def test_robot_mass_matrices(name: str) -> None:
     """``rnea_path.tree_cholesky_solve`` on D of a real tree (talos: a floating base, two
     legs, two arms, a head) equals ``np.linalg.solve``."""
     import mtr_dyn
-    from mtr_dyn import dynamics as dyn
-    from mtr_dyn import rnea_path
+    from mtr_dyn.dynamics import euler_lagrange as dyn
+    from mtr_dyn.dynamics.fast import rnea_path
     from mtr_dyn.io.registry import robot_record
 
     rec = robot_record(name)

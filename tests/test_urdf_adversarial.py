@@ -16,10 +16,10 @@ import pytest
 
 from mtr_dyn import link_pose
 from mtr_dyn.errors import ModelError
-from mtr_dyn.inertia import inertia_findings
 from mtr_dyn.io.dh import DHRow, from_dh
 from mtr_dyn.io.urdf import load_urdf, robot_from_urdf_text
-from mtr_dyn.model import Body, Joint, Robot
+from mtr_dyn.model.inertia import inertia_findings
+from mtr_dyn.model.robot import Body, Joint, Robot
 
 FILE = "adversarial.urdf"
 # Poses of a 10,000-link chain are sums of 10,000 terms of size <= 1e-2 m; each

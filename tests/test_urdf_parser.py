@@ -8,7 +8,7 @@ import pytest
 import mtr_dyn.io.urdf as urdf_module
 from mtr_dyn.errors import ModelError
 from mtr_dyn.io.urdf import load_urdf, robot_from_urdf_text
-from mtr_dyn.rotations import matrix_from_rpy
+from mtr_dyn.model.rotations import matrix_from_rpy
 
 FILE = "bad_robot.urdf"
 EXACT_ATOL = 1e-12

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import mtr_dyn
-from mtr_dyn.cli import main
+from mtr_dyn.cli.commands import main
 from mtr_dyn.io.textbook import textbook_arms
 
 pytest.importorskip("pinocchio")
@@ -264,7 +264,7 @@ def test_import_mtr_dyn_imports_no_engine():
 
 
 def test_worst_place_names_the_dof_pair_and_the_link_row():
-    from mtr_dyn.validation.drift import worst_place
+    from mtr_dyn.validation.references.drift import worst_place
 
     a = np.zeros((2, 3, 3))
     b = a.copy()
@@ -293,7 +293,7 @@ def test_a_damaged_user_reference_is_one_error(tmp_path, capsys):
 
 
 def test_builtin_references_verify_through_the_drift_report(capsys):
-    from mtr_dyn.validation.reference_dirs import find_references_dir
+    from mtr_dyn.validation.references.dirs import find_references_dir
 
     refs = find_references_dir()
     code, report = _verify_json(refs, capsys, "--robot", "ur5")

@@ -10,7 +10,7 @@ import itertools
 
 import pytest
 
-from mtr_dyn.console import summary_line, vote_summary
+from mtr_dyn.cli.console import summary_line, vote_summary
 from mtr_dyn.validation.results import IMPLEMENTATIONS, PAIRS, QUANTITIES, Comparison, pairs_of
 from mtr_dyn.validation.vote import VERDICTS, odd_bodies, vote, vote_cause, votes
 

@@ -1,7 +1,7 @@
 """Reference engines (Pinocchio, MuJoCo, Drake, iDynTree) behind one interface.
 
 The adapters take and return q, v, a, tau in the mtr_dyn coordinate layout
-(see :mod:`mtr_dyn.engines.conventions`); the engines themselves are imported
+(see :mod:`mtr_dyn.engines.conventions.common`); the engines themselves are imported
 lazily, so importing this package never requires them.
 """
 
@@ -44,15 +44,15 @@ class QuantityUnavailable(EngineError):
 
 
 def load_pinocchio(*args, **kwargs):
-    """Build a :class:`~mtr_dyn.engines.pinocchio_engine.PinocchioRobot`; see there."""
-    from mtr_dyn.engines.pinocchio_engine import load_pinocchio as _load
+    """Build a :class:`~mtr_dyn.engines.pinocchio.adapter.PinocchioRobot`; see there."""
+    from mtr_dyn.engines.pinocchio.adapter import load_pinocchio as _load
 
     return _load(*args, **kwargs)
 
 
 def load_mujoco(*args, **kwargs):
-    """Build a :class:`~mtr_dyn.engines.mujoco_engine.MujocoRobot`; see there."""
-    from mtr_dyn.engines.mujoco_engine import load_mujoco as _load
+    """Build a :class:`~mtr_dyn.engines.mujoco.adapter.MujocoRobot`; see there."""
+    from mtr_dyn.engines.mujoco.adapter import load_mujoco as _load
 
     return _load(*args, **kwargs)
 
@@ -74,15 +74,15 @@ def load_pinocchio_mjcf(*args, **kwargs):
 
 
 def load_drake(*args, **kwargs):
-    """Build a :class:`~mtr_dyn.engines.drake_engine.DrakeRobot` from a URDF; see there."""
-    from mtr_dyn.engines.drake_engine import load_drake as _load
+    """Build a :class:`~mtr_dyn.engines.drake.adapter.DrakeRobot` from a URDF; see there."""
+    from mtr_dyn.engines.drake.adapter import load_drake as _load
 
     return _load(*args, **kwargs)
 
 
 def load_idyntree(*args, **kwargs):
-    """Build a :class:`~mtr_dyn.engines.idyntree_engine.IDynTreeRobot` from a URDF; see there."""
-    from mtr_dyn.engines.idyntree_engine import load_idyntree as _load
+    """Build a :class:`~mtr_dyn.engines.idyntree.adapter.IDynTreeRobot` from a URDF; see there."""
+    from mtr_dyn.engines.idyntree.adapter import load_idyntree as _load
 
     return _load(*args, **kwargs)
 

@@ -104,15 +104,15 @@ def render(doc: Mapping[str, Any], fmt: str) -> str:
 
         return json.dumps(doc, indent=1, allow_nan=False, default=str) + "\n"
     if fmt == "junit":
-        from .junit import to_junit
+        from mtr_dyn.formats.junit import to_junit
 
         return to_junit(doc)
     if fmt == "github":
-        from .github import to_github
+        from mtr_dyn.formats.github import to_github
 
         return to_github(doc)
     if fmt == "markdown":
-        from .markdown import to_markdown
+        from mtr_dyn.formats.markdown import to_markdown
 
         return to_markdown(doc)
     raise ValueError(f"format {fmt!r}: choose from {', '.join(FORMATS[1:])}")

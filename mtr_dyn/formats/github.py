@@ -13,8 +13,8 @@ import os
 from collections.abc import Mapping
 from typing import Any
 
-from ..io.source_lines import element_line
-from . import disagreement, vote_of
+from mtr_dyn.formats import disagreement, vote_of
+from mtr_dyn.io.source_lines import element_line
 
 
 def escape_data(text: str) -> str:

@@ -14,7 +14,7 @@ import xml.etree.ElementTree as ET
 from collections.abc import Mapping
 from typing import Any
 
-from . import Case, robot_cases
+from mtr_dyn.formats import Case, robot_cases
 
 # Characters XML 1.0 cannot hold at all, even escaped (C0 controls but tab, CR, LF).
 _NOT_XML = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ufffe\uffff]")

@@ -7,7 +7,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-from ..validation.results import QUANTITIES, STATUSES
+from mtr_dyn.validation.results import QUANTITIES, STATUSES
 
 _MARK = {"agree": "✅", "disagree": "❌", "vacuous": "⚠️", "error": "⚠️"}
 

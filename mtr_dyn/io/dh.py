@@ -8,7 +8,7 @@ the lecture's convention): frame i-1 to frame i is
 and joint i turns about (revolute, θ_i = q_i + offset) or slides along (prismatic,
 d_i = q_i + d) the axis ``z_{i-1}``.
 
-Mapping to the package layout (see :mod:`mtr_dyn.model`): the joint frame of joint
+Mapping to the package layout (see :mod:`mtr_dyn.model.robot`): the joint frame of joint
 i is DH frame i-1 with axis ``(0, 0, 1)``; the child body frame is that frame after
 the joint motion (``Rot_z(q)`` or ``Trans_z(q)``). Since ``Rot_z`` and ``Trans_z``
 commute, in both cases DH frame i sits on body i at the *fixed* placement
@@ -32,8 +32,8 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from ..errors import ModelError
-from ..model import DEFAULT_GRAVITY, Body, Frame, Joint, Robot
+from mtr_dyn.errors import ModelError
+from mtr_dyn.model.robot import DEFAULT_GRAVITY, Body, Frame, Joint, Robot
 
 Array = NDArray[np.float64]
 

@@ -1,4 +1,4 @@
-"""Our own MJCF reader: a MuJoCo model file in, a frozen :class:`~mtr_dyn.model.Robot` out.
+"""Our own MJCF reader: a MuJoCo model file in, a frozen :class:`~mtr_dyn.model.robot.Robot` out.
 
 Parsing is safe as for URDF (defusedxml, no entities, size limit; see
 :mod:`~mtr_dyn.io.urdf`); numbers are ``xs:double``; every error is a
@@ -52,11 +52,8 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from ..errors import ModelError
-from ..inertia import combine, inertia_findings, rotate_inertia
-from ..model import MOVABLE_KINDS, Body, Finding, Frame, Joint, Robot, transform
-from ..rotations import matrix_from_axis_angle
-from .mjcf_defaults import (
+from mtr_dyn.errors import ModelError
+from mtr_dyn.io.mjcf_defaults import (
     DEFAULT_CLASS,
     Classes,
     Files,
@@ -64,11 +61,14 @@ from .mjcf_defaults import (
     read_defaults,
     resolve,
 )
-from .mjcf_frames import MIN_NORM, Attrs, Compiler, pose, read_compiler
-from .mjcf_inertia import Part, geom_frame, geom_part, inertial
-from .mjcf_sections import actuator_armature, check_sections, name_of, raw, read_gravity
-from .urdf import decode_xml, parse_xml, read_urdf_bytes
-from .urdf_elements import MAX_INERTIAL
+from mtr_dyn.io.mjcf_frames import MIN_NORM, Attrs, Compiler, pose, read_compiler
+from mtr_dyn.io.mjcf_inertia import Part, geom_frame, geom_part, inertial
+from mtr_dyn.io.mjcf_sections import actuator_armature, check_sections, name_of, raw, read_gravity
+from mtr_dyn.io.urdf import decode_xml, parse_xml, read_urdf_bytes
+from mtr_dyn.io.urdf_elements import MAX_INERTIAL
+from mtr_dyn.model.inertia import combine, inertia_findings, rotate_inertia
+from mtr_dyn.model.robot import MOVABLE_KINDS, Body, Finding, Frame, Joint, Robot, transform
+from mtr_dyn.model.rotations import matrix_from_axis_angle
 
 Array = NDArray[np.float64]
 

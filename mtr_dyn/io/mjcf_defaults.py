@@ -18,9 +18,9 @@ from __future__ import annotations
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
-from ..errors import ModelError
-from .mjcf_frames import Attrs
-from .urdf import decode_xml, parse_xml, read_urdf_bytes
+from mtr_dyn.errors import ModelError
+from mtr_dyn.io.mjcf_frames import Attrs
+from mtr_dyn.io.urdf import decode_xml, parse_xml, read_urdf_bytes
 
 # Actuator elements: MuJoCo keeps one actuator default per class, which every one of
 # these tags writes and reads (the last written wins).

@@ -19,10 +19,10 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from ..errors import ModelError
-from ..model import transform
-from ..rotations import matrix_from_axis_angle
-from .urdf_elements import _XML_SPACE_RUN, XML_SPACE, ElementReader
+from mtr_dyn.errors import ModelError
+from mtr_dyn.io.urdf_elements import _XML_SPACE_RUN, XML_SPACE, ElementReader
+from mtr_dyn.model.robot import transform
+from mtr_dyn.model.rotations import matrix_from_axis_angle
 
 Array = NDArray[np.float64]
 

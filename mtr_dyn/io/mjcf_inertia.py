@@ -19,9 +19,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from ..inertia import rotate_inertia
-from ..model import transform
-from .mjcf_frames import MIN_NORM, Attrs, Compiler, orientation, pose, z_to_vector
+from mtr_dyn.io.mjcf_frames import MIN_NORM, Attrs, Compiler, orientation, pose, z_to_vector
+from mtr_dyn.model.inertia import rotate_inertia
+from mtr_dyn.model.robot import transform
 
 Array = NDArray[np.float64]
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import xml.etree.ElementTree as ET
 
-from ..errors import ModelError
+from mtr_dyn.errors import ModelError
 
 ORIENTATION = ("quat", "axisangle", "euler", "xyaxes", "zaxis")
 

@@ -16,11 +16,11 @@ from __future__ import annotations
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 
-from ..errors import ModelError
-from ..model import DEFAULT_GRAVITY, Finding, Joint
-from .mjcf_defaults import DEFAULT_CLASS, Classes, Files, resolve
-from .mjcf_frames import Attrs
-from .mjcf_schema import DEFAULTABLE, check_attributes
+from mtr_dyn.errors import ModelError
+from mtr_dyn.io.mjcf_defaults import DEFAULT_CLASS, Classes, Files, resolve
+from mtr_dyn.io.mjcf_frames import Attrs
+from mtr_dyn.io.mjcf_schema import DEFAULTABLE, check_attributes
+from mtr_dyn.model.robot import DEFAULT_GRAVITY, Finding, Joint
 
 REFUSED = ("attach", "replicate", "composite", "flexcomp", "plugin")
 IGNORED_TOP = ("size", "visual", "statistic", "custom", "extension", "asset", "contact",

@@ -374,7 +374,7 @@ def _read_srdf(path: Path) -> Any:
 
 
 def load(name: str, *, floating_base: bool | None = None) -> Any:
-    """A standard robot of example-robot-data as our :class:`~mtr_dyn.model.Robot`.
+    """A standard robot of example-robot-data as our :class:`~mtr_dyn.model.robot.Robot`.
 
     Built the way ``example_robot_data.load(name)`` builds its Pinocchio model from the
     same files: the URDF, a free-flyer root when the loader adds one (``floating_base``
@@ -489,11 +489,11 @@ def as_loaded_model(name: str) -> Any:
       parent frame, ``T_world_base = [R0, 0] T(q)``; in that frame's axes q keeps its
       meaning and gravity is ``R0ᵀ g`` (so our world is the root joint's frame);
     * a reduction to the joints with id < N (talos_legs): the other joints and the
-      bodies below them are dropped (:func:`mtr_dyn.reduction.drop_subtrees`).
+      bodies below them are dropped (:func:`mtr_dyn.model.reduction.drop_subtrees`).
     """
     import numpy as np
 
-    from mtr_dyn.reduction import drop_subtrees
+    from mtr_dyn.model.reduction import drop_subtrees
 
     record = robot_record(name)
     robot = load(name)

@@ -11,10 +11,10 @@ import math
 
 import numpy as np
 
-from ..errors import ModelError
-from ..inertia import box_inertia
-from ..model import Body, Frame, Joint, Robot
-from .dh import DHRow, from_dh
+from mtr_dyn.errors import ModelError
+from mtr_dyn.io.dh import DHRow, from_dh
+from mtr_dyn.model.inertia import box_inertia
+from mtr_dyn.model.robot import Body, Frame, Joint, Robot
 
 G = 9.81
 HALF_PI = math.pi / 2

@@ -1,4 +1,4 @@
-"""Our own URDF reader: text in, a frozen :class:`~mtr_dyn.model.Robot` out.
+"""Our own URDF reader: text in, a frozen :class:`~mtr_dyn.model.robot.Robot` out.
 
 Safety: the text is parsed by defusedxml with entities and external references
 forbidden (no billion laughs, no file reads), files over ``MAX_URDF_BYTES`` are
@@ -24,10 +24,8 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from ..errors import ModelError
-from ..inertia import combine, inertia_findings, rotate_inertia
-from ..model import DEFAULT_GRAVITY, Body, Finding, Frame, Joint, Robot
-from .urdf_elements import (
+from mtr_dyn.errors import ModelError
+from mtr_dyn.io.urdf_elements import (
     MIN_AXIS_NORM,
     SUPPORTED_JOINTS,
     XACRO_ADVICE,
@@ -35,6 +33,8 @@ from .urdf_elements import (
     UrdfJoint,
     UrdfLink,
 )
+from mtr_dyn.model.inertia import combine, inertia_findings, rotate_inertia
+from mtr_dyn.model.robot import DEFAULT_GRAVITY, Body, Finding, Frame, Joint, Robot
 
 Array = NDArray[np.float64]
 

@@ -22,10 +22,10 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from ..errors import ModelError
-from ..inertia import rotate_inertia
-from ..model import Finding, Mimic, transform
-from ..rotations import matrix_from_rpy
+from mtr_dyn.errors import ModelError
+from mtr_dyn.model.inertia import rotate_inertia
+from mtr_dyn.model.robot import Finding, Mimic, transform
+from mtr_dyn.model.rotations import matrix_from_rpy
 
 Array = NDArray[np.float64]
 

@@ -26,18 +26,18 @@ import secrets
 from pathlib import Path
 from typing import Any
 
-from ..atomic import write_files_together
-from .fault_table import fault_references, fault_rows
-from .plots import (
+from mtr_dyn.atomic import write_files_together
+from mtr_dyn.report.fault_table import fault_references, fault_rows
+from mtr_dyn.report.plots import (
     PAIR_SHORT,
     distribution_svg,
     heatmap_svg,
     legend_svg,
     short_label,
 )
-from .public import public
-from .snippet import snippet
-from .summary import (
+from mtr_dyn.report.public import public
+from mtr_dyn.report.snippet import snippet
+from mtr_dyn.report.summary import (
     derivative_rows,
     engines_block,
     implementations,
@@ -123,7 +123,7 @@ def body_source_labels(r: dict[str, Any]) -> dict[str, str]:
 
 
 def _robot_context(i: int, r: dict[str, Any], with_plots: bool) -> dict[str, Any]:
-    from ..validation import QUANTITIES
+    from mtr_dyn.validation import QUANTITIES
 
     skipped = not_compared(r)
     comps = made_comparisons(r)
@@ -203,7 +203,7 @@ def render(doc: dict[str, Any], plot_agreeing: int = PLOT_AGREEING) -> str:
 
     import jinja2
 
-    from ..validation import QUANTITIES
+    from mtr_dyn.validation import QUANTITIES
 
     env = jinja2.Environment(
         loader=jinja2.PackageLoader("mtr_dyn", "templates"),

@@ -2,7 +2,7 @@
 reference engine (did the pair mtr_dyn~<engine> catch the fault, by how many orders of
 magnitude over the tolerance; "not compared" where the engine gave no values).
 
-Rows are those of ``mtr_dyn.validation.faults.run_fault_injection``; each carries
+Rows are those of ``mtr_dyn.validation.faults.injection.run_fault_injection``; each carries
 ``by_reference`` (engine -> state, quantity, orders, reason). Rows written before the
 per-reference columns have none: their cells say "not recorded".
 """
@@ -13,7 +13,7 @@ import math
 from collections.abc import Sequence
 from typing import Any
 
-from .summary import reference_engines
+from mtr_dyn.report.summary import reference_engines
 
 
 def fault_references(rows: Sequence[dict[str, Any]]) -> list[str]:

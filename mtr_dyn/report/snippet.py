@@ -2,7 +2,7 @@
 
 The snippet imports only numpy, Pinocchio, MuJoCo, the standard library and, for a
 robot of example-robot-data, that package to find the file. It prepares MuJoCo's text
-as mtr_dyn does (``mtr_dyn.engines.mujoco_engine.mujoco_urdf_text``): no
+as mtr_dyn does (``mtr_dyn.engines.mujoco.adapter.mujoco_urdf_text``): no
 ``<visual>``/``<collision>``/``<mujoco>`` elements, then the compiler settings that keep
 every URDF link a body with its URDF inertia. Both mass matrices are printed in
 mtr_dyn's dof order.
@@ -12,9 +12,9 @@ from __future__ import annotations
 
 from typing import Any
 
-from .public import ERD_PREFIX
+from mtr_dyn.report.public import ERD_PREFIX
 
-#: Same text as mtr_dyn.engines.mujoco_engine.COMPILER_XML (a test checks they agree).
+#: Same text as mtr_dyn.engines.mujoco.adapter.COMPILER_XML (a test checks they agree).
 COMPILER_XML = (
     '<mujoco><compiler fusestatic="false" discardvisual="true" '
     'balanceinertia="false" inertiafromgeom="false"/></mujoco>'

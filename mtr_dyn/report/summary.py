@@ -18,7 +18,7 @@ import math
 from collections.abc import Iterable, Sequence
 from typing import Any
 
-from .plots import cell_style
+from mtr_dyn.report.plots import cell_style
 
 #: The label of a pair whose derivatives were compared with a finite-difference
 #: reference (``RobotResult.finite_difference_pairs``; same text as
@@ -48,7 +48,7 @@ VERDICTS = {
 
 def reference_engines() -> tuple[str, ...]:
     """``validation.results.REFERENCE_ENGINES`` where it exists, else :data:`REFERENCES`."""
-    from ..validation import results
+    from mtr_dyn.validation import results
 
     return tuple(getattr(results, "REFERENCE_ENGINES", REFERENCES))
 

@@ -25,11 +25,11 @@ Imports point down: the core formulas, the readers (:mod:`mtr_dyn.io`) and the
 engines (:mod:`mtr_dyn.engines`) below; the report and the CLI above.
 """
 
-from .check import check_robot
-from .compare import compare, quantity_floors
-from .document import results_document, versions
-from .evaluate import evaluate_engine, evaluate_ours, jacobian_links
-from .results import (
+from mtr_dyn.validation.check import check_robot
+from mtr_dyn.validation.compare import compare, quantity_floors
+from mtr_dyn.validation.document import results_document, versions
+from mtr_dyn.validation.evaluate import evaluate_engine, evaluate_ours, jacobian_links
+from mtr_dyn.validation.results import (
     DYNAMIC_QUANTITIES,
     ENGINES,
     IMPLEMENTATIONS,
@@ -43,9 +43,9 @@ from .results import (
     RobotResult,
     pairs_of,
 )
-from .run import run_checks
-from .sampling import robot_seed, sample_states
-from .sources import (
+from mtr_dyn.validation.run import run_checks
+from mtr_dyn.validation.sampling import robot_seed, sample_states
+from mtr_dyn.validation.sources import (
     RobotSource,
     as_loaded_sources,
     default_sources,
@@ -55,7 +55,7 @@ from .sources import (
     standard_sources,
     textbook_sources,
 )
-from .vote import votes
+from mtr_dyn.validation.vote import votes
 
 __all__ = [
     "DYNAMIC_QUANTITIES",

@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from ..model import Robot
+from mtr_dyn.model.robot import Robot
 
 # Per-body model comparison: masses/inertias read from the same text agree to
 # round-off; anything above this relative difference is a modelling difference.
@@ -18,7 +18,7 @@ BODY_RTOL = 1e-9
 # ------------------------------------------------------------ model comparison --
 def _combine_into_body(robot: Robot, b: int, per_link: dict[str, tuple[float, Any, Any]]):
     """Mass, com and inertia of our body ``b`` from per-link (mass, com, I) in link frames."""
-    from ..inertia import combine, rotate_inertia
+    from mtr_dyn.model.inertia import combine, rotate_inertia
 
     parts = []
     for f in robot.frames:
@@ -102,7 +102,7 @@ def _raw_inertials(urdf_path: str | None) -> dict[str, tuple[float, Any, Any]]:
     if not urdf_path:
         return {}
     try:
-        from ..engines.mujoco_engine import urdf_inertials
+        from mtr_dyn.engines.mujoco.adapter import urdf_inertials
 
         return {
             k: (u.mass, u.com_link, u.inertia_com_link)

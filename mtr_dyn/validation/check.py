@@ -9,25 +9,16 @@ from typing import Any
 
 import numpy as np
 
-from .. import dynamics as dyn
-from ..engines import EngineError
-from ..errors import MtrDynError
-from ..kinematics import forward_kinematics_batch
-from ..model import Robot
-from . import evaluate, sources
-from .bodies import body_table
-from .compare import compare_all
-from .engine_loading import (
-    MTR_DYN_NO_SDF,
-    LoadRequest,
-    engine_missing,
-    load_as_loaded_engines,
-    load_reference,
-    mjcf_model_differences,
-    select_engines,
-)
-from .evaluate import jacobian_links
-from .findings import (
+from mtr_dyn.dynamics import euler_lagrange as dyn
+from mtr_dyn.engines import EngineError
+from mtr_dyn.errors import MtrDynError
+from mtr_dyn.kinematics.forward import forward_kinematics_batch
+from mtr_dyn.model.robot import Robot
+from mtr_dyn.validation import evaluate, sources
+from mtr_dyn.validation.bodies import body_table
+from mtr_dyn.validation.compare import compare_all
+from mtr_dyn.validation.evaluate import jacobian_links
+from mtr_dyn.validation.findings import (
     captured_python_log,
     conventions_applied,
     coriolis_matrix_finding,
@@ -37,7 +28,16 @@ from .findings import (
     python_log_findings,
     record_worst,
 )
-from .results import (
+from mtr_dyn.validation.loading.engines import (
+    MTR_DYN_NO_SDF,
+    LoadRequest,
+    engine_missing,
+    load_as_loaded_engines,
+    load_reference,
+    mjcf_model_differences,
+    select_engines,
+)
+from mtr_dyn.validation.results import (
     DERIVATIVE_QUANTITIES,
     DYNAMIC_QUANTITIES,
     IMPLEMENTATIONS,
@@ -45,9 +45,9 @@ from .results import (
     FindingRecord,
     RobotResult,
 )
-from .sampling import robot_seed, sample_states
-from .sources import RobotSource
-from .vote import names_text, votes
+from mtr_dyn.validation.sampling import robot_seed, sample_states
+from mtr_dyn.validation.sources import RobotSource
+from mtr_dyn.validation.vote import names_text, votes
 
 # Largest distance (m) of a centre of mass from the root that is compared. Relative
 # errors are judged against the robot's scale; for a model spanning 1e300 m that scale
@@ -83,7 +83,7 @@ def check_robot(
     Engine messages (MuJoCo's warnings, Drake's log, native output of any engine) are
     captured for the duration and become ``engine_log`` findings; nothing is printed.
     """
-    from ..engines.messages import captured_engine_messages
+    from mtr_dyn.engines.messages import captured_engine_messages
 
     selected = select_engines(engines)
     with captured_python_log("drake") as drake_log, captured_engine_messages() as messages:

@@ -15,9 +15,9 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from ..kinematics import forward_kinematics_batch
-from ..model import Robot
-from .results import (
+from mtr_dyn.kinematics.forward import forward_kinematics_batch
+from mtr_dyn.model.robot import Robot
+from mtr_dyn.validation.results import (
     DERIVATIVE_QUANTITIES,
     DYNAMIC_QUANTITIES,
     IMPLEMENTATIONS,
@@ -151,7 +151,7 @@ def trivially_zero(robot: Robot) -> dict[str, str]:
 def _finite_differences() -> str:
     """The ``derivative_method`` of a finite-difference engine (read when an engine
     reports a method: the module comes with the engines' derivatives)."""
-    from ..engines import derivative_methods
+    from mtr_dyn.engines import derivative_methods
 
     return str(derivative_methods.FINITE_DIFFERENCES)
 
@@ -159,14 +159,14 @@ def _finite_differences() -> str:
 def finite_difference_rtol() -> float:
     """``MUJOCO_FD_RTOL``: the engines' named tolerance of finite-difference
     derivatives (derived there from the step and the robot's scale)."""
-    from ..engines import derivative_methods
+    from mtr_dyn.engines import derivative_methods
 
     return float(derivative_methods.MUJOCO_FD_RTOL)
 
 
 def finite_difference_step() -> float:
     """``MUJOCO_FD_STEP``: the step of the engines' finite differences."""
-    from ..engines import derivative_methods
+    from mtr_dyn.engines import derivative_methods
 
     return float(derivative_methods.MUJOCO_FD_STEP)
 

@@ -14,7 +14,7 @@ from typing import Any
 
 from distributed.diagnostics.plugin import WorkerPlugin
 
-from ..errors import MtrDynError
+from mtr_dyn.errors import MtrDynError
 
 
 class ShippedFiles(WorkerPlugin):

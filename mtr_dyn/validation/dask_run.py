@@ -33,9 +33,9 @@ from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
-from ..errors import MtrDynError
-from .results import RobotResult
-from .run import Task, check_worker, start_order
+from mtr_dyn.errors import MtrDynError
+from mtr_dyn.validation.results import RobotResult
+from mtr_dyn.validation.run import Task, check_worker, start_order
 
 #: How long (s) to wait for the scheduler at ADDRESS to answer.
 CONNECT_SECONDS = 10.0
@@ -135,7 +135,7 @@ def _quietly(call: Callable[..., Any], *args: Any, **kwargs: Any) -> None:
 
 
 def _ship(client: Any, address: str, files: dict[str, bytes], name: str) -> None:
-    from .dask_files import ShippedFiles
+    from mtr_dyn.validation.dask_files import ShippedFiles
 
     try:
         client.register_plugin(ShippedFiles(files), name=name)

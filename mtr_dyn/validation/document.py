@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from .results import REFERENCE_ENGINES, TOLERANCES
+from mtr_dyn.validation.results import REFERENCE_ENGINES, TOLERANCES
 
 #: Distribution of each reference engine (the version the document records).
 ENGINE_DISTRIBUTIONS: dict[str, str] = {
@@ -25,7 +25,7 @@ def versions() -> dict[str, str]:
     """Versions of everything that can change a result."""
     import importlib.metadata as md
 
-    from .. import __version__
+    from mtr_dyn import __version__
 
     out = {"mtr_dyn": __version__, "python": platform.python_version(), "numpy": np.__version__}
     for dist, key in (
@@ -44,7 +44,7 @@ def engines_block(engines: Sequence[str] | None = None) -> dict[str, dict[str, A
     """Per reference engine: ``selected`` (``engines``, None: all installed),
     ``installed``, ``version`` (None when not installed) and ``message`` (why it is
     not installed, else None)."""
-    from .engine_loading import engine_missing, select_engines
+    from mtr_dyn.validation.loading.engines import engine_missing, select_engines
 
     chosen = select_engines(engines)
     found = versions()
@@ -73,7 +73,7 @@ def results_document(
     (and the finite-difference one of the derivatives), robots."""
     import datetime
 
-    from .compare import finite_difference_rtol, finite_difference_step
+    from mtr_dyn.validation.compare import finite_difference_rtol, finite_difference_step
 
     block = engines_block(engines)
     return {

@@ -11,15 +11,15 @@ import functools
 import importlib.util
 from collections.abc import Sequence
 
-from .results import REFERENCE_ENGINES
+from mtr_dyn.validation.results import REFERENCE_ENGINES
 
 #: The Python modules each reference engine needs: the engine and our adapter. Found
 #: with ``importlib.util.find_spec``, so that asking does not import the engine.
 ENGINE_MODULES: dict[str, tuple[str, ...]] = {
-    "pinocchio": ("pinocchio", "mtr_dyn.engines.pinocchio_engine"),
-    "mujoco": ("mujoco", "mtr_dyn.engines.mujoco_engine"),
-    "drake": ("pydrake", "mtr_dyn.engines.drake_engine"),
-    "idyntree": ("idyntree", "mtr_dyn.engines.idyntree_engine"),
+    "pinocchio": ("pinocchio", "mtr_dyn.engines.pinocchio.adapter"),
+    "mujoco": ("mujoco", "mtr_dyn.engines.mujoco.adapter"),
+    "drake": ("pydrake", "mtr_dyn.engines.drake.adapter"),
+    "idyntree": ("idyntree", "mtr_dyn.engines.idyntree.adapter"),
 }
 #: How to install each engine (the pins of the ``engines`` extra).
 INSTALL_HINTS: dict[str, str] = {

@@ -17,10 +17,10 @@ from typing import Any
 
 import numpy as np
 
-from .. import derivatives
-from ..model import Robot
-from ..terms import evaluate, moving_links
-from .results import DERIVATIVE_QUANTITIES
+from mtr_dyn.dynamics import derivatives
+from mtr_dyn.dynamics.terms import evaluate, moving_links
+from mtr_dyn.model.robot import Robot
+from mtr_dyn.validation.results import DERIVATIVE_QUANTITIES
 
 
 def jacobian_links(robot: Robot) -> list[str]:
@@ -68,7 +68,7 @@ def evaluate_ours(
 def derivatives_ours(
     robot: Robot, q: np.ndarray, v: np.ndarray, a: np.ndarray, tau: np.ndarray
 ) -> dict[str, np.ndarray]:
-    """The three derivative quantities from :mod:`mtr_dyn.derivatives`, batched; the
+    """The three derivative quantities from :mod:`mtr_dyn.dynamics.derivatives`, batched; the
     forward-dynamics ones NaN where D is singular (no acceleration is defined)."""
     out = {"gravity_derivatives": np.asarray(derivatives.gravity_derivatives(robot, q))}
     out["inverse_dynamics_derivatives"] = np.concatenate(
@@ -112,7 +112,7 @@ def engine_derivatives(
     :class:`mtr_dyn.engines.QuantityUnavailable` (at any sample), is left out and its
     reason put in ``unavailable``; any other error propagates (the engine failed).
     """
-    from ..engines import QuantityUnavailable
+    from mtr_dyn.engines import QuantityUnavailable
 
     out: dict[str, np.ndarray] = {}
     who = type(engine).__name__

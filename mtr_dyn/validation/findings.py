@@ -10,10 +10,10 @@ from typing import Any
 
 import numpy as np
 
-from .. import dynamics as dyn
-from ..model import Robot
-from .results import TOLERANCES, FindingRecord, RobotResult
-from .vote import vote_cause
+from mtr_dyn.dynamics import euler_lagrange as dyn
+from mtr_dyn.model.robot import Robot
+from mtr_dyn.validation.results import TOLERANCES, FindingRecord, RobotResult
+from mtr_dyn.validation.vote import vote_cause
 
 
 def fmt(x: Any) -> str:
@@ -22,7 +22,7 @@ def fmt(x: Any) -> str:
 
 def engine_log_findings(res: RobotResult, messages: Any) -> None:
     """One ``engine_log`` finding per distinct engine message, with its count."""
-    from ..engines.messages import message_counts
+    from mtr_dyn.engines.messages import message_counts
 
     for channel, text, count in message_counts(messages):
         who = "MuJoCo warned" if channel == "mujoco" else "an engine printed"
@@ -64,7 +64,7 @@ def captured_python_log(name: str) -> Iterator[list[str]]:
 
 def python_log_findings(res: RobotResult, who: str, records: list[str]) -> None:
     """One ``engine_log`` finding per distinct logged message, with its count."""
-    from ..engines.messages import MAX_DISTINCT_MESSAGES, MAX_MESSAGE_CHARS
+    from mtr_dyn.engines.messages import MAX_DISTINCT_MESSAGES, MAX_MESSAGE_CHARS
 
     counts: dict[str, int] = {}
     for text in records:

@@ -6,9 +6,9 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from typing import Any
 
-from .check import check_robot
-from .results import RobotResult
-from .sources import RobotSource
+from mtr_dyn.validation.check import check_robot
+from mtr_dyn.validation.results import RobotResult
+from mtr_dyn.validation.sources import RobotSource
 
 #: One robot's task: source, samples, seed, fix_inertias, the selected engines, threads.
 Task = tuple[RobotSource, int, int, bool, tuple[str, ...] | None, int]
@@ -65,7 +65,7 @@ def run_checks(
             progress(row)
 
     if scheduler is not None:
-        from .dask_run import run_on_dask
+        from mtr_dyn.validation.dask_run import run_on_dask
 
         run_on_dask(tasks, scheduler, done)
         return [r for r in results if r is not None]
@@ -138,7 +138,7 @@ def start_order(tasks: Sequence[Task]) -> list[int]:
     """Task indices in the order the pool starts them: "as loaded" rows first, since
     each runs its loader (0.1-5 s, meshes) while most rows take 20-100 ms; the longest
     first keeps the last worker from finishing alone (results keep the sources' order)."""
-    from .sources import AS_LOADED
+    from mtr_dyn.validation.sources import AS_LOADED
 
     return sorted(range(len(tasks)), key=lambda i: tasks[i][0].source != AS_LOADED)
 

@@ -7,7 +7,7 @@ import zlib
 
 import numpy as np
 
-from ..model import Robot
+from mtr_dyn.model.robot import Robot
 
 # Sampling ranges: base position (m), velocities (rad/s, m/s), accelerations.
 BASE_POSITION_RANGE = 1.0

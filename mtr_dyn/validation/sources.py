@@ -10,8 +10,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..io.urdf import load_urdf
-from ..model import Robot
+from mtr_dyn.io.urdf import load_urdf
+from mtr_dyn.model.robot import Robot
 
 
 @dataclass(frozen=True)
@@ -46,20 +46,20 @@ def load_source_model(src: RobotSource) -> Robot:
     """Our model of a source (armature from the SRDF when the source says so; for an
     "as loaded" source, rebuilt the way its loader builds it)."""
     if src.source == AS_LOADED and src.robot is not None:
-        from ..io.registry import as_loaded_model
+        from mtr_dyn.io.registry import as_loaded_model
 
         return as_loaded_model(src.robot).replace(name=src.name)
     if src.source == SDF:
-        from ..errors import ModelError
+        from mtr_dyn.errors import ModelError
 
         raise ModelError(f"{src.urdf_path}: mtr_dyn reads URDF and MJCF, not SDF")
     if src.source == MJCF:
-        from ..io.mjcf import load_mjcf
+        from mtr_dyn.io.mjcf import load_mjcf
 
         return load_mjcf(src.urdf_path).replace(name=src.name)
     armature = None
     if src.srdf_path and src.use_srdf_armature:
-        from ..io.registry import srdf_armature
+        from mtr_dyn.io.registry import srdf_armature
 
         probe = load_urdf(src.urdf_path, src.floating_base)
         armature = {k: v for k, v in srdf_armature(src.srdf_path, probe.joint_names).items() if v}
@@ -70,7 +70,7 @@ def load_source_model(src: RobotSource) -> Robot:
 def standard_sources(names: Sequence[str] | None = None) -> list[RobotSource]:
     """Sources for robots of example-robot-data (all that have a URDF by default); a
     robot that ships only an SDF (cassie) gets an :data:`SDF` source."""
-    from ..io.registry import robot_record, standard_robots
+    from mtr_dyn.io.registry import robot_record, standard_robots
 
     records = [robot_record(n) for n in names] if names else list(standard_robots())
     out = []
@@ -105,9 +105,9 @@ def standard_sources(names: Sequence[str] | None = None) -> list[RobotSource]:
 
 def textbook_sources(directory: str | Path) -> list[RobotSource]:
     """The textbook DH arms written out as URDF files in ``directory``."""
-    from ..atomic import write_text_atomic
-    from ..io.dh import to_urdf
-    from ..io.textbook import textbook_arms
+    from mtr_dyn.atomic import write_text_atomic
+    from mtr_dyn.io.dh import to_urdf
+    from mtr_dyn.io.textbook import textbook_arms
 
     d = Path(directory)
     d.mkdir(parents=True, exist_ok=True)
@@ -123,7 +123,7 @@ def as_loaded_sources(names: Sequence[str] | None = None) -> list[RobotSource]:
     """One "as loaded" source per robot whose loader changes the model (a free flyer,
     armature, a root rotation, a reduction: :func:`mtr_dyn.io.registry.changes_model`);
     with ``names``, exactly those robots."""
-    from ..io.registry import changes_model, loader_steps, robot_record, standard_robots
+    from mtr_dyn.io.registry import changes_model, loader_steps, robot_record, standard_robots
 
     records = [robot_record(n) for n in names] if names else list(standard_robots())
     out = []
@@ -159,7 +159,7 @@ SHIPPED_MJCF = Path(__file__).resolve().parent.parent / "data" / "mjcf"
 def mjcf_sources() -> list[RobotSource]:
     """The MJCF models shipped with mtr_dyn, then those of the installed gymnasium and
     dm_control (extra ``mjcf``)."""
-    from ..io.mjcf_models import standard_mjcf_models
+    from mtr_dyn.io.mjcf_models import standard_mjcf_models
 
     shipped = [
         RobotSource(f"mtr_dyn/{p.stem}", str(p), source=MJCF)
@@ -195,7 +195,7 @@ def default_sources(
     installed), the textbook arms (written to ``work_dir/textbook``), the "as loaded"
     rows (each runs its loader, 0.1-5 s; the pool starts them first), and the MJCF
     models of gymnasium and dm_control when they are installed."""
-    from .engine_loading import select_engines
+    from mtr_dyn.validation.loading.engines import select_engines
 
     drake = "drake" in select_engines(engines)
     out = [s for s in standard_sources() if s.source != SDF or drake]

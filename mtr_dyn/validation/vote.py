@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from .results import IMPLEMENTATIONS, QUANTITIES, Comparison
+from mtr_dyn.validation.results import IMPLEMENTATIONS, QUANTITIES, Comparison
 
 #: Fewest voters for a verdict on who is wrong: with two, a disagreement is symmetric.
 MIN_VOTERS = 3

@@ -1,0 +1,154 @@
+"""What the command line prints: one line per robot, the counts of a run, the
+progress bar on a terminal, and a Ctrl-C message that says only what is true."""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Callable
+from typing import Any
+
+from mtr_dyn.validation.results import QUANTITIES, STATUSES, pairs_of
+from mtr_dyn.validation.vote import count_word, names_text
+
+
+def summary_line(r: dict[str, Any]) -> str:
+    """One line per robot: status, the worst relative error over all pairs (the largest
+    against its tolerance, and which pair), how many of the selected pairs were
+    compared, the votes that name an odd engine or find no majority, what failed, the
+    implementations without derivatives (``no derivatives: idyntree``) and what else
+    was not compared.
+
+    ``k/n pairs``: k pairs compared of the n among the selected implementations;
+    ``(k/12)``: only k of the 12 quantities were compared; ``–`` when nothing was: a
+    worst error over nothing is not 0.
+    """
+    comps = r["comparisons"]
+    unavailable = r.get("quantities_unavailable") or {}
+    parts = []
+    if r["status"] != "error" or comps:
+        selected = set(r.get("engines_loaded", [])) | set(r.get("engines_absent", {}))
+        selected |= {n for c in comps for n in c["pair"].split("~")}  # a stored row
+        n_sel = len(pairs_of(selected))
+        if comps:
+            # Largest against its own tolerance: a finite-difference pair's 1e-10 is
+            # not worse than an exact pair's 1e-13.
+            worst = max(comps, key=lambda c: c["max_rel"] / max(c["tolerance"], 1e-300))
+            n_pairs = len({c["pair"] for c in comps})
+            n_q = len({c["quantity"] for c in comps})
+            frac = "" if n_q == len(QUANTITIES) else f" ({n_q}/{len(QUANTITIES)})"
+            parts.append(
+                f"worst {worst['max_rel']:.1e} ({worst['pair']}) {n_pairs}/{n_sel} pairs{frac}"
+            )
+        else:
+            parts.append(f"– 0/{n_sel} pairs")
+    # One line per robot: engine messages may span lines.
+    tail = "  " + " ".join(str(r["error"]).split()) if r.get("error") else ""
+    said = vote_summary(r.get("votes", []))
+    if said:
+        tail += "  vote: " + said
+    failed = sorted({c["quantity"] for c in comps if not c["passed"]}, key=QUANTITIES.index)
+    if failed:
+        tail += "  failed: " + ",".join(failed)
+    absent = [
+        n for n, why in r.get("engines_absent", {}).items() if not why.startswith("not installed")
+    ]
+    if absent and r["status"] != "error":
+        tail += "  no values: " + ",".join(absent)
+    loaded_names = r.get("engines_loaded", [])
+    no_derivatives = [n for n in loaded_names if len(unavailable.get(n, {})) == 3]
+    if no_derivatives and comps:
+        tail += "  no derivatives: " + ",".join(no_derivatives)
+    # Pairs with an implementation missing are counted above; list what two that gave
+    # values could not compare (non-finite, zero by construction).
+    loaded = set(r.get("engines_loaded", []))
+    skipped = sorted(
+        {
+            n["quantity"]
+            for n in r.get("not_compared", [])
+            if set(n["pair"].split("~")) <= loaded
+            and not any(n["quantity"] in unavailable.get(m, {}) for m in n["pair"].split("~"))
+        },
+        key=QUANTITIES.index,
+    )
+    if skipped and r["status"] != "vacuous" and comps:
+        tail += "  not compared: " + ",".join(skipped)
+    return f"{r['name']:28s} {r['status']:9s} {'  '.join(parts)}{tail}".rstrip()
+
+
+def vote_summary(votes: list[dict[str, Any]]) -> str:
+    """The votes that name an odd engine, a minority or no majority, grouped by who is
+    outvoted: ``drake differs from the other four: mass_matrix,gravity (body 'x',
+    6.1e-04)``; ``no majority: coriolis``. Empty when every vote agrees or too few
+    implementations compared a quantity to vote."""
+    groups: dict[tuple[str, tuple[str, ...]], list[dict[str, Any]]] = {}
+    for v in votes:
+        if v["verdict"] in ("odd_one_out", "minority", "no_majority"):
+            key = (v["verdict"], tuple(v["minority"]))
+            groups.setdefault(key, []).append(v)
+    out = []
+    for (verdict, minority), vs in groups.items():
+        quantities = ",".join(v["quantity"] for v in vs)
+        if verdict == "no_majority":
+            out.append(f"no majority: {quantities}")
+            continue
+        voters = sum(len(g) for g in vs[0]["groups"])
+        verb = "differs" if len(minority) == 1 else "differ"
+        body = next((v["body"] for v in vs if v["body"]), None)
+        amounts = [v["amount"] for v in vs if v["amount"] is not None]
+        detail = ", ".join(
+            ([f"body {body!r}"] if body else []) + ([f"{max(amounts):.1e}"] if amounts else [])
+        )
+        out.append(
+            f"{names_text(list(minority))} {verb} from the other "
+            f"{count_word(voters - len(minority))}: {quantities}"
+            + (f" ({detail})" if detail else "")
+        )
+    return "; ".join(out)
+
+
+def counts_text(doc: dict[str, Any]) -> str:
+    counts = {s: sum(r["status"] == s for r in doc["robots"]) for s in STATUSES}
+    return ", ".join(f"{n} {s}" for s, n in counts.items() if n or s != "vacuous")
+
+
+def reporter(total: int, stream: Any) -> tuple[Callable[[dict[str, Any]], None], Callable]:
+    """Prints one summary line per robot as it finishes; a tqdm bar on a terminal."""
+    bar = None
+    if sys.stderr.isatty():
+        try:
+            from tqdm import tqdm
+
+            bar = tqdm(total=total, file=sys.stderr, unit="robot", leave=False)
+        except ImportError:
+            bar = None
+
+    def step(row: dict[str, Any]) -> None:
+        line = summary_line(row)
+        if bar is not None and stream is sys.stderr:
+            bar.write(line, file=sys.stderr)
+        else:
+            print(line, file=stream, flush=True)
+        if bar is not None:
+            bar.set_postfix_str(row["name"][:30])
+            bar.update(1)
+
+    return step, (bar.close if bar is not None else (lambda: None))
+
+
+class WrittenOutputs:
+    """What this run has written, for a Ctrl-C message that says only what is true."""
+
+    def __init__(self) -> None:
+        self.paths: list[str] = []
+        self.writing: str | None = None  # an output being replaced (atomically)
+
+    def message(self) -> str:
+        head = "mtr-dyn: interrupted; "
+        if self.writing:
+            return head + (
+                f"{self.writing} is either the previous one or the complete new one "
+                "(each output is replaced atomically)"
+            )
+        if not self.paths:
+            return head + "nothing was written (files of earlier runs are unchanged)"
+        return head + "complete files written: " + ", ".join(self.paths)

@@ -1,0 +1,492 @@
+"""Batched kernels for D(q), g(q), C(q, q̇) q̇ + g and τ: the lecture's formulas, laid out for speed.
+
+Same mathematics as :mod:`mtr_dyn.dynamics.euler_lagrange` (its docstring has the formulas); only
+the arithmetic is arranged differently:
+
+* **Columns.** Every entry ``k`` of v has a world axis ``z_k`` and origin ``o_k``
+  (base entries: ``R e_a`` through the base origin, prismatic for the linear ones,
+  revolute for the angular ones), so a link Jacobian column at the com ``c_b`` is
+  ``[z_k × (c_b − o_k); z_k]`` (revolute) or ``[z_k; 0]`` (prismatic), and zero
+  when k is not in the support of body b.
+* **D by composite bodies** (what :func:`mass_matrix_chunk` computes by default).
+  The lecture's sum over bodies summed over subtrees first
+  (:mod:`mtr_dyn.dynamics.composite_inertia` derives it): ``D_ij = M J_v,i(c)ᵀ J_v,j(c) +
+  J_ω,iᵀ 𝓘^c J_ω,j`` with M, c and 𝓘^c the mass, world com and rotational inertia
+  about it of the subtree beyond the deeper of the two joints, built by one backward
+  pass of parallel-axis combinations: O(n²) per state on a chain, against O(n³) for
+  the sum term by term. Compiled, it runs over blocks of 32 states with the states
+  innermost, so that LLVM vectorises across them (:mod:`mtr_dyn.dynamics.fast.kernels.composite`).
+  ``literal=True`` gives the literal sum (the groups below, or the per-body kernel),
+  kept as the reference.
+* **Groups** (numpy path of the literal D, g and the bias; the kernels loop over
+  bodies). Bodies are split
+  into groups; a group keeps the union of its bodies' supports as its columns, so
+  its stacked Jacobian ``U`` (6 rows per body, world frame) is dense but for the
+  zeros of the support pattern. With ``V = M U`` (``M = diag(m I₃, R I Rᵀ)`` per
+  body) ``Σ_b J_bᵀ M_b J_b = Uᵀ V``: one batched matrix product per group, i.e. the
+  lecture's ``D = Σ m J_vᵀ J_v + J_ωᵀ R I Rᵀ J_ω`` summed by BLAS. Fewer, larger
+  groups pay fewer numpy calls but multiply more zeros, so the plan starts from one
+  group per branch (the depth-first order cut after each leaf) and merges
+  neighbouring groups while a cost model gains. Neighbours in depth-first order
+  share the most columns, and the columns of a merged range are counted in O(1)
+  (``Σ`` leaf depths ``− Σ`` depths of consecutive leaves' common ancestors), so
+  the plan costs O(n log n) (a heap of neighbour pairs) plus the size of the support
+  pattern itself. A long branch is cut so that no group exceeds
+  ``_grouping._GROUP_ENTRIES_MAX`` bodies × columns (:mod:`mtr_dyn.dynamics.fast.grouping`).
+* **Bias without the (n, n, n) tensor.** Contracting the Christoffel symbols
+  with q̇ twice gives the identity ``Σ_ij c_ijk q̇_i q̇_j = (Ḋ q̇ − ½ ∂(q̇ᵀ D q̇)/∂q)_k``.
+  With ``D = Σ_b J_bᵀ M_b J_b``, the rules ``∂(J_v q̇)/∂q_k = J̇_v,k`` (a velocity
+  is the time derivative of a position) and ``∂ω/∂q_k = J̇_ω,k + z_k × ω`` (from
+  ``∂z_i/∂q_k = z_k × z_i`` for k ≤ i), and ``∂(R I Rᵀ)/∂q_k = [z_k]× 𝓘 − 𝓘 [z_k]×``,
+  the ``z_k · (ω × 𝓘 ω)`` terms cancel and what is left is
+
+      ``C q̇ = Σ_b J_vbᵀ m_b J̇_vb q̇ + J_ωbᵀ (𝓘_b J̇_ωb q̇ + ω_b × 𝓘_b ω_b)``,
+
+  with the column derivatives of the module docstring of :mod:`mtr_dyn.dynamics.euler_lagrange`
+  written as time derivatives: ``J̇_ω,k = ż_k = ω_β × z_k`` (β: the body carrying
+  axis k), ``J̇_v,k = ż_k × (c_b − o_k) + z_k × (ċ_b − ȯ_k)`` (revolute) or ``ż_k``
+  (prismatic). For a floating base the base columns move with the base, and
+  the same expression is the Christoffel term minus the Boltzmann-Hamel term
+  (both sides are the true bias; checked against the tensor path and
+  Newton-Euler in the tests and in ``benchmarks/bench_dynamics.py --check``).
+  ``g(q) = −Σ m_b J_vbᵀ g`` is the same sum with the com accelerations replaced by
+  ``−g``, so ``C q̇ + g`` comes from one pass, and ``τ = D q̈ + C q̇ + g`` adds
+  ``J q̈`` to ``J̇ q̇`` (``D q̈ = Σ J_bᵀ M_b J_b q̈`` without forming D).
+
+Layout: batch first, chunks of :data:`NUMPY_CHUNK` states (they fit in cache), no
+Python loop over states; Python loops run over joints (forward kinematics) and
+over groups only. The plan (groups, masks, scatter indices) is built once per
+model and cached; the kernels need only :func:`packed` (padded support lists).
+
+Compiled kernels (optional). When numba imports (extra ``fast``:
+``pip install -e '.[fast]'``), the chunk functions hand the whole chunk to the
+kernels of :mod:`mtr_dyn.dynamics.fast.kernels.composite` for D (composite bodies, a block loop
+over 32 states; the literal per-body ``D = Σ_b J_bᵀ M_b J_b`` of
+:mod:`mtr_dyn.dynamics.fast.kernels.literal` stays as the reference, ``literal=True``) and of
+:mod:`mtr_dyn.dynamics.fast.kernels.rnea` for ``C q̇``, g and ``D q̈`` (the lecture's Newton-Euler
+recursion, O(n) per state, which equals the per-body sum: both are the true inverse
+dynamics), as compiled loops over states, one thread. Results agree with the numpy
+path to round-off (summation order differs; tests/test_fast_paths.py).
+The numpy path is used when numba is missing, when the environment variable
+``MTR_DYN_NO_NUMBA`` is ``1`` (or ``true``, ``yes``; read at each call), or when
+a chunk function is called with ``numba=False``; ``numba=True`` insists on the
+kernels (ImportError without numba). The first call in a fresh installation
+compiles the kernels (≈ 3 s; then cached on disk by numba's ``cache=True``). On
+the kernel path the chunk is :data:`KERNEL_CHUNK` (see :func:`chunk_size`).
+
+Ball joints. A ball joint's three entries of v are three revolute columns about
+its child frame's axes (:mod:`mtr_dyn.kinematics.forward`); the axes turn with the child,
+so their rates use the child's ω (``col_body`` is the child for a ball column, the
+parent for a 1-dof one: the same rate, since a 1-dof axis is fixed in both). In
+``J̇ q̇`` alone the parent's ω would do as well, as the difference ``Σ_a (w × z_a) v_a``
+is ``w × w = 0`` with ``w = R_child ω_rel``; the child's ω gives ``J̇`` itself. The
+formula ``C q̇ = Σ J_bᵀ (M_b J̇_b q̇ + ...)`` is the virtual-work form of Newton-Euler,
+valid for quasi-velocities, so it carries the Boltzmann-Hamel term of
+:mod:`mtr_dyn.dynamics.euler_lagrange` without writing it. The compiled kernels handle 1-dof
+joints only: a robot with ball joints always takes the numpy path, whatever
+``numba`` says (tests/test_ball_joints.py checks both paths agree with the tensor
+formulas and with Pinocchio).
+"""
+
+from __future__ import annotations
+
+import weakref
+from dataclasses import dataclass
+from types import ModuleType
+
+import numpy as np
+from numpy.typing import NDArray
+
+from mtr_dyn.dynamics.fast import numba_switch as _env
+from mtr_dyn.dynamics.fast.numpy_plan import (
+    _cross3,
+    _Frame,
+    _frame,
+    _jacobians,
+    _passes,
+    _Plan,
+    _scatter,
+    _scatter_vec,
+    plan,
+)
+from mtr_dyn.model.robot import Robot
+from mtr_dyn.model.rotations import cross
+
+Array = NDArray[np.float64]
+
+#: States per chunk of the numpy path: large enough to amortise numpy's per-call
+#: cost, small enough for the per-group work arrays (tens of kB per state on a
+#: 38-dof tree) to stay in cache. Peak memory is a few hundred MB at most, whatever
+#: the batch size: a model whose groups need more per state is evaluated in passes
+#: of fewer states (:data:`_WORK_BYTES_MAX`), down to one state.
+NUMPY_CHUNK = 512
+
+#: States per chunk of the compiled kernels: their work arrays are per state (a few
+#: kB), so a chunk only costs its output and one copy into the caller's array. 16,384
+#: keeps a 10,000-state batch in one chunk (no copy) and bounds the extra memory of
+#: a talos-sized D (11.5 kB per state) to 190 MB above the output itself.
+KERNEL_CHUNK = 1 << 14
+
+
+def chunk_size(robot: Robot | None = None) -> int:
+    """States per call of a chunk function for callers that split a batch.
+
+    :data:`NUMPY_CHUNK` on the numpy path, :data:`KERNEL_CHUNK` when the kernels
+    are used (same rule as the chunk functions with ``numba=None``; a ``robot`` with
+    ball joints always takes the numpy path); ``dynamics._fast_map`` asks this
+    function for its chunk size.
+    """
+    return KERNEL_CHUNK if _kernel_path(robot, None) else NUMPY_CHUNK
+
+
+# ------------------------------------------------------- compiled kernels --
+#: Set to ``1`` to force the numpy path even when numba is installed.
+NO_NUMBA_ENV = _env.NO_NUMBA_ENV
+
+_KERNELS: list[ModuleType | None] = []  # [module] or [None] once the import was tried
+
+
+def _kernels() -> ModuleType | None:
+    """:mod:`mtr_dyn.dynamics.fast.kernels.literal`, imported on first use; None without numba."""
+    if not _KERNELS:
+        try:
+            from mtr_dyn.dynamics.fast.kernels import literal as _numba_kernels
+        except ImportError:
+            _KERNELS.append(None)
+        else:
+            _KERNELS.append(_numba_kernels)
+    return _KERNELS[0]
+
+
+_COMPOSITE: list[ModuleType] = []
+
+
+def _composite() -> ModuleType:
+    """:mod:`mtr_dyn.dynamics.composite_inertia` (imported on first use: it imports this module)."""
+    if not _COMPOSITE:
+        from mtr_dyn.dynamics import composite_inertia
+
+        _COMPOSITE.append(composite_inertia)
+    return _COMPOSITE[0]
+
+
+def numba_available() -> bool:
+    """True when the compiled kernels can be used (numba imports)."""
+    return _kernels() is not None
+
+
+def _kernel_path(robot: Robot | None, numba: bool | None) -> bool:
+    """:func:`_use_numba`, except that a robot with ball joints takes the numpy path."""
+    if robot is not None and robot.has_ball:
+        return False
+    return _use_numba(numba)
+
+
+def _use_numba(numba: bool | None) -> bool:
+    """The dispatch rule: an explicit argument wins, else the environment, else numba's presence."""
+    if numba is None:
+        return not _env.numba_switched_off() and numba_available()  # ~50 ns, not ~1 µs
+    if numba and not numba_available():
+        raise ImportError("numba=True but numba is not installed (extra 'fast')")
+    return numba
+
+
+@dataclass(frozen=True)
+class _Packed:
+    """The frozen model as flat C-contiguous arrays for the kernels (int64, float64).
+
+    Joint j: ``jC[j] = (P_R, P_R K, P_R K²)`` with ``K = [axis_j]×`` and P the
+    placement, ``jp[j] = P_p``, ``jPa[j] = P_R axis_j``. ``sup[b, :nsup[b]]``: the v
+    indices of body b's support, increasing, padded with 0.
+    """
+
+    floating: bool
+    jpar: Array
+    jrev: Array
+    jC: Array
+    jp: Array
+    jPa: Array
+    jaxis: Array
+    mass: Array
+    com: Array
+    inertia: Array
+    sup: Array
+    nsup: Array
+    col_rev: Array
+    col_body: Array
+    armature: Array
+    gravity: Array
+
+    @property
+    def tree(self) -> tuple:
+        """The arguments both kernels take, in their order (``floating`` … ``col_rev``)."""
+        return (
+            self.floating,
+            self.jpar,
+            self.jrev,
+            self.jC,
+            self.jp,
+            self.jPa,
+            self.jaxis,
+            self.mass,
+            self.com,
+            self.inertia,
+            self.sup,
+            self.nsup,
+            self.col_rev,
+        )
+
+
+_PACKS: dict[int, tuple[weakref.ref[Robot], _Packed]] = {}
+
+
+def packed(robot: Robot) -> _Packed:
+    """The kernels' arrays of ``robot``, built once and dropped when the model is collected.
+
+    ``Robot`` holds numpy arrays, so it is not hashable (no WeakKeyDictionary): the
+    cache is keyed by ``id`` with a weak reference to check identity, and a
+    finalizer removes the entry when the model dies.
+    """
+    key = id(robot)
+    hit = _PACKS.get(key)
+    if hit is not None and hit[0]() is robot:
+        return hit[1]
+    nj = robot.n_joints
+    jC = np.zeros((nj, 3, 3, 3))
+    jp = np.zeros((nj, 3))
+    jPa = np.zeros((nj, 3))
+    for j, joint in enumerate(robot.joints):
+        PR, a = joint.placement[:3, :3], joint.axis
+        K = np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+        jC[j] = (PR, PR @ K, PR @ K @ K)
+        jp[j] = joint.placement[:3, 3]
+        jPa[j] = PR @ a
+    sup, nsup = _padded_supports(robot)
+    rev = ([0] * 3 + [1] * 3 if robot.floating_base else []) + [
+        int(j.is_revolute) for j in robot.joints
+    ]
+    pk = _Packed(
+        floating=bool(robot.floating_base),
+        jpar=np.array([j.parent for j in robot.joints], dtype=np.int64),
+        jrev=np.array([int(j.is_revolute) for j in robot.joints], dtype=np.int64),
+        jC=jC,
+        jp=jp,
+        jPa=jPa,
+        jaxis=np.array([j.axis for j in robot.joints], dtype=float).reshape(nj, 3),
+        mass=np.array([b.mass for b in robot.bodies], dtype=float),
+        com=np.stack([b.com for b in robot.bodies]).astype(float),
+        inertia=np.stack([b.inertia for b in robot.bodies]).astype(float),
+        sup=sup,
+        nsup=nsup,
+        col_rev=np.array(rev, dtype=np.int64).reshape(robot.nv),
+        col_body=np.array([0] * robot.base_nv + [j.parent for j in robot.joints], dtype=np.int64),
+        armature=np.array(robot.armature, dtype=float),
+        gravity=np.array(robot.gravity, dtype=float),
+    )
+    _PACKS[key] = (weakref.ref(robot), pk)
+    weakref.finalize(robot, _PACKS.pop, key, None)
+    return pk
+
+
+def _padded_supports(robot: Robot) -> tuple[Array, Array]:
+    """``sup`` (nb, max support) int64, body b's support v indices first (increasing), and ``nsup``.
+
+    Row b is its parent's row plus its own joint's column (row copies: O(nb · depth)
+    in C, no Python loop over columns). The array is inherently nb × depth: 32 MB
+    for a 2,000-link chain, 800 MB for a 10,000-link chain.
+    """
+    nb, base = len(robot.bodies), robot.base_nv
+    nsup = np.full(nb, base, dtype=np.int64)
+    for joint in robot.joints:
+        nsup[joint.child] = nsup[joint.parent] + 1
+    sup = np.zeros((nb, max(int(nsup.max()), 1)), dtype=np.int64)
+    sup[0, :base] = np.arange(base)
+    for joint in robot.joints:
+        b, n = joint.child, nsup[joint.parent]
+        sup[b, :n] = sup[joint.parent, :n]
+        sup[b, n] = base + b - 1
+    return sup, nsup
+
+
+def _c(x: Array) -> Array:
+    return np.ascontiguousarray(x, dtype=np.float64)
+
+
+def _nb_mass_matrix(
+    robot: Robot, q: Array, out: Array | None = None, literal: bool = False
+) -> Array:
+    """D by the compiled loops: composite bodies, or the literal sum over bodies."""
+    if not literal:
+        return _composite().compiled_batch(robot, q, out)
+    k, pk = _kernels(), packed(robot)
+    if out is None:
+        out = np.zeros((q.shape[0], robot.nv, robot.nv))  # the kernel adds into it
+    k.mass_matrix_batch(_c(q), *pk.tree, pk.armature, out)  # type: ignore[union-attr]
+    return out
+
+
+def _nb_bias(robot: Robot, q: Array, v: Array | None, a: Array | None, gravity: bool) -> Array:
+    """``C q̇ (+ g) (+ D a)`` by the O(n) Newton-Euler kernel
+    (:mod:`mtr_dyn.dynamics.fast.rnea_path`;
+    ``_numba_kernels.bias_batch``, the per-body sum, stays as its reference in the tests);
+    ``v`` or ``a`` None drops those terms."""
+    from mtr_dyn.dynamics.fast import rnea_path
+
+    return rnea_path.bias(robot, q, v, a, gravity=gravity)
+
+
+def mass_matrix_chunk(
+    robot: Robot,
+    q: Array,
+    *,
+    numba: bool | None = None,
+    out: Array | None = None,
+    literal: bool = False,
+) -> Array:
+    """``D(q)`` (B, nv, nv) for a validated chunk (armature on the diagonal).
+
+    By composite bodies (:mod:`mtr_dyn.dynamics.composite_inertia`: the lecture's sum over
+    bodies summed over subtrees first, O(n²) per state on a chain); ``literal=True``
+    gives the reference, the lecture's sum ``Σ_b J_bᵀ M_b J_b`` term by term (O(n³)).
+    ``numba``: None picks the kernels when available (see the module docstring),
+    False forces numpy, True forces the kernels. ``out``: a zeroed, C-contiguous
+    (B, nv, nv) array to write into (saves a copy per chunk of a large batch).
+    """
+    if _kernel_path(robot, numba):
+        return _nb_mass_matrix(robot, q, out, literal)
+    if not literal:
+        return _composite().numpy_chunk(robot, q, out)
+    pl = plan(robot)
+    if out is not None or q.shape[0] > pl.max_states:
+        if out is None:
+            out = np.empty((q.shape[0], pl.nv, pl.nv))
+        for i in range(0, q.shape[0], pl.max_states):
+            out[i : i + pl.max_states] = _numpy_mass_matrix(robot, pl, q[i : i + pl.max_states])
+        return out
+    return _numpy_mass_matrix(robot, pl, q)
+
+
+def _numpy_mass_matrix(robot: Robot, pl: _Plan, q: Array) -> Array:
+    return numpy_mass_matrix_of(pl, _frame(robot, pl, q))
+
+
+def numpy_mass_matrix_of(pl: _Plan, fr: _Frame) -> Array:
+    """``D`` (B, nv, nv) of a chunk whose kinematics ``fr`` is computed (numpy path)."""
+    B, n = fr.zT.shape[0], pl.nv
+    D = np.zeros((B, n, n))
+    for g in pl.groups:
+        U, _, z = _jacobians(fr, g)
+        V = np.empty_like(U)
+        np.multiply(U[:, :, 0:3], pl.masses[g.bodies][:, None, None], out=V[:, :, 0:3])
+        # 𝓘 J_ω = (𝓘 z) masked: contiguous operands keep matmul on its fast path.
+        np.multiply(fr.Iw[:, g.bodies] @ z, g.lin_s, out=V[:, :, 3:6])
+        K = 6 * g.bodies.size
+        Ur = U.reshape(B, K, -1)
+        G = np.matmul(np.swapaxes(Ur, 1, 2), V.reshape(B, K, -1))
+        if g.full:
+            D += G
+        else:
+            _scatter(D, g, G)
+    idx = np.arange(n)
+    D[:, idx, idx] += pl.armature
+    return D
+
+
+def gravity_chunk(robot: Robot, q: Array, *, numba: bool | None = None) -> Array:
+    """``g(q) = −Σ m_b J_vbᵀ g`` (B, nv) for a validated chunk (``numba``: as above)."""
+    if _kernel_path(robot, numba):
+        return _nb_bias(robot, q, None, None, True)
+    pl = plan(robot)
+    if q.shape[0] > pl.max_states:
+        return np.concatenate([gravity_chunk(robot, q[s], numba=False) for s in _passes(pl, q)])
+    return numpy_gravity_of(robot, pl, _frame(robot, pl, q))
+
+
+def numpy_gravity_of(robot: Robot, pl: _Plan, fr: _Frame) -> Array:
+    """``g`` (B, nv) of a chunk whose kinematics ``fr`` is computed (numpy path)."""
+    out = np.zeros((fr.zT.shape[0], pl.nv))
+    for g in pl.groups:
+        U, _, _ = _jacobians(fr, g)
+        w = -pl.masses[g.bodies][:, None] * robot.gravity  # (nG, 3)
+        tau = np.einsum("bgck,gc->bk", U[:, :, 0:3], w)
+        _scatter_vec(out, g, tau)
+    return out
+
+
+def bias_chunk(
+    robot: Robot,
+    q: Array,
+    v: Array,
+    a: Array | None = None,
+    *,
+    gravity: bool = True,
+    numba: bool | None = None,
+) -> Array:
+    """``C q̇ (+ g) (+ D q̈)`` (B, nv) for a validated chunk (see the module docstring).
+
+    With ``a`` given the result is ``D a + C q̇ + g``: ``J a`` joins ``J̇ q̇`` and the
+    armature adds ``armature · a``. ``numba``: as for :func:`mass_matrix_chunk`.
+    """
+    if _kernel_path(robot, numba):
+        return _nb_bias(robot, q, v, a, gravity)
+    pl = plan(robot)
+    if q.shape[0] > pl.max_states:
+        parts = [
+            bias_chunk(robot, q[s], v[s], None if a is None else a[s], gravity=gravity, numba=False)
+            for s in _passes(pl, q)
+        ]
+        return np.concatenate(parts)
+    return numpy_bias_of(robot, pl, _frame(robot, pl, q), v, a, gravity)
+
+
+def numpy_bias_of(
+    robot: Robot, pl: _Plan, fr: _Frame, v: Array, a: Array | None, gravity: bool
+) -> Array:
+    """:func:`bias_chunk` of a chunk whose kinematics ``fr`` is computed (numpy path)."""
+    B, nb = fr.zT.shape[0], pl.nb
+    kin = fr.kin
+    # Body velocities from the columns: ω_b = Σ J_ω,k v_k, ċ_b = Σ J_v,k v_k.
+    w = np.zeros((B, nb, 3))
+    cd = np.zeros((B, nb, 3))
+    Us = []
+    for g in pl.groups:
+        U, d, z = _jacobians(fr, g)
+        vel = (U @ v[:, None, g.cols, None])[..., 0]  # (B, nG, 6)
+        cd[:, g.bodies] = vel[:, :, 0:3]
+        w[:, g.bodies] = vel[:, :, 3:6]
+        Us.append((U, d, z))
+    # Column rates: ż_k = ω_β × z_k, ȯ_k = ċ_β + ω_β × (o_k − c_β).
+    wb = np.swapaxes(w[:, pl.col_body], 1, 2)  # (B, 3, nv)
+    zdT = _cross3(wb, fr.zT, np.empty_like(fr.zT))
+    rel = fr.oT - np.swapaxes(kin.com[:, pl.col_body], 1, 2)
+    odT = _cross3(wb, rel, np.empty_like(rel))
+    odT += np.swapaxes(cd[:, pl.col_body], 1, 2)
+    out = np.zeros((B, pl.nv))
+    gvec = robot.gravity if gravity else np.zeros(3)
+    for g, (U, d, z) in zip(pl.groups, Us, strict=True):
+        zd = zdT[:, None, :, g.cols]  # (B, 1, 3, nC)
+        od = odT[:, None, :, g.cols]
+        rel_v = cd[:, g.bodies, :, None] - od  # ċ_b − ȯ_k
+        t1 = _cross3(zd, d, np.empty_like(d))
+        t2 = _cross3(z, rel_v, np.empty_like(d))
+        Jd = np.empty_like(U)
+        np.add(t1, t2, out=Jd[:, :, 0:3])
+        Jd[:, :, 0:3] *= g.lin_s
+        Jd[:, :, 0:3] += zd * g.pri_s
+        np.multiply(zd, g.lin_s, out=Jd[:, :, 3:6])
+        acc = (Jd @ v[:, None, g.cols, None])[..., 0]  # (B, nG, 6): J̇ q̇
+        if a is not None:
+            acc += (U @ a[:, None, g.cols, None])[..., 0]
+        m = pl.masses[g.bodies]
+        Iw = fr.Iw[:, g.bodies]
+        wg = w[:, g.bodies]
+        F = np.empty((B, g.bodies.size, 6))
+        F[:, :, 0:3] = m[:, None] * (acc[:, :, 0:3] - gvec)
+        Iww = (Iw @ wg[..., None])[..., 0]
+        F[:, :, 3:6] = (Iw @ acc[:, :, 3:6, None])[..., 0] + cross(wg, Iww)
+        K = 6 * g.bodies.size
+        tau = (np.swapaxes(U.reshape(B, K, -1), 1, 2) @ F.reshape(B, K, 1))[..., 0]
+        _scatter_vec(out, g, tau)
+    if a is not None:
+        out += pl.armature * a
+    return out

@@ -1,0 +1,391 @@
+"""What Drake is given and what it says: the prepared model text, its log, its joints.
+
+Drake's parser reads geometry (``<visual>``/``<collision>``) and would need the meshes
+behind ``package://`` URLs; dynamics needs none of it, so the URDF text is stripped of
+geometry before parsing (no package map, no file access beyond the URDF itself).
+Besides geometry, two URDF elements are removed, both without effect on what is
+compared:
+
+* ``<transmission>``: Drake turns them into joint actuators and refuses a file whose
+  transmission names a joint that does not exist (talos_left_arm, measured with
+  drake 1.51.1); our armature comes from the SRDF, added as actuators of our own.
+* ``<mimic>``: our layout makes mimic joints independent dofs (as Pinocchio with
+  ``mimic=False``); Drake would add a coupler constraint, which leaves M, the bias
+  and the Jacobians unchanged, but it refuses a mimic on a fixed joint
+  (talos: ``gripper_left_inner_double_joint``, measured).
+
+Drake logs through Python's ``logging`` (logger ``"drake"``): :func:`captured_drake_log`
+collects those lines for the adapter's ``engine_messages`` instead of printing them.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import re
+import xml.etree.ElementTree as StdET
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from mtr_dyn.engines.pinocchio.adapter import BodyInertia
+
+#: Python logger pydrake forwards Drake's (spdlog) messages to.
+DRAKE_LOGGER = "drake"
+#: URDF elements removed before Drake parses the text (see the module docstring).
+STRIPPED_URDF_TAGS = ("visual", "collision", "transmission", "mimic")
+#: Name of the QuaternionFloatingJoint put between the world and a floating root body.
+FREE_JOINT_NAME = "mtr_dyn_root_free"
+#: Drake joint classes that are one-dof joints of our layout.
+ONE_DOF_JOINTS = ("RevoluteJoint", "PrismaticJoint")
+#: Drake's free-body joint: our floating base (one at most).
+FREE_JOINT_KIND = "QuaternionFloatingJoint"
+
+
+#: How Drake names a model given as text (``AddModels(file_contents=...)``).
+_TEXT_NAME = re.compile(r"<literal-string>\.\w+")
+
+
+def named_text(message: str, path: str | Path | None) -> str:
+    """Drake's message on one line, the model text named by its file: line numbers
+    count in the text Drake was given (without the removed elements)."""
+    if path is not None:
+        message = _TEXT_NAME.sub(f"{Path(path).name} [as given to Drake]", message)
+    return " ".join(message.split())
+
+
+class _ListHandler(logging.Handler):
+    def __init__(self, sink: list[str], path: str | Path | None) -> None:
+        super().__init__(logging.DEBUG)
+        self.sink = sink
+        self.path = path
+
+    def emit(self, record: logging.LogRecord) -> None:
+        self.sink.append(named_text(record.getMessage(), self.path))
+
+
+@contextlib.contextmanager
+def captured_drake_log(path: str | Path | None = None) -> Iterator[list[str]]:
+    """Collect Drake's log lines (``"panda.urdf [as given to Drake]:47: warning: The tag
+    'safety_controller' ... will be ignored."``) for the duration of the block; nothing
+    reaches the terminal or the root logger."""
+    logger = logging.getLogger(DRAKE_LOGGER)
+    lines: list[str] = []
+    handler = _ListHandler(lines, path)
+    saved = logger.propagate
+    logger.addHandler(handler)
+    logger.propagate = False
+    try:
+        yield lines
+    finally:
+        logger.removeHandler(handler)
+        logger.propagate = saved
+
+
+def _parse(path: str) -> StdET.Element:
+    from defusedxml import ElementTree as SafeET
+
+    return SafeET.parse(path, forbid_dtd=False, forbid_entities=True).getroot()
+
+
+def stripped_text(root: StdET.Element, tags: tuple[str, ...]) -> tuple[str, dict[str, int]]:
+    """The XML text without the elements named in ``tags`` (anywhere), and how many of
+    each were removed."""
+    removed = dict.fromkeys(tags, 0)
+    for parent in list(root.iter()):
+        for child in list(parent):
+            if child.tag in removed:
+                parent.remove(child)
+                removed[child.tag] += 1
+    return StdET.tostring(root, encoding="unicode"), removed
+
+
+def drake_urdf_text(urdf_path: str | Path) -> tuple[str, str, tuple[str, ...]]:
+    """``(text, root link, notes)``: the URDF Drake is given (see the module docstring),
+    the link that is no joint's child, and one note per kind of element removed."""
+    root = _parse(str(urdf_path))
+    links = [link.get("name", "") for link in root.iter("link")]
+    children = {
+        c.get("link") for j in root.iter("joint") if (c := j.find("child")) is not None
+    }
+    roots = [n for n in links if n not in children]
+    text, removed = stripped_text(root, STRIPPED_URDF_TAGS)
+    notes = tuple(
+        f"removed {n} <{tag}> element(s) before parsing" for tag, n in removed.items() if n
+    )
+    return text, (roots[0] if roots else ""), notes
+
+
+def urdf_link_names(urdf_path: str | Path) -> list[str]:
+    """The ``<link>`` names of a URDF, in file order."""
+    return [link.get("name", "") for link in _parse(str(urdf_path)).iter("link")]
+
+
+def joint_kind(joint) -> str:
+    """Drake's joint class name (``RevoluteJoint``, ``WeldJoint``, ``BallRpyJoint``...)."""
+    return type(joint).__name__
+
+
+def refusal_text(exc: BaseException, path: str | Path | None = None) -> str:
+    """Drake's exception text on one line (see :func:`named_text`)."""
+    return named_text(str(exc), path)
+
+
+# ------------------------------------------------------------------------------------
+# Building the plant (shared by the URDF, SDF and MJCF loaders)
+# ------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Parsed:
+    """A plant after parsing, before it is finalised.
+
+    Attributes:
+        path: the model file.
+        instances: Drake's model instances of the file.
+        root_link: the body the root joint attaches (``world``: Drake's world body).
+        link_names: the model's links in file order (the per-body table's rows).
+        notes: what was removed from the text before parsing.
+        urdf: the file is a URDF (its ``<inertial>`` elements can be compared).
+    """
+
+    path: str
+    plant: Any
+    instances: tuple[Any, ...]
+    root_link: str
+    link_names: tuple[str, ...]
+    notes: tuple[str, ...] = ()
+    urdf: bool = True
+
+
+def model_joints(parsed: Parsed) -> list[Any]:
+    """Every joint of the model's instances (welds included)."""
+    plant = parsed.plant
+    return [plant.get_joint(j) for inst in parsed.instances for j in plant.GetJointIndices(inst)]
+
+
+def one_dof_joints(parsed: Parsed) -> list[Any]:
+    """The model's revolute/prismatic joints, their damping set to zero (ours has none;
+    Drake would apply it in the time derivatives and ``CalcForceElementsContribution``).
+
+    Raises:
+        EngineRefused: a joint that is neither one of those nor a weld, with its name
+            and Drake class (a URDF ``planar``/``floating`` joint, an SDF ball joint).
+    """
+    from mtr_dyn.engines import EngineRefused
+
+    out = []
+    for joint in model_joints(parsed):
+        kind = joint_kind(joint)
+        if kind in ("WeldJoint", FREE_JOINT_KIND):
+            continue  # free joints: see free_joint()
+        if kind not in ONE_DOF_JOINTS:
+            raise EngineRefused(
+                "drake",
+                parsed.path,
+                f"joint {joint.name()!r} is a {kind} (q {joint.num_positions()}, "
+                f"v {joint.num_velocities()}): not a 1-dof joint of the mtr_dyn layout",
+            )
+        joint.set_default_damping(0.0)
+        out.append(joint)
+    return out
+
+
+def free_joint(parsed: Parsed, floating: bool | None) -> Any:
+    """The one ``QuaternionFloatingJoint`` of the finalised plant (ours, the file's, or
+    the one ``Finalize`` adds to a body left unattached), or None.
+
+    Raises:
+        EngineRefused: several free bodies (our model has one floating base), or a free
+            joint where a fixed base was asked for.
+    """
+    from mtr_dyn.engines import EngineRefused
+
+    plant = parsed.plant
+    free = [
+        plant.get_joint(j)
+        for j in plant.GetJointIndices()
+        if joint_kind(plant.get_joint(j)) == FREE_JOINT_KIND
+    ]
+    if len(free) > 1 or (free and floating is False):
+        listed = ", ".join(f"{j.name()!r} (body {j.child_body().name()!r})" for j in free)
+        raise EngineRefused(
+            "drake", parsed.path, f"{len(free)} free joint(s) {listed}: our model has "
+            + ("one floating base" if len(free) > 1 else "a fixed base here"),
+        )
+    return free[0] if free else None
+
+
+def attach_root(parsed: Parsed, floating: bool | None) -> None:
+    """Weld the root link to the world, or hang it from a ``QuaternionFloatingJoint``."""
+    from mtr_dyn.engines import EngineRefused
+    from mtr_dyn.engines._lazy import require
+
+    plant = parsed.plant
+    if floating is None or not parsed.root_link:
+        return  # as the file says (SDF, MJCF)
+    if parsed.root_link == "world":  # Drake's URDF parser makes it the world body
+        if floating:
+            raise EngineRefused(
+                "drake", parsed.path, "root link 'world' is Drake's world body: no floating "
+                "base can be added to it",
+            )
+        return
+    root = plant.GetBodyByName(parsed.root_link, parsed.instances[0])
+    if floating:
+        QuaternionFloatingJoint = require("pydrake.multibody.tree").QuaternionFloatingJoint
+        plant.AddJoint(
+            QuaternionFloatingJoint(FREE_JOINT_NAME, plant.world_frame(), root.body_frame())
+        )
+    elif not any(
+        plant.get_joint(j).child_body().index() == root.index() for j in plant.GetJointIndices()
+    ):  # an SDF/MJCF root may be joined to the world by the file already
+        plant.WeldFrames(plant.world_frame(), root.body_frame())
+
+
+def link_frames(parsed: Parsed) -> dict[str, Any]:
+    """Link name -> Drake body frame (a link named ``world`` -> the world frame)."""
+    plant = parsed.plant
+    frames = {
+        plant.get_body(b).name(): plant.get_body(b).body_frame()
+        for inst in parsed.instances
+        for b in plant.GetBodyIndices(inst)
+    }
+    if "world" in parsed.link_names:
+        frames["world"] = plant.world_frame()
+    return frames
+
+
+def welded_potential(plant, context) -> float:
+    """``−Σ m gᵀ c`` of the bodies welded to the world (part of ``CalcPotentialEnergy``,
+    left out by Pinocchio as a constant), with the context's inertias."""
+    g = np.array(plant.gravity_field().gravity_vector())
+    world = plant.world_body().index()
+    total = 0.0
+    for body in plant.GetBodiesWeldedTo(plant.world_body()):
+        if body.index() == world:
+            continue
+        c_world = plant.EvalBodyPoseInWorld(context, body).multiply(
+            np.array(body.CalcCenterOfMassInBodyFrame(context))
+        )
+        total -= float(body.get_mass(context)) * float(g @ c_world)
+    return total
+
+
+def body_inertia(plant, link_name: str, frame) -> BodyInertia:
+    """A Drake body's default (as parsed) mass, com in the body frame and rotational
+    inertia about the com in body axes; ``joint_name`` is the joint whose child it is."""
+    body = frame.body()
+    joint = next(
+        (
+            plant.get_joint(j).name()
+            for j in plant.GetJointIndices()
+            if plant.get_joint(j).child_body().index() == body.index()
+        ),
+        "",
+    )
+    if body.index() == plant.world_body().index():
+        return BodyInertia(joint, link_name, 0.0, np.zeros(3), np.zeros((3, 3)))
+    M_BBo_B = body.default_spatial_inertia()
+    mass = float(M_BBo_B.get_mass())
+    com = np.array(M_BBo_B.get_com())
+    I_Bo = np.array(M_BBo_B.CalcRotationalInertia().CopyToFullMatrix3())
+    # Parallel axis: I_com = I_Bo − m (|c|² 1 − c cᵀ).
+    I_com = I_Bo - mass * (float(com @ com) * np.eye(3) - np.outer(com, com))
+    return BodyInertia(joint, link_name, mass, com, I_com)
+
+
+#: Relative change of a link's inertia above which Drake's parser is said to change it.
+CHANGE_RTOL = 1e-12
+
+
+def inertia_changes(parsed_inertias: list[BodyInertia], urdf_path: str) -> dict[str, Any]:
+    """Per link, what Drake's parser changed relative to the URDF ``<inertial>``
+    (``{"mass"|"com"|"inertia": {"urdf": .., "drake": ..}}``).
+
+    Measured (drake 1.51.1, tests/test_drake_engine.py): a rotational inertia that fails
+    ``CouldBePhysicallyValid`` (a principal moment below zero, even by 1e-22, or the
+    triangle inequality broken) is replaced, with a warning, by that of a solid sphere
+    of the link's mass at water density, ``I = ⅖ m r²`` with ``r = (3 m / 4π ρ)^⅓``,
+    ``ρ = 1000 kg/m³``; a link of mass 0 with a nonzero inertia becomes a 1 kg such
+    sphere (Drake stores the inertia per unit mass, so it cannot hold the URDF's).
+    """
+    from mtr_dyn.engines.mujoco.adapter import urdf_inertials
+
+    raw = urdf_inertials(urdf_path)
+    out: dict[str, Any] = {}
+    for b in parsed_inertias:
+        r = raw.get(b.link_name)
+        if r is None or b.link_name == "world":
+            continue
+        pairs = {
+            "mass": (r.mass, b.mass),
+            "com": (r.com_link, b.com_body),
+            "inertia": (r.inertia_com_link, b.inertia_com_body),
+        }
+        # Drake stores the inertia about the body origin per unit mass: shifting it back
+        # to the com rounds at the scale of m |c|², not of I_com.
+        scales = {"inertia": r.mass * float(r.com_link @ r.com_link)}
+        diff = {}
+        for key, (u, d) in pairs.items():
+            scale = max(float(np.max(np.abs(u))), scales.get(key, 0.0), 1e-300)
+            if float(np.max(np.abs(np.asarray(d) - u))) > CHANGE_RTOL * scale:
+                diff[key] = {"urdf": np.asarray(u), "drake": np.asarray(d)}
+        if diff:
+            out[b.link_name] = diff
+    return out
+
+
+def write_raw_inertias(plant, context, frames: dict[str, Any], urdf_path: str) -> list[str]:
+    """Put the URDF's own inertias into the context's body parameters (validity check
+    skipped); returns the links that cannot be written: mass 0 with a nonzero inertia
+    (Drake's ``SpatialInertia`` holds the inertia per unit mass)."""
+    from mtr_dyn.engines._lazy import require
+    from mtr_dyn.engines.mujoco.adapter import urdf_inertials
+
+    tree = require("pydrake.multibody.tree")
+    skipped = []
+    for link, r in urdf_inertials(urdf_path).items():
+        frame = frames.get(link)
+        if frame is None or link == "world":
+            continue
+        if r.mass <= 0.0:
+            if np.any(r.inertia_com_link):
+                skipped.append(link)
+            continue
+        c = r.com_link
+        I_Bo = r.inertia_com_link + r.mass * (float(c @ c) * np.eye(3) - np.outer(c, c))
+        G = I_Bo / r.mass
+        unit = tree.UnitInertia(G[0, 0], G[1, 1], G[2, 2], G[0, 1], G[0, 2], G[1, 2])
+        M_BBo_B = tree.SpatialInertia(r.mass, c, unit, skip_validity_check=True)
+        frame.body().SetSpatialInertiaInBodyFrame(context, M_BBo_B)
+    return skipped
+
+
+def axis_tilt(axis: np.ndarray) -> tuple[int, float, float]:
+    """``(k, a_k, tilt)`` of a unit axis: the index of its largest component, that
+    component, and the norm of the other two (the angle from ``±e_k``, rad)."""
+    a = np.asarray(axis, dtype=float)
+    k = int(np.argmax(np.abs(a)))
+    others = np.delete(a, k)
+    # hypot of the small components, not √(|a|² − a_k²): that cancels to ~1e-8.
+    return k, float(a[k]), float(np.hypot(others[0], others[1]))
+
+
+def snapped_axes(joints: list[Any]) -> dict[str, float]:
+    """Joints whose axis Drake's mobilizer replaces by +x, +y or +z; name -> tilt (rad).
+
+    Measured with drake 1.51.1 (tests/test_drake_random.py): when a component of the
+    stored unit axis is exactly +1.0 while the others are not zero (a tilt below
+    ~1.8e-8, e.g. ``(0, 1, 2e-10)``), Drake computes with that coordinate axis: M then
+    differs from ours by about the tilt, relative. An axis near −x, −y, −z keeps its
+    tilt.
+    """
+    out = {}
+    for joint in joints:
+        get = getattr(joint, "revolute_axis", None) or joint.translation_axis
+        _, a_k, tilt = axis_tilt(np.array(get()))
+        if a_k == 1.0 and tilt > 0.0:
+            out[joint.name()] = tilt
+    return out

@@ -1,0 +1,313 @@
+"""The test items of the pytest plugin (:mod:`mtr_dyn.pytest_plugin`), imported only
+when an ``--mtr-dyn-*`` option asks for them.
+
+Node ids: ``<robot>::<quantity>::<pair>`` for a comparison, ``<robot>::load`` for a
+model file that cannot be read, ``refs::<robot>`` for a reference file. The check of a
+robot runs once, on the first of its items that runs (so ``-k`` that deselects all of
+a robot's items skips its check), and its result is kept on the robot's collector.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from mtr_dyn.errors import MtrDynError
+from mtr_dyn.validation.results import QUANTITIES, RobotResult, pairs_of
+from mtr_dyn.validation.sources import RobotSource
+
+#: Findings that name a body but are not the model differences the vote explains;
+#: listed by kind and body only, so that a failure message stays a few lines.
+_LISTED_KINDS_SKIP = frozenset({"quantity_disagrees", "body_model_differs", "loader_note"})
+
+
+class CheckFailure(Exception):
+    """A comparison that failed: its message is the finding in words (no traceback)."""
+
+
+# ------------------------------------------------------------------ the check --
+def _check_sources(
+    sources: Sequence[RobotSource], samples: int, seed: int, engines: Sequence[str] | None
+) -> list[RobotResult]:
+    """The results of ``sources``, one per robot (the items check one robot each, on
+    the first of its items that runs)."""
+    from mtr_dyn.validation import check_robot
+
+    return [check_robot(s, samples, seed, True, engines) for s in sources]
+
+
+def urdf_source(path: str | Path, floating_base: bool = False, name: str | None = None) -> Any:
+    """The source of a URDF file, read now so that a broken one is reported as such."""
+    from mtr_dyn.io.urdf import load_urdf
+
+    load_urdf(str(path), floating_base)
+    return RobotSource(name or Path(path).stem, str(Path(path).resolve()), floating_base)
+
+
+def mjcf_source(path: str | Path, name: str | None = None) -> Any:
+    """The source of an MJCF file (read now), or of a standard model (``gymnasium/ant``)."""
+    from mtr_dyn.io.mjcf import load_mjcf
+    from mtr_dyn.validation import sources
+
+    if not Path(path).exists():
+        by_name = {s.name: s for s in sources.mjcf_sources()}
+        if str(path) in by_name:
+            return by_name[str(path)]
+    load_mjcf(str(path))
+    return sources.mjcf_source(path, name)
+
+
+def run_check(
+    urdf: str | Path | Sequence[str | Path] | None = None,
+    mjcf: str | Path | Sequence[str | Path] | None = None,
+    samples: int = 10,
+    engines: Sequence[str] | None = None,
+    seed: int = 0,
+    floating_base: bool = False,
+) -> Any:
+    """What the fixture ``mtr_dyn_check`` returns: :func:`mtr_dyn.check` of every file,
+    a :class:`~mtr_dyn.check_api.CheckResult` (``.robots``: one result per robot, URDF
+    files first; ``.status``, ``.to_json()``, ``.to_junit()``). A file that cannot be
+    read raises its ModelError."""
+    def many(x: Any) -> list[Any]:
+        return [] if x is None else [x] if isinstance(x, (str, Path)) else list(x)
+
+    srcs = [urdf_source(p, floating_base) for p in many(urdf)]
+    srcs += [mjcf_source(p) for p in many(mjcf)]
+    if not srcs:
+        raise MtrDynError("mtr_dyn_check: give urdf= or mjcf= (a path or a list of paths)")
+    from mtr_dyn import check
+
+    return check(srcs, engines=engines, samples=samples, seed=seed)
+
+
+# ------------------------------------------------------------------ messages --
+def failure_text(res: RobotResult, quantity: str, pair: str) -> str:
+    """The finding of a failed ``quantity``/``pair`` in words: the diagnosis, the vote,
+    the model differences of the body the vote names, and other findings on bodies."""
+    lines = [f"{res.name}: {quantity} {pair} disagrees"]
+    head = f"{quantity} {pair}:"
+    for f in res.findings:
+        if f.kind == "quantity_disagrees" and f.detail.startswith(head):
+            lines[0] = f"{res.name}: {f.detail}"
+    vote = next((v for v in res.votes if v["quantity"] == quantity), None)
+    if vote is not None:
+        lines.append(f"vote: {vote['text']}")
+        body = vote.get("body")
+        lines += [
+            f"  {f.detail}"
+            for f in res.findings
+            if f.kind == "body_model_differs" and f.body == body
+        ]
+    other = [
+        f"{f.kind} ({f.body})"
+        for f in res.findings
+        if f.body and f.kind not in _LISTED_KINDS_SKIP
+    ]
+    if other:
+        lines.append("findings on bodies: " + ", ".join(dict.fromkeys(other)))
+    if res.urdf_path:
+        lines.append(f"model file: {res.urdf_path}")
+    return "\n".join(lines)
+
+
+# ------------------------------------------------------------------ the nodes --
+class RobotCollector(pytest.Collector):
+    """One robot: its comparison items; runs the check once, when first asked."""
+
+    def __init__(self, *, src: Any, options: dict[str, Any], **kw: Any) -> None:
+        super().__init__(**kw)
+        self.src = src
+        self.options = options
+        self._result: RobotResult | None = None
+
+    def result(self) -> RobotResult:
+        if self._result is None:
+            opts = self.options
+            (self._result,) = _check_sources([self.src], opts["samples"], 0, opts["engines"])
+        return self._result
+
+    def collect(self) -> list[pytest.Item]:
+        from mtr_dyn.validation.engine_selection import select_engines
+
+        pairs = pairs_of(("mtr_dyn", *select_engines(self.options["engines"])))
+        return [
+            ComparisonItem.from_parent(self, name=f"{q}::{p}", quantity=q, pair=p)
+            for q in QUANTITIES
+            for p in pairs
+        ]
+
+    def reportinfo(self) -> tuple[Any, int | None, str]:
+        return Path(self.src.urdf_path), None, self.name
+
+
+class ComparisonItem(pytest.Item):
+    """One quantity compared for one pair on one robot."""
+
+    def __init__(self, *, quantity: str, pair: str, **kw: Any) -> None:
+        super().__init__(**kw)
+        self.quantity = quantity
+        self.pair = pair
+
+    def runtest(self) -> None:
+        assert isinstance(self.parent, RobotCollector)
+        res = self.parent.result()
+        for c in res.comparisons:
+            if (c.quantity, c.pair) == (self.quantity, self.pair):
+                if c.passed:
+                    return
+                raise CheckFailure(failure_text(res, self.quantity, self.pair))
+        for n in res.not_compared:
+            if (n["quantity"], n["pair"]) == (self.quantity, self.pair):
+                pytest.skip(f"not compared: {n['reason']}")
+        if res.error:
+            raise CheckFailure(f"{res.name}: could not be checked: {res.error}")
+        pytest.skip(f"not compared ({res.name} status {res.status})")
+
+    def repr_failure(self, excinfo: Any, style: Any = None) -> Any:
+        if isinstance(excinfo.value, CheckFailure):
+            return str(excinfo.value)
+        return super().repr_failure(excinfo, style)
+
+    def reportinfo(self) -> tuple[Any, int | None, str]:
+        assert isinstance(self.parent, RobotCollector)
+        return Path(self.parent.src.urdf_path), None, self.nodeid
+
+
+class LoadItem(pytest.Item):
+    """A model file that could not be read: fails with the reader's error."""
+
+    def __init__(self, *, error: str, model: str, **kw: Any) -> None:
+        super().__init__(**kw)
+        self.error = error
+        self.model = model
+
+    def runtest(self) -> None:
+        raise CheckFailure(self.error)
+
+    def repr_failure(self, excinfo: Any, style: Any = None) -> Any:
+        if isinstance(excinfo.value, CheckFailure):
+            return str(excinfo.value)
+        return super().repr_failure(excinfo, style)
+
+    def reportinfo(self) -> tuple[Any, int | None, str]:
+        return Path(self.model), None, self.nodeid
+
+
+def _verify(directory: str, robot: str) -> tuple[int, str]:
+    """(exit code, report text) of verifying one reference file."""
+    from mtr_dyn.validation.references import frozen as references
+
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        report = references.verify(directory, [robot])
+    if hasattr(report, "exit_code"):
+        return int(report.exit_code), str(report.text())
+    return int(report), out.getvalue()
+
+
+class ReferenceItem(pytest.Item):
+    """One reference file: fails with the drift report when anything moved."""
+
+    def __init__(self, *, directory: str, robot: str, **kw: Any) -> None:
+        super().__init__(**kw)
+        self.directory = directory
+        self.robot = robot
+
+    def runtest(self) -> None:
+        try:
+            code, text = _verify(self.directory, self.robot)
+        except MtrDynError as exc:
+            raise CheckFailure(f"refs {self.robot}: {exc}") from None
+        if code != 0:
+            raise CheckFailure(f"refs {self.robot}: exit code {code}\n{text.rstrip()}")
+
+    def repr_failure(self, excinfo: Any, style: Any = None) -> Any:
+        if isinstance(excinfo.value, CheckFailure):
+            return str(excinfo.value)
+        return super().repr_failure(excinfo, style)
+
+    def reportinfo(self) -> tuple[Any, int | None, str]:
+        return Path(self.directory) / f"{self.robot}.json", None, self.nodeid
+
+
+class RefsCollector(pytest.Collector):
+    """The reference files of one folder (``refs``)."""
+
+    def __init__(self, *, directory: str, **kw: Any) -> None:
+        super().__init__(**kw)
+        self.directory = directory
+
+    def collect(self) -> list[pytest.Item]:
+        from mtr_dyn.validation.references.dirs import reference_files
+
+        try:
+            files = reference_files(self.directory)
+        except MtrDynError as exc:
+            return [LoadItem.from_parent(self, name="load", error=str(exc), model=self.directory)]
+        return [
+            ReferenceItem.from_parent(self, name=p.stem, directory=self.directory, robot=p.stem)
+            for p in files
+        ]
+
+
+# ------------------------------------------------------------------ collection --
+def _unique_name(name: str, taken: set[str]) -> str:
+    """``name``, or ``name-2``, ``name-3`` ... when two files share a stem."""
+    out, k = name, 2
+    while out in taken or out == "refs":
+        out, k = f"{name}-{k}", k + 1
+    taken.add(out)
+    return out
+
+
+def collect_items(session: pytest.Session, config: pytest.Config) -> list[pytest.Item]:
+    """The items the ``--mtr-dyn-*`` options ask for, in option order."""
+    floating = bool(config.getoption("mtr_dyn_floating_base"))
+    text = config.getoption("mtr_dyn_engines")
+    options = {
+        "samples": int(config.getoption("mtr_dyn_samples")),
+        "engines": None if text is None else tuple(n.strip() for n in text.split(",")),
+    }
+    wanted = [(p, "urdf") for p in dict.fromkeys(config.getoption("mtr_dyn_urdf"))]
+    wanted += [(p, "mjcf") for p in dict.fromkeys(config.getoption("mtr_dyn_mjcf"))]
+    taken: set[str] = set()
+    items: list[pytest.Item] = []
+    for path, kind in wanted:
+        name = _unique_name(Path(path).stem, taken)
+        try:
+            if kind == "urdf":
+                src = urdf_source(path, floating, name)
+            else:
+                src = mjcf_source(path, name)
+        except (MtrDynError, OSError) as exc:
+            text = str(exc) if str(path) in str(exc) else f"{path}: {exc}"
+            items.append(_load_item(session, name, text, path))
+            continue
+        robot = RobotCollector.from_parent(
+            session, name=name, nodeid=name, src=src, options=options
+        )
+        items += robot.collect()
+    directory = config.getoption("mtr_dyn_references")
+    if directory:
+        items += RefsCollector.from_parent(
+            session, name="refs", nodeid="refs", directory=directory
+        ).collect()
+    return items
+
+
+class _ModelCollector(pytest.Collector):
+    """The parent of a ``<robot>::load`` item (a file that cannot be read)."""
+
+    def collect(self) -> list[pytest.Item]:
+        return []
+
+
+def _load_item(session: pytest.Session, name: str, error: str, path: str) -> pytest.Item:
+    parent = _ModelCollector.from_parent(session, name=name, nodeid=name)
+    return LoadItem.from_parent(parent, name="load", error=error, model=path)

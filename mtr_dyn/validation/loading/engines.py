@@ -1,0 +1,430 @@
+"""Loading the engines for a check: which are installed, one loader per engine and
+source kind (:data:`REFERENCE_LOADERS`), MuJoCo with its inertia fallback, refusals
+in words.
+
+A loader takes a :class:`LoadRequest` and returns the engine's adapter, or ``None``
+when it has recorded the refusal itself (a finding and an error), or raises:
+:class:`~mtr_dyn.engines.EngineUnavailable` (not installed), :class:`EngineAbsent`
+(the engine does not apply to this source, e.g. MuJoCo reads no SDF) or a refusal
+(:class:`~mtr_dyn.engines.EngineError`, ``RuntimeError``, ``ValueError``,
+``KeyError``, ``OSError``). :func:`load_reference` turns each outcome into the row's
+``engines_absent``, findings and errors.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from mtr_dyn.model.robot import Robot
+from mtr_dyn.validation import sources
+
+# Re-exported: the seam of the check is this module (tests patch ENGINE_MODULES here).
+from mtr_dyn.validation.engine_selection import ENGINE_MODULES as ENGINE_MODULES
+from mtr_dyn.validation.engine_selection import INSTALL_HINTS as INSTALL_HINTS
+from mtr_dyn.validation.engine_selection import engine_missing as engine_missing
+from mtr_dyn.validation.engine_selection import installed_engines as installed_engines
+from mtr_dyn.validation.engine_selection import select_engines as select_engines
+from mtr_dyn.validation.findings import fmt
+from mtr_dyn.validation.loading.mjcf_sdf import (
+    MTR_DYN_NO_SDF as MTR_DYN_NO_SDF,
+)
+from mtr_dyn.validation.loading.mjcf_sdf import (
+    _drake_mjcf,
+    _drake_sdf,
+    _idyntree_mjcf,
+    _idyntree_sdf,
+    _mujoco_mjcf,
+    _mujoco_sdf,
+    _pinocchio_mjcf,
+    _pinocchio_sdf,
+)
+from mtr_dyn.validation.loading.mjcf_sdf import (
+    mjcf_model_differences as mjcf_model_differences,
+)
+from mtr_dyn.validation.loading.request import EngineAbsent as EngineAbsent
+from mtr_dyn.validation.loading.request import Loader
+from mtr_dyn.validation.loading.request import LoadRequest as LoadRequest
+from mtr_dyn.validation.results import FindingRecord, RobotResult
+from mtr_dyn.validation.sources import RobotSource
+
+#: Engines whose refusal of a model makes the robot an error row (as before Drake and
+#: iDynTree came): Pinocchio and MuJoCo read every joint of the URDF and MJCF models
+#: checked here, so their refusal is a broken file. Drake's and iDynTree's adapters map
+#: only 1-dof joints and a free base (no ball joint, no SDF gearbox): their refusal
+#: says that engine cannot hold this model, and the robot is compared without it
+#: (``engines_absent``, an ``engine_refused`` finding, ``k/n pairs`` on its line).
+#: An SDF source has no model of ours: there a refusal is always an error.
+REFUSAL_IS_ERROR: frozenset[str] = frozenset({"pinocchio", "mujoco"})
+
+
+def source_kind(src: RobotSource) -> str:
+    """The key of :data:`REFERENCE_LOADERS` for a source: as loaded, MJCF, SDF, or
+    URDF (a URDF file, a standard robot, a textbook arm)."""
+    if src.source in (sources.AS_LOADED, sources.MJCF, sources.SDF):
+        return src.source
+    return sources.URDF
+
+
+def load_reference(name: str, req: LoadRequest) -> Any:
+    """Engine ``name``'s adapter for ``req.src``, or None with ``engines_absent[name]``
+    saying why (and a refusal also as a finding and an error)."""
+    from mtr_dyn.engines import EngineError, EngineUnavailable
+
+    res = req.res
+    loader = REFERENCE_LOADERS[source_kind(req.src)].get(name)
+    if loader is None:
+        res.engines_absent[name] = f"{name} has no loader for {source_kind(req.src)} sources"
+        return None
+    try:
+        engine = loader(req)
+    except EngineUnavailable as exc:
+        res.engines_absent[name] = f"not installed: {exc}"
+        return None
+    except EngineAbsent as exc:
+        res.engines_absent[name] = str(exc)
+        return None
+    except (EngineError, RuntimeError, ValueError, KeyError, OSError) as exc:
+        msg = " ".join(str(getattr(exc, "engine_message", exc)).split())
+        if name in REFUSAL_IS_ERROR or req.robot is None:
+            req.errors.append(f"{name}: {msg}")
+        res.findings.append(FindingRecord("engine_refused", None, f"{name}: {exc}"))
+        res.engines_absent[name] = f"{name} refused: {msg}"
+        return None
+    if engine is None and name not in res.engines_absent:
+        # The loader recorded its refusal (finding and error): the row says the same.
+        said = [e for e in req.errors if e.startswith(name)]
+        res.engines_absent[name] = said[-1] if said else f"{name} refused the model"
+    return engine
+
+
+# ------------------------------------------------------------------ URDF loaders --
+def _urdf_kwargs(req: LoadRequest) -> dict[str, Any]:
+    src = req.src
+    return {
+        "floating_base": src.floating_base,
+        "srdf_path": src.srdf_path if src.use_srdf_armature else None,
+        "joint_names": req.robot.joint_names if req.robot is not None else None,
+    }
+
+
+def _pinocchio_urdf(req: LoadRequest) -> Any:
+    """Pinocchio from the URDF, or None with the refusal as a finding and an error."""
+    from mtr_dyn.engines import EngineError, load_pinocchio
+
+    try:
+        return load_pinocchio(req.src.urdf_path, **_urdf_kwargs(req))
+    except (EngineError, RuntimeError, ValueError, KeyError) as exc:
+        # Pinocchio's own exception says only "not a valid URDF model"; urdfdom printed
+        # the reason ("joint [j]: limit has no effort") on the native stderr.
+        drained = req.messages.drain() if req.messages is not None else []
+        reasons = [line for line in drained if line.startswith("Error:")]
+        why = f" (urdfdom: {'; '.join(r[6:].strip() for r in reasons)})" if reasons else ""
+        req.errors.append(f"pinocchio: {exc}{why}")
+        req.res.findings.append(FindingRecord("engine_refused", None, f"pinocchio: {exc}{why}"))
+        return None
+
+
+def _mujoco_urdf(req: LoadRequest) -> Any:
+    assert req.robot is not None
+    return load_mujoco_model(req.src, req.robot, req.res, req.fix_inertias, req.errors)
+
+
+def _drake_urdf(req: LoadRequest, **extra: Any) -> Any:
+    """Drake from the URDF. With ``fix_inertias`` the URDF's own inertias are written
+    into Drake's context where its parser replaced them (``raw_inertias``: as for
+    MuJoCo, the engines then compare one model); each replacement is a finding."""
+    from mtr_dyn.engines.drake.adapter import load_drake
+
+    engine = load_drake(
+        req.src.urdf_path, **_urdf_kwargs(req), **extra, raw_inertias=req.fix_inertias
+    )
+    changes = engine.inertia_changes
+    for link, change in changes.items():
+        req.res.findings.append(
+            FindingRecord("drake_importer_changed", link, _describe_drake_change(change))
+        )
+    for joint, tilt in engine.snapped_axes.items():
+        req.res.findings.append(
+            FindingRecord(
+                "drake_axis_snapped",
+                None,
+                f"Drake computes joint {joint!r} about the coordinate axis its axis is "
+                f"{tilt:.1e} rad from (drake 1.51.1 snaps a unit axis with a component of "
+                "exactly 1.0): its values differ from the others' by about that, relative",
+            )
+        )
+    if changes and req.fix_inertias:
+        req.res.findings.append(
+            FindingRecord(
+                "drake_raw_inertias",
+                None,
+                "Drake's parser replaced inertias it judged not physically valid; the URDF's "
+                "own inertias were written into its context, so the engines compare the "
+                "same inertias (--no-fix-inertias compares Drake's replacements)",
+            )
+        )
+    return engine
+
+
+def _describe_drake_change(change: dict[str, Any]) -> str:
+    parts = []
+    for key, d in change.items():
+        u, c = np.asarray(d["urdf"]), np.asarray(d["drake"])
+        parts.append(
+            f"{key}: URDF {np.array2string(u, precision=4)} -> Drake "
+            f"{np.array2string(c, precision=4)}"
+        )
+    return "Drake's parser changed " + "; ".join(parts)
+
+
+def _idyntree_urdf(req: LoadRequest) -> Any:
+    from mtr_dyn.engines import load_idyntree
+
+    return load_idyntree(req.src.urdf_path, **_urdf_kwargs(req))
+
+
+def load_mujoco_model(
+    src: RobotSource, robot: Robot, res: RobotResult, fix_inertias: bool, errors: list[str]
+) -> Any:
+    """MuJoCo's model of ``src``, or None; a refusal becomes a finding with MuJoCo's
+    message, and with ``fix_inertias`` the model is compiled again with bounds and
+    the raw URDF inertias written back (what the importer changed: more findings)."""
+    from mtr_dyn.engines import EngineError, load_mujoco
+
+    srdf = src.srdf_path if src.use_srdf_armature else None
+    kwargs = {
+        "floating_base": src.floating_base,
+        "srdf_path": srdf,
+        "joint_names": robot.joint_names,
+    }
+    try:
+        return load_mujoco(src.urdf_path, **kwargs)
+    except EngineError as exc:
+        msg = getattr(exc, "engine_message", str(exc))
+        body = body_in_message(robot, msg)
+        res.findings.append(
+            FindingRecord(
+                "mujoco_refused",
+                body,
+                f"MuJoCo refused the URDF: {' '.join(msg.split())}{urdf_values(src, body)}",
+            )
+        )
+        if not fix_inertias:
+            errors.append(
+                f"mujoco: {msg} [with --fix-inertias (the default) mtr-dyn compiles it with "
+                "bounds and compares the raw URDF inertias]"
+            )
+            return None
+    except (ValueError, KeyError, RuntimeError) as exc:
+        errors.append(f"mujoco: {exc}")
+        res.findings.append(FindingRecord("engine_refused", None, f"mujoco: {exc}"))
+        return None
+    try:
+        mj_robot = load_mujoco(src.urdf_path, fix_inertias=True, **kwargs)
+    except (EngineError, ValueError) as exc:
+        errors.append(f"mujoco (bounded): {exc}")
+        return None
+    res.findings.append(
+        FindingRecord(
+            "mujoco_raw_inertias",
+            None,
+            "compiled with mass/inertia bounds (and a placeholder for tensors that are not "
+            "positive definite), then the raw URDF inertias were written back into the "
+            "compiled model, so the engines compare the same inertias",
+        )
+    )
+    for link, change in mj_robot.importer_changes.items():
+        res.findings.append(
+            FindingRecord("mujoco_importer_changed", link, describe_change(change))
+        )
+    return mj_robot
+
+
+def urdf_values(src: RobotSource, link: str | None) -> str:
+    """``; URDF <inertial> of 'link': mass .., com .., principal moments ..`` or ''."""
+    if link is None:
+        return ""
+    from mtr_dyn.engines.mujoco.adapter import urdf_inertials
+
+    try:
+        raw = urdf_inertials(src.urdf_path).get(link)
+    except (OSError, ValueError):
+        return ""
+    if raw is None:
+        return ""
+    moments = np.linalg.eigvalsh((raw.inertia_com_link + raw.inertia_com_link.T) / 2)
+    return (
+        f"; URDF <inertial> of {link!r}: mass {raw.mass:.6g} kg, com {fmt(raw.com_link)} m, "
+        f"principal moments {fmt(moments)} kg m²"
+    )
+
+
+def body_in_message(robot: Robot, msg: str) -> str | None:
+    """The link MuJoCo's compiler error names (``Element name 'X', id N``), if ours."""
+    import re
+
+    m = re.search(r"Element name '([^']*)'", msg)
+    return m.group(1) if m and m.group(1) in robot.link_names else None
+
+
+def describe_change(change: dict[str, Any]) -> str:
+    parts = []
+    for key, d in change.items():
+        u, c = np.asarray(d["urdf"]), np.asarray(d["compiled"])
+        parts.append(
+            f"{key}: URDF {np.array2string(u, precision=4)} -> MuJoCo "
+            f"{np.array2string(c, precision=4)}"
+        )
+    return "; ".join(parts)
+
+
+# ------------------------------------------------------------------ as loaded --
+@dataclass
+class AsLoadedEngines:
+    """The loader's run of an "as loaded" row.
+
+    ``loaded``: the loader's Pinocchio model (compared as "pinocchio"); ``pin_urdf``:
+    Pinocchio from the plain URDF (the body table's "pinocchio" column);
+    ``structure_differs``: the loaded joints are not ours (a disagreement).
+    """
+
+    loaded: Any = None
+    pin_urdf: Any = None
+    structure_differs: bool = False
+
+
+def load_as_loaded_engines(
+    src: RobotSource, robot: Robot, res: RobotResult, errors: list[str]
+) -> AsLoadedEngines:
+    """Run the loader of ``src.robot``: its Pinocchio model, and Pinocchio from the
+    plain URDF for the body table."""
+    from mtr_dyn.engines import EngineError, load_pinocchio
+    from mtr_dyn.engines.pinocchio.as_loaded import StructureDiffers, load_as_loaded
+
+    out = AsLoadedEngines()
+    try:
+        out.loaded = load_as_loaded(str(src.robot), joint_names=robot.joint_names)
+    except StructureDiffers as exc:
+        out.structure_differs = True
+        res.findings.append(FindingRecord("as_loaded_structure", None, str(exc)))
+    except (EngineError, RuntimeError, ValueError, KeyError) as exc:
+        errors.append(f"example_robot_data: {exc}")
+        res.findings.append(FindingRecord("engine_refused", None, f"example_robot_data: {exc}"))
+    if out.loaded is not None:
+        res.findings.append(
+            FindingRecord(
+                "as_loaded_loader",
+                None,
+                f"example_robot_data.load({src.robot!r}) ran as shipped, except that its "
+                "BuildFromURDF built no geometry (geometry_types=[]): Pinocchio builds "
+                "geometry from a const model, so robot.model is the same (tested), and the "
+                "meshes took 0.1-6 s per robot",
+            )
+        )
+        R0 = out.loaded.root_rotation
+        if not np.array_equal(R0, np.eye(3)):
+            res.findings.append(
+                FindingRecord(
+                    "as_loaded_root_rotation",
+                    None,
+                    f"the loaded root joint placement rotates by {fmt(R0)}; compared in the "
+                    "loader's coordinates: our world is the root joint's parent frame "
+                    "(gravity R0ᵀ g), Pinocchio's Jacobians rotated into its axes",
+                )
+            )
+    try:
+        out.pin_urdf = load_pinocchio(
+            src.urdf_path,
+            floating_base=src.floating_base,
+            srdf_path=src.srdf_path if src.use_srdf_armature else None,
+        )
+    except (EngineError, RuntimeError, ValueError, KeyError):
+        out.pin_urdf = None  # only the body table's column is missing
+    return out
+
+
+_ENGINE_TITLES = {"mujoco": "MuJoCo", "drake": "Drake", "idyntree": "iDynTree"}
+
+
+def _same_structure(req: LoadRequest, name: str) -> Any:
+    """The loader's record, or EngineAbsent when its reduction has no counterpart in an
+    engine that reads the whole URDF."""
+    from mtr_dyn.io.registry import robot_record
+
+    record = robot_record(str(req.src.robot))
+    if record.keep_joints_below is not None:
+        raise EngineAbsent(
+            f"not compared: {_ENGINE_TITLES[name]} reads the whole URDF, and the loader's "
+            f"reduction (joints with id < {record.keep_joints_below}, the other bodies "
+            f"dropped) has no {_ENGINE_TITLES[name]} counterpart here"
+        )
+    return record
+
+
+def _pinocchio_as_loaded(req: LoadRequest) -> Any:
+    run = req.as_loaded
+    if run is None or run.structure_differs:
+        raise EngineAbsent(
+            "not compared: the loader's model has other joints than ours "
+            "(finding as_loaded_structure)"
+        )
+    if run.loaded is None:  # the loader failed: its error is the row's
+        raise EngineAbsent("not compared: example_robot_data's loader failed")
+    return run.loaded
+
+
+def _mujoco_as_loaded(req: LoadRequest) -> Any:
+    record = _same_structure(req, "mujoco")
+    assert req.robot is not None
+    mj = load_mujoco_model(req.src, req.robot, req.res, req.fix_inertias, req.errors)
+    if mj is not None and record.root_joint_rotation is not None:
+        # The same structure: a free base in a world whose axes are the root joint's.
+        mj.model.opt.gravity[:] = req.robot.gravity
+    return mj
+
+
+def _drake_as_loaded(req: LoadRequest) -> Any:
+    _same_structure(req, "drake")
+    assert req.robot is not None
+    return _drake_urdf(req, gravity=req.robot.gravity)
+
+
+def _idyntree_as_loaded(req: LoadRequest) -> Any:
+    from mtr_dyn.engines import load_idyntree
+
+    _same_structure(req, "idyntree")
+    assert req.robot is not None
+    return load_idyntree(req.src.urdf_path, **_urdf_kwargs(req), gravity=req.robot.gravity)
+
+
+#: Source kind -> engine -> loader (see the module docstring). Tests replace entries
+#: (a fake engine) with ``monkeypatch.setitem``.
+REFERENCE_LOADERS: dict[str, dict[str, Loader]] = {
+    sources.URDF: {
+        "pinocchio": _pinocchio_urdf,
+        "mujoco": _mujoco_urdf,
+        "drake": _drake_urdf,
+        "idyntree": _idyntree_urdf,
+    },
+    sources.AS_LOADED: {
+        "pinocchio": _pinocchio_as_loaded,
+        "mujoco": _mujoco_as_loaded,
+        "drake": _drake_as_loaded,
+        "idyntree": _idyntree_as_loaded,
+    },
+    sources.MJCF: {
+        "pinocchio": _pinocchio_mjcf,
+        "mujoco": _mujoco_mjcf,
+        "drake": _drake_mjcf,
+        "idyntree": _idyntree_mjcf,
+    },
+    sources.SDF: {
+        "pinocchio": _pinocchio_sdf,
+        "mujoco": _mujoco_sdf,
+        "drake": _drake_sdf,
+        "idyntree": _idyntree_sdf,
+    },
+}

@@ -1,0 +1,126 @@
+"""The engine loaders of the check for MJCF and SDF sources (see
+:data:`~mtr_dyn.validation.loading.engines.REFERENCE_LOADERS`), and what MuJoCo and the
+other MJCF readers read differently from one file."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from mtr_dyn.validation.loading.request import EngineAbsent, LoadRequest
+from mtr_dyn.validation.results import FindingRecord, RobotResult
+
+
+# ------------------------------------------------------------------ MJCF --------
+def _mujoco_mjcf(req: LoadRequest) -> Any:
+    from mtr_dyn.engines.mjcf_engines import load_mujoco_mjcf
+
+    assert req.robot is not None
+    return load_mujoco_mjcf(req.src.urdf_path, joint_names=req.robot.joint_names)
+
+
+def _pinocchio_mjcf(req: LoadRequest) -> Any:
+    """Pinocchio's ``buildModelFromMJCF`` of the file, or EngineAbsent when its model
+    has other joints than ours (its parser keeps only the world's first subtree):
+    then ``extras["structure"]`` names them and the robot disagrees."""
+    from mtr_dyn.engines.mjcf_engines import load_pinocchio_mjcf
+
+    assert req.robot is not None
+    names = req.robot.joint_names
+    own_order = load_pinocchio_mjcf(req.src.urdf_path)
+    req.extras["pinocchio_mjcf"] = own_order
+    structure = [n for n in names if n not in own_order.joint_names]
+    extra = [n for n in own_order.joint_names if n not in names]
+    if not (structure or extra):
+        return load_pinocchio_mjcf(req.src.urdf_path, joint_names=names)
+    text = (
+        "Pinocchio's MJCF model has other joints than the file: "
+        + (f"missing {structure}" if structure else "")
+        + ("; " if structure and extra else "")
+        + (f"extra {extra}" if extra else "")
+        + " (buildModelFromMJCF keeps only the world's first subtree)"
+    )
+    req.res.findings.append(
+        FindingRecord("engine_structure_differs", None, text + "; Pinocchio is not compared")
+    )
+    req.extras["structure"] = structure or extra
+    raise EngineAbsent(f"not compared: {text}")
+
+
+def _drake_mjcf(req: LoadRequest) -> Any:
+    assert req.robot is not None
+    from mtr_dyn.engines.drake.adapter import load_drake_mjcf
+
+    req.extras["drake_mjcf"] = load_drake_mjcf(
+        req.src.urdf_path, joint_names=req.robot.joint_names
+    )
+    return req.extras["drake_mjcf"]
+
+
+def _idyntree_mjcf(req: LoadRequest) -> Any:
+    raise EngineAbsent(
+        "iDynTree reads URDF, SDF and its JSON model, not MJCF (ModelLoader: "
+        "'Unsupported filetype')"
+    )
+
+
+def mjcf_model_differences(res: RobotResult, mj: Any, req: LoadRequest) -> None:
+    """What MuJoCo and Pinocchio, and MuJoCo and Drake, read differently from one MJCF
+    file (gravity, masses from geoms, armature, joint placement): ``engine_model_differs``
+    findings, body by body."""
+    drake = req.extras.get("drake_mjcf")
+    if mj is not None and drake is not None:
+        from mtr_dyn.engines.drake.mjcf_differences import drake_model_differences
+
+        try:
+            found = drake_model_differences(mj, drake)
+        except (RuntimeError, ValueError, KeyError) as exc:  # a file outside the measured
+            found = []
+            res.findings.append(FindingRecord(
+                "engine_model_differs", None, f"MuJoCo and Drake: not compared: {exc}"))
+        for dd in found:
+            res.findings.append(FindingRecord(
+                "engine_model_differs", dd.body, f"MuJoCo and Drake: {dd.describe()}"))
+    own_order = req.extras.get("pinocchio_mjcf")
+    if mj is None or own_order is None:
+        return
+    from mtr_dyn.engines.pinocchio.mjcf_differences import model_differences
+
+    for d in model_differences(mj, own_order):
+        body = d.where if d.kind != "gravity" else None
+        res.findings.append(
+            FindingRecord("engine_model_differs", body, f"MuJoCo and Pinocchio: {d.describe()}")
+        )
+
+
+# ------------------------------------------------------------------ SDF ---------
+#: Why mtr_dyn gives no values for an SDF source.
+MTR_DYN_NO_SDF = "mtr_dyn reads URDF and MJCF, not SDF"
+
+
+def _pinocchio_sdf(req: LoadRequest) -> Any:
+    from mtr_dyn.engines import require
+
+    pin = require("pinocchio")
+    if not getattr(pin, "WITH_SDFORMAT", False):
+        raise EngineAbsent(
+            f"Pinocchio {pin.__version__} was built without SDFormat "
+            "(pinocchio.WITH_SDFORMAT is False)"
+        )
+    raise EngineAbsent("mtr_dyn has no adapter for Pinocchio's SDF parser")
+
+
+def _mujoco_sdf(req: LoadRequest) -> Any:
+    raise EngineAbsent("MuJoCo reads URDF and MJCF, not SDF")
+
+
+def _idyntree_sdf(req: LoadRequest) -> Any:
+    raise EngineAbsent(
+        "iDynTree 15.1.0's wheel was built without SDFormat (ModelLoader: 'iDynTree was "
+        "not compiled with SDFormat support')"
+    )
+
+
+def _drake_sdf(req: LoadRequest) -> Any:
+    from mtr_dyn.engines.drake.adapter import load_drake_sdf
+
+    return load_drake_sdf(req.src.urdf_path)
