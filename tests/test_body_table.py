@@ -130,7 +130,7 @@ def test_real_pinocchio_and_mujoco_columns(arm):
 @pytest.mark.parametrize("engine", ["drake", "idyntree"])
 def test_real_drake_and_idyntree_columns(arm, engine):
     """Once the adapters exist: their per-link inertias, combined, equal ours."""
-    module = pytest.importorskip(f"mtr_dyn.engines.{engine}_engine")
+    module = pytest.importorskip(f"mtr_dyn.engines.{engine}.adapter")
     robot, path = arm
     adapter = getattr(module, f"load_{engine}")(path, floating_base=False,
                                                 joint_names=robot.joint_names)

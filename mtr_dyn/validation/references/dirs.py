@@ -95,7 +95,7 @@ _INSTALL_DIRS = frozenset({"site-packages", "dist-packages"})
 
 def _package_dir() -> Path:
     """The folder of the mtr_dyn package (a function, so that tests can move it)."""
-    return Path(__file__).resolve().parent.parent  # mtr_dyn/, above validation/
+    return Path(__file__).resolve().parents[2]  # mtr_dyn/, above validation/references/
 
 
 def _installed(path: Path) -> bool:
