@@ -1,46 +1,23 @@
 """Reference engines (Pinocchio, MuJoCo, Drake, iDynTree) behind one interface.
 
 The adapters take and return q, v, a, tau in the mtr_dyn coordinate layout
-(see :mod:`mtr_dyn.engines.conventions.common`); the engines themselves are imported
-lazily, so importing this package never requires them.
+(see :mod:`mtr_dyn.engines.conventions`); the engines themselves are imported
+lazily, so importing this package never requires them. The interface, the errors and the
+registry of engines are in :mod:`mtr_dyn.engines.base`.
 """
 
 from __future__ import annotations
 
 from mtr_dyn.engines._lazy import EngineUnavailable, require
-
-try:
-    from mtr_dyn.errors import MtrDynError as _Base
-except ImportError:  # pragma: no cover - errors module not present yet
-    _Base = Exception
-
-
-class EngineError(_Base):
-    """Base class of errors raised by the engine adapters."""
-
-
-class EngineRefused(EngineError):
-    """An engine refused to build the model; carries the engine's own message.
-
-    Attributes:
-        engine: ``"mujoco"`` or ``"pinocchio"``.
-        path: the model file that was refused.
-        engine_message: the engine's error text, verbatim.
-    """
-
-    def __init__(self, engine: str, path: str, engine_message: str) -> None:
-        self.engine = engine
-        self.path = str(path)
-        self.engine_message = engine_message
-        super().__init__(f"{engine} refused {self.path}: {engine_message}")
-
-
-class QuantityUnavailable(EngineError):
-    """An engine cannot give one quantity for this model (the others still compare).
-
-    The message is the reason in words, shown in the report's "not compared" list,
-    e.g. "iDynTree has no derivatives of the dynamics".
-    """
+from mtr_dyn.engines.base import (
+    ENGINES,
+    Engine,
+    EngineError,
+    EngineRecord,
+    EngineRefused,
+    QuantityUnavailable,
+    engine_record,
+)
 
 
 def load_pinocchio(*args, **kwargs):
@@ -88,10 +65,14 @@ def load_idyntree(*args, **kwargs):
 
 
 __all__ = [
+    "ENGINES",
+    "Engine",
     "EngineError",
+    "EngineRecord",
     "EngineRefused",
     "EngineUnavailable",
     "QuantityUnavailable",
+    "engine_record",
     "load_drake",
     "load_idyntree",
     "load_mujoco",

@@ -23,8 +23,8 @@ from typing import Any
 
 import numpy as np
 
-from mtr_dyn.engines import EngineRefused
 from mtr_dyn.engines._lazy import require
+from mtr_dyn.engines.base import EngineRefused
 from mtr_dyn.engines.conventions import common as cv
 from mtr_dyn.engines.messages import captured_engine_messages, message_counts
 from mtr_dyn.engines.mujoco.adapter import MujocoRobot, rigid_body_dynamics_only

@@ -195,10 +195,12 @@ def default_sources(
     installed), the textbook arms (written to ``work_dir/textbook``), the "as loaded"
     rows (each runs its loader, 0.1-5 s; the pool starts them first), and the MJCF
     models of gymnasium and dm_control when they are installed."""
-    from mtr_dyn.validation.loading.engines import select_engines
+    from mtr_dyn.engines.base import engine_names
+    from mtr_dyn.validation.engine_selection import select_engines
 
-    drake = "drake" in select_engines(engines)
-    out = [s for s in standard_sources() if s.source != SDF or drake]
+    sdf_readers = engine_names(lambda rec: SDF in rec.formats)
+    reads_sdf = any(e in sdf_readers for e in select_engines(engines))
+    out = [s for s in standard_sources() if s.source != SDF or reads_sdf]
     out += textbook_sources(Path(work_dir) / "textbook")
     out += as_loaded_sources()
     out += mjcf_sources()

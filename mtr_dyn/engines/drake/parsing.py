@@ -173,7 +173,7 @@ def one_dof_joints(parsed: Parsed) -> list[Any]:
         EngineRefused: a joint that is neither one of those nor a weld, with its name
             and Drake class (a URDF ``planar``/``floating`` joint, an SDF ball joint).
     """
-    from mtr_dyn.engines import EngineRefused
+    from mtr_dyn.engines.base import EngineRefused
 
     out = []
     for joint in model_joints(parsed):
@@ -200,7 +200,7 @@ def free_joint(parsed: Parsed, floating: bool | None) -> Any:
         EngineRefused: several free bodies (our model has one floating base), or a free
             joint where a fixed base was asked for.
     """
-    from mtr_dyn.engines import EngineRefused
+    from mtr_dyn.engines.base import EngineRefused
 
     plant = parsed.plant
     free = [
@@ -219,8 +219,8 @@ def free_joint(parsed: Parsed, floating: bool | None) -> Any:
 
 def attach_root(parsed: Parsed, floating: bool | None) -> None:
     """Weld the root link to the world, or hang it from a ``QuaternionFloatingJoint``."""
-    from mtr_dyn.engines import EngineRefused
     from mtr_dyn.engines._lazy import require
+    from mtr_dyn.engines.base import EngineRefused
 
     plant = parsed.plant
     if floating is None or not parsed.root_link:

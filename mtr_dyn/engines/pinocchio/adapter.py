@@ -9,8 +9,8 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from mtr_dyn.engines import EngineRefused, QuantityUnavailable
 from mtr_dyn.engines._lazy import require
+from mtr_dyn.engines.base import EngineRefused, QuantityUnavailable
 from mtr_dyn.engines.conventions import common as cv
 from mtr_dyn.engines.derivative_methods import ANALYTICAL
 

@@ -21,8 +21,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from mtr_dyn.engines import EngineError, EngineRefused
 from mtr_dyn.engines._lazy import require
+from mtr_dyn.engines.base import EngineError, EngineRefused
 from mtr_dyn.engines.pinocchio.adapter import PinocchioRobot, _layout
 
 
