@@ -37,7 +37,7 @@ from bench_dynamics import load_all, machine, per_state, random_states
 
 import mtr_dyn
 from mtr_dyn.dynamics import euler_lagrange as dyn
-from mtr_dyn.engines.conventions import common as cv
+from mtr_dyn.engines import conventions as cv
 
 HERE = Path(__file__).resolve().parent
 ROBOTS = ("panda", "talos")

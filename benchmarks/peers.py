@@ -111,7 +111,7 @@ def mujoco_cases(mr, ins: Inputs, n: int) -> dict[str, Case]:
     try:
         import mujoco
 
-        from mtr_dyn.engines.conventions import common as cv
+        from mtr_dyn.engines import conventions as cv
     except ImportError:
         return {}
     mm, md = mr.model, mr.data

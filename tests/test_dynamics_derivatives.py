@@ -193,7 +193,7 @@ class _Maps:
     """Our v and matrices from/to Pinocchio's layout (identity for rebuilt trees)."""
 
     def __init__(self, layout=None) -> None:
-        from mtr_dyn.engines.conventions import common as cv
+        from mtr_dyn.engines import conventions as cv
 
         self.layout, self.cv = layout, cv
 

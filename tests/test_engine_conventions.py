@@ -15,7 +15,7 @@ from _adapter_calls import QUANTITIES
 from _adapter_calls import rel as _rel
 
 from mtr_dyn.engines import EngineRefused
-from mtr_dyn.engines.conventions import common as cv
+from mtr_dyn.engines import conventions as cv
 
 pytestmark = pytest.mark.engines
 

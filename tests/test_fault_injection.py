@@ -191,14 +191,15 @@ def test_fault_is_caught_by_each_reference_that_can_see_it(table, fault):
 
 def test_patches_are_undone(table):
     """After the whole table has run, the library is the unmodified one again."""
-    from mtr_dyn.engines.conventions import common as conventions
+    from mtr_dyn.engines import conventions
     from mtr_dyn.kinematics import pseudoinverse
 
     assert cc.evaluate.evaluate_ours.__module__ == "mtr_dyn.validation.evaluate"
     assert cc.sources.load_source_model.__module__ == "mtr_dyn.validation.sources"
     assert pseudoinverse.pinv.__module__ == "mtr_dyn.kinematics.pseudoinverse"
     assert conventions.index_by_name.__module__ == "mtr_dyn.engines.conventions.common"
-    assert conventions.cos_sin_from_angle.__module__ == "mtr_dyn.engines.conventions.common"
+    assert conventions.cos_sin_from_angle.__module__ == "mtr_dyn.engines.conventions.joints"
+    assert conventions.pinocchio.cos_sin_from_angle is conventions.cos_sin_from_angle
     (row,) = faults.run_baseline(["panda"], SAMPLES, SEED)
     assert not row["caught"]
 

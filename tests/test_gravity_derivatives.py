@@ -124,7 +124,7 @@ def test_floating_base_is_not_symmetric() -> None:
 @pytest.mark.parametrize("name", ROBOTS)
 def test_robots_agree_with_pinocchio(name: str) -> None:
     pin = pytest.importorskip("pinocchio")
-    from mtr_dyn.engines.conventions import common as cv
+    from mtr_dyn.engines import conventions as cv
 
     robot, p = robot_and_pinocchio(name)
     rng = np.random.default_rng(14)

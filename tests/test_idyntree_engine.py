@@ -17,7 +17,7 @@ from _adapter_calls import QUANTITIES
 from _adapter_calls import rel as _rel
 
 from mtr_dyn.engines import EngineRefused
-from mtr_dyn.engines.conventions import common as cv
+from mtr_dyn.engines import conventions as cv
 
 pytestmark = pytest.mark.engines
 if os.environ.get("CI", "").lower() != "true":  # CI installs the engines extra: no skip

@@ -306,7 +306,7 @@ def test_coriolis_derivatives_agree_with_pinocchio(name: str) -> None:
     import pinocchio as pin
     from _pinocchio_robots import robot_and_pinocchio
 
-    from mtr_dyn.engines.conventions import common as cv
+    from mtr_dyn.engines import conventions as cv
 
     robot, p = robot_and_pinocchio(name)
     rng = np.random.default_rng(14)

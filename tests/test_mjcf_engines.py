@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from mtr_dyn.engines import EngineRefused
-from mtr_dyn.engines.conventions import common as cv
+from mtr_dyn.engines import conventions as cv
 
 pytestmark = pytest.mark.engines
 

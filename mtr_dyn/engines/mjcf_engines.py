@@ -2,7 +2,7 @@
 
 Both loaders return the adapters of the URDF path (:class:`MujocoRobot`,
 :class:`PinocchioRobot`) so every quantity is asked for in the same way, in our layout
-(:mod:`mtr_dyn.engines.conventions.common`): one joint of ours per MuJoCo joint, by its name,
+(:mod:`mtr_dyn.engines.conventions`): one joint of ours per MuJoCo joint, by its name,
 in MJCF order; a ``free`` joint on a body under the world is our floating base
 (``q = [p, quat xyzw]``, ``v = [Rᵀṗ, ω_body]``); a ball joint is ``q = (x, y, z, w)``,
 ``v = ω`` in the child frame.
@@ -23,9 +23,9 @@ from typing import Any
 
 import numpy as np
 
+from mtr_dyn.engines import conventions as cv
 from mtr_dyn.engines._lazy import require
 from mtr_dyn.engines.base import EngineRefused
-from mtr_dyn.engines.conventions import common as cv
 from mtr_dyn.engines.messages import captured_engine_messages, message_counts
 from mtr_dyn.engines.mujoco.adapter import MujocoRobot, rigid_body_dynamics_only
 from mtr_dyn.engines.pinocchio.adapter import PinocchioRobot

@@ -17,12 +17,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from mtr_dyn.engines.conventions.common import (
-    FREE_FLYER_NV,
-    MujocoLayout,
-    matrix_from_quat_xyzw,
-)
+from mtr_dyn.engines.conventions.common import FREE_FLYER_NV
 from mtr_dyn.engines.conventions.drake import DrakeLayout
+from mtr_dyn.engines.conventions.joints import matrix_from_quat_xyzw
+from mtr_dyn.engines.conventions.mujoco import MujocoLayout
 
 #: Our v entries of the base rotation increment (after v_lin_base).
 BASE_ANGULAR = (3, 4, 5)

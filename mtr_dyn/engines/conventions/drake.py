@@ -16,6 +16,8 @@ from mtr_dyn.engines.conventions.common import (
     FREE_FLYER_NV,
     _expand,
     _JointSizes,
+)
+from mtr_dyn.engines.conventions.joints import (
     matrix_from_quat_xyzw,
     quat_wxyz_from_xyzw,
     quat_xyzw_from_wxyz,

@@ -11,10 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mtr_dyn.engines.conventions.common import (
-    FREE_FLYER_NV,
-    matrix_from_quat_xyzw,
-)
+from mtr_dyn.engines.conventions.common import FREE_FLYER_NV
+from mtr_dyn.engines.conventions.joints import matrix_from_quat_xyzw
 
 __all__ = [
     "IDynTreeLayout",

@@ -27,9 +27,9 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from mtr_dyn.engines import conventions as cv
 from mtr_dyn.engines._lazy import require
 from mtr_dyn.engines.base import EngineRefused
-from mtr_dyn.engines.conventions import common as cv
 from mtr_dyn.engines.derivative_methods import AUTOMATIC_DIFFERENTIATION
 from mtr_dyn.engines.drake import derivatives as dd
 from mtr_dyn.engines.drake import parsing as dp

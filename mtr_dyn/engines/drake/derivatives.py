@@ -28,8 +28,8 @@ from typing import Any
 
 import numpy as np
 
+from mtr_dyn.engines import conventions as cv
 from mtr_dyn.engines._lazy import require
-from mtr_dyn.engines.conventions import common as cv
 from mtr_dyn.engines.conventions import derivatives as cd
 from mtr_dyn.engines.drake import parsing as dp
 

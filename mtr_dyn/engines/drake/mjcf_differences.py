@@ -29,8 +29,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from mtr_dyn.engines import conventions as cv
 from mtr_dyn.engines._lazy import require
-from mtr_dyn.engines.conventions import common as cv
 from mtr_dyn.engines.pinocchio.mjcf_differences import DIFF_RTOL, mujoco_gravity
 
 if TYPE_CHECKING:

@@ -32,9 +32,9 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from mtr_dyn.engines import conventions as cv
 from mtr_dyn.engines._lazy import require
 from mtr_dyn.engines.base import EngineRefused, QuantityUnavailable
-from mtr_dyn.engines.conventions import common as cv
 from mtr_dyn.engines.derivative_methods import NONE
 from mtr_dyn.engines.messages import captured_engine_messages
 from mtr_dyn.engines.pinocchio.adapter import BodyInertia

@@ -10,9 +10,9 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from mtr_dyn.engines import conventions as cv
 from mtr_dyn.engines._lazy import require
 from mtr_dyn.engines.base import EngineRefused
-from mtr_dyn.engines.conventions import common as cv
 from mtr_dyn.engines.derivative_methods import FINITE_DIFFERENCES
 from mtr_dyn.engines.mujoco import derivatives as mjd
 from mtr_dyn.engines.pinocchio.adapter import BodyInertia

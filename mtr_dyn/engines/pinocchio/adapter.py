@@ -9,9 +9,9 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from mtr_dyn.engines import conventions as cv
 from mtr_dyn.engines._lazy import require
 from mtr_dyn.engines.base import EngineRefused, QuantityUnavailable
-from mtr_dyn.engines.conventions import common as cv
 from mtr_dyn.engines.derivative_methods import ANALYTICAL
 
 #: Pinocchio joint short names that are one-dof joints of the mtr_dyn layout.

@@ -297,10 +297,23 @@ def _svd_pinv_transposed(J: object, rtol: float = 1e-10) -> Array:
 
 
 def _conventions_patch(name: str, value: Any) -> Callable[[], contextlib.AbstractContextManager]:
-    def patch() -> contextlib.AbstractContextManager:
-        from mtr_dyn.engines.conventions import common as conventions
+    """Replace convention ``name`` wherever the conventions bind it: the package (the
+    adapters call ``conventions.<name>``), the module that defines it, and the modules
+    that import it (``pin_q_from_ours`` calls ``cos_sin_from_angle``)."""
 
-        return _patched(conventions, name, value)
+    def patch() -> contextlib.AbstractContextManager:
+        import sys
+
+        from mtr_dyn.engines import conventions
+
+        original = getattr(conventions, name)
+        prefix = conventions.__name__
+        stack = contextlib.ExitStack()
+        for key, module in sorted(sys.modules.items()):
+            inside = key == prefix or key.startswith(prefix + ".")
+            if inside and getattr(module, name, None) is original:
+                stack.enter_context(_patched(module, name, value))
+        return stack
 
     return patch
 
