@@ -18,14 +18,17 @@ import os
 import pytest
 from hypothesis import settings
 
+from mtr_dyn.engines.base import ENGINES
+
 ON_CI = os.environ.get("CI", "").lower() == "true"
 
 settings.register_profile("dev", max_examples=30, deadline=None)
 settings.register_profile("ci", max_examples=150, deadline=None, derandomize=True, print_blob=True)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci" if ON_CI else "dev"))
 
-#: Modules a test marked ``engines`` needs (import name).
-ENGINE_MODULES = ("pinocchio", "mujoco", "pydrake", "idyntree", "example_robot_data")
+#: Modules a test marked ``engines`` needs (import name): each engine's (its record's
+#: first module) and example-robot-data's.
+ENGINE_MODULES = (*(rec.modules[0] for rec in ENGINES), "example_robot_data")
 
 
 def _missing_engines() -> list[str]:

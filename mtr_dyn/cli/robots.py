@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from mtr_dyn.engines.base import ENGINES, engine_record
 from mtr_dyn.errors import MtrDynError
 
 
@@ -36,7 +37,7 @@ def engine_view(src: Any) -> dict[str, str]:
                     srdf_path=srdf,
                     joint_names=names,
                 )
-            if engine in ("pinocchio", "mujoco"):
+            if engine_record(engine).sizes_from_model:
                 out[engine] = f"{m.model.nq}/{m.model.nv}"
             else:
                 out[engine] = f"{m.nq}/{m.nv}"
@@ -77,8 +78,9 @@ def print_robots(names_only: bool = False, engines: bool = True) -> None:
     from mtr_dyn.validation.sources import as_loaded_sources, mjcf_sources
 
     with_urdf = sum(r.urdf_path is not None for r in records)
-    drake = "drake" in installed_engines()
-    n_sdf = (len(records) - with_urdf) if drake else 0
+    sdf_readers = [r.name for r in ENGINES if "sdf" in r.formats]
+    reads_sdf = any(e in sdf_readers for e in installed_engines())
+    n_sdf = (len(records) - with_urdf) if reads_sdf else 0
     n_textbook = len(textbook_arms())
     n_loaded, n_mjcf = len(as_loaded_sources()), len(mjcf_sources())
     sdf = f", the {n_sdf} with only an SDF through Drake" if n_sdf else ""
@@ -99,8 +101,8 @@ def print_robots(names_only: bool = False, engines: bool = True) -> None:
         dof = f"rev={r.n_revolute} cont={r.n_continuous} pris={r.n_prismatic}"
         line = f"{r.name:28s} {dof:24s} {','.join(flags):28s}"
         if r.urdf_path is None:
-            how = "checked through Drake alone" if drake else "not checked (needs Drake)"
-            seen = f"  {sdf_view(r.sdf_path)}" if drake and engines and r.sdf_path else ""
+            how = "checked through Drake alone" if reads_sdf else "not checked (needs Drake)"
+            seen = f"  {sdf_view(r.sdf_path)}" if reads_sdf and engines and r.sdf_path else ""
             print(f"{line} SDF only (no URDF): {how}{seen}")
             continue
         if engines:

@@ -259,6 +259,12 @@ class EngineRecord:
     #: Whether it is the reference reading of an MJCF file (MuJoCo's own format): the
     #: other MJCF readers are compared with it body by body.
     mjcf_reference: bool = False
+    #: Whether ``mtr-dyn robots`` shows the sizes of the engine's own model
+    #: (``adapter.model.nq``/``nv``) rather than the adapter's (our layout).
+    sizes_from_model: bool = False
+    #: Known quirks of the pinned version that explain a disagreement:
+    #: ``(quantity, source kind, cause in words)``, named in the findings.
+    quirks: tuple[tuple[str, str, str], ...] = ()
 
     @property
     def install_hint(self) -> str:
@@ -296,6 +302,15 @@ PINOCCHIO = EngineRecord(
     frozen_reference=True,
     in_snippet=True,
     as_loaded_model=True,
+    sizes_from_model=True,
+    quirks=(
+        (
+            "kinetic_energy",
+            "mjcf",
+            "pin 4.1.0's computeKineticEnergy leaves out the armature of "
+            "JointModelRevoluteUnaligned joints (crba, rnea and aba keep it)",
+        ),
+    ),
 )
 MUJOCO = EngineRecord(
     name="mujoco",
@@ -314,6 +329,7 @@ MUJOCO = EngineRecord(
     frozen_reference=True,
     in_snippet=True,
     mjcf_reference=True,
+    sizes_from_model=True,
 )
 DRAKE = EngineRecord(
     name="drake",
@@ -353,6 +369,10 @@ ENGINES: tuple[EngineRecord, ...] = (PINOCCHIO, MUJOCO, DRAKE, IDYNTREE)
 ENGINES_BY_NAME: Mapping[str, EngineRecord] = {rec.name: rec for rec in ENGINES}
 #: The engines' names, in order.
 ENGINE_NAMES: tuple[str, ...] = tuple(ENGINES_BY_NAME)
+#: The engine whose model an "as loaded" row compares (the loader's model).
+AS_LOADED_ENGINE: str = next(r.name for r in ENGINES if r.as_loaded_model)
+#: The engine whose reading of an MJCF file the other MJCF readers are compared with.
+MJCF_REFERENCE: EngineRecord = next(r for r in ENGINES if r.mjcf_reference)
 
 
 def engine_record(name: str) -> EngineRecord:
@@ -366,6 +386,7 @@ def engine_names(where: Any = None) -> tuple[str, ...]:
 
 
 __all__ = [
+    "AS_LOADED_ENGINE",
     "DRAKE",
     "ENGINES",
     "ENGINES_BY_NAME",
@@ -374,6 +395,7 @@ __all__ = [
     "ENGINE_NAMES",
     "FORMATS",
     "IDYNTREE",
+    "MJCF_REFERENCE",
     "MUJOCO",
     "PER_BODY",
     "PER_LINK",

@@ -134,6 +134,15 @@ def captured_engine_messages(*, native: bool = True) -> Iterator[EngineMessages]
                 messages.drain()
 
 
+#: The channel of MuJoCo's warning callback in :func:`message_counts`.
+MUJOCO_CHANNEL = "mujoco"
+
+
+def speaker(channel: str) -> str:
+    """Who said a message of ``channel``, as the findings write it."""
+    return "MuJoCo warned" if channel == MUJOCO_CHANNEL else "an engine printed"
+
+
 def message_counts(messages: EngineMessages) -> list[tuple[str, str, int]]:
     """``(channel, message, count)`` for each distinct message, most frequent first.
 
@@ -143,7 +152,7 @@ def message_counts(messages: EngineMessages) -> list[tuple[str, str, int]]:
     """
     counts: Counter[tuple[str, str]] = Counter()
     for text in messages.mujoco:
-        counts["mujoco", _TIME_SUFFIX.sub("", text)[:MAX_MESSAGE_CHARS]] += 1
+        counts[MUJOCO_CHANNEL, _TIME_SUFFIX.sub("", text)[:MAX_MESSAGE_CHARS]] += 1
     for text in messages.output:
         counts["output", text[:MAX_MESSAGE_CHARS]] += 1
     ranked = sorted(counts.items(), key=lambda kv: (-kv[1], kv[0]))
@@ -154,4 +163,10 @@ def message_counts(messages: EngineMessages) -> list[tuple[str, str, int]]:
     return out
 
 
-__all__ = ["EngineMessages", "captured_engine_messages", "message_counts"]
+__all__ = [
+    "MUJOCO_CHANNEL",
+    "EngineMessages",
+    "captured_engine_messages",
+    "message_counts",
+    "speaker",
+]

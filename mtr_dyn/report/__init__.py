@@ -27,6 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from mtr_dyn.atomic import write_files_together
+from mtr_dyn.engines.base import AS_LOADED_ENGINE, ENGINES
 from mtr_dyn.report.fault_table import fault_references, fault_rows
 from mtr_dyn.report.plots import (
     PAIR_SHORT,
@@ -105,20 +106,19 @@ def _summary_rows(doc: dict[str, Any], quantities: list[str]) -> list[dict[str, 
 
 
 #: Columns of the per-body table, in order (keys of the results' ``body_table`` rows).
-BODY_SOURCES = ("urdf", "mtr_dyn", "pinocchio", "mujoco", "drake", "idyntree", "as_loaded")
+BODY_SOURCES = ("urdf", "mtr_dyn", *(r.name for r in ENGINES), "as_loaded")
 
 
 def body_source_labels(r: dict[str, Any]) -> dict[str, str]:
     """Column headings of the per-body table: in an "as loaded" row the compared
-    Pinocchio is the loader's model, and the "pinocchio" column is Pinocchio from the URDF.
+    Pinocchio is the loader's model, and Pinocchio's column is Pinocchio from the URDF.
     Drake's and iDynTree's columns are their links as they parsed them, combined into
-    our bodies."""
+    our bodies (each engine's heading is its record's ``body_label``)."""
     labels = {s: s for s in BODY_SOURCES}
     labels["as_loaded"] = "as loaded"
-    labels["drake"] = "drake (as parsed)"
-    labels["idyntree"] = "idyntree (as parsed)"
+    labels.update({rec.name: rec.body_label for rec in ENGINES})
     if r.get("source") == "as loaded":
-        labels["pinocchio"] = "pinocchio (URDF)"
+        labels[AS_LOADED_ENGINE] = f"{AS_LOADED_ENGINE} (URDF)"
     return labels
 
 

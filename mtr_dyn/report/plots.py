@@ -16,6 +16,8 @@ from typing import Any
 
 from markupsafe import Markup
 
+from mtr_dyn.engines.base import ENGINES
+
 #: Clip of a relative error's log10 (0 maps to the bottom): float64 round-off is ~1e-16.
 LOG_MIN, LOG_MAX = -17.0, 0.0
 #: Colour scale of the summary cells: log10(error / tolerance) from 12 orders below
@@ -29,8 +31,7 @@ MAX_LABEL_CHARS = 24
 #: Heat map edge (inches at 72 dpi): grows with the dofs, bounded.
 HEATMAP_MIN_IN, HEATMAP_MAX_IN = 3.0, 9.0
 #: Short names of the implementations in plot labels.
-SHORT = {"mtr_dyn": "ours", "pinocchio": "pin", "mujoco": "mj", "drake": "drake",
-         "idyntree": "idt"}
+SHORT = {"mtr_dyn": "ours", **{rec.name: rec.short for rec in ENGINES}}
 #: Every pair of the five implementations (``validation.results.PAIRS`` order), short.
 PAIR_SHORT = {f"{a}~{b}": f"{SHORT[a]}~{SHORT[b]}"
               for a, b in itertools.combinations(SHORT, 2)}

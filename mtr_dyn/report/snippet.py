@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from mtr_dyn.engines.base import ENGINES
 from mtr_dyn.report.public import ERD_PREFIX
 
 #: Same text as mtr_dyn.engines.mujoco.adapter.COMPILER_XML (a test checks they agree).
@@ -150,7 +151,8 @@ def snippet(r: dict[str, Any], quantity: str, w: dict[str, Any]) -> str:
     if quantity in PIN_DERIVATIVES:
         lines.append("# MuJoCo's derivatives (mjd_inverseFD, mjd_transitionFD: finite "
                      "differences) are not reproduced here")
-    others = [n for n in str(w.get("pair") or "").split("~") if n in ("drake", "idyntree")]
+    not_here = [rec.name for rec in ENGINES if not rec.in_snippet]
+    others = [n for n in str(w.get("pair") or "").split("~") if n in not_here]
     if others:
         lines.append(f"# {' and '.join(others)}: not reproduced here (this snippet calls "
                      "Pinocchio and MuJoCo only)")

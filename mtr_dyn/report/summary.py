@@ -18,6 +18,7 @@ import math
 from collections.abc import Iterable, Sequence
 from typing import Any
 
+from mtr_dyn.engines.base import ENGINES
 from mtr_dyn.report.plots import cell_style
 
 #: The label of a pair whose derivatives were compared with a finite-difference
@@ -32,10 +33,9 @@ DERIVATIVES: tuple[str, ...] = (
 DEFAULT_TOLERANCE = 1e-10
 #: The reference engines, in the order of ``validation.results.REFERENCE_ENGINES``
 #: (used where that name does not exist yet, or the document has no engines block).
-REFERENCES: tuple[str, ...] = ("pinocchio", "mujoco", "drake", "idyntree")
-#: How the page writes each implementation in prose.
-LABELS = {"mtr_dyn": "mtr_dyn", "pinocchio": "Pinocchio", "mujoco": "MuJoCo",
-          "drake": "Drake", "idyntree": "iDynTree"}
+REFERENCES: tuple[str, ...] = tuple(rec.name for rec in ENGINES)
+#: How the page writes each implementation in prose (the engines' record titles).
+LABELS = {"mtr_dyn": "mtr_dyn", **{rec.name: rec.title for rec in ENGINES}}
 #: Verdicts of a vote (``RobotResult.votes``), in words.
 VERDICTS = {
     "agree": "all agree",

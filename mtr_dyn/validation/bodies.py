@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 
+from mtr_dyn.engines.base import ENGINES, PER_BODY, PER_LINK
 from mtr_dyn.model.robot import Robot
 
 # Per-body model comparison: masses/inertias read from the same text agree to
@@ -32,11 +33,12 @@ def _combine_into_body(robot: Robot, b: int, per_link: dict[str, tuple[float, An
     return combine(parts)
 
 
-#: The engines of the per-body table, in column order, and how each reports inertias:
-#: Pinocchio per joint body (fixed links merged, joint frame); the others per URDF link in
-#: the link frame, combined here into our bodies.
-BODY_ENGINES: tuple[str, ...] = ("pinocchio", "mujoco", "drake", "idyntree")
-PER_LINK_ENGINES: tuple[str, ...] = ("mujoco", "drake", "idyntree")
+#: The engines of the per-body table, in column order, and how each reports inertias
+#: (its record's ``body_inertias``): Pinocchio per joint body (fixed links merged, joint
+#: frame); the others per URDF link in the link frame, combined here into our bodies.
+BODY_ENGINES: tuple[str, ...] = tuple(rec.name for rec in ENGINES)
+PER_BODY_ENGINES: tuple[str, ...] = tuple(r.name for r in ENGINES if r.body_inertias == PER_BODY)
+PER_LINK_ENGINES: tuple[str, ...] = tuple(r.name for r in ENGINES if r.body_inertias == PER_LINK)
 
 
 def body_table(
@@ -51,7 +53,7 @@ def body_table(
     row, the model ``example_robot_data.load`` returned (key ``as_loaded``).
 
     Args:
-        engines: "pinocchio", "mujoco", "drake", "idyntree" -> adapter or None. Pinocchio's
+        engines: engine name (of BODY_ENGINES) -> adapter or None. Pinocchio's
             ``body_inertias()`` are per joint body (matched by our body's name); the
             others' per URDF link in the link frame, combined into our bodies as they
             parsed them.
@@ -65,7 +67,8 @@ def body_table(
         raise ValueError(f"body_table: unknown engine {unknown[0]!r}; expected one of "
                          f"{', '.join(BODY_ENGINES)}")
     raw = _raw_inertials(urdf_path)
-    pin_by_body, loaded_by_body = _by_link(engines.get("pinocchio")), _by_link(loaded)
+    per_body = {k: _by_link(engines.get(k)) for k in PER_BODY_ENGINES}
+    loaded_by_body = _by_link(loaded)
     per_link = {
         k: {bi.link_name: (bi.mass, bi.com_body, bi.inertia_com_body)
             for bi in engines[k].body_inertias()}
@@ -78,10 +81,11 @@ def body_table(
         entries = {"mtr_dyn": (body.mass, body.com, body.inertia)}
         if raw:
             entries["urdf"] = _combine_into_body(robot, b, raw)
-        if body.name in pin_by_body:
-            entries["pinocchio"] = _entry(pin_by_body[body.name])
-        for k, links in per_link.items():
-            entries[k] = _combine_into_body(robot, b, links)
+        for k in BODY_ENGINES:
+            if k in per_body and body.name in per_body[k]:
+                entries[k] = _entry(per_body[k][body.name])
+            elif k in per_link:
+                entries[k] = _combine_into_body(robot, b, per_link[k])
         if body.name in loaded_by_body:
             entries["as_loaded"] = _entry(loaded_by_body[body.name])
         row: dict[str, Any] = {"body": body.name, "links": list(body.links)}

@@ -3,6 +3,7 @@ diagnose. Never raises for a bad robot: it becomes an error row."""
 
 from __future__ import annotations
 
+import contextlib
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -10,7 +11,13 @@ from typing import Any
 import numpy as np
 
 from mtr_dyn.dynamics import euler_lagrange as dyn
-from mtr_dyn.engines import EngineError
+from mtr_dyn.engines.base import (
+    AS_LOADED_ENGINE,
+    ENGINES,
+    MJCF_REFERENCE,
+    PINOCCHIO,
+    EngineError,
+)
 from mtr_dyn.errors import MtrDynError
 from mtr_dyn.kinematics.forward import forward_kinematics_batch
 from mtr_dyn.model.robot import Robot
@@ -24,7 +31,6 @@ from mtr_dyn.validation.findings import (
     coriolis_matrix_finding,
     diagnose,
     engine_log_findings,
-    fmt,
     python_log_findings,
     record_worst,
 )
@@ -35,6 +41,7 @@ from mtr_dyn.validation.loading.engines import (
     load_as_loaded_engines,
     load_reference,
     mjcf_model_differences,
+    sameframe_findings,
     select_engines,
 )
 from mtr_dyn.validation.results import (
@@ -86,10 +93,17 @@ def check_robot(
     from mtr_dyn.engines.messages import captured_engine_messages
 
     selected = select_engines(engines)
-    with captured_python_log("drake") as drake_log, captured_engine_messages() as messages:
+    with contextlib.ExitStack() as stack:
+        logs = [
+            (r.title, stack.enter_context(captured_python_log(r.python_logger)))
+            for r in ENGINES
+            if r.python_logger is not None
+        ]
+        messages = stack.enter_context(captured_engine_messages())
         res = _check_robot(src, samples, seed, fix_inertias, messages, selected, threads)
     engine_log_findings(res, messages)
-    python_log_findings(res, "Drake", drake_log)
+    for title, log in logs:
+        python_log_findings(res, title, log)
     return res
 
 
@@ -169,7 +183,7 @@ def _check_robot(
     engine_errors: list[str] = []
     messages.drain()
     req = LoadRequest(src, robot, res, fix_inertias, engine_errors, messages)
-    if src.source == sources.AS_LOADED and "pinocchio" in selected:
+    if src.source == sources.AS_LOADED and AS_LOADED_ENGINE in selected:
         req.as_loaded = load_as_loaded_engines(src, robot, res, engine_errors)
     loaded = {
         name: engine
@@ -177,31 +191,12 @@ def _check_robot(
         if name not in res.engines_absent and (engine := load_reference(name, req)) is not None
     }
     if src.source == sources.MJCF:
-        mjcf_model_differences(res, loaded.get("mujoco"), req)
+        mjcf_model_differences(res, loaded.get(MJCF_REFERENCE.name), req)
         links = _shared_links(res, values, links, q, tuple(loaded.values()))
     # 'sameframe' drops a com offset a URDF gives; an MJCF file means what MuJoCo's
     # compiler makes of it.
-    if "mujoco" in loaded and src.source != sources.MJCF:
-        for link, ipos in loaded["mujoco"].sameframe_offsets().items():
-            res.findings.append(
-                FindingRecord(
-                    "mujoco_sameframe",
-                    link,
-                    f"MuJoCo's compiler marked body {link!r} 'sameframe': its kinematics put "
-                    f"the com at the body origin, dropping the offset {fmt(ipos)} m that the "
-                    "URDF gives (and body_ipos stores)",
-                )
-            )
-        for link, angle in loaded["mujoco"].sameframe_rotations().items():
-            res.findings.append(
-                FindingRecord(
-                    "mujoco_sameframe",
-                    link,
-                    f"MuJoCo's compiler marked body {link!r} 'sameframe': its kinematics use "
-                    f"the body axes as inertia axes, dropping the rotation of {angle:.2e} rad "
-                    "that the URDF's inertial rpy gives (and body_iquat stores)",
-                )
-            )
+    if src.source != sources.MJCF:
+        sameframe_findings(res, loaded)
     res.derivative_methods = {"mtr_dyn": OURS_DERIVATIVE_METHOD}
     for name, engine in loaded.items():
         method = getattr(engine, "derivative_method", None)
@@ -224,10 +219,10 @@ def _check_robot(
         res.body_table = _body_table(robot, loaded, src.urdf_path, req.as_loaded)
     except Exception as exc:  # noqa: BLE001 - the table is diagnostic only
         res.findings.append(FindingRecord("body_table_failed", None, str(exc)))
-    aliases = {"pinocchio": ("as_loaded",)} if src.source == sources.AS_LOADED else None
+    aliases = {AS_LOADED_ENGINE: ("as_loaded",)} if src.source == sources.AS_LOADED else None
     res.votes = votes(res.comparisons, res.body_table, aliases, _named_bodies(res))
     diagnose(res, robot, values, q, v, a)
-    pin_robot = loaded.get("pinocchio")
+    pin_robot = loaded.get(PINOCCHIO.name)
     if pin_robot is not None and "mtr_dyn" in values:
         if robot.nv <= CORIOLIS_MATRIX_MAX_NV:
             coriolis_matrix_finding(res, robot, pin_robot, q, v)
@@ -252,8 +247,13 @@ def _check_robot(
     return res
 
 
-#: How an ``engine_model_differs`` finding names the engine it compares with MuJoCo.
-_DIFFERS_PREFIX = {"MuJoCo and Pinocchio:": "pinocchio", "MuJoCo and Drake:": "drake"}
+#: How an ``engine_model_differs`` finding names the engine it compares with MuJoCo (the
+#: other MJCF readers, by their records).
+_DIFFERS_PREFIX = {
+    f"{MJCF_REFERENCE.title} and {r.title}:": r.name
+    for r in ENGINES
+    if "mjcf" in r.formats and not r.mjcf_reference
+}
 
 
 def _named_bodies(res: RobotResult) -> dict[str, list[str]]:
@@ -274,7 +274,7 @@ def _body_table(robot: Robot, loaded: dict[str, Any], urdf_path: str, run: Any) 
     from the plain URDF, the loader's model as ``as_loaded``)."""
     engines = dict(loaded)
     if run is not None:
-        engines["pinocchio"] = run.pin_urdf
+        engines[AS_LOADED_ENGINE] = run.pin_urdf
     engines = {k: e for k, e in engines.items() if e is not None}
     loaded_pin = run.loaded if run is not None else None
     return body_table(robot, engines, urdf_path, loaded=loaded_pin)

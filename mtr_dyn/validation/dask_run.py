@@ -33,6 +33,7 @@ from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
+from mtr_dyn.engines.base import ENGINES
 from mtr_dyn.errors import MtrDynError
 from mtr_dyn.validation.results import RobotResult
 from mtr_dyn.validation.run import Task, check_worker, start_order
@@ -54,7 +55,7 @@ CLOSE_SECONDS = 10.0
 RETRIES = 1
 #: The distributions whose versions must match between this machine and the workers:
 #: their arithmetic is in the rows.
-NUMERIC_DISTRIBUTIONS = ("numpy", "numba", "pin", "mujoco", "drake", "idyntree")
+NUMERIC_DISTRIBUTIONS = ("numpy", "numba", *(rec.distribution for rec in ENGINES))
 #: The extra of mtr_dyn that installs dask.distributed.
 DASK_EXTRA = "dask"
 

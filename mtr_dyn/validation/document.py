@@ -9,15 +9,11 @@ from typing import Any
 
 import numpy as np
 
+from mtr_dyn.engines.base import ENGINES
 from mtr_dyn.validation.results import REFERENCE_ENGINES, TOLERANCES
 
 #: Distribution of each reference engine (the version the document records).
-ENGINE_DISTRIBUTIONS: dict[str, str] = {
-    "pinocchio": "pin",
-    "mujoco": "mujoco",
-    "drake": "drake",
-    "idyntree": "idyntree",
-}
+ENGINE_DISTRIBUTIONS: dict[str, str] = {rec.name: rec.distribution for rec in ENGINES}
 
 
 # ------------------------------------------------------------------ many robots --

@@ -11,23 +11,15 @@ import functools
 import importlib.util
 from collections.abc import Sequence
 
+from mtr_dyn.engines.base import ENGINES
 from mtr_dyn.validation.results import REFERENCE_ENGINES
 
 #: The Python modules each reference engine needs: the engine and our adapter. Found
 #: with ``importlib.util.find_spec``, so that asking does not import the engine.
-ENGINE_MODULES: dict[str, tuple[str, ...]] = {
-    "pinocchio": ("pinocchio", "mtr_dyn.engines.pinocchio.adapter"),
-    "mujoco": ("mujoco", "mtr_dyn.engines.mujoco.adapter"),
-    "drake": ("pydrake", "mtr_dyn.engines.drake.adapter"),
-    "idyntree": ("idyntree", "mtr_dyn.engines.idyntree.adapter"),
-}
+#: (The records' ``modules``.)
+ENGINE_MODULES: dict[str, tuple[str, ...]] = {rec.name: rec.modules for rec in ENGINES}
 #: How to install each engine (the pins of the ``engines`` extra).
-INSTALL_HINTS: dict[str, str] = {
-    "pinocchio": 'pip install "mtr_dyn[engines]" (pin==4.1.0)',
-    "mujoco": 'pip install "mtr_dyn[engines]" (mujoco==4.0.1)',
-    "drake": 'pip install "mtr_dyn[engines]" (drake==1.51.1)',
-    "idyntree": 'pip install "mtr_dyn[engines]" (idyntree==15.1.0)',
-}
+INSTALL_HINTS: dict[str, str] = {rec.name: rec.install_hint for rec in ENGINES}
 
 
 @functools.cache

@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from mtr_dyn.dynamics import euler_lagrange as dyn
+from mtr_dyn.engines.base import AS_LOADED_ENGINE, ENGINES, MUJOCO
 from mtr_dyn.model.robot import Robot
 from mtr_dyn.validation.results import TOLERANCES, FindingRecord, RobotResult
 from mtr_dyn.validation.vote import vote_cause
@@ -22,10 +23,10 @@ def fmt(x: Any) -> str:
 
 def engine_log_findings(res: RobotResult, messages: Any) -> None:
     """One ``engine_log`` finding per distinct engine message, with its count."""
-    from mtr_dyn.engines.messages import message_counts
+    from mtr_dyn.engines.messages import message_counts, speaker
 
     for channel, text, count in message_counts(messages):
-        who = "MuJoCo warned" if channel == "mujoco" else "an engine printed"
+        who = speaker(channel)
         times = "once" if count == 1 else f"{count} times"
         res.findings.append(FindingRecord("engine_log", None, f"{who} {times}: {text}"))
 
@@ -46,9 +47,10 @@ class _ListHandler(logging.Handler):
 
 @contextlib.contextmanager
 def captured_python_log(name: str) -> Iterator[list[str]]:
-    """The records of Python logger ``name`` (Drake's C++ log is routed to "drake"),
-    collected instead of printed (except those an adapter collects itself, see
-    ``_ListHandler``); the logger's handlers and propagation restored."""
+    """The records of Python logger ``name`` (Drake's C++ log is routed to the logger its
+    record names, ``python_logger``), collected instead of printed (except those an
+    adapter collects itself, see ``_ListHandler``); the logger's handlers and
+    propagation restored."""
     logger = logging.getLogger(name)
     sink: list[str] = []
     handler = _ListHandler(sink)
@@ -131,7 +133,7 @@ def diagnose(
     by_quantity = {v["quantity"]: v for v in res.votes}
     for c in failed:
         names = c.pair.split("~")
-        if res.source == "as loaded" and "pinocchio" in names:
+        if res.source == "as loaded" and AS_LOADED_ENGINE in names:
             names.append("as_loaded")  # the row's Pinocchio is the loader's model
         # Body rows compare every source with mtr_dyn: a row explains this pair when one
         # of the pair's sources differs from mtr_dyn (and mtr_dyn itself is the other,
@@ -142,20 +144,19 @@ def diagnose(
         said = vote_cause(the_vote, c.pair)
         if said:
             causes.append(said)
-        if c.quantity == "kinetic_energy" and "pinocchio" in names and res.source == "mjcf":
-            causes.append(
-                "pin 4.1.0's computeKineticEnergy leaves out the armature of "
-                "JointModelRevoluteUnaligned joints (crba, rnea and aba keep it)"
-            )
+        for r in ENGINES:  # a quirk of an engine's pinned version (its record's)
+            for quantity, kind, why in r.quirks:
+                if c.quantity == quantity and r.name in names and res.source == kind:
+                    causes.append(why)
         if bodies:
             causes.append("bodies whose models differ: " + ", ".join(bodies))
-        if "mujoco" in names and sameframe:
+        if MUJOCO.name in names and sameframe:
             causes.append(
                 "MuJoCo drops the com offset or inertia rotation of 'sameframe' bodies: "
                 + ", ".join(str(b) for b in sameframe)
             )
         odd_ours = the_vote is not None and the_vote["odd"] == "mtr_dyn"
-        if odd_ours and not bodies and not (sameframe and "mujoco" in names):
+        if odd_ours and not bodies and not (sameframe and MUJOCO.name in names):
             causes.append(
                 "the body models agree and the engines agree with each other, "
                 "so the difference is in mtr_dyn's formula"

@@ -12,6 +12,8 @@ from collections.abc import Iterable
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
+from mtr_dyn.engines.base import ENGINE_NAMES
+
 QUANTITIES: tuple[str, ...] = (
     "mass_matrix",
     "bias_forces",
@@ -28,7 +30,8 @@ QUANTITIES: tuple[str, ...] = (
 )
 
 #: Every implementation the check can compare: ours first, then the references.
-IMPLEMENTATIONS: tuple[str, ...] = ("mtr_dyn", "pinocchio", "mujoco", "drake", "idyntree")
+#: The references are the engine registry's (``mtr_dyn.engines.base.ENGINES``), in order.
+IMPLEMENTATIONS: tuple[str, ...] = ("mtr_dyn", *ENGINE_NAMES)
 #: The old name of :data:`IMPLEMENTATIONS`, same meaning.
 ENGINES: tuple[str, ...] = IMPLEMENTATIONS
 #: The engines ``--engines`` selects from.

@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from mtr_dyn.engines.base import MJCF_REFERENCE
 from mtr_dyn.validation.results import IMPLEMENTATIONS, QUANTITIES, Comparison
 
 #: Fewest voters for a verdict on who is wrong: with two, a disagreement is symmetric.
@@ -171,7 +172,7 @@ def vote(
         ]
         out["amount"] = min(against) if against else None
         bodies = odd_bodies(body_table, minority, majority, aliases)
-        if not bodies and named and "mujoco" in majority:
+        if not bodies and named and MJCF_REFERENCE.name in majority:
             bodies = list(dict.fromkeys(b for m in minority for b in named.get(m, ())))
         if bodies:
             out["body"] = bodies[0]

@@ -23,8 +23,8 @@ change (no private function of :mod:`mtr_dyn.dynamics.euler_lagrange` is touched
 * the **derivative fault** (issue 14) takes ours' ∂τ/∂q apart with
   ``derivatives.inverse_dynamics_derivative_terms`` and drops the ∂D/∂q · q̈ term,
   re-deriving ∂q̈/∂q = −D⁻¹ ∂τ/∂q from it.
-* **convention faults** patch one function of :mod:`mtr_dyn.engines.conventions.common`
-  (continuous angles, joint matching by name).
+* **convention faults** patch one function of :mod:`mtr_dyn.engines.conventions`
+  (continuous angles, joint matching by name), wherever the conventions bind it.
 * the **pseudo-inverse** is not one of the cross-checked quantities: it gets its own
   comparison, ``J⁺`` from ``mtr_dyn.kinematics.pseudoinverse.pinv`` of our Jacobian against
   ``numpy.linalg.pinv`` of Pinocchio's (:func:`pinv_comparison`).
@@ -45,6 +45,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from mtr_dyn import validation as cc
+from mtr_dyn.engines.base import ENGINES
 from mtr_dyn.model.robot import DEFAULT_GRAVITY
 from mtr_dyn.validation import sources
 from mtr_dyn.validation.faults.mistakes import (
@@ -274,7 +275,7 @@ def pinv_comparison(src: cc.RobotSource, samples: int, seed: int) -> cc.Comparis
 # ---------------------------------------------------------------- running --
 #: The reference engines of the per-reference columns, where ``results`` does not name
 #: them yet (``validation.results.REFERENCE_ENGINES`` of issue 12).
-REFERENCES: tuple[str, ...] = ("pinocchio", "mujoco", "drake", "idyntree")
+REFERENCES: tuple[str, ...] = tuple(rec.name for rec in ENGINES)
 
 
 def _reference_engines() -> tuple[str, ...]:

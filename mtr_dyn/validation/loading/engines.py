@@ -9,6 +9,11 @@ when it has recorded the refusal itself (a finding and an error), or raises:
 (:class:`~mtr_dyn.engines.EngineError`, ``RuntimeError``, ``ValueError``,
 ``KeyError``, ``OSError``). :func:`load_reference` turns each outcome into the row's
 ``engines_absent``, findings and errors.
+
+This is the one place of the check that names each engine: its loaders take the check's
+:class:`LoadRequest` and write its findings, so they live on the validation floor, and
+:data:`REFERENCE_LOADERS` is built from the engine records' ``source_kinds``
+(:data:`mtr_dyn.engines.base.ENGINES`) and the table :data:`_LOADERS` below.
 """
 
 from __future__ import annotations
@@ -18,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from mtr_dyn.engines.base import ENGINES, SOURCE_KINDS, engine_record
 from mtr_dyn.model.robot import Robot
 from mtr_dyn.validation import sources
 
@@ -50,14 +56,14 @@ from mtr_dyn.validation.loading.request import LoadRequest as LoadRequest
 from mtr_dyn.validation.results import FindingRecord, RobotResult
 from mtr_dyn.validation.sources import RobotSource
 
-#: Engines whose refusal of a model makes the robot an error row (as before Drake and
-#: iDynTree came): Pinocchio and MuJoCo read every joint of the URDF and MJCF models
-#: checked here, so their refusal is a broken file. Drake's and iDynTree's adapters map
-#: only 1-dof joints and a free base (no ball joint, no SDF gearbox): their refusal
-#: says that engine cannot hold this model, and the robot is compared without it
-#: (``engines_absent``, an ``engine_refused`` finding, ``k/n pairs`` on its line).
-#: An SDF source has no model of ours: there a refusal is always an error.
-REFUSAL_IS_ERROR: frozenset[str] = frozenset({"pinocchio", "mujoco"})
+#: Engines whose refusal of a model makes the robot an error row (their record's
+#: ``refusal``; as before Drake and iDynTree came): Pinocchio and MuJoCo read every joint
+#: of the URDF and MJCF models checked here, so their refusal is a broken file. Drake's
+#: and iDynTree's adapters map only 1-dof joints and a free base (no ball joint, no SDF
+#: gearbox): their refusal says that engine cannot hold this model, and the robot is
+#: compared without it (``engines_absent``, an ``engine_refused`` finding, ``k/n pairs``
+#: on its line). An SDF source has no model of ours: there a refusal is always an error.
+REFUSAL_IS_ERROR: frozenset[str] = frozenset(r.name for r in ENGINES if r.refusal_is_error)
 
 
 def source_kind(src: RobotSource) -> str:
@@ -281,6 +287,33 @@ def describe_change(change: dict[str, Any]) -> str:
     return "; ".join(parts)
 
 
+def sameframe_findings(res: RobotResult, loaded: dict[str, Any]) -> None:
+    """MuJoCo's 'sameframe' bodies (a com offset or inertia rotation its kinematics drop),
+    one ``mujoco_sameframe`` finding each, when MuJoCo is among the ``loaded`` engines."""
+    if "mujoco" not in loaded:
+        return
+    for link, ipos in loaded["mujoco"].sameframe_offsets().items():
+        res.findings.append(
+            FindingRecord(
+                "mujoco_sameframe",
+                link,
+                f"MuJoCo's compiler marked body {link!r} 'sameframe': its kinematics put "
+                f"the com at the body origin, dropping the offset {fmt(ipos)} m that the "
+                "URDF gives (and body_ipos stores)",
+            )
+        )
+    for link, angle in loaded["mujoco"].sameframe_rotations().items():
+        res.findings.append(
+            FindingRecord(
+                "mujoco_sameframe",
+                link,
+                f"MuJoCo's compiler marked body {link!r} 'sameframe': its kinematics use "
+                f"the body axes as inertia axes, dropping the rotation of {angle:.2e} rad "
+                "that the URDF's inertial rpy gives (and body_iquat stores)",
+            )
+        )
+
+
 # ------------------------------------------------------------------ as loaded --
 @dataclass
 class AsLoadedEngines:
@@ -346,9 +379,6 @@ def load_as_loaded_engines(
     return out
 
 
-_ENGINE_TITLES = {"mujoco": "MuJoCo", "drake": "Drake", "idyntree": "iDynTree"}
-
-
 def _same_structure(req: LoadRequest, name: str) -> Any:
     """The loader's record, or EngineAbsent when its reduction has no counterpart in an
     engine that reads the whole URDF."""
@@ -356,10 +386,11 @@ def _same_structure(req: LoadRequest, name: str) -> Any:
 
     record = robot_record(str(req.src.robot))
     if record.keep_joints_below is not None:
+        title = engine_record(name).title
         raise EngineAbsent(
-            f"not compared: {_ENGINE_TITLES[name]} reads the whole URDF, and the loader's "
+            f"not compared: {title} reads the whole URDF, and the loader's "
             f"reduction (joints with id < {record.keep_joints_below}, the other bodies "
-            f"dropped) has no {_ENGINE_TITLES[name]} counterpart here"
+            f"dropped) has no {title} counterpart here"
         )
     return record
 
@@ -400,31 +431,38 @@ def _idyntree_as_loaded(req: LoadRequest) -> Any:
     return load_idyntree(req.src.urdf_path, **_urdf_kwargs(req), gravity=req.robot.gravity)
 
 
-#: Source kind -> engine -> loader (see the module docstring). Tests replace entries
-#: (a fake engine) with ``monkeypatch.setitem``.
+#: Engine -> source kind -> the check's loader of that engine for that kind of source.
+_LOADERS: dict[str, dict[str, Loader]] = {
+    "pinocchio": {
+        sources.URDF: _pinocchio_urdf,
+        sources.AS_LOADED: _pinocchio_as_loaded,
+        sources.MJCF: _pinocchio_mjcf,
+        sources.SDF: _pinocchio_sdf,
+    },
+    "mujoco": {
+        sources.URDF: _mujoco_urdf,
+        sources.AS_LOADED: _mujoco_as_loaded,
+        sources.MJCF: _mujoco_mjcf,
+        sources.SDF: _mujoco_sdf,
+    },
+    "drake": {
+        sources.URDF: _drake_urdf,
+        sources.AS_LOADED: _drake_as_loaded,
+        sources.MJCF: _drake_mjcf,
+        sources.SDF: _drake_sdf,
+    },
+    "idyntree": {
+        sources.URDF: _idyntree_urdf,
+        sources.AS_LOADED: _idyntree_as_loaded,
+        sources.MJCF: _idyntree_mjcf,
+        sources.SDF: _idyntree_sdf,
+    },
+}
+
+#: Source kind -> engine -> loader (see the module docstring), in the records' order, for
+#: the source kinds each record has a loader for. Tests replace entries (a fake engine)
+#: with ``monkeypatch.setitem``.
 REFERENCE_LOADERS: dict[str, dict[str, Loader]] = {
-    sources.URDF: {
-        "pinocchio": _pinocchio_urdf,
-        "mujoco": _mujoco_urdf,
-        "drake": _drake_urdf,
-        "idyntree": _idyntree_urdf,
-    },
-    sources.AS_LOADED: {
-        "pinocchio": _pinocchio_as_loaded,
-        "mujoco": _mujoco_as_loaded,
-        "drake": _drake_as_loaded,
-        "idyntree": _idyntree_as_loaded,
-    },
-    sources.MJCF: {
-        "pinocchio": _pinocchio_mjcf,
-        "mujoco": _mujoco_mjcf,
-        "drake": _drake_mjcf,
-        "idyntree": _idyntree_mjcf,
-    },
-    sources.SDF: {
-        "pinocchio": _pinocchio_sdf,
-        "mujoco": _mujoco_sdf,
-        "drake": _drake_sdf,
-        "idyntree": _idyntree_sdf,
-    },
+    kind: {r.name: _LOADERS[r.name][kind] for r in ENGINES if kind in r.source_kinds}
+    for kind in SOURCE_KINDS
 }

@@ -99,8 +99,9 @@ MTR_DYN_NO_SDF = "mtr_dyn reads URDF and MJCF, not SDF"
 
 def _pinocchio_sdf(req: LoadRequest) -> Any:
     from mtr_dyn.engines import require
+    from mtr_dyn.engines.base import PINOCCHIO
 
-    pin = require("pinocchio")
+    pin = require(PINOCCHIO.modules[0])
     if not getattr(pin, "WITH_SDFORMAT", False):
         raise EngineAbsent(
             f"Pinocchio {pin.__version__} was built without SDFormat "

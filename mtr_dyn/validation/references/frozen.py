@@ -178,19 +178,19 @@ def load_reference(path: str | Path) -> dict[str, Any]:
 # ------------------------------------------------------------------ computation --
 def _engine_values(src: Any, robot: Any, q: np.ndarray, v: np.ndarray) -> dict[str, Any]:
     """Pinocchio's and MuJoCo's values at the states, in our layout."""
-    from mtr_dyn.engines import load_mujoco, load_pinocchio
+    from mtr_dyn import engines
     from mtr_dyn.validation import evaluate_engine, jacobian_links
 
     srdf = src.srdf_path if src.use_srdf_armature else None
     links = jacobian_links(robot)
     zeros = np.zeros_like(v)
-    from mtr_dyn.engines.messages import captured_engine_messages, message_counts
+    from mtr_dyn.engines.messages import captured_engine_messages, message_counts, speaker
 
     out: dict[str, Any] = {}
     # Engine messages (MuJoCo's warnings, native output) are counted, never printed raw.
     with captured_engine_messages() as messages:
-        for engine, load in (("pinocchio", load_pinocchio), ("mujoco", load_mujoco)):
-            eng = load(
+        for engine in REF_ENGINES:
+            eng = getattr(engines, f"load_{engine}")(
                 src.urdf_path,
                 floating_base=src.floating_base,
                 srdf_path=srdf,
@@ -199,7 +199,7 @@ def _engine_values(src: Any, robot: Any, q: np.ndarray, v: np.ndarray) -> dict[s
             vals = _evaluate_subset(evaluate_engine, eng, links, q, v, zeros)
             out[engine] = vals
     for channel, text, count in message_counts(messages):
-        who = "MuJoCo warned" if channel == "mujoco" else "an engine printed"
+        who = speaker(channel)
         print(f"     {src.name}: {who} {count}x: {text}")
     return out
 

@@ -24,12 +24,14 @@ from typing import Any
 
 import numpy as np
 
+from mtr_dyn.engines.base import ENGINES
 from mtr_dyn.errors import MtrDynError
 
 FORMAT = 1
 #: Quantities frozen per state (the cheap-to-store core; the rest derive from them).
 REF_QUANTITIES: tuple[str, ...] = ("mass_matrix", "bias_forces", "gravity", "jacobian")
-REF_ENGINES: tuple[str, ...] = ("pinocchio", "mujoco")
+#: The engines whose values are frozen (their records' ``frozen_reference``).
+REF_ENGINES: tuple[str, ...] = tuple(rec.name for rec in ENGINES if rec.frozen_reference)
 #: Rows of one link's Jacobian: linear then angular velocity.
 JACOBIAN_ROWS_PER_LINK = 6
 _SHA256 = re.compile(r"[0-9a-f]{64}")
