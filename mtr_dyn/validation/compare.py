@@ -17,8 +17,8 @@ import numpy as np
 
 from mtr_dyn.kinematics.forward import forward_kinematics_batch
 from mtr_dyn.model.robot import Robot
+from mtr_dyn.validation import quantities
 from mtr_dyn.validation.results import (
-    DERIVATIVE_QUANTITIES,
     DYNAMIC_QUANTITIES,
     IMPLEMENTATIONS,
     QUANTITIES,
@@ -83,28 +83,23 @@ def quantity_floors(robot: Robot, q: np.ndarray, M: np.ndarray) -> dict[str, flo
     accelerations: 1 rad/s²; ∂g/∂q: ``m |g| L`` per rad; ∂τ/∂(q, q̇): as the forces
     (per rad, per rad/s); the forward-dynamics derivatives none (∂q̈/∂τ = D⁻¹ is never
     zero, and its scale is 1/D's, which a floor from ‖D‖ would misjudge); Jacobians:
-    ``max(L, 1)``; energies: ``‖M‖·(1 rad/s)²`` and ``m |g| L``.
+    ``max(L, 1)``; energies: ``‖M‖·(1 rad/s)²`` and ``m |g| L``. Each quantity's
+    scale and its reason are in its record (:data:`.quantities.TABLE`).
     """
     M_norm = float(np.max(np.linalg.norm(M.reshape(len(M), -1), axis=1), initial=0.0))
     kin = forward_kinematics_batch(robot, q[:1])
     reach = float(np.max(np.linalg.norm(kin.com[0] - kin.p[0, 0], axis=1), initial=0.0))
     mg_l = robot.mass * float(np.linalg.norm(robot.gravity)) * reach
-    force = max(M_norm, mg_l)
+    # The scales of ``quantities.SCALES``; each quantity names its own (its ``floor``).
     scales = {
-        "mass_matrix": M_norm,
-        "bias_forces": force,
-        "gravity": force,
-        "coriolis": M_norm,
-        "inverse_dynamics": force,
-        "forward_dynamics": 1.0,
-        "gravity_derivatives": mg_l,
-        "inverse_dynamics_derivatives": force,
-        "forward_dynamics_derivatives": 0.0,
-        "jacobian": max(reach, 1.0),
-        "kinetic_energy": M_norm,
-        "potential_energy": mg_l,
+        "inertia": M_norm,
+        "force": max(M_norm, mg_l),
+        "gravity_moment": mg_l,
+        "unit": 1.0,
+        "none": 0.0,
+        "reach": max(reach, 1.0),
     }
-    return {k: REL_FLOOR_FRACTION * v for k, v in scales.items()}
+    return {r.name: REL_FLOOR_FRACTION * scales[r.floor] for r in quantities.TABLE}
 
 
 def forward_dynamics_tolerance(res: RobotResult, M: np.ndarray) -> np.ndarray:
@@ -144,7 +139,7 @@ def trivially_zero(robot: Robot) -> dict[str, str]:
         out.update(dict.fromkeys(DYNAMIC_QUANTITIES, why))
     elif mass == 0.0 or not np.any(robot.gravity):
         why = "zero by construction: " + ("no moving mass" if mass == 0.0 else "no gravity")
-        out.update(dict.fromkeys(("gravity", "gravity_derivatives", "potential_energy"), why))
+        out.update(dict.fromkeys(quantities.GRAVITATIONAL_NAMES, why))
     return out
 
 
@@ -273,11 +268,12 @@ def pair_tolerance(
     ``MUJOCO_FD_RTOL``), so also at least ``cond(D)·eps / MUJOCO_FD_STEP`` per sample
     (``conds``: cond(D) per sample).
     """
-    tol = cond_tol if quantity in ("forward_dynamics", "forward_dynamics_derivatives") else None
-    if finite_difference and quantity in DERIVATIVE_QUANTITIES:
+    record = quantities.BY_NAME[quantity]
+    tol = cond_tol if record.solves_with_mass_matrix else None
+    if finite_difference and record.derivative:
         base = np.full(n, TOLERANCES[quantity]) if tol is None else np.asarray(tol)
         tol = np.maximum(base, finite_difference_rtol())
-        if quantity == "forward_dynamics_derivatives" and conds is not None:
+        if record.solves_with_mass_matrix and conds is not None:
             amplified = np.asarray(conds) * EPS / finite_difference_step()
             tol = np.maximum(tol, np.where(np.isfinite(amplified), amplified, tol))
     return tol

@@ -3,6 +3,9 @@
 :func:`evaluate_ours` is looked up through this module by the check, so that fault
 injection can replace it.
 
+What is evaluated, from which ``Terms`` field or adapter method with which arguments,
+is each quantity's record in :mod:`.quantities` (the table); this module only runs it.
+
 The derivatives (``results.DERIVATIVE_QUANTITIES``) are stacked column blocks:
 ``[∂τ/∂q | ∂τ/∂q̇]`` and ``[∂q̈/∂q | ∂q̈/∂q̇ | ∂q̈/∂τ]``. The forward-dynamics ones are
 taken at the check's shared τ = D a + b, so at q̈ = a (to round-off): each
@@ -12,15 +15,14 @@ inverse-dynamics derivative and one solve with D per sample.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
-from mtr_dyn.dynamics import derivatives
 from mtr_dyn.dynamics.terms import evaluate, moving_links
 from mtr_dyn.model.robot import Robot
-from mtr_dyn.validation.results import DERIVATIVE_QUANTITIES
+from mtr_dyn.validation import quantities
 
 
 def jacobian_links(robot: Robot) -> list[str]:
@@ -47,55 +49,50 @@ def evaluate_ours(
         out.update(derivatives_ours(robot, q, v, a, tau))
     try:
         terms = evaluate(robot, q, v, a, tau, threads=threads)
-        qdd = terms.qdd
     except np.linalg.LinAlgError:
-        # D is singular (a massless moving body): no acceleration is defined.
+        # D is singular (a massless moving body): no acceleration is defined (the
+        # forward-dynamics record gives NaN where Terms.qdd is None).
         terms = evaluate(robot, q, v, a, threads=threads)
-        qdd = np.full_like(tau, np.nan)
-    out["mass_matrix"] = terms.D
-    out["gravity"] = terms.gravity
-    out["coriolis"] = terms.coriolis
-    out["bias_forces"] = terms.bias
-    out["inverse_dynamics"] = terms.tau
-    out["forward_dynamics"] = qdd
-    out["kinetic_energy"] = terms.kinetic_energy
-    out["potential_energy"] = terms.potential_energy
-    # Stacked (6 · n_links, nv) per sample, as the engines' Jacobians are stacked.
-    out["jacobian"] = terms.jacobians
+    # The Jacobians stacked (6 · n_links, nv) per sample, as the engines' are stacked.
+    out.update({r.name: r.ours(terms) for r in quantities.TABLE if not r.derivative})
     return out
 
 
 def derivatives_ours(
     robot: Robot, q: np.ndarray, v: np.ndarray, a: np.ndarray, tau: np.ndarray
 ) -> dict[str, np.ndarray]:
-    """The three derivative quantities from :mod:`mtr_dyn.dynamics.derivatives`, batched; the
-    forward-dynamics ones NaN where D is singular (no acceleration is defined)."""
-    out = {"gravity_derivatives": np.asarray(derivatives.gravity_derivatives(robot, q))}
-    out["inverse_dynamics_derivatives"] = np.concatenate(
-        derivatives.inverse_dynamics_derivatives(robot, q, v, a), axis=-1
-    )
-    try:
-        blocks = derivatives.forward_dynamics_derivatives(robot, q, v, tau)
-        out["forward_dynamics_derivatives"] = np.concatenate(blocks, axis=-1)
-    except np.linalg.LinAlgError:
-        out["forward_dynamics_derivatives"] = np.full((len(q), robot.nv, 3 * robot.nv), np.nan)
-    return out
+    """The derivative quantities from :mod:`mtr_dyn.dynamics.derivatives`, batched (each
+    record's ``from_derivatives``); the forward-dynamics ones NaN where D is singular (no
+    acceleration is defined)."""
+    return {r.name: r.from_derivatives(robot, q, v, a, tau)
+            for r in quantities.TABLE if r.from_derivatives is not None}
 
 
-def _engine_derivative_calls(
-    engine: Any, q: np.ndarray, v: np.ndarray, a: np.ndarray, tau: np.ndarray
-) -> dict[str, Callable[[int], Any]]:
-    """The adapter calls of the derivative quantities (single state, blocks stacked)."""
+def _stacked(stack: str, f: Callable[..., Any], nv: int) -> Callable[..., Any]:
+    """One state's value of an adapter method ``f`` stacked as ``stack`` says (a key of
+    ``quantities.STACKINGS``)."""
+    if stack == "value":
+        return f
+    if stack == "columns":
+        return lambda *args: np.concatenate([np.asarray(x) for x in f(*args)], -1)
+    if stack == "rows":  # one block per link; the last argument is the links
+        return lambda *args: np.concatenate(f(*args), axis=0) if args[-1] else np.zeros((0, nv))
+    raise ValueError(f"unknown stacking {stack!r}; known: {', '.join(quantities.STACKINGS)}")
 
-    def stacked(method: str, *args: np.ndarray) -> Callable[[int], Any]:
-        f = getattr(engine, method)
-        return lambda i: np.concatenate([np.asarray(x) for x in f(*(x[i] for x in args))], -1)
 
-    return {
-        "gravity_derivatives": lambda i: engine.gravity_derivatives(q[i]),
-        "inverse_dynamics_derivatives": stacked("inverse_dynamics_derivatives", q, v, a),
-        "forward_dynamics_derivatives": stacked("forward_dynamics_derivatives", q, v, tau),
-    }
+def _engine_values(
+    engine: Any, record: quantities.Quantity, sample: Mapping[str, Any], n: int
+) -> np.ndarray:
+    """``record``'s values from the adapter, one state at a time: its ``method`` called
+    with its ``arguments`` taken from ``sample`` (the links whole, the rest per state),
+    stacked as its ``stack`` says."""
+    nv = sample["v"].shape[-1]
+    f = _stacked(record.stack, getattr(engine, record.method), nv)
+
+    def call(i: int) -> Any:
+        return f(*(sample[k] if k == "links" else sample[k][i] for k in record.arguments))
+
+    return np.array([np.asarray(call(i), dtype=float) for i in range(n)])
 
 
 def engine_derivatives(
@@ -116,15 +113,17 @@ def engine_derivatives(
 
     out: dict[str, np.ndarray] = {}
     who = type(engine).__name__
-    for quantity in DERIVATIVE_QUANTITIES:
-        if not callable(getattr(engine, quantity, None)):
-            unavailable[quantity] = f"{who} has no {quantity} method"
+    sample = {"q": q, "v": v, "a": a, "tau": tau}
+    for record in quantities.TABLE:
+        if not record.derivative:
             continue
-        call = _engine_derivative_calls(engine, q, v, a, tau)[quantity]
+        if not callable(getattr(engine, record.method, None)):
+            unavailable[record.name] = f"{who} has no {record.method} method"
+            continue
         try:
-            out[quantity] = np.array([np.asarray(call(i), dtype=float) for i in range(len(q))])
+            out[record.name] = _engine_values(engine, record, sample, len(q))
         except QuantityUnavailable as exc:
-            unavailable[quantity] = " ".join(str(exc).split()) or f"{who}: unavailable"
+            unavailable[record.name] = " ".join(str(exc).split()) or f"{who}: unavailable"
     return out
 
 
@@ -141,24 +140,11 @@ def evaluate_engine(
     """Every quantity from an engine adapter, one state at a time; the derivatives
     only ``with_derivatives``, those the engine cannot give left out with the reason
     in ``unavailable`` (see :func:`engine_derivatives`)."""
-    n = len(q)
-    calls: dict[str, Callable[[int], Any]] = {
-        "mass_matrix": lambda i: engine.mass_matrix(q[i]),
-        "bias_forces": lambda i: engine.bias_forces(q[i], v[i]),
-        "gravity": lambda i: engine.gravity(q[i]),
-        "coriolis": lambda i: engine.coriolis(q[i], v[i]),
-        "inverse_dynamics": lambda i: engine.inverse_dynamics(q[i], v[i], a[i]),
-        "forward_dynamics": lambda i: engine.forward_dynamics(q[i], v[i], tau[i]),
-        "kinetic_energy": lambda i: engine.kinetic_energy(q[i], v[i]),
-        "potential_energy": lambda i: engine.potential_energy(q[i]),
-        "jacobian": lambda i: (
-            np.concatenate(engine.jacobians(q[i], links), axis=0)
-            if links
-            else np.zeros((0, len(v[i])))
-        ),
-    }
+    sample = {"q": q, "v": v, "a": a, "tau": tau, "links": links}
     out = {
-        k: np.array([np.asarray(f(i), dtype=float) for i in range(n)]) for k, f in calls.items()
+        r.name: _engine_values(engine, r, sample, len(q))
+        for r in quantities.TABLE
+        if not r.derivative
     }
     if with_derivatives:
         sink: dict[str, str] = {} if unavailable is None else unavailable

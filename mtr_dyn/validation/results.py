@@ -1,6 +1,7 @@
 """The records the validation side passes around, and the names it agrees on.
 
-Quantities, pairs of implementations, tolerances and statuses; :class:`Comparison`,
+Quantities (views of :mod:`.quantities`, the table), pairs of implementations,
+tolerances and statuses; :class:`Comparison`,
 :class:`FindingRecord` and :class:`RobotResult`. At the bottom of the subpackage:
 comparing, diagnosing and running import it, and not each other.
 """
@@ -12,20 +13,11 @@ from collections.abc import Iterable
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
-QUANTITIES: tuple[str, ...] = (
-    "mass_matrix",
-    "bias_forces",
-    "gravity",
-    "coriolis",
-    "inverse_dynamics",
-    "forward_dynamics",
-    "gravity_derivatives",
-    "inverse_dynamics_derivatives",
-    "forward_dynamics_derivatives",
-    "jacobian",
-    "kinetic_energy",
-    "potential_energy",
-)
+from mtr_dyn.validation import quantities
+
+#: Every compared quantity, in the document's order: a view of the table
+#: (:data:`mtr_dyn.validation.quantities.TABLE`), which says everything about each.
+QUANTITIES: tuple[str, ...] = quantities.NAMES
 
 #: Every implementation the check can compare: ours first, then the references.
 IMPLEMENTATIONS: tuple[str, ...] = ("mtr_dyn", "pinocchio", "mujoco", "drake", "idyntree")
@@ -44,32 +36,22 @@ def pairs_of(names: Iterable[str]) -> tuple[str, ...]:
     return tuple(p for p in PAIRS if set(p.split("~")) <= chosen)
 
 
-# Agreement threshold, relative and norm-wise, for every quantity and pair. The
-# engines agree with each other to ~1e-15 (float64 round-off, growing about
-# linearly with the depth of the tree and with cond(M) for forward dynamics); 1e-10
-# leaves five orders of margin for round-off while any modelling or formula slip
-# (a wrong inertia, frame or sign) shows up at 1e-6 or far above.
-# The derivatives (issue 14) keep it for exact implementations (ours, Pinocchio's
-# analytical ones, Drake's automatic differentiation): they are as exact as the
-# dynamics. A pair with a finite-difference reference (MuJoCo) is compared within
-# that engine's own named tolerance instead (:func:`derivative_tolerance`).
-TOLERANCES: dict[str, float] = dict.fromkeys(QUANTITIES, 1e-10)
-#: The derivatives of the dynamics, with their layouts (B samples):
-#: gravity (B, nv, nv) ∂g/∂q; inverse dynamics (B, nv, 2 nv) [∂τ/∂q | ∂τ/∂q̇];
-#: forward dynamics (B, nv, 3 nv) [∂q̈/∂q | ∂q̈/∂q̇ | ∂q̈/∂τ] at the shared τ. ∂/∂q is
-#: taken in the tangent space (along ``configuration.integrate(q, ε e_k)``).
-DERIVATIVE_QUANTITIES: tuple[str, ...] = (
-    "gravity_derivatives",
-    "inverse_dynamics_derivatives",
-    "forward_dynamics_derivatives",
-)
+# Agreement threshold, relative and norm-wise, per quantity (the same for every pair):
+# the table's, with its reason there (``quantities.AGREEMENT_TOLERANCE``). A pair with a
+# finite-difference reference compares the derivatives within that engine's own named
+# tolerance instead (:func:`mtr_dyn.validation.compare.pair_tolerance`).
+TOLERANCES: dict[str, float] = quantities.tolerances()
+#: The derivatives of the dynamics (the table's ``derivative`` records; their layouts
+#: in their ``layout``): ∂/∂q is taken in the tangent space (along
+#: ``configuration.integrate(q, ε e_k)``).
+DERIVATIVE_QUANTITIES: tuple[str, ...] = quantities.DERIVATIVE_NAMES
 #: How the report labels a pair in :attr:`RobotResult.finite_difference_pairs`.
 FINITE_DIFFERENCE_LABEL = "finite-difference reference"
 #: ``derivative_method`` of ours (the contract's ``derivative_methods.ANALYTICAL``).
 OURS_DERIVATIVE_METHOD = "analytical"
 # Quantities that carry dynamics (mass, inertia, gravity); a robot where none of them
 # could be compared is "vacuous": its agreement would be 0 = 0.
-DYNAMIC_QUANTITIES: tuple[str, ...] = tuple(q for q in QUANTITIES if q != "jacobian")
+DYNAMIC_QUANTITIES: tuple[str, ...] = quantities.DYNAMIC_NAMES
 STATUSES: tuple[str, ...] = ("agree", "disagree", "vacuous", "error")
 
 
