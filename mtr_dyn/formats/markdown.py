@@ -7,7 +7,8 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-from mtr_dyn.validation.results import QUANTITIES, STATUSES
+from mtr_dyn.validation.quantities import NAMES as QUANTITIES
+from mtr_dyn.validation.results import STATUSES
 
 _MARK = {"agree": "✅", "disagree": "❌", "vacuous": "⚠️", "error": "⚠️"}
 

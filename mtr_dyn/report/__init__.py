@@ -123,7 +123,7 @@ def body_source_labels(r: dict[str, Any]) -> dict[str, str]:
 
 
 def _robot_context(i: int, r: dict[str, Any], with_plots: bool) -> dict[str, Any]:
-    from mtr_dyn.validation import QUANTITIES
+    from mtr_dyn.validation.quantities import NAMES as QUANTITIES
 
     skipped = not_compared(r)
     comps = made_comparisons(r)
@@ -203,7 +203,7 @@ def render(doc: dict[str, Any], plot_agreeing: int = PLOT_AGREEING) -> str:
 
     import jinja2
 
-    from mtr_dyn.validation import QUANTITIES
+    from mtr_dyn.validation.quantities import NAMES as QUANTITIES
 
     env = jinja2.Environment(
         loader=jinja2.PackageLoader("mtr_dyn", "templates"),

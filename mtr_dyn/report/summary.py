@@ -24,10 +24,6 @@ from mtr_dyn.report.plots import cell_style
 #: reference (``RobotResult.finite_difference_pairs``; same text as
 #: ``validation.results.FINITE_DIFFERENCE_LABEL``, a test checks they agree).
 FD_LABEL = "finite-difference reference"
-#: The derivative quantities (``validation.results.DERIVATIVE_QUANTITIES``).
-DERIVATIVES: tuple[str, ...] = (
-    "gravity_derivatives", "inverse_dynamics_derivatives", "forward_dynamics_derivatives",
-)
 #: Tolerance assumed for a quantity missing from the document's "tolerances".
 DEFAULT_TOLERANCE = 1e-10
 #: The reference engines, in the order of ``validation.results.REFERENCE_ENGINES``
@@ -44,6 +40,21 @@ VERDICTS = {
     "no_majority": "no majority",
     "too_few": "too few to vote (fewer than three implementations compared it)",
 }
+
+
+def derivative_quantities() -> tuple[str, ...]:
+    """The derivative quantities, from the table (``validation.quantities``; read when a
+    page is made, so that importing the report does not import the validation side)."""
+    from mtr_dyn.validation import quantities
+
+    return quantities.DERIVATIVE_NAMES
+
+
+def __getattr__(name: str) -> Any:
+    # ``DERIVATIVES``: the derivative quantities (the old constant), read from the table.
+    if name == "DERIVATIVES":
+        return derivative_quantities()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def reference_engines() -> tuple[str, ...]:
@@ -134,7 +145,7 @@ def quantity_cell(qn: str, comps: Sequence[dict[str, Any]], skipped: dict[str, s
                else "no values (an engine did not load or the check failed)")
         return {"text": "nc", "vote": None, "cls": "nc", "style": "", "failed": False,
                 "mark": False, "fd": False, "title": f"{qn}: not compared: {why}"}
-    fd = sorted({c["pair"] for c in comps} & set(fd_pairs)) if qn in DERIVATIVES else []
+    fd = sorted({c["pair"] for c in comps} & set(fd_pairs)) if qn in derivative_quantities() else []
     worst = max(comps, key=lambda c: ratio(c, default_tol))
     tol = float(worst.get("tolerance", default_tol))
     widened = not _same(tol, default_tol)
@@ -224,7 +235,7 @@ def derivative_rows(r: dict[str, Any]) -> list[dict[str, Any]]:
     implementation's ``derivative_method``, "?" where the document has none)."""
     fd = set(r.get("finite_difference_pairs") or [])
     methods = dict(r.get("derivative_methods") or {})
-    order = {q: i for i, q in enumerate(DERIVATIVES)}
+    order = {q: i for i, q in enumerate(derivative_quantities())}
     rows = [
         {"quantity": c["quantity"], "pair": c["pair"], "max_rel": float(c["max_rel"]),
          "tolerance": float(c.get("tolerance", DEFAULT_TOLERANCE)),
@@ -321,11 +332,11 @@ def vote_rows(r: dict[str, Any], quantities: Sequence[str]) -> list[dict[str, An
 
 __all__ = [
     "DEFAULT_TOLERANCE",
-    "DERIVATIVES",
     "FD_LABEL",
     "LABELS",
     "REFERENCES",
     "VERDICTS",
+    "derivative_quantities",
     "derivative_rows",
     "engines_block",
     "implementations",
