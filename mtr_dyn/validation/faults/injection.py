@@ -46,7 +46,7 @@ from numpy.typing import NDArray
 
 from mtr_dyn import validation as cc
 from mtr_dyn.model.robot import DEFAULT_GRAVITY
-from mtr_dyn.validation import sources
+from mtr_dyn.validation import quantities, sources
 from mtr_dyn.validation.faults.mistakes import (
     _ball_axes_in_parent_frame,
     _christoffel_slip,
@@ -94,10 +94,11 @@ class Fault:
     patch: Callable[[], contextlib.AbstractContextManager]
 
 
-_DYN = ("mass_matrix", "inverse_dynamics", "forward_dynamics", "kinetic_energy")
-_BIAS = ("coriolis", "bias_forces", "inverse_dynamics", "forward_dynamics")
-_GRAV = ("gravity", "bias_forces", "inverse_dynamics", "forward_dynamics", "potential_energy")
-_DERIV = ("inverse_dynamics_derivatives", "forward_dynamics_derivatives")
+# What a mistake in D, C q̇, g or ∂τ/∂q corrupts: the fault groups of the table.
+_DYN = quantities.fault_group("mass_matrix")
+_BIAS = quantities.fault_group("coriolis")
+_GRAV = quantities.fault_group("gravity")
+_DERIV = quantities.fault_group("inverse_dynamics_derivatives")
 
 FAULTS: tuple[Fault, ...] = (
     Fault(
