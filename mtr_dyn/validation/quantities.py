@@ -222,14 +222,14 @@ TABLE: tuple[Quantity, ...] = (
     ),
     Quantity(
         "gravity_derivatives", "∂g/∂q (nv, nv)", AGREEMENT_TOLERANCE, ROUND_OFF_DERIVATIVE,
-        "gravity_moment", "∂g/∂q: m |g| L per rad.",
+        "gravity_moment", "The derivative ∂g/∂q: m |g| L per rad.",
         "gravity_derivatives", ("q",), from_derivatives=_gravity_derivatives,
         carries="gravity",
     ),
     Quantity(
         "inverse_dynamics_derivatives", "[∂τ/∂q | ∂τ/∂q̇] (nv, 2 nv)",
         AGREEMENT_TOLERANCE, ROUND_OFF_DERIVATIVE,
-        "force", "∂τ/∂(q, q̇): as the forces (per rad, per rad/s).",
+        "force", "The derivatives ∂τ/∂(q, q̇): as the forces (per rad, per rad/s).",
         "inverse_dynamics_derivatives", ("q", "v", "a"),
         from_derivatives=_inverse_dynamics_derivatives, stack="columns",
         fault_groups=("inverse_dynamics_derivatives",),
