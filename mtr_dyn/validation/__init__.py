@@ -7,6 +7,8 @@ relative norm-wise errors, let the implementations vote on who is odd, and turn
 every disagreement into a named finding (which body, which quantity, what value
 where). One concept per module:
 
+* :mod:`.quantities`: the table of compared quantities (one record each: tolerance,
+  floor, ours, the engines' method, fault groups);
 * :mod:`.results`: the records and names everything else passes around;
 * :mod:`.sources`: where models come from; :mod:`.sampling`: seeded states;
 * :mod:`.evaluate`: every quantity from ours and from an engine;
