@@ -45,6 +45,7 @@ from mtr_dyn.errors import (
 )
 from mtr_dyn.io.dh import DHRow, from_dh, to_urdf
 from mtr_dyn.io.mjcf import load_mjcf
+from mtr_dyn.io.model_file import load_model
 from mtr_dyn.io.registry import load
 from mtr_dyn.io.urdf import load_urdf, robot_from_urdf_text
 from mtr_dyn.kinematics.forward import com_positions, forward_kinematics, link_pose
@@ -132,6 +133,7 @@ __all__ = [
     "link_pose",
     "load",
     "load_mjcf",
+    "load_model",
     "load_urdf",
     "lock_joints",
     "manipulability",

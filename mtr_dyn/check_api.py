@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from mtr_dyn.errors import ModelError, StateError
+from mtr_dyn.io.model_file import MJCF_SUFFIXES, model_format
 
 if TYPE_CHECKING:
     from mtr_dyn.validation.results import Comparison, FindingRecord, RobotResult
@@ -20,8 +21,6 @@ if TYPE_CHECKING:
 
 #: Largest ``samples`` (as ``mtr-dyn check --samples``).
 MAX_SAMPLES = 100_000
-#: How :func:`check` reads a file: by suffix (an MJCF model is ``.xml``, a URDF anything else).
-MJCF_SUFFIXES = (".xml", ".mjcf")
 _WORST = ("agree", "vacuous", "disagree", "error")  # CheckResult.status, least to most severe
 
 
@@ -117,7 +116,7 @@ def _source(
         by_name = {s.name: s for s in mjcf_sources()}
         if text in by_name:
             return by_name[text]
-    if is_file and path.suffix.lower() in MJCF_SUFFIXES:
+    if is_file and model_format(path) == "mjcf":
         from mtr_dyn.io.mjcf import load_mjcf
 
         load_mjcf(path)  # a broken file raises here, naming itself

@@ -1,9 +1,14 @@
 """``mtr-dyn references``: verify or update the frozen engine values (the subcommand's
-parser and its function; :mod:`mtr_dyn.cli.commands` adds it to the command line)."""
+parser and its function; :mod:`mtr_dyn.cli.commands` adds it to the command line), for
+the standard robots and for any model file (update of one file, verify with the drift
+report)."""
 
 from __future__ import annotations
 
 import argparse
+import json
+import shlex
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -14,11 +19,9 @@ def _cmd_references(args: argparse.Namespace) -> int:
 
     if args.dir is not None and not args.dir.strip():
         raise references.ReferenceFileError("--dir is empty; expected a folder")
-    from mtr_dyn.validation.references import commands
-
     model = args.urdf or args.mjcf
     if args.action == "update" and model:
-        return commands.freeze_model(args, model)
+        return freeze_model(args, model)
     if model:
         raise references.ReferenceFileError(
             "--urdf/--mjcf: only with references update (verify reads the files of --dir)"
@@ -30,10 +33,61 @@ def _cmd_references(args: argparse.Namespace) -> int:
     directory = Path(args.dir) if args.dir is not None else references.find_references_dir()
     if args.action == "update":
         return references.update(directory, args.robot or None)
-    if args.rtol is not None or args.json is not None or commands.holds_user_references(directory):
-        return commands.verify_models(args, directory)
+    if args.rtol is not None or args.json is not None or holds_user_references(directory):
+        return verify_models(args, directory)
     return references.verify(directory, args.robot or None)
 
+
+
+# ------------------------------------------------- references of any model file --
+def holds_user_references(directory: Path) -> bool:
+    """Whether the folder has a reference file of any model (format 2)."""
+    for f in sorted(directory.glob("*.json")) if directory.is_dir() else ():
+        try:
+            doc = json.loads(f.read_text(encoding="utf-8"))
+        except (OSError, ValueError, RecursionError):
+            continue
+        if isinstance(doc, dict) and doc.get("format") == 2:
+            return True
+    return False
+
+
+def freeze_model(args: argparse.Namespace, model: str) -> int:
+    """references update --urdf/--mjcf: freeze one model file (exit 1: refused)."""
+    from mtr_dyn import references as public
+
+    if args.dir is None:
+        raise public.ReferenceFileError("--urdf/--mjcf need --dir DIR (where to freeze)")
+    if args.mjcf and (args.srdf or args.floating_base):
+        raise public.ReferenceFileError("--srdf/--floating-base apply to --urdf, not --mjcf")
+    command = "mtr-dyn " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+    report = public.freeze(
+        model,
+        Path(args.dir),
+        srdf=args.srdf,
+        floating_base=args.floating_base,
+        force=args.force,
+        command=command,
+    )
+    print(report.text())
+    return report.exit_code
+
+
+def verify_models(args: argparse.Namespace, directory: Path) -> int:
+    """references verify with the drift report (any model; --rtol, --json)."""
+    from mtr_dyn import references as public
+
+    report = public.verify(directory, rtol=args.rtol, robots=args.robot or None)
+    print(report.text())
+    if args.json is not None:
+        text = json.dumps(report.to_json(), indent=1, allow_nan=False) + "\n"
+        if args.json == "-":
+            sys.stdout.write(text)
+        else:
+            from mtr_dyn.atomic import write_text_atomic
+
+            write_text_atomic(args.json, text)
+    return report.exit_code
 
 
 def add_references_command(sub: Any) -> None:

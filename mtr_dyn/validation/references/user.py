@@ -60,12 +60,13 @@ class FreezeReport:
 
 # ------------------------------------------------------------------ computation --
 def _source(model: str | Path, srdf: str | Path | None, floating_base: bool) -> Any:
+    from mtr_dyn.io.model_file import model_format
     from mtr_dyn.validation.sources import RobotSource, mjcf_source
 
     p = Path(model)
     if not p.is_file():
         raise ReferenceFileError("the model file does not exist", file=p)
-    if p.suffix.lower() == ".xml":
+    if model_format(p) == "mjcf":
         return mjcf_source(p)
     return RobotSource(p.stem, str(p.resolve()), floating_base,
                        str(Path(srdf).resolve()) if srdf else None, bool(srdf))
