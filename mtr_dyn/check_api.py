@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any
 from mtr_dyn.errors import ModelError, StateError
 
 if TYPE_CHECKING:
+    from mtr_dyn.validation.implementations import Implementations
     from mtr_dyn.validation.results import Comparison, FindingRecord, RobotResult
     from mtr_dyn.validation.sources import RobotSource
 
@@ -164,6 +165,7 @@ def check(
     srdf: str | Path | None = None,
     fix_inertias: bool = True,
     jobs: int = 1,
+    implementations: Implementations | None = None,
 ) -> CheckResult:
     """Cross-check mtr_dyn against the reference engines on one or several robots.
 
@@ -176,6 +178,8 @@ def check(
         floating_base, srdf: for URDF files, as ``--floating-base`` / ``--srdf``.
         fix_inertias: as ``--fix-inertias`` (MuJoCo's refused inertias written back).
         jobs: worker processes (1: this process).
+        implementations: what is compared (our loading and evaluation, the engines'
+            loaders; see :mod:`mtr_dyn.validation.implementations`); None: the real ones.
 
     Returns:
         a :class:`CheckResult`; ``to_json()`` is the document of ``mtr-dyn check --json``.
@@ -185,6 +189,7 @@ def check(
         StateError: samples or seed out of range.
     """
     from mtr_dyn.validation import results_document, run_checks
+    from mtr_dyn.validation.implementations import DEFAULT
 
     for arg, value, lo, hi in (("samples", samples, 1, MAX_SAMPLES), ("seed", seed, 0, 2**63 - 1)):
         if isinstance(value, bool) or not isinstance(value, int) or not lo <= value <= hi:
@@ -197,7 +202,10 @@ def check(
     sources = [_source(i, floating_base, srdf) for i in items]
     if srdf is not None and not any(s.source == "urdf" for s in sources):
         raise ModelError("srdf applies to a URDF file; none was given", element="srdf", value=srdf)
-    rows = run_checks(sources, samples, seed, jobs=jobs, fix_inertias=fix_inertias, engines=chosen)
+    rows = run_checks(
+        sources, samples, seed, jobs=jobs, fix_inertias=fix_inertias, engines=chosen,
+        implementations=DEFAULT if implementations is None else implementations,
+    )
     command = f"mtr_dyn.check({robot_or_path!r}, samples={samples}, seed={seed})"
     doc = results_document(rows, seed, samples, command, chosen)
     return CheckResult(doc, [_robot_result(r) for r in rows])

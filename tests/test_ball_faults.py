@@ -2,7 +2,7 @@
 
 No robot of the standard (URDF) set has a ball joint, so the fault is checked here on
 hand-built trees rebuilt in Pinocchio (tests/test_ball_pinocchio.py), through the same
-patch the fault table uses (``evaluate.evaluate_ours`` replaced while it is active).
+mistake the fault table uses (the ``evaluate_ours`` of the fault's Implementations).
 """
 
 from __future__ import annotations
@@ -12,8 +12,8 @@ import pytest
 from _ball_robots import ball_tree
 
 from mtr_dyn.model.configuration import random_configuration
-from mtr_dyn.validation import evaluate
 from mtr_dyn.validation.faults import injection as faults
+from mtr_dyn.validation.implementations import DEFAULT
 
 pin = pytest.importorskip("pinocchio")
 from test_ball_pinocchio import PIN_RTOL, pinocchio_model  # noqa: E402
@@ -39,12 +39,12 @@ def _engine(model, data, q, v, a, joint_id, robot):  # noqa: ANN001, ANN202
     return {"mass_matrix": D, "gravity": g, "inverse_dynamics": tau, "jacobian": J}
 
 
-def _worst(robot, model, joint_id, seed: int) -> dict[str, float]:  # noqa: ANN001
+def _worst(robot, model, joint_id, seed: int, impl=DEFAULT) -> dict[str, float]:  # noqa: ANN001
     data = model.createData()
     rng = np.random.default_rng(seed)
     q = random_configuration(robot, rng, 3)
     v, a = rng.normal(size=(3, robot.nv)), rng.normal(size=(3, robot.nv))
-    ours = evaluate.evaluate_ours(robot, q, v, a, np.zeros_like(v))
+    ours = impl.evaluate_ours(robot, q, v, a, np.zeros_like(v))
     worst: dict[str, float] = {}
     for i in range(3):
         ref = _engine(model, data, q[i], v[i], a[i], joint_id, robot)
@@ -63,11 +63,10 @@ def test_ball_velocity_in_parent_frame_is_caught(seed: int, floating: bool) -> N
     model, joint_id = pinocchio_model(robot)
     clean = _worst(robot, model, joint_id, seed)
     assert max(clean.values()) < PIN_RTOL, clean
-    with fault.patch():
-        faulty = _worst(robot, model, joint_id, seed)
+    faulty = _worst(robot, model, joint_id, seed, fault.implementations())
     caught = {k for k, e in faulty.items() if e > MIN_CAUGHT}
     assert caught & set(fault.quantities) >= {"jacobian", "mass_matrix", "gravity"}, faulty
-    # The patch is undone on exit.
+    # Nothing leaks into the default implementations.
     assert max(_worst(robot, model, joint_id, seed).values()) < PIN_RTOL
 
 

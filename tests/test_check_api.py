@@ -1,13 +1,15 @@
 """``mtr_dyn.check(...)`` (the call behind ``mtr-dyn check``) and ``--format``.
 
 Real runs on a textbook arm written out as URDF; a 1 % inertia error on our side
-only (the fault-injection seam ``sources.load_source_model``) for a disagreement.
+only (our ``load_source_model`` wrapped in the Implementations handed to the check)
+for a disagreement.
 Every run is in this process (one robot, or ``jobs=1``).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import json
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -17,10 +19,12 @@ import numpy as np
 import pytest
 
 import mtr_dyn
+from mtr_dyn import validation as cc
 from mtr_dyn.cli.commands import main
 from mtr_dyn.errors import ModelError, MtrDynError, StateError
 from mtr_dyn.io.textbook import textbook_arms
 from mtr_dyn.validation import sources
+from mtr_dyn.validation.implementations import DEFAULT, Implementations
 from mtr_dyn.validation.results import (
     QUANTITIES,
     Comparison,
@@ -49,19 +53,19 @@ def _without_clock(doc: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def _break_inertia_of(monkeypatch, stem: str) -> None:
+def _inertia_broken_for(stem: str) -> Implementations:
     """Our model of the source named ``stem`` gets its last body's inertia 1 % larger."""
-    original = sources.load_source_model
+    original = DEFAULT.load_source_model
 
-    def load(src):
-        robot = original(src)
+    def load(src, **kw):
+        robot = original(src, **kw)
         if src.name != stem:
             return robot
         last = robot.bodies[-1]
         wrong = dataclasses.replace(last, inertia=np.asarray(last.inertia) * 1.01)
         return robot.replace(bodies=(*robot.bodies[:-1], wrong))
 
-    monkeypatch.setattr(sources, "load_source_model", load)
+    return dataclasses.replace(DEFAULT, load_source_model=load)
 
 
 def test_check_returns_the_document_of_the_cli(tmp_path, capsys) -> None:
@@ -73,10 +77,11 @@ def test_check_returns_the_document_of_the_cli(tmp_path, capsys) -> None:
     assert result.status == "agree" and result.exit_code == 0
 
 
-def test_check_result_holds_robot_results(tmp_path, monkeypatch) -> None:
+def test_check_result_holds_robot_results(tmp_path) -> None:
     good, bad = _write_arm(tmp_path, "good"), _write_arm(tmp_path, "bad")
-    _break_inertia_of(monkeypatch, "bad")
-    result = mtr_dyn.check([good, str(bad)], samples=SAMPLES)
+    result = mtr_dyn.check(
+        [good, str(bad)], samples=SAMPLES, implementations=_inertia_broken_for("bad")
+    )
     assert [type(r) for r in result.robots] == [RobotResult, RobotResult]
     assert [r.status for r in result.robots] == ["agree", "disagree"]
     assert result.status == "disagree" and result.exit_code == 1
@@ -146,7 +151,9 @@ def test_format_json_is_the_json_document(tmp_path, capsys) -> None:
 
 def test_format_junit_github_markdown_on_stdout(tmp_path, capsys, monkeypatch) -> None:
     path = _write_arm(tmp_path)
-    _break_inertia_of(monkeypatch, ARM)
+    # The CLI's run_checks (looked up in mtr_dyn.validation) checks the broken model.
+    broken = functools.partial(cc.run_checks, implementations=_inertia_broken_for(ARM))
+    monkeypatch.setattr(cc, "run_checks", broken)
     monkeypatch.chdir(tmp_path)
     code, out, err = _cli(capsys, "--urdf", str(path), "--samples", "2", "--format", "junit")
     assert code == 1 and ARM in err and "disagree" in err

@@ -9,6 +9,7 @@ values, whatever the engines' own derivatives do.
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 import types
 from typing import Any
@@ -22,6 +23,7 @@ from mtr_dyn.dynamics import euler_lagrange as dynamics
 from mtr_dyn.engines import QuantityUnavailable
 from mtr_dyn.validation import check
 from mtr_dyn.validation.faults import injection as faults
+from mtr_dyn.validation.implementations import DEFAULT
 from mtr_dyn.validation.results import DERIVATIVE_QUANTITIES, QUANTITIES
 
 pytestmark = pytest.mark.engines
@@ -33,8 +35,7 @@ FD_ERROR_FRACTION = 0.1
 FAKE_FD_RTOL = 1e-6
 FAKE_FD_STEP = 1e-5
 
-# Ours, captured before any fault patch replaces evaluate_ours (the faults patch the
-# validation's evaluate, not mtr_dyn.dynamics.derivatives).
+# Ours (a fault wraps the check's evaluate_ours, not mtr_dyn.dynamics.derivatives).
 _GRAV = derivatives.gravity_derivatives
 
 
@@ -108,20 +109,25 @@ def methods(monkeypatch) -> types.ModuleType:
     return mod
 
 
-def _run(monkeypatch, robot_name: str, make, fault=None) -> cc.RobotResult:
-    """check_robot on ``robot_name`` with Pinocchio only, wrapped by ``make(real, robot)``."""
-    original = check.load_reference
-
-    def load(name, req):
-        real = original(name, req)
+def _wrapped(loader, make):
+    def load(req):
+        real = loader(req)
         return None if real is None else make(real, req.robot)
 
-    monkeypatch.setattr(check, "load_reference", load)
+    return load
+
+
+def _run(monkeypatch, robot_name: str, make, fault=None) -> cc.RobotResult:
+    """check_robot on ``robot_name`` with Pinocchio only, wrapped by ``make(real, robot)``
+    (the reference loaders of the Implementations handed to the check)."""
+    base = DEFAULT if fault is None else fault.implementations()
+    loaders = {
+        kind: {name: _wrapped(loader, make) for name, loader in table.items()}
+        for kind, table in base.reference_loaders.items()
+    }
+    impl = dataclasses.replace(base, reference_loaders=loaders, recipe=None)
     (src,) = cc.standard_sources([robot_name])
-    if fault is None:
-        return cc.check_robot(src, SAMPLES, 0, engines=("pinocchio",))
-    with fault.patch():
-        return cc.check_robot(src, SAMPLES, 0, engines=("pinocchio",))
+    return cc.check_robot(src, SAMPLES, 0, engines=("pinocchio",), implementations=impl)
 
 
 def _by_quantity(res: cc.RobotResult) -> dict[str, cc.Comparison]:

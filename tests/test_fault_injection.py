@@ -207,8 +207,7 @@ def test_pinv_fault_on_a_non_square_jacobian_is_a_failed_comparison():
     """On a 7-dof arm the notes' Uᵀ Σ⁺ V does not even fit: an infinite error, caught."""
     fault = next(f for f in faults.FAULTS if f.name == "pinv_transposed_svd")
     src = cc.standard_sources(["panda"])[0]
-    with fault.patch():
-        comp = faults.pinv_comparison(src, SAMPLES, SEED)
+    comp = faults.pinv_comparison(src, SAMPLES, SEED, fault.implementations())
     assert not comp.passed and comp.max_rel == float("inf")
     assert faults.pinv_comparison(src, SAMPLES, SEED).passed
 

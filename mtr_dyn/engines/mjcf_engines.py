@@ -81,11 +81,13 @@ def mujoco_mjcf_joints(model) -> tuple[list[str], list[str], str | None]:
     return names, kinds, (free[0][0] if free else None)
 
 
-def _mujoco_layout(model, joint_names: Sequence[str] | None) -> cv.MujocoLayout:
+def _mujoco_layout(
+    model, joint_names: Sequence[str] | None, conventions: Any = None
+) -> cv.MujocoLayout:
     names, kinds, free = mujoco_mjcf_joints(model)
     if joint_names is None:
         joint_names = names
-    idx = cv.index_by_name(joint_names, names)
+    idx = (conventions or cv).index_by_name(joint_names, names)
     if len(idx) != len(names):
         extra = sorted(set(names) - set(joint_names))
         raise cv.ConventionError(f"joint_names leave out MuJoCo's joints {extra}")
@@ -108,7 +110,7 @@ def _mujoco_layout(model, joint_names: Sequence[str] | None) -> cv.MujocoLayout:
 
 
 def load_mujoco_mjcf(
-    path: str | Path, *, joint_names: Sequence[str] | None = None
+    path: str | Path, *, joint_names: Sequence[str] | None = None, conventions: Any = None
 ) -> MujocoRobot:
     """Compile an MJCF file with MuJoCo (``MjModel.from_xml_path``) behind our layout.
 
@@ -116,6 +118,8 @@ def load_mujoco_mjcf(
         path: the MJCF file (its includes, meshes and textures as MuJoCo finds them).
         joint_names: our joint order (MuJoCo joint names, the free joint excluded);
             default MuJoCo's model order.
+        conventions: the maps of the layout (an object with ``index_by_name``); None:
+            :mod:`mtr_dyn.engines.conventions.common`'s (fault injection hands in others).
 
     Returns:
         A :class:`MujocoRobot`; ``engine_messages`` holds what MuJoCo said while loading.
@@ -132,7 +136,7 @@ def load_mujoco_mjcf(
         except ValueError as exc:
             raise EngineRefused("mujoco", path, str(exc)) from exc
     try:
-        layout = _mujoco_layout(model, joint_names)
+        layout = _mujoco_layout(model, joint_names, conventions)
     except cv.ConventionError as exc:
         raise EngineRefused("mujoco", path, str(exc)) from exc
     rigid_body_dynamics_only(model)  # the same switches as the URDF adapter
@@ -181,8 +185,8 @@ def _pin_parts(model, jid: int, body_joints: dict[str, list[str]]) -> list[tuple
     return list(zip(names, parts, strict=True))
 
 
-def _pinocchio_layout(model, path: str, joint_names: Sequence[str] | None
-                      ) -> cv.PinocchioLayout:
+def _pinocchio_layout(model, path: str, joint_names: Sequence[str] | None,
+                      conventions: Any = None) -> cv.PinocchioLayout:
     body_joints = _body_joint_names(path)
     floating = model.njoints > 1 and model.joints[1].shortname() == "JointModelFreeFlyer"
     names, iq, iv, cont, ball = [], [], [], [], []
@@ -202,7 +206,7 @@ def _pinocchio_layout(model, path: str, joint_names: Sequence[str] | None
             q0, v0 = q0 + part.nq, v0 + part.nv
     if joint_names is None:
         joint_names = names
-    idx = cv.index_by_name(joint_names, names)  # names Pinocchio lacks are reported here
+    idx = (conventions or cv).index_by_name(joint_names, names)  # names Pinocchio lacks: here
     if len(idx) != len(names):
         extra = sorted(set(names) - set(joint_names))
         raise cv.ConventionError(f"joint_names leave out Pinocchio's joints {extra}")
@@ -219,7 +223,7 @@ def _pinocchio_layout(model, path: str, joint_names: Sequence[str] | None
 
 
 def load_pinocchio_mjcf(
-    path: str | Path, *, joint_names: Sequence[str] | None = None
+    path: str | Path, *, joint_names: Sequence[str] | None = None, conventions: Any = None
 ) -> PinocchioRobot:
     """Build a Pinocchio model with ``buildModelFromMJCF`` behind our layout.
 
@@ -231,6 +235,8 @@ def load_pinocchio_mjcf(
         path: the MJCF file.
         joint_names: our joint order (MJCF joint names, the free joint excluded);
             default Pinocchio's depth-first order, parts in MJCF order.
+        conventions: the maps of the layout (``index_by_name``, ``cos_sin_from_angle``);
+            None: :mod:`mtr_dyn.engines.conventions.common`'s.
 
     Raises:
         EngineRefused: Pinocchio does not parse the file (its message), or its model
@@ -244,7 +250,7 @@ def load_pinocchio_mjcf(
         except (RuntimeError, ValueError) as exc:
             raise EngineRefused("pinocchio", path, str(exc)) from exc
     try:
-        layout = _pinocchio_layout(model, path, joint_names)
+        layout = _pinocchio_layout(model, path, joint_names, conventions)
     except cv.ConventionError as exc:
         raise EngineRefused("pinocchio", path, str(exc)) from exc
     armature = np.array(model.armature)[layout.v_index[cv.FREE_FLYER_NV if layout.floating
@@ -259,6 +265,7 @@ def load_pinocchio_mjcf(
         layout=layout,
         armature=armature,
         engine_messages=_messages(msgs),
+        conventions=conventions,
     )
 
 

@@ -42,10 +42,11 @@ See :mod:`~mtr_dyn.io.mjcf_sections` for the sections around the tree.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import xml.etree.ElementTree as ET
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -78,7 +79,12 @@ JOINT_TYPES = ("hinge", "slide", "ball", "free")
 _KIND = {"hinge": "revolute", "slide": "prismatic", "ball": "ball"}
 
 
-def load_mjcf(path: str | os.PathLike[str], *, gravity: Sequence[float] | None = None) -> Robot:
+def load_mjcf(
+    path: str | os.PathLike[str],
+    *,
+    gravity: Sequence[float] | None = None,
+    quat_to_matrix: Callable[[Array], Array] | None = None,
+) -> Robot:
     """Load an MJCF (MuJoCo XML) file into a :class:`Robot`.
 
     Args:
@@ -86,13 +92,15 @@ def load_mjcf(path: str | os.PathLike[str], *, gravity: Sequence[float] | None =
             outside it; meshes and textures are never opened.
         gravity: world-frame gravity (m/s²) to use instead of ``<option gravity>``
             (default 0 0 -9.81, MuJoCo's).
+        quat_to_matrix: how a ``quat`` (w, x, y, z) becomes a rotation; None: MuJoCo's
+            reading (fault injection hands in a mistaken one).
 
     Raises:
         ModelError: naming the file, element and value, for broken or unsupported input.
     """
     text = decode_xml(read_urdf_bytes(path), str(path))
     return robot_from_mjcf_text(text, file=str(path), folder=Path(path).parent,
-                                gravity=gravity)
+                                gravity=gravity, quat_to_matrix=quat_to_matrix)
 
 
 def robot_from_mjcf_text(
@@ -101,6 +109,7 @@ def robot_from_mjcf_text(
     file: str = "<string>",
     folder: str | os.PathLike[str] | None = None,
     gravity: Sequence[float] | None = None,
+    quat_to_matrix: Callable[[Array], Array] | None = None,
 ) -> Robot:
     """Build a :class:`Robot` from MJCF text; see :func:`load_mjcf`.
 
@@ -119,7 +128,7 @@ def robot_from_mjcf_text(
                              file=file, element="<include>", value=inc.get("file"))
     else:
         expand_includes(root, Path(folder), files)
-    return _Builder(root, files, gravity).build()
+    return _Builder(root, files, gravity, quat_to_matrix).build()
 
 
 @dataclass
@@ -149,7 +158,8 @@ class _Out:
 
 
 class _Builder:
-    def __init__(self, root: ET.Element, files: Files, gravity: Sequence[float] | None):
+    def __init__(self, root: ET.Element, files: Files, gravity: Sequence[float] | None,
+                 quat_to_matrix: Callable[[Array], Array] | None = None):
         self.root, self.files, self.file = root, files, files.main
         self.out = _Out()
         self.body_ids = 0
@@ -159,6 +169,8 @@ class _Builder:
         self.out.findings += check_sections(root, files, self.classes)
         self.compiler: Compiler = read_compiler(
             [raw(el, files, "<compiler>") for el in root.findall("compiler")])
+        if quat_to_matrix is not None:
+            self.compiler = dataclasses.replace(self.compiler, quat_to_matrix=quat_to_matrix)
         for key in ("boundmass", "boundinertia"):
             if getattr(self.compiler, key) > 0:
                 raise ModelError(f"<compiler {key}> is not supported", file=self.file,

@@ -13,8 +13,8 @@ from __future__ import annotations
 import math
 import re
 import xml.etree.ElementTree as ET
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
@@ -109,6 +109,11 @@ class Compiler:
     boundmass: float = 0.0
     boundinertia: float = 0.0
     alignfree: bool = False
+    #: How a ``quat`` (w, x, y, z, normalised) becomes a rotation; None:
+    #: :func:`quat_wxyz_to_matrix` (fault injection hands in a mistaken reading).
+    quat_to_matrix: Callable[[Array], Array] | None = field(
+        default=None, repr=False, compare=False
+    )
 
     def angle(self, value: float) -> float:
         """An angle of the file in rad."""
@@ -194,7 +199,8 @@ def orientation(a: Attrs, compiler: Compiler) -> Array:
         return np.eye(3)
     kind = given[0]
     if kind == "quat":
-        return quat_wxyz_to_matrix(_unit(a, "quat", a.floats("quat", 4, None)))
+        to_matrix = compiler.quat_to_matrix or quat_wxyz_to_matrix
+        return to_matrix(_unit(a, "quat", a.floats("quat", 4, None)))
     if kind == "axisangle":
         v = a.floats("axisangle", 4, None)
         return matrix_from_axis_angle(_unit(a, kind, v[:3]), compiler.angle(float(v[3])))

@@ -28,6 +28,7 @@ from mtr_dyn.validation.findings import (
     python_log_findings,
     record_worst,
 )
+from mtr_dyn.validation.implementations import DEFAULT, Implementations
 from mtr_dyn.validation.loading.engines import (
     MTR_DYN_NO_SDF,
     LoadRequest,
@@ -74,6 +75,7 @@ def check_robot(
     fix_inertias: bool = True,
     engines: Sequence[str] | None = None,
     threads: int | None = None,
+    implementations: Implementations = DEFAULT,
 ) -> RobotResult:
     """Cross-check one robot; never raises for a bad robot (it becomes an error row).
 
@@ -82,12 +84,16 @@ def check_robot(
     ``threads``: our evaluation's batch split over threads (the same bits for any count).
     Engine messages (MuJoCo's warnings, Drake's log, native output of any engine) are
     captured for the duration and become ``engine_log`` findings; nothing is printed.
+    ``implementations``: what is compared (our loading and evaluation, the engines'
+    loaders and layout maps; a fault hands in a faulty one).
     """
     from mtr_dyn.engines.messages import captured_engine_messages
 
     selected = select_engines(engines)
     with captured_python_log("drake") as drake_log, captured_engine_messages() as messages:
-        res = _check_robot(src, samples, seed, fix_inertias, messages, selected, threads)
+        res = _check_robot(
+            src, samples, seed, fix_inertias, messages, selected, threads, implementations
+        )
     engine_log_findings(res, messages)
     python_log_findings(res, "Drake", drake_log)
     return res
@@ -101,6 +107,7 @@ def _check_robot(
     messages: Any,
     selected: tuple[str, ...],
     threads: int | None = None,
+    impl: Implementations = DEFAULT,
 ) -> RobotResult:
     import time
 
@@ -123,11 +130,11 @@ def _check_robot(
         if missing:
             res.engines_absent[name] = missing
     if src.source == sources.SDF:
-        _check_sdf(src, res, selected, messages)
+        _check_sdf(src, res, selected, messages, impl)
         res.seconds = time.perf_counter() - t0
         return res
     try:
-        robot = sources.load_source_model(src)
+        robot = impl.load_source_model(src)
     except MtrDynError as exc:
         res.error = f"mtr_dyn could not load the model: {exc}"
         res.seconds = time.perf_counter() - t0
@@ -160,7 +167,7 @@ def _check_robot(
     values: dict[str, dict[str, np.ndarray]] = {}
     with_derivatives = _derivatives_compared(res, robot, ("mtr_dyn", *selected))
     try:
-        values["mtr_dyn"] = evaluate.evaluate_ours(
+        values["mtr_dyn"] = impl.evaluate_ours(
             robot, q, v, a, tau, with_derivatives, threads=threads
         )
     except (np.linalg.LinAlgError, MtrDynError) as exc:
@@ -168,13 +175,19 @@ def _check_robot(
         res.engines_absent["mtr_dyn"] = f"mtr_dyn failed: {type(exc).__name__}: {exc}"
     engine_errors: list[str] = []
     messages.drain()
-    req = LoadRequest(src, robot, res, fix_inertias, engine_errors, messages)
+    req = LoadRequest(
+        src, robot, res, fix_inertias, engine_errors, messages, conventions=impl.conventions
+    )
     if src.source == sources.AS_LOADED and "pinocchio" in selected:
-        req.as_loaded = load_as_loaded_engines(src, robot, res, engine_errors)
+        req.as_loaded = load_as_loaded_engines(
+            src, robot, res, engine_errors, conventions=impl.conventions
+        )
+    loaders = impl.reference_loaders
     loaded = {
         name: engine
         for name in selected
-        if name not in res.engines_absent and (engine := load_reference(name, req)) is not None
+        if name not in res.engines_absent
+        and (engine := load_reference(name, req, loaders)) is not None
     }
     if src.source == sources.MJCF:
         mjcf_model_differences(res, loaded.get("mujoco"), req)
@@ -281,18 +294,19 @@ def _body_table(robot: Robot, loaded: dict[str, Any], urdf_path: str, run: Any) 
 
 
 def _check_sdf(
-    src: RobotSource, res: RobotResult, selected: tuple[str, ...], messages: Any
+    src: RobotSource, res: RobotResult, selected: tuple[str, ...], messages: Any,
+    impl: Implementations = DEFAULT,
 ) -> None:
     """An SDF source: no model of ours, so no states to compare at. The row says which
     implementations read the file (``engines_loaded``, nq/nv from the first) and why
     each other one did not (``engines_absent``)."""
     res.engines_absent["mtr_dyn"] = MTR_DYN_NO_SDF
     errors: list[str] = []
-    req = LoadRequest(src, None, res, True, errors, messages)
+    req = LoadRequest(src, None, res, True, errors, messages, conventions=impl.conventions)
     for name in selected:
         if name in res.engines_absent:
             continue
-        engine = load_reference(name, req)
+        engine = load_reference(name, req, impl.reference_loaders)
         if engine is not None:
             res.engines_loaded.append(name)
             if not res.nq:

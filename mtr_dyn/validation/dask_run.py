@@ -1,6 +1,6 @@
 """Robots as tasks on a dask.distributed cluster (``--executor dask --scheduler ADDRESS``).
 
-Each robot is one task, ``check_worker`` of :mod:`.run` on a worker, so a row is
+Each robot is one task, ``check_worker`` of :mod:`.tasks` on a worker, so a row is
 computed by the same code on the same states as with ``--jobs 1`` and is equal to it
 bit for bit (only ``seconds`` differs). The states of one robot are not split into
 tasks: the comparison judges every sample against scales taken over all samples of
@@ -35,7 +35,7 @@ from typing import Any
 
 from mtr_dyn.errors import MtrDynError
 from mtr_dyn.validation.results import RobotResult
-from mtr_dyn.validation.run import Task, check_worker, start_order
+from mtr_dyn.validation.tasks import Task, check_worker, start_order
 
 #: How long (s) to wait for the scheduler at ADDRESS to answer.
 CONNECT_SECONDS = 10.0

@@ -1,7 +1,7 @@
 """Every quantity of the check, from our formulas (batched) and from an engine adapter.
 
-:func:`evaluate_ours` is looked up through this module by the check, so that fault
-injection can replace it.
+:func:`evaluate_ours` reaches the check in
+:class:`~mtr_dyn.validation.implementations.Implementations` (a fault hands in another).
 
 The derivatives (``results.DERIVATIVE_QUANTITIES``) are stacked column blocks:
 ``[∂τ/∂q | ∂τ/∂q̇]`` and ``[∂q̈/∂q | ∂q̈/∂q̇ | ∂q̈/∂τ]``. The forward-dynamics ones are

@@ -6,23 +6,14 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from typing import Any
 
-from mtr_dyn.validation.check import check_robot
+from mtr_dyn.validation.implementations import DEFAULT, Implementations
 from mtr_dyn.validation.results import RobotResult
 from mtr_dyn.validation.sources import RobotSource
 
-#: One robot's task: source, samples, seed, fix_inertias, the selected engines, threads.
-Task = tuple[RobotSource, int, int, bool, tuple[str, ...] | None, int]
-
-
-def check_worker(args: Task) -> dict[str, Any]:
-    src, samples, seed, fix, engines, threads = args
-    try:
-        return check_robot(src, samples, seed, fix, engines, threads).to_json()
-    except Exception as exc:  # noqa: BLE001 - one robot's crash must not lose the run
-        return RobotResult(
-            src.name, src.source, 0, 0, "error", f"internal error: {type(exc).__name__}: {exc}"
-        ).to_json()
-
+# Re-exported: the task and its worker live in .tasks, shared with .dask_run.
+from mtr_dyn.validation.tasks import Task as Task
+from mtr_dyn.validation.tasks import check_worker as check_worker
+from mtr_dyn.validation.tasks import start_order as start_order
 
 #: How often (s) the pool's waiting loop looks at the interrupt flag.
 POLL_SECONDS = 0.1
@@ -42,6 +33,7 @@ def run_checks(
     engines: Sequence[str] | None = None,
     threads: int = 1,
     scheduler: str | None = None,
+    implementations: Implementations = DEFAULT,
 ) -> list[dict[str, Any]]:
     """Check many robots, in ``jobs`` worker processes; results in the sources' order.
 
@@ -49,6 +41,8 @@ def run_checks(
     ``threads``: threads per robot for our batched evaluation (bit-identical results).
     ``scheduler``: the address of a dask.distributed scheduler (``tcp://host:8786``)
     whose workers run the robots instead (:mod:`.dask_run`; ``jobs`` is then unused).
+    ``implementations``: what is compared (see :mod:`.implementations`); it goes to the
+    workers with each task, so it must pickle when ``jobs`` > 1 or on dask.
 
     ``progress`` is called with each robot's result as soon as it is finished (in the
     order they finish). A worker that dies (segfault, out of memory) turns its robot
@@ -56,7 +50,9 @@ def run_checks(
     :class:`KeyboardInterrupt` here, once, from this function's own code.
     """
     chosen = None if engines is None else tuple(engines)
-    tasks: list[Task] = [(s, samples, seed, fix_inertias, chosen, threads) for s in sources]
+    tasks: list[Task] = [
+        (s, samples, seed, fix_inertias, chosen, threads, implementations) for s in sources
+    ]
     results: list[dict[str, Any] | None] = [None] * len(tasks)
 
     def done(i: int, row: dict[str, Any]) -> None:
@@ -64,6 +60,8 @@ def run_checks(
         if progress:
             progress(row)
 
+    if scheduler is not None or (jobs > 1 and len(tasks) > 1):
+        _ensure_picklable(implementations)
     if scheduler is not None:
         from mtr_dyn.validation.dask_run import run_on_dask
 
@@ -82,6 +80,19 @@ def run_checks(
     for i in sorted(lost):
         done(i, _worker_isolated(tasks[i], ctx))
     return [r for r in results if r is not None]
+
+
+def _ensure_picklable(implementations: Implementations) -> None:
+    """Refuse, before any worker starts, a record that cannot reach a worker process."""
+    import pickle
+
+    try:
+        pickle.dumps(implementations)
+    except (pickle.PicklingError, AttributeError, TypeError) as exc:
+        raise ValueError(
+            "implementations must pickle to run in worker processes (module-level "
+            f"functions, or a recipe that rebuilds them): {type(exc).__name__}: {exc}"
+        ) from exc
 
 
 def _run_pool(
@@ -132,15 +143,6 @@ def _run_pool(
             signal.signal(signal.SIGINT, previous)
     pool.shutdown(wait=True)
     return lost
-
-
-def start_order(tasks: Sequence[Task]) -> list[int]:
-    """Task indices in the order the pool starts them: "as loaded" rows first, since
-    each runs its loader (0.1-5 s, meshes) while most rows take 20-100 ms; the longest
-    first keeps the last worker from finishing alone (results keep the sources' order)."""
-    from mtr_dyn.validation.sources import AS_LOADED
-
-    return sorted(range(len(tasks)), key=lambda i: tasks[i][0].source != AS_LOADED)
 
 
 def _ignore_sigint() -> None:

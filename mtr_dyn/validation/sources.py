@@ -1,14 +1,16 @@
 """Where a robot model comes from: a URDF (+ SRDF), the standard sets, the textbook.
 
-:func:`load_source_model` builds our model of a source; the check looks it up through
-this module, so that fault injection can replace it.
+:func:`load_source_model` builds our model of a source; the check receives it in
+:class:`~mtr_dyn.validation.implementations.Implementations` (a fault hands in another).
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+
+import numpy as np
 
 from mtr_dyn.io.urdf import load_urdf
 from mtr_dyn.model.robot import Robot
@@ -42,9 +44,13 @@ MJCF = "mjcf"
 
 
 # ------------------------------------------------------------------ the check --
-def load_source_model(src: RobotSource) -> Robot:
+def load_source_model(
+    src: RobotSource, *, quat_to_matrix: Callable[[np.ndarray], np.ndarray] | None = None
+) -> Robot:
     """Our model of a source (armature from the SRDF when the source says so; for an
-    "as loaded" source, rebuilt the way its loader builds it)."""
+    "as loaded" source, rebuilt the way its loader builds it). ``quat_to_matrix``: for
+    an MJCF source, how its reader turns a ``quat`` into a rotation (None: MuJoCo's
+    (w, x, y, z); fault injection hands in a mistaken one)."""
     if src.source == AS_LOADED and src.robot is not None:
         from mtr_dyn.io.registry import as_loaded_model
 
@@ -56,7 +62,7 @@ def load_source_model(src: RobotSource) -> Robot:
     if src.source == MJCF:
         from mtr_dyn.io.mjcf import load_mjcf
 
-        return load_mjcf(src.urdf_path).replace(name=src.name)
+        return load_mjcf(src.urdf_path, quat_to_matrix=quat_to_matrix).replace(name=src.name)
     armature = None
     if src.srdf_path and src.use_srdf_armature:
         from mtr_dyn.io.registry import srdf_armature

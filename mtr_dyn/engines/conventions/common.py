@@ -47,7 +47,7 @@ Each function below is pure (arrays in, new arrays out) and states its derivatio
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -263,10 +263,10 @@ def pin_root_pose_from_ours(
 
 def pin_q_from_ours(
     q: np.ndarray, lay: PinocchioLayout, R_root: np.ndarray | None = None,
-    p_root: np.ndarray | None = None,
+    p_root: np.ndarray | None = None, *, cos_sin: Callable[[float], np.ndarray] | None = None,
 ) -> np.ndarray:
     """Our q -> Pinocchio q: base pose (through the root placement), joints by ``idx_q``,
-    continuous joints as ``(cos θ, sin θ)``."""
+    continuous joints as ``(cos θ, sin θ)`` (``cos_sin``; None: :func:`cos_sin_from_angle`)."""
     q = np.asarray(q, dtype=float)
     q_pin = np.zeros(lay.nq)
     n0 = 0
@@ -282,7 +282,7 @@ def pin_q_from_ours(
     k = n0
     for iq, cont, n in zip(lay.idx_q, lay.continuous, lay.joint_nq, strict=True):
         if cont:
-            q_pin[iq:iq + 2] = cos_sin_from_angle(q[k])
+            q_pin[iq:iq + 2] = (cos_sin or cos_sin_from_angle)(q[k])
         elif n == BALL_NQ:
             # Pinocchio's spherical joint stores (x, y, z, w), as we do: normalise only.
             q_pin[iq:iq + 4] = q[k:k + 4] / np.linalg.norm(q[k:k + 4])

@@ -234,6 +234,7 @@ def finish_plant(
     armature_by_name: dict[str, float],
     gravity: Sequence[float] | None,
     raw_inertias: bool = False,
+    conventions: Any = None,
 ) -> DrakeRobot:
     """Root joint, armature actuators, gravity, ``Finalize``; the layout by name; with
     ``raw_inertias`` the URDF's inertias written into the context.
@@ -267,7 +268,7 @@ def finish_plant(
         raise cv.ConventionError(
             f"joint_names {list(joint_names)} must be a permutation of Drake's {names}"
         )
-    chosen = [joints[i] for i in cv.index_by_name(joint_names, names)]
+    chosen = [joints[i] for i in (conventions or cv).index_by_name(joint_names, names)]
     layout = cv.DrakeLayout(
         floating=floating_base,
         joint_names=tuple(joint_names),
@@ -320,6 +321,7 @@ def load_drake(
     joint_names: Sequence[str] | None = None,
     gravity: Sequence[float] | None = None,
     raw_inertias: bool = False,
+    conventions: Any = None,
 ) -> DrakeRobot:
     """Parse a URDF with Drake into a continuous-time ``MultibodyPlant``.
 
@@ -335,6 +337,8 @@ def load_drake(
         raw_inertias: write the URDF's own inertias into the context where Drake's
             parser replaced them (see ``inertia_changes``), so that the engines compare
             one model; ``body_inertias`` still reports what Drake parsed.
+        conventions: the maps of the layout (an object with ``index_by_name``); None:
+            :mod:`mtr_dyn.engines.conventions.common`'s (fault injection hands in others).
 
     Raises:
         EngineRefused: Drake does not parse or finalise the model, or it has a joint
@@ -360,6 +364,7 @@ def load_drake(
         return finish_plant(
             parsed, log, floating_base=floating_base, joint_names=joint_names,
             armature_by_name=arm, gravity=gravity, raw_inertias=raw_inertias,
+            conventions=conventions,
         )
 
 
@@ -391,6 +396,7 @@ def load_drake_sdf(
     package_map: dict[str, str] | None = None,
     joint_names: Sequence[str] | None = None,
     gravity: Sequence[float] | None = None,
+    conventions: Any = None,
 ) -> DrakeRobot:
     """An SDFormat model parsed by Drake (geometry removed first: no meshes needed).
 
@@ -409,7 +415,7 @@ def load_drake_sdf(
     with dp.captured_drake_log(path) as log:
         parsed = _parse_file(path, "sdf", text, notes, package_map)
         return finish_plant(parsed, log, floating_base=None, joint_names=joint_names,
-                            armature_by_name={}, gravity=gravity)
+                            armature_by_name={}, gravity=gravity, conventions=conventions)
 
 
 def load_drake_mjcf(
@@ -417,6 +423,7 @@ def load_drake_mjcf(
     *,
     joint_names: Sequence[str] | None = None,
     gravity: Sequence[float] | None = None,
+    conventions: Any = None,
 ) -> DrakeRobot:
     """An MJCF file parsed by Drake's MuJoCo parser, read as it is (geoms give the
     inertias there, so nothing is removed; mesh geoms need their files).
@@ -433,4 +440,4 @@ def load_drake_mjcf(
     with dp.captured_drake_log(path) as log:
         parsed = _parse_file(path, "xml", None, ())
         return finish_plant(parsed, log, floating_base=None, joint_names=joint_names,
-                            armature_by_name={}, gravity=gravity)
+                            armature_by_name={}, gravity=gravity, conventions=conventions)

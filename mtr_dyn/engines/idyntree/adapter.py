@@ -348,7 +348,8 @@ def _one_dof_joints(model, path: str) -> list[tuple[str, int]]:
     return out
 
 
-def _layout(model, joint_names, floating: bool, Ad_root: np.ndarray | None, path: str):
+def _layout(model, joint_names, floating: bool, Ad_root: np.ndarray | None, path: str,
+            conventions: Any = None):
     joints = _one_dof_joints(model, path)
     names = [n for n, _ in joints]
     if joint_names is None:
@@ -357,7 +358,7 @@ def _layout(model, joint_names, floating: bool, Ad_root: np.ndarray | None, path
         raise cv.ConventionError(
             f"joint_names {list(joint_names)} must be a permutation of iDynTree's {names}"
         )
-    idx = cv.index_by_name(joint_names, names)
+    idx = (conventions or cv).index_by_name(joint_names, names)
     return cv.IDynTreeLayout(
         floating=floating,
         joint_names=tuple(joint_names),
@@ -388,6 +389,7 @@ def load_idyntree(
     srdf_path: str | Path | None = None,
     joint_names: Sequence[str] | None = None,
     gravity: Sequence[float] | None = None,
+    conventions: Any = None,
 ) -> IDynTreeRobot:
     """Read a URDF with iDynTree's ``ModelLoader`` into a ``KinDynComputations``.
 
@@ -398,6 +400,8 @@ def load_idyntree(
         joint_names: our order of the 1-dof joints (default iDynTree's DOF order);
             matched by name. Mimic joints are independent dofs (iDynTree ignores mimic).
         gravity: world gravity (m/s²), default ``mtr_dyn.model.robot.DEFAULT_GRAVITY``.
+        conventions: the maps of the layout (an object with ``index_by_name``); None:
+            :mod:`mtr_dyn.engines.conventions.common`'s (fault injection hands in others).
 
     Raises:
         EngineRefused: iDynTree did not load the file; the message is what it printed.
@@ -429,7 +433,7 @@ def load_idyntree(
     kd.setFloatingBase(base)
     kd.setFrameVelocityRepresentation(idt.BODY_FIXED_REPRESENTATION)
     Ad = None if base == root else cv.twist_adjoint(H[:3, :3], H[:3, 3])
-    layout = _layout(model, joint_names, floating_base, Ad, path)
+    layout = _layout(model, joint_names, floating_base, Ad, path, conventions)
     armature = np.zeros(len(layout.joint_names))
     if srdf_path is not None:
         armature = cv.armature_from_srdf(srdf_path, layout.joint_names)

@@ -337,7 +337,9 @@ def principal_inertia(I_body: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 # ------------------------------------------------------------------------------------
 # Loader
 # ------------------------------------------------------------------------------------
-def _layout(model, joint_names: Sequence[str] | None, floating: bool) -> cv.MujocoLayout:
+def _layout(
+    model, joint_names: Sequence[str] | None, floating: bool, conventions: Any = None
+) -> cv.MujocoLayout:
     mujoco = require("mujoco")
     names, qadr, dadr = [], [], []
     free_q = free_d = -1
@@ -357,7 +359,7 @@ def _layout(model, joint_names: Sequence[str] | None, floating: bool) -> cv.Mujo
         raise cv.ConventionError(
             f"joint_names {list(joint_names)} must be a permutation of MuJoCo's {names}"
         )
-    idx = cv.index_by_name(joint_names, names)
+    idx = (conventions or cv).index_by_name(joint_names, names)
     return cv.MujocoLayout(
         floating=floating,
         joint_names=tuple(joint_names),
@@ -453,6 +455,7 @@ def load_mujoco(
     srdf_path: str | Path | None = None,
     joint_names: Sequence[str] | None = None,
     fix_inertias: bool = False,
+    conventions: Any = None,
 ) -> MujocoRobot:
     """Compile a URDF with MuJoCo, every URDF link kept as a body with its URDF inertia.
 
@@ -465,6 +468,8 @@ def load_mujoco(
         fix_inertias: if True, compile with small ``boundmass``/``boundinertia`` and
             ``balanceinertia`` so that degenerate inertias compile, then write the raw URDF
             inertias back and record in ``importer_changes`` what had been changed.
+        conventions: the maps of the layout (an object with ``index_by_name``); None:
+            :mod:`mtr_dyn.engines.conventions.common`'s (fault injection hands in others).
 
     Raises:
         EngineRefused: MuJoCo does not compile the model; carries MuJoCo's message.
@@ -500,5 +505,5 @@ def load_mujoco(
     data = mujoco.MjData(model)
     if fix_inertias:
         mujoco.mj_setConst(model, data)
-    layout = _layout(model, joint_names, floating_base)
+    layout = _layout(model, joint_names, floating_base, conventions)
     return MujocoRobot(path, floating_base, layout.joint_names, model, data, layout, changes)

@@ -50,6 +50,9 @@ class PinocchioRobot:
     armature: np.ndarray = field(repr=False)
     #: What Pinocchio said while loading (MJCF loader; counted lines).
     engine_messages: tuple[str, ...] = field(default=(), repr=False)
+    #: The maps of the layout (``index_by_name``, ``cos_sin_from_angle``); None: those of
+    #: :mod:`mtr_dyn.engines.conventions.common` (fault injection hands in mistaken ones).
+    conventions: Any = field(default=None, repr=False, compare=False)
     #: Pinocchio differentiates its recursive algorithms in closed form.
     derivative_method: ClassVar[str] = ANALYTICAL
 
@@ -70,7 +73,8 @@ class PinocchioRobot:
 
     def _q(self, q):
         R_root, p_root = self._root()
-        return cv.pin_q_from_ours(q, self.layout, R_root, p_root)
+        cos_sin = (self.conventions or cv).cos_sin_from_angle
+        return cv.pin_q_from_ours(q, self.layout, R_root, p_root, cos_sin=cos_sin)
 
     def _v(self, x):
         return cv.pin_from_ours_vector(x, self.layout)
@@ -268,7 +272,9 @@ def _child_link(model, jid: int) -> str:
     return ""
 
 
-def _layout(model, joint_names: Sequence[str] | None, floating: bool) -> cv.PinocchioLayout:
+def _layout(
+    model, joint_names: Sequence[str] | None, floating: bool, conventions: Any = None
+) -> cv.PinocchioLayout:
     first = 2 if floating else 1
     one_dof = []
     for jid in range(first, model.njoints):
@@ -286,7 +292,7 @@ def _layout(model, joint_names: Sequence[str] | None, floating: bool) -> cv.Pino
         raise cv.ConventionError(
             f"joint_names {list(joint_names)} must be a permutation of Pinocchio's {names}"
         )
-    idx = cv.index_by_name(joint_names, names)
+    idx = (conventions or cv).index_by_name(joint_names, names)
     joints = [model.joints[one_dof[i]] for i in idx]
     return cv.PinocchioLayout(
         floating=floating,
@@ -305,6 +311,7 @@ def load_pinocchio(
     floating_base: bool,
     srdf_path: str | Path | None = None,
     joint_names: Sequence[str] | None = None,
+    conventions: Any = None,
 ) -> PinocchioRobot:
     """Build a Pinocchio model straight from a URDF (no loader in between).
 
@@ -314,6 +321,8 @@ def load_pinocchio(
         srdf_path: SRDF whose ``<rotor_params>`` give armature ``I_rotor n²``.
         joint_names: our order of the 1-dof joints; default Pinocchio's own order.
             Mimic joints are loaded as independent dofs.
+        conventions: the maps of the layout (``index_by_name``, ``cos_sin_from_angle``);
+            None: :mod:`mtr_dyn.engines.conventions.common`'s.
 
     Returns:
         A :class:`PinocchioRobot`.
@@ -328,7 +337,7 @@ def load_pinocchio(
     except (RuntimeError, ValueError) as exc:
         raise EngineRefused("pinocchio", path, str(exc)) from exc
     try:
-        layout = _layout(model, joint_names, floating_base)
+        layout = _layout(model, joint_names, floating_base, conventions)
     except EngineRefused as exc:
         raise EngineRefused("pinocchio", path, exc.engine_message) from exc
     armature = np.zeros(len(layout.joint_names))
@@ -346,4 +355,5 @@ def load_pinocchio(
         data=model.createData(),
         layout=layout,
         armature=armature,
+        conventions=conventions,
     )

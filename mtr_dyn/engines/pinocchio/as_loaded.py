@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -102,7 +103,8 @@ def run_loader(name: str, *, meshes: bool = False):  # type: ignore[no-untyped-d
 
 
 def load_as_loaded(
-    name: str, *, joint_names: Sequence[str] | None = None, meshes: bool = False
+    name: str, *, joint_names: Sequence[str] | None = None, meshes: bool = False,
+    conventions: Any = None,
 ) -> LoadedPinocchioRobot:
     """Run ``example_robot_data.load(name)`` and wrap its ``robot.model``.
 
@@ -110,6 +112,8 @@ def load_as_loaded(
         name: a key of ``example_robot_data.ROBOTS``.
         joint_names: our order of the 1-dof joints (default: Pinocchio's order).
         meshes: run the loader untouched, geometry included (see the module docstring).
+        conventions: the maps of the layout (``index_by_name``, ``cos_sin_from_angle``);
+            None: :mod:`mtr_dyn.engines.conventions.common`'s.
 
     Raises:
         EngineRefused: the loader raised (its message is kept).
@@ -129,7 +133,7 @@ def load_as_loaded(
             sorted(set(loaded) - set(joint_names)),
         )
     try:
-        layout = _layout(model, joint_names, floating)
+        layout = _layout(model, joint_names, floating, conventions)
     except EngineRefused as exc:
         raise EngineRefused("example_robot_data", name, exc.engine_message) from exc
     armature = np.array(model.armature)[list(layout.idx_v)].copy()
@@ -145,4 +149,5 @@ def load_as_loaded(
         armature=armature,
         robot_name=name,
         root_rotation=R0,
+        conventions=conventions,
     )

@@ -8,13 +8,18 @@ reference engine the check loads), one fault at a time, and reports which quanti
 pair caught it and by how many orders of magnitude above the tolerance, and, per
 reference engine, whether the pair mtr_dyn~engine caught it.
 
-Faults are injected only at seams that stay stable while the library's internals
-change (no private function of :mod:`mtr_dyn.dynamics.euler_lagrange` is touched):
+A fault is a function from :class:`~mtr_dyn.validation.implementations.Implementations`
+(what the check compares) to Implementations with one member wrapped; the check
+receives it as ``implementations=``, and nothing of the library is replaced at run
+time. Faults wrap only members that stay stable while the library's internals change
+(no private function of :mod:`mtr_dyn.dynamics.euler_lagrange` is touched):
 
-* **model faults** alter the :class:`~mtr_dyn.model.robot.Robot` the check loads
-  (``robot.replace(...)``): gravity sign, armature, inertia about the origin,
-  inertial rpy ignored. Every formula of the library then sees the faulty model.
-* **formula faults** replace, in ``validation.evaluate.evaluate_ours``, the quantities the
+* **model faults** wrap ``load_source_model``, altering the
+  :class:`~mtr_dyn.model.robot.Robot` the check loads (``robot.replace(...)``): gravity
+  sign, armature, inertia about the origin, inertial rpy ignored; or hand our MJCF
+  reader a mistaken quaternion order. Every formula of the library then sees the
+  faulty model.
+* **formula faults** wrap ``evaluate_ours``, replacing the quantities the
   mistake corrupts by a small re-implementation of the lecture's formula with the
   mistake in it (below: :func:`lecture_mass_gravity`, which gives the library's
   values to round-off when no mistake is asked for), and re-derive from them every
@@ -23,21 +28,18 @@ change (no private function of :mod:`mtr_dyn.dynamics.euler_lagrange` is touched
 * the **derivative fault** (issue 14) takes ours' ∂τ/∂q apart with
   ``derivatives.inverse_dynamics_derivative_terms`` and drops the ∂D/∂q · q̈ term,
   re-deriving ∂q̈/∂q = −D⁻¹ ∂τ/∂q from it.
-* **convention faults** patch one function of :mod:`mtr_dyn.engines.conventions.common`
-  (continuous angles, joint matching by name).
+* **convention faults** replace one map of ``conventions`` (continuous angles, joint
+  matching by name), which the reference loaders hand to the engine adapters.
 * the **pseudo-inverse** is not one of the cross-checked quantities: it gets its own
-  comparison, ``J⁺`` from ``mtr_dyn.kinematics.pseudoinverse.pinv`` of our Jacobian against
-  ``numpy.linalg.pinv`` of Pinocchio's (:func:`pinv_comparison`).
-
-Every patch is undone on exit, also when the check raises.
+  comparison, ``J⁺`` from the ``pinv`` member (:func:`mtr_dyn.kinematics.pseudoinverse.pinv`)
+  of our Jacobian against ``numpy.linalg.pinv`` of Pinocchio's (:func:`pinv_comparison`).
 """
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -48,9 +50,10 @@ from mtr_dyn import validation as cc
 from mtr_dyn.model.robot import DEFAULT_GRAVITY
 from mtr_dyn.validation import sources
 from mtr_dyn.validation.faults.mistakes import (
+    Mistake,
     _ball_axes_in_parent_frame,
     _christoffel_slip,
-    _conventions_patch,
+    _conventions_fault,
     _cos_sin_from_acos,
     _dD_term_dropped,
     _formula_fault,
@@ -61,10 +64,11 @@ from mtr_dyn.validation.faults.mistakes import (
     _model_fault,
     _next_joint_axes,
     _ours_fault,
-    _pinv_patch,
+    _pinv_fault,
     _quaternion_wxyz,
     lecture_mass_gravity,
 )
+from mtr_dyn.validation.implementations import DEFAULT, Implementations
 
 Array = NDArray[np.float64]
 
@@ -84,14 +88,22 @@ class Fault:
         robots: robots of the CI subset where the mistake is observable.
         quantities: the cross-checked quantities the mistake corrupts (one of them must
             fail for the fault to count as caught by its quantity).
-        patch: a context manager factory that puts the mistake in place.
+        apply: the mistake put in place: Implementations -> Implementations with the
+            member it concerns wrapped (see :meth:`implementations`).
     """
 
     name: str
     description: str
     robots: tuple[str, ...]
     quantities: tuple[str, ...]
-    patch: Callable[[], contextlib.AbstractContextManager]
+    apply: Mistake
+
+    def implementations(self, base: Implementations = DEFAULT) -> Implementations:
+        """``base`` with this mistake in place. From :data:`DEFAULT`, the record carries
+        the recipe that rebuilds it by the fault's name in a worker process."""
+        if base is DEFAULT:
+            return faulty_implementations(self.name)
+        return self.apply(base)
 
 
 _DYN = ("mass_matrix", "inverse_dynamics", "forward_dynamics", "kinetic_energy")
@@ -120,7 +132,7 @@ FAULTS: tuple[Fault, ...] = (
         "ERRATA 2: J⁺ = Uᵀ Σ⁺ V instead of V Σ⁺ Uᵀ (square J: the shapes fit)",
         ("ur5",),
         ("pseudo_inverse",),
-        _pinv_patch,
+        _pinv_fault,
     ),
     Fault(
         "inertia_not_rotated",
@@ -187,14 +199,14 @@ FAULTS: tuple[Fault, ...] = (
         "in the map to Pinocchio's (cos, sin)",
         ("double_pendulum_continuous",),
         ("gravity", "jacobian", "potential_energy", "bias_forces"),
-        _conventions_patch("cos_sin_from_angle", _cos_sin_from_acos),
+        _conventions_fault("cos_sin_from_angle", _cos_sin_from_acos),
     ),
     Fault(
         "joints_by_position",
         "engine joints matched to ours by position instead of by name",
         ("a1",),
         ("mass_matrix", "gravity", "jacobian"),
-        _conventions_patch("index_by_name", _index_by_position),
+        _conventions_fault("index_by_name", _index_by_position),
     ),
     Fault(
         "mjcf_quat_xyzw",
@@ -235,19 +247,28 @@ BALL_FAULTS: tuple[Fault, ...] = (
 
 
 # ------------------------------------------------------------ the extra check --
-def pinv_comparison(src: cc.RobotSource, samples: int, seed: int) -> cc.Comparison:
-    """``J⁺`` of our tool Jacobian (``mtr_dyn.kinematics.pseudoinverse.pinv``) against
-    ``numpy.linalg.pinv`` of Pinocchio's, at the check's states.
+def faulty_implementations(name: str) -> Implementations:
+    """:data:`DEFAULT` with the fault ``name`` (of :data:`FAULTS` or :data:`BALL_FAULTS`)
+    in place; how a worker process re-creates a fault's record (its ``recipe``)."""
+    fault = {f.name: f for f in (*FAULTS, *BALL_FAULTS)}[name]
+    return dataclasses.replace(fault.apply(DEFAULT), recipe=(faulty_implementations, (name,)))
+
+
+def pinv_comparison(
+    src: cc.RobotSource, samples: int, seed: int, implementations: Implementations = DEFAULT
+) -> cc.Comparison:
+    """``J⁺`` of our tool Jacobian (the ``pinv`` of ``implementations``, by default
+    ``mtr_dyn.kinematics.pseudoinverse.pinv``) against ``numpy.linalg.pinv`` of
+    Pinocchio's, at the check's states.
 
     Tool: the last link of :func:`mtr_dyn.validation.jacobian_links`. Per-sample
     tolerance ``PINV_MU · cond(J) · TOLERANCES["jacobian"]`` (see ``PINV_MU``). A J⁺
     of the wrong shape is a failed comparison with infinite error.
     """
     from mtr_dyn.engines import load_pinocchio
-    from mtr_dyn.kinematics import pseudoinverse
     from mtr_dyn.kinematics.jacobian import geometric_jacobian
 
-    robot = cc.load_source_model(src)
+    robot = implementations.load_source_model(src)
     q, _, _ = cc.sample_states(robot, samples, cc.robot_seed(seed, src.name))
     link = cc.jacobian_links(robot)[-1]
     pin = load_pinocchio(
@@ -258,7 +279,7 @@ def pinv_comparison(src: cc.RobotSource, samples: int, seed: int) -> cc.Comparis
     ref = np.linalg.pinv(J_pin)
     tol = PINV_MU * np.linalg.cond(J_pin) * cc.TOLERANCES["jacobian"]
     try:
-        ours = np.asarray(pseudoinverse.pinv(J_ours))
+        ours = np.asarray(implementations.pinv(J_ours))
         if ours.shape != ref.shape:
             raise ValueError(f"J⁺ has shape {ours.shape[1:]}, expected {ref.shape[1:]}")
     except ValueError:
@@ -373,22 +394,30 @@ def _summary(
 
 
 def _check(src: cc.RobotSource, samples: int, seed: int, with_pinv: bool,
-           expected: Sequence[str] | None = None) -> dict[str, Any]:
-    res = cc.check_robot(src, samples, seed)
+           expected: Sequence[str] | None = None,
+           implementations: Implementations = DEFAULT) -> dict[str, Any]:
+    res = cc.check_robot(src, samples, seed, implementations=implementations)
     # The pseudo-inverse is compared against Pinocchio built from a URDF.
     with_pinv = with_pinv and src.source not in (sources.MJCF, sources.AS_LOADED)
-    extra = [pinv_comparison(src, samples, seed)] if with_pinv else []
+    extra = [pinv_comparison(src, samples, seed, implementations)] if with_pinv else []
     return _summary(res, extra, expected)
 
 
-def run_baseline(robots: Sequence[str], samples: int = 4, seed: int = 0) -> list[dict[str, Any]]:
+def run_baseline(
+    robots: Sequence[str], samples: int = 4, seed: int = 0,
+    implementations: Implementations = DEFAULT,
+) -> list[dict[str, Any]]:
     """The unmodified code on ``robots`` (with the pseudo-inverse comparison): every row
     must have ``caught`` False for the fault table to mean anything."""
-    return [_check(src, samples, seed, True) for src in sources.sources_by_name(list(robots))]
+    return [
+        _check(src, samples, seed, True, implementations=implementations)
+        for src in sources.sources_by_name(list(robots))
+    ]
 
 
 def run_fault_injection(
-    robots: Sequence[str] | None = None, samples: int = 4, seed: int = 0
+    robots: Sequence[str] | None = None, samples: int = 4, seed: int = 0,
+    implementations: Implementations = DEFAULT,
 ) -> list[dict[str, Any]]:
     """Run the cross-check once per (fault, robot where it is observable).
 
@@ -396,6 +425,8 @@ def run_fault_injection(
         robots: restrict to these robots (default: each fault's own robots). A fault
             observable on none of them gives one row with ``robot`` None and a note.
         samples: states per robot; seed: the run's seed (as for ``mtr-dyn check``).
+        implementations: the right implementations each fault is put into (default the
+            real ones); each run gets ``fault.implementations(implementations)``.
 
     Returns:
         One dict per run: ``fault``, ``description``, ``robot``, ``caught`` (some
@@ -416,14 +447,14 @@ def run_fault_injection(
             rows.append({**base, "robot": None, "caught": False,
                          "note": f"observable on {', '.join(fault.robots)}: none selected"})
             continue
+        faulty = fault.implementations(implementations)
         for src in sources.sources_by_name(names):
-            with fault.patch():
-                try:
-                    row = _check(src, samples, seed, "pseudo_inverse" in fault.quantities,
-                                 fault.quantities)
-                except Exception as exc:  # noqa: BLE001 - a crash is not a catch
-                    row = {"robot": src.name, "caught": False,
-                           "error": f"{type(exc).__name__}: {exc}"}
+            try:
+                row = _check(src, samples, seed, "pseudo_inverse" in fault.quantities,
+                             fault.quantities, faulty)
+            except Exception as exc:  # noqa: BLE001 - a crash is not a catch
+                row = {"robot": src.name, "caught": False,
+                       "error": f"{type(exc).__name__}: {exc}"}
             failed_q = {q for q, _ in row.get("failed", [])}
             row["caught_by_expected"] = bool(failed_q & set(fault.quantities))
             rows.append({**base, **row})
@@ -436,6 +467,7 @@ __all__ = [
     "REFERENCES",
     "Fault",
     "by_reference",
+    "faulty_implementations",
     "lecture_mass_gravity",
     "pinv_comparison",
     "run_baseline",

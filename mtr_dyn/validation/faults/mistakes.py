@@ -1,15 +1,17 @@
 """The mistakes of the fault table and how each is put in place (see :mod:`.faults`).
 
-Patch helpers (a model fault, a formula fault, a convention patch), the lecture's D
-and g re-done with a mistake in it, and the faulty functions themselves. Every patch
-is a context manager that undoes itself on exit, also when the check raises.
+Helpers that wrap one member of :class:`~mtr_dyn.validation.implementations.
+Implementations` (a model fault, a formula fault, a convention fault), the lecture's D
+and g re-done with a mistake in it, and the faulty functions themselves. A fault is a
+function from one Implementations to another (``dataclasses.replace`` with the wrapped
+member); nothing of the library is modified, so there is nothing to undo.
 """
 
 from __future__ import annotations
 
-import contextlib
+import dataclasses
 import math
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -18,47 +20,37 @@ from numpy.typing import NDArray
 from mtr_dyn.kinematics.forward import Kinematics, forward_kinematics_batch
 from mtr_dyn.kinematics.jacobian import point_jacobian_batch
 from mtr_dyn.model.robot import Body, Robot
-from mtr_dyn.validation import evaluate, sources
+from mtr_dyn.validation import evaluate
+from mtr_dyn.validation.implementations import Implementations
 
 Array = NDArray[np.float64]
 
-
-# ---------------------------------------------------------------- patching --
-@contextlib.contextmanager
-def _patched(obj: Any, name: str, value: Any) -> Iterator[None]:
-    """Set ``obj.name = value`` for the duration of the block, then restore it."""
-    old = getattr(obj, name)
-    setattr(obj, name, value)
-    try:
-        yield
-    finally:
-        setattr(obj, name, old)
+#: A fault: the implementations with the mistake in place, from the right ones.
+Mistake = Callable[[Implementations], Implementations]
 
 
-_Patch = Callable[[], contextlib.AbstractContextManager]
-
-
-def _model_fault(change: Callable[[Robot], Robot]) -> _Patch:
+# ---------------------------------------------------------------- wrapping --
+def _model_fault(change: Callable[[Robot], Robot]) -> Mistake:
     """A fault that loads the right model and then alters it with ``change``."""
 
-    def patch() -> contextlib.AbstractContextManager:
-        original = sources.load_source_model
+    def apply(impl: Implementations) -> Implementations:
+        original = impl.load_source_model
 
-        def load(src: sources.RobotSource) -> Robot:
-            return change(original(src))
+        def load(src: Any, **kw: Any) -> Robot:
+            return change(original(src, **kw))
 
-        return _patched(sources, "load_source_model", load)
+        return dataclasses.replace(impl, load_source_model=load)
 
-    return patch
+    return apply
 
 
 def _ours_fault(
     change: Callable[[Robot, Array, Array, Array, Array, dict[str, Array]], None],
-) -> Callable[[], contextlib.AbstractContextManager]:
+) -> Mistake:
     """A fault that edits the dict of our quantities in place after evaluate_ours."""
 
-    def patch() -> contextlib.AbstractContextManager:
-        original = evaluate.evaluate_ours
+    def apply(impl: Implementations) -> Implementations:
+        original = impl.evaluate_ours
 
         def evaluate_faulty(
             robot: Robot, q: Array, v: Array, a: Array, tau: Array, *args: Any, **kw: Any
@@ -67,9 +59,9 @@ def _ours_fault(
             change(robot, q, v, a, tau, out)
             return out
 
-        return _patched(evaluate, "evaluate_ours", evaluate_faulty)
+        return dataclasses.replace(impl, evaluate_ours=evaluate_faulty)
 
-    return patch
+    return apply
 
 
 # ------------------------------------------- the lecture's D and g, re-done --
@@ -141,7 +133,7 @@ def _rederive(out: dict[str, Array], v: Array, a: Array, tau: Array) -> None:
     out["kinetic_energy"] = 0.5 * np.einsum("bi,bij,bj->b", v, out["mass_matrix"], v)
 
 
-def _formula_fault(**mistake: Any) -> Callable[[], contextlib.AbstractContextManager]:
+def _formula_fault(**mistake: Any) -> Mistake:
     """D, g and J from :func:`lecture_mass_gravity` with ``mistake``; C q̇ kept right, so
     that the catch is attributed to the mistaken formula alone."""
 
@@ -230,10 +222,10 @@ def _ball_axes_in_parent_frame(robot: Robot, q: Array) -> Kinematics:
     return Kinematics(kin.R, kin.p, z, kin.o, kin.com)
 
 
-def _quaternion_wxyz() -> contextlib.AbstractContextManager:
+def _quaternion_wxyz(impl: Implementations) -> Implementations:
     """Our q read with the quaternion as ``(w, x, y, z)``: every formula of ours then
     uses the rotation of ``(q[4], q[5], q[6], q[3])`` in our ``(x, y, z, w)`` order."""
-    original = evaluate.evaluate_ours
+    original = impl.evaluate_ours
 
     def evaluate_faulty(
         robot: Robot, q: Array, v: Array, a: Array, tau: Array, *args: Any, **kw: Any
@@ -243,7 +235,7 @@ def _quaternion_wxyz() -> contextlib.AbstractContextManager:
             q_read[:, 3:7] = np.roll(q[:, 3:7], -1, axis=1)
         return original(robot, q_read, v, a, tau, *args, **kw)
 
-    return _patched(evaluate, "evaluate_ours", evaluate_faulty)
+    return dataclasses.replace(impl, evaluate_ours=evaluate_faulty)
 
 
 def _inertia_about_origin(robot: Robot) -> Robot:
@@ -296,26 +288,33 @@ def _svd_pinv_transposed(J: object, rtol: float = 1e-10) -> Array:
     return np.swapaxes(U, -1, -2) @ (s_inv[..., :, None] * V)
 
 
-def _conventions_patch(name: str, value: Any) -> Callable[[], contextlib.AbstractContextManager]:
-    def patch() -> contextlib.AbstractContextManager:
-        from mtr_dyn.engines.conventions import common as conventions
+def _conventions_fault(name: str, value: Any) -> Mistake:
+    """A fault that hands the engine adapters a mistaken map ``name`` of
+    :class:`~mtr_dyn.validation.implementations.Conventions` for their layouts."""
 
-        return _patched(conventions, name, value)
+    def apply(impl: Implementations) -> Implementations:
+        conventions = dataclasses.replace(impl.conventions, **{name: value})
+        return dataclasses.replace(impl, conventions=conventions)
 
-    return patch
-
-
-def _pinv_patch() -> contextlib.AbstractContextManager:
-    from mtr_dyn.kinematics import pseudoinverse
-
-    return _patched(pseudoinverse, "pinv", _svd_pinv_transposed)
+    return apply
 
 
-def _mjcf_quat_xyzw() -> contextlib.AbstractContextManager:
-    from mtr_dyn.io import mjcf_frames
+def _pinv_fault(impl: Implementations) -> Implementations:
+    return dataclasses.replace(impl, pinv=_svd_pinv_transposed)
 
-    def wrong(q: Array) -> Array:
-        return mjcf_frames_original(np.roll(np.asarray(q, dtype=float), 1))
 
-    mjcf_frames_original = mjcf_frames.quat_wxyz_to_matrix
-    return _patched(mjcf_frames, "quat_wxyz_to_matrix", wrong)
+def _quat_xyzw_to_matrix(q: Array) -> Array:
+    """An MJCF quat (MuJoCo's w, x, y, z) read as (x, y, z, w)."""
+    from mtr_dyn.io.mjcf_frames import quat_wxyz_to_matrix
+
+    return quat_wxyz_to_matrix(np.roll(np.asarray(q, dtype=float), 1))
+
+
+def _mjcf_quat_xyzw(impl: Implementations) -> Implementations:
+    """Our MJCF reader (body frames and inertial axes) with :func:`_quat_xyzw_to_matrix`."""
+    original = impl.load_source_model
+
+    def load(src: Any, **kw: Any) -> Robot:
+        return original(src, **{**kw, "quat_to_matrix": _quat_xyzw_to_matrix})
+
+    return dataclasses.replace(impl, load_source_model=load)

@@ -68,13 +68,17 @@ def source_kind(src: RobotSource) -> str:
     return sources.URDF
 
 
-def load_reference(name: str, req: LoadRequest) -> Any:
+def load_reference(
+    name: str, req: LoadRequest, loaders: dict[str, dict[str, Loader]] | None = None
+) -> Any:
     """Engine ``name``'s adapter for ``req.src``, or None with ``engines_absent[name]``
-    saying why (and a refusal also as a finding and an error)."""
+    saying why (and a refusal also as a finding and an error). ``loaders``: the table
+    of :data:`REFERENCE_LOADERS`' form to take the loader from (None: that one)."""
     from mtr_dyn.engines import EngineError, EngineUnavailable
 
     res = req.res
-    loader = REFERENCE_LOADERS[source_kind(req.src)].get(name)
+    table = REFERENCE_LOADERS if loaders is None else loaders
+    loader = table[source_kind(req.src)].get(name)
     if loader is None:
         res.engines_absent[name] = f"{name} has no loader for {source_kind(req.src)} sources"
         return None
@@ -107,6 +111,7 @@ def _urdf_kwargs(req: LoadRequest) -> dict[str, Any]:
         "floating_base": src.floating_base,
         "srdf_path": src.srdf_path if src.use_srdf_armature else None,
         "joint_names": req.robot.joint_names if req.robot is not None else None,
+        "conventions": req.conventions,
     }
 
 
@@ -129,7 +134,9 @@ def _pinocchio_urdf(req: LoadRequest) -> Any:
 
 def _mujoco_urdf(req: LoadRequest) -> Any:
     assert req.robot is not None
-    return load_mujoco_model(req.src, req.robot, req.res, req.fix_inertias, req.errors)
+    return load_mujoco_model(
+        req.src, req.robot, req.res, req.fix_inertias, req.errors, req.conventions
+    )
 
 
 def _drake_urdf(req: LoadRequest, **extra: Any) -> Any:
@@ -187,11 +194,13 @@ def _idyntree_urdf(req: LoadRequest) -> Any:
 
 
 def load_mujoco_model(
-    src: RobotSource, robot: Robot, res: RobotResult, fix_inertias: bool, errors: list[str]
+    src: RobotSource, robot: Robot, res: RobotResult, fix_inertias: bool, errors: list[str],
+    conventions: Any = None,
 ) -> Any:
     """MuJoCo's model of ``src``, or None; a refusal becomes a finding with MuJoCo's
     message, and with ``fix_inertias`` the model is compiled again with bounds and
-    the raw URDF inertias written back (what the importer changed: more findings)."""
+    the raw URDF inertias written back (what the importer changed: more findings).
+    ``conventions``: the maps of the adapter's layout (None: its own)."""
     from mtr_dyn.engines import EngineError, load_mujoco
 
     srdf = src.srdf_path if src.use_srdf_armature else None
@@ -199,6 +208,7 @@ def load_mujoco_model(
         "floating_base": src.floating_base,
         "srdf_path": srdf,
         "joint_names": robot.joint_names,
+        "conventions": conventions,
     }
     try:
         return load_mujoco(src.urdf_path, **kwargs)
@@ -297,16 +307,19 @@ class AsLoadedEngines:
 
 
 def load_as_loaded_engines(
-    src: RobotSource, robot: Robot, res: RobotResult, errors: list[str]
+    src: RobotSource, robot: Robot, res: RobotResult, errors: list[str],
+    conventions: Any = None,
 ) -> AsLoadedEngines:
     """Run the loader of ``src.robot``: its Pinocchio model, and Pinocchio from the
-    plain URDF for the body table."""
+    plain URDF for the body table (``conventions``: the maps of their layouts)."""
     from mtr_dyn.engines import EngineError, load_pinocchio
     from mtr_dyn.engines.pinocchio.as_loaded import StructureDiffers, load_as_loaded
 
     out = AsLoadedEngines()
     try:
-        out.loaded = load_as_loaded(str(src.robot), joint_names=robot.joint_names)
+        out.loaded = load_as_loaded(
+            str(src.robot), joint_names=robot.joint_names, conventions=conventions
+        )
     except StructureDiffers as exc:
         out.structure_differs = True
         res.findings.append(FindingRecord("as_loaded_structure", None, str(exc)))
@@ -340,6 +353,7 @@ def load_as_loaded_engines(
             src.urdf_path,
             floating_base=src.floating_base,
             srdf_path=src.srdf_path if src.use_srdf_armature else None,
+            conventions=conventions,
         )
     except (EngineError, RuntimeError, ValueError, KeyError):
         out.pin_urdf = None  # only the body table's column is missing
@@ -379,7 +393,9 @@ def _pinocchio_as_loaded(req: LoadRequest) -> Any:
 def _mujoco_as_loaded(req: LoadRequest) -> Any:
     record = _same_structure(req, "mujoco")
     assert req.robot is not None
-    mj = load_mujoco_model(req.src, req.robot, req.res, req.fix_inertias, req.errors)
+    mj = load_mujoco_model(
+        req.src, req.robot, req.res, req.fix_inertias, req.errors, req.conventions
+    )
     if mj is not None and record.root_joint_rotation is not None:
         # The same structure: a free base in a world whose axes are the root joint's.
         mj.model.opt.gravity[:] = req.robot.gravity

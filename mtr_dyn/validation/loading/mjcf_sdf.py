@@ -15,7 +15,9 @@ def _mujoco_mjcf(req: LoadRequest) -> Any:
     from mtr_dyn.engines.mjcf_engines import load_mujoco_mjcf
 
     assert req.robot is not None
-    return load_mujoco_mjcf(req.src.urdf_path, joint_names=req.robot.joint_names)
+    return load_mujoco_mjcf(
+        req.src.urdf_path, joint_names=req.robot.joint_names, conventions=req.conventions
+    )
 
 
 def _pinocchio_mjcf(req: LoadRequest) -> Any:
@@ -26,12 +28,14 @@ def _pinocchio_mjcf(req: LoadRequest) -> Any:
 
     assert req.robot is not None
     names = req.robot.joint_names
-    own_order = load_pinocchio_mjcf(req.src.urdf_path)
+    own_order = load_pinocchio_mjcf(req.src.urdf_path, conventions=req.conventions)
     req.extras["pinocchio_mjcf"] = own_order
     structure = [n for n in names if n not in own_order.joint_names]
     extra = [n for n in own_order.joint_names if n not in names]
     if not (structure or extra):
-        return load_pinocchio_mjcf(req.src.urdf_path, joint_names=names)
+        return load_pinocchio_mjcf(
+            req.src.urdf_path, joint_names=names, conventions=req.conventions
+        )
     text = (
         "Pinocchio's MJCF model has other joints than the file: "
         + (f"missing {structure}" if structure else "")
@@ -51,7 +55,7 @@ def _drake_mjcf(req: LoadRequest) -> Any:
     from mtr_dyn.engines.drake.adapter import load_drake_mjcf
 
     req.extras["drake_mjcf"] = load_drake_mjcf(
-        req.src.urdf_path, joint_names=req.robot.joint_names
+        req.src.urdf_path, joint_names=req.robot.joint_names, conventions=req.conventions
     )
     return req.extras["drake_mjcf"]
 
@@ -123,4 +127,4 @@ def _idyntree_sdf(req: LoadRequest) -> Any:
 def _drake_sdf(req: LoadRequest) -> Any:
     from mtr_dyn.engines.drake.adapter import load_drake_sdf
 
-    return load_drake_sdf(req.src.urdf_path)
+    return load_drake_sdf(req.src.urdf_path, conventions=req.conventions)

@@ -23,7 +23,9 @@ class LoadRequest:
     findings), the run's settings, the errors list, the engine messages, the
     as-loaded run of the loader, and ``extras`` a loader may leave for the check
     (``structure``: joints Pinocchio's MJCF model lacks; ``pinocchio_mjcf``: that
-    model in its own order, for the MuJoCo/Pinocchio model differences)."""
+    model in its own order, for the MuJoCo/Pinocchio model differences); ``conventions``:
+    the maps of the adapters' layouts (None: the engines' own; see
+    :class:`~mtr_dyn.validation.implementations.Conventions`)."""
 
     src: RobotSource
     robot: Robot | None
@@ -33,6 +35,7 @@ class LoadRequest:
     messages: Any = None
     as_loaded: Any = None
     extras: dict[str, Any] = field(default_factory=dict)
+    conventions: Any = None
 
 
 Loader = Callable[[LoadRequest], Any]
