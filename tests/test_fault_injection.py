@@ -190,7 +190,8 @@ def test_fault_is_caught_by_each_reference_that_can_see_it(table, fault):
 
 
 def test_patches_are_undone(table):
-    """After the whole table has run, the library is the unmodified one again."""
+    """After the whole table has run, the library is the unmodified one (the faults
+    wrap members of an Implementations; tests/validation/test_implementations.py)."""
     from mtr_dyn.engines.conventions import common as conventions
     from mtr_dyn.kinematics import pseudoinverse
 

@@ -16,7 +16,9 @@ where). One concept per module:
 * :mod:`.engine_selection`: installed and selected engines; :mod:`.engine_loading`:
   the engines for a check (one loader per engine and source kind, MuJoCo's inertia
   fallback);
-* :mod:`.check`: one robot end to end; :mod:`.run`: many robots, the worker pool;
+* :mod:`.implementations`: what the check compares, handed to it (a fault wraps a
+  member); :mod:`.check`: one robot end to end; :mod:`.tasks`: one robot's task and its
+  worker; :mod:`.run`: many robots, the worker pool (:mod:`.dask_run`: on dask);
 * :mod:`.document`: the results document; :mod:`.faults`: fault injection;
   :mod:`.references` (with :mod:`.reference_schema`, :mod:`.reference_dirs`):
   frozen engine values.

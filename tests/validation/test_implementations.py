@@ -142,3 +142,26 @@ def test_running_a_fault_through_the_check_replaces_no_module_attribute(name: st
     for (mod, n), value in before.items():
         assert getattr(mod, n) is value, f"{mod.__name__}.{n} was replaced"
     assert {k: dict(t) for k, t in loading.REFERENCE_LOADERS.items()} == real
+
+
+@pytest.mark.engines
+def test_a_fault_reaches_spawned_workers_by_its_name() -> None:
+    """jobs=2 rebuilds the fault's record in each worker: the rows equal jobs=1's."""
+    pytest.importorskip("pinocchio")
+    fault = next(f for f in faults.FAULTS if f.name == "gravity_sign")
+    srcs = cc.standard_sources(["panda", "ur5"])
+    kw = {"engines": ("pinocchio",), "implementations": fault.implementations()}
+    one = cc.run_checks(srcs, SAMPLES, SEED, jobs=1, **kw)
+    two = cc.run_checks(srcs, SAMPLES, SEED, jobs=2, **kw)
+    assert [r["status"] for r in one] == ["disagree", "disagree"]
+    for r1, r2 in zip(one, two, strict=True):
+        assert {k: v for k, v in r1.items() if k != "seconds"} == {
+            k: v for k, v in r2.items() if k != "seconds"
+        }
+
+
+def test_a_record_that_cannot_pickle_is_refused_before_workers_start() -> None:
+    impl = dataclasses.replace(DEFAULT, pinv=lambda J: J)
+    srcs = cc.standard_sources(["panda", "ur5"])
+    with pytest.raises(ValueError, match="must pickle"):
+        cc.run_checks(srcs, SAMPLES, SEED, jobs=2, implementations=impl)
