@@ -190,7 +190,8 @@ def test_fault_is_caught_by_each_reference_that_can_see_it(table, fault):
 
 
 def test_patches_are_undone(table):
-    """After the whole table has run, the library is the unmodified one again."""
+    """After the whole table has run, the library is the unmodified one (the faults
+    wrap members of an Implementations; tests/validation/test_implementations.py)."""
     from mtr_dyn.engines import conventions
     from mtr_dyn.kinematics import pseudoinverse
 
@@ -208,8 +209,7 @@ def test_pinv_fault_on_a_non_square_jacobian_is_a_failed_comparison():
     """On a 7-dof arm the notes' Uᵀ Σ⁺ V does not even fit: an infinite error, caught."""
     fault = next(f for f in faults.FAULTS if f.name == "pinv_transposed_svd")
     src = cc.standard_sources(["panda"])[0]
-    with fault.patch():
-        comp = faults.pinv_comparison(src, SAMPLES, SEED)
+    comp = faults.pinv_comparison(src, SAMPLES, SEED, fault.implementations())
     assert not comp.passed and comp.max_rel == float("inf")
     assert faults.pinv_comparison(src, SAMPLES, SEED).passed
 

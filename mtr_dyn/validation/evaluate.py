@@ -1,7 +1,7 @@
 """Every quantity of the check, from our formulas (batched) and from an engine adapter.
 
-:func:`evaluate_ours` is looked up through this module by the check, so that fault
-injection can replace it.
+:func:`evaluate_ours` reaches the check in
+:class:`~mtr_dyn.validation.implementations.Implementations` (a fault hands in another).
 
 What is evaluated, from which ``Terms`` field or adapter method with which arguments,
 is each quantity's record in :mod:`.quantities` (the table); this module only runs it.
