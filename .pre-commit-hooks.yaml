@@ -16,7 +16,7 @@
   # Each file is its own robot: one process for all of them imports the engines once.
   require_serial: true
   # The reference engines, pinned as pyproject.toml's "engines" extra pins them
-  # (tests/test_ci_examples.py checks that the two lists match).
+  # (tests/cli/test_ci_examples.py checks that the two lists match).
   additional_dependencies:
     - pin==4.1.0
     - mujoco==4.0.1

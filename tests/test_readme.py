@@ -18,8 +18,8 @@ import sys
 from pathlib import Path
 
 import pytest
+from helpers.paths import ROOT
 
-ROOT = Path(__file__).resolve().parent.parent
 README = ROOT / "README.md"
 BLOCK = re.compile(r"^```(\w+)\n(.*?)^```", re.S | re.M)
 #: Commands whose documented exit status is 1 on the standard set: one robot of
@@ -42,7 +42,7 @@ def test_readme_has_the_blocks_this_test_runs() -> None:
 
 def test_ci_section_is_the_checked_one() -> None:
     """The README's "Use it in your CI" is examples/ci/README_SECTION.md, whose workflow
-    and pre-commit snippets tests/test_ci_examples.py validates."""
+    and pre-commit snippets tests/cli/test_ci_examples.py validates."""
     section = (ROOT / "examples" / "ci" / "README_SECTION.md").read_text(encoding="utf-8")
     assert section.strip() in README.read_text()
 

@@ -16,7 +16,7 @@ and com Jacobian columns:
   ``P = −Σ_b m_b gᵀ c_b``.
 
 The values equal those of the single-quantity functions to round-off (the sums run
-in another order; tests/test_terms.py). With numba the terms come from one compiled
+in another order; tests/dynamics/test_terms.py). With numba the terms come from one compiled
 kernel (:mod:`mtr_dyn.dynamics.fast.kernels.terms`); else (``MTR_DYN_NO_NUMBA=1``, ball joints)
 from the numpy path's plan (:mod:`mtr_dyn.dynamics.fast.numpy_plan`).
 """

@@ -66,7 +66,7 @@ over 32 states; the literal per-body ``D = Σ_b J_bᵀ M_b J_b`` of
 :mod:`mtr_dyn.dynamics.fast.kernels.rnea` for ``C q̇``, g and ``D q̈`` (the lecture's Newton-Euler
 recursion, O(n) per state, which equals the per-body sum: both are the true inverse
 dynamics), as compiled loops over states, one thread. Results agree with the numpy
-path to round-off (summation order differs; tests/test_fast_paths.py).
+path to round-off (summation order differs; tests/dynamics/fast/test_dispatch.py).
 The numpy path is used when numba is missing, when the environment variable
 ``MTR_DYN_NO_NUMBA`` is ``1`` (or ``true``, ``yes``; read at each call), or when
 a chunk function is called with ``numba=False``; ``numba=True`` insists on the
@@ -84,7 +84,7 @@ formula ``C q̇ = Σ J_bᵀ (M_b J̇_b q̇ + ...)`` is the virtual-work form of 
 valid for quasi-velocities, so it carries the Boltzmann-Hamel term of
 :mod:`mtr_dyn.dynamics.euler_lagrange` without writing it. The compiled kernels handle 1-dof
 joints only: a robot with ball joints always takes the numpy path, whatever
-``numba`` says (tests/test_ball_joints.py checks both paths agree with the tensor
+``numba`` says (tests/model/test_ball_joints.py checks both paths agree with the tensor
 formulas and with Pinocchio).
 """
 

@@ -109,7 +109,8 @@ def _merge_runs(
     until no pair gains. Neighbours in depth-first order share the most columns, and
     each merge only changes the gains of its two new neighbour pairs, so the work is
     O(G log G) for G runs. Returns the merged ranges ``[first, last]`` of run indices
-    and the number of gains evaluated (the work count tested in tests/test_fast_paths.py).
+    and the number of gains evaluated (the work count tested in
+    tests/dynamics/fast/test_dispatch.py).
     """
     G = len(sizes)
     nb, nc = list(sizes), list(ncols)  # per range, stored at its first run index

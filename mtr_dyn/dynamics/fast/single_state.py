@@ -20,8 +20,8 @@ batches, ball joints, ``MTR_DYN_NO_NUMBA=1``). Nothing is planned per call: the
 model's flat buffers are built once per Robot and cached like
 :func:`mtr_dyn.dynamics.fast.dispatch.packed`. Results equal the batch path: D to the bit (the one
 composite-bodies loop of :mod:`mtr_dyn.dynamics.fast.kernels.composite`;
-tests/test_single_state_bits.py),
-the Jacobian and C(q, q̇) to round-off (their own loops; tests/test_single_state.py).
+tests/dynamics/fast/test_single_state_bits.py),
+the Jacobian and C(q, q̇) to round-off (their own loops; tests/dynamics/fast/test_single_state.py).
 The bias, τ and q̈ keep their batch path at B = 1 (their kernels are being
 rewritten); an entry for them would follow D's.
 """

@@ -304,7 +304,7 @@ def inertia_changes(parsed_inertias: list[BodyInertia], urdf_path: str) -> dict[
     """Per link, what Drake's parser changed relative to the URDF ``<inertial>``
     (``{"mass"|"com"|"inertia": {"urdf": .., "drake": ..}}``).
 
-    Measured (drake 1.51.1, tests/test_drake_engine.py): a rotational inertia that fails
+    Measured (drake 1.51.1, tests/engines/test_drake.py): a rotational inertia that fails
     ``CouldBePhysicallyValid`` (a principal moment below zero, even by 1e-22, or the
     triangle inequality broken) is replaced, with a warning, by that of a solid sphere
     of the link's mass at water density, ``I = ⅖ m r²`` with ``r = (3 m / 4π ρ)^⅓``,
@@ -376,7 +376,7 @@ def axis_tilt(axis: np.ndarray) -> tuple[int, float, float]:
 def snapped_axes(joints: list[Any]) -> dict[str, float]:
     """Joints whose axis Drake's mobilizer replaces by +x, +y or +z; name -> tilt (rad).
 
-    Measured with drake 1.51.1 (tests/test_drake_random.py): when a component of the
+    Measured with drake 1.51.1 (tests/engines/test_drake_random.py): when a component of the
     stored unit axis is exactly +1.0 while the others are not zero (a tilt below
     ~1.8e-8, e.g. ``(0, 1, 2e-10)``), Drake computes with that coordinate axis: M then
     differs from ours by about the tilt, relative. An axis near −x, −y, −z keeps its

@@ -1,6 +1,6 @@
 """MuJoCo's finite-difference derivatives of the dynamics, in our layout and tangent space.
 
-What MuJoCo gives, measured with mujoco 4.0.1 (tests/test_engine_derivatives.py):
+What MuJoCo gives, measured with mujoco 4.0.1 (tests/engines/test_engine_derivatives.py):
 
 * ``mjd_inverseFD`` differentiates ``qfrc_inverse`` by FORWARD differences only, and its
   outputs are TRANSPOSED: ``DfDq[k, i] = ∂f_i/∂x_k``. A call with step ``−h`` gives the

@@ -129,7 +129,7 @@ class PinocchioRobot:
         return self._vec(pin.aba(self.model, self.data, self._q(q), self._v(v), self._v(tau)))
 
     # -- derivatives of the dynamics -------------------------------------------------
-    # Measured with pin 4.1.0 (tests/test_engine_derivatives.py): each output is
+    # Measured with pin 4.1.0 (tests/engines/test_engine_derivatives.py): each output is
     # [row i, column k] = ∂f_i/∂x_k, column k along pin.integrate(q, ε e_k) for q, i.e. our
     # tangent space (the free flyer's local (v_lin, ω) is our base v, to first order our
     # integrate), so only the dof permutation ``_mat`` is needed. The Python bindings give
@@ -208,7 +208,7 @@ class PinocchioRobot:
         """``½ vᵀ M v`` (``computeKineticEnergy``), J.
 
         Measured with pin 4.1.0: ``computeKineticEnergy`` includes the armature, i.e. it
-        equals ``½ vᵀ crba(q) v`` (tests/test_engine_conventions.py checks it).
+        equals ``½ vᵀ crba(q) v`` (tests/engines/test_conventions.py checks it).
         """
         pin = require("pinocchio")
         return float(pin.computeKineticEnergy(self.model, self.data, self._q(q), self._v(v)))
@@ -218,7 +218,7 @@ class PinocchioRobot:
         ``JointModelRevoluteUnaligned`` joints (not inside a composite), whose armature
         ``crba``, ``rnea`` and ``aba`` do include. J.
 
-        Measured in tests/test_mjcf_engines.py: ``½ vᵀ crba v − computeKineticEnergy``
+        Measured in tests/engines/test_mjcf_engines.py: ``½ vᵀ crba v − computeKineticEnergy``
         equals this to 1e-10 (MJCF: hinges with non-axis axes, e.g. gymnasium ant, hopper).
         """
         v_pin = self._v(v)

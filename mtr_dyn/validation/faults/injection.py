@@ -217,7 +217,7 @@ FAULTS: tuple[Fault, ...] = (
 
 #: Faults observable only on robots with ball joints. No URDF of the standard set
 #: has one, so they are not in :data:`FAULTS` (whose robots come from
-#: ``validation.standard_sources``); tests/test_ball_faults.py checks them against
+#: ``validation.standard_sources``); tests/validation/faults/test_ball_faults.py checks them against
 #: Pinocchio on hand-built trees. To put one in the report's table, give it the
 #: name of a standard source with ball joints (an MJCF model) in ``robots`` and
 #: append it to FAULTS.

@@ -1,0 +1,403 @@
+"""Our MJCF reader against MuJoCo's own compile of the same files.
+
+Each file of tests/data/mjcf covers a group of features (see its comment); the
+gymnasium models are checked when gymnasium is installed. Compared: every body
+frame at qpos0 and at random qpos (MuJoCo's xpos/xmat after mj_forward), the mass
+matrix (mj_fullM, armature included, mapped to our v), body masses, centres of mass
+and inertias in the MJCF body frames, armature, damping, limits and gravity.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from helpers.paths import TESTS
+
+from mtr_dyn import ModelError
+from mtr_dyn.io.mjcf import load_mjcf, robot_from_mjcf_text
+
+mujoco = pytest.importorskip("mujoco")
+
+from helpers.mjcf_compare import (  # noqa: E402
+    body_frame_name,
+    compare,
+    compare_written_out,
+    joint_name,
+    mj_model,
+)
+
+DATA = TESTS / "data" / "mjcf"
+FILES = sorted(DATA.glob("*.xml")) + [DATA / "nested_include" / "main.xml"]
+BALL = sorted((DATA / "ball").glob("*.xml"))
+
+# Both sides compute the same closed forms in float64; 1e-10 is the issue's bar (the
+# measured differences are below 1e-15).
+TOL = 1e-10
+
+
+def _gymnasium_files() -> list[Path]:
+    try:
+        import gymnasium
+    except ImportError:
+        return []
+    return sorted((Path(gymnasium.__file__).parent / "envs/mujoco/assets").glob("*.xml"))
+
+
+def _dm_control_files() -> tuple[list[Path], list[Path]]:
+    """dm_control's suite: (files the reader takes, files it refuses by design)."""
+    try:
+        import dm_control
+    except ImportError:
+        return [], []
+    files = sorted((Path(dm_control.__file__).parent / "suite").glob("*.xml"))
+    return ([p for p in files if p.name not in DM_CONTROL_REFUSED],
+            [p for p in files if p.name in DM_CONTROL_REFUSED])
+
+
+# dog and quadruped carry a free ball beside the free robot (two free joints; our model
+# has one root); lqr.xml is a template dm_control fills in at run time (no joint).
+DM_CONTROL_REFUSED = {"dog.xml": "2 free bodies", "quadruped.xml": "2 free bodies",
+                      "lqr.xml": "no joint"}
+GYM = _gymnasium_files()
+DMC, DMC_REFUSED = _dm_control_files()
+ALL = FILES + BALL + GYM + DMC
+CORE = FILES + BALL + GYM + DMC
+
+
+def _id(p: object) -> str:
+    return p.name if isinstance(p, Path) else str(p)
+
+
+@pytest.mark.filterwarnings("ignore")
+@pytest.mark.parametrize("path", CORE, ids=_id)
+def test_core_frames_and_mass_matrix_match_mujoco(path: Path) -> None:
+    """mtr_dyn.link_pose, mass_matrix and gravity_vector on the model read, against
+    MuJoCo (xpos/xmat, mj_fullM, qfrc_bias at zero velocity)."""
+    errs = compare(path, np.random.default_rng(7), samples=4)
+    assert errs["frame"] < TOL
+    assert errs["M"] < TOL
+    assert errs["g"] < TOL
+    assert errs["mass"] < TOL
+
+
+@pytest.mark.filterwarnings("ignore")
+@pytest.mark.parametrize("path", ALL, ids=_id)
+def test_model_written_out_matches_mujoco(path: Path) -> None:
+    """The model's placements, axes, inertias and armature alone (frames chained and D
+    summed in the test, no core kinematics) against MuJoCo: ball joints included."""
+    errs = compare_written_out(path, np.random.default_rng(11), samples=4)
+    assert errs["frame"] < TOL  # bodies and named sites
+    assert errs["M"] < TOL
+
+
+def _single_bodies(robot, m):
+    """(our body, MuJoCo body id) for bodies that hold exactly one MJCF body."""
+    names = {body_frame_name(m, i): i for i in range(m.nbody)}
+    for b, body in enumerate(robot.bodies):
+        if body.links == (body.name,) and body.name in names and (b > 0 or robot.floating_base):
+            yield b, names[body.name]
+
+
+@pytest.mark.filterwarnings("ignore")
+@pytest.mark.parametrize("path", ALL, ids=_id)
+def test_body_inertias_match_mujoco(path: Path) -> None:
+    """Mass, com and inertia of each body, in the MJCF body frame (ipos, iquat, inertia)."""
+    robot, m = load_mjcf(path), mj_model(path)
+    checked = 0
+    for b, i in _single_bodies(robot, m):
+        body = robot.bodies[b]
+        X = robot.frame(body.name).placement  # MJCF body frame in our body frame
+        R, p = X[:3, :3], X[:3, 3]
+        com = R.T @ (body.com - p)
+        inertia = R.T @ body.inertia @ R
+        q = m.body_iquat[i]
+        Ri = np.empty(9)
+        mujoco.mju_quat2Mat(Ri, q)
+        Ri = Ri.reshape(3, 3)
+        expected = Ri @ np.diag(m.body_inertia[i]) @ Ri.T
+        assert abs(body.mass - m.body_mass[i]) < TOL * max(1.0, m.body_mass[i])
+        assert np.max(np.abs(com - m.body_ipos[i])) < TOL
+        assert np.max(np.abs(inertia - expected)) < TOL * max(1.0, np.max(expected))
+        checked += 1
+    assert checked > 0
+
+
+@pytest.mark.filterwarnings("ignore")
+@pytest.mark.parametrize("path", ALL, ids=_id)
+def test_joint_parameters_match_mujoco(path: Path) -> None:
+    robot, m = load_mjcf(path), mj_model(path)
+    names = [joint_name(m, j) for j in range(m.njnt)]
+    for k, joint in enumerate(robot.joints):
+        j = names.index(joint.name)
+        dof, row = m.jnt_dofadr[j], robot.v_index(k)
+        n = joint.nv
+        if not np.any(m.actuator_armature):  # else: checked through D (written-out test)
+            assert np.allclose(robot.armature[row:row + n], m.dof_armature[dof:dof + n],
+                               atol=1e-15)
+        assert joint.damping == pytest.approx(m.dof_damping[dof], abs=1e-15)
+        if m.jnt_limited[j] and joint.kind != "ball":  # ball ranges: ignored, a finding
+            assert (joint.lower, joint.upper) == pytest.approx(tuple(m.jnt_range[j]), abs=1e-14)
+        else:
+            assert np.isinf(joint.lower) and np.isinf(joint.upper)
+    if robot.floating_base:
+        free = [j for j in range(m.njnt) if m.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE][0]
+        dof = m.jnt_dofadr[free]
+        assert np.allclose(robot.armature[:6], m.dof_armature[dof:dof + 6], atol=1e-15)
+    # <flag gravity="disable"> keeps opt.gravity and sets a disable flag: g is then zero
+    off = m.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_GRAVITY
+    assert np.allclose(robot.gravity, 0.0 if off else m.opt.gravity, atol=1e-15)
+
+
+def test_features_are_what_the_files_say() -> None:
+    """The hand-written files really exercise what they claim (so the comparisons mean it)."""
+    r = load_mjcf(DATA / "frames_degree.xml")
+    assert r.joint_names == ("j_slide", "j_hinge", "j_upper", "j_lower", "j_frame", "j_second")
+    assert [b.name for b in r.bodies][:3] == ["world", "base__j_slide", "base"]
+    assert r.bodies[r.joint_index("j_upper") + 1].links == ("upper", "welded")
+    assert {"world_site", "base_site", "frame_site", "welded"} <= set(r.link_names)
+    # the hinge anchor is off the axis: our body frame sits on the axis, not at the origin
+    assert np.linalg.norm(r.frame("base").placement[:3, 3]) > 0.1
+    assert r.joints[r.joint_index("j_second")].parent == 0  # a second tree on the world
+    f = load_mjcf(DATA / "free_base.xml")
+    assert f.floating_base and f.bodies[0].name == "torso"
+    assert [x.kind for x in f.findings] == ["static_body_dropped"]
+    assert f.armature[:6].tolist() == [0.0] * 6  # <freejoint> takes no default armature
+    t = load_mjcf(DATA / "free_joint_type.xml")
+    assert t.armature[:6].tolist() == [0.3] * 6  # <joint type="free"> does
+
+
+def _err(text: str, file: str = "model.xml") -> ModelError:
+    with pytest.raises(ModelError) as info:
+        robot_from_mjcf_text(text, file=file)
+    return info.value
+
+
+def _world(body: str, head: str = "") -> str:
+    return f"<mujoco>{head}<worldbody>{body}</worldbody></mujoco>"
+
+
+ARM = '<body name="arm"><joint name="j"/>{}</body>'
+
+
+@pytest.mark.parametrize(
+    ("text", "element", "value", "words"),
+    [
+        (_world(ARM.format('<geom type="box" size="0.1 0.1"/>')), "<body name='arm'>/<geom #0>",
+         "0.1 0.1", "positive sizes"),
+        (_world(ARM.format('<geom size="0.1" density="1e999"/>')), "<geom #0>", "1e999",
+         "not finite"),
+        (_world(ARM.format('<geom size="0.1" class="nope"/>')), "<geom #0>", "nope",
+         "names no <default class>"),
+        (_world(ARM.format('<geom size="0.1"/>'), '<default><geom density="１"/></default>'),
+         "density from <default class='main'>/<geom>", "１", "not numeric"),
+        (_world(ARM.format('<geom size="0.1" quat="1 0 0 0" euler="0 0 1"/>')), "<geom #0>",
+         ["1 0 0 0", "0 0 1"], "several orientations"),
+        (_world('<body name="b"><joint name="h" axis="0 0 0"/><geom size="1"/></body>'),
+         "<joint name='h'>", "0 0 0", "zero length"),
+        (_world('<body name="b"><joint name="h" range="1 -1"/><geom size="1"/></body>'),
+         "<joint name='h'>", "1 -1", "lower < upper"),
+        (_world('<body name="b"><joint name="h" type="planar"/><geom size="1"/></body>'),
+         "<joint name='h'>", "planar", "not one of"),
+        (_world('<body name="a"><freejoint/><geom size="1"/></body>'
+                '<body name="b"><freejoint/><geom size="1"/></body>'), "<worldbody>", ["a", "b"],
+         "at most one free joint"),
+        (_world('<body name="a"><joint/><geom size="1"/><body name="b"><freejoint name="f"/>'
+                '<geom size="1"/></body></body>'), "<freejoint name='f'>", "f",
+         "directly under"),
+        (_world('<composite type="grid" count="2 2 1"/>'), "<composite>", "composite",
+         "not supported"),
+        (_world(ARM.format('<replicate count="2"><geom size="1"/></replicate>')), "<replicate>",
+         "replicate", "not supported"),
+        (_world(ARM.format('<attach model="m"/>')), "<attach>", "attach", "not supported"),
+        (_world(ARM.format('<frame><joint name="fj"/></frame><geom size="1"/>')),
+         "<frame>/<joint name='fj'>", None, "inside a <frame>"),
+        (_world(ARM.format('<geom size="1"/>'), '<compiler angle="grad"/>'), "<compiler>",
+         "grad", "not one of"),
+        ("<robot name='x'/>", None, "robot", "expected <mujoco>"),
+        (_world('<body name="a"><joint name="j"/><geom size="1"/></body>'
+                '<body name="b"><joint name="j"/><geom size="1"/></body>'), "<joint name='j'>",
+         ["j"], "duplicate joint names"),
+        (_world(ARM.format('<geom type="capsule" fromto="0 0 0 1 0 0" size="1e-200"/>')),
+         "<geom #0>", "1e-200", "too small or too large"),
+        (_world(ARM.format('<geom size="1" pos="1e200 0 0"/><geom size="1"/>')),
+         "<body name='arm'>", pytest.approx(2 * 4 / 3 * math.pi * 1000), "overflows"),
+        (_world(ARM.format('<inertial mass="1e300" pos="0 0 0" diaginertia="1 1 1"/>')),
+         "<body name='arm'>", 1e300, "overflows"),
+    ],
+)
+def test_bad_input_names_file_element_and_value(text, element, value, words) -> None:
+    err = _err(text)
+    assert err.file == "model.xml"
+    if element is not None:
+        assert element in err.element
+    assert err.value == value
+    assert words in str(err)
+
+
+def test_mesh_inertia_is_refused_with_the_reason() -> None:
+    path = DATA / "bad" / "mesh.xml"
+    with pytest.raises(ModelError) as info:
+        load_mjcf(path)
+    err = info.value
+    assert err.file == str(path) and "<geom name='shell'>" in err.element
+    assert err.value == "mesh" and "mesh inertia" in str(err)
+    assert "file 'm.stl'" in str(err) and "inertia='legacy'" in str(err)
+
+
+@pytest.mark.parametrize("name", ["escape.xml", "absolute.xml"])
+def test_include_may_not_leave_the_model_folder(name: str) -> None:
+    with pytest.raises(ModelError, match="leaves the model's folder") as info:
+        load_mjcf(DATA / "bad" / name)
+    assert info.value.element.startswith("<include file=")
+
+
+def test_include_cycle_and_errors_name_the_included_file() -> None:
+    with pytest.raises(ModelError, match="nest deeper"):
+        load_mjcf(DATA / "bad" / "cycle.xml")
+    with pytest.raises(ModelError) as info:
+        load_mjcf(DATA / "bad" / "includes_bad_part.xml")
+    assert info.value.file == str((DATA / "bad" / "part.xml").resolve())
+    assert info.value.value == "0 0 x"
+
+
+def test_nested_include_is_found_beside_the_including_file() -> None:
+    r = load_mjcf(DATA / "nested_include" / "main.xml")
+    assert r.joint_names == ("ja", "jb")
+
+
+def test_include_from_text_needs_a_folder() -> None:
+    err = _err(_world('<include file="x.xml"/>'))
+    assert "needs a model folder" in str(err) and err.value == "x.xml"
+
+
+def test_tendons_and_equalities_are_findings() -> None:
+    text = ('<mujoco><worldbody><body name="b"><joint name="j"/><geom size="1"/></body>'
+            '</worldbody><tendon><fixed name="t"><joint joint="j" coef="1"/></fixed></tendon>'
+            '<equality><joint joint1="j"/></equality></mujoco>')
+    kinds = [f.kind for f in robot_from_mjcf_text(text).findings]
+    assert kinds == ["ignored_tendon", "ignored_equality"]
+
+
+def test_gravity_option_flag_and_argument() -> None:
+    body = '<body name="b"><joint name="j"/><geom size="1"/></body>'
+    r = robot_from_mjcf_text(_world(body, '<option gravity="0 0 -1"/>'))
+    assert r.gravity.tolist() == [0, 0, -1]
+    r = robot_from_mjcf_text(_world(body, '<option><flag gravity="disable"/></option>'))
+    assert r.gravity.tolist() == [0, 0, 0]
+    r = robot_from_mjcf_text(_world(body), gravity=(1.0, 2.0, 3.0))
+    assert r.gravity.tolist() == [1, 2, 3]
+
+
+def test_ball_joints_are_read_as_ball_joints() -> None:
+    r = load_mjcf(DATA / "ball" / "ball_arm.xml")
+    assert [j.kind for j in r.joints] == ["ball", "revolute", "ball"]
+    assert [b.name for b in r.bodies] == ["world", "upper", "lower__elbow_hinge", "lower"]
+    assert (r.nq, r.nv) == (9, 7)
+    assert r.armature[:3].tolist() == [0.1] * 3
+    assert [f.kind for f in r.findings] == ["ignored_ball_range"]
+    assert all(np.isinf([j.lower, j.upper]).all() for j in r.joints)
+
+
+def test_actuator_armature_enters_d_as_armature_times_gear_squared() -> None:
+    """Read: joint 0.1 + motor 0.4 · 2²; slide 0.2 · 3² (class geared) + 0.05."""
+    r = load_mjcf(DATA / "ball" / "actuators.xml")
+    assert r.armature.tolist() == pytest.approx([0.1 + 1.6, 1.8 + 0.05, 0, 0, 0], abs=1e-15)
+
+
+@pytest.mark.parametrize(
+    ("section", "value", "words"),
+    [
+        ('<actuator><motor name="m" joint="b" armature="0.3"/></actuator>', "0.3",
+         "joint 'b' is not supported"),
+        ('<actuator><motor name="m" site="s" armature="0.3"/></actuator>', "0.3",
+         "tendon, site or body"),
+        ('<tendon><fixed name="t" armature="0.2"><joint joint="j" coef="1"/></fixed></tendon>',
+         "0.2", "tendon armature"),
+    ],
+)
+def test_armature_that_is_not_per_dof_is_refused(section: str, value: str, words: str) -> None:
+    text = ('<mujoco><worldbody><body name="a"><joint name="j"/><geom size="1"/><site name="s"/>'
+            '<body name="c"><joint name="b" type="ball"/><geom size="1"/></body></body>'
+            f'</worldbody>{section}</mujoco>')
+    err = _err(text)
+    assert err.file == "model.xml" and err.value == value and words in str(err)
+    assert "name=" in err.element
+
+
+def test_a_rotation_after_a_ball_joint_is_refused_as_mujoco_does() -> None:
+    err = _err(_world('<body name="b"><joint name="s" type="ball"/><joint name="h"/>'
+                      '<geom size="1"/></body>'))
+    assert "<joint name='h'>" in err.element and err.value == "hinge"
+    assert "follows a ball" in str(err)
+
+
+@pytest.mark.parametrize("path", DMC_REFUSED, ids=_id)
+def test_dm_control_models_refused_say_why(path: Path) -> None:
+    with pytest.raises(ModelError, match=DM_CONTROL_REFUSED[path.name]) as info:
+        load_mjcf(path)
+    assert info.value.file == str(path)
+
+
+@pytest.mark.parametrize(
+    ("text", "element", "value"),
+    [
+        (_world('<body name="b"><joint name="j" armture="0.1"/><geom size="1"/></body>'),
+         "<joint name='j'>", "0.1"),
+        (_world(ARM.format('<geom size="1"/>'), '<default><geom dnsity="5"/></default>'),
+         "<default class='main'>/<geom>", "5"),
+        (_world(ARM.format('<geom size="1"/>'), '<default><joint name="x"/></default>'),
+         "<default class='main'>/<joint>", "x"),
+        (_world('<body name="b" poss="1 0 0"><joint name="j"/><geom size="1"/></body>'),
+         "<body name='b'>", "1 0 0"),
+        (_world(ARM.format('<geom size="1"/>'), '<option gravty="0 0 -1"/>'), "<option>",
+         "0 0 -1"),
+    ],
+)
+def test_unknown_attributes_are_refused_not_dropped(text, element, value) -> None:
+    err = _err(text)
+    assert err.element == element and err.value == value and "has no attribute" in str(err)
+
+
+def _mujoco_schema() -> dict[str, set[str]]:
+    """Element path -> attributes, parsed from mujoco.mj_printSchema's text."""
+    import re
+
+    paths: dict[str, set[str]] = {}
+    stack: list[tuple[int, str]] = []
+    current: set[str] = set()
+    for line in mujoco.mj_printSchema(False, False).splitlines():
+        m = re.match(r"^(\s*)(\S+) \(.\)\s*(.*)$", line)
+        if m:
+            indent = len(m.group(1))
+            while stack and stack[-1][0] >= indent:
+                stack.pop()
+            stack.append((indent, m.group(2)))
+            current = paths.setdefault("/".join(n for _, n in stack), set())
+            current.update(m.group(3).split())
+        elif line.strip():
+            current.update(line.split())
+    return paths
+
+
+def test_attribute_lists_are_the_installed_mujocos() -> None:
+    """The reader's lists equal the schema of the MuJoCo installed (a new MuJoCo with new
+    attributes makes this fail, so the lists are looked at again)."""
+    from mtr_dyn.io.mjcf_schema import ATTRIBUTES
+
+    schema = _mujoco_schema()
+    where = {"compiler": "mujoco/compiler", "option": "mujoco/option",
+             "flag": "mujoco/option/flag", "body": "mujoco/(world)body"}
+    for tag in ("compiler", "option", "flag", "body", "inertial", "joint", "freejoint", "geom",
+                "site"):
+        path = where.get(tag, f"mujoco/(world)body/{tag}")
+        assert set(ATTRIBUTES[tag]) == schema[path], tag
+
+
+def test_settotalmass_with_dropped_static_bodies_is_refused() -> None:
+    text = ('<mujoco><compiler settotalmass="3"/><worldbody><body name="post"><geom size="1"/>'
+            '</body><body name="b"><freejoint/><geom size="1"/></body></worldbody></mujoco>')
+    err = _err(text)
+    assert err.element == "<compiler>" and err.value == 3.0 and "settotalmass" in str(err)
