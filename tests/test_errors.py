@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 import pytest
-from test_numeric_input import TIP, _q, tree
+from helpers.small_tree import TIP, fixed_q, tree
 
 import mtr_dyn
 from mtr_dyn.model.rotations import rotation_vector_from_matrix
@@ -34,7 +34,7 @@ LINK_CALLS = {
 def test_an_unknown_link_is_a_package_error_and_a_key_error(name: str) -> None:
     robot = tree(False)
     with pytest.raises(mtr_dyn.UnknownNameError) as info:
-        LINK_CALLS[name](robot, _q(robot), "cc")
+        LINK_CALLS[name](robot, fixed_q(robot), "cc")
     err = info.value
     assert isinstance(err, KeyError) and isinstance(err, mtr_dyn.MtrDynError)
     assert str(err) == (
@@ -57,7 +57,7 @@ def test_a_non_string_link_name_is_an_unknown_name() -> None:
     with pytest.raises(mtr_dyn.UnknownNameError, match="has no link 3"):
         robot.frame(3)  # type: ignore[arg-type]
     with pytest.raises(mtr_dyn.StateError, match="a list of link names"):
-        mtr_dyn.link_jacobians(robot, _q(robot), "c")  # type: ignore[arg-type]
+        mtr_dyn.link_jacobians(robot, fixed_q(robot), "c")  # type: ignore[arg-type]
 
 
 def test_a_long_list_of_names_is_cut() -> None:
@@ -77,7 +77,7 @@ def _massless_tip() -> mtr_dyn.Robot:
 def test_forward_dynamics_with_a_massless_moving_body_names_it() -> None:
     robot = _massless_tip()
     with pytest.raises(mtr_dyn.SingularMassMatrixError) as info:
-        mtr_dyn.forward_dynamics(robot, _q(robot), np.zeros(robot.nv), np.zeros(robot.nv))
+        mtr_dyn.forward_dynamics(robot, fixed_q(robot), np.zeros(robot.nv), np.zeros(robot.nv))
     err = info.value
     assert isinstance(err, mtr_dyn.StateError) and isinstance(err, np.linalg.LinAlgError)
     msg = str(err)
@@ -86,14 +86,14 @@ def test_forward_dynamics_with_a_massless_moving_body_names_it() -> None:
 
 def test_a_singular_state_of_a_batch_is_located() -> None:
     robot = _massless_tip()
-    q = np.tile(_q(robot), (3, 1))
+    q = np.tile(fixed_q(robot), (3, 1))
     with pytest.raises(mtr_dyn.SingularMassMatrixError, match=r"state 0 of the batch"):
         mtr_dyn.forward_dynamics(robot, q, np.zeros(robot.nv), np.zeros(robot.nv))
 
 
 def test_armature_makes_the_massless_body_solvable() -> None:
     robot = _massless_tip().replace(armature=np.full(3, 0.1))
-    qdd = mtr_dyn.forward_dynamics(robot, _q(robot), np.zeros(3), np.zeros(3))
+    qdd = mtr_dyn.forward_dynamics(robot, fixed_q(robot), np.zeros(3), np.zeros(3))
     assert np.all(np.isfinite(qdd))
 
 
@@ -125,7 +125,7 @@ def test_solve_ik_refuses_a_target_that_is_not_a_pose(case: str) -> None:
     T = np.eye(4)
     T[:3, :3] = NOT_ROTATIONS[case]
     with pytest.raises(mtr_dyn.StateError, match="rotation block of T_target is not a rotation"):
-        mtr_dyn.solve_ik(robot, _q(robot), TIP, T)
+        mtr_dyn.solve_ik(robot, fixed_q(robot), TIP, T)
 
 
 @pytest.mark.parametrize("row", [[0, 0, 0, 0], [0, 0, 0, 2], [1, 0, 0, 1]])
@@ -134,7 +134,7 @@ def test_solve_ik_refuses_a_bad_last_row(row) -> None:
     T = np.eye(4)
     T[3] = row
     with pytest.raises(mtr_dyn.StateError, match="last row"):
-        mtr_dyn.solve_ik(robot, _q(robot), TIP, T)
+        mtr_dyn.solve_ik(robot, fixed_q(robot), TIP, T)
 
 
 def test_solve_ik_accepts_a_rotation_within_the_tolerance() -> None:
@@ -160,4 +160,4 @@ def test_solve_ik_accepts_a_rotation_within_the_tolerance() -> None:
 def test_solve_ik_refuses_bad_parameters(kw) -> None:
     robot = tree(False)
     with pytest.raises(mtr_dyn.StateError, match=next(iter(kw))):
-        mtr_dyn.solve_ik(robot, _q(robot), TIP, np.eye(4), **kw)
+        mtr_dyn.solve_ik(robot, fixed_q(robot), TIP, np.eye(4), **kw)

@@ -151,7 +151,7 @@ def test_robots_agree_with_pinocchio(name: str) -> None:
 def test_ball_trees_agree_with_pinocchio(kinds: tuple, floating: bool) -> None:
     """Our tree rebuilt in Pinocchio (same q and v layout: no map needed)."""
     pin = pytest.importorskip("pinocchio")
-    from test_ball_pinocchio import pinocchio_model
+    from helpers.pinocchio_models import pinocchio_model
 
     worst = 0.0
     for seed in range(3):

@@ -15,6 +15,14 @@ import functools
 import numpy as np
 import pytest
 from helpers.adapter_calls import rel
+from helpers.engine_derivatives import (
+    EXACT_RTOL,
+    ROBOTS,
+    adapter_derivatives,
+    robots_and_adapters,
+    sampled_states,
+)
+from helpers.engine_states import random_state
 from helpers.paths import TESTS
 
 from mtr_dyn.engines import QuantityUnavailable
@@ -22,49 +30,14 @@ from mtr_dyn.engines import derivative_methods as dm
 
 pytestmark = pytest.mark.engines
 
-#: Two exact derivatives (Pinocchio analytical, Drake AutoDiff) of one model: measured
-#: ≤ 1.5e-12 here (solo12's ∂q̈/∂q, conditioning of M; tiago_pro 5e-12); 1e-10 as in the
-#: other cross-checks.
-EXACT_RTOL = 1e-10
 #: Our centred differences of an adapter's own functions, with MuJoCo's step: the same
 #: error bound as MuJoCo's own (derived in derivative_methods).
 OWN_FD_RTOL = dm.MUJOCO_FD_RTOL
 #: A map applied wrong (a transposed output, a dropped chain-rule term) must disagree
 #: by at least this.
 WRONG_MIN = 1e-3
-ROBOTS = ("panda", "ur5", "solo12", "talos")
 ENGINES = ("pinocchio", "mujoco", "drake")
 DATA = TESTS / "data" / "derivatives"
-
-
-@functools.cache
-def _robots(name: str) -> dict:
-    """Ours and the three adapters of a standard robot, in our joint order."""
-    from mtr_dyn.engines.drake.adapter import load_drake
-    from mtr_dyn.engines.mujoco.adapter import load_mujoco
-    from mtr_dyn.engines.pinocchio.adapter import load_pinocchio
-    from mtr_dyn.validation.sources import load_source_model, standard_sources
-
-    src = standard_sources([name])[0]
-    ours = load_source_model(src)
-    srdf = src.srdf_path if src.use_srdf_armature else None
-    kw = {"floating_base": src.floating_base, "srdf_path": srdf, "joint_names": ours.joint_names}
-    return {
-        "ours": ours,
-        "pinocchio": load_pinocchio(src.urdf_path, **kw),
-        "mujoco": load_mujoco(src.urdf_path, **kw),
-        "drake": load_drake(src.urdf_path, **kw),
-    }
-
-
-@functools.cache
-def _states(name: str, n: int = 2):
-    from mtr_dyn.validation.sampling import sample_states
-
-    ours = _robots(name)["ours"]
-    q, v, a = sample_states(ours, n, 7)
-    tau = np.random.default_rng(7).normal(size=v.shape)
-    return q, v, a, tau
 
 
 def _fd(f, x0, step_fn, h: float = dm.MUJOCO_FD_STEP) -> np.ndarray:
@@ -104,26 +77,16 @@ def _own_fd(e, ours, q, v, a, tau) -> dict[str, np.ndarray]:
     }
 
 
-def _derivatives(e, q, v, a, tau) -> dict[str, np.ndarray]:
-    dtau = e.inverse_dynamics_derivatives(q, v, a)
-    dqdd = e.forward_dynamics_derivatives(q, v, tau)
-    return {
-        "dg_dq": e.gravity_derivatives(q),
-        "dtau_dq": dtau[0], "dtau_dv": dtau[1],
-        "dqdd_dq": dqdd[0], "dqdd_dv": dqdd[1], "dqdd_dtau": dqdd[2],
-    }
-
-
 # --------------------------------------------------------------------------------------
 # Every adapter against its own functions, and against Pinocchio
 # --------------------------------------------------------------------------------------
 @pytest.mark.parametrize("engine", ENGINES)
 @pytest.mark.parametrize("name", ROBOTS)
 def test_derivatives_match_own_centred_differences(name, engine):
-    r = _robots(name)
+    r = robots_and_adapters(name)
     e = r[engine]
-    q, v, a, tau = _states(name, 1)
-    got = _derivatives(e, q[0], v[0], a[0], tau[0])
+    q, v, a, tau = sampled_states(name, 1)
+    got = adapter_derivatives(e, q[0], v[0], a[0], tau[0])
     ref = _own_fd(e, r["ours"], q[0], v[0], a[0], tau[0])
     for key in ref:
         assert np.linalg.norm(ref[key]) > 0, key
@@ -133,12 +96,12 @@ def test_derivatives_match_own_centred_differences(name, engine):
 @pytest.mark.parametrize("engine", ("mujoco", "drake"))
 @pytest.mark.parametrize("name", ROBOTS)
 def test_engine_derivatives_agree_with_pinocchio(name, engine):
-    r = _robots(name)
+    r = robots_and_adapters(name)
     tol = dm.MUJOCO_FD_RTOL if engine == "mujoco" else EXACT_RTOL
-    q, v, a, tau = _states(name)
+    q, v, a, tau = sampled_states(name)
     for i in range(len(q)):
-        got = _derivatives(r[engine], q[i], v[i], a[i], tau[i])
-        ref = _derivatives(r["pinocchio"], q[i], v[i], a[i], tau[i])
+        got = adapter_derivatives(r[engine], q[i], v[i], a[i], tau[i])
+        ref = adapter_derivatives(r["pinocchio"], q[i], v[i], a[i], tau[i])
         for key in ref:
             assert rel(got[key], ref[key]) <= tol, (key, i, rel(got[key], ref[key]))
 
@@ -146,9 +109,9 @@ def test_engine_derivatives_agree_with_pinocchio(name, engine):
 def test_talos_armature_reaches_every_engine():
     """talos has SRDF armature: ∂q̈/∂τ = M⁻¹ must carry it in each engine (Drake's AutoDiff
     plant keeps the actuators' rotor inertia), else the previous test would not see it."""
-    r = _robots("talos")
+    r = robots_and_adapters("talos")
     assert np.max(r["pinocchio"].armature) > 0
-    q, v, _, tau = _states("talos", 1)
+    q, v, _, tau = sampled_states("talos", 1)
     M = r["pinocchio"].mass_matrix(q[0])
     for engine in ENGINES:
         Minv = r[engine].forward_dynamics_derivatives(q[0], v[0], tau[0])[2]
@@ -158,7 +121,7 @@ def test_talos_armature_reaches_every_engine():
 def test_derivative_methods():
     from mtr_dyn.engines.idyntree.adapter import IDynTreeRobot
 
-    r = _robots("ur5")
+    r = robots_and_adapters("ur5")
     assert r["pinocchio"].derivative_method == dm.ANALYTICAL
     assert r["mujoco"].derivative_method == dm.FINITE_DIFFERENCES
     assert r["drake"].derivative_method == dm.AUTOMATIC_DIFFERENTIATION
@@ -177,9 +140,10 @@ def test_pinocchio_raw_layout(name):
     and symmetric, armature included (crba has it)."""
     import pinocchio as pin
 
-    p = _robots(name)["pinocchio"]
+    p = robots_and_adapters(name)["pinocchio"]
     m, d = p.model, p.data
-    q, v, a, tau = (_states(name, 1)[0][0], *(p._v(x[0]) for x in _states(name, 1)[1:]))
+    states = sampled_states(name, 1)
+    q, v, a, tau = (states[0][0], *(p._v(x[0]) for x in states[1:]))
     qp = p._q(q)
     dq, dv, da = (np.array(x) for x in pin.computeRNEADerivatives(m, d, qp, v, a))
     M = np.array(pin.crba(m, d, qp))
@@ -212,17 +176,11 @@ def _mjcf(stem: str, directory: str = "mjcf_engines"):
     return m, load_pinocchio_mjcf(path, joint_names=m.joint_names)
 
 
-def _mjcf_state(lay, nq: int, nv: int, seed: int):
-    from test_mjcf_engines import random_state
-
-    return random_state(lay, nq, nv, seed)
-
-
 def test_pinocchio_composite_joints_are_refused():
     """A body with several MJCF joints is one Pinocchio composite joint: its derivatives
     are wrong there (next test), so the adapter raises with the reason."""
     m, p = _mjcf("chain")
-    q, v, a, tau = _mjcf_state(m.layout, m.nq, m.nv, 0)
+    q, v, a, tau = random_state(m.layout, m.nq, m.nv, 0)
     for call in (lambda: p.gravity_derivatives(q),
                  lambda: p.inverse_dynamics_derivatives(q, v, a),
                  lambda: p.forward_dynamics_derivatives(q, v, tau)):
@@ -265,8 +223,8 @@ def test_mujoco_inverse_fd_is_transposed_and_one_sided():
     the mean of the +h and −h calls equals a centred difference."""
     import mujoco
 
-    m = _robots("ur5")["mujoco"]
-    q, v, a, _ = _states("ur5", 1)
+    m = robots_and_adapters("ur5")["mujoco"]
+    q, v, a, _ = sampled_states("ur5", 1)
     m._forward(q[0], v[0])
     m.data.qacc[:] = a[0]
     qpos, qvel, qacc = m.data.qpos.copy(), m.data.qvel.copy(), m.data.qacc.copy()
@@ -295,15 +253,15 @@ def test_free_joint_chain_rule_is_needed(engine, tangents):
     """On a floating base, dropping the q-dependent map terms (dS) is caught."""
     from mtr_dyn.engines.conventions import derivatives as cd
 
-    r = _robots("solo12")
+    r = robots_and_adapters("solo12")
     tol = dm.MUJOCO_FD_RTOL if engine == "mujoco" else EXACT_RTOL
-    q, v, a, tau = (x[0] for x in _states("solo12", 1))
-    ref = _derivatives(r["pinocchio"], q, v, a, tau)
-    good = _derivatives(r[engine], q, v, a, tau)
+    q, v, a, tau = (x[0] for x in sampled_states("solo12", 1))
+    ref = adapter_derivatives(r["pinocchio"], q, v, a, tau)
+    good = adapter_derivatives(r[engine], q, v, a, tau)
     mp = pytest.MonkeyPatch()
     try:
         mp.setattr(cd, tangents, lambda q, lay: np.zeros((lay.nv,) * 3))
-        dropped = _derivatives(r[engine], q, v, a, tau)
+        dropped = adapter_derivatives(r[engine], q, v, a, tau)
     finally:
         mp.undo()
     for key in ("dg_dq", "dtau_dq", "dqdd_dq"):
@@ -320,11 +278,11 @@ def test_mujoco_forward_derivatives_ignore_implicit_damping():
 
     from mtr_dyn.engines.mujoco.adapter import load_mujoco
 
-    r = _robots("panda")
+    r = robots_and_adapters("panda")
     m = r["mujoco"]
     damped = load_mujoco(m.urdf_path, floating_base=False, joint_names=m.joint_names)
     damped.model.dof_damping[:] = 50.0
-    q, v, _, tau = _states("panda", 1)
+    q, v, _, tau = sampled_states("panda", 1)
     ref = r["pinocchio"].forward_dynamics_derivatives(q[0], v[0], tau[0])
     got = damped.forward_dynamics_derivatives(q[0], v[0], tau[0])
     for g, p in zip(got, ref, strict=True):
@@ -340,9 +298,9 @@ def test_mujoco_ball_joints_and_free_root_agree_with_pinocchio(seed):
     against Pinocchio's spherical joints."""
     m, p = _mjcf("free_ball", "derivatives")
     assert m.floating_base and sum(m.layout.ball) == 2
-    q, v, a, tau = _mjcf_state(m.layout, m.nq, m.nv, seed)
-    got = _derivatives(m, q, v, a, tau)
-    ref = _derivatives(p, q, v, a, tau)
+    q, v, a, tau = random_state(m.layout, m.nq, m.nv, seed)
+    got = adapter_derivatives(m, q, v, a, tau)
+    ref = adapter_derivatives(p, q, v, a, tau)
     for key in ref:
         assert rel(got[key], ref[key]) <= dm.MUJOCO_FD_RTOL, (key, rel(got[key], ref[key]))
 
@@ -353,10 +311,10 @@ def test_mujoco_ball_joints_and_free_root_agree_with_pinocchio(seed):
 def test_drake_autodiff_plant_is_built_once():
     from mtr_dyn.engines.drake.adapter import load_drake
 
-    d0 = _robots("ur5")["drake"]
+    d0 = robots_and_adapters("ur5")["drake"]
     d = load_drake(d0.urdf_path, floating_base=False, joint_names=d0.joint_names)
     assert d.autodiff_cache == {}
-    q, _, _, _ = _states("ur5", 1)
+    q, _, _, _ = sampled_states("ur5", 1)
     d.gravity_derivatives(q[0])
     plant = d.autodiff_cache["plant"]
     d.gravity_derivatives(q[0])
@@ -387,10 +345,10 @@ def test_drake_autodiff_context_takes_the_raw_inertias():
 def test_idyntree_has_no_derivatives():
     from mtr_dyn.engines.idyntree.adapter import NO_DERIVATIVES, load_idyntree
 
-    ours = _robots("ur5")["ours"]
-    e = load_idyntree(_robots("ur5")["pinocchio"].urdf_path, floating_base=False,
+    ours = robots_and_adapters("ur5")["ours"]
+    e = load_idyntree(robots_and_adapters("ur5")["pinocchio"].urdf_path, floating_base=False,
                       joint_names=ours.joint_names)
-    q, v, a, tau = (x[0] for x in _states("ur5", 1))
+    q, v, a, tau = (x[0] for x in sampled_states("ur5", 1))
     for call in (lambda: e.gravity_derivatives(q),
                  lambda: e.inverse_dynamics_derivatives(q, v, a),
                  lambda: e.forward_dynamics_derivatives(q, v, tau)):
@@ -412,9 +370,9 @@ def test_mujoco_any_integrator_and_noslip(integrator):
     m.model.opt.integrator = getattr(mujoco.mjtIntegrator, integrator)
     m.model.opt.noslip_iterations = 3
     saved = (m.model.opt.integrator, m.model.opt.timestep, m.model.opt.disableflags)
-    q, v, a, tau = _mjcf_state(m.layout, m.nq, m.nv, 0)
-    got = _derivatives(m, q, v, a, tau)
-    ref = _derivatives(p, q, v, a, tau)
+    q, v, a, tau = random_state(m.layout, m.nq, m.nv, 0)
+    got = adapter_derivatives(m, q, v, a, tau)
+    ref = adapter_derivatives(p, q, v, a, tau)
     for key in ref:
         assert rel(got[key], ref[key]) <= dm.MUJOCO_FD_RTOL, key
     assert (m.model.opt.integrator, m.model.opt.timestep, m.model.opt.disableflags) == saved

@@ -5,8 +5,8 @@ prismatic and fixed joints with random axes and origins; masses log-uniform over
 decades; fixed or floating base) are written to a temporary file and loaded by our
 parser, Pinocchio and iDynTree. Every quantity of iDynTree must agree with ours and
 with Pinocchio's within ``_tolerances.algorithm_rtol`` (three algorithms that sum
-different terms), norm-wise, against the scale of the summed terms (``Scale`` of the
-dynamics property tests). Forward dynamics is judged by its backward error, as in
+different terms), norm-wise, against the scale of the summed terms (``Scale`` of
+tests/helpers/scale.py). Forward dynamics is judged by its backward error, as in
 tests/dynamics/test_properties.py: q̈ itself is only as accurate as κ(M) allows.
 """
 
@@ -18,10 +18,10 @@ import tempfile
 import numpy as np
 import pytest
 from helpers.record import record
+from helpers.scale import Scale
 from helpers.strategies import RandomRobot, random_urdf
 from helpers.tolerances import algorithm_rtol, rel_err
 from hypothesis import HealthCheck, given, settings
-from test_dynamics_properties import Scale
 
 from mtr_dyn.dynamics import euler_lagrange as dyn
 from mtr_dyn.io.urdf import robot_from_urdf_text

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers.engine_states import random_state
 from helpers.paths import TESTS
 
 from mtr_dyn.engines import EngineRefused
@@ -38,23 +39,6 @@ def engines(stem: str):
     path = DATA / f"{stem}.xml"
     m = load_mujoco_mjcf(path)
     return m, load_pinocchio_mjcf(path, joint_names=m.joint_names)
-
-
-def random_state(lay, nq: int, nv: int, seed: int):
-    """(q, v, a, tau) in our layout: unit quaternions for the base and every ball joint."""
-    rng = np.random.default_rng(seed)
-    q = rng.uniform(-1.2, 1.2, nq)
-    k = 0
-    if lay.floating:
-        q[3:7] = rng.normal(size=4)
-        q[3:7] /= np.linalg.norm(q[3:7])
-        k = cv.FREE_FLYER_NQ
-    for n in lay.joint_nq:
-        if n == cv.BALL_NQ:
-            q[k:k + 4] = rng.normal(size=4)
-            q[k:k + 4] /= np.linalg.norm(q[k:k + 4])
-        k += n
-    return q, rng.normal(size=nv), rng.normal(size=nv), rng.normal(size=nv)
 
 
 def rel(x, ref) -> float:

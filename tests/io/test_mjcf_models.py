@@ -18,6 +18,7 @@ import sys
 
 import numpy as np
 import pytest
+from helpers.engine_states import random_state
 from helpers.paths import ROOT
 
 from mtr_dyn.engines import EngineRefused
@@ -149,8 +150,6 @@ def _rel(x, ref) -> float:
 def worst_differences(m, p, seeds=range(3)) -> dict[str, float]:
     """Worst relative M, b, g, J difference over random states, on Pinocchio's joints
     (MuJoCo's extra joints are props in other subtrees of the world: they do not couple)."""
-    from test_mjcf_engines import random_state
-
     names = [m.model.body(b).name for b in range(1, m.model.nbody)]
     links = [n for n in names if n and p.model.existFrame(n)]
     n, worst = p.nv, dict.fromkeys(("M", "b", "g", "J"), 0.0)
@@ -205,8 +204,6 @@ KE_ARMATURE_GAP = {"gymnasium/ant", "gymnasium/hopper", "gymnasium/humanoid",
 def _kinetic_energy_gap(m, p, with_gap: bool = True) -> float:
     """Relative KE difference, Pinocchio's ``computeKineticEnergy`` plus (if ``with_gap``)
     the armature it leaves out (``kinetic_energy_armature_gap``), vs MuJoCo's."""
-    from test_mjcf_engines import random_state
-
     worst = 0.0
     for seed in range(3):
         q, v, *_ = random_state(m.layout, m.nq, m.nv, seed)

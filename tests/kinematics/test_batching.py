@@ -4,10 +4,9 @@ unbatched shapes. Also: a bad velocity-sized argument is named in the error."""
 
 from __future__ import annotations
 
-import functools
-
 import numpy as np
 import pytest
+from helpers.small_tree import tree
 
 import mtr_dyn
 from mtr_dyn.dynamics import euler_lagrange as dyn
@@ -16,45 +15,8 @@ from mtr_dyn.dynamics.newton_euler import newton_euler
 B = 4  # differs from nq (3 fixed, 10 floating), so a swapped axis cannot pass
 
 
-def _link(name: str, mass: float, com: str) -> str:
-    return (
-        f'<link name="{name}"><inertial><origin xyz="{com}" rpy="0.1 0.2 0.3"/>'
-        f'<mass value="{mass}"/><inertia ixx="0.02" ixy="0.001" ixz="0" iyy="0.03" iyz="0" '
-        'izz="0.025"/></inertial></link>'
-    )
-
-
-def _joint(name: str, kind: str, parent: str, child: str, xyz: str, axis: str) -> str:
-    limit = '<limit lower="-2" upper="2" effort="1" velocity="1"/>' if kind != "continuous" else ""
-    return (
-        f'<joint name="{name}" type="{kind}"><parent link="{parent}"/><child link="{child}"/>'
-        f'<origin xyz="{xyz}" rpy="0.3 -0.2 0.1"/><axis xyz="{axis}"/>{limit}</joint>'
-    )
-
-
-# A small tree with every joint type: revolute, prismatic, continuous, fixed, and a branch.
-TREE_URDF = (
-    '<robot name="tree">'
-    + _link("base", 2.0, "0 0 0.1")
-    + _link("a", 1.0, "0.1 0 0")
-    + _link("b", 0.5, "0 0.1 0")
-    + _link("c", 0.3, "0 0 0.1")
-    + _link("d", 0.2, "0.05 0 0")
-    + _joint("ja", "revolute", "base", "a", "0 0 0.2", "0 0 1")
-    + _joint("jb", "prismatic", "a", "b", "0.3 0 0", "1 0 0")
-    + _joint("jc", "continuous", "b", "c", "0 0.2 0", "0 1 1")
-    + _joint("jd", "fixed", "a", "d", "0 0.1 0", "1 0 0")
-    + "</robot>"
-)
-
-
-@functools.cache
-def _robot(floating: bool) -> mtr_dyn.Robot:
-    return mtr_dyn.robot_from_urdf_text(TREE_URDF, floating, file="tree.urdf")
-
-
 def _robot_and_states(floating: bool):
-    robot = _robot(floating)
+    robot = tree(floating)
     rng = np.random.default_rng(5)
     qs = np.zeros((B, robot.nq))
     qs[:, robot.base_nq :] = rng.uniform(-1.0, 1.0, (B, robot.n_joints))

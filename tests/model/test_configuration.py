@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 import pytest
-from test_numeric_input import tree
+from helpers.small_tree import tree
 
 import mtr_dyn
 from mtr_dyn.model.rotations import matrix_from_quaternion

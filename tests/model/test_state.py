@@ -18,7 +18,6 @@ test checks that no function of ``mtr_dyn.__all__`` is missing from it.
 
 from __future__ import annotations
 
-import functools
 import math
 import re
 from collections.abc import Callable
@@ -27,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 import pytest
 from helpers.paths import TESTS
-from test_batching import _robot
+from helpers.small_tree import TIP, fixed_q, tree
 
 import mtr_dyn
 from mtr_dyn.dynamics import euler_lagrange as dyn
@@ -36,10 +35,6 @@ from mtr_dyn.dynamics.fast import dispatch as fastpath
 Args = dict[str, np.ndarray]
 
 FAR_URDF = TESTS / "data" / "far_joint_origin.urdf"
-
-# Link names of the test tree (tests/kinematics/test_batching.py): "c" is the tip of the
-# chain base -> a -> b -> c, "d" a fixed link merged into "a".
-TIP = "c"
 
 
 @dataclass(frozen=True)
@@ -58,21 +53,13 @@ class Call:
 def _state(robot: mtr_dyn.Robot) -> Args:
     rng = np.random.default_rng(11)
     return {
-        "q": _q(robot),
+        "q": fixed_q(robot),
         "qd": rng.uniform(-1, 1, robot.nv),
         "qdd": rng.uniform(-1, 1, robot.nv),
         "tau": rng.uniform(-1, 1, robot.nv),
         "wrench": rng.uniform(-1, 1, 6),
         "point": np.array([0.01, 0.02, 0.03]),
     }
-
-
-def _q(robot: mtr_dyn.Robot) -> np.ndarray:
-    """A fixed q away from singularities: joints at 0.3, base turned by 0.5 rad."""
-    q = np.full(robot.nq, 0.3)
-    if robot.floating_base:
-        q[3:7] = [math.sin(0.25), 0.0, 0.0, math.cos(0.25)]
-    return q
 
 
 def _pick(*names: str) -> Callable[[mtr_dyn.Robot], Args]:
@@ -84,7 +71,7 @@ def _J(robot: mtr_dyn.Robot) -> np.ndarray:
 
 
 def _target(robot: mtr_dyn.Robot) -> np.ndarray:
-    q = _q(robot)
+    q = fixed_q(robot)
     q[robot.base_nq :] += 0.1
     return mtr_dyn.link_pose(robot, q, TIP)
 
@@ -191,7 +178,7 @@ CALLS: dict[str, Call] = {
     ),
     "solve_ik": Call(
         lambda r, q0, T_target: _ik_numbers(mtr_dyn.solve_ik(r, q0, TIP, T_target, max_steps=3)),
-        lambda r: {"q0": _q(r), "T_target": _target(r)},
+        lambda r: {"q0": fixed_q(r), "T_target": _target(r)},
         (),
     ),
     "pinv": Call(lambda r, J, rtol: mtr_dyn.pinv(J, rtol), lambda r: {"J": _J(r), "rtol": 1e-10},
@@ -241,11 +228,6 @@ NOT_NUMERIC_STATE = {
     "load_mjcf",
     "check",  # the cross-check: its samples/seed errors are tested in tests/test_check_api.py
 }  # fmt: skip
-
-
-@functools.cache
-def tree(floating: bool) -> mtr_dyn.Robot:
-    return _robot(floating)
 
 
 FLOATING = pytest.mark.parametrize("floating", [False, True], ids=["fixed", "floating"])
@@ -344,7 +326,7 @@ def test_text_is_a_state_error(name: str, arg: str) -> None:
 # ---------------------------------------------------- where the bad entry is --
 def test_nan_in_a_single_state_is_reported_at_its_index() -> None:
     robot = tree(False)
-    q = _q(robot)
+    q = fixed_q(robot)
     q[2] = np.nan
     with pytest.raises(mtr_dyn.StateError) as info:
         mtr_dyn.mass_matrix(robot, q)
@@ -354,7 +336,7 @@ def test_nan_in_a_single_state_is_reported_at_its_index() -> None:
 
 def test_nan_in_a_batch_is_reported_at_row_and_column() -> None:
     robot = tree(False)
-    q = np.tile(_q(robot), (4, 1))
+    q = np.tile(fixed_q(robot), (4, 1))
     q[3, 1] = -np.inf
     with pytest.raises(mtr_dyn.StateError, match=r"non-finite entry -inf at q\[3, 1\]"):
         mtr_dyn.mass_matrix(robot, q)
@@ -372,7 +354,7 @@ def _huge(robot: mtr_dyn.Robot, name: str, value: float) -> np.ndarray:
     """q: the prismatic joint jb at ``value`` (m); v, a, tau: ``value`` on the revolute
     joint ja (a prismatic rate alone causes no centrifugal force to overflow)."""
     if name in ("q", "q0"):
-        q = _q(robot)
+        q = fixed_q(robot)
         q[robot.base_nq + robot.joint_index("jb")] = value
         return q
     x = np.zeros(robot.nv)
@@ -413,7 +395,7 @@ def test_overflowing_input_is_refused_or_gives_finite_results(
 )
 def test_the_overflowing_input_is_named(call, arg: str, index: str) -> None:
     robot = tree(False)
-    q, v = _q(robot), np.zeros(robot.nv)
+    q, v = fixed_q(robot), np.zeros(robot.nv)
     if arg == "q":
         q = _huge(robot, "q", 1e300)
     else:

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pytest
 from helpers.paths import TESTS
-from test_report import LINK_NAME, ROBOT_NAME, small_report_doc
+from helpers.small_report import LINK_NAME, ROBOT_NAME, small_report_doc
 
 CHROMIUM = "/usr/bin/chromium"
 ARTIFACTS = TESTS / "artifacts"

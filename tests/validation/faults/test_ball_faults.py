@@ -1,7 +1,7 @@
 """The fault "ball-joint velocity taken in the parent frame" is caught against Pinocchio.
 
 No robot of the standard (URDF) set has a ball joint, so the fault is checked here on
-hand-built trees rebuilt in Pinocchio (tests/engines/test_ball_pinocchio.py), through the same
+hand-built trees rebuilt in Pinocchio (tests/helpers/pinocchio_models.py), through the same
 patch the fault table uses (``evaluate.evaluate_ours`` replaced while it is active).
 """
 
@@ -10,13 +10,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from helpers.ball_robots import ball_tree
+from helpers.pinocchio_models import PIN_RTOL, pinocchio_model
 
 from mtr_dyn.model.configuration import random_configuration
 from mtr_dyn.validation import evaluate
 from mtr_dyn.validation.faults import injection as faults
 
 pin = pytest.importorskip("pinocchio")
-from test_ball_pinocchio import PIN_RTOL, pinocchio_model  # noqa: E402
 
 # A caught mistake is at least 4 orders above the 1e-10 agreement (as in
 # tests/validation/faults/test_injection.py's MIN_ORDERS).
