@@ -1,4 +1,5 @@
-"""Pseudo-inverses (Moore-Penrose conditions, SVD vs definition) and manipulability."""
+"""Manipulability, condition number, singular directions and the wrist singularity
+(pseudo-inverses: tests/kinematics/test_pseudoinverse.py)."""
 
 from __future__ import annotations
 
@@ -6,13 +7,12 @@ import math
 
 import numpy as np
 import pytest
-from helpers.strategies import bounded, record_error, robots, states
-from hypothesis import assume, given
+from helpers.matrices import matrices
+from helpers.strategies import record_error, robots, states
+from hypothesis import given
 from hypothesis import strategies as st
 
-from mtr_dyn.errors import StateError
 from mtr_dyn.kinematics.jacobian import geometric_jacobian
-from mtr_dyn.kinematics.pseudoinverse import damped_pinv, pinv, pinv_definition
 from mtr_dyn.kinematics.singularity import (
     condition_number,
     manipulability,
@@ -20,99 +20,8 @@ from mtr_dyn.kinematics.singularity import (
     wrist_singular,
 )
 
-# O(1) matrices with condition number <= COND_MAX (on their nonzero part). Errors are
-# norm-wise relative: the SVD pseudo-inverse is backward stable, so each Moore-Penrose
-# identity holds to ~eps · cond (relative to ‖A‖ or ‖P‖ = 1/σ_min); the definition
-# forms solve with JᵀJ or JJᵀ, whose condition number is cond², so they agree with the
-# SVD form to ~eps · cond². RTOL_FACTOR covers the dimension (≤ 7) and the products.
-COND_MAX = 1e3
-RTOL_FACTOR = 64 * 7
-EPS = float(np.finfo(float).eps)
+# Two exact routes (Π σ against √det, |det|) on O(1) matrices: round-off ~1e-15.
 EXACT_ATOL = 1e-10
-
-
-def _cond(A: np.ndarray) -> float:
-    s = np.linalg.svd(A, compute_uv=False)
-    nz = s[s > 1e-9 * max(s[0], 1e-300)] if s.size else s
-    return float(nz[0] / nz[-1]) if nz.size else 1.0
-
-
-@st.composite
-def matrices(draw, full_rank=False):
-    """(m, n) with m, n in 1..7, rank r <= min(m, n) (a product X Y), entries in ±1."""
-    m, n = draw(st.integers(1, 7)), draw(st.integers(1, 7))
-    r = min(m, n) if full_rank else draw(st.integers(0, min(m, n)))
-    X = np.array(draw(st.lists(bounded(-1, 1), min_size=m * r, max_size=m * r))).reshape(m, r)
-    Y = np.array(draw(st.lists(bounded(-1, 1), min_size=r * n, max_size=r * n))).reshape(r, n)
-    A = X @ Y if r else np.zeros((m, n))
-    s = np.linalg.svd(A, compute_uv=False)
-    nz = s[s > 1e-9 * max(s[0], 1e-300)]
-    # O(1) scale (σ_max >= 0.1) and bounded conditioning on the nonzero part.
-    assume(nz.size == r and (r == 0 or (nz[0] >= 0.1 and nz[0] / nz[-1] < COND_MAX)))
-    return A
-
-
-@given(matrices())
-def test_moore_penrose_conditions(A):
-    P = pinv(A)
-    nA, nP = max(np.linalg.norm(A), 1e-300), max(np.linalg.norm(P), 1e-300)
-    errs = [
-        np.linalg.norm(A @ P @ A - A) / nA,
-        np.linalg.norm(P @ A @ P - P) / nP,
-        np.linalg.norm((A @ P).T - A @ P),  # A P and P A are projections: norm ~ 1
-        np.linalg.norm((P @ A).T - P @ A),
-    ]
-    err = float(max(errs))
-    record_error("moore_penrose_conditions", err)
-    assert err <= RTOL_FACTOR * EPS * _cond(A)
-
-
-@given(matrices(full_rank=True))
-def test_svd_and_definition_agree_at_full_rank(A):
-    P = pinv(A)
-    err = float(np.linalg.norm(P - pinv_definition(A)) / np.linalg.norm(P))
-    record_error("pinv_svd_vs_definition", err)
-    assert err <= RTOL_FACTOR * EPS * _cond(A) ** 2
-
-
-@given(matrices(full_rank=True), bounded(1e-3, 1.0))
-def test_damped_pinv(A, lam):
-    n, m = A.shape[1], A.shape[0]
-    G_left = A.T @ A + lam**2 * np.eye(n)
-    left = np.linalg.solve(G_left, A.T)  # same matrix, other side
-    # Two solves of systems with condition numbers up to (σ_max² + λ²)/λ²: each is
-    # accurate to ~cond·eps relative (norm-wise), so the bound scales with both.
-    cond = np.linalg.cond(G_left) + np.linalg.cond(A @ A.T + lam**2 * np.eye(m))
-    err = np.linalg.norm(damped_pinv(A, lam) - left) / np.linalg.norm(left)
-    assert err <= 64 * np.finfo(float).eps * cond
-    if m <= n:  # λ = 0 is the right inverse Jᵀ (J Jᵀ)⁻¹: its solve has cond(J)²
-        P = pinv(A)
-        err = np.linalg.norm(damped_pinv(A, 0.0) - P) / np.linalg.norm(P)
-        assert err <= 64 * np.finfo(float).eps * np.linalg.cond(A) ** 2
-
-
-def test_definition_rejects_rank_deficiency_and_shapes():
-    with pytest.raises(StateError, match="rank deficient"):
-        pinv_definition(np.array([[1.0, 2.0], [2.0, 4.0]]))
-    with pytest.raises(StateError, match="rank deficient"):
-        pinv_definition(np.stack([np.eye(3), np.diag([1.0, 1.0, 0.0])]))
-    with pytest.raises(StateError):
-        pinv(np.array([1.0, 2.0]))
-    with pytest.raises(StateError):
-        pinv(np.array([[1.0, math.nan]]))
-    with pytest.raises(StateError):
-        damped_pinv(np.eye(2), -1.0)
-
-
-def test_batched_pinv_equals_loop():
-    rng = np.random.default_rng(7)
-    A = rng.normal(size=(2, 3, 4, 6))
-    P = pinv(A)
-    for i in range(2):
-        for j in range(3):
-            np.testing.assert_allclose(P[i, j], np.linalg.pinv(A[i, j]), rtol=0, atol=1e-12)
-    np.testing.assert_allclose(damped_pinv(A, np.full((2, 3), 0.1))[1, 2],
-                               damped_pinv(A[1, 2], 0.1), rtol=0, atol=1e-14)
 
 
 @given(matrices())
