@@ -1,0 +1,54 @@
+"""``mtr_dyn.engines.messages``: what the engines print is captured per robot (native
+output below ``sys.stderr`` included) and counted, not repeated."""
+
+from __future__ import annotations
+
+import os
+
+from mtr_dyn.engines.messages import (
+    MAX_DISTINCT_MESSAGES,
+    MAX_MESSAGE_CHARS,
+    EngineMessages,
+    captured_engine_messages,
+    message_counts,
+)
+
+
+def test_identical_messages_are_counted_and_mujocos_time_is_dropped() -> None:
+    m = EngineMessages(
+        mujoco=["Nan, Inf or huge value in QACC at DOF 0. Time = 0.002.",
+                "Nan, Inf or huge value in QACC at DOF 0. Time = 1.5e-3."],
+        output=["joint [j]: limit has no effort"] * 3,
+    )
+    assert message_counts(m) == [
+        ("output", "joint [j]: limit has no effort", 3),
+        ("mujoco", "Nan, Inf or huge value in QACC at DOF 0.", 2),
+    ]
+
+
+def test_long_and_many_messages_are_bounded() -> None:
+    many = [f"message {i:03d}" for i in range(MAX_DISTINCT_MESSAGES + 5)]
+    m = EngineMessages(output=[*many, "x" * (2 * MAX_MESSAGE_CHARS)])
+    out = message_counts(m)
+    assert len(out) == MAX_DISTINCT_MESSAGES + 1
+    assert out[-1] == ("output", "6 more messages of other kinds", 6)
+    assert all(len(msg) <= MAX_MESSAGE_CHARS for _, msg, _ in out)
+    assert message_counts(EngineMessages()) == []
+
+
+def test_native_output_is_captured_and_the_descriptors_restored() -> None:
+    before = os.fstat(2).st_ino, os.fstat(1).st_ino
+    with captured_engine_messages() as m:
+        os.write(2, b"urdfdom: refused\n         at line 42 in urdf_parser.cpp\n")
+        os.write(1, b"\n  said on stdout  \n")
+        first = m.drain()
+        os.write(2, b"later\n")
+    assert first == ["urdfdom: refused", "said on stdout"]
+    assert m.output == [*first, "later"]
+    assert (os.fstat(2).st_ino, os.fstat(1).st_ino) == before
+
+
+def test_native_false_leaves_the_descriptors_alone() -> None:
+    with captured_engine_messages(native=False) as m:
+        assert m.drain() == []
+    assert m.output == []
