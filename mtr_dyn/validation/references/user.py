@@ -18,14 +18,23 @@ import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from mtr_dyn.atomic import write_text_atomic
 from mtr_dyn.errors import MtrDynError
-from mtr_dyn.validation.references.drift import Drift, DriftReport, body_changes, relative_error, worst_place
+from mtr_dyn.validation.references.drift import (
+    Drift,
+    DriftReport,
+    body_changes,
+    relative_error,
+    worst_place,
+)
 from mtr_dyn.validation.references.schema import REF_QUANTITIES, ReferenceFileError
+
+if TYPE_CHECKING:
+    from mtr_dyn.validation.implementations import Implementations
 
 USER_FORMAT = 2
 #: Same model, same engine version: values repeat to a few ulp; a re-freeze that moves
@@ -80,27 +89,35 @@ def compact_bodies(robot: Any) -> list[dict[str, Any]]:
 
 
 def compute_values(
-    src: Any, robot: Any, q: np.ndarray, v: np.ndarray, engines: Sequence[str] | None
+    src: Any,
+    robot: Any,
+    q: np.ndarray,
+    v: np.ndarray,
+    engines: Sequence[str] | None,
+    implementations: Implementations | None = None,
 ) -> tuple[dict[str, dict[str, np.ndarray]], dict[str, str]]:
     """Ours and each engine's frozen quantities at the states; (values, absent reasons).
 
-    Engines are loaded as the check loads them (``engine_loading.load_reference``)."""
+    Engines are loaded as the check loads them (``loading.engines.load_reference``), by
+    the loaders and with the evaluation of ``implementations`` (None: the real ones)."""
     from mtr_dyn.engines.messages import captured_engine_messages
     from mtr_dyn.validation import evaluate
-    from mtr_dyn.validation.loading.engines import LoadRequest, load_reference, select_engines
     from mtr_dyn.validation.evaluate import jacobian_links
+    from mtr_dyn.validation.implementations import DEFAULT
+    from mtr_dyn.validation.loading.engines import LoadRequest, load_reference, select_engines
     from mtr_dyn.validation.results import RobotResult
 
+    impl = DEFAULT if implementations is None else implementations
     links = jacobian_links(robot)
     zeros = np.zeros_like(v)
     values = {"mtr_dyn": _subset(
-        evaluate.evaluate_ours(robot, q, v, zeros, zeros, with_derivatives=False)
+        impl.evaluate_ours(robot, q, v, zeros, zeros, with_derivatives=False)
     )}
     res = RobotResult(src.name, src.source, robot.nq, robot.nv, "error", None)
     with captured_engine_messages() as messages:
-        req = LoadRequest(src, robot, res, True, [], messages)
+        req = LoadRequest(src, robot, res, True, [], messages, conventions=impl.conventions)
         for name in select_engines(engines):
-            eng = load_reference(name, req)
+            eng = load_reference(name, req, impl.reference_loaders)
             if eng is None:
                 continue
             try:
@@ -134,19 +151,22 @@ def build_document(
     seed: int = 0,
     engines: Sequence[str] | None = None,
     command: str = "",
+    implementations: Implementations | None = None,
 ) -> dict[str, Any]:
-    """The reference document of one model file."""
+    """The reference document of one model file (ours and the engines as
+    ``implementations`` computes them; None: the real ones)."""
     from mtr_dyn.validation.document import versions
     from mtr_dyn.validation.evaluate import jacobian_links
+    from mtr_dyn.validation.implementations import DEFAULT
     from mtr_dyn.validation.references.frozen import sha256_text
     from mtr_dyn.validation.sampling import robot_seed, sample_states
-    from mtr_dyn.validation.sources import load_source_model
 
+    impl = DEFAULT if implementations is None else implementations
     src = _source(model, srdf, floating_base)
-    robot = load_source_model(src)
+    robot = impl.load_source_model(src)
     rseed = robot_seed(seed, src.name)
     q, v, _ = sample_states(robot, samples, rseed)
-    values, absent = compute_values(src, robot, q, v, engines)
+    values, absent = compute_values(src, robot, q, v, engines, impl)
     d = Path(directory)
     return {
         "format": USER_FORMAT,
@@ -293,11 +313,19 @@ def _positive(value: Any) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool) and value > 0
 
 
-def verify_document(doc: Mapping[str, Any], path: Path, rtol: float | None) -> list[Drift]:
-    """Recompute one frozen model at its stored states and compare (drift list)."""
+def verify_document(
+    doc: Mapping[str, Any],
+    path: Path,
+    rtol: float | None,
+    implementations: Implementations | None = None,
+) -> list[Drift]:
+    """Recompute one frozen model at its stored states and compare (drift list), with
+    ``implementations`` (None: the real ones)."""
     from mtr_dyn.validation.document import versions
+    from mtr_dyn.validation.implementations import DEFAULT
     from mtr_dyn.validation.references.frozen import sha256_text
-    from mtr_dyn.validation.sources import load_source_model
+
+    impl = DEFAULT if implementations is None else implementations
 
     prov, lay = doc["provenance"], doc["layout"]
     model = (path.parent / prov["model_file"]).resolve()
@@ -307,14 +335,14 @@ def verify_document(doc: Mapping[str, Any], path: Path, rtol: float | None) -> l
     srdf = (path.parent / prov["srdf_file"]).resolve() if prov.get("srdf_file") else None
     src = _source(model, srdf, bool(lay.get("floating_base")))
     src = type(src)(**{**src.__dict__, "name": doc["robot"]})
-    robot = load_source_model(src)
+    robot = impl.load_source_model(src)
     if robot.nv != lay["nv"] or robot.nq != lay["nq"]:
         return [Drift(doc["robot"], "model_file", None, None, None, None,
                       f"the model now has nq {robot.nq}, nv {robot.nv}; frozen "
                       f"nq {lay['nq']}, nv {lay['nv']}")]
     q, v = np.asarray(doc["states"]["q"], float), np.asarray(doc["states"]["v"], float)
     engines = [e for e in doc["values"] if e != "mtr_dyn"]
-    values, _ = compute_values(src, robot, q, v, engines)
+    values, _ = compute_values(src, robot, q, v, engines, impl)
     sha = {"model_sha256": sha256_text(model),
            "srdf_sha256": sha256_text(srdf) if srdf else None}
     drifts = compare_documents(doc, values, compact_bodies(robot), sha,
@@ -327,9 +355,12 @@ def verify_document(doc: Mapping[str, Any], path: Path, rtol: float | None) -> l
 
 
 def verify(directory: str | Path, *, rtol: float | None = None,
-           robots: Sequence[str] | None = None) -> DriftReport:
+           robots: Sequence[str] | None = None,
+           implementations: Implementations | None = None) -> DriftReport:
     """Verify every reference file of ``directory`` (format 2: any model; format 1: the
-    built-in robots, verified as before and printed); returns the drift report."""
+    built-in robots, verified as before and printed); returns the drift report.
+    ``implementations``: what the format-2 files are recomputed with (None: the real
+    ours and engines; a test hands a drifted one)."""
     from mtr_dyn.validation.references import frozen as builtin
     from mtr_dyn.validation.references.dirs import reference_files
 
@@ -360,7 +391,7 @@ def verify(directory: str | Path, *, rtol: float | None = None,
             if doc.get("tolerances"):
                 report.tolerances[doc["robot"]] = {"values": doc["tolerances"],
                                                    "reason": doc["tolerance_reason"]}
-            report.drifts += verify_document(doc, path, rtol)
+            report.drifts += verify_document(doc, path, rtol, implementations)
         except (MtrDynError, OSError, KeyError, TypeError, ValueError, AttributeError,
                 IndexError) as exc:
             named = isinstance(exc, ReferenceFileError) and exc.file
@@ -380,6 +411,7 @@ def freeze(
     rtol: float | None = None,
     engines: Sequence[str] | None = None,
     command: str = "",
+    implementations: Implementations | None = None,
 ) -> FreezeReport:
     """Freeze ``model`` into ``directory/<stem>.json`` (atomic write).
 
@@ -392,7 +424,8 @@ def freeze(
     d = Path(directory)
     check_writable_folder(d)
     doc = build_document(model, d, srdf=srdf, floating_base=floating_base, samples=samples,
-                         seed=seed, engines=engines, command=command)
+                         seed=seed, engines=engines, command=command,
+                         implementations=implementations)
     path = reference_path(d, doc["robot"])
     changes: list[Drift] = []
     if path.exists():

@@ -115,22 +115,26 @@ def test_an_engine_drift_names_the_engine_and_the_dof_pair(tmp_path, capsys):
     assert "same model file" in drift["detail"]
 
 
-def test_our_drift_is_reported_as_ours(tmp_path, capsys, monkeypatch):
-    from mtr_dyn.validation import evaluate
+def test_our_drift_is_reported_as_ours(tmp_path):
+    import dataclasses
+
+    from mtr_dyn.validation.implementations import DEFAULT
 
     _, refs = _freeze(tmp_path)
-    real = evaluate.evaluate_ours
+    real = DEFAULT.evaluate_ours
 
     def drifted(robot, q, v, a, tau, *args, **kw):
         out = real(robot, q, v, a, tau, *args, **kw)
         out["gravity"] = out["gravity"] * (1 + 1e-7)
         return out
 
-    monkeypatch.setattr(evaluate, "evaluate_ours", drifted)
-    code, report = _verify_json(refs, capsys)
-    assert code == 1
-    (drift,) = report["drifts"]
+    ours_drifted = dataclasses.replace(DEFAULT, evaluate_ours=drifted, recipe=None)
+    report = mtr_dyn.references.verify(refs, implementations=ours_drifted)
+    assert report.exit_code == 1
+    (drift,) = report.to_json()["drifts"]
     assert (drift["kind"], drift["engine"], drift["quantity"]) == ("ours", "mtr_dyn", "gravity")
+    # The real implementations, handed nothing: the same files are unchanged.
+    assert mtr_dyn.references.verify(refs).exit_code == 0
 
 
 def test_update_never_replaces_other_values_without_force(tmp_path, capsys):
