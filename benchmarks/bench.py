@@ -39,7 +39,8 @@ from models import branched_parents, chain_urdf, random_states, tree_urdf
 
 import mtr_dyn
 from mtr_dyn.engines import load_mujoco, load_pinocchio
-from mtr_dyn.io.registry import robot_record, srdf_armature
+from mtr_dyn.io.registry import robot_record
+from mtr_dyn.io.srdf import srdf_armature
 
 HERE = Path(__file__).resolve().parent
 ROBOTS = ("panda", "talos", "chain60")

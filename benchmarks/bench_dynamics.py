@@ -58,7 +58,8 @@ from mtr_dyn.dynamics.fast import dispatch as fastpath
 from mtr_dyn.dynamics.newton_euler import newton_euler
 from mtr_dyn.engines import conventions as cv
 from mtr_dyn.engines import load_mujoco, load_pinocchio
-from mtr_dyn.io.registry import robot_record, srdf_armature
+from mtr_dyn.io.registry import robot_record
+from mtr_dyn.io.srdf import srdf_armature
 from mtr_dyn.kinematics.jacobian import link_jacobians
 from mtr_dyn.model.robot import Body, Joint, Robot
 

@@ -44,7 +44,7 @@ from mtr_dyn.errors import (
     UnknownNameError,
 )
 from mtr_dyn.io.dh import DHRow, from_dh, to_urdf
-from mtr_dyn.io.mjcf import load_mjcf
+from mtr_dyn.io.mjcf.reader import load_mjcf
 from mtr_dyn.io.model_file import load_model
 from mtr_dyn.io.registry import load
 from mtr_dyn.io.urdf import load_urdf, robot_from_urdf_text

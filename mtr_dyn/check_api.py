@@ -118,7 +118,7 @@ def _source(
         if text in by_name:
             return by_name[text]
     if is_file and model_format(path) == "mjcf":
-        from mtr_dyn.io.mjcf import load_mjcf
+        from mtr_dyn.io.mjcf.reader import load_mjcf
 
         load_mjcf(path)  # a broken file raises here, naming itself
         return mjcf_source(path)
@@ -127,7 +127,7 @@ def _source(
 
         robot = load_urdf(path, floating_base)
         if srdf is not None:
-            from mtr_dyn.io.registry import srdf_armature
+            from mtr_dyn.io.srdf import srdf_armature
 
             srdf_armature(srdf, robot.joint_names)
         return RobotSource(

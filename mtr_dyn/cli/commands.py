@@ -73,7 +73,7 @@ def _sources(args: argparse.Namespace, work_dir: Path) -> list[Any]:
         # Validate up front: a broken file given by name is bad input (exit 2).
         robot = load_urdf(path, args.floating_base)
         if args.srdf:
-            from mtr_dyn.io.registry import srdf_armature
+            from mtr_dyn.io.srdf import srdf_armature
 
             srdf_armature(args.srdf, robot.joint_names)  # a broken SRDF names itself
         out.append(
@@ -113,7 +113,7 @@ def _sources(args: argparse.Namespace, work_dir: Path) -> list[Any]:
 def _mjcf_source(item: str) -> Any:
     """A source for --mjcf: a file (read now, so that a broken one is exit 2), or the
     name of a standard MJCF model (``gymnasium/ant``)."""
-    from mtr_dyn.io.mjcf import load_mjcf
+    from mtr_dyn.io.mjcf.reader import load_mjcf
     from mtr_dyn.validation.sources import mjcf_source, mjcf_sources
 
     if not Path(item).exists():

@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Literal
 
 from mtr_dyn.errors import ModelError
-from mtr_dyn.io.mjcf import load_mjcf
+from mtr_dyn.io.mjcf.reader import load_mjcf
 from mtr_dyn.io.urdf import load_urdf
 from mtr_dyn.model.robot import Robot
 

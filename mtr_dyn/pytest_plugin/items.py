@@ -51,7 +51,7 @@ def urdf_source(path: str | Path, floating_base: bool = False, name: str | None 
 
 def mjcf_source(path: str | Path, name: str | None = None) -> Any:
     """The source of an MJCF file (read now), or of a standard model (``gymnasium/ant``)."""
-    from mtr_dyn.io.mjcf import load_mjcf
+    from mtr_dyn.io.mjcf.reader import load_mjcf
     from mtr_dyn.validation import sources
 
     if not Path(path).exists():

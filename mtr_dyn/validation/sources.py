@@ -38,7 +38,7 @@ URDF = "urdf"
 SDF = "sdf"
 #: Source kind of the Pinocchio model ``example_robot_data.load(name)`` returns.
 AS_LOADED = "as loaded"
-#: Source kind of an MJCF file: ours from :func:`mtr_dyn.io.mjcf.load_mjcf`, MuJoCo
+#: Source kind of an MJCF file: ours from :func:`mtr_dyn.io.mjcf.reader.load_mjcf`, MuJoCo
 #: natively, Pinocchio through ``buildModelFromMJCF``.
 MJCF = "mjcf"
 
@@ -60,12 +60,12 @@ def load_source_model(
 
         raise ModelError(f"{src.urdf_path}: mtr_dyn reads URDF and MJCF, not SDF")
     if src.source == MJCF:
-        from mtr_dyn.io.mjcf import load_mjcf
+        from mtr_dyn.io.mjcf.reader import load_mjcf
 
         return load_mjcf(src.urdf_path, quat_to_matrix=quat_to_matrix).replace(name=src.name)
     armature = None
     if src.srdf_path and src.use_srdf_armature:
-        from mtr_dyn.io.registry import srdf_armature
+        from mtr_dyn.io.srdf import srdf_armature
 
         probe = load_urdf(src.urdf_path, src.floating_base)
         armature = {k: v for k, v in srdf_armature(src.srdf_path, probe.joint_names).items() if v}
@@ -165,7 +165,7 @@ SHIPPED_MJCF = Path(__file__).resolve().parent.parent / "data" / "mjcf"
 def mjcf_sources() -> list[RobotSource]:
     """The MJCF models shipped with mtr_dyn, then those of the installed gymnasium and
     dm_control (extra ``mjcf``)."""
-    from mtr_dyn.io.mjcf_models import standard_mjcf_models
+    from mtr_dyn.io.mjcf.standard_models import standard_mjcf_models
 
     shipped = [
         RobotSource(f"mtr_dyn/{p.stem}", str(p), source=MJCF)

@@ -161,7 +161,8 @@ def test_single_state_gives_unbatched_fields(data: st.DataObject) -> None:
 
 
 def _standard_robot(name: str) -> Robot:
-    from mtr_dyn.io.registry import robot_record, srdf_armature
+    from mtr_dyn.io.registry import robot_record
+    from mtr_dyn.io.srdf import srdf_armature
 
     rec = robot_record(name)
     probe = mtr_dyn.load_urdf(rec.urdf_path, rec.free_flyer)

@@ -568,7 +568,7 @@ MJCF = """<mujoco model="m">
 
 def _mjcf_pair(tmp_path, second: str = ""):
     from mtr_dyn.engines.drake.adapter import load_drake_mjcf
-    from mtr_dyn.io.mjcf import load_mjcf
+    from mtr_dyn.io.mjcf.reader import load_mjcf
 
     path = tmp_path / "m.xml"
     path.write_text(MJCF.format(second=second), encoding="utf-8")

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 import mtr_dyn
-from mtr_dyn.io.mjcf import load_mjcf
+from mtr_dyn.io.mjcf.reader import load_mjcf
 from mtr_dyn.model.rotations import matrix_from_quaternion
 
 

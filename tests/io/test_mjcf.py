@@ -17,7 +17,7 @@ import pytest
 from helpers.paths import TESTS
 
 from mtr_dyn import ModelError
-from mtr_dyn.io.mjcf import load_mjcf, robot_from_mjcf_text
+from mtr_dyn.io.mjcf.reader import load_mjcf, robot_from_mjcf_text
 
 mujoco = pytest.importorskip("mujoco")
 
@@ -385,7 +385,7 @@ def _mujoco_schema() -> dict[str, set[str]]:
 def test_attribute_lists_are_the_installed_mujocos() -> None:
     """The reader's lists equal the schema of the MuJoCo installed (a new MuJoCo with new
     attributes makes this fail, so the lists are looked at again)."""
-    from mtr_dyn.io.mjcf_schema import ATTRIBUTES
+    from mtr_dyn.io.mjcf.schema import ATTRIBUTES
 
     schema = _mujoco_schema()
     where = {"compiler": "mujoco/compiler", "option": "mujoco/option",

@@ -11,7 +11,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from mtr_dyn import ModelError
-from mtr_dyn.io.mjcf import robot_from_mjcf_text
+from mtr_dyn.io.mjcf.reader import robot_from_mjcf_text
 
 DATA = TESTS / "data" / "mjcf"
 TEXTS = [p.read_text() for p in sorted(DATA.glob("*.xml")) + sorted((DATA / "ball").glob("*.xml"))

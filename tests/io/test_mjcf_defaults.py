@@ -1,4 +1,4 @@
-"""``mtr_dyn.io.mjcf_defaults``: ``<include>`` replaced by the included file's elements
+"""``mtr_dyn.io.mjcf.defaults``: ``<include>`` replaced by the included file's elements
 (inside the model's folder only, with the file remembered for errors), and
 ``<default>`` classes: nested classes inherit, an element's own attributes win, and
 ``resolve`` says which default gave each attribute."""
@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from mtr_dyn.errors import ModelError
-from mtr_dyn.io.mjcf_defaults import (
+from mtr_dyn.io.mjcf.defaults import (
     DEFAULT_CLASS,
     MAX_INCLUDE_DEPTH,
     Files,

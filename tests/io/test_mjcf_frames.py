@@ -1,4 +1,4 @@
-"""``mtr_dyn.io.mjcf_frames``: MuJoCo's orientation attributes as rotations, against
+"""``mtr_dyn.io.mjcf.frames``: MuJoCo's orientation attributes as rotations, against
 SciPy's ``Rotation``: ``quat`` is (w, x, y, z); ``euler`` in lower-case letters turns
 about the moving axes (SciPy's upper case, intrinsic), in upper case about the fixed
 ones (SciPy's lower case); angles in degrees unless ``<compiler angle="radian">``."""
@@ -12,7 +12,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from mtr_dyn.errors import ModelError
-from mtr_dyn.io.mjcf_frames import (
+from mtr_dyn.io.mjcf.frames import (
     Attrs,
     Compiler,
     orientation,

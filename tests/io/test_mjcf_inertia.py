@@ -1,4 +1,4 @@
-"""``mtr_dyn.io.mjcf_inertia``: the mass, centre and inertia a MuJoCo geom or
+"""``mtr_dyn.io.mjcf.inertia``: the mass, centre and inertia a MuJoCo geom or
 ``<inertial>`` gives its body. References derived here, independently of the module:
 textbook closed forms for the solids, a 1-D integral over slices for the capsule, the
 derivative of the solid in its thickness for the shells.
@@ -14,8 +14,8 @@ from scipy.integrate import quad
 from scipy.spatial.transform import Rotation
 
 from mtr_dyn.errors import ModelError
-from mtr_dyn.io.mjcf_frames import Attrs, Compiler
-from mtr_dyn.io.mjcf_inertia import DEFAULT_DENSITY, geom_part, inertial
+from mtr_dyn.io.mjcf.frames import Attrs, Compiler
+from mtr_dyn.io.mjcf.inertia import DEFAULT_DENSITY, geom_part, inertial
 
 # Closed forms and quadrature in float64 on O(1) sizes: round-off ~1e-15, quad ~1e-12;
 # a wrong factor (r² for r²/2, a radius for a diameter) is O(1).

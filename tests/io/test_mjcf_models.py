@@ -66,7 +66,7 @@ EXPECTED = {
 
 
 def _models():
-    from mtr_dyn.io.mjcf_models import standard_mjcf_models
+    from mtr_dyn.io.mjcf.standard_models import standard_mjcf_models
 
     return {m.name: m for m in standard_mjcf_models()}
 
@@ -84,7 +84,7 @@ def test_registry_lists_the_packages_models():
 def test_registry_skips_lqr_with_its_reason():
     import mujoco
 
-    from mtr_dyn.io.mjcf_models import skipped_mjcf_models
+    from mtr_dyn.io.mjcf.standard_models import skipped_mjcf_models
 
     (name, path, reason), = skipped_mjcf_models()
     assert name == "dm_control/lqr" and "Python" in reason
@@ -92,7 +92,7 @@ def test_registry_skips_lqr_with_its_reason():
 
 
 def test_registry_does_not_import_the_packages():
-    code = ("import sys; from mtr_dyn.io.mjcf_models import standard_mjcf_models as s; "
+    code = ("import sys; from mtr_dyn.io.mjcf.standard_models import standard_mjcf_models as s; "
             "assert len(s()) > 20; print(sorted(m for m in sys.modules "
             "if m.split('.')[0] in ('gymnasium', 'dm_control', 'OpenGL', 'glfw')))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,

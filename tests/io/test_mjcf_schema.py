@@ -1,4 +1,4 @@
-"""``mtr_dyn.io.mjcf_schema.check_attributes``: an attribute MuJoCo does not define for
+"""``mtr_dyn.io.mjcf.schema.check_attributes``: an attribute MuJoCo does not define for
 an element the reader interprets is an error naming it (a typo must not drop a value);
 defaults take the element's attributes but ``name`` and ``class``."""
 
@@ -9,7 +9,7 @@ import xml.etree.ElementTree as ET
 import pytest
 
 from mtr_dyn.errors import ModelError
-from mtr_dyn.io.mjcf_schema import ATTRIBUTES, DEFAULTABLE, check_attributes
+from mtr_dyn.io.mjcf.schema import ATTRIBUTES, DEFAULTABLE, check_attributes
 
 
 def test_known_attributes_pass_and_a_typo_is_named() -> None:

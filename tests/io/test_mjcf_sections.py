@@ -1,4 +1,4 @@
-"""``mtr_dyn.io.mjcf_sections``: the top-level sections of an MJCF file. Gravity from
+"""``mtr_dyn.io.mjcf.sections``: the top-level sections of an MJCF file. Gravity from
 ``<option>`` and its flag, actuator armature added as ``armature · gear²`` to the
 dof it drives, and what is refused or only noted."""
 
@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from mtr_dyn.errors import ModelError
-from mtr_dyn.io.mjcf_defaults import Files, read_defaults
-from mtr_dyn.io.mjcf_sections import actuator_armature, check_sections, read_gravity
+from mtr_dyn.io.mjcf.defaults import Files, read_defaults
+from mtr_dyn.io.mjcf.sections import actuator_armature, check_sections, read_gravity
 from mtr_dyn.model.robot import Joint
 
 

@@ -11,7 +11,7 @@ import pytest
 from mtr_dyn import validation as cc
 from mtr_dyn.engines import conventions
 from mtr_dyn.engines.conventions import common, joints, pinocchio
-from mtr_dyn.io import mjcf_frames
+from mtr_dyn.io.mjcf import frames as mjcf_frames
 from mtr_dyn.kinematics import pseudoinverse
 from mtr_dyn.validation import evaluate, sources
 from mtr_dyn.validation.faults import injection as faults

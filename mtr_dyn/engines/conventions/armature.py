@@ -24,7 +24,7 @@ def armature_from_srdf(srdf_path: str | Path, joint_names: Sequence[str]) -> np.
     joints without rotor parameters get 0. The one SRDF parser of the project is
     :func:`mtr_dyn.io.registry.srdf_armature`; this gives its result as an array.
     """
-    from mtr_dyn.io.registry import srdf_armature
+    from mtr_dyn.io.srdf import srdf_armature
 
     arm = srdf_armature(srdf_path, list(joint_names))
     return np.array([arm[n] for n in joint_names], dtype=float)

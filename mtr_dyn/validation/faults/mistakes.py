@@ -305,7 +305,7 @@ def _pinv_fault(impl: Implementations) -> Implementations:
 
 def _quat_xyzw_to_matrix(q: Array) -> Array:
     """An MJCF quat (MuJoCo's w, x, y, z) read as (x, y, z, w)."""
-    from mtr_dyn.io.mjcf_frames import quat_wxyz_to_matrix
+    from mtr_dyn.io.mjcf.frames import quat_wxyz_to_matrix
 
     return quat_wxyz_to_matrix(np.roll(np.asarray(q, dtype=float), 1))
 

@@ -95,7 +95,8 @@ def test_random_trees_agree(floating: bool, data: st.DataObject) -> None:
 @pytest.mark.parametrize("name", ["panda", "talos"])
 def test_standard_robots_agree(name: str) -> None:
     import mtr_dyn
-    from mtr_dyn.io.registry import robot_record, srdf_armature
+    from mtr_dyn.io.registry import robot_record
+    from mtr_dyn.io.srdf import srdf_armature
 
     rec = robot_record(name)
     probe = mtr_dyn.load_urdf(rec.urdf_path, rec.free_flyer)

@@ -150,7 +150,8 @@ def _check_residual(robot: Robot, q, v, tau) -> None:
 
 def _standard(name: str) -> Robot:
     import mtr_dyn
-    from mtr_dyn.io.registry import robot_record, srdf_armature
+    from mtr_dyn.io.registry import robot_record
+    from mtr_dyn.io.srdf import srdf_armature
 
     rec = robot_record(name)
     probe = mtr_dyn.load_urdf(rec.urdf_path, rec.free_flyer)

@@ -25,9 +25,9 @@ The model:
   both to D), in ``robot.armature``; ``damping`` and ``frictionloss`` are read into
   the joint.
 * Mass and inertia: ``<inertial>``, or the geoms as MuJoCo's compiler takes them
-  (:mod:`~mtr_dyn.io.mjcf_inertia`), then ``<compiler settotalmass>``.
+  (:mod:`~mtr_dyn.io.mjcf.inertia`), then ``<compiler settotalmass>``.
 * Sites become frames; an attribute MuJoCo does not define on an element the reader
-  interprets is refused (:mod:`~mtr_dyn.io.mjcf_schema`).
+  interprets is refused (:mod:`~mtr_dyn.io.mjcf.schema`).
 
 Not supported, refused: ``attach``, ``replicate``, ``composite``, ``flexcomp``,
 ``<deformable>`` content, plugins, ``balanceinertia``, ``boundmass``/``boundinertia``,
@@ -37,7 +37,7 @@ is needed, tendon armature, actuator armature on a ball, tendon, site or body.
 Ignored with a finding: tendons and equality constraints (they add forces or
 constraints, not terms of D, C or g), ball-joint ranges, a free joint's damping,
 gravcomp, static bodies beside a floating base, sites whose name is already a frame's.
-See :mod:`~mtr_dyn.io.mjcf_sections` for the sections around the tree.
+See :mod:`~mtr_dyn.io.mjcf.sections` for the sections around the tree.
 """
 
 from __future__ import annotations
@@ -54,7 +54,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from mtr_dyn.errors import ModelError
-from mtr_dyn.io.mjcf_defaults import (
+from mtr_dyn.io.mjcf.defaults import (
     DEFAULT_CLASS,
     Classes,
     Files,
@@ -62,9 +62,9 @@ from mtr_dyn.io.mjcf_defaults import (
     read_defaults,
     resolve,
 )
-from mtr_dyn.io.mjcf_frames import MIN_NORM, Attrs, Compiler, pose, read_compiler
-from mtr_dyn.io.mjcf_inertia import Part, geom_frame, geom_part, inertial
-from mtr_dyn.io.mjcf_sections import actuator_armature, check_sections, name_of, raw, read_gravity
+from mtr_dyn.io.mjcf.frames import MIN_NORM, Attrs, Compiler, pose, read_compiler
+from mtr_dyn.io.mjcf.inertia import Part, geom_frame, geom_part, inertial
+from mtr_dyn.io.mjcf.sections import actuator_armature, check_sections, name_of, raw, read_gravity
 from mtr_dyn.io.urdf import decode_xml, parse_xml, read_urdf_bytes
 from mtr_dyn.io.urdf_elements import MAX_INERTIAL
 from mtr_dyn.model.inertia import combine, inertia_findings, rotate_inertia

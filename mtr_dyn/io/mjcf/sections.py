@@ -17,9 +17,9 @@ import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 
 from mtr_dyn.errors import ModelError
-from mtr_dyn.io.mjcf_defaults import DEFAULT_CLASS, Classes, Files, resolve
-from mtr_dyn.io.mjcf_frames import Attrs
-from mtr_dyn.io.mjcf_schema import DEFAULTABLE, check_attributes
+from mtr_dyn.io.mjcf.defaults import DEFAULT_CLASS, Classes, Files, resolve
+from mtr_dyn.io.mjcf.frames import Attrs
+from mtr_dyn.io.mjcf.schema import DEFAULTABLE, check_attributes
 from mtr_dyn.model.robot import DEFAULT_GRAVITY, Finding, Joint
 
 REFUSED = ("attach", "replicate", "composite", "flexcomp", "plugin")

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from mtr_dyn.io.mjcf_frames import MIN_NORM, Attrs, Compiler, orientation, pose, z_to_vector
+from mtr_dyn.io.mjcf.frames import MIN_NORM, Attrs, Compiler, orientation, pose, z_to_vector
 from mtr_dyn.model.inertia import rotate_inertia
 from mtr_dyn.model.robot import transform
 

@@ -19,7 +19,7 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 from mtr_dyn.errors import ModelError
-from mtr_dyn.io.mjcf_frames import Attrs
+from mtr_dyn.io.mjcf.frames import Attrs
 from mtr_dyn.io.urdf import decode_xml, parse_xml, read_urdf_bytes
 
 # Actuator elements: MuJoCo keeps one actuator default per class, which every one of
