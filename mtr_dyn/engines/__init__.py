@@ -36,16 +36,16 @@ def load_mujoco(*args, **kwargs):
 
 def load_mujoco_mjcf(*args, **kwargs):
     """An MJCF file compiled by MuJoCo behind our layout; see
-    :func:`mtr_dyn.engines.mjcf_engines.load_mujoco_mjcf`."""
-    from mtr_dyn.engines.mjcf_engines import load_mujoco_mjcf as _load
+    :func:`mtr_dyn.engines.mujoco.mjcf.load_mujoco_mjcf`."""
+    from mtr_dyn.engines.mujoco.mjcf import load_mujoco_mjcf as _load
 
     return _load(*args, **kwargs)
 
 
 def load_pinocchio_mjcf(*args, **kwargs):
     """An MJCF file built by Pinocchio's ``buildModelFromMJCF`` behind our layout; see
-    :func:`mtr_dyn.engines.mjcf_engines.load_pinocchio_mjcf`."""
-    from mtr_dyn.engines.mjcf_engines import load_pinocchio_mjcf as _load
+    :func:`mtr_dyn.engines.pinocchio.mjcf.load_pinocchio_mjcf`."""
+    from mtr_dyn.engines.pinocchio.mjcf import load_pinocchio_mjcf as _load
 
     return _load(*args, **kwargs)
 

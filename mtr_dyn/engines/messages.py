@@ -163,10 +163,18 @@ def message_counts(messages: EngineMessages) -> list[tuple[str, str, int]]:
     return out
 
 
+def message_lines(messages: EngineMessages) -> tuple[str, ...]:
+    """The captured messages as ``"channel: text (xN)"`` lines (:func:`message_counts`)."""
+    return tuple(
+        f"{ch}: {text}" + (f" (x{n})" if n > 1 else "") for ch, text, n in message_counts(messages)
+    )
+
+
 __all__ = [
     "MUJOCO_CHANNEL",
     "EngineMessages",
     "captured_engine_messages",
     "message_counts",
+    "message_lines",
     "speaker",
 ]

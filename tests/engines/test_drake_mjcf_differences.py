@@ -59,7 +59,7 @@ def _engines(name: str):
     """(MuJoCo, Drake) of a standard model, or None when one of them refuses it."""
     from mtr_dyn.engines import EngineRefused
     from mtr_dyn.engines.drake.adapter import load_drake_mjcf
-    from mtr_dyn.engines.mjcf_engines import load_mujoco_mjcf
+    from mtr_dyn.engines.mujoco.mjcf import load_mujoco_mjcf
 
     path = _sources()[name].urdf_path
     try:
@@ -188,7 +188,7 @@ def test_armature_lost_through_nested_defaults(tmp_path):
     (humanoid_CMU's 'main' > 'humanoid' > 'stiff_medium'); one class up it is kept."""
     from mtr_dyn.engines.drake.adapter import load_drake_mjcf
     from mtr_dyn.engines.drake.mjcf_differences import armature_differences
-    from mtr_dyn.engines.mjcf_engines import load_mujoco_mjcf
+    from mtr_dyn.engines.mujoco.mjcf import load_mujoco_mjcf
 
     path = tmp_path / "nested.xml"
     path.write_text("""<mujoco model="nested">

@@ -169,7 +169,8 @@ def test_pinocchio_raw_layout(name):
 
 @functools.cache
 def _mjcf(stem: str, directory: str = "mjcf_engines"):
-    from mtr_dyn.engines.mjcf_engines import load_mujoco_mjcf, load_pinocchio_mjcf
+    from mtr_dyn.engines.mujoco.mjcf import load_mujoco_mjcf
+    from mtr_dyn.engines.pinocchio.mjcf import load_pinocchio_mjcf
 
     path = TESTS / "data" / directory / f"{stem}.xml"
     m = load_mujoco_mjcf(path)
@@ -363,7 +364,7 @@ def test_mujoco_any_integrator_and_noslip(integrator):
     with Euler and no noslip, gets the same derivatives, and restores the options."""
     import mujoco
 
-    from mtr_dyn.engines.mjcf_engines import load_mujoco_mjcf
+    from mtr_dyn.engines.mujoco.mjcf import load_mujoco_mjcf
 
     ref_m, p = _mjcf("free_ball", "derivatives")
     m = load_mujoco_mjcf(DATA / "free_ball.xml")

@@ -34,7 +34,8 @@ FILES = ("chain", "ball", "free")
 @functools.cache
 def engines(stem: str):
     """(MuJoCo robot, Pinocchio robot in MuJoCo's joint order) of a test file."""
-    from mtr_dyn.engines.mjcf_engines import load_mujoco_mjcf, load_pinocchio_mjcf
+    from mtr_dyn.engines.mujoco.mjcf import load_mujoco_mjcf
+    from mtr_dyn.engines.pinocchio.mjcf import load_pinocchio_mjcf
 
     path = DATA / f"{stem}.xml"
     m = load_mujoco_mjcf(path)
@@ -207,7 +208,7 @@ def test_free_root_is_our_floating_base():
 
 def test_armature_is_read_by_both():
     """MJCF ``armature`` enters M in both engines (hip 0.05, on its diagonal entry)."""
-    from mtr_dyn.engines.mjcf_engines import load_mujoco_mjcf
+    from mtr_dyn.engines.mujoco.mjcf import load_mujoco_mjcf
 
     m, p = engines("free")
     j = m.joint_names.index("hip")
@@ -229,7 +230,7 @@ def _write(tmp_path, body: str, name: str = "m.xml") -> Path:
 
 
 def test_several_free_joints_are_refused(tmp_path):
-    from mtr_dyn.engines.mjcf_engines import load_mujoco_mjcf
+    from mtr_dyn.engines.mujoco.mjcf import load_mujoco_mjcf
 
     body = '<body name="{0}"><freejoint name="f{0}"/><geom size="0.1"/></body>'
     path = _write(tmp_path, "<worldbody>" + body.format("a") + body.format("b") + "</worldbody>")
@@ -238,7 +239,8 @@ def test_several_free_joints_are_refused(tmp_path):
 
 
 def test_refusals_carry_the_engine_message(tmp_path):
-    from mtr_dyn.engines.mjcf_engines import load_mujoco_mjcf, load_pinocchio_mjcf
+    from mtr_dyn.engines.mujoco.mjcf import load_mujoco_mjcf
+    from mtr_dyn.engines.pinocchio.mjcf import load_pinocchio_mjcf
 
     path = _write(tmp_path, '<worldbody><body name="a"><joint type="screw"/></body></worldbody>')
     with pytest.raises(EngineRefused, match="mujoco refused .*m.xml.*screw"):
@@ -249,7 +251,7 @@ def test_refusals_carry_the_engine_message(tmp_path):
 
 def test_loading_messages_are_captured_not_printed(tmp_path, capfd):
     """MuJoCo's compiler warning lands on the adapter, nothing reaches the terminal."""
-    from mtr_dyn.engines.mjcf_engines import load_mujoco_mjcf
+    from mtr_dyn.engines.mujoco.mjcf import load_mujoco_mjcf
 
     path = _write(tmp_path, '<compiler settotalmass="3"/><worldbody><body name="a">'
                   '<joint name="j" axis="0 1 0"/><geom size="0.1"/></body></worldbody>')

@@ -131,7 +131,8 @@ def test_notes_on_props_name_real_bodies():
 @functools.cache
 def _pair(name: str):
     """(MuJoCo robot with Pinocchio's joints first, Pinocchio robot), or None if refused."""
-    from mtr_dyn.engines.mjcf_engines import load_mujoco_mjcf, load_pinocchio_mjcf
+    from mtr_dyn.engines.mujoco.mjcf import load_mujoco_mjcf
+    from mtr_dyn.engines.pinocchio.mjcf import load_pinocchio_mjcf
 
     path = _models()[name].path
     try:
@@ -240,7 +241,8 @@ _CAPSULE_VOLUME = np.pi * 0.05**2 * 1.0 + 4.0 / 3.0 * np.pi * 0.05**3
 
 
 def _both(tmp_path, text: str):
-    from mtr_dyn.engines.mjcf_engines import load_mujoco_mjcf, load_pinocchio_mjcf
+    from mtr_dyn.engines.mujoco.mjcf import load_mujoco_mjcf
+    from mtr_dyn.engines.pinocchio.mjcf import load_pinocchio_mjcf
 
     path = tmp_path / "m.xml"
     path.write_text(f"<mujoco>{text}</mujoco>")
@@ -296,7 +298,7 @@ def test_parser_ignores_gravity_options(tmp_path, option, g_mujoco):
 
 
 def test_parser_keeps_only_the_first_subtree_of_the_world(tmp_path):
-    from mtr_dyn.engines.mjcf_engines import load_pinocchio_mjcf
+    from mtr_dyn.engines.pinocchio.mjcf import load_pinocchio_mjcf
 
     text = _arm()[:-len("</worldbody>")] + (
         '<body name="prop" pos="1 0 0"><joint name="k" type="slide"/>'
@@ -309,7 +311,7 @@ def test_parser_keeps_only_the_first_subtree_of_the_world(tmp_path):
 
 
 def test_parser_refuses_height_fields(tmp_path):
-    from mtr_dyn.engines.mjcf_engines import load_pinocchio_mjcf
+    from mtr_dyn.engines.pinocchio.mjcf import load_pinocchio_mjcf
 
     path = tmp_path / "h.xml"
     path.write_text('<mujoco><asset><hfield name="h" nrow="2" ncol="2" size="1 1 1 1"/>'

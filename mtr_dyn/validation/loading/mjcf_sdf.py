@@ -12,7 +12,7 @@ from mtr_dyn.validation.results import FindingRecord, RobotResult
 
 # ------------------------------------------------------------------ MJCF --------
 def _mujoco_mjcf(req: LoadRequest) -> Any:
-    from mtr_dyn.engines.mjcf_engines import load_mujoco_mjcf
+    from mtr_dyn.engines.mujoco.mjcf import load_mujoco_mjcf
 
     assert req.robot is not None
     return load_mujoco_mjcf(
@@ -24,7 +24,7 @@ def _pinocchio_mjcf(req: LoadRequest) -> Any:
     """Pinocchio's ``buildModelFromMJCF`` of the file, or EngineAbsent when its model
     has other joints than ours (its parser keeps only the world's first subtree):
     then ``extras["structure"]`` names them and the robot disagrees."""
-    from mtr_dyn.engines.mjcf_engines import load_pinocchio_mjcf
+    from mtr_dyn.engines.pinocchio.mjcf import load_pinocchio_mjcf
 
     assert req.robot is not None
     names = req.robot.joint_names
