@@ -24,7 +24,8 @@ from strategies import robots, states
 from mtr_dyn.dynamics import euler_lagrange as dyn
 from mtr_dyn.dynamics.fast import dispatch as fastpath
 from mtr_dyn.dynamics.fast import grouping as _grouping
-from mtr_dyn.dynamics.fast import numpy_plan
+from mtr_dyn.dynamics.fast import layout, numpy_plan
+from mtr_dyn.dynamics.fast import numba_switch as _env
 from mtr_dyn.kinematics.forward import forward_kinematics_batch
 from mtr_dyn.model.robot import Robot
 from mtr_dyn.model.state import configuration
@@ -156,7 +157,7 @@ def test_numpy_path_forced_by_argument(monkeypatch: pytest.MonkeyPatch) -> None:
 
 
 def test_numba_true_without_numba_says_what_to_install(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(fastpath, "_KERNELS", [None])  # as if the import had failed
+    monkeypatch.setattr(_env, "_KERNELS", [False])  # as if the import had failed
     robot, q, _, _ = _two_link()
     assert not fastpath.numba_available()
     with pytest.raises(ImportError, match="fast"):
@@ -168,12 +169,12 @@ def test_numba_true_without_numba_says_what_to_install(monkeypatch: pytest.Monke
 def test_packed_model_dropped_with_the_robot() -> None:
     robot, _, _, _ = _two_link()
     key = id(robot)
-    fastpath.packed(robot)
-    assert key in fastpath._PACKS
-    assert fastpath.packed(robot) is fastpath._PACKS[key][1]  # cached
+    layout.packed(robot)
+    assert key in layout._PACKS
+    assert layout.packed(robot) is layout._PACKS[key][1]  # cached
     del robot
     gc.collect()
-    assert key not in fastpath._PACKS
+    assert key not in layout._PACKS
 
 
 def _two_link() -> tuple[Robot, np.ndarray, np.ndarray, np.ndarray]:
@@ -349,7 +350,7 @@ def test_long_chain_plan_stays_the_size_of_its_supports() -> None:
     assert max(entries) <= _grouping._GROUP_ENTRIES_MAX
     assert sum(entries) <= 2 * (n * (n + 1) // 2)
     assert 1 <= pl.max_states < fastpath.NUMPY_CHUNK  # so a chunk is split into passes
-    pk = fastpath.packed(robot)
+    pk = layout.packed(robot)
     assert pk.sup.shape == (n + 1, n)
     assert [int(x) for x in pk.sup[n]] == list(range(n))  # the leaf's support: every joint
     assert int(pk.nsup.sum()) == n * (n + 1) // 2

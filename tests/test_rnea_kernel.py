@@ -23,7 +23,7 @@ from strategies import robots, states
 
 from mtr_dyn.dynamics import euler_lagrange as dyn
 from mtr_dyn.dynamics.fast import dispatch as fastpath
-from mtr_dyn.dynamics.fast import rnea_path
+from mtr_dyn.dynamics.fast import layout, rnea_path
 from mtr_dyn.dynamics.newton_euler import newton_euler, newton_euler_numpy
 from mtr_dyn.kinematics.forward import forward_kinematics_batch
 from mtr_dyn.model.robot import Robot
@@ -59,7 +59,7 @@ def _per_body_kernel(robot: Robot, q, v, a, gravity: bool) -> np.ndarray:
     path)."""
     from mtr_dyn.dynamics.fast.kernels import literal as _numba_kernels
 
-    pk = fastpath.packed(robot)
+    pk = layout.packed(robot)
     out = np.empty((q.shape[0], robot.nv))
     zero = np.zeros((1, robot.nv))
     _numba_kernels.bias_batch(

@@ -62,7 +62,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from mtr_dyn.dynamics.fast import dispatch as fastpath
+from mtr_dyn.dynamics.fast.layout import packed
+from mtr_dyn.dynamics.fast.numba_switch import kernel_path
 from mtr_dyn.dynamics.fast.numpy_plan import _WORK_BYTES_MAX
 from mtr_dyn.dynamics.rnea_derivatives import _tree
 from mtr_dyn.kinematics.forward import forward_kinematics_batch
@@ -123,7 +124,7 @@ def composites(robot: Robot) -> _Composites:
     work = 8 * (10 * 3 * i.size + 2 * robot.nv**2 + 30 * nb)  # bytes per state
     args: tuple = ()
     if not robot.has_ball:  # the compiled loop takes 1-dof joints only
-        pk = fastpath.packed(robot)
+        pk = packed(robot)
         args = (
             pk.floating, pk.jpar, pk.jrev, pk.jC, pk.jp, pk.jPa, pk.jaxis, pk.com, pk.inertia,
             tree.parent, tree.carrier, pk.sup, pk.nsup, pk.col_rev, held, weight, reduced,
@@ -226,7 +227,7 @@ def mass_matrix_composite(robot: Robot, q: object, *, numba: bool | None = None)
     (the compiled loop for robots without ball joints when numba imports).
     """
     qb, single = configuration(robot, q)
-    if fastpath._kernel_path(robot, numba):
+    if kernel_path(robot, numba):
         D = compiled_batch(robot, qb)
     else:
         D = numpy_batch(robot, qb)

@@ -33,8 +33,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from mtr_dyn.dynamics.fast import dispatch as fastpath
 from mtr_dyn.dynamics.fast import rnea_path
+from mtr_dyn.dynamics.fast.numba_switch import kernel_path
 from mtr_dyn.kinematics.forward import forward_kinematics_batch
 from mtr_dyn.model.robot import Robot
 from mtr_dyn.model.rotations import cross
@@ -63,7 +63,7 @@ def newton_euler(
     B = qb.shape[0]
     v = matching(robot, qd, B, "qd")
     a = matching(robot, qdd, B, "qdd")
-    if fastpath._kernel_path(robot, numba):
+    if kernel_path(robot, numba):
         tau = rnea_path.bias(robot, qb, v, a, gravity=gravity)
     else:
         tau = newton_euler_numpy(robot, qb, v, a, gravity=gravity)

@@ -63,7 +63,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from mtr_dyn.dynamics.fast import dispatch as fastpath
+from mtr_dyn.dynamics.fast.layout import packed
+from mtr_dyn.dynamics.fast.numba_switch import kernel_path
 from mtr_dyn.kinematics.forward import forward_kinematics_batch
 from mtr_dyn.model.robot import Robot
 from mtr_dyn.model.rotations import cross, skew
@@ -201,7 +202,7 @@ def inverse_dynamics_derivatives_batch(
     ball
     joint; the numpy path is the reference the tests hold it to).
     """
-    if fastpath._kernel_path(robot, numba):
+    if kernel_path(robot, numba):
         return _compiled(robot, q, v, a, gravity)
     return _numpy_batch(robot, q, v, a, gravity)
 
@@ -217,7 +218,7 @@ def _gravity_acceleration(robot: Robot, gravity: bool) -> Array:
 def _compiled(robot: Robot, q: Array, v: Array, a: Array, gravity: bool) -> tuple[Array, Array]:
     from mtr_dyn.dynamics.fast.kernels import rnea_derivatives as kernels
 
-    pk, tree = fastpath.packed(robot), _tree(robot)
+    pk, tree = packed(robot), _tree(robot)
     B, n = q.shape[0], robot.nv
     dq = np.empty((B, n, n))
     dv = np.empty((B, n, n))

@@ -29,6 +29,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from mtr_dyn.dynamics.fast import dispatch as fastpath
+from mtr_dyn.dynamics.fast.layout import packed
+from mtr_dyn.dynamics.fast.numba_switch import kernel_path
 from mtr_dyn.dynamics.fast.numpy_plan import _frame, plan
 from mtr_dyn.dynamics.fast.spd_solve import spd_solve
 from mtr_dyn.dynamics.fast.threads import run_over_states
@@ -118,7 +120,7 @@ def _kernel_slice(
 ) -> None:
     from mtr_dyn.dynamics.fast.kernels import terms as _numba_terms
 
-    pk = fastpath.packed(robot)
+    pk = packed(robot)
     c = np.ascontiguousarray
     _numba_terms.terms_batch(
         c(q, dtype=float),
@@ -213,7 +215,7 @@ def evaluate(
         potential=np.empty(B),
     )
     qdd = None if tb is None else np.empty((B, n))
-    fill = _kernel_slice if fastpath._kernel_path(robot, None) else _numpy_slice
+    fill = _kernel_slice if kernel_path(robot, None) else _numpy_slice
 
     def work(s: slice) -> None:
         sub = _rows(o, s)

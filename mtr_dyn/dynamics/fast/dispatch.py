@@ -90,14 +90,13 @@ formulas and with Pinocchio).
 
 from __future__ import annotations
 
-import weakref
-from dataclasses import dataclass
-from types import ModuleType
-
 import numpy as np
 from numpy.typing import NDArray
 
+from mtr_dyn.dynamics import composite_inertia
 from mtr_dyn.dynamics.fast import numba_switch as _env
+from mtr_dyn.dynamics.fast import rnea_path
+from mtr_dyn.dynamics.fast.layout import packed
 from mtr_dyn.dynamics.fast.numpy_plan import (
     _cross3,
     _Frame,
@@ -136,176 +135,13 @@ def chunk_size(robot: Robot | None = None) -> int:
     ball joints always takes the numpy path); ``dynamics._fast_map`` asks this
     function for its chunk size.
     """
-    return KERNEL_CHUNK if _kernel_path(robot, None) else NUMPY_CHUNK
+    return KERNEL_CHUNK if _env.kernel_path(robot, None) else NUMPY_CHUNK
 
 
 # ------------------------------------------------------- compiled kernels --
 #: Set to ``1`` to force the numpy path even when numba is installed.
 NO_NUMBA_ENV = _env.NO_NUMBA_ENV
-
-_KERNELS: list[ModuleType | None] = []  # [module] or [None] once the import was tried
-
-
-def _kernels() -> ModuleType | None:
-    """:mod:`mtr_dyn.dynamics.fast.kernels.literal`, imported on first use; None without numba."""
-    if not _KERNELS:
-        try:
-            from mtr_dyn.dynamics.fast.kernels import literal as _numba_kernels
-        except ImportError:
-            _KERNELS.append(None)
-        else:
-            _KERNELS.append(_numba_kernels)
-    return _KERNELS[0]
-
-
-_COMPOSITE: list[ModuleType] = []
-
-
-def _composite() -> ModuleType:
-    """:mod:`mtr_dyn.dynamics.composite_inertia` (imported on first use: it imports this module)."""
-    if not _COMPOSITE:
-        from mtr_dyn.dynamics import composite_inertia
-
-        _COMPOSITE.append(composite_inertia)
-    return _COMPOSITE[0]
-
-
-def numba_available() -> bool:
-    """True when the compiled kernels can be used (numba imports)."""
-    return _kernels() is not None
-
-
-def _kernel_path(robot: Robot | None, numba: bool | None) -> bool:
-    """:func:`_use_numba`, except that a robot with ball joints takes the numpy path."""
-    if robot is not None and robot.has_ball:
-        return False
-    return _use_numba(numba)
-
-
-def _use_numba(numba: bool | None) -> bool:
-    """The dispatch rule: an explicit argument wins, else the environment, else numba's presence."""
-    if numba is None:
-        return not _env.numba_switched_off() and numba_available()  # ~50 ns, not ~1 µs
-    if numba and not numba_available():
-        raise ImportError("numba=True but numba is not installed (extra 'fast')")
-    return numba
-
-
-@dataclass(frozen=True)
-class _Packed:
-    """The frozen model as flat C-contiguous arrays for the kernels (int64, float64).
-
-    Joint j: ``jC[j] = (P_R, P_R K, P_R K²)`` with ``K = [axis_j]×`` and P the
-    placement, ``jp[j] = P_p``, ``jPa[j] = P_R axis_j``. ``sup[b, :nsup[b]]``: the v
-    indices of body b's support, increasing, padded with 0.
-    """
-
-    floating: bool
-    jpar: Array
-    jrev: Array
-    jC: Array
-    jp: Array
-    jPa: Array
-    jaxis: Array
-    mass: Array
-    com: Array
-    inertia: Array
-    sup: Array
-    nsup: Array
-    col_rev: Array
-    col_body: Array
-    armature: Array
-    gravity: Array
-
-    @property
-    def tree(self) -> tuple:
-        """The arguments both kernels take, in their order (``floating`` … ``col_rev``)."""
-        return (
-            self.floating,
-            self.jpar,
-            self.jrev,
-            self.jC,
-            self.jp,
-            self.jPa,
-            self.jaxis,
-            self.mass,
-            self.com,
-            self.inertia,
-            self.sup,
-            self.nsup,
-            self.col_rev,
-        )
-
-
-_PACKS: dict[int, tuple[weakref.ref[Robot], _Packed]] = {}
-
-
-def packed(robot: Robot) -> _Packed:
-    """The kernels' arrays of ``robot``, built once and dropped when the model is collected.
-
-    ``Robot`` holds numpy arrays, so it is not hashable (no WeakKeyDictionary): the
-    cache is keyed by ``id`` with a weak reference to check identity, and a
-    finalizer removes the entry when the model dies.
-    """
-    key = id(robot)
-    hit = _PACKS.get(key)
-    if hit is not None and hit[0]() is robot:
-        return hit[1]
-    nj = robot.n_joints
-    jC = np.zeros((nj, 3, 3, 3))
-    jp = np.zeros((nj, 3))
-    jPa = np.zeros((nj, 3))
-    for j, joint in enumerate(robot.joints):
-        PR, a = joint.placement[:3, :3], joint.axis
-        K = np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
-        jC[j] = (PR, PR @ K, PR @ K @ K)
-        jp[j] = joint.placement[:3, 3]
-        jPa[j] = PR @ a
-    sup, nsup = _padded_supports(robot)
-    rev = ([0] * 3 + [1] * 3 if robot.floating_base else []) + [
-        int(j.is_revolute) for j in robot.joints
-    ]
-    pk = _Packed(
-        floating=bool(robot.floating_base),
-        jpar=np.array([j.parent for j in robot.joints], dtype=np.int64),
-        jrev=np.array([int(j.is_revolute) for j in robot.joints], dtype=np.int64),
-        jC=jC,
-        jp=jp,
-        jPa=jPa,
-        jaxis=np.array([j.axis for j in robot.joints], dtype=float).reshape(nj, 3),
-        mass=np.array([b.mass for b in robot.bodies], dtype=float),
-        com=np.stack([b.com for b in robot.bodies]).astype(float),
-        inertia=np.stack([b.inertia for b in robot.bodies]).astype(float),
-        sup=sup,
-        nsup=nsup,
-        col_rev=np.array(rev, dtype=np.int64).reshape(robot.nv),
-        col_body=np.array([0] * robot.base_nv + [j.parent for j in robot.joints], dtype=np.int64),
-        armature=np.array(robot.armature, dtype=float),
-        gravity=np.array(robot.gravity, dtype=float),
-    )
-    _PACKS[key] = (weakref.ref(robot), pk)
-    weakref.finalize(robot, _PACKS.pop, key, None)
-    return pk
-
-
-def _padded_supports(robot: Robot) -> tuple[Array, Array]:
-    """``sup`` (nb, max support) int64, body b's support v indices first (increasing), and ``nsup``.
-
-    Row b is its parent's row plus its own joint's column (row copies: O(nb · depth)
-    in C, no Python loop over columns). The array is inherently nb × depth: 32 MB
-    for a 2,000-link chain, 800 MB for a 10,000-link chain.
-    """
-    nb, base = len(robot.bodies), robot.base_nv
-    nsup = np.full(nb, base, dtype=np.int64)
-    for joint in robot.joints:
-        nsup[joint.child] = nsup[joint.parent] + 1
-    sup = np.zeros((nb, max(int(nsup.max()), 1)), dtype=np.int64)
-    sup[0, :base] = np.arange(base)
-    for joint in robot.joints:
-        b, n = joint.child, nsup[joint.parent]
-        sup[b, :n] = sup[joint.parent, :n]
-        sup[b, n] = base + b - 1
-    return sup, nsup
+numba_available = _env.numba_available
 
 
 def _c(x: Array) -> Array:
@@ -317,11 +153,13 @@ def _nb_mass_matrix(
 ) -> Array:
     """D by the compiled loops: composite bodies, or the literal sum over bodies."""
     if not literal:
-        return _composite().compiled_batch(robot, q, out)
-    k, pk = _kernels(), packed(robot)
+        return composite_inertia.compiled_batch(robot, q, out)
+    from mtr_dyn.dynamics.fast.kernels import literal as k
+
+    pk = packed(robot)
     if out is None:
         out = np.zeros((q.shape[0], robot.nv, robot.nv))  # the kernel adds into it
-    k.mass_matrix_batch(_c(q), *pk.tree, pk.armature, out)  # type: ignore[union-attr]
+    k.mass_matrix_batch(_c(q), *pk.tree, pk.armature, out)
     return out
 
 
@@ -330,8 +168,6 @@ def _nb_bias(robot: Robot, q: Array, v: Array | None, a: Array | None, gravity: 
     (:mod:`mtr_dyn.dynamics.fast.rnea_path`;
     ``_numba_kernels.bias_batch``, the per-body sum, stays as its reference in the tests);
     ``v`` or ``a`` None drops those terms."""
-    from mtr_dyn.dynamics.fast import rnea_path
-
     return rnea_path.bias(robot, q, v, a, gravity=gravity)
 
 
@@ -352,10 +188,10 @@ def mass_matrix_chunk(
     False forces numpy, True forces the kernels. ``out``: a zeroed, C-contiguous
     (B, nv, nv) array to write into (saves a copy per chunk of a large batch).
     """
-    if _kernel_path(robot, numba):
+    if _env.kernel_path(robot, numba):
         return _nb_mass_matrix(robot, q, out, literal)
     if not literal:
-        return _composite().numpy_chunk(robot, q, out)
+        return composite_inertia.numpy_chunk(robot, q, out)
     pl = plan(robot)
     if out is not None or q.shape[0] > pl.max_states:
         if out is None:
@@ -394,7 +230,7 @@ def numpy_mass_matrix_of(pl: _Plan, fr: _Frame) -> Array:
 
 def gravity_chunk(robot: Robot, q: Array, *, numba: bool | None = None) -> Array:
     """``g(q) = −Σ m_b J_vbᵀ g`` (B, nv) for a validated chunk (``numba``: as above)."""
-    if _kernel_path(robot, numba):
+    if _env.kernel_path(robot, numba):
         return _nb_bias(robot, q, None, None, True)
     pl = plan(robot)
     if q.shape[0] > pl.max_states:
@@ -427,7 +263,7 @@ def bias_chunk(
     With ``a`` given the result is ``D a + C q̇ + g``: ``J a`` joins ``J̇ q̇`` and the
     armature adds ``armature · a``. ``numba``: as for :func:`mass_matrix_chunk`.
     """
-    if _kernel_path(robot, numba):
+    if _env.kernel_path(robot, numba):
         return _nb_bias(robot, q, v, a, gravity)
     pl = plan(robot)
     if q.shape[0] > pl.max_states:

@@ -24,7 +24,9 @@ from types import ModuleType
 import numpy as np
 from numpy.typing import NDArray
 
-from mtr_dyn.dynamics.fast import dispatch as fastpath
+from mtr_dyn.dynamics import composite_inertia
+from mtr_dyn.dynamics.fast.layout import packed
+from mtr_dyn.dynamics.fast.numba_switch import kernel_path
 from mtr_dyn.dynamics.fast.threads import run_over_states
 from mtr_dyn.model.robot import Robot
 
@@ -51,7 +53,7 @@ def flat(robot: Robot) -> tuple[Array, Array, Array]:
     hit = _FLAT.get(key)
     if hit is not None and hit[0]() is robot:
         return hit[1]
-    pk = fastpath.packed(robot)
+    pk = packed(robot)
     nb, nj, nv = pk.mass.shape[0], pk.jpar.shape[0], robot.nv
     off = robot.base_nv
     ncs = np.empty(nv, dtype=np.int64)
@@ -147,8 +149,9 @@ def forward_dynamics(
     batches; ``ok`` False when some D is not positive definite or a value is not
     finite (the caller then reruns its reference path for the error it names).
 
-    Per chunk of states (D stays in cache): D by the kernel ``fastpath`` dispatches to,
-    ``τ − C q̇ − g`` by the Newton-Euler kernel, then the tree Cholesky solve in place.
+    Per chunk of states (D stays in cache): D by the composite-bodies kernel
+    (:func:`mtr_dyn.dynamics.composite_inertia.compiled_batch`), ``τ − C q̇ − g`` by the
+    Newton-Euler kernel, then the tree Cholesky solve in place.
     Two compiled calls rather than one fused loop: the fused loop compiled the
     Newton-Euler recursion a second time (6.4 s more on a cold cache, loaded 2-core
     machine) and gave the same bits at the same speed (panda 8.25 against 8.17 µs,
@@ -169,8 +172,8 @@ def forward_dynamics(
         for i in range(s.start, s.stop, step):
             e = min(i + step, s.stop)
             Dc, okc, x = D[: e - i], ok[: e - i], out[i:e]
-            Dc.fill(0.0)  # mass_matrix_chunk's out= contract: zeroed
-            fastpath.mass_matrix_chunk(robot, q[i:e], numba=True, out=Dc)
+            Dc.fill(0.0)  # compiled_batch's out= contract: zeroed
+            composite_inertia.compiled_batch(robot, q[i:e], Dc)
             k.rnea_batch(q[i:e], v[i:e], zero, True, False, g, mf, mi, x)
             np.subtract(tau[i:e], x, out=x)
             k.tree_cholesky_solve_batch(Dc, x, ncs, colsup, okc)
@@ -205,7 +208,7 @@ def forward_dynamics_or_none(
     """:func:`forward_dynamics` when the kernels handle ``robot`` and it succeeded, else
     None (numpy path, or a D that is not positive definite or a non-finite value: the
     caller's reference path then raises the error that names the cause)."""
-    if q.shape[0] == 0 or robot.nv == 0 or not fastpath._kernel_path(robot, None):
+    if q.shape[0] == 0 or robot.nv == 0 or not kernel_path(robot, None):
         return None
     qdd, ok = forward_dynamics(robot, q, v, tau, threads=threads)
     return qdd if ok else None

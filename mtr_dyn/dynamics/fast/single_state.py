@@ -36,8 +36,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from mtr_dyn.dynamics import composite_inertia
-from mtr_dyn.dynamics.fast import dispatch as fastpath
-from mtr_dyn.dynamics.fast.numba_switch import numba_switched_off
+from mtr_dyn.dynamics.fast.layout import packed
+from mtr_dyn.dynamics.fast.numba_switch import numba_available, numba_switched_off
 from mtr_dyn.dynamics.rnea_derivatives import _tree
 from mtr_dyn.model.robot import Robot
 from mtr_dyn.model.state import QUATERNION_NORM_TOL, quaternion_blocks
@@ -54,7 +54,7 @@ _MODULES: list[ModuleType | None] = []
 def _kernels() -> ModuleType | None:
     """:mod:`mtr_dyn.dynamics.fast.kernels.single`, imported on first use; None without numba."""
     if not _MODULES:
-        if fastpath.numba_available():
+        if numba_available():
             from mtr_dyn.dynamics.fast.kernels import single as _numba_single
 
             _MODULES.append(_numba_single)
@@ -98,11 +98,11 @@ def _entry(robot: Robot) -> _Entry:
 
 
 def _flatten(robot: Robot) -> tuple[Array, NDArray[np.int64]]:
-    """``fastpath.packed(robot)`` as one float64 (rows, 3) and one int64 buffer (layout:
+    """``layout.packed(robot)`` as one float64 (rows, 3) and one int64 buffer (layout:
     :data:`mtr_dyn.dynamics.fast.kernels.single._HEADER`)."""
     from mtr_dyn.dynamics.fast.kernels.single import _HEADER
 
-    pk = fastpath.packed(robot)
+    pk = packed(robot)
     cp = composite_inertia.composites(robot)
     tree = _tree(robot)
     nj, nb = robot.n_joints, len(robot.bodies)

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from mtr_dyn.dynamics.fast import dispatch as fastpath
+from mtr_dyn.dynamics.fast.numba_switch import use_numba
 
 Array = NDArray[np.float64]
 
@@ -24,7 +24,7 @@ def spd_solve(D: Array, R: Array, *, numba: bool | None = None) -> Array:
             the massless bodies, see :func:`mtr_dyn.dynamics.euler_lagrange.forward_dynamics`), or
             holds a value that is not finite.
     """
-    if fastpath._use_numba(numba):
+    if use_numba(numba):
         from mtr_dyn.dynamics.fast.kernels import linalg as _numba_linalg
 
         out = np.empty(R.shape)
