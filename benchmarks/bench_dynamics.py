@@ -55,6 +55,7 @@ from models import chain_urdf, random_states
 import mtr_dyn
 from mtr_dyn.dynamics import euler_lagrange as dyn
 from mtr_dyn.dynamics.fast import dispatch as fastpath
+from mtr_dyn.dynamics.fast import layout
 from mtr_dyn.dynamics.newton_euler import newton_euler
 from mtr_dyn.engines import load_mujoco, load_pinocchio
 from mtr_dyn.engines.conventions import common as cv
@@ -433,10 +434,10 @@ def bench_plan(sizes=PLAN_SIZES) -> list[dict]:
     for kind, n, parents in shapes:
         robot = _tree_model(parents)
         t = time.perf_counter()
-        pl = fastpath.plan(robot)
+        pl = layout.plan(robot)
         t_plan = time.perf_counter() - t
         t = time.perf_counter()
-        fastpath.packed(robot)
+        layout.packed(robot)
         t_packed = time.perf_counter() - t
         first = _tree_model(parents)  # a fresh model: its first call builds everything
         q = np.random.default_rng(n).uniform(-np.pi, np.pi, first.nq)

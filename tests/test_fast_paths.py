@@ -169,12 +169,13 @@ def test_numba_true_without_numba_says_what_to_install(monkeypatch: pytest.Monke
 def test_packed_model_dropped_with_the_robot() -> None:
     robot, _, _, _ = _two_link()
     key = id(robot)
-    layout.packed(robot)
-    assert key in layout._PACKS
-    assert layout.packed(robot) is layout._PACKS[key][1]  # cached
+    pk = layout.packed(robot)
+    assert layout.LAYOUTS[key].robot_ref() is robot
+    assert layout.packed(robot) is pk  # cached
+    assert layout.layout(robot).packed is pk  # one layout per robot holds it
     del robot
     gc.collect()
-    assert key not in layout._PACKS
+    assert key not in layout.LAYOUTS
 
 
 def _two_link() -> tuple[Robot, np.ndarray, np.ndarray, np.ndarray]:
@@ -261,7 +262,7 @@ def _per_body_D(robot: Robot, q: np.ndarray) -> np.ndarray:
 
 def _check_plan(robot: Robot) -> None:
     """Every body with a support is in exactly one group, whose columns hold its support."""
-    pl = fastpath.plan(robot)
+    pl = layout.plan(robot)
     seen: list[int] = []
     for g in pl.groups:
         cols = [int(c) for c in g.cols]
@@ -344,7 +345,7 @@ def test_long_chain_plan_stays_the_size_of_its_supports() -> None:
     n = LARGE_TREE
     rng = np.random.default_rng(3)
     robot = _tree(list(range(n)), rng)
-    pl = fastpath.plan(robot)
+    pl = layout.plan(robot)
     _check_plan(robot)
     entries = [g.lin_s.size for g in pl.groups]
     assert max(entries) <= _grouping._GROUP_ENTRIES_MAX
@@ -373,10 +374,10 @@ def test_numpy_passes_and_index_scatter_change_nothing(data: st.DataObject) -> N
     q, _ = configuration(robot, q)
     small = robot_from_urdf_text(urdf, robot.floating_base)
     with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(numpy_plan, "_WORK_BYTES_MAX", 1)
+        mp.setattr(numpy_plan, "WORK_BYTES_MAX", 1)
         mp.setattr(numpy_plan, "_FLAT_MAX", 0)
-        assert fastpath.plan(small).max_states == 1
-        assert all(g.flat is None for g in fastpath.plan(small).groups)
+        assert layout.plan(small).max_states == 1
+        assert all(g.flat is None for g in layout.plan(small).groups)
     fD, fb = _scales(robot, q, v, a)
     tol = sum_rtol(len(robot.bodies))
     pairs = [

@@ -64,7 +64,7 @@ def _per_body_kernel(robot: Robot, q, v, a, gravity: bool) -> np.ndarray:
     zero = np.zeros((1, robot.nv))
     _numba_kernels.bias_batch(
         q, zero if v is None else v, zero if a is None else a, v is not None, a is not None,
-        pk.gravity if gravity else np.zeros(3), *pk.tree, pk.col_body, pk.armature, out,
+        pk.gravity if gravity else np.zeros(3), *pk.model_args, pk.col_body, pk.armature, out,
     )  # fmt: skip
     return out
 

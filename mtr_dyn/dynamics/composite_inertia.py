@@ -56,16 +56,11 @@ sum as the reference; a property test holds the two equal to round-off.
 
 from __future__ import annotations
 
-import weakref
-from dataclasses import dataclass
-
 import numpy as np
 from numpy.typing import NDArray
 
-from mtr_dyn.dynamics.fast.layout import packed
+from mtr_dyn.dynamics.fast.layout import composites, packed, tree
 from mtr_dyn.dynamics.fast.numba_switch import kernel_path
-from mtr_dyn.dynamics.fast.numpy_plan import _WORK_BYTES_MAX
-from mtr_dyn.dynamics.rnea_derivatives import _tree
 from mtr_dyn.kinematics.forward import forward_kinematics_batch
 from mtr_dyn.model.robot import Robot
 from mtr_dyn.model.rotations import cross
@@ -74,81 +69,16 @@ from mtr_dyn.model.state import configuration, result
 Array = NDArray[np.float64]
 
 
-@dataclass(frozen=True)
-class _Composites:
-    """The model-fixed part of the backward pass and the pair lists (built once per robot).
-
-    Attributes:
-        mass: (nb,) mass of the subtree of each body (kg).
-        weight: (nb,) ``M_b / (M_p + M_b)`` when body b joins its parent p (bodies from
-            the last to the first; ``M_p``: what p holds before b joins), 0 if massless.
-        reduced: (nb,) ``M_p M_b / (M_p + M_b)`` (kg), 0 if massless.
-        pair_i, pair_j: (P,) every (i, j) with i ≤ j and i on the root path of β_j.
-        max_states: states per numpy pass that keep its work arrays (about ten
-            (B, P, 3) arrays) within ``numpy_plan._WORK_BYTES_MAX``.
-        kernel_args: the model arguments of the compiled loop, in its order (one
-            lookup per call: at B = 1 each lookup is a visible share of the time);
-            empty for a robot with ball joints (numpy path only).
-    """
-
-    mass: Array
-    weight: Array
-    reduced: Array
-    pair_i: Array
-    pair_j: Array
-    max_states: int
-    kernel_args: tuple
-
-
-_CACHE: dict[int, tuple[weakref.ref[Robot], _Composites]] = {}
-
-
-def composites(robot: Robot) -> _Composites:
-    """:class:`_Composites` of ``robot``, cached by identity and dropped with the robot."""
-    hit = _CACHE.get(id(robot))
-    if hit is not None and hit[0]() is robot:
-        return hit[1]
-    tree = _tree(robot)
-    nb = len(robot.bodies)
-    held = np.array([b.mass for b in robot.bodies], dtype=float)
-    weight = np.zeros(nb)
-    reduced = np.zeros(nb)
-    for b in range(nb - 1, 0, -1):  # children have larger indices than their parents
-        p = tree.parent[b]
-        total = held[p] + held[b]
-        if total > 0.0:
-            weight[b] = held[b] / total
-            reduced[b] = held[p] * held[b] / total
-        held[p] = total
-    i, j = np.nonzero(tree.moves_axis & np.triu(np.ones((robot.nv,) * 2, dtype=bool)))
-    work = 8 * (10 * 3 * i.size + 2 * robot.nv**2 + 30 * nb)  # bytes per state
-    args: tuple = ()
-    if not robot.has_ball:  # the compiled loop takes 1-dof joints only
-        pk = packed(robot)
-        args = (
-            pk.floating, pk.jpar, pk.jrev, pk.jC, pk.jp, pk.jPa, pk.jaxis, pk.com, pk.inertia,
-            tree.parent, tree.carrier, pk.sup, pk.nsup, pk.col_rev, held, weight, reduced,
-            pk.armature,
-        )  # fmt: skip
-    out = _Composites(
-        held, weight, reduced, i.astype(np.intp), j.astype(np.intp),
-        max(1, _WORK_BYTES_MAX // work), args,
-    )  # fmt: skip
-    _CACHE[id(robot)] = (weakref.ref(robot), out)
-    weakref.finalize(robot, _CACHE.pop, id(robot), None)
-    return out
-
-
 def numpy_batch(robot: Robot, q: Array) -> Array:
     """``D`` (B, nv, nv) of a validated batch by composites, in numpy (any joints)."""
     kin = forward_kinematics_batch(robot, q)
-    tree, cp = _tree(robot), composites(robot)
+    tr, cp = tree(robot), composites(robot)
     B, n, off = q.shape[0], robot.nv, robot.base_nv
     inertia = np.stack([b.inertia for b in robot.bodies])
     Ic = kin.R @ inertia[None] @ np.swapaxes(kin.R, -1, -2)  # 𝓘_b about c_b
     cc = kin.com.copy()
     for b in range(len(robot.bodies) - 1, 0, -1):
-        p = tree.parent[b]
+        p = tr.parent[b]
         e = cc[:, b] - cc[:, p]
         cc[:, p] += cp.weight[b] * e
         # μ [e]×ᵀ[e]× = μ (|e|² 1 − e eᵀ)
@@ -163,11 +93,11 @@ def numpy_batch(robot: Robot, q: Array) -> Array:
         o[:, 0:6] = kin.p[:, 0][:, None, :]
     z[:, off:] = kin.z
     o[:, off:] = kin.o
-    rev = tree.revolute[None, :, None]
-    c = cc[:, tree.carrier]  # (B, nv, 3): com of the subtree beyond column j
-    m = cp.mass[tree.carrier][None, :, None]
+    rev = tr.revolute[None, :, None]
+    c = cc[:, tr.carrier]  # (B, nv, 3): com of the subtree beyond column j
+    m = cp.mass[tr.carrier][None, :, None]
     Fv = m * np.where(rev, cross(z, c - o), z)
-    Fw = np.where(rev, (Ic[:, tree.carrier] @ z[..., None])[..., 0], 0.0)
+    Fw = np.where(rev, (Ic[:, tr.carrier] @ z[..., None])[..., 0], 0.0)
     i, j = cp.pair_i, cp.pair_j
     n_o = cross(c[:, j] - o[:, i], Fv[:, j]) + Fw[:, j]  # (c − o_i) × F_v + F_ω
     val = np.einsum("bpc,bpc->bp", z[:, i], np.where(rev[:, i], n_o, Fv[:, j]))
@@ -214,7 +144,7 @@ def compiled_batch(robot: Robot, q: Array, out: Array | None = None) -> Array:
         kernel = kernels.composite_mass_matrix_blocks
     else:
         kernel = kernels.composite_mass_matrix_states
-    kernel(np.ascontiguousarray(q, dtype=float), *composites(robot).kernel_args, out)
+    kernel(np.ascontiguousarray(q, dtype=float), *packed(robot).composite_args, out)
     return out
 
 

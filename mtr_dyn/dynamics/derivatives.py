@@ -70,8 +70,9 @@ from numpy.typing import NDArray
 
 from mtr_dyn.dynamics import euler_lagrange as dyn
 from mtr_dyn.dynamics.euler_lagrange import _chunks
+from mtr_dyn.dynamics.fast.layout import tree
 from mtr_dyn.dynamics.fast.spd_solve import spd_solve
-from mtr_dyn.dynamics.rnea_derivatives import _tree, inverse_dynamics_derivatives_batch
+from mtr_dyn.dynamics.rnea_derivatives import inverse_dynamics_derivatives_batch
 from mtr_dyn.kinematics.forward import forward_kinematics_batch
 from mtr_dyn.model.robot import Robot
 from mtr_dyn.model.rotations import cross
@@ -102,7 +103,7 @@ class _Columns:
 
 def _columns(robot: Robot) -> _Columns:
     n, off = robot.nv, robot.base_nv
-    support = _tree(robot).support  # cached per robot
+    support = tree(robot).support  # cached per robot (its layout)
     body = np.zeros(n, dtype=int)  # the body each column moves first (base: the root)
     group = np.full(n, -1, dtype=int)  # columns that all turn with each other
     revolute = np.zeros(n, dtype=bool)

@@ -57,13 +57,10 @@ and columns in the base frame (as v).
 
 from __future__ import annotations
 
-import weakref
-from dataclasses import dataclass
-
 import numpy as np
 from numpy.typing import NDArray
 
-from mtr_dyn.dynamics.fast.layout import packed
+from mtr_dyn.dynamics.fast.layout import packed, tree
 from mtr_dyn.dynamics.fast.numba_switch import kernel_path
 from mtr_dyn.kinematics.forward import forward_kinematics_batch
 from mtr_dyn.model.robot import Robot
@@ -86,73 +83,11 @@ def force_cross(m: Array, f: Array) -> Array:
     return np.concatenate([cross(w, n) + cross(v, fl), cross(w, fl)], axis=-1)
 
 
-@dataclass(frozen=True)
-class _Tree:
-    """Per-robot index arrays (built once per model).
-
-    Attributes:
-        parent: (nb,) parent body (-1 for the root).
-        carrier: (nv,) ``β k``: the body that carries column k (its joint's child;
-            the root for base columns).
-        before: (nv,) ``λ``: the body before column k's joint (-1: the world).
-        support: (nb, nv) ``support[b, l]``: column l moves body b (l ∈ supp b; the
-            base's six columns move every body).
-        pair_body, pair_col: (P,) every (body b, column l) with l in supp b.
-        moves_axis: (nv, nv) ``[l, k]``: axis k is beyond l (l ∈ supp β k).
-        revolute: (nv,) True where the column rotates.
-    """
-
-    parent: Array
-    carrier: Array
-    before: Array
-    support: Array
-    pair_body: Array
-    pair_col: Array
-    moves_axis: Array
-    revolute: Array
-
-
-_TREES: dict[int, tuple[weakref.ref[Robot], _Tree]] = {}
-
-
-def _tree(robot: Robot) -> _Tree:
-    """The index arrays of ``robot``, cached by identity (a Robot is frozen) and
-    dropped with the robot."""
-    hit = _TREES.get(id(robot))
-    if hit is not None and hit[0]() is robot:
-        return hit[1]
-    tree = _build_tree(robot)
-    _TREES[id(robot)] = (weakref.ref(robot), tree)
-    weakref.finalize(robot, _TREES.pop, id(robot), None)
-    return tree
-
-
-def _build_tree(robot: Robot) -> _Tree:
-    n, nb, off = robot.nv, len(robot.bodies), robot.base_nv
-    parent = np.array([-1] + [j.parent for j in robot.joints], dtype=np.intp)
-    carrier = np.zeros(n, dtype=np.intp)
-    before = np.full(n, -1, dtype=np.intp)
-    revolute = np.zeros(n, dtype=bool)
-    revolute[3:off] = True
-    for d, j in enumerate(robot.dof_joint()):
-        joint = robot.joints[j]
-        carrier[off + d] = joint.child
-        before[off + d] = joint.parent
-        revolute[off + d] = joint.is_revolute
-    support = np.zeros((nb, n), dtype=bool)
-    support[:, :off] = True
-    for b in range(nb):
-        support[b, list(robot.support_dofs(b))] = True
-    pair_body, pair_col = np.nonzero(support)
-    moves_axis = support[carrier].T  # [l, k] = support[carrier[k], l]
-    return _Tree(parent, carrier, before, support, pair_body, pair_col, moves_axis, revolute)
-
-
 def _columns(robot: Robot, kin: object) -> Array:
     """``S`` (B, nv, 6): every column as a world twist at the world origin."""
     B = kin.R.shape[0]  # type: ignore[attr-defined]
     n, off = robot.nv, robot.base_nv
-    tree = _tree(robot)
+    tr = tree(robot)
     z = np.zeros((B, n, 3))
     o = np.zeros((B, n, 3))
     if robot.floating_base:
@@ -162,7 +97,7 @@ def _columns(robot: Robot, kin: object) -> Array:
         o[:, 3:6] = kin.p[:, 0][:, None, :]  # type: ignore[attr-defined]
     z[:, off:] = kin.z  # type: ignore[attr-defined]
     o[:, off:] = kin.o  # type: ignore[attr-defined]
-    rev = tree.revolute[None, :, None]
+    rev = tr.revolute[None, :, None]
     ang = np.where(rev, z, 0.0)
     lin = np.where(rev, cross(o, z), z)
     return np.concatenate([ang, lin], axis=-1)
@@ -218,7 +153,7 @@ def _gravity_acceleration(robot: Robot, gravity: bool) -> Array:
 def _compiled(robot: Robot, q: Array, v: Array, a: Array, gravity: bool) -> tuple[Array, Array]:
     from mtr_dyn.dynamics.fast.kernels import rnea_derivatives as kernels
 
-    pk, tree = packed(robot), _tree(robot)
+    pk = packed(robot)
     B, n = q.shape[0], robot.nv
     dq = np.empty((B, n, n))
     dv = np.empty((B, n, n))
@@ -226,15 +161,15 @@ def _compiled(robot: Robot, q: Array, v: Array, a: Array, gravity: bool) -> tupl
     kernels.rnea_derivatives_batch(
         c(q, dtype=float), c(v, dtype=float), c(a, dtype=float),
         _gravity_acceleration(robot, gravity), pk.floating, pk.jpar, pk.jrev, pk.jC, pk.jp,
-        pk.jPa, pk.jaxis, pk.mass, pk.com, pk.inertia, tree.parent, tree.carrier,
-        tree.before, pk.sup, pk.nsup, pk.col_rev, dq, dv,
+        pk.jPa, pk.jaxis, pk.mass, pk.com, pk.inertia, pk.parent, pk.carrier,
+        pk.before, pk.sup, pk.nsup, pk.col_rev, dq, dv,
     )  # fmt: skip
     return dq, dv
 
 
 def _numpy_batch(robot: Robot, q: Array, v: Array, a: Array, gravity: bool) -> tuple[Array, Array]:
     kin = forward_kinematics_batch(robot, q)
-    tree = _tree(robot)
+    tr = tree(robot)
     B, n, nb = q.shape[0], robot.nv, len(robot.bodies)
     S = _columns(robot, kin)  # (B, n, 6)
     I = _inertias(robot, kin)  # (B, nb, 6, 6)
@@ -243,9 +178,9 @@ def _numpy_batch(robot: Robot, q: Array, v: Array, a: Array, gravity: bool) -> t
     V = np.zeros((B, nb + 1, 6))  # index nb is the world (V = 0, A = A_g)
     A = np.zeros((B, nb + 1, 6))
     A[:, nb] = Ag
-    cols_of = [np.nonzero(tree.carrier == b)[0] for b in range(nb)]
+    cols_of = [np.nonzero(tr.carrier == b)[0] for b in range(nb)]
     for b in range(nb):
-        p = tree.parent[b]
+        p = tr.parent[b]
         k = cols_of[b]
         V[:, b] = V[:, p] + np.einsum("bkc,bk->bc", S[:, k], v[:, k])
         Sdot = motion_cross(V[:, b][:, None, :], S[:, k])
@@ -256,10 +191,10 @@ def _numpy_batch(robot: Robot, q: Array, v: Array, a: Array, gravity: bool) -> t
     f = _apply(I, Ab) + force_cross(Vb, h)
     F = f.copy()
     for b in range(nb - 1, 0, -1):
-        F[:, tree.parent[b]] += F[:, b]
+        F[:, tr.parent[b]] += F[:, b]
     # Every (body b, column l) with l in supp b: the derivative of f_b along l.
-    pb, pl = tree.pair_body, tree.pair_col
-    lam = tree.before[pl]  # -1 -> index nb, the world
+    pb, pl = tr.pair_body, tr.pair_col
+    lam = tr.before[pl]  # -1 -> index nb, the world
     Sl = S[:, pl]
     Vl, Al = V[:, lam], A[:, lam]
     W = Vb[:, pb] - Vl
@@ -277,20 +212,20 @@ def _numpy_batch(robot: Robot, q: Array, v: Array, a: Array, gravity: bool) -> t
         + force_cross(Vp, dI_apply(Vp))
         + force_cross(Vp, _apply(Ip, dV))
     )
-    dA_v = motion_cross(V[:, tree.carrier[pl]], Sl) + motion_cross(Sl, W)
+    dA_v = motion_cross(V[:, tr.carrier[pl]], Sl) + motion_cross(Sl, W)
     df_v = _apply(Ip, dA_v) + force_cross(Sl, hp) + force_cross(Vp, _apply(Ip, Sl))
     dFq = np.zeros((B, nb, n, 6))
     dFv = np.zeros((B, nb, n, 6))
     dFq[:, pb, pl] = df_q
     dFv[:, pb, pl] = df_v
     for b in range(nb - 1, 0, -1):
-        dFq[:, tree.parent[b]] += dFq[:, b]
-        dFv[:, tree.parent[b]] += dFv[:, b]
-    car = tree.carrier
+        dFq[:, tr.parent[b]] += dFq[:, b]
+        dFv[:, tr.parent[b]] += dFv[:, b]
+    car = tr.carrier
     dtau_dq = np.einsum("bkc,bklc->bkl", S, dFq[:, car])
     # (S_l × S_k)ᵀ F_βk where axis k is beyond l.
     SlSk = motion_cross(S[:, None, :, :], S[:, :, None, :])  # [b, k, l] = S_l × S_k
     turn = np.einsum("bklc,bkc->bkl", SlSk, F[:, car])
-    dtau_dq += turn * tree.moves_axis.T[None]
+    dtau_dq += turn * tr.moves_axis.T[None]
     dtau_dv = np.einsum("bkc,bklc->bkl", S, dFv[:, car])
     return dtau_dq, dtau_dv

@@ -29,9 +29,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from mtr_dyn.dynamics.fast import dispatch as fastpath
-from mtr_dyn.dynamics.fast.layout import packed
+from mtr_dyn.dynamics.fast.layout import packed, plan
 from mtr_dyn.dynamics.fast.numba_switch import kernel_path
-from mtr_dyn.dynamics.fast.numpy_plan import _frame, plan
+from mtr_dyn.dynamics.fast.numpy_plan import _frame
 from mtr_dyn.dynamics.fast.spd_solve import spd_solve
 from mtr_dyn.dynamics.fast.threads import run_over_states
 from mtr_dyn.kinematics.jacobian import point_jacobian_batch
@@ -128,7 +128,7 @@ def _kernel_slice(
         np.zeros((1, robot.nv)) if a is None else c(a, dtype=float),
         a is not None,
         pk.gravity,
-        *pk.tree,
+        *pk.model_args,
         pk.col_body,
         pk.armature,
         0 if robot.floating_base else 1,

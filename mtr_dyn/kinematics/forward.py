@@ -15,12 +15,12 @@ rotational half of the floating base's columns, at a joint of the tree.
 
 from __future__ import annotations
 
-import weakref
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
+from mtr_dyn.kinematics.layout import KinematicConstants, layout
 from mtr_dyn.model.robot import Robot
 from mtr_dyn.model.rotations import matrix_from_quaternion
 from mtr_dyn.model.state import configuration, finite_result, result
@@ -49,72 +49,6 @@ class Kinematics:
     com: Array
 
 
-@dataclass(frozen=True)
-class _Constants:
-    """Per-robot constants of :func:`forward_kinematics_batch` (built once per model).
-
-    The transform of joint j's child in its parent body frame is
-    ``A_j(q) = C0 + sin(q) C1 + (1 − cos q) C2 + q C3`` with, for a revolute joint,
-    ``C0 = P``, ``C1 = P K̂``, ``C2 = P K̂²`` (Rodrigues, ``K̂`` the 4 x 4 lift of
-    ``[axis]×``), ``C3 = 0``; for a prismatic joint ``C0 = P``, ``C1 = C2 = 0`` and
-    ``C3 = P [[0, axis], [0, 0]]`` (P: the placement of the joint frame).
-    """
-
-    C: Array  # (4, nj, 4, 4): C0, C1, C2, C3
-    parents: tuple[int, ...]
-    axes: Array  # (nj, 3) joint axes in the joint (= child) frame
-    prismatic: Array  # (nj,) 1.0 for prismatic joints
-    coms: Array  # (nb, 3) body-frame centres of mass
-    qcol: Array  # (nj,) q index of each joint (a ball joint: its first, value unused)
-    ball: Array  # (n_ball,) joint indices of the ball joints
-    ball_q: Array  # (n_ball, 4) their q indices
-    one_dof: Array  # (nj − n_ball,) joint indices of the 1-dof joints
-    one_col: Array  # (nj − n_ball,) their columns among the nd joint dofs
-    ball_col: Array  # (n_ball,) first column of each ball among the nd joint dofs
-
-
-_CONSTANTS: dict[int, tuple[weakref.ref[Robot], _Constants]] = {}
-
-
-def _constants(robot: Robot) -> _Constants:
-    hit = _CONSTANTS.get(id(robot))
-    if hit is not None and hit[0]() is robot:
-        return hit[1]
-    nj = robot.n_joints
-    C = np.zeros((4, nj, 4, 4))
-    for j, joint in enumerate(robot.joints):
-        P = joint.placement
-        a = joint.axis
-        C[0, j] = P
-        if joint.is_revolute:
-            K = np.zeros((4, 4))
-            K[:3, :3] = [[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]]
-            C[1, j] = P @ K
-            C[2, j] = P @ K @ K
-        else:
-            E = np.zeros((4, 4))
-            E[:3, 3] = a
-            C[3, j] = P @ E
-    ball = np.array([j for j, joint in enumerate(robot.joints) if joint.is_ball], dtype=int)
-    one = np.array([j for j, joint in enumerate(robot.joints) if not joint.is_ball], dtype=int)
-    off = robot.base_nv
-    const = _Constants(
-        C=C,
-        parents=tuple(j.parent for j in robot.joints),
-        axes=np.array([j.axis for j in robot.joints]).reshape(nj, 3),
-        prismatic=np.array([0.0 if j.is_revolute else 1.0 for j in robot.joints]),
-        coms=np.stack([b.com for b in robot.bodies]),
-        qcol=np.array([robot.q_index(j) for j in range(nj)], dtype=int),
-        ball=ball,
-        ball_q=np.array([robot.q_index(j) + np.arange(4) for j in ball], dtype=int).reshape(-1, 4),
-        one_dof=one,
-        one_col=np.array([robot.v_index(j) - off for j in one], dtype=int),
-        ball_col=np.array([robot.v_index(j) - off for j in ball], dtype=int),
-    )
-    _CONSTANTS[id(robot)] = (weakref.ref(robot), const)
-    return const
-
-
 def forward_kinematics_batch(robot: Robot, q: Array) -> Kinematics:
     """Kinematics of a validated (B, nq) batch (see :func:`mtr_dyn.model.state.configuration`).
 
@@ -123,7 +57,7 @@ def forward_kinematics_batch(robot: Robot, q: Array) -> Kinematics:
     fixed, so this is ``R_jf axis_j``) and ``o_j = p_child − z_j q_j`` for a prismatic
     joint, ``o_j = p_child`` for a revolute one.
     """
-    k = _constants(robot)
+    k = layout(robot).kinematics
     B = q.shape[0]
     nb, nj = len(robot.bodies), robot.n_joints
     T = np.empty((B, nb, 4, 4))
@@ -157,7 +91,7 @@ def forward_kinematics_batch(robot: Robot, q: Array) -> Kinematics:
 
 
 def _dof_columns(
-    robot: Robot, k: _Constants, R: Array, p: Array, z: Array, o: Array
+    robot: Robot, k: KinematicConstants, R: Array, p: Array, z: Array, o: Array
 ) -> tuple[Array, Array]:
     """Per-joint axes and origins (B, nj, 3) spread to one per joint dof (B, nd, 3):
     a ball's three columns are its child frame's axes ``R_child e_a`` at ``p_child``."""

@@ -56,7 +56,8 @@ the arithmetic is arranged differently:
 Layout: batch first, chunks of :data:`NUMPY_CHUNK` states (they fit in cache), no
 Python loop over states; Python loops run over joints (forward kinematics) and
 over groups only. The plan (groups, masks, scatter indices) is built once per
-model and cached; the kernels need only :func:`packed` (padded support lists).
+model and kept by the robot's layout (:mod:`mtr_dyn.dynamics.fast.layout`, whose
+``packed`` part, the one packing of the model, is all the kernels read).
 
 Compiled kernels (optional). When numba imports (extra ``fast``:
 ``pip install -e '.[fast]'``), the chunk functions hand the whole chunk to the
@@ -96,17 +97,16 @@ from numpy.typing import NDArray
 from mtr_dyn.dynamics import composite_inertia
 from mtr_dyn.dynamics.fast import numba_switch as _env
 from mtr_dyn.dynamics.fast import rnea_path
-from mtr_dyn.dynamics.fast.layout import packed
+from mtr_dyn.dynamics.fast.layout import packed, plan
 from mtr_dyn.dynamics.fast.numpy_plan import (
+    Plan,
     _cross3,
     _Frame,
     _frame,
     _jacobians,
     _passes,
-    _Plan,
     _scatter,
     _scatter_vec,
-    plan,
 )
 from mtr_dyn.model.robot import Robot
 from mtr_dyn.model.rotations import cross
@@ -117,7 +117,7 @@ Array = NDArray[np.float64]
 #: cost, small enough for the per-group work arrays (tens of kB per state on a
 #: 38-dof tree) to stay in cache. Peak memory is a few hundred MB at most, whatever
 #: the batch size: a model whose groups need more per state is evaluated in passes
-#: of fewer states (:data:`_WORK_BYTES_MAX`), down to one state.
+#: of fewer states (:data:`WORK_BYTES_MAX`), down to one state.
 NUMPY_CHUNK = 512
 
 #: States per chunk of the compiled kernels: their work arrays are per state (a few
@@ -159,7 +159,7 @@ def _nb_mass_matrix(
     pk = packed(robot)
     if out is None:
         out = np.zeros((q.shape[0], robot.nv, robot.nv))  # the kernel adds into it
-    k.mass_matrix_batch(_c(q), *pk.tree, pk.armature, out)
+    k.mass_matrix_batch(_c(q), *pk.model_args, pk.armature, out)
     return out
 
 
@@ -202,11 +202,11 @@ def mass_matrix_chunk(
     return _numpy_mass_matrix(robot, pl, q)
 
 
-def _numpy_mass_matrix(robot: Robot, pl: _Plan, q: Array) -> Array:
+def _numpy_mass_matrix(robot: Robot, pl: Plan, q: Array) -> Array:
     return numpy_mass_matrix_of(pl, _frame(robot, pl, q))
 
 
-def numpy_mass_matrix_of(pl: _Plan, fr: _Frame) -> Array:
+def numpy_mass_matrix_of(pl: Plan, fr: _Frame) -> Array:
     """``D`` (B, nv, nv) of a chunk whose kinematics ``fr`` is computed (numpy path)."""
     B, n = fr.zT.shape[0], pl.nv
     D = np.zeros((B, n, n))
@@ -238,7 +238,7 @@ def gravity_chunk(robot: Robot, q: Array, *, numba: bool | None = None) -> Array
     return numpy_gravity_of(robot, pl, _frame(robot, pl, q))
 
 
-def numpy_gravity_of(robot: Robot, pl: _Plan, fr: _Frame) -> Array:
+def numpy_gravity_of(robot: Robot, pl: Plan, fr: _Frame) -> Array:
     """``g`` (B, nv) of a chunk whose kinematics ``fr`` is computed (numpy path)."""
     out = np.zeros((fr.zT.shape[0], pl.nv))
     for g in pl.groups:
@@ -276,7 +276,7 @@ def bias_chunk(
 
 
 def numpy_bias_of(
-    robot: Robot, pl: _Plan, fr: _Frame, v: Array, a: Array | None, gravity: bool
+    robot: Robot, pl: Plan, fr: _Frame, v: Array, a: Array | None, gravity: bool
 ) -> Array:
     """:func:`bias_chunk` of a chunk whose kinematics ``fr`` is computed (numpy path)."""
     B, nb = fr.zT.shape[0], pl.nb

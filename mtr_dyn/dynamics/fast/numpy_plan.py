@@ -3,14 +3,14 @@
 See :mod:`mtr_dyn.dynamics.fast.dispatch` for the method (its module docstring): a group keeps the
 union of its bodies' supports as columns, so its stacked com Jacobian ``U`` is dense
 but for the zeros of the support pattern, and ``Σ_b J_bᵀ M_b J_b = Uᵀ M U`` is one
-batched product. This module builds the per-robot plan (cached while the model lives),
+batched product. This module builds the per-robot plan (kept by the robot's layout,
+:mod:`mtr_dyn.dynamics.fast.layout`),
 the world-frame column axes and origins of a chunk, the stacked Jacobians of a group,
 and the scatter of a group's block into the (nv, nv) or (nv,) result.
 """
 
 from __future__ import annotations
 
-import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -24,8 +24,8 @@ Array = NDArray[np.float64]
 
 
 #: Bytes of numpy-path work arrays per pass: a chunk whose groups would need more is
-#: evaluated in slices of states (only large models, see :attr:`_Plan.max_states`).
-_WORK_BYTES_MAX = 256 << 20
+#: evaluated in slices of states (only large models, see :attr:`Plan.max_states`).
+WORK_BYTES_MAX = 256 << 20
 
 
 @dataclass(frozen=True)
@@ -39,7 +39,7 @@ class _Group:
 
 
 @dataclass(frozen=True)
-class _Plan:
+class Plan:
     nv: int
     nb: int
     groups: tuple[_Group, ...]
@@ -47,10 +47,7 @@ class _Plan:
     masses: Array  # (nb,)
     inertia: Array  # (nb, 3, 3) body frame, about the com
     armature: Array  # (nv,)
-    max_states: int  # states per numpy pass that keep the work arrays within _WORK_BYTES_MAX
-
-
-_PLANS: dict[int, tuple[weakref.ref[Robot], _Plan]] = {}
+    max_states: int  # states per numpy pass that keep the work arrays within WORK_BYTES_MAX
 
 
 #: Largest scatter index kept per group (nC² int64 entries, 512 kB); a larger group
@@ -64,11 +61,9 @@ def _flat(cols: Array, nv: int) -> Array | None:
     return (cols[:, None] * nv + cols[None, :]).ravel()
 
 
-def plan(robot: Robot) -> _Plan:
-    """The per-robot constants of the kernels (cached while the model lives)."""
-    hit = _PLANS.get(id(robot))
-    if hit is not None and hit[0]() is robot:
-        return hit[1]
+def build_plan(robot: Robot) -> Plan:
+    """The per-robot constants of the numpy path (built once per robot and kept by its
+    layout: ``mtr_dyn.dynamics.fast.layout.plan(robot)``)."""
     nv = robot.nv
     off = robot.base_nv
     joints = [robot.joints[j] for j in robot.dof_joint()]  # the joint of each column
@@ -98,7 +93,7 @@ def plan(robot: Robot) -> _Plan:
     # Per state: ~8 arrays of a group's (nG, 6, nC) size (U, V, d, Jd, ...) plus the
     # (nv, nv) result and the (nb, 3, 3) world inertias.
     work = max([g.lin_s.size for g in groups] + [0]) * 6 * 8 * 8 + (nv * nv + 9 * nv) * 8
-    p = _Plan(
+    p = Plan(
         nv=nv,
         nb=len(robot.bodies),
         groups=tuple(groups),
@@ -106,9 +101,8 @@ def plan(robot: Robot) -> _Plan:
         masses=np.array([b.mass for b in robot.bodies]),
         inertia=np.stack([b.inertia for b in robot.bodies]),
         armature=np.asarray(robot.armature, dtype=float),
-        max_states=max(1, _WORK_BYTES_MAX // work),
+        max_states=max(1, WORK_BYTES_MAX // work),
     )
-    _PLANS[id(robot)] = (weakref.ref(robot), p)
     return p
 
 
@@ -122,7 +116,7 @@ class _Frame:
     Iw: Array  # (B, nb, 3, 3) R I Rᵀ about the com
 
 
-def _frame(robot: Robot, pl: _Plan, q: Array) -> _Frame:
+def _frame(robot: Robot, pl: Plan, q: Array) -> _Frame:
     kin = forward_kinematics_batch(robot, q)
     B = q.shape[0]
     zT = np.empty((B, 3, pl.nv))
@@ -178,7 +172,7 @@ def _scatter(out: Array, g: _Group, block: Array) -> None:
         out[:, g.cols[:, None], g.cols[None, :]] += block.reshape(B, nC, nC)
 
 
-def _passes(pl: _Plan, q: Array) -> list[slice]:
+def _passes(pl: Plan, q: Array) -> list[slice]:
     """Slices of at most ``pl.max_states`` states covering the chunk."""
     return [slice(i, i + pl.max_states) for i in range(0, q.shape[0], pl.max_states)]
 

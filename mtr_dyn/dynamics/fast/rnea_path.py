@@ -18,7 +18,6 @@ state is computed on its own, so a split of the batch over threads
 
 from __future__ import annotations
 
-import weakref
 from types import ModuleType
 
 import numpy as np
@@ -37,48 +36,6 @@ Array = NDArray[np.float64]
 #: the two kernel calls per chunk cost little (≈ 10 µs against ≥ 64 states).
 FD_CHUNK_BYTES = 512 * 1024
 FD_CHUNK_MIN = 64
-
-_FLAT: dict[int, tuple[weakref.ref[Robot], tuple[Array, Array, Array]]] = {}
-
-
-def flat(robot: Robot) -> tuple[Array, Array, Array]:
-    """``(mf, mi, gravity)``: the packed model of :func:`mtr_dyn.dynamics.fast.dispatch.packed` as
-    one
-    float64 and one int64 array (layout: :mod:`mtr_dyn.dynamics.fast.kernels.rnea`), plus each
-    column's
-    ancestor columns for the tree Cholesky, and a writable copy of the gravity vector
-    (the model's is read-only, and numba compiles read-only arrays as another type);
-    cached per robot like ``packed``."""
-    key = id(robot)
-    hit = _FLAT.get(key)
-    if hit is not None and hit[0]() is robot:
-        return hit[1]
-    pk = packed(robot)
-    nb, nj, nv = pk.mass.shape[0], pk.jpar.shape[0], robot.nv
-    off = robot.base_nv
-    ncs = np.empty(nv, dtype=np.int64)
-    smax = max(int(pk.nsup.max()), 1)
-    colsup = np.zeros((nv, smax), dtype=np.int64)
-    for k in range(off):  # the base columns form a chain 0, 1, …, 5
-        ncs[k] = k + 1
-        colsup[k, : k + 1] = np.arange(k + 1)
-    for j in range(nj):  # column off + j: body j + 1's support, which ends with it
-        ncs[off + j] = pk.nsup[j + 1]
-        colsup[off + j] = pk.sup[j + 1]
-    mi = np.concatenate(
-        [[int(pk.floating), nb, nj, nv, smax], pk.jpar, pk.jrev, ncs, colsup.ravel()]
-    ).astype(np.int64)
-    mf = np.concatenate(
-        [
-            pk.jC.ravel(), pk.jp.ravel(), pk.jPa.ravel(), pk.jaxis.ravel(), pk.mass,
-            pk.com.ravel(), pk.inertia.ravel(), pk.armature,
-        ]  # fmt: skip
-    ).astype(np.float64)
-    entry = (mf, mi, np.array(robot.gravity, dtype=np.float64))
-    _FLAT[key] = (weakref.ref(robot), entry)
-    weakref.finalize(robot, _FLAT.pop, key, None)
-    return entry
-
 
 _KERNELS: list[ModuleType] = []
 
@@ -108,21 +65,21 @@ def bias(
     """``C q̇ (+ g) (+ D a)`` (B, nv) [N, N m] by Newton-Euler; ``v`` or ``a`` None drops
     those terms (``v`` and ``a`` None: g). Validated batches (B, nq), (B, nv)."""
     k = _kernels()
-    mf, mi, grav = flat(robot)
+    pk = packed(robot)
     B = q.shape[0]
     out = np.empty((B, robot.nv))
     zero = _zero_row(robot.nv)  # never indexed past row 0 when its flag is off
     q, vv, aa = _c(q), zero if v is None else _c(v), zero if a is None else _c(a)
-    g = grav if gravity else _NO_GRAVITY
+    g = pk.gravity if gravity else _NO_GRAVITY
     uv, ua = v is not None, a is not None
     if threads is None or threads == 1:  # the one-state path: no closure, no pool
-        k.rnea_batch(q, vv, aa, uv, ua, g, mf, mi, out)
+        k.rnea_batch(q, vv, aa, uv, ua, g, pk.fb, pk.ib, out)
         return out
 
     def run(s: slice) -> None:
         vs = vv[s] if uv else vv
         as_ = aa[s] if ua else aa
-        k.rnea_batch(q[s], vs, as_, uv, ua, g, mf, mi, out[s])
+        k.rnea_batch(q[s], vs, as_, uv, ua, g, pk.fb, pk.ib, out[s])
 
     run_over_states(run, B, threads)
     return out
@@ -157,10 +114,10 @@ def forward_dynamics(
     machine) and gave the same bits at the same speed (panda 8.25 against 8.17 µs,
     talos 26.8 against 25.8 µs per state, interleaved)."""
     k = _kernels()
-    mf, mi, g = flat(robot)
+    pk = packed(robot)
     B, nv = q.shape[0], robot.nv
     q, v, tau = _c(q), _c(v), _c(tau)
-    ncs, colsup = _columns(mi, nv)
+    g, fb, ib, ncs, colsup = pk.gravity, pk.fb, pk.ib, pk.ncs, pk.colsup
     zero = _zero_row(nv)
     out = np.empty((B, nv))
     step = max(FD_CHUNK_MIN, FD_CHUNK_BYTES // (8 * nv * nv))
@@ -174,7 +131,7 @@ def forward_dynamics(
             Dc, okc, x = D[: e - i], ok[: e - i], out[i:e]
             Dc.fill(0.0)  # compiled_batch's out= contract: zeroed
             composite_inertia.compiled_batch(robot, q[i:e], Dc)
-            k.rnea_batch(q[i:e], v[i:e], zero, True, False, g, mf, mi, x)
+            k.rnea_batch(q[i:e], v[i:e], zero, True, False, g, fb, ib, x)
             np.subtract(tau[i:e], x, out=x)
             k.tree_cholesky_solve_batch(Dc, x, ncs, colsup, okc)
             if not okc.all():
@@ -184,18 +141,11 @@ def forward_dynamics(
     return out, not bad and bool(np.isfinite(out).all())
 
 
-def _columns(mi: NDArray[np.int64], nv: int) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
-    """``(ncs, colsup)`` of the flat model: each column's ancestor columns (contiguous
-    views of ``mi``)."""
-    o, smax = 5 + 2 * int(mi[2]), int(mi[4])
-    return mi[o : o + nv], mi[o + nv : o + nv + nv * smax].reshape(nv, smax)
-
-
 def tree_cholesky_solve(robot: Robot, D: Array, X: Array) -> tuple[Array, bool]:
     """``(D⁻¹ X, ok)`` for D (B, nv, nv) of ``robot``'s tree sparsity, X (B, nv), by the
     tree Cholesky (D is only read); ``ok`` False if some D is not positive definite."""
-    _, mi, _ = flat(robot)
-    ncs, colsup = _columns(mi, robot.nv)
+    pk = packed(robot)
+    ncs, colsup = pk.ncs, pk.colsup
     Xw = np.array(X, dtype=np.float64, order="C", copy=True)
     ok = np.empty(D.shape[0], dtype=np.int64)
     _kernels().tree_cholesky_solve_batch(_c(D), Xw, ncs, colsup, ok)

@@ -17,8 +17,9 @@ Every other case, and every failed check, returns None: the caller then runs its
 full path, whose gate raises the documented error (the same message as before,
 since the same code raises it) or computes the case (lists, integers, float32,
 batches, ball joints, ``MTR_DYN_NO_NUMBA=1``). Nothing is planned per call: the
-model's flat buffers are built once per Robot and cached like
-:func:`mtr_dyn.dynamics.fast.dispatch.packed`. Results equal the batch path: D to the bit (the one
+model's buffers are the robot's one packing (``fb``, ``ib`` of
+:class:`mtr_dyn.dynamics.fast.layout.Packed`) and the checks' shapes its ``single`` part, both
+built once per Robot in its layout. Results equal the batch path: D to the bit (the one
 composite-bodies loop of :mod:`mtr_dyn.dynamics.fast.kernels.composite`;
 tests/test_single_state_bits.py),
 the Jacobian and C(q, q̇) to round-off (their own loops; tests/test_single_state.py).
@@ -28,19 +29,14 @@ rewritten); an entry for them would follow D's.
 
 from __future__ import annotations
 
-import weakref
-from dataclasses import dataclass, field
 from types import ModuleType
 
 import numpy as np
 from numpy.typing import NDArray
 
-from mtr_dyn.dynamics import composite_inertia
-from mtr_dyn.dynamics.fast.layout import packed
-from mtr_dyn.dynamics.fast.numba_switch import numba_available, numba_switched_off
-from mtr_dyn.dynamics.rnea_derivatives import _tree
+from mtr_dyn.dynamics.fast.layout import LAYOUTS, SingleState, layout
+from mtr_dyn.dynamics.fast.numba_switch import numba_switched_off
 from mtr_dyn.model.robot import Robot
-from mtr_dyn.model.state import QUATERNION_NORM_TOL, quaternion_blocks
 
 Array = NDArray[np.float64]
 
@@ -48,83 +44,17 @@ _F64 = np.dtype(np.float64)
 _POINT = (3,)
 _ORIGIN = np.zeros(3)  # read by the Jacobian entry, never written
 
-_MODULES: list[ModuleType | None] = []
+_MODULES: list[ModuleType] = []
 
 
-def _kernels() -> ModuleType | None:
-    """:mod:`mtr_dyn.dynamics.fast.kernels.single`, imported on first use; None without numba."""
+def _kernels() -> ModuleType:
+    """:mod:`mtr_dyn.dynamics.fast.kernels.single`, imported on first use (numba imports:
+    only called for a usable :class:`SingleState`)."""
     if not _MODULES:
-        if numba_available():
-            from mtr_dyn.dynamics.fast.kernels import single as _numba_single
+        from mtr_dyn.dynamics.fast.kernels import single as _numba_single
 
-            _MODULES.append(_numba_single)
-        else:
-            _MODULES.append(None)
+        _MODULES.append(_numba_single)
     return _MODULES[0]
-
-
-@dataclass(slots=True)
-class _Entry:
-    """Per-robot constants of the single-state path (built once, see :func:`_entry`);
-    the shapes are kept as tuples so a call builds none."""
-
-    usable: bool
-    q_shape: tuple[int]
-    v_shape: tuple[int]
-    D_shape: tuple[int, int]
-    J_shape: tuple[int, int]
-    fb: Array
-    ib: NDArray[np.int64]
-    kernels: ModuleType | None
-    frames: dict[str, tuple[int, Array]] = field(default_factory=dict)
-
-
-_ENTRIES: dict[int, tuple[weakref.ref[Robot], _Entry]] = {}
-
-
-def _entry(robot: Robot) -> _Entry:
-    """The robot's :class:`_Entry`, cached by id with a weak reference (as ``packed``)."""
-    hit = _ENTRIES.get(id(robot))
-    if hit is not None and hit[0]() is robot:
-        return hit[1]
-    usable = not robot.has_ball and _kernels() is not None
-    fb, ib = _flatten(robot) if usable else (np.zeros((0, 3)), np.zeros(0, dtype=np.int64))
-    nq, nv = robot.nq, robot.nv
-    e = _Entry(usable, (nq,), (nv,), (nv, nv), (6, nv), fb, ib, _kernels())
-    key = id(robot)
-    _ENTRIES[key] = (weakref.ref(robot), e)
-    weakref.finalize(robot, _ENTRIES.pop, key, None)
-    return e
-
-
-def _flatten(robot: Robot) -> tuple[Array, NDArray[np.int64]]:
-    """``layout.packed(robot)`` as one float64 (rows, 3) and one int64 buffer (layout:
-    :data:`mtr_dyn.dynamics.fast.kernels.single._HEADER`)."""
-    from mtr_dyn.dynamics.fast.kernels.single import _HEADER
-
-    pk = packed(robot)
-    cp = composite_inertia.composites(robot)
-    tree = _tree(robot)
-    nj, nb = robot.n_joints, len(robot.bodies)
-    scalars = np.concatenate(
-        [pk.mass, pk.armature, [QUATERNION_NORM_TOL], cp.mass, cp.weight, cp.reduced]
-    )
-    scalars = np.concatenate([scalars, np.zeros(-scalars.size % 3)])
-    rows = [pk.jC.reshape(9 * nj, 3), pk.jp, pk.jPa, pk.jaxis, pk.com,
-            pk.inertia.reshape(3 * nb, 3), pk.gravity.reshape(1, 3),
-            scalars.reshape(-1, 3)]  # fmt: skip
-    quats = np.array([s for s, _ in quaternion_blocks(robot)], dtype=np.int64)
-    ints = [pk.jpar, pk.jrev, pk.nsup, pk.col_rev, pk.col_body, quats, pk.sup,
-            tree.parent, tree.carrier]  # fmt: skip
-    f_start = np.cumsum([0] + [len(a) for a in rows])
-    i_start = _HEADER + np.cumsum([0] + [a.size for a in ints])
-    head = [int(pk.floating), nj, nb, robot.nv, robot.nq, pk.sup.shape[1],
-            *f_start[:-1], *i_start[:7], quats.size, *i_start[7:9]]  # fmt: skip
-    assert len(head) == _HEADER
-    fb = np.ascontiguousarray(np.concatenate(rows).astype(np.float64))
-    ib = np.concatenate([np.array(head, dtype=np.int64)]
-                        + [np.ravel(a).astype(np.int64) for a in ints])  # fmt: skip
-    return fb, ib
 
 
 def _plain(x: object, shape: tuple[int, ...]) -> bool:
@@ -136,9 +66,11 @@ def _plain(x: object, shape: tuple[int, ...]) -> bool:
     return flags.c_contiguous and flags.writeable
 
 
-def _ready(robot: Robot) -> _Entry | None:
-    hit = _ENTRIES.get(id(robot))  # _entry's cache hit, inlined: this runs at every call
-    e = hit[1] if hit is not None and hit[0]() is robot else _entry(robot)
+def _ready(robot: Robot) -> SingleState | None:
+    lay = LAYOUTS.get(id(robot))  # layout()'s cache hit, inlined: this runs at every call
+    if lay is None or lay.robot_ref() is not robot:
+        lay = layout(robot)
+    e = lay.single
     return e if e.usable and not numba_switched_off() else None
 
 
@@ -148,8 +80,10 @@ def mass_matrix(robot: Robot, q: object) -> Array | None:
     :func:`_ready` and :func:`_plain` written out: two Python calls are ~0.15 µs, a
     tenth of panda's D at B = 1.
     """
-    hit = _ENTRIES.get(id(robot))
-    e = hit[1] if hit is not None and hit[0]() is robot else _entry(robot)
+    lay = LAYOUTS.get(id(robot))
+    if lay is None or lay.robot_ref() is not robot:
+        lay = layout(robot)
+    e = lay.single
     if not e.usable or numba_switched_off():
         return None
     if type(q) is not np.ndarray or q.dtype is not _F64 or q.shape != e.q_shape:
@@ -158,7 +92,8 @@ def mass_matrix(robot: Robot, q: object) -> Array | None:
     if not (flags.c_contiguous and flags.writeable):
         return None
     out = np.zeros(e.D_shape)
-    return out if e.kernels.mass_matrix_one(q, e.fb, e.ib, out) == 0 else None  # type: ignore[union-attr]
+    k = _MODULES[0] if _MODULES else _kernels()
+    return out if k.mass_matrix_one(q, e.fb, e.ib, out) == 0 else None
 
 
 def geometric_jacobian(
@@ -167,8 +102,10 @@ def geometric_jacobian(
     """The (6, nv) Jacobian of :func:`mtr_dyn.kinematics.jacobian.geometric_jacobian` for one plain
     state (and a plain 3-vector ``point`` if given), or None (checks written out as in
     :func:`mass_matrix`)."""
-    hit = _ENTRIES.get(id(robot))
-    e = hit[1] if hit is not None and hit[0]() is robot else _entry(robot)
+    lay = LAYOUTS.get(id(robot))
+    if lay is None or lay.robot_ref() is not robot:
+        lay = layout(robot)
+    e = lay.single
     if not e.usable or numba_switched_off() or type(link) is not str:
         return None
     if type(q) is not np.ndarray or q.dtype is not _F64 or q.shape != e.q_shape:
@@ -191,7 +128,8 @@ def geometric_jacobian(
     elif not _plain(point, _POINT):
         return None
     out = np.zeros(e.J_shape)
-    status = e.kernels.jacobian_one(q, fr[0], fr[1], point, e.fb, e.ib, out)  # type: ignore[union-attr]
+    k = _MODULES[0] if _MODULES else _kernels()
+    status = k.jacobian_one(q, fr[0], fr[1], point, e.fb, e.ib, out)
     return out if status == 0 else None
 
 

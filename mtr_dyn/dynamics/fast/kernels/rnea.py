@@ -213,39 +213,27 @@ def _rnea_state(
             tau[3 + c] = t1 + armature[3 + c] * as_[3 + c] if use_a else t1
 
 
-# ------------------------------------------------------------ flat model ---
-# The model as two flat arrays (``mtr_dyn.dynamics.fast.rnea_path.flat`` builds them): numba's
-# dispatcher checks each argument's type on every call (~0.15 µs an array), so two
-# arrays instead of fifteen keep a one-state call short.
-#   mi = [floating, nb, nj, nv, smax, jpar (nj), jrev (nj), ncs (nv), colsup (nv·smax)]
-#   mf = [jC (27 nj), jp (3 nj), jPa (3 nj), jaxis (3 nj), mass (nb), com (3 nb),
-#         inertia (9 nb), armature (nv)]
+# ------------------------------------------------------------ the model ---
+# The model as the robot's two packed buffers (``fb`` float64 rows of 3, ``ib`` int64;
+# mtr_dyn.dynamics.fast.layout.Packed, header layout.HEADER):
+# numba's dispatcher checks each argument's type on every call (~0.15 µs an array), so
+# two arrays instead of fifteen keep a one-state call short; the views are cut here.
 @njit(cache=True, nogil=True)
-def _unpack(mf, mi):
-    floating = mi[0] != 0
-    nb, nj, nv, smax = mi[1], mi[2], mi[3], mi[4]
-    o = 5
-    jpar = mi[o : o + nj]
-    jrev = mi[o + nj : o + 2 * nj]
-    ncs = mi[o + 2 * nj : o + 2 * nj + nv]
-    colsup = mi[o + 2 * nj + nv : o + 2 * nj + nv + nv * smax].reshape((nv, smax))
-    o = 0
-    jC = mf[o : o + 27 * nj].reshape((nj, 3, 3, 3))
-    o += 27 * nj
-    jp = mf[o : o + 3 * nj].reshape((nj, 3))
-    o += 3 * nj
-    jPa = mf[o : o + 3 * nj].reshape((nj, 3))
-    o += 3 * nj
-    jaxis = mf[o : o + 3 * nj].reshape((nj, 3))
-    o += 3 * nj
-    mass = mf[o : o + nb]
-    o += nb
-    com_local = mf[o : o + 3 * nb].reshape((nb, 3))
-    o += 3 * nb
-    inertia = mf[o : o + 9 * nb].reshape((nb, 3, 3))
-    o += 9 * nb
-    armature = mf[o : o + nv]
-    return floating, jpar, jrev, jC, jp, jPa, jaxis, mass, com_local, inertia, armature, ncs, colsup
+def _unpack(fb, ib):
+    floating = ib[0] != 0
+    nj, nb, nv = ib[1], ib[2], ib[3]
+    jC = fb[ib[6] : ib[6] + 9 * nj].reshape((nj, 3, 3, 3))
+    jp = fb[ib[7] : ib[7] + nj]
+    jPa = fb[ib[8] : ib[8] + nj]
+    jaxis = fb[ib[9] : ib[9] + nj]
+    com_local = fb[ib[10] : ib[10] + nb]
+    inertia = fb[ib[11] : ib[11] + 3 * nb].reshape((nb, 3, 3))
+    flat = fb[ib[13] :].reshape(3 * (fb.shape[0] - ib[13]))
+    mass = flat[:nb]
+    armature = flat[nb : nb + nv]
+    jpar = ib[ib[14] : ib[14] + nj]
+    jrev = ib[ib[15] : ib[15] + nj]
+    return floating, jpar, jrev, jC, jp, jPa, jaxis, mass, com_local, inertia, armature
 
 
 @njit(cache=True, nogil=True)
@@ -259,12 +247,12 @@ def _work(nb):
 
 
 @njit(cache=True, nogil=True, fastmath=_FAST)
-def rnea_batch(q, v, a, use_v, use_a, gravity, mf, mi, out):
+def rnea_batch(q, v, a, use_v, use_a, gravity, fb, ib, out):
     """``out[s] = D q̈ + C q̇ + g`` (B, nv) by the Newton-Euler recursion (module docstring).
 
     ``use_v`` / ``use_a`` False: v / a are not read past row 0 (pass a (1, nv) row).
     """
-    fl, jpar, jrev, jC, jp, jPa, jaxis, mass, com_local, inertia, arm, _, _ = _unpack(mf, mi)
+    fl, jpar, jrev, jC, jp, jPa, jaxis, mass, com_local, inertia, arm = _unpack(fb, ib)
     nb = com_local.shape[0]
     R, rr, zz, w, wd, al, f, n = _work(nb)
     for s in range(q.shape[0]):

@@ -4,10 +4,10 @@ Imported lazily by :mod:`mtr_dyn.dynamics.fast.single_state` when numba is insta
 batch kernels of :mod:`mtr_dyn.dynamics.fast.kernels.literal` cost more to call than to run: numba
 types and unboxes each of their ~16 arguments (≈ 0.1 µs each), which is as much as
 panda's whole D. Here the model travels as two buffers (``fb`` float64 rows of 3,
-``ib`` int64, laid out by :func:`mtr_dyn.dynamics.fast.single_state._flatten`; ``ib[:_HEADER]``
-holds the sizes and offsets) and is cut back into views inside the compiled code (a
-view costs nanoseconds there). Each entry also does the checks the Python gate would
-do:
+``ib`` int64: the robot's one packing, :class:`mtr_dyn.dynamics.fast.layout.Packed`;
+``ib[:HEADER]`` holds the sizes and offsets, :data:`mtr_dyn.dynamics.fast.layout.HEADER`)
+and is cut back into views inside the compiled code (a view costs nanoseconds there).
+Each entry also does the checks the Python gate would do:
 
 * ``q`` (and ``v``, ``point``) finite, every quaternion within
   ``QUATERNION_NORM_TOL`` of unit norm (then normalised exactly as
@@ -41,13 +41,6 @@ from numba import njit
 
 from mtr_dyn.dynamics.fast.kernels.composite import _blocks
 from mtr_dyn.dynamics.fast.kernels.literal import _FAST, _base_rotation
-
-#: Entries of ``ib`` before its int arrays: floating, nj, nb, nv, nq, smax; the first
-#: row in ``fb`` of jC, jp, jPa, jaxis, com, inertia, gravity, and of the scalars (mass,
-#: armature, tolerance: ``fb``'s rows read flat); the start in ``ib`` of jpar, jrev,
-#: nsup, col_rev, col_body, quaternion starts, sup; the number of quaternions; the start
-#: in ``ib`` of the tree's parent and carrier (:func:`_composite_model`).
-_HEADER = 24
 
 ST_OK = 0
 ST_BAD_INPUT = 1
@@ -130,7 +123,7 @@ def _finite2(x):
 def _composite_model(fb, ib):
     """The arguments of ``_numba_composite._blocks`` after ``q, L`` and before ``out``,
     as views of the buffers (the model arrays of :func:`_model` that the composite pass
-    reads, and ``composite_inertia._Composites``'s masses, weights and reduced masses:
+    reads, and ``layout.Composites``'s masses, weights and reduced masses:
     after the tolerance in the flat scalars). Its own function, not :func:`_model` plus
     a second one: every view and reshape adds compile time to the first call."""
     nj, nb, nv, smax = ib[1], ib[2], ib[3], ib[5]
