@@ -1,4 +1,4 @@
-"""Compiled loop of :mod:`mtr_dyn.dynamics.composite_inertia` (numba), vectorised across states.
+"""Live: the compiled loop of :mod:`mtr_dyn.dynamics.composite_inertia`, vectorised across states.
 
 The formulas are those of :mod:`mtr_dyn.dynamics.composite_inertia` (its docstring derives
 them): forward kinematics, every body's world com ``c_b`` and rotational inertia
@@ -17,6 +17,18 @@ IEEE, no fastmath; ``sin``/``cos`` are the same scalar libm calls in every lane)
 A tail block shorter than ``L`` is padded with copies of its last state, whose
 results are dropped. ``L = 1`` is the per-state loop (a single state, no padding).
 
+Its own joint-pose step: the one exception to the shared step
+:func:`mtr_dyn.dynamics.fast.kernels.common.joint_pose`. The shared step works on one
+state's (3, 3) rotations; here every quantity is a lane vector (``R[b, r, c, l]``), the
+step is unrolled into scalars hoisted out of the lane loop, and a revolute and a
+prismatic joint run the same lane loop (``sin q``, ``1 − cos q`` and ``q`` per lane,
+zero where they do not apply), so that the loop has no branch per lane and vectorises.
+Calling the per-state step per lane would undo that layout. Its arithmetic also differs
+from the shared step's (``p_c = p_p + (R_p t)``, ``o = p − z · 0`` for a revolute joint,
+``C0 + 0 · C1 + 0 · C2`` for a prismatic one), so merging would change D's bits, which
+the single-state entry (:func:`mtr_dyn.dynamics.fast.kernels.single.mass_matrix_one`,
+this loop with ``L = 1``) and the batch path share by construction.
+
 1-dof joints and a floating base; arrays C-contiguous float64 / int64. Imported
 lazily (extra ``fast``).
 """
@@ -26,7 +38,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from mtr_dyn.dynamics.fast.kernels.literal import _FAST
+from mtr_dyn.dynamics.fast.kernels.common import FAST
 
 #: States per block: 32 lanes fill four AVX-512 (eight AVX2) registers per operation
 #: and keep a talos-sized block's work arrays (~300 kB) in L2. Measured at B = 10,000,
@@ -35,8 +47,8 @@ from mtr_dyn.dynamics.fast.kernels.literal import _FAST
 BLOCK = 32
 
 
-@njit(nogil=True, fastmath=_FAST)
-def _blocks(
+@njit(nogil=True, fastmath=FAST)
+def blocks(
     q, L, floating, jpar, jrev, jC, jp, jPa, jaxis, com_local, inertia, parent, carrier,
     sup, nsup, col_rev, mc, wgt, mu, armature, out,
 ):  # fmt: skip
@@ -277,25 +289,25 @@ def _blocks(
                         out[s0 + l, j, i] = val[l]
 
 
-@njit(cache=True, nogil=True, fastmath=_FAST)
+@njit(cache=True, nogil=True, fastmath=FAST)
 def composite_mass_matrix_blocks(
     q, floating, jpar, jrev, jC, jp, jPa, jaxis, com_local, inertia, parent, carrier,
     sup, nsup, col_rev, mc, wgt, mu, armature, out,
 ):  # fmt: skip
-    """:func:`_blocks` with ``L = BLOCK`` (a constant, so the lane loops have a fixed length)."""
-    _blocks(
+    """:func:`blocks` with ``L = BLOCK`` (a constant, so the lane loops have a fixed length)."""
+    blocks(
         q, BLOCK, floating, jpar, jrev, jC, jp, jPa, jaxis, com_local, inertia, parent, carrier,
         sup, nsup, col_rev, mc, wgt, mu, armature, out,
     )  # fmt: skip
 
 
-@njit(cache=True, nogil=True, fastmath=_FAST)
+@njit(cache=True, nogil=True, fastmath=FAST)
 def composite_mass_matrix_states(
     q, floating, jpar, jrev, jC, jp, jPa, jaxis, com_local, inertia, parent, carrier,
     sup, nsup, col_rev, mc, wgt, mu, armature, out,
 ):  # fmt: skip
-    """:func:`_blocks` with ``L = 1``: one state at a time, the same arithmetic per state."""
-    _blocks(
+    """:func:`blocks` with ``L = 1``: one state at a time, the same arithmetic per state."""
+    blocks(
         q, 1, floating, jpar, jrev, jC, jp, jPa, jaxis, com_local, inertia, parent, carrier,
         sup, nsup, col_rev, mc, wgt, mu, armature, out,
     )  # fmt: skip

@@ -43,24 +43,24 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from mtr_dyn.dynamics.fast.kernels.literal import _FAST, _columns, _forward, _world_inertia
+from mtr_dyn.dynamics.fast.kernels.common import FAST, columns, forward, world_inertia
 from mtr_dyn.dynamics.fast.kernels.single import (
     ST_BAD_INPUT,
     ST_NOT_FINITE,
     ST_OK,
-    _finite,
-    _finite2,
-    _model,
-    _state,
+    finite,
+    finite2,
+    model,
+    state,
 )
 
 
-@njit(cache=True, nogil=True, fastmath=_FAST)
+@njit(cache=True, nogil=True, fastmath=FAST)
 def _cross(a0, a1, a2, b0, b1, b2):
     return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
 
 
-@njit(cache=True, nogil=True, fastmath=_FAST)
+@njit(cache=True, nogil=True, fastmath=FAST)
 def _body_terms(b, v, m, Iw, J, sup, ns, off, col_rev, z, Dd, N, Dv, F, Y, S, T, Zp, Rp, H):
     """Body b's share of ``Ḋ`` (lower triangle), ``N`` and ``D q̇`` (module docstring)."""
     V = np.zeros(6)
@@ -164,14 +164,14 @@ def _body_terms(b, v, m, Iw, J, sup, ns, off, col_rev, z, Dd, N, Dv, F, Y, S, T,
             N[kj, ka] += t
 
 
-@njit(cache=True, nogil=True, fastmath=_FAST)
+@njit(cache=True, nogil=True, fastmath=FAST)
 def coriolis_one(q, v, fb, ib, out):
     """``out = C(q, q̇)`` (nv, nv), Christoffel form minus the Hamel term; a status."""
     qs = np.empty(q.shape[0])
-    if not _state(q, fb, ib, qs) or not _finite(v):
+    if not state(q, fb, ib, qs) or not finite(v):
         return ST_BAD_INPUT
     jC, jp, jPa, jaxis, mass, com_local, inertia, armature, _, jpar, jrev, sup, nsup, col_rev, \
-        _ = _model(fb, ib)  # fmt: skip
+        _ = model(fb, ib)  # fmt: skip
     floating = ib[0] != 0
     nb, nv, smax = ib[2], ib[3], ib[5]
     off = 6 if floating else 0
@@ -180,8 +180,7 @@ def coriolis_one(q, v, fb, ib, out):
     com = np.empty((nb, 3))
     z = np.empty((nv, 3))
     o = np.empty((nv, 3))
-    A = np.empty((3, 4))
-    _forward(qs, floating, jpar, jrev, jC, jp, jPa, jaxis, com_local, A, R, p, com, z, o)
+    forward(qs, floating, jpar, jrev, jC, jp, jPa, jaxis, com_local, R, p, com, z, o)
     Iw = np.empty((3, 3))
     J = np.empty((smax, 6))
     F = np.empty((smax, 6))
@@ -198,8 +197,8 @@ def coriolis_one(q, v, fb, ib, out):
         ns = nsup[b]
         if ns == 0:
             continue
-        _world_inertia(R, b, inertia, Iw)
-        _columns(b, sup, nsup, col_rev, z, o, com, J)
+        world_inertia(R, b, inertia, Iw)
+        columns(b, sup, nsup, col_rev, z, o, com, J)
         _body_terms(b, v, mass[b], Iw, J, sup, ns, off, col_rev, z, Dd, N, Dv, F, Y, S, T,
                     Zp, Rp, H)  # fmt: skip
     for r in range(nv):
@@ -225,10 +224,10 @@ def coriolis_one(q, v, fb, ib, out):
                 out[r0 + 1, c0 + 2] += x0
                 out[r0 + 2, c0 + 0] += x1
                 out[r0 + 2, c0 + 1] -= x0
-    return ST_OK if _finite2(out) else ST_NOT_FINITE
+    return ST_OK if finite2(out) else ST_NOT_FINITE
 
 
-@njit(cache=True, nogil=True, fastmath=_FAST)
+@njit(cache=True, nogil=True, fastmath=FAST)
 def coriolis_batch(q, v, fb, ib, out):
     """``out[s] = C(q_s, q̇_s)`` (B, nv, nv) by :func:`coriolis_one` per state; the first
     status that is not OK (the caller then runs its full path for the error it names)."""

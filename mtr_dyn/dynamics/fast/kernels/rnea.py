@@ -27,7 +27,7 @@ per joint. Per state:
 ``use_v = False`` skips the velocity terms (``g`` or ``D q̈ + g``), ``use_a = False``
 the acceleration terms (``C q̇ + g``); ``gravity`` zero gives ``C q̇`` alone. 1-dof
 joints and a floating base (ball joints take the numpy path). Strict IEEE arithmetic
-(no fastmath), as :mod:`mtr_dyn.dynamics.fast.kernels.literal`: every state gives the same bits,
+(no fastmath), as :mod:`mtr_dyn.dynamics.fast.kernels.common`: every state gives the same bits,
 whatever batch or thread it is computed in. Arrays C-contiguous float64 / int64.
 """
 
@@ -38,10 +38,10 @@ import math
 import numpy as np
 from numba import njit
 
-from mtr_dyn.dynamics.fast.kernels.literal import _FAST, _base_rotation
+from mtr_dyn.dynamics.fast.kernels.common import FAST, base_rotation, joint_pose
 
 
-@njit(cache=True, nogil=True, fastmath=_FAST)
+@njit(cache=True, nogil=True, fastmath=FAST)
 def _rnea_state(
     qs, vs, as_, use_v, use_a, gravity, floating, jpar, jrev, jC, jp, jPa, jaxis, mass,
     com_local, inertia, armature, R, rr, zz, w, wd, al, f, n, tau,
@@ -62,7 +62,7 @@ def _rnea_state(
         wd[0, c] = 0.0
         al[0, c] = -gravity[c]
     if floating:
-        _base_rotation(qs, R)
+        base_rotation(qs, R)
         R0 = R[0]
         if use_v:
             x0, x1, x2 = vs[0], vs[1], vs[2]
@@ -91,24 +91,9 @@ def _rnea_state(
         k = off + j
         qj = qs[qoff + j]
         rev = jrev[j] != 0
-        Cj = jC[j]
-        if rev:  # joint rotation A = C0 + sin q C1 + (1 − cos q) C2, offset t = P_p
-            sq = np.sin(qj)
-            vq = 1.0 - np.cos(qj)
-            t0, t1, t2 = jp[j, 0], jp[j, 1], jp[j, 2]
-        else:  # A = C0, t = P_p + q P_R axis
-            sq = vq = 0.0
-            t0 = jp[j, 0] + qj * jPa[j, 0]
-            t1 = jp[j, 1] + qj * jPa[j, 1]
-            t2 = jp[j, 2] + qj * jPa[j, 2]
         Rp = R[pb]
         Rc = R[cb]
-        for c in range(3):  # column c of A, then column c of R_c = R_p A
-            a0 = Cj[0, 0, c] + sq * Cj[1, 0, c] + vq * Cj[2, 0, c]
-            a1 = Cj[0, 1, c] + sq * Cj[1, 1, c] + vq * Cj[2, 1, c]
-            a2 = Cj[0, 2, c] + sq * Cj[1, 2, c] + vq * Cj[2, 2, c]
-            for r_ in range(3):
-                Rc[r_, c] = Rp[r_, 0] * a0 + Rp[r_, 1] * a1 + Rp[r_, 2] * a2
+        t0, t1, t2 = joint_pose(qj, rev, jC[j], jp[j], jPa[j], Rp, Rc)  # R_c = R_p A, t
         r0 = Rp[0, 0] * t0 + Rp[0, 1] * t1 + Rp[0, 2] * t2  # r = p_c − p_p = R_p t
         r1 = Rp[1, 0] * t0 + Rp[1, 1] * t1 + Rp[1, 2] * t2
         r2 = Rp[2, 0] * t0 + Rp[2, 1] * t1 + Rp[2, 2] * t2
@@ -246,7 +231,7 @@ def _work(nb):
     return R, rest[0], rest[1], rest[2], rest[3], rest[4], rest[5], rest[6]
 
 
-@njit(cache=True, nogil=True, fastmath=_FAST)
+@njit(cache=True, nogil=True, fastmath=FAST)
 def rnea_batch(q, v, a, use_v, use_a, gravity, fb, ib, out):
     """``out[s] = D q̈ + C q̇ + g`` (B, nv) by the Newton-Euler recursion (module docstring).
 
@@ -273,7 +258,7 @@ def rnea_batch(q, v, a, use_v, use_a, gravity, fb, ib, out):
 # at ``u = ncs[i] − 1``): the ancestors of an ancestor i = colsup[k, t] of k are the
 # prefix ``colsup[k, :t + 1]``, so the update of row i by row k is the contiguous
 # ``P[i, :t + 1] −= P[k, t] P[k, :t + 1]`` (an axpy the compiler vectorises, no gather).
-@njit(cache=True, nogil=True, fastmath=_FAST)
+@njit(cache=True, nogil=True, fastmath=FAST)
 def _pack(D, ncs, colsup, P):
     """``P[i, u] = D[i, colsup[i, u]]`` for ``u < ncs[i]`` (the tree's lower triangle)."""
     for i in range(D.shape[0]):
@@ -283,7 +268,7 @@ def _pack(D, ncs, colsup, P):
             Pi[u] = Di[colsup[i, u]]
 
 
-@njit(cache=True, nogil=True, fastmath=_FAST)
+@njit(cache=True, nogil=True, fastmath=FAST)
 def _factor_packed(P, ncs, colsup):
     """``P ← L`` packed (``Lᵀ L`` = the packed D); False if D is not positive definite
     (a pivot ≤ 0 or not finite)."""
@@ -306,7 +291,7 @@ def _factor_packed(P, ncs, colsup):
     return True
 
 
-@njit(cache=True, nogil=True, fastmath=_FAST)
+@njit(cache=True, nogil=True, fastmath=FAST)
 def _solve_packed(P, ncs, colsup, x):
     """``x ← (Lᵀ L)⁻¹ x`` in place: ``Lᵀ y = x`` from the leaves up, then ``L x = y`` from
     the root down (each a walk over the ancestors)."""
@@ -325,7 +310,7 @@ def _solve_packed(P, ncs, colsup, x):
         x[i] = acc / P[i, m]
 
 
-@njit(cache=True, nogil=True, fastmath=_FAST)
+@njit(cache=True, nogil=True, fastmath=FAST)
 def tree_ltl(D, ncs, colsup):
     """``D = Lᵀ L`` in place (the tree pattern of D's lower triangle becomes L); False if
     D is not positive definite. The packed factorisation above, unpacked (for tests)."""
@@ -340,7 +325,7 @@ def tree_ltl(D, ncs, colsup):
     return True
 
 
-@njit(cache=True, nogil=True, fastmath=_FAST)
+@njit(cache=True, nogil=True, fastmath=FAST)
 def tree_cholesky_solve_batch(D, X, ncs, colsup, ok):
     """``X[s] ← D[s]⁻¹ X[s]`` (B, n) for SPD D of tree sparsity (D is only read);
     ``ok[s] = 0`` where D[s] is not positive definite (X[s] then unset)."""

@@ -4,11 +4,11 @@ The same mathematics as that module's docstring (the one rigid-motion rule appli
 to the twists ``S_k``, the body twists and accelerations, the spatial inertias about
 the world origin), written as scalar loops over one state at a time so that no
 numpy call is paid per body or per (body, column) pair. Forward kinematics is
-:func:`mtr_dyn.dynamics.fast.kernels.literal._forward`. 1-dof joints and a floating base; a robot
+:func:`mtr_dyn.dynamics.fast.kernels.common.forward`. 1-dof joints and a floating base; a robot
 with ball joints takes the numpy path (as every kernel of the package).
 
 Imported lazily, only when numba is installed (extra ``fast``); ``cache=True``
-compiles once per installation. Strict IEEE arithmetic (see ``_numba_kernels._FAST``).
+compiles once per installation. Strict IEEE arithmetic (see ``_numba_kernels.FAST``).
 Array arguments must be C-contiguous float64 / int64.
 """
 
@@ -17,10 +17,10 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from mtr_dyn.dynamics.fast.kernels.literal import _FAST, _forward, _twists, _world_inertia
+from mtr_dyn.dynamics.fast.kernels.common import FAST, forward, twists, world_inertia
 
 
-@njit(cache=True, nogil=True, fastmath=_FAST)
+@njit(cache=True, nogil=True, fastmath=FAST)
 def _mcross(m, s, out):
     """``out = m × s`` on twists (ω, v)."""
     out[0] = m[1] * s[2] - m[2] * s[1]
@@ -31,7 +31,7 @@ def _mcross(m, s, out):
     out[5] = m[0] * s[4] - m[1] * s[3] + m[3] * s[1] - m[4] * s[0]
 
 
-@njit(cache=True, nogil=True, fastmath=_FAST)
+@njit(cache=True, nogil=True, fastmath=FAST)
 def _fcross_add(m, f, out):
     """``out += m ×* f`` of a twist (ω, v) on a wrench (n, f)."""
     out[0] += m[1] * f[2] - m[2] * f[1] + m[4] * f[5] - m[5] * f[4]
@@ -42,7 +42,7 @@ def _fcross_add(m, f, out):
     out[5] += m[0] * f[4] - m[1] * f[3]
 
 
-@njit(cache=True, nogil=True, fastmath=_FAST)
+@njit(cache=True, nogil=True, fastmath=FAST)
 def _inertia_apply(Ic, c, m, x, out):
     """``out = I x``: ``(𝓘_c ω + c × h, h)`` with ``h = m (v + ω × c)`` (about the origin)."""
     h0 = m * (x[3] + x[1] * c[2] - x[2] * c[1])
@@ -58,7 +58,7 @@ def _inertia_apply(Ic, c, m, x, out):
     out[5] = h2
 
 
-@njit(cache=True, nogil=True, fastmath=_FAST)
+@njit(cache=True, nogil=True, fastmath=FAST)
 def rnea_derivatives_batch(
     q, v, a, Ag, floating, jpar, jrev, jC, jp, jPa, jaxis, mass, com_local, inertia,
     parent, carrier, before, sup, nsup, col_rev, dq_out, dv_out,
@@ -76,7 +76,6 @@ def rnea_derivatives_batch(
     com = np.empty((nb, 3))
     z = np.empty((nv, 3))
     o = np.empty((nv, 3))
-    Apose = np.empty((3, 4))
     S = np.empty((nv, 6))
     Ic = np.empty((nb, 3, 3))
     V = np.zeros((nb + 1, 6))
@@ -97,14 +96,14 @@ def rnea_derivatives_batch(
     P4 = np.empty((nv, 6))
     for s in range(B):
         qs, vs, as_ = q[s], v[s], a[s]
-        _forward(qs, floating, jpar, jrev, jC, jp, jPa, jaxis, com_local, Apose, R, p, com, z, o)
-        _twists(z, o, col_rev, S)
+        forward(qs, floating, jpar, jrev, jC, jp, jPa, jaxis, com_local, R, p, com, z, o)
+        twists(z, o, col_rev, S)
         for c in range(6):
             V[nb, c] = 0.0
             A[nb, c] = Ag[c]
         # Forward pass: V_b, A_b, momenta h_b and wrenches f_b (into F).
         for b in range(nb):
-            _world_inertia(R, b, inertia, Ic[b])
+            world_inertia(R, b, inertia, Ic[b])
             par = parent[b] if parent[b] >= 0 else nb
             for c in range(6):
                 V[b, c] = V[par, c]

@@ -1,13 +1,14 @@
 """Compiled single-state entries (numba): one state, few arguments, checks inside.
 
-Imported lazily by :mod:`mtr_dyn.dynamics.fast.single_state` when numba is installed. At B = 1 the
-batch kernels of :mod:`mtr_dyn.dynamics.fast.kernels.literal` cost more to call than to run: numba
-types and unboxes each of their ~16 arguments (≈ 0.1 µs each), which is as much as
-panda's whole D. Here the model travels as two buffers (``fb`` float64 rows of 3,
-``ib`` int64: the robot's one packing, :class:`mtr_dyn.dynamics.fast.layout.Packed`;
-``ib[:HEADER]`` holds the sizes and offsets, :data:`mtr_dyn.dynamics.fast.layout.HEADER`)
-and is cut back into views inside the compiled code (a view costs nanoseconds there).
-Each entry also does the checks the Python gate would do:
+Imported lazily by :mod:`mtr_dyn.dynamics.fast.single_state` when numba is installed. At
+B = 1 the batch kernels (:mod:`mtr_dyn.dynamics.fast.kernels.literal`, ``composite``)
+cost more to call than to run: numba types and unboxes each of their ~16 arguments (≈
+0.1 µs each), which is as much as panda's whole D. Here the model travels as two buffers
+(``fb`` float64 rows of 3, ``ib`` int64: the robot's one packing,
+:class:`mtr_dyn.dynamics.fast.layout.Packed`; ``ib[:HEADER]`` holds the sizes and
+offsets, :data:`mtr_dyn.dynamics.fast.layout.HEADER`) and is cut back into views inside
+the compiled code (a view costs nanoseconds there). Each entry also does the checks the
+Python gate would do:
 
 * ``q`` (and ``v``, ``point``) finite, every quaternion within
   ``QUATERNION_NORM_TOL`` of unit norm (then normalised exactly as
@@ -22,13 +23,13 @@ every error message stays the one of the full path.
 
 First call. The Jacobian entry does not call a batch kernel: numba links a called
 kernel into the caller and optimises it again. D calls the composite loop
-``_numba_composite._blocks`` (L = 1) on purpose: its bits are then those of the batch
+``composite.blocks`` (L = 1) on purpose: its bits are then those of the batch
 path, and numba compiles it once per process for every caller (the same argument
 types). The small helpers (views, checks) are inlined at the numba level
 (``inline="always"``): as separately compiled functions each paid numba's fixed
 per-function compile and cache cost.
 
-Strict IEEE arithmetic (``_FAST`` of the batch kernels), ``cache=True``,
+Strict IEEE arithmetic (``FAST`` of the batch kernels), ``cache=True``,
 ``nogil=True``; arrays C-contiguous float64 / int64.
 """
 
@@ -39,16 +40,16 @@ import math
 import numpy as np
 from numba import njit
 
-from mtr_dyn.dynamics.fast.kernels.composite import _blocks
-from mtr_dyn.dynamics.fast.kernels.literal import _FAST, _base_rotation
+from mtr_dyn.dynamics.fast.kernels.common import FAST, base_rotation, joint_pose
+from mtr_dyn.dynamics.fast.kernels.composite import blocks
 
 ST_OK = 0
 ST_BAD_INPUT = 1
 ST_NOT_FINITE = 2
 
 
-@njit(cache=True, nogil=True, fastmath=_FAST, inline="always")
-def _model(fb, ib):
+@njit(cache=True, nogil=True, fastmath=FAST, inline="always")
+def model(fb, ib):
     """The model arrays of :mod:`mtr_dyn.dynamics.fast.dispatch` (``_Packed``) as views of the
     buffers.
 
@@ -79,8 +80,8 @@ def _model(fb, ib):
     )  # fmt: skip
 
 
-@njit(cache=True, nogil=True, fastmath=_FAST, inline="always")
-def _finite(x):
+@njit(cache=True, nogil=True, fastmath=FAST, inline="always")
+def finite(x):
     """True when every entry of the flat array ``x`` is finite."""
     for i in range(x.shape[0]):
         if not math.isfinite(x[i]):  # math, not np: a lighter compile (first call)
@@ -88,11 +89,11 @@ def _finite(x):
     return True
 
 
-@njit(cache=True, nogil=True, fastmath=_FAST, inline="always")
-def _state(q, fb, ib, qs):
+@njit(cache=True, nogil=True, fastmath=FAST, inline="always")
+def state(q, fb, ib, qs):
     """``qs = q`` with every quaternion normalised; False when q is not fit (a
     non-finite entry, a quaternion off unit norm by more than the tolerance)."""
-    if not _finite(q):
+    if not finite(q):
         return False
     for i in range(q.shape[0]):
         qs[i] = q[i]
@@ -110,21 +111,21 @@ def _state(q, fb, ib, qs):
     return True
 
 
-@njit(cache=True, nogil=True, fastmath=_FAST, inline="always")
-def _finite2(x):
+@njit(cache=True, nogil=True, fastmath=FAST, inline="always")
+def finite2(x):
     """True when every entry of the 2-D array ``x`` is finite."""
     for i in range(x.shape[0]):
-        if not _finite(x[i]):
+        if not finite(x[i]):
             return False
     return True
 
 
-@njit(cache=True, nogil=True, fastmath=_FAST, inline="always")
+@njit(cache=True, nogil=True, fastmath=FAST, inline="always")
 def _composite_model(fb, ib):
-    """The arguments of ``_numba_composite._blocks`` after ``q, L`` and before ``out``,
-    as views of the buffers (the model arrays of :func:`_model` that the composite pass
+    """The arguments of ``composite.blocks`` after ``q, L`` and before ``out``,
+    as views of the buffers (the model arrays of :func:`model` that the composite pass
     reads, and ``layout.Composites``'s masses, weights and reduced masses:
-    after the tolerance in the flat scalars). Its own function, not :func:`_model` plus
+    after the tolerance in the flat scalars). Its own function, not :func:`model` plus
     a second one: every view and reshape adds compile time to the first call."""
     nj, nb, nv, smax = ib[1], ib[2], ib[3], ib[5]
     jC = fb[ib[6] : ib[6] + 9 * nj].reshape((nj, 3, 3, 3))
@@ -152,60 +153,37 @@ def _composite_model(fb, ib):
     )  # fmt: skip
 
 
-@njit(cache=True, nogil=True, fastmath=_FAST)
+@njit(cache=True, nogil=True, fastmath=FAST)
 def mass_matrix_one(q, fb, ib, out):
     """``out = D(q)`` (nv, nv), ``out`` zeroed on entry; a status (module docstring).
 
-    D by composite bodies: ``_numba_composite._blocks`` with ``L = 1``, the loop the
+    D by composite bodies: ``composite.blocks`` with ``L = 1``, the loop the
     batch path runs (``composite_inertia.compiled_batch``), called on the normalised
     state as a batch of one, so a state's D has the same bits here and in any batch.
     One routine for both: numba compiles it once per process (the same argument types
     from every caller) and the first D of a cold cache compiles nothing else.
     """
     qs = np.empty((1, q.shape[0]))
-    if not _state(q, fb, ib, qs[0]):
+    if not state(q, fb, ib, qs[0]):
         return ST_BAD_INPUT
     (floating, jpar, jrev, jC, jp, jPa, jaxis, com, inertia, parent, carrier, sup, nsup,
      col_rev, mc, wgt, mu, armature) = _composite_model(fb, ib)  # fmt: skip
-    _blocks(
+    blocks(
         qs, 1, floating, jpar, jrev, jC, jp, jPa, jaxis, com, inertia, parent, carrier,
         sup, nsup, col_rev, mc, wgt, mu, armature, out.reshape((1, out.shape[0], out.shape[1])),
     )  # fmt: skip
-    return ST_OK if _finite2(out) else ST_NOT_FINITE
+    return ST_OK if finite2(out) else ST_NOT_FINITE
 
 
-@njit(cache=True, nogil=True, fastmath=_FAST, inline="always")
-def _chain_pose(q, j, par, rev, jC, jp, jPa, A, R, p):
-    """Joint j's child pose from its parent's: the arithmetic of ``_forward`` (same bits)."""
-    qj = q[j]
-    b = j + 1
-    if rev:
-        sq = np.sin(qj)
-        vq = 1.0 - np.cos(qj)
-        for r in range(3):
-            for c in range(3):
-                A[r, c] = jC[j, 0, r, c] + sq * jC[j, 1, r, c] + vq * jC[j, 2, r, c]
-            A[r, 3] = jp[j, r]
-    else:
-        for r in range(3):
-            for c in range(3):
-                A[r, c] = jC[j, 0, r, c]
-            A[r, 3] = jp[j, r] + qj * jPa[j, r]
-    for r in range(3):
-        x0, x1, x2 = R[par, r, 0], R[par, r, 1], R[par, r, 2]
-        for c in range(3):
-            R[b, r, c] = x0 * A[0, c] + x1 * A[1, c] + x2 * A[2, c]
-        p[b, r] = p[par, r] + x0 * A[0, 3] + x1 * A[1, 3] + x2 * A[2, 3]
-
-
-@njit(cache=True, nogil=True, fastmath=_FAST)
+@njit(cache=True, nogil=True, fastmath=FAST)
 def jacobian_one(q, body, frame, point, fb, ib, out):
     """``out`` (6, nv), zeroed on entry: the Jacobian of a point fixed on ``body``.
 
     The point, in the body frame, is ``frame_p + frame_R point`` with ``frame`` (4, 3)
     holding the link frame's ``frame_R`` (rows 0-2) and ``frame_p`` (row 3): the link
     origin for ``point = 0`` (exactly: ``frame_p + 0``). Forward kinematics runs along
-    the body's root path only: poses ``T_child = T_parent A_j(q_j)`` as in ``_forward``,
+    the body's root path only: poses ``T_child = T_parent A_j(q_j)`` by
+    ``common.joint_pose``, as in ``common.forward``,
     then the columns ``[z_k × (p − o_k); z_k]`` (revolute), ``[z_k; 0]`` (prismatic)
     and, for a floating base, ``[[R, −[p − p_base]× R], [0, R]]``
     (:mod:`mtr_dyn.kinematics.jacobian`).
@@ -213,21 +191,20 @@ def jacobian_one(q, body, frame, point, fb, ib, out):
     """
     floating = ib[0] != 0
     nb, nq = ib[2], q.shape[0]
-    w = np.empty(nq + 12 * nb + 12)  # one allocation: q, R, p, the joint pose A
+    w = np.empty(nq + 12 * nb)  # one allocation: q, R, p
     qs = w[:nq]
-    if not _state(q, fb, ib, qs):
+    if not state(q, fb, ib, qs):
         return ST_BAD_INPUT
-    if not _finite(point):
+    if not finite(point):
         return ST_BAD_INPUT
-    jC, jp, jPa, jaxis, _, _, _, _, _, jpar, jrev, sup, nsup, _, _ = _model(fb, ib)
+    jC, jp, jPa, jaxis, _, _, _, _, _, jpar, jrev, sup, nsup, _, _ = model(fb, ib)
     qv = qs
     off = 6 if floating else 0
     qoff = 7 if floating else 0
     R = w[nq : nq + 9 * nb].reshape((nb, 3, 3))
     p = w[nq + 9 * nb : nq + 12 * nb].reshape((nb, 3))
-    A = w[nq + 12 * nb :].reshape((3, 4))
     if floating:
-        _base_rotation(qv, R)
+        base_rotation(qv, R)
         for a in range(3):
             p[0, a] = qv[a]
     else:
@@ -238,7 +215,10 @@ def jacobian_one(q, body, frame, point, fb, ib, out):
     ns = nsup[body]
     for i in range(off, ns):  # the root path's joints, parents first
         j = sup[body, i] - off
-        _chain_pose(qv[qoff:], j, jpar[j], jrev[j] != 0, jC, jp, jPa, A, R, p)
+        par, b = jpar[j], j + 1
+        t0, t1, t2 = joint_pose(qv[qoff + j], jrev[j] != 0, jC[j], jp[j], jPa[j], R[par], R[b])
+        for r in range(3):
+            p[b, r] = p[par, r] + R[par, r, 0] * t0 + R[par, r, 1] * t1 + R[par, r, 2] * t2
     # The point in the world: p_b + R_b (frame_p [+ frame_R point]).
     l0 = frame[3, 0] + (frame[0, 0] * point[0] + frame[0, 1] * point[1] + frame[0, 2] * point[2])
     l1 = frame[3, 1] + (frame[1, 0] * point[0] + frame[1, 1] * point[1] + frame[1, 2] * point[2])
@@ -272,5 +252,5 @@ def jacobian_one(q, body, frame, point, fb, ib, out):
             out[3, k], out[4, k], out[5, k] = z0, z1, z2
         else:
             out[0, k], out[1, k], out[2, k] = z0, z1, z2
-    return ST_OK if _finite2(out) else ST_NOT_FINITE
+    return ST_OK if finite2(out) else ST_NOT_FINITE
 

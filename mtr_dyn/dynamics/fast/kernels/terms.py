@@ -1,8 +1,8 @@
 """Compiled evaluation of every term at once (numba): one forward kinematics per state.
 
 Imported lazily by :mod:`mtr_dyn.dynamics.terms`, only when numba is installed. Per state the
-kernel runs :func:`mtr_dyn.dynamics.fast.kernels.literal._forward` once, builds each body's com
-Jacobian columns over its support once (``_columns``), and derives from them (the
+kernel runs :func:`mtr_dyn.dynamics.fast.kernels.common.forward` once, builds each body's com
+Jacobian columns over its support once (``columns``), and derives from them (the
 formulas of :mod:`mtr_dyn.dynamics.fast.dispatch`, its docstring has the derivations):
 
 * ``D = Σ_b J_bᵀ M_b J_b + diag(armature)`` (lower triangle, mirrored);
@@ -24,17 +24,17 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from mtr_dyn.dynamics.fast.kernels.literal import (
-    _FAST,
-    _columns,
-    _forward,
-    _mass_rows,
-    _rates,
-    _world_inertia,
+from mtr_dyn.dynamics.fast.kernels.common import (
+    FAST,
+    columns,
+    forward,
+    mass_rows,
+    rates,
+    world_inertia,
 )
 
 
-@njit(cache=True, nogil=True, fastmath=_FAST)
+@njit(cache=True, nogil=True, fastmath=FAST)
 def _coriolis_body(b, ns, sup, col_rev, vs, m, Iw, J, z, o, com, w, cd, zd, od, acc, F, cq):
     """``C q̇ += J_bᵀ (m J̇_v q̇, 𝓘 J̇_ω q̇ + ω × 𝓘 ω)`` for body b."""
     for c in range(6):
@@ -76,7 +76,7 @@ def _coriolis_body(b, ns, sup, col_rev, vs, m, Iw, J, z, o, com, w, cd, zd, od, 
         cq[sup[b, i]] += t
 
 
-@njit(cache=True, nogil=True, fastmath=_FAST)
+@njit(cache=True, nogil=True, fastmath=FAST)
 def terms_batch(
     q, v, a, use_a, gravity, floating, jpar, jrev, jC, jp, jPa, jaxis, mass, com_local,
     inertia, sup, nsup, col_rev, col_body, armature, first_moving, link_body, link_point,
@@ -107,7 +107,6 @@ def terms_batch(
     cd = np.zeros((nb, 3))
     Jall = np.empty((nb, smax, 6))
     Iwall = np.empty((nb, 3, 3))
-    A = np.empty((3, 4))
     FT = np.empty((6, smax))
     row = np.empty(smax)
     acc = np.empty(6)
@@ -117,7 +116,7 @@ def terms_batch(
     for s in range(B):
         qs = q[s]
         vs = v[s]
-        _forward(qs, floating, jpar, jrev, jC, jp, jPa, jaxis, com_local, A, R, p, com, z, o)
+        forward(qs, floating, jpar, jrev, jC, jp, jPa, jaxis, com_local, R, p, com, z, o)
         D = D_out[s]
         g = g_out[s]
         cq = c_out[s]
@@ -128,9 +127,9 @@ def terms_batch(
             g[k] = 0.0
             cq[k] = 0.0
         for b in range(nb):
-            _columns(b, sup, nsup, col_rev, z, o, com, Jall[b])
-            _world_inertia(R, b, inertia, Iwall[b])
-        _rates(vs, nb, nv, sup, nsup, col_body, Jall, z, o, com, w, cd, zd, od)
+            columns(b, sup, nsup, col_rev, z, o, com, Jall[b])
+            world_inertia(R, b, inertia, Iwall[b])
+        rates(vs, nb, nv, sup, nsup, col_body, Jall, z, o, com, w, cd, zd, od)
         P = 0.0
         for b in range(nb):
             m = mass[b]
@@ -141,7 +140,7 @@ def terms_batch(
             if ns == 0:
                 continue
             J = Jall[b]
-            _mass_rows(b, ns, sup, m, Iwall[b], J, FT, row, D)
+            mass_rows(b, ns, sup, m, Iwall[b], J, FT, row, D)
             for i in range(ns):
                 gi = J[i, 0] * gravity[0] + J[i, 1] * gravity[1] + J[i, 2] * gravity[2]
                 g[sup[b, i]] -= m * gi
@@ -178,7 +177,7 @@ def terms_batch(
                     + R[b, r, 1] * link_point[li, 1]
                     + R[b, r, 2] * link_point[li, 2]
                 )
-            _columns(b, sup, nsup, col_rev, z, o, pts, Jl)  # body b's columns at the point
+            columns(b, sup, nsup, col_rev, z, o, pts, Jl)  # body b's columns at the point
             for i in range(nsup[b]):
                 k = sup[b, i]
                 for c in range(6):
