@@ -295,7 +295,7 @@ def test_ball_robots_take_the_numpy_path_whatever_numba_says(
     tol = algorithm_rtol(len(robot.bodies))
     assert rel_err(
         D,
-        dyn._mass_matrix_from_columns(
+        dyn.mass_matrix_from_columns(
             robot, dyn.body_columns(robot, forward_kinematics(robot, q)), 1
         )[0],
     ) <= sum_rtol(len(robot.bodies))

@@ -21,7 +21,7 @@ def test_hamel_block_is_ad_star_of_the_base_momentum(data: st.DataObject) -> Non
     robot, _ = data.draw(robots(max_bodies=5, floating_base=True))
     q, v, _ = data.draw(states(robot))
     D = dyn.mass_matrix(robot, q)
-    H = dyn._hamel(robot, D[None], v[None])[0]
+    H = dyn.hamel(robot, D[None], v[None])[0]
     np.testing.assert_array_equal(H, -H.T)
     assert not np.any(H[6:, :]) and not np.any(H[:, 6:])
     p = D[:6] @ v
@@ -38,4 +38,4 @@ def test_hamel_term_is_zero_for_a_fixed_base() -> None:
 
     robot = planar_elbow()
     D = dyn.mass_matrix(robot, np.array([0.3, -0.2]))
-    assert not np.any(dyn._hamel(robot, D[None], np.array([[1.0, 2.0]])))
+    assert not np.any(dyn.hamel(robot, D[None], np.array([[1.0, 2.0]])))

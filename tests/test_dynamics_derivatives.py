@@ -308,7 +308,7 @@ def test_velocity_derivative_with_the_hamel_terms(case: tuple) -> None:
     robot, q, v, _ = case
     dv = mtr_dyn.inverse_dynamics_derivatives(robot, q, v, np.zeros(robot.nv))[1]
     D = dyn.mass_matrix(robot, q)
-    H = dyn._hamel(robot, D[None], v[None])[0]
+    H = dyn.hamel(robot, D[None], v[None])[0]
     K = np.zeros_like(D)
     if robot.floating_base:
         w, vl = v[3:6], v[0:3]

@@ -211,7 +211,7 @@ def test_chunk_size_follows_the_path(monkeypatch: pytest.MonkeyPatch) -> None:
 
 # ----------------------------------------------------- the numpy path's plan --
 # The numpy path batches bodies into groups (fastpath.plan); the kernels and the
-# per-body sum of dynamics._mass_matrix_from_columns use no groups, so either is an
+# per-body sum of dynamics.mass_matrix_from_columns use no groups, so either is an
 # independent reference for the grouped D.
 
 #: Links of the large binary tree (about 11 levels deep): its plan took 141 s when
@@ -257,7 +257,7 @@ def _random_q(robot: Robot, rng: np.random.Generator, B: int = 1) -> np.ndarray:
 
 def _per_body_D(robot: Robot, q: np.ndarray) -> np.ndarray:
     kin = forward_kinematics_batch(robot, q)
-    return dyn._mass_matrix_from_columns(robot, dyn.body_columns(robot, kin), q.shape[0])
+    return dyn.mass_matrix_from_columns(robot, dyn.body_columns(robot, kin), q.shape[0])
 
 
 def _check_plan(robot: Robot) -> None:

@@ -1,9 +1,13 @@
 """The tensor route to C(q, q̇): body Jacobian columns, ∂D/∂q, the Christoffel
 contraction and the Boltzmann-Hamel term (formulas: :mod:`mtr_dyn.dynamics.euler_lagrange`).
 
+The reference of the compiled C(q, q̇) (:mod:`mtr_dyn.dynamics.fast.kernels.coriolis`) and,
+by :func:`mass_matrix_from_columns`, of every fast D; it is also the path that runs where
+nothing faster exists (∂D/∂q, the Christoffel symbols, C without numba or with ball joints).
+
 Used by :func:`mtr_dyn.coriolis_matrix`, :func:`mtr_dyn.christoffel`,
 :func:`mtr_dyn.mass_matrix_derivatives` and :mod:`mtr_dyn.dynamics.mass_matrix_hessian`;
-``_mass_matrix_from_columns`` is the literal ``D = Σ_b J_bᵀ M_b J_b`` from these
+``mass_matrix_from_columns`` is the literal ``D = Σ_b J_bᵀ M_b J_b`` from these
 columns (the tests' reference for the fast paths). Shapes batch first (B, ...).
 """
 
@@ -99,7 +103,7 @@ def body_columns(robot: Robot, kin: Kinematics) -> list[BodyColumns]:
     return out
 
 
-def _mass_matrix_from_columns(robot: Robot, columns: list[BodyColumns], B: int) -> Array:
+def mass_matrix_from_columns(robot: Robot, columns: list[BodyColumns], B: int) -> Array:
     D = np.zeros((B, robot.nv, robot.nv))
     for bc in columns:
         if bc.cols.size == 0:
@@ -113,7 +117,7 @@ def _mass_matrix_from_columns(robot: Robot, columns: list[BodyColumns], B: int) 
     return D
 
 
-def _mass_matrix_derivatives(robot: Robot, columns: list[BodyColumns], B: int) -> Array:
+def mass_matrix_derivatives_from_columns(robot: Robot, columns: list[BodyColumns], B: int) -> Array:
     """``dD[b, k] = ∂D/∂q_k`` (B, nv, nv, nv), exact; zero along base directions."""
     n = robot.nv
     dD = np.zeros((B, n, n, n))
@@ -151,12 +155,12 @@ def _mass_matrix_derivatives(robot: Robot, columns: list[BodyColumns], B: int) -
     return dD
 
 
-def _has_hamel(robot: Robot) -> bool:
+def has_hamel(robot: Robot) -> bool:
     """True when some velocity is a quasi-velocity (floating base or a ball joint)."""
     return robot.floating_base or robot.has_ball
 
 
-def _hamel(robot: Robot, D: Array, v: Array) -> Array:
+def hamel(robot: Robot, D: Array, v: Array) -> Array:
     """``H`` (B, nv, nv): the Boltzmann-Hamel correction (module docstring).
 
     Base block ``H(p_b)`` with ``p_b = (D v)[:6]``; each ball joint's block
@@ -177,7 +181,7 @@ def _hamel(robot: Robot, D: Array, v: Array) -> Array:
     return H
 
 
-def _coriolis_from(dD: Array, v: Array) -> Array:
+def coriolis_from(dD: Array, v: Array) -> Array:
     """``C_kj = ½ (Σ_i v_i ∂_i d_kj + Σ_i v_i ∂_j d_ki − Σ_i v_i ∂_k d_ij)``."""
     Ddot = np.einsum("bikj,bi->bkj", dD, v)
     A = np.einsum("bjki,bi->bkj", dD, v)

@@ -69,7 +69,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from mtr_dyn.dynamics import euler_lagrange as dyn
-from mtr_dyn.dynamics.euler_lagrange import _chunks
+from mtr_dyn.dynamics.euler_lagrange import chunks
 from mtr_dyn.dynamics.fast.layout import tree
 from mtr_dyn.dynamics.fast.spd_solve import spd_solve
 from mtr_dyn.dynamics.rnea_derivatives import inverse_dynamics_derivatives_batch
@@ -159,7 +159,7 @@ def _gravity_derivatives_batch(robot: Robot, qb: Array) -> Array:
     cols = _columns(robot)
     per_state = 8 * 10 * robot.nv * (robot.nv + len(robot.bodies))
     parts = [
-        _gravity_derivatives_chunk(robot, cols, qb[s]) for s in _chunks(qb.shape[0], per_state)
+        _gravity_derivatives_chunk(robot, cols, qb[s]) for s in chunks(qb.shape[0], per_state)
     ]
     return np.concatenate(parts, axis=0)
 
@@ -186,7 +186,7 @@ def _id_derivatives_batch(
 ) -> tuple[Array, Array]:
     dq = np.empty((qb.shape[0], robot.nv, robot.nv))
     dv = np.empty_like(dq)
-    for s in _chunks(qb.shape[0], _per_state_bytes(robot)):
+    for s in chunks(qb.shape[0], _per_state_bytes(robot)):
         dq[s], dv[s] = inverse_dynamics_derivatives_batch(
             robot, qb[s], vb[s], ab[s], gravity=gravity
         )
@@ -259,14 +259,14 @@ def forward_dynamics_derivatives(
     # One D and one Cholesky solve against [τ − b | I]: q̈ (as forward_dynamics) and D⁻¹
     # (symmetrised, since the solve's round-off is not symmetric); then two products.
     D = finite_result(
-        dyn._mass_matrix_batch(robot, qb), "forward_dynamics", robot, single, **inputs
+        dyn.mass_matrix_batch(robot, qb), "forward_dynamics", robot, single, **inputs
     )
-    b = finite_result(dyn._bias_batch(robot, qb, vb), "forward_dynamics", robot, single, **inputs)
+    b = finite_result(dyn.bias_batch(robot, qb, vb), "forward_dynamics", robot, single, **inputs)
     rhs = np.concatenate([(tb - b)[..., None], np.broadcast_to(np.eye(robot.nv), D.shape)], -1)
     try:
         x = spd_solve(D, rhs)
     except np.linalg.LinAlgError:
-        raise dyn._singular_mass_matrix(robot, D) from None
+        raise dyn.singular_mass_matrix(robot, D) from None
     qdd = x[..., 0]
     Dinv = x[..., 1:]
     Dinv = 0.5 * (Dinv + np.swapaxes(Dinv, -1, -2))

@@ -77,12 +77,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from mtr_dyn.dynamics.christoffel_tensor import (  # noqa: F401  (re-exported: the tests' reference D)
-    _coriolis_from,
-    _hamel,
-    _has_hamel,
-    _mass_matrix_derivatives,
-    _mass_matrix_from_columns,
     body_columns,
+    coriolis_from,
+    hamel,
+    has_hamel,
+    mass_matrix_derivatives_from_columns,
+    mass_matrix_from_columns,
 )
 from mtr_dyn.dynamics.fast import dispatch as fastpath
 from mtr_dyn.dynamics.fast import rnea_path, single_state
@@ -100,7 +100,7 @@ Array = NDArray[np.float64]
 _CHUNK_BYTES = 64 * 1024 * 1024
 
 
-def _chunks(B: int, per_state_bytes: int) -> Iterator[slice]:
+def chunks(B: int, per_state_bytes: int) -> Iterator[slice]:
     """Slices of at most ~_CHUNK_BYTES of work each; one empty slice when B = 0, so
     that every caller gets an empty result of the right shape from its own code."""
     step = max(1, _CHUNK_BYTES // max(per_state_bytes, 1))
@@ -134,7 +134,7 @@ def _fast_map(
     return out
 
 
-def _mass_matrix_batch(robot: Robot, qb: Array, threads: object = None) -> Array:
+def mass_matrix_batch(robot: Robot, qb: Array, threads: object = None) -> Array:
     B, step = qb.shape[0], fastpath.chunk_size(robot)
     # Chunks write straight into one output: peak memory is D plus one chunk's work.
     out = np.zeros((B, robot.nv, robot.nv))
@@ -153,13 +153,13 @@ def _mass_matrix_batch(robot: Robot, qb: Array, threads: object = None) -> Array
 
 def _derivatives_batch(robot: Robot, qb: Array) -> Array:
     parts = []
-    for s in _chunks(qb.shape[0], 8 * 4 * robot.nv**3):
+    for s in chunks(qb.shape[0], 8 * 4 * robot.nv**3):
         cols = body_columns(robot, forward_kinematics_batch(robot, qb[s]))
-        parts.append(_mass_matrix_derivatives(robot, cols, qb[s].shape[0]))
+        parts.append(mass_matrix_derivatives_from_columns(robot, cols, qb[s].shape[0]))
     return np.concatenate(parts, axis=0)
 
 
-def _bias_batch(
+def bias_batch(
     robot: Robot,
     qb: Array,
     vb: Array,
@@ -193,7 +193,7 @@ def mass_matrix(robot: Robot, q: object, *, threads: int | None = None) -> Array
     if (D := single_state.mass_matrix(robot, q)) is not None:  # one plain state
         return D
     qb, single = configuration(robot, q)
-    return result(_mass_matrix_batch(robot, qb, threads), single, "mass_matrix", robot, q=qb)
+    return result(mass_matrix_batch(robot, qb, threads), single, "mass_matrix", robot, q=qb)
 
 
 def mass_matrix_derivatives(robot: Robot, q: object) -> Array:
@@ -247,11 +247,11 @@ def coriolis_matrix_tensor(robot: Robot, qb: Array, vb: Array) -> Array:
     Christoffel symbols of the exact (B, nv, nv, nv) ``∂D/∂q`` contracted with q̇ (the
     reference of the compiled entry; the path of ball joints and of no numba)."""
     parts = []
-    for s in _chunks(qb.shape[0], 8 * 5 * robot.nv**3):
+    for s in chunks(qb.shape[0], 8 * 5 * robot.nv**3):
         cols, B = body_columns(robot, forward_kinematics_batch(robot, qb[s])), len(qb[s])
-        C = _coriolis_from(_mass_matrix_derivatives(robot, cols, B), vb[s])
-        if _has_hamel(robot):
-            C -= _hamel(robot, _mass_matrix_from_columns(robot, cols, B), vb[s])
+        C = coriolis_from(mass_matrix_derivatives_from_columns(robot, cols, B), vb[s])
+        if has_hamel(robot):
+            C -= hamel(robot, mass_matrix_from_columns(robot, cols, B), vb[s])
         parts.append(C)
     return np.concatenate(parts, axis=0)
 
@@ -285,7 +285,7 @@ def coriolis_forces(
     """
     qb, single = configuration(robot, q)
     vb = matching(robot, qd, qb.shape[0], "qd")
-    c = _bias_batch(robot, qb, vb, gravity=False, threads=threads)
+    c = bias_batch(robot, qb, vb, gravity=False, threads=threads)
     return result(c, single, "coriolis_forces", robot, q=qb, qd=vb)
 
 
@@ -296,7 +296,7 @@ def bias_forces(robot: Robot, q: object, qd: object, *, threads: int | None = No
     """
     qb, single = configuration(robot, q)
     vb = matching(robot, qd, qb.shape[0], "qd")
-    b = _bias_batch(robot, qb, vb, threads=threads)
+    b = bias_batch(robot, qb, vb, threads=threads)
     return result(b, single, "bias_forces", robot, q=qb, qd=vb)
 
 
@@ -312,11 +312,11 @@ def inverse_dynamics(
     qb, single = configuration(robot, q)
     vb = matching(robot, qd, qb.shape[0], "qd")
     ab = matching(robot, qdd, qb.shape[0], "qdd")
-    tau = _bias_batch(robot, qb, vb, ab, threads=threads)
+    tau = bias_batch(robot, qb, vb, ab, threads=threads)
     return result(tau, single, "inverse_dynamics", robot, q=qb, qd=vb, qdd=ab)
 
 
-def _singular_mass_matrix(robot: Robot, D: Array) -> SingularMassMatrixError:
+def singular_mass_matrix(robot: Robot, D: Array) -> SingularMassMatrixError:
     """Why Cholesky failed: the dofs whose diagonal entry of D is 0 (they move no
     mass, no inertia, no armature) and the massless bodies of the robot."""
     bad_rows = [b for b in range(D.shape[0]) if not _positive_definite(D[b])]
@@ -371,15 +371,15 @@ def forward_dynamics(
     # None: the numpy path, or a failure whose cause the reference path below names.
     qdd = rnea_path.forward_dynamics_or_none(robot, qb, vb, tb, threads=threads)
     if qdd is None:
-        D = _mass_matrix_batch(robot, qb, threads)
+        D = mass_matrix_batch(robot, qb, threads)
         finite_result(D, "forward_dynamics", robot, single, **ins)
         b = finite_result(
-            _bias_batch(robot, qb, vb, threads=threads), "forward_dynamics", robot, single, **ins
+            bias_batch(robot, qb, vb, threads=threads), "forward_dynamics", robot, single, **ins
         )
         try:
             qdd = spd_solve(D, (tb - b)[..., None])[..., 0]
         except np.linalg.LinAlgError:
-            raise _singular_mass_matrix(robot, D) from None
+            raise singular_mass_matrix(robot, D) from None
     return result(qdd, single, "forward_dynamics", robot, **ins)
 
 
@@ -388,7 +388,7 @@ def kinetic_energy(robot: Robot, q: object, qd: object, *, threads: int | None =
     over threads as in :func:`mass_matrix`)."""
     qb, single = configuration(robot, q)
     vb = matching(robot, qd, qb.shape[0], "qd")
-    D = _mass_matrix_batch(robot, qb, threads)
+    D = mass_matrix_batch(robot, qb, threads)
     K = 0.5 * np.einsum("bi,bij,bj->b", vb, D, vb)
     return result(K, single, "kinetic_energy", robot, q=qb, qd=vb)
 

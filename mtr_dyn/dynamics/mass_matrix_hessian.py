@@ -39,7 +39,7 @@ entry with k or l a base dof is 0.
 ``∂(C q̇)/∂q``. ``(C q̇)_i = Σ_jk c_jki q̇_j q̇_k − (H(p) q̇)_i`` with
 ``Σ_jk c_jki q̇_j q̇_k = Σ_jk q̇_j q̇_k (∂_j d_ik − ½ ∂_i d_jk)`` and the
 Boltzmann-Hamel term ``H(p) q̇``, p = D q̇ at the base and ball rows
-(:func:`mtr_dyn.dynamics.euler_lagrange._hamel`; bilinear in p and q̇). Along ``X_l`` at fixed q̇:
+(:func:`mtr_dyn.dynamics.euler_lagrange.hamel`; bilinear in p and q̇). Along ``X_l`` at fixed q̇:
 
     ``∂(C q̇)_i/∂q_l = Σ_jk q̇_j q̇_k (∂²D[j, l, i, k] − ½ ∂²D[i, l, j, k]) − (H(∂_l D q̇) q̇)_i``,
 
@@ -65,16 +65,16 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from mtr_dyn.dynamics.christoffel_tensor import BodyColumns
-from mtr_dyn.dynamics.euler_lagrange import (
-    _chunks,
-    _coriolis_from,
-    _hamel,
-    _has_hamel,
-    _mass_matrix_derivatives,
-    _mass_matrix_from_columns,
+from mtr_dyn.dynamics.christoffel_tensor import (
+    BodyColumns,
     body_columns,
+    coriolis_from,
+    hamel,
+    has_hamel,
+    mass_matrix_derivatives_from_columns,
+    mass_matrix_from_columns,
 )
+from mtr_dyn.dynamics.euler_lagrange import chunks
 from mtr_dyn.errors import StateError
 from mtr_dyn.kinematics.forward import forward_kinematics_batch
 from mtr_dyn.model.robot import Robot
@@ -93,7 +93,8 @@ _WORK_NV4 = 4
 
 def _masks(bc: BodyColumns) -> tuple[Array, Array, Array]:
     """``(kk, F, S)``: the joint columns (derivative directions) and the rule masks
-    (nk, nb) of :mod:`mtr_dyn.dynamics.euler_lagrange` (``_mass_matrix_derivatives``)."""
+    (nk, nb) of :mod:`mtr_dyn.dynamics.euler_lagrange`
+    (``christoffel_tensor.mass_matrix_derivatives_from_columns``)."""
     order = np.arange(bc.cols.size)
     kk = np.nonzero(bc.is_joint)[0]
     same_ball = bc.ball[kk][:, None] & (bc.joint[kk][:, None] == bc.joint[None, :])
@@ -200,7 +201,7 @@ def mass_matrix_second_derivatives(robot: Robot, q: object) -> Array:
     qb, single = configuration(robot, q)
     _check_size(robot, qb.shape[0], "mass_matrix_second_derivatives")
     parts = []
-    for s in _chunks(qb.shape[0], _per_state_bytes(robot)):
+    for s in chunks(qb.shape[0], _per_state_bytes(robot)):
         cols = body_columns(robot, forward_kinematics_batch(robot, qb[s]))
         parts.append(_second_derivatives(robot, cols, qb[s].shape[0]))
     return result(
@@ -211,7 +212,7 @@ def mass_matrix_second_derivatives(robot: Robot, q: object) -> Array:
 def _hamel_of_rows(robot: Robot, M: Array, x: Array) -> Array:
     """``H(M[:, a] x[:, a])`` (B, A, nv, nv) for M (B, A, nv, nv) and x (B, A, nv)."""
     B, A, n = M.shape[0], M.shape[1], robot.nv
-    H = _hamel(robot, M.reshape(B * A, n, n), x.reshape(B * A, n))
+    H = hamel(robot, M.reshape(B * A, n, n), x.reshape(B * A, n))
     return H.reshape(B, A, n, n)
 
 
@@ -222,8 +223,8 @@ def _coriolis_q_chunk(robot: Robot, qb: Array, vb: Array) -> Array:
     # Σ_jk v_j v_k (∂²D[j, l, i, k] − ½ ∂²D[i, l, j, k])
     dc = np.einsum("bjlik,bj,bk->bil", d2D, vb, vb)
     dc -= 0.5 * np.einsum("biljk,bj,bk->bil", d2D, vb, vb)
-    if _has_hamel(robot):
-        dD = _mass_matrix_derivatives(robot, cols, B)  # [b, l, i, j]
+    if has_hamel(robot):
+        dD = mass_matrix_derivatives_from_columns(robot, cols, B)  # [b, l, i, j]
         vl = np.broadcast_to(vb[:, None, :], (B, n, n))
         H = _hamel_of_rows(robot, dD, vl)  # [b, l] = H(∂_l D v)
         dc -= np.einsum("blij,bj->bil", H, vb)
@@ -248,7 +249,7 @@ def coriolis_force_derivatives(robot: Robot, q: object, qd: object) -> Array:
     _check_size(robot, 1, "coriolis_force_derivatives")  # chunks hold one state or more
     parts = [
         _coriolis_q_chunk(robot, qb[s], vb[s])
-        for s in _chunks(qb.shape[0], _per_state_bytes(robot))
+        for s in chunks(qb.shape[0], _per_state_bytes(robot))
     ]
     out = np.concatenate(parts, axis=0)
     return result(out, single, "coriolis_force_derivatives", robot, q=qb, qd=vb)
@@ -265,13 +266,13 @@ def coriolis_force_velocity_derivatives(robot: Robot, q: object, qd: object) -> 
     qb, single = configuration(robot, q)
     vb = matching(robot, qd, qb.shape[0], "qd")
     parts = []
-    for s in _chunks(qb.shape[0], 8 * 5 * n**3):
+    for s in chunks(qb.shape[0], 8 * 5 * n**3):
         B = qb[s].shape[0]
         cols = body_columns(robot, forward_kinematics_batch(robot, qb[s]))
-        dcdv = 2.0 * _coriolis_from(_mass_matrix_derivatives(robot, cols, B), vb[s])
-        if _has_hamel(robot):
-            D = _mass_matrix_from_columns(robot, cols, B)
-            dcdv -= _hamel(robot, D, vb[s])  # 2 C_Chr − H(p)
+        dcdv = 2.0 * coriolis_from(mass_matrix_derivatives_from_columns(robot, cols, B), vb[s])
+        if has_hamel(robot):
+            D = mass_matrix_from_columns(robot, cols, B)
+            dcdv -= hamel(robot, D, vb[s])  # 2 C_Chr − H(p)
             eye = np.broadcast_to(np.eye(n), (B, n, n))
             Hm = _hamel_of_rows(robot, np.broadcast_to(D[:, None], (B, n, n, n)), eye)
             dcdv -= np.einsum("bmij,bj->bim", Hm, vb[s])

@@ -31,7 +31,7 @@ from numpy.typing import NDArray
 from mtr_dyn.dynamics.fast import dispatch as fastpath
 from mtr_dyn.dynamics.fast.layout import packed, plan
 from mtr_dyn.dynamics.fast.numba_switch import kernel_path
-from mtr_dyn.dynamics.fast.numpy_plan import _frame
+from mtr_dyn.dynamics.fast.numpy_plan import frame
 from mtr_dyn.dynamics.fast.spd_solve import spd_solve
 from mtr_dyn.dynamics.fast.threads import run_over_states
 from mtr_dyn.kinematics.jacobian import point_jacobian_batch
@@ -147,7 +147,7 @@ def _kernel_slice(
 def _numpy_slice(
     robot: Robot, q: Array, v: Array, a: Array | None, links: tuple[Array, Array], o: _Outputs
 ) -> None:
-    """The numpy path: per chunk one :func:`numpy_plan._frame` (one forward kinematics),
+    """The numpy path: per chunk one :func:`numpy_plan.frame` (one forward kinematics),
     then D, g and C q̇ from its columns, the rest from those."""
     pl = plan(robot)
     step = max(1, min(fastpath.NUMPY_CHUNK, pl.max_states))
@@ -156,7 +156,7 @@ def _numpy_slice(
         masses[0] = 0.0  # the fixed root's potential energy is a constant, left out
     for i in range(0, q.shape[0], step):
         s = slice(i, i + step)
-        fr = _frame(robot, pl, q[s])
+        fr = frame(robot, pl, q[s])
         kin = fr.kin
         D = fastpath.numpy_mass_matrix_of(pl, fr)
         o.D[s] = D
@@ -196,7 +196,7 @@ def evaluate(
         SingularMassMatrixError: ``tau`` given and D not positive definite (as
             :func:`mtr_dyn.forward_dynamics`).
     """
-    from mtr_dyn.dynamics.euler_lagrange import _singular_mass_matrix
+    from mtr_dyn.dynamics.euler_lagrange import singular_mass_matrix
 
     qb, single = configuration(robot, q)
     B, n = qb.shape[0], robot.nv
@@ -230,7 +230,7 @@ def evaluate(
     try:
         run_over_states(work, B, threads)
     except np.linalg.LinAlgError:
-        raise _singular_mass_matrix(robot, o.D) from None
+        raise singular_mass_matrix(robot, o.D) from None
     inputs: dict[str, Array] = {"q": qb, "qd": vb}
     if ab is not None:
         inputs["qdd"] = ab

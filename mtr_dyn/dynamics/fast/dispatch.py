@@ -99,14 +99,14 @@ from mtr_dyn.dynamics.fast import numba_switch as _env
 from mtr_dyn.dynamics.fast import rnea_path
 from mtr_dyn.dynamics.fast.layout import packed, plan
 from mtr_dyn.dynamics.fast.numpy_plan import (
+    Frame,
     Plan,
-    _cross3,
-    _Frame,
-    _frame,
-    _jacobians,
-    _passes,
-    _scatter,
-    _scatter_vec,
+    cross3,
+    frame,
+    jacobians,
+    passes,
+    scatter,
+    scatter_vec,
 )
 from mtr_dyn.model.robot import Robot
 from mtr_dyn.model.rotations import cross
@@ -203,15 +203,15 @@ def mass_matrix_chunk(
 
 
 def _numpy_mass_matrix(robot: Robot, pl: Plan, q: Array) -> Array:
-    return numpy_mass_matrix_of(pl, _frame(robot, pl, q))
+    return numpy_mass_matrix_of(pl, frame(robot, pl, q))
 
 
-def numpy_mass_matrix_of(pl: Plan, fr: _Frame) -> Array:
+def numpy_mass_matrix_of(pl: Plan, fr: Frame) -> Array:
     """``D`` (B, nv, nv) of a chunk whose kinematics ``fr`` is computed (numpy path)."""
     B, n = fr.zT.shape[0], pl.nv
     D = np.zeros((B, n, n))
     for g in pl.groups:
-        U, _, z = _jacobians(fr, g)
+        U, _, z = jacobians(fr, g)
         V = np.empty_like(U)
         np.multiply(U[:, :, 0:3], pl.masses[g.bodies][:, None, None], out=V[:, :, 0:3])
         # 𝓘 J_ω = (𝓘 z) masked: contiguous operands keep matmul on its fast path.
@@ -222,7 +222,7 @@ def numpy_mass_matrix_of(pl: Plan, fr: _Frame) -> Array:
         if g.full:
             D += G
         else:
-            _scatter(D, g, G)
+            scatter(D, g, G)
     idx = np.arange(n)
     D[:, idx, idx] += pl.armature
     return D
@@ -234,18 +234,18 @@ def gravity_chunk(robot: Robot, q: Array, *, numba: bool | None = None) -> Array
         return _nb_bias(robot, q, None, None, True)
     pl = plan(robot)
     if q.shape[0] > pl.max_states:
-        return np.concatenate([gravity_chunk(robot, q[s], numba=False) for s in _passes(pl, q)])
-    return numpy_gravity_of(robot, pl, _frame(robot, pl, q))
+        return np.concatenate([gravity_chunk(robot, q[s], numba=False) for s in passes(pl, q)])
+    return numpy_gravity_of(robot, pl, frame(robot, pl, q))
 
 
-def numpy_gravity_of(robot: Robot, pl: Plan, fr: _Frame) -> Array:
+def numpy_gravity_of(robot: Robot, pl: Plan, fr: Frame) -> Array:
     """``g`` (B, nv) of a chunk whose kinematics ``fr`` is computed (numpy path)."""
     out = np.zeros((fr.zT.shape[0], pl.nv))
     for g in pl.groups:
-        U, _, _ = _jacobians(fr, g)
+        U, _, _ = jacobians(fr, g)
         w = -pl.masses[g.bodies][:, None] * robot.gravity  # (nG, 3)
         tau = np.einsum("bgck,gc->bk", U[:, :, 0:3], w)
-        _scatter_vec(out, g, tau)
+        scatter_vec(out, g, tau)
     return out
 
 
@@ -269,14 +269,14 @@ def bias_chunk(
     if q.shape[0] > pl.max_states:
         parts = [
             bias_chunk(robot, q[s], v[s], None if a is None else a[s], gravity=gravity, numba=False)
-            for s in _passes(pl, q)
+            for s in passes(pl, q)
         ]
         return np.concatenate(parts)
-    return numpy_bias_of(robot, pl, _frame(robot, pl, q), v, a, gravity)
+    return numpy_bias_of(robot, pl, frame(robot, pl, q), v, a, gravity)
 
 
 def numpy_bias_of(
-    robot: Robot, pl: Plan, fr: _Frame, v: Array, a: Array | None, gravity: bool
+    robot: Robot, pl: Plan, fr: Frame, v: Array, a: Array | None, gravity: bool
 ) -> Array:
     """:func:`bias_chunk` of a chunk whose kinematics ``fr`` is computed (numpy path)."""
     B, nb = fr.zT.shape[0], pl.nb
@@ -286,16 +286,16 @@ def numpy_bias_of(
     cd = np.zeros((B, nb, 3))
     Us = []
     for g in pl.groups:
-        U, d, z = _jacobians(fr, g)
+        U, d, z = jacobians(fr, g)
         vel = (U @ v[:, None, g.cols, None])[..., 0]  # (B, nG, 6)
         cd[:, g.bodies] = vel[:, :, 0:3]
         w[:, g.bodies] = vel[:, :, 3:6]
         Us.append((U, d, z))
     # Column rates: ż_k = ω_β × z_k, ȯ_k = ċ_β + ω_β × (o_k − c_β).
     wb = np.swapaxes(w[:, pl.col_body], 1, 2)  # (B, 3, nv)
-    zdT = _cross3(wb, fr.zT, np.empty_like(fr.zT))
+    zdT = cross3(wb, fr.zT, np.empty_like(fr.zT))
     rel = fr.oT - np.swapaxes(kin.com[:, pl.col_body], 1, 2)
-    odT = _cross3(wb, rel, np.empty_like(rel))
+    odT = cross3(wb, rel, np.empty_like(rel))
     odT += np.swapaxes(cd[:, pl.col_body], 1, 2)
     out = np.zeros((B, pl.nv))
     gvec = robot.gravity if gravity else np.zeros(3)
@@ -303,8 +303,8 @@ def numpy_bias_of(
         zd = zdT[:, None, :, g.cols]  # (B, 1, 3, nC)
         od = odT[:, None, :, g.cols]
         rel_v = cd[:, g.bodies, :, None] - od  # ċ_b − ȯ_k
-        t1 = _cross3(zd, d, np.empty_like(d))
-        t2 = _cross3(z, rel_v, np.empty_like(d))
+        t1 = cross3(zd, d, np.empty_like(d))
+        t2 = cross3(z, rel_v, np.empty_like(d))
         Jd = np.empty_like(U)
         np.add(t1, t2, out=Jd[:, :, 0:3])
         Jd[:, :, 0:3] *= g.lin_s
@@ -322,7 +322,7 @@ def numpy_bias_of(
         F[:, :, 3:6] = (Iw @ acc[:, :, 3:6, None])[..., 0] + cross(wg, Iww)
         K = 6 * g.bodies.size
         tau = (np.swapaxes(U.reshape(B, K, -1), 1, 2) @ F.reshape(B, K, 1))[..., 0]
-        _scatter_vec(out, g, tau)
+        scatter_vec(out, g, tau)
     if a is not None:
         out += pl.armature * a
     return out

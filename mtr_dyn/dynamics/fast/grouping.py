@@ -159,7 +159,7 @@ def _merge_runs(
     return [(r, last[r]) for r in range(G) if alive[r]], evaluated
 
 
-def _make_groups(robot: Robot) -> list[tuple[list[int], Array]]:
+def make_groups(robot: Robot) -> list[tuple[list[int], Array]]:
     """Bodies with a nonempty support, one group per branch, neighbours merged greedily.
 
     A group's columns are the union of its bodies' supports (increasing v indices),
@@ -183,7 +183,7 @@ def _support_array(robot: Robot, b: int) -> Array:
     return np.concatenate([np.arange(robot.base_nv), sup])
 
 
-def _support_rows(robot: Robot, bodies: list[int], cols: Array) -> Array:
+def support_rows(robot: Robot, bodies: list[int], cols: Array) -> Array:
     """(nG, nC) 1.0 where column ``cols[i]`` is in the support of body ``bodies[g]``.
 
     A body's row is its parent's row plus its own joint's column when the parent is in

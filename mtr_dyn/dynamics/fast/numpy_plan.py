@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from mtr_dyn.dynamics.fast.grouping import _make_groups, _support_rows
+from mtr_dyn.dynamics.fast.grouping import make_groups, support_rows
 from mtr_dyn.kinematics.forward import Kinematics, forward_kinematics_batch
 from mtr_dyn.model.robot import Robot
 
@@ -76,8 +76,8 @@ def build_plan(robot: Robot) -> Plan:
         [0] * off + [j.child if j.is_ball else j.parent for j in joints], dtype=int
     )
     groups = []
-    for bodies, cols in _make_groups(robot):
-        support = _support_rows(robot, bodies, cols)[:, None, :]
+    for bodies, cols in make_groups(robot):
+        support = support_rows(robot, bodies, cols)[:, None, :]
         c = cols
         rev = revolute[c].astype(float)[None, None, :]
         groups.append(
@@ -107,7 +107,7 @@ def build_plan(robot: Robot) -> Plan:
 
 
 @dataclass(frozen=True)
-class _Frame:
+class Frame:
     """World-frame quantities of one chunk shared by all kernels."""
 
     kin: Kinematics
@@ -116,7 +116,7 @@ class _Frame:
     Iw: Array  # (B, nb, 3, 3) R I Rᵀ about the com
 
 
-def _frame(robot: Robot, pl: Plan, q: Array) -> _Frame:
+def frame(robot: Robot, pl: Plan, q: Array) -> Frame:
     kin = forward_kinematics_batch(robot, q)
     B = q.shape[0]
     zT = np.empty((B, 3, pl.nv))
@@ -130,10 +130,10 @@ def _frame(robot: Robot, pl: Plan, q: Array) -> _Frame:
     zT[:, :, off:] = np.swapaxes(kin.z, 1, 2)
     oT[:, :, off:] = np.swapaxes(kin.o, 1, 2)
     Iw = kin.R @ pl.inertia @ np.swapaxes(kin.R, 2, 3)
-    return _Frame(kin, zT, oT, Iw)
+    return Frame(kin, zT, oT, Iw)
 
 
-def _cross3(a: Array, b: Array, out: Array) -> Array:
+def cross3(a: Array, b: Array, out: Array) -> Array:
     """``a × b`` along axis -2 (components), written into ``out``; explicit components."""
     a0, a1, a2 = a[..., 0, :], a[..., 1, :], a[..., 2, :]
     b0, b1, b2 = b[..., 0, :], b[..., 1, :], b[..., 2, :]
@@ -143,7 +143,7 @@ def _cross3(a: Array, b: Array, out: Array) -> Array:
     return out
 
 
-def _jacobians(fr: _Frame, g: _Group) -> tuple[Array, Array, Array]:
+def jacobians(fr: Frame, g: _Group) -> tuple[Array, Array, Array]:
     """Stacked com Jacobians of a group: ``U`` (B, nG, 6, nC), ``d = c_b − o_k``, ``z``.
 
     ``U[:, b, 0:3, k] = J_v`` and ``U[:, b, 3:6, k] = J_ω`` (world frame), zero
@@ -154,14 +154,14 @@ def _jacobians(fr: _Frame, g: _Group) -> tuple[Array, Array, Array]:
     z = fr.zT[:, None, :, g.cols]  # (B, 1, 3, nC)
     d = fr.kin.com[:, g.bodies, :, None] - fr.oT[:, None, :, g.cols]  # (B, nG, 3, nC)
     U = np.empty((B, nG, 6, nC))
-    Jv = _cross3(z, d, U[:, :, 0:3])
+    Jv = cross3(z, d, U[:, :, 0:3])
     Jv *= g.lin_s
     Jv += z * g.pri_s
     np.multiply(z, g.lin_s, out=U[:, :, 3:6])
     return U, d, z
 
 
-def _scatter(out: Array, g: _Group, block: Array) -> None:
+def scatter(out: Array, g: _Group, block: Array) -> None:
     B, nC = out.shape[0], g.cols.size
     if g.full:
         out += block.reshape(out.shape)
@@ -172,12 +172,12 @@ def _scatter(out: Array, g: _Group, block: Array) -> None:
         out[:, g.cols[:, None], g.cols[None, :]] += block.reshape(B, nC, nC)
 
 
-def _passes(pl: Plan, q: Array) -> list[slice]:
+def passes(pl: Plan, q: Array) -> list[slice]:
     """Slices of at most ``pl.max_states`` states covering the chunk."""
     return [slice(i, i + pl.max_states) for i in range(0, q.shape[0], pl.max_states)]
 
 
-def _scatter_vec(out: Array, g: _Group, x: Array) -> None:
+def scatter_vec(out: Array, g: _Group, x: Array) -> None:
     if g.full:
         out += x
     else:

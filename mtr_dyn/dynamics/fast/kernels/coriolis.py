@@ -34,7 +34,7 @@ Derivative directions are joint columns only: along the base directions D is
 invariant (:mod:`mtr_dyn.dynamics.euler_lagrange`), so N has zero base columns and Ḋ no base
 terms. For a floating base the Boltzmann-Hamel block ``H(p_b)``,
 ``p_b = (D q̇)_base = Σ_b (J_bᵀ MV_b)_base + armature q̇``, is subtracted as in
-:func:`mtr_dyn.dynamics.euler_lagrange._hamel`. Ball joints are not handled here (their robots take
+:func:`mtr_dyn.dynamics.euler_lagrange.hamel`. Ball joints are not handled here (their robots take
 the numpy path). Strict IEEE; a status as in :mod:`mtr_dyn.dynamics.fast.kernels.single`.
 """
 
