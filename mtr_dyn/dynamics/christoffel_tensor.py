@@ -1,4 +1,4 @@
-"""The tensor route to C(q, q̇): body Jacobian columns, ∂D/∂q, the Christoffel
+"""Reference: the tensor route to C(q, q̇): body Jacobian columns, ∂D/∂q, the Christoffel
 contraction and the Boltzmann-Hamel term (formulas: :mod:`mtr_dyn.dynamics.euler_lagrange`).
 
 The reference of the compiled C(q, q̇) (:mod:`mtr_dyn.dynamics.fast.kernels.coriolis`) and,

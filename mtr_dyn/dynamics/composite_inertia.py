@@ -1,4 +1,4 @@
-"""D(q) by composite bodies: the lecture's sum over bodies, summed over subtrees first.
+"""Live: D(q) by composite bodies: the lecture's sum over bodies, summed over subtrees first.
 
 The lecture writes ``D = Σ_b m_b J_vbᵀ J_vb + J_ωbᵀ 𝓘_b J_ωb`` with ``𝓘_b = R_b I_b R_bᵀ``
 and the com Jacobian columns ``J_v,k(c_b) = z_k × (c_b − o_k)``, ``J_ω,k = z_k``

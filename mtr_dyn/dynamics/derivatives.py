@@ -1,4 +1,4 @@
-"""Exact derivatives of the dynamics, from the lecture's quantities (issue 14).
+"""Live: exact derivatives of the dynamics, from the lecture's quantities (issue 14).
 
 * :func:`gravity_derivatives`: ∂g/∂q by the column rules (below).
 * :func:`inverse_dynamics_derivatives`: ∂τ/∂q and ∂τ/∂q̇ of ``τ = D q̈ + C q̇ + g``,

@@ -1,4 +1,4 @@
-"""Euler-Lagrange dynamics, the lecture's way: D(q), Christoffel symbols, C(q, q̇), g(q).
+"""Live: Euler-Lagrange dynamics, the lecture's way: D(q), Christoffel symbols, C(q, q̇), g(q).
 
 ``D(q) q̈ + C(q, q̇) q̇ + g(q) = τ`` (lecture "Euler-Lagrange Equation of a Robot").
 

@@ -1,4 +1,4 @@
-"""Second derivatives of D and the lecture's route to ∂(C q̇)/∂q (issue 14).
+"""Live: second derivatives of D and the lecture's route to ∂(C q̇)/∂q (issue 14).
 
 ``∂²D``. :mod:`mtr_dyn.dynamics.euler_lagrange` writes every first derivative of a body's columns
 as a fixed mask times a cross product (``z`` a column's world axis, ``F[k, i]``: k

@@ -1,5 +1,8 @@
-"""Recursive Newton-Euler inverse dynamics, world frame: the independent twin of
-the Euler-Lagrange formulas (the dynamic form of REMINDER 8's force recursion).
+"""Reference: recursive Newton-Euler inverse dynamics in numpy, world frame: the independent
+twin of the Euler-Lagrange formulas (the dynamic form of REMINDER 8's force recursion).
+
+:func:`newton_euler_numpy` is the reference; :func:`newton_euler` runs the live compiled
+recursion (:mod:`mtr_dyn.dynamics.fast.kernels.rnea`) when it can, else this one.
 
 Outward pass (root to leaves), for body c moved by joint j from parent p, with
 ``r = p_c − p_p`` and the world axis ``z_j``:

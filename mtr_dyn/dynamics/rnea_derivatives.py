@@ -1,4 +1,4 @@
-"""∂τ/∂q and ∂τ/∂q̇ of ``τ = D q̈ + C q̇ + g``, exact, by differentiating the lecture's
+"""Live: ∂τ/∂q and ∂τ/∂q̇ of ``τ = D q̈ + C q̇ + g``, exact, by differentiating the lecture's
 Jacobian columns as rigid motions (the kernel behind :mod:`mtr_dyn.dynamics.derivatives`).
 
 Columns. Write every entry k of v as a twist ``S_k = (z_k, o_k × z_k)`` (revolute,

@@ -1,4 +1,4 @@
-"""Every term of the equations of motion from one evaluation: kinematics once per state.
+"""Live: every term of the equations of motion from one evaluation: kinematics once per state.
 
 ``D(q) q̈ + C(q, q̇) q̇ + g(q) = τ`` (lecture "Euler-Lagrange Equation of a Robot"):
 the single-quantity functions of :mod:`mtr_dyn.dynamics.euler_lagrange` and

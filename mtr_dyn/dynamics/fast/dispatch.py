@@ -1,4 +1,8 @@
-"""Batched kernels for D(q), g(q), C(q, q̇) q̇ + g and τ: the lecture's formulas, laid out for speed.
+"""Live: D, g, C q̇ + g and τ of batches, numpy groups or kernels; ``literal=True``: reference.
+
+The dispatch between the numpy path and the compiled kernels, and the numpy groups' formulas;
+the literal D (``literal=True``: the numpy groups or :mod:`~mtr_dyn.dynamics.fast.kernels.literal`)
+is the reference the composite-bodies D is held to.
 
 Same mathematics as :mod:`mtr_dyn.dynamics.euler_lagrange` (its docstring has the formulas); only
 the arithmetic is arranged differently:

@@ -1,5 +1,5 @@
-"""How the numpy path of :mod:`mtr_dyn.dynamics.fast.dispatch` groups bodies: its plan, built in
-O(n log n).
+"""Live (the numpy path): how the numpy path of :mod:`mtr_dyn.dynamics.fast.dispatch` groups
+bodies: its plan, built in O(n log n).
 
 A group is a set of bodies whose stacked com Jacobians ``U`` are evaluated together
 over the union of their supports (one batched ``Uᵀ (M U)`` per group). Fewer, larger

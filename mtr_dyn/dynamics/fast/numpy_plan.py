@@ -1,4 +1,4 @@
-"""The numpy path's plan: bodies in groups, their column masks, and one chunk's columns.
+"""Live (the numpy path): the plan, bodies in groups, their column masks, and one chunk's columns.
 
 See :mod:`mtr_dyn.dynamics.fast.dispatch` for the method (its module docstring): a group keeps the
 union of its bodies' supports as columns, so its stacked com Jacobian ``U`` is dense

@@ -1,4 +1,4 @@
-"""The compiled Newton-Euler path: ``C q̇ + g``, τ and q̈ of validated batches.
+"""Live: the compiled Newton-Euler path: ``C q̇ + g``, τ and q̈ of validated batches.
 
 * ``τ = D q̈ + C q̇ + g`` (and its parts) by the lecture's recursive Newton-Euler,
   O(n) per state (:mod:`mtr_dyn.dynamics.fast.kernels.rnea`);

@@ -1,4 +1,4 @@
-"""The single-state (B = 1) path: the common call checked cheaply, computed by one compiled entry.
+"""Live: the single-state (B = 1) path: the common call checked cheaply, one compiled entry.
 
 At B = 1 the batch machinery costs more than the arithmetic: on panda the Python
 gate (:func:`mtr_dyn.model.state.configuration`, the exit check

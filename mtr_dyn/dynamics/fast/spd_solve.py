@@ -1,4 +1,4 @@
-"""``X = D⁻¹ R`` for batches of symmetric positive definite D, by Cholesky.
+"""Live: ``X = D⁻¹ R`` for batches of symmetric positive definite D, by Cholesky.
 
 The compiled loop of :mod:`mtr_dyn.dynamics.fast.kernels.linalg` when numba imports (same dispatch
 rule as :mod:`mtr_dyn.dynamics.fast.dispatch`: ``MTR_DYN_NO_NUMBA=1`` or ``numba=False`` forces

@@ -1,4 +1,4 @@
-"""The numba helpers every live kernel shares: the joint-pose step, forward kinematics,
+"""Live: the numba helpers every kernel shares: the joint-pose step, forward kinematics,
 world inertias, com Jacobian columns, the per-body D rows and the column rates.
 
 One compiled copy of each (``cache=True``): the joint-pose step :func:`joint_pose` is

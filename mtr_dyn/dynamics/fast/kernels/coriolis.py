@@ -1,4 +1,4 @@
-"""Compiled Christoffel ``C(q, q̇)`` of one state (numba), without the (n, n, n) tensor.
+"""Live: compiled Christoffel ``C(q, q̇)`` of one state (numba), without the (n, n, n) tensor.
 
 :func:`mtr_dyn.dynamics.euler_lagrange.coriolis_matrix` contracts the exact ``∂D/∂q_k`` with q̇:
 ``C_kj = ½ Σ_i q̇_i (∂_i d_kj + ∂_j d_ki − ∂_k d_ij)``. With ``N_jk = ∂_k (D q̇)_j``

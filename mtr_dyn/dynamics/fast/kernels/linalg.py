@@ -1,4 +1,4 @@
-"""Compiled batched Cholesky solves (numba): ``X = D⁻¹ R`` per state, D symmetric
+"""Live: compiled batched Cholesky solves (numba): ``X = D⁻¹ R`` per state, D symmetric
 positive definite, without a general LU (issue 15: "never ``np.linalg.solve`` on an
 SPD matrix").
 

@@ -1,4 +1,4 @@
-"""Compiled recursive Newton-Euler (numba): ``τ = D q̈ + C q̇ + g`` in O(n) per state.
+"""Live: compiled recursive Newton-Euler (numba): ``τ = D q̈ + C q̇ + g`` in O(n) per state.
 
 The lecture's Newton-Euler recursion of :mod:`mtr_dyn.dynamics.newton_euler` (its docstring
 has the formulas), world frame, written as scalar loops so that no numpy call is paid

@@ -1,4 +1,4 @@
-"""Compiled per-state loop of :mod:`mtr_dyn.dynamics.rnea_derivatives` (numba).
+"""Live: the compiled per-state loop of :mod:`mtr_dyn.dynamics.rnea_derivatives` (numba).
 
 The same mathematics as that module's docstring (the one rigid-motion rule applied
 to the twists ``S_k``, the body twists and accelerations, the spatial inertias about

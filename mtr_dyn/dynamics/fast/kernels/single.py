@@ -1,4 +1,4 @@
-"""Compiled single-state entries (numba): one state, few arguments, checks inside.
+"""Live: compiled single-state entries (numba): one state, few arguments, checks inside.
 
 Imported lazily by :mod:`mtr_dyn.dynamics.fast.single_state` when numba is installed. At
 B = 1 the batch kernels (:mod:`mtr_dyn.dynamics.fast.kernels.literal`, ``composite``)

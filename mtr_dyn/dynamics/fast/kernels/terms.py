@@ -1,4 +1,4 @@
-"""Compiled evaluation of every term at once (numba): one forward kinematics per state.
+"""Live: compiled evaluation of every term at once (numba): one forward kinematics per state.
 
 Imported lazily by :mod:`mtr_dyn.dynamics.terms`, only when numba is installed. Per state the
 kernel runs :func:`mtr_dyn.dynamics.fast.kernels.common.forward` once, builds each body's com
