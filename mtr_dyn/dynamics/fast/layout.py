@@ -33,6 +33,7 @@ it, :mod:`mtr_dyn.dynamics.fast.dispatch` sits above them.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
@@ -210,19 +211,20 @@ class Packed:
     ncs: IntArray
     colsup: IntArray
 
-    @property
+    @cached_property
     def model_args(self) -> tuple:
         """The model arguments of the per-body kernels (kernels/literal.py), in their
-        order (``floating`` … ``col_rev``)."""
+        order (``floating`` … ``col_rev``; one tuple, built once)."""
         return (
             self.floating, self.jpar, self.jrev, self.jC, self.jp, self.jPa, self.jaxis,
             self.mass, self.com, self.inertia, self.sup, self.nsup, self.col_rev,
         )  # fmt: skip
 
-    @property
+    @cached_property
     def composite_args(self) -> tuple:
         """The model arguments of the composite-body loop (kernels/composite.py), after
-        ``q`` and before ``out``."""
+        ``q`` and before ``out`` (one tuple, built once: at small B each lookup is a
+        visible share of the call)."""
         return (
             self.floating, self.jpar, self.jrev, self.jC, self.jp, self.jPa, self.jaxis,
             self.com, self.inertia, self.parent, self.carrier, self.sup, self.nsup,
