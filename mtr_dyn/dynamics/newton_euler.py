@@ -1,5 +1,8 @@
-"""Recursive Newton-Euler inverse dynamics, world frame: the independent twin of
-the Euler-Lagrange formulas (the dynamic form of REMINDER 8's force recursion).
+"""Reference: recursive Newton-Euler inverse dynamics in numpy, world frame: the independent
+twin of the Euler-Lagrange formulas (the dynamic form of REMINDER 8's force recursion).
+
+:func:`newton_euler_numpy` is the reference; :func:`newton_euler` runs the live compiled
+recursion (:mod:`mtr_dyn.dynamics.fast.kernels.rnea`) when it can, else this one.
 
 Outward pass (root to leaves), for body c moved by joint j from parent p, with
 ``r = p_c − p_p`` and the world axis ``z_j``:
@@ -33,8 +36,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from mtr_dyn.dynamics.fast import dispatch as fastpath
 from mtr_dyn.dynamics.fast import rnea_path
+from mtr_dyn.dynamics.fast.numba_switch import kernel_path
 from mtr_dyn.kinematics.forward import forward_kinematics_batch
 from mtr_dyn.model.robot import Robot
 from mtr_dyn.model.rotations import cross
@@ -63,7 +66,7 @@ def newton_euler(
     B = qb.shape[0]
     v = matching(robot, qd, B, "qd")
     a = matching(robot, qdd, B, "qdd")
-    if fastpath._kernel_path(robot, numba):
+    if kernel_path(robot, numba):
         tau = rnea_path.bias(robot, qb, v, a, gravity=gravity)
     else:
         tau = newton_euler_numpy(robot, qb, v, a, gravity=gravity)

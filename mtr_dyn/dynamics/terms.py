@@ -1,4 +1,4 @@
-"""Every term of the equations of motion from one evaluation: kinematics once per state.
+"""Live: every term of the equations of motion from one evaluation: kinematics once per state.
 
 ``D(q) q̈ + C(q, q̇) q̇ + g(q) = τ`` (lecture "Euler-Lagrange Equation of a Robot"):
 the single-quantity functions of :mod:`mtr_dyn.dynamics.euler_lagrange` and
@@ -29,7 +29,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from mtr_dyn.dynamics.fast import dispatch as fastpath
-from mtr_dyn.dynamics.fast.numpy_plan import _frame, plan
+from mtr_dyn.dynamics.fast.layout import packed, plan
+from mtr_dyn.dynamics.fast.numba_switch import kernel_path
+from mtr_dyn.dynamics.fast.numpy_plan import frame
 from mtr_dyn.dynamics.fast.spd_solve import spd_solve
 from mtr_dyn.dynamics.fast.threads import run_over_states
 from mtr_dyn.kinematics.jacobian import point_jacobian_batch
@@ -118,7 +120,7 @@ def _kernel_slice(
 ) -> None:
     from mtr_dyn.dynamics.fast.kernels import terms as _numba_terms
 
-    pk = fastpath.packed(robot)
+    pk = packed(robot)
     c = np.ascontiguousarray
     _numba_terms.terms_batch(
         c(q, dtype=float),
@@ -126,7 +128,7 @@ def _kernel_slice(
         np.zeros((1, robot.nv)) if a is None else c(a, dtype=float),
         a is not None,
         pk.gravity,
-        *pk.tree,
+        *pk.model_args,
         pk.col_body,
         pk.armature,
         0 if robot.floating_base else 1,
@@ -145,7 +147,7 @@ def _kernel_slice(
 def _numpy_slice(
     robot: Robot, q: Array, v: Array, a: Array | None, links: tuple[Array, Array], o: _Outputs
 ) -> None:
-    """The numpy path: per chunk one :func:`numpy_plan._frame` (one forward kinematics),
+    """The numpy path: per chunk one :func:`numpy_plan.frame` (one forward kinematics),
     then D, g and C q̇ from its columns, the rest from those."""
     pl = plan(robot)
     step = max(1, min(fastpath.NUMPY_CHUNK, pl.max_states))
@@ -154,7 +156,7 @@ def _numpy_slice(
         masses[0] = 0.0  # the fixed root's potential energy is a constant, left out
     for i in range(0, q.shape[0], step):
         s = slice(i, i + step)
-        fr = _frame(robot, pl, q[s])
+        fr = frame(robot, pl, q[s])
         kin = fr.kin
         D = fastpath.numpy_mass_matrix_of(pl, fr)
         o.D[s] = D
@@ -194,7 +196,7 @@ def evaluate(
         SingularMassMatrixError: ``tau`` given and D not positive definite (as
             :func:`mtr_dyn.forward_dynamics`).
     """
-    from mtr_dyn.dynamics.euler_lagrange import _singular_mass_matrix
+    from mtr_dyn.dynamics.euler_lagrange import singular_mass_matrix
 
     qb, single = configuration(robot, q)
     B, n = qb.shape[0], robot.nv
@@ -213,7 +215,7 @@ def evaluate(
         potential=np.empty(B),
     )
     qdd = None if tb is None else np.empty((B, n))
-    fill = _kernel_slice if fastpath._kernel_path(robot, None) else _numpy_slice
+    fill = _kernel_slice if kernel_path(robot, None) else _numpy_slice
 
     def work(s: slice) -> None:
         sub = _rows(o, s)
@@ -228,7 +230,7 @@ def evaluate(
     try:
         run_over_states(work, B, threads)
     except np.linalg.LinAlgError:
-        raise _singular_mass_matrix(robot, o.D) from None
+        raise singular_mass_matrix(robot, o.D) from None
     inputs: dict[str, Array] = {"q": qb, "qd": vb}
     if ab is not None:
         inputs["qdd"] = ab

@@ -1,4 +1,8 @@
-"""Batched kernels for D(q), g(q), C(q, q̇) q̇ + g and τ: the lecture's formulas, laid out for speed.
+"""Live: D, g, C q̇ + g and τ of batches, numpy groups or kernels; ``literal=True``: reference.
+
+The dispatch between the numpy path and the compiled kernels, and the numpy groups' formulas;
+the literal D (``literal=True``: the numpy groups or :mod:`~mtr_dyn.dynamics.fast.kernels.literal`)
+is the reference the composite-bodies D is held to.
 
 Same mathematics as :mod:`mtr_dyn.dynamics.euler_lagrange` (its docstring has the formulas); only
 the arithmetic is arranged differently:
@@ -56,7 +60,8 @@ the arithmetic is arranged differently:
 Layout: batch first, chunks of :data:`NUMPY_CHUNK` states (they fit in cache), no
 Python loop over states; Python loops run over joints (forward kinematics) and
 over groups only. The plan (groups, masks, scatter indices) is built once per
-model and cached; the kernels need only :func:`packed` (padded support lists).
+model and kept by the robot's layout (:mod:`mtr_dyn.dynamics.fast.layout`, whose
+``packed`` part, the one packing of the model, is all the kernels read).
 
 Compiled kernels (optional). When numba imports (extra ``fast``:
 ``pip install -e '.[fast]'``), the chunk functions hand the whole chunk to the
@@ -90,24 +95,22 @@ formulas and with Pinocchio).
 
 from __future__ import annotations
 
-import weakref
-from dataclasses import dataclass
-from types import ModuleType
-
 import numpy as np
 from numpy.typing import NDArray
 
+from mtr_dyn.dynamics import composite_inertia
 from mtr_dyn.dynamics.fast import numba_switch as _env
+from mtr_dyn.dynamics.fast import rnea_path
+from mtr_dyn.dynamics.fast.layout import packed, plan
 from mtr_dyn.dynamics.fast.numpy_plan import (
-    _cross3,
-    _Frame,
-    _frame,
-    _jacobians,
-    _passes,
-    _Plan,
-    _scatter,
-    _scatter_vec,
-    plan,
+    Frame,
+    Plan,
+    cross3,
+    frame,
+    jacobians,
+    passes,
+    scatter,
+    scatter_vec,
 )
 from mtr_dyn.model.robot import Robot
 from mtr_dyn.model.rotations import cross
@@ -118,7 +121,7 @@ Array = NDArray[np.float64]
 #: cost, small enough for the per-group work arrays (tens of kB per state on a
 #: 38-dof tree) to stay in cache. Peak memory is a few hundred MB at most, whatever
 #: the batch size: a model whose groups need more per state is evaluated in passes
-#: of fewer states (:data:`_WORK_BYTES_MAX`), down to one state.
+#: of fewer states (:data:`WORK_BYTES_MAX`), down to one state.
 NUMPY_CHUNK = 512
 
 #: States per chunk of the compiled kernels: their work arrays are per state (a few
@@ -136,176 +139,13 @@ def chunk_size(robot: Robot | None = None) -> int:
     ball joints always takes the numpy path); ``dynamics._fast_map`` asks this
     function for its chunk size.
     """
-    return KERNEL_CHUNK if _kernel_path(robot, None) else NUMPY_CHUNK
+    return KERNEL_CHUNK if _env.kernel_path(robot, None) else NUMPY_CHUNK
 
 
 # ------------------------------------------------------- compiled kernels --
 #: Set to ``1`` to force the numpy path even when numba is installed.
 NO_NUMBA_ENV = _env.NO_NUMBA_ENV
-
-_KERNELS: list[ModuleType | None] = []  # [module] or [None] once the import was tried
-
-
-def _kernels() -> ModuleType | None:
-    """:mod:`mtr_dyn.dynamics.fast.kernels.literal`, imported on first use; None without numba."""
-    if not _KERNELS:
-        try:
-            from mtr_dyn.dynamics.fast.kernels import literal as _numba_kernels
-        except ImportError:
-            _KERNELS.append(None)
-        else:
-            _KERNELS.append(_numba_kernels)
-    return _KERNELS[0]
-
-
-_COMPOSITE: list[ModuleType] = []
-
-
-def _composite() -> ModuleType:
-    """:mod:`mtr_dyn.dynamics.composite_inertia` (imported on first use: it imports this module)."""
-    if not _COMPOSITE:
-        from mtr_dyn.dynamics import composite_inertia
-
-        _COMPOSITE.append(composite_inertia)
-    return _COMPOSITE[0]
-
-
-def numba_available() -> bool:
-    """True when the compiled kernels can be used (numba imports)."""
-    return _kernels() is not None
-
-
-def _kernel_path(robot: Robot | None, numba: bool | None) -> bool:
-    """:func:`_use_numba`, except that a robot with ball joints takes the numpy path."""
-    if robot is not None and robot.has_ball:
-        return False
-    return _use_numba(numba)
-
-
-def _use_numba(numba: bool | None) -> bool:
-    """The dispatch rule: an explicit argument wins, else the environment, else numba's presence."""
-    if numba is None:
-        return not _env.numba_switched_off() and numba_available()  # ~50 ns, not ~1 µs
-    if numba and not numba_available():
-        raise ImportError("numba=True but numba is not installed (extra 'fast')")
-    return numba
-
-
-@dataclass(frozen=True)
-class _Packed:
-    """The frozen model as flat C-contiguous arrays for the kernels (int64, float64).
-
-    Joint j: ``jC[j] = (P_R, P_R K, P_R K²)`` with ``K = [axis_j]×`` and P the
-    placement, ``jp[j] = P_p``, ``jPa[j] = P_R axis_j``. ``sup[b, :nsup[b]]``: the v
-    indices of body b's support, increasing, padded with 0.
-    """
-
-    floating: bool
-    jpar: Array
-    jrev: Array
-    jC: Array
-    jp: Array
-    jPa: Array
-    jaxis: Array
-    mass: Array
-    com: Array
-    inertia: Array
-    sup: Array
-    nsup: Array
-    col_rev: Array
-    col_body: Array
-    armature: Array
-    gravity: Array
-
-    @property
-    def tree(self) -> tuple:
-        """The arguments both kernels take, in their order (``floating`` … ``col_rev``)."""
-        return (
-            self.floating,
-            self.jpar,
-            self.jrev,
-            self.jC,
-            self.jp,
-            self.jPa,
-            self.jaxis,
-            self.mass,
-            self.com,
-            self.inertia,
-            self.sup,
-            self.nsup,
-            self.col_rev,
-        )
-
-
-_PACKS: dict[int, tuple[weakref.ref[Robot], _Packed]] = {}
-
-
-def packed(robot: Robot) -> _Packed:
-    """The kernels' arrays of ``robot``, built once and dropped when the model is collected.
-
-    ``Robot`` holds numpy arrays, so it is not hashable (no WeakKeyDictionary): the
-    cache is keyed by ``id`` with a weak reference to check identity, and a
-    finalizer removes the entry when the model dies.
-    """
-    key = id(robot)
-    hit = _PACKS.get(key)
-    if hit is not None and hit[0]() is robot:
-        return hit[1]
-    nj = robot.n_joints
-    jC = np.zeros((nj, 3, 3, 3))
-    jp = np.zeros((nj, 3))
-    jPa = np.zeros((nj, 3))
-    for j, joint in enumerate(robot.joints):
-        PR, a = joint.placement[:3, :3], joint.axis
-        K = np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
-        jC[j] = (PR, PR @ K, PR @ K @ K)
-        jp[j] = joint.placement[:3, 3]
-        jPa[j] = PR @ a
-    sup, nsup = _padded_supports(robot)
-    rev = ([0] * 3 + [1] * 3 if robot.floating_base else []) + [
-        int(j.is_revolute) for j in robot.joints
-    ]
-    pk = _Packed(
-        floating=bool(robot.floating_base),
-        jpar=np.array([j.parent for j in robot.joints], dtype=np.int64),
-        jrev=np.array([int(j.is_revolute) for j in robot.joints], dtype=np.int64),
-        jC=jC,
-        jp=jp,
-        jPa=jPa,
-        jaxis=np.array([j.axis for j in robot.joints], dtype=float).reshape(nj, 3),
-        mass=np.array([b.mass for b in robot.bodies], dtype=float),
-        com=np.stack([b.com for b in robot.bodies]).astype(float),
-        inertia=np.stack([b.inertia for b in robot.bodies]).astype(float),
-        sup=sup,
-        nsup=nsup,
-        col_rev=np.array(rev, dtype=np.int64).reshape(robot.nv),
-        col_body=np.array([0] * robot.base_nv + [j.parent for j in robot.joints], dtype=np.int64),
-        armature=np.array(robot.armature, dtype=float),
-        gravity=np.array(robot.gravity, dtype=float),
-    )
-    _PACKS[key] = (weakref.ref(robot), pk)
-    weakref.finalize(robot, _PACKS.pop, key, None)
-    return pk
-
-
-def _padded_supports(robot: Robot) -> tuple[Array, Array]:
-    """``sup`` (nb, max support) int64, body b's support v indices first (increasing), and ``nsup``.
-
-    Row b is its parent's row plus its own joint's column (row copies: O(nb · depth)
-    in C, no Python loop over columns). The array is inherently nb × depth: 32 MB
-    for a 2,000-link chain, 800 MB for a 10,000-link chain.
-    """
-    nb, base = len(robot.bodies), robot.base_nv
-    nsup = np.full(nb, base, dtype=np.int64)
-    for joint in robot.joints:
-        nsup[joint.child] = nsup[joint.parent] + 1
-    sup = np.zeros((nb, max(int(nsup.max()), 1)), dtype=np.int64)
-    sup[0, :base] = np.arange(base)
-    for joint in robot.joints:
-        b, n = joint.child, nsup[joint.parent]
-        sup[b, :n] = sup[joint.parent, :n]
-        sup[b, n] = base + b - 1
-    return sup, nsup
+numba_available = _env.numba_available
 
 
 def _c(x: Array) -> Array:
@@ -317,11 +157,13 @@ def _nb_mass_matrix(
 ) -> Array:
     """D by the compiled loops: composite bodies, or the literal sum over bodies."""
     if not literal:
-        return _composite().compiled_batch(robot, q, out)
-    k, pk = _kernels(), packed(robot)
+        return composite_inertia.compiled_batch(robot, q, out)
+    from mtr_dyn.dynamics.fast.kernels import literal as k
+
+    pk = packed(robot)
     if out is None:
         out = np.zeros((q.shape[0], robot.nv, robot.nv))  # the kernel adds into it
-    k.mass_matrix_batch(_c(q), *pk.tree, pk.armature, out)  # type: ignore[union-attr]
+    k.mass_matrix_batch(_c(q), *pk.model_args, pk.armature, out)
     return out
 
 
@@ -330,8 +172,6 @@ def _nb_bias(robot: Robot, q: Array, v: Array | None, a: Array | None, gravity: 
     (:mod:`mtr_dyn.dynamics.fast.rnea_path`;
     ``_numba_kernels.bias_batch``, the per-body sum, stays as its reference in the tests);
     ``v`` or ``a`` None drops those terms."""
-    from mtr_dyn.dynamics.fast import rnea_path
-
     return rnea_path.bias(robot, q, v, a, gravity=gravity)
 
 
@@ -352,10 +192,10 @@ def mass_matrix_chunk(
     False forces numpy, True forces the kernels. ``out``: a zeroed, C-contiguous
     (B, nv, nv) array to write into (saves a copy per chunk of a large batch).
     """
-    if _kernel_path(robot, numba):
+    if _env.kernel_path(robot, numba):
         return _nb_mass_matrix(robot, q, out, literal)
     if not literal:
-        return _composite().numpy_chunk(robot, q, out)
+        return composite_inertia.numpy_chunk(robot, q, out)
     pl = plan(robot)
     if out is not None or q.shape[0] > pl.max_states:
         if out is None:
@@ -366,16 +206,16 @@ def mass_matrix_chunk(
     return _numpy_mass_matrix(robot, pl, q)
 
 
-def _numpy_mass_matrix(robot: Robot, pl: _Plan, q: Array) -> Array:
-    return numpy_mass_matrix_of(pl, _frame(robot, pl, q))
+def _numpy_mass_matrix(robot: Robot, pl: Plan, q: Array) -> Array:
+    return numpy_mass_matrix_of(pl, frame(robot, pl, q))
 
 
-def numpy_mass_matrix_of(pl: _Plan, fr: _Frame) -> Array:
+def numpy_mass_matrix_of(pl: Plan, fr: Frame) -> Array:
     """``D`` (B, nv, nv) of a chunk whose kinematics ``fr`` is computed (numpy path)."""
     B, n = fr.zT.shape[0], pl.nv
     D = np.zeros((B, n, n))
     for g in pl.groups:
-        U, _, z = _jacobians(fr, g)
+        U, _, z = jacobians(fr, g)
         V = np.empty_like(U)
         np.multiply(U[:, :, 0:3], pl.masses[g.bodies][:, None, None], out=V[:, :, 0:3])
         # 𝓘 J_ω = (𝓘 z) masked: contiguous operands keep matmul on its fast path.
@@ -386,7 +226,7 @@ def numpy_mass_matrix_of(pl: _Plan, fr: _Frame) -> Array:
         if g.full:
             D += G
         else:
-            _scatter(D, g, G)
+            scatter(D, g, G)
     idx = np.arange(n)
     D[:, idx, idx] += pl.armature
     return D
@@ -394,22 +234,22 @@ def numpy_mass_matrix_of(pl: _Plan, fr: _Frame) -> Array:
 
 def gravity_chunk(robot: Robot, q: Array, *, numba: bool | None = None) -> Array:
     """``g(q) = −Σ m_b J_vbᵀ g`` (B, nv) for a validated chunk (``numba``: as above)."""
-    if _kernel_path(robot, numba):
+    if _env.kernel_path(robot, numba):
         return _nb_bias(robot, q, None, None, True)
     pl = plan(robot)
     if q.shape[0] > pl.max_states:
-        return np.concatenate([gravity_chunk(robot, q[s], numba=False) for s in _passes(pl, q)])
-    return numpy_gravity_of(robot, pl, _frame(robot, pl, q))
+        return np.concatenate([gravity_chunk(robot, q[s], numba=False) for s in passes(pl, q)])
+    return numpy_gravity_of(robot, pl, frame(robot, pl, q))
 
 
-def numpy_gravity_of(robot: Robot, pl: _Plan, fr: _Frame) -> Array:
+def numpy_gravity_of(robot: Robot, pl: Plan, fr: Frame) -> Array:
     """``g`` (B, nv) of a chunk whose kinematics ``fr`` is computed (numpy path)."""
     out = np.zeros((fr.zT.shape[0], pl.nv))
     for g in pl.groups:
-        U, _, _ = _jacobians(fr, g)
+        U, _, _ = jacobians(fr, g)
         w = -pl.masses[g.bodies][:, None] * robot.gravity  # (nG, 3)
         tau = np.einsum("bgck,gc->bk", U[:, :, 0:3], w)
-        _scatter_vec(out, g, tau)
+        scatter_vec(out, g, tau)
     return out
 
 
@@ -427,20 +267,20 @@ def bias_chunk(
     With ``a`` given the result is ``D a + C q̇ + g``: ``J a`` joins ``J̇ q̇`` and the
     armature adds ``armature · a``. ``numba``: as for :func:`mass_matrix_chunk`.
     """
-    if _kernel_path(robot, numba):
+    if _env.kernel_path(robot, numba):
         return _nb_bias(robot, q, v, a, gravity)
     pl = plan(robot)
     if q.shape[0] > pl.max_states:
         parts = [
             bias_chunk(robot, q[s], v[s], None if a is None else a[s], gravity=gravity, numba=False)
-            for s in _passes(pl, q)
+            for s in passes(pl, q)
         ]
         return np.concatenate(parts)
-    return numpy_bias_of(robot, pl, _frame(robot, pl, q), v, a, gravity)
+    return numpy_bias_of(robot, pl, frame(robot, pl, q), v, a, gravity)
 
 
 def numpy_bias_of(
-    robot: Robot, pl: _Plan, fr: _Frame, v: Array, a: Array | None, gravity: bool
+    robot: Robot, pl: Plan, fr: Frame, v: Array, a: Array | None, gravity: bool
 ) -> Array:
     """:func:`bias_chunk` of a chunk whose kinematics ``fr`` is computed (numpy path)."""
     B, nb = fr.zT.shape[0], pl.nb
@@ -450,16 +290,16 @@ def numpy_bias_of(
     cd = np.zeros((B, nb, 3))
     Us = []
     for g in pl.groups:
-        U, d, z = _jacobians(fr, g)
+        U, d, z = jacobians(fr, g)
         vel = (U @ v[:, None, g.cols, None])[..., 0]  # (B, nG, 6)
         cd[:, g.bodies] = vel[:, :, 0:3]
         w[:, g.bodies] = vel[:, :, 3:6]
         Us.append((U, d, z))
     # Column rates: ż_k = ω_β × z_k, ȯ_k = ċ_β + ω_β × (o_k − c_β).
     wb = np.swapaxes(w[:, pl.col_body], 1, 2)  # (B, 3, nv)
-    zdT = _cross3(wb, fr.zT, np.empty_like(fr.zT))
+    zdT = cross3(wb, fr.zT, np.empty_like(fr.zT))
     rel = fr.oT - np.swapaxes(kin.com[:, pl.col_body], 1, 2)
-    odT = _cross3(wb, rel, np.empty_like(rel))
+    odT = cross3(wb, rel, np.empty_like(rel))
     odT += np.swapaxes(cd[:, pl.col_body], 1, 2)
     out = np.zeros((B, pl.nv))
     gvec = robot.gravity if gravity else np.zeros(3)
@@ -467,8 +307,8 @@ def numpy_bias_of(
         zd = zdT[:, None, :, g.cols]  # (B, 1, 3, nC)
         od = odT[:, None, :, g.cols]
         rel_v = cd[:, g.bodies, :, None] - od  # ċ_b − ȯ_k
-        t1 = _cross3(zd, d, np.empty_like(d))
-        t2 = _cross3(z, rel_v, np.empty_like(d))
+        t1 = cross3(zd, d, np.empty_like(d))
+        t2 = cross3(z, rel_v, np.empty_like(d))
         Jd = np.empty_like(U)
         np.add(t1, t2, out=Jd[:, :, 0:3])
         Jd[:, :, 0:3] *= g.lin_s
@@ -486,7 +326,7 @@ def numpy_bias_of(
         F[:, :, 3:6] = (Iw @ acc[:, :, 3:6, None])[..., 0] + cross(wg, Iww)
         K = 6 * g.bodies.size
         tau = (np.swapaxes(U.reshape(B, K, -1), 1, 2) @ F.reshape(B, K, 1))[..., 0]
-        _scatter_vec(out, g, tau)
+        scatter_vec(out, g, tau)
     if a is not None:
         out += pl.armature * a
     return out

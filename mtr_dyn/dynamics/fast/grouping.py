@@ -1,5 +1,5 @@
-"""How the numpy path of :mod:`mtr_dyn.dynamics.fast.dispatch` groups bodies: its plan, built in
-O(n log n).
+"""Live (the numpy path): how the numpy path of :mod:`mtr_dyn.dynamics.fast.dispatch` groups
+bodies: its plan, built in O(n log n).
 
 A group is a set of bodies whose stacked com Jacobians ``U`` are evaluated together
 over the union of their supports (one batched ``Uᵀ (M U)`` per group). Fewer, larger
@@ -160,7 +160,7 @@ def _merge_runs(
     return [(r, last[r]) for r in range(G) if alive[r]], evaluated
 
 
-def _make_groups(robot: Robot) -> list[tuple[list[int], Array]]:
+def make_groups(robot: Robot) -> list[tuple[list[int], Array]]:
     """Bodies with a nonempty support, one group per branch, neighbours merged greedily.
 
     A group's columns are the union of its bodies' supports (increasing v indices),
@@ -184,7 +184,7 @@ def _support_array(robot: Robot, b: int) -> Array:
     return np.concatenate([np.arange(robot.base_nv), sup])
 
 
-def _support_rows(robot: Robot, bodies: list[int], cols: Array) -> Array:
+def support_rows(robot: Robot, bodies: list[int], cols: Array) -> Array:
     """(nG, nC) 1.0 where column ``cols[i]`` is in the support of body ``bodies[g]``.
 
     A body's row is its parent's row plus its own joint's column when the parent is in

@@ -1,4 +1,4 @@
-"""``X = D⁻¹ R`` for batches of symmetric positive definite D, by Cholesky.
+"""Live: ``X = D⁻¹ R`` for batches of symmetric positive definite D, by Cholesky.
 
 The compiled loop of :mod:`mtr_dyn.dynamics.fast.kernels.linalg` when numba imports (same dispatch
 rule as :mod:`mtr_dyn.dynamics.fast.dispatch`: ``MTR_DYN_NO_NUMBA=1`` or ``numba=False`` forces
@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from mtr_dyn.dynamics.fast import dispatch as fastpath
+from mtr_dyn.dynamics.fast.numba_switch import use_numba
 
 Array = NDArray[np.float64]
 
@@ -24,7 +24,7 @@ def spd_solve(D: Array, R: Array, *, numba: bool | None = None) -> Array:
             the massless bodies, see :func:`mtr_dyn.dynamics.euler_lagrange.forward_dynamics`), or
             holds a value that is not finite.
     """
-    if fastpath._use_numba(numba):
+    if use_numba(numba):
         from mtr_dyn.dynamics.fast.kernels import linalg as _numba_linalg
 
         out = np.empty(R.shape)

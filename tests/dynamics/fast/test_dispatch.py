@@ -24,7 +24,8 @@ from hypothesis import strategies as st
 from mtr_dyn.dynamics import euler_lagrange as dyn
 from mtr_dyn.dynamics.fast import dispatch as fastpath
 from mtr_dyn.dynamics.fast import grouping as _grouping
-from mtr_dyn.dynamics.fast import numpy_plan
+from mtr_dyn.dynamics.fast import layout, numpy_plan
+from mtr_dyn.dynamics.fast import numba_switch as _env
 from mtr_dyn.kinematics.forward import forward_kinematics_batch
 from mtr_dyn.model.robot import Robot
 from mtr_dyn.model.state import configuration
@@ -157,7 +158,7 @@ def test_numpy_path_forced_by_argument(monkeypatch: pytest.MonkeyPatch) -> None:
 
 
 def test_numba_true_without_numba_says_what_to_install(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(fastpath, "_KERNELS", [None])  # as if the import had failed
+    monkeypatch.setattr(_env, "_KERNELS", [False])  # as if the import had failed
     robot, q, _, _ = _two_link()
     assert not fastpath.numba_available()
     with pytest.raises(ImportError, match="fast"):
@@ -169,12 +170,13 @@ def test_numba_true_without_numba_says_what_to_install(monkeypatch: pytest.Monke
 def test_packed_model_dropped_with_the_robot() -> None:
     robot, _, _, _ = _two_link()
     key = id(robot)
-    fastpath.packed(robot)
-    assert key in fastpath._PACKS
-    assert fastpath.packed(robot) is fastpath._PACKS[key][1]  # cached
+    pk = layout.packed(robot)
+    assert layout.LAYOUTS[key].robot_ref() is robot
+    assert layout.packed(robot) is pk  # cached
+    assert layout.layout(robot).packed is pk  # one layout per robot holds it
     del robot
     gc.collect()
-    assert key not in fastpath._PACKS
+    assert key not in layout.LAYOUTS
 
 
 def _two_link() -> tuple[Robot, np.ndarray, np.ndarray, np.ndarray]:
@@ -210,7 +212,7 @@ def test_chunk_size_follows_the_path(monkeypatch: pytest.MonkeyPatch) -> None:
 
 # ----------------------------------------------------- the numpy path's plan --
 # The numpy path batches bodies into groups (fastpath.plan); the kernels and the
-# per-body sum of dynamics._mass_matrix_from_columns use no groups, so either is an
+# per-body sum of dynamics.mass_matrix_from_columns use no groups, so either is an
 # independent reference for the grouped D.
 
 #: Links of the large binary tree (about 11 levels deep): its plan took 141 s when
@@ -256,12 +258,12 @@ def _random_q(robot: Robot, rng: np.random.Generator, B: int = 1) -> np.ndarray:
 
 def _per_body_D(robot: Robot, q: np.ndarray) -> np.ndarray:
     kin = forward_kinematics_batch(robot, q)
-    return dyn._mass_matrix_from_columns(robot, dyn.body_columns(robot, kin), q.shape[0])
+    return dyn.mass_matrix_from_columns(robot, dyn.body_columns(robot, kin), q.shape[0])
 
 
 def _check_plan(robot: Robot) -> None:
     """Every body with a support is in exactly one group, whose columns hold its support."""
-    pl = fastpath.plan(robot)
+    pl = layout.plan(robot)
     seen: list[int] = []
     for g in pl.groups:
         cols = [int(c) for c in g.cols]
@@ -344,13 +346,13 @@ def test_long_chain_plan_stays_the_size_of_its_supports() -> None:
     n = LARGE_TREE
     rng = np.random.default_rng(3)
     robot = _tree(list(range(n)), rng)
-    pl = fastpath.plan(robot)
+    pl = layout.plan(robot)
     _check_plan(robot)
     entries = [g.lin_s.size for g in pl.groups]
     assert max(entries) <= _grouping._GROUP_ENTRIES_MAX
     assert sum(entries) <= 2 * (n * (n + 1) // 2)
     assert 1 <= pl.max_states < fastpath.NUMPY_CHUNK  # so a chunk is split into passes
-    pk = fastpath.packed(robot)
+    pk = layout.packed(robot)
     assert pk.sup.shape == (n + 1, n)
     assert [int(x) for x in pk.sup[n]] == list(range(n))  # the leaf's support: every joint
     assert int(pk.nsup.sum()) == n * (n + 1) // 2
@@ -373,10 +375,10 @@ def test_numpy_passes_and_index_scatter_change_nothing(data: st.DataObject) -> N
     q, _ = configuration(robot, q)
     small = robot_from_urdf_text(urdf, robot.floating_base)
     with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(numpy_plan, "_WORK_BYTES_MAX", 1)
+        mp.setattr(numpy_plan, "WORK_BYTES_MAX", 1)
         mp.setattr(numpy_plan, "_FLAT_MAX", 0)
-        assert fastpath.plan(small).max_states == 1
-        assert all(g.flat is None for g in fastpath.plan(small).groups)
+        assert layout.plan(small).max_states == 1
+        assert all(g.flat is None for g in layout.plan(small).groups)
     fD, fb = _scales(robot, q, v, a)
     tol = sum_rtol(len(robot.bodies))
     pairs = [

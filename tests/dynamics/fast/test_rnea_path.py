@@ -23,7 +23,7 @@ from hypothesis import strategies as st
 
 from mtr_dyn.dynamics import euler_lagrange as dyn
 from mtr_dyn.dynamics.fast import dispatch as fastpath
-from mtr_dyn.dynamics.fast import rnea_path
+from mtr_dyn.dynamics.fast import layout, rnea_path
 from mtr_dyn.dynamics.newton_euler import newton_euler, newton_euler_numpy
 from mtr_dyn.kinematics.forward import forward_kinematics_batch
 from mtr_dyn.model.robot import Robot
@@ -59,12 +59,12 @@ def _per_body_kernel(robot: Robot, q, v, a, gravity: bool) -> np.ndarray:
     path)."""
     from mtr_dyn.dynamics.fast.kernels import literal as _numba_kernels
 
-    pk = fastpath.packed(robot)
+    pk = layout.packed(robot)
     out = np.empty((q.shape[0], robot.nv))
     zero = np.zeros((1, robot.nv))
     _numba_kernels.bias_batch(
         q, zero if v is None else v, zero if a is None else a, v is not None, a is not None,
-        pk.gravity if gravity else np.zeros(3), *pk.tree, pk.col_body, pk.armature, out,
+        pk.gravity if gravity else np.zeros(3), *pk.model_args, pk.col_body, pk.armature, out,
     )  # fmt: skip
     return out
 

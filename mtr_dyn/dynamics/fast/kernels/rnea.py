@@ -1,4 +1,4 @@
-"""Compiled recursive Newton-Euler (numba): ``τ = D q̈ + C q̇ + g`` in O(n) per state.
+"""Live: compiled recursive Newton-Euler (numba): ``τ = D q̈ + C q̇ + g`` in O(n) per state.
 
 The lecture's Newton-Euler recursion of :mod:`mtr_dyn.dynamics.newton_euler` (its docstring
 has the formulas), world frame, written as scalar loops so that no numpy call is paid
@@ -27,7 +27,7 @@ per joint. Per state:
 ``use_v = False`` skips the velocity terms (``g`` or ``D q̈ + g``), ``use_a = False``
 the acceleration terms (``C q̇ + g``); ``gravity`` zero gives ``C q̇`` alone. 1-dof
 joints and a floating base (ball joints take the numpy path). Strict IEEE arithmetic
-(no fastmath), as :mod:`mtr_dyn.dynamics.fast.kernels.literal`: every state gives the same bits,
+(no fastmath), as :mod:`mtr_dyn.dynamics.fast.kernels.common`: every state gives the same bits,
 whatever batch or thread it is computed in. Arrays C-contiguous float64 / int64.
 """
 
@@ -38,10 +38,10 @@ import math
 import numpy as np
 from numba import njit
 
-from mtr_dyn.dynamics.fast.kernels.literal import _FAST, _base_rotation
+from mtr_dyn.dynamics.fast.kernels.common import FAST, base_rotation, joint_pose
 
 
-@njit(cache=True, nogil=True, fastmath=_FAST)
+@njit(cache=True, nogil=True, fastmath=FAST)
 def _rnea_state(
     qs, vs, as_, use_v, use_a, gravity, floating, jpar, jrev, jC, jp, jPa, jaxis, mass,
     com_local, inertia, armature, R, rr, zz, w, wd, al, f, n, tau,
@@ -62,7 +62,7 @@ def _rnea_state(
         wd[0, c] = 0.0
         al[0, c] = -gravity[c]
     if floating:
-        _base_rotation(qs, R)
+        base_rotation(qs, R)
         R0 = R[0]
         if use_v:
             x0, x1, x2 = vs[0], vs[1], vs[2]
@@ -91,24 +91,9 @@ def _rnea_state(
         k = off + j
         qj = qs[qoff + j]
         rev = jrev[j] != 0
-        Cj = jC[j]
-        if rev:  # joint rotation A = C0 + sin q C1 + (1 − cos q) C2, offset t = P_p
-            sq = np.sin(qj)
-            vq = 1.0 - np.cos(qj)
-            t0, t1, t2 = jp[j, 0], jp[j, 1], jp[j, 2]
-        else:  # A = C0, t = P_p + q P_R axis
-            sq = vq = 0.0
-            t0 = jp[j, 0] + qj * jPa[j, 0]
-            t1 = jp[j, 1] + qj * jPa[j, 1]
-            t2 = jp[j, 2] + qj * jPa[j, 2]
         Rp = R[pb]
         Rc = R[cb]
-        for c in range(3):  # column c of A, then column c of R_c = R_p A
-            a0 = Cj[0, 0, c] + sq * Cj[1, 0, c] + vq * Cj[2, 0, c]
-            a1 = Cj[0, 1, c] + sq * Cj[1, 1, c] + vq * Cj[2, 1, c]
-            a2 = Cj[0, 2, c] + sq * Cj[1, 2, c] + vq * Cj[2, 2, c]
-            for r_ in range(3):
-                Rc[r_, c] = Rp[r_, 0] * a0 + Rp[r_, 1] * a1 + Rp[r_, 2] * a2
+        t0, t1, t2 = joint_pose(qj, rev, jC[j], jp[j], jPa[j], Rp, Rc)  # R_c = R_p A, t
         r0 = Rp[0, 0] * t0 + Rp[0, 1] * t1 + Rp[0, 2] * t2  # r = p_c − p_p = R_p t
         r1 = Rp[1, 0] * t0 + Rp[1, 1] * t1 + Rp[1, 2] * t2
         r2 = Rp[2, 0] * t0 + Rp[2, 1] * t1 + Rp[2, 2] * t2
@@ -213,39 +198,27 @@ def _rnea_state(
             tau[3 + c] = t1 + armature[3 + c] * as_[3 + c] if use_a else t1
 
 
-# ------------------------------------------------------------ flat model ---
-# The model as two flat arrays (``mtr_dyn.dynamics.fast.rnea_path.flat`` builds them): numba's
-# dispatcher checks each argument's type on every call (~0.15 µs an array), so two
-# arrays instead of fifteen keep a one-state call short.
-#   mi = [floating, nb, nj, nv, smax, jpar (nj), jrev (nj), ncs (nv), colsup (nv·smax)]
-#   mf = [jC (27 nj), jp (3 nj), jPa (3 nj), jaxis (3 nj), mass (nb), com (3 nb),
-#         inertia (9 nb), armature (nv)]
+# ------------------------------------------------------------ the model ---
+# The model as the robot's two packed buffers (``fb`` float64 rows of 3, ``ib`` int64;
+# mtr_dyn.dynamics.fast.layout.Packed, header layout.HEADER):
+# numba's dispatcher checks each argument's type on every call (~0.15 µs an array), so
+# two arrays instead of fifteen keep a one-state call short; the views are cut here.
 @njit(cache=True, nogil=True)
-def _unpack(mf, mi):
-    floating = mi[0] != 0
-    nb, nj, nv, smax = mi[1], mi[2], mi[3], mi[4]
-    o = 5
-    jpar = mi[o : o + nj]
-    jrev = mi[o + nj : o + 2 * nj]
-    ncs = mi[o + 2 * nj : o + 2 * nj + nv]
-    colsup = mi[o + 2 * nj + nv : o + 2 * nj + nv + nv * smax].reshape((nv, smax))
-    o = 0
-    jC = mf[o : o + 27 * nj].reshape((nj, 3, 3, 3))
-    o += 27 * nj
-    jp = mf[o : o + 3 * nj].reshape((nj, 3))
-    o += 3 * nj
-    jPa = mf[o : o + 3 * nj].reshape((nj, 3))
-    o += 3 * nj
-    jaxis = mf[o : o + 3 * nj].reshape((nj, 3))
-    o += 3 * nj
-    mass = mf[o : o + nb]
-    o += nb
-    com_local = mf[o : o + 3 * nb].reshape((nb, 3))
-    o += 3 * nb
-    inertia = mf[o : o + 9 * nb].reshape((nb, 3, 3))
-    o += 9 * nb
-    armature = mf[o : o + nv]
-    return floating, jpar, jrev, jC, jp, jPa, jaxis, mass, com_local, inertia, armature, ncs, colsup
+def _unpack(fb, ib):
+    floating = ib[0] != 0
+    nj, nb, nv = ib[1], ib[2], ib[3]
+    jC = fb[ib[6] : ib[6] + 9 * nj].reshape((nj, 3, 3, 3))
+    jp = fb[ib[7] : ib[7] + nj]
+    jPa = fb[ib[8] : ib[8] + nj]
+    jaxis = fb[ib[9] : ib[9] + nj]
+    com_local = fb[ib[10] : ib[10] + nb]
+    inertia = fb[ib[11] : ib[11] + 3 * nb].reshape((nb, 3, 3))
+    flat = fb[ib[13] :].reshape(3 * (fb.shape[0] - ib[13]))
+    mass = flat[:nb]
+    armature = flat[nb : nb + nv]
+    jpar = ib[ib[14] : ib[14] + nj]
+    jrev = ib[ib[15] : ib[15] + nj]
+    return floating, jpar, jrev, jC, jp, jPa, jaxis, mass, com_local, inertia, armature
 
 
 @njit(cache=True, nogil=True)
@@ -258,13 +231,13 @@ def _work(nb):
     return R, rest[0], rest[1], rest[2], rest[3], rest[4], rest[5], rest[6]
 
 
-@njit(cache=True, nogil=True, fastmath=_FAST)
-def rnea_batch(q, v, a, use_v, use_a, gravity, mf, mi, out):
+@njit(cache=True, nogil=True, fastmath=FAST)
+def rnea_batch(q, v, a, use_v, use_a, gravity, fb, ib, out):
     """``out[s] = D q̈ + C q̇ + g`` (B, nv) by the Newton-Euler recursion (module docstring).
 
     ``use_v`` / ``use_a`` False: v / a are not read past row 0 (pass a (1, nv) row).
     """
-    fl, jpar, jrev, jC, jp, jPa, jaxis, mass, com_local, inertia, arm, _, _ = _unpack(mf, mi)
+    fl, jpar, jrev, jC, jp, jPa, jaxis, mass, com_local, inertia, arm = _unpack(fb, ib)
     nb = com_local.shape[0]
     R, rr, zz, w, wd, al, f, n = _work(nb)
     for s in range(q.shape[0]):
@@ -285,7 +258,7 @@ def rnea_batch(q, v, a, use_v, use_a, gravity, mf, mi, out):
 # at ``u = ncs[i] − 1``): the ancestors of an ancestor i = colsup[k, t] of k are the
 # prefix ``colsup[k, :t + 1]``, so the update of row i by row k is the contiguous
 # ``P[i, :t + 1] −= P[k, t] P[k, :t + 1]`` (an axpy the compiler vectorises, no gather).
-@njit(cache=True, nogil=True, fastmath=_FAST)
+@njit(cache=True, nogil=True, fastmath=FAST)
 def _pack(D, ncs, colsup, P):
     """``P[i, u] = D[i, colsup[i, u]]`` for ``u < ncs[i]`` (the tree's lower triangle)."""
     for i in range(D.shape[0]):
@@ -295,7 +268,7 @@ def _pack(D, ncs, colsup, P):
             Pi[u] = Di[colsup[i, u]]
 
 
-@njit(cache=True, nogil=True, fastmath=_FAST)
+@njit(cache=True, nogil=True, fastmath=FAST)
 def _factor_packed(P, ncs, colsup):
     """``P ← L`` packed (``Lᵀ L`` = the packed D); False if D is not positive definite
     (a pivot ≤ 0 or not finite)."""
@@ -318,7 +291,7 @@ def _factor_packed(P, ncs, colsup):
     return True
 
 
-@njit(cache=True, nogil=True, fastmath=_FAST)
+@njit(cache=True, nogil=True, fastmath=FAST)
 def _solve_packed(P, ncs, colsup, x):
     """``x ← (Lᵀ L)⁻¹ x`` in place: ``Lᵀ y = x`` from the leaves up, then ``L x = y`` from
     the root down (each a walk over the ancestors)."""
@@ -337,7 +310,7 @@ def _solve_packed(P, ncs, colsup, x):
         x[i] = acc / P[i, m]
 
 
-@njit(cache=True, nogil=True, fastmath=_FAST)
+@njit(cache=True, nogil=True, fastmath=FAST)
 def tree_ltl(D, ncs, colsup):
     """``D = Lᵀ L`` in place (the tree pattern of D's lower triangle becomes L); False if
     D is not positive definite. The packed factorisation above, unpacked (for tests)."""
@@ -352,7 +325,7 @@ def tree_ltl(D, ncs, colsup):
     return True
 
 
-@njit(cache=True, nogil=True, fastmath=_FAST)
+@njit(cache=True, nogil=True, fastmath=FAST)
 def tree_cholesky_solve_batch(D, X, ncs, colsup, ok):
     """``X[s] ← D[s]⁻¹ X[s]`` (B, n) for SPD D of tree sparsity (D is only read);
     ``ok[s] = 0`` where D[s] is not positive definite (X[s] then unset)."""
