@@ -16,11 +16,11 @@ MuJoCo (URDF import, free joint added on the root body): qpos ``[p, qw, qx, qy, 
 joints]``, qvel ``[ṗ_world, ω_base, joints]``; joints sit at ``jnt_qposadr`` /
 ``jnt_dofadr`` (URDF file order); continuous joints are plain angles.
 
-MJCF (``mujoco.mjcf``, ``pinocchio.mjcf``): a body with several joints is, in our model, a chain of one-joint
-bodies in MJCF order. A ball joint is ours as ``q = (qx, qy, qz, qw)`` of the child relative
-to the joint frame, ``v = ω`` in the child frame. MuJoCo stores the same ``ω`` but the
-quaternion ``(qw, qx, qy, qz)``; Pinocchio's ``JointModelSpherical`` stores both as we do.
-Pinocchio merges the joints of one body into a ``JointModelComposite`` named
+MJCF (``mujoco.mjcf``, ``pinocchio.mjcf``): a body with several joints is, in our model, a
+chain of one-joint bodies in MJCF order. A ball joint is ours as ``q = (qx, qy, qz, qw)``
+of the child relative to the joint frame, ``v = ω`` in the child frame. MuJoCo stores the
+same ``ω`` but the quaternion ``(qw, qx, qy, qz)``; Pinocchio's ``JointModelSpherical``
+stores both as we do. Pinocchio merges the joints of one body into a ``JointModelComposite`` named
 ``Composite_<first joint>``; its q and v are its parts' in MJCF order, so each of our
 joints sits at the composite's ``idx_q``/``idx_v`` plus the sizes of the parts before it.
 
