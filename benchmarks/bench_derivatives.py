@@ -12,7 +12,7 @@ Per state, median over repeats, one process, interleaved with the reference:
 
 Inputs are converted to Pinocchio's layout beforehand; each loop stores nothing
 (Pinocchio returns its own matrices). Ours runs the compiled loop
-(:mod:`mtr_dyn.dynamics.fast.kernels.rnea_derivatives`) when numba is installed, else numpy
+(:mod:`mtr_dyn.compiled.kernels.rnea_derivatives`) when numba is installed, else numpy
 (``--no-numba`` forces numpy).
 
 Usage::

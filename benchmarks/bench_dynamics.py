@@ -16,7 +16,7 @@ Per state, median over repeats, all in one process:
 Plus a scaling run over random serial chains (n = 2 … 64 revolute joints): D(q) per
 state at B = 1000 against Pinocchio's crba loop, with the log-log slope.
 
-Ours runs the compiled kernels (:mod:`mtr_dyn.dynamics.fast.kernels.literal`) when numba is
+Ours runs the compiled kernels (:mod:`mtr_dyn.compiled.kernels.literal`) when numba is
 installed; ``--no-numba`` sets ``MTR_DYN_NO_NUMBA=1`` so the same run times the
 pure-numpy path. ``--compile-time`` measures the kernels' first-call cost in fresh
 processes with an empty and then a filled numba cache. ``--threads N`` adds a
@@ -53,9 +53,10 @@ import numpy as np
 from models import chain_urdf, random_states
 
 import mtr_dyn
+from mtr_dyn.compiled import packing as layout
 from mtr_dyn.dynamics import euler_lagrange as dyn
 from mtr_dyn.dynamics.fast import dispatch as fastpath
-from mtr_dyn.dynamics.fast import layout
+from mtr_dyn.dynamics.fast import numpy_plan
 from mtr_dyn.dynamics.newton_euler import newton_euler
 from mtr_dyn.engines import conventions as cv
 from mtr_dyn.engines import load_mujoco, load_pinocchio
@@ -435,7 +436,7 @@ def bench_plan(sizes=PLAN_SIZES) -> list[dict]:
     for kind, n, parents in shapes:
         robot = _tree_model(parents)
         t = time.perf_counter()
-        pl = layout.plan(robot)
+        pl = numpy_plan.plan(robot)
         t_plan = time.perf_counter() - t
         t = time.perf_counter()
         layout.packed(robot)

@@ -6,6 +6,7 @@ The floors, bottom to top (a room may import its own folder and the rooms it lis
 
     errors, atomic
     model
+    compiled                 (the one layout per robot, the numba kernels, B = 1 entries)
     io | kinematics          (siblings: neither imports the other)
     dynamics
     engines
@@ -28,7 +29,8 @@ PACKAGE = Path(mtr_dyn.__file__).resolve().parent
 
 _BOTTOM = {"errors", "atomic"}
 _MODEL = _BOTTOM | {"model"}
-_FORMULAS = _MODEL | {"io", "kinematics"}
+_COMPILED = _MODEL | {"compiled"}
+_FORMULAS = _COMPILED | {"io", "kinematics"}
 _FACES = {"report", "formats", "check_api", "references"}
 #: Room -> the rooms it may import besides itself. A room is a top-level folder of the
 #: package, or a module directly in it.
@@ -36,8 +38,9 @@ ALLOWED: dict[str, set[str]] = {
     "errors": set(),
     "atomic": {"errors"},
     "model": _BOTTOM,
+    "compiled": _MODEL,
     "io": _MODEL,
-    "kinematics": _MODEL,
+    "kinematics": _COMPILED,
     "dynamics": _FORMULAS,
     "engines": _FORMULAS | {"dynamics"},
     "validation": _FORMULAS | {"dynamics", "engines"},

@@ -47,6 +47,22 @@ def test_ci_section_is_the_checked_one() -> None:
     assert section.strip() in README.read_text()
 
 
+def test_layout_tree_names_every_folder_of_the_package() -> None:
+    """The README's layout is the package's tree: one line per folder, none missing,
+    none that is not there."""
+    text = README.read_text(encoding="utf-8")
+    section = text[text.index("## Layout") :]
+    tree = next(body for kind, body in BLOCK.findall(section) if kind == "text")
+    named = set(re.findall(r"[─ ]([a-z_]+)/ ", tree))
+    package = ROOT / "mtr_dyn"
+    folders = {
+        p.name
+        for p in package.rglob("*")
+        if p.is_dir() and (p / "__init__.py").exists() and p != package
+    }
+    assert named == folders
+
+
 @pytest.fixture
 def workdir(tmp_path: Path) -> Path:
     from mtr_dyn.io.registry import robot_record

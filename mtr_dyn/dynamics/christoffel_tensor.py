@@ -1,7 +1,7 @@
 """Reference: the tensor route to C(q, q̇): body Jacobian columns, ∂D/∂q, the Christoffel
 contraction and the Boltzmann-Hamel term (formulas: :mod:`mtr_dyn.dynamics.euler_lagrange`).
 
-The reference of the compiled C(q, q̇) (:mod:`mtr_dyn.dynamics.fast.kernels.coriolis`) and,
+The reference of the compiled C(q, q̇) (:mod:`mtr_dyn.compiled.kernels.coriolis`) and,
 by :func:`mass_matrix_from_columns`, of every fast D; it is also the path that runs where
 nothing faster exists (∂D/∂q, the Christoffel symbols, C without numba or with ball joints).
 

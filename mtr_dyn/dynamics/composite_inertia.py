@@ -59,8 +59,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from mtr_dyn.dynamics.fast.layout import composites, packed, tree
-from mtr_dyn.dynamics.fast.numba_switch import kernel_path
+from mtr_dyn.compiled.numba_switch import kernel_path
+from mtr_dyn.compiled.packing import composites, packed, tree
 from mtr_dyn.kinematics.forward import forward_kinematics_batch
 from mtr_dyn.model.robot import Robot
 from mtr_dyn.model.rotations import cross
@@ -122,7 +122,7 @@ def numpy_chunk(robot: Robot, q: Array, out: Array | None = None) -> Array:
     return out
 
 
-_KERNELS: list = []  # [mtr_dyn.dynamics.fast.kernels.composite] once imported (numba is optional)
+_KERNELS: list = []  # [mtr_dyn.compiled.kernels.composite] once imported (numba is optional)
 
 
 def compiled_batch(robot: Robot, q: Array, out: Array | None = None) -> Array:
@@ -131,7 +131,7 @@ def compiled_batch(robot: Robot, q: Array, out: Array | None = None) -> Array:
     ``out``: a zeroed, C-contiguous (B, nv, nv) array to write into.
     """
     if not _KERNELS:
-        from mtr_dyn.dynamics.fast.kernels import composite as _numba_composite
+        from mtr_dyn.compiled.kernels import composite as _numba_composite
 
         _KERNELS.append(_numba_composite)
     kernels = _KERNELS[0]

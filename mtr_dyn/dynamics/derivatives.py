@@ -68,9 +68,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from mtr_dyn.compiled.packing import tree
 from mtr_dyn.dynamics import euler_lagrange as dyn
 from mtr_dyn.dynamics.euler_lagrange import chunks
-from mtr_dyn.dynamics.fast.layout import tree
 from mtr_dyn.dynamics.fast.spd_solve import spd_solve
 from mtr_dyn.dynamics.rnea_derivatives import inverse_dynamics_derivatives_batch
 from mtr_dyn.kinematics.forward import forward_kinematics_batch

@@ -76,6 +76,8 @@ from collections.abc import Callable, Iterator
 import numpy as np
 from numpy.typing import NDArray
 
+from mtr_dyn.compiled import single_state
+from mtr_dyn.compiled.threads import run_over_states, thread_count
 from mtr_dyn.dynamics.christoffel_tensor import (  # noqa: F401  (re-exported: the tests' reference D)
     body_columns,
     coriolis_from,
@@ -85,9 +87,8 @@ from mtr_dyn.dynamics.christoffel_tensor import (  # noqa: F401  (re-exported: t
     mass_matrix_from_columns,
 )
 from mtr_dyn.dynamics.fast import dispatch as fastpath
-from mtr_dyn.dynamics.fast import rnea_path, single_state
+from mtr_dyn.dynamics.fast import rnea_path
 from mtr_dyn.dynamics.fast.spd_solve import spd_solve
-from mtr_dyn.dynamics.fast.threads import run_over_states, thread_count
 from mtr_dyn.errors import SingularMassMatrixError
 from mtr_dyn.kinematics.forward import forward_kinematics_batch
 from mtr_dyn.model.robot import Robot
@@ -115,7 +116,7 @@ def _fast_map(
 ) -> Array:
     """``fn`` over chunks of :func:`fastpath.chunk_size` states, written into one
     preallocated output (B, width) (peak memory: the output plus one chunk's work
-    arrays per thread), the batch split over ``threads`` (:mod:`mtr_dyn.dynamics.fast.threads`).
+    arrays per thread), the batch split over ``threads`` (:mod:`mtr_dyn.compiled.threads`).
     B = 0 gives (0, width) without calling ``fn`` (the numpy chunks reshape with -1,
     which an empty chunk cannot do)."""
     B, step = qb.shape[0], fastpath.chunk_size(robot)
@@ -229,7 +230,7 @@ def coriolis_matrix(robot: Robot, q: object, qd: object) -> Array:
     Satisfies ``Ḋ − 2C`` skew-symmetric and gives the true Coriolis/centrifugal
     force ``C q̇`` (N, N m) for fixed and floating bases. With the kernels, each state
     by the compiled ``C = ½ (Ḋ + N − Nᵀ)``, ``N_jk = ∂_k (D q̇)_j``
-    (:mod:`mtr_dyn.dynamics.fast.kernels.coriolis`); else by the Christoffel tensor
+    (:mod:`mtr_dyn.compiled.kernels.coriolis`); else by the Christoffel tensor
     (:func:`coriolis_matrix_tensor`). The two agree to round-off.
     """
     if (C := single_state.coriolis_matrix(robot, q, qd)) is not None:  # one plain state

@@ -2,7 +2,7 @@
 twin of the Euler-Lagrange formulas (the dynamic form of REMINDER 8's force recursion).
 
 :func:`newton_euler_numpy` is the reference; :func:`newton_euler` runs the live compiled
-recursion (:mod:`mtr_dyn.dynamics.fast.kernels.rnea`) when it can, else this one.
+recursion (:mod:`mtr_dyn.compiled.kernels.rnea`) when it can, else this one.
 
 Outward pass (root to leaves), for body c moved by joint j from parent p, with
 ``r = p_c − p_p`` and the world axis ``z_j``:
@@ -36,8 +36,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from mtr_dyn.compiled.numba_switch import kernel_path
 from mtr_dyn.dynamics.fast import rnea_path
-from mtr_dyn.dynamics.fast.numba_switch import kernel_path
 from mtr_dyn.kinematics.forward import forward_kinematics_batch
 from mtr_dyn.model.robot import Robot
 from mtr_dyn.model.rotations import cross
@@ -57,7 +57,7 @@ def newton_euler(
 ) -> Array:
     """Joint forces ``τ`` (nv,) [N, N m] (or (B, nv)) by recursive Newton-Euler.
 
-    The recursion of the module docstring, compiled (:mod:`mtr_dyn.dynamics.fast.kernels.rnea`, one
+    The recursion of the module docstring, compiled (:mod:`mtr_dyn.compiled.kernels.rnea`, one
     pass per state, O(n)) when numba imports and the robot has no ball joint, else
     in numpy (:func:`newton_euler_numpy`, the reference); ``numba``: None picks, as
     :func:`mtr_dyn.dynamics.fast.dispatch.bias_chunk` does; False forces numpy.

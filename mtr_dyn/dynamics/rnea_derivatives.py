@@ -60,8 +60,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from mtr_dyn.dynamics.fast.layout import packed, tree
-from mtr_dyn.dynamics.fast.numba_switch import kernel_path
+from mtr_dyn.compiled.numba_switch import kernel_path
+from mtr_dyn.compiled.packing import packed, tree
 from mtr_dyn.kinematics.forward import forward_kinematics_batch
 from mtr_dyn.model.robot import Robot
 from mtr_dyn.model.rotations import cross, skew
@@ -133,7 +133,7 @@ def inverse_dynamics_derivatives_batch(
     ``gravity=False`` drops ``A_g``: with ``v = 0`` that leaves ``∂D/∂q · q̈``, with
     ``a = 0`` ``∂(C q̇)/∂q`` (the split of the module docstring). ``numba``: as the
     chunk functions of :mod:`mtr_dyn.dynamics.fast.dispatch` (None: the compiled loop of
-    :mod:`mtr_dyn.dynamics.fast.kernels.rnea_derivatives` when numba imports and the robot has no
+    :mod:`mtr_dyn.compiled.kernels.rnea_derivatives` when numba imports and the robot has no
     ball
     joint; the numpy path is the reference the tests hold it to).
     """
@@ -151,7 +151,7 @@ def _gravity_acceleration(robot: Robot, gravity: bool) -> Array:
 
 
 def _compiled(robot: Robot, q: Array, v: Array, a: Array, gravity: bool) -> tuple[Array, Array]:
-    from mtr_dyn.dynamics.fast.kernels import rnea_derivatives as kernels
+    from mtr_dyn.compiled.kernels import rnea_derivatives as kernels
 
     pk = packed(robot)
     B, n = q.shape[0], robot.nv

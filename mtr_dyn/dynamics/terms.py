@@ -17,7 +17,7 @@ and com Jacobian columns:
 
 The values equal those of the single-quantity functions to round-off (the sums run
 in another order; tests/dynamics/test_terms.py). With numba the terms come from one compiled
-kernel (:mod:`mtr_dyn.dynamics.fast.kernels.terms`); else (``MTR_DYN_NO_NUMBA=1``, ball joints)
+kernel (:mod:`mtr_dyn.compiled.kernels.terms`); else (``MTR_DYN_NO_NUMBA=1``, ball joints)
 from the numpy path's plan (:mod:`mtr_dyn.dynamics.fast.numpy_plan`).
 """
 
@@ -28,12 +28,12 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from mtr_dyn.compiled.numba_switch import kernel_path
+from mtr_dyn.compiled.packing import packed
+from mtr_dyn.compiled.threads import run_over_states
 from mtr_dyn.dynamics.fast import dispatch as fastpath
-from mtr_dyn.dynamics.fast.layout import packed, plan
-from mtr_dyn.dynamics.fast.numba_switch import kernel_path
-from mtr_dyn.dynamics.fast.numpy_plan import frame
+from mtr_dyn.dynamics.fast.numpy_plan import frame, plan
 from mtr_dyn.dynamics.fast.spd_solve import spd_solve
-from mtr_dyn.dynamics.fast.threads import run_over_states
 from mtr_dyn.kinematics.jacobian import point_jacobian_batch
 from mtr_dyn.model.robot import Robot
 from mtr_dyn.model.state import configuration, matching, result
@@ -118,7 +118,7 @@ def _link_data(robot: Robot, links: tuple[str, ...]) -> tuple[Array, Array]:
 def _kernel_slice(
     robot: Robot, q: Array, v: Array, a: Array | None, links: tuple[Array, Array], o: _Outputs
 ) -> None:
-    from mtr_dyn.dynamics.fast.kernels import terms as _numba_terms
+    from mtr_dyn.compiled.kernels import terms as _numba_terms
 
     pk = packed(robot)
     c = np.ascontiguousarray
@@ -190,7 +190,7 @@ def evaluate(
         tau: joint forces for ``qdd = D⁻¹ (tau − C q̇ − g)``, e.g. another source's τ
             (the cross-check's shared τ); None leaves ``Terms.qdd`` None.
         threads: split the batch over this many threads (0: every core; see
-            :mod:`mtr_dyn.dynamics.fast.threads`); every count gives the same bits.
+            :mod:`mtr_dyn.compiled.threads`); every count gives the same bits.
 
     Raises:
         SingularMassMatrixError: ``tau`` given and D not positive definite (as

@@ -39,7 +39,7 @@ SUPPORTED_JOINTS = ("revolute", "continuous", "prismatic", "fixed")
 MAX_INERTIAL = 1e150
 
 XML_SPACE = " \t\r\n"
-_XML_SPACE_RUN = re.compile("[ \t\r\n]+")
+XML_SPACE_RUN = re.compile("[ \t\r\n]+")
 # xs:double without its special values; [0-9], not \d, which matches any Unicode digit.
 _XSD_DOUBLE = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
 # Non-finite spellings (xs:double's INF and NaN, and float's inf/infinity/nan): named
@@ -109,7 +109,7 @@ class ElementReader:
                 raise self.error(f"missing required attribute {attr!r}", where)
             return np.array(default, dtype=float)
         stripped = text.strip(XML_SPACE)
-        parts = _XML_SPACE_RUN.split(stripped) if stripped else []
+        parts = XML_SPACE_RUN.split(stripped) if stripped else []
         if len(parts) != n:
             raise self.error(f"{attr}={text!r}: expected {n} numbers", where, text)
         for part in parts:

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from mtr_dyn.kinematics.layout import KinematicConstants, layout
+from mtr_dyn.compiled.layout import KinematicConstants, layout
 from mtr_dyn.model.robot import Robot
 from mtr_dyn.model.rotations import matrix_from_quaternion
 from mtr_dyn.model.state import configuration, finite_result, result

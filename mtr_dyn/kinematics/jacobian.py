@@ -26,7 +26,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from mtr_dyn.dynamics.fast import single_state
+from mtr_dyn.compiled import single_state
 from mtr_dyn.errors import StateError
 from mtr_dyn.kinematics.forward import Kinematics, forward_kinematics_batch
 from mtr_dyn.model.robot import Robot
@@ -81,7 +81,7 @@ def geometric_jacobian(robot: Robot, q: object, link: str, point: object | None 
         of the link, both in world axes.
     """
     if (J := single_state.geometric_jacobian(robot, q, link, point)) is not None:
-        return J  # one plain state: one compiled call (mtr_dyn.dynamics.fast.single_state)
+        return J  # one plain state: one compiled call (mtr_dyn.compiled.single_state)
     qb, single = configuration(robot, q)
     frame = robot.frame(link)
     local = frame.placement[:3, 3].copy()

@@ -242,7 +242,7 @@ def test_jobs_2_equals_jobs_1(tmp_path: Path) -> None:
 
 def test_threads_2_equals_threads_1(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """``--threads 2`` splits our evaluation of 513 samples in two and changes no bit."""
-    from mtr_dyn.dynamics.fast import threads as batch_threads
+    from mtr_dyn.compiled import threads as batch_threads
 
     splits: list[int] = []
     real = batch_threads.state_slices

@@ -67,7 +67,7 @@ def test_a_batch_across_block_boundaries_gives_the_bits_of_single_states() -> No
     every state's bits are those of the one-state loop, whatever its lane or block."""
     if not fastpath.numba_available():
         pytest.skip("numba not installed")
-    from mtr_dyn.dynamics.fast.kernels import composite as _numba_composite
+    from mtr_dyn.compiled.kernels import composite as _numba_composite
 
     robot = ball_tree(1, kinds=("revolute", "prismatic", "revolute"), floating_base=True)
     B = 2 * _numba_composite.BLOCK + 3

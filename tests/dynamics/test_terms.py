@@ -19,9 +19,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import mtr_dyn
+from mtr_dyn.compiled.threads import MIN_STATES_PER_THREAD
 from mtr_dyn.dynamics import euler_lagrange as dyn
 from mtr_dyn.dynamics.fast import dispatch as fastpath
-from mtr_dyn.dynamics.fast.threads import MIN_STATES_PER_THREAD
 from mtr_dyn.errors import SingularMassMatrixError
 from mtr_dyn.kinematics.forward import forward_kinematics_batch
 from mtr_dyn.kinematics.jacobian import link_jacobians

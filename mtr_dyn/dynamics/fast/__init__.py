@@ -1,5 +1,6 @@
-"""The same formulas arranged for speed: the compiled layout of a robot, the dispatch
-between the numpy path and the compiled kernels, the numpy groups, the single-state
-entries, the batched SPD solve and the thread split. Nothing here is a new formula: each
-module names the formula module it arranges.
+"""The dynamics formulas arranged for speed: the dispatch between the numpy path and the
+compiled kernels of :mod:`mtr_dyn.compiled` (:mod:`.dispatch`), the numpy path's groups
+and their plan (:mod:`.grouping`, :mod:`.numpy_plan`), the Newton-Euler path with the
+tree Cholesky (:mod:`.rnea_path`) and the batched SPD solve (:mod:`.spd_solve`). Nothing
+here is a new formula: each module names the formula module it arranges.
 """

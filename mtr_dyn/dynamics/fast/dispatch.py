@@ -1,7 +1,7 @@
 """Live: D, g, C q̇ + g and τ of batches, numpy groups or kernels; ``literal=True``: reference.
 
 The dispatch between the numpy path and the compiled kernels, and the numpy groups' formulas;
-the literal D (``literal=True``: the numpy groups or :mod:`~mtr_dyn.dynamics.fast.kernels.literal`)
+the literal D (``literal=True``: the numpy groups or :mod:`~mtr_dyn.compiled.kernels.literal`)
 is the reference the composite-bodies D is held to.
 
 Same mathematics as :mod:`mtr_dyn.dynamics.euler_lagrange` (its docstring has the formulas); only
@@ -19,7 +19,7 @@ the arithmetic is arranged differently:
   about it of the subtree beyond the deeper of the two joints, built by one backward
   pass of parallel-axis combinations: O(n²) per state on a chain, against O(n³) for
   the sum term by term. Compiled, it runs over blocks of 32 states with the states
-  innermost, so that LLVM vectorises across them (:mod:`mtr_dyn.dynamics.fast.kernels.composite`).
+  innermost, so that LLVM vectorises across them (:mod:`mtr_dyn.compiled.kernels.composite`).
   ``literal=True`` gives the literal sum (the groups below, or the per-body kernel),
   kept as the reference.
 * **Groups** (numpy path of the literal D, g and the bias; the kernels loop over
@@ -60,15 +60,15 @@ the arithmetic is arranged differently:
 Layout: batch first, chunks of :data:`NUMPY_CHUNK` states (they fit in cache), no
 Python loop over states; Python loops run over joints (forward kinematics) and
 over groups only. The plan (groups, masks, scatter indices) is built once per
-model and kept by the robot's layout (:mod:`mtr_dyn.dynamics.fast.layout`, whose
+model and kept by the robot's layout (:mod:`mtr_dyn.compiled.packing`, whose
 ``packed`` part, the one packing of the model, is all the kernels read).
 
 Compiled kernels (optional). When numba imports (extra ``fast``:
 ``pip install -e '.[fast]'``), the chunk functions hand the whole chunk to the
-kernels of :mod:`mtr_dyn.dynamics.fast.kernels.composite` for D (composite bodies, a block loop
+kernels of :mod:`mtr_dyn.compiled.kernels.composite` for D (composite bodies, a block loop
 over 32 states; the literal per-body ``D = Σ_b J_bᵀ M_b J_b`` of
-:mod:`mtr_dyn.dynamics.fast.kernels.literal` stays as the reference, ``literal=True``) and of
-:mod:`mtr_dyn.dynamics.fast.kernels.rnea` for ``C q̇``, g and ``D q̈`` (the lecture's Newton-Euler
+:mod:`mtr_dyn.compiled.kernels.literal` stays as the reference, ``literal=True``) and of
+:mod:`mtr_dyn.compiled.kernels.rnea` for ``C q̇``, g and ``D q̈`` (the lecture's Newton-Euler
 recursion, O(n) per state, which equals the per-body sum: both are the true inverse
 dynamics), as compiled loops over states, one thread. Results agree with the numpy
 path to round-off (summation order differs; tests/dynamics/fast/test_dispatch.py).
@@ -98,10 +98,10 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from mtr_dyn.compiled import numba_switch as _env
+from mtr_dyn.compiled.packing import packed
 from mtr_dyn.dynamics import composite_inertia
-from mtr_dyn.dynamics.fast import numba_switch as _env
 from mtr_dyn.dynamics.fast import rnea_path
-from mtr_dyn.dynamics.fast.layout import packed, plan
 from mtr_dyn.dynamics.fast.numpy_plan import (
     Frame,
     Plan,
@@ -109,6 +109,7 @@ from mtr_dyn.dynamics.fast.numpy_plan import (
     frame,
     jacobians,
     passes,
+    plan,
     scatter,
     scatter_vec,
 )
@@ -158,7 +159,7 @@ def _nb_mass_matrix(
     """D by the compiled loops: composite bodies, or the literal sum over bodies."""
     if not literal:
         return composite_inertia.compiled_batch(robot, q, out)
-    from mtr_dyn.dynamics.fast.kernels import literal as k
+    from mtr_dyn.compiled.kernels import literal as k
 
     pk = packed(robot)
     if out is None:

@@ -4,7 +4,7 @@ See :mod:`mtr_dyn.dynamics.fast.dispatch` for the method (its module docstring):
 union of its bodies' supports as columns, so its stacked com Jacobian ``U`` is dense
 but for the zeros of the support pattern, and ``Σ_b J_bᵀ M_b J_b = Uᵀ M U`` is one
 batched product. This module builds the per-robot plan (kept by the robot's layout,
-:mod:`mtr_dyn.dynamics.fast.layout`),
+:mod:`mtr_dyn.compiled.packing`),
 the world-frame column axes and origins of a chunk, the stacked Jacobians of a group,
 and the scatter of a group's block into the (nv, nv) or (nv,) result.
 """
@@ -16,6 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from mtr_dyn.compiled.layout import Layout, layout
+from mtr_dyn.compiled.packing import WORK_BYTES_MAX
 from mtr_dyn.dynamics.fast.grouping import make_groups, support_rows
 from mtr_dyn.kinematics.forward import Kinematics, forward_kinematics_batch
 from mtr_dyn.model.robot import Robot
@@ -23,9 +25,6 @@ from mtr_dyn.model.robot import Robot
 Array = NDArray[np.float64]
 
 
-#: Bytes of numpy-path work arrays per pass: a chunk whose groups would need more is
-#: evaluated in slices of states (only large models, see :attr:`Plan.max_states`).
-WORK_BYTES_MAX = 256 << 20
 
 
 @dataclass(frozen=True)
@@ -63,7 +62,7 @@ def _flat(cols: Array, nv: int) -> Array | None:
 
 def build_plan(robot: Robot) -> Plan:
     """The per-robot constants of the numpy path (built once per robot and kept by its
-    layout: ``mtr_dyn.dynamics.fast.layout.plan(robot)``)."""
+    layout: :func:`plan`)."""
     nv = robot.nv
     off = robot.base_nv
     joints = [robot.joints[j] for j in robot.dof_joint()]  # the joint of each column
@@ -182,3 +181,17 @@ def scatter_vec(out: Array, g: _Group, x: Array) -> None:
         out += x
     else:
         out[:, g.cols] += x
+
+
+def _build_plan(lay: Layout) -> Plan:
+    """The numpy path's plan of the layout's robot (:func:`build_plan`)."""
+    return build_plan(lay.robot)
+
+
+# The plan is a part of the robot's one layout, registered by the floor that knows it.
+Layout.part("plan", _build_plan)
+
+
+def plan(robot: Robot) -> Plan:
+    """``layout(robot).plan``: the numpy path's groups, built once per robot."""
+    return layout(robot).plan

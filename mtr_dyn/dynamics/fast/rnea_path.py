@@ -1,19 +1,19 @@
 """Live: the compiled Newton-Euler path: ``C q̇ + g``, τ and q̈ of validated batches.
 
 * ``τ = D q̈ + C q̇ + g`` (and its parts) by the lecture's recursive Newton-Euler,
-  O(n) per state (:mod:`mtr_dyn.dynamics.fast.kernels.rnea`);
+  O(n) per state (:mod:`mtr_dyn.compiled.kernels.rnea`);
   :func:`mtr_dyn.dynamics.fast.dispatch.bias_chunk`
   and :func:`mtr_dyn.dynamics.newton_euler.newton_euler` call :func:`bias`.
 * ``q̈ = D⁻¹ (τ − C q̇ − g)``: per chunk of states, D from the mass-matrix kernel
   that :func:`mtr_dyn.dynamics.fast.dispatch.mass_matrix_chunk` dispatches to, the bias by
   Newton-Euler, then Featherstone's tree Cholesky ``D = Lᵀ L`` with its two
   triangular solves (``Σ depth² / 2`` per state instead of ``n³/6``, no general
-  solve; :func:`mtr_dyn.dynamics.fast.kernels.rnea.tree_ltl`).
+  solve; :func:`mtr_dyn.compiled.kernels.rnea.tree_ltl`).
 
 Only for robots the kernels handle (1-dof joints, optional floating base) and only
 when numba imports; the callers fall back to the numpy formulas otherwise. Each
 state is computed on its own, so a split of the batch over threads
-(:mod:`mtr_dyn.dynamics.fast.threads`) gives bit-identical results.
+(:mod:`mtr_dyn.compiled.threads`) gives bit-identical results.
 """
 
 from __future__ import annotations
@@ -23,10 +23,10 @@ from types import ModuleType
 import numpy as np
 from numpy.typing import NDArray
 
+from mtr_dyn.compiled.numba_switch import kernel_path
+from mtr_dyn.compiled.packing import packed
+from mtr_dyn.compiled.threads import run_over_states
 from mtr_dyn.dynamics import composite_inertia
-from mtr_dyn.dynamics.fast.layout import packed
-from mtr_dyn.dynamics.fast.numba_switch import kernel_path
-from mtr_dyn.dynamics.fast.threads import run_over_states
 from mtr_dyn.model.robot import Robot
 
 Array = NDArray[np.float64]
@@ -41,9 +41,9 @@ _KERNELS: list[ModuleType] = []
 
 
 def _kernels() -> ModuleType:
-    """:mod:`mtr_dyn.dynamics.fast.kernels.rnea`, imported on first use (it needs numba)."""
+    """:mod:`mtr_dyn.compiled.kernels.rnea`, imported on first use (it needs numba)."""
     if not _KERNELS:
-        from mtr_dyn.dynamics.fast.kernels import rnea as _numba_rnea
+        from mtr_dyn.compiled.kernels import rnea as _numba_rnea
 
         _KERNELS.append(_numba_rnea)
     return _KERNELS[0]

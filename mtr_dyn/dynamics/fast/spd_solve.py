@@ -1,6 +1,6 @@
 """Live: ``X = D⁻¹ R`` for batches of symmetric positive definite D, by Cholesky.
 
-The compiled loop of :mod:`mtr_dyn.dynamics.fast.kernels.linalg` when numba imports (same dispatch
+The compiled loop of :mod:`mtr_dyn.compiled.kernels.linalg` when numba imports (same dispatch
 rule as :mod:`mtr_dyn.dynamics.fast.dispatch`: ``MTR_DYN_NO_NUMBA=1`` or ``numba=False`` forces
 numpy), else ``np.linalg.cholesky`` and two solves with the factor. Either way D is
 factored once and no general LU of D is formed on the compiled path.
@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from mtr_dyn.dynamics.fast.numba_switch import use_numba
+from mtr_dyn.compiled.numba_switch import use_numba
 
 Array = NDArray[np.float64]
 
@@ -25,7 +25,7 @@ def spd_solve(D: Array, R: Array, *, numba: bool | None = None) -> Array:
             holds a value that is not finite.
     """
     if use_numba(numba):
-        from mtr_dyn.dynamics.fast.kernels import linalg as _numba_linalg
+        from mtr_dyn.compiled.kernels import linalg as _numba_linalg
 
         out = np.empty(R.shape)
         ok = np.empty(D.shape[0], dtype=np.int64)

@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from mtr_dyn.errors import ModelError
-from mtr_dyn.io.urdf_elements import _XML_SPACE_RUN, XML_SPACE, ElementReader
+from mtr_dyn.io.urdf_elements import XML_SPACE, XML_SPACE_RUN, ElementReader
 from mtr_dyn.model.robot import transform
 from mtr_dyn.model.rotations import matrix_from_axis_angle
 
@@ -69,7 +69,7 @@ class Attrs:
         if text is None:
             return None
         stripped = text.strip(XML_SPACE)
-        count = len(_XML_SPACE_RUN.split(stripped)) if stripped else 0
+        count = len(XML_SPACE_RUN.split(stripped)) if stripped else 0
         if not low <= count <= high:
             raise self.error(f"{attr}={text!r}: expected {low} to {high} numbers", attr, text)
         return self.floats(attr, count, None)

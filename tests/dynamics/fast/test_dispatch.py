@@ -21,11 +21,12 @@ from helpers.tolerances import rel_err, sum_rtol
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from mtr_dyn.compiled import numba_switch as _env
+from mtr_dyn.compiled import packing as layout
 from mtr_dyn.dynamics import euler_lagrange as dyn
 from mtr_dyn.dynamics.fast import dispatch as fastpath
 from mtr_dyn.dynamics.fast import grouping as _grouping
-from mtr_dyn.dynamics.fast import layout, numpy_plan
-from mtr_dyn.dynamics.fast import numba_switch as _env
+from mtr_dyn.dynamics.fast import numpy_plan
 from mtr_dyn.kinematics.forward import forward_kinematics_batch
 from mtr_dyn.model.robot import Robot
 from mtr_dyn.model.state import configuration
@@ -127,7 +128,7 @@ def test_public_functions_follow_the_environment_switch(monkeypatch: pytest.Monk
     monkeypatch.setattr(
         fastpath, "_nb_mass_matrix", lambda *args: calls.append("numba") or real(*args)
     )
-    qb = np.stack([q, q])  # a batch: a single state takes mtr_dyn.dynamics.fast.single_state's
+    qb = np.stack([q, q])  # a batch: a single state takes mtr_dyn.compiled.single_state's
     # entry
     D_fast = dyn.mass_matrix(robot, qb)
     assert calls == ["numba"]
@@ -263,7 +264,7 @@ def _per_body_D(robot: Robot, q: np.ndarray) -> np.ndarray:
 
 def _check_plan(robot: Robot) -> None:
     """Every body with a support is in exactly one group, whose columns hold its support."""
-    pl = layout.plan(robot)
+    pl = numpy_plan.plan(robot)
     seen: list[int] = []
     for g in pl.groups:
         cols = [int(c) for c in g.cols]
@@ -346,7 +347,7 @@ def test_long_chain_plan_stays_the_size_of_its_supports() -> None:
     n = LARGE_TREE
     rng = np.random.default_rng(3)
     robot = _tree(list(range(n)), rng)
-    pl = layout.plan(robot)
+    pl = numpy_plan.plan(robot)
     _check_plan(robot)
     entries = [g.lin_s.size for g in pl.groups]
     assert max(entries) <= _grouping._GROUP_ENTRIES_MAX
@@ -377,8 +378,8 @@ def test_numpy_passes_and_index_scatter_change_nothing(data: st.DataObject) -> N
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(numpy_plan, "WORK_BYTES_MAX", 1)
         mp.setattr(numpy_plan, "_FLAT_MAX", 0)
-        assert layout.plan(small).max_states == 1
-        assert all(g.flat is None for g in layout.plan(small).groups)
+        assert numpy_plan.plan(small).max_states == 1
+        assert all(g.flat is None for g in numpy_plan.plan(small).groups)
     fD, fb = _scales(robot, q, v, a)
     tol = sum_rtol(len(robot.bodies))
     pairs = [

@@ -21,9 +21,10 @@ from helpers.tolerances import EPS, algorithm_rtol, rel_err
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from mtr_dyn.compiled import packing as layout
 from mtr_dyn.dynamics import euler_lagrange as dyn
 from mtr_dyn.dynamics.fast import dispatch as fastpath
-from mtr_dyn.dynamics.fast import layout, rnea_path
+from mtr_dyn.dynamics.fast import rnea_path
 from mtr_dyn.dynamics.newton_euler import newton_euler, newton_euler_numpy
 from mtr_dyn.kinematics.forward import forward_kinematics_batch
 from mtr_dyn.model.robot import Robot
@@ -55,9 +56,9 @@ def _floor(robot: Robot, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> float:
 
 
 def _per_body_kernel(robot: Robot, q, v, a, gravity: bool) -> np.ndarray:
-    """The per-body sum ``Σ_b J_bᵀ F_b`` of :mod:`mtr_dyn.dynamics.fast.kernels.literal` (the old
+    """The per-body sum ``Σ_b J_bᵀ F_b`` of :mod:`mtr_dyn.compiled.kernels.literal` (the old
     path)."""
-    from mtr_dyn.dynamics.fast.kernels import literal as _numba_kernels
+    from mtr_dyn.compiled.kernels import literal as _numba_kernels
 
     pk = layout.packed(robot)
     out = np.empty((q.shape[0], robot.nv))

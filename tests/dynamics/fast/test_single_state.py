@@ -1,4 +1,4 @@
-"""The single-state path (mtr_dyn.dynamics.fast.single_state) gives the full path's results and
+"""The single-state path (mtr_dyn.compiled.single_state) gives the full path's results and
 refuses
 what the full path refuses.
 
@@ -24,10 +24,10 @@ from helpers.tolerances import rel_err, sum_rtol
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from mtr_dyn.compiled import numba_switch as _env
+from mtr_dyn.compiled import single_state
 from mtr_dyn.dynamics import euler_lagrange as dyn
 from mtr_dyn.dynamics.fast import dispatch as fastpath
-from mtr_dyn.dynamics.fast import numba_switch as _env
-from mtr_dyn.dynamics.fast import single_state
 from mtr_dyn.errors import StateError
 from mtr_dyn.kinematics.forward import forward_kinematics_batch
 from mtr_dyn.kinematics.jacobian import geometric_jacobian
@@ -289,12 +289,12 @@ def test_unknown_link_raises_the_full_paths_error() -> None:
 def test_environment_switch_is_read_at_each_call(
     monkeypatch: pytest.MonkeyPatch, value: str
 ) -> None:
-    """The cheap read of MTR_DYN_NO_NUMBA (mtr_dyn.dynamics.fast.numba_switch) answers as
+    """The cheap read of MTR_DYN_NO_NUMBA (mtr_dyn.compiled.numba_switch) answers as
     os.environ does,
     right after each change."""
     import os
 
-    from mtr_dyn.dynamics.fast import numba_switch as _env
+    from mtr_dyn.compiled import numba_switch as _env
 
     monkeypatch.delenv(_env.NO_NUMBA_ENV, raising=False)
     assert not _env.numba_switched_off()

@@ -1,7 +1,7 @@
-"""One plain state's D (mtr_dyn.dynamics.fast.single_state's compiled entry) has the bits of the
+"""One plain state's D (mtr_dyn.compiled.single_state's compiled entry) has the bits of the
 same
 state inside a batch: both run the one composite-bodies loop of
-mtr_dyn.dynamics.fast.kernels.composite
+mtr_dyn.compiled.kernels.composite
 (strict IEEE, no fastmath), so a user sees the same numbers whichever way they call."""
 
 from __future__ import annotations
@@ -13,10 +13,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import mtr_dyn
+from mtr_dyn.compiled import numba_switch as _env
+from mtr_dyn.compiled import single_state
+from mtr_dyn.compiled.kernels import composite as _numba_composite
 from mtr_dyn.dynamics.fast import dispatch as fastpath
-from mtr_dyn.dynamics.fast import numba_switch as _env
-from mtr_dyn.dynamics.fast import single_state
-from mtr_dyn.dynamics.fast.kernels import composite as _numba_composite
 
 needs_numba = pytest.mark.skipif(
     not fastpath.numba_available() or _env.numba_switched_off(),

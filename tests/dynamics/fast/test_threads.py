@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from mtr_dyn.dynamics.fast.threads import (
+from mtr_dyn.compiled.threads import (
     MIN_STATES_PER_THREAD,
     run_over_states,
     state_slices,

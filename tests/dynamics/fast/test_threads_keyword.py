@@ -1,5 +1,5 @@
 """``threads=`` of the batched dynamics functions (issue 15): the batch is split over
-threads (:mod:`mtr_dyn.dynamics.fast.threads`), and every state is computed on its own, so
+threads (:mod:`mtr_dyn.compiled.threads`), and every state is computed on its own, so
 two threads give the bits of one, on the compiled path and on the numpy path."""
 
 from __future__ import annotations
@@ -9,9 +9,9 @@ import pytest
 from helpers.ball_robots import ball_tree
 
 import mtr_dyn
+from mtr_dyn.compiled import threads as batch_threads
 from mtr_dyn.dynamics import euler_lagrange as dyn
 from mtr_dyn.dynamics.fast import rnea_path
-from mtr_dyn.dynamics.fast import threads as batch_threads
 
 #: Big enough to be split in two (the split keeps at least this many states per thread),
 #: and not a multiple of the compiled D loop's block of states.

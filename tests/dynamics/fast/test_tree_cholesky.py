@@ -57,7 +57,7 @@ def _tree_spd(rng: np.random.Generator, ncs: np.ndarray, colsup: np.ndarray) -> 
 
 @given(st.integers(0, 2**32 - 1), st.integers(1, 40))
 def test_tree_factor_equals_numpy_cholesky(seed: int, n: int) -> None:
-    from mtr_dyn.dynamics.fast.kernels.rnea import tree_ltl
+    from mtr_dyn.compiled.kernels.rnea import tree_ltl
 
     rng = np.random.default_rng(seed)
     _, ncs, colsup = _tree(rng, n)
@@ -77,7 +77,7 @@ def test_tree_factor_equals_numpy_cholesky(seed: int, n: int) -> None:
 
 @given(st.integers(0, 2**32 - 1), st.integers(1, 40), st.integers(1, 4))
 def test_tree_solve_equals_numpy_solve(seed: int, n: int, B: int) -> None:
-    from mtr_dyn.dynamics.fast.kernels.rnea import tree_cholesky_solve_batch
+    from mtr_dyn.compiled.kernels.rnea import tree_cholesky_solve_batch
 
     rng = np.random.default_rng(seed)
     _, ncs, colsup = _tree(rng, n)
@@ -92,7 +92,7 @@ def test_tree_solve_equals_numpy_solve(seed: int, n: int, B: int) -> None:
 
 
 def test_not_positive_definite_is_reported() -> None:
-    from mtr_dyn.dynamics.fast.kernels.rnea import tree_cholesky_solve_batch
+    from mtr_dyn.compiled.kernels.rnea import tree_cholesky_solve_batch
 
     rng = np.random.default_rng(1)
     _, ncs, colsup = _tree(rng, 5)

@@ -27,7 +27,7 @@ per joint. Per state:
 ``use_v = False`` skips the velocity terms (``g`` or ``D q̈ + g``), ``use_a = False``
 the acceleration terms (``C q̇ + g``); ``gravity`` zero gives ``C q̇`` alone. 1-dof
 joints and a floating base (ball joints take the numpy path). Strict IEEE arithmetic
-(no fastmath), as :mod:`mtr_dyn.dynamics.fast.kernels.common`: every state gives the same bits,
+(no fastmath), as :mod:`mtr_dyn.compiled.kernels.common`: every state gives the same bits,
 whatever batch or thread it is computed in. Arrays C-contiguous float64 / int64.
 """
 
@@ -38,7 +38,7 @@ import math
 import numpy as np
 from numba import njit
 
-from mtr_dyn.dynamics.fast.kernels.common import FAST, base_rotation, joint_pose
+from mtr_dyn.compiled.kernels.common import FAST, base_rotation, joint_pose
 
 
 @njit(cache=True, nogil=True, fastmath=FAST)
@@ -200,7 +200,7 @@ def _rnea_state(
 
 # ------------------------------------------------------------ the model ---
 # The model as the robot's two packed buffers (``fb`` float64 rows of 3, ``ib`` int64;
-# mtr_dyn.dynamics.fast.layout.Packed, header layout.HEADER):
+# mtr_dyn.compiled.packing.Packed, header layout.HEADER):
 # numba's dispatcher checks each argument's type on every call (~0.15 µs an array), so
 # two arrays instead of fifteen keep a one-state call short; the views are cut here.
 @njit(cache=True, nogil=True)

@@ -1,7 +1,7 @@
 """Live: compiled evaluation of every term at once (numba): one forward kinematics per state.
 
 Imported lazily by :mod:`mtr_dyn.dynamics.terms`, only when numba is installed. Per state the
-kernel runs :func:`mtr_dyn.dynamics.fast.kernels.common.forward` once, builds each body's com
+kernel runs :func:`mtr_dyn.compiled.kernels.common.forward` once, builds each body's com
 Jacobian columns over its support once (``columns``), and derives from them (the
 formulas of :mod:`mtr_dyn.dynamics.fast.dispatch`, its docstring has the derivations):
 
@@ -24,7 +24,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from mtr_dyn.dynamics.fast.kernels.common import (
+from mtr_dyn.compiled.kernels.common import (
     FAST,
     columns,
     forward,

@@ -9,7 +9,7 @@ case: numba available and not switched off, a robot without ball joints, and
 inputs that are C-contiguous, writeable float64 vectors of the right length (a
 1-D ``numpy.ndarray`` of exactly that dtype object, so a byte-swapped or
 subclassed array is not common). Then one compiled entry of
-:mod:`mtr_dyn.dynamics.fast.kernels.single` (or :mod:`mtr_dyn.dynamics.fast.kernels.coriolis`)
+:mod:`mtr_dyn.compiled.kernels.single` (or :mod:`mtr_dyn.compiled.kernels.coriolis`)
 checks finiteness
 and the quaternion norms, computes, and checks that the result is finite.
 
@@ -18,9 +18,9 @@ full path, whose gate raises the documented error (the same message as before,
 since the same code raises it) or computes the case (lists, integers, float32,
 batches, ball joints, ``MTR_DYN_NO_NUMBA=1``). Nothing is planned per call: the
 model's buffers are the robot's one packing (``fb``, ``ib`` of
-:class:`mtr_dyn.dynamics.fast.layout.Packed`) and the checks' shapes its ``single`` part, both
+:class:`mtr_dyn.compiled.packing.Packed`) and the checks' shapes its ``single`` part, both
 built once per Robot in its layout. Results equal the batch path: D to the bit (the one
-composite-bodies loop of :mod:`mtr_dyn.dynamics.fast.kernels.composite`;
+composite-bodies loop of :mod:`mtr_dyn.compiled.kernels.composite`;
 tests/dynamics/fast/test_single_state_bits.py),
 the Jacobian and C(q, q̇) to round-off (their own loops; tests/dynamics/fast/test_single_state.py).
 The bias, τ and q̈ keep their batch path at B = 1 (their kernels are being
@@ -34,8 +34,8 @@ from types import ModuleType
 import numpy as np
 from numpy.typing import NDArray
 
-from mtr_dyn.dynamics.fast.layout import LAYOUTS, SingleState, layout
-from mtr_dyn.dynamics.fast.numba_switch import numba_switched_off
+from mtr_dyn.compiled.numba_switch import numba_switched_off
+from mtr_dyn.compiled.packing import LAYOUTS, SingleState, layout
 from mtr_dyn.model.robot import Robot
 
 Array = NDArray[np.float64]
@@ -48,10 +48,10 @@ _MODULES: list[ModuleType] = []
 
 
 def _kernels() -> ModuleType:
-    """:mod:`mtr_dyn.dynamics.fast.kernels.single`, imported on first use (numba imports:
+    """:mod:`mtr_dyn.compiled.kernels.single`, imported on first use (numba imports:
     only called for a usable :class:`SingleState`)."""
     if not _MODULES:
-        from mtr_dyn.dynamics.fast.kernels import single as _numba_single
+        from mtr_dyn.compiled.kernels import single as _numba_single
 
         _MODULES.append(_numba_single)
     return _MODULES[0]
@@ -136,12 +136,12 @@ def geometric_jacobian(
 def coriolis_matrix(robot: Robot, q: object, qd: object) -> Array | None:
     """The Christoffel ``C(q, q̇)`` (nv, nv) of
     :func:`mtr_dyn.dynamics.euler_lagrange.coriolis_matrix`
-    (minus the Hamel term) for one plain state, by :mod:`mtr_dyn.dynamics.fast.kernels.coriolis`;
+    (minus the Hamel term) for one plain state, by :mod:`mtr_dyn.compiled.kernels.coriolis`;
     or None."""
     e = _ready(robot)
     if e is None or not _plain(q, e.q_shape) or not _plain(qd, e.v_shape):
         return None
-    from mtr_dyn.dynamics.fast.kernels import coriolis as _numba_coriolis
+    from mtr_dyn.compiled.kernels import coriolis as _numba_coriolis
 
     out = np.empty(e.D_shape)
     return out if _numba_coriolis.coriolis_one(q, qd, e.fb, e.ib, out) == 0 else None
@@ -154,7 +154,7 @@ def coriolis_matrix_batch(robot: Robot, q: Array, qd: Array) -> Array | None:
     e = _ready(robot)
     if e is None or q.shape[0] == 0:
         return None
-    from mtr_dyn.dynamics.fast.kernels import coriolis as _numba_coriolis
+    from mtr_dyn.compiled.kernels import coriolis as _numba_coriolis
 
     q = np.ascontiguousarray(q, dtype=np.float64)
     qd = np.ascontiguousarray(qd, dtype=np.float64)

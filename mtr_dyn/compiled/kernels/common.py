@@ -4,9 +4,9 @@ world inertias, com Jacobian columns, the per-body D rows and the column rates.
 One compiled copy of each (``cache=True``): the joint-pose step :func:`joint_pose` is
 the one the per-state kernels call (:func:`forward` for the literal, terms, C(q, q̇) and
 derivative kernels, the single-state Jacobian, the Newton-Euler recursion of
-:mod:`mtr_dyn.dynamics.fast.kernels.rnea`), inlined at the numba level
+:mod:`mtr_dyn.compiled.kernels.rnea`), inlined at the numba level
 (``inline="always"``: a call per joint would cost more than its arithmetic). The
-states-innermost composite loop (:mod:`mtr_dyn.dynamics.fast.kernels.composite`) keeps its
+states-innermost composite loop (:mod:`mtr_dyn.compiled.kernels.composite`) keeps its
 own copy; its docstring says why.
 
 Arrays C-contiguous float64 / int64; strict IEEE arithmetic (:data:`FAST`).

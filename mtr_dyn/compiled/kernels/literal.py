@@ -28,7 +28,7 @@ at a time, so no numpy call is paid per joint or per group:
 Two kernels (``mass_matrix_batch``, ``bias_batch``; gravity is ``bias_batch`` with
 the velocity terms switched off); their helpers (forward kinematics with the one
 joint-pose step, com Jacobian columns, world inertias, D rows, column rates) are the
-shared ones of :mod:`mtr_dyn.dynamics.fast.kernels.common`, all ``cache=True`` so that the
+shared ones of :mod:`mtr_dyn.compiled.kernels.common`, all ``cache=True`` so that the
 machine code is compiled once per installation (and again when this file
 changes). Single-threaded: one state after another, like a Python loop over
 Pinocchio calls.
@@ -42,7 +42,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from mtr_dyn.dynamics.fast.kernels.common import (
+from mtr_dyn.compiled.kernels.common import (
     FAST,
     columns,
     forward,

@@ -1,12 +1,12 @@
 """Live: compiled single-state entries (numba): one state, few arguments, checks inside.
 
-Imported lazily by :mod:`mtr_dyn.dynamics.fast.single_state` when numba is installed. At
-B = 1 the batch kernels (:mod:`mtr_dyn.dynamics.fast.kernels.literal`, ``composite``)
+Imported lazily by :mod:`mtr_dyn.compiled.single_state` when numba is installed. At
+B = 1 the batch kernels (:mod:`mtr_dyn.compiled.kernels.literal`, ``composite``)
 cost more to call than to run: numba types and unboxes each of their ~16 arguments (≈
 0.1 µs each), which is as much as panda's whole D. Here the model travels as two buffers
 (``fb`` float64 rows of 3, ``ib`` int64: the robot's one packing,
-:class:`mtr_dyn.dynamics.fast.layout.Packed`; ``ib[:HEADER]`` holds the sizes and
-offsets, :data:`mtr_dyn.dynamics.fast.layout.HEADER`) and is cut back into views inside
+:class:`mtr_dyn.compiled.packing.Packed`; ``ib[:HEADER]`` holds the sizes and
+offsets, :data:`mtr_dyn.compiled.packing.HEADER`) and is cut back into views inside
 the compiled code (a view costs nanoseconds there). Each entry also does the checks the
 Python gate would do:
 
@@ -40,8 +40,8 @@ import math
 import numpy as np
 from numba import njit
 
-from mtr_dyn.dynamics.fast.kernels.common import FAST, base_rotation, joint_pose
-from mtr_dyn.dynamics.fast.kernels.composite import blocks
+from mtr_dyn.compiled.kernels.common import FAST, base_rotation, joint_pose
+from mtr_dyn.compiled.kernels.composite import blocks
 
 ST_OK = 0
 ST_BAD_INPUT = 1

@@ -1,9 +1,8 @@
-"""The dynamics parts of a robot's one compiled layout: the kernels' packed model, the
-index tree, the composite-body constants, the numpy plan and the single-state entry.
+"""The kernels' parts of a robot's one compiled layout: the packed model, the index tree,
+the composite-body constants and the single-state entry.
 
-The layout object and its one cache are :mod:`mtr_dyn.kinematics.layout` (forward
-kinematics, a floor below, needs its own part; that module's docstring says why the
-mechanism sits there). This module registers the parts of the dynamics floor on it;
+The layout object and its one cache are :mod:`mtr_dyn.compiled.layout` (its docstring
+says why the mechanism sits on this floor). This module registers these parts on it;
 each is built on first use of ``layout(robot).<part>``:
 
 * ``packed`` (:class:`Packed`, 1-dof joints only: the compiled kernels' model): the
@@ -21,13 +20,11 @@ each is built on first use of ``layout(robot).<part>``:
   support pattern and the pairs of it (numpy index arrays; any joints);
 * ``composites`` (:class:`Composites`): the model-fixed part of the composite-body pass
   (subtree masses, combination weights and reduced masses, the (i, j) pairs);
-* ``plan``: the numpy path's groups (:func:`mtr_dyn.dynamics.fast.numpy_plan.build_plan`);
 * ``single`` (:class:`SingleState`): what the single-state entries check per call.
 
-Floors: this module imports only :mod:`mtr_dyn.model`, :mod:`mtr_dyn.kinematics` (the
-layout mechanism) and :mod:`mtr_dyn.dynamics.fast.numpy_plan` (the plan's builder, which
-imports no dynamics module above it); the formula modules and the kernels' callers import
-it, :mod:`mtr_dyn.dynamics.fast.dispatch` sits above them.
+Floors: this module imports only :mod:`mtr_dyn.model` and the layout mechanism; the
+formula modules and the kernels' callers import it, and
+:mod:`mtr_dyn.dynamics.fast.dispatch` sits above them.
 """
 
 from __future__ import annotations
@@ -38,14 +35,18 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import NDArray
 
-from mtr_dyn.dynamics.fast import numpy_plan
-from mtr_dyn.dynamics.fast.numba_switch import numba_available
-from mtr_dyn.kinematics.layout import LAYOUTS, Layout, layout
+from mtr_dyn.compiled.layout import LAYOUTS, Layout, layout
+from mtr_dyn.compiled.numba_switch import numba_available
 from mtr_dyn.model.robot import Robot
 from mtr_dyn.model.state import QUATERNION_NORM_TOL, quaternion_blocks
 
 Array = NDArray[np.float64]
 IntArray = NDArray[np.int64]
+
+#: Bytes of work arrays per pass of a numpy loop (the numpy path's groups, the composite
+#: pass): a chunk that would need more is evaluated in slices of states (only large
+#: models). 256 MiB keeps a pass well inside the memory of a laptop.
+WORK_BYTES_MAX = 256 << 20
 
 __all__ = [
     "HEADER",
@@ -59,7 +60,6 @@ __all__ = [
     "layout",
     "packed",
     "padded_supports",
-    "plan",
     "tree",
 ]
 
@@ -137,7 +137,7 @@ class Composites:
         reduced: (nb,) ``M_p M_b / (M_p + M_b)`` (kg), 0 if massless.
         pair_i, pair_j: (P,) every (i, j) with i ≤ j and i on the root path of β_j.
         max_states: states per numpy pass that keep its work arrays (about ten
-            (B, P, 3) arrays) within ``numpy_plan.WORK_BYTES_MAX``.
+            (B, P, 3) arrays) within ``WORK_BYTES_MAX``.
     """
 
     mass: Array
@@ -166,7 +166,7 @@ def _build_composites(lay: Layout) -> Composites:
     work = 8 * (10 * 3 * i.size + 2 * robot.nv**2 + 30 * nb)  # bytes per state
     return Composites(
         held, weight, reduced, i.astype(np.intp), j.astype(np.intp),
-        max(1, numpy_plan.WORK_BYTES_MAX // work),
+        max(1, WORK_BYTES_MAX // work),
     )  # fmt: skip
 
 
@@ -348,15 +348,12 @@ def _build_packed(lay: Layout) -> Packed:
 
 
 # ----------------------------------------------------------------- plan ---
-def _build_plan(lay: Layout) -> numpy_plan.Plan:
-    """The numpy path's plan (:func:`mtr_dyn.dynamics.fast.numpy_plan.build_plan`)."""
-    return numpy_plan.build_plan(lay.robot)
 
 
 # --------------------------------------------------------- single state ---
 @dataclass(slots=True)
 class SingleState:
-    """What the single-state entries (:mod:`mtr_dyn.dynamics.fast.single_state`) need per
+    """What the single-state entries (:mod:`mtr_dyn.compiled.single_state`) need per
     call; the shapes are kept as tuples so a call builds none.
 
     ``usable``: numba imports and the robot has no ball joint (else the entries always
@@ -390,7 +387,6 @@ def _build_single(lay: Layout) -> SingleState:
 Layout.part("tree", _build_tree)
 Layout.part("composites", _build_composites)
 Layout.part("packed", _build_packed)
-Layout.part("plan", _build_plan)
 Layout.part("single", _build_single)
 
 
@@ -407,8 +403,3 @@ def composites(robot: Robot) -> Composites:
 def packed(robot: Robot) -> Packed:
     """``layout(robot).packed`` (typed; 1-dof joints only)."""
     return layout(robot).packed
-
-
-def plan(robot: Robot) -> numpy_plan.Plan:
-    """``layout(robot).plan`` (typed)."""
-    return layout(robot).plan

@@ -4,7 +4,7 @@ The same mathematics as that module's docstring (the one rigid-motion rule appli
 to the twists ``S_k``, the body twists and accelerations, the spatial inertias about
 the world origin), written as scalar loops over one state at a time so that no
 numpy call is paid per body or per (body, column) pair. Forward kinematics is
-:func:`mtr_dyn.dynamics.fast.kernels.common.forward`. 1-dof joints and a floating base; a robot
+:func:`mtr_dyn.compiled.kernels.common.forward`. 1-dof joints and a floating base; a robot
 with ball joints takes the numpy path (as every kernel of the package).
 
 Imported lazily, only when numba is installed (extra ``fast``); ``cache=True``
@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from mtr_dyn.dynamics.fast.kernels.common import FAST, forward, twists, world_inertia
+from mtr_dyn.compiled.kernels.common import FAST, forward, twists, world_inertia
 
 
 @njit(cache=True, nogil=True, fastmath=FAST)

@@ -2,29 +2,29 @@
 
 Every per-robot constant of the fast paths is a part of one :class:`Layout` object,
 built once per :class:`~mtr_dyn.model.robot.Robot` and cached in one place,
-:func:`layout`: the constants of :func:`mtr_dyn.kinematics.forward.forward_kinematics_batch`
-(:attr:`Layout.kinematics`, this module) and the dynamics parts that
-:mod:`mtr_dyn.dynamics.fast.layout` attaches (the kernels' packed model with its
-supports, the index tree, the composite-body constants, the numpy plan, the
-single-state entry). A part is built on first use, so no path pays for what it does not
-use (a robot with ball joints never packs the kernels' arrays, a numpy run never plans
-the kernels, a kinematics call builds only its constants).
+:func:`layout`: the constants of
+:func:`mtr_dyn.kinematics.forward.forward_kinematics_batch` (:attr:`Layout.kinematics`,
+this module), the parts that :mod:`mtr_dyn.compiled.packing` attaches (the kernels'
+packed model with its supports, the index tree, the composite-body constants, the
+single-state entry) and the numpy plan that :mod:`mtr_dyn.dynamics.fast.numpy_plan`
+attaches. A part is built on first use, so no path pays for what it does not use (a
+robot with ball joints never packs the kernels' arrays, a numpy run never plans the
+kernels, a kinematics call builds only its constants).
 
-Why the cache lives here, on the kinematics floor, and not in
-``dynamics/fast/layout`` as ``architecture.md`` sketches it: forward kinematics needs its
-own constants and sits below ``dynamics/``, which it may not import; a cache in
-``dynamics/`` would leave kinematics with a second cache. ``model/`` could hold the
-mechanism too, but the first part (the joint transforms' Rodrigues constants) is
-kinematics, and a cache with no part of its own there would be a module in the wrong
-room. So the mechanism and the kinematic part are here; the dynamics floor adds its
-parts with :meth:`Layout.part` (a registration: this module imports nothing above
-``model/``, and each part's builder lives with the floor that knows what it means).
+Why the cache lives on a floor of its own (:mod:`mtr_dyn.compiled`, below kinematics),
+and not in ``dynamics/fast/layout`` as ``architecture.md`` sketches it: forward
+kinematics needs its own constants, and the Jacobian at B = 1 the packed model, and
+kinematics sits below ``dynamics/``, which it may not import; a cache in ``dynamics/``
+would leave kinematics with a second cache. The other floors add their parts with
+:meth:`Layout.part` (a registration at import: this module imports nothing above
+``model/``, and each part's builder lives with the floor that knows what it means, e.g.
+the numpy plan in :mod:`mtr_dyn.dynamics.fast.numpy_plan`).
 
 The cache. A Robot holds numpy arrays, so it is not hashable (no WeakKeyDictionary):
 :data:`LAYOUTS` is keyed by ``id`` and each layout keeps a weak reference to its robot,
 checked on every hit; a finalizer drops the entry when the robot is collected.
 
-Threads (:mod:`mtr_dyn.dynamics.fast.threads` runs the kernels on several threads of one
+Threads (:mod:`mtr_dyn.compiled.threads` runs the kernels on several threads of one
 batch, and their first call can be the one that builds a part): the cache is filled
 under one lock and every part is built under its layout's re-entrant lock (a part may
 read other parts), with a second look after taking it, so that a part is built once and
@@ -72,8 +72,8 @@ class Layout:
     """The model of one robot packed for every path that needs per-robot constants.
 
     ``layout(robot).<part>``: built on first use (see the module docstring). Parts:
-    :attr:`kinematics` here; ``packed``, ``tree``, ``composites``, ``plan`` and
-    ``single`` from :mod:`mtr_dyn.dynamics.fast.layout`.
+    :attr:`kinematics` here; ``packed``, ``tree``, ``composites`` and ``single`` from
+    :mod:`mtr_dyn.compiled.packing`; ``plan`` from :mod:`mtr_dyn.dynamics.fast.numpy_plan`.
     """
 
     def __init__(self, robot: Robot) -> None:

@@ -18,7 +18,7 @@ A tail block shorter than ``L`` is padded with copies of its last state, whose
 results are dropped. ``L = 1`` is the per-state loop (a single state, no padding).
 
 Its own joint-pose step: the one exception to the shared step
-:func:`mtr_dyn.dynamics.fast.kernels.common.joint_pose`. The shared step works on one
+:func:`mtr_dyn.compiled.kernels.common.joint_pose`. The shared step works on one
 state's (3, 3) rotations; here every quantity is a lane vector (``R[b, r, c, l]``), the
 step is unrolled into scalars hoisted out of the lane loop, and a revolute and a
 prismatic joint run the same lane loop (``sin q``, ``1 − cos q`` and ``q`` per lane,
@@ -26,7 +26,7 @@ zero where they do not apply), so that the loop has no branch per lane and vecto
 Calling the per-state step per lane would undo that layout. Its arithmetic also differs
 from the shared step's (``p_c = p_p + (R_p t)``, ``o = p − z · 0`` for a revolute joint,
 ``C0 + 0 · C1 + 0 · C2`` for a prismatic one), so merging would change D's bits, which
-the single-state entry (:func:`mtr_dyn.dynamics.fast.kernels.single.mass_matrix_one`,
+the single-state entry (:func:`mtr_dyn.compiled.kernels.single.mass_matrix_one`,
 this loop with ``L = 1``) and the batch path share by construction.
 
 1-dof joints and a floating base; arrays C-contiguous float64 / int64. Imported
@@ -38,7 +38,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from mtr_dyn.dynamics.fast.kernels.common import FAST
+from mtr_dyn.compiled.kernels.common import FAST
 
 #: States per block: 32 lanes fill four AVX-512 (eight AVX2) registers per operation
 #: and keep a talos-sized block's work arrays (~300 kB) in L2. Measured at B = 10,000,

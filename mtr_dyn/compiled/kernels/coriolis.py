@@ -35,7 +35,7 @@ invariant (:mod:`mtr_dyn.dynamics.euler_lagrange`), so N has zero base columns a
 terms. For a floating base the Boltzmann-Hamel block ``H(p_b)``,
 ``p_b = (D q̇)_base = Σ_b (J_bᵀ MV_b)_base + armature q̇``, is subtracted as in
 :func:`mtr_dyn.dynamics.euler_lagrange.hamel`. Ball joints are not handled here (their robots take
-the numpy path). Strict IEEE; a status as in :mod:`mtr_dyn.dynamics.fast.kernels.single`.
+the numpy path). Strict IEEE; a status as in :mod:`mtr_dyn.compiled.kernels.single`.
 """
 
 from __future__ import annotations
@@ -43,8 +43,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from mtr_dyn.dynamics.fast.kernels.common import FAST, columns, forward, world_inertia
-from mtr_dyn.dynamics.fast.kernels.single import (
+from mtr_dyn.compiled.kernels.common import FAST, columns, forward, world_inertia
+from mtr_dyn.compiled.kernels.single import (
     ST_BAD_INPUT,
     ST_NOT_FINITE,
     ST_OK,

@@ -5,7 +5,7 @@ SPD matrix").
 ``D = L Lᵀ`` (Cholesky–Banachiewicz, lower triangle only, n³/6 multiply-adds), then
 ``L Y = R`` and ``Lᵀ X = Y`` by substitution: n³/3 + n² m in all, against numpy's
 per-matrix LU of a batched ``solve`` (2n³/3 + 2 n² m) and its per-matrix dispatch.
-Strict IEEE arithmetic, as :mod:`mtr_dyn.dynamics.fast.kernels.common`. Imported lazily, only when
+Strict IEEE arithmetic, as :mod:`mtr_dyn.compiled.kernels.common`. Imported lazily, only when
 numba is installed; arrays C-contiguous float64.
 """
 
@@ -16,7 +16,7 @@ import math
 import numpy as np
 from numba import njit
 
-from mtr_dyn.dynamics.fast.kernels.common import FAST
+from mtr_dyn.compiled.kernels.common import FAST
 
 
 @njit(cache=True, nogil=True, fastmath=FAST)
