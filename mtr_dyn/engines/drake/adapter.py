@@ -1,7 +1,7 @@
 """Drake adapter: the URDF parsed by ``pydrake.multibody`` into a continuous-time
 ``MultibodyPlant``, spoken in mtr_dyn layout.
 
-What Drake computes, measured with drake 1.51.1 (tests/engines/test_drake.py):
+What Drake computes, measured with drake 1.51.1 (tests/engines/drake/test_adapter.py):
 
 * ``CalcMassMatrix`` includes the reflected rotor inertia of joint actuators
   (``rotor_inertia · gear_ratio²`` on M's diagonal): our armature is given to Drake as

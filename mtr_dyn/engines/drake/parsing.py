@@ -304,7 +304,7 @@ def inertia_changes(parsed_inertias: list[BodyInertia], urdf_path: str) -> dict[
     """Per link, what Drake's parser changed relative to the URDF ``<inertial>``
     (``{"mass"|"com"|"inertia": {"urdf": .., "drake": ..}}``).
 
-    Measured (drake 1.51.1, tests/engines/test_drake.py): a rotational inertia that fails
+    Measured (drake 1.51.1, tests/engines/drake/test_adapter.py): a rotational inertia that fails
     ``CouldBePhysicallyValid`` (a principal moment below zero, even by 1e-22, or the
     triangle inequality broken) is replaced, with a warning, by that of a solid sphere
     of the link's mass at water density, ``I = ⅖ m r²`` with ``r = (3 m / 4π ρ)^⅓``,

@@ -4,8 +4,8 @@ The loader runs as shipped; by default only its first step, ``RobotWrapper.Build
 is told to build no geometry (``geometry_types=[]``): reading and meshing the visual and
 collision files takes 0.1-6 s per robot, and Pinocchio builds geometry from a *const*
 model (``buildGeomFromUrdf(const Model &, ...)``), so ``robot.model`` is the same
-(tests/engines/test_as_loaded.py compares both ways for several robots). ``meshes=True`` runs
-the loader untouched. Its ``robot.model`` is then spoken in the mtr_dyn layout like
+(tests/engines/pinocchio/test_as_loaded.py compares both ways for several robots). ``meshes=True``
+runs the loader untouched. Its ``robot.model`` is then spoken in the mtr_dyn layout like
 :class:`~mtr_dyn.engines.pinocchio.adapter.PinocchioRobot`, with one difference: q is
 passed through unchanged, in the loader's own coordinates. A root joint placement
 ``[R0, p0]`` the loader sets (human) is not undone: our model of the loaded robot
