@@ -1,0 +1,116 @@
+"""engines/conventions/derivatives.py: each tangent of a q-dependent map equals the
+central difference of that map along our integrate (base rotation ``R exp([δ]×)``,
+base position ``p + R δ_lin``, joints ``q + δ``), on hand-built layouts."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from mtr_dyn.engines.conventions.derivatives import (
+    base_rotation_tangents,
+    drake_q_tangent,
+    drake_velocity_map_tangents,
+    input_map_tangents,
+    map_through_tangents,
+    mj_velocity_map_tangents,
+    quat_wxyz_multiply,
+    skew,
+    velocity_product_jacobian,
+)
+from mtr_dyn.engines.conventions.drake import DrakeLayout, drake_q_from_ours, drake_velocity_map
+from mtr_dyn.engines.conventions.joints import matrix_from_quat_xyzw
+from mtr_dyn.engines.conventions.mujoco import (
+    MujocoLayout,
+    mj_velocity_map,
+    velocity_product_term,
+)
+
+RNG = np.random.default_rng(17)
+H = 1e-6
+MJ = MujocoLayout(True, ("a", "b"), 0, 0, (8, 7), (7, 6), 9, 8)
+DRAKE = DrakeLayout(True, ("a", "b"), 2, 2, (1, 0), (1, 0), 9, 8)
+
+
+def _q() -> np.ndarray:
+    quat = RNG.normal(size=4)
+    return np.r_[RNG.normal(size=3), quat / np.linalg.norm(quat), RNG.normal(size=2)]
+
+
+def _integrate(q: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """Ours, written out: p + R d_lin, quat ⊗ exp(d_ω), joints + d."""
+    R = matrix_from_quat_xyzw(q[3:7])
+    w = d[3:6]
+    ang = np.linalg.norm(w)
+    e = np.r_[np.sin(ang / 2) * w / ang, np.cos(ang / 2)] if ang > 0 else np.r_[0, 0, 0, 1.0]
+    a = q[3:7]
+    quat = np.r_[a[3] * e[:3] + e[3] * a[:3] + np.cross(a[:3], e[:3]), a[3] * e[3] - a[:3] @ e[:3]]
+    return np.r_[q[:3] + R @ d[:3], quat, q[7:] + d[6:]]
+
+
+def _central(f, q: np.ndarray, nv: int) -> np.ndarray:
+    """Stack of ∂f/∂δ_k, k over our nv."""
+    out = []
+    for k in range(nv):
+        e = np.zeros(nv)
+        e[k] = H
+        out.append((f(_integrate(q, e)) - f(_integrate(q, -e))) / (2 * H))
+    return np.array(out)
+
+
+def test_skew_is_the_cross_product() -> None:
+    w, x = RNG.normal(size=3), RNG.normal(size=3)
+    np.testing.assert_allclose(skew(w) @ x, np.cross(w, x))
+    np.testing.assert_allclose(skew(w).T, -skew(w))
+
+
+def test_base_rotation_tangents_are_central_differences() -> None:
+    q = _q()
+    fd = _central(lambda qq: matrix_from_quat_xyzw(qq[3:7]), q, 8)
+    for j, dR in enumerate(base_rotation_tangents(q)):
+        np.testing.assert_allclose(dR, fd[3 + j], atol=1e-8)
+    assert np.abs(fd[[0, 1, 2, 6, 7]]).max() < 1e-8  # only the rotation increment turns R
+
+
+def test_mujoco_velocity_map_tangents_are_central_differences() -> None:
+    q = _q()
+    np.testing.assert_allclose(mj_velocity_map_tangents(q, MJ),
+                               _central(lambda qq: mj_velocity_map(qq, MJ), q, MJ.nv),
+                               atol=1e-8)
+    fixed = MujocoLayout(False, ("a",), -1, -1, (0,), (0,), 1, 1)
+    assert not mj_velocity_map_tangents(np.zeros(1), fixed).any()
+
+
+def test_drake_tangents_are_central_differences() -> None:
+    q = _q()
+    np.testing.assert_allclose(drake_velocity_map_tangents(q, DRAKE),
+                               _central(lambda qq: drake_velocity_map(qq, DRAKE), q, DRAKE.nv),
+                               atol=1e-8)
+    np.testing.assert_allclose(drake_q_tangent(q, DRAKE),
+                               _central(lambda qq: drake_q_from_ours(qq, DRAKE), q, DRAKE.nv).T,
+                               atol=1e-8)
+
+
+def test_velocity_product_jacobian_is_the_central_difference() -> None:
+    v = RNG.normal(size=8)
+    fd = np.array([(velocity_product_term(v + H * e, True)
+                    - velocity_product_term(v - H * e, True)) / (2 * H) for e in np.eye(8)]).T
+    np.testing.assert_allclose(velocity_product_jacobian(v, True), fd, atol=1e-8)
+    assert not velocity_product_jacobian(v, False).any()
+
+
+def test_quaternion_product_is_hamiltons() -> None:
+    i, j, k = np.r_[0, 1.0, 0, 0], np.r_[0, 0, 1.0, 0], np.r_[0, 0, 0, 1.0]
+    np.testing.assert_allclose(quat_wxyz_multiply(i, j), k)
+    np.testing.assert_allclose(quat_wxyz_multiply(j, i), -k)
+    np.testing.assert_allclose(quat_wxyz_multiply(i, i), [-1, 0, 0, 0])
+
+
+def test_tangent_contractions_are_the_derivatives_of_S_x_and_S_transpose_x() -> None:
+    q, x = _q(), RNG.normal(size=MJ.nv)
+    dS = mj_velocity_map_tangents(q, MJ)
+    np.testing.assert_allclose(map_through_tangents(dS, x),
+                               _central(lambda qq: mj_velocity_map(qq, MJ) @ x, q, MJ.nv).T,
+                               atol=1e-8)
+    np.testing.assert_allclose(input_map_tangents(dS, x),
+                               _central(lambda qq: mj_velocity_map(qq, MJ).T @ x, q, MJ.nv).T,
+                               atol=1e-8)
