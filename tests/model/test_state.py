@@ -225,7 +225,7 @@ NOT_NUMERIC_STATE = {
     "box_inertia", "cylinder_inertia", "inertia_findings", "parallel_axis", "rotate_inertia",
     "sphere_inertia", "from_dh", "to_urdf", "load", "load_urdf", "robot_from_urdf_text",
     "lock_joints",  # model building: its q_ref errors are tested in tests/model/test_reduction.py
-    "load_mjcf",
+    "load_mjcf", "load_model",
     "check",  # the cross-check: its samples/seed errors are tested in tests/test_check_api.py
 }  # fmt: skip
 
