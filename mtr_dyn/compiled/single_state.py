@@ -21,8 +21,8 @@ model's buffers are the robot's one packing (``fb``, ``ib`` of
 :class:`mtr_dyn.compiled.packing.Packed`) and the checks' shapes its ``single`` part, both
 built once per Robot in its layout. Results equal the batch path: D to the bit (the one
 composite-bodies loop of :mod:`mtr_dyn.compiled.kernels.composite`;
-tests/dynamics/fast/test_single_state_bits.py),
-the Jacobian and C(q, q̇) to round-off (their own loops; tests/dynamics/fast/test_single_state.py).
+tests/compiled/test_single_state_bits.py),
+the Jacobian and C(q, q̇) to round-off (their own loops; tests/compiled/test_single_state.py).
 The bias, τ and q̈ keep their batch path at B = 1 (their kernels are being
 rewritten); an entry for them would follow D's.
 """

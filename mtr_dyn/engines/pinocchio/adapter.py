@@ -222,7 +222,7 @@ class PinocchioRobot:
         ``JointModelRevoluteUnaligned`` joints (not inside a composite), whose armature
         ``crba``, ``rnea`` and ``aba`` do include. J.
 
-        Measured in tests/engines/test_mjcf_engines.py: ``½ vᵀ crba v − computeKineticEnergy``
+        Measured in tests/engines/mujoco/test_mjcf.py: ``½ vᵀ crba v − computeKineticEnergy``
         equals this to 1e-10 (MJCF: hinges with non-axis axes, e.g. gymnasium ant, hopper).
         """
         v_pin = self._v(v)

@@ -29,7 +29,7 @@ SKIPPED = {
 }
 
 #: What a reader of a model should know before comparing it (measured, mujoco 4.0.1,
-#: pin 4.1.0); tests/io/test_mjcf_models.py checks the free-joint and body claims.
+#: pin 4.1.0); tests/io/mjcf/test_standard_models.py checks the free-joint and body claims.
 NOTES = {
     "gymnasium/pusher": ("props: bodies 'object' and 'goal' on slide joints beside the arm",
                          "<option gravity='0 0 0'>"),
