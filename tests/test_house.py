@@ -195,3 +195,22 @@ def test_no_private_name_from_another_folder(module: str) -> None:
 def test_at_most_ten_modules_loose_in_the_package() -> None:
     loose = sorted(p.name for p in PACKAGE.glob("*.py"))
     assert len(loose) <= 10, loose
+
+
+def test_engine_names_are_listed_in_one_file_outside_engines() -> None:
+    """Outside ``engines/``, each engine's name is a literal of at most one file (the
+    loaders' table of ``validation/loading/engines.py``); everything else reads the
+    registry. MJCF's root element is named ``mujoco``: the format's tag, kept once in
+    ``io/mjcf/schema.py``."""
+    from mtr_dyn.engines.base import ENGINE_NAMES
+
+    allowed_tag = PACKAGE / "io" / "mjcf" / "schema.py"
+    files: dict[str, set[str]] = {name: set() for name in ENGINE_NAMES}
+    for path in MODULES.values():
+        if "engines" in path.relative_to(PACKAGE).parts or path == allowed_tag:
+            continue
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.Constant) and node.value in files:
+                files[node.value].add(str(path.relative_to(PACKAGE)))
+    assert {name: sorted(f) for name, f in files.items() if len(f) > 1} == {}
+    assert files["pinocchio"], "the scan sees the loaders' table"

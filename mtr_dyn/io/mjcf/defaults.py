@@ -20,6 +20,7 @@ from pathlib import Path
 
 from mtr_dyn.errors import ModelError
 from mtr_dyn.io.mjcf.frames import Attrs
+from mtr_dyn.io.mjcf.schema import ROOT
 from mtr_dyn.io.urdf import decode_xml, parse_xml, read_urdf_bytes
 
 # Actuator elements: MuJoCo keeps one actuator default per class, which every one of
@@ -94,7 +95,7 @@ def _included(el: ET.Element, folder: Path, files: Files, depth: int) -> list[ET
         )
     text = decode_xml(read_urdf_bytes(target), str(target))
     sub = parse_xml(text, str(target))
-    if sub.tag != "mujoco":
+    if sub.tag != ROOT:
         raise ModelError(
             f"root element is <{sub.tag}>, expected <mujoco>", file=str(target), value=sub.tag
         )

@@ -64,6 +64,7 @@ from mtr_dyn.io.mjcf.defaults import (
 )
 from mtr_dyn.io.mjcf.frames import MIN_NORM, Attrs, Compiler, pose, read_compiler
 from mtr_dyn.io.mjcf.inertia import Part, geom_frame, geom_part, inertial
+from mtr_dyn.io.mjcf.schema import ROOT
 from mtr_dyn.io.mjcf.sections import actuator_armature, check_sections, name_of, raw, read_gravity
 from mtr_dyn.io.urdf import decode_xml, parse_xml, read_urdf_bytes
 from mtr_dyn.io.urdf_elements import MAX_INERTIAL
@@ -116,7 +117,7 @@ def robot_from_mjcf_text(
     ``folder`` is where ``<include>`` files are looked for (none allowed if None).
     """
     root = parse_xml(text, file)
-    if root.tag != "mujoco":
+    if root.tag != ROOT:
         raise ModelError(f"root element is <{root.tag}>, expected <mujoco>", file=file,
                          value=root.tag)
     files = Files(file)

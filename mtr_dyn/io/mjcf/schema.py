@@ -12,6 +12,9 @@ import xml.etree.ElementTree as ET
 
 from mtr_dyn.errors import ModelError
 
+#: The root element of an MJCF file (the format is named for its engine; this is the tag).
+ROOT = "mujoco"
+
 ORIENTATION = ("quat", "axisangle", "euler", "xyaxes", "zaxis")
 
 ATTRIBUTES: dict[str, frozenset[str]] = {
