@@ -30,6 +30,9 @@ from mtr_dyn.validation import sources as _sources
 from mtr_dyn.validation.loading import engines as _loading
 from mtr_dyn.validation.loading.request import Loader
 
+#: ``(function, args, member identities)``: see :attr:`Implementations.recipe`.
+Recipe = tuple[Callable[..., "Implementations"], tuple[Any, ...], tuple[int, ...]]
+
 
 @dataclass(frozen=True)
 class Conventions:
@@ -64,10 +67,12 @@ class Implementations:
         conventions: the maps the adapters build their layouts with.
         pinv: the pseudo-inverse of the extra comparison
             (:func:`mtr_dyn.kinematics.pseudoinverse.pinv`).
-        recipe: ``(function, args)`` that re-creates this record in another process,
-            for a record whose members do not pickle (a fault's); None: pickle the
-            members. Not compared; ``dataclasses.replace`` keeps it, so replacing a
-            member of a fault's record should pass ``recipe=None`` too.
+        recipe: ``(function, args, members)`` that re-creates this record in another
+            process (:meth:`with_recipe`), for a record whose members do not pickle (a
+            fault's closures). It holds only while the record has the members it was
+            given for: a record made from it by ``dataclasses.replace`` with another
+            member pickles its members instead (or fails to, saying so), never
+            silently re-creates the record it came from. Not compared.
     """
 
     load_source_model: Callable[..., Any]
@@ -75,16 +80,26 @@ class Implementations:
     reference_loaders: Mapping[str, Mapping[str, Loader]]
     conventions: Conventions
     pinv: Callable[..., Any]
-    recipe: tuple[Callable[..., Implementations], tuple[Any, ...]] | None = dataclasses.field(
-        default=None, compare=False, repr=False
-    )
+    recipe: Recipe | None = dataclasses.field(default=None, compare=False, repr=False)
+
+    def with_recipe(self, function: Callable[..., Implementations], *args: Any) -> Implementations:
+        """This record, re-created in another process as ``function(*args)`` (picklable
+        by reference: a module-level function and plain arguments)."""
+        return dataclasses.replace(self, recipe=(function, args, self._members()))
+
+    def _members(self) -> tuple[int, ...]:
+        """The identities of the members (what a recipe was given for)."""
+        return tuple(id(getattr(self, f.name)) for f in dataclasses.fields(self)
+                     if f.name != "recipe")
 
     def __reduce__(self) -> Any:
         if self is DEFAULT:
             return "DEFAULT"  # the receiving process's own DEFAULT
-        if self.recipe is not None:
-            return self.recipe
-        return (Implementations, tuple(getattr(self, f.name) for f in dataclasses.fields(self)))
+        if self.recipe is not None and self.recipe[2] == self._members():
+            return (self.recipe[0], self.recipe[1])
+        members = tuple(getattr(self, f.name) for f in dataclasses.fields(self)
+                        if f.name != "recipe")
+        return (Implementations, members)
 
 
 #: The real implementations: what every check compares unless told otherwise.

@@ -6,6 +6,7 @@ from __future__ import annotations
 import dataclasses
 import pickle
 
+import numpy as np
 import pytest
 
 from mtr_dyn import validation as cc
@@ -88,8 +89,20 @@ def test_a_fault_differs_only_in_the_member_it_names(fault: faults.Fault) -> Non
     assert changed == {REPLACED[fault.name]}
     # A worker process rebuilds it by the fault's name.
     again = pickle.loads(pickle.dumps(impl))
-    assert again.recipe == (faults.faulty_implementations, (fault.name,))
+    assert again.recipe[:2] == (faults.faulty_implementations, (fault.name,))
     assert {k for k, v in _members(again).items() if v is not real[k]} == changed
+
+
+def test_a_replaced_fault_record_is_not_rebuilt_as_the_fault() -> None:
+    """``dataclasses.replace`` keeps the recipe; it must not hold for the new members
+    (a worker would silently run the original fault instead of the replaced one)."""
+    impl = faults.FAULTS[0].implementations()
+    other = dataclasses.replace(impl, pinv=np.linalg.pinv)
+    # Its members are the fault's closures: they do not pickle, and that is said.
+    with pytest.raises((AttributeError, pickle.PicklingError), match="pickle"):
+        pickle.dumps(other)
+    plain = dataclasses.replace(DEFAULT, pinv=np.linalg.pinv)
+    assert pickle.loads(pickle.dumps(plain)).pinv is np.linalg.pinv
 
 
 def _comparable(res: cc.RobotResult) -> dict:

@@ -253,7 +253,7 @@ def faulty_implementations(name: str) -> Implementations:
     """:data:`DEFAULT` with the fault ``name`` (of :data:`FAULTS` or :data:`BALL_FAULTS`)
     in place; how a worker process re-creates a fault's record (its ``recipe``)."""
     fault = {f.name: f for f in (*FAULTS, *BALL_FAULTS)}[name]
-    return dataclasses.replace(fault.apply(DEFAULT), recipe=(faulty_implementations, (name,)))
+    return fault.apply(DEFAULT).with_recipe(faulty_implementations, name)
 
 
 def pinv_comparison(
