@@ -1,0 +1,82 @@
+"""Pinocchio's reading of MJCF in our layout (mtr_dyn/engines/pinocchio/mjcf.py).
+
+Hand-written files (tests/helpers/small_mjcf.py): a hinge pendulum with armature, and a
+body with two joints (slide then hinge, Pinocchio's composite joint). Their mass matrix
+and gravity against the closed forms worked out there, the joint order by name, and
+the refusals in words.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from helpers import small_mjcf
+from helpers.tolerances import CLOSED_FORM_RTOL, rel_err
+
+from mtr_dyn.engines import EngineRefused
+
+pytestmark = pytest.mark.engines
+
+#: Pinocchio reads the MJCF's decimal text into float64 and sums a handful of products:
+#: the closed form's round-off (a few eps), with margin.
+PIN_RTOL = CLOSED_FORM_RTOL
+
+THETAS = (0.0, 0.7, -2.3)
+
+
+def _load(tmp_path, text, name, **kw):
+    from mtr_dyn.engines.pinocchio.mjcf import load_pinocchio_mjcf
+
+    return load_pinocchio_mjcf(small_mjcf.write(tmp_path, text, name), **kw)
+
+
+def test_pendulum_mass_matrix_with_armature_and_gravity(tmp_path):
+    p = _load(tmp_path, small_mjcf.PENDULUM, "pendulum")
+    assert tuple(p.joint_names) == ("swing",)
+    assert (p.nq, p.nv, p.floating_base) == (1, 1, False)
+    np.testing.assert_allclose(p.armature, [small_mjcf.ARM], rtol=PIN_RTOL)
+    for theta in THETAS:
+        q = np.array([theta])
+        assert rel_err(p.mass_matrix(q), small_mjcf.pendulum_mass_matrix()) < PIN_RTOL
+        floor = small_mjcf.M * small_mjcf.G * small_mjcf.L  # g is 0 at θ = 0
+        assert rel_err(p.gravity(q), small_mjcf.pendulum_gravity(theta), floor) < PIN_RTOL
+
+
+def test_two_joints_in_one_body_in_file_order(tmp_path):
+    p = _load(tmp_path, small_mjcf.CART, "cart")
+    assert tuple(p.joint_names) == ("x", "th")  # the composite's parts, named
+    assert (p.nq, p.nv) == (2, 2)
+    for theta in THETAS:
+        q = np.array([0.3, theta])  # M does not depend on x
+        assert rel_err(p.mass_matrix(q), small_mjcf.cart_mass_matrix(theta)) < PIN_RTOL
+
+
+def test_joint_order_by_name(tmp_path):
+    p = _load(tmp_path, small_mjcf.CART, "cart", joint_names=("th", "x"))
+    assert tuple(p.joint_names) == ("th", "x")
+    P = np.array([[0, 1], [1, 0]])  # (th, x) from (x, th)
+    for theta in THETAS:
+        q = np.array([theta, -0.4])  # our order: th first
+        expected = P @ small_mjcf.cart_mass_matrix(theta) @ P.T
+        assert rel_err(p.mass_matrix(q), expected) < PIN_RTOL
+    # Gravity: the com height −L cos θ, so g = (m g L sin θ) on th and 0 on x.
+    g = p.gravity(np.array([0.9, 5.0]))
+    expected = np.array([small_mjcf.M * small_mjcf.G * small_mjcf.L * np.sin(0.9), 0.0])
+    assert rel_err(g, expected) < PIN_RTOL
+
+
+def test_a_joint_pinocchio_lacks_is_refused(tmp_path):
+    with pytest.raises(EngineRefused) as info:
+        _load(tmp_path, small_mjcf.CART, "cart", joint_names=("x", "nope"))
+    assert info.value.engine == "pinocchio" and "cart.xml" in info.value.path
+
+
+def test_leaving_out_a_joint_is_refused_naming_it(tmp_path):
+    with pytest.raises(EngineRefused, match="th"):
+        _load(tmp_path, small_mjcf.CART, "cart", joint_names=("x",))
+
+
+def test_an_unreadable_file_is_refused(tmp_path):
+    with pytest.raises(EngineRefused) as info:
+        _load(tmp_path, "<mujoco><worldbody><body></mujoco>", "broken")
+    assert info.value.engine == "pinocchio" and info.value.engine_message
