@@ -1,0 +1,130 @@
+"""The check's engine loaders for MJCF and SDF sources (mtr_dyn/validation/loading/mjcf_sdf.py).
+
+A small MJCF (the two-joint cart of tests/helpers/small_mjcf.py): MuJoCo, Pinocchio and
+Drake load it in our joint order and give the hand-worked mass matrix, iDynTree is
+absent in words; a file with two subtrees of the world is one Pinocchio does not hold
+whole (absent, with a structure finding); settotalmass becomes body-named model
+findings. An SDF source: only Drake loads it (the pendulum's M = m L² + Iyy).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from helpers import small_mjcf
+from helpers.tolerances import CLOSED_FORM_RTOL, rel_err
+
+from mtr_dyn.validation import sources
+from mtr_dyn.validation.loading import engines as le
+from mtr_dyn.validation.loading import mjcf_sdf
+from mtr_dyn.validation.results import RobotResult
+
+pytestmark = pytest.mark.engines
+
+#: Each engine reads the file's short decimals and sums a few products: a few eps.
+ENGINE_RTOL = CLOSED_FORM_RTOL
+
+SDF = f"""<?xml version="1.0"?>
+<sdf version="1.7"><model name="pend">
+  <link name="link">
+    <inertial><pose>0 0 -{small_mjcf.L} 0 0 0</pose><mass>{small_mjcf.M}</mass>
+      <inertia><ixx>{small_mjcf.DIAG[0]}</ixx><iyy>{small_mjcf.DIAG[1]}</iyy>
+        <izz>{small_mjcf.DIAG[2]}</izz><ixy>0</ixy><ixz>0</ixz><iyz>0</iyz></inertia>
+    </inertial>
+  </link>
+  <joint name="swing" type="revolute"><parent>world</parent><child>link</child>
+    <axis><xyz>0 1 0</xyz></axis></joint>
+</model></sdf>
+"""
+
+TWO_TREES = """<mujoco><worldbody>
+  <body name="a"><joint name="ja" axis="0 1 0"/><inertial pos="0 0 -0.3" mass="1"
+    diaginertia="0.01 0.01 0.01"/></body>
+  <body name="b" pos="1 0 0"><joint name="jb" axis="0 1 0"/><inertial pos="0 0 -0.3"
+    mass="1" diaginertia="0.01 0.01 0.01"/></body>
+</worldbody></mujoco>"""
+
+
+def _request(src, with_model=True):
+    robot = sources.load_source_model(src) if with_model else None
+    res = RobotResult(src.name, src.source, 0, 0, "agree", None)
+    return le.LoadRequest(src, robot, res)
+
+
+def _mjcf(tmp_path, text=small_mjcf.CART, name="cart"):
+    return sources.mjcf_source(small_mjcf.write(tmp_path, text, name))
+
+
+@pytest.mark.parametrize("engine", ["mujoco", "pinocchio", "drake"])
+def test_mjcf_readers_load_in_our_order(tmp_path, engine):
+    req = _request(_mjcf(tmp_path))
+    assert tuple(req.robot.joint_names) == ("x", "th")
+    e = le.load_reference(engine, req)
+    assert e is not None, req.res.engines_absent
+    assert tuple(e.joint_names) == ("x", "th") and e.nv == req.robot.nv
+    for theta in (0.0, 1.1):
+        q = np.array([0.2, theta])
+        assert rel_err(e.mass_matrix(q), small_mjcf.cart_mass_matrix(theta)) < ENGINE_RTOL
+    assert req.errors == [] and req.res.engines_absent == {}
+
+
+def test_loaders_leave_their_models_for_the_differences(tmp_path):
+    req = _request(_mjcf(tmp_path))
+    le.load_reference("pinocchio", req)
+    le.load_reference("drake", req)
+    assert tuple(req.extras["pinocchio_mjcf"].joint_names) == ("x", "th")
+    assert req.extras["drake_mjcf"].nv == 2
+
+
+def test_idyntree_reads_no_mjcf(tmp_path):
+    req = _request(_mjcf(tmp_path))
+    assert le.load_reference("idyntree", req) is None
+    assert "not MJCF" in req.res.engines_absent["idyntree"]
+    assert req.errors == []
+
+
+def test_pinocchio_without_the_second_subtree_is_absent_with_a_finding(tmp_path):
+    req = _request(_mjcf(tmp_path, TWO_TREES, "two_trees"))
+    assert tuple(req.robot.joint_names) == ("ja", "jb")
+    assert le.load_reference("mujoco", req) is not None
+    assert le.load_reference("pinocchio", req) is None
+    assert "missing ['jb']" in req.res.engines_absent["pinocchio"]
+    (f,) = [f for f in req.res.findings if f.kind == "engine_structure_differs"]
+    assert "jb" in f.detail and f.body is None
+    assert req.extras["structure"] == ["jb"]
+
+
+def test_settotalmass_is_a_finding_per_body(tmp_path):
+    text = small_mjcf.CART.replace('<compiler angle="radian"/>',
+                                   '<compiler angle="radian" settotalmass="3"/>')
+    req = _request(_mjcf(tmp_path, text, "heavy"))
+    mj = le.load_reference("mujoco", req)
+    le.load_reference("pinocchio", req)
+    le.load_reference("drake", req)
+    mjcf_sdf.mjcf_model_differences(req.res, mj, req)
+    found = [f for f in req.res.findings if f.kind == "engine_model_differs"]
+    by = {(f.detail.split(":")[0], f.body) for f in found}
+    assert ("MuJoCo and Pinocchio", "cart") in by
+    assert any(who == "MuJoCo and Drake" and body == "cart" for who, body in by)
+    # One body: MuJoCo's mass is the total, 3 kg; Pinocchio keeps the file's 1.5 kg.
+    mass = [f.detail for f in found if f.detail.startswith("MuJoCo and Pinocchio: mass")]
+    assert mass == ["MuJoCo and Pinocchio: mass of cart: MuJoCo 3., Pinocchio 1.5"]
+
+
+def test_an_sdf_source_gets_drake_only(tmp_path):
+    path = tmp_path / "pend.sdf"
+    path.write_text(SDF)
+    src = sources.RobotSource("pend", str(path), source=sources.SDF)
+    req = _request(src, with_model=False)
+    loaded = {name: le.load_reference(name, req) for name in ("pinocchio", "mujoco",
+                                                               "drake", "idyntree")}
+    assert {n for n, e in loaded.items() if e is not None} == {"drake"}
+    absent = req.res.engines_absent
+    assert set(absent) == {"pinocchio", "mujoco", "idyntree"}
+    assert "SDFormat" in absent["pinocchio"] and "not SDF" in absent["mujoco"]
+    assert "SDFormat" in absent["idyntree"]
+    d = loaded["drake"]
+    assert tuple(d.joint_names) == ("swing",)
+    expected = small_mjcf.M * small_mjcf.L**2 + small_mjcf.IYY  # no armature in the SDF
+    assert rel_err(d.mass_matrix(np.array([0.6])), [[expected]]) < ENGINE_RTOL
+    assert mjcf_sdf.MTR_DYN_NO_SDF == "mtr_dyn reads URDF and MJCF, not SDF"
