@@ -1,6 +1,6 @@
 """The house: the package's import graph read from its source (ast), imports inside
 functions included. No circle between modules, no import up the floors, no private name
-taken from another folder.
+taken from another module.
 
 The floors, bottom to top (a room may import its own folder and the rooms it lists):
 
@@ -175,14 +175,12 @@ def test_no_import_up_the_floors() -> None:
 
 
 @pytest.mark.parametrize("module", sorted(m for m in MODULES if m != "mtr_dyn"))
-def test_no_private_name_from_another_folder(module: str) -> None:
-    folder = module if module in PACKAGES else module.rpartition(".")[0]
+def test_no_private_name_from_another_module(module: str) -> None:
+    """A name another module needs is public in its module (the issue asks this across
+    folders; it holds across modules)."""
     taken = []
     for target, names, line in _imports(module):
-        if not target.startswith("mtr_dyn") or target not in MODULES:
-            continue
-        other = target if target in PACKAGES else target.rpartition(".")[0]
-        if other == folder:
+        if not target.startswith("mtr_dyn") or target not in MODULES or target == module:
             continue
         taken += [
             f"line {line}: {n} from {target}"

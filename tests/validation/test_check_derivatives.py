@@ -198,7 +198,7 @@ def test_dD_term_dropped_is_caught(monkeypatch, methods):
 
 def test_dD_term_dropped_removes_exactly_that_term():
     """The faulty ∂τ/∂q is the library's minus ∂D/∂q·q̈, and ∂q̈/∂q = −D⁻¹ of it."""
-    from mtr_dyn.validation.faults.mistakes import _dD_term_dropped
+    from mtr_dyn.validation.faults.mistakes import dD_term_dropped
 
     (src,) = cc.standard_sources(["panda"])
     robot = cc.load_source_model(src)
@@ -206,7 +206,7 @@ def test_dD_term_dropped_removes_exactly_that_term():
     tau = dynamics.inverse_dynamics(robot, q, v, a)
     out = cc.evaluate_ours(robot, q, v, a, tau)
     right = {k: x.copy() for k, x in out.items()}
-    _dD_term_dropped(robot, q, v, a, tau, out)
+    dD_term_dropped(robot, q, v, a, tau, out)
     n = robot.nv
     dD_qdd = derivatives.inverse_dynamics_derivative_terms(robot, q, v, a)[0]
     dtau = out["inverse_dynamics_derivatives"]

@@ -1,7 +1,7 @@
 """Name-based permutations and joint sizes: what every engine's layout map shares.
 
 Positions are never trusted: every joint is found by its name (:func:`index_by_name`).
-A joint takes 1 q and 1 v entry, a ball joint 4 and 3 (:class:`_JointSizes`); the free
+A joint takes 1 q and 1 v entry, a ball joint 4 and 3 (:class:`JointSizes`); the free
 flyer takes 7 and 6. See :mod:`mtr_dyn.engines.conventions` for the layouts.
 """
 
@@ -58,12 +58,12 @@ def _joint_sizes(n_joints: int, ball: Sequence[bool]) -> tuple[list[int], list[i
     return ([BALL_NQ if b else 1 for b in flags], [BALL_NV if b else 1 for b in flags])
 
 
-def _expand(starts: Sequence[int], sizes: Sequence[int]) -> list[int]:
+def expand(starts: Sequence[int], sizes: Sequence[int]) -> list[int]:
     """``[s, s+1, …, s+n-1]`` for each ``(s, n)``, concatenated."""
     return [s + i for s, n in zip(starts, sizes, strict=True) for i in range(n)]
 
 
-class _JointSizes:
+class JointSizes:
     """``joint_nq``/``joint_nv`` of a layout with ``joint_names`` and ``ball`` fields."""
 
     joint_names: tuple[str, ...]

@@ -14,8 +14,8 @@ import numpy as np
 from mtr_dyn.engines.conventions.common import (
     FREE_FLYER_NQ,
     FREE_FLYER_NV,
-    _expand,
-    _JointSizes,
+    JointSizes,
+    expand,
 )
 from mtr_dyn.engines.conventions.joints import (
     matrix_from_quat_xyzw,
@@ -45,7 +45,7 @@ __all__ = [
 # Drake
 # --------------------------------------------------------------------------------------
 @dataclass(frozen=True)
-class DrakeLayout(_JointSizes):
+class DrakeLayout(JointSizes):
     """Where each of our joints sits in Drake's q and v (``MultibodyPlant``).
 
     Attributes:
@@ -75,7 +75,7 @@ class DrakeLayout(_JointSizes):
         our linear base rows sit at Drake's ``free_v_start + 3..5``, angular at ``+0..2``."""
         d = self.free_v_start
         base = [d + 3, d + 4, d + 5, d, d + 1, d + 2] if self.floating else []
-        return np.array(base + _expand(self.v_start, self.joint_nv), dtype=int)
+        return np.array(base + expand(self.v_start, self.joint_nv), dtype=int)
 
 
 def drake_free_q_from_ours(q_base: np.ndarray) -> np.ndarray:

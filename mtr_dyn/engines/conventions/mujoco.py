@@ -15,8 +15,8 @@ from mtr_dyn.engines.conventions.common import (
     BALL_NQ,
     FREE_FLYER_NQ,
     FREE_FLYER_NV,
-    _expand,
-    _JointSizes,
+    JointSizes,
+    expand,
 )
 from mtr_dyn.engines.conventions.joints import (
     matrix_from_quat_xyzw,
@@ -26,7 +26,7 @@ from mtr_dyn.engines.conventions.joints import (
 
 
 @dataclass(frozen=True)
-class MujocoLayout(_JointSizes):
+class MujocoLayout(JointSizes):
     """Where each of our joints sits in MuJoCo's qpos and qvel.
 
     Attributes:
@@ -52,7 +52,7 @@ class MujocoLayout(_JointSizes):
     def v_index(self) -> np.ndarray:
         """``iv`` with ``v_ours[k] == qvel[iv[k]]`` up to the base rotation (see ``S``)."""
         base = list(range(self.free_dofadr, self.free_dofadr + 6)) if self.floating else []
-        return np.array(base + _expand(self.dofadr, self.joint_nv), dtype=int)
+        return np.array(base + expand(self.dofadr, self.joint_nv), dtype=int)
 
 
 def mj_qpos_from_ours(q: np.ndarray, lay: MujocoLayout) -> np.ndarray:

@@ -15,8 +15,8 @@ from mtr_dyn.engines.conventions.common import (
     BALL_NQ,
     FREE_FLYER_NQ,
     FREE_FLYER_NV,
-    _expand,
-    _JointSizes,
+    JointSizes,
+    expand,
 )
 from mtr_dyn.engines.conventions.joints import (
     cos_sin_from_angle,
@@ -26,7 +26,7 @@ from mtr_dyn.engines.conventions.joints import (
 
 
 @dataclass(frozen=True)
-class PinocchioLayout(_JointSizes):
+class PinocchioLayout(JointSizes):
     """Where each of our joints sits in Pinocchio's q and v.
 
     Attributes:
@@ -52,7 +52,7 @@ class PinocchioLayout(_JointSizes):
     def v_index(self) -> np.ndarray:
         """``iv`` with ``v_ours[k] == v_pin[iv[k]]`` (so ``M_ours = M_pin[iv][:, iv]``)."""
         base = list(range(FREE_FLYER_NV)) if self.floating else []
-        return np.array(base + _expand(self.idx_v, self.joint_nv), dtype=int)
+        return np.array(base + expand(self.idx_v, self.joint_nv), dtype=int)
 
 
 def pin_root_pose_from_ours(

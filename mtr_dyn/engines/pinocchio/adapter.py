@@ -272,7 +272,7 @@ def _child_link(model, jid: int) -> str:
     return ""
 
 
-def _layout(
+def pinocchio_layout(
     model, joint_names: Sequence[str] | None, floating: bool, conventions: Any = None
 ) -> cv.PinocchioLayout:
     first = 2 if floating else 1
@@ -337,7 +337,7 @@ def load_pinocchio(
     except (RuntimeError, ValueError) as exc:
         raise EngineRefused("pinocchio", path, str(exc)) from exc
     try:
-        layout = _layout(model, joint_names, floating_base, conventions)
+        layout = pinocchio_layout(model, joint_names, floating_base, conventions)
     except EngineRefused as exc:
         raise EngineRefused("pinocchio", path, exc.engine_message) from exc
     armature = np.zeros(len(layout.joint_names))

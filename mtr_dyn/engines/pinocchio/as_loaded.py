@@ -24,7 +24,7 @@ import numpy as np
 
 from mtr_dyn.engines._lazy import require
 from mtr_dyn.engines.base import EngineError, EngineRefused
-from mtr_dyn.engines.pinocchio.adapter import PinocchioRobot, _layout
+from mtr_dyn.engines.pinocchio.adapter import PinocchioRobot, pinocchio_layout
 
 
 class StructureDiffers(EngineError):
@@ -133,7 +133,7 @@ def load_as_loaded(
             sorted(set(loaded) - set(joint_names)),
         )
     try:
-        layout = _layout(model, joint_names, floating, conventions)
+        layout = pinocchio_layout(model, joint_names, floating, conventions)
     except EngineRefused as exc:
         raise EngineRefused("example_robot_data", name, exc.engine_message) from exc
     armature = np.array(model.armature)[list(layout.idx_v)].copy()

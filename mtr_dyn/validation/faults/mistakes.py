@@ -30,7 +30,7 @@ Mistake = Callable[[Implementations], Implementations]
 
 
 # ---------------------------------------------------------------- wrapping --
-def _model_fault(change: Callable[[Robot], Robot]) -> Mistake:
+def model_fault(change: Callable[[Robot], Robot]) -> Mistake:
     """A fault that loads the right model and then alters it with ``change``."""
 
     def apply(impl: Implementations) -> Implementations:
@@ -44,7 +44,7 @@ def _model_fault(change: Callable[[Robot], Robot]) -> Mistake:
     return apply
 
 
-def _ours_fault(
+def ours_fault(
     change: Callable[[Robot, Array, Array, Array, Array, dict[str, Array]], None],
 ) -> Mistake:
     """A fault that edits the dict of our quantities in place after evaluate_ours."""
@@ -133,7 +133,7 @@ def _rederive(out: dict[str, Array], v: Array, a: Array, tau: Array) -> None:
     out["kinetic_energy"] = 0.5 * np.einsum("bi,bij,bj->b", v, out["mass_matrix"], v)
 
 
-def _formula_fault(**mistake: Any) -> Mistake:
+def formula_fault(**mistake: Any) -> Mistake:
     """D, g and J from :func:`lecture_mass_gravity` with ``mistake``; C q̇ kept right, so
     that the catch is attributed to the mistaken formula alone."""
 
@@ -142,11 +142,11 @@ def _formula_fault(**mistake: Any) -> Mistake:
         out["mass_matrix"], out["gravity"], out["jacobian"] = D, g, J
         _rederive(out, v, a, tau)
 
-    return _ours_fault(change)
+    return ours_fault(change)
 
 
 # -------------------------------------------------------- the faults themselves --
-def _christoffel_slip(robot: Robot, q: Array, v: Array, a: Array, tau: Array, out: dict) -> None:
+def christoffel_slip(robot: Robot, q: Array, v: Array, a: Array, tau: Array, out: dict) -> None:
     """ERRATA 1: the notes' ``c_ijk = ½ (∂d_kj/∂q_j + ∂d_ki/∂q_j − ∂d_ij/∂q_k)``.
 
     ``C q̇`` with the slip differs from the right one only in the first term:
@@ -162,7 +162,7 @@ def _christoffel_slip(robot: Robot, q: Array, v: Array, a: Array, tau: Array, ou
     _rederive(out, v, a, tau)
 
 
-def _dD_term_dropped(robot: Robot, q: Array, v: Array, a: Array, tau: Array, out: dict) -> None:
+def dD_term_dropped(robot: Robot, q: Array, v: Array, a: Array, tau: Array, out: dict) -> None:
     """``∂τ/∂q = ∂(C q̇)/∂q + ∂g/∂q`` with the term ``∂D/∂q · q̈`` left out.
 
     From :func:`mtr_dyn.dynamics.derivatives.inverse_dynamics_derivative_terms` (total minus
@@ -187,7 +187,7 @@ def _dD_term_dropped(robot: Robot, q: Array, v: Array, a: Array, tau: Array, out
     out["forward_dynamics_derivatives"] = fwd
 
 
-def _next_joint_axes(robot: Robot, q: Array) -> Kinematics:
+def next_joint_axes(robot: Robot, q: Array) -> Kinematics:
     """Kinematics whose joint j carries the axis and origin of the next joint down the chain.
 
     In DH, joint i turns about ``z_{i-1}`` through ``o_{i-1}``; the slip uses frame i,
@@ -204,7 +204,7 @@ def _next_joint_axes(robot: Robot, q: Array) -> Kinematics:
     return Kinematics(kin.R, kin.p, kin.z[:, nxt], kin.o[:, nxt], kin.com)
 
 
-def _ball_axes_in_parent_frame(robot: Robot, q: Array) -> Kinematics:
+def ball_axes_in_parent_frame(robot: Robot, q: Array) -> Kinematics:
     """Kinematics whose ball-joint columns are the joint frame's axes ``R_parent P_R e_a``
     (v read as ω in the parent frame) where the child frame's ``R_child e_a`` belong.
 
@@ -222,7 +222,7 @@ def _ball_axes_in_parent_frame(robot: Robot, q: Array) -> Kinematics:
     return Kinematics(kin.R, kin.p, z, kin.o, kin.com)
 
 
-def _quaternion_wxyz(impl: Implementations) -> Implementations:
+def quaternion_wxyz(impl: Implementations) -> Implementations:
     """Our q read with the quaternion as ``(w, x, y, z)``: every formula of ours then
     uses the rotation of ``(q[4], q[5], q[6], q[3])`` in our ``(x, y, z, w)`` order."""
     original = impl.evaluate_ours
@@ -238,7 +238,7 @@ def _quaternion_wxyz(impl: Implementations) -> Implementations:
     return dataclasses.replace(impl, evaluate_ours=evaluate_faulty)
 
 
-def _inertia_about_origin(robot: Robot) -> Robot:
+def inertia_about_origin(robot: Robot) -> Robot:
     """Each body's tensor about its frame origin, used as if it were about the com:
     ``I_o = I_c + m (|c|² 1 − c cᵀ)`` (the parallel-axis step done the wrong way)."""
     bodies = []
@@ -249,7 +249,7 @@ def _inertia_about_origin(robot: Robot) -> Robot:
     return robot.replace(bodies=tuple(bodies))
 
 
-def _inertial_rpy_ignored(robot: Robot) -> Robot:
+def inertial_rpy_ignored(robot: Robot) -> Robot:
     """The URDF re-read with every ``<inertial><origin rpy>`` dropped (xyz kept)."""
     from mtr_dyn.io.urdf import parse_xml, read_urdf_text, robot_from_urdf_text
 
@@ -264,14 +264,14 @@ def _inertial_rpy_ignored(robot: Robot) -> Robot:
     return robot.replace(bodies=faulty.bodies)
 
 
-def _cos_sin_from_acos(theta: float) -> np.ndarray:
+def cos_sin_from_acos(theta: float) -> np.ndarray:
     """The continuous joint's angle recovered from its cosine alone, ``acos(cos θ)``
     (in [0, π]: the sign is lost), then stored as (cos, sin) for Pinocchio."""
     recovered = math.acos(max(-1.0, min(1.0, math.cos(theta))))
     return np.array([math.cos(recovered), math.sin(recovered)])
 
 
-def _index_by_position(ours: Sequence[str], theirs: Sequence[str]) -> np.ndarray:
+def index_by_position(ours: Sequence[str], theirs: Sequence[str]) -> np.ndarray:
     """Joints matched by position: ``theirs[k]`` taken for ``ours[k]`` whatever its name."""
     return np.arange(len(ours), dtype=int)
 
@@ -288,7 +288,7 @@ def _svd_pinv_transposed(J: object, rtol: float = 1e-10) -> Array:
     return np.swapaxes(U, -1, -2) @ (s_inv[..., :, None] * V)
 
 
-def _conventions_fault(name: str, value: Any) -> Mistake:
+def conventions_fault(name: str, value: Any) -> Mistake:
     """A fault that hands the engine adapters a mistaken map ``name`` of
     :class:`~mtr_dyn.validation.implementations.Conventions` for their layouts."""
 
@@ -299,7 +299,7 @@ def _conventions_fault(name: str, value: Any) -> Mistake:
     return apply
 
 
-def _pinv_fault(impl: Implementations) -> Implementations:
+def pinv_fault(impl: Implementations) -> Implementations:
     return dataclasses.replace(impl, pinv=_svd_pinv_transposed)
 
 
@@ -310,7 +310,7 @@ def _quat_xyzw_to_matrix(q: Array) -> Array:
     return quat_wxyz_to_matrix(np.roll(np.asarray(q, dtype=float), 1))
 
 
-def _mjcf_quat_xyzw(impl: Implementations) -> Implementations:
+def mjcf_quat_xyzw(impl: Implementations) -> Implementations:
     """Our MJCF reader (body frames and inertial axes) with :func:`_quat_xyzw_to_matrix`."""
     original = impl.load_source_model
 

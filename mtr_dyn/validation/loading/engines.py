@@ -38,14 +38,14 @@ from mtr_dyn.validation.loading.mjcf_sdf import (
     MTR_DYN_NO_SDF as MTR_DYN_NO_SDF,
 )
 from mtr_dyn.validation.loading.mjcf_sdf import (
-    _drake_mjcf,
-    _drake_sdf,
-    _idyntree_mjcf,
-    _idyntree_sdf,
-    _mujoco_mjcf,
-    _mujoco_sdf,
-    _pinocchio_mjcf,
-    _pinocchio_sdf,
+    drake_mjcf,
+    drake_sdf,
+    idyntree_mjcf,
+    idyntree_sdf,
+    mujoco_mjcf,
+    mujoco_sdf,
+    pinocchio_mjcf,
+    pinocchio_sdf,
 )
 from mtr_dyn.validation.loading.mjcf_sdf import (
     mjcf_model_differences as mjcf_model_differences,
@@ -452,26 +452,26 @@ _LOADERS: dict[str, dict[str, Loader]] = {
     "pinocchio": {
         sources.URDF: _pinocchio_urdf,
         sources.AS_LOADED: _pinocchio_as_loaded,
-        sources.MJCF: _pinocchio_mjcf,
-        sources.SDF: _pinocchio_sdf,
+        sources.MJCF: pinocchio_mjcf,
+        sources.SDF: pinocchio_sdf,
     },
     "mujoco": {
         sources.URDF: _mujoco_urdf,
         sources.AS_LOADED: _mujoco_as_loaded,
-        sources.MJCF: _mujoco_mjcf,
-        sources.SDF: _mujoco_sdf,
+        sources.MJCF: mujoco_mjcf,
+        sources.SDF: mujoco_sdf,
     },
     "drake": {
         sources.URDF: _drake_urdf,
         sources.AS_LOADED: _drake_as_loaded,
-        sources.MJCF: _drake_mjcf,
-        sources.SDF: _drake_sdf,
+        sources.MJCF: drake_mjcf,
+        sources.SDF: drake_sdf,
     },
     "idyntree": {
         sources.URDF: _idyntree_urdf,
         sources.AS_LOADED: _idyntree_as_loaded,
-        sources.MJCF: _idyntree_mjcf,
-        sources.SDF: _idyntree_sdf,
+        sources.MJCF: idyntree_mjcf,
+        sources.SDF: idyntree_sdf,
     },
 }
 

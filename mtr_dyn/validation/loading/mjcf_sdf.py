@@ -11,7 +11,7 @@ from mtr_dyn.validation.results import FindingRecord, RobotResult
 
 
 # ------------------------------------------------------------------ MJCF --------
-def _mujoco_mjcf(req: LoadRequest) -> Any:
+def mujoco_mjcf(req: LoadRequest) -> Any:
     from mtr_dyn.engines.mujoco.mjcf import load_mujoco_mjcf
 
     assert req.robot is not None
@@ -20,7 +20,7 @@ def _mujoco_mjcf(req: LoadRequest) -> Any:
     )
 
 
-def _pinocchio_mjcf(req: LoadRequest) -> Any:
+def pinocchio_mjcf(req: LoadRequest) -> Any:
     """Pinocchio's ``buildModelFromMJCF`` of the file, or EngineAbsent when its model
     has other joints than ours (its parser keeps only the world's first subtree):
     then ``extras["structure"]`` names them and the robot disagrees."""
@@ -50,7 +50,7 @@ def _pinocchio_mjcf(req: LoadRequest) -> Any:
     raise EngineAbsent(f"not compared: {text}")
 
 
-def _drake_mjcf(req: LoadRequest) -> Any:
+def drake_mjcf(req: LoadRequest) -> Any:
     assert req.robot is not None
     from mtr_dyn.engines.drake.adapter import load_drake_mjcf
 
@@ -60,7 +60,7 @@ def _drake_mjcf(req: LoadRequest) -> Any:
     return req.extras["drake_mjcf"]
 
 
-def _idyntree_mjcf(req: LoadRequest) -> Any:
+def idyntree_mjcf(req: LoadRequest) -> Any:
     raise EngineAbsent(
         "iDynTree reads URDF, SDF and its JSON model, not MJCF (ModelLoader: "
         "'Unsupported filetype')"
@@ -101,7 +101,7 @@ def mjcf_model_differences(res: RobotResult, mj: Any, req: LoadRequest) -> None:
 MTR_DYN_NO_SDF = "mtr_dyn reads URDF and MJCF, not SDF"
 
 
-def _pinocchio_sdf(req: LoadRequest) -> Any:
+def pinocchio_sdf(req: LoadRequest) -> Any:
     from mtr_dyn.engines import require
     from mtr_dyn.engines.base import PINOCCHIO
 
@@ -114,18 +114,18 @@ def _pinocchio_sdf(req: LoadRequest) -> Any:
     raise EngineAbsent("mtr_dyn has no adapter for Pinocchio's SDF parser")
 
 
-def _mujoco_sdf(req: LoadRequest) -> Any:
+def mujoco_sdf(req: LoadRequest) -> Any:
     raise EngineAbsent("MuJoCo reads URDF and MJCF, not SDF")
 
 
-def _idyntree_sdf(req: LoadRequest) -> Any:
+def idyntree_sdf(req: LoadRequest) -> Any:
     raise EngineAbsent(
         "iDynTree 15.1.0's wheel was built without SDFormat (ModelLoader: 'iDynTree was "
         "not compiled with SDFormat support')"
     )
 
 
-def _drake_sdf(req: LoadRequest) -> Any:
+def drake_sdf(req: LoadRequest) -> Any:
     from mtr_dyn.engines.drake.adapter import load_drake_sdf
 
     return load_drake_sdf(req.src.urdf_path, conventions=req.conventions)

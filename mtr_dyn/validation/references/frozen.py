@@ -63,7 +63,7 @@ from mtr_dyn.validation.references.schema import (
     REF_QUANTITIES,
     NotAReferenceError,
     ReferenceFileError,
-    _parse_json,
+    parse_json,
     check_layout_matches,
     load_json,
     validate_reference,
@@ -172,7 +172,7 @@ def load_reference(path: str | Path) -> dict[str, Any]:
         NotAReferenceError: not UTF-8, not JSON, or not a reference file at all.
         ReferenceFileError: unreadable, or damaged (names the key path).
     """
-    return validate_reference(_parse_json(path), Path(path))
+    return validate_reference(parse_json(path), Path(path))
 
 
 # ------------------------------------------------------------------ computation --

@@ -233,7 +233,7 @@ def _check_arrays(c: _Checker, doc: dict[str, Any], lay: dict[str, Any]) -> None
 
 def load_json(path: str | Path) -> dict[str, Any]:
     """A reference file's JSON object, any format (NotAReferenceError: not an object)."""
-    doc = _parse_json(path)
+    doc = parse_json(path)
     if not isinstance(doc, dict):
         raise NotAReferenceError("the top level is not an object: not a reference file",
                                  file=path)
@@ -244,7 +244,7 @@ def load_json(path: str | Path) -> dict[str, Any]:
     return doc
 
 
-def _parse_json(path: str | Path) -> Any:
+def parse_json(path: str | Path) -> Any:
     p = Path(path)
     try:
         text = p.read_bytes().decode("utf-8")

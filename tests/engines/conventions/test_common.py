@@ -14,7 +14,7 @@ from mtr_dyn.engines.conventions.common import (
     FREE_FLYER_NQ,
     FREE_FLYER_NV,
     ConventionError,
-    _JointSizes,
+    JointSizes,
     index_by_name,
 )
 
@@ -62,7 +62,7 @@ def test_layout_sizes_per_joint() -> None:
     assert (BALL_NQ, BALL_NV) == (4, 3)  # quaternion; angular velocity
 
     @dataclasses.dataclass(frozen=True)
-    class Layout(_JointSizes):
+    class Layout(JointSizes):
         joint_names: tuple[str, ...]
         ball: tuple[bool, ...] = ()
 

@@ -78,5 +78,5 @@ def test_fault_is_invisible_at_the_identity_quaternion() -> None:
     from mtr_dyn.kinematics.forward import forward_kinematics_batch
 
     kin = forward_kinematics_batch(robot, q[None])
-    bad = faults._ball_axes_in_parent_frame(robot, q[None])
+    bad = faults.ball_axes_in_parent_frame(robot, q[None])
     assert np.allclose(kin.z, bad.z, atol=1e-15)

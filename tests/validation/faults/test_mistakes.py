@@ -197,7 +197,7 @@ def test_inertial_rpy_ignored_leaves_the_tensor_in_its_own_axes(tmp_path):
     path = tmp_path / "rpy.urdf"
     path.write_text(rpy_urdf)
     robot = mtr_dyn.load_urdf(str(path), False)
-    faulty = mistakes._inertial_rpy_ignored(robot)
+    faulty = mistakes.inertial_rpy_ignored(robot)
     upper = [b.name for b in robot.bodies].index("upper")
     diag = np.diag([0.002, two_link.I1, 0.041])
     np.testing.assert_allclose(faulty.bodies[upper].inertia, diag, rtol=1e-15, atol=0)
@@ -215,7 +215,7 @@ def test_quaternion_wxyz_leaves_a_fixed_base_alone():
     robot = anthropomorphic_3r()
     q, v, a, tau = _states(robot)
     right = DEFAULT.evaluate_ours(robot, q, v, a, tau, False)
-    faulty = mistakes._quaternion_wxyz(DEFAULT).evaluate_ours(robot, q, v, a, tau, False)
+    faulty = mistakes.quaternion_wxyz(DEFAULT).evaluate_ours(robot, q, v, a, tau, False)
     for name, value in right.items():
         np.testing.assert_array_equal(faulty[name], value)
 
@@ -224,7 +224,7 @@ def test_next_joint_axes_on_a_chain():
     robot = anthropomorphic_3r()
     q = _states(robot)[0]
     kin = forward_kinematics_batch(robot, q)
-    slip = mistakes._next_joint_axes(robot, q)
+    slip = mistakes.next_joint_axes(robot, q)
     n = robot.n_joints
     np.testing.assert_array_equal(slip.z[:, : n - 1], kin.z[:, 1:])
     np.testing.assert_array_equal(slip.o[:, : n - 1], kin.o[:, 1:])
@@ -236,19 +236,19 @@ def test_next_joint_axes_on_a_chain():
 # ------------------------------------------------------------------ small maps ---
 @pytest.mark.parametrize("theta", [0.0, 0.4, 2.9, math.pi])
 def test_cos_sin_from_acos_right_on_zero_to_pi(theta):
-    cs = mistakes._cos_sin_from_acos(theta)
+    cs = mistakes.cos_sin_from_acos(theta)
     np.testing.assert_allclose(cs, [math.cos(theta), math.sin(theta)], atol=1e-15)
 
 
 @pytest.mark.parametrize("theta", [-0.4, -2.9, 4.0])
 def test_cos_sin_from_acos_loses_the_sign_of_sin(theta):
-    cs = mistakes._cos_sin_from_acos(theta)
+    cs = mistakes.cos_sin_from_acos(theta)
     assert cs[0] == pytest.approx(math.cos(theta), abs=1e-15)
     assert cs[1] == pytest.approx(-math.sin(theta), abs=1e-15)
 
 
 def test_index_by_position_ignores_names():
-    out = mistakes._index_by_position(["a", "b", "c"], ["c", "a", "b"])
+    out = mistakes.index_by_position(["a", "b", "c"], ["c", "a", "b"])
     np.testing.assert_array_equal(out, [0, 1, 2])
     assert out.dtype.kind == "i"
 
@@ -260,7 +260,7 @@ def test_svd_pinv_transposed():
     assert rel_err(mistakes._svd_pinv_transposed(J), np.linalg.pinv(J)) > MISTAKE_MIN
     with pytest.raises(ValueError):
         mistakes._svd_pinv_transposed(np.ones((2, 3)))
-    impl = mistakes._pinv_fault(DEFAULT)
+    impl = mistakes.pinv_fault(DEFAULT)
     assert impl.pinv is mistakes._svd_pinv_transposed
     assert dataclasses.replace(impl, pinv=DEFAULT.pinv) == DEFAULT  # nothing else changed
 
@@ -271,8 +271,8 @@ def test_quat_xyzw_reads_the_identity_as_a_half_turn_about_x():
 
 
 def test_conventions_fault_replaces_one_map():
-    impl = mistakes._conventions_fault("index_by_name", mistakes._index_by_position)(DEFAULT)
-    assert impl.conventions.index_by_name is mistakes._index_by_position
+    impl = mistakes.conventions_fault("index_by_name", mistakes.index_by_position)(DEFAULT)
+    assert impl.conventions.index_by_name is mistakes.index_by_position
     assert impl.conventions.cos_sin_from_angle is DEFAULT.conventions.cos_sin_from_angle
     assert dataclasses.replace(impl, conventions=DEFAULT.conventions) == DEFAULT
 
@@ -284,6 +284,6 @@ def test_mjcf_quat_fault_hands_the_reader_the_mistaken_map():
         seen.update(kw)
         return "model"
 
-    impl = mistakes._mjcf_quat_xyzw(dataclasses.replace(DEFAULT, load_source_model=load))
+    impl = mistakes.mjcf_quat_xyzw(dataclasses.replace(DEFAULT, load_source_model=load))
     assert impl.load_source_model("src") == "model"
     assert seen == {"quat_to_matrix": mistakes._quat_xyzw_to_matrix}
