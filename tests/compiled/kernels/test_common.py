@@ -31,6 +31,7 @@ from mtr_dyn.model.rotations import (  # noqa: E402
 #: 16 eps norm-wise leaves a margin.
 STEP_RTOL = 16 * EPS
 
+
 #: Composed poses: each joint adds a step's error to its parent's, so the error grows
 #: with the depth (≤ the number of bodies); 16 eps per body. Lengths are relative to
 #: 1 m plus the farthest point (distances ≤ a few m here).

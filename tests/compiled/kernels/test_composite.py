@@ -52,9 +52,7 @@ def test_blocks_give_every_state_the_bits_of_the_one_state_loop(name: str) -> No
     assert np.array_equal(D_blocks[B - 1], _D(robot, q[B - 1 :], blocks=False)[0])
     ref = numpy_D(robot, q)
     floor = inertia_scale(robot, q)
-    assert max(rel_err(D_blocks[s], ref[s], floor) for s in range(B)) <= sum_rtol(
-        len(robot.bodies)
-    )
+    assert max(rel_err(D_blocks[s], ref[s], floor) for s in range(B)) <= sum_rtol(len(robot.bodies))
 
 
 def test_D_vanishes_between_branches() -> None:
