@@ -347,9 +347,6 @@ def _build_packed(lay: Layout) -> Packed:
     )
 
 
-# ----------------------------------------------------------------- plan ---
-
-
 # --------------------------------------------------------- single state ---
 @dataclass(slots=True)
 class SingleState:

@@ -15,15 +15,15 @@ where). One concept per module:
 * :mod:`.compare`: pair errors, floors, tolerances, what is not compared;
 * :mod:`.vote`: which implementations agree, and which one is odd;
 * :mod:`.bodies`: the per-body table; :mod:`.findings`: diagnosis in words;
-* :mod:`.engine_selection`: installed and selected engines; :mod:`.engine_loading`:
-  the engines for a check (one loader per engine and source kind, MuJoCo's inertia
-  fallback);
+* :mod:`.engine_selection`: installed and selected engines; :mod:`.loading`: the
+  engines for a check (one loader per engine and source kind, MuJoCo's inertia
+  fallback; the request a loader gets);
 * :mod:`.implementations`: what the check compares, handed to it (a fault wraps a
   member); :mod:`.check`: one robot end to end; :mod:`.tasks`: one robot's task and its
   worker; :mod:`.run`: many robots, the worker pool (:mod:`.dask_run`: on dask);
-* :mod:`.document`: the results document; :mod:`.faults`: fault injection;
-  :mod:`.references` (with :mod:`.reference_schema`, :mod:`.reference_dirs`):
-  frozen engine values.
+* :mod:`.document`: the results document; :mod:`.faults`: fault injection (the table
+  and the mistakes); :mod:`.references`: frozen engine values (the standard robots and
+  any model file, the schema, the folders, the drift report).
 
 Imports point down: the core formulas, the readers (:mod:`mtr_dyn.io`) and the
 engines (:mod:`mtr_dyn.engines`) below; the report and the CLI above.

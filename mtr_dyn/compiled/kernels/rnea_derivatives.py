@@ -8,7 +8,7 @@ numpy call is paid per body or per (body, column) pair. Forward kinematics is
 with ball joints takes the numpy path (as every kernel of the package).
 
 Imported lazily, only when numba is installed (extra ``fast``); ``cache=True``
-compiles once per installation. Strict IEEE arithmetic (see ``_numba_kernels.FAST``).
+compiles once per installation. Strict IEEE arithmetic (see ``kernels.common.FAST``).
 Array arguments must be C-contiguous float64 / int64.
 """
 

@@ -50,7 +50,7 @@ ST_NOT_FINITE = 2
 
 @njit(cache=True, nogil=True, fastmath=FAST, inline="always")
 def model(fb, ib):
-    """The model arrays of :mod:`mtr_dyn.dynamics.fast.dispatch` (``_Packed``) as views of the
+    """The model arrays of :class:`mtr_dyn.compiled.packing.Packed` as views of the
     buffers.
 
     ``fb`` is (rows, 3): a run of rows is already a C-contiguous (n, 3) array, so only

@@ -36,7 +36,7 @@ the arithmetic is arranged differently:
   (``Σ`` leaf depths ``− Σ`` depths of consecutive leaves' common ancestors), so
   the plan costs O(n log n) (a heap of neighbour pairs) plus the size of the support
   pattern itself. A long branch is cut so that no group exceeds
-  ``_grouping._GROUP_ENTRIES_MAX`` bodies × columns (:mod:`mtr_dyn.dynamics.fast.grouping`).
+  ``grouping._GROUP_ENTRIES_MAX`` bodies × columns (:mod:`mtr_dyn.dynamics.fast.grouping`).
 * **Bias without the (n, n, n) tensor.** Contracting the Christoffel symbols
   with q̇ twice gives the identity ``Σ_ij c_ijk q̇_i q̇_j = (Ḋ q̇ − ½ ∂(q̇ᵀ D q̇)/∂q)_k``.
   With ``D = Σ_b J_bᵀ M_b J_b``, the rules ``∂(J_v q̇)/∂q_k = J̇_v,k`` (a velocity
@@ -171,7 +171,7 @@ def _nb_mass_matrix(
 def _nb_bias(robot: Robot, q: Array, v: Array | None, a: Array | None, gravity: bool) -> Array:
     """``C q̇ (+ g) (+ D a)`` by the O(n) Newton-Euler kernel
     (:mod:`mtr_dyn.dynamics.fast.rnea_path`;
-    ``_numba_kernels.bias_batch``, the per-body sum, stays as its reference in the tests);
+    ``compiled.kernels.literal.bias_batch``, the per-body sum, stays as its reference in the tests);
     ``v`` or ``a`` None drops those terms."""
     return rnea_path.bias(robot, q, v, a, gravity=gravity)
 

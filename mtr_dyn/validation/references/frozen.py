@@ -26,7 +26,7 @@ Exit codes of :func:`verify` (and of ``mtr-dyn references verify``):
 
 Every file is verified even when one fails; the exit code is the worst of them.
 
-The folder, when ``--dir`` is not given (:func:`reference_dirs.find_references_dir`):
+The folder, when ``--dir`` is not given (:func:`.dirs.find_references_dir`):
 ``./references`` when the current folder has one holding reference files, else the
 ``references/`` folder of the source checkout mtr_dyn runs from. A package installed
 into site-packages has no such folder, and none inside site-packages is ever chosen:
@@ -166,7 +166,7 @@ def _dumps(obj: Any, indent: int = 0) -> str:
 
 
 def load_reference(path: str | Path) -> dict[str, Any]:
-    """Read and validate one reference file (:func:`reference_schema.validate_reference`).
+    """Read and validate one reference file (:func:`.schema.validate_reference`).
 
     Raises:
         NotAReferenceError: not UTF-8, not JSON, or not a reference file at all.
