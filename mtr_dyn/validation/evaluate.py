@@ -76,7 +76,10 @@ def _stacked(stack: str, f: Callable[..., Any], nv: int) -> Callable[..., Any]:
     if stack == "columns":
         return lambda *args: np.concatenate([np.asarray(x) for x in f(*args)], -1)
     if stack == "rows":  # one block per link; the last argument is the links
-        return lambda *args: np.concatenate(f(*args), axis=0) if args[-1] else np.zeros((0, nv))
+        # len(), not truth: the links may come as a numpy array of names.
+        return lambda *args: (
+            np.concatenate(f(*args), axis=0) if len(args[-1]) else np.zeros((0, nv))
+        )
     raise ValueError(f"unknown stacking {stack!r}; known: {', '.join(quantities.STACKINGS)}")
 
 
