@@ -1,8 +1,9 @@
 """CI-native outputs of a real check: JUnit XML, GitHub workflow commands, Markdown.
 
 Runs: a textbook arm written out as URDF (all five agree); the same arm with one
-body's inertia changed by 1 % on our side only (``sources.load_source_model``, the
-fault-injection seam: mtr_dyn is outvoted and the body is named); Drake refusing the
+body's inertia changed by 1 % on our side only (the ``load_source_model`` of the
+check's Implementations, the fault-injection seam: mtr_dyn is outvoted and the body is
+named); Drake refusing the
 file (its pairs not compared); Pinocchio refusing it (an error row). The fakes go
 through ``engine_loading.REFERENCE_LOADERS`` as in tests/validation/test_engine_selection.py;
 every run is in this process.
@@ -29,6 +30,7 @@ from mtr_dyn.formats.markdown import to_markdown
 from mtr_dyn.io.source_lines import element_line
 from mtr_dyn.io.textbook import textbook_arms
 from mtr_dyn.validation import sources
+from mtr_dyn.validation.implementations import DEFAULT
 from mtr_dyn.validation.loading import engines as engine_loading
 from mtr_dyn.validation.results import DERIVATIVE_QUANTITIES, QUANTITIES
 
@@ -70,10 +72,11 @@ def agree(arm) -> dict[str, Any]:
 
 @pytest.fixture(scope="module")
 def disagree(arm) -> dict[str, Any]:
-    original = sources.load_source_model
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(sources, "load_source_model", lambda src: _wrong_inertia(original(src)))
-        return mtr_dyn.check(str(arm), samples=SAMPLES).to_json()
+    original = DEFAULT.load_source_model
+    ours_wrong = dataclasses.replace(
+        DEFAULT, load_source_model=lambda src: _wrong_inertia(original(src)), recipe=None
+    )
+    return mtr_dyn.check(str(arm), samples=SAMPLES, implementations=ours_wrong).to_json()
 
 
 def _refusing(mp: pytest.MonkeyPatch, engine: str) -> None:
