@@ -31,7 +31,7 @@ from numpy.typing import NDArray
 from mtr_dyn.compiled.numba_switch import kernel_path
 from mtr_dyn.compiled.packing import packed
 from mtr_dyn.compiled.threads import run_over_states
-from mtr_dyn.dynamics.fast import dispatch as fastpath
+from mtr_dyn.dynamics.fast import numpy_groups
 from mtr_dyn.dynamics.fast.numpy_plan import frame, plan
 from mtr_dyn.dynamics.fast.spd_solve import spd_solve
 from mtr_dyn.kinematics.jacobian import point_jacobian_batch
@@ -150,7 +150,7 @@ def _numpy_slice(
     """The numpy path: per chunk one :func:`numpy_plan.frame` (one forward kinematics),
     then D, g and C q̇ from its columns, the rest from those."""
     pl = plan(robot)
-    step = max(1, min(fastpath.NUMPY_CHUNK, pl.max_states))
+    step = max(1, min(numpy_groups.NUMPY_CHUNK, pl.max_states))
     masses = pl.masses.copy()
     if not robot.floating_base:
         masses[0] = 0.0  # the fixed root's potential energy is a constant, left out
@@ -158,10 +158,10 @@ def _numpy_slice(
         s = slice(i, i + step)
         fr = frame(robot, pl, q[s])
         kin = fr.kin
-        D = fastpath.numpy_mass_matrix_of(pl, fr)
+        D = numpy_groups.numpy_mass_matrix_of(pl, fr)
         o.D[s] = D
-        o.gravity[s] = fastpath.numpy_gravity_of(robot, pl, fr)
-        o.coriolis[s] = fastpath.numpy_bias_of(robot, pl, fr, v[s], None, gravity=False)
+        o.gravity[s] = numpy_groups.numpy_gravity_of(robot, pl, fr)
+        o.coriolis[s] = numpy_groups.numpy_bias_of(robot, pl, fr, v[s], None, gravity=False)
         if a is not None:
             o.tau[s] = np.einsum("bij,bj->bi", D, a[s]) + o.coriolis[s] + o.gravity[s]
         o.kinetic[s] = 0.5 * np.einsum("bi,bij,bj->b", v[s], D, v[s])

@@ -20,7 +20,7 @@ from helpers.kernel_cases import CASES, case, inertia_scale, numpy_D, random_tre
 from helpers.tolerances import EPS, rel_err, sum_rtol
 
 from mtr_dyn.dynamics.christoffel_tensor import body_columns
-from mtr_dyn.dynamics.fast import dispatch, numpy_plan
+from mtr_dyn.dynamics.fast import dispatch, numpy_groups, numpy_plan
 from mtr_dyn.kinematics.forward import forward_kinematics_batch
 
 #: Stacked Jacobian columns: one cross product per entry, the same operands as the
@@ -111,7 +111,7 @@ def test_D_from_the_plan_equals_the_literal_D(name: str) -> None:
     robot = _robot(name)
     pl = numpy_plan.plan(robot)
     q = states(robot, 3, 2)[0]
-    D = dispatch.numpy_mass_matrix_of(pl, numpy_plan.frame(robot, pl, q))
+    D = numpy_groups.numpy_mass_matrix_of(pl, numpy_plan.frame(robot, pl, q))
     tol, floor = sum_rtol(len(robot.bodies)), inertia_scale(robot, q)
     refs = [numpy_D(robot, q)]
     if dispatch.numba_available():
