@@ -86,3 +86,32 @@ def floating_case(loader, tmp_path, floating: bool):  # noqa: ANN001, ANN201
 
 def rel(x, ref) -> float:  # noqa: ANN001
     return float(np.linalg.norm(np.asarray(x) - ref) / max(np.linalg.norm(ref), 1e-12))
+
+
+def _steps(ours):  # noqa: ANN001, ANN202
+    """Steps along q (our integrate, the tangent space) and along a vector space."""
+    from mtr_dyn.model.configuration import integrate
+
+    return (lambda q0, d: integrate(ours, q0, d)), (lambda x0, d: x0 + d)
+
+
+def derivative_errors(derivatives, case) -> dict[str, float]:  # noqa: ANN001
+    """An engine module's derivatives (``derivatives``: e.g. ``engines.drake.derivatives``)
+    against central differences of its adapter's own quantities along our integrate:
+    the relative errors of ∂g/∂q, ∂τ/∂(q, q̇) and ∂q̈/∂(q, q̇) by name. ∂q̈/∂τ is held to
+    M⁻¹ here (``q̈ = M⁻¹ (τ − b)``: exact, so its own tight tolerance)."""
+    ours, e, q, v, a, tau = case
+    along_q, along_x = _steps(ours)
+
+    def fd(f, x0, step):  # noqa: ANN001, ANN202
+        return central(f, x0, step, e.nv)
+
+    err = {"dg/dq": rel(derivatives.gravity_derivatives(e, q), fd(e.gravity, q, along_q))}
+    dq, dv = derivatives.inverse_dynamics_derivatives(e, q, v, a)
+    err["dtau/dq"] = rel(dq, fd(lambda qq: e.inverse_dynamics(qq, v, a), q, along_q))
+    err["dtau/dv"] = rel(dv, fd(lambda vv: e.inverse_dynamics(q, vv, a), v, along_x))
+    out = derivatives.forward_dynamics_derivatives(e, q, v, tau)
+    err["dqdd/dq"] = rel(out[0], fd(lambda qq: e.forward_dynamics(qq, v, tau), q, along_q))
+    err["dqdd/dv"] = rel(out[1], fd(lambda vv: e.forward_dynamics(q, vv, tau), v, along_x))
+    np.testing.assert_allclose(out[2], np.linalg.inv(e.mass_matrix(q)), rtol=1e-6, atol=1e-9)
+    return err

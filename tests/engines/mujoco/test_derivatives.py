@@ -5,7 +5,6 @@ with a fixed and a floating base (the floating one exercises the velocity-map ta
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 from helpers import two_link as arm
 
@@ -22,34 +21,8 @@ def case(request, tmp_path_factory):
     return arm.floating_case(load_mujoco, tmp_path_factory.mktemp("arm"), request.param)
 
 
-def _steps(ours):
-    from mtr_dyn.model.configuration import integrate
+def test_derivatives_match_central_differences(case) -> None:
+    from mtr_dyn.engines.mujoco import derivatives
 
-    return (lambda q0, d: integrate(ours, q0, d)), (lambda x0, d: x0 + d)
-
-
-def test_gravity_and_inverse_dynamics_derivatives(case) -> None:
-    from mtr_dyn.engines.mujoco import derivatives as d
-
-    ours, e, q, v, a, _ = case
-    along_q, along_x = _steps(ours)
-    assert arm.rel(d.gravity_derivatives(e, q), arm.central(e.gravity, q, along_q, e.nv)) < RTOL
-    dq, dv = d.inverse_dynamics_derivatives(e, q, v, a)
-    fd_q = arm.central(lambda qq: e.inverse_dynamics(qq, v, a), q, along_q, e.nv)
-    fd_v = arm.central(lambda vv: e.inverse_dynamics(q, vv, a), v, along_x, e.nv)
-    assert arm.rel(dq, fd_q) < RTOL
-    assert arm.rel(dv, fd_v) < RTOL
-
-
-def test_forward_dynamics_derivatives(case) -> None:
-    from mtr_dyn.engines.mujoco import derivatives as d
-
-    ours, e, q, v, _, tau = case
-    along_q, along_x = _steps(ours)
-    out = d.forward_dynamics_derivatives(e, q, v, tau)
-    fd_q = arm.central(lambda qq: e.forward_dynamics(qq, v, tau), q, along_q, e.nv)
-    fd_v = arm.central(lambda vv: e.forward_dynamics(q, vv, tau), v, along_x, e.nv)
-    assert arm.rel(out[0], fd_q) < RTOL
-    assert arm.rel(out[1], fd_v) < RTOL
-    # ∂q̈/∂τ = M⁻¹ (q̈ = M⁻¹ (τ − b)).
-    np.testing.assert_allclose(out[2], np.linalg.inv(e.mass_matrix(q)), rtol=1e-6, atol=1e-9)
+    errors = arm.derivative_errors(derivatives, case)
+    assert {name: err for name, err in errors.items() if not err < RTOL} == {}
