@@ -50,13 +50,6 @@ def derivative_quantities() -> tuple[str, ...]:
     return quantities.DERIVATIVE_NAMES
 
 
-def __getattr__(name: str) -> Any:
-    # ``DERIVATIVES``: the derivative quantities (the old constant), read from the table.
-    if name == "DERIVATIVES":
-        return derivative_quantities()
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
 def reference_engines() -> tuple[str, ...]:
     """``validation.results.REFERENCE_ENGINES`` where it exists, else :data:`REFERENCES`."""
     from mtr_dyn.validation import results

@@ -11,7 +11,7 @@ import pytest
 from helpers.report_docs import DEFAULT_TOL, comparison, document, robot
 
 from mtr_dyn.report import render
-from mtr_dyn.report.summary import DERIVATIVES, FD_LABEL, derivative_rows
+from mtr_dyn.report.summary import FD_LABEL, derivative_quantities, derivative_rows
 from mtr_dyn.validation import QUANTITIES
 from mtr_dyn.validation.results import DERIVATIVE_QUANTITIES, FINITE_DIFFERENCE_LABEL
 
@@ -44,7 +44,7 @@ def _cells(page: str) -> list[tuple[str, str]]:
 
 def test_labels_agree_and_the_derivatives_are_the_validations():
     assert FD_LABEL == FINITE_DIFFERENCE_LABEL
-    assert DERIVATIVES == DERIVATIVE_QUANTITIES
+    assert derivative_quantities() == DERIVATIVE_QUANTITIES
 
 
 def test_summary_has_a_column_per_derivative_marked_fd_where_a_pair_used_one():
