@@ -29,9 +29,9 @@ from collections import Counter
 from collections.abc import Callable, Sequence
 from dataclasses import replace
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
-from mtr_dyn.cli.console import WrittenOutputs, counts_text, reporter
+from mtr_dyn.cli.console import WrittenOutputs, counts_text, one_line, reporter
 from mtr_dyn.cli.executor_options import add_executor_options, check_executor_options
 from mtr_dyn.cli.references import add_references_command
 from mtr_dyn.errors import MtrDynError
@@ -484,11 +484,19 @@ def _check_selection(parser: argparse.ArgumentParser, args: argparse.Namespace) 
     check_executor_options(parser, args)
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse, whose messages (which quote the user's arguments) are one line a CI
+    log cannot run (:func:`~mtr_dyn.cli.console.one_line`); subcommands inherit it."""
+
+    def error(self, message: str) -> NoReturn:
+        super().error(one_line(message))
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser; each subcommand sets ``func(args) -> int``."""
     from mtr_dyn import __version__
 
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="mtr-dyn", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     parser.add_argument("--version", action="version", version=f"mtr-dyn {__version__}")
@@ -584,7 +592,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return func(args)
     except MtrDynError as exc:
-        print(f"mtr-dyn: error: {exc}", file=sys.stderr)
+        print(one_line(f"mtr-dyn: error: {exc}"), file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print(args.written.message(), file=sys.stderr)

@@ -21,6 +21,16 @@ def shown_name(name: str) -> str:
     return repr(name)
 
 
+def one_line(text: str) -> str:
+    """``text`` as one line a log reader cannot run: every character that is not
+    printable (a line break in a file's path or name) shown as its escape (``\\n``), and
+    a leading ``::`` (a CI workflow command) preceded by a space-free marker ``| ``.
+    For the stderr lines that carry a user's text (errors, progress), in every format:
+    a CI log is read line by line, whatever the ``--format``."""
+    shown = "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+    return "| " + shown if shown.lstrip().startswith("::") else shown
+
+
 def summary_line(r: dict[str, Any]) -> str:
     """One line per robot: status, the worst relative error over all pairs (the largest
     against its tolerance, and which pair), how many of the selected pairs were
@@ -136,7 +146,7 @@ def reporter(total: int, stream: Any) -> tuple[Callable[[dict[str, Any]], None],
             bar = None
 
     def step(row: dict[str, Any]) -> None:
-        line = summary_line(row)
+        line = one_line(summary_line(row))
         if bar is not None and stream is sys.stderr:
             bar.write(line, file=sys.stderr)
         else:

@@ -14,6 +14,8 @@ import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 
+from mtr_dyn.cli.console import one_line
+
 #: States per robot in the hook: it runs on every commit that touches a URDF, so few
 #: states; a wrong inertia or frame shows in every state (CI runs the full check).
 HOOK_SAMPLES = 3
@@ -79,7 +81,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         if Path(json_path).exists():
             doc = json.loads(Path(json_path).read_text(encoding="utf-8"))
             for line in failing_files(doc, args.files):
-                print(f"mtr-dyn-check: {line}", file=sys.stderr)
+                print(one_line(f"mtr-dyn-check: {line}"), file=sys.stderr)
     return code
 
 

@@ -217,6 +217,28 @@ def test_a_model_file_that_is_not_there_exits_2_with_one_message(
     assert not out.exists()
 
 
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["check", "--urdf", "{bad}", "--format", "github"],  # a model path that is not there
+        ["check", "--robot", "{bad}", "--format", "github"],  # an unknown robot
+        ["check", "--urdf", "x.urdf", "--format", "github", "{bad}"],  # a stray argument
+    ],
+)
+def test_a_users_text_on_stderr_cannot_run_a_workflow_command(
+    argv: list[str], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """GitHub runs any log line that starts with ``::``: a file name with a line break
+    and ``::error::`` in it must reach stderr as one escaped line (it used to print
+    ``::error::pwned.urdf: cannot read file`` on a line of its own)."""
+    bad = str(tmp_path / "x") + "\n::error::pwned.urdf"
+    code = main([a.replace("{bad}", bad) for a in argv])
+    assert code == 2
+    err = capsys.readouterr().err
+    assert "pwned" in err
+    assert not any(line.lstrip().startswith("::") for line in err.splitlines()), err
+
+
 def test_one_bad_robot_does_not_stop_the_others(tmp_path: Path) -> None:
     bad = _write(tmp_path, "massless_tip.urdf", MASSLESS_TIP_URDF)
     args = ["--robot", "ur5", "--urdf", str(bad), "--robot", "panda"]

@@ -12,6 +12,7 @@ from helpers.report_docs import all_agree, comparison, document, robot, vote
 from mtr_dyn.cli.console import (
     WrittenOutputs,
     counts_text,
+    one_line,
     reporter,
     shown_name,
     summary_line,
@@ -128,3 +129,20 @@ def test_a_name_from_a_file_can_neither_split_the_line_nor_run(name: str, shown:
     assert shown_name(name) == shown
     line = summary_line({"name": name, "status": "agree", "comparisons": []})
     assert "\n" not in line and not line.startswith("::") and line.startswith(shown)
+
+
+@pytest.mark.parametrize(
+    ("text", "shown"),
+    [
+        ("mtr-dyn: error: a.urdf: cannot read", "mtr-dyn: error: a.urdf: cannot read"),
+        ("e: /tmp/x\n::error::y", "e: /tmp/x\\n::error::y"),
+        ("::error::y", "| ::error::y"),
+        ("  ::warning::y", "|   ::warning::y"),
+        ("a\rb\tc", "a\\rb\\tc"),
+    ],
+)
+def test_one_line_keeps_plain_text_and_escapes_what_a_log_reader_would_run(
+    text: str, shown: str
+) -> None:
+    assert one_line(text) == shown
+    assert "\n" not in one_line(text) and not one_line(text).startswith("::")
