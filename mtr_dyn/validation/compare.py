@@ -123,11 +123,89 @@ def forward_dynamics_tolerance(res: RobotResult, M: np.ndarray) -> np.ndarray:
     return fd_tol
 
 
+#: How far from parallel (or perpendicular) a joint axis may be, in rad, and still be
+#: read as the structure the file states: axes and rpy written as exact numbers compose
+#: to ~1e-16 rad; a real tilt is 1e-6 rad and more. (A quantity skipped for its
+#: structure is skipped only where every value is also zero, see STRUCTURAL_ZERO_RTOL.)
+STRUCTURE_ANGLE_TOL = 1e-9
+#: Largest value, against the quantity's natural scale (``quantity_floors`` / the floor
+#: fraction), still read as the zero that the structure implies: round-off of a sum of
+#: nv terms is ~nv·eps (1e-14 for 60 dofs); a real term a model gives is 1e-6 and above.
+STRUCTURAL_ZERO_RTOL = 1e-10
+
+
+def _world_axes(robot: Robot) -> list[np.ndarray]:
+    """Each joint's axis in the root frame at q = 0 (the joint frame's rotation by the
+    placements of its supporting joints; bodies are listed parents first)."""
+    R = [np.eye(3) for _ in robot.bodies]
+    axes = []
+    for j in robot.joints:
+        Rj = R[j.parent] @ j.placement[:3, :3]
+        axes.append(Rj @ j.axis)
+        R[j.child] = Rj
+    return axes
+
+
+def constant_mass_matrix(robot: Robot) -> str | None:
+    """Why D(q) is the same at every q (so C ≡ 0 and Ḋ ≡ 0), or None.
+
+    On a fixed base, bodies on different branches do not couple, a translation moves no
+    axis and no inertia of what it carries, and one rotation about a fixed axis carries
+    a rigid subtree whose inertia about that axis is constant. So D is constant when no
+    joint is a ball and every revolute joint has no moving joint above or below it.
+    (Anything else, e.g. a rotation above a translation, makes D depend on q.)
+    """
+    if robot.floating_base or not robot.joints or any(j.is_ball for j in robot.joints):
+        return None
+    n = len(robot.joints)
+    related = [set(robot.support(j.parent)) for j in robot.joints]  # strict ancestors
+    for k in range(n):  # descendants: k is an ancestor of them
+        for d in range(n):
+            if k in related[d]:
+                related[k].add(d)
+    for k, j in enumerate(robot.joints):
+        if j.is_revolute and related[k]:
+            return None
+    kinds = sorted({"revolute" if j.is_revolute else "prismatic" for j in robot.joints})
+    return (
+        "zero by structure: D is constant (a fixed base whose moving joints are "
+        + " and ".join(kinds)
+        + " joints on independent branches, no rotation above or below another joint)"
+    )
+
+
+def zero_gravity_structure(robot: Robot) -> str | None:
+    """Why g(q) = 0 at every q though the robot has mass and gravity, or None.
+
+    On a fixed base, a rotation about the vertical keeps every axis's angle to gravity:
+    with every revolute axis parallel to gravity (its moment a·(r × m g) = 0) and every
+    prismatic axis perpendicular to it (a·m g = 0), no joint ever feels gravity.
+    """
+    if robot.floating_base or not robot.joints or any(j.is_ball for j in robot.joints):
+        return None
+    g = np.asarray(robot.gravity, dtype=float)
+    if not np.any(g):
+        return None
+    g_hat = g / np.linalg.norm(g)
+    for j, a in zip(robot.joints, _world_axes(robot), strict=True):
+        cos = abs(float(a @ g_hat)) / max(float(np.linalg.norm(a)), 1e-300)
+        off = np.arccos(min(cos, 1.0)) if j.is_revolute else np.arcsin(min(cos, 1.0))
+        if off > STRUCTURE_ANGLE_TOL:
+            return None
+    return (
+        "zero by structure: every revolute axis is parallel to gravity and every "
+        "prismatic axis perpendicular to it, on a fixed base"
+    )
+
+
 def trivially_zero(robot: Robot) -> dict[str, str]:
-    """Quantities that are zero by construction of the model, with the reason.
+    """Quantities that are zero by construction or by structure of the model, with the
+    reason ("zero by construction: ..." or "zero by structure: ...").
 
     No moving mass, inertia or armature: D = 0, so C q̇, T, τ are 0 (and q̈ undefined).
-    No moving mass, or no gravity: g = 0 and P = 0.
+    No moving mass, or no gravity: g = 0 and P = 0. A constant D
+    (:func:`constant_mass_matrix`): C q̇ = 0. Axes that never feel gravity
+    (:func:`zero_gravity_structure`): g = 0 and ∂g/∂q = 0.
     """
     start = 0 if robot.floating_base else 1
     moving = robot.bodies[start:]
@@ -137,10 +215,25 @@ def trivially_zero(robot: Robot) -> dict[str, str]:
     if mass == 0.0 and not inertia:
         why = "zero by construction: no moving body has mass, inertia or armature"
         out.update(dict.fromkeys(DYNAMIC_QUANTITIES, why))
-    elif mass == 0.0 or not np.any(robot.gravity):
+        return out
+    if mass == 0.0 or not np.any(robot.gravity):
         why = "zero by construction: " + ("no moving mass" if mass == 0.0 else "no gravity")
         out.update(dict.fromkeys(quantities.GRAVITATIONAL_NAMES, why))
+    elif (why := zero_gravity_structure(robot)) is not None:
+        out.update({"gravity": why, "gravity_derivatives": why})
+    if (why := constant_mass_matrix(robot)) is not None:
+        out["coriolis"] = why
     return out
+
+
+def _is_zero(x: np.ndarray, quantity: str, reason: str, floors: Mapping[str, float]) -> bool:
+    """Whether ``x`` is the zero ``reason`` says: exactly, for a zero by construction;
+    within STRUCTURAL_ZERO_RTOL of the quantity's natural scale, for a zero by
+    structure (an engine's round-off on it is no agreement, a real value is compared)."""
+    if not reason.startswith("zero by structure"):
+        return not np.any(x)
+    scale = floors.get(quantity, 0.0) / REL_FLOOR_FRACTION
+    return bool(np.max(np.abs(x), initial=0.0) <= STRUCTURAL_ZERO_RTOL * scale)
 
 
 def _finite_differences() -> str:
@@ -238,10 +331,16 @@ def compare_all(
                 why = f"; M is singular: moving bodies without mass {massless}" if massless else ""
                 _skip(res, quantity, pair, f"{', '.join(bad)} gave non-finite values{why}")
                 continue
-            if quantity in trivial and not np.any(x) and not np.any(y):
+            if (
+                quantity in trivial
+                and _is_zero(x, quantity, trivial[quantity], floors)
+                and _is_zero(y, quantity, trivial[quantity], floors)
+            ):
                 # 0 = 0 where the model has nothing that could make it nonzero is not
-                # agreement. (A zero the physics gives, e.g. gravity on a horizontal
-                # planar arm, is compared: a wrong axis or sign would show.)
+                # agreement, nor is round-off on a zero its structure implies. (A zero
+                # of a state, e.g. gravity on a horizontal planar arm, is compared: a
+                # wrong axis or sign would show; so is a nonzero value where the
+                # structure says zero.)
                 _skip(res, quantity, pair, trivial[quantity])
                 continue
             tol = pair_tolerance(quantity, pair in fd_pairs, fd_tol, len(x), conds)

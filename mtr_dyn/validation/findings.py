@@ -13,6 +13,11 @@ import numpy as np
 from mtr_dyn.dynamics import euler_lagrange as dyn
 from mtr_dyn.engines.base import AS_LOADED_ENGINE, ENGINES, MUJOCO
 from mtr_dyn.model.robot import Robot
+from mtr_dyn.validation.compare import (
+    REL_FLOOR_FRACTION,
+    STRUCTURAL_ZERO_RTOL,
+    constant_mass_matrix,
+)
 from mtr_dyn.validation.results import TOLERANCES, FindingRecord, RobotResult
 from mtr_dyn.validation.vote import vote_cause
 
@@ -190,16 +195,50 @@ def diagnose(
 def coriolis_matrix_finding(
     res: RobotResult, robot: Robot, pin_robot: Any, q: np.ndarray, v: np.ndarray
 ) -> None:
-    """Compare our Christoffel(+Hamel) C with Pinocchio's computeCoriolisMatrix."""
+    """Compare our Christoffel(+Hamel) C with Pinocchio's computeCoriolisMatrix.
+
+    Relative figures are against the robot's scale (‖D‖·‖q̇‖ times the floor fraction,
+    the scale of C and of Ḋ), never against a norm that may be round-off: where the
+    structure makes C ≡ 0 (:func:`~.compare.constant_mass_matrix`), the matrices are
+    not compared, and what each gives is said.
+    """
     n = min(len(q), 3)
     C_ours = dyn.coriolis_matrix(robot, q[:n], v[:n])
     Ddot = dyn.mass_matrix_rate(robot, q[:n], v[:n])
+    D = dyn.mass_matrix(robot, q[:n])
+    C_pin = [np.asarray(pin_robot.coriolis_matrix(q[i], v[i])) for i in range(n)]
+    # The natural scale of C (kg m²/s): ‖D‖ ‖q̇‖ per rad, at each sample.
+    scales = [float(np.linalg.norm(D[i]) * np.linalg.norm(v[i])) for i in range(n)]
+    structure = constant_mass_matrix(robot)
+    if structure is not None:
+        entries = [
+            max(float(np.max(np.abs(C_ours[i]))), float(np.max(np.abs(C_pin[i]))))
+            / max(scales[i], 1e-300)
+            for i in range(n)
+        ]
+        largest = max(entries, default=0.0)
+        said = (
+            "both are zero to round-off"
+            if largest <= STRUCTURAL_ZERO_RTOL
+            else f"yet an entry reaches {largest:.1e} of ‖D‖·‖q̇‖, and C is not zero here"
+        )
+        res.findings.append(
+            FindingRecord(
+                "coriolis_matrix",
+                None,
+                "not compared with Pinocchio's computeCoriolisMatrix: C ≡ 0 by structure ("
+                + structure.removeprefix("zero by structure: ")
+                + f"); {said} (largest entry of ours and Pinocchio's over {n} samples)",
+            )
+        )
+        return
     rel_c = skew_res = skew_pin = 0.0
     for i in range(n):
-        Cp = pin_robot.coriolis_matrix(q[i], v[i])
-        scale = max(np.linalg.norm(Cp), np.linalg.norm(C_ours[i]), 1e-300)
+        Cp = C_pin[i]
+        floor = max(REL_FLOOR_FRACTION * scales[i], 1e-300)
+        scale = max(np.linalg.norm(Cp), np.linalg.norm(C_ours[i]), floor)
         rel_c = max(rel_c, float(np.linalg.norm(Cp - C_ours[i]) / scale))
-        dscale = max(np.linalg.norm(Ddot[i]), 1e-300)
+        dscale = max(np.linalg.norm(Ddot[i]), floor)
         skew_res = max(skew_res, float(np.linalg.norm(Ddot[i] - C_ours[i] - C_ours[i].T) / dscale))
         skew_pin = max(skew_pin, float(np.linalg.norm(Ddot[i] - Cp - Cp.T) / dscale))
     same = rel_c <= TOLERANCES["coriolis"]

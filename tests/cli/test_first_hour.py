@@ -20,7 +20,7 @@ from helpers.paths import ROOT
 
 from mtr_dyn.cli import commands as cli
 from mtr_dyn.cli.commands import main
-from mtr_dyn.validation.results import DERIVATIVE_QUANTITIES, QUANTITIES
+from mtr_dyn.validation.results import QUANTITIES
 
 pytestmark = pytest.mark.engines
 
@@ -107,18 +107,25 @@ def test_all_massless_moving_bodies_is_vacuous(tmp_path) -> None:
     assert not any(c["quantity"] == "forward_dynamics" for c in r["comparisons"])
 
 
-def test_a_zero_the_physics_gives_is_still_compared(tmp_path) -> None:
-    """Gravity on an arm whose joints are all vertical is zero in every engine, but a
-    wrong axis or sign would make it nonzero: it is compared, not skipped."""
+def test_a_zero_the_structure_gives_is_not_agreement(tmp_path) -> None:
+    """Gravity on an arm whose joints are all vertical is zero by structure: every
+    engine's round-off on it is "not compared: zero by structure", never agreement (an
+    engine whose wrong axis or sign made it nonzero would be compared, and fail:
+    tests/validation/test_compare.py). The potential energy, constant but not zero, and
+    the rest of the dynamics are compared."""
     vertical = _arm(MASSIVE).replace('axis xyz="0 1 0"', 'axis xyz="0 0 1"')
     path = _write(tmp_path, "vertical.urdf", vertical)
     code, doc = _check(tmp_path, "--urdf", str(path), "--samples", "2")
     (r,) = doc["robots"]
     assert code == 0 and r["status"] == "agree"
-    assert any(c["quantity"] == "gravity" for c in r["comparisons"])
-    # Nothing skipped as zero: only derivatives an engine cannot give are not compared.
-    assert {n["quantity"] for n in r["not_compared"]} <= set(DERIVATIVE_QUANTITIES)
-    assert not any(n["reason"].startswith("zero by") for n in r["not_compared"])
+    compared = {c["quantity"] for c in r["comparisons"]}
+    assert "gravity" not in compared and {"potential_energy", "mass_matrix"} <= compared
+    zero = {n["quantity"] for n in r["not_compared"] if n["reason"].startswith("zero by")}
+    assert "gravity" in zero and zero <= {"gravity", "gravity_derivatives"}
+    assert all(
+        n["reason"].startswith("zero by structure: every revolute axis is parallel to gravity")
+        for n in r["not_compared"] if n["quantity"] == "gravity"
+    )
 
 
 def test_a_model_spanning_1e300_m_is_refused_not_agreed(tmp_path) -> None:

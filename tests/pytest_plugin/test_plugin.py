@@ -280,7 +280,13 @@ def test_junit_xml_has_one_testcase_per_item(pytester: pytest.Pytester) -> None:
     reasons = {k: s.get("message") for k, s in skips.items() if s is not None}
     zero = "not compared: zero by construction: no moving mass"
     dynamics = {k: why for k, why in reasons.items() if "derivatives" not in k}
-    assert set(dynamics.values()) == {zero} and len(dynamics) == 2 * len(pairs)
+    # One revolute joint: D is constant, so C q̇ is zero by structure, not compared.
+    coriolis = {k: why for k, why in dynamics.items() if ".coriolis." in f".{k}."}
+    assert len(coriolis) == len(pairs)
+    assert all(why.startswith("not compared: zero by structure: D is constant")
+               for why in coriolis.values())
+    gravitational = {k: why for k, why in dynamics.items() if k not in coriolis}
+    assert set(gravitational.values()) == {zero} and len(gravitational) == 2 * len(pairs)
     # gravity_derivatives: zero by construction too, where the engine gives it.
     for k, why in reasons.items():
         if ".gravity_derivatives." in f".{k}" and why != zero:

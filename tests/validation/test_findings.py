@@ -66,3 +66,43 @@ def test_loading_log_findings_name_the_engine() -> None:
         "Drake said while loading 2 times: warning: tag 'general' unsupported "
         "(m.xml, first at line 9)",
     )]
+
+
+def test_a_coriolis_matrix_zero_by_structure_is_not_compared_and_quotes_no_ratio(
+    tmp_path,
+) -> None:
+    """Two independent prismatic fingers: D is constant, C ≡ 0. Pinocchio's
+    computeCoriolisMatrix is compared with ours only where C can be nonzero; here the
+    finding says why not, with no ratio of round-off (it used to say "differs ...
+    1.12e+00; Ḋ = C + Cᵀ holds to 2.7e+280")."""
+    import pytest
+
+    pytest.importorskip("pinocchio")
+    from mtr_dyn.engines.pinocchio.adapter import load_pinocchio
+    from mtr_dyn.io.urdf import load_urdf
+    from mtr_dyn.validation.findings import coriolis_matrix_finding
+
+    link = (
+        '<link name="{}"><inertial><origin xyz="0.01 0.02 0.03"/><mass value="0.1"/>'
+        '<inertia ixx="1e-4" ixy="0" ixz="0" iyy="2e-4" iyz="0" izz="3e-4"/></inertial></link>'
+    )
+    finger = (
+        '<joint name="{0}" type="prismatic"><parent link="hand"/><child link="{0}"/>'
+        '<origin xyz="0 0 0.05"/><axis xyz="0 {1} 0"/>'
+        '<limit lower="0" upper="0.04" effort="1" velocity="1"/></joint>'
+    )
+    path = tmp_path / "gripper.urdf"
+    path.write_text(
+        '<robot name="gripper">' + link.format("hand") + link.format("left")
+        + link.format("right") + finger.format("left", 1) + finger.format("right", -1)
+        + "</robot>"
+    )
+    robot = load_urdf(path)
+    pin = load_pinocchio(str(path), floating_base=False, joint_names=robot.joint_names)
+    rng = np.random.default_rng(0)
+    q, v = rng.uniform(0, 0.04, (3, 2)), rng.uniform(-1, 1, (3, 2))
+    res = _res()
+    coriolis_matrix_finding(res, robot, pin, q, v)
+    (f,) = [f for f in res.findings if f.kind == "coriolis_matrix"]
+    assert f.detail.startswith("not compared with Pinocchio's computeCoriolisMatrix: C ≡ 0")
+    assert "both are zero to round-off" in f.detail and "holds to" not in f.detail

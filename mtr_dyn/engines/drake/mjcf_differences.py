@@ -24,6 +24,7 @@ where the two then agree, the listed differences explain the whole disagreement.
 from __future__ import annotations
 
 import xml.etree.ElementTree as StdET
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -202,6 +203,7 @@ def armature_differences(mj: MujocoRobot, dr: DrakeRobot) -> list[DrakeModelDiff
     inertia (a ball joint: its largest dof armature, against 0)."""
     model, arm_d = mj.model, drake_armature(dr)
     set_on = _joints_with_armature_attribute(mj.urdf_path)
+    mj_actuators = mujoco_joint_actuators(mj)
     out = []
     for j in range(model.njnt):
         kind = int(model.jnt_type[j])
@@ -213,7 +215,7 @@ def armature_differences(mj: MujocoRobot, dr: DrakeRobot) -> list[DrakeModelDiff
         a_mj, a_d = float(np.max(dofs)), arm_d.get(name, 0.0)
         if _differs(a_mj, a_d):
             why = (_BALL_ARMATURE_WHY if kind == _BALL
-                   else _armature_why(name, name in arm_d, set_on))
+                   else _armature_why(name, name in arm_d, set_on, mj_actuators.get(name, [])))
             out.append(DrakeModelDifference("armature", f"joint {name!r} of body {body!r}",
                                             body, a_mj, a_d, abs(a_mj - a_d), why))
     return out
@@ -228,10 +230,50 @@ def _joints_with_armature_attribute(path: str) -> set[str] | None:
     return {j.get("name", "") for j in root.iter("joint") if j.get("armature") is not None}
 
 
-def _armature_why(name: str, actuated: bool, set_on: set[str] | None) -> str:
+#: MuJoCo's transmission types that drive one joint (mjTRN_JOINT, mjTRN_JOINTINPARENT).
+_JOINT_TRANSMISSIONS = (0, 1)
+
+
+def mujoco_joint_actuators(mj: MujocoRobot) -> dict[str, list[str]]:
+    """Per joint name: MuJoCo's actuators that drive it, each as its element in the file
+    (``<general name='a'>``; the tag read from the top file's ``<actuator>``, ``actuator``
+    where the file does not say, e.g. an included one), from the compiled model."""
+    model = mj.model
+    tags: dict[str, str] = {}
+    try:
+        root = StdET.parse(mj.urdf_path).getroot()
+        for block in root.iter("actuator"):
+            for el in block:
+                if isinstance(el.tag, str) and el.get("name"):
+                    tags[el.get("name", "")] = el.tag
+    except (OSError, StdET.ParseError):
+        pass
+    out: dict[str, list[str]] = {}
+    for i in range(int(model.nu)):
+        if int(model.actuator_trntype[i]) not in _JOINT_TRANSMISSIONS:
+            continue
+        joint = model.joint(int(model.actuator_trnid[i, 0])).name
+        name = model.actuator(i).name
+        shown = f"<{tags.get(name, 'actuator')} name={name!r}>" if name else f"actuator #{i}"
+        out.setdefault(joint, []).append(shown)
+    return out
+
+
+def _armature_why(
+    name: str, actuated: bool, set_on: set[str] | None, mj_actuators: Sequence[str] = ()
+) -> str:
+    if not actuated and mj_actuators:
+        general = any(a.startswith("<general ") for a in mj_actuators)
+        return (
+            "Drake keeps armature only as the rotor inertia of an actuator, and Drake's model "
+            f"has none on this joint: MuJoCo's {', '.join(mj_actuators)} on it "
+            + ("was" if len(mj_actuators) == 1 else "were")
+            + " ignored by Drake's parser"
+            + (" (it does not read <general>)" if general else "")
+        )
     if not actuated:
         return ("Drake keeps armature only as the rotor inertia of an actuator, and no "
-                "actuator drives this joint")
+                "actuator drives this joint, in MuJoCo's model or Drake's")
     if set_on is not None and name not in set_on:
         return ("the joint inherits its armature from a <default> class; Drake's actuator "
                 "on it has none (measured: Drake's parser does not pass a default's "

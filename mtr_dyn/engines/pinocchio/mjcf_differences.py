@@ -22,6 +22,12 @@ from mtr_dyn.engines.pinocchio.adapter import PinocchioRobot
 #: Relative change of a mass, com or inertia reported as a difference (float64 parsing
 #: and summation of the same numbers agree to ~1e-15; a parser difference is far above).
 DIFF_RTOL = 1e-9
+#: Distance (m) and angle (rad) above which a joint is said to be placed differently:
+#: both engines compose the same float64 poses from the file (~1e-15 m at metre
+#: scale); a dropped body pose is the body's ``pos``, millimetres and more.
+PLACEMENT_TOL = 1e-9
+#: MuJoCo joint types of the 1-dof joints (mjJNT_SLIDE = 2, mjJNT_HINGE = 3).
+_SLIDE, _HINGE = 2, 3
 
 
 @dataclass(frozen=True)
@@ -40,14 +46,19 @@ class ModelDifference:
     where: str
     mujoco: np.ndarray | float | str
     pinocchio: np.ndarray | float | str
+    #: What the joint is ("joint 'j'", for a joint placement) and why the two differ,
+    #: where that is known ("" otherwise).
+    what: str = ""
+    why: str = ""
 
     def describe(self) -> str:
-        """One line: what, where, both values."""
+        """One line: what, where, both values, and why where known."""
         def fmt(x) -> str:
             return x if isinstance(x, str) else np.array2string(np.asarray(x), precision=6)
 
-        return (f"{self.kind} of {self.where}: MuJoCo {fmt(self.mujoco)}, "
-                f"Pinocchio {fmt(self.pinocchio)}")
+        of = f"{self.what} of body {self.where!r}" if self.what else self.where
+        return (f"{self.kind} of {of}: MuJoCo {fmt(self.mujoco)}, "
+                f"Pinocchio {fmt(self.pinocchio)}" + (f" ({self.why})" if self.why else ""))
 
 
 def mujoco_gravity(m: MujocoRobot) -> np.ndarray:
@@ -143,6 +154,95 @@ def model_differences(m: MujocoRobot, p: PinocchioRobot) -> list[ModelDifference
     for name in p.joint_names:
         if name in arm_mj and _differs(arm_pin[name], arm_mj[name]):
             out.append(ModelDifference("armature", name, arm_mj[name], arm_pin[name]))
+    return out + placement_differences(m, p)
+
+
+def _vec(x) -> str:
+    return np.array2string(np.asarray(x, float), precision=4, suppress_small=True)
+
+
+def _axis_lines(p: PinocchioRobot, q_ours: np.ndarray) -> dict[str, tuple[np.ndarray, ...]]:
+    """Per 1-dof Pinocchio joint: (a point of its axis line (m), its unit axis), in the
+    world at ``q_ours``; from the joint's column of the world-frame Jacobian, the motion
+    (v, ω) seen at the world origin: a rotation about a line through p gives ω = a and
+    v = p × a, so the line's foot point is a × v; a translation gives v = a."""
+    pin = require("pinocchio")
+    model = p.model
+    data = model.createData()
+    pin.computeJointJacobians(model, data, p._q(q_ours))
+    J = np.asarray(data.J).reshape(6, model.nv)  # a 1-dof model's comes back 1-d
+    out = {}
+    for jid in range(1, model.njoints):
+        joint = model.joints[jid]
+        if joint.nv != 1:
+            continue
+        v, w = J[:3, joint.idx_v], J[3:, joint.idx_v]
+        if np.linalg.norm(w) > 0:
+            a = w / np.linalg.norm(w)
+            out[model.names[jid]] = (np.cross(a, v) / np.linalg.norm(w), a, "hinge")
+        else:
+            out[model.names[jid]] = (np.array(data.oMi[jid].translation), v / np.linalg.norm(v),
+                                     "slide")
+    return out
+
+
+def _root_pose_why(m: MujocoRobot, b: int, p_pin, a_pin) -> str:
+    """Whether Pinocchio's axis is MuJoCo's with the pose of a jointless root body (a
+    child of the world without joints and with its own pos/quat) left out."""
+    model = m.model
+    root = b
+    while int(model.body_parentid[root]) != 0:
+        root = int(model.body_parentid[root])
+    if int(model.body_jntnum[root]) != 0:
+        return ""
+    R = np.array(m.data.xmat[root]).reshape(3, 3)
+    t = np.array(m.data.xpos[root])
+    if np.linalg.norm(t) < PLACEMENT_TOL and np.allclose(R, np.eye(3), atol=PLACEMENT_TOL):
+        return ""
+    j = int(model.body_jntadr[b])
+    anchor, axis = R.T @ (m.data.xanchor[j] - t), R.T @ m.data.xaxis[j]
+    d = anchor - p_pin
+    if (np.linalg.norm(d - (d @ a_pin) * a_pin) < 1e3 * PLACEMENT_TOL
+            and np.linalg.norm(axis - a_pin) < 1e3 * PLACEMENT_TOL):
+        name = model.body(root).name or f"<body {root}>"
+        return (f"Pinocchio's MJCF parser dropped the pos/quat of the jointless root body "
+                f"{name!r}: its joints are placed as if that body were at the world origin")
+    return ""
+
+
+def placement_differences(m: MujocoRobot, p: PinocchioRobot) -> list[ModelDifference]:
+    """Every 1-dof joint's axis line in the world at q = 0 (ours: angles 0, a free base
+    at the origin), MuJoCo's ``xanchor``/``xaxis`` against Pinocchio's (the joint of the
+    same name; a body with several joints is one composite joint there, not compared)."""
+    q0 = np.zeros(p.nq)
+    if p.floating_base:
+        q0[6] = 1.0  # (qx, qy, qz, qw) = identity; a forest's balls are not compared
+    if any(nq == 4 for nq in p.layout.joint_nq):
+        return []
+    lines = _axis_lines(p, q0)
+    q_mj = np.zeros(m.nq)
+    if m.floating_base:
+        q_mj[6] = 1.0
+    m._forward(q_mj)
+    model, data = m.model, m.data
+    out = []
+    for j in range(model.njnt):
+        kind, name = int(model.jnt_type[j]), model.joint(j).name
+        if kind not in (_SLIDE, _HINGE) or name not in lines:
+            continue
+        b = int(model.jnt_bodyid[j])
+        p_pin, a_pin, _ = lines[name]
+        anchor, axis = np.array(data.xanchor[j]), np.array(data.xaxis[j])
+        d = p_pin - anchor
+        dist = float(np.linalg.norm(d - (d @ axis) * axis)) if kind == _HINGE else 0.0
+        angle = float(np.arctan2(np.linalg.norm(np.cross(axis, a_pin)), float(axis @ a_pin)))
+        if dist > PLACEMENT_TOL or angle > PLACEMENT_TOL:
+            body = model.body(b).name or f"<body {b}>"
+            out.append(ModelDifference(
+                "joint placement", body, f"anchor {_vec(anchor)} m, axis {_vec(axis)}",
+                f"axis through {_vec(p_pin)} m, axis {_vec(a_pin)}; axis line {dist:.3g} m "
+                f"from MuJoCo's, axes {angle:.3g} rad apart",
+                what=f"joint {name!r}", why=_root_pose_why(m, b, p_pin, a_pin)))
     return out
 
 

@@ -222,6 +222,36 @@ def test_armature_lost_through_nested_defaults(tmp_path):
     assert "<default>" in d.why
 
 
+def test_the_armature_finding_names_the_actuators_drake_ignored(tmp_path):
+    """A joint driven in MuJoCo by a <general> actuator: Drake's parser drops the
+    actuator (it logs the tag as unsupported), so the armature is lost; the finding
+    names that actuator, and never says "no actuator drives this joint" (which stays
+    the reason for a joint with none, like j2 here)."""
+    from mtr_dyn.engines.drake.adapter import load_drake_mjcf
+    from mtr_dyn.engines.drake.mjcf_differences import armature_differences, drake_actuators
+    from mtr_dyn.engines.mujoco.mjcf import load_mujoco_mjcf
+
+    path = tmp_path / "general.xml"
+    path.write_text("""<mujoco model="general">
+  <worldbody>
+    <body name="a"><joint name="j1" axis="0 1 0" armature="0.02"/><geom size="0.1" mass="1"/>
+      <body name="b" pos="0 0 -1"><joint name="j2" axis="0 1 0" armature="0.03"/>
+        <geom size="0.1" mass="1"/></body>
+    </body>
+  </worldbody>
+  <actuator><general name="drive" joint="j1" gear="2"/></actuator>
+</mujoco>""")
+    mj = load_mujoco_mjcf(path)
+    dr = load_drake_mjcf(path)
+    assert int(mj.model.nu) == 1 and drake_actuators(dr.plant) == {}  # measured: dropped
+    diffs = {d.where: d for d in armature_differences(mj, dr)}
+    j1, j2 = diffs["joint 'j1' of body 'a'"], diffs["joint 'j2' of body 'b'"]
+    assert (j1.mujoco, j1.drake, j2.mujoco, j2.drake) == (0.02, 0.0, 0.03, 0.0)
+    assert "<general name='drive'>" in j1.why and "ignored by Drake's parser" in j1.why
+    assert "no actuator drives" not in j1.why
+    assert "no actuator drives this joint, in MuJoCo's model or Drake's" in j2.why
+
+
 def test_check_reports_the_differences_as_findings():
     """The check names each difference as an engine_model_differs finding, with the body."""
     from mtr_dyn.validation.check import check_robot

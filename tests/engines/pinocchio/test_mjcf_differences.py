@@ -144,3 +144,37 @@ def test_describe_one_line_with_both_values():
     assert d.describe() == "armature of j1: MuJoCo [0.1], Pinocchio [0.]"
     s = ModelDifference("missing body", "x", "present", "absent")
     assert s.describe() == "missing body of x: MuJoCo present, Pinocchio absent"
+
+
+ROOT_POSE = """<mujoco model="rootpose"><worldbody>
+  <body name="stand" pos="{t}" quat="{quat}">
+    <geom type="box" size="0.1 0.1 0.1" mass="2"/>
+    <body name="arm" pos="0.1 0 0.2"><joint name="shoulder" axis="0 1 0"/>
+      <geom type="capsule" fromto="0 0 0 0.4 0 0" size="0.03" mass="1"/>
+      <body name="fore" pos="0.4 0 0"><joint name="elbow" axis="1 0 0"/>
+        <geom type="capsule" fromto="0 0 0 0 0 -0.3" size="0.03" mass="0.5"/></body>
+    </body>
+  </body>
+</worldbody></mujoco>"""
+
+
+def test_a_dropped_root_pose_is_a_joint_placement_difference(tmp_path):
+    """Pinocchio 4.1.0 drops the pos/quat of a jointless root body: each joint below
+    is placed as if that body were at the world origin. Worked out here: the root is at
+    t = (0.3, -0.2, 0.5), turned 45° about z; the shoulder is 0.1 m along x and 0.2 m
+    up in it, about its y; MuJoCo's axis line is the rotated one, Pinocchio's the one of
+    the file's numbers alone. Without the root pose, nothing differs."""
+    c = math.cos(math.pi / 8)
+    s = math.sin(math.pi / 8)
+    m, p = _engines(tmp_path, ROOT_POSE.format(t="0.3 -0.2 0.5", quat=f"{c} 0 0 {s}"), "rp")
+    diffs = _differences(m, p)
+    assert set(diffs) == {("joint placement", "arm"), ("joint placement", "fore")}
+    d = diffs[("joint placement", "arm")]
+    h = math.sqrt(0.5)
+    anchor = np.array([0.3 + 0.1 * h, -0.2 + 0.1 * h, 0.7])  # R_z(45°) (0.1, 0, 0) + t
+    np.testing.assert_allclose(m.data.xanchor[0], anchor, atol=1e-12)
+    np.testing.assert_allclose(m.data.xaxis[0], [-h, h, 0.0], atol=1e-12)
+    assert "axis through [ 0.1 -0.   0.2] m, axis [0. 1. 0.]" in d.describe()
+    assert "dropped the pos/quat of the jointless root body 'stand'" in d.why
+    m0, p0 = _engines(tmp_path, ROOT_POSE.format(t="0 0 0", quat="1 0 0 0"), "rp0")
+    assert _differences(m0, p0) == {}
