@@ -19,6 +19,7 @@ segfault, SystemExit, a hang) leaves that row compared without it.
 from __future__ import annotations
 
 import argparse
+import errno
 import json
 import os
 import shlex
@@ -34,7 +35,7 @@ from typing import Any, NoReturn
 from mtr_dyn.cli.console import WrittenOutputs, counts_text, one_line, reporter
 from mtr_dyn.cli.executor_options import add_executor_options, check_executor_options
 from mtr_dyn.cli.references import add_references_command
-from mtr_dyn.errors import MtrDynError
+from mtr_dyn.errors import ModelError, MtrDynError
 from mtr_dyn.validation.isolation import ROBOT_SECONDS
 
 EXIT_OK, EXIT_DISAGREE, EXIT_BAD_INPUT = 0, 1, 2
@@ -126,30 +127,28 @@ def _file_sources(args: argparse.Namespace) -> list[Any]:
             if standard is not None:
                 out.append(replace(standard, name=name) if name else standard)
                 continue
+        if not Path(path).exists():  # a typo in a path is bad usage, as an unknown robot
+            raise ModelError(f"cannot read file: {os.strerror(errno.ENOENT)}", file=str(path),
+                             value=str(path))
         robot = None
         try:
             src = file_source(path, kind, name=name, package_paths=packages)
-            if src.source == MJCF:
-                from mtr_dyn.io.mjcf.reader import load_mjcf
-
-                # a broken file raises here, naming itself; package:// meshes as the check
-                load_mjcf(path, package_paths={k: Path(v) for k, v in packages.items()} or None)
-            elif src.source == URDF:
+            if src.source == URDF and args.srdf:
                 from mtr_dyn.io.urdf import load_urdf
 
+                # the joints the --srdf is read for; otherwise the model is read once,
+                # by the check (a refused one is its error row there)
                 robot = load_urdf(path, args.floating_base)
         except (MtrDynError, OSError):
-            if not Path(path).exists():
-                raise  # a typo in a path is bad usage, as an unknown robot name
             out.append(unreadable_file_source(path, kind, name=name,
                                               floating_base=args.floating_base,
                                               srdf=args.srdf, package_paths=packages))
             continue
-        if robot is not None:
-            if args.srdf:  # the option's file: a broken one is bad usage, naming itself
-                from mtr_dyn.io.srdf import srdf_armature
+        if robot is not None:  # the option's file: a broken one is bad usage, naming itself
+            from mtr_dyn.io.srdf import srdf_armature
 
-                srdf_armature(args.srdf, robot.joint_names)
+            srdf_armature(args.srdf, robot.joint_names)
+        if src.source == URDF:
             src = replace(
                 src,
                 floating_base=args.floating_base,

@@ -212,15 +212,30 @@ def file_source(
     if kind != URDF and (floating_base or srdf):
         option = "floating_base" if floating_base else "srdf"
         raise ModelError(f"{option} applies to URDF files; this is {kind.upper()}", file=str(p))
+    return _file_row(p, kind, name or own or p.stem, floating_base, srdf, package_paths,
+                     named_by_file=name is None)
+
+
+def _file_row(
+    p: Path,
+    kind: str,
+    row_name: str,
+    floating_base: bool,
+    srdf: str | Path | None,
+    package_paths: Mapping[str, str | Path] | None,
+    *,
+    named_by_file: bool,
+) -> RobotSource:
+    """The RobotSource of model file ``p``, its paths resolved."""
     return RobotSource(
-        name or own or p.stem,
+        row_name,
         str(p.resolve()),
         floating_base,
         str(Path(srdf).resolve()) if srdf else None,
         bool(srdf),
         kind,
         package_paths={k: Path(v) for k, v in (package_paths or {}).items()},
-        named_by_file=name is None,
+        named_by_file=named_by_file,
     )
 
 
@@ -250,16 +265,8 @@ def unreadable_file_source(
         return file_source(p, kind, name=name, floating_base=floating_base and urdf,
                            srdf=srdf if urdf else None, package_paths=package_paths)
     except (ModelError, OSError):
-        return RobotSource(
-            name or p.stem,
-            str(p.resolve()),
-            floating_base and urdf,
-            str(Path(srdf).resolve()) if srdf and urdf else None,
-            bool(srdf) and urdf,
-            kind,
-            package_paths={k: Path(v) for k, v in (package_paths or {}).items()},
-            named_by_file=name is None,
-        )
+        return _file_row(p, kind, name or p.stem, floating_base and urdf,
+                         srdf if urdf else None, package_paths, named_by_file=name is None)
 
 
 def unique_row_names(sources: Sequence[RobotSource]) -> list[RobotSource]:

@@ -15,6 +15,7 @@ compile (names, ``body_pos``, ``body_quat``).
 from __future__ import annotations
 
 import xml.etree.ElementTree as ET
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -104,6 +105,12 @@ def _copy(el: ET.Element, suffix: str, files: Files) -> ET.Element:
         files.mark(c, files.of(e))
         return c
 
+    return _copy_tree(el, clone)
+
+
+def _copy_tree(el: ET.Element, clone: Callable[[ET.Element], ET.Element]) -> ET.Element:
+    """``clone`` of ``el`` with the clones of its descendants in the same tree shape
+    (iterative: a subtree may be nested deeper than Python's recursion limit)."""
     top = clone(el)
     stack = [(el, top)]
     while stack:
@@ -244,14 +251,7 @@ def _attached(child_root: ET.Element, child_files: Files, files: Files, model: s
         files.mark(c, child_files.of(e))
         return c
 
-    top = clone(src)
+    top = _copy_tree(src, clone)
     if "childclass" not in top.attrib:  # the class the body's elements take in the child
         top.set("childclass", f"{model}/{cls}")
-    pairs = [(src, top)]
-    while pairs:
-        a, b = pairs.pop()
-        for child in a:
-            c = clone(child)
-            b.append(c)
-            pairs.append((child, c))
     return top
