@@ -8,7 +8,7 @@ from collections.abc import Callable
 from typing import Any
 
 from mtr_dyn.validation.results import QUANTITIES, STATUSES, STRUCTURE_FINDINGS, pairs_of
-from mtr_dyn.validation.vote import count_word, names_text
+from mtr_dyn.validation.vote import REFERENCE_DECIDES, count_word, names_text, reference_words
 
 
 def shown_name(name: str) -> str:
@@ -91,11 +91,12 @@ def summary_line(r: dict[str, Any]) -> str:
 def vote_summary(votes: list[dict[str, Any]]) -> str:
     """The votes that name an odd engine, a minority or no majority, grouped by who is
     outvoted: ``drake differs from the other four: mass_matrix,gravity (body 'x',
-    6.1e-04)``; ``no majority: coriolis``. Empty when every vote agrees or too few
-    implementations compared a quantity to vote."""
+    6.1e-04)``; ``no majority: coriolis``; ``MuJoCo's compiler defines MJCF: pinocchio
+    and drake differ from it: mass_matrix (body 'torso', 1.2e-01)``. Empty when every
+    vote agrees or too few implementations compared a quantity to vote."""
     groups: dict[tuple[str, tuple[str, ...]], list[dict[str, Any]]] = {}
     for v in votes:
-        if v["verdict"] in ("odd_one_out", "minority", "no_majority"):
+        if v["verdict"] in ("odd_one_out", "minority", "no_majority", REFERENCE_DECIDES):
             key = (v["verdict"], tuple(v["minority"]))
             groups.setdefault(key, []).append(v)
     out = []
@@ -104,17 +105,20 @@ def vote_summary(votes: list[dict[str, Any]]) -> str:
         if verdict == "no_majority":
             out.append(f"no majority: {quantities}")
             continue
-        voters = sum(len(g) for g in vs[0]["groups"])
-        verb = "differs" if len(minority) == 1 else "differ"
         body = next((v["body"] for v in vs if v["body"]), None)
         amounts = [v["amount"] for v in vs if v["amount"] is not None]
         detail = ", ".join(
             ([f"body {body!r}"] if body else []) + ([f"{max(amounts):.1e}"] if amounts else [])
         )
+        tail = f" ({detail})" if detail else ""
+        if verdict == REFERENCE_DECIDES:  # a tie that MuJoCo's compiled model broke
+            out.append(f"{reference_words(vs[0])}: {quantities}{tail}")
+            continue
+        voters = sum(len(g) for g in vs[0]["groups"])
+        verb = "differs" if len(minority) == 1 else "differ"
         out.append(
             f"{names_text(list(minority))} {verb} from the other "
-            f"{count_word(voters - len(minority))}: {quantities}"
-            + (f" ({detail})" if detail else "")
+            f"{count_word(voters - len(minority))}: {quantities}{tail}"
         )
     return "; ".join(out)
 

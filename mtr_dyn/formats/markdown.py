@@ -27,8 +27,10 @@ def _odd(robot: Mapping[str, Any]) -> str:
     for v in robot.get("votes", []):
         if v["verdict"] == "no_majority":
             out.append("no majority")
-        elif v["verdict"] in ("odd_one_out", "minority"):
+        elif v["verdict"] in ("odd_one_out", "minority", "reference_decides"):
             who = ", ".join(v["minority"])
+            if v["verdict"] == "reference_decides":  # a tie MuJoCo's compiled model broke
+                who += f" (differ from {v.get('reference') or 'mujoco'}, which defines MJCF)"
             out.append(f"{who} (body {v['body']!r})" if v.get("body") else who)
     return "; ".join(dict.fromkeys(out)) or "–"
 

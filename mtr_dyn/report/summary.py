@@ -32,6 +32,8 @@ DEFAULT_TOLERANCE = 1e-10
 REFERENCES: tuple[str, ...] = tuple(rec.name for rec in ENGINES)
 #: How the page writes each implementation in prose (the engines' record titles).
 LABELS = {"mtr_dyn": "mtr_dyn", **{rec.name: rec.title for rec in ENGINES}}
+#: Verdicts that mark a vote's row on the page: someone differs, or no one can tell.
+FLAGGED_VERDICTS = ("odd_one_out", "minority", "no_majority", "reference_decides")
 #: Verdicts of a vote (``RobotResult.votes``), in words.
 VERDICTS = {
     "agree": "all agree",
@@ -39,6 +41,7 @@ VERDICTS = {
     "minority": "a minority differs from the majority",
     "no_majority": "no majority",
     "too_few": "too few to vote (fewer than three implementations compared it)",
+    "reference_decides": "no majority; MuJoCo's compiler, which defines MJCF, decides",
 }
 
 
@@ -100,7 +103,7 @@ def vote_mark(vote: dict[str, Any] | None) -> str | None:
     verdict = vote.get("verdict")
     if verdict == "odd_one_out" and vote.get("odd"):
         return f"{vote['odd']} ✗"
-    if verdict == "minority" and vote.get("minority"):
+    if verdict in ("minority", "reference_decides") and vote.get("minority"):
         return ", ".join(vote["minority"]) + " ✗"
     if verdict == "no_majority":
         return "no majority"
@@ -308,6 +311,11 @@ def vote_rows(r: dict[str, Any], quantities: Sequence[str]) -> list[dict[str, An
             words = f"{v['odd']} differs from all the others"
         elif verdict == "minority" and v.get("minority"):
             words = f"{', '.join(v['minority'])} differ from the majority"
+        elif verdict == "reference_decides" and v.get("minority"):
+            verb = "differs" if len(v["minority"]) == 1 else "differ"
+            title = LABELS.get(v.get("reference") or "mujoco", "MuJoCo")
+            words = (f"no majority; {title}'s compiler defines MJCF: "
+                     f"{', '.join(v['minority'])} {verb} from it")
         groups = [" = ".join(g) for g in v.get("groups") or []]
         out.append({
             "quantity": q,
@@ -318,7 +326,7 @@ def vote_rows(r: dict[str, Any], quantities: Sequence[str]) -> list[dict[str, An
             "worst_rel": v.get("worst_rel"),
             "tolerance": v.get("tolerance"),
             "text": v.get("text") or "",
-            "flagged": verdict in ("odd_one_out", "minority", "no_majority"),
+            "flagged": verdict in FLAGGED_VERDICTS,
         })
     return out
 

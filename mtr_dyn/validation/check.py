@@ -313,7 +313,9 @@ def _check_robot(
     except Exception as exc:  # noqa: BLE001 - the table is diagnostic only
         res.findings.append(FindingRecord("body_table_failed", None, str(exc)))
     aliases = {AS_LOADED_ENGINE: ("as_loaded",)} if src.source == sources.AS_LOADED else None
-    res.votes = votes(res.comparisons, res.body_table, aliases, _named_bodies(res))
+    res.votes = votes(
+        res.comparisons, res.body_table, aliases, _named_bodies(res), source=src.source
+    )
     diagnose(res, robot, values, q, v, a)
     pin_robot = loaded.get(PINOCCHIO.name)
     if pin_robot is not None and "mtr_dyn" in values:

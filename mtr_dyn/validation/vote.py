@@ -10,7 +10,12 @@ With several independent implementations, the ones that agree outvote the others
 * verdicts: ``agree`` (all voters in one group), ``odd_one_out`` (all but one),
   ``minority`` (a majority, and two or more outside it), ``no_majority`` (no unique
   group of more than half, e.g. 2 + 2 + 1), ``too_few`` (fewer than
-  :data:`MIN_VOTERS`: a pair that disagrees cannot say who is wrong).
+  :data:`MIN_VOTERS`: a pair that disagrees cannot say who is wrong);
+* ``reference_decides``: an MJCF file (``source="mjcf"``) whose vote has no majority.
+  MuJoCo's compiler defines the format (:data:`~mtr_dyn.engines.base.MJCF_REFERENCE`),
+  so its compiled model breaks the tie: the vote names every implementation whose pair
+  with MuJoCo failed (``minority``, ``reference``: the engine that decided). A URDF has
+  no such author and keeps ``no_majority``.
 
 Pure functions over :class:`~.results.Comparison` lists and the per-body table.
 """
@@ -28,7 +33,16 @@ from mtr_dyn.validation.results import IMPLEMENTATIONS, QUANTITIES, Comparison
 
 #: Fewest voters for a verdict on who is wrong: with two, a disagreement is symmetric.
 MIN_VOTERS = 3
-VERDICTS: tuple[str, ...] = ("agree", "odd_one_out", "minority", "no_majority", "too_few")
+#: The verdict of a tie that the format's author breaks (an MJCF file: MuJoCo).
+REFERENCE_DECIDES = "reference_decides"
+VERDICTS: tuple[str, ...] = (
+    "agree", "odd_one_out", "minority", "no_majority", "too_few", REFERENCE_DECIDES,
+)
+#: Verdicts that name who differs (``minority``), against a majority or the reference.
+NAMING_VERDICTS: tuple[str, ...] = ("odd_one_out", "minority", REFERENCE_DECIDES)
+#: Source kind (:data:`mtr_dyn.validation.sources.MJCF`, not imported: the vote sits
+#: below the sources) whose format has an author whose compiled model breaks ties.
+_MJCF_SOURCE = "mjcf"
 _WORDS = {1: "one", 2: "two", 3: "three", 4: "four", 5: "five"}
 
 
@@ -115,26 +129,46 @@ def odd_bodies(
     return [body for _, _, body in sorted(found)]
 
 
+def _reference_group(
+    members: Sequence[str], agree: set[frozenset[str]], compared: set[frozenset[str]],
+    reference: str,
+) -> tuple[list[str], list[str]]:
+    """(``reference`` and the members whose pair with it passed, the members whose pair
+    with it was compared and failed); a member never compared with it is in neither."""
+    with_ref = [m for m in members if m == reference or frozenset((m, reference)) in agree]
+    differ = [
+        m for m in members
+        if m != reference and frozenset((m, reference)) in compared - agree
+    ]
+    return with_ref, differ
+
+
 def vote(
     quantity: str,
     comparisons: Sequence[Comparison],
     body_table: Sequence[Mapping[str, Any]] = (),
     aliases: Mapping[str, Sequence[str]] | None = None,
     named: Mapping[str, Sequence[str]] | None = None,
+    *,
+    source: str | None = None,
 ) -> dict[str, Any] | None:
     """The vote on one quantity (see the module docstring), or None if no pair
     compared it. Keys as in the results JSON: quantity, verdict, groups, odd,
-    minority, worst_pair, worst_rel, tolerance, body, amount, text.
+    minority, worst_pair, worst_rel, tolerance, body, amount, text, reference (the
+    engine whose model broke a tie, else None).
 
     ``named``: engine -> bodies that a parser-difference finding names for it (what
     MuJoCo, the reference for an MJCF file, and that engine read differently: joint
     placements, armature), used where the inertia table explains nothing.
+    ``source``: the row's source kind; ``"mjcf"`` lets MuJoCo break a tie (None: no
+    format author, as for a URDF).
     """
     comps = [c for c in comparisons if c.quantity == quantity]
     if not comps:
         return None
     members = _ordered(n for c in comps for n in c.pair.split("~"))
     agree = {frozenset(c.pair.split("~")) for c in comps if c.passed}
+    compared = {frozenset(c.pair.split("~")) for c in comps}
     worst = max(comps, key=lambda c: c.max_rel / c.tolerance)
     best = _largest_cliques(members, agree)
     n, k = len(members), len(best[0])
@@ -149,6 +183,12 @@ def vote(
         verdict = "no_majority"
     groups = _partition(members, agree, majority)
     minority = [m for m in members if majority is not None and m not in majority]
+    reference = None
+    if verdict == "no_majority" and source == _MJCF_SOURCE and MJCF_REFERENCE.name in members:
+        with_ref, differ = _reference_group(members, agree, compared, MJCF_REFERENCE.name)
+        if differ:  # a tie among implementations that all match MuJoCo names no one
+            verdict, reference = REFERENCE_DECIDES, MJCF_REFERENCE.name
+            majority, minority = with_ref, differ
     out: dict[str, Any] = {
         "quantity": quantity,
         "verdict": verdict,
@@ -161,6 +201,7 @@ def vote(
         "body": None,
         "amount": None,
         "text": "",
+        "reference": reference,
     }
     extra = ""
     if minority and majority is not None:
@@ -186,6 +227,13 @@ def _text(v: Mapping[str, Any], members: Sequence[str], extra: str) -> str:
     q, worst = v["quantity"], f"{v['worst_rel']:.1e} ({v['worst_pair']})"
     if v["verdict"] == "agree":
         return f"all {count_word(len(members))} agree: {q}, worst {worst}"
+    if v["verdict"] == REFERENCE_DECIDES:
+        groups = " | ".join("+".join(g) for g in v["groups"])
+        amount = f", {v['amount']:.1e}" if v["amount"] is not None else ""
+        return (
+            f"{reference_words(v)}: {q}{extra}{amount} "
+            f"(no majority among {count_word(len(members))}: {groups})"
+        )
     if v["verdict"] in ("odd_one_out", "minority"):
         minority = v["minority"]
         verb = "differs" if len(minority) == 1 else "differ"
@@ -204,14 +252,32 @@ def _text(v: Mapping[str, Any], members: Sequence[str], extra: str) -> str:
     )
 
 
+def reference_words(v: Mapping[str, Any]) -> str:
+    """``MuJoCo's compiler defines MJCF: pinocchio and drake differ from it`` (a
+    ``reference_decides`` vote)."""
+    minority = list(v["minority"])
+    verb = "differs" if len(minority) == 1 else "differ"
+    return f"{_reference_title(v)} defines MJCF: {names_text(minority)} {verb} from it"
+
+
+def _reference_title(v: Mapping[str, Any]) -> str:
+    """``MuJoCo's compiler`` for the vote's reference (the record's title)."""
+    name = v.get("reference") or MJCF_REFERENCE.name
+    title = MJCF_REFERENCE.title if name == MJCF_REFERENCE.name else name
+    return f"{title}'s compiler"
+
+
 def votes(
     comparisons: Sequence[Comparison],
     body_table: Sequence[Mapping[str, Any]] = (),
     aliases: Mapping[str, Sequence[str]] | None = None,
     named: Mapping[str, Sequence[str]] | None = None,
+    *,
+    source: str | None = None,
 ) -> list[dict[str, Any]]:
-    """One vote per quantity that some pair compared, in QUANTITIES order."""
-    out = [vote(q, comparisons, body_table, aliases, named) for q in QUANTITIES]
+    """One vote per quantity that some pair compared, in QUANTITIES order (``source``:
+    see :func:`vote`)."""
+    out = [vote(q, comparisons, body_table, aliases, named, source=source) for q in QUANTITIES]
     return [v for v in out if v is not None]
 
 
@@ -225,6 +291,9 @@ def vote_cause(v: Mapping[str, Any] | None, pair: str) -> str | None:
         others = count_word(sum(len(g) for g in v["groups"]) - len(minority))
         verb = "differs" if len(minority) == 1 else "differ"
         return f"{names_text(minority)} {verb} from the other {others}, which agree"
+    if v["verdict"] == REFERENCE_DECIDES and names & set(minority):
+        return reference_words(v) + " (no majority: " + " | ".join(
+            "+".join(g) for g in v["groups"]) + ")"
     if v["verdict"] == "no_majority":
         return "no majority: " + " | ".join("+".join(g) for g in v["groups"])
     return None

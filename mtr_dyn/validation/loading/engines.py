@@ -18,12 +18,18 @@ This is the one place of the check that names each engine: its loaders take the 
 
 from __future__ import annotations
 
+import contextlib
+import dataclasses
+import tempfile
+from collections.abc import Iterator
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from mtr_dyn.engines.base import ENGINES, ENGINES_BY_NAME, SOURCE_KINDS, engine_record
+from mtr_dyn.atomic import write_text_atomic
+from mtr_dyn.engines.base import ENGINES, ENGINES_BY_NAME, SOURCE_KINDS
 from mtr_dyn.model.robot import Robot
 from mtr_dyn.validation import sources
 
@@ -419,20 +425,63 @@ def load_as_loaded_engines(
     return out
 
 
-def _same_structure(req: LoadRequest, name: str) -> Any:
-    """The loader's record, or EngineAbsent when its reduction has no counterpart in an
-    engine that reads the whole URDF."""
+#: The finding that says what MuJoCo, Drake and iDynTree read on an as-loaded row whose
+#: loader reduces the model (talos_legs).
+REDUCED_URDF = "as_loaded_reduced_urdf"
+
+
+def reduced_urdf_text(src: RobotSource) -> str:
+    """The loader's reduction of ``src``'s URDF as URDF text: our rebuild of it
+    (:func:`mtr_dyn.io.registry.as_loaded_model`: the joints the loader keeps, the
+    bodies below the others dropped, not merged) written by :func:`mtr_dyn.io.dh.to_urdf`.
+
+    Built from the source itself, not from the check's model: a fault handed to the
+    check (a wrapped ``load_source_model``) stays ours, the engines do not read it.
+    The free flyer, armature (the SRDF, by joint name) and gravity are not in the text:
+    the loaders pass them as they do for the plain URDF.
+    """
+    from mtr_dyn.io.dh import to_urdf
+    from mtr_dyn.io.registry import as_loaded_model
+
+    return to_urdf(as_loaded_model(str(src.robot)))
+
+
+@contextlib.contextmanager
+def _as_loaded_urdf(req: LoadRequest) -> Iterator[LoadRequest]:
+    """``req`` itself where the loader keeps the URDF's structure; where it reduces the
+    model (``keep_joints_below``), a request whose source is the reduced URDF
+    (:func:`reduced_urdf_text`) in a temporary folder, removed on leaving (the text is
+    made once per row, in ``req.extras``). The engine's adapter reads the file while it
+    loads and keeps only its path, for messages."""
     from mtr_dyn.io.registry import robot_record
 
-    record = robot_record(str(req.src.robot))
-    if record.keep_joints_below is not None:
-        title = engine_record(name).title
-        raise EngineAbsent(
-            f"not compared: {title} reads the whole URDF, and the loader's "
-            f"reduction (joints with id < {record.keep_joints_below}, the other bodies "
-            f"dropped) has no {title} counterpart here"
+    if robot_record(str(req.src.robot)).keep_joints_below is None:
+        yield req
+        return
+    text = req.extras.get(REDUCED_URDF)
+    if text is None:
+        text = req.extras[REDUCED_URDF] = reduced_urdf_text(req.src)
+        req.res.findings.append(
+            FindingRecord(
+                REDUCED_URDF,
+                None,
+                "MuJoCo, Drake and iDynTree read the loader's reduction as a URDF: "
+                "mtr_dyn's rebuild of it (the kept joints; the bodies below the others "
+                "dropped) written by to_urdf, free flyer and SRDF armature as for the "
+                "plain URDF; they check the loader's model and mtr_dyn's dynamics on the "
+                "same reduced model, while mtr_dyn's reading of the URDF itself is checked "
+                "on the plain row",
+            )
         )
-    return record
+    with tempfile.TemporaryDirectory(prefix="mtr_dyn-reduced-") as folder:
+        path = Path(folder) / f"{_file_stem(str(req.src.robot))}_reduced.urdf"
+        write_text_atomic(path, text)
+        yield dataclasses.replace(req, src=dataclasses.replace(req.src, urdf_path=str(path)))
+
+
+def _file_stem(name: str) -> str:
+    """``name`` with only letters, digits, ``-`` and ``_`` (a file name of a robot name)."""
+    return "".join(c if c.isalnum() or c in "-_" else "_" for c in name) or "robot"
 
 
 def _pinocchio_as_loaded(req: LoadRequest) -> Any:
@@ -448,11 +497,14 @@ def _pinocchio_as_loaded(req: LoadRequest) -> Any:
 
 
 def _mujoco_as_loaded(req: LoadRequest) -> Any:
-    record = _same_structure(req, "mujoco")
+    from mtr_dyn.io.registry import robot_record
+
+    record = robot_record(str(req.src.robot))
     assert req.robot is not None
-    mj = load_mujoco_model(
-        req.src, req.robot, req.res, req.fix_inertias, req.errors, req.conventions
-    )
+    with _as_loaded_urdf(req) as sub:
+        mj = load_mujoco_model(
+            sub.src, req.robot, req.res, req.fix_inertias, req.errors, req.conventions
+        )
     if mj is not None and record.root_joint_rotation is not None:
         # The same structure: a free base in a world whose axes are the root joint's.
         mj.model.opt.gravity[:] = req.robot.gravity
@@ -460,17 +512,17 @@ def _mujoco_as_loaded(req: LoadRequest) -> Any:
 
 
 def _drake_as_loaded(req: LoadRequest) -> Any:
-    _same_structure(req, "drake")
     assert req.robot is not None
-    return _drake_urdf(req, gravity=req.robot.gravity)
+    with _as_loaded_urdf(req) as sub:
+        return _drake_urdf(sub, gravity=req.robot.gravity)
 
 
 def _idyntree_as_loaded(req: LoadRequest) -> Any:
     from mtr_dyn.engines import load_idyntree
 
-    _same_structure(req, "idyntree")
     assert req.robot is not None
-    return load_idyntree(req.src.urdf_path, **_urdf_kwargs(req), gravity=req.robot.gravity)
+    with _as_loaded_urdf(req) as sub:
+        return load_idyntree(sub.src.urdf_path, **_urdf_kwargs(sub), gravity=req.robot.gravity)
 
 
 #: Engine -> source kind -> the check's loader of that engine for that kind of source.
