@@ -7,6 +7,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
+from mtr_dyn.engines.base import MJCF_REFERENCE
 from mtr_dyn.validation.quantities import NAMES as QUANTITIES
 from mtr_dyn.validation.results import STATUSES
 
@@ -30,7 +31,8 @@ def _odd(robot: Mapping[str, Any]) -> str:
         elif v["verdict"] in ("odd_one_out", "minority", "reference_decides"):
             who = ", ".join(v["minority"])
             if v["verdict"] == "reference_decides":  # a tie MuJoCo's compiled model broke
-                who += f" (differ from {v.get('reference') or 'mujoco'}, which defines MJCF)"
+                ref = v.get("reference") or MJCF_REFERENCE.name
+                who += f" (differ from {ref}, which defines MJCF)"
             out.append(f"{who} (body {v['body']!r})" if v.get("body") else who)
     return "; ".join(dict.fromkeys(out)) or "–"
 

@@ -18,7 +18,7 @@ import math
 from collections.abc import Iterable, Sequence
 from typing import Any
 
-from mtr_dyn.engines.base import ENGINES
+from mtr_dyn.engines.base import ENGINES, MJCF_REFERENCE
 from mtr_dyn.report.plots import cell_style
 
 #: The label of a pair whose derivatives were compared with a finite-difference
@@ -41,7 +41,8 @@ VERDICTS = {
     "minority": "a minority differs from the majority",
     "no_majority": "no majority",
     "too_few": "too few to vote (fewer than three implementations compared it)",
-    "reference_decides": "no majority; MuJoCo's compiler, which defines MJCF, decides",
+    "reference_decides": f"no majority; {MJCF_REFERENCE.title}'s compiler, which defines "
+    "MJCF, decides",
 }
 
 
@@ -313,7 +314,7 @@ def vote_rows(r: dict[str, Any], quantities: Sequence[str]) -> list[dict[str, An
             words = f"{', '.join(v['minority'])} differ from the majority"
         elif verdict == "reference_decides" and v.get("minority"):
             verb = "differs" if len(v["minority"]) == 1 else "differ"
-            title = LABELS.get(v.get("reference") or "mujoco", "MuJoCo")
+            title = LABELS.get(v.get("reference") or MJCF_REFERENCE.name, MJCF_REFERENCE.title)
             words = (f"no majority; {title}'s compiler defines MJCF: "
                      f"{', '.join(v['minority'])} {verb} from it")
         groups = [" = ".join(g) for g in v.get("groups") or []]

@@ -213,3 +213,56 @@ def test_puma560_tables():
     arm = puma560(motor_inertia=True).armature
     np.testing.assert_allclose(arm[0], 200e-6 * 62.6111**2, rtol=1e-12)
     assert stanford_arm().nv == 6
+
+
+# D, C q̇ + g of a model and of its to_urdf read back: the same numbers in the same
+# order of operations up to the merge of fixed links (the reader combines the frames'
+# massless links, adding zeros), so round-off of the O(1) entries only; relative to
+# the largest entry, as the check's comparisons.
+ROUND_TRIP_RTOL = 1e-12
+
+
+def _dof_permutation(src, dst) -> np.ndarray:
+    """Index into ``src``'s velocity coordinates for each of ``dst``'s (by dof name)."""
+    index = {n: i for i, n in enumerate(src.dof_names)}
+    return np.array([index[n] for n in dst.dof_names])
+
+
+@pytest.mark.parametrize("name", ["talos_legs", "solo12", "panda"])
+def test_to_urdf_round_trip_keeps_the_dynamics_of_real_robots(name):
+    """The reduced URDF the as-loaded check hands the engines (talos_legs: free flyer,
+    subtrees dropped, SRDF armature) and two other real robots: our to_urdf read back
+    by our reader gives the same D and C q̇ + g at random states."""
+    pytest.importorskip("example_robot_data")
+    from mtr_dyn.dynamics.euler_lagrange import bias_forces, mass_matrix
+    from mtr_dyn.io.registry import as_loaded_model, load
+    from mtr_dyn.model.configuration import random_configuration
+
+    if name == "talos_legs":  # the very text the check writes for the engines
+        from mtr_dyn.validation.loading.engines import reduced_urdf_text
+        from mtr_dyn.validation.sources import as_loaded_sources
+
+        robot = as_loaded_model(name)
+        text = reduced_urdf_text(as_loaded_sources([name])[0])
+    else:
+        robot = load(name)
+        text = to_urdf(robot)
+    arm = {j.name: float(robot.armature[robot.base_nv + i]) for i, j in enumerate(robot.joints)}
+    back = robot_from_urdf_text(text, robot.floating_base, armature=arm,
+                                file=f"{name}_round_trip.urdf")
+    assert set(back.joint_names) == set(robot.joint_names)
+    assert back.floating_base == robot.floating_base
+    perm = _dof_permutation(robot, back)
+    rng = np.random.default_rng(7)
+    worst = 0.0
+    for _ in range(5):
+        q = random_configuration(robot, rng)
+        v = rng.standard_normal(robot.nv)
+        q2 = _reordered_q(robot, back, q)
+        D, D2 = mass_matrix(robot, q), mass_matrix(back, q2)
+        b, b2 = bias_forces(robot, q, v), bias_forces(back, q2, v[perm])
+        worst = max(worst,
+                    float(np.max(np.abs(D[np.ix_(perm, perm)] - D2)) / np.max(np.abs(D))),
+                    float(np.max(np.abs(b[perm] - b2)) / np.max(np.abs(b))))
+    record_error(f"to_urdf_round_trip_dynamics_{name}", worst)
+    assert worst < ROUND_TRIP_RTOL

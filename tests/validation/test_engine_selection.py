@@ -300,14 +300,15 @@ def test_json_on_stdout_carries_votes_and_engines(five, capsys) -> None:
                        "amount", "text"}
 
 
-def test_as_loaded_reduction_leaves_drake_and_idyntree_out_with_the_reason(monkeypatch) -> None:
-    """talos_legs' loader drops the joints above the legs: no engine that reads the
-    whole URDF has that structure, so Drake and iDynTree are absent, as MuJoCo is."""
-    monkeypatch.setitem(engine_loading.ENGINE_MODULES, "drake", ("numpy",))
-    monkeypatch.setitem(engine_loading.ENGINE_MODULES, "idyntree", ("numpy",))
+def test_as_loaded_reduction_is_handed_to_every_engine() -> None:
+    """talos_legs' loader drops the joints above the legs: MuJoCo, Drake and iDynTree
+    read that reduction as a URDF (on main they were left out: "reads the whole URDF"),
+    so the loader's model is outvoted instead of "two cannot say which is wrong"."""
+    for name in ALL:
+        if engine_loading.engine_missing(name):
+            pytest.skip(f"{name} is not installed")
     (src,) = sources.as_loaded_sources(["talos_legs"])
     res = check_robot(src, 2, 0, engines=ALL)
-    for name, title in (("mujoco", "MuJoCo"), ("drake", "Drake"), ("idyntree", "iDynTree")):
-        assert res.engines_absent[name].startswith(f"not compared: {title} reads the whole URDF")
-        assert "reduction" in res.engines_absent[name]
-    assert res.engines_loaded == ["mtr_dyn", "pinocchio"]
+    assert res.engines_absent == {}
+    assert res.engines_loaded == ["mtr_dyn", *ALL]
+    assert any(f.kind == engine_loading.REDUCED_URDF for f in res.findings)

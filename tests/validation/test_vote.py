@@ -225,3 +225,84 @@ def test_a_parser_difference_finding_names_the_body_the_inertias_do_not() -> Non
     assert plain["odd"] == "drake" and plain["body"] is None
     named = vote("mass_matrix", comps, [], named={"drake": ["lwaist"], "pinocchio": ["x"]})
     assert named["body"] == "lwaist" and "body 'lwaist'" in named["text"]
+
+
+# ------------------------------------------------ MJCF: MuJoCo breaks a tie --
+#: half_cheetah's split: ours and MuJoCo honour settotalmass, Pinocchio and Drake do not.
+HALF_CHEETAH = {"mtr_dyn": 1.0, "pinocchio": 1.34, "mujoco": 1.0, "drake": 1.34}
+
+
+def test_an_mjcf_tie_is_broken_by_mujoco_and_names_who_differs_from_it() -> None:
+    table = [body_row("torso", ["pinocchio", "drake"], mtr_dyn=1.0, pinocchio=1.34,
+                      mujoco=1.0, drake=1.34)]
+    v = vote("mass_matrix", comparisons(HALF_CHEETAH), table, source="mjcf")
+    assert v is not None
+    assert v["verdict"] == "reference_decides" and v["verdict"] in VERDICTS
+    assert v["reference"] == "mujoco" and v["odd"] is None
+    assert v["minority"] == ["pinocchio", "drake"]
+    assert v["groups"] == [["mtr_dyn", "mujoco"], ["pinocchio", "drake"]]
+    assert v["body"] == "torso" and v["amount"] == pytest.approx(0.34)
+    assert v["text"] == (
+        "MuJoCo's compiler defines MJCF: pinocchio and drake differ from it: mass_matrix, "
+        "body 'torso', 3.4e-01 (no majority among four: mtr_dyn+mujoco | pinocchio+drake)"
+    )
+    assert vote_cause(v, "mtr_dyn~drake").startswith(
+        "MuJoCo's compiler defines MJCF: pinocchio and drake differ from it")
+    assert vote_cause(v, "mtr_dyn~mujoco") is None
+
+
+def test_a_urdf_tie_keeps_no_majority() -> None:
+    for source in (None, "urdf", "example-robot-data", "as loaded"):
+        v = vote("mass_matrix", comparisons(HALF_CHEETAH), source=source)
+        assert v is not None and v["verdict"] == "no_majority", source
+        assert v["minority"] == [] and v["reference"] is None
+        assert v["text"].startswith("no majority among four: mass_matrix")
+
+
+def test_mujoco_names_everyone_it_differs_from_even_alone() -> None:
+    """1 + 1 + 1 + 1: no two agree; MuJoCo's model still defines the file."""
+    values = {"mtr_dyn": 1.0, "pinocchio": 2.0, "mujoco": 3.0, "drake": 4.0}
+    v = vote("gravity", comparisons(values, "gravity"), source="mjcf")
+    assert v is not None and v["verdict"] == "reference_decides"
+    assert v["minority"] == ["mtr_dyn", "pinocchio", "drake"]
+    assert v["amount"] == pytest.approx(1.0)  # the closest to MuJoCo: 2 and 4 against 3
+
+
+def test_an_mjcf_majority_is_not_overruled_by_mujoco() -> None:
+    """Only a tie is MuJoCo's to break: three against MuJoCo stay a majority."""
+    values = {"mtr_dyn": 1.0, "pinocchio": 1.0, "mujoco": 2.0, "drake": 1.0}
+    v = vote("mass_matrix", comparisons(values), source="mjcf")
+    assert v is not None and v["verdict"] == "odd_one_out" and v["odd"] == "mujoco"
+
+
+def test_an_mjcf_tie_without_mujoco_keeps_no_majority() -> None:
+    values = {"mtr_dyn": 1.0, "pinocchio": 1.0, "drake": 2.0, "idyntree": 2.0}
+    v = vote("mass_matrix", comparisons(values), source="mjcf")
+    assert v is not None and v["verdict"] == "no_majority"
+
+
+def test_a_broken_chain_that_all_match_mujoco_names_no_one() -> None:
+    """a~b fails, both agree with MuJoCo: MuJoCo cannot say who differs from it."""
+    values = {"mtr_dyn": 0.0, "mujoco": 0.6 * TOL, "pinocchio": 1.2 * TOL}
+    v = vote("mass_matrix", comparisons(values), source="mjcf")
+    assert v is not None and v["verdict"] == "no_majority"
+
+
+def test_the_outputs_say_mujoco_decided() -> None:
+    from mtr_dyn.formats.markdown import robot_row
+    from mtr_dyn.report.summary import vote_mark, vote_rows
+
+    comps = comparisons(HALF_CHEETAH) + comparisons(HALF_CHEETAH, "gravity")
+    vs = votes(comps, source="mjcf")
+    assert vote_summary(vs) == (
+        "MuJoCo's compiler defines MJCF: pinocchio and drake differ from it: "
+        "mass_matrix,gravity (3.4e-01)"
+    )
+    assert vote_mark(vs[0]) == "pinocchio, drake ✗"
+    row = vote_rows({"votes": vs}, ["mass_matrix", "gravity"])[0]
+    assert row["flagged"] and row["words"] == (
+        "no majority; MuJoCo's compiler defines MJCF: pinocchio, drake differ from it")
+    md = robot_row({"name": "half_cheetah", "status": "disagree", "comparisons": [],
+                    "votes": vs})
+    assert "pinocchio, drake (differ from mujoco, which defines MJCF)" in md
+    assert "no majority" not in vote_summary(vs)

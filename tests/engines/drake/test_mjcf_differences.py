@@ -245,6 +245,25 @@ def test_check_reports_the_differences_as_findings():
                       "left_upper_arm"}
 
 
+def test_half_cheetahs_tie_is_broken_by_mujoco():
+    """Ours and MuJoCo against Pinocchio and Drake (both ignore settotalmass): no
+    majority, so MuJoCo's compiled model decides, and the vote names the two that
+    differ from it: the engines whose parser findings say they read other masses."""
+    from mtr_dyn.validation.check import check_robot
+
+    res = check_robot(_sources()["gymnasium/half_cheetah"], samples=2)
+    mass_readers = {
+        f.detail.split(":")[0].removeprefix("MuJoCo and ").lower()
+        for f in res.findings if f.kind == "engine_model_differs" and "mass" in f.detail
+    }
+    assert mass_readers == {"pinocchio", "drake"}
+    mm = next(v for v in res.votes if v["quantity"] == "mass_matrix")
+    assert mm["verdict"] == "reference_decides" and mm["reference"] == "mujoco"
+    assert set(mm["minority"]) == mass_readers
+    assert mm["text"].startswith(
+        "MuJoCo's compiler defines MJCF: pinocchio and drake differ from it: mass_matrix")
+
+
 
 def _split_joint_bodies(src, dst) -> None:
     """Write ``src`` to ``dst`` with each body of n > 1 joints as n nested bodies of one

@@ -98,9 +98,24 @@ def test_talos_legs_loader_counts_fixed_links_twice() -> None:
     assert any(
         d.startswith("mass_matrix mtr_dyn~pinocchio") and "leg_left_6_link" in d for d in disagree
     )
-    # MuJoCo cannot be given the loader's structure: named, not silently skipped.
-    reasons = {n["reason"] for n in res.not_compared if "mujoco" in n["pair"]}
-    assert reasons and all("reduction" in r for r in reasons)
+    # MuJoCo, Drake and iDynTree read the loader's reduction: the loader stands alone
+    # against four readers, and the vote names it, with a body whose frames it counted
+    # twice and the amount (the smallest of its differences from the four).
+    from mtr_dyn.validation.loading.engines import installed_engines
+
+    if set(installed_engines()) != {"pinocchio", "mujoco", "drake", "idyntree"}:
+        pytest.skip("the four engines are needed for the five-way vote")
+    assert res.engines_loaded == ["mtr_dyn", "pinocchio", "mujoco", "drake", "idyntree"]
+    by_pair = {(c.quantity, c.pair): c for c in res.comparisons}
+    mm = next(v for v in res.votes if v["quantity"] == "mass_matrix")
+    assert mm["verdict"] == "odd_one_out" and mm["odd"] == "pinocchio"
+    assert mm["body"] in extra
+    loader_pairs = [c for (q, p), c in by_pair.items() if q == "mass_matrix" and "pinocchio" in p]
+    assert all(not c.passed for c in loader_pairs) and len(loader_pairs) == 4
+    others = [c for (q, p), c in by_pair.items() if q == "mass_matrix" and "pinocchio" not in p]
+    assert all(c.passed for c in others) and len(others) == 6
+    assert mm["amount"] == min(c.max_rel for c in loader_pairs)
+    assert mm["text"].startswith("pinocchio differs from the other four: mass_matrix, body 'leg_")
 
 
 def test_human_agrees_in_the_loaders_coordinates() -> None:

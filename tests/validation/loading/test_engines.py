@@ -127,3 +127,65 @@ def test_panda_in_pinocchio_has_our_dofs():
     assert engine.nv == robot.nv
     assert tuple(engine.joint_names) == tuple(robot.joint_names)
     assert req.errors == [] and req.res.engines_absent == {}
+
+
+# ------------------------------------------------ as loaded: the reduced URDF --
+def _as_loaded_req(name):
+    from mtr_dyn.io.registry import as_loaded_model
+
+    (src,) = sources.as_loaded_sources([name])
+    return _req(src, as_loaded_model(name))
+
+
+def test_a_reduction_is_written_to_a_temporary_urdf_and_removed(tmp_path, monkeypatch):
+    """talos_legs: inside the block the engines get a file holding the loader's
+    reduction (the kept joints, not the torso's); on leaving, nothing is left, also when
+    the engine's load raises."""
+    pytest.importorskip("example_robot_data")
+    import tempfile
+
+    from mtr_dyn.io.urdf import load_urdf
+
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    req = _as_loaded_req("talos_legs")
+    with le._as_loaded_urdf(req) as sub:
+        path = sub.src.urdf_path
+        assert path != req.src.urdf_path and path.startswith(str(tmp_path))
+        read = load_urdf(path, floating_base=True)
+        assert set(read.joint_names) == set(req.robot.joint_names)
+        assert "torso_1_joint" not in read.joint_names and "torso_1_joint" in load_urdf(
+            req.src.urdf_path, floating_base=True).joint_names
+        assert sub.res is req.res and sub.robot is req.robot
+    assert list(tmp_path.iterdir()) == []
+    with pytest.raises(RuntimeError), le._as_loaded_urdf(req) as sub:
+        raise RuntimeError("the engine refused")
+    assert list(tmp_path.iterdir()) == []
+    said = [f for f in req.res.findings if f.kind == le.REDUCED_URDF]
+    assert len(said) == 1  # once per row, however many engines read the file
+
+
+def test_a_loader_that_keeps_the_structure_reads_the_urdf_itself():
+    pytest.importorskip("example_robot_data")
+    req = _as_loaded_req("solo12")
+    with le._as_loaded_urdf(req) as sub:
+        assert sub is req
+    assert not req.res.findings
+
+
+def test_the_reduction_is_read_from_the_source_not_the_checks_model():
+    """A fault handed to the check (our model of the row) must not reach the engines:
+    the text is built from the source."""
+    pytest.importorskip("example_robot_data")
+    import dataclasses
+
+    from mtr_dyn.io.dh import to_urdf
+
+    req = _as_loaded_req("talos_legs")
+    faulty = req.robot.replace(
+        bodies=tuple(dataclasses.replace(b, mass=2.0 * b.mass) for b in req.robot.bodies)
+    )
+    text = le.reduced_urdf_text(req.src)
+    assert text == to_urdf(req.robot) != to_urdf(faulty)
+    with le._as_loaded_urdf(le.LoadRequest(req.src, faulty, req.res)) as sub:
+        with open(sub.src.urdf_path, encoding="utf-8") as fh:
+            assert fh.read() == text
