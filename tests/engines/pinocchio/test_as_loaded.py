@@ -1,5 +1,6 @@
 """The "as loaded" rows: the model example_robot_data.load(name) returns, compared with
-our model rebuilt the loader's way, and with MuJoCo where the structure exists."""
+our model rebuilt the loader's way, and with MuJoCo, Drake and iDynTree on the same
+structure (the URDF, or the loader's reduction written out as URDF)."""
 
 from __future__ import annotations
 
