@@ -227,7 +227,7 @@ def _json_text(doc: dict[str, Any]) -> str:
 
 def _cmd_check(args: argparse.Namespace) -> int:
     from mtr_dyn.atomic import write_text_atomic
-    from mtr_dyn.cli.output_paths import check_output_file
+    from mtr_dyn.cli.output_paths import check_output_file, check_output_folder
 
     fmt = getattr(args, "format", "text")
     to_stdout = args.json == "-"
@@ -238,7 +238,10 @@ def _cmd_check(args: argparse.Namespace) -> int:
     # With the JSON (or another format) on stdout, the per-robot lines go to stderr.
     stream = sys.stderr if to_stdout or fmt != "text" else sys.stdout
     _say_missing_engines(args.engines)
+    bundle = check_output_folder(args.bundle, "--bundle") if args.bundle else None
     doc, _ = run_selected(args, stream)
+    if bundle is not None:
+        _write_bundle(doc, bundle, stream)
     seconds = _wall(args)
     print(f"# {len(doc['robots'])} robots in {seconds:.1f} s: {counts_text(doc)}", file=stream)
     if to_stdout or fmt == "json":
@@ -253,6 +256,22 @@ def _cmd_check(args: argparse.Namespace) -> int:
         args.written.writing = None
         args.written.paths.append(args.json)
     return _exit_code(doc)
+
+
+def _write_bundle(doc: dict[str, Any], folder: Path, stream: Any) -> None:
+    """``--bundle``: a folder per catalogued defect (minimised model, reproduce.py,
+    README.md); each defect's ``bundle`` key in the document says what was written."""
+    from mtr_dyn.validation.defects.bundle import write_bundle
+
+    folder.mkdir(exist_ok=True)  # only the leaf (check_output_folder saw its parent)
+    for d, did in zip(doc["defects"], write_bundle(doc, folder), strict=True):
+        d["bundle"] = did
+        if "skipped" in did:
+            print(f"# bundle {did['id']}: not written: {did['skipped']}", file=stream)
+        else:
+            print(f"# bundle {did['id']}: {did['robot']} {did['bodies_before']} -> "
+                  f"{did['bodies_after']} bodies, reproduce.py exits {did['exit']}",
+                  file=stream)
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
@@ -513,6 +532,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     check.add_argument(
         "--json", metavar="PATH", help="write the results as JSON ('-': to stdout)"
+    )
+    check.add_argument(
+        "--bundle",
+        metavar="DIR",
+        help="write, per engine defect found (the document's 'defects'), DIR/<defect id>/ "
+        "with the minimised model, reproduce.py (numpy and the engines involved only; exit "
+        "1 while the defect is present) and README.md for the engine's issue tracker",
     )
     check.add_argument(
         "--format",

@@ -66,14 +66,17 @@ def results_document(
 ) -> dict[str, Any]:
     """The JSON document: versions, the engines (selected, installed, version, why
     not), the implementations compared (mtr_dyn first), seed, samples, tolerances
-    (and the finite-difference one of the derivatives), robots."""
+    (and the finite-difference one of the derivatives), the catalogue of engine defects
+    (``defects``: :func:`~mtr_dyn.validation.defects.catalogue.catalogue`), robots."""
     import datetime
 
     from mtr_dyn.validation.compare import finite_difference_rtol, finite_difference_step
+    from mtr_dyn.validation.defects.catalogue import catalogue
 
     block = engines_block(engines)
+    found = versions()
     return {
-        "versions": versions(),
+        "versions": found,
         "engines": block,
         "implementations": ["mtr_dyn"]
         + [n for n, e in block.items() if e["selected"] and e["installed"]],
@@ -87,5 +90,6 @@ def results_document(
         },
         "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
         "command": command,
+        "defects": catalogue(robots, found),
         "robots": robots,
     }

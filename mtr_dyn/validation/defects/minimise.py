@@ -178,12 +178,37 @@ def _fixed_steps(fmt: str, keep: Collection[str]) -> list[tuple[str, Callable[[E
             for tag in MJCF_SECTIONS]
         steps.append(("removed sites, cameras, lights",
                       lambda r: _remove_all(r, MJCF_DECORATIONS) > 0))
+        steps.append(("removed <asset> and the materials that name it", _drop_assets))
+        steps.append(("removed <default>", lambda r: _remove_all(r, ("default",)) > 0))
     else:
         steps = [("removed visuals, collisions, transmissions",
                   lambda r: _remove_all(r, URDF_DECORATIONS) > 0)]
     steps.append(("removed every subtree without a kept name",
                   lambda r: _remove_subtrees(r, fmt, keep, None)))
     return steps
+
+
+def _drop_assets(root: ET.Element) -> bool:
+    """Remove ``<asset>`` and the ``material`` attributes that would name what it held."""
+    if not _remove_all(root, ("asset",)):
+        return False
+    for e in root.iter():
+        e.attrib.pop("material", None)
+    return True
+
+
+def _remove_joint(root: ET.Element, keep: Collection[str], i: int) -> bool:
+    """Remove the ``i``-th MJCF joint not in ``keep``; False if there is none."""
+    joints = [e for e in root.iter() if e.tag in ("joint", "freejoint")
+              and e.get("name", "") not in keep and _in_worldbody(root, e)]
+    if i >= len(joints):
+        return False
+    _parents(root)[joints[i]].remove(joints[i])
+    return True
+
+
+def _in_worldbody(root: ET.Element, e: ET.Element) -> bool:
+    return any(e is x for w in root.iter("worldbody") for x in w.iter())
 
 
 def _remove_subtrees(root: ET.Element, fmt: str, keep: Collection[str], i: int | None) -> bool:
@@ -205,6 +230,14 @@ def _remove_subtrees(root: ET.Element, fmt: str, keep: Collection[str], i: int |
 def _removable(root: ET.Element, fmt: str, keep: Collection[str]) -> int:
     return len(_mjcf_subtrees(root, keep, False) if fmt == "mjcf"
                else _urdf_subtrees(root, keep, False))
+
+
+def without(text: str, tags: Collection[str]) -> str:
+    """``text`` with every element of ``tags`` removed (a URDF's visuals and collisions,
+    whose meshes would not travel with the copy)."""
+    root = ET.fromstring(text)
+    _remove_all(root, tags)
+    return _text(root)
 
 
 def minimise(text: str, fmt: str, predicate: Callable[[str], bool],
@@ -246,6 +279,10 @@ def minimise(text: str, fmt: str, predicate: Callable[[str], bool],
         if not attempt("removed one subtree",
                        lambda r, i=i: _remove_subtrees(r, fmt, keep, i)):
             i += 1
+    i = 0
+    while fmt == "mjcf" and i < sum(1 for _ in root.iter("joint")) + 1:
+        if not attempt("removed one joint", lambda r, i=i: _remove_joint(r, keep, i)):
+            i += 1
     while fmt == "urdf" and attempt("removed the root link", lambda r: _urdf_drop_root(r, keep)):
         pass
     out.bodies_after = body_count(root, fmt)
@@ -253,4 +290,4 @@ def minimise(text: str, fmt: str, predicate: Callable[[str], bool],
 
 
 __all__ = ["MJCF_DECORATIONS", "MJCF_SECTIONS", "URDF_DECORATIONS", "Minimised",
-           "body_count", "minimise"]
+           "body_count", "minimise", "without"]

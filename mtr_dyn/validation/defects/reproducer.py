@@ -127,8 +127,8 @@ def main():
     expected = file_mass()
     return report(f"mass of link {TARGET!r} (kg)", "the URDF's <inertial><mass value>",
                   expected, "$title $version", drake_mass(), expected,
-                  "the URDF's own value: a link of mass 0 with an inertia is kept as "
-                  "written by MuJoCo, Pinocchio and iDynTree")
+                  "the URDF's own value: a link's mass is the <mass value> of its "
+                  "<inertial>, here 0 with a nonzero inertia")
 '''
 
 _JOINT_POSITION = '''
@@ -338,7 +338,8 @@ def readme_text(defect: Mapping[str, object], template: str, target: str, bodies
         "```",
         "",
         f"The model file beside it is a minimised form of `{robot}`'s model ({bodies} "
-        "bodies): bodies, joints and elements were removed while the defect persisted.",
+        f"{'body' if bodies == 1 else 'bodies'}): bodies, joints and elements were "
+        "removed while the defect persisted.",
         f"Found on {len(defect.get('robots') or [])} robot(s): "
         + ", ".join(f"`{r}`" for r in defect.get("robots") or []) + ".",
         "",

@@ -1,0 +1,105 @@
+"""The catalogue groups one engine defect across robots, by cause, from the findings or
+from a row's own cause records."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from mtr_dyn.validation.defects.catalogue import catalogue, causes_from_findings
+
+VERSIONS = {"drake": "1.51.1", "pinocchio": "4.1.0", "example-robot-data-loaders": "5.0.0"}
+WHY = ("(Drake's parser ignores <compiler settotalmass=\"14\">, which rescales MuJoCo's "
+       "masses and inertias)")
+
+
+def _finding(kind: str, body: str | None, detail: str) -> dict[str, Any]:
+    return {"kind": kind, "body": body, "detail": detail}
+
+
+def _cheetah(name: str) -> dict[str, Any]:
+    """A row as the check writes one for an MJCF cheetah: Drake's and Pinocchio's mass
+    and inertia lines for two bodies."""
+    findings = []
+    for body in ("torso", "bthigh"):
+        findings += [
+            _finding("engine_model_differs", body, f"MuJoCo and Drake: mass of body "
+                     f"'{body}': MuJoCo 6.25, Drake 9.45, differs by 3.2 {WHY}"),
+            _finding("engine_model_differs", body, f"MuJoCo and Drake: inertia of body "
+                     f"'{body}': MuJoCo [1 2 3], Drake [2 3 4], differs by 1 {WHY}"),
+            _finding("engine_model_differs", body,
+                     f"MuJoCo and Pinocchio: mass of {body}: MuJoCo 6.25, Pinocchio 9.45"),
+        ]
+    findings.append(_finding("quantity_disagrees", None, "mass_matrix mtr_dyn~drake: ..."))
+    return {"name": name, "source": "mjcf", "findings": findings}
+
+
+def test_one_defect_across_two_robots_is_one_entry() -> None:
+    defects = catalogue([_cheetah("a/cheetah"), _cheetah("b/cheetah")], VERSIONS)
+    drake = [d for d in defects if d["engine"] == "drake"]
+    assert [d["kind"] for d in drake] == ["settotalmass_ignored"]
+    assert drake[0]["robots"] == ["a/cheetah", "b/cheetah"]
+    assert drake[0]["bodies"] == {"a/cheetah": ["torso", "bthigh"],
+                                  "b/cheetah": ["torso", "bthigh"]}
+    assert drake[0]["version"] == "1.51.1"
+    assert drake[0]["id"] == "drake-settotalmass_ignored"
+    assert len(drake[0]["causes"]) == 4  # two bodies on each robot
+
+
+def test_the_inertia_of_a_rescaled_body_is_the_mass_cause_not_another_defect() -> None:
+    kinds = {(d["engine"], d["kind"]) for d in catalogue([_cheetah("c")], VERSIONS)}
+    assert kinds == {("drake", "settotalmass_ignored"), ("pinocchio", "settotalmass_ignored")}
+
+
+def test_massless_link_of_drake_is_named_with_its_link() -> None:
+    row = {"name": "bolt", "source": "example-robot-data", "findings": [
+        _finding("drake_importer_changed", "FL_FOOT",
+                 "Drake's parser changed mass: URDF 0. -> Drake 1.; inertia: ..."),
+        _finding("drake_importer_changed", "arm",
+                 "Drake's parser changed inertia: URDF [1 1 5] -> Drake [1 1 1]"),
+    ]}
+    (d,) = catalogue([row], VERSIONS)
+    assert (d["engine"], d["kind"], d["bodies"]) == ("drake", "massless_link_mass",
+                                                     {"bolt": ["FL_FOOT"]})
+    assert d["reproducer"] == "body_mass"
+
+
+def test_pinocchio_missing_bodies_are_those_of_its_dropped_subtrees() -> None:
+    row = {"name": "reacher", "source": "mjcf", "findings": [
+        _finding("engine_structure_differs", None,
+                 "Pinocchio's MJCF model has other joints than the file: missing ['t']"),
+        _finding("engine_model_differs", "target",
+                 "MuJoCo and Pinocchio: missing body of target: MuJoCo present, "
+                 "Pinocchio absent"),
+    ]}
+    (d,) = catalogue([row], VERSIONS)
+    assert (d["kind"], d["bodies"]) == ("subtrees_dropped", {"reacher": ["target"]})
+
+
+def test_a_rows_own_cause_records_are_used_where_it_has_them() -> None:
+    row = _cheetah("x")
+    row["causes"] = [{"id": "drake:massless_link_mass:FOOT", "engine": "drake",
+                      "kind": "massless_link_mass", "bodies": ["FOOT", "LEG"],
+                      "text": "FOOT is massless"},
+                     {"id": "model:triangle:L", "engine": "model", "kind": "triangle",
+                      "bodies": ["L"], "text": "a model defect, not an engine's"}]
+    (d,) = catalogue([row], VERSIONS)
+    assert d["kind"] == "massless_link_mass"
+    assert d["bodies"] == {"x": ["FOOT", "LEG"]}
+    assert d["causes"] == ["x/drake:massless_link_mass:FOOT"]
+
+
+def test_an_agreeing_row_has_no_defect() -> None:
+    row = {"name": "ur5", "source": "urdf", "findings": [
+        _finding("coriolis_matrix", None, "equal to Pinocchio's computeCoriolisMatrix")]}
+    assert causes_from_findings(row) == []
+    assert catalogue([row], VERSIONS) == []
+
+
+def test_the_loaders_body_models_are_its_defect_with_its_version() -> None:
+    row = {"name": "talos_legs (as loaded)", "source": "as loaded", "findings": [
+        _finding("body_model_differs", "leg_left_6_link",
+                 "body 'leg_left_6_link': mtr_dyn mass 1.60457 kg, com [0, 0, 0], inertia "
+                 "diag [1, 1, 1]; as_loaded mass 1.61457 kg, com [0, 0, 0], inertia diag "
+                 "[1, 1, 1]")]}
+    (d,) = catalogue([row], VERSIONS)
+    assert (d["engine"], d["version"]) == ("example_robot_data", "5.0.0")
