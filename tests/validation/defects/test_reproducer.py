@@ -29,7 +29,8 @@ def mjcf(body: str, head: str = "") -> str:
 TWO_HINGES = ('<body name="a" pos="0 0 1"><joint name="j1" type="hinge" pos="0 0 .3" '
               'axis="1 0 0"/><joint name="j2" type="hinge" pos="0 0 -.2" axis="0 1 0"/>'
               f'{SPHERE}</body>')
-ONE_HINGE = f'<body name="a" pos="0 0 1"><joint name="j1" type="hinge" pos="0 0 .3"/>{SPHERE}</body>'
+ONE_HINGE = ('<body name="a" pos="0 0 1"><joint name="j1" type="hinge" pos="0 0 .3"/>'
+             f'{SPHERE}</body>')
 HINGE = f'<body name="b"><joint name="j" type="hinge"/>{SPHERE}</body>'
 TWO_TREES = HINGE + f'<body name="c"><joint name="k" type="hinge"/>{SPHERE}</body>'
 
