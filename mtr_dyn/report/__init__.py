@@ -204,6 +204,7 @@ def render(doc: dict[str, Any], plot_agreeing: int = PLOT_AGREEING) -> str:
 
     import jinja2
 
+    from mtr_dyn.report.defects import defect_rows
     from mtr_dyn.validation.quantities import NAMES as QUANTITIES
 
     env = jinja2.Environment(
@@ -248,6 +249,7 @@ def render(doc: dict[str, Any], plot_agreeing: int = PLOT_AGREEING) -> str:
         drift=drift_context(doc.get("references")),
         fault_injection=fault_rows(doc.get("fault_injection") or []),
         fault_references=fault_references(doc.get("fault_injection") or []),
+        defects=defect_rows(doc),
     )
 
 

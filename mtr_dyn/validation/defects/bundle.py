@@ -33,6 +33,9 @@ from mtr_dyn.validation.defects.reproducer import (
 RUN_SECONDS = 60.0
 #: The exit code of a reproducer whose defect is present.
 DEFECT_PRESENT = 1
+#: The line a reproducer prints when the defect is present (with exit 1; a Python error
+#: that escaped it would exit 1 too, without this line).
+PRESENT_LINE = "DEFECT PRESENT"
 _JOINT = re.compile(r"joint ('(?:[^'\\]|\\.)*'|\"(?:[^\"\\]|\\.)*\") of body")
 
 
@@ -53,12 +56,14 @@ def run_reproducer(folder: Path, timeout: float = RUN_SECONDS) -> tuple[int, str
 
 
 def persists(script: str, fmt: str, scratch: Path) -> Callable[[str], bool]:
-    """The minimiser's predicate: the reproducer exits 1 on the candidate model text."""
+    """The minimiser's predicate: the reproducer exits 1 and says the defect is present,
+    on the candidate model text."""
     (scratch / "reproduce.py").write_text(script, encoding="utf-8")
 
     def predicate(text: str) -> bool:
         (scratch / model_file_name(fmt)).write_text(text, encoding="utf-8")
-        return run_reproducer(scratch)[0] == DEFECT_PRESENT
+        code, out = run_reproducer(scratch)
+        return code == DEFECT_PRESENT and PRESENT_LINE in out
 
     return predicate
 

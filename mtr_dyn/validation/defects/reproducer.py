@@ -4,9 +4,9 @@ Each template becomes a ``reproduce.py`` that imports only numpy, the Python sta
 library and the engines involved (never ``mtr_dyn``), loads the model file beside it,
 prints the engine's value, the other value (MuJoCo's compiled model, or the file's) and
 the expected one with where it comes from, and exits 1 while they differ (the defect is
-present) and 0 once they agree. Another exit code (a traceback) means the model did not
-load. Every name from the model file enters the script through ``repr``, so it is a
-Python literal whatever it holds.
+present) and 0 once they agree; where it cannot measure (the model does not load) it
+says why on stderr and exits 2. Every name from the model file enters the script
+through ``repr``, so it is a Python literal whatever it holds.
 
 Templates (:data:`TEMPLATES`):
 
@@ -221,7 +221,12 @@ def main():
 _TAIL = '''
 
 if __name__ == "__main__":
-    sys.exit(main())
+    try:
+        code = main()
+    except (Exception, SystemExit) as exc:  # pydrake's failed checks raise SystemExit
+        print(f"could not measure: {type(exc).__name__}: {exc}", file=sys.stderr)
+        code = 2  # neither present nor fixed: the model did not load
+    sys.exit(code)
 '''
 
 

@@ -65,7 +65,7 @@ def _write(folder: Path, template: str, engine: str, model: str, target: str,
 
 
 @pytest.fixture(scope="module")
-def runs(tmp_path_factory: pytest.TempPathFactory) -> dict[tuple[int, bool], tuple[int, str]]:
+def runs(tmp_path_factory: pytest.TempPathFactory) -> dict[tuple[object, bool], tuple[int, str]]:
     """(case, defect present) -> (exit code, stdout), all run at once (isolated: -I)."""
     base = tmp_path_factory.mktemp("reproducers")
     started = {}
@@ -75,6 +75,10 @@ def runs(tmp_path_factory: pytest.TempPathFactory) -> dict[tuple[int, bool], tup
             started[i, present] = subprocess.Popen(
                 [sys.executable, "-I", "reproduce.py"], cwd=folder, text=True,
                 stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    folder = _write(base / "broken", "total_mass", "pinocchio", "model.xml", "", "<mujoco/>")
+    started["broken", True] = subprocess.Popen(
+        [sys.executable, "-I", "reproduce.py"], cwd=folder, text=True,
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     out = {}
     for key, proc in started.items():
         stdout, stderr = proc.communicate(timeout=120)
@@ -94,6 +98,13 @@ def test_reproducer_exits_1_with_the_defect_and_0_without(runs, i: int) -> None:
     code, text = runs[i, False]
     assert code == 0, text
     assert "fixed: the values agree" in text
+
+
+def test_a_model_that_does_not_load_exits_2_not_1(runs) -> None:
+    """Exit 1 means the defect is present; a model without bodies is neither."""
+    code, text = runs["broken", True]
+    assert code == 2, text
+    assert "could not measure" in text and "DEFECT PRESENT" not in text
 
 
 def _imports(script: str) -> set[str]:
