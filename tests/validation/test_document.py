@@ -42,3 +42,14 @@ def test_results_document_is_json_and_lists_ours_first() -> None:
     assert again["implementations"] == (["mtr_dyn", "pinocchio"] if installed else ["mtr_dyn"])
     assert again["tolerances"] == dict(TOLERANCES)
     assert again["command"] == "mtr-dyn check"
+
+
+def test_results_document_carries_the_defect_catalogue_of_its_rows() -> None:
+    row = {"name": "bolt", "source": "example-robot-data", "findings": [
+        {"kind": "drake_importer_changed", "body": "FL_FOOT",
+         "detail": "Drake's parser changed mass: URDF 0. -> Drake 1.; inertia: ..."}]}
+    doc = results_document([row], seed=0, samples=1)
+    (d,) = doc["defects"]
+    assert (d["id"], d["robots"], d["version"]) == (
+        "drake-massless_link_mass", ["bolt"], doc["versions"]["drake"])
+    assert results_document([{"name": "arm"}], seed=0, samples=1)["defects"] == []
