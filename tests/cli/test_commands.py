@@ -362,3 +362,34 @@ def test_the_reports_time_is_wall_time_with_the_writing(
     assert code == 0
     printed = float(re.search(r"robots in ([0-9.]+) s", capsys.readouterr().out).group(1))
     assert WRITE_S <= printed <= wall + 0.05  # one decimal printed
+
+
+MASSLESS_FOOT_URDF = f"""<?xml version="1.0"?>
+<robot name="footed">
+  <link name="base"><inertial><mass value="1.0"/>{_INERTIA}</inertial></link>
+  <link name="leg"><inertial><origin xyz="0 0 0.3"/><mass value="1.0"/>{_INERTIA}</inertial></link>
+  <link name="foot"><inertial><mass value="0.0"/>
+    <inertia ixx="1e-6" ixy="0" ixz="0" iyy="1e-6" iyz="0" izz="1e-6"/></inertial></link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="leg"/>
+    <axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="f" type="fixed"><parent link="leg"/><child link="foot"/>
+    <origin xyz="0 0 0.5"/></joint>
+</robot>
+"""
+
+
+def test_check_bundle_writes_a_reproducer_per_defect(tmp_path: Path) -> None:
+    """Drake makes the massless foot 1 kg: the catalogue names it, and --bundle writes
+    its folder, minimised to the foot, with a reproducer that exits 1."""
+    pytest.importorskip("pydrake")
+    path = _write(tmp_path, "footed.urdf", MASSLESS_FOOT_URDF)
+    bundle = tmp_path / "bundle"
+    code, doc = _run(tmp_path, "--urdf", str(path), "--engines", "drake", "--samples", "2",
+                     "--jobs", "1", "--bundle", str(bundle))
+    assert code == 1
+    (d,) = doc["defects"]
+    assert (d["id"], d["bodies"]) == ("drake-massless_link_mass", {"footed": ["foot"]})
+    assert d["bundle"]["exit"] == 1 and d["bundle"]["bodies_after"] == 1
+    folder = bundle / "drake-massless_link_mass"
+    assert sorted(p.name for p in folder.iterdir()) == ["README.md", "model.urdf",
+                                                        "reproduce.py"]
