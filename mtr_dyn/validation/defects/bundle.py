@@ -80,6 +80,19 @@ def target_of(defect: Mapping[str, Any], robot: str) -> str:
     return ""
 
 
+def keep_of(defect: Mapping[str, Any], robot: str, target: str) -> list[str]:
+    """The names the minimiser keeps: the measured link or joint; for a whole-model mass,
+    the defect's first body (Pinocchio names merged bodies ``a+b``: the first), so that
+    the model keeps the body the defect was found on and does not drift to another
+    cause of a mass difference (a dropped subtree's bodies)."""
+    if target:
+        return [target]
+    if defect.get("reproducer") == "total_mass":
+        first = next(iter(defect["bodies"].get(robot) or []), "")
+        return [first.split("+")[0]] if first else []
+    return []
+
+
 def _candidate(defect: Mapping[str, Any], rows: Mapping[str, Mapping[str, Any]]
                ) -> tuple[str, Path] | None:
     """The first robot of the defect whose model file can be copied alone: (robot, file)."""
@@ -118,7 +131,7 @@ def bundle_defect(defect: Mapping[str, Any], rows: Mapping[str, Mapping[str, Any
             if fmt == "urdf":  # meshes need files that do not travel; no dynamics in them
                 text = without(text, URDF_DECORATIONS)
             result = minimise(text, str(fmt), predicate,
-                              keep=[target] if target else [])
+                              keep=keep_of(defect, robot, target))
         except ValueError as exc:
             return {**did, "robot": robot, "skipped": f"{exc} (a copy of {path.name})"}
         predicate(result.text)
@@ -147,4 +160,4 @@ def write_bundle(doc: Mapping[str, Any], out: str | Path,
 
 
 __all__ = ["DEFECT_PRESENT", "RUN_SECONDS", "bundle_defect", "model_file_name", "persists",
-           "run_reproducer", "target_of", "write_bundle"]
+           "keep_of", "run_reproducer", "target_of", "write_bundle"]
