@@ -15,12 +15,19 @@ import re
 import subprocess
 import sys
 import tempfile
+import xml.etree.ElementTree as ET
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 from mtr_dyn.atomic import write_text_atomic
-from mtr_dyn.validation.defects.minimise import URDF_DECORATIONS, minimise, without
+from mtr_dyn.validation.defects.minimise import (
+    URDF_DECORATIONS,
+    Minimised,
+    body_count,
+    minimise,
+    without,
+)
 from mtr_dyn.validation.defects.reproducer import (
     TEMPLATES,
     engines_of,
@@ -36,6 +43,7 @@ DEFECT_PRESENT = 1
 #: The line a reproducer prints when the defect is present (with exit 1; a Python error
 #: that escaped it would exit 1 too, without this line).
 PRESENT_LINE = "DEFECT PRESENT"
+_LOAD = re.compile(r"example_robot_data\.load\(('(?:[^'\\]|\\.)*'|\"(?:[^\"\\]|\\.)*\")\)")
 _JOINT = re.compile(r"joint ('(?:[^'\\]|\\.)*'|\"(?:[^\"\\]|\\.)*\") of body")
 
 
@@ -78,6 +86,27 @@ def target_of(defect: Mapping[str, Any], robot: str) -> str:
         found = _JOINT.search(str(defect["examples"].get(robot, "")))
         return str(ast.literal_eval(found.group(1))) if found else ""
     return ""
+
+
+def loader_of(row: Mapping[str, Any]) -> str:
+    """The name an as-loaded row gave ``example_robot_data.load`` (its loader finding)."""
+    for f in row.get("findings") or ():
+        found = _LOAD.search(str(f.get("detail", "")))
+        if found:
+            return str(ast.literal_eval(found.group(1)))
+    return ""
+
+
+def _shrunk(text: str, fmt: str, predicate: Callable[[str], bool], template: str,
+            keep: list[str]) -> Minimised:
+    """The minimised model; a loader's defect is not minimised (the loader reads its own
+    file: the copy beside the reproducer only gives the expected value)."""
+    if template != "loader_mass":
+        return minimise(text, fmt, predicate, keep=keep)
+    if not predicate(text):
+        raise ValueError("the defect does not show on the model as given")
+    n = body_count(ET.fromstring(text), fmt)
+    return Minimised(text, n, n, calls=1, kept=["not minimised: the loader reads its own file"])
 
 
 def keep_of(defect: Mapping[str, Any], robot: str, target: str) -> list[str]:
@@ -123,15 +152,16 @@ def bundle_defect(defect: Mapping[str, Any], rows: Mapping[str, Mapping[str, Any
     robot, path = picked
     target = target_of(defect, robot)
     script = reproducer_script(str(template), str(defect["engine"]), model_file_name(fmt),
-                               target, str(defect["summary"]), versions)
+                               target, str(defect["summary"]), versions,
+                               loader=loader_of(rows.get(robot) or {}))
     with tempfile.TemporaryDirectory(prefix="mtr_dyn-bundle-") as tmp:
         predicate = persists(script, str(fmt), Path(tmp))
         text = path.read_text(encoding="utf-8")
         try:
             if fmt == "urdf":  # meshes need files that do not travel; no dynamics in them
                 text = without(text, URDF_DECORATIONS)
-            result = minimise(text, str(fmt), predicate,
-                              keep=keep_of(defect, robot, target))
+            result = _shrunk(text, str(fmt), predicate, str(template),
+                             keep_of(defect, robot, target))
         except ValueError as exc:
             return {**did, "robot": robot, "skipped": f"{exc} (a copy of {path.name})"}
         predicate(result.text)
@@ -160,4 +190,4 @@ def write_bundle(doc: Mapping[str, Any], out: str | Path,
 
 
 __all__ = ["DEFECT_PRESENT", "RUN_SECONDS", "bundle_defect", "model_file_name", "persists",
-           "keep_of", "run_reproducer", "target_of", "write_bundle"]
+           "keep_of", "loader_of", "run_reproducer", "target_of", "write_bundle"]

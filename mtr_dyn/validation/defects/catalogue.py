@@ -99,7 +99,7 @@ KINDS: tuple[DefectKind, ...] = (
                None, "mjcf"),
     DefectKind(LOADER, "loader_body_model",
                "example_robot_data.load gives bodies other inertias than the URDF it "
-               "reads", None, "urdf"),
+               "reads", "loader_mass", "urdf"),
 )
 KINDS_BY_KEY: Mapping[tuple[str, str], DefectKind] = {(k.engine, k.kind): k for k in KINDS}
 
@@ -274,4 +274,4 @@ def catalogue(rows: Iterable[Mapping[str, Any]],
 
 
 __all__ = ["KINDS", "KINDS_BY_KEY", "LOADER", "DefectKind", "catalogue", "cause_record",
-           "causes_from_findings", "defect_id", "row_causes"]
+           "causes_from_findings", "defect_id", "row_causes", "LOADER_DISTRIBUTION"]

@@ -16,7 +16,9 @@ Templates (:data:`TEMPLATES`):
 * ``joint_position``: a joint's anchor at q = 0, in its tree's root body frame, Drake's
   against MuJoCo's compiled ``xanchor``;
 * ``gravity``: the engine's gravity against MuJoCo's effective gravity;
-* ``joint_count``: the engine's number of velocity coordinates against MuJoCo's ``nv``.
+* ``joint_count``: the engine's number of velocity coordinates against MuJoCo's ``nv``;
+* ``loader_mass``: the mass on a link's joint in ``example_robot_data.load(name)``'s
+  model against the URDF's masses of that link and the links fixed to it.
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 from mtr_dyn.engines.base import DRAKE, MUJOCO, PINOCCHIO
+from mtr_dyn.validation.defects.catalogue import LOADER, LOADER_DISTRIBUTION
 
 #: Relative difference above which a reproducer says the values differ: the defects
 #: found are 1e-3 and more relative, while two float64 readings of one file agree to
@@ -218,6 +221,48 @@ def main():
                   "every joint of every subtree of <worldbody>, as MuJoCo compiles them")
 '''
 
+_LOADER_MASS = '''
+import xml.etree.ElementTree as ET
+
+LOADER = $loader
+
+
+def urdf_mass():
+    """TARGET's mass with the links that hang from it by fixed joints, from the URDF."""
+    root = ET.parse(MODEL).getroot()
+    mass = {}
+    for link in root.findall("link"):
+        m = link.find("inertial/mass")
+        mass[link.get("name")] = float(m.get("value")) if m is not None else 0.0
+    fixed = {}
+    for j in root.findall("joint"):
+        if j.get("type") == "fixed":
+            fixed.setdefault(j.find("parent").get("link"), []).append(j.find("child").get("link"))
+    total, todo = 0.0, [TARGET]
+    while todo:
+        name = todo.pop()
+        total += mass.get(name, 0.0)
+        todo += fixed.get(name, [])
+    return total
+
+
+def loader_mass():
+    import example_robot_data
+
+    model = example_robot_data.load(LOADER).model
+    joint = model.frames[model.getFrameId(TARGET)].parentJoint
+    return float(model.inertias[joint].mass)
+
+
+def main():
+    expected = urdf_mass()
+    return report(f"mass on the joint of link {TARGET!r} (kg)",
+                  "the URDF (the link and the links fixed to it)", expected,
+                  f"example_robot_data.load({LOADER!r}) $version", loader_mass(), expected,
+                  "the sum of the <mass value> of the link and of the links fixed to it, "
+                  "in the URDF the loader reads (a copy is beside this script)")
+'''
+
 _TAIL = '''
 
 if __name__ == "__main__":
@@ -256,12 +301,16 @@ TEMPLATES: Mapping[str, Template] = {
     "gravity": Template("gravity", "gravity (m/s²)", (DRAKE.name, PINOCCHIO.name), ""),
     "joint_count": Template("joint_count", "the number of velocity coordinates",
                             (PINOCCHIO.name,), ""),
+    "loader_mass": Template("loader_mass", "the mass on a link's joint (kg)",
+                            (LOADER,), "link"),
 }
 
 
 def engines_of(template: str, engine: str) -> tuple[str, ...]:
     """The engines a ``template`` reproducer of ``engine``'s defect imports: the engine,
     and MuJoCo where the expected value is MuJoCo's compiled model."""
+    if template == "loader_mass":
+        return (LOADER, PINOCCHIO.name)
     return (engine,) if template == "body_mass" else (engine, MUJOCO.name)
 
 
@@ -276,11 +325,13 @@ def _body(template: str, engine: str) -> str:
         return _ENGINE_GRAVITY[engine] + _GRAVITY_MAIN
     if template == "joint_count":
         return _JOINT_COUNT
+    if template == "loader_mass":
+        return _LOADER_MASS
     raise KeyError(f"no reproducer template {template!r}; known: {sorted(TEMPLATES)}")
 
 
 def reproducer_script(template: str, engine: str, model_file: str, target: str,
-                      summary: str, versions: Mapping[str, str]) -> str:
+                      summary: str, versions: Mapping[str, str], loader: str = "") -> str:
     """The text of ``reproduce.py`` for ``engine``'s defect measured by ``template``.
 
     Args:
@@ -290,12 +341,13 @@ def reproducer_script(template: str, engine: str, model_file: str, target: str,
         target: the link or joint measured ('' for a whole-model quantity).
         summary: the defect in one line (the docstring's first line).
         versions: the document's versions (engine name -> version).
+        loader: the robot ``example_robot_data.load`` is given (``loader_mass`` only).
     """
     spec = TEMPLATES[template]
     if engine not in spec.engines:
         raise KeyError(f"template {template!r} reproduces defects of {spec.engines}, "
                        f"not {engine!r}")
-    title = {r.name: r.title for r in (DRAKE, PINOCCHIO, MUJOCO)}[engine]
+    title = {r.name: r.title for r in (DRAKE, PINOCCHIO, MUJOCO)}.get(engine, engine)
     imports = ", ".join(engines_of(template, engine))
     one_line = " ".join(summary.split())  # a comment line, whatever the text holds
     doc = (f"# Reproducer: {one_line}\n# Needs numpy and {imports} only. Prints "
@@ -305,9 +357,15 @@ def reproducer_script(template: str, engine: str, model_file: str, target: str,
               "atol": repr(ABSOLUTE_TOL)}
     text = string.Template(_COMMON).substitute(fields)
     body = string.Template(_body(template, engine)).substitute(
-        title=title, version=versions.get(engine, "unknown"),
+        title=title, loader=repr(loader),
+        version=versions.get(LOADER_DISTRIBUTION if engine == LOADER else engine, "unknown"),
         mj_version=versions.get(MUJOCO.name, "unknown"))
     return doc + text + body + _TAIL
+
+
+def _version_key(name: str) -> str:
+    """The document's versions key of an engine (the loader: its distribution's)."""
+    return LOADER_DISTRIBUTION if name == LOADER else name
 
 
 def readme_text(defect: Mapping[str, object], template: str, target: str, bodies: int,
@@ -322,7 +380,7 @@ def readme_text(defect: Mapping[str, object], template: str, target: str, bodies
         "",
         "## Versions",
         "",
-        *(f"- {name} {versions.get(name, 'unknown')}" for name in engines),
+        *(f"- {name} {versions.get(_version_key(name), 'unknown')}" for name in engines),
         f"- numpy {versions.get('numpy', 'unknown')}, Python {versions.get('python', 'unknown')}",
         "",
         "## What was expected, and why",
@@ -342,9 +400,12 @@ def readme_text(defect: Mapping[str, object], template: str, target: str, bodies
         "python reproduce.py   # exit 1: the defect is present; 0: fixed",
         "```",
         "",
-        f"The model file beside it is a minimised form of `{robot}`'s model ({bodies} "
-        f"{'body' if bodies == 1 else 'bodies'}): bodies, joints and elements were "
-        "removed while the defect persisted.",
+        (f"The URDF beside it is the file `{robot}`'s loader reads ({bodies} links; "
+         "visuals and collisions removed), for the expected value; the loader reads its "
+         "own copy, so it is not minimised." if template == "loader_mass" else
+         f"The model file beside it is a minimised form of `{robot}`'s model ({bodies} "
+         f"{'body' if bodies == 1 else 'bodies'}): bodies, joints and elements were "
+         "removed while the defect persisted."),
         f"Found on {len(defect.get('robots') or [])} robot(s): "
         + ", ".join(f"`{r}`" for r in defect.get("robots") or []) + ".",
         "",

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 
+from mtr_dyn.io.registry import robot_record
 from mtr_dyn.validation.defects.reproducer import TEMPLATES, reproducer_script
 from mtr_dyn.validation.document import versions
 
@@ -49,8 +50,12 @@ CASES = [
      mjcf(HINGE, '<option><flag gravity="disable"/></option>'), mjcf(HINGE)),
     ("joint_count", "pinocchio", "model.xml", "", mjcf(TWO_TREES), mjcf(HINGE)),
 ]
+#: The loader's case: (robot, link) with the defect (talos_legs counts its sole's 0.01 kg
+#: twice on leg_left_6_joint) and without it (ur5's loader keeps the URDF's masses).
+LOADER_CASES = {True: ("talos_legs", "leg_left_6_link"), False: ("ur5", "wrist_3_link")}
 #: The modules a reproducer may import: the standard library's few, numpy, the engines.
 ALLOWED = {"sys", "pathlib", "numpy", "xml.etree.ElementTree", "mujoco", "pinocchio",
+           "example_robot_data",
            "pydrake.multibody.parsing", "pydrake.multibody.plant"}
 
 
@@ -75,6 +80,17 @@ def runs(tmp_path_factory: pytest.TempPathFactory) -> dict[tuple[object, bool], 
             started[i, present] = subprocess.Popen(
                 [sys.executable, "-I", "reproduce.py"], cwd=folder, text=True,
                 stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    for present, (name, link) in LOADER_CASES.items():
+        text = Path(robot_record(name).urdf_path).read_text(encoding="utf-8")
+        folder = base / f"loader-{present}"
+        folder.mkdir()
+        (folder / "model.urdf").write_text(text, encoding="utf-8")
+        (folder / "reproduce.py").write_text(reproducer_script(
+            "loader_mass", "example_robot_data", "model.urdf", link, "loader", versions(),
+            loader=name), encoding="utf-8")
+        started["loader", present] = subprocess.Popen(
+            [sys.executable, "-I", "reproduce.py"], cwd=folder, text=True,
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     folder = _write(base / "broken", "total_mass", "pinocchio", "model.xml", "", "<mujoco/>")
     started["broken", True] = subprocess.Popen(
         [sys.executable, "-I", "reproduce.py"], cwd=folder, text=True,
@@ -87,7 +103,16 @@ def runs(tmp_path_factory: pytest.TempPathFactory) -> dict[tuple[object, bool], 
 
 
 def test_every_template_has_a_case() -> None:
-    assert {c[0] for c in CASES} == set(TEMPLATES)
+    assert {c[0] for c in CASES} | {"loader_mass"} == set(TEMPLATES)
+
+
+def test_the_loader_reproducer_exits_1_on_talos_legs_and_0_on_ur5(runs) -> None:
+    code, text = runs["loader", True]
+    assert code == 1, text
+    # The URDF's leg_left_6_link (1.59457 kg) and its fixed sole (0.01 kg), by hand.
+    assert "1.60457" in text and "1.61457" in text
+    code, text = runs["loader", False]
+    assert code == 0, text
 
 
 @pytest.mark.parametrize("i", range(len(CASES)), ids=[f"{c[0]}-{c[1]}" for c in CASES])
@@ -117,10 +142,13 @@ def _imports(script: str) -> set[str]:
     return found
 
 
-@pytest.mark.parametrize("i", range(len(CASES)), ids=[f"{c[0]}-{c[1]}" for c in CASES])
+@pytest.mark.parametrize("i", range(len(CASES) + 1),
+                         ids=[f"{c[0]}-{c[1]}" for c in CASES] + ["loader_mass"])
 def test_no_reproducer_imports_mtr_dyn(i: int) -> None:
-    template, engine, model, target, _, _ = CASES[i]
-    script = reproducer_script(template, engine, model, target, "s", versions())
+    template, engine, model, target, _, _ = (
+        CASES[i] if i < len(CASES)
+        else ("loader_mass", "example_robot_data", "model.urdf", "l", "", ""))
+    script = reproducer_script(template, engine, model, target, "s", versions(), loader="x")
     names = _imports(script)
     assert not any(n.split(".")[0] == "mtr_dyn" for n in names), names
     assert names <= ALLOWED, names - ALLOWED
