@@ -122,17 +122,39 @@ def keep_of(defect: Mapping[str, Any], robot: str, target: str) -> list[str]:
     return []
 
 
-def _candidate(defect: Mapping[str, Any], rows: Mapping[str, Mapping[str, Any]]
-               ) -> tuple[str, Path] | None:
-    """The first robot of the defect whose model file can be copied alone: (robot, file)."""
+def model_text(path: Path, fmt: str) -> str | None:
+    """The model as one text that can travel alone: an MJCF file's ``<include>`` inlined
+    (as our MJCF reader reads them); None for a file with a DTD (ElementTree would apply
+    its attribute defaults, which MuJoCo ignores) or one our reader refuses."""
+    text = path.read_text(encoding="utf-8", errors="replace")
+    if "<!DOCTYPE" in text:
+        return None
+    if fmt != "mjcf" or "<include" not in text:
+        return text
+    from mtr_dyn.errors import MtrDynError
+    from mtr_dyn.io.mjcf.defaults import Files, expand_includes
+
+    try:
+        root = ET.fromstring(text)
+        files = Files(str(path))
+        files.mark(root, str(path))
+        files.included.add(str(path.resolve()))  # a model including itself: refused
+        expand_includes(root, path.parent, files)
+    except (MtrDynError, OSError, ET.ParseError):
+        return None
+    return ET.tostring(root, encoding="unicode")
+
+
+def _candidate(defect: Mapping[str, Any], rows: Mapping[str, Mapping[str, Any]],
+               fmt: str) -> tuple[str, str] | None:
+    """The first robot of the defect whose model can be copied alone: (robot, text)."""
     for robot in defect["robots"]:
         path = (rows.get(robot) or {}).get("urdf_path")
         if not path or not Path(path).is_file():
             continue
-        text = Path(path).read_text(encoding="utf-8", errors="replace")
-        if "<!DOCTYPE" in text or "<include" in text:
-            continue  # a DTD's defaults or an included file would not travel (see minimise)
-        return robot, Path(path)
+        text = model_text(Path(path), fmt)
+        if text is not None:
+            return robot, text
     return None
 
 
@@ -145,25 +167,24 @@ def bundle_defect(defect: Mapping[str, Any], rows: Mapping[str, Mapping[str, Any
     template, fmt = defect.get("reproducer"), defect.get("format")
     if template is None or fmt is None:
         return {**did, "skipped": "no reproducer template for this kind"}
-    picked = _candidate(defect, rows)
+    picked = _candidate(defect, rows, str(fmt))
     if picked is None:
         return {**did, "skipped": "no robot of this defect has a model file that can be "
-                "copied alone (an <include>, a DTD, or no file)"}
-    robot, path = picked
+                "copied alone (a DTD, an include our reader refuses, or no file)"}
+    robot, text = picked
     target = target_of(defect, robot)
     script = reproducer_script(str(template), str(defect["engine"]), model_file_name(fmt),
                                target, str(defect["summary"]), versions,
                                loader=loader_of(rows.get(robot) or {}))
     with tempfile.TemporaryDirectory(prefix="mtr_dyn-bundle-") as tmp:
         predicate = persists(script, str(fmt), Path(tmp))
-        text = path.read_text(encoding="utf-8")
         try:
             if fmt == "urdf":  # meshes need files that do not travel; no dynamics in them
                 text = without(text, URDF_DECORATIONS)
             result = _shrunk(text, str(fmt), predicate, str(template),
                              keep_of(defect, robot, target))
         except ValueError as exc:
-            return {**did, "robot": robot, "skipped": f"{exc} (a copy of {path.name})"}
+            return {**did, "robot": robot, "skipped": f"{exc} (a copy of its file)"}
         predicate(result.text)
         code, output = run_reproducer(Path(tmp))
     folder = out / str(defect["id"])
@@ -190,4 +211,4 @@ def write_bundle(doc: Mapping[str, Any], out: str | Path,
 
 
 __all__ = ["DEFECT_PRESENT", "RUN_SECONDS", "bundle_defect", "model_file_name", "persists",
-           "keep_of", "loader_of", "run_reproducer", "target_of", "write_bundle"]
+           "keep_of", "loader_of", "model_text", "run_reproducer", "target_of", "write_bundle"]

@@ -74,3 +74,21 @@ def test_the_joint_is_read_from_the_cause_text_even_with_quotes() -> None:
     assert target_of(defect, "h") == "it's"
     defect["examples"]["h"] = "joint placement of joint 'abdomen_z' of body 'lwaist': ..."
     assert target_of(defect, "h") == "abdomen_z"
+
+
+def test_an_included_file_is_inlined_so_the_model_travels_alone(tmp_path: Path) -> None:
+    from mtr_dyn.validation.defects.bundle import model_text
+
+    (tmp_path / "parts.xml").write_text(
+        '<mujoco><worldbody><body name="inside"><geom size=".1"/></body></worldbody>'
+        '</mujoco>', encoding="utf-8")
+    main = tmp_path / "main.xml"
+    main.write_text('<mujoco model="m"><include file="parts.xml"/><option gravity="0 0 -1"/>'
+                    '</mujoco>', encoding="utf-8")
+    text = model_text(main, "mjcf")
+    assert text is not None and "<include" not in text
+    assert [b.get("name") for b in ET.fromstring(text).iter("body")] == ["inside"]
+    dtd = tmp_path / "dtd.xml"
+    dtd.write_text('<!DOCTYPE mujoco [<!ATTLIST geom size CDATA "1">]><mujoco/>',
+                   encoding="utf-8")
+    assert model_text(dtd, "mjcf") is None
