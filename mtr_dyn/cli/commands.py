@@ -267,11 +267,13 @@ def _write_bundle(doc: dict[str, Any], folder: Path, stream: Any) -> None:
     for d, did in zip(doc["defects"], write_bundle(doc, folder), strict=True):
         d["bundle"] = did
         if "skipped" in did:
-            print(f"# bundle {did['id']}: not written: {did['skipped']}", file=stream)
+            line = f"# bundle {did['id']}: not written: {did['skipped']}"
         else:
-            print(f"# bundle {did['id']}: {did['robot']} {did['bodies_before']} -> "
-                  f"{did['bodies_after']} bodies, reproduce.py exits {did['exit']}",
-                  file=stream)
+            line = (f"# bundle {did['id']}: {did['robot']} {did['bodies_before']} -> "
+                    f"{did['bodies_after']} bodies, reproduce.py exits {did['exit']}")
+        # A robot's name comes from its file: no line break or control character of it
+        # may start a line of its own (a workflow command under --format github).
+        print("".join(c if c.isprintable() else "?" for c in line), file=stream)
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
