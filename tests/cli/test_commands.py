@@ -393,3 +393,21 @@ def test_check_bundle_writes_a_reproducer_per_defect(tmp_path: Path) -> None:
     folder = bundle / "drake-massless_link_mass"
     assert sorted(p.name for p in folder.iterdir()) == ["README.md", "model.urdf",
                                                         "reproduce.py"]
+
+
+def test_bundle_lines_keep_a_hostile_robot_name_on_one_line(tmp_path: Path, monkeypatch,
+                                                            capsys) -> None:
+    import sys
+
+    from mtr_dyn.cli import commands
+    from mtr_dyn.validation.defects import bundle
+
+    hostile = "r\n::error::owned"
+    monkeypatch.setattr(bundle, "write_bundle", lambda doc, folder: [
+        {"id": "drake-x", "robot": hostile, "bodies_before": 3, "bodies_after": 1,
+         "exit": 1}])
+    doc = {"defects": [{"id": "drake-x"}]}
+    commands._write_bundle(doc, tmp_path / "b", sys.stderr)
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "\n::error::" not in err
+    assert doc["defects"][0]["bundle"]["robot"] == hostile
