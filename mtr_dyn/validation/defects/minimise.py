@@ -6,10 +6,11 @@ the reproducer on it in a child process, so an engine that aborts ends only the 
 Each step proposes a smaller model; a proposal is kept when the predicate holds on it.
 The steps, in order: whole sections and decorations (actuators, sensors, visuals...);
 every subtree that holds none of the names to keep, in one go; then each body or link
-whose subtree holds none of them, with its subtree, largest first; for URDF, the root
-link while it has one child (its child becomes the root). Greedy, so the result is
-1-minimal for those steps only, not the smallest
-model that shows the defect.
+whose subtree holds none of them, with its subtree, largest first; for MJCF, the
+attributes of contact, rendering, limits and the solver (together, else one name at a
+time) and each joint alone; for URDF, the root link while it has one child (its child
+becomes the root). Greedy, so the result is 1-minimal for those steps only, not the
+smallest model that shows the defect.
 """
 
 from __future__ import annotations
@@ -26,6 +27,15 @@ MJCF_SECTIONS = ("actuator", "sensor", "tendon", "equality", "contact", "keyfram
 MJCF_DECORATIONS = ("site", "camera", "light")
 #: URDF elements that carry no dynamics (meshes of visuals and collisions need files).
 URDF_DECORATIONS = ("visual", "collision", "transmission", "gazebo")
+#: URDF elements that carry no terms of D, C or g (damping and friction go elsewhere).
+URDF_EXTRAS = ("dynamics", "safety_controller", "calibration", "contact")
+#: MJCF attributes of contact, rendering, actuation limits, passive forces and the
+#: solver: tried away together, then one name at a time if the defect needs one.
+MJCF_EXTRA_ATTRIBUTES = (
+    "rgba", "material", "texture", "condim", "friction", "contype", "conaffinity",
+    "solref", "solimp", "solreflimit", "solimplimit", "margin", "gap", "user", "group",
+    "damping", "stiffness", "frictionloss", "springref", "range", "limited", "ctrlrange",
+    "ctrllimited", "iterations", "solver", "integrator", "timestep")
 
 
 @dataclass
@@ -182,10 +192,23 @@ def _fixed_steps(fmt: str, keep: Collection[str]) -> list[tuple[str, Callable[[E
         steps.append(("removed <default>", lambda r: _remove_all(r, ("default",)) > 0))
     else:
         steps = [("removed visuals, collisions, transmissions",
-                  lambda r: _remove_all(r, URDF_DECORATIONS) > 0)]
+                  lambda r: _remove_all(r, URDF_DECORATIONS) > 0),
+                 ("removed <dynamics>, <safety_controller>, <calibration>, <contact>",
+                  lambda r: _remove_all(r, URDF_EXTRAS) > 0)]
     steps.append(("removed every subtree without a kept name",
                   lambda r: _remove_subtrees(r, fmt, keep, None)))
     return steps
+
+
+def _drop_attributes(root: ET.Element, names: Collection[str]) -> bool:
+    """Remove the attributes ``names`` from every element; False if none had one."""
+    found = False
+    for e in root.iter():
+        for n in names:
+            if n in e.attrib:
+                del e.attrib[n]
+                found = True
+    return found
 
 
 def _drop_assets(root: ET.Element) -> bool:
@@ -279,6 +302,11 @@ def minimise(text: str, fmt: str, predicate: Callable[[str], bool],
         if not attempt("removed one subtree",
                        lambda r, i=i: _remove_subtrees(r, fmt, keep, i)):
             i += 1
+    if fmt == "mjcf" and not attempt(
+            "removed contact, rendering, limit and solver attributes",
+            lambda r: _drop_attributes(r, MJCF_EXTRA_ATTRIBUTES)):
+        for name in MJCF_EXTRA_ATTRIBUTES:
+            attempt(f"removed the {name} attributes", lambda r, n=name: _drop_attributes(r, (n,)))
     i = 0
     while fmt == "mjcf" and i < sum(1 for _ in root.iter("joint")) + 1:
         if not attempt("removed one joint", lambda r, i=i: _remove_joint(r, keep, i)):
@@ -289,5 +317,6 @@ def minimise(text: str, fmt: str, predicate: Callable[[str], bool],
     return out
 
 
-__all__ = ["MJCF_DECORATIONS", "MJCF_SECTIONS", "URDF_DECORATIONS", "Minimised",
+__all__ = ["MJCF_DECORATIONS", "MJCF_EXTRA_ATTRIBUTES", "MJCF_SECTIONS", "URDF_DECORATIONS",
+           "URDF_EXTRAS", "Minimised",
            "body_count", "minimise", "without"]

@@ -18,7 +18,8 @@ MJCF = """<mujoco model="m">
       <body name="a"><joint name="ja"/><geom size=".1" mass="1"/>
         <body name="a2"><joint name="ja2"/><geom size=".1" mass="1"/></body>
       </body>
-      <body name="bad"><joint name="jb"/><geom size=".1" mass="7"/></body>
+      <body name="bad"><joint name="jb" damping="3"/><geom size=".1" mass="7" rgba="1 0 0 1"/>
+      </body>
     </body>
     <body name="other"><joint name="jo"/><geom size=".1" mass="1"/></body>
   </worldbody>
@@ -60,6 +61,17 @@ def test_mjcf_keeps_the_body_the_defect_needs_and_drops_the_others() -> None:
     assert (out.bodies_before, out.bodies_after) == (5, 2)
     assert _mjcf_has_heavy_body(out.text)
     assert "actuator" not in out.text and "site" not in out.text
+    assert "rgba" not in out.text and "damping" not in out.text  # attributes go too
+    # The joints go as well: the stand-in defect needs none.
+    assert _names(out.text, "joint") == []
+
+
+def test_an_attribute_the_defect_needs_stays() -> None:
+    def needs_rgba(text: str) -> bool:
+        return _mjcf_has_heavy_body(text) and 'rgba="1 0 0 1"' in text
+
+    out = minimise(MJCF, "mjcf", needs_rgba)
+    assert 'rgba="1 0 0 1"' in out.text and "damping" not in out.text
 
 
 def test_urdf_drops_subtrees_and_the_root_above_the_needed_link() -> None:
