@@ -269,8 +269,10 @@ def _write_bundle(doc: dict[str, Any], folder: Path, stream: Any) -> None:
         if "skipped" in did:
             line = f"# bundle {did['id']}: not written: {did['skipped']}"
         else:
+            how = "; ".join(n for n in did.get("steps") or () if n.startswith("not min"))
             line = (f"# bundle {did['id']}: {did['robot']} {did['bodies_before']} -> "
-                    f"{did['bodies_after']} bodies, reproduce.py exits {did['exit']}")
+                    f"{did['bodies_after']} bodies{f' ({how})' if how else ''}, "
+                    f"reproduce.py exits {did['exit']}")
         # A robot's name comes from its file: no line break or control character of it
         # may start a line of its own (a workflow command under --format github).
         print("".join(c if c.isprintable() else "?" for c in line), file=stream)

@@ -21,8 +21,9 @@ def _bundle_text(did: Mapping[str, Any] | None) -> str:
         return ""
     if "skipped" in did:
         return f"not written: {did['skipped']}"
-    return (f"{did['robot']}: {did['bodies_before']} -> {did['bodies_after']} bodies; "
-            f"reproduce.py exits {did['exit']}")
+    how = "; ".join(n for n in did.get("steps") or () if n.startswith("not minimised"))
+    return (f"{did['robot']}: {did['bodies_before']} -> {did['bodies_after']} bodies"
+            f"{f' ({how})' if how else ''}; reproduce.py exits {did['exit']}")
 
 
 def defect_rows(doc: Mapping[str, Any]) -> list[dict[str, Any]]:

@@ -44,6 +44,15 @@ def test_many_bodies_are_cut_with_their_count() -> None:
                                 + " and 3 more")
 
 
+def test_a_loaders_bundle_says_it_was_not_minimised() -> None:
+    doc = _doc()
+    doc["defects"][0]["bundle"].update(bodies_before=60, bodies_after=60, steps=[
+        "not minimised: the loader reads its own file"])
+    (row,) = defect_rows(doc)
+    assert row["bundle"] == ("a/cheetah: 60 -> 60 bodies (not minimised: the loader reads "
+                             "its own file); reproduce.py exits 1")
+
+
 def test_a_run_without_defects_says_so() -> None:
     page = render(document([all_agree("arm")]))
     assert 'id="no-defects"' in page

@@ -197,7 +197,7 @@ def bundle_defect(defect: Mapping[str, Any], rows: Mapping[str, Mapping[str, Any
         engines))
     return {**did, "robot": robot, "bodies_before": result.bodies_before,
             "bodies_after": result.bodies_after, "runs": result.calls, "exit": code,
-            "output": output, "folder": str(folder)}
+            "output": output, "folder": str(folder), "steps": result.kept}
 
 
 def write_bundle(doc: Mapping[str, Any], out: str | Path,
