@@ -274,7 +274,7 @@ def _write_bundle(doc: dict[str, Any], folder: Path, stream: Any) -> None:
                     f"reproduce.py exits {did['exit']}")
         # A robot's name comes from its file: no line break or control character of it
         # may start a line of its own (a workflow command under --format github).
-        print("".join(c if c.isprintable() else "?" for c in line), file=stream)
+        print(one_line(line), file=stream)
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
