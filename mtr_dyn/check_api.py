@@ -7,7 +7,7 @@ numpy-only).
 from __future__ import annotations
 
 import copy
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -22,7 +22,8 @@ if TYPE_CHECKING:
 
 #: Largest ``samples`` (as ``mtr-dyn check --samples``).
 MAX_SAMPLES = 100_000
-_WORST = ("agree", "vacuous", "disagree", "error")  # CheckResult.status, least to most severe
+# CheckResult.status, least to most severe
+_WORST = ("agree", "vacuous", "disagree", "invalid", "error")
 
 
 @dataclass
@@ -39,8 +40,8 @@ class CheckResult:
 
     @property
     def status(self) -> str:
-        """"agree" when every robot agrees, else the worst of error > disagree >
-        vacuous among the robots."""
+        """"agree" when every robot agrees, else the worst of error > invalid >
+        disagree > vacuous among the robots."""
         return max((r.status for r in self.robots), key=_WORST.index, default="agree")
 
     @property
@@ -55,8 +56,8 @@ class CheckResult:
 
     @property
     def exit_code(self) -> int:
-        """What ``mtr-dyn check`` exits with: 0 when every robot agrees, else 1."""
-        return 0 if all(r.status == "agree" for r in self.robots) else 1
+        """What ``mtr-dyn check`` exits with by default: 1 when :func:`fails`, else 0."""
+        return 1 if fails(self) else 0
 
     def to_json(self) -> dict[str, Any]:
         """The results document (a copy), as ``mtr-dyn check --json`` writes it."""
@@ -80,6 +81,35 @@ class CheckResult:
         from mtr_dyn.formats.markdown import to_markdown
 
         return to_markdown(self.document)
+
+
+def fails(result: CheckResult, fail_on: str | Iterable[str] | None = None) -> bool:
+    """Whether ``result`` fails a run by ``fail_on``, as ``mtr-dyn check --fail-on``
+    decides its exit status: ``"disagree,error,invalid,warning"``, ``"none"`` or those
+    names (statuses: disagree, vacuous, error; severities of the model's findings:
+    invalid for error, warning); None: the default, ``disagree,vacuous,error,invalid``
+    (``mtr_dyn.validation.severities.DEFAULT_FAIL_ON``).
+
+    Raises:
+        ValueError: an unknown name in ``fail_on``.
+    """
+    from mtr_dyn.validation.severities import (
+        DEFAULT_FAIL_ON,
+        FAIL_ON_CHOICES,
+        document_fails,
+        parse_fail_on,
+    )
+
+    if fail_on is None:
+        chosen = DEFAULT_FAIL_ON
+    elif isinstance(fail_on, str):
+        chosen = parse_fail_on(fail_on)
+    else:
+        chosen = frozenset(fail_on)
+        bad = sorted(chosen - set(FAIL_ON_CHOICES))
+        if bad:
+            raise ValueError(f"{bad[0]!r}: choose from {', '.join(FAIL_ON_CHOICES)}")
+    return document_fails({"robots": [r.to_json() for r in result.robots]}, chosen)
 
 
 def _engines(engines: str | Sequence[str] | None) -> tuple[str, ...] | None:

@@ -8,7 +8,10 @@ Commands:
   references   verify or update the frozen engine values
 
 Exit codes: 0 every selected robot agrees (or the command succeeded); 1 a robot
-disagrees, could not be checked, or had nothing to compare (vacuous); 2 bad usage
+disagrees, could not be checked, had nothing to compare (vacuous) or has an invalid
+model (a finding of severity error: an inertia no rigid body has), or whatever
+--fail-on names (default disagree,vacuous,error,invalid; add warning, or give none);
+2 bad usage
 (an unknown option or robot name, a model file that does not exist, an output path
 that cannot be written); 130 Ctrl-C. A model file that is refused (unreadable, bad
 XML, refused by our reader) is an error row with the reason: the others are checked
@@ -36,6 +39,7 @@ from mtr_dyn.cli.executor_options import add_executor_options, check_executor_op
 from mtr_dyn.cli.references import add_references_command
 from mtr_dyn.errors import MtrDynError
 from mtr_dyn.validation.isolation import ROBOT_SECONDS
+from mtr_dyn.validation.severities import DEFAULT_FAIL_ON, document_fails, parse_fail_on
 
 EXIT_OK, EXIT_DISAGREE, EXIT_BAD_INPUT = 0, 1, 2
 EXIT_INTERRUPTED = 130
@@ -217,8 +221,35 @@ def _wall(args: argparse.Namespace) -> float:
     return time.perf_counter() - getattr(args, "started", time.perf_counter())
 
 
-def _exit_code(doc: dict[str, Any]) -> int:
-    return EXIT_OK if all(r["status"] == "agree" for r in doc["robots"]) else EXIT_DISAGREE
+def _exit_code(doc: dict[str, Any], fail_on: frozenset[str] = DEFAULT_FAIL_ON) -> int:
+    """1 when a robot has what ``fail_on`` names (see :mod:`mtr_dyn.validation.severities`)."""
+    return EXIT_DISAGREE if document_fails(doc, fail_on) else EXIT_OK
+
+
+def _fail_on_option(text: str) -> frozenset[str]:
+    """``--fail-on disagree,error,invalid,warning`` (or ``none``)."""
+    try:
+        return parse_fail_on(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+#: The help of --fail-on, shared by check, report --strict and the pre-commit hook.
+FAIL_ON_HELP = (
+    "what makes the exit status 1, comma-separated: disagree (engines differ), vacuous "
+    "(nothing with dynamics compared), error (a robot could not be checked), invalid (a "
+    "model finding of severity error, such as an inertia breaking the triangle "
+    "inequality), warning (one of severity warning); none: exit 0 whatever was found "
+    f"(default {','.join(sorted(DEFAULT_FAIL_ON))})"
+)
+
+
+def add_fail_on(p: argparse.ArgumentParser) -> None:
+    """The --fail-on option."""
+    p.add_argument(
+        "--fail-on", type=_fail_on_option, default=DEFAULT_FAIL_ON, metavar="LIST",
+        help=FAIL_ON_HELP,
+    )
 
 
 def _json_text(doc: dict[str, Any]) -> str:
@@ -252,7 +283,7 @@ def _cmd_check(args: argparse.Namespace) -> int:
         write_text_atomic(args.json, _json_text(doc))
         args.written.writing = None
         args.written.paths.append(args.json)
-    return _exit_code(doc)
+    return _exit_code(doc, args.fail_on)
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
@@ -281,7 +312,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
         f"wrote {index} ({index.stat().st_size / 1024:.0f} KiB) for {len(doc['robots'])} "
         f"robots in {_wall(args):.1f} s: {counts_text(doc)}"
     )
-    return _exit_code(doc) if args.strict else EXIT_OK
+    return _exit_code(doc, args.fail_on) if args.strict else EXIT_OK
 
 
 def _say_missing_engines(engines: Sequence[str] | None) -> None:
@@ -524,6 +555,7 @@ def build_parser() -> argparse.ArgumentParser:
         "markdown (a summary table for a pull request or $GITHUB_STEP_SUMMARY); with a "
         "format other than text the per-robot lines go to stderr",
     )
+    add_fail_on(check)
     check.set_defaults(func=_cmd_check)
 
     report = sub.add_parser("report", help="write the HTML discrepancy report")
@@ -537,8 +569,9 @@ def build_parser() -> argparse.ArgumentParser:
     report.add_argument(
         "--strict",
         action="store_true",
-        help="exit 1 when any robot does not agree (default: 0 once written)",
+        help="exit 1 when a robot has what --fail-on names (default: 0 once written)",
     )
+    add_fail_on(report)
     report.add_argument(
         "--verbose", action="store_true", help="print one line per robot as it finishes"
     )

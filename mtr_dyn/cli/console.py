@@ -4,6 +4,7 @@ progress bar on a terminal, and a Ctrl-C message that says only what is true."""
 from __future__ import annotations
 
 import sys
+from collections import Counter
 from collections.abc import Callable
 from typing import Any
 
@@ -53,6 +54,9 @@ def summary_line(r: dict[str, Any]) -> str:
             parts.append(f"– 0/{n_sel} pairs")
     # One line per robot: engine messages may span lines.
     tail = "  " + " ".join(str(r["error"]).split()) if r.get("error") else ""
+    warned = warnings_text(r.get("findings", []))
+    if warned:
+        tail += "  warnings: " + warned
     said = vote_summary(r.get("votes", []))
     if said:
         tail += "  vote: " + said
@@ -88,6 +92,13 @@ def summary_line(r: dict[str, Any]) -> str:
     return f"{shown_name(r['name']):28s} {r['status']:9s} {'  '.join(parts)}{tail}".rstrip()
 
 
+def warnings_text(findings: list[dict[str, Any]]) -> str:
+    """The model findings of severity warning, by kind: ``massless_moving_body x2``
+    (the invalid ones, severity error, are in the row's ``error``)."""
+    kinds = Counter(str(f["kind"]) for f in findings if f.get("severity") == "warning")
+    return ", ".join(k if n == 1 else f"{k} x{n}" for k, n in kinds.items())
+
+
 def vote_summary(votes: list[dict[str, Any]]) -> str:
     """The votes that name an odd engine, a minority or no majority, grouped by who is
     outvoted: ``drake differs from the other four: mass_matrix,gravity (body 'x',
@@ -119,9 +130,13 @@ def vote_summary(votes: list[dict[str, Any]]) -> str:
     return "; ".join(out)
 
 
+#: Statuses counted only when a robot has them.
+_WHEN_PRESENT = ("vacuous", "invalid")
+
+
 def counts_text(doc: dict[str, Any]) -> str:
     counts = {s: sum(r["status"] == s for r in doc["robots"]) for s in STATUSES}
-    return ", ".join(f"{n} {s}" for s, n in counts.items() if n or s != "vacuous")
+    return ", ".join(f"{n} {s}" for s, n in counts.items() if n or s not in _WHEN_PRESENT)
 
 
 def reporter(total: int, stream: Any) -> tuple[Callable[[dict[str, Any]], None], Callable]:

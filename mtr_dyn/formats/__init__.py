@@ -8,6 +8,7 @@ per robot x quantity x pair, its id ``robot::quantity::pair`` and its message in
 
 from __future__ import annotations
 
+import os
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -26,6 +27,8 @@ class Case:
     outcome: str
     message: str
     detail: str = ""
+    #: What a failure is (JUnit's ``type``): "disagree", or "invalid" for the model.
+    failure_type: str = "disagree"
 
     @property
     def id(self) -> str:
@@ -70,16 +73,47 @@ def failure_text(robot: Mapping[str, Any], quantity: str, pair: str) -> str:
     return "\n".join(lines)
 
 
+def finding_place(f: Mapping[str, Any], short: bool = False) -> str:
+    """``/models/robot.urdf:127`` (the model file and the element's line), as much as
+    known; ``short``: the file's name only (``robot.urdf:127``)."""
+    file, line = f.get("file"), f.get("line")
+    if file and short:
+        file = os.path.basename(str(file))
+    return f"{file}:{line}" if file and line else str(file or "")
+
+
+def model_finding_text(f: Mapping[str, Any], short: bool = False) -> str:
+    """``error inertia_triangle_inequality on 'link_3' (robot.urdf:127): detail``."""
+    body = f" on {str(f['body'])!r}" if f.get("body") else ""
+    place = finding_place(f, short)
+    where = f" ({place})" if place else ""
+    return f"{f.get('severity', 'info')} {f['kind']}{body}{where}: {f['detail']}"
+
+
+def model_cases(robot: Mapping[str, Any]) -> Iterator[Case]:
+    """The case ``robot::model::-`` of a robot whose model has findings of severity
+    error (the status "invalid"): failed, each such finding a line of its detail."""
+    from mtr_dyn.validation.severities import findings_of, invalid_text
+
+    errors = findings_of(robot.get("findings", []), "error")
+    if errors:
+        detail = "\n".join(model_finding_text(f) for f in errors)
+        yield Case(str(robot["name"]), "model", "-", "failed", invalid_text(errors),
+                   detail, "invalid")
+
+
 def robot_cases(robot: Mapping[str, Any]) -> Iterator[Case]:
     """The test cases of one robot: each compared pair, each pair not compared
     (skipped, with the reason); an error or vacuous row has one more case,
-    ``robot::check::-`` (an error, a failure)."""
+    ``robot::check::-`` (an error, a failure), and an invalid model one more,
+    ``robot::model::-`` (a failure: :func:`model_cases`)."""
     name = str(robot["name"])
     said = " ".join(str(robot.get("error") or "").split())
     if robot["status"] == "error":
         yield Case(name, "check", "-", "error", said or "could not be checked")
     elif robot["status"] == "vacuous":  # exit 1 as well: nothing dynamic was compared
         yield Case(name, "check", "-", "failed", f"vacuous: {said}", f"vacuous: {said}")
+    yield from model_cases(robot)
     for c in robot.get("comparisons", []):
         q, pair = c["quantity"], c["pair"]
         if c["passed"]:

@@ -3,7 +3,9 @@
 One ``::error file=F,line=N,title=T::message`` per failed quantity of each robot,
 ``line`` being the line of the ``<link>``/``<body>`` (or ``<joint>``) element the
 vote or the findings name, when the file has it; one ``::warning`` per robot that
-could not be checked or had nothing dynamic to compare. Escaping as GitHub's
+could not be checked or had nothing dynamic to compare; one ``::error`` (severity
+error: the row is "invalid") or ``::warning`` per model finding, at the line of its
+element (:func:`model_commands`). Escaping as GitHub's
 toolkit does: ``%``, CR and LF in the message; also ``:`` and ``,`` in properties.
 """
 
@@ -94,7 +96,34 @@ def robot_commands(robot: Mapping[str, Any], root: str | None = None) -> list[st
     return out
 
 
+def model_commands(robot: Mapping[str, Any], root: str | None = None) -> list[str]:
+    """One command per model finding of severity error (``::error``) or warning
+    (``::warning``), at its element's line; the vacuous warning of an invalid row
+    (its comparisons found nothing dynamic, which ``robot_commands`` says of a
+    vacuous row)."""
+    name = str(robot["name"])
+    out = []
+    if robot["status"] == "invalid" and robot.get("compared_status") == "vacuous":
+        out.append(command("warning", f"{name}: vacuous: {robot.get('error') or ''}",
+                           file=_shown_path(robot.get("urdf_path"), root),
+                           title=f"{name} vacuous"))
+    for f in robot.get("findings", []):
+        severity = f.get("severity", "info")
+        if severity not in ("error", "warning"):
+            continue
+        body = f" {f['body']}" if f.get("body") else ""
+        title = f"{name}{body}: {'invalid model' if severity == 'error' else 'model'}"
+        out.append(command(
+            severity, f"{f['kind']}: {f['detail']}",
+            file=_shown_path(f.get("file") or robot.get("urdf_path"), root),
+            line=f.get("line"), title=f"{title} ({f['kind']})",
+        ))
+    return out
+
+
 def to_github(doc: Mapping[str, Any], root: str | None = None) -> str:
     """Every robot's workflow commands, one per line ("" when all agree)."""
-    lines = [c for r in doc["robots"] for c in robot_commands(r, root)]
+    lines = [
+        c for r in doc["robots"] for c in (*robot_commands(r, root), *model_commands(r, root))
+    ]
     return "".join(line + "\n" for line in lines)

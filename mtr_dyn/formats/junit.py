@@ -3,8 +3,9 @@
 ``classname`` is the robot and ``name`` is ``quantity::pair``, so that a CI's test view
 shows ``robot::quantity::pair``. A failed pair is a ``<failure>`` carrying the
 finding in words; a pair not compared is ``<skipped>`` with the reason; a robot
-that could not be checked is one ``<error>`` case. Written with ElementTree, so
-names from any model file are escaped.
+that could not be checked is one ``<error>`` case; a model with findings of severity
+error is one ``<failure type="invalid">`` case, ``model::-``, naming each. Written
+with ElementTree, so names from any model file are escaped.
 """
 
 from __future__ import annotations
@@ -36,7 +37,8 @@ def _testcase(suite: ET.Element, case: Case, file: str | None, seconds: float) -
     if file:
         el.set("file", _clean(file))
     if case.outcome == "failed":
-        child = ET.SubElement(el, "failure", message=_clean(case.message), type="disagree")
+        child = ET.SubElement(el, "failure", message=_clean(case.message),
+                              type=case.failure_type)
         child.text = _clean(case.detail or case.message)
     elif case.outcome == "error":
         child = ET.SubElement(el, "error", message=_clean(case.message), type="error")

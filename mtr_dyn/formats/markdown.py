@@ -10,7 +10,7 @@ from typing import Any
 from mtr_dyn.validation.quantities import NAMES as QUANTITIES
 from mtr_dyn.validation.results import STATUSES
 
-_MARK = {"agree": "✅", "disagree": "❌", "vacuous": "⚠️", "error": "⚠️"}
+_MARK = {"agree": "✅", "disagree": "❌", "vacuous": "⚠️", "error": "⚠️", "invalid": "❌"}
 
 
 def cell(text: object) -> str:
@@ -52,7 +52,9 @@ def to_markdown(doc: Mapping[str, Any]) -> str:
     """A heading with the counts, the table, and the implementations compared."""
     robots = doc["robots"]
     counts = {s: sum(r["status"] == s for r in robots) for s in STATUSES}
-    said = ", ".join(f"{n} {s}" for s, n in counts.items() if n or s != "vacuous")
+    said = ", ".join(
+        f"{n} {s}" for s, n in counts.items() if n or s not in ("vacuous", "invalid")
+    )
     lines = [
         f"### mtr-dyn check: {len(robots)} robots, {said}",
         "",
@@ -69,4 +71,23 @@ def to_markdown(doc: Mapping[str, Any]) -> str:
         f"Compared: {cell(', '.join(impl))}; {doc.get('samples')} samples, "
         f"seed {doc.get('seed')}{tol}."
     )
+    lines += model_lines(robots)
     return "\n".join(lines) + "\n"
+
+
+def model_lines(robots: list[Mapping[str, Any]]) -> list[str]:
+    """A list of the model findings of severity error or warning, one item each:
+    ``- ❌ **error** robot: kind on 'body' (file:line): detail``; none: no lines."""
+    from mtr_dyn.formats import model_finding_text
+
+    items = [
+        f"- {'❌' if f['severity'] == 'error' else '⚠️'} **{f['severity']}** "
+        f"{cell(r['name'])}: {cell(model_finding_text(f, short=True).split(' ', 1)[1])}"
+        for r in robots
+        for f in r.get("findings", [])
+        if f.get("severity") in ("error", "warning")
+    ]
+    if not items:
+        return []
+    return ["", "Model findings (error: the model is invalid; warning: valid but suspect):",
+            "", *items]

@@ -4,10 +4,12 @@ when an ``--mtr-dyn-*`` option asks for them.
 Node ids: ``<file>::<quantity>::<pair>`` for a comparison (``<file>`` the model file's
 stem, ``-2``... where stems repeat; the row itself is named by the model, as
 ``mtr-dyn check`` names it), ``<file>::load`` for a model file that cannot be read,
-``refs::<robot>`` for a reference file. The robots are checked once, together, in
-worker processes (:class:`RobotChecks`), when the first of their items runs (so ``-k``
-that deselects all of a robot's items skips its check); each result is kept for all of
-its robot's items.
+``<file>::model`` for a model the reader finds invalid (a finding of severity error,
+such as an inertia breaking the triangle inequality: it fails, naming each, as the
+row is "invalid" in ``mtr-dyn check``), ``refs::<robot>`` for a reference file. The
+robots are checked once, together, in worker processes (:class:`RobotChecks`), when
+the first of their items runs (so ``-k`` that deselects all of a robot's items skips
+its check); each result is kept for all of its robot's items.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from __future__ import annotations
 import contextlib
 import io
 from collections.abc import Sequence
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
@@ -172,7 +175,10 @@ class RobotCollector(pytest.Collector):
         from mtr_dyn.validation.engine_selection import select_engines
 
         pairs = pairs_of(("mtr_dyn", *select_engines(self.options["engines"])))
-        return [
+        model: list[pytest.Item] = []
+        if invalid_at_read(self.src):
+            model.append(ModelItem.from_parent(self, name="model"))
+        return model + [
             ComparisonItem.from_parent(self, name=f"{q}::{p}", quantity=q, pair=p)
             for q in QUANTITIES
             for p in pairs
@@ -180,6 +186,45 @@ class RobotCollector(pytest.Collector):
 
     def reportinfo(self) -> tuple[Any, int | None, str]:
         return Path(self.src.urdf_path), None, self.name
+
+
+def invalid_at_read(src: Any) -> bool:
+    """Whether our reader finds a finding of severity error in a source's model (read
+    again: cheap next to the check), so that its ``model`` item is collected."""
+    from mtr_dyn.validation.implementations import DEFAULT
+    from mtr_dyn.validation.severities import severity_of
+
+    try:
+        robot = DEFAULT.load_source_model(src)
+    except (MtrDynError, OSError):
+        return False  # the check makes it an error row, with the reason
+    return any(severity_of(f.kind) == "error" for f in robot.findings)
+
+
+class ModelItem(pytest.Item):
+    """A model with findings of severity error: fails, one line per finding (kind,
+    body, file and line, detail), whatever the engines said."""
+
+    def runtest(self) -> None:
+        from mtr_dyn.formats import model_finding_text
+        from mtr_dyn.validation.severities import findings_of, invalid_text
+
+        assert isinstance(self.parent, RobotCollector)
+        res = self.parent.result()
+        errors = findings_of(res.findings, "error")
+        if errors:
+            lines = [f"{res.name}: {invalid_text(errors)}"]
+            lines += [f"  {model_finding_text(asdict(f))}" for f in errors]
+            raise CheckFailure("\n".join(lines))
+
+    def repr_failure(self, excinfo: Any, style: Any = None) -> Any:
+        if isinstance(excinfo.value, CheckFailure):
+            return str(excinfo.value)
+        return super().repr_failure(excinfo, style)
+
+    def reportinfo(self) -> tuple[Any, int | None, str]:
+        assert isinstance(self.parent, RobotCollector)
+        return Path(self.parent.src.urdf_path), None, self.nodeid
 
 
 class ComparisonItem(pytest.Item):

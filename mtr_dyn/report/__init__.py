@@ -8,7 +8,8 @@ autoescaping or matplotlib's SVG text escaping; nothing from the input is marked
 Both files carry the published form of the document (:mod:`.public`): no lone
 surrogates, no absolute paths of the machine that ran it.
 
-A robot's ``status`` is ``disagree``, ``error``, ``vacuous`` (nothing with dynamics was
+A robot's ``status`` is ``disagree``, ``invalid`` (its model has a finding of severity
+error, whatever the engines said), ``error``, ``vacuous`` (nothing with dynamics was
 compared) or ``agree``. Its ``not_compared`` list (``quantity``, ``pair``, ``reason``)
 names comparisons that were skipped: a quantity no pair compared is a "not compared"
 cell, never coloured. Each comparison's ``tolerance`` is the one applied to it; the
@@ -58,7 +59,10 @@ PLOT_AGREEING = 3
 #: listed open up to this many; more (ten pairs) go into a collapsed list.
 OPEN_PER_PAIR_FINDINGS = 9
 #: Statuses in the order the page groups them (problems first).
-STATUSES: tuple[str, ...] = ("disagree", "error", "vacuous", "agree")
+STATUSES: tuple[str, ...] = ("disagree", "invalid", "error", "vacuous", "agree")
+#: Statuses the page counts only when a robot has them ("0 invalid" says nothing new
+#: on a run of valid models).
+COUNTED_WHEN_PRESENT: tuple[str, ...] = ("invalid",)
 STATUS_ORDER = {s: i for i, s in enumerate(STATUSES)}
 FINDING_LABELS = {
     "body_model_differs": "a body's model differs between engines",
@@ -123,6 +127,18 @@ def body_source_labels(r: dict[str, Any]) -> dict[str, str]:
     return labels
 
 
+def _finding_label(f: dict[str, Any]) -> str:
+    """A finding's label: its kind in words, prefixed ``error:``/``warning:`` by its
+    severity, and ``(line N)`` where the model file has its element."""
+    label = FINDING_LABELS.get(f["kind"], f["kind"].replace("_", " "))
+    severity = f.get("severity", "info")
+    if severity != "info":
+        label = f"{severity}: {label}"
+    if f.get("line"):
+        label += f" (line {f['line']})"
+    return label
+
+
 def _robot_context(i: int, r: dict[str, Any], with_plots: bool) -> dict[str, Any]:
     from mtr_dyn.validation.quantities import NAMES as QUANTITIES
 
@@ -140,7 +156,7 @@ def _robot_context(i: int, r: dict[str, Any], with_plots: bool) -> dict[str, Any
         "votes": vote_rows(r, QUANTITIES),
         "derivatives": derivative_rows(r),
         "findings": [
-            {"label": FINDING_LABELS.get(f["kind"], f["kind"].replace("_", " ")), **f}
+            {"label": _finding_label(f), **f}
             for f in r.get("findings", []) if f["kind"] != "quantity_disagrees"
         ],
         "per_pair": [
@@ -238,7 +254,7 @@ def render(doc: dict[str, Any], plot_agreeing: int = PLOT_AGREEING) -> str:
         against=prose_list(n for n in implementations(doc) if n != "mtr_dyn"),
         rows=_summary_rows(doc, list(QUANTITIES)),
         robots=contexts,
-        statuses=STATUSES,
+        statuses=[s for s in STATUSES if counts[s] or s not in COUNTED_WHEN_PRESENT],
         counts=counts,
         legend=legend_svg(),
         open_per_pair=OPEN_PER_PAIR_FINDINGS,

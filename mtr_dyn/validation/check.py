@@ -55,6 +55,7 @@ from mtr_dyn.validation.results import (
     RobotResult,
 )
 from mtr_dyn.validation.sampling import robot_seed, sample_states
+from mtr_dyn.validation.severities import findings_of, invalid_text, model_findings
 from mtr_dyn.validation.sources import RobotSource
 from mtr_dyn.validation.vote import names_text, votes
 
@@ -214,8 +215,7 @@ def _check_robot(
     res.nq, res.nv = robot.nq, robot.nv
     res.joint_names = list(robot.joint_names)
     res.dof_names = list(robot.dof_names)
-    for f in robot.findings:
-        res.findings.append(FindingRecord(f.kind, f.body, f.detail))
+    res.findings += model_findings(robot.findings, src.urdf_path, src.source)
     refusal = _refuse_scale(robot, samples, 1 + len(selected))
     if refusal:
         res.error = refusal
@@ -338,8 +338,21 @@ def _check_robot(
         res.status = "disagree"  # the loader built other joints than ours: no pair to compare
     if req.extras.get("structure") and res.status != "error":
         res.status = "disagree"  # Pinocchio's MJCF model lacks joints of the file
+    _invalid_model(res)
     res.seconds = time.perf_counter() - t0
     return res
+
+
+def _invalid_model(res: RobotResult) -> None:
+    """A compared row whose model has a finding of severity "error" is "invalid",
+    whatever the engines said (kept in ``compared_status``, and said on its line);
+    an error row stays one (it was not compared)."""
+    res.compared_status = res.status
+    if res.status == "error" or not findings_of(res.findings, "error"):
+        return
+    said = f"; {res.error}" if res.error else ""
+    res.error = f"{invalid_text(res.findings)}; the comparisons: {res.status}{said}"
+    res.status = "invalid"
 
 
 def _left_out(res: RobotResult, name: str, why: str) -> None:

@@ -54,7 +54,11 @@ OURS_DERIVATIVE_METHOD = "analytical"
 # Quantities that carry dynamics (mass, inertia, gravity); a robot where none of them
 # could be compared is "vacuous": its agreement would be 0 = 0.
 DYNAMIC_QUANTITIES: tuple[str, ...] = quantities.DYNAMIC_NAMES
-STATUSES: tuple[str, ...] = ("agree", "disagree", "vacuous", "error")
+#: "invalid": the model has a finding of severity "error" (no rigid body has it, see
+#: :mod:`.severities`), whatever the engines said (``compared_status`` keeps that).
+STATUSES: tuple[str, ...] = ("agree", "disagree", "vacuous", "error", "invalid")
+#: The severities of a finding, most severe first (the table: :mod:`.severities`).
+SEVERITIES: tuple[str, ...] = ("error", "warning", "info")
 #: The findings that make a row "disagree" with no failed quantity: an engine built other
 #: joints than the file has (Pinocchio's MJCF parser keeps the world's first subtree; an
 #: as-loaded loader's reduction), so no pair compares the whole model.
@@ -82,6 +86,12 @@ class FindingRecord:
     kind: str
     body: str | None
     detail: str
+    #: "error" (the model is physically invalid), "warning" (valid but suspicious) or
+    #: "info"; a model finding's comes from the table in :mod:`.severities`.
+    severity: str = "info"
+    #: The model file and the 1-based line of the element the finding is about, when known.
+    file: str | None = None
+    line: int | None = None
 
 
 @dataclass
@@ -92,7 +102,7 @@ class RobotResult:
     source: str
     nq: int
     nv: int
-    status: str  # "agree" | "disagree" | "error" | "vacuous"
+    status: str  # "agree" | "disagree" | "error" | "vacuous" | "invalid"
     error: str | None
     comparisons: list[Comparison] = field(default_factory=list)
     not_compared: list[dict[str, str]] = field(default_factory=list)
@@ -125,6 +135,10 @@ class RobotResult:
     #: One vote per quantity some pair compared (see :mod:`.vote`).
     votes: list[dict[str, Any]] = field(default_factory=list)
     seconds: float = 0.0
+    #: The status the comparisons gave ("agree", "disagree", "vacuous", "error"), kept
+    #: when a model finding of severity "error" makes ``status`` "invalid" (``--fail-on``
+    #: reads both); None in a row written before it existed.
+    compared_status: str | None = None
 
     def to_json(self) -> dict[str, Any]:
         """A JSON-ready dict (see the schema in the README)."""
