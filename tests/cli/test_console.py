@@ -7,7 +7,7 @@ from __future__ import annotations
 import io
 
 import pytest
-from helpers.report_docs import all_agree, comparison, document, robot, vote
+from helpers.report_docs import all_agree, comparison, document, invalid_robot, robot, vote
 
 from mtr_dyn.cli.console import (
     WrittenOutputs,
@@ -89,6 +89,23 @@ def test_counts_leave_out_vacuous_only_when_there_is_none() -> None:
     assert counts_text(doc) == "1 agree, 0 disagree, 1 error"
     doc["robots"].append(robot("c", "vacuous", []))
     assert counts_text(doc) == "1 agree, 0 disagree, 1 vacuous, 1 error"
+    doc["robots"].append(invalid_robot("d", "d.urdf", 3))
+    assert counts_text(doc) == "1 agree, 0 disagree, 1 vacuous, 1 error, 1 invalid"
+
+
+def test_an_invalid_model_says_so_and_why_on_its_line() -> None:
+    line = summary_line(invalid_robot("rod", "rod.urdf", 7))
+    assert line.split()[:2] == ["rod", "invalid"]
+    assert "invalid model: inertia_triangle_inequality on 'rod'; the comparisons: agree" in line
+    assert "\n" not in line
+
+
+def test_model_warnings_are_counted_by_kind_on_the_line() -> None:
+    row = all_agree("arm")
+    row["findings"] = [{"kind": "missing_limit", "body": b, "detail": "d", "severity": "warning",
+                        "file": None, "line": None} for b in ("a", "b")]
+    assert "  warnings: missing_limit x2" in summary_line(row)
+    assert "warnings" not in summary_line(all_agree("arm"))
 
 
 def test_the_reporter_prints_one_line_per_robot_to_a_stream() -> None:

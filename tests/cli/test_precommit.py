@@ -19,7 +19,7 @@ def _argv(*args: str) -> list[str]:
 def test_each_file_gets_urdf_and_the_hook_defaults() -> None:
     assert _argv("a.urdf", "b/c.urdf") == [
         "check", "--urdf", "a.urdf", "--urdf", "b/c.urdf",
-        "--samples", str(HOOK_SAMPLES), "--json", "/tmp/r.json", "--no-fix-inertias",
+        "--samples", str(HOOK_SAMPLES), "--json", "/tmp/r.json", "--fix-inertias",
     ]
 
 

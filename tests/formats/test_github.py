@@ -10,7 +10,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from helpers.report_docs import all_agree, comparison, document, robot
+from helpers.report_docs import all_agree, comparison, document, invalid_robot, robot
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -18,6 +18,7 @@ from mtr_dyn.formats.github import (
     command,
     escape_data,
     escape_property,
+    model_commands,
     robot_commands,
     source_line,
     to_github,
@@ -108,3 +109,36 @@ def test_a_robot_that_could_not_be_checked_is_a_warning() -> None:
     assert line.startswith("::warning ")
     assert line.endswith("::broken: error: MuJoCo refused: bad inertia")
     assert to_github(document([err])) == line + "\n"
+
+
+# ------------------------------------------------------------- model findings --
+def test_an_invalid_model_is_an_error_at_its_links_line(tmp_path: Path) -> None:
+    path = tmp_path / "arm.urdf"
+    path.write_text(URDF)
+    line = _line_of(URDF, '<link name="upper"')
+    row = invalid_robot("arm", str(path), line, body="upper")
+    (out,) = to_github(document([row]), root=str(tmp_path)).splitlines()
+    m = re.fullmatch(r"::error (?P<props>[^:]*)::(?P<msg>.*)", out)
+    assert m is not None, out
+    props = dict(p.split("=", 1) for p in m["props"].split(","))
+    assert props["file"] == "arm.urdf" and props["line"] == str(line)
+    assert _unescape(props["title"]) == "arm upper: invalid model (inertia_triangle_inequality)"
+    assert _unescape(m["msg"]).startswith("inertia_triangle_inequality: principal moments")
+
+
+def test_a_warning_finding_is_a_warning_and_info_is_nothing() -> None:
+    row = all_agree("arm")
+    row["findings"] = [
+        {"kind": "missing_limit", "body": "upper", "detail": "no <limit>",
+         "severity": "warning", "file": "arm.urdf", "line": 4},
+        {"kind": "engine_log", "body": None, "detail": "said", "severity": "info",
+         "file": None, "line": None},
+    ]
+    (out,) = model_commands(row)
+    assert out.startswith("::warning ") and ",line=4," in out
+
+
+def test_a_hostile_body_name_in_a_model_finding_is_escaped() -> None:
+    row = invalid_robot("arm", "arm.urdf", 3, body="x\n::error::pwned,y")
+    out = to_github(document([row]))
+    assert out.count("\n") == 1 and "::error::pwned" not in out

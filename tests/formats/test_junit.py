@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import xml.etree.ElementTree as ET
 
-from helpers.report_docs import all_agree, comparison, document, robot
+from helpers.report_docs import all_agree, comparison, document, invalid_robot, robot
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -60,3 +60,15 @@ def test_any_robot_name_is_valid_xml(name: str) -> None:
     # The characters XML cannot carry become U+FFFD; the others come back unchanged.
     assert len(shown) == len(name)
     assert all(a == b or b == "\ufffd" for a, b in zip(name, shown, strict=True))
+
+
+def test_an_invalid_model_is_one_failure_of_type_invalid_though_the_engines_agree() -> None:
+    root = _parse(document([invalid_robot("rod", "rod.urdf", 7)]))
+    (suite,) = root.findall("testsuite")
+    assert int(suite.get("failures")) == 1 and int(root.get("failures")) == 1
+    (case,) = [c for c in suite.iter("testcase") if c.find("failure") is not None]
+    assert case.get("name") == "model::-"
+    failure = case.find("failure")
+    assert failure.get("type") == "invalid"
+    assert failure.get("message").startswith("invalid model: inertia_triangle_inequality")
+    assert "on 'rod' (rod.urdf:7)" in failure.text

@@ -6,7 +6,7 @@ A real check through every format: tests/formats/test_formats.py.
 
 from __future__ import annotations
 
-from helpers.report_docs import all_agree, comparison, document, robot
+from helpers.report_docs import all_agree, comparison, document, invalid_robot, robot
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -70,3 +70,18 @@ def test_the_heading_counts_the_statuses() -> None:
     assert "2 agree" in heading and "1 error" in heading
     rows = [line for line in text.splitlines() if line.startswith("| ") and "---" not in line]
     assert len(rows) == 1 + 3  # the header and one row per robot
+
+
+def test_an_invalid_model_is_counted_marked_and_listed_with_its_line() -> None:
+    text = to_markdown(document([all_agree("fine"), invalid_robot("rod", "/x/rod.urdf", 7)]))
+    heading = "### mtr-dyn check: 2 robots, 1 agree, 0 disagree, 0 error, 1 invalid"
+    assert text.splitlines()[0] == heading
+    (row,) = [ln for ln in text.splitlines() if ln.startswith("| rod |")]
+    assert "❌ invalid: invalid model: inertia_triangle_inequality on 'rod'" in row
+    (item,) = [ln for ln in text.splitlines() if ln.startswith("- ")]
+    assert item.startswith("- ❌ **error** rod: inertia_triangle_inequality on 'rod' (rod.urdf:7):")
+
+
+def test_valid_models_get_no_invalid_count_and_no_findings_list() -> None:
+    text = to_markdown(document([all_agree("fine")]))
+    assert "invalid" not in text and "Model findings" not in text

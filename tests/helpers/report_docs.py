@@ -107,3 +107,18 @@ def five_way_document(robots: list[dict[str, Any]], engines: dict | None = None)
     doc["implementations"] = ["mtr_dyn"] + [
         n for n, e in doc["engines"].items() if e["selected"] and e["installed"]]
     return doc
+
+
+# ------------------------------------------------------ invalid models (issue 22) --
+def invalid_robot(name: str, urdf_path: str, line: int | None, body: str = "rod",
+                  compared_status: str = "agree") -> dict[str, Any]:
+    """A row whose engines agree (or ``compared_status``) but whose model has an inertia
+    breaking the triangle inequality at ``line`` of ``urdf_path``: status "invalid"."""
+    row = all_agree(name) if compared_status == "agree" else robot(name, compared_status, [])
+    finding = {"kind": "inertia_triangle_inequality", "body": body,
+               "detail": "principal moments 0.1 + 0.1 < 0.5 kg m² (no rigid body has such "
+               "a tensor)", "severity": "error", "file": urdf_path, "line": line}
+    row.update(status="invalid", compared_status=compared_status, urdf_path=urdf_path,
+               error=f"invalid model: inertia_triangle_inequality on {body!r}; the "
+               f"comparisons: {compared_status}", findings=[finding])
+    return row

@@ -21,6 +21,7 @@ from helpers.report_docs import (
     all_agree,
     comparison,
     document,
+    invalid_robot,
     robot,
 )
 
@@ -210,3 +211,21 @@ def test_lone_surrogates_become_backslash_escapes():
     text = escape_surrogates(os.fsdecode(b"ro\xffbot") + "-\ud800")
     assert text == "ro\\xffbot-\\ud800"
     text.encode("utf-8")  # encodes now
+
+
+# ------------------------------------------------------------- invalid models --
+def test_an_invalid_model_is_counted_coloured_grouped_and_its_finding_placed() -> None:
+    page = render(document([all_agree("fine"), invalid_robot("rod", "rod.urdf", 7)]))
+    title = re.search(r"<title>(.*?)</title>", page).group(1)
+    assert title == "mtr_dyn cross-check: 0 disagree, 1 invalid, 0 error, 0 vacuous, 1 agree"
+    assert 'class="status status-invalid">1 invalid<' in page
+    assert re.search(r"\.status-invalid \{ background: #[0-9a-f]{6}; \}", page)
+    groups = re.findall(r'<tr class="group"><th colspan="\d+">(\w+)</th>', page)
+    assert groups == ["invalid", "agree"]
+    assert "error: inertia violates the triangle inequality (line 7) — rod:" in html.unescape(page)
+
+
+def test_a_run_of_valid_models_counts_no_invalid() -> None:
+    page = render(document([all_agree("fine")]))
+    title = re.search(r"<title>(.*?)</title>", page).group(1)
+    assert "invalid" not in title

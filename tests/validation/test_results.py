@@ -62,7 +62,8 @@ def test_a_robot_result_is_json_ready() -> None:
         {"quantity": "gravity", "pair": PAIRS[0], "max_abs": 1e-16, "max_rel": 1e-15,
          "tolerance": 1e-10, "passed": True, "worst_sample": 0, "rel_per_sample": [1e-15, 1e-16]}
     ]
-    assert doc["findings"] == [{"kind": "note", "body": "link1", "detail": "said"}]
+    assert doc["findings"] == [{"kind": "note", "body": "link1", "detail": "said",
+                                "severity": "info", "file": None, "line": None}]
     assert doc["name"] == "arm" and doc["status"] == "agree" and doc["votes"] == []
     # fresh lists per record, not one shared default
     assert RobotResult("b", "urdf", 0, 0, "agree", None).comparisons is not r.comparisons
