@@ -102,9 +102,9 @@ def _assert_schema(doc: dict) -> None:
     for r in doc["robots"]:
         assert isinstance(r["name"], str) and isinstance(r["source"], str)
         assert isinstance(r["nq"], int) and isinstance(r["nv"], int)
-        assert r["status"] in ("agree", "disagree", "error")
+        assert r["status"] in ("agree", "disagree", "error", "invalid")
         assert r["error"] is None or isinstance(r["error"], str)
-        assert (r["error"] is None) == (r["status"] != "error")
+        assert (r["error"] is None) == (r["status"] not in ("error", "invalid"))
         assert set(r["engines_loaded"]) <= set(IMPLEMENTATIONS)
         assert all(isinstance(why, str) and why for why in r["engines_absent"].values())
         assert not set(r["engines_loaded"]) & set(r["engines_absent"])
@@ -362,3 +362,90 @@ def test_the_reports_time_is_wall_time_with_the_writing(
     assert code == 0
     printed = float(re.search(r"robots in ([0-9.]+) s", capsys.readouterr().out).group(1))
     assert WRITE_S <= printed <= wall + 0.05  # one decimal printed
+
+
+# ------------------------------------------------------------- invalid models --
+# A two-link arm whose upper link breaks the triangle inequality of its principal
+# moments (0.01 + 0.01 < 0.05 kg m²): no rigid body has it. MuJoCo refuses it; with
+# --fix-inertias (the default) the raw inertias are written back and the engines agree.
+TRIANGLE_URDF = """<?xml version="1.0"?>
+<robot name="bad_rod">
+  <link name="base"/>
+  <link name="upper">
+    <inertial><origin xyz="0 0 0.2"/><mass value="2.0"/>
+      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.05"/></inertial>
+  </link>
+  <link name="fore">
+    <inertial><origin xyz="0.1 0 0.15"/><mass value="1.0"/>
+      <inertia ixx="0.01" ixy="0.001" ixz="0" iyy="0.012" iyz="0" izz="0.003"/></inertial>
+  </link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="upper"/>
+    <origin xyz="0 0 0.1"/><axis xyz="0 1 0"/>
+    <limit lower="-3" upper="3" effort="10" velocity="5"/></joint>
+  <joint name="j2" type="revolute"><parent link="upper"/><child link="fore"/>
+    <origin xyz="0 0 0.4"/><axis xyz="1 0 0"/>
+    <limit lower="-3" upper="3" effort="10" velocity="5"/></joint>
+</robot>
+"""
+#: Pinocchio and MuJoCo: the two engines every environment of the tests has.
+TWO_ENGINES = ("--engines", "pinocchio,mujoco")
+
+
+def _line_of(text: str, needle: str) -> int:
+    """1-based line of the first line holding ``needle`` (counted, not parsed)."""
+    return next(i for i, ln in enumerate(text.splitlines(), 1) if needle in ln)
+
+
+def test_an_invalid_model_exits_1_in_every_format_though_the_engines_agree(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from mtr_dyn.formats import render
+
+    path = _write(tmp_path, "bad_rod.urdf", TRIANGLE_URDF)
+    code, doc = _run(tmp_path, str(path), "--samples", "2", "--jobs", "1", *TWO_ENGINES)
+    text = capsys.readouterr().out
+    _assert_schema(doc)
+    (r,) = doc["robots"]
+    assert code == 1 and (r["status"], r["compared_status"]) == ("invalid", "agree")
+    assert all(c["passed"] for c in r["comparisons"])
+    (f,) = [f for f in r["findings"] if f["severity"] == "error"]
+    line = _line_of(TRIANGLE_URDF, '<link name="upper">')
+    assert (f["kind"], f["body"], f["file"], f["line"]) == (
+        "inertia_triangle_inequality", "upper", str(path), line)
+    (row_line,) = [ln for ln in text.splitlines() if ln.startswith("bad_rod ")]
+    assert "invalid  " in row_line and "inertia_triangle_inequality on 'upper'" in row_line
+    assert f"::error file={path},line={line}," in render(doc, "github")
+    assert 'type="invalid"' in render(doc, "junit")
+    assert "1 invalid" in render(doc, "markdown").splitlines()[0]
+
+
+def test_fail_on_chooses_what_fails_the_run(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    path = _write(tmp_path, "bad_rod.urdf", TRIANGLE_URDF)
+    base = ["check", str(path), "--samples", "2", "--jobs", "1", *TWO_ENGINES]
+    assert main([*base, "--fail-on", "disagree,error,vacuous", "--format", "github"]) == 0
+    # The outputs still say what was found: only the exit status follows --fail-on.
+    assert "::error " in capsys.readouterr().out
+    assert main([*base, "--fail-on", "none"]) == 0
+    assert main([*base, "--fail-on", "invalid"]) == 1
+    assert main([*base, "--fail-on", "agree"]) == 2
+    assert "choose from disagree, vacuous, error, invalid, warning" in capsys.readouterr().err
+
+
+def test_allegros_four_inertias_make_it_invalid_at_their_lines(tmp_path: Path) -> None:
+    from mtr_dyn.io.registry import robot_record
+
+    code, doc = _run(tmp_path, "--robot", "allegro_right_hand", "--samples", "2", "--jobs", "1",
+                     "--engines", "pinocchio,mujoco,drake")
+    (r,) = doc["robots"]
+    assert code == 1 and r["status"] == "invalid" and r["compared_status"] == "agree"
+    errors = [f for f in r["findings"] if f["severity"] == "error"]
+    assert {f["kind"] for f in errors} == {"inertia_triangle_inequality"}
+    urdf = Path(robot_record("allegro_right_hand").urdf_path).read_text(encoding="utf-8")
+    assert sorted((f["body"], f["line"]) for f in errors) == sorted(
+        (b, _line_of(urdf, f'<link name="{b}">'))
+        for b in ("link_3.0", "link_7.0", "link_11.0", "link_15.0")
+    )
+    assert main(["check", "--robot", "allegro_right_hand", "--samples", "2", "--jobs", "1",
+                 "--engines", "pinocchio,mujoco,drake", "--fail-on", "disagree"]) == 0

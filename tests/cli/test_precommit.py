@@ -6,7 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from helpers.report_docs import all_agree, document, robot
+from helpers.report_docs import all_agree, document, invalid_robot, robot
 
 from mtr_dyn.cli import precommit
 from mtr_dyn.cli.precommit import HOOK_SAMPLES, check_argv, failing_files
@@ -47,6 +47,65 @@ def test_failing_files_are_named_as_given(tmp_path: Path, monkeypatch: pytest.Mo
         "arms/../arms/err.urdf: error (MuJoCo: refused)",
         "gone: error",
     ]
+
+
+def test_fail_on_is_checked_and_passed_on() -> None:
+    argv = _argv("a.urdf", "--fail-on", "disagree,warning")
+    assert argv[-2:] == ["--fail-on", "disagree,warning"]
+    with pytest.raises(SystemExit):
+        _argv("a.urdf", "--fail-on", "agree")
+
+
+def test_failing_files_follow_fail_on() -> None:
+    bad = invalid_robot("rod", "rod.urdf", 7)
+    assert failing_files(document([bad]), ["rod.urdf"]) == [
+        "rod.urdf: invalid (invalid model: inertia_triangle_inequality on 'rod'; the "
+        "comparisons: agree)"
+    ]
+    assert failing_files(document([bad]), ["rod.urdf"], {"disagree"}) == []
+    warned = {**all_agree("arm"), "urdf_path": "arm.urdf", "findings": [
+        {"kind": "missing_limit", "body": "l", "detail": "d", "severity": "warning",
+         "file": "arm.urdf", "line": 3}]}
+    assert failing_files(document([warned]), ["arm.urdf"]) == []
+    assert failing_files(document([warned]), ["arm.urdf"], {"warning"}) == [
+        "arm.urdf: agree (warnings: missing_limit)"
+    ]
+
+
+# The upper link breaks the triangle inequality (0.01 + 0.01 < 0.05 kg m²).
+TRIANGLE_URDF = """<?xml version="1.0"?>
+<robot name="bad_rod">
+  <link name="base"/>
+  <link name="upper">
+    <inertial><origin xyz="0 0 0.2"/><mass value="2.0"/>
+      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.05"/></inertial>
+  </link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="upper"/>
+    <origin xyz="0 0 0.1"/><axis xyz="0 1 0"/>
+    <limit lower="-3" upper="3" effort="10" velocity="5"/></joint>
+</robot>
+"""
+
+
+@pytest.mark.engines
+def test_the_hook_and_the_check_fail_an_invalid_model_alike(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from mtr_dyn.cli.commands import main as check_main
+
+    path = tmp_path / "bad_rod.urdf"
+    path.write_text(TRIANGLE_URDF)
+    engines = ["--engines", "pinocchio,mujoco"]
+    for fail_on, expected in ((None, 1), ("disagree,error,vacuous", 0)):
+        option = [] if fail_on is None else ["--fail-on", fail_on]
+        hook = precommit.main([str(path), *engines, *option])
+        err = capsys.readouterr().err
+        check = check_main(["check", str(path), "--samples", str(HOOK_SAMPLES), *engines,
+                            *option])
+        capsys.readouterr()
+        assert hook == check == expected
+        said = f"mtr-dyn-check: {path}: invalid (invalid model: inertia_triangle_inequality"
+        assert (said in err) == (expected == 1)
 
 
 def test_no_file_is_no_run() -> None:

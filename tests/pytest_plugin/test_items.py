@@ -67,3 +67,17 @@ def test_item_names_are_made_unique() -> None:
     names = [items._unique_name(n, taken) for n in ("arm", "arm", "refs", "arm")]
     assert names == ["arm", "arm-2", "refs-2", "arm-3"]
     assert taken == set(names)
+
+
+def test_a_model_item_is_collected_only_for_a_model_with_an_error_finding(
+    tmp_path: Path,
+) -> None:
+    good = tmp_path / "tree.urdf"
+    good.write_text(TREE_URDF)
+    assert not items.invalid_at_read(urdf_source(good))
+    # The first <inertia> made to break the triangle inequality (1 + 1 < 5 kg m²).
+    head, tail = TREE_URDF.split("<inertia ", 1)
+    bad = tmp_path / "bad.urdf"
+    bad.write_text(head + '<inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="5"/>'
+                   + tail.split("/>", 1)[1])
+    assert items.invalid_at_read(urdf_source(bad))

@@ -167,7 +167,8 @@ def test_inertia_error_fails_with_the_finding_naming_the_body(
     # -k takes no "~": "mtr_dyn and drake" is the pair mtr_dyn~drake
     only = "mass_matrix and mtr_dyn and drake"
     result = pytester.runpytest("--mtr-dyn-urdf", bad, SAMPLES, "-k", only, *QUIET)
-    result.assert_outcomes(failed=1, deselected=len(QUANTITIES) * len(ALL_PAIRS) - 1)
+    # deselected: the other comparisons and bad_arm::model (the tool link is invalid)
+    result.assert_outcomes(failed=1, deselected=len(QUANTITIES) * len(ALL_PAIRS))
     (text,) = _failure_texts(result).values()
     assert text.startswith("bad_arm: mass_matrix mtr_dyn~drake: max relative error")
     assert "vote: drake and idyntree differ from the other three: mass_matrix, body 'fore'" in text
@@ -250,7 +251,8 @@ def test_junit_xml_has_one_testcase_per_item(pytester: pytest.Pytester) -> None:
     cases = ET.parse(xml_path).getroot().findall(".//testcase")
     by_id = {f"{c.get('classname')}.{c.get('name')}": c for c in cases}
     per_robot = len(QUANTITIES) * len(ALL_PAIRS)
-    assert len(cases) == 2 * per_robot + 1
+    assert len(cases) == 2 * per_robot + 1 + 1  # bad_arm's model item: its tool link
+    assert by_id["bad_arm.model"].find("failure") is not None
     assert "arm.mass_matrix.mtr_dyn~pinocchio" in by_id
     # The good arm passes everything (a derivative an engine cannot give is skipped).
     assert not [k for k, c in by_id.items() if k.startswith("arm.") and len(c)
@@ -263,18 +265,21 @@ def test_junit_xml_has_one_testcase_per_item(pytester: pytest.Pytester) -> None:
     assert "body 'fore'" in message
 
     # Skipped items: Pinocchio and MuJoCo only, a massless rotor (gravity and potential
-    # energy zero by construction: not compared, with the reason).
+    # energy zero by construction: not compared, with the reason). Inertia without
+    # mass is an invalid model: its one model item fails, the comparisons pass.
     xml2 = pytester.path / "wheel.xml"
     engines = "--mtr-dyn-engines=pinocchio,mujoco"
     result = pytester.runpytest_subprocess(
         "--mtr-dyn-urdf", wheel, engines, SAMPLES, f"--junitxml={xml2}", *QUIET
     )
-    assert result.ret == pytest.ExitCode.OK
+    assert result.ret == pytest.ExitCode.TESTS_FAILED
     suite = ET.parse(xml2).getroot().find("testsuite")
     assert suite is not None
     pairs = pairs_of(("mtr_dyn", "pinocchio", "mujoco"))
-    assert int(suite.get("tests")) == len(QUANTITIES) * len(pairs)
-    assert int(suite.get("failures")) == 0
+    assert int(suite.get("tests")) == len(QUANTITIES) * len(pairs) + 1
+    assert int(suite.get("failures")) == 1
+    (model,) = [c for c in suite.findall("testcase") if c.find("failure") is not None]
+    assert model.get("name") == "model" and "nonpositive_mass" in model.find("failure").text
     skips = {f"{c.get('classname')}.{c.get('name')}": c.find("skipped")
              for c in suite.findall("testcase")}
     reasons = {k: s.get("message") for k, s in skips.items() if s is not None}
@@ -379,3 +384,31 @@ def test_rows_are_named_by_their_models_as_the_check_names_them(
     rows = [line.split()[1:] for line in result.stdout.lines if line.startswith("ROW ")]
     assert rows == [["model", "pkg_a/model"], ["model-2", "pkg_b/model"],
                     ["wheel_file", "wheel"]]
+
+
+#: The arm with its upper link breaking the triangle inequality (0.01 + 0.01 < 0.05
+#: kg m²): MuJoCo refuses it, and with its raw inertias written back every engine
+#: agrees on it; the model is still invalid.
+TRIANGLE_URDF = ARM_URDF.replace('name="arm"', 'name="bad_rod"').replace(
+    'ixx="0.03" ixy="0" ixz="0" iyy="0.03" iyz="0" izz="0.004"',
+    'ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.05"',
+)
+
+
+@needs_engines
+def test_an_invalid_model_is_one_failing_model_item_naming_the_line(
+    pytester: pytest.Pytester,
+) -> None:
+    path = _write(pytester, "bad_rod.urdf", TRIANGLE_URDF)
+    engines = "--mtr-dyn-engines=pinocchio,mujoco"
+    result = pytester.runpytest("--mtr-dyn-urdf", path, engines, SAMPLES, *QUIET)
+    outcomes = result.parseoutcomes()
+    pairs = pairs_of(("mtr_dyn", "pinocchio", "mujoco"))
+    assert outcomes["failed"] == 1
+    assert outcomes["passed"] + outcomes.get("skipped", 0) == len(QUANTITIES) * len(pairs)
+    ((nodeid, text),) = _failure_texts(result).items()
+    line = next(i for i, ln in enumerate(TRIANGLE_URDF.splitlines(), 1)
+                if '<link name="upper">' in ln)
+    assert nodeid == "bad_rod::model"
+    assert text.startswith("bad_rod: invalid model: inertia_triangle_inequality on 'upper'")
+    assert f"({path}:{line})" in text and "Traceback" not in text
