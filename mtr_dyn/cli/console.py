@@ -35,6 +35,8 @@ def summary_line(r: dict[str, Any]) -> str:
     """
     comps = r["comparisons"]
     unavailable = r.get("quantities_unavailable") or {}
+    # What the comparisons said, under an "invalid" model's status.
+    compared = r.get("compared_status") or r["status"]
     parts = []
     if r["status"] != "error" or comps:
         selected = set(r.get("engines_loaded", [])) | set(r.get("engines_absent", {}))
@@ -63,7 +65,7 @@ def summary_line(r: dict[str, Any]) -> str:
     failed = sorted({c["quantity"] for c in comps if not c["passed"]}, key=QUANTITIES.index)
     if failed:
         tail += "  failed: " + ",".join(failed)
-    elif r["status"] == "disagree":  # the reason is a structure finding: say it here
+    elif compared == "disagree":  # the reason is a structure finding: say it here
         why = [f["detail"] for f in r.get("findings", []) if f["kind"] in STRUCTURE_FINDINGS]
         tail += "  disagree: " + " ".join((why[0] if why else "see the findings").split())
     absent = [
@@ -87,7 +89,7 @@ def summary_line(r: dict[str, Any]) -> str:
         },
         key=QUANTITIES.index,
     )
-    if skipped and r["status"] != "vacuous" and comps:
+    if skipped and compared != "vacuous" and comps:
         tail += "  not compared: " + ",".join(skipped)
     return f"{shown_name(r['name']):28s} {r['status']:9s} {'  '.join(parts)}{tail}".rstrip()
 

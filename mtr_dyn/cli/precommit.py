@@ -66,8 +66,9 @@ def check_argv(args: argparse.Namespace, json_path: str) -> list[str]:
         argv += ["--format", args.format]
     if args.floating_base:
         argv.append("--floating-base")
-    if args.fail_on is not None:
-        argv += ["--fail-on", args.fail_on]
+    fail_on = getattr(args, "fail_on", None)  # a Namespace built without it: the default
+    if fail_on is not None:
+        argv += ["--fail-on", fail_on]
     return argv
 
 

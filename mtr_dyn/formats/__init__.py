@@ -111,7 +111,7 @@ def robot_cases(robot: Mapping[str, Any]) -> Iterator[Case]:
     said = " ".join(str(robot.get("error") or "").split())
     if robot["status"] == "error":
         yield Case(name, "check", "-", "error", said or "could not be checked")
-    elif robot["status"] == "vacuous":  # exit 1 as well: nothing dynamic was compared
+    elif (robot.get("compared_status") or robot["status"]) == "vacuous":  # exit 1 as well
         yield Case(name, "check", "-", "failed", f"vacuous: {said}", f"vacuous: {said}")
     yield from model_cases(robot)
     for c in robot.get("comparisons", []):
