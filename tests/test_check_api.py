@@ -236,3 +236,17 @@ def test_check_names_rows_by_their_models_as_the_cli_does(tmp_path) -> None:
     assert [r["name"] for r in json.loads(out.read_text())["robots"]] == [
         r.name for r in result.robots[:2]
     ]
+
+
+def test_fails_is_the_decision_of_fail_on() -> None:
+    from helpers.report_docs import all_agree, invalid_robot
+
+    from mtr_dyn.check_api import CheckResult, fails, robot_result
+
+    rows = [all_agree("fine"), invalid_robot("rod", "rod.urdf", 7)]
+    result = CheckResult({"robots": rows}, [robot_result(r) for r in rows])
+    assert result.status == "invalid" and result.exit_code == 1
+    assert fails(result) and fails(result, "invalid") and fails(result, ["invalid"])
+    assert not fails(result, "disagree,error,vacuous") and not fails(result, "none")
+    with pytest.raises(ValueError, match="choose from"):
+        fails(result, ["agree"])
