@@ -5,8 +5,9 @@
 - ``error``: the model is physically invalid (no rigid body has it: the triangle
   inequality of the principal moments broken, a negative moment, inertia without
   mass). The row's status is "invalid" and, by default, the run fails, even when the
-  engines agree: MuJoCo refuses such inertias and Drake replaces them, so an
-  agreement on them says nothing about the robot.
+  engines agree: MuJoCo refuses a tensor breaking the triangle inequality and Drake
+  replaces it (the check writes the raw values back), so an agreement on it says
+  nothing about a robot that no rigid body can be.
 - ``warning``: valid, but likely a mistake of the model's author.
 - ``info``: every other kind (what a reader or an engine did, a note).
 
@@ -37,8 +38,8 @@ SEVERITY_TABLE: dict[str, tuple[str, str]] = {
         "error", "inertia with mass <= 0 (a massless link with inertia): no body has it, "
         "and Drake makes such a link a 1 kg sphere"),
     "massless_moving_body": (
-        "warning", "a moving body with no mass: valid below a body with mass, else D is "
-        "singular"),
+        "warning", "a moving body with no mass: valid when a body with mass hangs below "
+        "it, else D is singular"),
     "missing_limit": ("warning", "a revolute or prismatic joint without <limit>: URDF "
                       "requires one, and its range is unknown"),
     "incomplete_limit": ("warning", "a <limit> without effort or velocity, which URDF "
