@@ -1,8 +1,9 @@
 """Hand-made cross-check documents for the report tests (no engine needed).
 
 They follow the data contract of ``mtr_dyn.validation``: statuses ``agree``,
-``disagree``, ``error`` and ``vacuous``; ``not_compared`` entries; per-comparison
-``tolerance`` (forward dynamics widened by cond(M)); ``engine_log`` findings.
+``disagree``, ``error``, ``vacuous`` and ``invalid``; ``not_compared`` entries;
+per-comparison ``tolerance`` (forward dynamics widened by cond(M)); ``engine_log``
+findings.
 """
 
 from __future__ import annotations
