@@ -4,6 +4,7 @@ progress bar on a terminal, and a Ctrl-C message that says only what is true."""
 from __future__ import annotations
 
 import sys
+from collections import Counter
 from collections.abc import Callable
 from typing import Any
 
@@ -44,6 +45,8 @@ def summary_line(r: dict[str, Any]) -> str:
     """
     comps = r["comparisons"]
     unavailable = r.get("quantities_unavailable") or {}
+    # What the comparisons said, under an "invalid" model's status.
+    compared = r.get("compared_status") or r["status"]
     parts = []
     if r["status"] != "error" or comps:
         selected = set(r.get("engines_loaded", [])) | set(r.get("engines_absent", {}))
@@ -63,13 +66,16 @@ def summary_line(r: dict[str, Any]) -> str:
             parts.append(f"– 0/{n_sel} pairs")
     # One line per robot: engine messages may span lines.
     tail = "  " + " ".join(str(r["error"]).split()) if r.get("error") else ""
+    warned = warnings_text(r.get("findings", []))
+    if warned:
+        tail += "  warnings: " + warned
     said = vote_summary(r.get("votes", []))
     if said:
         tail += "  vote: " + said
     failed = sorted({c["quantity"] for c in comps if not c["passed"]}, key=QUANTITIES.index)
     if failed:
         tail += "  failed: " + ",".join(failed)
-    elif r["status"] == "disagree":  # the reason is a structure finding: say it here
+    elif compared == "disagree":  # the reason is a structure finding: say it here
         why = [f["detail"] for f in r.get("findings", []) if f["kind"] in STRUCTURE_FINDINGS]
         tail += "  disagree: " + " ".join((why[0] if why else "see the findings").split())
     absent = [
@@ -93,9 +99,16 @@ def summary_line(r: dict[str, Any]) -> str:
         },
         key=QUANTITIES.index,
     )
-    if skipped and r["status"] != "vacuous" and comps:
+    if skipped and compared != "vacuous" and comps:
         tail += "  not compared: " + ",".join(skipped)
     return f"{shown_name(r['name']):28s} {r['status']:9s} {'  '.join(parts)}{tail}".rstrip()
+
+
+def warnings_text(findings: list[dict[str, Any]]) -> str:
+    """The model findings of severity warning, by kind: ``massless_moving_body x2``
+    (the invalid ones, severity error, are in the row's ``error``)."""
+    kinds = Counter(str(f["kind"]) for f in findings if f.get("severity") == "warning")
+    return ", ".join(k if n == 1 else f"{k} x{n}" for k, n in kinds.items())
 
 
 def vote_summary(votes: list[dict[str, Any]]) -> str:
@@ -133,9 +146,13 @@ def vote_summary(votes: list[dict[str, Any]]) -> str:
     return "; ".join(out)
 
 
+#: Statuses counted only when a robot has them.
+_WHEN_PRESENT = ("vacuous", "invalid")
+
+
 def counts_text(doc: dict[str, Any]) -> str:
     counts = {s: sum(r["status"] == s for r in doc["robots"]) for s in STATUSES}
-    return ", ".join(f"{n} {s}" for s, n in counts.items() if n or s != "vacuous")
+    return ", ".join(f"{n} {s}" for s, n in counts.items() if n or s not in _WHEN_PRESENT)
 
 
 def reporter(total: int, stream: Any) -> tuple[Callable[[dict[str, Any]], None], Callable]:
