@@ -21,6 +21,11 @@ Array = NDArray[np.float64]
 # significant digits, so a principal-moment sum that misses by less than this
 # fraction of the largest moment is a rounding artefact, not a broken body.
 INERTIA_CHECK_RTOL = 1e-9
+# A radius of gyration below a micrometre is a point mass at the scale of any robot part
+# (the smallest, a screw, is millimetres): principal moments within m·(1 µm)² of each
+# other are equal, so a point mass's round-off (-1.4e-20 kg m² on an iCub ankle, after
+# the rotation of its <inertia>) is no broken triangle inequality.
+POINT_MASS_GYRATION = 1e-6
 
 
 def box_inertia(mass: float, a: float, b: float, c: float) -> Array:
@@ -147,7 +152,8 @@ def inertia_findings(name: str, mass: float, inertia: Array) -> list[Finding]:
             )
         )
     a, b, c = np.sort(unit_moments)
-    if a + b < c - tol:
+    point = max(mass, 0.0) * POINT_MASS_GYRATION**2 / scale  # the floor, in units of I
+    if a + b < c - max(tol, point):
         sa, sb, sc = np.sort(moments)
         out.append(
             Finding(

@@ -272,3 +272,15 @@ def test_primitives_refuse_what_is_not_a_finite_real(call) -> None:
     """Complex values used to pass through (a complex tensor came back)."""
     with pytest.raises(StateError):
         call()
+
+
+def test_a_point_mass_with_round_off_keeps_the_triangle_but_a_placeholder_does_not() -> None:
+    """iCub's ankle: a point mass whose rotated <inertia> comes out as moments
+    (-1.4e-20, 0, 1.4e-20) kg m², far below m·(1 µm)²: it is a point mass (not positive
+    definite, a warning elsewhere), not a broken triangle. ANYmal's placeholder, every
+    entry 1e-6 at 1e-6 kg, has moments (0, 0, 3e-6) kg m²: a radius of gyration of
+    1.7 m on a microgram, which no body has."""
+    point = np.diag([-1.35525e-20, 0.0, 1.35525e-20])
+    assert kinds(0.5, point) == {"inertia_not_positive_definite"}
+    placeholder = np.full((3, 3), 1e-6)
+    assert "inertia_triangle_inequality" in kinds(1e-6, placeholder)
