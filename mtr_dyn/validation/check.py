@@ -22,7 +22,7 @@ from mtr_dyn.engines.base import (
 from mtr_dyn.errors import MtrDynError
 from mtr_dyn.kinematics.forward import forward_kinematics_batch
 from mtr_dyn.model.robot import Robot
-from mtr_dyn.validation import evaluate, sources
+from mtr_dyn.validation import causes, evaluate, sources
 from mtr_dyn.validation.bodies import body_table
 from mtr_dyn.validation.compare import compare_all
 from mtr_dyn.validation.evaluate import jacobian_links
@@ -313,7 +313,9 @@ def _check_robot(
     except Exception as exc:  # noqa: BLE001 - the table is diagnostic only
         res.findings.append(FindingRecord("body_table_failed", None, str(exc)))
     aliases = {AS_LOADED_ENGINE: ("as_loaded",)} if src.source == sources.AS_LOADED else None
+    _add_lever_arms(res.body_table, robot)
     res.votes = votes(res.comparisons, res.body_table, aliases, _named_bodies(res))
+    res.causes = _causes(res, src, aliases)
     diagnose(res, robot, values, q, v, a)
     pin_robot = loaded.get(PINOCCHIO.name)
     if pin_robot is not None and "mtr_dyn" in values:
@@ -385,6 +387,39 @@ def _named_bodies(res: RobotResult) -> dict[str, list[str]]:
             if f.detail.startswith(prefix) and f.body not in out.setdefault(engine, []):
                 out[engine].append(f.body)
     return out
+
+
+def _add_lever_arms(table: list[dict[str, Any]], robot: Robot) -> None:
+    """Each row's ``lever_arm`` (m, its com from the root at the neutral configuration):
+    the robot's size that the vote's and the causes' ranking weigh masses with."""
+    try:
+        arms = causes.lever_arms(robot)
+    except (MtrDynError, ValueError, FloatingPointError):  # diagnostic only
+        return
+    for row in table:
+        if row["body"] in arms:
+            row["lever_arm"] = arms[row["body"]]
+
+
+def _causes(
+    res: RobotResult, src: RobotSource, aliases: Mapping[str, Sequence[str]] | None
+) -> list[dict[str, Any]]:
+    """The cause records of the votes (see :mod:`.causes`), with the lines of the model
+    file's elements; a URDF's massless links come from the file as written."""
+    from mtr_dyn.io.source_lines import element_line
+
+    path = src.urdf_path
+    mjcf = src.source == sources.MJCF
+    inertials: dict[str, tuple[float, Any]] = {}
+    if path and not mjcf and src.source != sources.SDF:
+        with contextlib.suppress(Exception):  # the file as written is optional here
+            from mtr_dyn.engines.mujoco.adapter import urdf_inertials
+
+            inertials = {k: (u.mass, u.inertia_com_link) for k, u in urdf_inertials(path).items()}
+    return causes.find_causes(
+        res.body_table, res.votes, link_inertials=inertials, aliases=aliases, file=path,
+        tag="body" if mjcf else "link", line_of=lambda tag, name: element_line(path, tag, name),
+    )
 
 
 def _body_table(robot: Robot, loaded: dict[str, Any], urdf_path: str, run: Any) -> list:

@@ -124,6 +124,9 @@ class RobotResult:
     quantities_unavailable: dict[str, dict[str, str]] = field(default_factory=dict)
     #: One vote per quantity some pair compared (see :mod:`.vote`).
     votes: list[dict[str, Any]] = field(default_factory=list)
+    #: The causes of the votes' minorities, the largest first (see :mod:`.causes`):
+    #: engine, kind, bodies (the cause first), elements with file and line, amount.
+    causes: list[dict[str, Any]] = field(default_factory=list)
     seconds: float = 0.0
 
     def to_json(self) -> dict[str, Any]:

@@ -21,9 +21,8 @@ import itertools
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
-import numpy as np
-
 from mtr_dyn.engines.base import MJCF_REFERENCE
+from mtr_dyn.validation.causes import ranked_bodies
 from mtr_dyn.validation.results import IMPLEMENTATIONS, QUANTITIES, Comparison
 
 #: Fewest voters for a verdict on who is wrong: with two, a disagreement is symmetric.
@@ -72,47 +71,25 @@ def _partition(members: Sequence[str], agree: set[frozenset[str]], first: list[s
     return sorted(groups, key=len, reverse=True)  # stable: the majority stays first
 
 
-def _body_difference(a: Mapping[str, Any], b: Mapping[str, Any]) -> float:
-    """Largest relative difference of mass, com (against 1 mm) and inertia of two entries."""
-    dm = abs(a["mass"] - b["mass"]) / max(abs(a["mass"]), abs(b["mass"]), 1e-300)
-    ca, cb = np.asarray(a["com"]), np.asarray(b["com"])
-    dc = float(np.max(np.abs(ca - cb))) / max(float(np.max(np.abs(ca))), 1e-3)
-    ia, ib = np.asarray(a["inertia"]), np.asarray(b["inertia"])
-    di = float(np.max(np.abs(ia - ib))) / max(float(np.max(np.abs(ia))), 1e-300)
-    return max(dm, dc, di)
-
-
 def odd_bodies(
     body_table: Sequence[Mapping[str, Any]],
     odd: Sequence[str],
     majority: Sequence[str],
     aliases: Mapping[str, Sequence[str]] | None = None,
 ) -> list[str]:
-    """Bodies whose model explains the minority ``odd``, the most different first.
+    """Bodies whose model explains the minority ``odd``, the largest difference at the
+    robot's scale first (:func:`.causes.ranked_bodies`: kg·m² against the robot's mass
+    and size, above its floor; not the relative difference, where a 1e-66 inertia that
+    is 1e-18 off outranks a 2 kg error).
 
     A row's ``differs`` lists the sources that differ from mtr_dyn. A reference engine
     is explained by a row that lists it (or one of its ``aliases``: an as-loaded row's
     Pinocchio is the loader's model, column ``as_loaded``); mtr_dyn by a row where
     every majority engine with a column differs from it.
     """
-    aliases = aliases or {}
-    found: list[tuple[float, int, str]] = []
-    for i, row in enumerate(body_table):
-        differs = set(row.get("differs") or ())
-        if not differs:
-            continue
-        for name in odd:
-            if name == "mtr_dyn":
-                cols = [k for m in majority for k in aliases.get(m, (m,)) if k in row]
-                if cols and set(cols) <= differs:
-                    found.append((-_body_difference(row["mtr_dyn"], row[cols[0]]), i, row["body"]))
-                    break
-                continue
-            keys = [k for k in aliases.get(name, (name,)) if k in differs and k in row]
-            if keys:
-                found.append((-_body_difference(row["mtr_dyn"], row[keys[0]]), i, row["body"]))
-                break
-    return [body for _, _, body in sorted(found)]
+    return list(dict.fromkeys(
+        body for _, body, _ in ranked_bodies(body_table, odd, majority, aliases)
+    ))
 
 
 def vote(
