@@ -7,6 +7,7 @@ import sys
 from collections.abc import Callable
 from typing import Any
 
+from mtr_dyn.validation.causes import cause_text
 from mtr_dyn.validation.results import QUANTITIES, STATUSES, STRUCTURE_FINDINGS, pairs_of
 from mtr_dyn.validation.vote import count_word, names_text
 
@@ -24,7 +25,8 @@ def shown_name(name: str) -> str:
 def summary_line(r: dict[str, Any]) -> str:
     """One line per robot: status, the worst relative error over all pairs (the largest
     against its tolerance, and which pair), how many of the selected pairs were
-    compared, the votes that name an odd engine or find no majority, what failed, the
+    compared, the votes that name an odd engine or find no majority, the top cause
+    (:mod:`mtr_dyn.validation.causes`) and how many more, what failed, the
     implementations without derivatives (``no derivatives: idyntree``) and what else
     was not compared.
 
@@ -56,6 +58,11 @@ def summary_line(r: dict[str, Any]) -> str:
     said = vote_summary(r.get("votes", []))
     if said:
         tail += "  vote: " + said
+    found = r.get("causes") or []
+    if found:
+        # The top cause, on one line (names from the file are repr-quoted in the text).
+        more = f" (and {count_word(len(found) - 1)} more)" if len(found) > 1 else ""
+        tail += "  cause: " + " ".join(cause_text(found[0], quantities=False).split()) + more
     failed = sorted({c["quantity"] for c in comps if not c["passed"]}, key=QUANTITIES.index)
     if failed:
         tail += "  failed: " + ",".join(failed)

@@ -91,6 +91,26 @@ def robot_cases(robot: Mapping[str, Any]) -> Iterator[Case]:
         yield Case(name, n["quantity"], n["pair"], "skipped", str(n["reason"]))
 
 
+def grouped_cases(robot: Mapping[str, Any]) -> Iterator[Case]:
+    """:func:`robot_cases` with the failures grouped by cause: one failed case
+    ``robot::cause::<cause id>`` per cause (its text, elements, bodies and the failed
+    quantities and pairs it explains), then the failed pairs no cause explains, each
+    its own case; passed, skipped and error cases as there."""
+    from mtr_dyn.validation.causes import cause_block, cause_text, group_failures
+
+    failed = [(c["quantity"], c["pair"]) for c in robot.get("comparisons", []) if not c["passed"]]
+    groups, rest = group_failures(robot.get("causes") or [], failed)
+    explained = set(failed) - set(rest)
+    name = str(robot["name"])
+    for cause, fs in groups:
+        yield Case(name, "cause", str(cause["id"]), "failed",
+                   cause_text(cause, quantities=False), cause_block(cause, fs))
+    for case in robot_cases(robot):
+        if case.outcome == "failed" and (case.quantity, case.pair) in explained:
+            continue
+        yield case
+
+
 def cases(doc: Mapping[str, Any]) -> Iterator[Case]:
     """Every robot's test cases, in the document's order."""
     for robot in doc["robots"]:

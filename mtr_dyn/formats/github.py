@@ -1,8 +1,11 @@
 """GitHub Actions workflow commands for a results document.
 
-One ``::error file=F,line=N,title=T::message`` per failed quantity of each robot,
-``line`` being the line of the ``<link>``/``<body>`` (or ``<joint>``) element the
-vote or the findings name, when the file has it; one ``::warning`` per robot that
+One ``::error file=F,line=N,title=T::message`` per cause of each robot (see
+:mod:`mtr_dyn.validation.causes`), at the line of the cause's element (a massless
+link, not the body it sits on), the affected bodies and failed quantities listed in
+the message; then one per failed quantity that no cause explains, ``line`` being the
+line of the ``<link>``/``<body>`` (or ``<joint>``) element the vote or the findings
+name, when the file has it; one ``::warning`` per robot that
 could not be checked or had nothing dynamic to compare. Escaping as GitHub's
 toolkit does: ``%``, CR and LF in the message; also ``:`` and ``,`` in properties.
 """
@@ -15,6 +18,7 @@ from typing import Any
 
 from mtr_dyn.formats import disagreement, vote_of
 from mtr_dyn.io.source_lines import element_line
+from mtr_dyn.validation.causes import cause_block, group_failures
 
 
 def escape_data(text: str) -> str:
@@ -83,13 +87,27 @@ def robot_commands(robot: Mapping[str, Any], root: str | None = None) -> list[st
                         title=f"{name} {robot['status']}")]
     out = []
     failed = [c for c in robot.get("comparisons", []) if not c["passed"]]
-    for quantity in dict.fromkeys(c["quantity"] for c in failed):
-        worst = max((c for c in failed if c["quantity"] == quantity), key=lambda c: c["max_rel"])
+    groups, rest = group_failures(
+        robot.get("causes") or [], [(c["quantity"], c["pair"]) for c in failed]
+    )
+    mjcf = robot.get("source") == "mjcf"
+    for cause, explained in groups:
+        first = (cause.get("elements") or [{}])[0]
+        line = first.get("line") or source_line(path, mjcf, list(cause["bodies"]))
+        title = f"{name} {cause['engine']} {cause['kind']} {cause['bodies'][0]}"
+        shown = _shown_path(first.get("file"), root) or file
+        out.append(command("error", cause_block(cause, explained), file=shown, line=line,
+                           title=title))
+    unexplained = [c for c in failed if (c["quantity"], c["pair"]) in set(rest)]
+    for quantity in dict.fromkeys(c["quantity"] for c in unexplained):
+        worst = max(
+            (c for c in unexplained if c["quantity"] == quantity), key=lambda c: c["max_rel"]
+        )
         v = vote_of(robot, quantity)
         text = (v["text"] + "\n" if v and v.get("text") else "") + disagreement(
             robot, quantity, worst["pair"]
         )
-        line = source_line(path, robot.get("source") == "mjcf", _named(robot, quantity))
+        line = source_line(path, mjcf, _named(robot, quantity))
         out.append(command("error", text, file=file, line=line, title=f"{name} {quantity}"))
     return out
 

@@ -1,4 +1,6 @@
-"""JUnit XML of a results document: one test case per robot x quantity x pair.
+"""JUnit XML of a results document: one test case per robot x quantity x pair, and
+one per cause (``cause::<cause id>``, :mod:`mtr_dyn.validation.causes`) in place of the
+failed pairs it explains.
 
 ``classname`` is the robot and ``name`` is ``quantity::pair``, so that a CI's test view
 shows ``robot::quantity::pair``. A failed pair is a ``<failure>`` carrying the
@@ -14,7 +16,7 @@ import xml.etree.ElementTree as ET
 from collections.abc import Mapping
 from typing import Any
 
-from mtr_dyn.formats import Case, robot_cases
+from mtr_dyn.formats import Case, grouped_cases
 
 # Characters XML 1.0 cannot hold at all, even escaped (C0 controls but tab, CR, LF).
 _NOT_XML = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ufffe\uffff]")
@@ -50,7 +52,7 @@ def to_junit(doc: Mapping[str, Any]) -> str:
     root = ET.Element("testsuites", name="mtr-dyn check")
     totals = dict.fromkeys(("tests", "failures", "errors", "skipped"), 0)
     for robot in doc["robots"]:
-        found = list(robot_cases(robot))
+        found = list(grouped_cases(robot))
         counts = {
             "tests": len(found),
             "failures": sum(c.outcome == "failed" for c in found),

@@ -1,12 +1,14 @@
 """A Markdown summary of a results document, for a pull request or
 ``$GITHUB_STEP_SUMMARY``: one table row per robot (status, worst error, the vote's
-odd engine, the failed quantities)."""
+odd engine, the failed quantities), then one line per cause (the element and its line,
+the bodies and the failed quantities it explains)."""
 
 from __future__ import annotations
 
 from collections.abc import Mapping
 from typing import Any
 
+from mtr_dyn.validation.causes import cause_text, group_failures
 from mtr_dyn.validation.quantities import NAMES as QUANTITIES
 from mtr_dyn.validation.results import STATUSES
 
@@ -48,6 +50,23 @@ def robot_row(robot: Mapping[str, Any]) -> str:
     return "| " + " | ".join(cell(c) for c in cells) + " |"
 
 
+def cause_lines(robot: Mapping[str, Any]) -> list[str]:
+    """One list item per cause of a robot that explains a failed comparison:
+    ``- **robot**: text (link 'X', line N); bodies ...; quantities ...``."""
+    failed = [(c["quantity"], c["pair"]) for c in robot.get("comparisons", []) if not c["passed"]]
+    groups, _ = group_failures(robot.get("causes") or [], failed)
+    out = []
+    for cause, fs in groups:
+        first = (cause.get("elements") or [{}])[0]
+        at = f" ({first.get('tag')} {first.get('name')!r}, line {first['line']})" if first.get(
+            "line") else ""
+        quantities = ", ".join(dict.fromkeys(q for q, _ in fs))
+        text = (f"{cause_text(cause, quantities=False)}{at}; bodies "
+                f"{', '.join(cause['bodies'])}; {len(fs)} failed pairs of {quantities}")
+        out.append(f"- **{cell(robot['name'])}**: {cell(text)}")
+    return out
+
+
 def to_markdown(doc: Mapping[str, Any]) -> str:
     """A heading with the counts, the table, and the implementations compared."""
     robots = doc["robots"]
@@ -61,6 +80,9 @@ def to_markdown(doc: Mapping[str, Any]) -> str:
         *(robot_row(r) for r in robots),
         "",
     ]
+    causes = [line for r in robots for line in cause_lines(r)]
+    if causes:
+        lines += ["Causes (one per difference, at the element that causes it):", "", *causes, ""]
     versions = doc.get("versions", {})
     impl = [f"{n} {versions.get(n, '')}".strip() for n in doc.get("implementations", [])]
     tolerances = doc.get("tolerances") or {}

@@ -325,15 +325,17 @@ def _record(engine: str, kind: str, bodies: list[str], amount: float, unit: str)
     }
 
 
-def cause_text(c: Mapping[str, Any]) -> str:
+def cause_text(c: Mapping[str, Any], quantities: bool = True) -> str:
     """One line: ``drake gives the massless link 'FL_FOOT' (...) 1 kg, on body
-    'FL_LOWER_LEG': mass_matrix, gravity``."""
+    'FL_LOWER_LEG': explains mass_matrix, gravity`` (``quantities=False``: without the
+    list)."""
     what = _WHAT.get(str(c["kind"]), "differs at {link}: {amount:.3g}")
     amount = c["amount"] if c["amount"] is not None else float("nan")
     said = what.format(link=repr(c["bodies"][0]), amount=amount)
     on = f", on body {c['bodies'][1]!r}" if len(c["bodies"]) > 1 else ""
-    explains = f": explains {', '.join(c['quantities'])}" if c["quantities"] else ""
-    return f"{c['engine']} {said}{on}{explains}"
+    listed = c.get("quantities") if quantities else None
+    explained = f": explains {', '.join(listed)}" if listed else ""
+    return f"{c['engine']} {said}{on}{explained}"
 
 
 def explains(cause: Mapping[str, Any], quantity: str, pair: str) -> bool:
@@ -342,16 +344,51 @@ def explains(cause: Mapping[str, Any], quantity: str, pair: str) -> bool:
     return quantity in cause.get("quantities", ()) and cause.get("engine") in pair.split("~")
 
 
+Failed = tuple[str, str]
+
+
+def group_failures(
+    found: Sequence[Mapping[str, Any]], failed: Sequence[Failed]
+) -> tuple[list[tuple[Mapping[str, Any], list[Failed]]], list[Failed]]:
+    """The failed ``(quantity, pair)`` comparisons grouped by cause: each cause (in
+    order) with the comparisons it explains (a comparison two causes explain is under
+    both), and the comparisons no cause explains (each keeps its own annotation)."""
+    groups = [(c, [f for f in failed if explains(c, *f)]) for c in found]
+    groups = [(c, fs) for c, fs in groups if fs]
+    covered = {f for _, fs in groups for f in fs}
+    return groups, [f for f in failed if f not in covered]
+
+
+def cause_block(c: Mapping[str, Any], failed: Sequence[Failed]) -> str:
+    """Lines under a cause's annotation: where, the bodies affected, and the failed
+    quantities with their pairs."""
+    where = [
+        f"{e['tag']} {e['name']!r}" + (f" line {e['line']}" if e.get("line") else "")
+        for e in c.get("elements") or ()
+    ]
+    per_q: dict[str, list[str]] = {}
+    for q, p in failed:
+        per_q.setdefault(q, []).append(p)
+    lines = [cause_text(c, quantities=False)]
+    if where:
+        lines.append("elements: " + "; ".join(where))
+    lines.append("bodies: " + ", ".join(c["bodies"]))
+    lines.append("quantities: " + "; ".join(f"{q} ({', '.join(ps)})" for q, ps in per_q.items()))
+    return "\n".join(lines)
+
+
 __all__ = [
     "CAUSE_RTOL",
     "DRAKE_MASSLESS_MASS",
     "KINEMATIC_QUANTITIES",
     "LENGTH_FLOOR",
     "MATCH_RTOL",
+    "cause_block",
     "cause_text",
     "explains",
     "find_causes",
     "floor",
+    "group_failures",
     "lever_arms",
     "massless_with_inertia",
     "ranked_bodies",

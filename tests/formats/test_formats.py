@@ -131,18 +131,24 @@ def test_junit_of_agreeing_robot_has_one_case_per_quantity_and_pair(agree) -> No
 
 
 def test_junit_failure_carries_the_finding_and_the_vote_naming_the_body(disagree) -> None:
+    """One failure per cause (issue 22), not per quantity and pair: ours reads body2's
+    inertia otherwise, and that one failure lists every failed pair it explains."""
     robot = disagree["robots"][0]
     assert robot["status"] == "disagree"
     failed = [c for c in robot["comparisons"] if not c["passed"]]
+    assert len(failed) > 1
     tcs = _testcases(to_junit(disagree))
     failures = {f"{t.get('name')}": t.find("failure") for t in tcs if t.find("failure") is not None}
-    assert sorted(failures) == sorted(f"{c['quantity']}::{c['pair']}" for c in failed)
-    f = failures["mass_matrix::mtr_dyn~pinocchio"]
-    assert f.get("message").startswith("mass_matrix mtr_dyn~pinocchio: max relative error")
-    assert "vote: mtr_dyn differs from the other four: mass_matrix" in f.text
-    assert f"body {BODY!r}" in f.text
+    assert sorted(failures) == [f"cause::mtr_dyn:inertia_differs:{BODY}"]
+    (f,) = failures.values()
+    assert f.get("message").startswith(f"mtr_dyn reads another inertia for body {BODY!r}")
+    for c in failed:
+        line = next(ln for ln in f.text.splitlines() if ln.startswith("quantities: "))
+        assert f"{c['quantity']} (" in line and c["pair"] in line
     root = ET.fromstring(to_junit(disagree))
-    assert root.get("failures") == str(len(failed)) and root.get("errors") == "0"
+    assert root.get("failures") == "1" and root.get("errors") == "0"
+    # The passed pairs are still one case each.
+    assert len(tcs) == len(robot["comparisons"]) - len(failed) + len(robot["not_compared"]) + 1
 
 
 def test_junit_pairs_not_compared_are_skipped_with_the_reason(drake_refuses) -> None:
@@ -188,18 +194,34 @@ def _parse(line: str) -> tuple[str, dict[str, str], str]:
 
 
 def test_github_error_points_at_the_line_of_the_named_link(disagree, arm) -> None:
+    """One annotation per cause (issue 22), at the cause's line, listing the failed
+    quantities and pairs it explains."""
     out = to_github(disagree, root=str(arm.parent))
     parsed = [_parse(line) for line in out.splitlines()]
     robot = disagree["robots"][0]
+    failed = [c for c in robot["comparisons"] if not c["passed"]]
+    assert [p[1]["title"] for p in parsed] == [f"{ARM} mtr_dyn inertia_differs {BODY}"]
+    ((kind, props, msg),) = parsed
+    line = _line_of(arm, f'<link name="{BODY}"')
+    assert kind == "error" and props["file"] == arm.name and props["line"] == str(line)
+    assert msg.startswith(f"mtr_dyn reads another inertia for body {BODY!r}")
+    listed = next(ln for ln in msg.splitlines() if ln.startswith("quantities: "))
+    assert {c["quantity"] for c in failed} == {
+        part.split(" (")[0] for part in listed.removeprefix("quantities: ").split("; ")}
+
+
+def test_github_keeps_one_error_per_failed_quantity_no_cause_explains(disagree, arm) -> None:
+    doc = copy.deepcopy(disagree)
+    doc["robots"][0]["causes"] = []
+    parsed = [_parse(line) for line in to_github(doc, root=str(arm.parent)).splitlines()]
+    robot = doc["robots"][0]
     failed_q = list(dict.fromkeys(c["quantity"] for c in robot["comparisons"] if not c["passed"]))
     assert [p[1]["title"] for p in parsed] == [f"{ARM} {q}" for q in failed_q]
     line = _line_of(arm, f'<link name="{BODY}"')
     for kind, props, msg in parsed:
-        assert kind == "error" and props["file"] == arm.name and props["line"] == str(line)
-        # iDynTree has no derivatives: three others vote on those.
+        assert kind == "error" and props["line"] == str(line)
         derivative = props["title"].split()[-1] in DERIVATIVE_QUANTITIES
         assert f"mtr_dyn differs from the other {'three' if derivative else 'four'}" in msg
-    assert parsed[0][2].splitlines()[1].startswith("mass_matrix mtr_dyn~")
 
 
 def test_github_is_silent_when_all_agree_and_warns_for_an_error_row(agree, error_row) -> None:
@@ -240,6 +262,10 @@ def _hostile(doc: dict[str, Any]) -> dict[str, Any]:
             v["body"] = HOSTILE if v["body"] else None
         for n in r["not_compared"]:
             n["reason"] = HOSTILE
+        for c in r.get("causes", []):
+            c["bodies"] = [HOSTILE for _ in c["bodies"]]
+            for e in c["elements"]:
+                e["name"] = HOSTILE
         r["findings"].append({"kind": "quantity_disagrees", "body": None, "detail": HOSTILE})
     return out
 
@@ -254,15 +280,17 @@ def test_hostile_names_are_escaped_in_every_format(disagree, drake_refuses) -> N
     assert {s.get("message") for s in skipped if s is not None} == {HOSTILE}
 
     lines = to_github(doc).splitlines()
-    assert len(lines) == len({c["quantity"] for c in disagree["robots"][0]["comparisons"]
-                              if not c["passed"]})
+    assert len(lines) == len(disagree["robots"][0]["causes"]) == 1
     for line in lines:
         kind, props, msg = _parse(line)  # one line each: no raw newline got through
         assert props["title"].startswith(HOSTILE) and kind == "error"
+        assert repr(HOSTILE) in msg  # the cause's body, quoted
 
     md = to_markdown(doc)
     (row,) = _rows(md)
     assert len(row) == 5 and "<" not in md.split("\n", 4)[4] and "&lt;c&gt;&amp;d" in row[0]
+    cause_line = next(ln for ln in md.splitlines() if ln.startswith("- **"))
+    assert "\n" not in cause_line and "<" not in cause_line
 
 
 def test_case_ids_use_the_plugins_form(disagree) -> None:
