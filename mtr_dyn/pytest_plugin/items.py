@@ -1,6 +1,12 @@
 """The test items of the pytest plugin (:mod:`mtr_dyn.pytest_plugin`), imported only
 when an ``--mtr-dyn-*`` option asks for them.
 
+Failures are grouped by cause (:mod:`mtr_dyn.validation.causes`): of the failed
+comparisons a cause explains, the first (in item order) fails with the cause (its
+element and line, the bodies, every failed quantity and pair it explains), the others
+are ``xfail`` naming the cause and that item; a failed comparison no cause explains
+fails on its own.
+
 Node ids: ``<file>::<quantity>::<pair>`` for a comparison (``<file>`` the model file's
 stem, ``-2``... where stems repeat; the row itself is named by the model, as
 ``mtr-dyn check`` names it), ``<file>::load`` for a model file that cannot be read,
@@ -21,7 +27,8 @@ from typing import Any
 import pytest
 
 from mtr_dyn.errors import MtrDynError
-from mtr_dyn.validation.results import QUANTITIES, RobotResult, pairs_of
+from mtr_dyn.validation.causes import cause_block, group_failures
+from mtr_dyn.validation.results import PAIRS, QUANTITIES, RobotResult, pairs_of
 from mtr_dyn.validation.sources import RobotSource
 
 #: Findings that name a body but are not the model differences the vote explains;
@@ -154,6 +161,27 @@ def failure_text(res: RobotResult, quantity: str, pair: str) -> str:
     return "\n".join(lines)
 
 
+def cause_homes(res: RobotResult) -> tuple[dict[tuple[str, str], list[dict]], dict]:
+    """Where each cause is reported: (failed comparison -> the causes it fails with,
+    failed comparison -> the cause that explains it and where that one is reported).
+
+    A cause's home is the first comparison it explains, in item order, that is not
+    already another cause's home (two causes on one body share their first pairs)."""
+    failed = sorted(
+        ((c.quantity, c.pair) for c in res.comparisons if not c.passed),
+        key=lambda f: (QUANTITIES.index(f[0]), PAIRS.index(f[1]) if f[1] in PAIRS else 99),
+    )
+    groups, _ = group_failures(res.causes, failed)
+    homes: dict[tuple[str, str], list[dict]] = {}
+    explained: dict[tuple[str, str], tuple[dict, tuple[str, str]]] = {}
+    for cause, fs in groups:
+        home = next((f for f in fs if f not in homes), fs[0])
+        homes.setdefault(home, []).append(dict(cause, explained=fs))
+        for f in fs:
+            explained.setdefault(f, (dict(cause), home))
+    return homes, explained
+
+
 # ------------------------------------------------------------------ the nodes --
 class RobotCollector(pytest.Collector):
     """One robot: its comparison items; runs the check once, when first asked."""
@@ -197,7 +225,17 @@ class ComparisonItem(pytest.Item):
             if (c.quantity, c.pair) == (self.quantity, self.pair):
                 if c.passed:
                     return
-                raise CheckFailure(failure_text(res, self.quantity, self.pair))
+                key = (self.quantity, self.pair)
+                homes, explained = cause_homes(res)
+                text = failure_text(res, self.quantity, self.pair)
+                if key in homes:
+                    blocks = ["cause: " + cause_block(h, h["explained"]) for h in homes[key]]
+                    raise CheckFailure(text + "\n" + "\n".join(blocks))
+                if key in explained:
+                    cause, (q, p) = explained[key]
+                    pytest.xfail(f"explained by cause {cause['id']}, reported at "
+                                 f"{self.parent.name}::{q}::{p}")
+                raise CheckFailure(text)
         for n in res.not_compared:
             if (n["quantity"], n["pair"]) == (self.quantity, self.pair):
                 pytest.skip(f"not compared: {n['reason']}")

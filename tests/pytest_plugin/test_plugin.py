@@ -177,6 +177,28 @@ def test_inertia_error_fails_with_the_finding_naming_the_body(
 
 @needs_engines
 @needs_drake_idyntree
+def test_failures_are_grouped_by_cause(pytester: pytest.Pytester) -> None:
+    """The massless tool link with inertia is one cause per engine that reads it
+    otherwise (Drake's 1 kg, iDynTree's dropped inertia): one failing item each, at the
+    tool's line; every other failed comparison is an xfail naming its cause."""
+    bad = _write(pytester, "bad_arm.urdf", BAD_ARM_URDF)
+    result = pytester.runpytest("--mtr-dyn-urdf", bad, SAMPLES, *QUIET)
+    texts = _failure_texts(result)
+    assert len(texts) == 2, list(texts)
+    line = next(i for i, s in enumerate(BAD_ARM_URDF.splitlines(), 1) if '<link name="tool">' in s)
+    heads = sorted(t.split("cause: ", 1)[1].split(" ", 1)[0] for t in texts.values())
+    assert heads == ["drake", "idyntree"]
+    for text in texts.values():
+        assert f"link 'tool' line {line}" in text and "bodies: tool, fore" in text
+    outcomes = result.parseoutcomes()
+    assert outcomes.get("xfailed", 0) > 0 and outcomes["failed"] == 2
+    reports = result.reprec.getreports("pytest_runtest_logreport")  # type: ignore[attr-defined]
+    reasons = {str(r.wasxfail) for r in reports if hasattr(r, "wasxfail")}
+    assert all(r.startswith("explained by cause ") for r in reasons) and reasons
+
+
+@needs_engines
+@needs_drake_idyntree
 def test_x_stops_at_the_first_failing_item(pytester: pytest.Pytester) -> None:
     arm = _write(pytester, "arm.urdf", ARM_URDF)
     bad = _write(pytester, "bad_arm.urdf", BAD_ARM_URDF)
