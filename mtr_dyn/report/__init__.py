@@ -138,6 +138,7 @@ def _robot_context(i: int, r: dict[str, Any], with_plots: bool) -> dict[str, Any
         "not_compared": not_compared_groups(r, QUANTITIES),
         "absent": dict(r.get("engines_absent") or {}),
         "votes": vote_rows(r, QUANTITIES),
+        "causes": list(r.get("causes") or []),
         "derivatives": derivative_rows(r),
         "findings": [
             {"label": FINDING_LABELS.get(f["kind"], f["kind"].replace("_", " ")), **f}

@@ -133,3 +133,15 @@ def test_heatmap_takes_hostile_joint_names_as_plain_text() -> None:
     svg = str(heatmap_svg([[1e-15, 2e-15], [2e-15, 0.0]], names, "worst $x", "t"))
     assert "<script>" not in svg and "&lt;script&gt;" in svg
     assert "\\frac{a}{" in svg
+
+
+@pytest.mark.engines
+def test_the_robot_page_lists_its_cause_with_the_hostile_name_escaped(small_doc, written):
+    """Issue 22: the body MuJoCo reads heavier is the cause, named in the report."""
+    _, _, html = written
+    hostile = small_doc["robots"][1]
+    (cause,) = hostile["causes"]
+    assert cause["engine"] == "mujoco" and cause["bodies"] == [LINK_NAME]
+    assert cause["kind"] == "mass_differs"
+    assert 'class="causes"' in html
+    assert f"<code>{escape(LINK_NAME)}</code>" in html and LINK_NAME not in html

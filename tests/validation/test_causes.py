@@ -276,3 +276,67 @@ def test_the_humanoid_names_the_torso_links_not_the_head(tmp_path):
     assert top["elements"][1]["line"] == line_of(HUMANOID, "torso")
     assert all("head" not in c["bodies"] for c in res.causes)
     assert {v["body"] for v in res.votes if v["minority"]} == {"torso"}
+
+
+# -------------------------------------------- the cause in every face --
+HOSTILE = 'a"b<c>&d\n::e,f:g|h%0A'
+
+
+def _doc_with_cause(name: str) -> dict:
+    cause = {"id": f"drake:massless_link_mass:{name}", "engine": "drake",
+             "kind": "massless_link_mass", "bodies": [name, "fore"],
+             "elements": [{"tag": "link", "name": name, "file": "r.urdf", "line": 7},
+                          {"tag": "link", "name": "fore", "file": "r.urdf", "line": 3}],
+             "amount": 1.0, "unit": "kg", "quantities": ["mass_matrix"], "text": ""}
+    cause["text"] = causes.cause_text(cause)
+    comps = [{"quantity": "mass_matrix", "pair": p, "max_abs": 1.0, "max_rel": 0.5,
+              "tolerance": 1e-10, "passed": False, "worst_sample": 0, "rel_per_sample": [0.5]}
+             for p in ("mtr_dyn~drake", "pinocchio~drake", "mujoco~drake")]
+    robot = {"name": "r", "source": "urdf", "nq": 1, "nv": 1, "status": "disagree",
+             "error": None, "comparisons": comps, "not_compared": [], "findings": [],
+             "urdf_path": "r.urdf", "votes": [], "causes": [cause], "engines_loaded": [
+                 "mtr_dyn", "pinocchio", "mujoco", "drake"], "engines_absent": {}}
+    return {"robots": [robot], "implementations": [], "versions": {}}
+
+
+def test_the_text_line_names_the_top_cause():
+    from mtr_dyn.cli.console import summary_line
+
+    line = summary_line(_doc_with_cause("tool")["robots"][0])
+    assert "  cause: drake gives the massless link 'tool'" in line and "\n" not in line
+
+
+def test_one_github_annotation_and_one_junit_failure_per_cause_with_escaped_names():
+    from mtr_dyn.formats.github import to_github
+    from mtr_dyn.formats.junit import to_junit
+
+    doc = _doc_with_cause(HOSTILE)
+    (line,) = to_github(doc, root="/nowhere").splitlines()  # one line: no raw break
+    assert line.startswith("::error file=r.urdf,line=7,title=r drake massless_link_mass ")
+    message = line.split("::", 2)[2]
+    unescaped = message.replace("%0A", "\n").replace("%0D", "\r").replace("%25", "%")
+    assert f"bodies: {HOSTILE}, fore" in unescaped
+    root = ET.fromstring(to_junit(doc))
+    assert root.get("failures") == "1"
+
+
+@pytest.mark.engines
+def test_bolt_gives_one_annotation_per_cause_at_the_feet():
+    """Issue 22: bolt gave 11 annotations at FL_LOWER_LEG's line; its causes are the
+    massless feet with inertia, one per engine that reads them otherwise."""
+    from pathlib import Path
+
+    from mtr_dyn.formats.github import to_github
+    from mtr_dyn.validation.check import check_robot
+    from mtr_dyn.validation.sources import standard_sources
+
+    (src,) = standard_sources(["bolt"])
+    res = check_robot(src, 2, 0).to_json()
+    text = Path(src.urdf_path).read_text()
+    feet = {line_of(text, "FL_FOOT"), line_of(text, "FR_FOOT")}
+    lines = to_github({"robots": [res]}).splitlines()
+    at = [int(s.split("line=", 1)[1].split(",", 1)[0]) for s in lines]
+    assert set(at) == feet and len(lines) == len(res["causes"]) == len(
+        {c["id"] for c in res["causes"]})
+    assert {c["engine"] for c in res["causes"]} <= {"drake", "idyntree"}
+    assert all(c["bodies"][0] in ("FL_FOOT", "FR_FOOT") for c in res["causes"])
