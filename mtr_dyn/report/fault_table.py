@@ -52,8 +52,8 @@ def reference_cell(engine: str, entry: dict[str, Any] | None) -> dict[str, str]:
 
 
 def fault_rows(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
-    """The table's rows: fault, robot, caught, worst comparison, and one cell per
-    reference of :func:`fault_references`."""
+    """The table's rows: fault, robot (and the body the check named, "" if none),
+    caught, worst comparison, and one cell per reference of :func:`fault_references`."""
     refs = fault_references(rows)
     out = []
     for f in rows:
@@ -62,6 +62,8 @@ def fault_rows(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
         out.append({
             "description": f.get("description") or f.get("fault") or "",
             "robot": f.get("robot") or "–",
+            # The body the check named for the fault (its top cause in ours), if any.
+            "body": f.get("body") or "",
             "caught": bool(f.get("caught")),
             "note": f.get("note") or f.get("error") or "",
             "quantity": f.get("caught_by_quantity") or "–",

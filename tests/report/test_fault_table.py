@@ -58,3 +58,11 @@ def test_rows_have_one_cell_per_column_and_defaults_for_old_rows() -> None:
     assert (old["robot"], old["quantity"], old["pair"], old["orders"], old["note"]) == (
         "–", "–", "–", "–", "engine refused")
     assert old["caught"] is False and all(c["cls"] == "nr" for c in old["cells"])
+
+
+def test_a_row_shows_the_body_the_check_named() -> None:
+    (named, unnamed) = fault_rows([
+        {"fault": "f", "robot": "r", "caught": True, "body": "link<1>"},
+        {"fault": "g", "robot": "r", "caught": True},
+    ])
+    assert named["body"] == "link<1>" and unnamed["body"] == ""

@@ -416,6 +416,7 @@ def _summary(
         "failed": sorted({(c.quantity, c.pair) for c in failed}),
         "engines_loaded": list(res.engines_loaded),
         "by_reference": by_reference(res, comps, expected),
+        "body": named_body(res),
     }
     if failed:
         worst = max(failed, key=lambda c: c.max_rel / c.tolerance)
@@ -434,6 +435,42 @@ def _summary(
     return row
 
 
+def named_body(res: cc.RobotResult) -> str | None:
+    """The body the check names for a fault in ours: the first body of the top cause
+    whose engine is mtr_dyn (:mod:`mtr_dyn.validation.causes`), else None."""
+    return next((c["bodies"][0] for c in res.causes if c["engine"] == "mtr_dyn"), None)
+
+
+#: Relative change of a body's mass, com or inertia that counts as the fault touching
+#: it: the faults change a model by a mistake (a percent and more), and a model read
+#: twice from the same file gives the same bits.
+TOUCHED_RTOL = 1e-12
+
+
+def touched_bodies(src: cc.RobotSource, implementations: Implementations) -> list[str]:
+    """The bodies whose mass, com or inertia the implementations' model changes against
+    the right one's (a model fault; [] for a fault elsewhere or a model that does not
+    load)."""
+    try:
+        right = DEFAULT.load_source_model(src)
+        faulty = implementations.load_source_model(src)
+    except Exception:  # noqa: BLE001 - then the row's error says why
+        return []
+    theirs = {b.name: b for b in faulty.bodies}
+    out = []
+    for b in right.bodies:
+        f = theirs.get(b.name)
+        if f is None:
+            continue
+        scale = max(abs(b.mass), float(np.max(np.abs(b.inertia))), 1e-300)
+        if (abs(f.mass - b.mass) > TOUCHED_RTOL * scale
+                or np.max(np.abs(f.inertia - b.inertia)) > TOUCHED_RTOL * scale
+                or np.max(np.abs(f.com - b.com)) > TOUCHED_RTOL * max(
+                    float(np.max(np.abs(b.com))), 1e-3)):
+            out.append(b.name)
+    return out
+
+
 def _check(src: cc.RobotSource, samples: int, seed: int, with_pinv: bool,
            expected: Sequence[str] | None = None,
            implementations: Implementations = DEFAULT) -> dict[str, Any]:
@@ -441,7 +478,11 @@ def _check(src: cc.RobotSource, samples: int, seed: int, with_pinv: bool,
     # The pseudo-inverse is compared against Pinocchio built from a URDF.
     with_pinv = with_pinv and src.source not in (sources.MJCF, sources.AS_LOADED)
     extra = [pinv_comparison(src, samples, seed, implementations)] if with_pinv else []
-    return _summary(res, extra, expected)
+    row = _summary(res, extra, expected)
+    row["touched_bodies"] = (
+        [] if implementations is DEFAULT else touched_bodies(src, implementations)
+    )
+    return row
 
 
 def run_baseline(
@@ -475,9 +516,12 @@ def run_fault_injection(
         furthest above its tolerance), ``max_rel``, ``tolerance``,
         ``orders_above_tolerance = log10(max_rel / tolerance)``, ``failed`` (every
         failing [quantity, pair]), ``expected_quantities`` and ``caught_by_expected``
-        (one of the fault's own quantities failed), ``engines_loaded`` and
+        (one of the fault's own quantities failed), ``engines_loaded``,
         ``by_reference`` (one entry per reference engine: did mtr_dyn~engine catch it,
-        see :func:`by_reference`). This is the report's ``doc["fault_injection"]``.
+        see :func:`by_reference`), ``body`` (the body the check names for it,
+        :func:`named_body`, or None) and ``touched_bodies`` (the bodies the fault
+        changed in the model, :func:`touched_bodies`). This is the report's
+        ``doc["fault_injection"]``.
     """
     rows: list[dict[str, Any]] = []
     for fault in FAULTS:
@@ -511,9 +555,11 @@ __all__ = [
     "by_reference",
     "faulty_implementations",
     "lecture_mass_gravity",
+    "named_body",
     "pinv_comparison",
     "run_baseline",
     "run_fault_injection",
+    "touched_bodies",
 ]
 
 

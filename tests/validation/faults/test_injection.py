@@ -228,3 +228,39 @@ def test_unselected_robots_give_a_note():
     assert by_fault["pinv_transposed_svd"]["caught"]
     assert by_fault["gravity_sign"]["robot"] is None
     assert "panda" in by_fault["gravity_sign"]["note"]
+
+
+def _links_with_inertial_rpy(urdf_path: str) -> set[str]:
+    """Links whose ``<inertial><origin rpy>`` is not zero, read from the file."""
+    import xml.etree.ElementTree as ET
+
+    out = set()
+    for link in ET.parse(urdf_path).getroot().iter("link"):
+        origin = link.find("inertial/origin")
+        if origin is not None and any(float(x) for x in origin.get("rpy", "0 0 0").split()):
+            out.add(link.get("name"))
+    return out
+
+
+def test_the_fault_table_names_the_body_the_fault_touched():
+    """Issue 22: dropping the inertial rpy changes only the links that have one; on
+    tiago_pro that is one link (read from the file here), and the check names it."""
+    (src,) = cc.standard_sources(["tiago_pro"])
+    expected = _links_with_inertial_rpy(src.urdf_path)
+    assert len(expected) == 1
+    rows = [r for r in faults.run_fault_injection(robots=["tiago_pro"], samples=2, seed=SEED)
+            if r["fault"] == "inertial_rpy_ignored"]
+    (row,) = rows
+    assert set(row["touched_bodies"]) == expected
+    assert row["body"] in expected
+
+
+def test_every_body_the_table_names_is_one_its_fault_touched(table):
+    named = [r for r in table if r.get("body")]
+    assert {r["fault"] for r in named} >= {"inertial_rpy_ignored", "inertia_about_origin"}
+    for row in named:
+        assert row["body"] in row["touched_bodies"], row
+    # A fault outside the model (a formula, a convention) touches no body and names none.
+    for row in table:
+        if row.get("robot") and not row.get("touched_bodies"):
+            assert row.get("body") is None, row
