@@ -189,7 +189,14 @@ def test_format_junit_github_markdown_on_stdout(tmp_path, capsys, monkeypatch) -
     code, out, err = _cli(capsys, "--urdf", str(path), "--samples", "2", "--format", "junit")
     assert code == 1 and ARM in err and "disagree" in err
     root = ET.fromstring(out)
-    assert int(root.get("failures")) > 0 and int(root.get("tests")) == 10 * len(QUANTITIES)
+    # One failure per cause (issue 22): it stands for the failed pairs it lists.
+    (failure,) = [c for c in root.iter("testcase") if c.find("failure") is not None]
+    assert failure.get("name").startswith("cause::mtr_dyn:")
+    listed = next(s for s in failure.find("failure").text.splitlines()
+                  if s.startswith("quantities: "))
+    n_pairs = listed.count("~")
+    assert int(root.get("failures")) == 1
+    assert int(root.get("tests")) == 10 * len(QUANTITIES) - n_pairs + 1
 
     code, out, _ = _cli(capsys, "--urdf", str(path), "--samples", "2", "--format", "github")
     assert code == 1 and out.startswith(f"::error file={ARM}.urdf,line=")
