@@ -213,6 +213,8 @@ _WHAT = {
     "com_differs": "reads another centre of mass for body {link}: {amount:.3g} kg·m² at the "
                    "robot's scale",
     "inertia_differs": "reads another inertia for body {link}: {amount:.3g} kg·m²",
+    "masses_scaled": "reads every body's mass as {amount:.6g} × ours (one factor), first "
+                     "{link}",
 }
 
 
@@ -276,7 +278,8 @@ def find_causes(
                     order.append((-s, cid))
                 if v["quantity"] not in out[cid]["quantities"]:
                     out[cid]["quantities"].append(v["quantity"])
-    causes = [out[cid] for _, cid in sorted(order, key=lambda t: t[0])]
+    causes = _merge_scaled([out[cid] for _, cid in sorted(order, key=lambda t: t[0])],
+                           body_table, aliases)
     for c in causes:
         c["elements"] = [
             {"tag": tag, "name": n, "file": file,
@@ -311,6 +314,60 @@ def _cause_first(link: str, body: str) -> list[str]:
     return [link] if link == body else [link, body]
 
 
+#: Kinds of a body's own difference (no massless link behind it).
+BODY_KINDS: tuple[str, ...] = ("mass_differs", "com_differs", "inertia_differs")
+
+
+def mass_factor(
+    body_table: Sequence[Mapping[str, Any]], engine: str,
+    aliases: Mapping[str, Sequence[str]] | None = None,
+) -> float | None:
+    """The one factor by which ``engine`` reads every body's mass against ours, when it
+    is the same (within MATCH_RTOL) for every body of mass > 0 in the table, not 1, and
+    there are two such bodies or more; else None (a total-mass setting read otherwise,
+    such as MJCF's ``settotalmass``, scales every mass by one factor)."""
+    ratios = []
+    for row in body_table:
+        theirs = _engine_entry(row, engine, aliases or {})
+        ours = row.get("mtr_dyn")
+        if theirs is None or not ours or float(ours["mass"]) <= 0:
+            continue
+        ratios.append(float(theirs["mass"]) / float(ours["mass"]))
+    if len(ratios) < 2:
+        return None
+    k = ratios[0]
+    if abs(k - 1.0) <= MATCH_RTOL or any(abs(r - k) > MATCH_RTOL * abs(k) for r in ratios):
+        return None
+    return k
+
+
+def _merge_scaled(
+    found: list[dict[str, Any]], body_table: Sequence[Mapping[str, Any]],
+    aliases: Mapping[str, Sequence[str]] | None,
+) -> list[dict[str, Any]]:
+    """One cause (``masses_scaled``) in place of an engine's several body causes when
+    it reads every mass by one factor; the bodies in their order of score."""
+    out: list[dict[str, Any]] = []
+    merged: dict[str, dict[str, Any]] = {}
+    for c in found:
+        engine = c["engine"]
+        several = sum(1 for d in found if d["engine"] == engine and d["kind"] in BODY_KINDS) > 1
+        k = mass_factor(body_table, engine, aliases) if several else None
+        if c["kind"] not in BODY_KINDS or k is None:
+            out.append(c)
+            continue
+        if engine not in merged:
+            merged[engine] = _record(engine, "masses_scaled", [c["bodies"][0]], k, "× ours")
+            merged[engine]["bodies"] = []
+            out.append(merged[engine])
+        m = merged[engine]
+        m["bodies"].append(c["bodies"][0])
+        m["quantities"] += [q for q in c["quantities"] if q not in m["quantities"]]
+    for m in merged.values():
+        m["id"] = f"{m['engine']}:masses_scaled:{m['bodies'][0]}"
+    return out
+
+
 def _record(engine: str, kind: str, bodies: list[str], amount: float, unit: str) -> dict:
     return {
         "id": f"{engine}:{kind}:{bodies[0]}",
@@ -333,6 +390,8 @@ def cause_text(c: Mapping[str, Any], quantities: bool = True) -> str:
     amount = c["amount"] if c["amount"] is not None else float("nan")
     said = what.format(link=repr(c["bodies"][0]), amount=amount)
     on = f", on body {c['bodies'][1]!r}" if len(c["bodies"]) > 1 else ""
+    if c["kind"] == "masses_scaled":
+        on = f" of {len(c['bodies'])} bodies"
     listed = c.get("quantities") if quantities else None
     explained = f": explains {', '.join(listed)}" if listed else ""
     return f"{c['engine']} {said}{on}{explained}"
@@ -378,6 +437,7 @@ def cause_block(c: Mapping[str, Any], failed: Sequence[Failed]) -> str:
 
 
 __all__ = [
+    "BODY_KINDS",
     "CAUSE_RTOL",
     "DRAKE_MASSLESS_MASS",
     "KINEMATIC_QUANTITIES",
@@ -390,6 +450,7 @@ __all__ = [
     "floor",
     "group_failures",
     "lever_arms",
+    "mass_factor",
     "massless_with_inertia",
     "ranked_bodies",
     "robot_mass",

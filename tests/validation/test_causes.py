@@ -340,3 +340,23 @@ def test_bolt_gives_one_annotation_per_cause_at_the_feet():
         {c["id"] for c in res["causes"]})
     assert {c["engine"] for c in res["causes"]} <= {"drake", "idyntree"}
     assert all(c["bodies"][0] in ("FL_FOOT", "FR_FOOT") for c in res["causes"])
+
+
+def test_every_mass_by_one_factor_is_one_cause():
+    """MJCF's settotalmass read otherwise (Pinocchio, Drake on half_cheetah): every mass
+    scaled by one factor is one cause, its bodies in order of score."""
+    def row(name, mass, factor):
+        e = lambda m: {"mass": m, "com": [0.0, 0.0, 0.1], "inertia": (np.eye(3) * m).tolist()}  # noqa: E731
+        return {"body": name, "links": [name], **{k: e(mass) for k in MAJORITY},
+                "drake": e(mass * factor), "differs": ["drake"], "lever_arm": 1.0}
+
+    rows = [row("a", 1.0, 1.5), row("b", 3.0, 1.5), row("c", 2.0, 1.5)]
+    (found,) = causes.find_causes(rows, [drake_vote()])
+    assert found["kind"] == "masses_scaled" and found["amount"] == pytest.approx(1.5)
+    assert found["bodies"] == ["b", "c", "a"] and found["id"] == "drake:masses_scaled:b"
+    assert "1.5 × ours" in found["text"] and "of 3 bodies" in found["text"]
+    # One body off alone is that body, not a scaling.
+    rows = [row("a", 1.0, 1.0), row("b", 3.0, 1.5), row("c", 2.0, 1.0)]
+    for r in rows:
+        r["differs"] = ["drake"] if r["drake"] != r["mtr_dyn"] else []
+    assert [c["bodies"] for c in causes.find_causes(rows, [drake_vote()])] == [["b"]]
