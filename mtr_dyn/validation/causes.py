@@ -236,6 +236,7 @@ def find_causes(
     file: str | None = None,
     tag: str = "link",
     line_of: LineOf | None = None,
+    parser_differences: Sequence[tuple[str, str, str]] = (),
 ) -> list[dict[str, Any]]:
     """The causes of the votes' minorities, the largest score first (see the module
     docstring for the record).
@@ -249,8 +250,14 @@ def find_causes(
         aliases: engine -> its columns in the table (an as-loaded row).
         file: the model file; tag: its element tag of a body (``link``, ``body``).
         line_of: ``(tag, name) -> line`` in ``file`` (None: no lines).
+        parser_differences: (engine, body, what) of an MJCF file that engine's parser
+            builds otherwise than MuJoCo, the format's compiler (``engine_model_differs``
+            findings: joint placements, armature); each is a cause of the votes where
+            MuJoCo is in the majority, the engine outside it, and the table explains
+            nothing of that engine (a Jacobian, a misplaced joint).
     """
     aliases = aliases or {}
+    parser = parser_differences or ()
     massless = massless_with_inertia(link_inertials or {})
     rows = {row["body"]: row for row in body_table}
     size = robot_size(body_table)
@@ -258,10 +265,14 @@ def find_causes(
     order: list[tuple[float, str]] = []
     for v in votes:
         minority, groups = list(v.get("minority") or ()), v.get("groups") or []
-        if not minority or not groups or v["quantity"] in KINEMATIC_QUANTITIES:
+        if not minority or not groups:
             continue
         majority = groups[0]
-        for s, body, engine in ranked_bodies(body_table, minority, majority, aliases):
+        ranked = ranked_bodies(body_table, minority, majority, aliases)
+        _add_parser_causes(out, order, v["quantity"], minority, majority, ranked, parser)
+        if v["quantity"] in KINEMATIC_QUANTITIES:
+            continue
+        for s, body, engine in ranked:
             row = rows[body]
             odd = _engine_entry(row, engine, aliases)
             if engine == "mtr_dyn":
@@ -288,6 +299,34 @@ def find_causes(
         ]
         c["text"] = cause_text(c)
     return causes
+
+
+#: The reference of an MJCF file: its compiler defines the format.
+MJCF_AUTHOR = "mujoco"
+
+
+def _add_parser_causes(
+    out: dict[str, dict[str, Any]], order: list[tuple[float, str]], quantity: str,
+    minority: Sequence[str], majority: Sequence[str],
+    ranked: Sequence[tuple[float, str, str]], parser: Sequence[tuple[str, str, str]],
+) -> None:
+    """Add the parser differences of the minority engines that the table does not
+    explain to the causes of ``quantity`` (see :func:`find_causes`)."""
+    if MJCF_AUTHOR not in majority:
+        return
+    explained = {engine for _, _, engine in ranked}
+    for engine, body, what in parser:
+        if engine not in minority or engine in explained:
+            continue
+        kind = "joint_placement_differs" if what.startswith("joint placement") else (
+            "model_differs")
+        cid = f"{engine}:{kind}:{body}"
+        if cid not in out:
+            out[cid] = _record(engine, kind, [body], None, "")
+            out[cid]["what"] = what
+            order.append((0.0, cid))  # after every cause the table scores
+        if quantity not in out[cid]["quantities"]:
+            out[cid]["quantities"].append(quantity)
 
 
 def _records(
@@ -368,14 +407,16 @@ def _merge_scaled(
     return out
 
 
-def _record(engine: str, kind: str, bodies: list[str], amount: float, unit: str) -> dict:
+def _record(
+    engine: str, kind: str, bodies: list[str], amount: float | None, unit: str
+) -> dict:
     return {
         "id": f"{engine}:{kind}:{bodies[0]}",
         "engine": engine,
         "kind": kind,
         "bodies": bodies,
         "elements": [],
-        "amount": float(amount),
+        "amount": None if amount is None else float(amount),
         "unit": unit,
         "quantities": [],
         "text": "",
@@ -386,6 +427,10 @@ def cause_text(c: Mapping[str, Any], quantities: bool = True) -> str:
     """One line: ``drake gives the massless link 'FL_FOOT' (...) 1 kg, on body
     'FL_LOWER_LEG': explains mass_matrix, gravity`` (``quantities=False``: without the
     list)."""
+    if c.get("what"):
+        return f"{c['engine']} builds otherwise than MuJoCo's compiler: {c['what']}" + (
+            f": explains {', '.join(c['quantities'])}" if quantities and c.get("quantities")
+            else "")
     what = _WHAT.get(str(c["kind"]), "differs at {link}: {amount:.3g}")
     amount = c["amount"] if c["amount"] is not None else float("nan")
     said = what.format(link=repr(c["bodies"][0]), amount=amount)

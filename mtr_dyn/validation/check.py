@@ -419,7 +419,23 @@ def _causes(
     return causes.find_causes(
         res.body_table, res.votes, link_inertials=inertials, aliases=aliases, file=path,
         tag="body" if mjcf else "link", line_of=lambda tag, name: element_line(path, tag, name),
+        parser_differences=_parser_differences(res),
     )
+
+
+def _parser_differences(res: RobotResult) -> list[tuple[str, str, str]]:
+    """(engine, body, what) of each ``engine_model_differs`` finding on a body, the
+    first per engine and body; ``what`` its words up to the values (``joint placement
+    of joint 'abdomen_z' of body 'lwaist'``)."""
+    out: dict[tuple[str, str], str] = {}
+    for f in res.findings:
+        if f.kind != "engine_model_differs" or not f.body:
+            continue
+        for prefix, engine in _DIFFERS_PREFIX.items():
+            if f.detail.startswith(prefix):
+                what = f.detail[len(prefix):].strip().split(": ", 1)[0]
+                out.setdefault((engine, f.body), what)
+    return [(engine, body, what) for (engine, body), what in out.items()]
 
 
 def _body_table(robot: Robot, loaded: dict[str, Any], urdf_path: str, run: Any) -> list:

@@ -360,3 +360,23 @@ def test_every_mass_by_one_factor_is_one_cause():
     for r in rows:
         r["differs"] = ["drake"] if r["drake"] != r["mtr_dyn"] else []
     assert [c["bodies"] for c in causes.find_causes(rows, [drake_vote()])] == [["b"]]
+
+
+def test_a_joint_an_mjcf_parser_places_otherwise_is_the_cause_of_its_jacobian():
+    """Where the table explains nothing (the masses agree), the body whose joint an
+    engine's MJCF parser placed otherwise than MuJoCo is the cause, Jacobians included."""
+    e = {"mass": 1.0, "com": [0.0, 0.0, 0.0], "inertia": np.eye(3).tolist()}
+    rows = [{"body": "thigh", "links": ["thigh"], "mtr_dyn": e, "mujoco": e, "drake": e,
+             "differs": []}]
+    votes = [{"quantity": q, "minority": ["drake"], "groups": [MAJORITY, ["drake"]]}
+             for q in ("mass_matrix", "jacobian")]
+    what = "joint placement of joint 'hip_x' of body 'thigh'"
+    (found,) = causes.find_causes(rows, votes, parser_differences=[("drake", "thigh", what)],
+                                  file="m.xml", tag="body", line_of=lambda tag, name: 9)
+    assert found["kind"] == "joint_placement_differs" and found["bodies"] == ["thigh"]
+    assert found["quantities"] == ["mass_matrix", "jacobian"]
+    assert found["elements"] == [{"tag": "body", "name": "thigh", "file": "m.xml", "line": 9}]
+    assert what in found["text"]
+    # Without MuJoCo in the majority, nothing defines the format: no such cause.
+    votes = [{**v, "groups": [["mtr_dyn", "pinocchio", "idyntree"], ["drake"]]} for v in votes]
+    assert causes.find_causes(rows, votes, parser_differences=[("drake", "thigh", what)]) == []
