@@ -35,6 +35,8 @@ from typing import Any
 
 import numpy as np
 
+from mtr_dyn.engines.base import MJCF_REFERENCE
+
 #: The floor of a body's score, relative to the robot's ``M·L²``: the tightest
 #: agreement tolerance of the compared quantities (1e-10) over 10. A body difference
 #: below it moves the dynamics, at the robot's scale, by less than any quantity
@@ -301,8 +303,8 @@ def find_causes(
     return causes
 
 
-#: The reference of an MJCF file: its compiler defines the format.
-MJCF_AUTHOR = "mujoco"
+#: The reference of an MJCF file: its compiler defines the format (the registry's).
+MJCF_AUTHOR = MJCF_REFERENCE.name
 
 
 def _add_parser_causes(
