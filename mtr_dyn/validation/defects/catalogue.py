@@ -17,7 +17,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from mtr_dyn.engines.base import DRAKE, MJCF_REFERENCE, PINOCCHIO
+from mtr_dyn.engines.base import DRAKE, IDYNTREE, MJCF_REFERENCE, PINOCCHIO
 
 #: The engine name of an as-loaded loader's defects (``example_robot_data.load``), and the
 #: distribution whose version the catalogue records for it.
@@ -94,6 +94,16 @@ KINDS: tuple[DefectKind, ...] = (
                f"{PINOCCHIO.title}'s MJCF parser (buildModelFromMJCF) keeps only the "
                "world's first subtree: the joints of the others are missing", "joint_count",
                "mjcf"),
+    DefectKind(PINOCCHIO.name, "root_pose_dropped",
+               f"{PINOCCHIO.title}'s MJCF parser (buildModelFromMJCF) drops the pos/quat of "
+               "a jointless root body: the joints below it are placed as if that body were "
+               "at the world origin", None, "mjcf"),
+    DefectKind(PINOCCHIO.name, "joint_placement",
+               f"{PINOCCHIO.title}'s MJCF parser (buildModelFromMJCF) places joints "
+               f"elsewhere than {_MJ}'s compiled model", None, "mjcf"),
+    DefectKind(IDYNTREE.name, "massless_link_inertia_dropped",
+               f"{IDYNTREE.title}'s URDF parser drops the inertia of a link of mass 0 with "
+               "a nonzero inertia (the link becomes a frame)", None, "urdf"),
     DefectKind(PINOCCHIO.name, "missing_body",
                f"{PINOCCHIO.title}'s MJCF model lacks bodies of {_MJ}'s compiled model",
                None, "mjcf"),
@@ -136,6 +146,8 @@ def _mjcf_kind(engine: str, what: str, detail: str) -> str | None:
     if what in ("com", "inertia"):
         return "body_inertia"
     if what == "joint placement":
+        if "dropped the pos/quat of the jointless root body" in detail:
+            return "root_pose_dropped"
         return ("multi_joint_placement" if "parent body's frame" in detail
                 else "joint_placement")
     if what == "armature":
@@ -218,10 +230,27 @@ def causes_from_findings(row: Mapping[str, Any]) -> list[dict[str, Any]]:
 
 
 def row_causes(row: Mapping[str, Any]) -> list[dict[str, Any]]:
-    """``row``'s cause records of engine defects: its own (``row["causes"]``, those not
-    about the model) where it has them, else those its findings name."""
-    own = [c for c in row.get("causes") or () if c.get("engine") not in (None, "model")]
-    return own or causes_from_findings(row)
+    """``row``'s cause records of engine defects: those its findings name (the parser
+    differences, whose kinds the reproducers measure), then the row's own records
+    (``row["causes"]``, :mod:`mtr_dyn.validation.causes`) that add to them: a catalogued
+    kind at another body, or, on a file no parser finding covers (a URDF), any cause of
+    an implementation (not the model's own defects, which are findings)."""
+    derived = causes_from_findings(row)
+    seen = {(c["engine"], c["kind"], (c["bodies"] or [None])[0]) for c in derived}
+    engines_named = {c["engine"] for c in derived}
+    out = list(derived)
+    for c in row.get("causes") or ():
+        engine, kind = c.get("engine"), c.get("kind")
+        if engine in (None, "model"):
+            continue
+        key = (engine, kind, (c.get("bodies") or [None])[0])
+        known = (engine, kind) in KINDS_BY_KEY
+        if key in seen or (not known and (row.get("source") == "mjcf"
+                                          or engine in engines_named)):
+            continue  # an MJCF difference is named by its parser finding above
+        seen.add(key)
+        out.append(c)
+    return out
 
 
 def _version(engine: str, versions: Mapping[str, str]) -> str:

@@ -75,17 +75,35 @@ def test_pinocchio_missing_bodies_are_those_of_its_dropped_subtrees() -> None:
     assert (d["kind"], d["bodies"]) == ("subtrees_dropped", {"reacher": ["target"]})
 
 
-def test_a_rows_own_cause_records_are_used_where_it_has_them() -> None:
+def test_a_rows_own_cause_records_add_to_its_findings() -> None:
+    """The parser findings give the defects the reproducers measure; the row's own
+    cause records add a catalogued kind (Drake's massless link), never the model's own
+    defects, and on an MJCF file never a kind its parser findings already name."""
     row = _cheetah("x")
+    derived = {d["kind"] for d in catalogue([row], VERSIONS)}
     row["causes"] = [{"id": "drake:massless_link_mass:FOOT", "engine": "drake",
                       "kind": "massless_link_mass", "bodies": ["FOOT", "LEG"],
                       "text": "FOOT is massless"},
+                     {"id": "drake:mass_differs:torso", "engine": "drake",
+                      "kind": "mass_differs", "bodies": ["torso"], "text": "the rescaled mass"},
                      {"id": "model:triangle:L", "engine": "model", "kind": "triangle",
                       "bodies": ["L"], "text": "a model defect, not an engine's"}]
-    (d,) = catalogue([row], VERSIONS)
-    assert d["kind"] == "massless_link_mass"
+    found = {d["kind"]: d for d in catalogue([row], VERSIONS)}
+    assert set(found) == derived | {"massless_link_mass"}
+    d = found["massless_link_mass"]
     assert d["bodies"] == {"x": ["FOOT", "LEG"]}
     assert d["causes"] == ["x/drake:massless_link_mass:FOOT"]
+
+
+def test_on_a_urdf_an_uncatalogued_cause_is_listed_with_its_text() -> None:
+    """A URDF has no parser findings: a cause of a kind the catalogue has no entry for
+    (Drake reading another mass) is listed as it is, with its text as the summary."""
+    row = {"name": "arm", "source": "urdf", "findings": [], "causes": [
+        {"id": "drake:mass_differs:link2", "engine": "drake", "kind": "mass_differs",
+         "bodies": ["link2"], "text": "drake reads link2's mass as 2 kg, ours 1 kg"}]}
+    (d,) = catalogue([row], VERSIONS)
+    assert (d["id"], d["summary"], d["reproducer"]) == (
+        "drake-mass_differs", "drake reads link2's mass as 2 kg, ours 1 kg", None)
 
 
 def test_an_agreeing_row_has_no_defect() -> None:
