@@ -1,8 +1,10 @@
 """The (quantity, pair) comparisons a check row must have made: every quantity of
 every pair of its loaded implementations, except the derivatives that an
 implementation said it cannot give (``quantities_unavailable``, with the reason in
-``not_compared``) and a finite-difference reference too coarse for the robot's
-conditioning (``compare.FD_MAX_RTOL``, also with its reason)."""
+``not_compared``), a finite-difference reference too coarse for the robot's
+conditioning (``compare.FD_MAX_RTOL``, also with its reason) and a quantity zero by
+the model's structure where every value is round-off (``compare.trivially_zero``,
+whose claims tests/validation/test_compare.py checks against D and g)."""
 
 from __future__ import annotations
 
@@ -19,7 +21,8 @@ def expected_comparisons(row: Any) -> list[tuple[str, str]]:
     """Sorted (quantity, pair) a row (RobotResult or its JSON) must have compared."""
     unavailable = _get(row, "quantities_unavailable")
     coarse = {(n["quantity"], n["pair"]) for n in _get(row, "not_compared")
-              if "finite-difference reference's" in n["reason"] and "too coarse" in n["reason"]}
+              if "finite-difference reference's" in n["reason"] and "too coarse" in n["reason"]
+              or n["reason"].startswith("zero by structure: ")}
     return sorted(
         (q, p)
         for q in QUANTITIES

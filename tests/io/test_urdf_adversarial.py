@@ -433,12 +433,17 @@ def test_merging_that_overflows_is_refused_naming_the_body():
 
 
 def test_inertia_findings_scale_invariant():
-    """Scaling the tensor does not change the findings (the check is relative)."""
+    """A change of mass unit (mass and tensor scaled together) does not change the
+    findings: the check is relative, down to 1e-300 and up to 1e307. With the mass
+    kept, a tensor below m·(1 µm)² is a point mass (its moments are equal, zero), not a
+    broken triangle."""
     bad = np.diag([0.1, 0.1, 0.5])
     small = {f.kind for f in inertia_findings("l", 1.0, bad)}
-    huge = {f.kind for f in inertia_findings("l", 1.0, bad * 1e307)}
-    tiny = {f.kind for f in inertia_findings("l", 1.0, bad * 1e-300)}
+    huge = {f.kind for f in inertia_findings("l", 1e307, bad * 1e307)}
+    tiny = {f.kind for f in inertia_findings("l", 1e-300, bad * 1e-300)}
     assert small == huge == tiny == {"inertia_triangle_inequality"}
+    point = {f.kind for f in inertia_findings("l", 1.0, bad * 1e-13)}
+    assert point == set()
 
 
 def test_robot_shape_errors_are_model_errors():

@@ -181,10 +181,13 @@ def test_inertia_error_fails_with_the_finding_naming_the_body(
 def test_failures_are_grouped_by_cause(pytester: pytest.Pytester) -> None:
     """The massless tool link with inertia is one cause per engine that reads it
     otherwise (Drake's 1 kg, iDynTree's dropped inertia): one failing item each, at the
-    tool's line; every other failed comparison is an xfail naming its cause."""
+    tool's line; every other failed comparison is an xfail naming its cause. The link
+    is also the model's own defect: its ``bad_arm::model`` item fails on its own."""
     bad = _write(pytester, "bad_arm.urdf", BAD_ARM_URDF)
     result = pytester.runpytest("--mtr-dyn-urdf", bad, SAMPLES, *QUIET)
     texts = _failure_texts(result)
+    model = texts.pop("bad_arm::model")
+    assert model.startswith("bad_arm: invalid model: nonpositive_mass on 'tool'")
     assert len(texts) == 2, list(texts)
     line = next(i for i, s in enumerate(BAD_ARM_URDF.splitlines(), 1) if '<link name="tool">' in s)
     heads = sorted(t.split("cause: ", 1)[1].split(" ", 1)[0] for t in texts.values())
@@ -192,7 +195,7 @@ def test_failures_are_grouped_by_cause(pytester: pytest.Pytester) -> None:
     for text in texts.values():
         assert f"link 'tool' line {line}" in text and "bodies: tool, fore" in text
     outcomes = result.parseoutcomes()
-    assert outcomes.get("xfailed", 0) > 0 and outcomes["failed"] == 2
+    assert outcomes.get("xfailed", 0) > 0 and outcomes["failed"] == 3
     reports = result.reprec.getreports("pytest_runtest_logreport")  # type: ignore[attr-defined]
     reasons = {str(r.wasxfail) for r in reports if hasattr(r, "wasxfail")}
     assert all(r.startswith("explained by cause ") for r in reasons) and reasons

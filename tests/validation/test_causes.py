@@ -323,7 +323,8 @@ def test_one_github_annotation_and_one_junit_failure_per_cause_with_escaped_name
 @pytest.mark.engines
 def test_bolt_gives_one_annotation_per_cause_at_the_feet():
     """Issue 22: bolt gave 11 annotations at FL_LOWER_LEG's line; its causes are the
-    massless feet with inertia, one per engine that reads them otherwise."""
+    massless feet with inertia, one per engine that reads them otherwise. (The feet are
+    also the model's own defect: one model annotation each, at the same lines.)"""
     from pathlib import Path
 
     from mtr_dyn.formats.github import to_github
@@ -334,10 +335,13 @@ def test_bolt_gives_one_annotation_per_cause_at_the_feet():
     res = check_robot(src, 2, 0).to_json()
     text = Path(src.urdf_path).read_text()
     feet = {line_of(text, "FL_FOOT"), line_of(text, "FR_FOOT")}
-    lines = to_github({"robots": [res]}).splitlines()
+    every = to_github({"robots": [res]}).splitlines()
+    lines = [s for s in every if "invalid model" not in s]
+    model = [s for s in every if "invalid model" in s]
     at = [int(s.split("line=", 1)[1].split(",", 1)[0]) for s in lines]
     assert set(at) == feet and len(lines) == len(res["causes"]) == len(
         {c["id"] for c in res["causes"]})
+    assert {int(s.split("line=", 1)[1].split(",", 1)[0]) for s in model} == feet
     assert {c["engine"] for c in res["causes"]} <= {"drake", "idyntree"}
     assert all(c["bodies"][0] in ("FL_FOOT", "FR_FOOT") for c in res["causes"])
 
