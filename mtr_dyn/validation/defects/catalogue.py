@@ -17,7 +17,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from mtr_dyn.engines.base import DRAKE, IDYNTREE, MJCF_REFERENCE, PINOCCHIO
+from mtr_dyn.engines.base import AS_LOADED_ENGINE, DRAKE, IDYNTREE, MJCF_REFERENCE, PINOCCHIO
 
 #: The engine name of an as-loaded loader's defects (``example_robot_data.load``), and the
 #: distribution whose version the catalogue records for it.
@@ -103,7 +103,7 @@ KINDS: tuple[DefectKind, ...] = (
                f"elsewhere than {_MJ}'s compiled model", None, "mjcf"),
     DefectKind(IDYNTREE.name, "massless_link_inertia_dropped",
                f"{IDYNTREE.title}'s URDF parser drops the inertia of a link of mass 0 with "
-               "a nonzero inertia (the link becomes a frame)", None, "urdf"),
+               "a nonzero inertia (the link becomes a frame)", "link_inertia", "urdf"),
     DefectKind(PINOCCHIO.name, "missing_body",
                f"{PINOCCHIO.title}'s MJCF model lacks bodies of {_MJ}'s compiled model",
                None, "mjcf"),
@@ -248,6 +248,8 @@ def row_causes(row: Mapping[str, Any]) -> list[dict[str, Any]]:
         if key in seen or (not known and (row.get("source") == "mjcf"
                                           or engine in engines_named)):
             continue  # an MJCF difference is named by its parser finding above
+        if row.get("source") == "as loaded" and engine == AS_LOADED_ENGINE:
+            continue  # that column is the loader's model: its defect is the loader's, above
         seen.add(key)
         out.append(c)
     return out

@@ -11,6 +11,8 @@ through ``repr``, so it is a Python literal whatever it holds.
 Templates (:data:`TEMPLATES`):
 
 * ``body_mass``: a URDF link's mass in Drake against its ``<inertial><mass value>``;
+* ``link_inertia``: a URDF link's rotational inertia (its trace) in iDynTree against its
+  ``<inertial><inertia>`` (a link iDynTree made a frame has none);
 * ``total_mass``: the mass of the moving bodies, the engine's against MuJoCo's
   compiled ``body_mass`` (which applies ``settotalmass`` and the default classes);
 * ``joint_position``: a joint's anchor at q = 0, in its tree's root body frame, Drake's
@@ -27,7 +29,7 @@ import string
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
-from mtr_dyn.engines.base import DRAKE, MUJOCO, PINOCCHIO
+from mtr_dyn.engines.base import DRAKE, IDYNTREE, MUJOCO, PINOCCHIO
 from mtr_dyn.validation.defects.catalogue import LOADER, LOADER_DISTRIBUTION
 
 #: Relative difference above which a reproducer says the values differ: the defects
@@ -132,6 +134,44 @@ def main():
                   expected, "$title $version", drake_mass(), expected,
                   "the URDF's own value: a link's mass is the <mass value> of its "
                   "<inertial>, here 0 with a nonzero inertia")
+'''
+
+_LINK_INERTIA = '''
+import xml.etree.ElementTree as ET
+
+
+def file_trace():
+    for link in ET.parse(MODEL).getroot().iter("link"):
+        if link.get("name") == TARGET:
+            inertia = link.find("inertial/inertia")
+            if inertia is None:
+                return 0.0
+            return sum(float(inertia.get(k, "0")) for k in ("ixx", "iyy", "izz"))
+    raise SystemExit(f"no link {TARGET!r} in {MODEL}")
+
+
+def idyntree_trace():
+    import idyntree.bindings as idt
+
+    loader = idt.ModelLoader()
+    if not loader.loadModelFromFile(str(MODEL)):
+        raise SystemExit(f"iDynTree's ModelLoader refused {MODEL}")
+    model = loader.model()
+    index = model.getLinkIndex(TARGET)
+    if index < 0:  # the link became a frame: the model holds no inertia of it
+        print(f"  (iDynTree has no link {TARGET!r}: it made it a frame)")
+        return 0.0
+    Y = model.getLink(index).getInertia()
+    return float(np.trace(Y.getRotationalInertiaWrtCenterOfMass().toNumPy()))
+
+
+def main():
+    expected = file_trace()
+    return report(f"trace of the rotational inertia of link {TARGET!r} (kg m²)",
+                  "the URDF's <inertial><inertia>", expected, "$title $version",
+                  idyntree_trace(), expected,
+                  "the URDF's own value: ixx + iyy + izz of the link's <inertia>, which a "
+                  "mass of 0 does not remove (no other reader drops it)")
 '''
 
 _JOINT_POSITION = '''
@@ -294,6 +334,8 @@ class Template:
 
 TEMPLATES: Mapping[str, Template] = {
     "body_mass": Template("body_mass", "a URDF link's mass (kg)", (DRAKE.name,), "link"),
+    "link_inertia": Template("link_inertia", "a URDF link's rotational inertia, its trace "
+                             "(kg m²)", (IDYNTREE.name,), "link"),
     "total_mass": Template("total_mass", "the mass of the moving bodies (kg)",
                            (DRAKE.name, PINOCCHIO.name), ""),
     "joint_position": Template("joint_position", "a joint's anchor at q = 0 (m)",
@@ -311,12 +353,14 @@ def engines_of(template: str, engine: str) -> tuple[str, ...]:
     and MuJoCo where the expected value is MuJoCo's compiled model."""
     if template == "loader_mass":
         return (LOADER, PINOCCHIO.name)
-    return (engine,) if template == "body_mass" else (engine, MUJOCO.name)
+    return (engine,) if template in ("body_mass", "link_inertia") else (engine, MUJOCO.name)
 
 
 def _body(template: str, engine: str) -> str:
     if template == "body_mass":
         return _BODY_MASS
+    if template == "link_inertia":
+        return _LINK_INERTIA
     if template == "total_mass":
         return _MUJOCO_MOVING_MASS + _ENGINE_TOTAL_MASS[engine] + _TOTAL_MASS_MAIN
     if template == "joint_position":
@@ -347,7 +391,7 @@ def reproducer_script(template: str, engine: str, model_file: str, target: str,
     if engine not in spec.engines:
         raise KeyError(f"template {template!r} reproduces defects of {spec.engines}, "
                        f"not {engine!r}")
-    title = {r.name: r.title for r in (DRAKE, PINOCCHIO, MUJOCO)}.get(engine, engine)
+    title = {r.name: r.title for r in (DRAKE, PINOCCHIO, MUJOCO, IDYNTREE)}.get(engine, engine)
     imports = ", ".join(engines_of(template, engine))
     one_line = " ".join(summary.split())  # a comment line, whatever the text holds
     doc = (f"# Reproducer: {one_line}\n# Needs numpy and {imports} only. Prints "

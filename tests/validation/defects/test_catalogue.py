@@ -121,3 +121,8 @@ def test_the_loaders_body_models_are_its_defect_with_its_version() -> None:
                  "[1, 1, 1]")]}
     (d,) = catalogue([row], VERSIONS)
     assert (d["engine"], d["version"]) == ("example_robot_data", "5.0.0")
+    # The vote's cause names that column "pinocchio" (the loader's model): it is the
+    # same defect, the loader's, and no second entry.
+    row["causes"] = [{"id": "pinocchio:mass_differs:leg_left_6_link", "engine": "pinocchio",
+                      "kind": "mass_differs", "bodies": ["leg_left_6_link"], "text": "t"}]
+    assert [x["id"] for x in catalogue([row], VERSIONS)] == [d["id"]]

@@ -39,6 +39,9 @@ TWO_TREES = HINGE + f'<body name="c"><joint name="k" type="hinge"/>{SPHERE}</bod
 CASES = [
     ("body_mass", "drake", "model.urdf", "foot", URDF.format(m=0, i=INERTIA),
      URDF.format(m=0.5, i=INERTIA)),
+    # iDynTree makes the massless foot a frame and drops its inertia; with mass, a link
+    ("link_inertia", "idyntree", "model.urdf", "foot", URDF.format(m=0, i=INERTIA),
+     URDF.format(m=0.5, i=INERTIA)),
     ("total_mass", "drake", "model.xml", "", mjcf(HINGE, '<compiler settotalmass="10"/>'),
      mjcf(HINGE)),
     ("total_mass", "pinocchio", "model.xml", "",
@@ -55,7 +58,7 @@ CASES = [
 LOADER_CASES = {True: ("talos_legs", "leg_left_6_link"), False: ("ur5", "wrist_3_link")}
 #: The modules a reproducer may import: the standard library's few, numpy, the engines.
 ALLOWED = {"sys", "pathlib", "numpy", "xml.etree.ElementTree", "mujoco", "pinocchio",
-           "example_robot_data",
+           "example_robot_data", "idyntree.bindings",
            "pydrake.multibody.parsing", "pydrake.multibody.plant"}
 
 
