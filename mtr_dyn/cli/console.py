@@ -10,7 +10,13 @@ from typing import Any
 
 from mtr_dyn.validation.causes import cause_text
 from mtr_dyn.validation.results import QUANTITIES, STATUSES, STRUCTURE_FINDINGS, pairs_of
-from mtr_dyn.validation.vote import REFERENCE_DECIDES, count_word, names_text, reference_words
+from mtr_dyn.validation.vote import (
+    REFERENCE_DECIDES,
+    count_word,
+    label,
+    names_text,
+    reference_words,
+)
 
 
 def shown_name(name: str) -> str:
@@ -71,7 +77,7 @@ def summary_line(r: dict[str, Any]) -> str:
     warned = warnings_text(r.get("findings", []))
     if warned:
         tail += "  warnings: " + warned
-    said = vote_summary(r.get("votes", []))
+    said = vote_summary(r.get("votes", []), r.get("source"))
     if said:
         tail += "  vote: " + said
     found = r.get("causes") or []
@@ -118,7 +124,7 @@ def warnings_text(findings: list[dict[str, Any]]) -> str:
     return ", ".join(k if n == 1 else f"{k} x{n}" for k, n in kinds.items())
 
 
-def vote_summary(votes: list[dict[str, Any]]) -> str:
+def vote_summary(votes: list[dict[str, Any]], source: str | None = None) -> str:
     """The votes that name an odd engine, a minority or no majority, grouped by who is
     outvoted: ``drake differs from the other four: mass_matrix,gravity (body 'x',
     6.1e-04)``; ``no majority: coriolis``; ``MuJoCo's compiler defines MJCF: pinocchio
@@ -147,7 +153,7 @@ def vote_summary(votes: list[dict[str, Any]]) -> str:
         voters = sum(len(g) for g in vs[0]["groups"])
         verb = "differs" if len(minority) == 1 else "differ"
         out.append(
-            f"{names_text(list(minority))} {verb} from the other "
+            f"{names_text([label(m, source) for m in minority])} {verb} from the other "
             f"{count_word(voters - len(minority))}: {quantities}{tail}"
         )
     return "; ".join(out)

@@ -299,6 +299,8 @@ def find_causes(
              "line": line_of(tag, n) if (line_of and file) else None}
             for n in dict.fromkeys(c["bodies"])
         ]
+        if aliases and c["engine"] in aliases:  # an as-loaded row: the loader's model
+            c["label"] = f"{c['engine']} (the loader's model)"
         c["text"] = cause_text(c)
     return causes
 
@@ -441,7 +443,7 @@ def cause_text(c: Mapping[str, Any], quantities: bool = True) -> str:
         on = f" of {len(c['bodies'])} bodies"
     listed = c.get("quantities") if quantities else None
     explained = f": explains {', '.join(listed)}" if listed else ""
-    return f"{c['engine']} {said}{on}{explained}"
+    return f"{c.get('label') or c['engine']} {said}{on}{explained}"
 
 
 def explains(cause: Mapping[str, Any], quantity: str, pair: str) -> bool:

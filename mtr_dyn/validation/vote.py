@@ -26,9 +26,10 @@ import itertools
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
-from mtr_dyn.engines.base import MJCF_REFERENCE
+from mtr_dyn.engines.base import AS_LOADED_ENGINE, MJCF_REFERENCE
 from mtr_dyn.validation.causes import ranked_bodies
 from mtr_dyn.validation.results import IMPLEMENTATIONS, QUANTITIES, Comparison
+from mtr_dyn.validation.sources import AS_LOADED
 
 #: Fewest voters for a verdict on who is wrong: with two, a disagreement is symmetric.
 MIN_VOTERS = 3
@@ -48,6 +49,14 @@ _WORDS = {1: "one", 2: "two", 3: "three", 4: "four", 5: "five"}
 def count_word(n: int) -> str:
     """``2 -> "two"`` up to five, digits beyond."""
     return _WORDS.get(n, str(n))
+
+
+def label(name: str, source: str | None = None) -> str:
+    """How a vote names an implementation: as it is, except an as-loaded row's Pinocchio,
+    which is the model the robot's loader built (``pinocchio (the loader's model)``)."""
+    if source == AS_LOADED and name == AS_LOADED_ENGINE:
+        return f"{name} (the loader's model)"
+    return name
 
 
 def names_text(names: Sequence[str]) -> str:
@@ -196,11 +205,11 @@ def vote(
             out["body"] = bodies[0]
             more = f" and {len(bodies) - 1} more" if len(bodies) > 1 else ""
             extra = f", body {bodies[0]!r}{more}"
-    out["text"] = _text(out, members, extra)
+    out["text"] = _text(out, members, extra, source)
     return out
 
 
-def _text(v: Mapping[str, Any], members: Sequence[str], extra: str) -> str:
+def _text(v: Mapping[str, Any], members: Sequence[str], extra: str, source: str | None) -> str:
     q, worst = v["quantity"], f"{v['worst_rel']:.1e} ({v['worst_pair']})"
     if v["verdict"] == "agree":
         return f"all {count_word(len(members))} agree: {q}, worst {worst}"
@@ -216,7 +225,8 @@ def _text(v: Mapping[str, Any], members: Sequence[str], extra: str) -> str:
         verb = "differs" if len(minority) == 1 else "differ"
         others = count_word(len(members) - len(minority))
         amount = f", {v['amount']:.1e}" if v["amount"] is not None else ""
-        return f"{names_text(minority)} {verb} from the other {others}: {q}{extra}{amount}"
+        shown = [label(m, source) for m in minority]
+        return f"{names_text(shown)} {verb} from the other {others}: {q}{extra}{amount}"
     if v["verdict"] == "no_majority":
         groups = " | ".join("+".join(g) for g in v["groups"])
         return f"no majority among {count_word(len(members))}: {q}, groups {groups}, worst {worst}"

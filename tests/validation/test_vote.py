@@ -160,6 +160,19 @@ def test_an_alias_column_explains_the_loaders_model() -> None:
     assert odd_bodies(table, ["pinocchio"], ["mtr_dyn"]) == []
 
 
+def test_an_as_loaded_rows_pinocchio_is_named_as_the_loaders_model() -> None:
+    """In an as-loaded row the odd "pinocchio" is the model the robot's loader built:
+    the vote's text and the console line say so; a plain row keeps the bare name."""
+    comps = comparisons({"mtr_dyn": 0.0, "pinocchio": 1e-3, "mujoco": 0.0, "drake": 0.0})
+    loaded = vote("mass_matrix", comps, source="as loaded")
+    plain = vote("mass_matrix", comps, source="urdf")
+    assert loaded is not None and plain is not None
+    assert loaded["text"].startswith("pinocchio (the loader's model) differs from the other")
+    assert plain["text"].startswith("pinocchio differs from the other three")
+    said = vote_summary([loaded], "as loaded")
+    assert said.startswith("pinocchio (the loader's model) differs from the other three")
+
+
 def test_vote_cause_for_a_failed_pair() -> None:
     values = dict.fromkeys(FIVE, 1.0) | {"drake": 2.0}
     v = vote("mass_matrix", comparisons(values))
