@@ -46,6 +46,7 @@ from mtr_dyn.validation.loading.engines import (
     sameframe_findings,
     select_engines,
 )
+from mtr_dyn.validation.loading.mjcf_sdf import OWN_READING
 from mtr_dyn.validation.results import (
     DERIVATIVE_QUANTITIES,
     DYNAMIC_QUANTITIES,
@@ -396,8 +397,8 @@ def _named_bodies(res: RobotResult) -> dict[str, list[str]]:
     differences against MuJoCo), in the order found."""
     out: dict[str, list[str]] = {}
     for f in res.findings:
-        if f.kind != "engine_model_differs" or not f.body:
-            continue
+        if f.kind != "engine_model_differs" or not f.body or OWN_READING in f.detail:
+            continue  # (Drake's own armature: the compared model was given MuJoCo's)
         for prefix, engine in _DIFFERS_PREFIX.items():
             if f.detail.startswith(prefix) and f.body not in out.setdefault(engine, []):
                 out[engine].append(f.body)
@@ -444,8 +445,8 @@ def _parser_differences(res: RobotResult) -> list[tuple[str, str, str]]:
     of joint 'abdomen_z' of body 'lwaist'``)."""
     out: dict[tuple[str, str], str] = {}
     for f in res.findings:
-        if f.kind != "engine_model_differs" or not f.body:
-            continue
+        if f.kind != "engine_model_differs" or not f.body or OWN_READING in f.detail:
+            continue  # (Drake's own armature: the compared model was given MuJoCo's)
         for prefix, engine in _DIFFERS_PREFIX.items():
             if f.detail.startswith(prefix):
                 what = f.detail[len(prefix):].strip().split(": ", 1)[0]

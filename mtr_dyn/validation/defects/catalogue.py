@@ -68,7 +68,13 @@ KINDS: tuple[DefectKind, ...] = (
                "model", "joint_position", "mjcf"),
     DefectKind(DRAKE.name, "unactuated_armature_dropped",
                f"{DRAKE.title}'s MJCF parser drops the armature of joints no actuator "
-               "drives", None, "mjcf"),
+               "drives", "armature", "mjcf"),
+    DefectKind(DRAKE.name, "actuator_ignored",
+               f"{DRAKE.title}'s MJCF parser ignores <general> actuators, and with them the "
+               "armature of the joints they drive", "armature", "mjcf"),
+    DefectKind(DRAKE.name, "default_armature_dropped",
+               f"{DRAKE.title}'s MJCF parser drops an armature a joint inherits from a "
+               "<default> class two levels up", "armature", "mjcf"),
     DefectKind(DRAKE.name, "gravity",
                f"{DRAKE.title}'s MJCF parser reads another gravity than {_MJ}'s compiled "
                "model", "gravity", "mjcf"),
@@ -151,7 +157,11 @@ def _mjcf_kind(engine: str, what: str, detail: str) -> str | None:
         return ("multi_joint_placement" if "parent body's frame" in detail
                 else "joint_placement")
     if what == "armature":
-        return "unactuated_armature_dropped" if "no actuator drives" in detail else None
+        if "no actuator drives" in detail:
+            return "unactuated_armature_dropped"
+        if "ignored by Drake's parser" in detail:
+            return "actuator_ignored"
+        return "default_armature_dropped" if "<default> class" in detail else None
     if what == "gravity":
         return "gravity"
     if what == "missing body":

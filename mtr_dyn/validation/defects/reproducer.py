@@ -17,6 +17,8 @@ Templates (:data:`TEMPLATES`):
   compiled ``body_mass`` (which applies ``settotalmass`` and the default classes);
 * ``joint_position``: a joint's anchor at q = 0, in its tree's root body frame, Drake's
   against MuJoCo's compiled ``xanchor``;
+* ``armature``: a joint's armature in Drake's model (the reflected rotor inertia of its
+  actuator, 0 without one) against MuJoCo's compiled ``dof_armature``;
 * ``gravity``: the engine's gravity against MuJoCo's effective gravity;
 * ``joint_count``: the engine's number of velocity coordinates against MuJoCo's ``nv``;
 * ``loader_mass``: the mass on a link's joint in ``example_robot_data.load(name)``'s
@@ -172,6 +174,38 @@ def main():
                   idyntree_trace(), expected,
                   "the URDF's own value: ixx + iyy + izz of the link's <inertia>, which a "
                   "mass of 0 does not remove (no other reader drops it)")
+'''
+
+_ARMATURE = '''
+def mujoco_armature():
+    import mujoco
+
+    m = mujoco.MjModel.from_xml_path(str(MODEL))
+    return float(m.dof_armature[int(m.joint(TARGET).dofadr[0])])
+
+
+def drake_armature():
+    from pydrake.multibody.parsing import Parser
+    from pydrake.multibody.plant import MultibodyPlant
+
+    plant = MultibodyPlant(0.0)
+    Parser(plant).AddModels(str(MODEL))
+    plant.Finalize()
+    reflected = 0.0  # Drake's M holds a joint's armature only as its actuator's
+    for index in plant.GetJointActuatorIndices():
+        actuator = plant.get_joint_actuator(index)
+        if actuator.joint().name() == TARGET:
+            reflected = float(actuator.default_reflected_inertia())
+    return reflected
+
+
+def main():
+    expected = mujoco_armature()
+    return report(f"armature of joint {TARGET!r} (kg m² or kg)",
+                  "MuJoCo $mj_version (compiled dof_armature)", expected, "$title $version",
+                  drake_armature(), expected,
+                  "MuJoCo's compiled model: the joint's armature adds to its diagonal of M "
+                  "whether or not an actuator drives it, and MuJoCo's compiler defines MJCF")
 '''
 
 _JOINT_POSITION = '''
@@ -340,6 +374,8 @@ TEMPLATES: Mapping[str, Template] = {
                            (DRAKE.name, PINOCCHIO.name), ""),
     "joint_position": Template("joint_position", "a joint's anchor at q = 0 (m)",
                                (DRAKE.name,), "joint"),
+    "armature": Template("armature", "a joint's armature (kg m² or kg)", (DRAKE.name,),
+                         "joint"),
     "gravity": Template("gravity", "gravity (m/s²)", (DRAKE.name, PINOCCHIO.name), ""),
     "joint_count": Template("joint_count", "the number of velocity coordinates",
                             (PINOCCHIO.name,), ""),
@@ -365,6 +401,8 @@ def _body(template: str, engine: str) -> str:
         return _MUJOCO_MOVING_MASS + _ENGINE_TOTAL_MASS[engine] + _TOTAL_MASS_MAIN
     if template == "joint_position":
         return _JOINT_POSITION
+    if template == "armature":
+        return _ARMATURE
     if template == "gravity":
         return _ENGINE_GRAVITY[engine] + _GRAVITY_MAIN
     if template == "joint_count":

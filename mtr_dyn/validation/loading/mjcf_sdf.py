@@ -4,6 +4,7 @@ other MJCF readers read differently from one file."""
 
 from __future__ import annotations
 
+import contextlib
 from typing import Any
 
 from mtr_dyn.validation.loading.request import EngineAbsent, LoadRequest
@@ -78,6 +79,13 @@ def drake_mjcf(req: LoadRequest) -> Any:
     req.extras["drake_mjcf"] = engine
     given = {n: a for n, a in (arm or {}).items() if a and n not in engine.missing_armature}
     if given:
+        # Drake's own reading of the armature, which the compared model no longer holds:
+        # what its parser lost is an engine defect to name (mjcf_model_differences).
+        with contextlib.suppress(RuntimeError, ValueError):
+            req.extras["drake_mjcf_own"] = load_drake_mjcf(
+                req.src.urdf_path, joint_names=req.robot.joint_names,
+                conventions=req.conventions)
+    if given:
         req.res.findings.append(FindingRecord(
             "drake_armature_given", None,
             f"the file's armature of {len(given)} joint(s) was given to Drake as its "
@@ -118,6 +126,7 @@ def mjcf_model_differences(res: RobotResult, mj: Any, req: LoadRequest) -> None:
         for dd in found:
             res.findings.append(FindingRecord(
                 "engine_model_differs", dd.body, f"MuJoCo and Drake: {dd.describe()}"))
+        _drake_armature_read(res, mj, req.extras.get("drake_mjcf_own"), found)
     own_order = req.extras.get("pinocchio_mjcf")
     if mj is None or own_order is None:
         return
@@ -128,6 +137,32 @@ def mjcf_model_differences(res: RobotResult, mj: Any, req: LoadRequest) -> None:
         res.findings.append(
             FindingRecord("engine_model_differs", body, f"MuJoCo and Pinocchio: {d.describe()}")
         )
+
+
+#: What a finding on Drake's own reading of the armature says (not the compared model).
+OWN_READING = "Drake's own reading (the compared model was given MuJoCo's armature)"
+
+
+def _drake_armature_read(res: RobotResult, mj: Any, own: Any, found: list[Any]) -> None:
+    """The armature Drake's parser itself lost (its own reading, before the check gave
+    it MuJoCo's): one ``engine_model_differs`` finding per joint, with the reason (no
+    actuator, an actuator it ignored, a nested default); the joints the compared model
+    still differs on (a ball joint's) are named above already."""
+    if own is None:
+        return
+    from mtr_dyn.engines.drake.mjcf_differences import armature_differences
+
+    said = {dd.where for dd in found}
+    try:
+        lost = [dd for dd in armature_differences(mj, own) if dd.where not in said]
+    except (RuntimeError, ValueError, KeyError) as exc:
+        res.findings.append(FindingRecord(
+            "engine_model_differs", None, f"MuJoCo and Drake: armature not compared: {exc}"))
+        return
+    for dd in lost:
+        res.findings.append(FindingRecord(
+            "engine_model_differs", dd.body,
+            f"MuJoCo and Drake: {dd.describe()}; {OWN_READING}"))
 
 
 # ------------------------------------------------------------------ SDF ---------

@@ -116,7 +116,9 @@ def test_talos_legs_loader_counts_fixed_links_twice() -> None:
     others = [c for (q, p), c in by_pair.items() if q == "mass_matrix" and "pinocchio" not in p]
     assert all(c.passed for c in others) and len(others) == 6
     assert mm["amount"] == min(c.max_rel for c in loader_pairs)
-    assert mm["text"].startswith("pinocchio (the loader's model) differs from the other four: mass_matrix, body 'leg_")
+    assert mm["text"].startswith(
+        "pinocchio (the loader's model) differs from the other four: mass_matrix, body 'leg_"
+    )
 
 
 def test_human_agrees_in_the_loaders_coordinates() -> None:

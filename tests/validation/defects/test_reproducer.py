@@ -23,8 +23,8 @@ URDF = """<robot name="r">
 SPHERE = '<geom type="sphere" size=".1" mass="2"/>'
 
 
-def mjcf(body: str, head: str = "") -> str:
-    return f'<mujoco model="m">{head}<worldbody>{body}</worldbody></mujoco>'
+def mjcf(body: str, head: str = "", tail: str = "") -> str:
+    return f'<mujoco model="m">{head}<worldbody>{body}</worldbody>{tail}</mujoco>'
 
 
 TWO_HINGES = ('<body name="a" pos="0 0 1"><joint name="j1" type="hinge" pos="0 0 .3" '
@@ -33,6 +33,7 @@ TWO_HINGES = ('<body name="a" pos="0 0 1"><joint name="j1" type="hinge" pos="0 0
 ONE_HINGE = ('<body name="a" pos="0 0 1"><joint name="j1" type="hinge" pos="0 0 .3"/>'
              f'{SPHERE}</body>')
 HINGE = f'<body name="b"><joint name="j" type="hinge"/>{SPHERE}</body>'
+ARMED = f'<body name="b"><joint name="j" type="hinge" armature="0.03"/>{SPHERE}</body>'
 TWO_TREES = HINGE + f'<body name="c"><joint name="k" type="hinge"/>{SPHERE}</body>'
 
 #: (template, engine, model file, target, text with the defect, text without it).
@@ -52,6 +53,9 @@ CASES = [
     ("gravity", "drake", "model.xml", "",
      mjcf(HINGE, '<option><flag gravity="disable"/></option>'), mjcf(HINGE)),
     ("joint_count", "pinocchio", "model.xml", "", mjcf(TWO_TREES), mjcf(HINGE)),
+    # armature on a joint no actuator drives (Drake drops it); a <motor> keeps it
+    ("armature", "drake", "model.xml", "j", mjcf(ARMED),
+     mjcf(ARMED, "", '<actuator><motor joint="j"/></actuator>')),
 ]
 #: The loader's case: (robot, link) with the defect (talos_legs counts its sole's 0.01 kg
 #: twice on leg_left_6_joint) and without it (ur5's loader keeps the URDF's masses).

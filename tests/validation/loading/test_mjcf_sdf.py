@@ -257,3 +257,36 @@ def test_the_check_of_the_ball_model_has_drakes_vote():
                         "gravity_derivatives", "inverse_dynamics_derivatives"}
     assert "lacks the armature of ball joint(s) 'shoulder'" in (
         res.quantities_unavailable["drake"]["mass_matrix"])
+
+
+ARMED = """<mujoco model="armed"><worldbody>
+  <body name="a"><joint name="driven" axis="0 1 0" armature="0.02"/>
+    <geom type="sphere" size="0.1" mass="1"/>
+    <body name="b" pos="0 0 -1"><joint name="free_swing" axis="0 1 0" armature="0.03"/>
+      <geom type="sphere" size="0.1" mass="1"/></body>
+  </body>
+</worldbody>
+<actuator><general name="drive" joint="driven"/></actuator></mujoco>"""
+
+
+def test_the_armature_drakes_parser_lost_is_named_though_the_check_gave_it_back(tmp_path):
+    """The check gives Drake MuJoCo's armature, so the engines compare one model; what
+    Drake's own parser lost is still a finding per joint (a <general> actuator it
+    ignored; no actuator at all), and each is a catalogued defect with its reproducer."""
+    pytest.importorskip("pydrake")
+    from helpers.crashing_engines import write_mjcf
+
+    from mtr_dyn.validation.check import check_robot
+    from mtr_dyn.validation.defects.catalogue import catalogue
+
+    res = check_robot(write_mjcf(tmp_path, "armed", ARMED), 2, 0,
+                      engines=("mujoco", "drake"))
+    lost = {f.body: f.detail for f in res.findings
+            if f.kind == "engine_model_differs" and mjcf_sdf.OWN_READING in f.detail}
+    assert set(lost) == {"a", "b"}
+    assert "MuJoCo 0.02, Drake 0." in lost["a"] and "<general name='drive'>" in lost["a"]
+    assert "MuJoCo 0.03, Drake 0." in lost["b"] and "no actuator drives" in lost["b"]
+    assert res.status == "agree"  # the compared model holds MuJoCo's armature
+    found = {d["kind"]: d for d in catalogue([res.to_json()])}
+    assert {"actuator_ignored", "unactuated_armature_dropped"} <= set(found)
+    assert found["actuator_ignored"]["reproducer"] == "armature"
