@@ -103,7 +103,7 @@ KINDS: tuple[DefectKind, ...] = (
     DefectKind(PINOCCHIO.name, "root_pose_dropped",
                f"{PINOCCHIO.title}'s MJCF parser (buildModelFromMJCF) drops the pos/quat of "
                "a jointless root body: the joints below it are placed as if that body were "
-               "at the world origin", None, "mjcf"),
+               "at the world origin", "axis_line", "mjcf"),
     DefectKind(PINOCCHIO.name, "joint_placement",
                f"{PINOCCHIO.title}'s MJCF parser (buildModelFromMJCF) places joints "
                f"elsewhere than {_MJ}'s compiled model", None, "mjcf"),

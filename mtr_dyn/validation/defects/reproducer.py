@@ -19,6 +19,9 @@ Templates (:data:`TEMPLATES`):
   against MuJoCo's compiled ``xanchor``;
 * ``armature``: a joint's armature in Drake's model (the reflected rotor inertia of its
   actuator, 0 without one) against MuJoCo's compiled ``dof_armature``;
+* ``axis_line``: a joint's axis line at q = 0 in the world (its point closest to the
+  origin, and its direction), Pinocchio's against MuJoCo's compiled ``xanchor`` and
+  ``xaxis``;
 * ``gravity``: the engine's gravity against MuJoCo's effective gravity;
 * ``joint_count``: the engine's number of velocity coordinates against MuJoCo's ``nv``;
 * ``loader_mass``: the mass on a link's joint in ``example_robot_data.load(name)``'s
@@ -208,6 +211,48 @@ def main():
                   "whether or not an actuator drives it, and MuJoCo's compiler defines MJCF")
 '''
 
+_AXIS_LINE = '''
+def line(point, axis):
+    """(the line's point closest to the world origin, its unit direction): 6 numbers."""
+    a = np.asarray(axis, float) / np.linalg.norm(axis)
+    p = np.asarray(point, float)
+    return np.concatenate([p - (p @ a) * a, a])
+
+
+def mujoco_line():
+    import mujoco
+
+    m = mujoco.MjModel.from_xml_path(str(MODEL))
+    d = mujoco.MjData(m)
+    mujoco.mj_kinematics(m, d)  # at qpos0: every hinge and slide at 0
+    j = m.joint(TARGET).id
+    return line(d.xanchor[j], d.xaxis[j])
+
+
+def pinocchio_line():
+    import pinocchio as pin
+
+    model = pin.buildModelFromMJCF(str(MODEL))
+    data = model.createData()
+    pin.computeJointJacobians(model, data, pin.neutral(model))
+    jid = model.getJointId(TARGET)
+    if jid >= model.njoints:
+        raise SystemExit(f"Pinocchio's model has no joint {TARGET!r}")
+    col = np.asarray(data.J).reshape(6, model.nv)[:, model.joints[jid].idx_v]
+    v, w = col[:3], col[3:]  # a rotation about a line through p: v = p x w (world frame)
+    return line(np.cross(w, v) / (w @ w), w)
+
+
+def main():
+    expected = mujoco_line()
+    return report(f"axis line of joint {TARGET!r} at q = 0, in the world: its point closest "
+                  "to the origin (m), then its direction",
+                  "MuJoCo $mj_version (compiled xanchor, xaxis)", expected, "$title $version",
+                  pinocchio_line(), expected,
+                  "MuJoCo's compiled model: every body's pos and quat place what hangs from "
+                  "it, a jointless root body's too, and MuJoCo's compiler defines MJCF")
+'''
+
 _JOINT_POSITION = '''
 def in_root(p_world, p_root, R_root):
     return np.asarray(R_root, float).T @ (np.asarray(p_world, float) - np.asarray(p_root, float))
@@ -376,6 +421,8 @@ TEMPLATES: Mapping[str, Template] = {
                                (DRAKE.name,), "joint"),
     "armature": Template("armature", "a joint's armature (kg m² or kg)", (DRAKE.name,),
                          "joint"),
+    "axis_line": Template("axis_line", "a hinge's axis line at q = 0 in the world (m)",
+                          (PINOCCHIO.name,), "joint"),
     "gravity": Template("gravity", "gravity (m/s²)", (DRAKE.name, PINOCCHIO.name), ""),
     "joint_count": Template("joint_count", "the number of velocity coordinates",
                             (PINOCCHIO.name,), ""),
@@ -403,6 +450,8 @@ def _body(template: str, engine: str) -> str:
         return _JOINT_POSITION
     if template == "armature":
         return _ARMATURE
+    if template == "axis_line":
+        return _AXIS_LINE
     if template == "gravity":
         return _ENGINE_GRAVITY[engine] + _GRAVITY_MAIN
     if template == "joint_count":

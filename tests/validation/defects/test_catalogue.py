@@ -126,3 +126,23 @@ def test_the_loaders_body_models_are_its_defect_with_its_version() -> None:
     row["causes"] = [{"id": "pinocchio:mass_differs:leg_left_6_link", "engine": "pinocchio",
                       "kind": "mass_differs", "bodies": ["leg_left_6_link"], "text": "t"}]
     assert [x["id"] for x in catalogue([row], VERSIONS)] == [d["id"]]
+
+
+def test_pinocchios_dropped_root_pose_is_its_own_defect_with_a_reproducer() -> None:
+    """The joint-placement finding that names a dropped root pose (the lead's Pinocchio
+    placements) is the root_pose_dropped defect, measured by the axis_line reproducer;
+    another placement difference stays a plain joint_placement."""
+    row = {"name": "rp", "source": "mjcf", "findings": [
+        _finding("engine_model_differs", "arm",
+                 "MuJoCo and Pinocchio: joint placement of joint 'shoulder' of body 'arm': "
+                 "MuJoCo anchor [0.37 -0.13 0.7] m, axis [-0.71 0.71 0.], Pinocchio axis "
+                 "through [0.1 0. 0.2] m, axis [0. 1. 0.] (Pinocchio's MJCF parser dropped "
+                 "the pos/quat of the jointless root body 'stand': its joints are placed as "
+                 "if that body were at the world origin)"),
+        _finding("engine_model_differs", "fore",
+                 "MuJoCo and Pinocchio: joint placement of joint 'elbow' of body 'fore': "
+                 "MuJoCo anchor [0 0 0] m, axis [1 0 0], Pinocchio axis through [0 0 1] m")]}
+    found = {d["kind"]: d for d in catalogue([row], VERSIONS)}
+    assert set(found) == {"root_pose_dropped", "joint_placement"}
+    assert found["root_pose_dropped"]["reproducer"] == "axis_line"
+    assert found["root_pose_dropped"]["bodies"] == {"rp": ["arm"]}

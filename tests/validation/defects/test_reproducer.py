@@ -33,6 +33,9 @@ TWO_HINGES = ('<body name="a" pos="0 0 1"><joint name="j1" type="hinge" pos="0 0
 ONE_HINGE = ('<body name="a" pos="0 0 1"><joint name="j1" type="hinge" pos="0 0 .3"/>'
              f'{SPHERE}</body>')
 HINGE = f'<body name="b"><joint name="j" type="hinge"/>{SPHERE}</body>'
+STAND = ('<body name="stand" {pose}><geom type="box" size=".1 .1 .1" mass="2"/>'
+         '<body name="arm" pos="0.1 0 0.2"><joint name="j" type="hinge" axis="0 1 0"/>'
+         f'{SPHERE}</body></body>')
 ARMED = f'<body name="b"><joint name="j" type="hinge" armature="0.03"/>{SPHERE}</body>'
 TWO_TREES = HINGE + f'<body name="c"><joint name="k" type="hinge"/>{SPHERE}</body>'
 
@@ -53,6 +56,10 @@ CASES = [
     ("gravity", "drake", "model.xml", "",
      mjcf(HINGE, '<option><flag gravity="disable"/></option>'), mjcf(HINGE)),
     ("joint_count", "pinocchio", "model.xml", "", mjcf(TWO_TREES), mjcf(HINGE)),
+    # a jointless root body's pose, which Pinocchio drops; at the origin it has none
+    ("axis_line", "pinocchio", "model.xml", "j", mjcf(STAND.format(pose='pos="0.3 -0.2 0.5" '
+                                                                     'euler="0 0 40"')),
+     mjcf(STAND.format(pose=""))),
     # armature on a joint no actuator drives (Drake drops it); a <motor> keeps it
     ("armature", "drake", "model.xml", "j", mjcf(ARMED),
      mjcf(ARMED, "", '<actuator><motor joint="j"/></actuator>')),
