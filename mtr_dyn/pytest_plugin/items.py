@@ -229,7 +229,24 @@ def invalid_at_read(src: Any) -> bool:
     return any(severity_of(f.kind) == "error" for f in robot.findings)
 
 
-class ModelItem(pytest.Item):
+class _CheckItem(pytest.Item):
+    """An item whose CheckFailure is shown as its text (no traceback)."""
+
+    def repr_failure(self, excinfo: Any, style: Any = None) -> Any:
+        if isinstance(excinfo.value, CheckFailure):
+            return str(excinfo.value)
+        return super().repr_failure(excinfo, style)
+
+
+class _RobotItem(_CheckItem):
+    """An item of one robot's collector, at the robot's model file."""
+
+    def reportinfo(self) -> tuple[Any, int | None, str]:
+        assert isinstance(self.parent, RobotCollector)
+        return Path(self.parent.src.urdf_path), None, self.nodeid
+
+
+class ModelItem(_RobotItem):
     """A model with findings of severity error: fails, one line per finding (kind,
     body, file and line, detail), whatever the engines said."""
 
@@ -245,17 +262,8 @@ class ModelItem(pytest.Item):
             lines += [f"  {model_finding_text(asdict(f))}" for f in errors]
             raise CheckFailure("\n".join(lines))
 
-    def repr_failure(self, excinfo: Any, style: Any = None) -> Any:
-        if isinstance(excinfo.value, CheckFailure):
-            return str(excinfo.value)
-        return super().repr_failure(excinfo, style)
 
-    def reportinfo(self) -> tuple[Any, int | None, str]:
-        assert isinstance(self.parent, RobotCollector)
-        return Path(self.parent.src.urdf_path), None, self.nodeid
-
-
-class ComparisonItem(pytest.Item):
+class ComparisonItem(_RobotItem):
     """One quantity compared for one pair on one robot."""
 
     def __init__(self, *, quantity: str, pair: str, **kw: Any) -> None:
@@ -288,17 +296,8 @@ class ComparisonItem(pytest.Item):
             raise CheckFailure(f"{res.name}: could not be checked: {res.error}")
         pytest.skip(f"not compared ({res.name} status {res.status})")
 
-    def repr_failure(self, excinfo: Any, style: Any = None) -> Any:
-        if isinstance(excinfo.value, CheckFailure):
-            return str(excinfo.value)
-        return super().repr_failure(excinfo, style)
 
-    def reportinfo(self) -> tuple[Any, int | None, str]:
-        assert isinstance(self.parent, RobotCollector)
-        return Path(self.parent.src.urdf_path), None, self.nodeid
-
-
-class LoadItem(pytest.Item):
+class LoadItem(_CheckItem):
     """A model file that could not be read: fails with the reader's error."""
 
     def __init__(self, *, error: str, model: str, **kw: Any) -> None:
@@ -308,11 +307,6 @@ class LoadItem(pytest.Item):
 
     def runtest(self) -> None:
         raise CheckFailure(self.error)
-
-    def repr_failure(self, excinfo: Any, style: Any = None) -> Any:
-        if isinstance(excinfo.value, CheckFailure):
-            return str(excinfo.value)
-        return super().repr_failure(excinfo, style)
 
     def reportinfo(self) -> tuple[Any, int | None, str]:
         return Path(self.model), None, self.nodeid
@@ -330,7 +324,7 @@ def _verify(directory: str, robot: str) -> tuple[int, str]:
     return int(report), out.getvalue()
 
 
-class ReferenceItem(pytest.Item):
+class ReferenceItem(_CheckItem):
     """One reference file: fails with the drift report when anything moved."""
 
     def __init__(self, *, directory: str, robot: str, **kw: Any) -> None:
@@ -345,11 +339,6 @@ class ReferenceItem(pytest.Item):
             raise CheckFailure(f"refs {self.robot}: {exc}") from None
         if code != 0:
             raise CheckFailure(f"refs {self.robot}: exit code {code}\n{text.rstrip()}")
-
-    def repr_failure(self, excinfo: Any, style: Any = None) -> Any:
-        if isinstance(excinfo.value, CheckFailure):
-            return str(excinfo.value)
-        return super().repr_failure(excinfo, style)
 
     def reportinfo(self) -> tuple[Any, int | None, str]:
         return Path(self.directory) / f"{self.robot}.json", None, self.nodeid

@@ -6,6 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from helpers.invalid_models import TRIANGLE_URDF
 from helpers.report_docs import all_agree, document, invalid_robot, robot
 
 from mtr_dyn.cli import precommit
@@ -72,19 +73,6 @@ def test_failing_files_follow_fail_on() -> None:
     ]
 
 
-# The upper link breaks the triangle inequality (0.01 + 0.01 < 0.05 kg m²).
-TRIANGLE_URDF = """<?xml version="1.0"?>
-<robot name="bad_rod">
-  <link name="base"/>
-  <link name="upper">
-    <inertial><origin xyz="0 0 0.2"/><mass value="2.0"/>
-      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.05"/></inertial>
-  </link>
-  <joint name="j1" type="revolute"><parent link="base"/><child link="upper"/>
-    <origin xyz="0 0 0.1"/><axis xyz="0 1 0"/>
-    <limit lower="-3" upper="3" effort="10" velocity="5"/></joint>
-</robot>
-"""
 
 
 @pytest.mark.engines

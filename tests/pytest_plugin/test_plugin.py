@@ -13,6 +13,7 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import pytest
+from helpers.invalid_models import TRIANGLE_URDF
 
 from mtr_dyn.validation.engine_selection import installed_engines
 from mtr_dyn.validation.results import DERIVATIVE_QUANTITIES, QUANTITIES, pairs_of
@@ -417,13 +418,6 @@ def test_rows_are_named_by_their_models_as_the_check_names_them(
                     ["wheel_file", "wheel"]]
 
 
-#: The arm with its upper link breaking the triangle inequality (0.01 + 0.01 < 0.05
-#: kg m²): MuJoCo refuses it, and with its raw inertias written back every engine
-#: agrees on it; the model is still invalid.
-TRIANGLE_URDF = ARM_URDF.replace('name="arm"', 'name="bad_rod"').replace(
-    'ixx="0.03" ixy="0" ixz="0" iyy="0.03" iyz="0" izz="0.004"',
-    'ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.05"',
-)
 
 
 @needs_engines
