@@ -1,0 +1,799 @@
+"""Model against model: are two model files the same robot, and if not, what differs and
+how much it matters (``mtr-dyn compare A B``, ``mtr_dyn.compare``).
+
+Not the engine-against-engine comparison of the check (:mod:`.compare`): here one
+implementation (ours, optionally also one engine) computes every quantity on two models.
+
+1. A and B are read (a URDF or MJCF file, the format told as the check tells it; a
+   standard robot by name, ``panda`` or ``panda (as loaded)``; a :class:`Robot`).
+2. Their joints are matched by name (:func:`mtr_dyn.model.diff.match_joints`, a
+   ``joint_map`` for renames). An incomplete match is bad input: nothing is compared.
+3. Seeded states are sampled on A (:func:`.sampling.sample_states`) and mapped to B's
+   layout (:func:`mtr_dyn.model.diff.state_maps`); the forward dynamics is taken at
+   the shared τ = D_A a + b_A (A's inverse dynamics at the seeded accelerations, so the
+   forces have the robot's own scale), the same for both models.
+4. Every quantity of the check's table that is not a derivative (D, C q̇, g, b = C q̇ + g,
+   τ, q̈, the Jacobians of the links both models have by name, K, P) is computed by ours on
+   both; B's in A's dof order; compared with the check's relative error
+   (:func:`.compare.compare`: ``‖x − y‖ / max(‖x‖, ‖y‖, floor)``, floors from A's scales).
+5. The model differences, element by element (:func:`mtr_dyn.model.diff.model_differences`),
+   each judged against the robot's scale (:func:`scale_of`).
+
+Equivalent (exit 0) when every quantity is within its tolerance and no difference is
+significant; 1 when they differ; 2 on bad input (the quantities then "not compared").
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from mtr_dyn.errors import ModelError
+from mtr_dyn.model.diff import (
+    Difference,
+    match_joints,
+    model_differences,
+    model_scale,
+    state_maps,
+)
+from mtr_dyn.model.robot import Robot
+from mtr_dyn.validation import quantities, sources
+from mtr_dyn.validation.compare import COND_SAFETY, EPS, quantity_floors
+from mtr_dyn.validation.compare import compare as relative_error
+from mtr_dyn.validation.results import TOLERANCES
+from mtr_dyn.validation.sampling import sample_states
+
+#: Default number of states: enough that a difference confined to part of the
+#: configuration space (a joint near its limit) is seen, and the 7-dof arms take < 1 s.
+DEFAULT_SAMPLES = 16
+#: Largest number of states (as ``mtr-dyn check --samples``).
+MAX_SAMPLES = 100_000
+#: The quantities compared: the check's table without the derivatives (derivatives of the
+#: same model terms; a difference of the model already shows in D, b, τ and q̈).
+COMPARED: tuple[str, ...] = tuple(r.name for r in quantities.TABLE if not r.derivative)
+#: The implementation name of ours in the results.
+OURS = "mtr_dyn"
+#: Limits judged against rtol·max(1, |value|) (their units differ per joint kind).
+LIMIT_FIELDS = frozenset({"lower", "upper", "velocity", "effort"})
+EXIT_EQUIVALENT, EXIT_DIFFERENT, EXIT_BAD_INPUT = 0, 1, 2
+#: Statuses, by exit code.
+STATUSES = {EXIT_EQUIVALENT: "equivalent", EXIT_DIFFERENT: "different",
+            EXIT_BAD_INPUT: "not compared"}
+
+
+# ----------------------------------------------------------------------- reading --
+@dataclass(frozen=True)
+class Side:
+    """One model of the comparison: our Robot, how it is named in the output, and its
+    source (for an engine to read; None for a Robot given in memory)."""
+
+    robot: Robot
+    label: str
+    source: sources.RobotSource | None
+
+
+def _looks_like_path(text: str) -> bool:
+    """A file path rather than a robot name: a folder separator or a model suffix."""
+    suffixes = (".urdf", ".xml", ".mjcf", ".sdf")
+    return "/" in text or "\\" in text or text.lower().endswith(suffixes)
+
+
+def read_side(
+    model: str | Path | Robot,
+    *,
+    engine: str | None = None,
+    package_paths: Mapping[str, str | Path] | None = None,
+) -> Side:
+    """Our model of ``model``: a :class:`Robot` as it is; a path read as the check reads a
+    model file (:func:`.sources.file_source`); a standard robot name as the check loads it
+    (:func:`.sources.sources_by_name`: ``panda``, ``panda (as loaded)``, ``gymnasium/ant``).
+
+    Raises:
+        ModelError: the file is missing, refused by our reader, or an SDF file (only an
+            engine reads SDF, and a comparison needs our model of both: the joint match,
+            the states and the element differences are ours).
+        UnknownRobotError: neither a file nor a standard robot.
+    """
+    from mtr_dyn.validation.implementations import DEFAULT
+
+    if isinstance(model, Robot):
+        return Side(model, model.name or "<Robot>", None)
+    text = str(model)
+    path = Path(text)
+    if path.is_file():
+        src = sources.file_source(path, package_paths=package_paths)
+    elif isinstance(model, Path) or _looks_like_path(text):
+        raise ModelError("no such file", file=text)
+    else:
+        found = sources.sources_by_name([text])
+        if not found:
+            raise ModelError(f"{text!r}: neither a model file nor a standard robot")
+        src = found[0]
+    if src.source == sources.SDF:
+        raise ModelError(_sdf_refusal(engine), file=src.urdf_path)
+    robot = DEFAULT.load_source_model(src)
+    label = text if path.is_file() else src.name
+    return Side(robot, label, src)
+
+
+def _sdf_refusal(engine: str | None) -> str:
+    """Why an SDF file is refused, naming the engines that read SDF."""
+    from mtr_dyn.engines.base import engine_names
+
+    readers = ", ".join(engine_names(lambda rec: sources.SDF in rec.formats)) or "none"
+    said = f" (engine {engine!r} was asked)" if engine else ""
+    return (
+        "an SDF file: mtr_dyn reads URDF and MJCF, and only an engine reads SDF "
+        f"({readers}){said}; compare needs our model of both files for the joint match, "
+        "the shared states and the element differences: convert it to URDF or MJCF first"
+    )
+
+
+# --------------------------------------------------------------------- scales --
+#: The limits an MJCF model has none of, as mtr_dyn reads it: MJCF has no joint velocity
+#: limit, and our MJCF reader does not read effort limits (``actuatorfrcrange``, a force
+#: range of the actuators); against an MJCF side they are not compared (said so).
+MJCF_UNSTATED = {
+    "velocity": "MJCF has no joint velocity limit",
+    "effort": "mtr_dyn's MJCF reader does not read effort limits (actuatorfrcrange)",
+}
+
+
+def unstated_fields(side: Side) -> dict[str, str]:
+    """The joint fields ``side``'s model cannot carry as we read it, with the reason."""
+    if side.source is not None and side.source.source == sources.MJCF:
+        return dict(MJCF_UNSTATED)
+    return {}
+
+
+def scale_of(d: Difference, size_m: float, mass_kg: float) -> float:
+    """What a difference's amount is judged against (times rtol), as
+    :func:`mtr_dyn.model.diff.significant` judges it: lengths (m) against the robot's size
+    L, masses (kg) against its mass M, angles (rad) and relative amounts against 1, the
+    position limits and every other number (velocity and effort limits, damping,
+    friction, armature, gravity) against max(1, |A's value|, |B's value|); 0 for a
+    difference of kind (kind, parent, presence, base), which no tolerance accepts."""
+    if d.amount is None:
+        return 0.0
+    if d.unit == "m":
+        return size_m
+    if d.unit == "kg":
+        return mass_kg
+    if d.unit in ("rad", "relative") and d.field not in ("lower", "upper"):
+        return 1.0
+    values = [abs(v) for v in (*_numbers(d.a), *_numbers(d.b)) if math.isfinite(v)]
+    return max([1.0, *values])
+
+
+def _numbers(x: Any) -> list[float]:
+    """The numbers in a JSON value (nested lists), strings ("inf") left out."""
+    if isinstance(x, bool) or x is None or isinstance(x, str):
+        return []
+    if isinstance(x, (int, float)):
+        return [float(x)]
+    if isinstance(x, (list, tuple)):
+        return [v for item in x for v in _numbers(item)]
+    return []
+
+
+def consequence(d: Difference, size_m: float, mass_kg: float) -> float:
+    """The amount against its scale (:func:`scale_of`): significant above rtol; inf for a
+    difference of kind or an infinite amount (a limit on one side only)."""
+    scale = scale_of(d, size_m, mass_kg)
+    if d.amount is None or scale == 0.0 or not math.isfinite(d.amount):
+        return math.inf
+    return abs(d.amount) / scale
+
+
+# ------------------------------------------------------------------- results --
+@dataclass(frozen=True)
+class QuantityResult:
+    """One quantity of both models by one implementation, over the states.
+
+    Attributes:
+        name: the quantity (a name of :data:`COMPARED`).
+        implementation: ``mtr_dyn`` or the engine's name.
+        max_rel: the largest relative error over the states (``.compare.compare``).
+        max_abs: the largest ``‖x_A − x_B‖`` (the quantity's unit).
+        tolerance: what it is judged against.
+        passed: within the tolerance at every state.
+        state: the state of the largest relative error (0-based).
+        where: the worst entry at that state, by A's dof names (``dof`` or ``dof, dof``;
+            a Jacobian ``link, row, dof``); "" for a scalar or no difference.
+    """
+
+    name: str
+    implementation: str
+    max_rel: float
+    max_abs: float
+    tolerance: float
+    passed: bool
+    state: int
+    where: str
+
+    def to_json(self) -> dict[str, Any]:
+        return {"max_rel": self.max_rel, "max_abs": self.max_abs, "tolerance": self.tolerance,
+                "passed": self.passed, "state": self.state, "where": self.where}
+
+
+@dataclass(frozen=True)
+class DifferenceResult:
+    """One model difference and how much it matters: ``consequence`` is its amount
+    against the robot's scale (:func:`consequence`), significant above ``rtol``."""
+
+    difference: Difference
+    consequence: float
+    significant: bool
+
+    def to_json(self) -> dict[str, Any]:
+        out = dict(self.difference.to_json())
+        out["consequence"] = _json_float(self.consequence)
+        out["significant"] = self.significant
+        return out
+
+
+@dataclass(frozen=True)
+class NotCompared:
+    """A difference of a field one model cannot carry as we read it (an MJCF model's
+    velocity limit): listed with the reason, judged neither way."""
+
+    difference: Difference
+    reason: str
+
+    def to_json(self) -> dict[str, Any]:
+        return {**self.difference.to_json(), "reason": self.reason}
+
+
+def _json_float(x: float) -> float | str:
+    """inf as "inf" (JSON has no infinity)."""
+    return x if math.isfinite(x) else ("inf" if x > 0 else "-inf")
+
+
+@dataclass(frozen=True)
+class ModelComparison:
+    """What :func:`compare_models` found (see the module docstring).
+
+    Attributes:
+        a, b: how the two models are named (the argument as given, or the robot's name).
+        exit_code: 0 equivalent, 1 different, 2 not compared (bad input).
+        reason: the verdict's reason, one sentence.
+        quantities: ours on both models, one per quantity of :data:`COMPARED`.
+        engine: the engine also asked (None: ours only); ``engine_quantities`` its results,
+            ``engine_absent`` why it gave none.
+        differences: the model differences, largest consequence first.
+        states, seed: how many seeded states, from which seed.
+        rtol: the tolerance the user gave (None: the check's per quantity).
+        tolerances: the tolerance used per quantity.
+        significance_rtol: what a difference's consequence is judged against.
+        size_m, mass_kg: A's scales (L and M) the differences are judged against.
+        only_a, only_b: joints of one model only (an incomplete match).
+        joint_map: the renames given (name in A -> name in B).
+        not_compared: the differences of fields one model cannot carry as we read it
+            (:data:`MJCF_UNSTATED`), with the reason; they do not decide the verdict.
+    """
+
+    a: str
+    b: str
+    exit_code: int
+    reason: str
+    quantities: tuple[QuantityResult, ...] = ()
+    engine: str | None = None
+    engine_quantities: tuple[QuantityResult, ...] = ()
+    engine_absent: str | None = None
+    differences: tuple[DifferenceResult, ...] = ()
+    states: int = 0
+    seed: int = 0
+    rtol: float | None = None
+    tolerances: dict[str, float] = field(default_factory=dict)
+    significance_rtol: float = 0.0
+    size_m: float = 0.0
+    mass_kg: float = 0.0
+    only_a: tuple[str, ...] = ()
+    only_b: tuple[str, ...] = ()
+    joint_map: dict[str, str] = field(default_factory=dict)
+    not_compared: tuple[NotCompared, ...] = ()
+
+    @property
+    def status(self) -> str:
+        """"equivalent", "different" or "not compared"."""
+        return STATUSES[self.exit_code]
+
+    @property
+    def equivalent(self) -> bool:
+        return self.exit_code == EXIT_EQUIVALENT
+
+    def to_json(self) -> dict[str, Any]:
+        """A JSON-ready dict: ``quantities.<name>.max_rel`` (and where), ``differences``
+        as {element, name, field, a, b, amount, unit} (+ consequence, significant),
+        ``exit_code``, ``status``, ``reason``, ``states``, ``seed``, ``tolerances``."""
+        doc: dict[str, Any] = {
+            "a": self.a,
+            "b": self.b,
+            "status": self.status,
+            "exit_code": self.exit_code,
+            "reason": self.reason,
+            "states": self.states,
+            "seed": self.seed,
+            "rtol": self.rtol,
+            "tolerances": dict(self.tolerances),
+            "significance": {"rtol": self.significance_rtol, "size_m": self.size_m,
+                             "mass_kg": self.mass_kg},
+            "joint_map": dict(self.joint_map),
+            "only_a": list(self.only_a),
+            "only_b": list(self.only_b),
+            "quantities": {r.name: r.to_json() for r in self.quantities},
+            "differences": [d.to_json() for d in self.differences],
+            "not_compared": [d.to_json() for d in self.not_compared],
+        }
+        if self.exit_code == EXIT_BAD_INPUT:
+            doc["quantities_not_compared"] = self.reason
+        if self.engine is not None:
+            doc["engine"] = {
+                "name": self.engine,
+                "absent": self.engine_absent,
+                "quantities": {r.name: r.to_json() for r in self.engine_quantities},
+            }
+        return doc
+
+    def text(self) -> str:
+        """One line per difference (largest consequence first), one per quantity, then
+        the verdict with its reason; names from the files escaped (one line each)."""
+        return "\n".join(_text_lines(self))
+
+    def markdown(self) -> str:
+        """A Markdown summary: the verdict, a table of differences, a table of quantities."""
+        return _markdown(self)
+
+
+# --------------------------------------------------------------- computation --
+def _check_rtol(rtol: float | None) -> None:
+    if rtol is None:
+        return
+    if isinstance(rtol, bool) or not isinstance(rtol, (int, float)) or not (
+        math.isfinite(rtol) and 0.0 < rtol < 1.0
+    ):
+        raise ModelError(f"rtol {rtol!r}: expected a finite number in (0, 1)")
+
+
+def _check_samples(samples: int) -> None:
+    if isinstance(samples, bool) or not isinstance(samples, int) or not (
+        1 <= samples <= MAX_SAMPLES
+    ):
+        raise ModelError(f"samples {samples!r}: expected an integer in [1, {MAX_SAMPLES}]")
+
+
+def _tolerances(rtol: float | None) -> dict[str, float]:
+    return {name: (TOLERANCES[name] if rtol is None else float(rtol)) for name in COMPARED}
+
+
+def compare_models(
+    a: str | Path | Robot,
+    b: str | Path | Robot,
+    *,
+    joint_map: Mapping[str, str] | None = None,
+    engine: str | None = None,
+    samples: int = DEFAULT_SAMPLES,
+    seed: int = 0,
+    rtol: float | None = None,
+    package_paths: Mapping[str, str | Path] | None = None,
+) -> ModelComparison:
+    """Compare two models (see the module docstring).
+
+    Args:
+        a, b: a model file (URDF, MJCF), a standard robot's name, or a :class:`Robot`.
+        joint_map: renames, name in A -> name in B; joints are otherwise matched by name.
+        engine: also compute every quantity with this engine on both (a name of
+            ``mtr_dyn.engines.base.ENGINE_NAMES``); its absence is said, not hidden.
+        samples: how many seeded states (sampled on A within its limits).
+        seed: the states' seed.
+        rtol: one relative tolerance for every quantity and for the differences'
+            significance, finite and in (0, 1); None: the check's per quantity
+            (``results.TOLERANCES``), the largest of them for the differences.
+        package_paths: package name -> folder for ``package://`` URIs.
+
+    Raises:
+        ModelError: bad input (a missing, refused or SDF file, an unknown name in
+            ``joint_map``, ``rtol`` or ``samples`` out of range, an unknown engine).
+        UnknownRobotError: neither a file nor a standard robot.
+    """
+    _check_rtol(rtol)
+    _check_samples(samples)
+    if engine is not None:
+        _check_engine(engine)
+    side_a = read_side(a, engine=engine, package_paths=package_paths)
+    side_b = read_side(b, engine=engine, package_paths=package_paths)
+    ra, rb = side_a.robot, side_b.robot
+    renames = dict(joint_map or {})
+    match = match_joints(ra, rb, renames)  # an unknown name: ModelError
+    tolerances = _tolerances(rtol)
+    sig_rtol = float(rtol) if rtol is not None else max(tolerances.values())
+    size, mass = model_scale(ra)
+    unstated = unstated_fields(side_a) | unstated_fields(side_b)
+    found = model_differences(ra, rb, joint_map=renames)
+    diffs = _judged([d for d in found if d.field not in unstated], size, mass, sig_rtol)
+    skipped = tuple(NotCompared(d, unstated[d.field]) for d in found if d.field in unstated)
+    common = dict(
+        a=side_a.label, b=side_b.label, differences=diffs, seed=seed, rtol=rtol,
+        tolerances=tolerances, significance_rtol=sig_rtol, size_m=size, mass_kg=mass,
+        only_a=tuple(match.only_a), only_b=tuple(match.only_b), joint_map=renames,
+        engine=engine, not_compared=skipped,
+    )
+    if not match.complete:
+        return ModelComparison(exit_code=EXIT_BAD_INPUT, reason=_incomplete(match), **common)
+    try:
+        q_index, v_index = state_maps(ra, rb, match)
+    except ModelError as exc:
+        return ModelComparison(
+            exit_code=EXIT_BAD_INPUT,
+            reason=f"quantities not compared: {exc}",
+            **common,
+        )
+    states = _states(ra, rb, samples, seed, q_index, v_index)
+    ours = _ours(ra, rb, states, v_index, tolerances)
+    engine_results: tuple[QuantityResult, ...] = ()
+    absent = None
+    if engine is not None:
+        engine_results, absent = _engine(engine, side_a, side_b, states, v_index, tolerances)
+    code, reason = _verdict(ours + engine_results, diffs, sig_rtol, absent)
+    return ModelComparison(
+        exit_code=code, reason=reason, quantities=ours, engine_quantities=engine_results,
+        engine_absent=absent, states=samples, **common,
+    )
+
+
+def _check_engine(engine: str) -> None:
+    from mtr_dyn.engines.base import ENGINE_NAMES
+
+    if engine not in ENGINE_NAMES:
+        raise ModelError(f"engine {engine!r}: choose from {', '.join(ENGINE_NAMES)}")
+
+
+def _judged(
+    diffs: Sequence[Difference], size: float, mass: float, rtol: float
+) -> tuple[DifferenceResult, ...]:
+    """Each difference with its consequence, largest first (model order among equals)."""
+    judged = [DifferenceResult(d, c, c > rtol) for d in diffs
+              for c in [consequence(d, size, mass)]]
+    order = sorted(range(len(judged)), key=lambda i: (-judged[i].consequence, i))
+    return tuple(judged[i] for i in order)
+
+
+def _incomplete(match: Any) -> str:
+    """The reason of an incomplete joint match, with the --map it may need."""
+    parts = []
+    if match.only_a:
+        parts.append(f"joints only in A: {', '.join(map(repr, match.only_a))}")
+    if match.only_b:
+        parts.append(f"joints only in B: {', '.join(map(repr, match.only_b))}")
+    hint = ""
+    if match.only_a and match.only_b:
+        hint = f"; if a joint was renamed, map it: --map {match.only_a[0]}={match.only_b[0]}"
+    return "quantities not compared: the joints do not match (" + "; ".join(parts) + ")" + hint
+
+
+@dataclass(frozen=True)
+class States:
+    """The shared states: A's (q, v, a, τ) and the same mapped to B's layout."""
+
+    q_a: np.ndarray
+    v_a: np.ndarray
+    a_a: np.ndarray
+    tau_a: np.ndarray
+    q_b: np.ndarray
+    v_b: np.ndarray
+    a_b: np.ndarray
+    tau_b: np.ndarray
+
+
+def _states(
+    ra: Robot, rb: Robot, n: int, seed: int, q_index: np.ndarray, v_index: np.ndarray
+) -> States:
+    """``n`` seeded states on A (within A's limits) and their images on B
+    (``q_b[q_index] = q_a``); τ = D_A a + b_A, A's inverse dynamics, shared."""
+    from mtr_dyn.dynamics.terms import evaluate
+
+    q, v, acc = sample_states(ra, n, seed)
+    tau = np.asarray(evaluate(ra, q, v, acc).tau)
+
+    def to_b(x: np.ndarray, index: np.ndarray, size: int) -> np.ndarray:
+        out = np.zeros((len(x), size))
+        out[:, index] = x
+        return out
+
+    return States(q, v, acc, tau, to_b(q, q_index, rb.nq), to_b(v, v_index, rb.nv),
+                  to_b(acc, v_index, rb.nv), to_b(tau, v_index, rb.nv))
+
+
+def common_links(ra: Robot, rb: Robot) -> list[str]:
+    """The moving links both models have by name, in A's order (their Jacobians)."""
+    from mtr_dyn.validation.evaluate import jacobian_links
+
+    in_b = set(jacobian_links(rb))
+    return [name for name in jacobian_links(ra) if name in in_b]
+
+
+def _jacobian_rows(values: np.ndarray, links: Sequence[str], keep: Sequence[str]) -> np.ndarray:
+    """The rows of the stacked Jacobians (n, 6·len(links), nv) of the links ``keep``."""
+    n, _, nv = values.shape
+    blocks = values.reshape(n, len(links), 6, nv)
+    index = [list(links).index(name) for name in keep]
+    return blocks[:, index].reshape(n, 6 * len(keep), nv)
+
+
+def in_a_order(name: str, value_b: np.ndarray, v_index: np.ndarray) -> np.ndarray:
+    """B's value of quantity ``name`` in A's dof order: matrices ``D_b[:, v_index][:, :,
+    v_index]``, vectors ``g_b[:, v_index]``, Jacobian columns ``J_b[..., v_index]``,
+    scalars as they are."""
+    x = np.asarray(value_b)
+    if name == "mass_matrix":
+        return x[:, v_index[:, None], v_index[None, :]]
+    if name == "jacobian":
+        return x[..., v_index]
+    if x.ndim == 2:
+        return x[:, v_index]
+    return x
+
+
+def _ours(
+    ra: Robot, rb: Robot, st: States, v_index: np.ndarray, tolerances: Mapping[str, float]
+) -> tuple[QuantityResult, ...]:
+    """Ours on both models at the shared states, B's in A's order."""
+    from mtr_dyn.validation.evaluate import jacobian_links
+    from mtr_dyn.validation.implementations import DEFAULT
+
+    va = DEFAULT.evaluate_ours(ra, st.q_a, st.v_a, st.a_a, st.tau_a, with_derivatives=False)
+    vb = DEFAULT.evaluate_ours(rb, st.q_b, st.v_b, st.a_b, st.tau_b, with_derivatives=False)
+    links = common_links(ra, rb)
+    va = dict(va, jacobian=_jacobian_rows(va["jacobian"], jacobian_links(ra), links))
+    vb = dict(vb, jacobian=_jacobian_rows(vb["jacobian"], jacobian_links(rb), links))
+    return _compared(OURS, ra, st, va, vb, v_index, links, tolerances)
+
+
+def _compared(
+    who: str,
+    ra: Robot,
+    st: States,
+    va: Mapping[str, np.ndarray],
+    vb: Mapping[str, np.ndarray],
+    v_index: np.ndarray,
+    links: Sequence[str],
+    tolerances: Mapping[str, float],
+) -> tuple[QuantityResult, ...]:
+    """Each quantity of ``va`` against B's in A's order, with the check's relative error
+    and floors (A's scales); forward dynamics' tolerance widened by cond(D_A) as the
+    check widens it (solving with D loses cond(D)·eps in any implementation)."""
+    floors = quantity_floors(ra, st.q_a, np.asarray(va["mass_matrix"]))
+    out = []
+    for name in COMPARED:
+        if name not in va or name not in vb:
+            continue
+        x = np.asarray(va[name], dtype=float)
+        y = in_a_order(name, vb[name], v_index)
+        tol = np.full(len(x), tolerances[name])
+        if quantities.BY_NAME[name].solves_with_mass_matrix:
+            conds = np.linalg.cond(np.asarray(va["mass_matrix"]))
+            tol = np.maximum(tol, COND_SAFETY * conds * EPS)
+        c = relative_error(name, f"A~B ({who})", x, y, tol, floors[name])
+        passed = c.passed and bool(np.all(np.isfinite(x)) and np.all(np.isfinite(y)))
+        where = _where(name, x[c.worst_sample], y[c.worst_sample], ra.dof_names, links)
+        out.append(QuantityResult(name, who, c.max_rel, c.max_abs, tolerances[name], passed,
+                                  c.worst_sample, where))
+    return tuple(out)
+
+
+def _where(name: str, x: np.ndarray, y: np.ndarray, dofs: Sequence[str],
+           links: Sequence[str]) -> str:
+    """The entry of the largest |x − y| at one state, by A's dof names."""
+    d = np.abs(np.asarray(x) - np.asarray(y))
+    if d.ndim == 0 or d.size == 0 or not np.any(d > 0) and not np.any(np.isnan(d)):
+        return ""
+    flat = int(np.nanargmax(np.where(np.isnan(d), np.inf, d)))
+    idx = np.unravel_index(flat, d.shape)
+    if name == "jacobian":
+        row, col = int(idx[0]), int(idx[1])
+        return f"{links[row // 6]}, row {row % 6}, {dofs[col]}"
+    return ", ".join(dofs[int(i)] for i in idx)
+
+
+def _engine(
+    engine: str, side_a: Side, side_b: Side, st: States, v_index: np.ndarray,
+    tolerances: Mapping[str, float],
+) -> tuple[tuple[QuantityResult, ...], str | None]:
+    """The engine's quantities on both models, loaded as the check loads it
+    (:func:`.loading.engines.load_reference`); (results, why absent)."""
+    values = []
+    for side, (q, v, acc, tau) in (
+        (side_a, (st.q_a, st.v_a, st.a_a, st.tau_a)),
+        (side_b, (st.q_b, st.v_b, st.a_b, st.tau_b)),
+    ):
+        got = _engine_values(engine, side, common_links(side_a.robot, side_b.robot),
+                             q, v, acc, tau)
+        if isinstance(got, str):
+            return (), f"{side.label}: {got}"
+        values.append(got)
+    links = common_links(side_a.robot, side_b.robot)
+    return _compared(engine, side_a.robot, st, values[0], values[1], v_index, links,
+                     tolerances), None
+
+
+def _engine_values(
+    engine: str, side: Side, links: Sequence[str], q: np.ndarray, v: np.ndarray,
+    acc: np.ndarray, tau: np.ndarray,
+) -> dict[str, np.ndarray] | str:
+    """The engine's values on one model, or why it has none."""
+    from mtr_dyn.engines.messages import captured_engine_messages
+    from mtr_dyn.errors import MtrDynError
+    from mtr_dyn.validation.evaluate import evaluate_engine
+    from mtr_dyn.validation.implementations import DEFAULT
+    from mtr_dyn.validation.loading.engines import LoadRequest, load_reference
+    from mtr_dyn.validation.results import RobotResult
+
+    if side.source is None:
+        return "a Robot given in memory has no model file for the engine to read"
+    src, robot = side.source, side.robot
+    res = RobotResult(src.name, src.source, robot.nq, robot.nv, "error", None)
+    with captured_engine_messages() as messages:
+        req = LoadRequest(src, robot, res, True, [], messages, conventions=DEFAULT.conventions)
+        eng = load_reference(engine, req, DEFAULT.reference_loaders)
+        if eng is None:
+            return res.engines_absent.get(engine, f"{engine} did not load the model")
+        unavailable: dict[str, str] = {}
+        try:
+            return evaluate_engine(eng, links, q, v, acc, tau, False, unavailable)
+        except (MtrDynError, ValueError, KeyError, RuntimeError) as exc:
+            return f"{engine} failed: {exc}"
+
+
+def _verdict(
+    results: Sequence[QuantityResult], diffs: Sequence[DifferenceResult], rtol: float,
+    absent: str | None,
+) -> tuple[int, str]:
+    """(exit code, reason): 1 when a quantity is beyond its tolerance or a difference is
+    significant, else 0."""
+    failed = [r for r in results if not r.passed]
+    significant = [d for d in diffs if d.significant]
+    parts = []
+    if significant:
+        top = significant[0]
+        parts.append(
+            f"{len(significant)} model difference(s) significant at rtol {rtol:g} (the "
+            f"largest: {_difference_words(top.difference)}, {_consequence_words(top)})"
+        )
+    if failed:
+        worst = max(failed, key=lambda r: r.max_rel / r.tolerance if r.tolerance else math.inf)
+        parts.append(
+            f"{len(failed)} quantity result(s) beyond tolerance (the worst: {worst.name} "
+            f"by {worst.implementation}, max_rel {worst.max_rel:.3g} > {worst.tolerance:g})"
+        )
+    if parts:
+        return EXIT_DIFFERENT, "; ".join(parts)
+    engine_note = f" ({absent})" if absent else ""
+    below = f"; {len(diffs)} difference(s) below it" if diffs else "; no model difference"
+    return EXIT_EQUIVALENT, (
+        f"every quantity within its tolerance over the states{below}{engine_note}"
+    )
+
+
+# ------------------------------------------------------------------ rendering --
+def escaped(text: str) -> str:
+    """``text`` with every character that is not printable shown as its escape (a line
+    break in a joint's name cannot start a new line of the output)."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
+def _difference_words(d: Difference) -> str:
+    return escaped(d.text())
+
+
+def _consequence_words(r: DifferenceResult) -> str:
+    if math.isinf(r.consequence):
+        return "structural"
+    return f"{r.consequence:.3g} of its scale"
+
+
+def _quantity_line(r: QuantityResult) -> str:
+    mark = "ok     " if r.passed else "DIFFERS"
+    where = f", worst at state {r.state}: {escaped(r.where)}" if r.where else ""
+    return (f"{mark} {r.name:<17} {r.implementation:<8} max_rel {r.max_rel:.3g} "
+            f"(tolerance {r.tolerance:g}){where}")
+
+
+def _text_lines(c: ModelComparison) -> list[str]:
+    lines = [f"A: {escaped(c.a)}", f"B: {escaped(c.b)}"]
+    for r in c.differences:
+        mark = "SIGNIFICANT" if r.significant else "below tol  "
+        lines.append(f"{mark} {_difference_words(r.difference)} [{_consequence_words(r)}]")
+    lines += _not_compared_lines(c.not_compared)
+    if c.exit_code == EXIT_BAD_INPUT:
+        lines.append("quantities: not compared")
+    else:
+        lines += [_quantity_line(r) for r in (*c.quantities, *c.engine_quantities)]
+        if c.engine is not None and c.engine_absent:
+            lines.append(f"{c.engine}: not compared: {escaped(c.engine_absent)}")
+        lines.append(f"{c.states} states, seed {c.seed}")
+    lines.append(f"{c.status.upper()}: {escaped(c.reason)}")
+    return lines
+
+
+def _not_compared_lines(skipped: Sequence[NotCompared]) -> list[str]:
+    """One line per reason: the fields and the joints."""
+    by_reason: dict[str, list[NotCompared]] = {}
+    for item in skipped:
+        by_reason.setdefault(item.reason, []).append(item)
+    lines = []
+    for reason, items in by_reason.items():
+        fields = sorted({i.difference.field for i in items})
+        names = ", ".join(dict.fromkeys(repr(i.difference.name) for i in items))
+        lines.append(f"not compared: {'/'.join(fields)} of {escaped(names)}: {reason}")
+    return lines
+
+
+def markdown_cell(text: str) -> str:
+    """``text`` safe in a Markdown table cell: one line, ``|`` and the characters that
+    start Markdown markup escaped."""
+    out = escaped(text)
+    for ch in "\\`*_[]<>|#":
+        out = out.replace(ch, "\\" + ch)
+    return out
+
+
+def _markdown(c: ModelComparison) -> str:
+    lines = [
+        f"### Model comparison: {markdown_cell(c.status)}",
+        "",
+        f"A: `{escaped(c.a).replace('`', chr(39))}`, B: `{escaped(c.b).replace('`', chr(39))}`",
+        "",
+        f"{markdown_cell(c.reason)}",
+        "",
+    ]
+    if c.differences:
+        lines += ["| element | name | field | A | B | amount | unit | significant |",
+                  "|---|---|---|---|---|---|---|---|"]
+        for r in c.differences:
+            d = r.difference
+            cells = [d.element, d.name, d.field, d.a, d.b, d.amount, d.unit,
+                     "yes" if r.significant else "no"]
+            lines.append("| " + " | ".join(markdown_cell(_cell_text(x)) for x in cells) + " |")
+        lines.append("")
+    if c.exit_code == EXIT_BAD_INPUT:
+        lines.append("Quantities: not compared.")
+        return "\n".join(lines) + "\n"
+    lines += ["| quantity | implementation | max_rel | tolerance | worst at |",
+              "|---|---|---|---|---|"]
+    for r in (*c.quantities, *c.engine_quantities):
+        lines.append(f"| {r.name} | {markdown_cell(r.implementation)} | {r.max_rel:.3g} | "
+                     f"{r.tolerance:g} | {markdown_cell(r.where)} |")
+    lines += ["", f"{c.states} states, seed {c.seed}."]
+    return "\n".join(lines) + "\n"
+
+
+def _cell_text(x: Any) -> str:
+    if isinstance(x, float):
+        return f"{x:.6g}"
+    if isinstance(x, (list, tuple)):
+        return "[" + ", ".join(_cell_text(v) for v in x) + "]"
+    return str(x)
+
+
+__all__ = [
+    "COMPARED",
+    "DEFAULT_SAMPLES",
+    "DifferenceResult",
+    "MJCF_UNSTATED",
+    "NotCompared",
+    "ModelComparison",
+    "QuantityResult",
+    "Side",
+    "common_links",
+    "compare_models",
+    "consequence",
+    "in_a_order",
+    "read_side",
+    "scale_of",
+    "unstated_fields",
+]
