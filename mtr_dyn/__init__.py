@@ -9,6 +9,7 @@ joints are angles); ``v = [Rᵀ ṗ, ω]`` in the base frame, then joint rates.
 """
 
 from mtr_dyn.check_api import CheckResult, check
+from mtr_dyn.compare_api import compare
 from mtr_dyn.dynamics.derivatives import (
     forward_dynamics_derivatives,
     gravity_derivatives,
@@ -105,6 +106,7 @@ __all__ = [
     "bias_forces",
     "box_inertia",
     "check",
+    "compare",
     "christoffel",
     "com_positions",
     "condition_number",

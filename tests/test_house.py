@@ -11,7 +11,7 @@ The floors, bottom to top (a room may import its own folder and the rooms it lis
     dynamics
     engines
     validation
-    report, formats, check_api, references     (the faces)
+    report, formats, check_api, compare_api, references     (the faces)
     cli, pytest_plugin, __main__               (the faces that run the others)
 """
 
@@ -31,7 +31,7 @@ _BOTTOM = {"errors", "atomic"}
 _MODEL = _BOTTOM | {"model"}
 _COMPILED = _MODEL | {"compiled"}
 _FORMULAS = _COMPILED | {"io", "kinematics"}
-_FACES = {"report", "formats", "check_api", "references"}
+_FACES = {"report", "formats", "check_api", "compare_api", "references"}
 #: Room -> the rooms it may import besides itself. A room is a top-level folder of the
 #: package, or a module directly in it.
 ALLOWED: dict[str, set[str]] = {
@@ -47,6 +47,7 @@ ALLOWED: dict[str, set[str]] = {
     "report": _FORMULAS | {"dynamics", "engines", "validation"},
     "formats": _FORMULAS | {"dynamics", "engines", "validation"},
     "check_api": _FORMULAS | {"dynamics", "engines", "validation", "formats"},
+    "compare_api": _FORMULAS | {"dynamics", "engines", "validation"},
     "references": _FORMULAS | {"dynamics", "engines", "validation"},
     "cli": _FORMULAS | {"dynamics", "engines", "validation"} | _FACES,
     "pytest_plugin": _FORMULAS | {"dynamics", "engines", "validation"} | _FACES,

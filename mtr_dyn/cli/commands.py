@@ -6,6 +6,7 @@ Commands:
                (--engines: which of them; default all installed) on robots and states
   report       write the HTML discrepancy report (index.html and results.json)
   references   verify or update the frozen engine values
+  compare      model against model: are two model files the same robot?
 
 Exit codes: 0 every selected robot agrees (or the command succeeded); 1 a robot
 disagrees, could not be checked, had nothing to compare (vacuous) or has an invalid
@@ -35,6 +36,7 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any, NoReturn
 
+from mtr_dyn.cli.compare import add_compare_command
 from mtr_dyn.cli.console import WrittenOutputs, counts_text, one_line, reporter
 from mtr_dyn.cli.executor_options import add_executor_options, check_executor_options
 from mtr_dyn.cli.references import add_references_command
@@ -621,6 +623,7 @@ def build_parser() -> argparse.ArgumentParser:
     report.set_defaults(func=_cmd_report)
 
     add_references_command(sub)
+    add_compare_command(sub)
     return parser
 
 

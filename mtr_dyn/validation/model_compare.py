@@ -135,12 +135,15 @@ def _sdf_refusal(engine: str | None) -> str:
 
 
 # --------------------------------------------------------------------- scales --
-#: The limits an MJCF model has none of, as mtr_dyn reads it: MJCF has no joint velocity
-#: limit, and our MJCF reader does not read effort limits (``actuatorfrcrange``, a force
-#: range of the actuators); against an MJCF side they are not compared (said so).
+#: The joint fields an MJCF model has none of, as mtr_dyn reads it: MJCF has no joint
+#: velocity limit; our MJCF reader does not read effort limits (``actuatorfrcrange``)
+#: nor equality constraints (MuJoCo writes a URDF mimic as ``<equality><joint>``).
+#: Against an MJCF side they are not compared (and said so); none enters D, C, g, τ, q̈.
 MJCF_UNSTATED = {
     "velocity": "MJCF has no joint velocity limit",
     "effort": "mtr_dyn's MJCF reader does not read effort limits (actuatorfrcrange)",
+    "mimic": "mtr_dyn's MJCF reader reads no equality constraint (MuJoCo writes a URDF "
+    "mimic as <equality><joint>)",
 }
 
 
@@ -250,8 +253,21 @@ class NotCompared:
 
 
 def _json_float(x: float) -> float | str:
-    """inf as "inf" (JSON has no infinity)."""
+    """inf as "inf", NaN as "nan" (JSON has neither)."""
+    if math.isnan(x):
+        return "nan"
     return x if math.isfinite(x) else ("inf" if x > 0 else "-inf")
+
+
+def jsonable(x: Any) -> Any:
+    """``x`` (dicts, lists, numbers) with every non-finite float as a string."""
+    if isinstance(x, dict):
+        return {k: jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [jsonable(v) for v in x]
+    if isinstance(x, float):
+        return _json_float(x)
+    return x
 
 
 @dataclass(frozen=True)
@@ -310,7 +326,8 @@ class ModelComparison:
     def to_json(self) -> dict[str, Any]:
         """A JSON-ready dict: ``quantities.<name>.max_rel`` (and where), ``differences``
         as {element, name, field, a, b, amount, unit} (+ consequence, significant),
-        ``exit_code``, ``status``, ``reason``, ``states``, ``seed``, ``tolerances``."""
+        ``exit_code``, ``status``, ``reason``, ``states``, ``seed``, ``tolerances``;
+        infinities as "inf" (JSON has none)."""
         doc: dict[str, Any] = {
             "a": self.a,
             "b": self.b,
@@ -338,7 +355,7 @@ class ModelComparison:
                 "absent": self.engine_absent,
                 "quantities": {r.name: r.to_json() for r in self.engine_quantities},
             }
-        return doc
+        return jsonable(doc)
 
     def text(self) -> str:
         """One line per difference (largest consequence first), one per quantity, then
@@ -759,6 +776,9 @@ def _markdown(c: ModelComparison) -> str:
             cells = [d.element, d.name, d.field, d.a, d.b, d.amount, d.unit,
                      "yes" if r.significant else "no"]
             lines.append("| " + " | ".join(markdown_cell(_cell_text(x)) for x in cells) + " |")
+        lines.append("")
+    lines += [f"- {markdown_cell(line)}" for line in _not_compared_lines(c.not_compared)]
+    if c.not_compared:
         lines.append("")
     if c.exit_code == EXIT_BAD_INPUT:
         lines.append("Quantities: not compared.")
