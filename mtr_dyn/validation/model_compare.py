@@ -56,6 +56,12 @@ MAX_SAMPLES = 100_000
 #: The quantities compared: the check's table without the derivatives (derivatives of the
 #: same model terms; a difference of the model already shows in D, b, τ and q̈).
 COMPARED: tuple[str, ...] = tuple(r.name for r in quantities.TABLE if not r.derivative)
+#: Time limit (s) of one engine's load and evaluation of one model in its own process: the
+#: slowest standard robot loads and evaluates in under 30 s on a loaded 2-core machine,
+#: plus 2-3 s of imports; past this the engine is taken as hung.
+ENGINE_SECONDS = 600.0
+#: How long (s) a finished engine process may take to exit before it is killed.
+STOP_SECONDS = 5.0
 #: The implementation name of ours in the results.
 OURS = "mtr_dyn"
 #: Limits judged against rtol·max(1, |value|) (their units differ per joint kind).
@@ -628,8 +634,8 @@ def _engine(
         (side_a, (st.q_a, st.v_a, st.a_a, st.tau_a)),
         (side_b, (st.q_b, st.v_b, st.a_b, st.tau_b)),
     ):
-        got = _engine_values(engine, side, common_links(side_a.robot, side_b.robot),
-                             q, v, acc, tau)
+        got = engine_values_isolated(engine, side, common_links(side_a.robot, side_b.robot),
+                                     q, v, acc, tau)
         if isinstance(got, str):
             return (), f"{side.label}: {got}"
         values.append(got)
@@ -638,7 +644,51 @@ def _engine(
                      tolerances), None
 
 
-def _engine_values(
+def engine_values_isolated(
+    engine: str, side: Side, links: Sequence[str], q: np.ndarray, v: np.ndarray,
+    acc: np.ndarray, tau: np.ndarray, timeout: float = ENGINE_SECONDS,
+) -> dict[str, np.ndarray] | str:
+    """:func:`engine_values` in a spawned process: an engine's C++ abort, a segfault or a
+    hang (Drake aborts on some massless bodies) ends that process, not the comparison;
+    the reason is then said ("drake ended the process (SIGABRT)")."""
+    import multiprocessing
+
+    from mtr_dyn.validation.isolation import signal_text
+
+    ctx = multiprocessing.get_context("spawn")
+    receive, send = ctx.Pipe(duplex=False)
+    proc = ctx.Process(target=_serve_engine_values,
+                       args=(send, engine, side, list(links), q, v, acc, tau), daemon=True)
+    proc.start()
+    send.close()
+    try:
+        if receive.poll(timeout):
+            return receive.recv()
+        proc.kill()
+        return f"{engine} took more than {timeout:g} s (stopped)"
+    except EOFError:
+        proc.join(STOP_SECONDS)
+        return f"{engine} ended the process ({signal_text(proc.exitcode)})"
+    finally:
+        receive.close()
+        proc.join(STOP_SECONDS)
+        if proc.is_alive():
+            proc.kill()
+
+
+def _serve_engine_values(conn: Any, *args: Any) -> None:
+    """The spawned process of :func:`engine_values_isolated`: one result, then exit."""
+    try:
+        try:
+            result: dict[str, np.ndarray] | str = engine_values(*args)
+        except Exception as exc:  # noqa: BLE001 - any failure is the engine's answer, said
+            result = f"{args[0]} failed: {type(exc).__name__}: {exc}"
+        conn.send(result)
+    finally:
+        conn.close()
+
+
+def engine_values(
     engine: str, side: Side, links: Sequence[str], q: np.ndarray, v: np.ndarray,
     acc: np.ndarray, tau: np.ndarray,
 ) -> dict[str, np.ndarray] | str:
@@ -689,7 +739,7 @@ def _verdict(
         )
     if parts:
         return EXIT_DIFFERENT, "; ".join(parts)
-    engine_note = f" ({absent})" if absent else ""
+    engine_note = f"; the engine was not compared: {absent}" if absent else ""
     below = f"; {len(diffs)} difference(s) below it" if diffs else "; no model difference"
     return EXIT_EQUIVALENT, (
         f"every quantity within its tolerance over the states{below}{engine_note}"
