@@ -6,7 +6,9 @@ frame), the joints (kind, parent and child body, placement in the parent body fr
 axis in the joint frame, limits, damping, friction, mimic), the armature per dof, the
 frames (the links merged onto bodies, whose Jacobians are compared), gravity and the
 floating base. It leaves out what does not change D, C, g, τ, q̈ or J: the robot's
-name, the file it came from and the findings of its reader.
+name, the file it came from, the findings of its reader, and the mass, centre of mass
+and inertia of a fixed base (written as zeros: a body that never moves takes no force
+into any equation of motion; MuJoCo's export drops them, for one).
 
 Floats are kept exactly (Python writes a float64 as the shortest text that reads back
 to the same bits); infinities, which JSON has not, are the strings ``"inf"`` and
@@ -64,12 +66,13 @@ def canonical_model(robot: Robot) -> dict[str, Any]:
         "bodies": [
             {
                 "name": b.name,
-                "mass": _number(b.mass),
-                "com": _numbers(b.com),
-                "inertia": _numbers(b.inertia),
+                "mass": _number(b.mass) if moves else 0.0,
+                "com": _numbers(b.com if moves else np.zeros(3)),
+                "inertia": _numbers(b.inertia if moves else np.zeros((3, 3))),
                 "links": list(b.links),
             }
-            for b in robot.bodies
+            for k, b in enumerate(robot.bodies)
+            for moves in (k > 0 or robot.floating_base,)
         ],
         "joints": [
             {

@@ -12,7 +12,8 @@ spelling of a number never show:
   in the parent body frame (rad: the direction the motion takes, whatever frame the
   file wrote it in); its limits, damping, friction and armature in their own units;
 * a body's mass in kg, its centre of mass in m (body frame) and its inertia about the
-  centre of mass relative to A's (``‖I_b − I_a‖₂ / ‖I_a‖₂``);
+  centre of mass relative to A's (``‖I_b − I_a‖₂ / ‖I_a‖₂``); a fixed base's are not
+  compared (a body that never moves enters no equation of motion);
 * the model's floating base and gravity.
 
 What differs by less than float round-off (the floors below) is not a difference:
@@ -333,6 +334,8 @@ def model_differences(
             out.append(Difference("joint", joint.name, "present", True, False, None, ""))
     out += [Difference("joint", n, "present", False, True, None, "") for n in match.only_b]
     for ka, kb in sorted(body_pair.items()):
+        if ka == 0 and not (a.floating_base or b.floating_base):
+            continue  # a fixed base never moves: its inertia enters no equation of motion
         out += _body_differences(a, b, ka, kb)
     return out
 

@@ -42,7 +42,9 @@ def test_round_trip_is_exact(seed: int, floating: bool) -> None:
     doc = json.loads(json.dumps(canonical_model(robot), allow_nan=False))
     back = robot_from_canonical(doc, name=robot.name)
     assert canonical_text(back) == canonical_text(robot)
-    for b0, b1 in zip(robot.bodies, back.bodies, strict=True):
+    moving = slice(0 if floating else 1, None)  # a fixed base's inertia is not kept
+    assert back.bodies[0].mass == (robot.bodies[0].mass if floating else 0.0)
+    for b0, b1 in zip(robot.bodies[moving], back.bodies[moving], strict=True):
         assert b0.mass == b1.mass
         assert np.array_equal(b0.inertia, b1.inertia) and np.array_equal(b0.com, b1.com)
     for j0, j1 in zip(robot.joints, back.joints, strict=True):
@@ -67,6 +69,16 @@ def test_hash_follows_every_dynamic_edit() -> None:
     wider = robot_from_urdf_text(ARM.format(z="0.2", visual="").replace('upper="1"',
                                                                         'upper="1.5"'))
     assert dynamics_sha256(wider) != plain
+
+
+def test_a_fixed_base_inertia_is_not_dynamics() -> None:
+    """The base of a fixed-base robot never moves: its mass changes no hash."""
+    robot = random_tree(2)
+    bodies = list(robot.bodies)
+    bodies[0] = type(bodies[0])("b0", 99.0, [1.0, 2.0, 3.0], 5 * np.eye(3))
+    assert dynamics_sha256(robot.replace(bodies=tuple(bodies))) == dynamics_sha256(robot)
+    floating = random_tree(2, floating=True)
+    assert dynamics_sha256(floating.replace(bodies=tuple(bodies))) != dynamics_sha256(floating)
 
 
 def test_infinite_limits_and_negative_zero_are_json() -> None:

@@ -84,7 +84,7 @@ def test_a_tilted_axis_is_that_joint_axis(seed: int, j: int, angle: float) -> No
     assert d.amount == pytest.approx(angle, rel=AMOUNT_RTOL)
 
 
-@given(seeds, st.integers(0, 7), st.floats(0.1, 10.0).filter(lambda k: abs(k - 1) > 1e-6))
+@given(seeds, st.integers(1, 7), st.floats(0.1, 10.0).filter(lambda k: abs(k - 1) > 1e-6))
 def test_a_scaled_mass_is_that_body_mass(seed: int, k: int, factor: float) -> None:
     robot = random_tree(seed)
     m = robot.bodies[k].mass
@@ -93,13 +93,21 @@ def test_a_scaled_mass_is_that_body_mass(seed: int, k: int, factor: float) -> No
     assert d.amount == pytest.approx(abs(m * factor - m), rel=AMOUNT_RTOL)
 
 
-@given(seeds, st.integers(0, 7), st.floats(1e-3, 10.0))
+@given(seeds, st.integers(1, 7), st.floats(1e-3, 10.0))
 def test_a_scaled_inertia_is_relative(seed: int, k: int, extra: float) -> None:
     robot = random_tree(seed)
     inertia = robot.bodies[k].inertia
     d = _only(model_differences(robot, _with_body(robot, k, inertia=inertia * (1 + extra))))
     assert (d.field, d.unit) == ("inertia", "relative")
     assert d.amount == pytest.approx(extra, rel=AMOUNT_RTOL)
+
+
+def test_a_fixed_base_mass_is_no_difference_a_floating_one_is() -> None:
+    robot = random_tree(6)
+    assert model_differences(robot, _with_body(robot, 0, mass=50.0)) == []
+    floating = random_tree(6, floating=True)
+    d = _only(model_differences(floating, _with_body(floating, 0, mass=50.0)))
+    assert (d.name, d.field) == ("b0", "mass")
 
 
 def test_limits_damping_armature_and_turned_origin_each_named() -> None:
