@@ -62,8 +62,8 @@ def compare(
 
     Raises:
         ModelError: a missing, refused or SDF file, an unknown name in ``joint_map``, or
-            ``rtol``/``samples``/``engine`` out of range.
-        UnknownRobotError: neither a file nor a standard robot.
+            ``rtol``/``samples``/``engine`` out of range, or neither a file nor a
+            standard robot.
     """
     from mtr_dyn.validation.model_compare import compare_models
 

@@ -102,8 +102,8 @@ def read_side(
     Raises:
         ModelError: the file is missing, refused by our reader, or an SDF file (only an
             engine reads SDF, and a comparison needs our model of both: the joint match,
-            the states and the element differences are ours).
-        UnknownRobotError: neither a file nor a standard robot.
+            the states and the element differences are ours), or neither a file nor a
+            standard robot.
     """
     from mtr_dyn.validation.implementations import DEFAULT
 
@@ -116,7 +116,16 @@ def read_side(
     elif isinstance(model, Path) or _looks_like_path(text):
         raise ModelError("no such file", file=text)
     else:
-        found = sources.sources_by_name([text])
+        from mtr_dyn.io.registry import UnknownRobotError
+
+        try:
+            found = sources.sources_by_name([text])
+        except UnknownRobotError as exc:
+            said = str(exc).split("; expected one of", 1)[0]
+            raise ModelError(
+                f"{text!r}: neither a model file nor a standard robot ({said}; "
+                "mtr-dyn robots --names lists them)"
+            ) from exc
         if not found:
             raise ModelError(f"{text!r}: neither a model file nor a standard robot")
         src = found[0]
@@ -421,8 +430,8 @@ def compare_models(
 
     Raises:
         ModelError: bad input (a missing, refused or SDF file, an unknown name in
-            ``joint_map``, ``rtol`` or ``samples`` out of range, an unknown engine).
-        UnknownRobotError: neither a file nor a standard robot.
+            ``joint_map``, ``rtol`` or ``samples`` out of range, an unknown engine,
+            neither a file nor a standard robot).
     """
     _check_rtol(rtol)
     _check_samples(samples)
@@ -462,7 +471,7 @@ def compare_models(
     absent = None
     if engine is not None:
         engine_results, absent = _engine(engine, side_a, side_b, states, v_index, tolerances)
-    code, reason = _verdict(ours + engine_results, diffs, sig_rtol, absent)
+    code, reason = _verdict(ours + engine_results, diffs, sig_rtol, absent, len(skipped))
     return ModelComparison(
         exit_code=code, reason=reason, quantities=ours, engine_quantities=engine_results,
         engine_absent=absent, states=samples, **common,
@@ -718,7 +727,7 @@ def engine_values(
 
 def _verdict(
     results: Sequence[QuantityResult], diffs: Sequence[DifferenceResult], rtol: float,
-    absent: str | None,
+    absent: str | None, skipped: int = 0,
 ) -> tuple[int, str]:
     """(exit code, reason): 1 when a quantity is beyond its tolerance or a difference is
     significant, else 0."""
@@ -740,7 +749,10 @@ def _verdict(
     if parts:
         return EXIT_DIFFERENT, "; ".join(parts)
     engine_note = f"; the engine was not compared: {absent}" if absent else ""
-    below = f"; {len(diffs)} difference(s) below it" if diffs else "; no model difference"
+    below = (f"; {len(diffs)} model difference(s), none significant at rtol {rtol:g}"
+             if diffs else "; no model difference")
+    if skipped:
+        below += f" ({skipped} field(s) one model cannot carry not compared)"
     return EXIT_EQUIVALENT, (
         f"every quantity within its tolerance over the states{below}{engine_note}"
     )

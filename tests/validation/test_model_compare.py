@@ -1,0 +1,326 @@
+"""Model against model (issue 23, section 1): the same file, hand-edited copies whose
+amounts are known from the edit, a renamed joint, a URDF against an MJCF written by hand
+to the same robot, and a URDF against MuJoCo's own export of it."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from helpers.model_pairs import arm_mjcf, arm_urdf, mujoco_export, write
+
+from mtr_dyn.errors import ModelError
+from mtr_dyn.io.urdf import load_urdf
+from mtr_dyn.model.diff import model_scale, significant
+from mtr_dyn.validation.model_compare import (
+    COMPARED,
+    EXIT_BAD_INPUT,
+    EXIT_DIFFERENT,
+    EXIT_EQUIVALENT,
+    compare_models,
+    consequence,
+)
+
+#: An amount computed from an edit and the one the comparison reports agree to the
+#: round-off of subtracting two numbers of the file (~1e-16 relative); 1e-9 leaves room.
+AMOUNT_RTOL = 1e-9
+#: MuJoCo writes 6 significant digits: what its export changes is ~5e-7 relative of a
+#: number, and a few times that through a principal-axes rebuild; 1e-5 bounds it.
+EXPORT_ROUNDING = 1e-5
+#: The --rtol at which MuJoCo's export is the same robot: ten times EXPORT_ROUNDING.
+EXPORT_RTOL = 1e-4
+SAMPLES = 6
+
+
+def _arm(tmp_path: Path, name: str = "arm.urdf", **edits: object) -> str:
+    return write(tmp_path / name, arm_urdf(**edits))
+
+
+def _named(result) -> dict[tuple[str, str, str], float | None]:
+    return {(d.difference.element, d.difference.name, d.difference.field): d.difference.amount
+            for d in result.differences}
+
+
+# ------------------------------------------------------------------ the same --
+def test_the_same_file_is_equivalent_with_nothing_different(tmp_path: Path) -> None:
+    a = _arm(tmp_path)
+    result = compare_models(a, a, samples=SAMPLES)
+    assert result.exit_code == EXIT_EQUIVALENT and result.status == "equivalent"
+    assert result.differences == () and result.not_compared == ()
+    assert [r.name for r in result.quantities] == list(COMPARED)
+    assert all(r.max_rel == 0.0 and r.passed for r in result.quantities)
+
+
+def test_a_robot_object_and_a_copy_of_its_file_compare_exactly(tmp_path: Path) -> None:
+    a = _arm(tmp_path)
+    result = compare_models(load_urdf(a), a, samples=SAMPLES)
+    assert result.exit_code == EXIT_EQUIVALENT and result.differences == ()
+
+
+def test_visuals_and_formatting_are_no_difference(tmp_path: Path) -> None:
+    a = _arm(tmp_path)
+    text = arm_urdf().replace('<visual><geometry><box size="0.1 0.1 0.1"/></geometry></visual>',
+                              "<!-- no visual -->").replace("  ", "\t")
+    b = write(tmp_path / "b.urdf", text)
+    assert compare_models(a, b, samples=SAMPLES).exit_code == EXIT_EQUIVALENT
+
+
+# ------------------------------------------------------------------ the edits --
+@pytest.mark.parametrize(
+    ("edit", "element", "expected"),
+    [
+        # j2's origin moved 5 mm along x: 0.005 m in the parent body frame.
+        ({"j2_xyz": "0.005 0.05 0.4"}, ("joint", "j2", "origin_translation"), 0.005),
+        # j2's axis tilted 0.1 rad about x: (0, cos 0.1, sin 0.1) against (0, 1, 0).
+        ({"j2_axis": f"0 {math.cos(0.1)!r} {math.sin(0.1)!r}"}, ("joint", "j2", "axis"), 0.1),
+        # l2's mass × 1.5: 1.5 kg -> 2.25 kg.
+        ({"l2_mass": "2.25"}, ("body", "l2", "mass"), 0.75),
+        # j1's upper limit 1.5 rad -> 1.2 rad.
+        ({"j1_upper": "1.2"}, ("joint", "j1", "upper"), 0.3),
+        # j1's damping 0.1 -> 0.3 N m s/rad.
+        ({"j1_damping": "0.3"}, ("joint", "j1", "damping"), 0.2),
+        # l3's com moved 2 cm along z: 0.05 m -> 0.07 m.
+        ({"l3_com": "0 0 0.07"}, ("body", "l3", "com"), 0.02),
+        # l1's izz 0.004 -> 0.006: ‖ΔI‖₂ / ‖I‖₂ = 0.002 / 0.02.
+        ({"l1_inertia": ("0.02", "0.02", "0.006")}, ("body", "l1", "inertia"), 0.1),
+    ],
+)
+def test_each_edit_is_named_with_its_amount(
+    tmp_path: Path, edit: dict, element: tuple[str, str, str], expected: float
+) -> None:
+    a = _arm(tmp_path)
+    b = _arm(tmp_path, "edited.urdf", **edit)
+    result = compare_models(a, b, samples=SAMPLES)
+    named = _named(result)
+    assert set(named) == {element}
+    assert named[element] == pytest.approx(expected, rel=AMOUNT_RTOL)
+    assert result.exit_code == EXIT_DIFFERENT
+    assert element[1] in result.text().splitlines()[2]  # the first line after A and B
+
+
+def test_an_armature_edit_is_named_with_its_amount(tmp_path: Path) -> None:
+    a = write(tmp_path / "a.xml", arm_mjcf())
+    b = write(tmp_path / "b.xml", arm_mjcf(j1_armature="0.05"))
+    result = compare_models(a, b, samples=SAMPLES)
+    named = _named(result)
+    assert set(named) == {("joint", "j1", "armature")}
+    assert named["joint", "j1", "armature"] == pytest.approx(0.05, rel=AMOUNT_RTOL)
+    mass_matrix = next(r for r in result.quantities if r.name == "mass_matrix")
+    assert not mass_matrix.passed and mass_matrix.where == "j1, j1"
+
+
+def test_a_kinematic_edit_moves_the_quantities_and_says_where(tmp_path: Path) -> None:
+    a = _arm(tmp_path)
+    b = _arm(tmp_path, "edited.urdf", j3_xyz="0 0 0.35")
+    result = compare_models(a, b, samples=SAMPLES)
+    by_name = {r.name: r for r in result.quantities}
+    assert not by_name["gravity"].passed and by_name["gravity"].max_rel > 1e-3
+    assert by_name["jacobian"].where.startswith("l3, row")
+
+
+def test_several_edits_come_largest_consequence_first(tmp_path: Path) -> None:
+    a = _arm(tmp_path)
+    # 5 mm on a ~1 m arm (5e-3 of L) and a tilt of 0.1 rad (0.1 of 1).
+    b = _arm(tmp_path, "edited.urdf", j2_xyz="0.005 0.05 0.4",
+             j3_axis=f"0 {math.sin(0.1)!r} {math.cos(0.1)!r}")
+    result = compare_models(a, b, samples=SAMPLES)
+    assert [d.difference.field for d in result.differences] == ["axis", "origin_translation"]
+
+
+# ------------------------------------------------------------- renamed joints --
+def test_a_renamed_joint_is_bad_input_naming_it_then_matched_with_a_map(tmp_path: Path) -> None:
+    a = _arm(tmp_path)
+    b = write(tmp_path / "renamed.urdf", arm_urdf(names={"j2": "elbow"}))
+    result = compare_models(a, b, samples=SAMPLES)
+    assert result.exit_code == EXIT_BAD_INPUT and result.status == "not compared"
+    assert result.only_a == ("j2",) and result.only_b == ("elbow",)
+    assert result.quantities == ()
+    assert "--map j2=elbow" in result.reason and "not compared" in result.reason
+    assert "quantities: not compared" in result.text()
+    assert "agree" not in result.text() and "equivalent" not in result.text().lower()
+    mapped = compare_models(a, b, joint_map={"j2": "elbow"}, samples=SAMPLES)
+    assert mapped.exit_code == EXIT_EQUIVALENT and mapped.differences == ()
+
+
+def test_an_unknown_name_in_the_map_is_bad_input(tmp_path: Path) -> None:
+    a = _arm(tmp_path)
+    with pytest.raises(ModelError, match="nope"):
+        compare_models(a, a, joint_map={"nope": "j1"})
+
+
+# ----------------------------------------------------------------- bad input --
+@pytest.mark.parametrize("rtol", [0.0, 1.0, -1e-3, math.inf, math.nan, 2.0])
+def test_rtol_must_be_finite_and_in_the_open_unit_interval(tmp_path: Path, rtol: float) -> None:
+    a = _arm(tmp_path)
+    with pytest.raises(ModelError, match="rtol"):
+        compare_models(a, a, rtol=rtol)
+
+
+def test_a_missing_file_is_refused_naming_it(tmp_path: Path) -> None:
+    a = _arm(tmp_path)
+    with pytest.raises(ModelError, match="gone.urdf"):
+        compare_models(a, tmp_path / "gone.urdf")
+
+
+def test_an_sdf_file_is_refused_naming_the_file_and_why(tmp_path: Path) -> None:
+    a = _arm(tmp_path)
+    sdf = write(tmp_path / "arm.sdf", '<?xml version="1.0"?><sdf version="1.7"><model '
+                'name="arm"><link name="l"/></model></sdf>')
+    with pytest.raises(ModelError, match=r"arm\.sdf.*SDF"):
+        compare_models(a, sdf)
+
+
+# ----------------------------------------------------------- URDF and MJCF --
+def test_a_urdf_and_an_mjcf_written_to_the_same_robot_are_equivalent(tmp_path: Path) -> None:
+    a = _arm(tmp_path)
+    b = write(tmp_path / "arm.xml", arm_mjcf())
+    result = compare_models(a, b, samples=SAMPLES)
+    assert result.exit_code == EXIT_EQUIVALENT
+    assert result.differences == ()
+    assert all(r.max_rel < 1e-12 for r in result.quantities)
+    # The URDF states velocity and effort limits; an MJCF model (as we read it) none.
+    assert {(d.difference.name, d.difference.field) for d in result.not_compared} == {
+        (j, f) for j in ("j1", "j2", "j3") for f in ("velocity", "effort")
+    }
+    assert "not compared: velocity" in result.text()
+
+
+def test_an_edit_of_the_mjcf_is_named_against_the_urdf(tmp_path: Path) -> None:
+    a = _arm(tmp_path)
+    b = write(tmp_path / "arm.xml", arm_mjcf(l2_mass="2.25"))
+    assert set(_named(compare_models(a, b, samples=SAMPLES))) == {("body", "l2", "mass")}
+
+
+# ------------------------------------------------------------- the outputs --
+def test_json_has_the_quantities_the_differences_and_the_verdict(tmp_path: Path) -> None:
+    a = _arm(tmp_path)
+    b = _arm(tmp_path, "edited.urdf", l2_mass="2.25")
+    doc = json.loads(json.dumps(compare_models(a, b, samples=SAMPLES, seed=3).to_json(),
+                                allow_nan=False))
+    assert doc["exit_code"] == 1 and doc["status"] == "different"
+    assert doc["states"] == SAMPLES and doc["seed"] == 3
+    assert set(doc["quantities"]) == set(COMPARED)
+    assert doc["quantities"]["mass_matrix"]["max_rel"] > 0
+    assert doc["tolerances"]["mass_matrix"] == 1e-10
+    (diff,) = doc["differences"]
+    assert {k: diff[k] for k in ("element", "name", "field", "a", "b", "unit")} == {
+        "element": "body", "name": "l2", "field": "mass", "a": 1.5, "b": 2.25, "unit": "kg"}
+    assert diff["amount"] == pytest.approx(0.75)
+
+
+def test_markdown_and_text_escape_the_names_of_the_files(tmp_path: Path) -> None:
+    odd = "a|b\u2028*x*"  # a table separator, a line separator, emphasis marks
+    a = write(tmp_path / "odd.urdf", arm_urdf(names={"j2": odd}))
+    b = _arm(tmp_path, "b.urdf", j2_upper="1.9")
+    result = compare_models(a, b, joint_map={odd: "j2"}, samples=SAMPLES)
+    assert [(d.difference.name, d.difference.field) for d in result.differences] == [
+        (odd, "upper")]
+    for text in (result.text(), result.markdown()):
+        assert "\u2028" not in text
+    (row,) = [line for line in result.markdown().splitlines() if line.startswith("| joint")]
+    assert row.count(" | ") == 7 and "a\\|b" in row and "\\*x\\*" in row
+
+
+def test_the_text_ends_with_the_verdict_and_its_reason(tmp_path: Path) -> None:
+    a = _arm(tmp_path)
+    b = _arm(tmp_path, "edited.urdf", j1_upper="1.2")
+    lines = compare_models(a, b, samples=SAMPLES).text().splitlines()
+    assert lines[-1].startswith("DIFFERENT: 1 model difference(s) significant")
+    assert "'j1' upper" in lines[-1]
+    assert sum(line.startswith(("ok ", "DIFFERS ")) for line in lines) == len(COMPARED)
+
+
+# ------------------------------------------------------------ significance --
+def test_consequence_above_rtol_is_the_cores_significance(tmp_path: Path) -> None:
+    a = _arm(tmp_path)
+    b = _arm(tmp_path, "edited.urdf", j2_xyz="0.005 0.05 0.4", l2_mass="1.5001",
+             j1_upper="1.5000001", j3_axis="0 0.001 1")
+    robot = load_urdf(a)
+    length, mass = model_scale(robot)
+    result = compare_models(a, b, samples=SAMPLES)
+    assert len(result.differences) == 4
+    for rtol in (1e-2, 1e-4, 1e-6, 1e-8):
+        for r in result.differences:
+            d = r.difference
+            assert (consequence(d, length, mass) > rtol) == significant(d, rtol, length, mass)
+
+
+def test_rtol_decides_which_differences_are_significant(tmp_path: Path) -> None:
+    a = _arm(tmp_path)
+    b = _arm(tmp_path, "edited.urdf", l2_mass="1.5000015")  # 1.5e-6 kg of a 4 kg arm
+    assert compare_models(a, b, samples=SAMPLES).exit_code == EXIT_DIFFERENT
+    loose = compare_models(a, b, samples=SAMPLES, rtol=1e-4)
+    assert loose.exit_code == EXIT_EQUIVALENT
+    assert [d.significant for d in loose.differences] == [False]
+
+
+# ------------------------------------------------------ MuJoCo's own export --
+@pytest.mark.engines
+@pytest.mark.parametrize("robot", ["ur5", "panda"])
+def test_mujocos_export_of_a_urdf_is_a_small_named_difference(
+    tmp_path: Path, robot: str
+) -> None:
+    from mtr_dyn.io.registry import robot_record
+
+    urdf = str(robot_record(robot).urdf_path)
+    exported = mujoco_export(urdf, tmp_path)
+    result = compare_models(urdf, exported, samples=SAMPLES)
+    ra = load_urdf(urdf)
+    length, mass = model_scale(ra)
+    assert result.exit_code == EXIT_DIFFERENT
+    assert result.differences, "6 significant digits cannot be exact"
+    names = {j.name for j in ra.joints} | {b.name for b in ra.bodies}
+    for r in result.differences:
+        assert r.difference.element in ("joint", "body") and r.difference.name in names
+        assert r.difference.amount is not None
+        assert consequence(r.difference, length, mass) < EXPORT_ROUNDING
+    assert max(r.max_rel for r in result.quantities) > 0.0
+    loose = compare_models(urdf, exported, samples=SAMPLES, rtol=EXPORT_RTOL)
+    assert loose.exit_code == EXIT_EQUIVALENT, loose.reason
+
+
+@pytest.mark.engines
+def test_ur5_export_names_its_inertias_and_limits(tmp_path: Path) -> None:
+    from mtr_dyn.io.registry import robot_record
+
+    urdf = str(robot_record("ur5").urdf_path)
+    result = compare_models(urdf, mujoco_export(urdf, tmp_path), samples=SAMPLES)
+    fields = {(d.difference.name, d.difference.field) for d in result.differences}
+    # 2π written as 6.28319 and the inertias' 6 digits: expected from the file.
+    assert ("shoulder_pan_joint", "upper") in fields
+    upper = next(d.difference for d in result.differences
+                 if (d.difference.name, d.difference.field) == ("shoulder_pan_joint", "upper"))
+    assert upper.amount == pytest.approx(abs(6.28319 - 2 * np.pi), rel=1e-6)
+    assert ("upper_arm_link", "inertia") in fields
+    assert {d.difference.field for d in result.not_compared} == {"velocity", "effort"}
+
+
+@pytest.mark.engines
+def test_a_standard_robot_by_name_against_its_file(tmp_path: Path) -> None:
+    from mtr_dyn.io.registry import robot_record
+
+    result = compare_models("ur5", str(robot_record("ur5").urdf_path), samples=2)
+    assert result.exit_code == EXIT_EQUIVALENT and result.differences == ()
+    with pytest.raises(ModelError, match="neither a model file nor a standard robot"):
+        compare_models("no_such_robot_name", "ur5")
+
+
+@pytest.mark.engines
+@pytest.mark.slow
+def test_an_engine_computes_the_same_quantities_on_both(tmp_path: Path) -> None:
+    from mtr_dyn.engines.base import ENGINES
+
+    a = _arm(tmp_path)
+    b = _arm(tmp_path, "edited.urdf", l2_mass="2.25")
+    engine = ENGINES[0].name
+    result = compare_models(a, b, engine=engine, samples=2)
+    assert result.engine == engine and result.engine_absent is None
+    assert [r.name for r in result.engine_quantities] == list(COMPARED)
+    assert all(r.implementation == engine for r in result.engine_quantities)
+    ours = {r.name: r.max_rel for r in result.quantities}
+    theirs = {r.name: r.max_rel for r in result.engine_quantities}
+    # The engine sees the same mass change as ours: the same relative errors to round-off.
+    assert theirs == pytest.approx(ours, rel=1e-6)
