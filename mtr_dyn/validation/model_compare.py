@@ -738,7 +738,7 @@ def _verdict(
         top = significant[0]
         parts.append(
             f"{len(significant)} model difference(s) significant at rtol {rtol:g} (the "
-            f"largest: {_difference_words(top.difference)}, {_consequence_words(top)})"
+            f"largest: {_short_words(top.difference)}, {_consequence_words(top)})"
         )
     if failed:
         worst = max(failed, key=lambda r: r.max_rel / r.tolerance if r.tolerance else math.inf)
@@ -767,6 +767,13 @@ def escaped(text: str) -> str:
 
 def _difference_words(d: Difference) -> str:
     return escaped(d.text())
+
+
+def _short_words(d: Difference) -> str:
+    """``body 'l2' mass by 0.75 kg``: the element, its name and the amount, no values."""
+    what = "model" if d.element == "model" else f"{d.element} {escaped(repr(d.name))}"
+    by = "" if d.amount is None else f" by {d.amount:.3g} {d.unit}"
+    return f"{what} {d.field}{by}"
 
 
 def _consequence_words(r: DifferenceResult) -> str:
