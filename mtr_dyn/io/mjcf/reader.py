@@ -27,7 +27,8 @@ The model:
   appended while the file gives that name to another element).
 * Armature: the joint's, plus ``armature gear²`` of each actuator on it (MuJoCo adds
   both to D), in ``robot.armature``; ``damping`` and ``frictionloss`` are read into
-  the joint.
+  the joint, and ``actuatorfrcrange`` as its ``effort`` (the bound MuJoCo's URDF
+  import writes a URDF effort limit to).
 * Mass and inertia: ``<inertial>``, or the geoms as MuJoCo's compiler takes them
   (:mod:`~mtr_dyn.io.mjcf.inertia`; meshes: :mod:`~mtr_dyn.io.mjcf.meshes`), then
   ``<compiler settotalmass>``. A body welded to the world needs no inertia: one that
@@ -424,7 +425,7 @@ class _Builder:
             self._springdamper(a, jname, name)
             self.out.joints.append(Joint(
                 jname, _KIND[kind], our, child, placement, axis,  # type: ignore[arg-type]
-                lower, upper, damping=a.nonnegative("damping", 0.0),
+                lower, upper, effort=self._effort(a), damping=a.nonnegative("damping", 0.0),
                 friction=a.nonnegative("frictionloss", 0.0)))
             self.out.armature += [a.nonnegative("armature", 0.0)] * (3 if kind == "ball" else 1)
             if k < len(joints) - 1:
@@ -526,6 +527,31 @@ class _Builder:
         if kind == "hinge":
             lo, hi = self.compiler.angle(lo), self.compiler.angle(hi)
         return float(lo), float(hi)
+
+    def _effort(self, a: Attrs) -> float:
+        """The joint's force bound (N m, N): ``actuatorfrcrange``, the bound MuJoCo puts on
+        the actuators' force at the joint and where its URDF import writes a URDF
+        ``effort``; the larger magnitude of the two ends; inf when not limited.
+
+        As MuJoCo 4.0.1 decides (measured): ``actuatorfrclimited="true"`` needs
+        lower < upper (refused otherwise); "auto" with a range needs ``<compiler
+        autolimits>`` (refused otherwise) and limits only a range with lower < upper
+        (an empty or inverted one leaves the joint unlimited, silently)."""
+        limited = a.choice("actuatorfrclimited", "auto", ("true", "false", "auto"))
+        text = a.get("actuatorfrcrange")
+        if limited == "false" or (limited == "auto" and text is None):
+            return math.inf
+        if limited == "auto" and not self.compiler.autolimits:
+            raise a.error("joint has `actuatorfrcrange` but not `actuatorfrclimited` "
+                          "with <compiler autolimits='false'> (MuJoCo refuses this)",
+                          "actuatorfrcrange", text)
+        lo, hi = a.floats("actuatorfrcrange", 2, [0, 0])
+        if not lo < hi:
+            if limited == "true":
+                raise a.error(f"actuatorfrcrange={text!r}: actuatorfrclimited='true' needs "
+                              "lower < upper (MuJoCo refuses this)", "actuatorfrcrange", text)
+            return math.inf
+        return float(max(abs(lo), abs(hi)))
 
     def _mass(self, el: ET.Element, cls: str, where: str) -> Part | None:
         """The MJCF body's own mass, centre and inertia in its frame (None: nothing)."""

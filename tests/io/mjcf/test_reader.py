@@ -153,6 +153,10 @@ def test_joint_parameters_match_mujoco(path: Path) -> None:
             assert (joint.lower, joint.upper) == pytest.approx(tuple(m.jnt_range[j]), abs=1e-14)
         else:
             assert np.isinf(joint.lower) and np.isinf(joint.upper)
+        if m.jnt_actfrclimited[j]:  # the actuators' force bound at the joint: its effort
+            assert joint.effort == pytest.approx(np.max(np.abs(m.jnt_actfrcrange[j])), abs=1e-14)
+        else:
+            assert joint.effort == math.inf
     if robot.floating_base:
         free = [j for j in range(m.njnt) if m.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE][0]
         dof = m.jnt_dofadr[free]
@@ -160,6 +164,35 @@ def test_joint_parameters_match_mujoco(path: Path) -> None:
     # <flag gravity="disable"> keeps opt.gravity and sets a disable flag: g is then zero
     off = m.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_GRAVITY
     assert np.allclose(robot.gravity, 0.0 if off else m.opt.gravity, atol=1e-15)
+
+
+@pytest.mark.parametrize(
+    ("attrs", "effort"),
+    [('actuatorfrcrange="-3 2"', 3.0), ('actuatorfrcrange="1 -2"', math.inf),
+     ('actuatorfrcrange="0 0"', math.inf), ('actuatorfrclimited="false" '
+                                             'actuatorfrcrange="-3 2"', math.inf), ("", math.inf)],
+)
+def test_actuator_force_range_is_the_effort_as_mujoco_limits_it(attrs: str, effort: float) -> None:
+    """MuJoCo's own decision (jnt_actfrclimited) is the reference: an inverted or empty
+    range under "auto" leaves the joint unlimited."""
+    text = f'<mujoco><worldbody><body><joint {attrs}/><geom size=".1"/></body></worldbody></mujoco>'
+    m = mujoco.MjModel.from_xml_string(text)
+    assert bool(m.jnt_actfrclimited[0]) == (effort != math.inf)
+    assert robot_from_mjcf_text(text).joints[0].effort == effort
+
+
+@pytest.mark.parametrize("attrs", ['actuatorfrclimited="true" actuatorfrcrange="1 -2"',
+                                   'actuatorfrclimited="true"'])
+def test_actuator_force_range_mujoco_refuses_is_refused(attrs: str) -> None:
+    text = f'<mujoco><worldbody><body><joint {attrs}/><geom size=".1"/></body></worldbody></mujoco>'
+    with pytest.raises(ValueError, match="actfrcrange"):
+        mujoco.MjModel.from_xml_string(text)
+    with pytest.raises(ModelError, match="actuatorfrcrange.*MuJoCo refuses"):
+        robot_from_mjcf_text(text)
+    off = text.replace("<mujoco>", '<mujoco><compiler autolimits="false"/>')
+    with pytest.raises(ModelError, match="autolimits='false'.*MuJoCo refuses"):
+        robot_from_mjcf_text(off.replace('actuatorfrclimited="true" ', "").replace(
+            'actuatorfrclimited="true"', 'actuatorfrcrange="-1 1"'))
 
 
 def test_features_are_what_the_files_say() -> None:
