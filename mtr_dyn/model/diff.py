@@ -95,9 +95,10 @@ class Difference:
 
 
 def _short(value: Any) -> str:
-    """A value for one line of text: numbers to 6 significant digits."""
+    """A value for one line of text: numbers to 10 significant digits (enough to show
+    the difference a 6-digit export makes)."""
     if isinstance(value, float):
-        return f"{value:.6g}"
+        return f"{value:.10g}"
     if isinstance(value, list):
         return "[" + ", ".join(_short(v) for v in value) + "]"
     return repr(value)
