@@ -29,7 +29,7 @@ friction, armature; body mass (kg), com (m), inertia (relative); each judged aga
 the robot's scale at the tolerance: lengths against rtol·L (L the robot's reach),
 masses against rtol·M, angles and relative amounts against rtol, limits and other
 numbers against rtol·max(1, |value|). An MJCF side has no velocity limit, and
-mtr_dyn's MJCF reader reads no effort limit nor equality constraint (a URDF mimic):
+mtr_dyn's MJCF reader reads no equality constraint (MuJoCo's form of a URDF mimic):
 those fields are listed as not compared.
 
 output: one line per difference (largest consequence first), one per quantity, then

@@ -151,12 +151,11 @@ def _sdf_refusal(engine: str | None) -> str:
 
 # --------------------------------------------------------------------- scales --
 #: The joint fields an MJCF model has none of, as mtr_dyn reads it: MJCF has no joint
-#: velocity limit; our MJCF reader does not read effort limits (``actuatorfrcrange``)
-#: nor equality constraints (MuJoCo writes a URDF mimic as ``<equality><joint>``).
-#: Against an MJCF side they are not compared (and said so); none enters D, C, g, τ, q̈.
+#: velocity limit, and our MJCF reader reads no equality constraint (MuJoCo writes a
+#: URDF mimic as ``<equality><joint>``). Against an MJCF side they are not compared (and
+#: said so); neither enters D, C, g, τ or q̈ (a mimic is recorded only).
 MJCF_UNSTATED = {
     "velocity": "MJCF has no joint velocity limit",
-    "effort": "mtr_dyn's MJCF reader does not read effort limits (actuatorfrcrange)",
     "mimic": "mtr_dyn's MJCF reader reads no equality constraint (MuJoCo writes a URDF "
     "mimic as <equality><joint>)",
 }

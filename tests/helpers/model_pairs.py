@@ -53,7 +53,8 @@ def arm_urdf(names: dict[str, str] | None = None, **edits: Any) -> str:
 
 def arm_mjcf(**edits: Any) -> str:
     """The same arm as MJCF text (body frame = the URDF joint frame, hinge/slide at
-    the body origin, diagonal inertia at the com); ``edits`` as :func:`arm_urdf`."""
+    the body origin, diagonal inertia at the com, the URDF's effort limit 10 as the
+    joint's actuatorfrcrange; MJCF has no velocity limit); ``edits`` as :func:`arm_urdf`."""
     p = {**ARM, **edits}
     lines = ['<mujoco model="arm">', '  <compiler angle="radian"/>', "  <worldbody>"]
     for i, j in enumerate(JOINTS, start=1):
@@ -64,7 +65,7 @@ def arm_mjcf(**edits: Any) -> str:
         lines += [
             f'{pad}<body name="{link}" pos="{p[j + "_xyz"]}">',
             f'{pad}  <joint name="{j}" type="{KINDS[j][1]}" axis="{p[j + "_axis"]}" '
-            f'range="{p[j + "_lower"]} {p[j + "_upper"]}"{extra}/>',
+            f'range="{p[j + "_lower"]} {p[j + "_upper"]}" actuatorfrcrange="-10 10"{extra}/>',
             f'{pad}  <inertial pos="{p[link + "_com"]}" mass="{p[link + "_mass"]}" '
             f'diaginertia="{" ".join(p[link + "_inertia"])}"/>',
         ]

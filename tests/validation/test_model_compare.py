@@ -181,9 +181,9 @@ def test_a_urdf_and_an_mjcf_written_to_the_same_robot_are_equivalent(tmp_path: P
     assert result.exit_code == EXIT_EQUIVALENT
     assert result.differences == ()
     assert all(r.max_rel < 1e-12 for r in result.quantities)
-    # The URDF states velocity and effort limits; an MJCF model (as we read it) none.
+    # The URDF states velocity limits; MJCF has none.
     assert {(d.difference.name, d.difference.field) for d in result.not_compared} == {
-        (j, f) for j in ("j1", "j2", "j3") for f in ("velocity", "effort")
+        (j, "velocity") for j in ("j1", "j2", "j3")
     }
     assert "not compared: velocity" in result.text()
 
@@ -295,7 +295,7 @@ def test_ur5_export_names_its_inertias_and_limits(tmp_path: Path) -> None:
                  if (d.difference.name, d.difference.field) == ("shoulder_pan_joint", "upper"))
     assert upper.amount == pytest.approx(abs(6.28319 - 2 * np.pi), rel=1e-6)
     assert ("upper_arm_link", "inertia") in fields
-    assert {d.difference.field for d in result.not_compared} == {"velocity", "effort"}
+    assert {d.difference.field for d in result.not_compared} == {"velocity"}
 
 
 @pytest.mark.engines
