@@ -18,7 +18,9 @@ EXIT_BAD_INPUT = 2
 COMPARE_HELP = """\
 Are A and B the same robot? A and B are model files (URDF or MJCF, the format told by
 the content as mtr-dyn check tells it), standard robots by name (panda, "panda (as
-loaded)"), in any pairing. Joints are matched by name (--map for renames). At seeded
+loaded)"), in any pairing. An SDF file needs --engine X with an engine that reads SDF:
+mtr_dyn reads none, so the quantities are then that engine's alone and the model
+differences are not compared. Joints are matched by name (--map for renames). At seeded
 states sampled on A and mapped to B, mtr_dyn computes on both: the mass matrix D, the
 bias forces C q̇ + g, C q̇, gravity g, inverse dynamics τ = D q̈ + b, forward dynamics
 q̈ at a shared τ, the Jacobians of the links both have, K and P; each is compared with
@@ -41,7 +43,7 @@ exit codes:
   0  equivalent: every quantity within its tolerance (default: the check's, 1e-10;
      --rtol X for all) and no model difference significant at that tolerance
   1  they differ (the differences and the quantities say where)
-  2  bad input: a missing or refused file, an SDF file (mtr_dyn reads URDF and MJCF),
+  2  bad input: a missing or refused file, an SDF file without an engine reading it,
      an unknown name in --map, joints found in one model only (named, with the --map
      that may be needed; the quantities are then not compared), a bad option
 """

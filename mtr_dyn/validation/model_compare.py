@@ -19,6 +19,11 @@ implementation (ours, optionally also one engine) computes every quantity on two
 5. The model differences, element by element (:func:`mtr_dyn.model.diff.model_differences`),
    each judged against the robot's scale (:func:`scale_of`).
 
+With ``engine``, the same quantities by that engine on both models, each model loaded
+in a process of its own (:mod:`.engine_process`). An SDF file, which only an engine
+reads, is compared by that engine alone: joints matched by the engine's names, states
+sampled on A (within ±π per joint when A is SDF too), no element differences.
+
 Equivalent (exit 0) when every quantity is within its tolerance and no difference is
 significant; 1 when they differ; 2 on bad input (the quantities then "not compared").
 """
@@ -36,6 +41,7 @@ import numpy as np
 from mtr_dyn.errors import ModelError
 from mtr_dyn.model.diff import (
     Difference,
+    JointMatch,
     match_joints,
     model_differences,
     model_scale,
@@ -45,6 +51,7 @@ from mtr_dyn.model.robot import Robot
 from mtr_dyn.validation import quantities, sources
 from mtr_dyn.validation.compare import COND_SAFETY, EPS, quantity_floors
 from mtr_dyn.validation.compare import compare as relative_error
+from mtr_dyn.validation.engine_process import EngineProcess, Layout
 from mtr_dyn.validation.results import TOLERANCES
 from mtr_dyn.validation.sampling import sample_states
 
@@ -56,12 +63,6 @@ MAX_SAMPLES = 100_000
 #: The quantities compared: the check's table without the derivatives (derivatives of the
 #: same model terms; a difference of the model already shows in D, b, τ and q̈).
 COMPARED: tuple[str, ...] = tuple(r.name for r in quantities.TABLE if not r.derivative)
-#: Time limit (s) of one engine's load and evaluation of one model in its own process: the
-#: slowest standard robot loads and evaluates in under 30 s on a loaded 2-core machine,
-#: plus 2-3 s of imports; past this the engine is taken as hung.
-ENGINE_SECONDS = 600.0
-#: How long (s) a finished engine process may take to exit before it is killed.
-STOP_SECONDS = 5.0
 #: The implementation name of ours in the results.
 OURS = "mtr_dyn"
 #: Limits judged against rtol·max(1, |value|) (their units differ per joint kind).
@@ -75,10 +76,11 @@ STATUSES = {EXIT_EQUIVALENT: "equivalent", EXIT_DIFFERENT: "different",
 # ----------------------------------------------------------------------- reading --
 @dataclass(frozen=True)
 class Side:
-    """One model of the comparison: our Robot, how it is named in the output, and its
-    source (for an engine to read; None for a Robot given in memory)."""
+    """One model of the comparison: our Robot (None: an SDF file, which only an engine
+    reads), how it is named in the output, and its source (for an engine to read; None
+    for a Robot given in memory)."""
 
-    robot: Robot
+    robot: Robot | None
     label: str
     source: sources.RobotSource | None
 
@@ -99,11 +101,12 @@ def read_side(
     model file (:func:`.sources.file_source`); a standard robot name as the check loads it
     (:func:`.sources.sources_by_name`: ``panda``, ``panda (as loaded)``, ``gymnasium/ant``).
 
+    An SDF file gives a Side without our model (``robot`` None) when ``engine`` reads
+    SDF (:func:`sdf_readers`): the comparison is then the engine's alone.
+
     Raises:
-        ModelError: the file is missing, refused by our reader, or an SDF file (only an
-            engine reads SDF, and a comparison needs our model of both: the joint match,
-            the states and the element differences are ours), or neither a file nor a
-            standard robot.
+        ModelError: the file is missing or refused by our reader, an SDF file without an
+            engine that reads it, or neither a file nor a standard robot.
     """
     from mtr_dyn.validation.implementations import DEFAULT
 
@@ -129,23 +132,30 @@ def read_side(
         if not found:
             raise ModelError(f"{text!r}: neither a model file nor a standard robot")
         src = found[0]
-    if src.source == sources.SDF:
-        raise ModelError(_sdf_refusal(engine), file=src.urdf_path)
-    robot = DEFAULT.load_source_model(src)
     label = text if path.is_file() else src.name
-    return Side(robot, label, src)
+    if src.source == sources.SDF:
+        if engine is None or engine not in sdf_readers():
+            raise ModelError(_sdf_refusal(engine), file=src.urdf_path)
+        return Side(None, label, src)
+    return Side(DEFAULT.load_source_model(src), label, src)
+
+
+def sdf_readers() -> tuple[str, ...]:
+    """The engines that read SDF (their records' formats)."""
+    from mtr_dyn.engines.base import engine_names
+
+    return tuple(engine_names(lambda rec: sources.SDF in rec.formats))
 
 
 def _sdf_refusal(engine: str | None) -> str:
     """Why an SDF file is refused, naming the engines that read SDF."""
-    from mtr_dyn.engines.base import engine_names
-
-    readers = ", ".join(engine_names(lambda rec: sources.SDF in rec.formats)) or "none"
-    said = f" (engine {engine!r} was asked)" if engine else ""
+    readers = sdf_readers()
+    said = f" ({engine} reads no SDF)" if engine else ""
     return (
-        "an SDF file: mtr_dyn reads URDF and MJCF, and only an engine reads SDF "
-        f"({readers}){said}; compare needs our model of both files for the joint match, "
-        "the shared states and the element differences: convert it to URDF or MJCF first"
+        "an SDF file: mtr_dyn reads URDF and MJCF; only "
+        f"{' or '.join(readers) or 'no installed engine'} reads SDF{said}: compare it with "
+        f"--engine {readers[0] if readers else 'X'} (the quantities by that engine alone), "
+        "or convert it to URDF or MJCF"
     )
 
 
@@ -305,6 +315,8 @@ class ModelComparison:
         joint_map: the renames given (name in A -> name in B).
         not_compared: the differences of fields one model cannot carry as we read it
             (:data:`MJCF_UNSTATED`), with the reason; they do not decide the verdict.
+        ours_absent, differences_absent: why ours gave no quantities, and why the model
+            differences were not computed (an SDF side: mtr_dyn reads no SDF).
     """
 
     a: str
@@ -327,6 +339,8 @@ class ModelComparison:
     only_b: tuple[str, ...] = ()
     joint_map: dict[str, str] = field(default_factory=dict)
     not_compared: tuple[NotCompared, ...] = ()
+    ours_absent: str | None = None
+    differences_absent: str | None = None
 
     @property
     def status(self) -> str:
@@ -361,6 +375,10 @@ class ModelComparison:
             "differences": [d.to_json() for d in self.differences],
             "not_compared": [d.to_json() for d in self.not_compared],
         }
+        if self.ours_absent is not None:
+            doc["quantities_not_compared"] = f"{OURS}: {self.ours_absent}"
+        if self.differences_absent is not None:
+            doc["differences_not_compared"] = self.differences_absent
         if self.exit_code == EXIT_BAD_INPUT:
             doc["quantities_not_compared"] = self.reason
         if self.engine is not None:
@@ -438,11 +456,15 @@ def compare_models(
         _check_engine(engine)
     side_a = read_side(a, engine=engine, package_paths=package_paths)
     side_b = read_side(b, engine=engine, package_paths=package_paths)
-    ra, rb = side_a.robot, side_b.robot
     renames = dict(joint_map or {})
-    match = match_joints(ra, rb, renames)  # an unknown name: ModelError
     tolerances = _tolerances(rtol)
     sig_rtol = float(rtol) if rtol is not None else max(tolerances.values())
+    ra, rb = side_a.robot, side_b.robot
+    if ra is None or rb is None:
+        assert engine is not None  # read_side gives an SDF side only with an SDF reader
+        return _by_engine_alone(engine, side_a, side_b, renames, samples, seed, rtol,
+                                tolerances, sig_rtol)
+    match = match_joints(ra, rb, renames)  # an unknown name: ModelError
     size, mass = model_scale(ra)
     unstated = unstated_fields(side_a) | unstated_fields(side_b)
     found = model_differences(ra, rb, joint_map=renames)
@@ -582,13 +604,14 @@ def _ours(
     links = common_links(ra, rb)
     va = dict(va, jacobian=_jacobian_rows(va["jacobian"], jacobian_links(ra), links))
     vb = dict(vb, jacobian=_jacobian_rows(vb["jacobian"], jacobian_links(rb), links))
-    return _compared(OURS, ra, st, va, vb, v_index, links, tolerances)
+    floors = quantity_floors(ra, st.q_a, np.asarray(va["mass_matrix"]))
+    return _compared(OURS, floors, ra.dof_names, va, vb, v_index, links, tolerances)
 
 
 def _compared(
     who: str,
-    ra: Robot,
-    st: States,
+    floors: Mapping[str, float],
+    dofs: Sequence[str],
     va: Mapping[str, np.ndarray],
     vb: Mapping[str, np.ndarray],
     v_index: np.ndarray,
@@ -596,9 +619,9 @@ def _compared(
     tolerances: Mapping[str, float],
 ) -> tuple[QuantityResult, ...]:
     """Each quantity of ``va`` against B's in A's order, with the check's relative error
-    and floors (A's scales); forward dynamics' tolerance widened by cond(D_A) as the
-    check widens it (solving with D loses cond(D)·eps in any implementation)."""
-    floors = quantity_floors(ra, st.q_a, np.asarray(va["mass_matrix"]))
+    and ``floors`` (A's scales, ``compare.quantity_floors``; none: 0); forward dynamics'
+    tolerance widened by cond(D_A) as the check widens it (solving with D loses
+    cond(D)·eps in any implementation). ``dofs``: A's dof names, for the worst entry."""
     out = []
     for name in COMPARED:
         if name not in va or name not in vb:
@@ -609,9 +632,9 @@ def _compared(
         if quantities.BY_NAME[name].solves_with_mass_matrix:
             conds = np.linalg.cond(np.asarray(va["mass_matrix"]))
             tol = np.maximum(tol, COND_SAFETY * conds * EPS)
-        c = relative_error(name, f"A~B ({who})", x, y, tol, floors[name])
+        c = relative_error(name, f"A~B ({who})", x, y, tol, floors.get(name, 0.0))
         passed = c.passed and bool(np.all(np.isfinite(x)) and np.all(np.isfinite(y)))
-        where = _where(name, x[c.worst_sample], y[c.worst_sample], ra.dof_names, links)
+        where = _where(name, x[c.worst_sample], y[c.worst_sample], dofs, links)
         out.append(QuantityResult(name, who, c.max_rel, c.max_abs, tolerances[name], passed,
                                   c.worst_sample, where))
     return tuple(out)
@@ -635,93 +658,194 @@ def _engine(
     engine: str, side_a: Side, side_b: Side, st: States, v_index: np.ndarray,
     tolerances: Mapping[str, float],
 ) -> tuple[tuple[QuantityResult, ...], str | None]:
-    """The engine's quantities on both models, loaded as the check loads it
-    (:func:`.loading.engines.load_reference`); (results, why absent)."""
+    """The engine's quantities on both models, each loaded as the check loads it in a
+    process of its own (:class:`.engine_process.EngineProcess`); (results, why absent)."""
+    ra, rb = side_a.robot, side_b.robot
+    assert ra is not None and rb is not None
+    links = common_links(ra, rb)
     values = []
     for side, (q, v, acc, tau) in (
         (side_a, (st.q_a, st.v_a, st.a_a, st.tau_a)),
         (side_b, (st.q_b, st.v_b, st.a_b, st.tau_b)),
     ):
-        got = engine_values_isolated(engine, side, common_links(side_a.robot, side_b.robot),
-                                     q, v, acc, tau)
+        if side.source is None:
+            return (), f"{side.label}: a Robot given in memory has no file for {engine}"
+        with EngineProcess(engine, side.source, side.robot) as proc:
+            got = proc.values(links, q, v, acc, tau)
         if isinstance(got, str):
             return (), f"{side.label}: {got}"
         values.append(got)
-    links = common_links(side_a.robot, side_b.robot)
-    return _compared(engine, side_a.robot, st, values[0], values[1], v_index, links,
+    floors = quantity_floors(ra, st.q_a, np.asarray(values[0]["mass_matrix"]))
+    return _compared(engine, floors, ra.dof_names, values[0], values[1], v_index, links,
                      tolerances), None
 
 
-def engine_values_isolated(
-    engine: str, side: Side, links: Sequence[str], q: np.ndarray, v: np.ndarray,
-    acc: np.ndarray, tau: np.ndarray, timeout: float = ENGINE_SECONDS,
-) -> dict[str, np.ndarray] | str:
-    """:func:`engine_values` in a spawned process: an engine's C++ abort, a segfault or a
-    hang (Drake aborts on some massless bodies) ends that process, not the comparison;
-    the reason is then said ("drake ended the process (SIGABRT)")."""
-    import multiprocessing
-
-    from mtr_dyn.validation.isolation import signal_text
-
-    ctx = multiprocessing.get_context("spawn")
-    receive, send = ctx.Pipe(duplex=False)
-    proc = ctx.Process(target=_serve_engine_values,
-                       args=(send, engine, side, list(links), q, v, acc, tau), daemon=True)
-    proc.start()
-    send.close()
-    try:
-        if receive.poll(timeout):
-            return receive.recv()
-        proc.kill()
-        return f"{engine} took more than {timeout:g} s (stopped)"
-    except EOFError:
-        proc.join(STOP_SECONDS)
-        return f"{engine} ended the process ({signal_text(proc.exitcode)})"
-    finally:
-        receive.close()
-        proc.join(STOP_SECONDS)
-        if proc.is_alive():
-            proc.kill()
+# ------------------------------------------------------------ an SDF side --
+#: Why the element differences need our model of both files.
+NO_SDF_DIFFERENCES = (
+    "mtr_dyn reads no SDF: the element differences need our model of both files"
+)
 
 
-def _serve_engine_values(conn: Any, *args: Any) -> None:
-    """The spawned process of :func:`engine_values_isolated`: one result, then exit."""
-    try:
+def _by_engine_alone(
+    engine: str, side_a: Side, side_b: Side, renames: Mapping[str, str], samples: int,
+    seed: int, rtol: float | None, tolerances: dict[str, float], sig_rtol: float,
+) -> ModelComparison:
+    """A comparison where one side is an SDF file: the engine's quantities alone, joints
+    matched by the engine's names, states sampled on A (ours when A is ours; else
+    within ±π per joint, the limits being unknown) and mapped by name."""
+    sdf = [s.label for s in (side_a, side_b) if s.robot is None]
+    common: dict[str, Any] = dict(
+        a=side_a.label, b=side_b.label, seed=seed, rtol=rtol, tolerances=tolerances,
+        significance_rtol=sig_rtol, joint_map=dict(renames), engine=engine,
+        ours_absent=f"mtr_dyn reads no SDF ({', '.join(sdf)})",
+        differences_absent=NO_SDF_DIFFERENCES,
+    )
+    assert side_a.source is not None and side_b.source is not None
+    with EngineProcess(engine, side_a.source, side_a.robot) as pa, \
+            EngineProcess(engine, side_b.source, side_b.robot) as pb:
+        for side, proc in ((side_a, pa), (side_b, pb)):
+            if proc.layout is None:
+                return ModelComparison(
+                    exit_code=EXIT_BAD_INPUT, engine_absent=f"{side.label}: {proc.absent}",
+                    reason=f"quantities not compared: {engine} did not read {side.label}: "
+                    f"{proc.absent}", **common)
+        assert pa.layout is not None and pb.layout is not None
+        match = match_names(pa.layout.joint_names, pb.layout.joint_names, renames)
+        common.update(only_a=match.only_a, only_b=match.only_b)
+        if not match.complete:
+            return ModelComparison(exit_code=EXIT_BAD_INPUT, reason=_incomplete(match),
+                                   **common)
         try:
-            result: dict[str, np.ndarray] | str = engine_values(*args)
-        except Exception as exc:  # noqa: BLE001 - any failure is the engine's answer, said
-            result = f"{args[0]} failed: {type(exc).__name__}: {exc}"
-        conn.send(result)
-    finally:
-        conn.close()
+            q_index, v_index = name_maps(pa.layout, pb.layout, match)
+        except ModelError as exc:
+            return ModelComparison(exit_code=EXIT_BAD_INPUT,
+                                   reason=f"quantities not compared: {exc}", **common)
+        links = [n for n in pa.layout.links if n in set(pb.layout.links)]
+        st = _engine_states(side_a.robot, pa, links, samples, seed, q_index, v_index,
+                            pb.layout)
+        if isinstance(st, str):
+            return ModelComparison(exit_code=EXIT_BAD_INPUT, engine_absent=st,
+                                   reason=f"quantities not compared: {st}", **common)
+        va = pa.values(links, st.q_a, st.v_a, st.a_a, st.tau_a)
+        vb = pb.values(links, st.q_b, st.v_b, st.a_b, st.tau_b)
+    for side, got in ((side_a, va), (side_b, vb)):
+        if isinstance(got, str):
+            return ModelComparison(exit_code=EXIT_BAD_INPUT, engine_absent=got,
+                                   reason=f"quantities not compared: {side.label}: {got}",
+                                   **common)
+    assert not isinstance(va, str) and not isinstance(vb, str)
+    ra = side_a.robot
+    floors = (quantity_floors(ra, st.q_a, np.asarray(va["mass_matrix"]))
+              if ra is not None else {})
+    dofs = ra.dof_names if ra is not None else layout_dof_names(pa.layout)
+    results = _compared(engine, floors, dofs, va, vb, v_index, links, tolerances)
+    code, reason = _verdict(results, (), sig_rtol, None)
+    if code == EXIT_EQUIVALENT:
+        reason = f"every quantity by {engine} within its tolerance over the states"
+    reason += f"; the model differences not compared ({NO_SDF_DIFFERENCES})"
+    return ModelComparison(exit_code=code, reason=reason, engine_quantities=results,
+                           states=samples, **common)
 
 
-def engine_values(
-    engine: str, side: Side, links: Sequence[str], q: np.ndarray, v: np.ndarray,
-    acc: np.ndarray, tau: np.ndarray,
-) -> dict[str, np.ndarray] | str:
-    """The engine's values on one model, or why it has none."""
-    from mtr_dyn.engines.messages import captured_engine_messages
-    from mtr_dyn.errors import MtrDynError
-    from mtr_dyn.validation.evaluate import evaluate_engine
-    from mtr_dyn.validation.implementations import DEFAULT
-    from mtr_dyn.validation.loading.engines import LoadRequest, load_reference
-    from mtr_dyn.validation.results import RobotResult
+def match_names(names_a: Sequence[str], names_b: Sequence[str],
+                renames: Mapping[str, str]) -> JointMatch:
+    """Joints matched by name (``renames`` {A: B}) between two engine layouts.
 
-    if side.source is None:
-        return "a Robot given in memory has no model file for the engine to read"
-    src, robot = side.source, side.robot
-    res = RobotResult(src.name, src.source, robot.nq, robot.nv, "error", None)
-    with captured_engine_messages() as messages:
-        req = LoadRequest(src, robot, res, True, [], messages, conventions=DEFAULT.conventions)
-        eng = load_reference(engine, req, DEFAULT.reference_loaders)
-        if eng is None:
-            return res.engines_absent.get(engine, f"{engine} did not load the model")
-        unavailable: dict[str, str] = {}
-        try:
-            return evaluate_engine(eng, links, q, v, acc, tau, False, unavailable)
-        except (MtrDynError, ValueError, KeyError, RuntimeError) as exc:
-            return f"{engine} failed: {exc}"
+    Raises:
+        ModelError: a name of ``renames`` that is not a joint of its model.
+    """
+    for key, value in renames.items():
+        if key not in names_a:
+            raise ModelError(f"--map {key}={value}: A has no joint {key!r}", element=key)
+        if value not in names_b:
+            raise ModelError(f"--map {key}={value}: B has no joint {value!r}", element=value)
+    index_b = {n: i for i, n in enumerate(names_b)}
+    pairs = tuple((i, index_b[renames.get(n, n)]) for i, n in enumerate(names_a)
+                  if renames.get(n, n) in index_b)
+    taken = {j for _, j in pairs}
+    only_a = tuple(n for n in names_a if renames.get(n, n) not in index_b)
+    only_b = tuple(n for j, n in enumerate(names_b) if j not in taken)
+    return JointMatch(pairs, only_a, only_b)
+
+
+def name_maps(la: Layout, lb: Layout, match: JointMatch) -> tuple[np.ndarray, np.ndarray]:
+    """``(q_index, v_index)`` between two engine layouts of 1-dof joints (the only joints
+    the engine adapters map, with a free base): ``q_b[q_index] = q_a``.
+
+    Raises:
+        ModelError: another base, or a joint of more than one coordinate.
+    """
+    if la.floating_base != lb.floating_base:
+        raise ModelError("one model's base floats and the other's does not: their states "
+                         "differ in kind")
+    base_q, base_v = la.nq - len(la.joint_names), la.nv - len(la.joint_names)
+    if (base_q, base_v) != (lb.nq - len(lb.joint_names), lb.nv - len(lb.joint_names)) or (
+            base_q, base_v) not in ((0, 0), (7, 6)):
+        raise ModelError("a joint of more than one coordinate: compared by name only for "
+                         "1-dof joints and a free base")
+    q_index = np.arange(la.nq, dtype=np.intp)
+    v_index = np.arange(la.nv, dtype=np.intp)
+    for i, j in match.pairs:
+        q_index[base_q + i] = base_q + j
+        v_index[base_v + i] = base_v + j
+    return q_index, v_index
+
+
+def layout_dof_names(layout: Layout) -> tuple[str, ...]:
+    """One name per velocity of an engine layout: the base dofs as ours names them."""
+    base = ("root_vx", "root_vy", "root_vz", "root_wx", "root_wy", "root_wz")
+    return (*(base if layout.floating_base else ()), *layout.joint_names)
+
+
+def _free_states(layout: Layout, n: int, seed: int) -> tuple[np.ndarray, ...]:
+    """``n`` seeded states of an engine layout without our model: as
+    :func:`.sampling.sample_states`, but each joint within ±π (its limits unknown)."""
+    from mtr_dyn.validation.sampling import (
+        ACCELERATION_RANGE,
+        BASE_POSITION_RANGE,
+        VELOCITY_RANGE,
+    )
+
+    rng = np.random.default_rng(seed)
+    base = layout.nq - len(layout.joint_names)
+    q = np.empty((n, layout.nq))
+    if base:
+        q[:, 0:3] = rng.uniform(-BASE_POSITION_RANGE, BASE_POSITION_RANGE, (n, 3))
+        quat = rng.normal(size=(n, 4))
+        q[:, 3:7] = quat / np.linalg.norm(quat, axis=1, keepdims=True)
+    q[:, base:] = rng.uniform(-np.pi, np.pi, (n, layout.nq - base))
+    v = rng.uniform(-VELOCITY_RANGE, VELOCITY_RANGE, (n, layout.nv))
+    a = rng.uniform(-ACCELERATION_RANGE, ACCELERATION_RANGE, (n, layout.nv))
+    return q, v, a
+
+
+def _engine_states(
+    ra: Robot | None, pa: EngineProcess, links: Sequence[str], n: int, seed: int,
+    q_index: np.ndarray, v_index: np.ndarray, lb: Layout,
+) -> States | str:
+    """The shared states of an engine-alone comparison; τ = A's inverse dynamics (ours
+    when A is ours, else the engine's), or why the engine gave none."""
+    if ra is not None:
+        q, v, acc = sample_states(ra, n, seed)
+        from mtr_dyn.dynamics.terms import evaluate
+
+        tau = np.asarray(evaluate(ra, q, v, acc).tau)
+    else:
+        assert pa.layout is not None
+        q, v, acc = _free_states(pa.layout, n, seed)
+        first = pa.values(links, q, v, acc, np.zeros_like(v))
+        if isinstance(first, str):
+            return first
+        tau = np.asarray(first["inverse_dynamics"])
+
+    def to_b(x: np.ndarray, index: np.ndarray, size: int) -> np.ndarray:
+        out = np.zeros((len(x), size))
+        out[:, index] = x
+        return out
+
+    return States(q, v, acc, tau, to_b(q, q_index, lb.nq), to_b(v, v_index, lb.nv),
+                  to_b(acc, v_index, lb.nv), to_b(tau, v_index, lb.nv))
 
 
 def _verdict(
@@ -797,6 +921,10 @@ def _text_lines(c: ModelComparison) -> list[str]:
     if c.exit_code == EXIT_BAD_INPUT:
         lines.append("quantities: not compared")
     else:
+        if c.differences_absent:
+            lines.append(f"differences: not compared: {escaped(c.differences_absent)}")
+        if c.ours_absent:
+            lines.append(f"{OURS}: not compared: {escaped(c.ours_absent)}")
         lines += [_quantity_line(r) for r in (*c.quantities, *c.engine_quantities)]
         if c.engine is not None and c.engine_absent:
             lines.append(f"{c.engine}: not compared: {escaped(c.engine_absent)}")

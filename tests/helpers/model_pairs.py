@@ -94,3 +94,35 @@ def mujoco_export(urdf: str | Path, folder: Path) -> str:
     out = folder / f"{Path(urdf).stem}.mujoco.xml"
     mujoco.mj_saveLastXML(str(out), model)
     return str(out)
+
+
+def arm_sdf(**edits: Any) -> str:
+    """The same arm as SDFormat 1.7 text: link poses in the model frame (the sums of the
+    URDF origins, every rotation the identity), joints at their child link's origin, axes
+    in the joint frame; ``edits`` as :func:`arm_urdf`."""
+    p = {**ARM, **edits}
+    lines = ['<?xml version="1.0"?>', '<sdf version="1.7">', '  <model name="arm">']
+    origin = [0.0, 0.0, 0.0]
+    parent = "world"
+    for i, j in enumerate(JOINTS, start=1):
+        link = f"l{i}"
+        origin = [o + float(x) for o, x in zip(origin, p[f"{j}_xyz"].split(), strict=True)]
+        ixx, iyy, izz = p[f"{link}_inertia"]
+        damping = p.get(f"{j}_damping") or "0"
+        lines += [
+            f'    <link name="{link}">',
+            f"      <pose>{' '.join(repr(o) for o in origin)} 0 0 0</pose>",
+            f"      <inertial><pose>{p[link + '_com']} 0 0 0</pose>"
+            f"<mass>{p[link + '_mass']}</mass><inertia><ixx>{ixx}</ixx><iyy>{iyy}</iyy>"
+            f"<izz>{izz}</izz><ixy>0</ixy><ixz>0</ixz><iyz>0</iyz></inertia></inertial>",
+            "    </link>",
+            f'    <joint name="{j}" type="{KINDS[j][0]}">',
+            f"      <parent>{parent}</parent><child>{link}</child>",
+            f"      <axis><xyz>{p[j + '_axis']}</xyz><limit><lower>{p[j + '_lower']}</lower>"
+            f"<upper>{p[j + '_upper']}</upper><effort>10</effort><velocity>2</velocity>"
+            f"</limit><dynamics><damping>{damping}</damping></dynamics></axis>",
+            "    </joint>",
+        ]
+        parent = link
+    lines += ["  </model>", "</sdf>"]
+    return "\n".join(lines) + "\n"

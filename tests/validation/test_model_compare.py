@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers.model_pairs import arm_mjcf, arm_urdf, mujoco_export, write
+from helpers.model_pairs import arm_mjcf, arm_sdf, arm_urdf, mujoco_export, write
 
 from mtr_dyn.errors import ModelError
 from mtr_dyn.io.urdf import load_urdf
@@ -165,12 +165,48 @@ def test_a_missing_file_is_refused_naming_it(tmp_path: Path) -> None:
         compare_models(a, tmp_path / "gone.urdf")
 
 
-def test_an_sdf_file_is_refused_naming_the_file_and_why(tmp_path: Path) -> None:
+def _sdf_reader() -> str:
+    from mtr_dyn.engines.base import ENGINES
+
+    return next(r.name for r in ENGINES if "sdf" in r.formats)
+
+
+def _not_sdf_reader() -> str:
+    from mtr_dyn.engines.base import ENGINES
+
+    return next(r.name for r in ENGINES if "sdf" not in r.formats)
+
+
+def test_an_sdf_file_is_refused_without_an_engine_that_reads_it(tmp_path: Path) -> None:
     a = _arm(tmp_path)
-    sdf = write(tmp_path / "arm.sdf", '<?xml version="1.0"?><sdf version="1.7"><model '
-                'name="arm"><link name="l"/></model></sdf>')
-    with pytest.raises(ModelError, match=r"arm\.sdf.*SDF"):
+    sdf = write(tmp_path / "arm.sdf", arm_sdf())
+    with pytest.raises(ModelError, match=rf"arm\.sdf.*SDF.*--engine {_sdf_reader()}"):
         compare_models(a, sdf)
+    with pytest.raises(ModelError, match=rf"{_not_sdf_reader()} reads no SDF"):
+        compare_models(a, sdf, engine=_not_sdf_reader())
+
+
+@pytest.mark.engines
+def test_an_sdf_file_is_compared_by_the_engine_that_reads_it(tmp_path: Path) -> None:
+    engine = _sdf_reader()
+    a = _arm(tmp_path)
+    sdf = write(tmp_path / "arm.sdf", arm_sdf())
+    result = compare_models(a, sdf, engine=engine, samples=SAMPLES)
+    assert result.exit_code == EXIT_EQUIVALENT, result.reason
+    assert result.quantities == () and "reads no SDF" in (result.ours_absent or "")
+    assert result.differences == () and result.differences_absent
+    assert [r.name for r in result.engine_quantities] == list(COMPARED)
+    assert all(r.max_rel < 1e-12 for r in result.engine_quantities)
+    assert "differences: not compared" in result.text()
+    # An SDF against an edited SDF: both read by the engine alone (states within ±π).
+    edited = write(tmp_path / "edited.sdf", arm_sdf(l2_mass="2.25"))
+    moved = compare_models(sdf, edited, engine=engine, samples=SAMPLES)
+    assert moved.exit_code == EXIT_DIFFERENT
+    by_name = {r.name: r for r in moved.engine_quantities}
+    assert not by_name["gravity"].passed and by_name["jacobian"].max_rel == 0.0
+    renamed = write(tmp_path / "renamed.urdf", arm_urdf(names={"j1": "base"}))
+    unmatched = compare_models(renamed, sdf, engine=engine, samples=SAMPLES)
+    assert unmatched.exit_code == EXIT_BAD_INPUT and "--map base=j1" in unmatched.reason
 
 
 # ----------------------------------------------------------- URDF and MJCF --
