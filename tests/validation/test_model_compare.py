@@ -4,6 +4,7 @@ to the same robot, and a URDF against MuJoCo's own export of it."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from pathlib import Path
@@ -11,10 +12,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 from helpers.model_pairs import arm_mjcf, arm_sdf, arm_urdf, mujoco_export, write
+from helpers.strategies import bounded, robots, unit_vectors
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from mtr_dyn.errors import ModelError
+from mtr_dyn.io.dh import to_urdf
 from mtr_dyn.io.urdf import load_urdf
 from mtr_dyn.model.diff import model_scale, significant
+from mtr_dyn.model.robot import Robot
 from mtr_dyn.validation.model_compare import (
     COMPARED,
     EXIT_BAD_INPUT,
@@ -360,3 +366,112 @@ def test_an_engine_computes_the_same_quantities_on_both(tmp_path: Path) -> None:
     theirs = {r.name: r.max_rel for r in result.engine_quantities}
     # The engine sees the same mass change as ours: the same relative errors to round-off.
     assert theirs == pytest.approx(ours, rel=1e-6)
+
+
+# ------------------------------------------------- edits on random trees --
+#: The edits a random tree gets, each of one element: (element, field).
+EDITS = ("origin", "axis", "upper", "armature", "mass", "com", "inertia")
+
+
+def _perpendicular(u: np.ndarray) -> np.ndarray:
+    other = np.eye(3)[int(np.argmin(np.abs(u)))]
+    p = np.cross(u, other)
+    return p / np.linalg.norm(p)
+
+
+def _edited(robot: Robot, j: int, kind: str, size: float, u: np.ndarray
+            ) -> tuple[Robot, tuple[str, str, str], float]:
+    """``robot`` with one element of joint ``j`` (or of the body it moves) edited by
+    ``size``; the element's (element, name, field) and the amount the edit implies."""
+    joint = robot.joints[j]
+    body = robot.bodies[joint.child]
+    joints, bodies = list(robot.joints), list(robot.bodies)
+    if kind == "origin":  # moved by `size` m along u, in the parent body frame
+        P = np.array(joint.placement)
+        P[:3, 3] += size * u
+        joints[j] = dataclasses.replace(joint, placement=P)
+        moved = ("joint", joint.name, "origin_translation")
+        return robot.replace(joints=tuple(joints)), moved, size
+    if kind == "axis":  # turned by `size` rad towards a perpendicular
+        axis = np.asarray(joint.axis)
+        turned = math.cos(size) * axis + math.sin(size) * _perpendicular(axis)
+        joints[j] = dataclasses.replace(joint, axis=turned)
+        return robot.replace(joints=tuple(joints)), ("joint", joint.name, "axis"), size
+    if kind == "upper":
+        joints[j] = dataclasses.replace(joint, upper=joint.upper + size)
+        return robot.replace(joints=tuple(joints)), ("joint", joint.name, "upper"), size
+    if kind == "armature":
+        arm = np.zeros(robot.nv) if robot.armature is None else np.array(robot.armature)
+        arm[robot.v_index(j)] += size
+        return robot.replace(armature=arm), ("joint", joint.name, "armature"), size
+    if kind == "mass":  # × (1 + size)
+        bodies[joint.child] = dataclasses.replace(body, mass=body.mass * (1.0 + size))
+        return robot.replace(bodies=tuple(bodies)), ("body", body.name, "mass"), body.mass * size
+    if kind == "com":
+        bodies[joint.child] = dataclasses.replace(body, com=np.asarray(body.com) + size * u)
+        return robot.replace(bodies=tuple(bodies)), ("body", body.name, "com"), size
+    # inertia × (1 + size): ‖ΔI‖₂ / ‖I‖₂ = size
+    bodies[joint.child] = dataclasses.replace(body, inertia=np.asarray(body.inertia) * (1 + size))
+    return robot.replace(bodies=tuple(bodies)), ("body", body.name, "inertia"), size
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    case=robots(max_bodies=5, floating_base=False),
+    kind=st.sampled_from(EDITS),
+    size=bounded(1e-3, 0.3),
+    u=unit_vectors(),
+    pick=st.integers(0, 10),
+)
+def test_an_edit_of_one_element_of_a_random_tree_is_named_with_its_amount(
+    case: tuple[Robot, str], kind: str, size: float, u: np.ndarray, pick: int
+) -> None:
+    robot, _ = case
+    j = pick % robot.n_joints
+    if kind == "upper" and not math.isfinite(robot.joints[j].upper):
+        kind = "armature"  # a continuous joint has no limit to edit
+    edited, element, amount = _edited(robot, j, kind, size, u)
+    result = compare_models(robot, edited, samples=2)
+    named = _named(result)
+    assert set(named) == {element}
+    assert named[element] == pytest.approx(amount, rel=1e-6)
+    assert result.exit_code == EXIT_DIFFERENT
+
+
+# ------------------------------------------------ our own writers and MuJoCo's --
+def test_a_urdf_against_our_own_to_urdf_of_it_is_exact(tmp_path: Path) -> None:
+    a = _arm(tmp_path)
+    b = write(tmp_path / "written.urdf", to_urdf(load_urdf(a)))
+    result = compare_models(a, b, samples=SAMPLES)
+    assert result.exit_code == EXIT_EQUIVALENT and result.differences == ()
+    assert all(r.max_rel == 0.0 for r in result.quantities)
+
+
+@pytest.mark.engines
+@pytest.mark.parametrize("robot", ["ur5", "panda", "talos_arm"])
+def test_a_standard_urdf_against_our_to_urdf_of_it_has_no_difference(
+    tmp_path: Path, robot: str
+) -> None:
+    from mtr_dyn.io.registry import robot_record
+
+    urdf = str(robot_record(robot).urdf_path)
+    b = write(tmp_path / "written.urdf", to_urdf(load_urdf(urdf)))
+    result = compare_models(urdf, b, samples=SAMPLES)
+    assert result.exit_code == EXIT_EQUIVALENT and result.differences == ()
+
+
+@pytest.mark.engines
+def test_an_mjcf_against_mujocos_saved_copy_is_a_small_named_difference(tmp_path: Path) -> None:
+    import mujoco
+
+    from mtr_dyn.validation.sources import SHIPPED_MJCF
+
+    path = str(SHIPPED_MJCF / "spherical_pendulums.xml")
+    saved = str(tmp_path / "saved.xml")
+    mujoco.mj_saveLastXML(saved, mujoco.MjModel.from_xml_path(path))
+    result = compare_models(path, saved, samples=SAMPLES)
+    assert result.exit_code == EXIT_DIFFERENT and result.differences
+    robot = compare_models(path, path, samples=1)
+    assert robot.differences == ()
+    assert all(r.consequence < EXPORT_ROUNDING for r in result.differences)
+    assert compare_models(path, saved, samples=SAMPLES, rtol=EXPORT_RTOL).exit_code == 0
