@@ -30,9 +30,10 @@ named element by element: joint origin (m, rad), axis (rad), limits, damping,
 friction, armature; body mass (kg), com (m), inertia (relative); each judged against
 the robot's scale at the tolerance: lengths against rtol·L (L the robot's reach),
 masses against rtol·M, angles and relative amounts against rtol, limits and other
-numbers against rtol·max(1, |value|). An MJCF side has no velocity limit, and
-mtr_dyn's MJCF reader reads no equality constraint (MuJoCo's form of a URDF mimic):
-those fields are listed as not compared.
+numbers against rtol·max(1, |value|). An MJCF side has no velocity limit and no
+continuous kind (a hinge without a range is one), and mtr_dyn's MJCF reader reads no
+equality constraint (MuJoCo's form of a URDF mimic): those fields are listed as not
+compared.
 
 output: one line per difference (largest consequence first), one per quantity, then
 the verdict and its reason; --json PATH|- the same as JSON (quantities.<name>.max_rel,

@@ -171,6 +171,25 @@ MJCF_UNSTATED = {
 }
 
 
+#: Why a URDF continuous joint and an MJCF hinge without a range are the same joint.
+MJCF_CONTINUOUS = (
+    "MJCF has no continuous kind: a hinge without a range is one (MuJoCo writes a URDF "
+    "continuous joint so)"
+)
+
+
+def unlimited_hinge(d: Difference, side_a: Side, side_b: Side) -> str | None:
+    """:data:`MJCF_CONTINUOUS` when ``d`` is a joint's kind, continuous in one model and
+    in the other an MJCF hinge without limits (the same joint, as MJCF writes it)."""
+    if d.element != "joint" or d.field != "kind" or {d.a, d.b} != {"continuous", "revolute"}:
+        return None
+    side, name = (side_a, d.name) if d.a == "revolute" else (side_b, d.name_b or d.name)
+    if side.robot is None or side.source is None or side.source.source != sources.MJCF:
+        return None
+    joint = side.robot.joints[side.robot.joint_index(name)]
+    return MJCF_CONTINUOUS if math.isinf(joint.lower) and math.isinf(joint.upper) else None
+
+
 def unstated_fields(side: Side) -> dict[str, str]:
     """The joint fields ``side``'s model cannot carry as we read it, with the reason."""
     if side.source is not None and side.source.source == sources.MJCF:
@@ -468,8 +487,10 @@ def compare_models(
     size, mass = model_scale(ra)
     unstated = unstated_fields(side_a) | unstated_fields(side_b)
     found = model_differences(ra, rb, joint_map=renames)
-    diffs = _judged([d for d in found if d.field not in unstated], size, mass, sig_rtol)
-    skipped = tuple(NotCompared(d, unstated[d.field]) for d in found if d.field in unstated)
+    why = {i: unstated.get(d.field) or unlimited_hinge(d, side_a, side_b)
+           for i, d in enumerate(found)}
+    diffs = _judged([d for i, d in enumerate(found) if not why[i]], size, mass, sig_rtol)
+    skipped = tuple(NotCompared(d, str(why[i])) for i, d in enumerate(found) if why[i])
     common = dict(
         a=side_a.label, b=side_b.label, differences=diffs, seed=seed, rtol=rtol,
         tolerances=tolerances, significance_rtol=sig_rtol, size_m=size, mass_kg=mass,

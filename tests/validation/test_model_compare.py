@@ -230,6 +230,22 @@ def test_a_urdf_and_an_mjcf_written_to_the_same_robot_are_equivalent(tmp_path: P
     assert "not compared: velocity" in result.text()
 
 
+def test_a_continuous_joint_and_an_mjcf_hinge_without_range_are_the_same(
+    tmp_path: Path
+) -> None:
+    urdf = arm_urdf().replace('name="j1" type="revolute"', 'name="j1" type="continuous"')
+    a = write(tmp_path / "a.urdf", urdf.replace('lower="-1.5" upper="1.5" ', ""))
+    b = write(tmp_path / "b.xml", arm_mjcf().replace('range="-1.5 1.5" ', ""))
+    result = compare_models(a, b, samples=SAMPLES)
+    assert result.exit_code == EXIT_EQUIVALENT, result.reason
+    assert ("j1", "kind") in {(d.difference.name, d.difference.field)
+                              for d in result.not_compared}
+    # A hinge with a range is another joint than a continuous one: a difference.
+    limited = write(tmp_path / "c.xml", arm_mjcf())
+    kinds = compare_models(a, limited, samples=SAMPLES)
+    assert ("joint", "j1", "kind") in _named(kinds) and kinds.exit_code == EXIT_DIFFERENT
+
+
 def test_an_edit_of_the_mjcf_is_named_against_the_urdf(tmp_path: Path) -> None:
     a = _arm(tmp_path)
     b = write(tmp_path / "arm.xml", arm_mjcf(l2_mass="2.25"))
