@@ -44,3 +44,10 @@ def test_importing_mtr_dyn_does_not_import_the_comparison() -> None:
             "assert 'mtr_dyn.validation.model_compare' not in sys.modules\n"
             "assert 'mtr_dyn.validation' not in sys.modules\n")
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_the_default_number_of_states_is_the_computation_s() -> None:
+    from mtr_dyn import compare_api
+    from mtr_dyn.validation import model_compare
+
+    assert compare_api.DEFAULT_SAMPLES == model_compare.DEFAULT_SAMPLES

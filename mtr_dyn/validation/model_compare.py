@@ -65,8 +65,6 @@ MAX_SAMPLES = 100_000
 COMPARED: tuple[str, ...] = tuple(r.name for r in quantities.TABLE if not r.derivative)
 #: The implementation name of ours in the results.
 OURS = "mtr_dyn"
-#: Limits judged against rtol·max(1, |value|) (their units differ per joint kind).
-LIMIT_FIELDS = frozenset({"lower", "upper", "velocity", "effort"})
 EXIT_EQUIVALENT, EXIT_DIFFERENT, EXIT_BAD_INPUT = 0, 1, 2
 #: Statuses, by exit code.
 STATUSES = {EXIT_EQUIVALENT: "equivalent", EXIT_DIFFERENT: "different",
@@ -86,9 +84,8 @@ class Side:
 
 
 def _looks_like_path(text: str) -> bool:
-    """A file path rather than a robot name: a folder separator or a model suffix."""
-    suffixes = (".urdf", ".xml", ".mjcf", ".sdf")
-    return "/" in text or "\\" in text or text.lower().endswith(suffixes)
+    """A file path rather than a robot name: a model file's suffix."""
+    return text.lower().endswith((".urdf", ".xml", ".mjcf", ".sdf"))
 
 
 def read_side(
@@ -126,8 +123,8 @@ def read_side(
         except UnknownRobotError as exc:
             said = str(exc).split("; expected one of", 1)[0]
             raise ModelError(
-                f"{text!r}: neither a model file nor a standard robot ({said}; "
-                "mtr-dyn robots --names lists them)"
+                f"{text!r}: neither a model file (no such file) nor a standard robot "
+                f"({said}; mtr-dyn robots --names lists them)"
             ) from exc
         if not found:
             raise ModelError(f"{text!r}: neither a model file nor a standard robot")

@@ -362,7 +362,7 @@ def test_a_standard_robot_by_name_against_its_file(tmp_path: Path) -> None:
 
     result = compare_models("ur5", str(robot_record("ur5").urdf_path), samples=2)
     assert result.exit_code == EXIT_EQUIVALENT and result.differences == ()
-    with pytest.raises(ModelError, match="neither a model file nor a standard robot"):
+    with pytest.raises(ModelError, match=r"neither a model file \(no such file\) nor a"):
         compare_models("no_such_robot_name", "ur5")
 
 
