@@ -432,6 +432,11 @@ def _check_samples(samples: int) -> None:
         raise ModelError(f"samples {samples!r}: expected an integer in [1, {MAX_SAMPLES}]")
 
 
+def _check_seed(seed: int) -> None:
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise ModelError(f"seed {seed!r}: expected an integer >= 0")
+
+
 def _tolerances(rtol: float | None) -> dict[str, float]:
     return {name: (TOLERANCES[name] if rtol is None else float(rtol)) for name in COMPARED}
 
@@ -463,11 +468,12 @@ def compare_models(
 
     Raises:
         ModelError: bad input (a missing, refused or SDF file, an unknown name in
-            ``joint_map``, ``rtol`` or ``samples`` out of range, an unknown engine,
+            ``joint_map``, ``rtol``, ``samples`` or ``seed`` out of range, an unknown engine,
             neither a file nor a standard robot).
     """
     _check_rtol(rtol)
     _check_samples(samples)
+    _check_seed(seed)
     if engine is not None:
         _check_engine(engine)
     side_a = read_side(a, engine=engine, package_paths=package_paths)

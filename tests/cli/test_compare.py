@@ -56,7 +56,8 @@ def test_a_renamed_joint_exits_2_naming_it_and_0_with_map(
 @pytest.mark.parametrize(
     "extra",
     [["--rtol", "inf"], ["--rtol", "0"], ["--rtol", "1"], ["--rtol", "nan"],
-     ["--rtol", "x"], ["--samples", "0"], ["--map", "j1"], ["--map", "nope=j1"],
+     ["--rtol", "x"], ["--samples", "0"], ["--seed", "-1"], ["--map", "j1"],
+     ["--map", "nope=j1"],
      ["--engine", "nope"], ["--package-path", "p=/no/such/folder"]],
 )
 def test_bad_options_exit_2(tmp_path: Path, extra: list[str]) -> None:
