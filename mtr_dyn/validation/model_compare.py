@@ -113,6 +113,8 @@ def read_side(
     path = Path(text)
     if path.is_file():
         src = sources.file_source(path, package_paths=package_paths)
+    elif path.exists():
+        raise ModelError("not a file (a folder?)", file=text)
     elif isinstance(model, Path) or _looks_like_path(text):
         raise ModelError("no such file", file=text)
     else:
@@ -134,7 +136,10 @@ def read_side(
         if engine is None or engine not in sdf_readers():
             raise ModelError(_sdf_refusal(engine), file=src.urdf_path)
         return Side(None, label, src)
-    return Side(DEFAULT.load_source_model(src), label, src)
+    try:
+        return Side(DEFAULT.load_source_model(src), label, src)
+    except OSError as exc:  # unreadable (permissions, a folder): bad input, said
+        raise ModelError(f"cannot read it: {exc.strerror or exc}", file=src.urdf_path) from exc
 
 
 def sdf_readers() -> tuple[str, ...]:

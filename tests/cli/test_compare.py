@@ -73,6 +73,19 @@ def test_a_missing_file_exits_2_naming_it(
     assert "gone.xml" in capsys.readouterr().err
 
 
+def test_a_refused_file_exits_2_with_the_readers_reason(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    a, _ = _files(tmp_path)
+    bad = write(tmp_path / "bad.urdf", '<robot name="x"><link')
+    assert main(["compare", a, bad]) == 2
+    err = capsys.readouterr().err
+    assert "bad.urdf" in err and "XML" in err
+    (tmp_path / "folder.urdf").mkdir()
+    assert main(["compare", a, str(tmp_path / "folder.urdf")]) == 2
+    assert "not a file" in capsys.readouterr().err
+
+
 def test_json_to_stdout_is_only_json(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     a, b = _files(tmp_path, l2_mass="3.0")
     assert main(["compare", a, b, "--samples", "2", "--json", "-"]) == 1
