@@ -655,8 +655,12 @@ def _compared(
     for name in COMPARED:
         if name not in va or name not in vb:
             continue
-        x = np.asarray(va[name], dtype=float)
-        y = in_a_order(name, vb[name], v_index)
+        x = np.array(va[name], dtype=float)
+        y = np.array(in_a_order(name, vb[name], v_index), dtype=float)
+        # NaN where D is singular (q̈ undefined): the same in both is agreement; NaN in
+        # one model only is not (it stays, and fails the finiteness below).
+        both = np.isnan(x) & np.isnan(y)
+        x[both] = y[both] = 0.0
         tol = np.full(len(x), tolerances[name])
         if quantities.BY_NAME[name].solves_with_mass_matrix:
             conds = np.linalg.cond(np.asarray(va["mass_matrix"]))

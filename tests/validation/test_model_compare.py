@@ -60,6 +60,15 @@ def test_the_same_file_is_equivalent_with_nothing_different(tmp_path: Path) -> N
     assert all(r.max_rel == 0.0 and r.passed for r in result.quantities)
 
 
+def test_a_massless_body_in_both_models_is_agreement_not_a_difference(tmp_path: Path) -> None:
+    # D is singular (the slide moves no mass): q̈ is undefined (NaN) in both models alike.
+    a = _arm(tmp_path, l3_mass="0", l3_inertia=("0", "0", "0"))
+    result = compare_models(a, a, samples=SAMPLES)
+    assert result.exit_code == EXIT_EQUIVALENT, result.reason
+    b = _arm(tmp_path, "b.urdf")
+    assert compare_models(a, b, samples=SAMPLES).exit_code == EXIT_DIFFERENT
+
+
 def test_a_robot_object_and_a_copy_of_its_file_compare_exactly(tmp_path: Path) -> None:
     a = _arm(tmp_path)
     result = compare_models(load_urdf(a), a, samples=SAMPLES)
