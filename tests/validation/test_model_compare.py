@@ -83,6 +83,41 @@ def test_visuals_and_formatting_are_no_difference(tmp_path: Path) -> None:
     assert compare_models(a, b, samples=SAMPLES).exit_code == EXIT_EQUIVALENT
 
 
+def _two_branches(order: list[int]) -> str:
+    """A root with two branches (ja1 -> ja2, and jb1); ``order`` lists the file's
+    elements (3 links after the root, 3 joints), so B's dofs come in another order."""
+    def link(n: str, m: str, com: str) -> str:
+        return (f'<link name="{n}"><inertial><origin xyz="{com}"/><mass value="{m}"/>'
+                '<inertia ixx="0.01" iyy="0.02" izz="0.03" ixy="0" ixz="0" iyz="0"/>'
+                "</inertial></link>")
+
+    def joint(n: str, p: str, c: str, xyz: str, axis: str) -> str:
+        return (f'<joint name="{n}" type="revolute"><parent link="{p}"/><child link="{c}"/>'
+                f'<origin xyz="{xyz}"/><axis xyz="{axis}"/>'
+                '<limit lower="-2" upper="2" effort="1" velocity="1"/></joint>')
+
+    parts = [link("base", "1", "0 0 0"), link("a1", "1.5", "0.1 0 0.2"),
+             link("a2", "0.7", "0 0.1 0.1"), link("b1", "2", "0 0 0.3"),
+             joint("ja1", "base", "a1", "0.2 0 0", "0 0 1"),
+             joint("ja2", "a1", "a2", "0 0 0.4", "0 1 0"),
+             joint("jb1", "base", "b1", "-0.2 0 0", "1 0 0")]
+    return '<robot name="t">' + "".join(parts[i] for i in order) + "</robot>"
+
+
+@pytest.mark.parametrize("floating", [False, True])
+def test_bs_values_are_taken_in_as_dof_order(floating: bool) -> None:
+    from mtr_dyn.io.urdf import robot_from_urdf_text
+
+    a = robot_from_urdf_text(_two_branches([0, 1, 2, 3, 4, 5, 6]), floating)
+    b = robot_from_urdf_text(_two_branches([0, 3, 1, 2, 6, 4, 5]), floating)
+    assert a.joint_names != b.joint_names and set(a.joint_names) == set(b.joint_names)
+    result = compare_models(a, b, samples=SAMPLES)
+    assert result.exit_code == EXIT_EQUIVALENT and result.differences == ()
+    # The same robot in another order: equal to round-off (a floating base's
+    # composite sums run in another order), not merely within the tolerance.
+    assert all(r.max_rel < 1e-14 for r in result.quantities)
+
+
 # ------------------------------------------------------------------ the edits --
 @pytest.mark.parametrize(
     ("edit", "element", "expected"),
