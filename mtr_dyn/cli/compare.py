@@ -134,10 +134,15 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         return EXIT_BAD_INPUT
     for line in result.text().splitlines():
         print(one_line(line), file=stream)
-    if args.json is not None:
-        _emit_json(args.json, result.to_json())
-    if args.markdown is not None:
-        _write(args.markdown, result.markdown())
+    try:
+        if args.json is not None:
+            _emit_json(args.json, result.to_json())
+        if args.markdown is not None:
+            _write(args.markdown, result.markdown())
+    except OSError as exc:  # an output that cannot be written is bad usage
+        print(one_line(f"mtr-dyn compare: error: cannot write {exc.filename}: "
+                       f"{exc.strerror or exc}"), file=sys.stderr)
+        return EXIT_BAD_INPUT
     return result.exit_code
 
 

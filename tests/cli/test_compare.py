@@ -118,6 +118,15 @@ def test_json_and_markdown_files(tmp_path: Path, capsys: pytest.CaptureFixture[s
     assert capsys.readouterr().out.splitlines()[-1].startswith("DIFFERENT")
 
 
+def test_an_output_that_cannot_be_written_exits_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    a, _ = _files(tmp_path)
+    assert main(["compare", a, a, "--samples", "1", "--markdown",
+                 str(tmp_path / "no" / "such" / "r.md")]) == 2
+    assert "cannot write" in capsys.readouterr().err
+
+
 def test_help_is_its_own_with_the_exit_codes(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["compare", "--help"]) == 0
     out = capsys.readouterr().out
