@@ -134,13 +134,16 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         return EXIT_BAD_INPUT
     for line in result.text().splitlines():
         print(one_line(line), file=stream)
+    target = ""
     try:
         if args.json is not None:
+            target = args.json
             _emit_json(args.json, result.to_json())
         if args.markdown is not None:
+            target = args.markdown
             _write(args.markdown, result.markdown())
     except OSError as exc:  # an output that cannot be written is bad usage
-        print(one_line(f"mtr-dyn compare: error: cannot write {exc.filename}: "
+        print(one_line(f"mtr-dyn compare: error: cannot write {target}: "
                        f"{exc.strerror or exc}"), file=sys.stderr)
         return EXIT_BAD_INPUT
     return result.exit_code
