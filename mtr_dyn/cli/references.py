@@ -1,16 +1,21 @@
 """``mtr-dyn references``: verify or update the frozen engine values (the subcommand's
-parser and its function; :mod:`mtr_dyn.cli.commands` adds it to the command line), for
-the standard robots and for any model file (update of one file, verify with the drift
-report)."""
+parser and its functions; :mod:`mtr_dyn.cli.commands` adds it to the command line), for
+the standard robots and for any model file (update of model files, verify with the drift
+report). ``verify`` and ``update`` are subcommands of ``references``, each with its own
+``--help``, options and exit codes."""
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
+import math
 import shlex
 import sys
 from pathlib import Path
 from typing import Any
+
+from mtr_dyn.cli.console import one_line
 
 
 def _cmd_references(args: argparse.Namespace) -> int:
@@ -19,17 +24,15 @@ def _cmd_references(args: argparse.Namespace) -> int:
 
     if args.dir is not None and not args.dir.strip():
         raise references.ReferenceFileError("--dir is empty; expected a folder")
-    model = args.urdf or args.mjcf
-    if args.action == "update" and model:
-        return freeze_model(args, model)
-    if model:
-        raise references.ReferenceFileError(
-            "--urdf/--mjcf: only with references update (verify reads the files of --dir)"
-        )
-    if args.srdf or args.floating_base or args.force or args.name is not None:
-        raise references.ReferenceFileError(
-            "--srdf/--floating-base/--force/--name: only with references update --urdf/--mjcf"
-        )
+    if args.action == "update":
+        models = model_files(args)
+        if models:
+            return freeze_models(args, models)
+        if args.srdf or args.floating_base or args.force or args.name is not None:
+            raise references.ReferenceFileError(
+                "--srdf/--floating-base/--force/--name: only with references update "
+                "--urdf/--mjcf"
+            )
     directory = Path(args.dir) if args.dir is not None else references.find_references_dir()
     if args.action == "update":
         return references.update(directory, args.robot or None)
@@ -38,51 +41,124 @@ def _cmd_references(args: argparse.Namespace) -> int:
     return references.verify(directory, args.robot or None)
 
 
-
 # ------------------------------------------------- references of any model file --
 def holds_user_references(directory: Path) -> bool:
-    """Whether the folder has a reference file of any model (format 2)."""
+    """Whether the folder has a reference file of any model (format 2 or later)."""
     for f in sorted(directory.glob("*.json")) if directory.is_dir() else ():
         try:
             doc = json.loads(f.read_text(encoding="utf-8"))
         except (OSError, ValueError, RecursionError):
             continue
-        if isinstance(doc, dict) and doc.get("format") == 2:
+        fmt = doc.get("format") if isinstance(doc, dict) else None
+        if isinstance(fmt, int) and not isinstance(fmt, bool) and fmt >= 2:
             return True
     return False
 
 
-def freeze_model(args: argparse.Namespace, model: str) -> int:
-    """references update --urdf/--mjcf: freeze one model file (exit 1: refused)."""
+def model_files(args: argparse.Namespace) -> list[tuple[str, str]]:
+    """The (kind, path) of every ``--urdf`` then every ``--mjcf``, each path once."""
+    pairs = [("urdf", p) for p in args.urdf or ()] + [("mjcf", p) for p in args.mjcf or ()]
+    return list(dict.fromkeys(pairs))
+
+
+def _robot_file(directory: Path, kind: str, path: str, args: argparse.Namespace) -> Path | None:
+    """The reference file ``path`` will be frozen into (None: its name cannot be read
+    now; freezing it then reports why)."""
+    from mtr_dyn.errors import MtrDynError
+    from mtr_dyn.io.model_file import model_format
+    from mtr_dyn.validation.references.dirs import reference_path
+    from mtr_dyn.validation.sources import MJCF, URDF, file_source
+
+    try:
+        fmt = MJCF if model_format(Path(path)) == "mjcf" else URDF
+        src = file_source(path, fmt, name=args.name)
+    except (MtrDynError, OSError, ValueError):
+        return None
+    return reference_path(directory, src.name)
+
+
+def freeze_models(args: argparse.Namespace, models: list[tuple[str, str]]) -> int:
+    """references update --urdf/--mjcf (repeatable): freeze each model file, one report
+    per file (a model that cannot be read: one ``mtr-dyn: error:`` line on stderr, and
+    the others are still frozen); exit the worst (0 written or unchanged, 1 refused, 2
+    bad input)."""
     from mtr_dyn import references as public
+    from mtr_dyn.errors import MtrDynError
 
     if args.dir is None:
         raise public.ReferenceFileError("--urdf/--mjcf need --dir DIR (where to freeze)")
-    if args.mjcf and (args.srdf or args.floating_base):
+    if args.name is not None and len(models) > 1:
+        raise public.ReferenceFileError(
+            f"--name names one model file; {len(models)} were given (--urdf, --mjcf)"
+        )
+    urdfs = [p for kind, p in models if kind == "urdf"]
+    if (args.srdf or args.floating_base) and not urdfs:
         raise public.ReferenceFileError("--srdf/--floating-base apply to --urdf, not --mjcf")
+    if args.srdf and len(urdfs) > 1:
+        raise public.ReferenceFileError(
+            f"--srdf belongs to one --urdf; {len(urdfs)} were given (freeze each with its own "
+            "references update)"
+        )
+    directory = Path(args.dir)
     command = "mtr-dyn " + " ".join(shlex.quote(a) for a in sys.argv[1:])
-    report = public.freeze(
-        model,
-        Path(args.dir),
-        srdf=args.srdf,
-        floating_base=args.floating_base,
-        force=args.force,
-        command=command,
-        name=args.name,
-    )
-    print(report.text())
-    return report.exit_code
+    codes, frozen_into = [], {}
+    for kind, model in models:
+        target = _robot_file(directory, kind, model, args)
+        if target is not None and target in frozen_into:
+            print(one_line(
+                f"mtr-dyn: error: {model}: its robot goes to {target}, as the one of "
+                f"{frozen_into[target]} does; freeze one of them with --name NAME"
+            ), file=sys.stderr)
+            codes.append(2)
+            continue
+        try:
+            report = public.freeze(
+                model,
+                directory,
+                srdf=args.srdf,
+                floating_base=args.floating_base and kind == "urdf",
+                force=args.force,
+                command=command,
+                name=args.name,
+            )
+        except MtrDynError as exc:
+            print(one_line(f"mtr-dyn: error: {exc}"), file=sys.stderr)
+            codes.append(2)
+            continue
+        frozen_into[report.path] = model
+        print(report.text())
+        note = _budget_note(report.path)
+        if note:
+            print(f"     {note}")
+        codes.append(report.exit_code)
+    return max(codes)
+
+
+def _budget_note(path: Path) -> str | None:
+    """What the size budget left out of the reference file at ``path`` (None: nothing)."""
+    from mtr_dyn.validation.references.budget import budget_note
+
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError, RecursionError):
+        return None
+    return budget_note(doc) if isinstance(doc, dict) else None
 
 
 def verify_models(args: argparse.Namespace, directory: Path) -> int:
-    """references verify with the drift report (any model; --rtol, --json)."""
+    """references verify with the drift report (any model; --rtol, --json). With
+    ``--json -`` stdout holds the JSON only, and the text goes to stderr."""
     from mtr_dyn import references as public
 
-    report = public.verify(directory, rtol=args.rtol, robots=args.robot or None)
-    print(report.text())
+    to_stdout = args.json == "-"
+    text_out = sys.stderr if to_stdout else sys.stdout
+    # A standard robot's file (format 1) prints its own lines while it is verified.
+    with contextlib.redirect_stdout(text_out):
+        report = public.verify(directory, rtol=args.rtol, robots=args.robot or None)
+        print(report.text())
     if args.json is not None:
         text = json.dumps(report.to_json(), indent=1, allow_nan=False) + "\n"
-        if args.json == "-":
+        if to_stdout:
             sys.stdout.write(text)
         else:
             from mtr_dyn.atomic import write_text_atomic
@@ -91,22 +167,70 @@ def verify_models(args: argparse.Namespace, directory: Path) -> int:
     return report.exit_code
 
 
-def add_references_command(sub: Any) -> None:
-    """Add the ``references`` subcommand to ``sub`` (argparse subparsers)."""
-    refs_help = """\
-Frozen engine values for regression: one file <robot>.json per robot, holding a
-few seeded states and what Pinocchio and MuJoCo gave there (mass matrix, bias
-forces, gravity and the link Jacobians), with the versions and the sha256 of the
-URDF and SRDF they were made from.
+# ------------------------------------------------------------------ the parser --
+def relative_tolerance(text: str) -> float:
+    """``--rtol``: a finite number in (0, 1) (argparse turns the ValueError into a usage
+    error, exit 2): 0 or less accepts nothing, 1 or more accepts everything."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not math.isfinite(value) or not 0.0 < value < 1.0:
+        raise argparse.ArgumentTypeError(
+            f"{text!r} is not a finite number in (0, 1), such as 1e-9"
+        )
+    return value
 
-actions:
-  verify  check each file's structure and that it matches its robot, recompute
-          the values at the stored states with the installed engines, and compare
-          them with the stored ones (relative tolerance 1e-12); report a changed
-          URDF or SRDF and changed versions. Every file is checked, even after one
-          fails.
-  update  recompute the files of the --robot robots (default: the CI subset) and
-          replace each atomically; nothing is written until all are computed.
+
+REFERENCES_HELP = """\
+Frozen engine values for regression: one file <robot>.json per robot, holding a
+few seeded states and what the engines gave there (mass matrix, bias forces,
+gravity and the link Jacobians), with the versions and the sha256 of the model
+files they were made from.
+
+actions (mtr-dyn references ACTION --help for each):
+  verify  recompute the values at the stored states with the installed engines and
+          compare them with the stored ones; report what moved.
+  update  recompute the files of the standard robots (--robot), or freeze your own
+          model files (--urdf, --mjcf) into --dir.
+
+folder (--dir): by default ./references when the current folder has one holding
+reference files, else the references/ folder of the source checkout mtr_dyn runs
+from. An installed package has none (nothing in site-packages is ever a default):
+pass --dir DIR, the references/ folder of the mtr_dyn checkout.
+"""
+
+VERIFY_HELP = """\
+Verify the reference files of --dir: check each file's structure and that it
+matches its robot, recompute the values at the stored states with the installed
+engines, and compare them with the stored ones (the standard robots: relative
+tolerance {rtol:.0e}); report a changed model file or SRDF and changed versions.
+Every file is checked, even after one fails.
+
+Files of any model (written by update --urdf/--mjcf) get the drift report: which
+robot, quantity and engine moved, by how much and where (worst dof pair, or the
+body whose inertia changed). Default tolerance: the check's; a file's own
+"tolerances" (with "tolerance_reason") win over --rtol. Two files of one robot
+are named both, as bad input.
+
+--json PATH writes the drift report as JSON to PATH; --json - writes it to stdout
+and the text lines to stderr, so that stdout parses as JSON.
+
+exit codes:
+  0  every file verified, nothing moved
+  1  a value moved, a model file or SRDF changed, or a reference file is damaged
+     or does not match its robot
+  2  bad input: an unknown --robot, a folder without reference files, no folder
+     found, a file that is not a reference file at all, two files of one robot,
+     or a bad --rtol
+"""
+
+UPDATE_HELP = """\
+Write reference files into --dir.
+
+the standard robots: update [--robot NAME ...] recomputes the files of the --robot
+          robots (default: the CI subset) and replaces each atomically; nothing is
+          written until all are computed.
 
 any model (your own robot):
   update --urdf my.urdf [--srdf my.srdf] [--floating-base] [--name NAME] --dir refs/
@@ -114,64 +238,87 @@ any model (your own robot):
           name, <robot name> or <mujoco model>, else --name): the model file's
           sha256, the per-body table, our values and every installed engine's at
           seeded states. Values that differ from the file's are printed and kept
-          unless --force is given (the same values: "unchanged").
-  verify --dir refs/ [--rtol X] [--json PATH|-]: the drift report: which robot,
-          quantity and engine moved, by how much and where (worst dof pair, or the
-          body whose inertia changed); kinds: model_file (its hash changed),
-          engine (same file, an engine moved), ours. Default tolerance: the
-          check's; a file's own "tolerances" (with "tolerance_reason") win.
+          unless --force is given (the same values: "unchanged"). --urdf and --mjcf
+          are repeatable: each model is frozen, one report each (--name and --srdf
+          then name one model only, and are refused).
+
+size: a reference file stays under {budget:.0f} MB (a Git host refuses large files):
+only the Jacobians of the leaf links are stored (every joint lies on a leaf's
+chain, so a kinematic change still shows), and a large model keeps fewer states
+(at least one); update then says how many it kept.
 
 exit codes:
-  0  verify: every file verified, nothing moved; update: the files are written
-  1  a value moved, a URDF or SRDF changed, or a reference file is damaged or does
-     not match its robot
-  2  bad input: an unknown --robot, a folder without reference files, no folder
-     found, or a file that is not a reference file at all (not JSON, not an
-     object, no "format": 1)
-
-folder (--dir): by default ./references when the current folder has one holding
-reference files, else the references/ folder of the source checkout mtr_dyn runs
-from. An installed package has none (nothing in site-packages is ever a default):
-pass --dir DIR, the references/ folder of the mtr_dyn checkout.
+  0  the files are written, or unchanged
+  1  a model's values differ from its frozen ones and --force was not given
+  2  bad input: an unknown --robot, a folder that cannot be written, a model file
+     that cannot be read, two models of one robot, --name or --srdf with several
+     models (the worst of all the models given)
 """
+
+
+def _add_common(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--dir", metavar="DIR", help="the references folder")
+    parser.add_argument(
+        "--robot", action="append", metavar="NAME", help="only these robots (repeatable)"
+    )
+
+
+def add_references_command(sub: Any) -> None:
+    """Add the ``references`` subcommand, with its actions ``verify`` and ``update``, to
+    ``sub`` (argparse subparsers; each inherits the top parser's class)."""
+    from mtr_dyn.validation.references.budget import REFERENCE_BYTES_BUDGET
+    from mtr_dyn.validation.references.frozen import ENGINE_RTOL
+
+    raw = argparse.RawDescriptionHelpFormatter
     refs = sub.add_parser(
         "references",
         help="frozen engine values for regression (verify, update)",
-        description=refs_help,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+        description=REFERENCES_HELP,
+        formatter_class=raw,
     )
-    refs.add_argument("action", choices=("verify", "update"), help="see above")
-    refs.add_argument(
-        "--dir",
-        metavar="DIR",
-        help="the references folder (default: see above)",
+    actions = refs.add_subparsers(dest="action", required=True, metavar="ACTION")
+    verify = actions.add_parser(
+        "verify",
+        help="recompute and compare with the frozen values",
+        description=VERIFY_HELP.format(rtol=ENGINE_RTOL),
+        formatter_class=raw,
     )
-    refs.add_argument(
-        "--robot", action="append", metavar="NAME", help="only these robots (repeatable)"
+    _add_common(verify)
+    verify.add_argument(
+        "--rtol",
+        type=relative_tolerance,
+        metavar="X",
+        help="relative tolerance, finite, in (0, 1) (default: the check's; a file's own "
+        "tolerances win)",
     )
-    model = refs.add_mutually_exclusive_group()
-    model.add_argument("--urdf", metavar="PATH", help="update: freeze this URDF (any model)")
-    model.add_argument("--mjcf", metavar="PATH", help="update: freeze this MJCF file")
-    refs.add_argument("--srdf", metavar="PATH", help="update --urdf: armature from this SRDF")
-    refs.add_argument(
-        "--floating-base", action="store_true", help="update --urdf: a free-flying base"
+    verify.add_argument(
+        "--json", metavar="PATH", help="write the drift report as JSON ('-': stdout only JSON)"
     )
-    refs.add_argument(
+    verify.set_defaults(func=_cmd_references)
+
+    update = actions.add_parser(
+        "update",
+        help="recompute the standard robots' files, or freeze model files",
+        description=UPDATE_HELP.format(budget=REFERENCE_BYTES_BUDGET / 1e6),
+        formatter_class=raw,
+    )
+    _add_common(update)
+    update.add_argument(
+        "--urdf", action="append", metavar="PATH", help="freeze this URDF (repeatable)"
+    )
+    update.add_argument(
+        "--mjcf", action="append", metavar="PATH", help="freeze this MJCF file (repeatable)"
+    )
+    update.add_argument("--srdf", metavar="PATH", help="--urdf: armature from this SRDF")
+    update.add_argument("--floating-base", action="store_true", help="--urdf: a free-flying base")
+    update.add_argument(
         "--name",
         metavar="NAME",
-        help="update --urdf/--mjcf: the robot's name, and its file NAME.json (default: the "
-        "model's own, <robot name> or <mujoco model>, as mtr-dyn check names its row)",
+        help="--urdf/--mjcf: the robot's name, and its file NAME.json (default: the "
+        "model's own, <robot name> or <mujoco model>, as mtr-dyn check names its row); "
+        "one model only",
     )
-    refs.add_argument(
-        "--force", action="store_true", help="update: overwrite a reference whose values differ"
+    update.add_argument(
+        "--force", action="store_true", help="overwrite a reference whose values differ"
     )
-    refs.add_argument(
-        "--rtol",
-        type=float,
-        metavar="X",
-        help="verify: relative tolerance (default: the check's; a file's own tolerances win)",
-    )
-    refs.add_argument(
-        "--json", metavar="PATH", help="verify: write the drift report as JSON ('-': stdout)"
-    )
-    refs.set_defaults(func=_cmd_references)
+    update.set_defaults(func=_cmd_references)

@@ -15,7 +15,6 @@ without ``force``. :func:`verify` recomputes and returns a :class:`DriftReport`.
 from __future__ import annotations
 
 import datetime
-import json
 import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -166,6 +165,7 @@ def build_document(
     from mtr_dyn.validation.document import versions
     from mtr_dyn.validation.evaluate import jacobian_links
     from mtr_dyn.validation.implementations import DEFAULT
+    from mtr_dyn.validation.references.budget import fit_to_budget
     from mtr_dyn.validation.references.frozen import sha256_text
     from mtr_dyn.validation.sampling import robot_seed, sample_states
 
@@ -176,7 +176,7 @@ def build_document(
     q, v, _ = sample_states(robot, samples, rseed)
     values, absent = compute_values(src, robot, q, v, engines, impl)
     d = Path(directory)
-    return {
+    return fit_to_budget({  # leaf-link Jacobians, states cut to the size budget
         "format": USER_FORMAT,
         "robot": src.name,
         "provenance": {
@@ -202,7 +202,7 @@ def build_document(
         "states": {"q": q.tolist(), "v": v.tolist()},
         "values": {e: {k: val.tolist() for k, val in by.items()} for e, by in values.items()},
         "engines_absent": absent,
-    }
+    }, robot)
 
 
 # ------------------------------------------------------------------ comparison --
@@ -331,6 +331,7 @@ def verify_document(
     ``implementations`` (None: the real ones)."""
     from mtr_dyn.validation.document import versions
     from mtr_dyn.validation.implementations import DEFAULT
+    from mtr_dyn.validation.references.budget import stored_jacobian_rows
     from mtr_dyn.validation.references.frozen import sha256_text
 
     impl = DEFAULT if implementations is None else implementations
@@ -351,6 +352,7 @@ def verify_document(
     q, v = np.asarray(doc["states"]["q"], float), np.asarray(doc["states"]["v"], float)
     engines = [e for e in doc["values"] if e != "mtr_dyn"]
     values, _ = compute_values(src, robot, q, v, engines, impl)
+    values = stored_jacobian_rows(values, robot, lay["jacobian_links"])  # budget.py
     sha = {"model_sha256": sha256_text(model),
            "srdf_sha256": sha256_text(srdf) if srdf else None}
     drifts = compare_documents(doc, values, compact_bodies(robot), sha,
@@ -429,6 +431,7 @@ def freeze(
     :data:`SAME_VALUES_RTOL`) or another model hash is replaced only with ``force``;
     the same values leave the file untouched. Own tolerances of the old file are kept.
     """
+    from mtr_dyn.validation.references.budget import reference_text
     from mtr_dyn.validation.references.dirs import check_writable_folder, reference_path
 
     d = Path(directory)
@@ -459,7 +462,7 @@ def freeze(
         if not force:
             return FreezeReport(path, False, changes, refused=True)
     d.mkdir(exist_ok=True)
-    write_text_atomic(path, json.dumps(doc, indent=1, allow_nan=False) + "\n")
+    write_text_atomic(path, reference_text(doc))  # budget.py: rows of numbers on one line
     return FreezeReport(path, True, changes)
 
 

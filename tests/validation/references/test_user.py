@@ -65,7 +65,7 @@ def _verify_json(refs: Path, capsys, *extra: str) -> tuple[int, dict]:
     capsys.readouterr()
     code = main(["references", "verify", "--dir", str(refs), "--json", "-", *extra])
     out = capsys.readouterr().out
-    return code, json.loads(out[out.index("\n{") + 1 :])
+    return code, json.loads(out)  # with --json -, stdout is the JSON only
 
 
 def _body_of_link(urdf: Path, link: str) -> str:
@@ -285,8 +285,8 @@ def test_worst_place_names_the_dof_pair_and_the_link_row():
 
 def test_a_bad_rtol_is_bad_input(tmp_path, capsys):
     _, refs = _freeze(tmp_path)
-    code, report = _verify_json(refs, capsys, "--rtol", "-1")
-    assert code == 2 and "--rtol" in report["errors"][0]
+    report = mtr_dyn.references.verify(refs, rtol=-1.0)  # the CLI refuses it at the parser
+    assert report.exit_code == 2 and "--rtol" in report.errors[0]
 
 
 def test_a_damaged_user_reference_is_one_error(tmp_path, capsys):
@@ -351,7 +351,7 @@ def test_update_name_names_the_robot_and_its_file(tmp_path, capsys):
     assert _verify_json(refs, capsys)[0] == 0
     capsys.readouterr()
     assert main(["references", "verify", "--dir", str(refs), "--name", "x"]) == 2
-    assert "--name: only with references update" in capsys.readouterr().err
+    assert "unrecognized arguments: --name" in capsys.readouterr().err  # update's only
     assert main([*args, "--name", " "]) == 2
     assert "the name is empty" in capsys.readouterr().err
 
