@@ -190,9 +190,16 @@ files they were made from.
 
 actions (mtr-dyn references ACTION --help for each):
   verify  recompute the values at the stored states with the installed engines and
-          compare them with the stored ones; report what moved.
+          compare them with the stored ones (the standard robots: relative tolerance
+          {rtol:.0e}; any model: the check's); report what moved.
   update  recompute the files of the standard robots (--robot), or freeze your own
           model files (--urdf, --mjcf) into --dir.
+
+exit codes (ACTION --help for each action's):
+  0  verify: nothing moved; update: the files are written (or unchanged)
+  1  verify: a value or a model file changed, or a file is damaged; update: values
+     differ from the frozen ones and --force was not given
+  2  bad input (an unknown --robot, no reference files, a bad option)
 
 folder (--dir): by default ./references when the current folder has one holding
 reference files, else the references/ folder of the source checkout mtr_dyn runs
@@ -207,7 +214,7 @@ engines, and compare them with the stored ones (the standard robots: relative
 tolerance {rtol:.0e}); report a changed model file or SRDF and changed versions.
 Every file is checked, even after one fails.
 
-Files of any model (written by update --urdf/--mjcf) get the drift report: which
+Files of any model (frozen by update from a model file) get the drift report: which
 robot, quantity and engine moved, by how much and where (worst dof pair, or the
 body whose inertia changed). Default tolerance: the check's; a file's own
 "tolerances" (with "tolerance_reason") win over --rtol. Two files of one robot
@@ -273,7 +280,7 @@ def add_references_command(sub: Any) -> None:
     refs = sub.add_parser(
         "references",
         help="frozen engine values for regression (verify, update)",
-        description=REFERENCES_HELP,
+        description=REFERENCES_HELP.format(rtol=ENGINE_RTOL),
         formatter_class=raw,
     )
     actions = refs.add_subparsers(dest="action", required=True, metavar="ACTION")

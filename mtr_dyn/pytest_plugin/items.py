@@ -312,16 +312,19 @@ class LoadItem(_CheckItem):
         return Path(self.model), None, self.nodeid
 
 
-def _verify(directory: str, robot: str) -> tuple[int, str]:
-    """(exit code, report text) of verifying one reference file."""
-    from mtr_dyn.validation.references import frozen as references
+def _verify(directory: str, stem: str) -> tuple[int, str]:
+    """(exit code, report lines) of verifying one reference file, ``directory/<stem>.json``,
+    through :func:`mtr_dyn.references.verify`, which reads every format ``references
+    update`` writes (a standard robot's file prints its own lines while verified: they
+    are kept, before the report's)."""
+    from mtr_dyn import references
 
     out = io.StringIO()
     with contextlib.redirect_stdout(out):
-        report = references.verify(directory, [robot])
-    if hasattr(report, "exit_code"):
-        return int(report.exit_code), str(report.text())
-    return int(report), out.getvalue()
+        report = references.verify(directory, robots=[stem])
+    printed = out.getvalue().rstrip()
+    text = report.text()
+    return int(report.exit_code), f"{printed}\n{text}" if printed else text
 
 
 class ReferenceItem(_CheckItem):
@@ -338,7 +341,8 @@ class ReferenceItem(_CheckItem):
         except MtrDynError as exc:
             raise CheckFailure(f"refs {self.robot}: {exc}") from None
         if code != 0:
-            raise CheckFailure(f"refs {self.robot}: exit code {code}\n{text.rstrip()}")
+            head = f"refs {self.robot}: {Path(self.directory) / (self.robot + '.json')}"
+            raise CheckFailure(f"{head}: exit code {code}\n{text.rstrip()}")
 
     def reportinfo(self) -> tuple[Any, int | None, str]:
         return Path(self.directory) / f"{self.robot}.json", None, self.nodeid

@@ -385,3 +385,149 @@ def test_any_damage_is_a_fail_line_or_harmless(key, value):
             code = refs.verify(d)
     assert code in (0, 1, 2)
     assert ("FAIL" in buf.getvalue()) == (code != 0), buf.getvalue()
+
+
+# ------------------------------------------------------ issue 23: the CLI's face --
+#: A two-link arm of the user's (a URDF written here, by hand): its robot is 'arm'.
+ARM_URDF = """<?xml version="1.0"?>
+<robot name="arm">
+  <link name="base"/>
+  <link name="upper"><inertial><origin xyz="0 0 0.2"/><mass value="2.0"/>
+    <inertia ixx="0.03" ixy="0" ixz="0" iyy="0.03" iyz="0" izz="0.004"/></inertial></link>
+  <link name="fore"><inertial><origin xyz="0.1 0 0.15"/><mass value="1.0"/>
+    <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.012" iyz="0" izz="0.003"/></inertial></link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="upper"/>
+    <origin xyz="0 0 0.1"/><axis xyz="0 1 0"/>
+    <limit lower="-3" upper="3" effort="10" velocity="5"/></joint>
+  <joint name="j2" type="revolute"><parent link="upper"/><child link="fore"/>
+    <origin xyz="0 0 0.4"/><axis xyz="1 0 0"/>
+    <limit lower="-3" upper="3" effort="10" velocity="5"/></joint>
+</robot>
+"""
+
+
+def _arm(folder: Path, name: str = "arm", file: str | None = None) -> Path:
+    path = folder / (file or f"{name}.urdf")
+    path.write_text(ARM_URDF.replace('name="arm"', f'name="{name}"'), encoding="utf-8")
+    return path
+
+
+def _update(
+    capsys, folder: Path, *models: str, extra: tuple[str, ...] = ()
+) -> tuple[int, str, str]:
+    capsys.readouterr()
+    args = ["references", "update", "--dir", str(folder / "refs"), *extra]
+    for m in models:
+        args += ["--mjcf" if m.endswith(".xml") else "--urdf", m]
+    code = main(args)
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+@pytest.mark.engines
+def test_verify_json_dash_writes_only_json_to_stdout(tmp_path, capsys):
+    """Issue 23: ``--json -`` mixed the text lines into stdout; now stdout parses as the
+    report and the text lines go to stderr."""
+    arm = _arm(tmp_path)
+    assert _update(capsys, tmp_path, str(arm))[0] == 0
+    code, out, err = _verify(capsys, "--dir", str(tmp_path / "refs"), "--json", "-")
+    assert code == 0
+    assert json.loads(out)["robots"] == ["arm"]
+    assert "ok   arm" in err and "reference files verified" in err
+
+
+@pytest.mark.parametrize("text", ["inf", "-inf", "nan", "0", "-1e-9", "1", "2", "x", ""])
+def test_a_bad_rtol_is_refused_by_the_parser(tmp_path, capsys, text):
+    """Issue 23: ``--rtol inf`` was accepted (every value within it); finite, in (0, 1)."""
+    code, out, err = _verify(capsys, "--dir", str(tmp_path), f"--rtol={text}")
+    assert code == 2 and out == ""
+    last = err.strip().splitlines()[-1]  # after the usage, one error line
+    assert last.startswith("mtr-dyn references verify: error: argument --rtol: ")
+    assert "a finite number in (0, 1)" in last or "is not a number" in last
+
+
+def test_a_good_rtol_is_parsed():
+    from mtr_dyn.cli.references import relative_tolerance
+
+    assert relative_tolerance("1e-9") == 1e-9
+    assert relative_tolerance("0.5") == 0.5
+
+
+def test_each_action_has_its_own_help(capsys):
+    """Issue 23: ``update --help`` and ``verify --help`` printed the generic help."""
+    assert main(["references", "verify", "--help"]) == 0
+    verify = capsys.readouterr().out
+    assert main(["references", "update", "--help"]) == 0
+    update = capsys.readouterr().out
+    assert main(["references", "--help"]) == 0
+    general = capsys.readouterr().out
+    assert len({verify, update, general}) == 3
+    assert verify.startswith("usage: mtr-dyn references verify")
+    assert update.startswith("usage: mtr-dyn references update")
+    for needle in ("--rtol", "--json", "exit codes", "stdout", "stderr"):
+        assert needle in verify, needle
+    for needle in ("--urdf", "--mjcf", "--force", "--name", "--srdf", "exit codes",
+                   "leaf links"):
+        assert needle in update, needle
+    assert "--urdf" not in verify and "--rtol" not in update
+    for text in (verify, update):
+        for code in ("0 ", "1 ", "2 "):
+            assert f"\n  {code}" in text, code
+
+
+@pytest.mark.engines
+def test_repeated_urdf_freezes_every_model(tmp_path, capsys):
+    """Issue 23: ``update --urdf a --urdf b`` kept only the last; each is frozen now,
+    one report each."""
+    a, b = _arm(tmp_path, "left"), _arm(tmp_path, "right")
+    code, out, _ = _update(capsys, tmp_path, str(a), str(b))
+    assert code == 0
+    refs_dir = tmp_path / "refs"
+    assert sorted(p.name for p in refs_dir.iterdir()) == ["left.json", "right.json"]
+    assert [line.split()[0] for line in out.splitlines()] == ["wrote", "wrote"]
+    for name in ("left", "right"):
+        assert json.loads((refs_dir / f"{name}.json").read_text())["robot"] == name
+    code, out, _ = _update(capsys, tmp_path, str(a), str(b))
+    assert code == 0 and out.split() == [
+        "unchanged", str(refs_dir / "left.json"), "unchanged", str(refs_dir / "right.json")
+    ]
+
+
+@pytest.mark.engines
+def test_repeated_models_exit_the_worst_and_go_on(tmp_path, capsys):
+    """A model that cannot be read is one error line; the others are still frozen."""
+    good = _arm(tmp_path, "good")
+    missing = tmp_path / "missing.urdf"
+    code, out, err = _update(capsys, tmp_path, str(missing), str(good))
+    assert code == 2
+    assert "missing.urdf" in err and out.startswith("wrote")
+    assert (tmp_path / "refs" / "good.json").is_file()
+
+
+@pytest.mark.engines
+def test_two_models_of_one_robot_are_refused_naming_both(tmp_path, capsys):
+    first, second = _arm(tmp_path, "arm", "a.urdf"), _arm(tmp_path, "arm", "b.urdf")
+    code, out, err = _update(capsys, tmp_path, str(first), str(second))
+    assert code == 2 and out.startswith("wrote")
+    assert "b.urdf" in err and "a.urdf" in err and "--name" in err
+
+
+def test_name_with_several_models_is_bad_usage(tmp_path, capsys):
+    a, b = _arm(tmp_path, "left"), _arm(tmp_path, "right")
+    code, out, err = _update(capsys, tmp_path, str(a), str(b), extra=("--name", "x"))
+    assert code == 2 and out == ""
+    assert "--name names one model file; 2 were given" in err
+    assert not (tmp_path / "refs").exists()
+
+
+@pytest.mark.engines
+def test_two_files_of_one_robot_name_both_files(tmp_path, capsys):
+    """Issue 23: two files of one robot printed "FAIL arm" without naming the file."""
+    arm = _arm(tmp_path)
+    assert _update(capsys, tmp_path, str(arm))[0] == 0
+    refs_dir = tmp_path / "refs"
+    shutil.copy(refs_dir / "arm.json", refs_dir / "arm_copy.json")
+    code, out, _ = _verify(capsys, "--dir", str(refs_dir))
+    assert code == 2
+    (line,) = [x for x in _fail_lines(out) if "arm_copy.json" in x]
+    assert str(refs_dir / "arm.json") in line and "'arm'" in line

@@ -68,8 +68,10 @@ def keep_jacobian_links(
     values: dict[str, dict[str, Any]], links: Sequence[str], kept: Sequence[str]
 ) -> dict[str, dict[str, Any]]:
     """``values`` (engine -> quantity -> (states, ...)) with each ``jacobian`` cut to the
-    rows of the links ``kept`` (of the stacked ``links``); nested lists stay lists."""
-    if list(links) == list(kept):
+    rows of the links ``kept`` (of the stacked ``links``); nested lists stay lists. A kept
+    link that is not among ``links`` leaves ``values`` as they are (the shapes then
+    differ, and verify reports the Jacobian as moved)."""
+    if list(links) == list(kept) or not set(kept) <= set(links):
         return values
     rows = link_rows(links, kept)
     out: dict[str, dict[str, Any]] = {}

@@ -92,6 +92,34 @@ def reference_files(directory: str | Path, robots: Sequence[str] | None = None) 
     return out
 
 
+def _robot_of(path: Path) -> str | None:
+    """The ``"robot"`` a reference file names (None: it cannot be read, or names none;
+    verifying that file says why)."""
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError, RecursionError):
+        return None
+    robot = doc.get("robot") if isinstance(doc, dict) else None
+    return robot if isinstance(robot, str) else None
+
+
+def duplicate_robots(files: Sequence[Path]) -> list[str]:
+    """One message per robot that two or more of ``files`` hold, naming every one of
+    them (their drift lines, named by the robot, could not be told apart)."""
+    by_robot: dict[str, list[Path]] = {}
+    for f in files:
+        robot = _robot_of(f)
+        if robot is not None:
+            by_robot.setdefault(robot, []).append(f)
+    return [
+        f"the robot {robot!r} is in {len(paths)} reference files: "
+        f"{', '.join(str(p) for p in paths)}; keep one file per robot (freeze another "
+        "model under its own name with references update --name NAME)"
+        for robot, paths in by_robot.items()
+        if len(paths) > 1
+    ]
+
+
 # ------------------------------------------------------------------ the folder --
 #: Folders an installer puts packages in: never a default references folder.
 _INSTALL_DIRS = frozenset({"site-packages", "dist-packages"})
@@ -193,6 +221,7 @@ def check_writable_folder(d: Path) -> None:
 __all__ = [
     "check_update_names",
     "check_writable_folder",
+    "duplicate_robots",
     "find_references_dir",
     "reference_files",
     "reference_path",

@@ -372,7 +372,7 @@ def verify(directory: str | Path, *, rtol: float | None = None,
     ``implementations``: what the format-2 files are recomputed with (None: the real
     ours and engines; a test hands a drifted one)."""
     from mtr_dyn.validation.references import frozen as builtin
-    from mtr_dyn.validation.references.dirs import reference_files
+    from mtr_dyn.validation.references.dirs import duplicate_robots, reference_files
 
     report = DriftReport()
     if rtol is not None and not (isinstance(rtol, (int, float)) and rtol > 0):
@@ -383,6 +383,7 @@ def verify(directory: str | Path, *, rtol: float | None = None,
     except ReferenceFileError as exc:
         report.errors.append(str(exc))
         return report
+    report.errors += duplicate_robots(files)  # dirs.py: two files of one robot
     now = None
     for path in files:
         try:

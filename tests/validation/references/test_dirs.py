@@ -73,3 +73,18 @@ def test_update_names_must_be_robots_with_a_urdf() -> None:
     check_update_names(["ur5", "panda"])
     with pytest.raises(UnknownRobotError, match="did you mean 'ur5'"):
         check_update_names(["ur55"])
+
+
+def test_duplicate_robots_names_every_file_of_one_robot(tmp_path) -> None:
+    from mtr_dyn.validation.references.dirs import duplicate_robots
+
+    for stem, robot in (("a", "arm"), ("b", "arm"), ("c", "leg"), ("d", "arm")):
+        (tmp_path / f"{stem}.json").write_text(json.dumps({"format": 2, "robot": robot}))
+    (tmp_path / "e.json").write_text("not json")
+    files = sorted(tmp_path.glob("*.json"))
+    (message,) = duplicate_robots(files)
+    assert message.startswith("the robot 'arm' is in 3 reference files: ")
+    for stem in "abd":
+        assert str(tmp_path / f"{stem}.json") in message
+    assert "c.json" not in message and "e.json" not in message
+    assert duplicate_robots(files[2:]) == []
