@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import os
+import shlex
 import subprocess
 import sys
 import warnings
@@ -437,3 +439,82 @@ def test_an_invalid_model_is_one_failing_model_item_naming_the_line(
     assert nodeid == "bad_rod::model"
     assert text.startswith("bad_rod: invalid model: inertia_triangle_inequality on 'upper'")
     assert f"({path}:{line})" in text and "Traceback" not in text
+
+
+# ------------------------------------------------ the README's CI recipe, run --
+def _ci_section() -> str:
+    from helpers.paths import ROOT
+
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    start = text.index("## Use it in your CI")
+    return text[start : text.index("\n## ", start + 1)]
+
+
+def _readme_command(prefix: str, must_hold: str = "") -> list[str]:
+    """The README's CI line that starts with ``prefix`` (and holds ``must_hold``), as
+    argv without its comment."""
+    lines = [
+        raw.split(" #", 1)[0].strip()
+        for raw in _ci_section().splitlines()
+        if raw.startswith(prefix) and must_hold in raw
+    ]
+    assert lines, f"the README's CI section has no line {prefix!r} ... {must_hold!r}"
+    return shlex.split(lines[0])
+
+
+def _run(argv: list[str], cwd: Path) -> subprocess.CompletedProcess[str]:
+    """``mtr-dyn ...`` or ``pytest ...`` as a subprocess in ``cwd``, with this
+    checkout's mtr_dyn (the plugin comes in through its entry point)."""
+    import mtr_dyn
+
+    tool = {"mtr-dyn": [sys.executable, "-m", "mtr_dyn"], "pytest": [sys.executable, "-m",
+                                                                     "pytest"]}
+    package_root = str(Path(mtr_dyn.__file__).resolve().parents[1])
+    env = {**os.environ, "PYTHONPATH": package_root}
+    env.pop("PYTEST_ADDOPTS", None)
+    return subprocess.run([*tool[argv[0]], *argv[1:]], cwd=cwd, env=env,
+                          capture_output=True, text=True, timeout=900)
+
+
+@needs_engines
+def test_the_readme_ci_recipe_end_to_end(tmp_path: Path) -> None:
+    """Issue 23: the plugin could not read the files ``references update`` writes. The
+    README's own commands, in a fresh project: freeze, verify, pytest passes; an edited
+    mass makes the reference item fail naming the robot and the body, in the JUnit."""
+    update = _readme_command("mtr-dyn references update")
+    verify = _readme_command("mtr-dyn references verify")
+    run_pytest = _readme_command("pytest --mtr-dyn-urdf", "--mtr-dyn-references")
+    urdf = tmp_path / update[update.index("--urdf") + 1]
+    assert urdf.relative_to(tmp_path) == Path(run_pytest[run_pytest.index("--mtr-dyn-urdf")
+                                                         + 1])
+    urdf.parent.mkdir(parents=True)
+    urdf.write_text(ARM_URDF.replace('name="arm"', 'name="my_robot"'))
+    junit = tmp_path / next(a for a in run_pytest if a.startswith("--junitxml=")).split("=")[1]
+
+    done = _run(update, tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.startswith("wrote refs/my_robot.json")
+    done = _run(verify, tmp_path)
+    assert done.returncode == 0, done.stdout + done.stderr
+    done = _run(run_pytest, tmp_path)
+    assert done.returncode == 0, done.stdout[-3000:]
+    cases = ET.parse(junit).getroot().findall(".//testcase")
+    refs_case = [c for c in cases if c.get("classname") == "refs"]
+    assert [c.get("name") for c in refs_case] == ["my_robot"]
+    assert refs_case[0].find("failure") is None and len(cases) > 1
+
+    # The forearm 20 % heavier: the reference item fails, naming robot and body.
+    text = urdf.read_text()
+    assert text.count('<mass value="1.0"/>') == 1
+    urdf.write_text(text.replace('<mass value="1.0"/>', '<mass value="1.2"/>'))
+    assert _run(verify, tmp_path).returncode == 1
+    done = _run(run_pytest, tmp_path)
+    assert done.returncode == pytest.ExitCode.TESTS_FAILED, done.stdout[-3000:]
+    cases = ET.parse(junit).getroot().findall(".//testcase")
+    failed = {f"{c.get('classname')}::{c.get('name')}": c.find("failure") for c in cases
+              if c.find("failure") is not None}
+    assert list(failed) == ["refs::my_robot"]  # the engines still agree on the new arm
+    failure = failed["refs::my_robot"]
+    message = f"{failure.get('message')}\n{failure.text}"
+    assert "my_robot" in message and "fore" in message and "mass" in message
+    assert "refs::my_robot" in done.stdout and "FAILED" in done.stdout
