@@ -218,7 +218,7 @@ Files of any model (frozen by update from a model file) get the drift report: wh
 robot, quantity and engine moved, by how much and where (worst dof pair, or the
 body whose inertia changed). Default tolerance: the check's; a file's own
 "tolerances" (with "tolerance_reason") win over --rtol. Two files of one robot
-are named both, as bad input.
+are one FAIL line naming both files (bad input).
 
 --json PATH writes the drift report as JSON to PATH; --json - writes it to stdout
 and the text lines to stderr, so that stdout parses as JSON.
@@ -249,10 +249,11 @@ any model (your own robot):
           are repeatable: each model is frozen, one report each (--name and --srdf
           then name one model only, and are refused).
 
-size: a reference file stays under {budget:.0f} MB (a Git host refuses large files):
-only the Jacobians of the leaf links are stored (every joint lies on a leaf's
-chain, so a kinematic change still shows), and a large model keeps fewer states
-(at least one); update then says how many it kept.
+size: a model's reference file is kept under {budget:.0f} MB (a Git host refuses large
+files): only the Jacobians of the leaf links are stored (every joint lies on a
+leaf's chain, so a kinematic change still shows), and a large model keeps fewer
+states, and update says how many it kept; at least one state is kept, so a model
+whose one state exceeds the budget gets a larger file.
 
 exit codes:
   0  the files are written, or unchanged
@@ -264,7 +265,10 @@ exit codes:
 
 
 def _add_common(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--dir", metavar="DIR", help="the references folder")
+    parser.add_argument(
+        "--dir", metavar="DIR", help="the references folder (default: see mtr-dyn references "
+        "--help)"
+    )
     parser.add_argument(
         "--robot", action="append", metavar="NAME", help="only these robots (repeatable)"
     )

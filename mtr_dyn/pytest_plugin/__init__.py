@@ -4,7 +4,9 @@ items.
 ``pytest --mtr-dyn-urdf robot.urdf`` adds one item per robot × quantity × pair, with
 the id ``<robot>::<quantity>::<pair>`` (``panda::mass_matrix::mtr_dyn~pinocchio``), so
 that ``-k``, ``-x`` and ``--junitxml`` work on them; ``--mtr-dyn-references DIR`` adds
-one item ``refs::<robot>`` per reference file. A failing item's message is the finding
+one item ``refs::<file>`` per reference file (``<file>`` its stem; any format
+``references update`` writes, verified by :func:`mtr_dyn.references.verify`, failing
+with the drift report's lines). A failing item's message is the finding
 in words. The fixture :func:`mtr_dyn_check` runs the check from a user's own test.
 
 The plugin is loaded in every pytest run once mtr_dyn is installed: without an
@@ -56,7 +58,7 @@ def pytest_addoption(parser: pytest.Parser) -> None:
         "--mtr-dyn-references",
         metavar="DIR",
         default=None,
-        help="verify the frozen references in DIR: one item refs::<robot> per file",
+        help="verify the frozen references in DIR: one item refs::<file stem> per file",
     )
     group.addoption(
         "--mtr-dyn-samples",

@@ -12,7 +12,7 @@ stem, ``-2``... where stems repeat; the row itself is named by the model, as
 ``mtr-dyn check`` names it), ``<file>::load`` for a model file that cannot be read,
 ``<file>::model`` for a model the reader finds invalid (a finding of severity error,
 such as an inertia breaking the triangle inequality: it fails, naming each, as the
-row is "invalid" in ``mtr-dyn check``), ``refs::<robot>`` for a reference file. The
+row is "invalid" in ``mtr-dyn check``), ``refs::<file>`` for a reference file (its stem). The
 robots are checked once, together, in worker processes (:class:`RobotChecks`), when
 the first of their items runs (so ``-k`` that deselects all of a robot's items skips
 its check); each result is kept for all of its robot's items.
