@@ -87,6 +87,11 @@ def freeze_models(args: argparse.Namespace, models: list[tuple[str, str]]) -> in
 
     if args.dir is None:
         raise public.ReferenceFileError("--urdf/--mjcf need --dir DIR (where to freeze)")
+    if args.robot:
+        raise public.ReferenceFileError(
+            "--robot names standard robots; it does not go with --urdf/--mjcf (your model "
+            "files)"
+        )
     if args.name is not None and len(models) > 1:
         raise public.ReferenceFileError(
             f"--name names one model file; {len(models)} were given (--urdf, --mjcf)"

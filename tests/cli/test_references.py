@@ -531,3 +531,11 @@ def test_two_files_of_one_robot_name_both_files(tmp_path, capsys):
     assert code == 2
     (line,) = [x for x in _fail_lines(out) if "arm_copy.json" in x]
     assert str(refs_dir / "arm.json") in line and "'arm'" in line
+
+
+def test_robot_with_model_files_is_bad_usage(tmp_path, capsys):
+    """``--robot`` (the standard robots) beside ``--urdf`` was silently ignored."""
+    arm = _arm(tmp_path)
+    code, out, err = _update(capsys, tmp_path, str(arm), extra=("--robot", "ur5"))
+    assert code == 2 and out == "" and "--robot" in err
+    assert not (tmp_path / "refs").exists()
