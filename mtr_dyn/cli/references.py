@@ -61,9 +61,9 @@ def model_files(args: argparse.Namespace) -> list[tuple[str, str]]:
     return list(dict.fromkeys(pairs))
 
 
-def _robot_file(directory: Path, kind: str, path: str, args: argparse.Namespace) -> Path | None:
+def _robot_file(directory: Path, path: str, args: argparse.Namespace) -> Path | None:
     """The reference file ``path`` will be frozen into (None: its name cannot be read
-    now; freezing it then reports why)."""
+    now; freezing it then reports why). The format by the suffix, as freezing tells it."""
     from mtr_dyn.errors import MtrDynError
     from mtr_dyn.io.model_file import model_format
     from mtr_dyn.validation.references.dirs import reference_path
@@ -108,7 +108,7 @@ def freeze_models(args: argparse.Namespace, models: list[tuple[str, str]]) -> in
     command = "mtr-dyn " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     codes, frozen_into = [], {}
     for kind, model in models:
-        target = _robot_file(directory, kind, model, args)
+        target = _robot_file(directory, model, args)
         if target is not None and target in frozen_into:
             print(one_line(
                 f"mtr-dyn: error: {model}: its robot goes to {target}, as the one of "
@@ -120,7 +120,7 @@ def freeze_models(args: argparse.Namespace, models: list[tuple[str, str]]) -> in
             report = public.freeze(
                 model,
                 directory,
-                srdf=args.srdf,
+                srdf=args.srdf if kind == "urdf" else None,
                 floating_base=args.floating_base and kind == "urdf",
                 force=args.force,
                 command=command,
@@ -132,7 +132,7 @@ def freeze_models(args: argparse.Namespace, models: list[tuple[str, str]]) -> in
             continue
         frozen_into[report.path] = model
         print(report.text())
-        note = _budget_note(report.path)
+        note = None if report.refused else _budget_note(report.path)
         if note:
             print(f"     {note}")
         codes.append(report.exit_code)
@@ -155,6 +155,8 @@ def verify_models(args: argparse.Namespace, directory: Path) -> int:
     ``--json -`` stdout holds the JSON only, and the text goes to stderr."""
     from mtr_dyn import references as public
 
+    if args.json is not None and not args.json.strip():
+        raise public.ReferenceFileError("--json: empty path (give a file name, or '-' for stdout)")
     to_stdout = args.json == "-"
     text_out = sys.stderr if to_stdout else sys.stdout
     # A standard robot's file (format 1) prints its own lines while it is verified.

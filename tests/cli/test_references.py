@@ -539,3 +539,8 @@ def test_robot_with_model_files_is_bad_usage(tmp_path, capsys):
     code, out, err = _update(capsys, tmp_path, str(arm), extra=("--robot", "ur5"))
     assert code == 2 and out == "" and "--robot" in err
     assert not (tmp_path / "refs").exists()
+
+
+def test_an_empty_json_path_is_bad_input(tmp_path, capsys):
+    code, out, err = _verify(capsys, "--dir", str(tmp_path), "--json", " ")
+    assert code == 2 and out == "" and "--json: empty path" in err
