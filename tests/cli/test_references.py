@@ -544,3 +544,12 @@ def test_robot_with_model_files_is_bad_usage(tmp_path, capsys):
 def test_an_empty_json_path_is_bad_input(tmp_path, capsys):
     code, out, err = _verify(capsys, "--dir", str(tmp_path), "--json", " ")
     assert code == 2 and out == "" and "--json: empty path" in err
+
+
+def test_files_of_any_model_are_told_by_a_format_of_2_or_later(tmp_path):
+    """A folder with a format-2 file (or the coming 3) goes to the drift report."""
+    from mtr_dyn.cli.references import holds_user_references
+
+    for fmt, expected in ((1, False), (True, False), ("2", False), (2, True), (3, True)):
+        (tmp_path / "a.json").write_text(json.dumps({"format": fmt}))
+        assert holds_user_references(tmp_path) is expected, fmt
