@@ -16,6 +16,7 @@ import pytest
 import mtr_dyn
 from mtr_dyn.cli.commands import main
 from mtr_dyn.io.textbook import textbook_arms
+from mtr_dyn.validation.references.schema import REF_QUANTITIES
 
 pytest.importorskip("pinocchio")
 pytest.importorskip("mujoco")
@@ -368,3 +369,315 @@ def test_a_name_from_the_model_file_stays_in_the_folder(tmp_path):
     assert path.name == ".._up__arm.json"
     assert json.loads(path.read_text())["robot"] == "../up/\narm"
     assert mtr_dyn.references.verify(refs).exit_code == 0
+
+
+# ------------------------------------------------ issue 23: references that mean it --
+#: A joint origin moved by 5 mm (the issue's first drift).
+ORIGIN_SHIFT_M = 0.005
+#: An axis tilted by 0.1 rad about the x axis.
+AXIS_TILT_RAD = 0.1
+#: The installed engines (all five: ours and the four references) must be there for the
+#: grouping test to say anything.
+ALL_ENGINES = ("mtr_dyn", "pinocchio", "mujoco", "drake", "idyntree")
+
+
+@pytest.fixture(scope="module")
+def frozen_arm(tmp_path_factory) -> Path:
+    """The 3-dof arm frozen once with every installed engine (``arm/my_arm.urdf`` and
+    ``arm/refs/my_arm.json``); each test works on its own copy (:func:`_copy_arm`)."""
+    folder = tmp_path_factory.mktemp("arm")
+    urdf = _arm_urdf(folder)
+    assert mtr_dyn.references.freeze(urdf, folder / "refs").written
+    return folder
+
+
+def _copy_arm(frozen: Path, tmp_path: Path) -> tuple[Path, Path]:
+    """A private copy of the frozen arm: (its URDF, its refs folder)."""
+    shutil.copytree(frozen, tmp_path / "arm")
+    return tmp_path / "arm" / "my_arm.urdf", tmp_path / "arm" / "refs"
+
+
+def _verify_text(refs: Path, capsys, *extra: str) -> tuple[int, str]:
+    capsys.readouterr()
+    code = main(["references", "verify", "--dir", str(refs), *extra])
+    return code, capsys.readouterr().out
+
+
+def _edit_joint(urdf: Path, joint: str, old: str, new: str) -> None:
+    """Replace ``old`` by ``new`` inside the ``<joint name=joint>`` element only."""
+    text = urdf.read_text()
+    start = text.index(f'<joint name="{joint}"')
+    end = text.index("</joint>", start)
+    part = text[start:end]
+    assert old in part, (old, part)
+    urdf.write_text(text[:start] + part.replace(old, new, 1) + text[end:])
+
+
+def _differences(report: dict) -> list[dict]:
+    return report["differences"]["my_arm"]
+
+
+def test_a_moved_joint_origin_is_named_with_its_amount(frozen_arm, tmp_path, capsys):
+    urdf, refs = _copy_arm(frozen_arm, tmp_path)
+    _edit_joint(urdf, "joint3", '<origin xyz="1.0 0.0 0.0"', '<origin xyz="1.005 0.0 0.0"')
+    code, report = _verify_json(refs, capsys)
+    assert code == 1
+    (diff,) = _differences(report)
+    assert (diff["element"], diff["name"], diff["field"], diff["unit"]) == (
+        "joint", "joint3", "origin_translation", "m")
+    assert diff["amount"] == pytest.approx(ORIGIN_SHIFT_M, rel=1e-9)
+    _, text = _verify_text(refs, capsys)
+    assert "joint 'joint3' origin_translation changed by 5.000e-03 m" in text
+    assert "no body" not in text
+
+
+def test_a_tilted_axis_is_named_with_its_angle(frozen_arm, tmp_path, capsys):
+    urdf, refs = _copy_arm(frozen_arm, tmp_path)
+    tilted = f'<axis xyz="0.0 {-np.sin(AXIS_TILT_RAD)!r} {np.cos(AXIS_TILT_RAD)!r}"'
+    _edit_joint(urdf, "joint2", '<axis xyz="0.0 0.0 1.0"', tilted)
+    code, report = _verify_json(refs, capsys)
+    assert code == 1
+    (diff,) = _differences(report)
+    assert (diff["name"], diff["field"], diff["unit"]) == ("joint2", "axis", "rad")
+    assert diff["amount"] == pytest.approx(AXIS_TILT_RAD, rel=1e-9)
+    assert "joint 'joint2' axis changed by 1.000e-01 rad" in _verify_text(refs, capsys)[1]
+
+
+def test_an_edited_limit_is_named_not_a_bare_hash_failure(frozen_arm, tmp_path, capsys):
+    urdf, refs = _copy_arm(frozen_arm, tmp_path)
+    _edit_joint(urdf, "joint1", 'lower="-3.141592653589793"', 'lower="-1.5"')
+    code, report = _verify_json(refs, capsys)
+    assert code == 1
+    (diff,) = _differences(report)
+    assert (diff["name"], diff["field"]) == ("joint1", "lower")
+    assert diff["amount"] == pytest.approx(np.pi - 1.5, rel=1e-12)
+    # A limit is not in D, C, g or J: no quantity moved, and none is said to.
+    assert not [d for d in report["drifts"] if d["quantity"] is not None]
+    text = _verify_text(refs, capsys)[1]
+    assert "joint 'joint1' lower changed" in text and "sha256" not in text
+
+
+def test_a_drift_is_one_line_per_quantity_across_engines(frozen_arm, tmp_path, capsys):
+    urdf, refs = _copy_arm(frozen_arm, tmp_path)
+    doc = json.loads((refs / "my_arm.json").read_text())
+    assert set(doc["values"]) == set(ALL_ENGINES), doc["engines_absent"]
+    _edit_joint(urdf, "joint3", '<origin xyz="1.0 0.0 0.0"', '<origin xyz="1.005 0.0 0.0"')
+    _, text = _verify_text(refs, capsys)
+    moved = [line for line in text.splitlines() if " moved " in line]
+    quantities = [q for q in REF_QUANTITIES if any(f" {q} moved " in ln for ln in moved)]
+    # One line per quantity that moved (not 5 engines x 4 quantities), each naming all.
+    assert len(moved) == len(quantities) >= 2
+    assert all(", ".join(ALL_ENGINES) in line for line in moved)
+
+
+def test_a_visual_comment_or_formatting_edit_verifies_with_a_note(frozen_arm, tmp_path,
+                                                                  capsys):
+    urdf, refs = _copy_arm(frozen_arm, tmp_path)
+    text = urdf.read_text().replace(
+        '<link name="link3"/>',
+        '<link name="link3">\n  <visual><geometry><box size="1 1 1"/></geometry></visual>\n'
+        '  <collision><geometry><sphere radius="0.1"/></geometry></collision>\n</link>')
+    head, rest = text.split("\n", 1)  # the XML declaration stays first
+    urdf.write_text(f"{head}\n<!-- a comment -->\n" + rest.replace("  ", "    "))
+    code, out = _verify_text(refs, capsys)
+    assert code == 0, out
+    assert "the file's bytes changed (sha256" in out and "its dynamics did not" in out
+    assert out.splitlines()[0].startswith("ok")
+
+
+
+def _tamper(refs: Path, edit) -> dict:
+    path = refs / "my_arm.json"
+    doc = json.loads(path.read_text())
+    edit(doc)
+    path.write_text(json.dumps(doc))
+    return doc
+
+
+def _fail_keys(report: dict) -> set[str]:
+    """The keys of the reference-file FAILs (kind ``reference_file``, ``where`` the key)."""
+    return {d["where"] for d in report["drifts"] if d["kind"] == "reference_file"}
+
+
+def _swap_dofs(doc: dict) -> None:
+    names = doc["layout"]["dof_names"]
+    names[0], names[1] = names[1], names[0]
+
+
+def _forge_version(doc: dict) -> None:
+    doc["provenance"]["versions"]["pinocchio"] = "0.0.1"
+
+
+def _claim_absent(doc: dict) -> None:
+    del doc["values"]["pinocchio"]
+    doc["engines_absent"]["pinocchio"] = "not installed: pip install pin"
+
+
+def _drop_quantity(doc: dict) -> None:
+    del doc["values"]["mujoco"]["gravity"]
+
+
+def _heavier_body(doc: dict) -> None:
+    doc["bodies"][1]["mass"] *= 1.5
+
+
+TAMPERINGS = {
+    "values": lambda d: d.update(values={}),
+    "values.mtr_dyn": lambda d: d["values"].pop("mtr_dyn"),
+    "values.mujoco.gravity": _drop_quantity,
+    "values.pinocchio": lambda d: d.update(values={"mtr_dyn": d["values"]["mtr_dyn"]}),
+    "engines_absent.pinocchio": _claim_absent,
+    "bodies": _heavier_body,
+    "layout.dof_names": _swap_dofs,
+    "robot": lambda d: d.update(robot="your_arm"),
+    "provenance.versions.pinocchio": _forge_version,
+}
+
+
+@pytest.mark.parametrize("key", sorted(TAMPERINGS))
+def test_a_tampered_file_fails_naming_the_key(frozen_arm, tmp_path, capsys, key):
+    _, refs = _copy_arm(frozen_arm, tmp_path)
+    doc = _tamper(refs, TAMPERINGS[key])
+    code, report = _verify_json(refs, capsys)
+    assert code == 1, report
+    assert key in _fail_keys(report), report["drifts"]
+    out = _verify_text(refs, capsys)[1]
+    assert out.splitlines()[0].startswith("FAIL") and key in out
+    if key == "layout.dof_names":
+        a, b = doc["layout"]["dof_names"][:2]
+        assert f"{a!r} and {b!r}" in out or f"{b!r} and {a!r}" in out
+    if key == "provenance.versions.pinocchio":
+        assert "re-freeze" in out and "0.0.1" in out
+
+
+def test_a_renamed_robot_with_its_file_renamed_fails(frozen_arm, tmp_path, capsys):
+    """The ``robot`` key and the file name both edited: the model's own name (no
+    ``--name`` given) is still my_arm."""
+    _, refs = _copy_arm(frozen_arm, tmp_path)
+    _tamper(refs, lambda d: d.update(robot="your_arm"))
+    (refs / "my_arm.json").rename(refs / "your_arm.json")
+    code, out = _verify_text(refs, capsys)
+    assert code == 1 and "robot" in out and "'my_arm'" in out
+
+
+def test_a_given_name_is_not_a_renamed_robot(tmp_path, capsys):
+    urdf = _arm_urdf(tmp_path)
+    refs = tmp_path / "refs"
+    mtr_dyn.references.freeze(urdf, refs, name="left", engines=[])
+    assert json.loads((refs / "left.json").read_text())["provenance"]["name_given"] is True
+    assert _verify_text(refs, capsys)[0] == 0
+
+
+def test_a_model_edited_with_its_hash_and_body_table_fails_on_our_values(frozen_arm,
+                                                                         tmp_path, capsys):
+    """The stored model, its hash and body table edited together (and the file too):
+    ours recomputed from the stored model no longer give the stored values."""
+    from mtr_dyn.model.canonical import dynamics_sha256, robot_from_canonical
+    from mtr_dyn.validation.references.user import compact_bodies
+
+    urdf, refs = _copy_arm(frozen_arm, tmp_path)
+
+    def edit(doc):
+        doc["model"]["bodies"][2]["mass"] *= 1.5
+        robot = robot_from_canonical(doc["model"], name="my_arm")
+        doc["provenance"]["dynamics_sha256"] = dynamics_sha256(robot)
+        doc["bodies"] = json.loads(json.dumps(compact_bodies(robot)))
+
+    _tamper(refs, edit)
+    code, report = _verify_json(refs, capsys)
+    assert code == 1 and "values.mtr_dyn" in _fail_keys(report), report["drifts"]
+
+
+def test_a_stored_model_that_does_not_hash_to_its_hash_fails(frozen_arm, tmp_path, capsys):
+    _, refs = _copy_arm(frozen_arm, tmp_path)
+    _tamper(refs, lambda d: d["model"]["joints"][0].update(damping=0.5))
+    code, report = _verify_json(refs, capsys)
+    assert code == 1 and "provenance.dynamics_sha256" in _fail_keys(report)
+
+
+@pytest.mark.parametrize("rtol", ["inf", "nan", "0", "1", "-0.1", "2"])
+def test_an_rtol_outside_zero_one_is_bad_input(frozen_arm, tmp_path, capsys, rtol):
+    _, refs = _copy_arm(frozen_arm, tmp_path)
+    code, out = _verify_text(refs, capsys, f"--rtol={rtol}")
+    assert code == 2 and "--rtol" in out
+    assert mtr_dyn.references.verify(refs, rtol=float(rtol)).exit_code == 2
+
+
+def _included_arm(folder: Path) -> Path:
+    """A 2-hinge MJCF arm whose forearm (and its mass) lives in an ``<include>``d file."""
+    (folder / "forearm.xml").write_text(
+        '<mujocoinclude>\n  <body name="forearm" pos="0 0 -0.5">\n'
+        '    <joint name="elbow" type="hinge" axis="0 1 0"/>\n'
+        '    <inertial pos="0 0 -0.2" mass="0.5" diaginertia="0.01 0.01 0.0005"/>\n'
+        "  </body>\n</mujocoinclude>\n")
+    main_file = folder / "inc_arm.xml"
+    main_file.write_text(
+        '<mujoco model="inc_arm">\n  <worldbody>\n    <body name="upper">\n'
+        '      <joint name="shoulder" type="hinge" axis="0 1 0" armature="0.01"/>\n'
+        '      <inertial pos="0 0 -0.25" mass="1.0" diaginertia="0.02 0.02 0.001"/>\n'
+        '      <include file="forearm.xml"/>\n    </body>\n  </worldbody>\n</mujoco>\n')
+    return main_file
+
+
+def test_an_edit_in_an_included_file_names_the_body_and_the_file(tmp_path, capsys):
+    model = _included_arm(tmp_path)
+    refs = tmp_path / "refs"
+    assert main(["references", "update", "--mjcf", str(model), "--dir", str(refs)]) == 0
+    doc = json.loads((refs / "inc_arm.json").read_text())
+    assert [f["file"] for f in doc["provenance"]["included_files"]] == ["../forearm.xml"]
+    inc = tmp_path / "forearm.xml"
+    inc.write_text(inc.read_text().replace('mass="0.5"', 'mass="0.6"'))
+    code, report = _verify_json(refs, capsys)
+    assert code == 1
+    (diff,) = report["differences"]["inc_arm"]
+    assert (diff["element"], diff["name"], diff["field"]) == ("body", "forearm", "mass")
+    assert diff["amount"] == pytest.approx(0.1, rel=1e-9)
+    assert {d["kind"] for d in report["drifts"]} == {"model_file"}
+    out = _verify_text(refs, capsys)[1]
+    assert "forearm.xml" in out and "ours" not in out
+    assert "gives other values at the same model" not in out
+
+
+def test_an_edited_armature_is_named(tmp_path, capsys):
+    model = _included_arm(tmp_path)
+    refs = tmp_path / "refs"
+    mtr_dyn.references.freeze(model, refs, engines=[])
+    model.write_text(model.read_text().replace('armature="0.01"', 'armature="0.02"'))
+    code, report = _verify_json(refs, capsys)
+    assert code == 1
+    (diff,) = report["differences"]["inc_arm"]
+    assert (diff["name"], diff["field"]) == ("shoulder", "armature")
+    assert diff["amount"] == pytest.approx(0.01, rel=1e-9)
+
+
+def test_a_missing_model_file_is_one_fail_and_others_still_drift(tmp_path, capsys):
+    urdf, refs = _freeze(tmp_path)
+    other = tmp_path / "other"
+    other.mkdir()
+    model = _included_arm(other)
+    mtr_dyn.references.freeze(model, refs, engines=[])
+    model.write_text(model.read_text().replace('armature="0.01"', 'armature="0.02"'))
+    urdf.unlink()
+    code, out = _verify_text(refs, capsys)
+    assert code == 1, out
+    mine = [line for line in out.splitlines() if "my_arm" in line]
+    assert mine[0].startswith("FAIL my_arm") and not any(ln.startswith("ok") for ln in mine)
+    assert sum(ln.startswith("FAIL") for ln in mine) == 1
+    assert sum("does not exist" in ln for ln in out.splitlines()) == 1
+    assert "armature" in out
+
+
+def test_a_format_2_file_verifies_as_before_with_a_note(frozen_arm, tmp_path, capsys):
+    _, refs = _copy_arm(frozen_arm, tmp_path)
+
+    def to_format_2(doc):
+        doc["format"] = 2
+        del doc["model"]
+        for key in ("dynamics_sha256", "included_files", "name_given"):
+            del doc["provenance"][key]
+
+    _tamper(refs, to_format_2)
+    code, out = _verify_text(refs, capsys)
+    assert code == 0, out
+    (note,) = [ln for ln in out.splitlines() if "format 2" in ln]
+    assert "dynamics hash" in note and "references update" in note
