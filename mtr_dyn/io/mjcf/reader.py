@@ -95,7 +95,7 @@ from mtr_dyn.model.rotations import matrix_from_axis_angle
 
 Array = NDArray[np.float64]
 
-__all__ = ["generated_name", "load_mjcf", "robot_from_mjcf_text"]
+__all__ = ["generated_name", "load_mjcf", "model_files", "robot_from_mjcf_text"]
 
 JOINT_TYPES = ("hinge", "slide", "ball", "free")
 # The identity frame handed down the tree: shared and read-only (never written in place).
@@ -187,6 +187,39 @@ def robot_from_mjcf_text(
         [raw(el, files, "<compiler>") for el in root.findall("compiler")]))
     return _Builder(root, files, gravity, quat_to_matrix, attached,
                     package_paths=package_paths, mesh_inertia=mesh_inertia).build()
+
+
+def model_files(path: str | os.PathLike[str]) -> tuple[Path, ...]:
+    """Every file the MJCF model ``path`` reads besides itself, resolved and sorted: its
+    ``<include>``d files (nested ones too), attached ``<asset><model>`` files (those
+    that give the expanded tree an element), and the files of its ``<asset><mesh>`` elements that
+    exist. No model is built and no finding made: this is the list a frozen
+    reference hashes beside the main file (a mesh whose file cannot be located, e.g.
+    an unresolved ``package://``, is left out: the model's load says why).
+
+    Raises:
+        ModelError: the file, an include or an attachment cannot be read.
+    """
+    file = str(path)
+    root = parse_mjcf_xml(decode_xml(read_urdf_bytes(path), file), file)
+    files = Files(file)
+    files.mark(root, file)
+    main = Path(file).resolve()
+    files.included.add(str(main))
+    folder = Path(file).parent
+    expand_includes(root, folder, files)
+    attached = expand_attachments(root, folder, files)
+    found = {Path(f) for f in files.included}  # every <include>, nested ones too
+    found |= {Path(files.of(el)).resolve() for el in root.iter()}  # attached models
+    try:
+        meshes = read_mesh_assets(root, files, {**read_defaults(root, files), **attached})
+    except ModelError:  # a mesh not located: the model's own load reports it
+        meshes = None
+    if meshes is not None:
+        found |= {m.file.resolve() for m in meshes.assets.values()
+                  if m.file is not None and m.file.is_file()}
+    found.discard(main)
+    return tuple(sorted(found))
 
 
 @dataclass

@@ -543,3 +543,28 @@ def test_a_body_keeps_its_name_over_a_parents_site_of_that_name() -> None:
     np.testing.assert_allclose(T[:3, 3], d.body("tip").xpos, atol=1e-14)
     found = [f.detail for f in robot.findings if f.kind == "duplicate_frame_name"]
     assert found == ["a second frame named 'tip' is not kept (the body of that name keeps it)"]
+
+
+def test_model_files_lists_includes_and_meshes_not_the_main_file(tmp_path: Path) -> None:
+    """:func:`model_files`: an ``<include>`` nested two deep and a mesh asset's file,
+    resolved; the main file is not listed."""
+    from helpers.meshes import box, write_stl
+
+    from mtr_dyn.io.mjcf.reader import model_files
+
+    sub = tmp_path / "parts"
+    sub.mkdir()
+    write_stl(sub / "box.stl", *box(0.1, 0.2, 0.3))
+    (sub / "inner.xml").write_text(
+        '<mujocoinclude><body name="b"><joint name="j" axis="0 1 0"/>'
+        '<geom type="mesh" mesh="box"/></body></mujocoinclude>')
+    (tmp_path / "outer.xml").write_text(
+        '<mujocoinclude><include file="parts/inner.xml"/></mujocoinclude>')
+    model = tmp_path / "m.xml"
+    model.write_text(
+        '<mujoco model="m"><asset><mesh name="box" file="parts/box.stl"/></asset>'
+        '<worldbody><include file="outer.xml"/></worldbody></mujoco>')
+    expected = sorted([(sub / "box.stl").resolve(), (sub / "inner.xml").resolve(),
+                       (tmp_path / "outer.xml").resolve()])
+    assert list(model_files(model)) == expected
+    assert load_mjcf(model).nv == 1  # the same files make a model
