@@ -41,13 +41,15 @@ def _cmd_references(args: argparse.Namespace) -> int:
 
 # ------------------------------------------------- references of any model file --
 def holds_user_references(directory: Path) -> bool:
-    """Whether the folder has a reference file of any model (format 2)."""
+    """Whether the folder has a reference file of any model (format 2 or 3)."""
+    from mtr_dyn.validation.references.schema import USER_FORMATS
+
     for f in sorted(directory.glob("*.json")) if directory.is_dir() else ():
         try:
             doc = json.loads(f.read_text(encoding="utf-8"))
         except (OSError, ValueError, RecursionError):
             continue
-        if isinstance(doc, dict) and doc.get("format") == 2:
+        if isinstance(doc, dict) and doc.get("format") in USER_FORMATS:
             return True
     return False
 

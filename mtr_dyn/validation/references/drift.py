@@ -1,13 +1,19 @@
 """The drift report of ``references verify``: what moved, in which engine, by how much
-and where (the worst dof pair, or the body whose inertial parameters changed).
+and where (the worst dof pair, or the model element that changed).
 
-Three kinds of change are told apart (:class:`Drift` ``kind``):
+Four kinds of change are told apart (:class:`Drift` ``kind``):
 
-* ``model_file``: the model file's sha256 differs from the one frozen; the body whose
-  mass, com or inertia changed is named (per-body table of the new model against the
-  one frozen), and each quantity that moved with it;
-* ``engine``: same model file, an engine's output moved (an engine upgrade);
-* ``ours``: same model file, our own output moved.
+* ``model_file``: the model's dynamics changed (format 3: its dynamics sha256; format
+  2: the model file's sha256): one drift per changed element (joint origin, axis,
+  limits, armature, damping; body mass, com, inertia), one per model or included file
+  whose bytes changed, then each quantity that moved with them;
+* ``engine``: same model, an engine's output moved;
+* ``ours``: same model, our own output moved;
+* ``reference_file``: the file contradicts itself, its model or the installed
+  engines (``where`` is the key: ``values.mtr_dyn``, ``layout.dof_names``, ...).
+
+The text groups near-identical drifts of one quantity across engines into one line
+(:func:`grouped_lines`); the JSON keeps one drift per engine.
 """
 
 from __future__ import annotations
@@ -19,7 +25,11 @@ from typing import Any
 
 import numpy as np
 
-KINDS: tuple[str, ...] = ("model_file", "engine", "ours")
+KINDS: tuple[str, ...] = ("model_file", "engine", "ours", "reference_file")
+#: Two engines' drifts of one quantity are one line when their sizes agree to this
+#: relative amount: on one model the engines agree to ~1e-10, so an edit of the model
+#: moves each by the same amount to many digits, while 1 % still parts two causes.
+GROUP_RTOL = 1e-2
 
 
 @dataclass(frozen=True)
@@ -52,6 +62,10 @@ class DriftReport:
     tolerances: dict[str, dict[str, Any]] = field(default_factory=dict)
     #: Exit codes of built-in (format 1) reference files verified on the way.
     builtin_codes: list[int] = field(default_factory=list)
+    #: Per robot, the model differences (``Difference.to_json()``, frozen -> now).
+    differences: dict[str, list[dict[str, Any]]] = field(default_factory=dict)
+    #: Per robot, what is true but no drift (bytes changed, dynamics not; format 2).
+    notes: dict[str, list[str]] = field(default_factory=dict)
 
     @property
     def exit_code(self) -> int:
@@ -67,6 +81,8 @@ class DriftReport:
             "robots": list(self.robots),
             "tolerances": self.tolerances,
             "drifts": [asdict(d) for d in self.drifts],
+            "differences": {r: list(d) for r, d in self.differences.items()},
+            "notes": {r: list(n) for r, n in self.notes.items()},
             "errors": list(self.errors),
         }
 
@@ -79,11 +95,47 @@ class DriftReport:
             if tol.get("reason"):
                 note = f" (tolerances of the file: {json.dumps(tol['values'])}: {tol['reason']})"
             lines.append(f"{'FAIL' if mine else 'ok':4s} {robot}{note}")
-            lines += [f"     {d}" for d in mine]
+            lines += [f"     note: {n}" for n in self.notes.get(robot, [])]
+            lines += [f"     {line}" for line in grouped_lines(mine)]
         lines += [f"FAIL {e}" for e in self.errors]
         status = ("unchanged", "changed", "bad input")[self.exit_code]
         lines.append(f"# {len(self.robots)} reference files verified: {status}")
         return "\n".join(lines)
+
+
+def grouped_lines(drifts: Sequence[Drift]) -> list[str]:
+    """One line per drift, except that drifts of one robot, kind, quantity, place and
+    detail whose sizes agree within :data:`GROUP_RTOL` are one line naming every
+    engine: ``"r: model_file mass_matrix moved 3.2e-03 relative in mtr_dyn, pinocchio
+    (worst at j2,j2): ..."``. Order: first appearance."""
+    groups: list[list[Drift]] = []
+    for d in drifts:
+        if d.quantity is None or d.engine is None or d.max_rel is None:
+            groups.append([d])
+            continue
+        for g in groups:
+            h = g[0]
+            alike = (h.quantity is not None and h.engine is not None and h.max_rel is not None
+                     and (h.robot, h.kind, h.quantity, h.where, h.detail)
+                     == (d.robot, d.kind, d.quantity, d.where, d.detail)
+                     and abs(h.max_rel - d.max_rel) <= GROUP_RTOL * max(h.max_rel, d.max_rel))
+            if alike:
+                g.append(d)
+                break
+        else:
+            groups.append([d])
+    return [_group_line(g) for g in groups]
+
+
+def _group_line(group: Sequence[Drift]) -> str:
+    d = group[0]
+    if d.quantity is None or d.engine is None or d.max_rel is None:
+        return str(d)
+    engines = ", ".join(str(x.engine) for x in group)
+    worst = max(x.max_rel for x in group if x.max_rel is not None)
+    at = f" (worst at {d.where})" if d.where else ""
+    return (f"{d.robot}: {d.kind} {d.quantity} moved {worst:.1e} relative in {engines}"
+            f"{at}: {d.detail}")
 
 
 # ------------------------------------------------------------------ comparisons --
@@ -149,10 +201,12 @@ BODY_CHANGE_RTOL = 1e-12
 
 
 __all__ = [
+    "GROUP_RTOL",
     "KINDS",
     "Drift",
     "DriftReport",
     "body_changes",
+    "grouped_lines",
     "relative_error",
     "worst_place",
 ]

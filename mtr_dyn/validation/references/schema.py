@@ -28,6 +28,9 @@ from mtr_dyn.engines.base import ENGINES
 from mtr_dyn.errors import MtrDynError
 
 FORMAT = 1
+#: The formats of the files of any model (``references update --urdf/--mjcf``): 2,
+#: before the dynamics hash, and 3 (:mod:`.user`).
+USER_FORMATS: tuple[int, ...] = (2, 3)
 #: Quantities frozen per state (the cheap-to-store core; the rest derive from them).
 REF_QUANTITIES: tuple[str, ...] = ("mass_matrix", "bias_forces", "gravity", "jacobian")
 #: The engines whose values are frozen (their records' ``frozen_reference``).
@@ -237,9 +240,10 @@ def load_json(path: str | Path) -> dict[str, Any]:
     if not isinstance(doc, dict):
         raise NotAReferenceError("the top level is not an object: not a reference file",
                                  file=path)
-    if doc.get("format") not in (FORMAT, 2):
+    if doc.get("format") not in (FORMAT, *USER_FORMATS):
         raise NotAReferenceError(
-            f"format is {doc.get('format')!r}, expected {FORMAT} or 2: not a reference file",
+            f"format is {doc.get('format')!r}, expected {FORMAT}, 2 or 3: not a reference "
+            "file",
             file=path, key="format")
     return doc
 
@@ -339,6 +343,7 @@ __all__ = [
     "FORMAT",
     "REF_ENGINES",
     "REF_QUANTITIES",
+    "USER_FORMATS",
     "NotAReferenceError",
     "ReferenceFileError",
     "check_layout_matches",

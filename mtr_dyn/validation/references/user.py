@@ -2,22 +2,32 @@
 name the model's own (``<robot name>``, ``<mujoco model>``; the file's stem when it has
 none) as the row of ``mtr-dyn check`` on the file is named, or the one given (``--name``).
 
-A file (``"format": 2``) holds the provenance (versions, the model file's path relative
-to the file and its sha256, the SRDF's, seed, states), the per-body table of our model
-(mass, com, inertia per body), our values and each installed engine's values (mass
-matrix, bias forces, gravity, link Jacobians) at the seeded states, and optionally
-named ``tolerances`` with a ``tolerance_reason``.
+A file (``"format": 3``) holds the provenance (versions, the model file's path relative
+to the file and its sha256, the SRDF's, every other file the model read with its sha256
+(``included_files``: MJCF ``<include>``s, attached models, meshes), the
+``dynamics_sha256`` of the parsed model, whether ``--name`` was given, seed, states),
+the parsed ``model`` itself (:func:`~mtr_dyn.model.canonical.canonical_model`), the
+per-body table of our model (mass, com, inertia per body), our values and each
+installed engine's values (mass matrix, bias forces, gravity, link Jacobians) at the
+seeded states, why each other installed engine is absent, and optionally named
+``tolerances`` with a ``tolerance_reason``.
 
 :func:`freeze` writes one file atomically; it never replaces values that differ
-without ``force``. :func:`verify` recomputes and returns a :class:`DriftReport`.
+without ``force``. :func:`verify` recomputes and returns a :class:`DriftReport`: the
+dynamics hash decides "model changed" (then each changed element is named, by
+:func:`~mtr_dyn.model.diff.model_differences` of the stored model against today's);
+a file whose bytes changed but whose dynamics did not verifies clean with a note; the
+file's own consistency is checked (:mod:`.integrity`). Format 2 files (no dynamics
+hash) are verified as before, with a note saying how to re-freeze them.
 """
 
 from __future__ import annotations
 
 import datetime
 import json
+import math
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -33,12 +43,17 @@ from mtr_dyn.validation.references.drift import (
     relative_error,
     worst_place,
 )
-from mtr_dyn.validation.references.schema import REF_QUANTITIES, ReferenceFileError
+from mtr_dyn.validation.references.schema import (
+    REF_QUANTITIES,
+    USER_FORMATS,
+    ReferenceFileError,
+)
 
 if TYPE_CHECKING:
     from mtr_dyn.validation.implementations import Implementations
 
-USER_FORMAT = 2
+#: The format written; :data:`.schema.USER_FORMATS` are those read (2 and this one).
+USER_FORMAT = USER_FORMATS[-1]
 #: Same model, same engine version: values repeat to a few ulp; a re-freeze that moves
 #: any value by more than this is a change that needs ``--force``.
 SAME_VALUES_RTOL = 1e-12
@@ -147,6 +162,36 @@ def _rel_path(target: Path, base: Path) -> str:
         return str(target.resolve())
 
 
+#: Why an installed engine that ``engines=`` left out has no values in the file.
+NOT_SELECTED = "not selected when frozen (engines=...)"
+
+
+def unfrozen_engines(values: Mapping[str, Any], absent: Mapping[str, str]) -> dict[str, str]:
+    """Why each reference engine neither frozen nor already absent has no values: not
+    installed (how to install it), or :data:`NOT_SELECTED`."""
+    from mtr_dyn.validation.engine_selection import engine_missing
+    from mtr_dyn.validation.results import REFERENCE_ENGINES
+
+    return {e: engine_missing(e) or NOT_SELECTED for e in REFERENCE_ENGINES
+            if e not in values and e not in absent}
+
+
+def included_files(src: Any, directory: Path) -> list[dict[str, str]]:
+    """``[{file, sha256}]`` of every file the model reads besides the main one (an MJCF
+    file's includes, attached models and meshes: :func:`~mtr_dyn.io.mjcf.reader.
+    model_files`; a URDF reads none that its dynamics depend on), paths relative to
+    ``directory``, sorted."""
+    from mtr_dyn.validation.references.frozen import sha256_text
+    from mtr_dyn.validation.sources import MJCF
+
+    if src.source != MJCF:
+        return []
+    from mtr_dyn.io.mjcf.reader import model_files
+
+    return [{"file": _rel_path(f, directory), "sha256": sha256_text(f)}
+            for f in model_files(src.urdf_path)]
+
+
 def build_document(
     model: str | Path,
     directory: str | Path,
@@ -163,6 +208,7 @@ def build_document(
     """The reference document of one model file (ours and the engines as
     ``implementations`` computes them; None: the real ones), its robot named ``name``
     (None: by the model)."""
+    from mtr_dyn.model.canonical import canonical_model, dynamics_sha256
     from mtr_dyn.validation.document import versions
     from mtr_dyn.validation.evaluate import jacobian_links
     from mtr_dyn.validation.implementations import DEFAULT
@@ -175,6 +221,7 @@ def build_document(
     rseed = robot_seed(seed, src.name)
     q, v, _ = sample_states(robot, samples, rseed)
     values, absent = compute_values(src, robot, q, v, engines, impl)
+    absent = {**absent, **unfrozen_engines(values, absent)}
     d = Path(directory)
     return {
         "format": USER_FORMAT,
@@ -186,6 +233,9 @@ def build_document(
             "model_sha256": sha256_text(src.urdf_path),
             "srdf_file": _rel_path(Path(src.srdf_path), d) if src.srdf_path else None,
             "srdf_sha256": sha256_text(src.srdf_path) if src.srdf_path else None,
+            "dynamics_sha256": dynamics_sha256(robot),
+            "included_files": included_files(src, d),
+            "name_given": name is not None,
             "seed": seed,
             "robot_seed": rseed,
             "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
@@ -198,6 +248,7 @@ def build_document(
             "dof_names": list(robot.dof_names),
             "jacobian_links": jacobian_links(robot),
         },
+        "model": canonical_model(robot),
         "bodies": compact_bodies(robot),
         "states": {"q": q.tolist(), "v": v.tolist()},
         "values": {e: {k: val.tolist() for k, val in by.items()} for e, by in values.items()},
@@ -283,20 +334,238 @@ def _tolerance_fn(doc: Mapping[str, Any], rtol: float | None):
     return tol
 
 
+# ------------------------------------------------------- format 3: the dynamics --
+def difference_line(d: Any) -> str:
+    """One changed element, frozen -> now: ``joint 'j3' origin_translation changed by
+    5.000e-03 m (frozen [1, 0, 0], now [1.005, 0, 0])`` (names as ``repr``: no control
+    character of a file reaches the terminal)."""
+    what = f"{d.element} {d.name!r}" if d.element != "model" else "model"
+    by = "changed" if d.amount is None else f"changed by {d.amount:.3e} {d.unit}"
+    return f"{what} {d.field} {by} (frozen {_short_value(d.a)}, now {_short_value(d.b)})"
+
+
+def _short_value(value: Any, limit: int = 80) -> str:
+    """A JSON value on one line: numbers to 6 significant digits, cut at ``limit``."""
+    if isinstance(value, float):
+        text = f"{value:.6g}"
+    elif isinstance(value, list):
+        text = "[" + ", ".join(_short_value(x, limit) for x in value) + "]"
+    else:
+        text = repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def _file_changes(doc: Mapping[str, Any], path: Path, src: Any) -> list[str]:
+    """What changed in the bytes of the files read: the model file, the SRDF, each
+    included file (changed, gone, or new), as sentences."""
+    from mtr_dyn.validation.references.frozen import sha256_text
+
+    prov = doc["provenance"]
+    out = []
+    now = sha256_text(src.urdf_path)
+    if now != prov["model_sha256"]:
+        out.append(f"the model file's bytes changed (sha256 {now[:12]}..., frozen "
+                   f"{str(prov['model_sha256'])[:12]}...)")
+    if src.srdf_path and sha256_text(src.srdf_path) != prov.get("srdf_sha256"):
+        out.append("the SRDF's bytes changed (sha256 "
+                   f"{sha256_text(src.srdf_path)[:12]}..., frozen "
+                   f"{str(prov.get('srdf_sha256'))[:12]}...)")
+    stored = {f["file"]: f["sha256"] for f in prov.get("included_files") or []}
+    current = {f["file"]: f["sha256"] for f in included_files(src, path.parent)}
+    for name in sorted(set(stored) | set(current)):
+        if name not in current:
+            out.append(f"the included file {name} is no longer read")
+        elif name not in stored:
+            out.append(f"the model now reads the file {name}, not read when frozen")
+        elif stored[name] != current[name]:
+            out.append(f"the included file {name} changed (sha256 {current[name][:12]}..., "
+                       f"frozen {stored[name][:12]}...)")
+    return out
+
+
+def _stored_model(doc: Mapping[str, Any]) -> tuple[Any, list[Drift]]:
+    """The stored ``model`` rebuilt, and the FAILs of its key or its hash."""
+    from mtr_dyn.errors import ModelError
+    from mtr_dyn.model.canonical import dynamics_sha256, robot_from_canonical
+
+    robot = doc["robot"]
+    try:
+        model = robot_from_canonical(doc["model"], name=robot)
+    except (ModelError, TypeError, KeyError, ValueError, IndexError) as exc:
+        return None, [Drift(robot, "reference_file", None, None, None, "model",
+                            f"does not rebuild a model: {exc}")]
+    want = doc["provenance"]["dynamics_sha256"]
+    if dynamics_sha256(model) != want:
+        return model, [Drift(robot, "reference_file", None, None, None,
+                             "provenance.dynamics_sha256",
+                             f"is {str(want)[:12]}..., but the stored model hashes to "
+                             f"{dynamics_sha256(model)[:12]}...: the model or the hash "
+                             "was edited")]
+    return model, []
+
+
+def _value_drifts(doc: Mapping[str, Any], now_values: Mapping[str, Mapping[str, Any]],
+                  tolerance: Callable[[str], float], model_changed: bool,
+                  dynamics: str) -> list[Drift]:
+    """Each stored quantity that moved beyond its tolerance: ``model_file`` (it follows
+    the model change), else ``ours`` or ``engine`` (same model); details without the
+    engine's name, so that alike drifts group across engines."""
+    robot, lay = doc["robot"], doc["layout"]
+    out = []
+    for engine, by_q in now_values.items():
+        stored_by_q = doc["values"].get(engine) or {}
+        for quantity, now in by_q.items():
+            if quantity not in stored_by_q:
+                continue
+            stored = np.asarray(stored_by_q[quantity], dtype=float)
+            err = relative_error(stored, np.asarray(now, dtype=float))
+            tol = tolerance(quantity)
+            if err <= tol:
+                continue
+            place = worst_place(quantity, stored, now, lay["dof_names"], lay["jacobian_links"])
+            if model_changed:
+                kind, detail = "model_file", f"follows the model change (tolerance {tol:.0e})"
+            else:
+                kind = "ours" if engine == "mtr_dyn" else "engine"
+                detail = (f"other values at the same model (dynamics sha256 "
+                          f"{dynamics[:12]}...; tolerance {tol:.0e})")
+            out.append(Drift(robot, kind, engine, quantity, err, place, detail))
+    return out
+
+
+@dataclass
+class Verified:
+    """One file's outcome: drifts, model differences (JSON), notes."""
+
+    drifts: list[Drift] = field(default_factory=list)
+    differences: list[dict[str, Any]] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+
+
+def _missing_model(doc: Mapping[str, Any], path: Path) -> Drift | None:
+    """The one drift of a model file that is gone (None: it is there)."""
+    model = (path.parent / doc["provenance"]["model_file"]).resolve()
+    if model.is_file():
+        return None
+    return Drift(doc["robot"], "model_file", None, None, None, "provenance.model_file",
+                 f"the model file {model} does not exist: nothing to verify against")
+
+
+def verify_model(doc: Mapping[str, Any], path: Path, rtol: float | None,
+                 implementations: Implementations | None = None) -> Verified:
+    """Verify one format-3 file: its integrity (:mod:`.integrity`), the dynamics hash of
+    today's model against the stored one (the element differences when it moved), and
+    every value recomputed at the stored states."""
+    from mtr_dyn.model.canonical import dynamics_sha256
+    from mtr_dyn.model.diff import model_differences
+    from mtr_dyn.validation.document import versions
+    from mtr_dyn.validation.engine_selection import installed_engines
+    from mtr_dyn.validation.evaluate import jacobian_links
+    from mtr_dyn.validation.implementations import DEFAULT
+    from mtr_dyn.validation.references import integrity
+    from mtr_dyn.validation.references.dirs import reference_path
+
+    impl = DEFAULT if implementations is None else implementations
+    robot_name, prov, lay = doc["robot"], doc["provenance"], doc["layout"]
+    tolerance = _tolerance_fn(doc, rtol)
+    out = Verified()
+    fails = integrity.values_present(robot_name, doc["values"])
+    stored, bad = _stored_model(doc)
+    fails += bad
+    if stored is not None:
+        fails += integrity.bodies_match(robot_name, doc.get("bodies") or [],
+                                        compact_bodies(stored))
+        fails += integrity.layout_matches(robot_name, lay, stored, jacobian_links(stored))
+    file_robot = doc["robot"] if reference_path(path.parent, doc["robot"]) == path else path.stem
+    now_versions = {k: v for k, v in versions().items() if v != "not installed"}
+    fails += integrity.versions_match(robot_name, prov.get("versions") or {}, now_versions,
+                                      list(doc["values"]))
+    gone = _missing_model(doc, path)
+    if gone is not None:
+        out.drifts = [gone]  # one line: without the model nothing else is comparable
+        return out
+    model = (path.parent / prov["model_file"]).resolve()
+    srdf = (path.parent / prov["srdf_file"]).resolve() if prov.get("srdf_file") else None
+    src = _source(model, srdf, bool(lay.get("floating_base")))
+    fails += integrity.name_matches(robot_name, file_robot, bool(prov.get("name_given")),
+                                    src.name)
+    src = type(src)(**{**src.__dict__, "name": robot_name})
+    now = impl.load_source_model(src)
+    now_hash = dynamics_sha256(now)
+    changed = now_hash != prov["dynamics_sha256"]
+    files = _file_changes(doc, path, src)
+    if changed:
+        diffs = model_differences(stored, now) if stored is not None else []
+        out.differences = [d.to_json() for d in diffs]
+        out.drifts += [Drift(robot_name, "model_file", None, None, None, d.name,
+                             f"the model changed: {difference_line(d)}") for d in diffs]
+        out.drifts += [Drift(robot_name, "model_file", None, None, None, None, f)
+                       for f in files]
+        if not diffs:
+            out.drifts.append(Drift(
+                robot_name, "model_file", None, None, None, None,
+                f"the dynamics sha256 changed ({now_hash[:12]}..., frozen "
+                f"{str(prov['dynamics_sha256'])[:12]}...)"
+                + ("" if stored is not None else "; the stored model cannot say where")))
+    else:
+        out.notes += [f"{f}, its dynamics did not" for f in files]
+    if now.nv != lay["nv"] or now.nq != lay["nq"]:
+        out.drifts.append(Drift(robot_name, "model_file", None, None, None, None,
+                                f"values not compared: the model now has nq {now.nq}, nv "
+                                f"{now.nv}; frozen nq {lay['nq']}, nv {lay['nv']}"))
+        out.drifts += fails
+        return out
+    q, v = np.asarray(doc["states"]["q"], float), np.asarray(doc["states"]["v"], float)
+    installed = installed_engines()
+    values, _ = compute_values(src, now, q, v, installed, impl)
+    if doc["values"]:
+        fails += integrity.engines_accounted(robot_name, doc["values"],
+                                             doc.get("engines_absent") or {}, installed,
+                                             [e for e in values if e != "mtr_dyn"],
+                                             NOT_SELECTED)
+    if changed and stored is not None and "mtr_dyn" in doc["values"]:
+        zeros = np.zeros_like(v)
+        ours = _subset(impl.evaluate_ours(stored, q, v, zeros, zeros, with_derivatives=False))
+        fails += integrity.ours_reproduced(robot_name, doc["values"]["mtr_dyn"], ours,
+                                           tolerance)
+    out.drifts += _value_drifts(doc, values, tolerance, changed, now_hash)
+    out.drifts += [Drift(robot_name, "engine", e, None, None, None,
+                         f"{e} gave no values now (it did when frozen)")
+                   for e in doc["values"] if e != "mtr_dyn" and e not in values]
+    out.drifts += fails
+    return out
+
+
 # ------------------------------------------------------------------ public calls --
 def load_user_reference(path: Path) -> dict[str, Any]:
-    """A format-2 reference file, its structure checked (ReferenceFileError)."""
+    """A format-2 or format-3 reference file, its structure checked
+    (ReferenceFileError)."""
     from mtr_dyn.validation.references.frozen import load_json
 
     doc = load_json(path)
-    if doc.get("format") != USER_FORMAT:
-        raise ReferenceFileError(f"format is {doc.get('format')!r}, expected {USER_FORMAT}",
-                                 file=path, key="format")
-    for key in ("robot", "provenance", "layout", "states", "values"):
+    if doc.get("format") not in USER_FORMATS:
+        raise ReferenceFileError(
+            f"format is {doc.get('format')!r}, expected one of {list(USER_FORMATS)}",
+            file=path, key="format")
+    keys = ("robot", "provenance", "layout", "states", "values")
+    for key in (*keys, "model") if doc["format"] == USER_FORMAT else keys:
         if key not in doc:
             raise ReferenceFileError(f"missing; expected the {key} of a reference",
                                      file=path, key=key)
-    for key in ("model_file", "model_sha256"):
+    for key, kind in (("robot", str), ("provenance", dict), ("layout", dict),
+                      ("states", dict), ("values", dict)):
+        if not isinstance(doc[key], kind):
+            raise ReferenceFileError(f"is {type(doc[key]).__name__}, expected "
+                                     f"{'a string' if kind is str else 'an object'}",
+                                     file=path, key=key)
+    bad = [e for e, by in doc["values"].items() if not isinstance(by, dict)]
+    if bad:
+        raise ReferenceFileError("expected {quantity: array}", file=path,
+                                 key=f"values.{bad[0]}")
+    prov_keys = ["model_file", "model_sha256"]
+    if doc["format"] == USER_FORMAT:
+        prov_keys += ["dynamics_sha256", "included_files", "name_given"]
+    for key in prov_keys:
         if key not in doc["provenance"]:
             raise ReferenceFileError("missing", file=path, key=f"provenance.{key}")
     tol = doc.get("tolerances")
@@ -321,14 +590,29 @@ def _positive(value: Any) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool) and value > 0
 
 
+def valid_rtol(rtol: Any) -> bool:
+    """``--rtol``: a finite number strictly between 0 and 1 (a relative tolerance of 1
+    or more accepts any value; 0 rejects round-off)."""
+    return (isinstance(rtol, (int, float)) and not isinstance(rtol, bool)
+            and math.isfinite(rtol) and 0 < rtol < 1)
+
+
+#: The one-line note of a format-2 file.
+FORMAT_2_NOTE = (
+    "this file is format 2: it predates the dynamics hash, so a change of the model "
+    "file's bytes alone counts as a change of the model; re-freeze it (mtr-dyn "
+    "references update --urdf/--mjcf MODEL --dir DIR --force) to store format 3"
+)
+
+
 def verify_document(
     doc: Mapping[str, Any],
     path: Path,
     rtol: float | None,
     implementations: Implementations | None = None,
 ) -> list[Drift]:
-    """Recompute one frozen model at its stored states and compare (drift list), with
-    ``implementations`` (None: the real ones)."""
+    """Recompute one format-2 frozen model at its stored states and compare (drift
+    list), with ``implementations`` (None: the real ones); as before format 3."""
     from mtr_dyn.validation.document import versions
     from mtr_dyn.validation.implementations import DEFAULT
     from mtr_dyn.validation.references.frozen import sha256_text
@@ -336,10 +620,10 @@ def verify_document(
     impl = DEFAULT if implementations is None else implementations
 
     prov, lay = doc["provenance"], doc["layout"]
+    gone = _missing_model(doc, path)
+    if gone is not None:
+        return [gone]
     model = (path.parent / prov["model_file"]).resolve()
-    if not model.is_file():
-        raise ReferenceFileError(f"the model file {model} does not exist", file=path,
-                                 key="provenance.model_file")
     srdf = (path.parent / prov["srdf_file"]).resolve() if prov.get("srdf_file") else None
     src = _source(model, srdf, bool(lay.get("floating_base")))
     src = type(src)(**{**src.__dict__, "name": doc["robot"]})
@@ -365,16 +649,17 @@ def verify_document(
 def verify(directory: str | Path, *, rtol: float | None = None,
            robots: Sequence[str] | None = None,
            implementations: Implementations | None = None) -> DriftReport:
-    """Verify every reference file of ``directory`` (format 2: any model; format 1: the
-    built-in robots, verified as before and printed); returns the drift report.
-    ``implementations``: what the format-2 files are recomputed with (None: the real
-    ours and engines; a test hands a drifted one)."""
+    """Verify every reference file of ``directory`` (format 3 and 2: any model; format
+    1: the built-in robots, verified as before and printed); returns the drift report.
+    ``rtol``: finite, in (0, 1) (else bad input). ``implementations``: what the files of
+    any model are recomputed with (None: the real ours and engines; a test hands a
+    drifted one)."""
     from mtr_dyn.validation.references import frozen as builtin
     from mtr_dyn.validation.references.dirs import reference_files
 
     report = DriftReport()
-    if rtol is not None and not (isinstance(rtol, (int, float)) and rtol > 0):
-        report.errors.append(f"--rtol is {rtol!r}, expected a positive number")
+    if rtol is not None and not valid_rtol(rtol):
+        report.errors.append(f"--rtol is {rtol!r}, expected a finite number in (0, 1)")
         return report
     try:
         files = reference_files(directory, robots)
@@ -395,16 +680,65 @@ def verify(directory: str | Path, *, rtol: float | None = None,
                 report.robots.append(str(doc.get("robot", path.stem)))
                 continue
             doc = load_user_reference(path)
-            report.robots.append(doc["robot"])
+            name = doc["robot"]
+            if doc["format"] == USER_FORMAT:
+                done = verify_model(doc, path, rtol, implementations)
+            else:
+                done = Verified(verify_document(doc, path, rtol, implementations),
+                                notes=[FORMAT_2_NOTE])
+            report.robots.append(name)
             if doc.get("tolerances"):
-                report.tolerances[doc["robot"]] = {"values": doc["tolerances"],
-                                                   "reason": doc["tolerance_reason"]}
-            report.drifts += verify_document(doc, path, rtol, implementations)
+                report.tolerances[name] = {"values": doc["tolerances"],
+                                           "reason": doc["tolerance_reason"]}
+            report.drifts += done.drifts
+            if done.differences:
+                report.differences[name] = done.differences
+            if done.notes:
+                report.notes[name] = done.notes
         except (MtrDynError, OSError, KeyError, TypeError, ValueError, AttributeError,
                 IndexError) as exc:
             named = isinstance(exc, ReferenceFileError) and exc.file
             report.errors.append(str(exc) if named else f"{path}: {exc}")
     return report
+
+
+def freeze_changes(old: Mapping[str, Any], new: Mapping[str, Any], rtol: float) -> list[Drift]:
+    """What a re-freeze would replace: the format, the model's elements (by the dynamics
+    hash), the states, and every value beyond ``rtol``."""
+    from mtr_dyn.model.canonical import robot_from_canonical
+    from mtr_dyn.model.diff import model_differences
+
+    robot = new["robot"]
+    if old.get("format") != new["format"]:
+        return [Drift(robot, "model_file", None, None, None, None,
+                      f"the file is format {old.get('format')}, this version writes "
+                      f"format {new['format']}")]
+    changes: list[Drift] = []
+    old_hash, new_hash = old["provenance"]["dynamics_sha256"], new["provenance"]["dynamics_sha256"]
+    changed = old_hash != new_hash
+    if changed:
+        try:
+            diffs = model_differences(robot_from_canonical(old["model"], name=robot),
+                                      robot_from_canonical(new["model"], name=robot))
+        except MtrDynError:
+            diffs = []
+        changes += [Drift(robot, "model_file", None, None, None, d.name,
+                          f"the model changed: {difference_line(d)}") for d in diffs]
+        if not diffs:
+            changes.append(Drift(robot, "model_file", None, None, None, None,
+                                 "the model changed (dynamics sha256)"))
+    if old["states"] != new["states"]:
+        changes.append(Drift(robot, "model_file", None, None, None, None,
+                             "the states differ (another seed or sample count)"))
+    else:
+        changes += _value_drifts(old, new["values"], lambda _q: rtol, changed, new_hash)
+    return changes
+
+
+def _same_files(old: Mapping[str, Any], new: Mapping[str, Any]) -> bool:
+    """The same bytes of every file read (model, SRDF, included files) as frozen."""
+    keys = ("model_sha256", "srdf_sha256", "included_files")
+    return all(old["provenance"].get(k) == new["provenance"].get(k) for k in keys)
 
 
 def freeze(
@@ -426,8 +760,11 @@ def freeze(
     robot's (None: the model's own, ``<robot name>``/``<mujoco model>``, else the stem).
 
     An existing file with other values (beyond ``rtol``, default
-    :data:`SAME_VALUES_RTOL`) or another model hash is replaced only with ``force``;
-    the same values leave the file untouched. Own tolerances of the old file are kept.
+    :data:`SAME_VALUES_RTOL`), another dynamics hash, other states or another format
+    is replaced only with ``force`` (:func:`freeze_changes`); the same values of the
+    same model leave the file untouched, unless only the bytes of the files read
+    changed (then it is rewritten with their new sha256). Own tolerances of the old
+    file are kept.
     """
     from mtr_dyn.validation.references.dirs import check_writable_folder, reference_path
 
@@ -444,19 +781,14 @@ def freeze(
             if key in old:
                 doc[key] = old[key]
         tol = SAME_VALUES_RTOL if rtol is None else float(rtol)
-        same_states = old["states"] == doc["states"]
-        sha = {k: doc["provenance"][k] for k in ("model_sha256", "srdf_sha256")}
-        changes = compare_documents(old, doc["values"], doc["bodies"], sha, lambda _q: tol)
-        if not same_states:
-            changes.append(Drift(doc["robot"], "model_file", None, None, None, None,
-                                 "the states differ (another seed or sample count)"))
+        changes = freeze_changes(old, doc, tol)
         added = sorted(set(doc["values"]) - set(old["values"]))
         if added:
             changes.append(Drift(doc["robot"], "engine", ",".join(added), None, None, None,
                                  "engines frozen now that were absent before"))
-        if not changes:
+        if not changes and _same_files(old, doc):
             return FreezeReport(path, False)
-        if not force:
+        if changes and not force:
             return FreezeReport(path, False, changes, refused=True)
     d.mkdir(exist_ok=True)
     write_text_atomic(path, json.dumps(doc, indent=1, allow_nan=False) + "\n")

@@ -53,3 +53,25 @@ def test_body_changes_name_each_edit_largest_first() -> None:
     assert [(n, p) for n, p, _ in rest] == [("b", "com"), ("a", "mass")]
     assert math.isclose(rest[0][2], 0.2) and math.isclose(rest[1][2], 0.1)
     assert body_changes(stored, stored) == []
+
+
+def test_grouped_lines_join_alike_drifts_across_engines() -> None:
+    from mtr_dyn.validation.references.drift import Drift, grouped_lines
+
+    def d(engine, quantity, rel, kind="model_file", where="j2,j2"):
+        return Drift("arm", kind, engine, quantity, rel, where, "follows the model change")
+
+    drifts = [d("mtr_dyn", "mass_matrix", 3.2e-3), d("pinocchio", "mass_matrix", 3.2e-3),
+              d("mujoco", "mass_matrix", 3.2e-3 * 1.5),  # another size: its own line
+              d("pinocchio", "gravity", 1e-3, kind="engine"),
+              Drift("arm", "reference_file", None, None, None, "values", "is empty")]
+    lines = grouped_lines(drifts)
+    assert lines == [
+        "arm: model_file mass_matrix moved 3.2e-03 relative in mtr_dyn, pinocchio (worst at "
+        "j2,j2): follows the model change",
+        "arm: model_file mass_matrix moved 4.8e-03 relative in mujoco (worst at j2,j2): "
+        "follows the model change",
+        "arm: engine gravity moved 1.0e-03 relative in pinocchio (worst at j2,j2): follows "
+        "the model change",
+        "arm: reference_file at values: is empty",
+    ]

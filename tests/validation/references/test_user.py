@@ -91,12 +91,15 @@ def test_a_users_robot_frozen_edited_and_verified(tmp_path, capsys):
     assert kinds == {"model_file"}
     file_drift = next(d for d in report["drifts"] if d["quantity"] is None)
     assert file_drift["where"] == body
-    assert "inertia" in file_drift["detail"] and "model file changed" in file_drift["detail"]
-    # The 1 % edit shows at 1e-2 on the inertia entries of that body.
-    assert file_drift["max_rel"] == pytest.approx(EDIT_FACTOR - 1, rel=1e-6)
+    assert "inertia" in file_drift["detail"] and "model changed" in file_drift["detail"]
+    # The 1 % edit of every entry is 1e-2 relative of that body's inertia.
+    (diff,) = report["differences"]["my_arm"]
+    assert (diff["element"], diff["name"], diff["field"]) == ("body", body, "inertia")
+    assert diff["amount"] == pytest.approx(EDIT_FACTOR - 1, rel=1e-6)
     mm = [d for d in report["drifts"] if d["quantity"] == "mass_matrix"]
     assert {d["engine"] for d in mm} >= {"mtr_dyn", "pinocchio", "mujoco"}
-    assert all(d["where"] == body and d["max_rel"] > 1e-6 for d in mm)
+    dofs = set(doc["layout"]["dof_names"])
+    assert all(set(d["where"].split(",")) <= dofs and d["max_rel"] > 1e-6 for d in mm)
 
 
 def test_an_engine_drift_names_the_engine_and_the_dof_pair(tmp_path, capsys):
@@ -114,7 +117,7 @@ def test_an_engine_drift_names_the_engine_and_the_dof_pair(tmp_path, capsys):
     )
     assert drift["where"] == f"{dofs[1]},{dofs[2]}"
     assert 1e-8 < drift["max_rel"] < 1e-5
-    assert "same model file" in drift["detail"]
+    assert "same model" in drift["detail"]
 
 
 def test_our_drift_is_reported_as_ours(tmp_path):
@@ -150,7 +153,7 @@ def test_update_never_replaces_other_values_without_force(tmp_path, capsys):
     _scale_one_inertia(urdf, EDITED_LINK_INDEX, EDIT_FACTOR)
     assert main(["references", "update", "--urdf", str(urdf), "--dir", str(refs)]) == 1
     out = capsys.readouterr().out
-    assert "--force" in out and "model file changed" in out
+    assert "--force" in out and "the model changed: body" in out
     assert path.read_bytes() == before
     assert main(["references", "update", "--urdf", str(urdf), "--dir", str(refs), "--force"]) == 0
     assert path.read_bytes() != before
@@ -165,11 +168,13 @@ def test_a_file_that_is_not_a_reference_is_exit_2(tmp_path, capsys):
     assert any("notes.json" in e for e in report["errors"])
 
 
-def test_a_missing_model_file_is_exit_2(tmp_path, capsys):
+def test_a_missing_model_file_is_exit_1(tmp_path, capsys):
     urdf, refs = _freeze(tmp_path)
     urdf.unlink()
     code, report = _verify_json(refs, capsys)
-    assert code == 2 and "does not exist" in report["errors"][0]
+    assert code == 1 and report["errors"] == []
+    (drift,) = report["drifts"]
+    assert drift["where"] == "provenance.model_file" and "does not exist" in drift["detail"]
 
 
 def test_own_tolerances_are_named_used_and_shown(tmp_path, capsys):
@@ -236,8 +241,8 @@ def test_a_floating_base_with_srdf_is_frozen(tmp_path, capsys):
     srdf = tmp_path / "my_arm.srdf"
     joint = re.findall(r'<joint name="([^"]+)" type="revolute"', urdf.read_text())[0]
     srdf.write_text(
-        f'<robot name="a"><joint name="{joint}"><rotor_params mass="0" inertia="0" '
-        'gear_ratio="1"/></joint></robot>'
+        f'<robot name="a"><rotor_params><joint name="{joint}" mass="0" gear_ratio="1"/>'
+        '</rotor_params></robot>'
     )
     refs = tmp_path / "refs"
     args = ["references", "update", "--urdf", str(urdf), "--srdf", str(srdf),
@@ -247,9 +252,17 @@ def test_a_floating_base_with_srdf_is_frozen(tmp_path, capsys):
     assert doc["layout"]["floating_base"] and doc["layout"]["nv"] == 9
     assert doc["provenance"]["srdf_file"] == "../my_arm.srdf"
     assert _verify_json(refs, capsys)[0] == 0
+    # With no rotor inertia the gear ratio changes no armature: bytes, not dynamics.
     srdf.write_text(srdf.read_text().replace('gear_ratio="1"', 'gear_ratio="2"'))
     code, report = _verify_json(refs, capsys)
-    assert code == 1 and "SRDF changed" in report["drifts"][0]["detail"]
+    assert code == 0 and "SRDF's bytes changed" in report["notes"]["my_arm"][0]
+    srdf.write_text(srdf.read_text().replace('mass="0"', 'mass="0.25"'))
+    code, report = _verify_json(refs, capsys)
+    assert code == 1
+    (diff,) = report["differences"]["my_arm"]
+    # armature = rotor inertia x gear ratio² = 0.25 x 2² (the SRDF's rotor_params)
+    assert (diff["name"], diff["field"], diff["amount"]) == (joint, "armature", 1.0)
+    assert any("SRDF's bytes changed" in d["detail"] for d in report["drifts"])
 
 
 def test_model_options_are_refused_with_the_wrong_action(tmp_path, capsys):
@@ -433,7 +446,7 @@ def test_a_moved_joint_origin_is_named_with_its_amount(frozen_arm, tmp_path, cap
 
 def test_a_tilted_axis_is_named_with_its_angle(frozen_arm, tmp_path, capsys):
     urdf, refs = _copy_arm(frozen_arm, tmp_path)
-    tilted = f'<axis xyz="0.0 {-np.sin(AXIS_TILT_RAD)!r} {np.cos(AXIS_TILT_RAD)!r}"'
+    tilted = f'<axis xyz="0.0 {-float(np.sin(AXIS_TILT_RAD))!r} {float(np.cos(AXIS_TILT_RAD))!r}"'
     _edit_joint(urdf, "joint2", '<axis xyz="0.0 0.0 1.0"', tilted)
     code, report = _verify_json(refs, capsys)
     assert code == 1
@@ -454,7 +467,7 @@ def test_an_edited_limit_is_named_not_a_bare_hash_failure(frozen_arm, tmp_path, 
     # A limit is not in D, C, g or J: no quantity moved, and none is said to.
     assert not [d for d in report["drifts"] if d["quantity"] is not None]
     text = _verify_text(refs, capsys)[1]
-    assert "joint 'joint1' lower changed" in text and "sha256" not in text
+    assert "joint 'joint1' lower changed by 1.642e+00 rad" in text
 
 
 def test_a_drift_is_one_line_per_quantity_across_engines(frozen_arm, tmp_path, capsys):
@@ -481,7 +494,7 @@ def test_a_visual_comment_or_formatting_edit_verifies_with_a_note(frozen_arm, tm
     urdf.write_text(f"{head}\n<!-- a comment -->\n" + rest.replace("  ", "    "))
     code, out = _verify_text(refs, capsys)
     assert code == 0, out
-    assert "the file's bytes changed (sha256" in out and "its dynamics did not" in out
+    assert "the model file's bytes changed (sha256" in out and "its dynamics did not" in out
     assert out.splitlines()[0].startswith("ok")
 
 
