@@ -374,12 +374,12 @@ def _file_changes(doc: Mapping[str, Any], path: Path, src: Any) -> list[str]:
     current = {f["file"]: f["sha256"] for f in included_files(src, path.parent)}
     for name in sorted(set(stored) | set(current)):
         if name not in current:
-            out.append(f"the included file {name} is no longer read")
+            out.append(f"the included file {name!r} is no longer read")
         elif name not in stored:
-            out.append(f"the model now reads the file {name}, not read when frozen")
+            out.append(f"the model now reads the file {name!r}, not read when frozen")
         elif stored[name] != current[name]:
-            out.append(f"the included file {name} changed (sha256 {current[name][:12]}..., "
-                       f"frozen {stored[name][:12]}...)")
+            out.append(f"the bytes of the included file {name!r} changed (sha256 "
+                       f"{current[name][:12]}..., frozen {stored[name][:12]}...)")
     return out
 
 

@@ -694,3 +694,59 @@ def test_a_format_2_file_verifies_as_before_with_a_note(frozen_arm, tmp_path, ca
     assert code == 0, out
     (note,) = [ln for ln in out.splitlines() if "format 2" in ln]
     assert "dynamics hash" in note and "references update" in note
+
+
+def test_alike_engine_drifts_at_the_same_model_are_one_line(frozen_arm, tmp_path, capsys):
+    """The model did not change, two engines' stored gravity is off by the same factor:
+    one ``engine`` line naming both (and ours untouched)."""
+    _, refs = _copy_arm(frozen_arm, tmp_path)
+
+    def edit(doc):
+        for engine in ("pinocchio", "mujoco"):
+            doc["values"][engine]["gravity"] = (
+                np.asarray(doc["values"][engine]["gravity"]) * (1 + 1e-6)).tolist()
+
+    _tamper(refs, edit)
+    code, out = _verify_text(refs, capsys)
+    assert code == 1
+    (line,) = [ln for ln in out.splitlines() if " moved " in ln]
+    assert "engine gravity moved 1.0e-06 relative in pinocchio, mujoco" in line
+    assert "same model" in line
+
+
+def test_a_bytes_only_change_is_refrozen_without_force(frozen_arm, tmp_path):
+    urdf, refs = _copy_arm(frozen_arm, tmp_path)
+    path = refs / "my_arm.json"
+    before = json.loads(path.read_text())
+    urdf.write_text(urdf.read_text().replace("<robot ", "<!-- reformatted -->\n<robot ", 1))
+    report = mtr_dyn.references.freeze(urdf, refs)
+    assert report.written and not report.changes
+    after = json.loads(path.read_text())
+    assert after["provenance"]["model_sha256"] != before["provenance"]["model_sha256"]
+    assert after["provenance"]["dynamics_sha256"] == before["provenance"]["dynamics_sha256"]
+    assert mtr_dyn.references.freeze(urdf, refs).written is False  # now: unchanged
+
+
+def test_a_format_2_file_is_refrozen_only_with_force(frozen_arm, tmp_path):
+    urdf, refs = _copy_arm(frozen_arm, tmp_path)
+    _tamper(refs, lambda d: d.update(format=2))
+    refused = mtr_dyn.references.freeze(urdf, refs)
+    assert refused.refused and "format 2" in refused.text()
+    assert mtr_dyn.references.freeze(urdf, refs, force=True).written
+    assert json.loads((refs / "my_arm.json").read_text())["format"] == 3
+
+
+def test_engines_left_out_are_said_so(tmp_path, capsys):
+    """``freeze(engines=[...])``: each installed engine left out is in engines_absent as
+    not selected, which verify accepts; every other reference engine is accounted for."""
+    from mtr_dyn.validation.references.user import NOT_SELECTED
+    from mtr_dyn.validation.results import REFERENCE_ENGINES
+
+    urdf = _arm_urdf(tmp_path)
+    refs = tmp_path / "refs"
+    mtr_dyn.references.freeze(urdf, refs, engines=["mujoco"])
+    doc = json.loads((refs / "my_arm.json").read_text())
+    assert set(doc["values"]) == {"mtr_dyn", "mujoco"}
+    assert set(doc["engines_absent"]) == set(REFERENCE_ENGINES) - {"mujoco"}
+    assert doc["engines_absent"]["pinocchio"] == NOT_SELECTED
+    assert _verify_text(refs, capsys)[0] == 0
