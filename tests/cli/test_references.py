@@ -96,8 +96,8 @@ DAMAGED = [
     ("top-level-list", [_UR5], "the top level is a list", 2),
     ("top-level-null", None, "the top level is null", 2),
     ("format-missing", _set(_UR5, "format", ...), "format", 2),
-    # Format 2 is the reference of any model (test_user_references); 3 is unknown.
-    ("format-3", _set(_UR5, "format", 3), "format", 2),
+    # Formats 2 and 3 are the references of any model (test_user.py); 4 is unknown.
+    ("format-4", _set(_UR5, "format", 4), "format", 2),
 ]
 
 
