@@ -6,7 +6,8 @@ whose ``where`` is the key it names.
 * ``model`` rebuilds (:func:`~mtr_dyn.model.canonical.robot_from_canonical`) and hashes
   to ``provenance.dynamics_sha256``;
 * ``bodies`` is the stored model's body table;
-* ``layout`` (nq, nv, ``dof_names``, ``jacobian_links``) is the stored model's; a swapped
+* ``layout`` (``floating_base``, nq, nv, ``dof_names``, ``jacobian_links``) is the
+  stored model's (the base decides how the model file is read again); a swapped
   pair of names is named;
 * ``robot`` is the file's name and, without ``--name`` (``provenance.name_given``
   false), the model's own name;
@@ -65,10 +66,11 @@ def swapped_pair(stored: Sequence[str], expected: Sequence[str]) -> tuple[str, s
 
 def layout_matches(robot: str, layout: Mapping[str, Any], model: Any,
                    links: Sequence[str]) -> list[Drift]:
-    """``layout.nq``, ``nv``, ``dof_names`` and ``jacobian_links`` against the stored
-    model's (``links``: its Jacobian links)."""
+    """``layout.floating_base``, ``nq``, ``nv``, ``dof_names`` and ``jacobian_links``
+    against the stored model's (``links``: its Jacobian links)."""
     out = []
-    for key, want in (("nq", model.nq), ("nv", model.nv)):
+    for key, want in (("floating_base", model.floating_base), ("nq", model.nq),
+                      ("nv", model.nv)):
         if layout.get(key) != want:
             out.append(_fail(robot, f"layout.{key}",
                              f"is {layout.get(key)!r}, the stored model has {want}"))

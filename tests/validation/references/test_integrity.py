@@ -37,12 +37,15 @@ def test_swapped_pair_is_only_an_exchange() -> None:
 def test_layout_matches_the_model() -> None:
     robot = textbook_arms()["anthropomorphic_3r"]
     dofs = list(robot.dof_names)
-    lay = {"nq": robot.nq, "nv": robot.nv, "dof_names": dofs, "jacobian_links": ["l1"]}
+    lay = {"floating_base": False, "nq": robot.nq, "nv": robot.nv, "dof_names": dofs,
+           "jacobian_links": ["l1"]}
     assert integrity.layout_matches(ROBOT, lay, robot, ["l1"]) == []
-    bad = {**lay, "nv": 4, "dof_names": [dofs[1], dofs[0], dofs[2]], "jacobian_links": []}
+    bad = {**lay, "floating_base": True, "nv": 4, "dof_names": [dofs[1], dofs[0], dofs[2]],
+           "jacobian_links": []}
     found = integrity.layout_matches(ROBOT, bad, robot, ["l1"])
-    assert _keys(found) == ["layout.nv", "layout.dof_names", "layout.jacobian_links"]
-    assert f"{dofs[0]!r} and {dofs[1]!r} are swapped" in found[1].detail
+    assert _keys(found) == ["layout.floating_base", "layout.nv", "layout.dof_names",
+                            "layout.jacobian_links"]
+    assert f"{dofs[0]!r} and {dofs[1]!r} are swapped" in found[2].detail
 
 
 def test_bodies_match_names_the_body_and_the_relative_change() -> None:
