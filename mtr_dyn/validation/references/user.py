@@ -451,16 +451,56 @@ def _missing_model(doc: Mapping[str, Any], path: Path) -> Drift | None:
                  f"the model file {model} does not exist: nothing to verify against")
 
 
+def _stored_integrity(doc: Mapping[str, Any]) -> tuple[Any, list[Drift]]:
+    """The stored model (None: it does not rebuild) and the FAILs of the file against
+    it and the installed versions: values present, hash, body table, layout."""
+    from mtr_dyn.validation.document import versions
+    from mtr_dyn.validation.evaluate import jacobian_links
+    from mtr_dyn.validation.references import integrity
+
+    robot = doc["robot"]
+    fails = integrity.values_present(robot, doc["values"])
+    stored, bad = _stored_model(doc)
+    fails += bad
+    if stored is not None:
+        fails += integrity.bodies_match(robot, doc.get("bodies") or [], compact_bodies(stored))
+        fails += integrity.layout_matches(robot, doc["layout"], stored, jacobian_links(stored))
+    installed = {k: v for k, v in versions().items() if v != "not installed"}
+    fails += integrity.versions_match(robot, doc["provenance"].get("versions") or {},
+                                      installed, list(doc["values"]))
+    return stored, fails
+
+
+def _model_change(doc: Mapping[str, Any], stored: Any, now: Any, now_hash: str,
+                  files: Sequence[str]) -> Verified:
+    """The dynamics hash of today's model against the stored one: the same, a note per
+    file whose bytes changed; else one drift per changed element (``model_differences``
+    of the stored model against today's) and per changed file."""
+    from mtr_dyn.model.diff import model_differences
+
+    robot, was = doc["robot"], str(doc["provenance"]["dynamics_sha256"])
+    if now_hash == was:
+        return Verified(notes=[f"{f}, its dynamics did not" for f in files])
+    diffs = model_differences(stored, now) if stored is not None else []
+    out = Verified(differences=[d.to_json() for d in diffs])
+    out.drifts += [Drift(robot, "model_file", None, None, None, d.name,
+                         f"the model changed: {difference_line(d)}") for d in diffs]
+    out.drifts += [Drift(robot, "model_file", None, None, None, None, f) for f in files]
+    if not diffs:
+        why = "" if stored is not None else "; the stored model cannot say where"
+        out.drifts.append(Drift(robot, "model_file", None, None, None, None,
+                                f"the dynamics sha256 changed ({now_hash[:12]}..., frozen "
+                                f"{was[:12]}...){why}"))
+    return out
+
+
 def verify_model(doc: Mapping[str, Any], path: Path, rtol: float | None,
                  implementations: Implementations | None = None) -> Verified:
     """Verify one format-3 file: its integrity (:mod:`.integrity`), the dynamics hash of
     today's model against the stored one (the element differences when it moved), and
     every value recomputed at the stored states."""
     from mtr_dyn.model.canonical import dynamics_sha256
-    from mtr_dyn.model.diff import model_differences
-    from mtr_dyn.validation.document import versions
     from mtr_dyn.validation.engine_selection import installed_engines
-    from mtr_dyn.validation.evaluate import jacobian_links
     from mtr_dyn.validation.implementations import DEFAULT
     from mtr_dyn.validation.references import integrity
     from mtr_dyn.validation.references.dirs import reference_path
@@ -468,47 +508,21 @@ def verify_model(doc: Mapping[str, Any], path: Path, rtol: float | None,
     impl = DEFAULT if implementations is None else implementations
     robot_name, prov, lay = doc["robot"], doc["provenance"], doc["layout"]
     tolerance = _tolerance_fn(doc, rtol)
-    out = Verified()
-    fails = integrity.values_present(robot_name, doc["values"])
-    stored, bad = _stored_model(doc)
-    fails += bad
-    if stored is not None:
-        fails += integrity.bodies_match(robot_name, doc.get("bodies") or [],
-                                        compact_bodies(stored))
-        fails += integrity.layout_matches(robot_name, lay, stored, jacobian_links(stored))
-    file_robot = doc["robot"] if reference_path(path.parent, doc["robot"]) == path else path.stem
-    now_versions = {k: v for k, v in versions().items() if v != "not installed"}
-    fails += integrity.versions_match(robot_name, prov.get("versions") or {}, now_versions,
-                                      list(doc["values"]))
     gone = _missing_model(doc, path)
-    if gone is not None:
-        out.drifts = [gone]  # one line: without the model nothing else is comparable
-        return out
+    if gone is not None:  # one line: without the model nothing else is comparable
+        return Verified([gone])
+    stored, fails = _stored_integrity(doc)
     model = (path.parent / prov["model_file"]).resolve()
     srdf = (path.parent / prov["srdf_file"]).resolve() if prov.get("srdf_file") else None
     src = _source(model, srdf, bool(lay.get("floating_base")))
+    file_robot = robot_name if reference_path(path.parent, robot_name) == path else path.stem
     fails += integrity.name_matches(robot_name, file_robot, bool(prov.get("name_given")),
                                     src.name)
     src = type(src)(**{**src.__dict__, "name": robot_name})
     now = impl.load_source_model(src)
     now_hash = dynamics_sha256(now)
     changed = now_hash != prov["dynamics_sha256"]
-    files = _file_changes(doc, path, src)
-    if changed:
-        diffs = model_differences(stored, now) if stored is not None else []
-        out.differences = [d.to_json() for d in diffs]
-        out.drifts += [Drift(robot_name, "model_file", None, None, None, d.name,
-                             f"the model changed: {difference_line(d)}") for d in diffs]
-        out.drifts += [Drift(robot_name, "model_file", None, None, None, None, f)
-                       for f in files]
-        if not diffs:
-            out.drifts.append(Drift(
-                robot_name, "model_file", None, None, None, None,
-                f"the dynamics sha256 changed ({now_hash[:12]}..., frozen "
-                f"{str(prov['dynamics_sha256'])[:12]}...)"
-                + ("" if stored is not None else "; the stored model cannot say where")))
-    else:
-        out.notes += [f"{f}, its dynamics did not" for f in files]
+    out = _model_change(doc, stored, now, now_hash, _file_changes(doc, path, src))
     if now.nv != lay["nv"] or now.nq != lay["nq"]:
         out.drifts.append(Drift(robot_name, "model_file", None, None, None, None,
                                 f"values not compared: the model now has nq {now.nq}, nv "
