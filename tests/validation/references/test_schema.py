@@ -64,3 +64,15 @@ def test_not_a_reference_file(tmp_path) -> None:
             load_json(p)
     with pytest.raises(NotAReferenceError, match="format"):
         validate_reference({"robot": "x"}, p)
+
+
+@pytest.mark.parametrize("fmt", [1, 2, 3])
+def test_load_json_reads_every_format_written(tmp_path, fmt) -> None:
+    """Format 1 (the standard robots), 2 and 3 (any model: before and with the dynamics
+    hash); another number is not a reference file this version reads."""
+    path = tmp_path / "r.json"
+    path.write_text(json.dumps({"format": fmt}))
+    assert load_json(path)["format"] == fmt
+    path.write_text(json.dumps({"format": 4}))
+    with pytest.raises(NotAReferenceError, match="format"):
+        load_json(path)
