@@ -782,6 +782,8 @@ def freeze(
     """
     from mtr_dyn.validation.references.dirs import check_writable_folder, reference_path
 
+    if rtol is not None and not valid_rtol(rtol):
+        raise ReferenceFileError(f"rtol is {rtol!r}, expected a finite number in (0, 1)")
     d = Path(directory)
     check_writable_folder(d)
     doc = build_document(model, d, srdf=srdf, floating_base=floating_base, samples=samples,

@@ -614,6 +614,8 @@ def test_an_rtol_outside_zero_one_is_bad_input(frozen_arm, tmp_path, capsys, rto
     code, out = _verify_text(refs, capsys, f"--rtol={rtol}")
     assert code == 2 and "--rtol" in out
     assert mtr_dyn.references.verify(refs, rtol=float(rtol)).exit_code == 2
+    with pytest.raises(mtr_dyn.references.ReferenceFileError, match="rtol"):
+        mtr_dyn.references.freeze(refs.parent / "my_arm.urdf", refs, rtol=float(rtol))
 
 
 def _included_arm(folder: Path) -> Path:
