@@ -100,7 +100,13 @@ class DriftReport:
         lines += [f"FAIL {e}" for e in self.errors]
         status = ("unchanged", "changed", "bad input")[self.exit_code]
         lines.append(f"# {len(self.robots)} reference files verified: {status}")
-        return "\n".join(lines)
+        return "\n".join(_printable(line) for line in lines)
+
+
+def _printable(line: str) -> str:
+    """One line as printed: a character that is not printable (a line break in a
+    robot's name read from its file) shown as its escape, so no name adds a line."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in line)
 
 
 def grouped_lines(drifts: Sequence[Drift]) -> list[str]:

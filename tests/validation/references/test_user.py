@@ -381,7 +381,11 @@ def test_a_name_from_the_model_file_stays_in_the_folder(tmp_path):
     (path,) = refs.iterdir()
     assert path.name == ".._up__arm.json"
     assert json.loads(path.read_text())["robot"] == "../up/\narm"
-    assert mtr_dyn.references.verify(refs).exit_code == 0
+    report = mtr_dyn.references.verify(refs)
+    assert report.exit_code == 0
+    # The name's line break is shown as \n: the report stays a header and a summary.
+    assert report.text().splitlines() == ["ok   ../up/\\narm",
+                                          "# 1 reference files verified: unchanged"]
 
 
 # ------------------------------------------------ issue 23: references that mean it --
