@@ -40,6 +40,7 @@ from mtr_dyn.validation.references.drift import (
     Drift,
     DriftReport,
     body_changes,
+    grouped_lines,
     relative_error,
     worst_place,
 )
@@ -77,11 +78,12 @@ class FreezeReport:
         if self.refused:
             lines = [f"REFUSED {self.path}: the values differ from the frozen ones "
                      "(pass --force to overwrite):"]
-            return "\n".join(lines + [f"     {d}" for d in self.changes])
+            return "\n".join(lines + [f"     {line}" for line in grouped_lines(self.changes)])
         if not self.written:
             return f"unchanged {self.path}"
         head = f"wrote {self.path}"
-        return "\n".join([head] + [f"     replaced: {d}" for d in self.changes])
+        return "\n".join([head] + [f"     replaced: {line}"
+                                   for line in grouped_lines(self.changes)])
 
 
 # ------------------------------------------------------------------ computation --

@@ -154,6 +154,8 @@ def test_update_never_replaces_other_values_without_force(tmp_path, capsys):
     assert main(["references", "update", "--urdf", str(urdf), "--dir", str(refs)]) == 1
     out = capsys.readouterr().out
     assert "--force" in out and "the model changed: body" in out
+    # The quantities that moved with the model: one line each, naming every engine.
+    assert len([ln for ln in out.splitlines() if " mass_matrix moved " in ln]) == 1
     assert path.read_bytes() == before
     assert main(["references", "update", "--urdf", str(urdf), "--dir", str(refs), "--force"]) == 0
     assert path.read_bytes() != before
