@@ -346,10 +346,11 @@ def difference_line(d: Any) -> str:
     return f"{what} {d.field} {by} (frozen {_short_value(d.a)}, now {_short_value(d.b)})"
 
 
-def _short_value(value: Any, limit: int = 80) -> str:
-    """A JSON value on one line: numbers to 6 significant digits, cut at ``limit``."""
+def _short_value(value: Any, limit: int = 120) -> str:
+    """A JSON value on one line: numbers to 10 significant digits (a 6-digit export's
+    two sides do not print alike), cut at ``limit``."""
     if isinstance(value, float):
-        text = f"{value:.6g}"
+        text = f"{value:.10g}"
     elif isinstance(value, list):
         text = "[" + ", ".join(_short_value(x, limit) for x in value) + "]"
     else:

@@ -758,3 +758,18 @@ def test_engines_left_out_are_said_so(tmp_path, capsys):
     assert set(doc["engines_absent"]) == set(REFERENCE_ENGINES) - {"mujoco"}
     assert doc["engines_absent"]["pinocchio"] == NOT_SELECTED
     assert _verify_text(refs, capsys)[0] == 0
+
+
+def test_a_fixed_bases_mass_is_no_change_of_the_dynamics(tmp_path, capsys):
+    """A body welded to the world enters no equation of motion: its mass edited is a
+    change of the file's bytes only (and its row is in no body table)."""
+    urdf = _arm_urdf(tmp_path)
+    base = ('<link name="body0">\n    <inertial><mass value="4.0"/>'
+            '<inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial>')
+    urdf.write_text(urdf.read_text().replace('<link name="body0">', base, 1))
+    refs = tmp_path / "refs"
+    mtr_dyn.references.freeze(urdf, refs, engines=[])
+    assert _verify_text(refs, capsys)[0] == 0
+    urdf.write_text(urdf.read_text().replace('<mass value="4.0"/>', '<mass value="6.0"/>'))
+    code, out = _verify_text(refs, capsys)
+    assert code == 0 and "its dynamics did not" in out
