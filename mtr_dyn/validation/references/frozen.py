@@ -63,9 +63,9 @@ from mtr_dyn.validation.references.schema import (
     REF_QUANTITIES,
     NotAReferenceError,
     ReferenceFileError,
-    parse_json,
     check_layout_matches,
     load_json,
+    parse_json,
     validate_reference,
 )
 

@@ -24,7 +24,6 @@ hash) are verified as before, with a note saying how to re-freeze them.
 from __future__ import annotations
 
 import datetime
-import json
 import math
 import os
 from collections.abc import Callable, Mapping, Sequence

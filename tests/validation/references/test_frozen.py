@@ -3,17 +3,15 @@ and ``references verify`` / ``update`` with the engines (marked ``engines``)."""
 
 from __future__ import annotations
 
-from helpers.paths import ROOT
-
 import importlib.metadata
 import json
 import shutil
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers.paths import ROOT
 
 from mtr_dyn.validation.references import frozen as refs
 
