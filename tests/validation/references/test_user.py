@@ -617,8 +617,10 @@ def test_a_stored_model_that_does_not_hash_to_its_hash_fails(frozen_arm, tmp_pat
 @pytest.mark.parametrize("rtol", ["inf", "nan", "0", "1", "-0.1", "2"])
 def test_an_rtol_outside_zero_one_is_bad_input(frozen_arm, tmp_path, capsys, rtol):
     _, refs = _copy_arm(frozen_arm, tmp_path)
-    code, out = _verify_text(refs, capsys, f"--rtol={rtol}")
-    assert code == 2 and "--rtol" in out
+    capsys.readouterr()
+    code = main(["references", "verify", "--dir", str(refs), f"--rtol={rtol}"])
+    said = capsys.readouterr()
+    assert code == 2 and "--rtol" in said.err and said.out == ""  # the parser's refusal
     assert mtr_dyn.references.verify(refs, rtol=float(rtol)).exit_code == 2
     with pytest.raises(mtr_dyn.references.ReferenceFileError, match="rtol"):
         mtr_dyn.references.freeze(refs.parent / "my_arm.urdf", refs, rtol=float(rtol))
