@@ -227,7 +227,7 @@ NOT_NUMERIC_STATE = {
     "lock_joints",  # model building: its q_ref errors are tested in tests/model/test_reduction.py
     "load_mjcf", "load_model",
     "check",  # the cross-check: its samples/seed errors are tested in tests/test_check_api.py
-    "compare",  # model against model: its samples/rtol errors are tested in tests/test_compare_api.py
+    "compare",  # model against model: its argument errors are tested in tests/test_compare_api.py
 }  # fmt: skip
 
 

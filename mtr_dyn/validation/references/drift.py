@@ -66,6 +66,8 @@ class DriftReport:
     differences: dict[str, list[dict[str, Any]]] = field(default_factory=dict)
     #: Per robot, what is true but no drift (bytes changed, dynamics not; format 2).
     notes: dict[str, list[str]] = field(default_factory=dict)
+    #: Per built-in (format 1) robot, the lines its own verification printed.
+    builtin_lines: dict[str, list[str]] = field(default_factory=dict)
 
     @property
     def exit_code(self) -> int:
@@ -89,6 +91,9 @@ class DriftReport:
     def text(self) -> str:
         lines = []
         for robot in self.robots:
+            if robot in self.builtin_lines:  # a format-1 file: its own verdict and lines
+                lines += self.builtin_lines[robot]
+                continue
             mine = [d for d in self.drifts if d.robot == robot]
             tol = self.tolerances.get(robot, {})
             note = ""

@@ -23,7 +23,9 @@ hash) are verified as before, with a note saying how to re-freeze them.
 
 from __future__ import annotations
 
+import contextlib
 import datetime
+import io
 import math
 import os
 from collections.abc import Callable, Mapping, Sequence
@@ -713,9 +715,14 @@ def verify(directory: str | Path, *, rtol: float | None = None,
                     from mtr_dyn.validation.document import versions
 
                     now = versions()
-                code, _ = builtin._verify_file(path, now)
+                # its own lines, kept for the report's text (printed here they came
+                # before the report and were followed by a wrong "ok")
+                with contextlib.redirect_stdout(io.StringIO()) as said:
+                    code, _ = builtin._verify_file(path, now)
                 report.builtin_codes.append(code)
-                report.robots.append(str(doc.get("robot", path.stem)))
+                robot_name = str(doc.get("robot", path.stem))
+                report.robots.append(robot_name)
+                report.builtin_lines[robot_name] = said.getvalue().splitlines()
                 continue
             doc = load_user_reference(path)
             name = doc["robot"]

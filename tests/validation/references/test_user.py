@@ -323,6 +323,30 @@ def test_builtin_references_verify_through_the_drift_report(capsys):
     assert (code, report["robots"], report["drifts"]) == (0, ["ur5"], [])
 
 
+def test_a_moved_builtin_reference_is_one_fail_in_the_drift_report(tmp_path, capsys):
+    """A format-1 file whose stored gravity is 1 % off, verified through the drift
+    report (--json): its own FAIL line once, never followed by an "ok" for it."""
+    import shutil
+
+    from mtr_dyn.validation.references.dirs import find_references_dir
+
+    refs = tmp_path / "refs"
+    refs.mkdir()
+    shutil.copy(find_references_dir() / "double_pendulum_continuous.json", refs)
+    path = refs / "double_pendulum_continuous.json"
+    doc = json.loads(path.read_text())
+    doc["values"]["pinocchio"]["gravity"] = (
+        np.asarray(doc["values"]["pinocchio"]["gravity"]) * 1.01).tolist()
+    path.write_text(json.dumps(doc))
+    capsys.readouterr()
+    code = main(["references", "verify", "--dir", str(refs), "--json", str(tmp_path / "r.json")])
+    lines = capsys.readouterr().out.splitlines()
+    assert code == 1
+    mentions = [line for line in lines if line.split()[1:2] == ["double_pendulum_continuous"]]
+    assert [m.split()[0] for m in mentions] == ["FAIL"], lines
+    assert any("gravity" in line for line in lines)
+
+
 def test_report_links_each_robot_to_its_reference_drift(tmp_path, monkeypatch) -> None:
     """``mtr-dyn report --references DIR``: the row of a robot whose frozen values moved
     links to its drift, which names the body; an unchanged one says so."""
