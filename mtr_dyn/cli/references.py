@@ -222,19 +222,30 @@ engines, and compare them with the stored ones (the standard robots: relative
 tolerance {rtol:.0e}); report a changed model file or SRDF and changed versions.
 Every file is checked, even after one fails.
 
-Files of any model (frozen by update from a model file) get the drift report: which
-robot, quantity and engine moved, by how much and where (worst dof pair, or the
-body whose inertia changed). Default tolerance: the check's; a file's own
-"tolerances" (with "tolerance_reason") win over --rtol. Two files of one robot
-are one FAIL line naming both files (bad input).
+Files of any model (frozen by update from a model file) get the drift report.
+The dynamics hash of the parsed model (every included file and mesh with it)
+decides whether the model changed: a change of comments, visuals, collisions or
+formatting only verifies clean, with a note that the file's bytes changed. A
+changed model is named element by element (joint origin in m and rad, axis in
+rad, limits, armature, damping; body mass, com, inertia), then how far each
+quantity moved, one line naming every engine it moved in; the same model with
+other values is a drift of ours or of an engine. Each file is also checked
+against the model it stores and the installed engines: values present, body
+table and layout (dof names, Jacobian links) the stored model's, the robot's
+name, each installed engine in values or absent for a reason that still holds,
+the engine versions the installed ones (after an upgrade: update --force). Each
+such failure is a FAIL naming the key. A missing model file is one FAIL.
+Default tolerance: the check's; a file's own "tolerances" (with
+"tolerance_reason") win over --rtol. Two files of one robot are one FAIL line
+naming both files (bad input).
 
 --json PATH writes the drift report as JSON to PATH; --json - writes it to stdout
 and the text lines to stderr, so that stdout parses as JSON.
 
 exit codes:
   0  every file verified, nothing moved
-  1  a value moved, a model file or SRDF changed, or a reference file is damaged
-     or does not match its robot
+  1  a value moved, a model (its dynamics) or SRDF changed, or a reference file is
+     damaged or does not match its robot or the installed engines
   2  bad input: an unknown --robot, a folder without reference files, no folder
      found, a file that is not a reference file at all, two files of one robot,
      or a bad --rtol
