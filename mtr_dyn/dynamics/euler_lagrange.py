@@ -92,7 +92,13 @@ from mtr_dyn.dynamics.fast.spd_solve import spd_solve
 from mtr_dyn.errors import SingularMassMatrixError
 from mtr_dyn.kinematics.forward import forward_kinematics_batch
 from mtr_dyn.model.robot import Robot
-from mtr_dyn.model.state import configuration, finite_result, matching, result
+from mtr_dyn.model.state import (
+    check_result_bytes,
+    configuration,
+    finite_result,
+    matching,
+    result,
+)
 
 Array = NDArray[np.float64]
 
@@ -202,8 +208,12 @@ def mass_matrix_derivatives(robot: Robot, q: object) -> Array:
 
     For a floating base the base entries are derivatives along the base-frame
     directions ``X_a``, which are zero (D is invariant under rigid motions).
+
+    Raises:
+        StateError: the result (B nv³ float64) would exceed MAX_RESULT_BYTES.
     """
     qb, single = configuration(robot, q)
+    check_result_bytes(robot, qb.shape[0], 3, "mass_matrix_derivatives")
     dD = _derivatives_batch(robot, qb)
     return result(dD, single, "mass_matrix_derivatives", robot, q=qb)
 
@@ -214,8 +224,12 @@ def christoffel(robot: Robot, q: object) -> Array:
     Shape (nv, nv, nv) (or batched). ERRATA 1 fixes the notes' first term. For a
     floating base these are the symbols along the quasi-velocity directions; the
     Boltzmann-Hamel term is not a Christoffel symbol (see :func:`coriolis_matrix`).
+
+    Raises:
+        StateError: the result (B nv³ float64) would exceed MAX_RESULT_BYTES.
     """
     qb, single = configuration(robot, q)
+    check_result_bytes(robot, qb.shape[0], 3, "christoffel")
     dD = _derivatives_batch(robot, qb)
     # dD[..., i, k, j] = ∂_i d_kj
     t1 = np.swapaxes(dD, -1, -2)  # [i, j, k] <- ∂_i d_kj  (d symmetric: ∂_i d_jk)

@@ -75,17 +75,19 @@ from mtr_dyn.dynamics.christoffel_tensor import (
     mass_matrix_from_columns,
 )
 from mtr_dyn.dynamics.euler_lagrange import chunks
-from mtr_dyn.errors import StateError
 from mtr_dyn.kinematics.forward import forward_kinematics_batch
 from mtr_dyn.model.robot import Robot
 from mtr_dyn.model.rotations import cross, skew
-from mtr_dyn.model.state import configuration, matching, result
+from mtr_dyn.model.state import (  # noqa: F401  (MAX_RESULT_BYTES: re-exported)
+    MAX_RESULT_BYTES,
+    check_result_bytes,
+    configuration,
+    matching,
+    result,
+)
 
 Array = NDArray[np.float64]
 
-# Largest result one call may return (bytes): 2 GiB, a tenth of a workstation's
-# memory, leaving room for the chunks' work arrays (about three more nv⁴ per state).
-MAX_RESULT_BYTES = 2 * 1024**3
 # Work arrays per state and chunk, in units of nv⁴ float64: the result chunk, one
 # body's scattered term and the contraction in coriolis_force_derivatives.
 _WORK_NV4 = 4
@@ -174,13 +176,7 @@ def _second_derivatives(robot: Robot, columns: list[BodyColumns], B: int) -> Arr
 
 def _check_size(robot: Robot, B: int, function: str) -> None:
     """Refuse a result of more than MAX_RESULT_BYTES (B nv⁴ float64), naming the size."""
-    size = 8 * B * robot.nv**4
-    if size > MAX_RESULT_BYTES:
-        raise StateError(
-            f"{function} of robot {robot.name!r}: {B} state(s) × nv⁴ = {B} × {robot.nv}⁴ "
-            f"float64 is {size:,} bytes ({size / 1024**3:.2f} GiB), above the limit of "
-            f"{MAX_RESULT_BYTES:,} bytes (MAX_RESULT_BYTES); pass fewer states per call"
-        )
+    check_result_bytes(robot, B, 4, function)
 
 
 def _per_state_bytes(robot: Robot) -> int:

@@ -18,6 +18,11 @@ quaternion further from unit norm is rejected, because a silently normalised
 garbage quaternion hides a bug in the caller (Pinocchio's bias is corrupted by a
 non-unit quaternion while its mass matrix is not, see conventions).
 
+Size rule: a call whose result would pass :data:`MAX_RESULT_BYTES` is refused at once,
+naming the size (:func:`check_result_bytes`), before anything is allocated: the
+tensors with nv³ or nv⁴ entries per state grow past a machine's memory long before a
+batch of D does.
+
 Output rule: a result is never non-finite. Finite inputs can still overflow
 float64 (a prismatic q of 1e300 m squared in D, a rate of 1e200 squared in the
 bias); :func:`finite_result` then raises StateError naming the inputs and their
@@ -39,6 +44,10 @@ Array = NDArray[np.float64]
 # Unit-norm tolerance: float32 round-trips and 7-digit text give ~1e-7; a larger
 # deviation means the caller built the quaternion wrongly.
 QUATERNION_NORM_TOL = 1e-6
+
+# Largest result one call may return (bytes): 2 GiB, a tenth of a workstation's
+# memory, leaving room for the work arrays of the call (a few more of its size).
+MAX_RESULT_BYTES = 2 * 1024**3
 
 # dtype kinds that are real numbers: float, signed and unsigned integer.
 _REAL_KINDS = ("f", "i", "u")
@@ -266,3 +275,21 @@ def finite_result(
         f"{given}. Inputs (or model numbers) this large cannot be evaluated in double "
         "precision; scale them down"
     )
+
+
+def check_result_bytes(
+    robot: Robot, B: int, power: int, function: str, limit: int = MAX_RESULT_BYTES
+) -> None:
+    """Refuse a float64 result of ``B × nv**power`` entries above ``limit`` bytes.
+
+    Raises:
+        StateError: naming the function, the robot, B, nv and the size in bytes.
+    """
+    size = 8 * B * robot.nv**power
+    if size > limit:
+        sup = {3: "³", 4: "⁴"}.get(power, f"^{power}")
+        raise StateError(
+            f"{function} of robot {robot.name!r}: {B} state(s) × nv{sup} = {B} × "
+            f"{robot.nv}{sup} float64 is {size:,} bytes ({size / 1024**3:.2f} GiB), above "
+            f"the limit of {limit:,} bytes (MAX_RESULT_BYTES); pass fewer states per call"
+        )

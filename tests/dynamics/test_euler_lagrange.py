@@ -11,16 +11,24 @@ Index convention: the lecture's ``c_ijk`` (1-based) is ``christoffel(...)[i-1, j
 
 from __future__ import annotations
 
+import tracemalloc
+
 import numpy as np
 import pytest
 from helpers.elbow import G_RANGE, RATES, Elbow, bounded, elbows
+from helpers.kernel_cases import random_tree
 from helpers.tolerances import CLOSED_FORM_RTOL, EPS, pd_rtol, rel_err, sum_rtol
 from hypothesis import assume, given
 from hypothesis import strategies as st
 
 from mtr_dyn.dynamics import euler_lagrange as dyn
+from mtr_dyn.dynamics.euler_lagrange import christoffel, mass_matrix_derivatives
 from mtr_dyn.dynamics.newton_euler import newton_euler
+from mtr_dyn.errors import StateError
 from mtr_dyn.io import textbook
+from mtr_dyn.io.registry import load
+from mtr_dyn.model.configuration import neutral
+from mtr_dyn.model.state import MAX_RESULT_BYTES, check_result_bytes
 
 
 # ---------------------------------------------------------------- Cartesian PP --
@@ -177,3 +185,35 @@ def test_puma560_mass_matrix_at_zero(robot) -> None:  # noqa: ANN001
     if robot is PUMA_MOTORS:
         arm = np.array(textbook.PUMA_MOTOR_INERTIA) * np.array(textbook.PUMA_GEAR_RATIO) ** 2
         assert rel_err(D - dyn.mass_matrix(PUMA, q), np.diag(arm)) <= sum_rtol(6)
+
+
+# ------------------------------------------------------------------ memory --
+def test_nv_cubed_results_past_the_limit_are_refused_at_once() -> None:
+    """talos at B = 20,000 asked for 8.8 GB and ran out of memory; now the call is
+    refused before anything is allocated, naming the size (the limit
+    mass_matrix_second_derivatives uses)."""
+    talos = load("talos")
+    B = 20_000
+    assert 8 * B * talos.nv**3 == 8_779_520_000  # nv = 38: the issue's 8.8 GB
+    q = neutral(talos, B)
+    for f in (christoffel, mass_matrix_derivatives):
+        tracemalloc.start()  # numpy reports its buffers to tracemalloc
+        try:
+            with pytest.raises(StateError, match=rf"{f.__name__} of robot 'talos': 20000 "
+                               r"state\(s\) × nv³ = 20000 × 38³ float64 is 8,779,520,000 "
+                               "bytes"):
+                f(talos, q)
+            peak = tracemalloc.get_traced_memory()[1]
+        finally:
+            tracemalloc.stop()
+        assert peak < 10 * q.nbytes  # refused before the result (or a chunk) is allocated
+    assert 8 * 2 * talos.nv**3 < MAX_RESULT_BYTES  # a small batch is computed
+    assert christoffel(talos, neutral(talos, 2)).shape == (2, 38, 38, 38)
+
+
+def test_the_size_gate_is_exact_at_its_limit() -> None:
+    robot = random_tree(0)  # nv = 7
+    limit = 8 * 10 * robot.nv**3
+    check_result_bytes(robot, 10, 3, "f", limit=limit)  # exactly at the limit: allowed
+    with pytest.raises(StateError, match=r"f of robot .*: 11 state\(s\) × nv³"):
+        check_result_bytes(robot, 11, 3, "f", limit=limit)
