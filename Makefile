@@ -25,8 +25,12 @@ report: $(STAMP)
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .
 
+# The suite in parallel, one pytest-xdist worker per core, at most TEST_WORKERS (each
+# test's tmp_path is its worker's; the ci profile's derandomized examples do not depend
+# on the worker). TEST_WORKERS=0: one process.
+TEST_WORKERS ?= 4
 test: lint
-	$(VENV)/bin/pytest
+	$(VENV)/bin/pytest $(if $(filter 0,$(TEST_WORKERS)),,-n auto --maxprocesses=$(TEST_WORKERS))
 
 # One table, ours against the strongest peer (benchmarks/README.md); a few minutes, plus
 # 1-3 min the first time to compile the native peer into build/. BENCH_ARGS=--quick: ~30 s.

@@ -3,15 +3,13 @@
 ``record(key, err, tol)`` keeps the session's maximum per key and writes it to
 ``tests/artifacts/property_errors.json`` (git-ignored), merged with the keys other
 test files wrote: ``{key: {"max_rel_error", "tolerance", "examples"}}``. A key
-is overwritten by the current session's values, so the file shows the last run.
+is overwritten by the current run's values, merged over its xdist workers, so the
+file shows the last run.
 """
 
 from __future__ import annotations
 
-import json
-import os
-import tempfile
-
+from helpers.artifacts import RUN, WORKER, merge_json
 from helpers.paths import TESTS
 
 ARTIFACT = TESTS / "artifacts" / "property_errors.json"
@@ -20,19 +18,23 @@ _seen: dict[str, dict[str, float]] = {}
 
 
 def _write(key: str, entry: dict[str, float]) -> None:
-    ARTIFACT.parent.mkdir(parents=True, exist_ok=True)
-    try:
-        data = json.loads(ARTIFACT.read_text())
-        if not isinstance(data, dict):
-            data = {}
-    except (OSError, ValueError):
-        data = {}
-    data[key] = entry
-    fd, tmp = tempfile.mkstemp(dir=ARTIFACT.parent, suffix=".json.tmp")
-    with os.fdopen(fd, "w") as fh:
-        json.dump(data, fh, indent=2, sort_keys=True)
-        fh.write("\n")
-    os.replace(tmp, ARTIFACT)
+    """Store this worker's entry for ``key``; the key's figures are the merge of every
+    worker of this run (max error, max tolerance, the examples summed)."""
+
+    def merge(data: dict) -> dict:
+        old = data.get(key)
+        workers = old.get("workers", {}) if isinstance(old, dict) and old.get("run") == RUN else {}
+        workers = {**workers, WORKER: entry}
+        data[key] = {
+            "max_rel_error": max(w["max_rel_error"] for w in workers.values()),
+            "tolerance": max(w["tolerance"] for w in workers.values()),
+            "examples": sum(w["examples"] for w in workers.values()),
+            "run": RUN,
+            "workers": workers,
+        }
+        return data
+
+    merge_json(ARTIFACT, merge)
 
 
 def record(key: str, err: float, tol: float) -> None:

@@ -284,17 +284,20 @@ def record_error(name: str, value: float) -> None:
 def _dump_errors() -> None:
     if not PROPERTY_ERRORS:
         return
-    import json
+    from helpers.artifacts import RUN, merge_json
 
-    ARTIFACT.parent.mkdir(parents=True, exist_ok=True)
-    old: dict[str, float] = {}
-    if ARTIFACT.exists():
-        try:
-            old = json.loads(ARTIFACT.read_text())
-        except ValueError:
-            old = {}
-    old.update(PROPERTY_ERRORS)
-    ARTIFACT.write_text(json.dumps(old, indent=1, sort_keys=True) + "\n")
+    def merge(old: dict) -> dict:
+        # this run's largest value over its xdist workers; an earlier run's is replaced
+        runs = old.get("_runs") if isinstance(old.get("_runs"), dict) else {}
+        for name, value in PROPERTY_ERRORS.items():
+            was = old.get(name)
+            same_run = runs.get(name) == RUN and isinstance(was, (int, float))
+            old[name] = max(value, was) if same_run else value
+            runs[name] = RUN
+        old["_runs"] = runs
+        return old
+
+    merge_json(ARTIFACT, merge)
 
 
 __import__("atexit").register(_dump_errors)
