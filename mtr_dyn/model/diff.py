@@ -71,14 +71,15 @@ class Difference:
     name_b: str | None = None
 
     def to_json(self) -> dict[str, Any]:
-        """``{element, name, field, a, b, amount, unit}`` (+ ``name_b`` when mapped)."""
+        """``{element, name, field, a, b, amount, unit}`` (+ ``name_b`` when mapped);
+        an infinite amount (a bound on one side only) as "inf": JSON has no inf."""
         out = {
             "element": self.element,
             "name": self.name,
             "field": self.field,
             "a": self.a,
             "b": self.b,
-            "amount": self.amount,
+            "amount": None if self.amount is None else _json_number(self.amount),
             "unit": self.unit,
         }
         if self.name_b is not None:

@@ -3,6 +3,7 @@ changed, and nothing else is."""
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -121,6 +122,8 @@ def test_limits_damping_armature_and_turned_origin_each_named() -> None:
     edited = edited.replace(armature=arm)
     got = {(d.name, d.field): d.amount for d in model_differences(robot, edited)}
     assert got.pop(("j1", "lower")) == math.inf  # -inf before: an unbounded joint bounded
+    lower = next(d for d in model_differences(robot, edited) if d.field == "lower")
+    assert json.loads(json.dumps(lower.to_json(), allow_nan=False))["amount"] == "inf"
     assert got.pop(("j1", "upper")) == math.inf
     assert got.pop(("j1", "damping")) == pytest.approx(0.5)
     assert got.pop(("j2", "origin_rotation")) == pytest.approx(0.25, rel=AMOUNT_RTOL)
