@@ -265,6 +265,15 @@ def _record(erd: Any, name: str, cls: type) -> RobotRecord:
 
 
 @functools.cache
+def _record_of(name: str) -> RobotRecord:
+    """The record of the robot ``name`` of ``example_robot_data.ROBOTS``, built once:
+    one robot's record scans one URDF, not the registry's 70 (0.4 s of a
+    ``check --robot panda``)."""
+    erd = _import_robot_data()
+    return _record(erd, name, erd.ROBOTS[name])
+
+
+@functools.cache
 def standard_robots() -> tuple[RobotRecord, ...]:
     """All robots of ``example_robot_data.ROBOTS``, sorted by name.
 
@@ -272,7 +281,7 @@ def standard_robots() -> tuple[RobotRecord, ...]:
         RobotDataMissingError: ``example_robot_data`` is not installed.
     """
     erd = _import_robot_data()
-    return tuple(_record(erd, name, cls) for name, cls in sorted(erd.ROBOTS.items()))
+    return tuple(_record_of(name) for name in sorted(erd.ROBOTS))
 
 
 def robot_record(name: str) -> RobotRecord:
@@ -282,11 +291,10 @@ def robot_record(name: str) -> RobotRecord:
         UnknownRobotError: ``name`` is not a standard robot (a ValueError); the message
             lists the valid names.
     """
-    records = standard_robots()
-    for record in records:
-        if record.name == name:
-            return record
-    names = [r.name for r in records]
+    erd = _import_robot_data()
+    if isinstance(name, str) and name in erd.ROBOTS:
+        return _record_of(name)
+    names = sorted(erd.ROBOTS)
     raise UnknownRobotError(
         f"unknown robot {name!r}{_suggestion(name, names)}; expected one of: {', '.join(names)}"
     )

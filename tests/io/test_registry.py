@@ -50,6 +50,21 @@ def test_unknown_robot_names_the_valid_ones() -> None:
     assert isinstance(info.value, MtrDynError)
 
 
+def test_one_record_scans_its_own_urdf_only(monkeypatch: pytest.MonkeyPatch) -> None:
+    """``robot_record("panda")`` (what ``check --robot panda`` asks) reads panda's URDF,
+    not the registry's 70; and it is the record ``standard_robots`` lists."""
+    scanned: list[str] = []
+    real = robots._scan_urdf
+    monkeypatch.setattr(robots, "_scan_urdf", lambda p: scanned.append(p.name) or real(p))
+    robots._record_of.cache_clear()
+    try:
+        record = robots.robot_record("panda")
+        assert scanned == [record.urdf_path.name]
+        assert record in robots.standard_robots()
+    finally:
+        robots._record_of.cache_clear()
+
+
 def test_robot_data_version() -> None:
     assert robots.robot_data_version().count(".") >= 1
 
