@@ -13,6 +13,7 @@ from helpers.paths import ROOT
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 import bench_table as tbl  # noqa: E402
+import kernel_compile  # noqa: E402
 import native_peer  # noqa: E402
 from models import branched_parents, tree_urdf  # noqa: E402
 
@@ -135,3 +136,17 @@ def test_evaluate_row_follows_the_api(monkeypatch):
     assert "evaluate" in [q.name for q in peers.quantities()]
     monkeypatch.delattr(mtr_dyn, "evaluate")
     assert "evaluate" not in [q.name for q in peers.quantities()]
+
+
+def test_kernel_times_take_nested_compiles_out_of_the_caller():
+    # outer compiles 0..10 s; inner (its callee) 2..5 s and again, another signature, 6..7 s
+    events = [(0.0, True, "outer", 1), (2.0, True, "inner", 2), (5.0, False, "inner", 2),
+              (6.0, True, "inner", 3), (7.0, False, "inner", 3), (10.0, False, "outer", 1),
+              (11.0, True, "alone", 4), (11.5, False, "alone", 4)]
+    times = kernel_compile.kernel_times(events)
+    assert times == {"outer": (10.0, 6.0), "inner": (4.0, 4.0), "alone": (0.5, 0.5)}
+    with pytest.raises(ValueError, match="not nested"):
+        kernel_compile.kernel_times([(0.0, True, "a", 1), (1.0, True, "b", 2),
+                                     (2.0, False, "a", 1)])
+    with pytest.raises(ValueError, match="never ended"):
+        kernel_compile.kernel_times([(0.0, True, "a", 1)])
