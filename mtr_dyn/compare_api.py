@@ -28,6 +28,7 @@ def compare(
     seed: int = 0,
     rtol: float | None = None,
     package_paths: Mapping[str, str | Path] | None = None,
+    floating_base: bool = False,
 ) -> ModelComparison:
     """Whether two models are the same robot, and what differs and how much it matters.
 
@@ -54,6 +55,8 @@ def compare(
         rtol: one relative tolerance for every quantity and for the differences'
             significance, finite and in (0, 1); None: the check's per quantity.
         package_paths: package name -> folder for ``package://`` URIs.
+        floating_base: read a URDF file with a free-flying base (an MJCF file states
+            its own free joint; a standard robot has its loader's base).
 
     Returns:
         A :class:`~mtr_dyn.validation.model_compare.ModelComparison`: ``exit_code`` 0
@@ -69,7 +72,7 @@ def compare(
 
     return compare_models(
         a, b, joint_map=joint_map, engine=engine, samples=samples, seed=seed, rtol=rtol,
-        package_paths=package_paths,
+        package_paths=package_paths, floating_base=floating_base,
     )
 
 

@@ -122,7 +122,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         result = compare(
             args.a, args.b, joint_map=_mapping(args.map, "--map"), engine=args.engine,
             samples=args.samples, seed=args.seed, rtol=args.rtol,
-            package_paths=_package_paths(args.package_path),
+            package_paths=_package_paths(args.package_path), floating_base=args.floating_base,
         )
     except MtrDynError as exc:
         message = one_line(f"mtr-dyn compare: error: {exc}")
@@ -194,6 +194,11 @@ def add_compare_command(sub: Any) -> None:
     p.add_argument(
         "--package-path", action="append", type=_pair("--package-path"), metavar="NAME=DIR",
         help="package://NAME/... is DIR/... (repeatable)",
+    )
+    p.add_argument(
+        "--floating-base", action="store_true",
+        help="read a URDF file with a free-flying base (an MJCF file states its own "
+        "free joint)",
     )
     p.set_defaults(func=_cmd_compare)
 

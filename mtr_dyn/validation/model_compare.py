@@ -93,6 +93,7 @@ def read_side(
     *,
     engine: str | None = None,
     package_paths: Mapping[str, str | Path] | None = None,
+    floating_base: bool = False,
 ) -> Side:
     """Our model of ``model``: a :class:`Robot` as it is; a path read as the check reads a
     model file (:func:`.sources.file_source`); a standard robot name as the check loads it
@@ -112,7 +113,11 @@ def read_side(
     text = str(model)
     path = Path(text)
     if path.is_file():
-        src = sources.file_source(path, package_paths=package_paths)
+        # a URDF's base is the caller's to say; an MJCF or SDF states its own free joint
+        from mtr_dyn.io.model_file import model_root
+
+        urdf = floating_base and model_root(path).format == "urdf"
+        src = sources.file_source(path, package_paths=package_paths, floating_base=urdf)
     elif path.exists():
         raise ModelError("not a file (a folder?)", file=text)
     elif isinstance(model, Path) or _looks_like_path(text):
@@ -456,6 +461,7 @@ def compare_models(
     seed: int = 0,
     rtol: float | None = None,
     package_paths: Mapping[str, str | Path] | None = None,
+    floating_base: bool = False,
 ) -> ModelComparison:
     """Compare two models (see the module docstring).
 
@@ -470,6 +476,8 @@ def compare_models(
             significance, finite and in (0, 1); None: the check's per quantity
             (``results.TOLERANCES``), the largest of them for the differences.
         package_paths: package name -> folder for ``package://`` URIs.
+        floating_base: read a URDF file with a free-flying base (an MJCF or SDF file
+            states its own free joint; a standard robot has its loader's base).
 
     Raises:
         ModelError: bad input (a missing, refused or SDF file, an unknown name in
@@ -481,8 +489,10 @@ def compare_models(
     _check_seed(seed)
     if engine is not None:
         _check_engine(engine)
-    side_a = read_side(a, engine=engine, package_paths=package_paths)
-    side_b = read_side(b, engine=engine, package_paths=package_paths)
+    side_a = read_side(a, engine=engine, package_paths=package_paths,
+                       floating_base=floating_base)
+    side_b = read_side(b, engine=engine, package_paths=package_paths,
+                       floating_base=floating_base)
     renames = dict(joint_map or {})
     tolerances = _tolerances(rtol)
     sig_rtol = float(rtol) if rtol is not None else max(tolerances.values())

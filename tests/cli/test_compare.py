@@ -143,3 +143,22 @@ def test_mujocos_export_exits_1_by_default_and_0_at_rtol_1e_4(
     exported = mujoco_export(urdf, tmp_path)
     assert main(["compare", urdf, exported, "--samples", "4"]) == 1
     assert main(["compare", urdf, exported, "--samples", "4", "--rtol", "1e-4"]) == 0
+
+
+def test_floating_base_applies_to_a_urdf_side_only(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """--floating-base reads a URDF with a free-flying base; an MJCF states its own (the
+    hand-written arm has none), so the pair then differs in kind of state: exit 2,
+    said; without the flag the two are the same robot."""
+    base = ('<link name="base"><inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" '
+            'izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>')
+    text = arm_urdf().replace('<link name="world"/>', base).replace('"world"', '"base"')
+    a = write(tmp_path / "a.urdf", text)  # a root that can float (not 'world')
+    b = write(tmp_path / "b.xml", arm_mjcf())
+    assert main(["compare", a, a, "--samples", "2", "--floating-base"]) == 0
+    capsys.readouterr()
+    assert main(["compare", a, b, "--samples", "2", "--floating-base"]) == 2
+    out = capsys.readouterr().out
+    assert "A has floating base and B has not" in out
+    assert main(["compare", a, b, "--samples", "2"]) == 0
