@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from mtr_dyn.model.robot import Robot
-    from mtr_dyn.validation.model_compare import ModelComparison
+    from mtr_dyn.validation.model_comparison import ModelComparison
 
 #: Default number of seeded states (``validation.model_compare.DEFAULT_SAMPLES``).
 DEFAULT_SAMPLES = 16
@@ -59,7 +59,7 @@ def compare(
             its own free joint; a standard robot has its loader's base).
 
     Returns:
-        A :class:`~mtr_dyn.validation.model_compare.ModelComparison`: ``exit_code`` 0
+        A :class:`~mtr_dyn.validation.model_comparison.ModelComparison`: ``exit_code`` 0
         (equivalent), 1 (different) or 2 (the joints do not match: not compared);
         ``to_json()``, ``text()``, ``markdown()``.
 

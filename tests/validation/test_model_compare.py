@@ -21,14 +21,8 @@ from mtr_dyn.io.dh import to_urdf
 from mtr_dyn.io.urdf import load_urdf
 from mtr_dyn.model.diff import model_scale, significant
 from mtr_dyn.model.robot import Robot
-from mtr_dyn.validation.model_compare import (
-    COMPARED,
-    EXIT_BAD_INPUT,
-    EXIT_DIFFERENT,
-    EXIT_EQUIVALENT,
-    compare_models,
-    consequence,
-)
+from mtr_dyn.validation.model_compare import COMPARED, compare_models, consequence
+from mtr_dyn.validation.model_comparison import EXIT_BAD_INPUT, EXIT_DIFFERENT, EXIT_EQUIVALENT
 
 #: An amount computed from an edit and the one the comparison reports agree to the
 #: round-off of subtracting two numbers of the file (~1e-16 relative); 1e-9 leaves room.

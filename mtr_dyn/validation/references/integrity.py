@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from mtr_dyn.validation.references.drift import Drift, body_changes, relative_error
-from mtr_dyn.validation.references.schema import REF_QUANTITIES
+from mtr_dyn.validation.references.schema import REF_QUANTITIES, short_repr
 
 OURS = "mtr_dyn"
 KIND = "reference_file"
@@ -83,7 +83,7 @@ def layout_matches(robot: str, layout: Mapping[str, Any], model: Any,
             detail = (f"{pair[0]!r} and {pair[1]!r} are swapped against the stored model's "
                       "order (reports would name the wrong joint)")
         else:
-            detail = f"is {_short(have)}, the stored model has {_short(want)}"
+            detail = f"is {short_repr(have, 120)}, the stored model has {short_repr(want, 120)}"
         out.append(_fail(robot, f"layout.{key}", detail))
     return out
 
@@ -141,7 +141,7 @@ def engines_accounted(robot: str, values: Mapping[str, Any], absent: Mapping[str
         elif (e in absent and e not in values and e in loads_now
               and absent[e] != not_selected):
             out.append(_fail(robot, f"engines_absent.{e}",
-                             f"says {_short(absent[e])}, but {e} is installed and loads "
+                             f"says {short_repr(absent[e], 120)}, but {e} is installed and loads "
                              f"the model now; {REFREEZE}"))
     return out
 
@@ -162,11 +162,6 @@ def ours_reproduced(robot: str, stored: Mapping[str, Any], recomputed: Mapping[s
                              f"{err:.3e} relative (tolerance {tolerance(q):.0e}): the stored "
                              "model or values were edited, or ours changed"))
     return out
-
-
-def _short(value: Any, limit: int = 120) -> str:
-    text = repr(value)
-    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 __all__ = [

@@ -328,13 +328,14 @@ def check_layout_matches(
     ):
         if lay[key] != value:
             problems.append(
-                f"{path}: layout.{key}: the file stores {_short(lay[key])}, the robot "
-                f"built from its URDF has {_short(value)}"
+                f"{path}: layout.{key}: the file stores {short_repr(lay[key])}, the robot "
+                f"built from its URDF has {short_repr(value)}"
             )
     return problems
 
 
-def _short(value: Any, limit: int = 200) -> str:
+def short_repr(value: Any, limit: int = 200) -> str:
+    """``repr(value)``, cut to ``limit`` characters with "..." (a long list in a message)."""
     text = repr(value)
     return text if len(text) <= limit else text[: limit - 3] + "..."
 
